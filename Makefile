@@ -1,0 +1,65 @@
+# servotraj: `make demo` and `make test` do all the set-up on a fresh Debian 12 machine.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+OUT ?= out
+JOBS ?= 2
+APT_PKGS ?= g++ make libeigen3-dev liborocos-kdl-dev doctest-dev python3-venv python3-dev
+PIP_PKGS := scikit-build-core pybind11 numpy matplotlib pytest hypothesis cmake ninja
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+CMAKE := $(VENV)/bin/cmake
+PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
+
+.PHONY: all deps venv install demo test ctest pytest bench sanitize clean
+
+all: install
+
+# Debian packages: installed only when one is missing, so repeated runs stay fast.
+deps:
+	@missing=$$(for p in $(APT_PKGS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages: $$missing"; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
+	fi
+
+$(VENV)/.deps-ok: pyproject.toml | deps
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check $(PIP_PKGS)
+	touch $@
+
+venv: deps $(VENV)/.deps-ok
+
+# The build directory is kept, so a re-install only recompiles what changed.
+install: venv
+	$(PY) -m pip install -q --disable-pip-version-check --no-build-isolation \
+	  -Cbuild-dir=build/py -Ccmake.define.pybind11_DIR=$(PYBIND11_DIR) .
+
+demo: install
+	$(VENV)/bin/servotraj demo --out $(OUT)/demo
+
+build/cpp/CMakeCache.txt: CMakeLists.txt | venv
+	$(CMAKE) -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	  -DSERVOTRAJ_TESTS=ON -DSERVOTRAJ_PYTHON=OFF -DSERVOTRAJ_BENCH=ON
+
+ctest: venv build/cpp/CMakeCache.txt
+	$(CMAKE) --build build/cpp -j $(JOBS)
+	cd build/cpp && $(abspath $(VENV))/bin/ctest --output-on-failure -j $(JOBS)
+
+pytest: install
+	$(PY) -m pytest -q tests/python
+
+test: ctest pytest
+
+# C++ tests under AddressSanitizer and UndefinedBehaviorSanitizer.
+sanitize: venv
+	$(CMAKE) -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+	  -DSERVOTRAJ_TESTS=ON -DSERVOTRAJ_PYTHON=OFF -DSERVOTRAJ_SANITIZE=ON
+	$(CMAKE) --build build/asan -j $(JOBS)
+	cd build/asan && $(abspath $(VENV))/bin/ctest --output-on-failure -j $(JOBS)
+
+bench: install ctest
+	$(PY) bench/run.py --out $(OUT)/bench
+
+clean:
+	rm -rf build $(OUT) _skbuild dist *.egg-info

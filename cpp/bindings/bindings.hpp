@@ -1,0 +1,7 @@
+#pragma once
+// One bind_* function per concept, each in its own cpp/bindings/<concept>.cpp; no logic here.
+#include <pybind11/pybind11.h>
+
+namespace servotraj::bindings {
+void bind_errors(pybind11::module_& m);
+}  // namespace servotraj::bindings

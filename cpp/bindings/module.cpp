@@ -1,0 +1,12 @@
+#include "bindings.hpp"
+
+#ifndef SERVOTRAJ_VERSION
+#define SERVOTRAJ_VERSION "dev"
+#endif
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "servotraj C++ core: profiles, servo models, loci and planners";
+  m.attr("__version__") = SERVOTRAJ_VERSION;
+  namespace b = servotraj::bindings;
+  b::bind_errors(m);
+}

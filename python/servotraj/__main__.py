@@ -1,0 +1,4 @@
+"""``python -m servotraj`` is the ``servotraj`` command."""
+from .cli import run
+
+run()

@@ -1,0 +1,222 @@
+"""Validated settings: the one place that knows every key, its unit and its default.
+
+A planner declares a :class:`Schema` of tables of :class:`Key`. :meth:`Schema.load` merges, in
+order, the defaults, a TOML file and command-line overrides, and refuses anything it does not
+know or cannot accept with an :class:`~servotraj.errors.InputError` that names the key.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib  # type: ignore[no-redef]
+
+from .errors import InputError
+
+__all__ = ["Key", "Schema", "Settings", "read_toml"]
+
+Settings = Dict[str, Dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class Key:
+    """One setting: its TOML name, kind, default, unit and bounds."""
+
+    name: str  #: TOML key name
+    kind: str  #: one of float, int, bool, str, vec2, floats
+    default: Any  #: value when neither the file nor a flag sets it (None: required or unset)
+    unit: str = ""  #: physical unit, shown in help and in the README
+    help: str = ""  #: one-line description
+    positive: bool = False  #: numbers must be finite and > 0
+    nonnegative: bool = False  #: numbers must be finite and >= 0
+    minimum: Optional[float] = None  #: inclusive lower bound
+    maximum: Optional[float] = None  #: inclusive upper bound
+    choices: Optional[Tuple[Any, ...]] = None  #: allowed values
+    flag: Optional[str] = None  #: command-line flag that overrides it, e.g. "--amax"
+    length: Optional[int] = None  #: for kind "floats", the required number of elements
+    check: Optional[Callable[[Any], Optional[str]]] = None  #: extra check, returns a complaint
+
+    def where(self, table: str) -> str:
+        """The key as a user would write it, with its table."""
+        return f"[{table}] {self.name}" if table else self.name
+
+    def coerce(self, table: str, value: Any) -> Any:
+        """Validate ``value`` for this key and return it in canonical form."""
+        where = self.where(table)
+        kind = self.kind
+        if value is None:
+            return None
+        if kind == "bool":
+            if not isinstance(value, bool):
+                raise InputError(f"{where}: expected true or false, got {value!r}")
+            return value
+        if kind == "str":
+            if not isinstance(value, str):
+                raise InputError(f"{where}: expected a string, got {value!r}")
+            out: Any = value
+        elif kind in ("float", "int"):
+            out = self._number(where, value)
+        elif kind in ("vec2", "floats"):
+            if isinstance(value, str):
+                parts = [p for p in value.replace(",", " ").split() if p]
+                value = parts
+            if not isinstance(value, (list, tuple)):
+                raise InputError(f"{where}: expected a list of numbers, got {value!r}")
+            need = 2 if kind == "vec2" else self.length
+            if need is not None and len(value) != need:
+                raise InputError(f"{where}: expected {need} numbers, got {len(value)}")
+            if len(value) == 0:
+                raise InputError(f"{where}: expected at least one number")
+            out = [self._number(where, v, as_float=True) for v in value]
+        else:  # pragma: no cover - a programming error in a schema
+            raise ValueError(f"unknown kind {kind!r} for {where}")
+        if self.choices is not None and out not in self.choices:
+            allowed = ", ".join(str(c) for c in self.choices)
+            raise InputError(f"{where}: must be one of {allowed}, got {value!r}")
+        if self.check is not None:
+            complaint = self.check(out)
+            if complaint:
+                raise InputError(f"{where}: {complaint}")
+        return out
+
+    def _number(self, where: str, value: Any, as_float: bool = False) -> Any:
+        if isinstance(value, bool):
+            raise InputError(f"{where}: expected a number, got {value!r}")
+        if isinstance(value, str):
+            try:
+                value = float(value) if (as_float or self.kind == "float") else int(value)
+            except ValueError:
+                raise InputError(f"{where}: expected a number, got {value!r}") from None
+        if not isinstance(value, (int, float)):
+            raise InputError(f"{where}: expected a number, got {value!r}")
+        if self.kind == "int" and not as_float:
+            if isinstance(value, float):
+                if not value.is_integer():
+                    raise InputError(f"{where}: expected a whole number, got {value!r}")
+                value = int(value)
+        else:
+            value = float(value)
+        if isinstance(value, float) and not math.isfinite(value):
+            raise InputError(f"{where}: must be finite, got {value!r}")
+        if self.positive and not value > 0:
+            raise InputError(f"{where}: must be > 0, got {value!r}")
+        if self.nonnegative and not value >= 0:
+            raise InputError(f"{where}: must be >= 0, got {value!r}")
+        if self.minimum is not None and value < self.minimum:
+            raise InputError(f"{where}: must be >= {self.minimum:g}, got {value!r}")
+        if self.maximum is not None and value > self.maximum:
+            raise InputError(f"{where}: must be <= {self.maximum:g}, got {value!r}")
+        return value
+
+
+def read_toml(path: Path | str) -> Dict[str, Any]:
+    """Parse a TOML file; malformed or unreadable files raise InputError naming the file."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as e:
+        raise InputError(f"{path}: cannot read config: {e.strerror or e}") from None
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: malformed TOML: not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"{path}: malformed TOML: {e}") from None
+
+
+class Schema:
+    """Tables of keys for one command. The table "" holds top-level keys."""
+
+    def __init__(self, tables: Mapping[str, Sequence[Key]]):
+        self.tables: Dict[str, Dict[str, Key]] = {t: {k.name: k for k in keys} for t, keys in tables.items()}
+
+    def keys(self) -> Iterable[Tuple[str, Key]]:
+        """Every (table, key) pair, in declaration order."""
+        for table, keys in self.tables.items():
+            for key in keys.values():
+                yield table, key
+
+    def defaults(self) -> Settings:
+        """The settings when nothing is given."""
+        return {t: {k.name: k.default for k in keys.values()} for t, keys in self.tables.items()}
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        """Add ``--config`` and one flag per key that declares one."""
+        parser.add_argument("--config", metavar="FILE.toml", help="TOML file with settings (flags override it)")
+        for table, key in self.keys():
+            if key.flag is None:
+                continue
+            unit = f" [{key.unit}]" if key.unit else ""
+            default = "" if key.default is None else f" (default {key.default})"
+            dest = _dest(table, key)
+            if key.kind == "bool":
+                parser.add_argument(key.flag, dest=dest, action=argparse.BooleanOptionalAction, default=None,
+                                    help=f"{key.help}{default}")
+            else:
+                parser.add_argument(key.flag, dest=dest, default=None, metavar=key.name.upper(),
+                                    help=f"{key.help}{unit}{default}")
+
+    def load(self, path: Optional[Path | str] = None, args: Optional[argparse.Namespace] = None,
+             overrides: Optional[Mapping[str, Mapping[str, Any]]] = None) -> Settings:
+        """Defaults, then the TOML file at ``path``, then ``overrides``, then flags in ``args``."""
+        settings = self.defaults()
+        layers: List[Tuple[str, Mapping[str, Any]]] = []
+        if path is not None:
+            layers.append((str(path), read_toml(path)))
+        if overrides:
+            layers.append(("overrides", overrides))
+        for source, data in layers:
+            self._merge(settings, data, source)
+        if args is not None:
+            for table, key in self.keys():
+                if key.flag is None:
+                    continue
+                value = getattr(args, _dest(table, key), None)
+                if value is not None:
+                    settings[table][key.name] = self._coerce_flag(table, key, value)
+        return settings
+
+    def _coerce_flag(self, table: str, key: Key, value: Any) -> Any:
+        try:
+            return key.coerce(table, value)
+        except InputError as e:
+            raise InputError(f"{key.flag}: {str(e).split(': ', 1)[1]}") from None
+
+    def _merge(self, settings: Settings, data: Mapping[str, Any], source: str) -> None:
+        for name, value in data.items():
+            if name in self.tables and isinstance(value, Mapping):
+                table = name
+                for key_name, v in value.items():
+                    key = self.tables[table].get(key_name)
+                    if key is None:
+                        raise InputError(f"{source}: unknown key [{table}] {key_name}{self._hint(table)}")
+                    settings[table][key_name] = self._coerce_in(source, table, key, v)
+            elif "" in self.tables and name in self.tables[""]:
+                settings[""][name] = self._coerce_in(source, "", self.tables[""][name], value)
+            else:
+                kind = "table" if isinstance(value, Mapping) else "key"
+                raise InputError(f"{source}: unknown {kind} {name}{self._hint(None)}")
+
+    @staticmethod
+    def _coerce_in(source: str, table: str, key: Key, value: Any) -> Any:
+        try:
+            return key.coerce(table, value)
+        except InputError as e:
+            raise InputError(f"{source}: {e}") from None
+
+    def _hint(self, table: Optional[str]) -> str:
+        if table is None:
+            names = [f"[{t}]" for t in self.tables if t] + list(self.tables.get("", {}))
+        else:
+            names = list(self.tables[table])
+        return f" (known: {', '.join(names)})" if names else ""
+
+
+def _dest(table: str, key: Key) -> str:
+    return f"cfg__{table}__{key.name}"

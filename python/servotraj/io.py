@@ -1,0 +1,92 @@
+"""Output files: written whole or not at all.
+
+Every planning command writes into a temporary folder beside DIR and moves the files into DIR only
+once the plan has been verified, so a failed run leaves nothing half-written behind.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = ["atomic_output", "write_csv", "read_csv", "write_json", "read_json", "jsonable"]
+
+
+@contextlib.contextmanager
+def atomic_output(out_dir: Path | str) -> Iterator[Path]:
+    """Yield a staging folder; on success its files replace those of the same name in ``out_dir``."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a folder")
+    parent = out.resolve().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=parent))
+    except OSError as e:
+        raise InputError(f"--out {out}: cannot write there: {e.strerror or e}") from None
+    try:
+        yield stage
+        out.mkdir(parents=True, exist_ok=True)
+        for item in sorted(stage.iterdir()):
+            target = out / item.name
+            if target.is_dir() and not target.is_symlink():
+                shutil.rmtree(target)
+            os.replace(item, target)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def write_csv(path: Path | str, header: Sequence[str], columns: Sequence[Any], precision: int = 12) -> None:
+    """Write equal-length columns under ``header`` as CSV with ``precision`` significant digits."""
+    data = np.column_stack([np.asarray(c, dtype=float).reshape(-1) for c in columns])
+    if data.shape[1] != len(header):
+        raise ValueError(f"{len(header)} header names for {data.shape[1]} columns")
+    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt=f"%.{precision}g")
+
+
+def read_csv(path: Path | str) -> dict:
+    """Read a CSV written by :func:`write_csv` into a dict of column name -> numpy array."""
+    with open(path, encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def jsonable(value: Any) -> Any:
+    """Convert numpy scalars and arrays to JSON types; non-finite floats become None."""
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (np.bool_, bool)):
+        return bool(value)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    return value
+
+
+def write_json(path: Path | str, data: Mapping[str, Any]) -> None:
+    """Write ``data`` as indented JSON, strict (no NaN)."""
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(jsonable(data), f, indent=2, allow_nan=False)
+        f.write("\n")
+
+
+def read_json(path: Path | str) -> Any:
+    """Read a JSON file."""
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)

@@ -1,0 +1,67 @@
+import argparse
+
+import pytest
+
+from servotraj.config import Key, Schema
+from servotraj.errors import InputError
+
+SCHEMA = Schema({
+    "": [Key("amax", "float", 1.0, unit="m/s^2", positive=True, flag="--amax")],
+    "search": [Key("grid", "int", 21, minimum=3, flag="--grid"), Key("mode", "str", "a", choices=("a", "b"))],
+    "robot_a": [Key("base", "vec2", [0.0, 0.0], unit="m"), Key("mirrored", "bool", False)],
+})
+
+
+def test_defaults_file_and_flags_layer_in_order(tmp_path):
+    f = tmp_path / "c.toml"
+    f.write_text('amax = 2.5\n[search]\ngrid = 31\n[robot_a]\nbase = [0.5, 1]\nmirrored = true\n')
+    parser = argparse.ArgumentParser()
+    SCHEMA.add_arguments(parser)
+    args = parser.parse_args(["--grid", "41"])
+    s = SCHEMA.load(f, args)
+    assert s[""]["amax"] == 2.5
+    assert s["search"]["grid"] == 41
+    assert s["robot_a"]["base"] == [0.5, 1.0]
+    assert s["robot_a"]["mirrored"] is True
+    assert s["search"]["mode"] == "a"
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("amax = -1\n", "amax: must be > 0"),
+    ("amax = nan\n", "amax: must be finite"),
+    ("amax = inf\n", "amax: must be finite"),
+    ("amax = 'fast'\n", "amax: expected a number"),
+    ("speed = 1\n", "unknown key speed"),
+    ("[search]\nspeed = 1\n", "unknown key [search] speed"),
+    ("[nope]\nx = 1\n", "unknown table nope"),
+    ("[search]\ngrid = 2.5\n", "[search] grid: expected a whole number"),
+    ("[search]\ngrid = 1\n", "[search] grid: must be >= 3"),
+    ("[search]\nmode = 'c'\n", "[search] mode: must be one of a, b"),
+    ("[robot_a]\nbase = [1]\n", "[robot_a] base: expected 2 numbers"),
+    ("[robot_a]\nmirrored = 1\n", "[robot_a] mirrored: expected true or false"),
+    ("amax = = 2\n", "malformed TOML"),
+])
+def test_bad_values_name_the_key(tmp_path, text, fragment):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(InputError) as e:
+        SCHEMA.load(f)
+    assert fragment in str(e.value)
+    assert str(f) in str(e.value)
+    assert "\n" not in str(e.value)
+
+
+def test_binary_garbage_and_missing_file(tmp_path):
+    f = tmp_path / "garbage.toml"
+    f.write_bytes(b"\xff\xfe\x00\x81garbage")
+    with pytest.raises(InputError, match="malformed TOML"):
+        SCHEMA.load(f)
+    with pytest.raises(InputError, match="cannot read config"):
+        SCHEMA.load(tmp_path / "missing.toml")
+
+
+def test_bad_flag_names_the_flag():
+    parser = argparse.ArgumentParser()
+    SCHEMA.add_arguments(parser)
+    with pytest.raises(InputError, match="--amax: must be > 0"):
+        SCHEMA.load(None, parser.parse_args(["--amax", "0"]))
