@@ -1,0 +1,27 @@
+"""``servotraj verify DIR``: re-check a written plan against the limits recorded with it."""
+from __future__ import annotations
+
+import argparse
+import json
+
+from ..verify import verify_dir
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("verify", help="re-check a written plan against its recorded limits",
+                       description="Re-check DIR/trajectory.csv against the limits in DIR/summary.json, "
+                                   "with code independent of the planners. Exit 0 verified, 1 violated.")
+    p.add_argument("dir", metavar="DIR", help="a folder written by belt, mintime or coop")
+    p.add_argument("--quiet", action="store_true", help="print nothing; the exit status tells")
+    p.add_argument("--json", action="store_true", help="print the checks as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    report = verify_dir(args.dir)
+    if args.json:
+        print(json.dumps({"planner": report.planner, "ok": report.ok,
+                          "checks": [c.__dict__ for c in report.checks]}, indent=2))
+    elif not args.quiet:
+        print(report.text())
+    return 0 if report.ok else 1
