@@ -4,4 +4,5 @@
 
 namespace servotraj::bindings {
 void bind_errors(pybind11::module_& m);
+void bind_locus(pybind11::module_& m);
 }  // namespace servotraj::bindings

@@ -9,4 +9,5 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = SERVOTRAJ_VERSION;
   namespace b = servotraj::bindings;
   b::bind_errors(m);
+  b::bind_locus(m);
 }

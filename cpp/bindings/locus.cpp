@@ -1,0 +1,76 @@
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "servotraj/locus.hpp"
+
+namespace py = pybind11;
+
+namespace servotraj::bindings {
+
+void bind_locus(py::module_& m) {
+  py::enum_<SegmentKind>(m, "SegmentKind", "Kind of a locus segment")
+      .value("Line", SegmentKind::Line, "a straight line")
+      .value("Arc", SegmentKind::Arc, "a circular arc");
+
+  py::class_<Segment>(m, "Segment", "One line or circular arc of a locus (m, rad)")
+      .def_readonly("kind", &Segment::kind, "line or arc")
+      .def_readonly("start", &Segment::start, "first point (m)")
+      .def_readonly("end", &Segment::end, "last point (m)")
+      .def_readonly("center", &Segment::center, "arc centre (m); unused for lines")
+      .def_readonly("radius_m", &Segment::radius_m, "arc radius (m); 0 for lines")
+      .def_readonly("start_angle_rad", &Segment::start_angle_rad, "angle of start about the centre (rad)")
+      .def_readonly("sweep_rad", &Segment::sweep_rad, "signed swept angle, > 0 counter-clockwise (rad)")
+      .def_readonly("length_m", &Segment::length_m, "arc length (m)")
+      .def("position", &Segment::position, py::arg("u"), "Position at arc length u from the segment start")
+      .def("tangent", &Segment::tangent, py::arg("u"), "Unit tangent at arc length u")
+      .def("curvature", &Segment::curvature, "Signed curvature (1/m), > 0 turning left")
+      .def("__repr__", [](const Segment& s) {
+        return std::string("<Segment ") + (s.kind == SegmentKind::Line ? "line" : "arc") +
+               " length_m=" + std::to_string(s.length_m) + ">";
+      });
+
+  py::class_<Locus>(m, "Locus", "A continuous planar path of lines and arcs, parameterised by arc length s (m)")
+      .def(py::init<const Eigen::Vector2d&>(), py::arg("start") = Eigen::Vector2d::Zero(),
+           "An empty locus starting at `start` (m)")
+      .def("line_to", &Locus::line_to, py::arg("to"), py::return_value_policy::reference_internal,
+           "Append a line from the current end to `to`; zero-length lines are ignored")
+      .def("arc", &Locus::arc, py::arg("center"), py::arg("sweep_rad"), py::return_value_policy::reference_internal,
+           "Append an arc about `center` sweeping `sweep_rad` (> 0 counter-clockwise)")
+      .def("arc_to", &Locus::arc_to, py::arg("to"), py::arg("center"), py::arg("ccw"), py::arg("radius_tol_m") = 1e-6,
+           py::return_value_policy::reference_internal,
+           "Append an arc to `to` about `center`; start and end radii must agree within radius_tol_m; "
+           "to == current end gives a full circle")
+      .def_property_readonly("length", &Locus::length, "total arc length (m)")
+      .def_property_readonly("segment_count", &Locus::segment_count, "number of segments")
+      .def_property_readonly("segments", &Locus::segments, "all segments in order")
+      .def("segment_start", &Locus::segment_start, py::arg("i"), "Arc length at which segment i starts (m)")
+      .def("segment_at", &Locus::segment_at, py::arg("s"), "Index of the segment containing s")
+      .def_property_readonly("start", &Locus::start, "start point (m)")
+      .def_property_readonly("end", &Locus::end, "end point (m)")
+      .def("position", &Locus::position, py::arg("s"), "Position at arc length s (clamped)")
+      .def("tangent", &Locus::tangent, py::arg("s"), "Unit tangent at arc length s")
+      .def("curvature", &Locus::curvature, py::arg("s"), "Signed curvature at s (1/m)")
+      .def("positions", &Locus::positions, py::arg("s"), "Positions at every arc length in s, shape (n, 2)")
+      .def("corners", &Locus::corners, py::arg("angle_tol_rad") = 1e-9,
+           "Arc lengths of interior joints where the tangent jumps: points passed at zero speed")
+      .def("distance_to", &Locus::distance_to, py::arg("p"), "Distance from p to the nearest point of the path (m)")
+      .def("validate", &Locus::validate, "Raise InputError unless the locus has positive length")
+      .def("__repr__", [](const Locus& l) {
+        return "<Locus " + std::to_string(l.segment_count()) + " segments, length " + std::to_string(l.length()) + " m>";
+      });
+
+  m.def("make_s_locus", &make_s_locus, py::arg("radius_m") = 0.01,
+        "The thesis's S locus (4.3): two arcs of radius r about (r, 3r) and (r, r)");
+  m.def("make_v_locus", &make_v_locus, py::arg("leg_m") = 0.05, py::arg("fillet_m") = 0.005,
+        py::arg("angle_rad") = 3.14159265358979323846 / 3,
+        "A letter V from the top of its left leg: straight legs of leg_m after a fillet of fillet_m");
+  m.def("make_polyline", &make_polyline, py::arg("points"), py::arg("fillet_m") = 0.0,
+        "A polyline through points (m); fillet_m > 0 rounds every corner with a tangent arc");
+  m.def("make_circle", &make_circle, py::arg("center"), py::arg("radius_m"), py::arg("start_angle_rad") = 0.0,
+        "A full counter-clockwise circle");
+  m.def("make_rounded_rectangle", &make_rounded_rectangle, py::arg("width_m"), py::arg("height_m"),
+        py::arg("corner_radius_m"), "A closed rectangle with rounded corners, from the middle of its bottom edge");
+}
+
+}  // namespace servotraj::bindings

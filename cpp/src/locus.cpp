@@ -1,0 +1,311 @@
+#include "servotraj/locus.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "servotraj/errors.hpp"
+
+namespace servotraj {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+// Points closer than this are one point: well below any servo's resolution, well above rounding.
+constexpr double kSamePoint_m = 1e-12;
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+std::string point_text(const Eigen::Vector2d& p) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "(" << p.x() << ", " << p.y() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+Eigen::Vector2d Segment::position(double u) const {
+  if (kind == SegmentKind::Line) {
+    if (length_m <= 0.0) return start;
+    return start + (end - start) * (u / length_m);
+  }
+  const double a = start_angle_rad + std::copysign(u / radius_m, sweep_rad);
+  return center + radius_m * Eigen::Vector2d(std::cos(a), std::sin(a));
+}
+
+Eigen::Vector2d Segment::tangent(double u) const {
+  if (kind == SegmentKind::Line) return (end - start) / length_m;
+  const double a = start_angle_rad + std::copysign(u / radius_m, sweep_rad);
+  const double dir = sweep_rad > 0 ? 1.0 : -1.0;
+  return dir * Eigen::Vector2d(-std::sin(a), std::cos(a));
+}
+
+double Segment::curvature() const {
+  if (kind == SegmentKind::Line) return 0.0;
+  return (sweep_rad > 0 ? 1.0 : -1.0) / radius_m;
+}
+
+Locus::Locus(const Eigen::Vector2d& start) : start_(start) {
+  require_finite("locus start x", start.x());
+  require_finite("locus start y", start.y());
+}
+
+void Locus::push(const Segment& seg) {
+  segments_.push_back(seg);
+  cumulative_.push_back(length() + seg.length_m);
+}
+
+Locus& Locus::line_to(const Eigen::Vector2d& to) {
+  require_finite("line end x", to.x());
+  require_finite("line end y", to.y());
+  const Eigen::Vector2d from = end();
+  const double len = (to - from).norm();
+  if (len <= kSamePoint_m) return *this;
+  Segment seg;
+  seg.kind = SegmentKind::Line;
+  seg.start = from;
+  seg.end = to;
+  seg.length_m = len;
+  push(seg);
+  return *this;
+}
+
+Locus& Locus::arc(const Eigen::Vector2d& center, double sweep_rad) {
+  require_finite("arc centre x", center.x());
+  require_finite("arc centre y", center.y());
+  require_finite("arc sweep", sweep_rad);
+  if (sweep_rad == 0.0) throw InvalidInput("arc sweep must be non-zero");
+  if (std::abs(sweep_rad) > kTwoPi * (1.0 + 1e-12)) throw InvalidInput("arc sweep must be at most one full turn");
+  const Eigen::Vector2d from = end();
+  const double r = (from - center).norm();
+  if (r <= kSamePoint_m) throw InvalidInput("arc radius must be > 0: centre " + point_text(center) + " is the start point");
+  Segment seg;
+  seg.kind = SegmentKind::Arc;
+  seg.start = from;
+  seg.center = center;
+  seg.radius_m = r;
+  seg.start_angle_rad = std::atan2(from.y() - center.y(), from.x() - center.x());
+  seg.sweep_rad = sweep_rad;
+  seg.length_m = r * std::abs(sweep_rad);
+  const double a1 = seg.start_angle_rad + sweep_rad;
+  seg.end = center + r * Eigen::Vector2d(std::cos(a1), std::sin(a1));
+  if (std::abs(std::abs(sweep_rad) - kTwoPi) < 1e-12) seg.end = from;
+  push(seg);
+  return *this;
+}
+
+Locus& Locus::arc_to(const Eigen::Vector2d& to, const Eigen::Vector2d& center, bool ccw, double radius_tol_m) {
+  require_finite("arc end x", to.x());
+  require_finite("arc end y", to.y());
+  const Eigen::Vector2d from = end();
+  const double r0 = (from - center).norm();
+  const double r1 = (to - center).norm();
+  if (std::abs(r0 - r1) > radius_tol_m) {
+    std::ostringstream s;
+    s.precision(9);
+    s << "arc start and end radii disagree: " << r0 << " m from " << point_text(from) << " but " << r1
+      << " m to " << point_text(to) << " about centre " << point_text(center);
+    throw InvalidInput(s.str());
+  }
+  const double a0 = std::atan2(from.y() - center.y(), from.x() - center.x());
+  const double a1 = std::atan2(to.y() - center.y(), to.x() - center.x());
+  const bool full_turn = (to - from).norm() <= std::max(kSamePoint_m, radius_tol_m);
+  // Sweep in (0, 2 pi] in the chosen direction; start == end means a full circle, as in G-code.
+  double sweep = full_turn ? kTwoPi : std::fmod(ccw ? a1 - a0 : a0 - a1, kTwoPi);
+  if (sweep <= 0) sweep += kTwoPi;
+  if (!ccw) sweep = -sweep;
+  arc(center, sweep);
+  if (std::abs(std::abs(sweep) - kTwoPi) > 1e-12) {
+    // Land exactly on the requested end so consecutive moves stay continuous.
+    segments_.back().end = to;
+  }
+  return *this;
+}
+
+double Locus::segment_start(std::size_t i) const {
+  if (i == 0) return 0.0;
+  return cumulative_.at(i - 1);
+}
+
+std::size_t Locus::segment_at(double s) const {
+  if (segments_.empty()) throw InvalidInput("locus has no segments");
+  const auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), s);
+  const std::size_t i = static_cast<std::size_t>(it - cumulative_.begin());
+  return std::min(i, segments_.size() - 1);
+}
+
+Eigen::Vector2d Locus::position(double s) const {
+  const std::size_t i = segment_at(s);
+  const double u = std::clamp(s - segment_start(i), 0.0, segments_[i].length_m);
+  return segments_[i].position(u);
+}
+
+Eigen::Vector2d Locus::tangent(double s) const {
+  const std::size_t i = segment_at(s);
+  const double u = std::clamp(s - segment_start(i), 0.0, segments_[i].length_m);
+  return segments_[i].tangent(u);
+}
+
+double Locus::curvature(double s) const { return segments_[segment_at(s)].curvature(); }
+
+Eigen::MatrixX2d Locus::positions(const Eigen::VectorXd& s) const {
+  Eigen::MatrixX2d out(s.size(), 2);
+  for (Eigen::Index k = 0; k < s.size(); ++k) out.row(k) = position(s[k]).transpose();
+  return out;
+}
+
+std::vector<double> Locus::corners(double angle_tol_rad) const {
+  std::vector<double> out;
+  for (std::size_t i = 1; i < segments_.size(); ++i) {
+    const Eigen::Vector2d a = segments_[i - 1].tangent(segments_[i - 1].length_m);
+    const Eigen::Vector2d b = segments_[i].tangent(0.0);
+    const double angle = std::atan2(std::abs(cross(a, b)), a.dot(b));
+    if (angle > angle_tol_rad) out.push_back(cumulative_[i - 1]);
+  }
+  return out;
+}
+
+double Locus::distance_to(const Eigen::Vector2d& p) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Segment& seg : segments_) {
+    double d;
+    if (seg.kind == SegmentKind::Line) {
+      const Eigen::Vector2d v = seg.end - seg.start;
+      const double u = std::clamp((p - seg.start).dot(v) / v.squaredNorm(), 0.0, 1.0);
+      d = (p - (seg.start + u * v)).norm();
+    } else {
+      // Inside the swept angle the nearest point is radial; outside it is an end point.
+      const double a = std::atan2(p.y() - seg.center.y(), p.x() - seg.center.x());
+      double rel = (a - seg.start_angle_rad) * (seg.sweep_rad > 0 ? 1.0 : -1.0);
+      rel = std::fmod(rel, kTwoPi);
+      if (rel < 0) rel += kTwoPi;
+      if (rel <= std::abs(seg.sweep_rad)) {
+        d = std::abs((p - seg.center).norm() - seg.radius_m);
+      } else {
+        d = std::min((p - seg.start).norm(), (p - seg.end).norm());
+      }
+    }
+    best = std::min(best, d);
+  }
+  return segments_.empty() ? (p - start_).norm() : best;
+}
+
+void Locus::validate() const {
+  if (segments_.empty() || !(length() > 0.0)) throw InvalidInput("locus has zero length: it needs at least two distinct points");
+  if (!std::isfinite(length())) throw InvalidInput("locus length is not finite");
+}
+
+Locus make_s_locus(double radius_m) {
+  require_positive("S locus radius", radius_m);
+  const double r = radius_m;
+  // (4.3): lambda in [pi/4, 3pi/2] about (r, 3r), then [pi/2, -3pi/4] about (r, r).
+  Locus locus(Eigen::Vector2d(r + r * std::cos(kPi / 4), 3 * r + r * std::sin(kPi / 4)));
+  locus.arc(Eigen::Vector2d(r, 3 * r), 5 * kPi / 4);
+  locus.arc(Eigen::Vector2d(r, r), -5 * kPi / 4);
+  return locus;
+}
+
+Locus make_v_locus(double leg_m, double fillet_m, double angle_rad) {
+  require_positive("V leg length", leg_m);
+  require_finite("V fillet radius", fillet_m);
+  if (fillet_m < 0) throw InvalidInput("V fillet radius must be >= 0");
+  require_positive("V angle", angle_rad);
+  if (angle_rad >= kPi) throw InvalidInput("V angle must be below pi");
+  const double half = angle_rad / 2;
+  // The fillet's tangent points eat R / tan(angle/2) of each leg; the straight part stays leg_m.
+  const double full = leg_m + fillet_m / std::tan(half);
+  const Eigen::Vector2d left(-full * std::sin(half), full * std::cos(half));
+  const Eigen::Vector2d right(full * std::sin(half), full * std::cos(half));
+  return make_polyline({left, Eigen::Vector2d::Zero(), right}, fillet_m);
+}
+
+Locus make_polyline(const std::vector<Eigen::Vector2d>& points, double fillet_m) {
+  require_finite("fillet radius", fillet_m);
+  if (fillet_m < 0) throw InvalidInput("fillet radius must be >= 0, got " + std::to_string(fillet_m));
+  std::vector<Eigen::Vector2d> pts;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    require_finite("point x", points[i].x());
+    require_finite("point y", points[i].y());
+    if (pts.empty() || (points[i] - pts.back()).norm() > kSamePoint_m) pts.push_back(points[i]);
+  }
+  if (pts.size() < 2) throw InvalidInput("a polyline needs at least two distinct points, got " + std::to_string(pts.size()));
+  // Drop interior points that neither turn nor reverse the path.
+  std::vector<Eigen::Vector2d> kept{pts.front()};
+  for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
+    const Eigen::Vector2d d0 = (pts[i] - kept.back()).normalized();
+    const Eigen::Vector2d d1 = (pts[i + 1] - pts[i]).normalized();
+    if (std::abs(cross(d0, d1)) < 1e-12 && d0.dot(d1) > 0) continue;
+    kept.push_back(pts[i]);
+  }
+  kept.push_back(pts.back());
+  Locus locus(kept.front());
+  if (fillet_m == 0.0) {
+    for (std::size_t i = 1; i < kept.size(); ++i) locus.line_to(kept[i]);
+    return locus;
+  }
+  const std::size_t n = kept.size();
+  std::vector<double> tangent_len(n, 0.0), turn(n, 0.0);
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const Eigen::Vector2d d0 = (kept[i] - kept[i - 1]).normalized();
+    const Eigen::Vector2d d1 = (kept[i + 1] - kept[i]).normalized();
+    const double phi = std::atan2(cross(d0, d1), d0.dot(d1));  // signed turning angle
+    if (std::abs(std::abs(phi) - kPi) < 1e-9)
+      throw InvalidInput("fillet does not fit at point " + point_text(kept[i]) + ": the path reverses there");
+    turn[i] = phi;
+    tangent_len[i] = fillet_m * std::tan(std::abs(phi) / 2);
+  }
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double len = (kept[i + 1] - kept[i]).norm();
+    if (tangent_len[i] + tangent_len[i + 1] > len * (1.0 + 1e-12)) {
+      std::ostringstream s;
+      s.precision(9);
+      s << "fillet radius " << fillet_m << " m does not fit between " << point_text(kept[i]) << " and "
+        << point_text(kept[i + 1]) << ": it needs " << tangent_len[i] + tangent_len[i + 1] << " m of a " << len
+        << " m segment";
+      throw InvalidInput(s.str());
+    }
+  }
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const Eigen::Vector2d d0 = (kept[i] - kept[i - 1]).normalized();
+    const Eigen::Vector2d entry = kept[i] - d0 * tangent_len[i];
+    locus.line_to(entry);
+    const Eigen::Vector2d normal = turn[i] > 0 ? Eigen::Vector2d(-d0.y(), d0.x()) : Eigen::Vector2d(d0.y(), -d0.x());
+    locus.arc(entry + fillet_m * normal, turn[i]);
+  }
+  locus.line_to(kept.back());
+  return locus;
+}
+
+Locus make_circle(const Eigen::Vector2d& center, double radius_m, double start_angle_rad) {
+  require_positive("circle radius", radius_m);
+  require_finite("circle start angle", start_angle_rad);
+  Locus locus(center + radius_m * Eigen::Vector2d(std::cos(start_angle_rad), std::sin(start_angle_rad)));
+  locus.arc(center, kTwoPi);
+  return locus;
+}
+
+Locus make_rounded_rectangle(double width_m, double height_m, double corner_radius_m) {
+  require_positive("rectangle width", width_m);
+  require_positive("rectangle height", height_m);
+  require_finite("rectangle corner radius", corner_radius_m);
+  const double rc = corner_radius_m;
+  if (rc < 0 || 2 * rc > std::min(width_m, height_m))
+    throw InvalidInput("rectangle corner radius must be in [0, min(width, height)/2]");
+  const double w = width_m, h = height_m;
+  Locus locus(Eigen::Vector2d(w / 2, 0));
+  const auto corner = [&](const Eigen::Vector2d& line_end, const Eigen::Vector2d& center) {
+    locus.line_to(line_end);
+    if (rc > 0) locus.arc(center, kPi / 2);
+  };
+  corner({w - rc, 0}, {w - rc, rc});
+  corner({w, h - rc}, {w - rc, h - rc});
+  corner({rc, h}, {rc, h - rc});
+  corner({0, rc}, {rc, rc});
+  locus.line_to({w / 2, 0});
+  return locus;
+}
+
+}  // namespace servotraj

@@ -1,0 +1,146 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "servotraj/errors.hpp"
+#include "servotraj/locus.hpp"
+
+using namespace servotraj;
+using Eigen::Vector2d;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+TEST_CASE("S locus follows (4.3): start at lambda = pi/4 on arc 1, smooth junction, length 2.5 pi r") {
+  const double r = 0.01;
+  const Locus s = make_s_locus(r);
+  REQUIRE(s.segment_count() == 2);
+  CHECK(s.length() == doctest::Approx(2.5 * kPi * r).epsilon(1e-14));
+  CHECK((s.start() - Vector2d(r + r * std::cos(kPi / 4), 3 * r + r * std::sin(kPi / 4))).norm() < 1e-15);
+  // Arc 1 ends at lambda = 3 pi/2 about (r, 3r); arc 2 starts at lambda = pi/2 about (r, r): both (r, 2r).
+  CHECK((s.position(1.25 * kPi * r) - Vector2d(r, 2 * r)).norm() < 1e-15);
+  // End at lambda = -3 pi/4 about (r, r).
+  CHECK((s.end() - Vector2d(r + r * std::cos(-3 * kPi / 4), r + r * std::sin(-3 * kPi / 4))).norm() < 1e-15);
+  CHECK(s.corners().empty());
+  CHECK(s.curvature(0.001) == doctest::Approx(1 / r));
+  CHECK(s.curvature(0.07) == doctest::Approx(-1 / r));
+  // Tangent at the junction points along +x from both sides.
+  CHECK((s.tangent(1.25 * kPi * r - 1e-12) - Vector2d(1, 0)).norm() < 1e-9);
+  CHECK((s.tangent(1.25 * kPi * r + 1e-12) - Vector2d(1, 0)).norm() < 1e-9);
+}
+
+TEST_CASE("positions lie on their circles and the tangent is the derivative of position") {
+  const Locus s = make_s_locus(0.02);
+  for (double u = 0.0; u <= s.length(); u += s.length() / 97) {
+    const std::size_t i = s.segment_at(u);
+    const Segment& seg = s.segment(i);
+    CHECK((s.position(u) - seg.center).norm() == doctest::Approx(seg.radius_m).epsilon(1e-13));
+    const double h = 1e-7;
+    if (u > h && u + h < s.length()) {
+      const Vector2d fd = (s.position(u + h) - s.position(u - h)) / (2 * h);
+      CHECK((fd - s.tangent(u)).norm() < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("V locus: straight legs of 5 cm after a 0.5 cm fillet, pi/3 between the legs") {
+  const Locus v = make_v_locus(0.05, 0.005, kPi / 3);
+  REQUIRE(v.segment_count() == 3);
+  CHECK(v.segment(0).kind == SegmentKind::Line);
+  CHECK(v.segment(0).length_m == doctest::Approx(0.05).epsilon(1e-12));
+  CHECK(v.segment(2).length_m == doctest::Approx(0.05).epsilon(1e-12));
+  CHECK(v.segment(1).kind == SegmentKind::Arc);
+  CHECK(v.segment(1).radius_m == doctest::Approx(0.005).epsilon(1e-12));
+  // Turning angle pi - pi/3, counter-clockwise (down the left leg, then up the right).
+  CHECK(v.segment(1).sweep_rad == doctest::Approx(2 * kPi / 3).epsilon(1e-12));
+  CHECK(v.corners().empty());
+  // Symmetric about the y axis, starting top left.
+  CHECK(v.start().x() == doctest::Approx(-v.end().x()));
+  CHECK(v.start().y() == doctest::Approx(v.end().y()));
+  CHECK(v.start().x() < 0);
+  // Legs at +-30 degrees from vertical.
+  const Vector2d t = v.tangent(0.01);
+  CHECK(std::atan2(t.x(), -t.y()) == doctest::Approx(kPi / 6));
+}
+
+TEST_CASE("a sharp polyline keeps its corners as zero-speed points; collinear and repeated points merge") {
+  const Locus p = make_polyline({{0, 0}, {0, 0}, {1, 0}, {2, 0}, {2, 1}}, 0.0);
+  REQUIRE(p.segment_count() == 2);
+  CHECK(p.length() == doctest::Approx(3.0));
+  const auto c = p.corners();
+  REQUIRE(c.size() == 1);
+  CHECK(c[0] == doctest::Approx(2.0));
+}
+
+TEST_CASE("filleted polyline: tangent arcs, continuous tangents, shorter than the sharp one") {
+  const double R = 0.1;
+  const Locus p = make_polyline({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, R);
+  CHECK(p.corners().empty());
+  CHECK(p.segment_count() == 5);
+  // Each 90 degree fillet saves 2R - pi R / 2.
+  CHECK(p.length() == doctest::Approx(3.0 - 2 * (2 * R - kPi * R / 2)).epsilon(1e-12));
+  for (std::size_t i = 1; i < p.segment_count(); ++i) {
+    const Segment& a = p.segment(i - 1);
+    const Segment& b = p.segment(i);
+    CHECK((a.end - b.start).norm() < 1e-14);
+    CHECK((a.tangent(a.length_m) - b.tangent(0)).norm() < 1e-12);
+  }
+  // A right turn gives a clockwise arc.
+  const Locus q = make_polyline({{0, 0}, {1, 0}, {1, -1}}, R);
+  CHECK(q.segment(1).sweep_rad == doctest::Approx(-kPi / 2));
+}
+
+TEST_CASE("bad polylines are refused with a reason") {
+  CHECK_THROWS_AS(make_polyline({{0, 0}}, 0.0), InvalidInput);
+  CHECK_THROWS_AS(make_polyline({{1, 1}, {1, 1}}, 0.0), InvalidInput);
+  CHECK_THROWS_AS(make_polyline({{0, 0}, {1, 0}}, -0.1), InvalidInput);
+  CHECK_THROWS_AS(make_polyline({{0, 0}, {1, 0}, {0, 0}}, 0.1), InvalidInput);  // reversal
+  CHECK_THROWS_AS(make_polyline({{0, 0}, {std::nan(""), 0}}, 0.0), InvalidInput);
+  try {
+    make_polyline({{0, 0}, {0.05, 0}, {0.05, 0.05}}, 0.1);
+    FAIL("fillet should not fit");
+  } catch (const InvalidInput& e) {
+    CHECK(std::string(e.what()).find("does not fit") != std::string::npos);
+  }
+  // A reversal is fine when sharp: it is a zero-speed corner.
+  CHECK(make_polyline({{0, 0}, {1, 0}, {0.5, 0}}, 0.0).corners().size() == 1);
+}
+
+TEST_CASE("arc_to: direction, full circles and mismatched radii") {
+  Locus l(Vector2d(1, 0));
+  l.arc_to(Vector2d(0, 1), Vector2d(0, 0), true);
+  CHECK(l.segment(0).sweep_rad == doctest::Approx(kPi / 2));
+  Locus cw(Vector2d(1, 0));
+  cw.arc_to(Vector2d(0, 1), Vector2d(0, 0), false);
+  CHECK(cw.segment(0).sweep_rad == doctest::Approx(-3 * kPi / 2));
+  Locus full(Vector2d(1, 0));
+  full.arc_to(Vector2d(1, 0), Vector2d(0, 0), false);
+  CHECK(full.length() == doctest::Approx(2 * kPi));
+  CHECK((full.end() - Vector2d(1, 0)).norm() < 1e-15);
+  Locus bad(Vector2d(1, 0));
+  CHECK_THROWS_AS(bad.arc_to(Vector2d(0, 1.1), Vector2d(0, 0), true), InvalidInput);
+}
+
+TEST_CASE("distance_to measures the nearest point on lines and arcs") {
+  const Locus s = make_s_locus(0.01);
+  for (double u = 0; u <= s.length(); u += s.length() / 31) CHECK(s.distance_to(s.position(u)) < 1e-15);
+  // The first arc's centre is one radius from the path.
+  CHECK(s.distance_to(Vector2d(0.01, 0.03)) == doctest::Approx(0.01));
+  const Locus line = make_polyline({{0, 0}, {1, 0}}, 0.0);
+  CHECK(line.distance_to(Vector2d(0.5, 0.25)) == doctest::Approx(0.25));
+  CHECK(line.distance_to(Vector2d(2, 0)) == doctest::Approx(1.0));
+}
+
+TEST_CASE("circle and rounded rectangle") {
+  const Locus c = make_circle(Vector2d(0, 0), 0.02);
+  CHECK(c.length() == doctest::Approx(2 * kPi * 0.02));
+  CHECK((c.end() - c.start()).norm() < 1e-15);
+  const Locus r = make_rounded_rectangle(0.1, 0.05, 0.01);
+  CHECK(r.length() == doctest::Approx(2 * (0.1 + 0.05) - 8 * 0.01 + 2 * kPi * 0.01).epsilon(1e-12));
+  CHECK(r.corners().empty());
+  CHECK((r.end() - r.start()).norm() < 1e-15);
+  CHECK(make_rounded_rectangle(0.1, 0.05, 0.0).corners().size() == 4);
+  CHECK_THROWS_AS(make_rounded_rectangle(0.1, 0.05, 0.03), InvalidInput);
+  CHECK_THROWS_AS(make_circle(Vector2d(0, 0), 0.0), InvalidInput);
+}

@@ -1,0 +1,139 @@
+import math
+
+import numpy as np
+import pytest
+
+import servotraj
+from servotraj.errors import InputError
+from servotraj.loci import load_locus, read_csv_points, read_gcode
+
+
+def test_builtins():
+    s = load_locus("s")
+    assert s.length == pytest.approx(2.5 * math.pi * 0.01, rel=1e-14)
+    assert load_locus("S", radius_m=0.02).length == pytest.approx(2.5 * math.pi * 0.02)
+    v = load_locus("v")
+    assert [seg.kind for seg in v.segments] == [servotraj.SegmentKind.Line, servotraj.SegmentKind.Arc,
+                                               servotraj.SegmentKind.Line]
+    assert load_locus("circle").length == pytest.approx(2 * math.pi * 0.02)
+    pts = s.positions(np.linspace(0, s.length, 5))
+    assert pts.shape == (5, 2)
+
+
+def test_csv_polyline_with_header_comments_and_fillet(tmp_path):
+    f = tmp_path / "p.csv"
+    f.write_text("x,y\n0,0\n0.1, 0   # first corner next\n0.1;0.1\n\n0 0.1\n")
+    assert read_csv_points(f).tolist() == [[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]]
+    sharp = load_locus(str(f))
+    assert sharp.length == pytest.approx(0.3)
+    assert sharp.corners() == pytest.approx([0.1, 0.2])
+    round_ = load_locus(str(f), fillet_m=0.01)
+    assert round_.corners() == []
+    assert round_.length == pytest.approx(0.3 - 2 * (0.02 - math.pi * 0.01 / 2))
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("", "empty CSV file"),
+    ("x,y\n", "at least two points"),
+    ("0,0\n", "at least two points"),
+    ("0,0\n1,1,1\n", ":2: expected two numbers"),
+    ("0,0\nfoo,1\n", ":2: expected two numbers"),
+    ("0,0\nnan,1\n", ":2: coordinates must be finite"),
+    ("1,1\n1,1\n", "at least two distinct points"),
+])
+def test_bad_csv(tmp_path, text, fragment):
+    f = tmp_path / "bad.csv"
+    f.write_text(text)
+    with pytest.raises(InputError) as e:
+        load_locus(str(f))
+    assert fragment in str(e.value)
+    assert "bad.csv" in str(e.value)
+
+
+def test_binary_csv(tmp_path):
+    f = tmp_path / "bin.csv"
+    f.write_bytes(b"\x00\x01\x02garbage\xff")
+    with pytest.raises(InputError, match="binary"):
+        load_locus(str(f))
+
+
+def test_fillet_that_does_not_fit(tmp_path):
+    f = tmp_path / "p.csv"
+    f.write_text("0,0\n0.01,0\n0.01,0.01\n")
+    with pytest.raises(InputError, match="does not fit"):
+        load_locus(str(f), fillet_m=0.05)
+
+
+REAL_GCODE = """%
+(contour: a 20 x 10 mm slot, from a CAM post)
+O1000
+N10 G21 G90 G17 G94
+N20 T1 M6
+N30 S12000 M3
+N40 G0 Z5.
+N50 G0 X0 Y0 ; rapid to start
+N60 G1 Z-1. F200
+N70 G1 X20. F600
+N80 G3 X20. Y10. I0 J5.
+N90 G1 X0
+N100 G2 X0 Y0 R5 (clockwise? no: short arc right of chord)
+N110 G0 Z5.
+N120 G0 X50 Y50
+N130 G1 X60 Y60 (second contour, ignored)
+N140 M5 M9
+N150 M30
+%
+"""
+
+
+def test_real_gcode_first_contour(tmp_path):
+    f = tmp_path / "slot.nc"
+    f.write_text(REAL_GCODE)
+    loc = load_locus(str(f))
+    kinds = [seg.kind.name for seg in loc.segments]
+    assert kinds == ["Line", "Arc", "Line", "Arc"]
+    assert loc.start.tolist() == [0.0, 0.0]
+    # Two 20 mm lines, a CCW half circle of 5 mm radius, and a short R5 arc of a 10 mm chord (a half circle).
+    assert loc.length == pytest.approx(0.04 + 2 * math.pi * 0.005, rel=1e-9)
+    assert loc.segments[1].sweep_rad == pytest.approx(math.pi)
+    assert loc.segments[3].sweep_rad == pytest.approx(-math.pi)
+    assert np.allclose(loc.end, [0, 0], atol=1e-12)
+
+
+def test_gcode_units_incremental_and_full_circle(tmp_path):
+    f = tmp_path / "c.ngc"
+    f.write_text("G20 G91\nG1 X1\nG2 X0 Y0 I0 J-1\n")
+    loc = read_gcode(f)
+    assert loc.segments[0].length_m == pytest.approx(0.0254)
+    assert loc.segments[1].sweep_rad == pytest.approx(-2 * math.pi)
+    assert loc.segments[1].radius_m == pytest.approx(0.0254)
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("G1 X1\nG5 X2 Y2 I1 J1 P1 Q1\n", ":2: G5 (spline motion)"),
+    ("G18\nG1 X1\n", ":1: G18 selects another plane"),
+    ("G1 X1\nG81 X2 Y2 Z-1 R1\n", ":2: G81 (canned cycle)"),
+    ("G1 X1\nG3 X2 Y0 I0.3 J0\n", ":2: arc start and end radii disagree"),
+    ("G1 X1\nG2 X3 Y0 R0.5\n", ":2: arc radius R0.5 is shorter than half the chord"),
+    ("X1 Y1\n", ":1: coordinates without a motion mode"),
+    ("G0 X1\nG0 Y1\n", "no XY contour"),
+    ("G1 X1 @@\n", ":1: cannot read"),
+    ("G1 X1 X2\n", ":1: word X given twice"),
+    ("G1 X1\nG53 X0\n", ":2: unsupported G-code G53"),
+    ("", "empty G-code file"),
+])
+def test_bad_gcode_names_the_line(tmp_path, text, fragment):
+    f = tmp_path / "bad.gcode"
+    f.write_text(text)
+    with pytest.raises(InputError) as e:
+        load_locus(str(f))
+    assert fragment in str(e.value)
+
+
+def test_unknown_locus_and_suffix():
+    with pytest.raises(InputError, match="unknown locus 'w'"):
+        load_locus("w")
+    with pytest.raises(InputError, match="unknown locus"):
+        load_locus("path.txt")
+    with pytest.raises(InputError, match="cannot read"):
+        load_locus("/nonexistent/p.csv")
