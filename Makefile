@@ -11,7 +11,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE := $(VENV)/bin/cmake
 PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
 
-.PHONY: all deps venv install demo test ctest pytest bench sanitize clean
+.PHONY: all deps venv install demo test ctest pytest bench sanitize fuzz clean
 
 all: install
 
@@ -57,6 +57,14 @@ sanitize: venv
 	  -DSERVOTRAJ_TESTS=ON -DSERVOTRAJ_PYTHON=OFF -DSERVOTRAJ_SANITIZE=ON
 	$(CMAKE) --build build/asan -j $(JOBS)
 	cd build/asan && $(abspath $(VENV))/bin/ctest --output-on-failure -j $(JOBS)
+
+# Coverage-guided fuzzing of the locus readers; CI runs it briefly, `make fuzz FUZZ_SECONDS=3600` locally.
+FUZZ_SECONDS ?= 30
+fuzz: install
+	$(PY) -m pip install -q --disable-pip-version-check atheris
+	@rm -rf build/fuzz-corpus && mkdir -p build/fuzz-corpus && cp tests/fuzz/corpus/* build/fuzz-corpus/
+	set -o pipefail; $(PY) tests/fuzz/fuzz_loci.py build/fuzz-corpus tests/fuzz/corpus -max_total_time=$(FUZZ_SECONDS) \
+	  -rss_limit_mb=2048 -print_final_stats=1 2>&1 | grep -vE '^#[0-9]+' | tail -n 12
 
 bench: install ctest
 	$(PY) bench/run.py --out $(OUT)/bench
