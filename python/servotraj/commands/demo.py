@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 from pathlib import Path
 from typing import Callable, List, Tuple
 
@@ -12,18 +13,37 @@ CASES: Tuple[Tuple[str, str], ...] = (
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``demo`` subcommand to ``sub``."""
     p = sub.add_parser("demo", help="run every planner on its defaults and write the report",
-                       description="Run every planner on built-in defaults into DIR/<case>/.")
+                       description="Run every planner on built-in defaults into DIR/<case>/, then write the "
+                                   "report DIR/report/report.html.")
     p.add_argument("--out", default="out/demo", metavar="DIR", help="output folder (default out/demo)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--json", action="store_true", help="print the case folders and the report's path as JSON")
+    p.add_argument("--no-report", dest="report", action="store_false", help="run the cases only, no report")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run every case, then write the report from the case folders."""
     out = Path(args.out)
+    quiet = args.quiet or args.json
+    cases = {}
     for name, module in CASES:
-        if not args.quiet:
+        if not quiet:
             print(f"== demo: {name} -> {out / name}")
         demo: Callable[[Path, bool], None] = importlib.import_module(module).demo
-        demo(out / name, args.quiet)
+        demo(out / name, quiet)
+        cases[name] = str(out / name)
+    page = None
+    if args.report:
+        from ..report import write_report
+
+        if not quiet:
+            print(f"== demo: report -> {out / 'report'}")
+        page = write_report(out, out / "report", quiet=quiet).page
+        if not quiet:
+            print(f"open the report: file://{Path(page).resolve()}")
+    if args.json:
+        print(json.dumps({"cases": cases, "report": None if page is None else str(page)}, indent=2))
     return 0
