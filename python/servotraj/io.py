@@ -11,6 +11,7 @@ import math
 import os
 import shutil
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence
 
@@ -54,10 +55,22 @@ def write_csv(path: Path | str, header: Sequence[str], columns: Sequence[Any], p
 
 
 def read_csv(path: Path | str) -> dict:
-    """Read a CSV written by :func:`write_csv` into a dict of column name -> numpy array."""
+    """Read a CSV written by :func:`write_csv` into a dict of column name -> numpy array.
+
+    Raises ValueError for an empty file, a missing header, no data rows or ragged rows.
+    """
     with open(path, encoding="utf-8") as f:
         header = f.readline().strip().split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        rows = [line for line in f if line.strip()]
+    if not header or not all(name.strip() for name in header):
+        raise ValueError("no header line")
+    if not rows:
+        raise ValueError("no data rows")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        data = np.loadtxt(rows, delimiter=",", ndmin=2)
+    if data.shape[1] != len(header):
+        raise ValueError(f"{len(header)} header names for {data.shape[1]} columns")
     return {name: data[:, i] for i, name in enumerate(header)}
 
 

@@ -67,6 +67,8 @@ class Report:
 
 def verify_plan(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Report:
     """Check a plan given as its trajectory columns and its summary (with ``planner`` and ``limits``)."""
+    if not isinstance(summary, Mapping):
+        raise InputError("summary.json: expected a JSON object")
     planner = summary.get("planner")
     if planner not in PLANNERS:
         raise InputError(f"summary.json: planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
@@ -87,6 +89,6 @@ def verify_dir(path: Path | str) -> Report:
         raise InputError(f"{summary_path}: not valid JSON: {e}") from None
     try:
         columns: Dict[str, np.ndarray] = read_csv(traj_path)
-    except (ValueError, UnicodeDecodeError) as e:
+    except (ValueError, UnicodeDecodeError, UserWarning) as e:
         raise InputError(f"{traj_path}: not a servotraj trajectory: {e}") from None
     return verify_plan(columns, summary)
