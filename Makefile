@@ -5,13 +5,13 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 JOBS ?= 2
-APT_PKGS ?= g++ make libeigen3-dev liborocos-kdl-dev doctest-dev python3-venv python3-dev
-PIP_PKGS := scikit-build-core pybind11 numpy matplotlib pytest hypothesis cmake ninja
+APT_PKGS ?= g++ make libeigen3-dev liborocos-kdl-dev doctest-dev python3-venv python3-dev chromium
+PIP_PKGS := scikit-build-core pybind11 numpy matplotlib tqdm pytest hypothesis cmake ninja
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE := $(VENV)/bin/cmake
 PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
 
-.PHONY: all deps venv install demo test ctest pytest bench sanitize fuzz clean
+.PHONY: all deps venv install demo test ctest pytest bench sanitize fuzz clean readme report-check
 
 all: install
 
@@ -37,6 +37,15 @@ install: venv
 
 demo: install
 	$(VENV)/bin/servotraj demo --out $(OUT)/demo
+
+# Regenerate the reference sections of README.md from the parsers and config schemas.
+readme: install
+	$(PY) -m servotraj.docs README.md
+
+# The demo's report, rendered in headless Chromium: every image must load.
+report-check: install
+	$(VENV)/bin/servotraj report --from $(OUT)/demo --out $(OUT)/demo/report --quiet
+	$(PY) -m servotraj.browser_check $(OUT)/demo/report/report.html
 
 build/cpp/CMakeCache.txt: CMakeLists.txt | venv
 	$(CMAKE) -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release \

@@ -425,7 +425,7 @@ nav{background:#fff;border-bottom:1px solid #dde1e7;padding:8px 36px;position:st
 nav a{margin-right:18px;color:#1d5fbf;text-decoration:none} nav a:hover{text-decoration:underline}
 main{max-width:1180px;margin:0 auto;padding:10px 36px 60px}
 h2{border-bottom:2px solid #1d2b45;padding-bottom:4px;margin-top:38px} h3{margin-top:26px}
-table{border-collapse:collapse;margin:10px 0 6px;background:#fff;font-size:14px;min-width:60%}
+table{border-collapse:collapse;margin:10px 0 6px;background:#fff;font-size:14px;min-width:60%;max-width:100%}
 th,td{border:1px solid #d5dae2;padding:5px 9px;text-align:left;vertical-align:top}
 th{background:#eef1f5} td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 tr.sub td{background:#fafbfc;color:#555}
@@ -461,7 +461,8 @@ def _table(head: Sequence[str], rows: Iterable[Sequence[Any]], numeric_from: int
         for i, c in enumerate(row):
             raw = isinstance(c, _Raw)
             text = str(c) if raw else _e(c)
-            cells.append(f"<td class=\"num\">{text}</td>" if i >= numeric_from else f"<td>{text}</td>")
+            numeric = i >= numeric_from and not raw and _NUMERIC.match(str(c))
+            cells.append(f"<td class=\"num\">{text}</td>" if numeric else f"<td>{text}</td>")
         out.append(f"<tr{cls}>" + "".join(cells) + "</tr>")
     out.append("</tbody></table>")
     return "\n".join(out)
@@ -469,6 +470,9 @@ def _table(head: Sequence[str], rows: Iterable[Sequence[Any]], numeric_from: int
 
 class _Raw(str):
     """HTML that is already safe."""
+
+
+_NUMERIC = re.compile(r"^[-+(]?[0-9.]")
 
 
 def _status(plan: Optional[Plan]) -> _Raw:
@@ -479,7 +483,7 @@ def _status(plan: Optional[Plan]) -> _Raw:
     if plan.verified is False:
         return _Raw(f'<span class="bad">VIOLATES ITS LIMITS ({len(plan.checks) - sum(c.ok for c in plan.checks)}'
                     f' of {len(plan.checks)} checks fail)</span>')
-    return _Raw(f'<span class="na">not verified</span> <span class="file">{_e(plan.verify_error)}</span>')
+    return _Raw(f'<span class="na" title="{_e(plan.verify_error)}">not verified</span>')
 
 
 def _missing(data: ReportData, planner: str, what: str) -> str:
@@ -717,7 +721,7 @@ def _table_4_3(data: ReportData) -> str:
         any_plan = any_plan or plan is not None
         ours = _num(plan.get("duration_s")) if plan else None
         lit = _num(literal.get("duration_s")) if literal else None
-        rows.append([r.label, fmt(r.value, "s"), fmt(limit, "s"),
+        rows.append([r.label, f"{r.printed} s", fmt(limit, "s"),
                      f"{r.value / limit:.4f}" if limit else "-",
                      fmt(ours, "s"), f"{ours / limit:.4f}" if (ours and limit) else "-",
                      fmt(lit, "s"), f"{lit / limit:.4f}" if (lit and limit) else "-",
@@ -898,6 +902,8 @@ def _section_verification(data: ReportData) -> str:
         out.append('<div class="notice">No plans found.</div>')
     for p in plans:
         out.append(f"<h3>{_e(p.planner)}: <code>{_e(p.path)}</code> {_status(p)}</h3>")
+        if p.verify_error:
+            out.append(f'<p class="cite">Verification could not run: {_e(p.verify_error)}</p>')
         if p.checks:
             out.append(_table(["Check", "Measured", "Bound", "Holds"],
                               [[c.name, f"{c.value:.6g}", f"{c.bound:.6g}",

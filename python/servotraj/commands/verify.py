@@ -8,6 +8,7 @@ from ..verify import verify_dir
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``verify`` subcommand to ``sub``."""
     p = sub.add_parser("verify", help="re-check a written plan against its recorded limits",
                        description="Re-check DIR/trajectory.csv against the limits in DIR/summary.json, "
                                    "with code independent of the planners. Exit 0 verified, 1 violated.")
@@ -18,6 +19,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Re-check the plan in ``args.dir``; exit 0 when every check holds, 1 otherwise."""
     report = verify_dir(args.dir)
     if args.json:
         print(json.dumps({"planner": report.planner, "ok": report.ok,

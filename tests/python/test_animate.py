@@ -1,0 +1,91 @@
+"""GIF animations of coop and mintime plans."""
+import json
+
+import numpy as np
+import pytest
+from PIL import Image, ImageChops
+
+import synthetic_plans as sp
+from servotraj.animate import animate_dir, arm_elbows, frame_indices
+from servotraj.errors import InputError
+
+
+def test_frame_indices_span_the_plan_evenly():
+    t = np.linspace(0.0, 2.0, 1001)
+    idx = frame_indices(t, fps=20, max_frames=120)
+    assert idx[0] == 0 and idx[-1] == 1000
+    assert len(idx) == 41  # 2 s at 20 fps, plus the last sample
+    assert len(frame_indices(t, fps=20, max_frames=10)) == 10
+    assert len(frame_indices(np.linspace(0, 0.1, 500), fps=20, max_frames=120)) == 40  # short: slowed down
+    assert len(frame_indices(np.linspace(0, 1, 5), fps=20, max_frames=120)) == 5  # never more than samples
+    with pytest.raises(InputError):
+        frame_indices(np.array([]), 20, 120)
+
+
+def test_arm_elbows_close_the_two_links():
+    rng = np.random.default_rng(1)
+    base, links = (0.5, 0.1), (0.25, 0.215)
+    for mirrored in (False, True):
+        a, b = rng.uniform(0.2, 1.0, 50), rng.uniform(0.3, 1.5, 50)
+        sx = -1.0 if mirrored else 1.0
+        ex = base[0] + sx * (links[0] * np.sin(a) + links[1] * np.sin(a + b))
+        ey = base[1] + links[0] * np.cos(a) + links[1] * np.cos(a + b)
+        elbow = arm_elbows(base, links, mirrored, a, ex, ey)
+        # (3.12): the elbow is at l2 (sin a, cos a) from the base, x mirrored for robot B.
+        np.testing.assert_allclose(elbow[:, 0], base[0] + sx * links[0] * np.sin(a), atol=1e-12)
+        np.testing.assert_allclose(elbow[:, 1], base[1] + links[0] * np.cos(a), atol=1e-12)
+        np.testing.assert_allclose(np.hypot(ex - elbow[:, 0], ey - elbow[:, 1]), links[1], atol=1e-12)
+
+
+def _frames(path):
+    with Image.open(path) as im:
+        frames = []
+        for i in range(im.n_frames):
+            im.seek(i)
+            frames.append(im.convert("RGB"))
+        return frames
+
+
+@pytest.mark.parametrize("kind", ["coop", "mintime"])
+def test_animation_is_a_gif_whose_frames_move(tmp_path, kind):
+    plan = sp.coop(tmp_path / "plan") if kind == "coop" else sp.mintime(tmp_path / "plan")
+    gif = animate_dir(plan, max_frames=6, fps=10)
+    assert gif == plan / "animation.gif"
+    frames = _frames(gif)
+    assert len(frames) == 6
+    assert frames[0].size == (720, 336)
+    # Every frame differs from the one before: the machines move and the path grows.
+    for a, b in zip(frames, frames[1:]):
+        assert ImageChops.difference(a, b).getbbox() is not None
+
+
+def test_animate_cli(tmp_path, cli):
+    plan = sp.mintime(tmp_path / "s2")
+    r = cli("animate", plan, "--out", tmp_path / "x.gif", "--max-frames", "5", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["frames"] == 5 and out["fps"] == 20 and out["gif"].endswith("x.gif")
+    r = cli("animate", plan, "--out", tmp_path / "y.gif", "--max-frames", "3", "--quiet")
+    assert r.returncode == 0 and r.stdout == "" and r.stderr == ""
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--fps", "0"], "--fps"),
+    (["--fps", "abc"], "--fps"),
+    (["--max-frames", "1"], "--max-frames"),
+    (["--out", "x.png"], ".gif"),
+])
+def test_animate_bad_flags(tmp_path, cli, args, needle):
+    plan = sp.mintime(tmp_path / "s2")
+    r = cli("animate", plan, *args, cwd=tmp_path)
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1 and needle in r.stderr and "Traceback" not in r.stderr
+
+
+def test_animate_refuses_other_folders(tmp_path, cli):
+    belt = sp.belt(tmp_path / "belt")
+    r = cli("animate", belt)
+    assert r.returncode == 2 and "cannot be animated" in r.stderr
+    r = cli("animate", tmp_path / "nothing")
+    assert r.returncode == 2 and "not found" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

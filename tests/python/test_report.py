@@ -1,0 +1,140 @@
+"""The HTML report: thesis tables beside servotraj's figures, robust to missing planners, loads in a browser."""
+import re
+from pathlib import Path
+
+import pytest
+
+import synthetic_plans as sp
+from servotraj import thesis_tables as tt
+from servotraj.browser_check import check_references, find_chromium, render
+from servotraj.report import (FIGURES, belt_limit_s, collect, find_key, match_figures, render_html,
+                              write_report)
+
+
+def test_thesis_tables_transcribed_with_their_numbers():
+    assert set(tt.TABLES) == {"2.1", "3.1", "3.2", "4.1", "4.2", "4.3"}
+    assert tt.TABLE_2_1.row("KL").value == pytest.approx(51.3)  # 0.0513 kN/rad
+    assert tt.TABLE_2_1.row("amax").value == 4314.0
+    assert tt.TABLE_3_1.row("joint_accel_limit").value == 0.3
+    assert tt.TABLE_3_1.row("links_b_l3").value == 0.215
+    # Table 3.2's improvements are the differences of its own columns.
+    t = tt.TABLE_3_2
+    assert t.row("mono_duration_s").value - t.row("duration_s").value == pytest.approx(t.row("duration_gain").value)
+    assert t.row("mono_max_err_x_m").value - t.row("max_err_x_m").value == pytest.approx(t.row("err_x_gain").value)
+    assert t.row("mono_max_err_y_m").value - t.row("max_err_y_m").value == pytest.approx(t.row("err_y_gain").value)
+    assert tt.TABLE_4_3.row("s2").value == 0.584 and tt.TABLE_4_3.row("v1").value == 1.226
+    assert tt.limit_for("s", 2, 1.0) == 0.60385 and tt.limit_for("v", 1, 0.5) == 1.2106
+    assert tt.limit_for("s", 2, 3.0) is None
+    # The thesis's S figures are below the physical limit (THESIS-NOTES.md): about 3%.
+    assert tt.TABLE_4_3.row("s1").value / tt.limit_for("s", 1, 1.0) == pytest.approx(0.9696, abs=1e-4)
+
+
+def test_thesis_table_lines_point_at_the_captions(repo):
+    text = Path("/work/shared/000_1cc2eeb06d912920.txt")
+    if not text.is_file():
+        pytest.skip("the thesis text is not on this machine")
+    lines = text.read_text(encoding="utf-8", errors="replace").splitlines()
+    for table in tt.TABLES.values():
+        assert f"Table {table.number}:" in lines[table.line - 1], table.number
+
+
+def test_belt_limit_closed_form():
+    # Table 2.1 limits: vmax^2/amax = 0.13352 rad separates triangle and trapezoid.
+    assert belt_limit_s(0.1, 24.0, 4314.0) == pytest.approx(2 * (0.1 / 4314.0) ** 0.5)
+    assert belt_limit_s(1.0, 24.0, 4314.0) == pytest.approx(1.0 / 24.0 + 24.0 / 4314.0)
+    assert belt_limit_s(-1.0, 24.0, 4314.0) == belt_limit_s(1.0, 24.0, 4314.0)
+
+
+def test_find_key_is_breadth_first():
+    assert find_key({"a": {"x": 1}, "x": 2}, ("x",)) == 2
+    assert find_key({"a": {"b": {"x": 3}}}, ("y", "x")) == 3
+    assert find_key({"a": 1}, ("x",), default="none") == "none"
+
+
+def test_report_holds_every_table_and_figure(tmp_path):
+    demo = sp.demo_dir(tmp_path / "demo")
+    data = write_report(demo, tmp_path / "report", animations=False)
+    page = data.page.read_text(encoding="utf-8")
+    for number in tt.TABLES:
+        assert f"Table {number}:" in page
+    for printed in ("0.0513 [kN/rad]", "2.38 [s]", "6.1 [mm]", "0.828", "0.880", "3.5 [rad/s]"):
+        assert printed in page
+    # servotraj's side of Table 3.2, from the synthetic coop summary: 3 s against 2 s is 33.3%.
+    assert "1 s (33.3%)" in page
+    # Gaps: the synthetic S two-robot plan records optimality_gap 0.01.
+    assert "+1.00%" in page
+    matched, leftover = match_figures(data)
+    numbers = {spec.number for spec, _, _ in matched}
+    assert {"2.10", "2.11", "2.12", "3.9", "3.13", "3.15", "4.7", "4.8", "4.9", "4.10"} <= numbers
+    for spec, _, _ in matched:
+        assert f"Fig. {spec.number}: {spec.title}" in page
+    assert leftover == []
+    assert check_references(data.page) == []
+    # Self-contained: the images are data URIs, as many as there are plots.
+    n_png = sum(len(p.images) for ps in data.plans.values() for p in ps)
+    assert len(re.findall(r'<img src="data:image/png;base64,', page)) == n_png == 10
+
+
+def test_missing_planners_are_reported_not_fatal(tmp_path, cli):
+    demo = sp.demo_dir(tmp_path / "demo", with_coop=False, with_mintime=False)
+    r = cli("report", "--from", demo, "--out", tmp_path / "rep", "--no-animations")
+    assert r.returncode == 0, r.stderr
+    assert "no plan found for: coop, mintime" in r.stdout
+    page = (tmp_path / "rep" / "report.html").read_text(encoding="utf-8")
+    assert "No two-arm (coop) plan was found" in page
+    assert "No Cartesian (mintime) plan was found" in page
+    assert "Table 3.2:" in page  # the thesis's side is still shown
+
+
+def test_report_of_an_empty_folder_and_of_no_folder(tmp_path, cli):
+    (tmp_path / "empty").mkdir()
+    r = cli("report", "--from", tmp_path / "empty", "--out", tmp_path / "rep", "--json")
+    assert r.returncode == 0, r.stderr
+    import json
+
+    out = json.loads(r.stdout)
+    assert out["missing"] == ["belt", "coop", "mintime"] and out["report"].endswith("report.html")
+    r = cli("report", "--from", tmp_path / "nowhere", "--out", tmp_path / "rep2")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "--from" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "rep2").exists()
+
+
+def test_check_references_finds_missing_and_corrupt_images(tmp_path):
+    page = tmp_path / "p.html"
+    page.write_text('<html><body><img src="gone.png"><img src="data:image/png;base64,R0lGODlh">'
+                    '<img src="data:image/png;base64,!!"></body></html>')
+    problems = check_references(page)
+    assert any("gone.png does not exist" in p for p in problems)
+    assert any("does not start like a image/png" in p for p in problems)
+    assert any("not valid base64" in p for p in problems)
+
+
+needs_chromium = pytest.mark.skipif(find_chromium() is None, reason="chromium is not installed (make deps installs it)")
+
+
+@needs_chromium
+def test_report_loads_in_headless_chromium_with_every_image(tmp_path):
+    demo = sp.demo_dir(tmp_path / "demo")
+    data = write_report(demo, tmp_path / "report", animations=True, max_frames=4)
+    page = data.page.read_text(encoding="utf-8")
+    n_img = page.count("<img ")
+    assert n_img == 13  # 10 plots and 3 animations (coop, S and V with two robots)
+    seen = render(data.page, screenshot=tmp_path / "shot.png")
+    assert seen.images == n_img
+    assert seen.broken == []
+    assert all(w > 0 and h > 0 for w, h in seen.sizes)
+    assert seen.title == "servotraj report"
+    assert (tmp_path / "shot.png").stat().st_size > 10000
+
+
+@needs_chromium
+def test_browser_probe_sees_a_broken_image(tmp_path):
+    good = tmp_path / "ok.png"
+    sp._png(good, "ok")
+    page = tmp_path / "p.html"
+    page.write_text('<html><head><title>t</title></head><body><img alt="fine" src="ok.png">'
+                    '<img alt="missing" src="missing.png"></body></html>')
+    seen = render(page)
+    assert seen.images == 2
+    assert seen.broken == ["missing"]
