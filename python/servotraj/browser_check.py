@@ -143,7 +143,7 @@ def render(page: Path | str, screenshot: Optional[Path | str] = None, timeout_s:
         common = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                   "--no-first-run", "--hide-scrollbars", f"--user-data-dir={profile}",
                   "--virtual-time-budget=15000"]
-        r = subprocess.run(common + ["--dump-dom", probe.as_uri()], capture_output=True, text=True,
+        r = subprocess.run(common + [f"--window-size={width_px},900", "--dump-dom", probe.as_uri()], capture_output=True, text=True,
                            timeout=timeout_s)
         m = re.search(rf'<pre id="{_PROBE_ID}">(.*?)</pre>', r.stdout, re.S)
         if r.returncode != 0 or not m:

@@ -175,12 +175,22 @@ def collect(source: Path | str, verify: bool = True) -> ReportData:
 class FigureSpec:
     """A thesis figure that a servotraj plot reproduces, and what the reader should look at."""
 
-    number: str  #: thesis figure number, e.g. "2.10"
+    number: str  #: thesis figure number, e.g. "2.10", or several: "3.9, 3.10"
     planner: str  #: which planner's folder holds the plot
     case: str  #: for mintime, "<locus><robots>" (e.g. "s2"); "" otherwise
     keywords: Tuple[str, ...]  #: a plot whose file name contains one of these (or the number) matches
     title: str  #: the thesis's caption
     look_at: str  #: the caption servotraj adds: what to look at
+
+    @property
+    def numbers(self) -> Tuple[str, ...]:
+        """Each thesis figure number this plot stands for."""
+        return tuple(n.strip() for n in self.number.split(","))
+
+    @property
+    def chapter(self) -> str:
+        """The thesis chapter, "2", "3" or "4"."""
+        return self.numbers[0].split(".")[0]
 
 
 #: The thesis figures servotraj reproduces, in the thesis's order.
@@ -196,18 +206,23 @@ FIGURES: Tuple[FigureSpec, ...] = (
     FigureSpec("2.12", "belt", "", ("tracking", "load"), "Simulation results of load tracking",
                "Load angle against the reference over the whole move. Look at the lag: compensated, the "
                "load follows H(s) = 130^4/(s+130)^4 applied to the reference, a few ms behind it."),
+    FigureSpec("3.9, 3.10", "coop", "", ("joints",), "Coarse level input trajectory prior to interpolation; fine "
+               "level input trajectory after interpolation",
+               "Joint angles of both arms at segment level (T = 0.1 s, the knots the state-tree search chose) and "
+               "after the quartic interpolation (3.17-3.25) at Ts = 2 ms. Look at the sharing: both arms move, "
+               "with similar peak joint speeds (objective 3.8), and every joint starts and ends at rest."),
     FigureSpec("3.9", "coop", "", ("coarse", "knot"), "Coarse level input trajectory prior to interpolation",
                "Joint trajectories of both arms at segment level (T = 0.1 s), as the state-tree search chose "
                "them. Look at the sharing: both arms move, with similar peak joint speeds (objective 3.8)."),
     FigureSpec("3.10", "coop", "", ("fine", "input"), "Fine level input trajectory after interpolation",
                "The same after the quartic interpolation (3.17-3.25) at Ts = 2 ms. Look at the joint "
                "accelerations: they stay within 3f, the bound the quartic guarantees."),
-    FigureSpec("3.12", "coop", "", ("servo", "simulat", "output"), "Simulation results with two robot output "
+    FigureSpec("3.12", "coop", "", ("accel", "servo", "simulat", "output"), "Simulation results with two robot output "
                "trajectories",
                "Both arms' joints through the second-order servo model (3.9), which saturates at the "
                "joint-acceleration limit. Look at whether the accelerations reach the limit: the "
                "cooperative input stays inside it, so the servos follow it."),
-    FigureSpec("3.13", "coop", "", ("cooperative", "objective", "relative"), "Objective and cooperative "
+    FigureSpec("3.13", "coop", "", ("locus", "cooperative", "objective", "relative"), "Objective and cooperative "
                "trajectories of simulation and experiment",
                "Relative position of the two end effectors against time and in the work space, simulated, "
                "with the objective S. Look at how closely the simulated relative path lies on the objective."),
@@ -269,13 +284,16 @@ def match_figures(data: ReportData) -> Tuple[List[Tuple[FigureSpec, Plan, Path]]
     Returns (matched figures in thesis order, plots left over). Every plot is shown once.
     """
     used: set = set()
+    covered: set = set()
     matched: List[Tuple[FigureSpec, Plan, Path]] = []
     for spec in FIGURES:
+        if set(spec.numbers) <= covered:
+            continue
         candidates = _plans_for(data, spec)
         hit = None
         for plan in candidates:  # the figure number wins over keywords
             for img in plan.images:
-                if img not in used and _figure_number_re(spec.number).search(img.stem.lower()):
+                if img not in used and any(_figure_number_re(n).search(img.stem.lower()) for n in spec.numbers):
                     hit = (plan, img)
                     break
             if hit:
@@ -292,6 +310,7 @@ def match_figures(data: ReportData) -> Tuple[List[Tuple[FigureSpec, Plan, Path]]
                     break
         if hit:
             used.add(hit[1])
+            covered.update(spec.numbers)
             matched.append((spec, hit[0], hit[1]))
     leftover = [(p, img) for plans in data.plans.values() for p in plans for img in p.images if img not in used]
     return matched, leftover
@@ -558,6 +577,8 @@ def _table_3_1(data: ReportData) -> str:
     plan = data.first("coop")
     out = [f"<h3>Table {t.number}: {_e(t.title)}</h3>", _cite(t)]
     radius = _num(plan.get("radius", "radius_m")) if plan else None
+    if plan is not None and radius is None and str(plan.get("locus", default="")).lower() == "s":
+        radius = _num(_locus_geometry("s").get("radius"))  # the built-in S, measured
     ra, rb = _coop_robot(plan, "a"), _coop_robot(plan, "b")
     vmax = _num(plan.get("vmax", "vmax_m_s")) if plan else None
     amax = _num(plan.get("amax", "amax_m_s2")) if plan else None
@@ -631,11 +652,11 @@ def _table_3_2(data: ReportData) -> str:
     out.append(_table(["Criterion", "Thesis: mono-robot", "Thesis: cooperative", "Thesis: improvement",
                        "servotraj: one arm", "servotraj: two arms", "servotraj: improvement"], rows))
     if plan is not None:
-        rule = plan.get("mono_rule", "baseline_rule", "acceleration_rule")
+        rule = plan.get("mono_duration_rule", "mono_rule")
         extra = []
         if rule:
             extra.append(f"Single-arm rule: {_e(rule)}.")
-        alt = plan.get("mono_duration_sampled_s", "mono_true_bound_duration_s", "mono_duration_3f_s")
+        alt = plan.get("mono_duration_sampled_rule_s", "mono_duration_sampled_s")
         if _num(alt) is not None:
             extra.append(f"At the same true bound on the samples (3f) one arm needs {fmt(alt, 's')}.")
         extra.append("The errors are for trajectories of equal duration, simulated through the saturating servo "
@@ -756,7 +777,7 @@ def _section_limits(data: ReportData) -> str:
     coop = data.first("coop")
     if coop is not None:
         dur, mono = _num(coop.get("duration_s")), _num(coop.get("mono_duration_s"))
-        law = _num(coop.get("trapezoid_duration_s", "time_law_duration_s"))
+        law = _num(coop.get("time_law_s", "trapezoid_duration_s"))
         rows.append(["Two arms: cooperative task", "the trapezoidal time law" if law else "-", fmt(dur, "s"),
                      fmt(law, "s"), _pct((dur / law - 1) if (dur and law) else None), _status(coop)])
         rows.append([("sub", "One arm alone: minimum time along the same locus"), "single-arm baseline",
@@ -840,8 +861,9 @@ def _section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> s
     matched, leftover = match_figures(data)
     by_chapter: Dict[str, List[str]] = {"2": [], "3": [], "4": []}
     for spec, plan, img in matched:
-        by_chapter[spec.number.split(".")[0]].append(
-            f"<figure>{_img(img, f'Fig. {spec.number}', embed, rel_to)}<figcaption><b>Like thesis Fig. "
+        figs = "Figs." if len(spec.numbers) > 1 else "Fig."
+        by_chapter[spec.chapter].append(
+            f"<figure>{_img(img, f'{figs} {spec.number}', embed, rel_to)}<figcaption><b>Like thesis {figs} "
             f"{_e(spec.number)}: {_e(spec.title)}.</b> {_e(spec.look_at)} "
             f'<span class="file">{_e(plan.path.name)}/{_e(img.name)}</span></figcaption></figure>')
     anims: Dict[str, List[str]] = {"3": [], "4": []}
@@ -874,9 +896,10 @@ def _section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> s
         if not data.plans.get(planner):
             out.append(_missing(data, planner, what))
             continue
-        wanted = [s for s in FIGURES if s.number.startswith(ch + ".")]
-        found = {s.number for s, _, _ in matched}
-        absent = [s.number for s in wanted if s.number not in found]
+        wanted = sorted({n for s in FIGURES if s.chapter == ch for n in s.numbers},
+                        key=lambda n: int(n.split(".")[1]))
+        found = {n for s, _, _ in matched for n in s.numbers}
+        absent = [n for n in wanted if n not in found]
         out.extend(anims.get(ch, []))
         out.extend(by_chapter[ch])
         notes = [f"Fig. {n}: {_e(why)}" for n, why in UNREPRODUCED_FIGURES if n.startswith(ch + ".")]
@@ -933,9 +956,9 @@ def _plan_values(data: ReportData) -> Dict[str, str]:
             vals["Placement of the arms"] = (f"A base {fmt(ra.get('base'), 'm')}, B base {fmt(rb.get('base'), 'm')}"
                                              f"{' (mirrored)' if rb.get('mirrored') else ''}; start "
                                              f"{fmt(coop.get('start'), 'm')}")
-        allowance = coop.get("allowance")
-        if allowance is not None:
-            vals["Shortlisting (3.16)"] = f"allowance {fmt(allowance)}"
+        shortlisting = coop.get("shortlisting", "allowance")
+        if shortlisting is not None:
+            vals["Shortlisting (3.16)"] = fmt(shortlisting)
     for p in data.plans.get("mintime", []):
         v = p.summary.get("variant")
         if v:

@@ -64,10 +64,10 @@ def test_report_holds_every_table_and_figure(tmp_path):
     # Gaps: the synthetic S two-robot plan records optimality_gap 0.01.
     assert "+1.00%" in page
     matched, leftover = match_figures(data)
-    numbers = {spec.number for spec, _, _ in matched}
+    numbers = {n for spec, _, _ in matched for n in spec.numbers}
     assert {"2.10", "2.11", "2.12", "3.9", "3.13", "3.15", "4.7", "4.8", "4.9", "4.10"} <= numbers
     for spec, _, _ in matched:
-        assert f"Fig. {spec.number}: {spec.title}" in page
+        assert f"{spec.number}: {spec.title}" in page
     assert leftover == []
     assert check_references(data.page) == []
     # Self-contained: the images are data URIs, as many as there are plots.
