@@ -157,6 +157,11 @@ StateSpace rigid_belt_model(const BeltParams& p) {
   return m;
 }
 
+TransferFunction rigid_belt_transfer(const BeltParams& p) {
+  p.validate();
+  return {{p.Kp * p.Kv}, {p.JM + p.JL, p.Kv + p.DL, p.Kp * p.Kv}};
+}
+
 namespace {
 // Denominator a4 s^4 + ... + a0 of (2.11)-(2.12): eliminating thm between (2.9) and (2.10).
 std::vector<double> belt_denominator(const BeltParams& p) {

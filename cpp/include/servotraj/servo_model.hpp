@@ -60,6 +60,8 @@ StateSpace second_order_model(double Kp, double Kv_per_s);
 StateSpace belt_model(const BeltParams& p);
 //! The belt model's rigid limit (KL -> infinity): one inertia JM + JL, outputs (theta, omega).
 StateSpace rigid_belt_model(const BeltParams& p);
+//! The rigid limit's theta/u = Kp Kv / ((JM + JL) s^2 + (Kv + DL) s + Kp Kv).
+TransferFunction rigid_belt_transfer(const BeltParams& p);
 //! (2.11) G_M = theta_m/u.
 TransferFunction belt_motor_transfer(const BeltParams& p);
 //! (2.12) G_L = theta_l/u.
