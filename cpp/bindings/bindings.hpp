@@ -4,4 +4,7 @@
 
 namespace servotraj::bindings {
 void bind_errors(pybind11::module_& m);
+void bind_profile(pybind11::module_& m);
+void bind_servo_model(pybind11::module_& m);
+void bind_compensator(pybind11::module_& m);
 }  // namespace servotraj::bindings

@@ -9,4 +9,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = SERVOTRAJ_VERSION;
   namespace b = servotraj::bindings;
   b::bind_errors(m);
+  b::bind_profile(m);
+  b::bind_servo_model(m);
+  b::bind_compensator(m);
 }
