@@ -20,7 +20,7 @@ from .errors import InputError
 __all__ = [
     "SCHEMA", "DEFAULT_DISTANCE", "params_from_settings", "plan_reference", "sample_reference",
     "belt_modes", "check_sample_time", "simulate_belt", "compensate", "rigid_compensate", "shaped_reference",
-    "figures_of_merit", "BeltRun", "run_belt",
+    "figures_of_merit", "high_pass", "BeltRun", "run_belt",
 ]
 
 #: Demo move: half a revolution of the pulleys (the thesis gives no distance; servotraj's choice).
@@ -170,6 +170,19 @@ def _residual_vibration(tau: np.ndarray, err: np.ndarray, modes: Dict[str, Any],
     return float(vib.max() - vib.min()), float(np.sqrt(np.mean(resid ** 2)))
 
 
+def high_pass(x: np.ndarray, sample_time: float, cutoff_hz: float, order: int = 4) -> np.ndarray:
+    """Zero-phase high-pass of x: gain (f/fc)^2n / (1 + (f/fc)^2n) (a Butterworth magnitude), applied by
+    FFT to the even extension of x so that its two ends do not jump."""
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    if n < 4:
+        return np.zeros_like(x)
+    X = np.fft.rfft(np.concatenate([x, x[::-1]]))
+    f = np.fft.rfftfreq(2 * n, sample_time)
+    g = (f / cutoff_hz) ** (2 * order)
+    return np.fft.irfft(X * (g / (1 + g)), 2 * n)[:n]
+
+
 def figures_of_merit(t: np.ndarray, r: np.ndarray, u: np.ndarray, sim: Dict[str, np.ndarray], target: float,
                      distance: float, t_end: float, tolerance: float, modes: Dict[str, Any],
                      gamma: Optional[float], sample_time: float) -> Dict[str, Any]:
@@ -181,8 +194,10 @@ def figures_of_merit(t: np.ndarray, r: np.ndarray, u: np.ndarray, sim: Dict[str,
     - ``residual_vibration_rad``: peak-to-peak of the belt-mode oscillation in theta_l after t_end
       (the smooth lag is fitted out, see _residual_vibration), with the fit residual;
     - ``settling_time_s``: from t_end until |theta_l - target| <= tolerance for good (None: not within the window);
-    - ``motor_velocity_spike_rad_s``: max |omega_m - omega_rigid|, the motor velocity's departure from
-      the rigid-belt model, i.e. the spikes at acceleration changes (Sec. 2.3);
+    - ``motor_velocity_spike_rad_s``: peak of the motor velocity's content above half the belt-mode
+      frequency (high_pass), the spikes at acceleration changes of Sec. 2.3, with the time of the peak;
+    - ``motor_departure_from_rigid_rad_s``: max |omega_m - omega_rigid|, the motor velocity's departure
+      from the rigid-belt model (the 2nd-order view that cannot show the spikes);
     - peak motor velocity and acceleration, and the input's sampled peak velocity and acceleration.
     """
     theta_l = sim["theta_l"]
@@ -197,6 +212,9 @@ def figures_of_merit(t: np.ndarray, r: np.ndarray, u: np.ndarray, sim: Dict[str,
         settling = None
     else:
         settling = max(0.0, float(t[outside[-1] + 1] - t_end))
+    cutoff = 0.5 * modes.get("belt_mode_hz", 0.25 / sample_time)
+    spike = np.abs(high_pass(sim["omega_m"], sample_time, cutoff))
+    k_spike = int(np.argmax(spike)) if spike.size else 0
     du = np.diff(u) / sample_time
     ddu = np.diff(u, 2) / sample_time ** 2
     return {
@@ -207,7 +225,9 @@ def figures_of_merit(t: np.ndarray, r: np.ndarray, u: np.ndarray, sim: Dict[str,
         "vibration_fit_rms_rad": fit_rms,
         "settling_time_s": settling,
         "final_error_rad": float(err[-1]),
-        "motor_velocity_spike_rad_s": float(np.max(np.abs(sim["omega_m"] - sim["omega_rigid"]))),
+        "motor_velocity_spike_rad_s": float(spike[k_spike]) if spike.size else 0.0,
+        "motor_velocity_spike_time_s": float(t[k_spike]) if spike.size else 0.0,
+        "motor_departure_from_rigid_rad_s": float(np.max(np.abs(sim["omega_m"] - sim["omega_rigid"]))),
         "motor_peak_velocity_rad_s": float(np.max(np.abs(sim["omega_m"]))),
         "motor_peak_acceleration_rad_s2": float(np.max(np.abs(sim["alpha_m"]))),
         "input_peak_velocity_rad_s": float(np.max(np.abs(du))) if du.size else 0.0,
