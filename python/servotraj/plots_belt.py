@@ -52,14 +52,16 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     fig, ax = plt.subplots(figsize=(8, 4))
     target = s["target_rad"]
     t_end = s["duration_s"]
-    window = (t >= t_end - 0.02) & (t <= t_end + 0.25)
+    window = t >= t_end - 0.02
     for n in names:
         ax.plot(ms[window], (v[n]["theta_l"][window] - target) * 1e3, label=n)
     tol = s["params"]["tolerance"] * 1e3
     ax.axhline(tol, color="gray", lw=0.8, ls=":")
     ax.axhline(-tol, color="gray", lw=0.8, ls=":", label="tolerance")
     ax.axvline(t_end * 1e3, color="k", lw=0.8, ls="--", label="reference ends")
-    ax.set_ylim(-max(20 * tol, 1.0), 5 * tol)
+    # Symmetric log scale: linear within the tolerance band, logarithmic beyond, so the lag of the
+    # uncompensated move and the settling of the compensated one share one plot.
+    ax.set_yscale("symlog", linthresh=tol)
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("load position error θL − target [mrad]")
     ax.set_title("Load position error near the end (cf. thesis Fig. 2.11)")
