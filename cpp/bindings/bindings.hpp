@@ -7,4 +7,5 @@ void bind_errors(pybind11::module_& m);
 void bind_profile(pybind11::module_& m);
 void bind_servo_model(pybind11::module_& m);
 void bind_compensator(pybind11::module_& m);
+void bind_locus(pybind11::module_& m);
 }  // namespace servotraj::bindings

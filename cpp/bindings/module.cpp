@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m) {
   b::bind_profile(m);
   b::bind_servo_model(m);
   b::bind_compensator(m);
+  b::bind_locus(m);
 }
