@@ -5,7 +5,11 @@
 - C++ 4th-order simulation throughput (exact ZOH recursion) through the Python API, in samples/s;
 - compensator throughput (u = F r), in samples/s;
 - profile computation: one call from Python (duration only, and the full plan), and the vectorised
-  batch trapezoid_durations, in microseconds per profile.
+  batch trapezoid_durations, in microseconds per profile;
+- vibration restraint on the belt model (issue 5, point 4): the compensator F = H/G_L, the ZV, ZVD
+  and EI shapers, the plain trapezoid and a jerk-limited S-curve whose jerk time is one belt period
+  (J = amax f_belt), each designed on the nominal model and simulated with KL at -20%, 0, +20%:
+  move time, residual vibration (p-p) and settling time to the default tolerance.
 """
 from __future__ import annotations
 
@@ -26,6 +30,33 @@ def best_of(fn, repeat: int = 5) -> float:
         fn()
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def vibration_table() -> list:
+    """Move time, residual vibration and settling of each input, nominal and with KL off by 20%."""
+    from servotraj import belt
+
+    nominal = belt.SCHEMA.defaults()
+    modes = belt.belt_modes(belt.params_from_settings(nominal))
+    jerk = nominal["move"]["amax"] * modes["belt_mode_hz"]
+    cases = [("compensator F = H/G_L", {}, "compensated"), ("plain trapezoid", {}, "uncompensated"),
+             ("ZV shaper", {"compensator": {"shaper": "zv"}}, "shaped"),
+             ("ZVD shaper", {"compensator": {"shaper": "zvd"}}, "shaped"),
+             ("EI shaper", {"compensator": {"shaper": "ei"}}, "shaped"),
+             (f"S-curve J={jerk:.3g}", {"move": {"jerk": jerk}}, "uncompensated"),
+             (f"S-curve J={jerk:.3g} + F", {"move": {"jerk": jerk}}, "compensated")]
+    rows = []
+    for scale in (0.8, 1.0, 1.2):
+        for label, over, key in cases:
+            s = belt.SCHEMA.defaults()
+            for table, values in over.items():
+                s[table].update(values)
+            m = s["model"]
+            plant = servotraj.BeltParams(Kp=m["Kp"], Kv=m["Kv"], KL=m["KL"] * scale, DL=m["DL"], JM=m["JM"], JL=m["JL"])
+            f = belt.run_belt(s, plant=plant).summary[key]
+            rows.append({"input": label, "KL_scale": scale, **{k: f[k] for k in (
+                "duration_s", "residual_vibration_rad", "settling_time_s", "overshoot_rad")}})
+    return rows
 
 
 def main() -> None:
@@ -70,6 +101,7 @@ def main() -> None:
         "samples": args.samples,
         "problems": args.problems,
     }
+    figures["vibration_restraint"] = vibration_table()
     if args.json:
         print(json.dumps(figures, indent=2))
         return
@@ -78,6 +110,13 @@ def main() -> None:
     print(f"trapezoid duration, single call from Python:  {figures['profile_duration_single_call_us']:.3g} us")
     print(f"trapezoid plan (segments), single call:        {figures['profile_plan_single_call_us']:.3g} us")
     print(f"trapezoid durations, batch of {args.problems}:          {figures['profile_duration_batch_us_per_profile']:.3g} us per profile")
+    print()
+    print("vibration restraint (designed on the nominal belt; KL of the simulated belt scaled):")
+    print(f"  {'input':28s} {'KL':>5s} {'move [ms]':>10s} {'vibration p-p [rad]':>20s} {'settling [ms]':>14s} {'overshoot [rad]':>16s}")
+    for row in figures["vibration_restraint"]:
+        ts = "not settled" if row["settling_time_s"] is None else f"{row['settling_time_s'] * 1e3:.1f}"
+        print(f"  {row['input']:28s} {row['KL_scale']:5.2f} {row['duration_s'] * 1e3:10.3f} "
+              f"{row['residual_vibration_rad']:20.3g} {ts:>14s} {row['overshoot_rad']:16.3g}")
 
 
 if __name__ == "__main__":

@@ -244,12 +244,22 @@ class BeltRun:
     variants: Dict[str, Dict[str, np.ndarray]] = field(default_factory=dict)  #: u and sim per variant
 
 
-def run_belt(settings: Dict[str, Dict[str, Any]]) -> BeltRun:
-    """Plan, compensate (or shape), simulate and measure one move from validated settings."""
+def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltParams"] = None) -> BeltRun:
+    """Plan, compensate (or shape), simulate and measure one move from validated settings.
+
+    The compensator and the shaper are designed on the ``[model]`` parameters; ``plant`` (default: the
+    same) is the belt that is simulated, to measure robustness to a model error (e.g. KL off by 20%).
+    """
     mv, comp, simcfg = settings["move"], settings["compensator"], settings["simulation"]
     params = params_from_settings(settings)
     T, gamma = simcfg["sample_time"], comp["gamma"]
     check_sample_time(params, gamma, T)
+    if plant is not None:
+        plant.validate()
+        check_sample_time(plant, gamma, T)
+    sim_params = plant if plant is not None else params
+    # The response after the reference ends is made of the simulated plant's modes.
+    plant_modes = belt_modes(sim_params)
     profile = plan_reference(mv["start"], mv["distance"], mv["vmax"], mv["amax"], mv["jerk"])
     modes = belt_modes(params)
     shaper = None
@@ -276,9 +286,9 @@ def run_belt(settings: Dict[str, Dict[str, Any]]) -> BeltRun:
     if shaper is not None:
         inputs["shaped"] = (shaped_reference(profile, shaper, T, r.size), profile.duration_s + shaper_s, None)
     for name, (u, t_end, g) in inputs.items():
-        sim = simulate_belt(params, u, T, mv["start"])
+        sim = simulate_belt(sim_params, u, T, mv["start"])
         variants[name] = {"u": u, **sim}
-        figures[name] = figures_of_merit(t, r, u, sim, target, mv["distance"], t_end, simcfg["tolerance"], modes, g, T)
+        figures[name] = figures_of_merit(t, r, u, sim, target, mv["distance"], t_end, simcfg["tolerance"], plant_modes, g, T)
     written = "shaped" if shaper is not None else "compensated"
     w = variants[written]
     columns = {"t": t, "r": r, "u": w["u"], "theta_m": w["theta_m"], "theta_l": w["theta_l"]}
@@ -300,6 +310,8 @@ def run_belt(settings: Dict[str, Dict[str, Any]]) -> BeltRun:
                    "sample_time": T, "start": mv["start"], "distance": mv["distance"],
                    "duration_s": float(profile.duration_s), "u_within_limits": shaper is not None},
         "model": modes,
+        "plant": None if plant is None else {"Kp": plant.Kp, "Kv": plant.Kv, "KL": plant.KL, "DL": plant.DL,
+                                             "JM": plant.JM, "JL": plant.JL, **belt_modes(plant)},
         "shaper": None if shaper is None else {"name": shaper.name, "amplitudes": list(shaper.amplitudes),
                                                "times_s": list(shaper.times_s)},
         **figures,

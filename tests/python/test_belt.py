@@ -145,3 +145,17 @@ def test_zero_distance_negative_distance_and_offset_start():
 def test_sample_time_too_coarse_is_refused():
     with pytest.raises(servotraj.InputError, match="too coarse.*441.*Nyquist"):
         belt.run_belt(settings(simulation={"sample_time": 2e-3}))
+
+
+def test_model_error_on_kl_shows_the_robustness_of_each_input():
+    # Designed on the nominal belt, simulated on a belt 20% stiffer: F = H/G_L no longer cancels the
+    # belt mode exactly and the load rings; the ZVD shaper is the robust one of the shapers.
+    nominal = servotraj.BeltParams()
+    stiff = servotraj.BeltParams(KL=1.2 * nominal.KL)
+    c = belt.run_belt(settings(), plant=stiff).summary
+    assert c["plant"]["KL"] == pytest.approx(1.2 * 51.3)
+    assert c["compensated"]["residual_vibration_rad"] > 1e3 * belt.run_belt(settings()).summary["compensated"]["residual_vibration_rad"]
+    assert c["compensated"]["overshoot_rad"] < 1e-6
+    zv = belt.run_belt(settings(compensator={"shaper": "zv"}), plant=stiff).summary["shaped"]
+    zvd = belt.run_belt(settings(compensator={"shaper": "zvd"}), plant=stiff).summary["shaped"]
+    assert zvd["residual_vibration_rad"] < zv["residual_vibration_rad"]
