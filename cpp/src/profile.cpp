@@ -18,12 +18,11 @@ ProfileState eval_segment(const ProfileSegment& s, double tau) {
 
 // Appends a constant-jerk piece continuing from the end of the previous one; zero lengths are skipped
 // so that every segment has a positive duration.
-void append(Profile& p, double duration_s, double jerk, double a_start_if_first) {
+void append(Profile& p, double duration_s, double jerk) {
   if (!(duration_s > 0.0)) return;
   ProfileSegment s;
   if (p.segments.empty()) {
-    s.p0_rad = p.start_rad;
-    s.a0_rad_s2 = a_start_if_first;
+    s.p0_rad = p.start_rad;  // from rest
   } else {
     const ProfileSegment& prev = p.segments.back();
     const ProfileState end = eval_segment(prev, prev.duration_s);
@@ -196,13 +195,13 @@ Profile plan_scurve(double start_rad, double distance_rad, double vmax_rad_s, do
   double tj, ta, tv, vp;
   scurve_phases(std::fabs(distance_rad), vmax_rad_s, amax_rad_s2, jmax_rad_s3, tj, ta, tv, vp);
   const double j = sign * jmax_rad_s3;
-  append(p, tj, j, 0.0);
-  append(p, ta, 0.0, 0.0);
-  append(p, tj, -j, 0.0);
-  append(p, tv, 0.0, 0.0);
-  append(p, tj, -j, 0.0);
-  append(p, ta, 0.0, 0.0);
-  append(p, tj, j, 0.0);
+  append(p, tj, j);
+  append(p, ta, 0.0);
+  append(p, tj, -j);
+  append(p, tv, 0.0);
+  append(p, tj, -j);
+  append(p, ta, 0.0);
+  append(p, tj, j);
   p.duration_s = 4.0 * tj + 2.0 * ta + tv;
   p.peak_velocity_rad_s = vp;
   return p;

@@ -39,7 +39,6 @@ template <int N>
 Eigen::MatrixXd simulate_fixed(const DiscreteStateSpace& m, const std::vector<double>& u, const Eigen::VectorXd& x0) {
   const Eigen::Matrix<double, N, N> Ad = m.Ad;
   const Eigen::Matrix<double, N, 1> Bd = m.Bd;
-  const Eigen::Index p = m.C.rows();
   Eigen::Matrix<double, N, 1> x = x0;
   Eigen::Matrix<double, N, Eigen::Dynamic> X(N, static_cast<Eigen::Index>(u.size()));
   for (size_t k = 0; k < u.size(); ++k) {
@@ -49,7 +48,6 @@ Eigen::MatrixXd simulate_fixed(const DiscreteStateSpace& m, const std::vector<do
   Eigen::Map<const Eigen::RowVectorXd> uv(u.data(), static_cast<Eigen::Index>(u.size()));
   Eigen::MatrixXd Y = (m.C * X).transpose();
   Y += (m.D.col(0) * uv).transpose();
-  (void)p;
   return Y;
 }
 
