@@ -9,5 +9,8 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = SERVOTRAJ_VERSION;
   namespace b = servotraj::bindings;
   b::bind_errors(m);
+  b::bind_profile(m);
+  b::bind_servo_model(m);
+  b::bind_compensator(m);
   b::bind_locus(m);
 }

@@ -114,8 +114,11 @@ def _verify(plan: Plan) -> None:
     except ServotrajError as e:
         plan.verify_error = str(e)
         return
-    except (ImportError, AttributeError) as e:
+    except ImportError as e:
         plan.verify_error = f"no checker for {plan.planner}: {e}"
+        return
+    except Exception as e:  # noqa: BLE001 - a checker that crashes must not take the report down
+        plan.verify_error = f"the checker failed: {type(e).__name__}: {e}"
         return
     plan.checks = list(report.checks)
     plan.verified = report.ok

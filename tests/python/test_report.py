@@ -51,8 +51,23 @@ def test_find_key_is_breadth_first():
     assert find_key({"a": 1}, ("x",), default="none") == "none"
 
 
-def test_report_holds_every_table_and_figure(tmp_path):
-    demo = sp.demo_dir(tmp_path / "demo")
+def _real_belt(out):
+    """A real belt plan, as `servotraj demo` writes it (defaults, with plots)."""
+    from servotraj.belt import SCHEMA
+    from servotraj.commands.belt import write_plan
+
+    write_plan(out, SCHEMA.defaults(), plots=True, quiet=True)
+    return out
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    root = tmp_path_factory.mktemp("demo")
+    _real_belt(root / "belt")
+    return sp.demo_dir(root, with_belt=False)
+
+
+def test_report_holds_every_table_and_figure(tmp_path, demo):
     data = write_report(demo, tmp_path / "report", animations=False)
     page = data.page.read_text(encoding="utf-8")
     for number in tt.TABLES:
@@ -63,6 +78,12 @@ def test_report_holds_every_table_and_figure(tmp_path):
     assert "1 s (33.3%)" in page
     # Gaps: the synthetic S two-robot plan records optimality_gap 0.01.
     assert "+1.00%" in page
+    # The real belt move: verified, and at its closed-form minimum time, pi/24 + 24/4314 s.
+    belt = data.first("belt")
+    assert belt.verified is True and len(belt.checks) >= 5
+    assert re.search(r"Belt: rest-to-rest move of 3.142 rad.*?0.136463 s.*?0.136463 s.*?\+0.00%", page, re.S)
+    assert "Table 2.1" in page and re.search(r"Angular spring constant of belt \(KL\)</td><td[^>]*>0.0513 \[kN/rad\]"
+                                             r"</td><td[^>]*>51.3 N m/rad</td><td[^>]*>51.3 N m/rad</td><td>same", page)
     matched, leftover = match_figures(data)
     numbers = {n for spec, _, _ in matched for n in spec.numbers}
     assert {"2.10", "2.11", "2.12", "3.9", "3.13", "3.15", "4.7", "4.8", "4.9", "4.10"} <= numbers
@@ -75,9 +96,13 @@ def test_report_holds_every_table_and_figure(tmp_path):
     assert len(re.findall(r'<img src="data:image/png;base64,', page)) == n_png == 10
 
 
-def test_missing_planners_are_reported_not_fatal(tmp_path, cli):
-    demo = sp.demo_dir(tmp_path / "demo", with_coop=False, with_mintime=False)
-    r = cli("report", "--from", demo, "--out", tmp_path / "rep", "--no-animations")
+def test_missing_planners_are_reported_not_fatal(tmp_path, cli, demo):
+    only_belt = tmp_path / "demo"
+    only_belt.mkdir()
+    import shutil
+
+    shutil.copytree(demo / "belt", only_belt / "belt")
+    r = cli("report", "--from", only_belt, "--out", tmp_path / "rep", "--no-animations")
     assert r.returncode == 0, r.stderr
     assert "no plan found for: coop, mintime" in r.stdout
     page = (tmp_path / "rep" / "report.html").read_text(encoding="utf-8")
@@ -114,8 +139,7 @@ needs_chromium = pytest.mark.skipif(find_chromium() is None, reason="chromium is
 
 
 @needs_chromium
-def test_report_loads_in_headless_chromium_with_every_image(tmp_path):
-    demo = sp.demo_dir(tmp_path / "demo")
+def test_report_loads_in_headless_chromium_with_every_image(tmp_path, demo):
     data = write_report(demo, tmp_path / "report", animations=True, max_frames=4)
     page = data.page.read_text(encoding="utf-8")
     n_img = page.count("<img ")

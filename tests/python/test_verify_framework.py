@@ -44,3 +44,15 @@ def test_cli_verify_on_a_non_plan(cli, tmp_path, files):
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1
     assert "Traceback" not in r.stderr
+
+
+def test_a_summary_lacking_limit_keys_is_input_error(tmp_path, cli):
+    import numpy as np
+    from servotraj.io import write_csv, write_json
+
+    t = np.linspace(0, 1, 5)
+    write_csv(tmp_path / "trajectory.csv", ["t", "r", "u", "theta_m", "theta_l"], [t, t, t, t, t])
+    write_json(tmp_path / "summary.json", {"planner": "belt", "limits": {}})
+    r = cli("verify", tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "lacks" in r.stderr

@@ -73,7 +73,11 @@ def verify_plan(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -
     if planner not in PLANNERS:
         raise InputError(f"summary.json: planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
     module = importlib.import_module(f"servotraj.verify.{planner}")
-    return Report(planner, list(module.checks(columns, summary)))
+    try:
+        return Report(planner, list(module.checks(columns, summary)))
+    except KeyError as e:
+        # A summary or trajectory from elsewhere (or edited by hand) lacks what the checker needs.
+        raise InputError(f"cannot verify this {planner} plan: summary.json or trajectory.csv lacks {e}") from None
 
 
 def verify_dir(path: Path | str) -> Report:
