@@ -28,7 +28,8 @@ from .errors import InputError, ServotrajError
 from .io import atomic_output, read_json
 from . import thesis_tables as tt
 
-__all__ = ["Plan", "ReportData", "FigureSpec", "FIGURES", "Assumption", "ASSUMPTIONS", "collect",
+__all__ = ["Plan", "ReportData", "FigureSpec", "FIGURES", "UNREPRODUCED_FIGURES", "Assumption", "ASSUMPTIONS", "collect",
+           "find_key", "match_figures", "figure_facts", "fmt",
            "render_html", "write_report", "REPORT_FILE", "belt_limit_s", "mintime_case"]
 
 #: File name of the page inside the report folder.
@@ -199,16 +200,20 @@ class FigureSpec:
 #: The thesis figures servotraj reproduces, in the thesis's order.
 FIGURES: Tuple[FigureSpec, ...] = (
     FigureSpec("2.10", "belt", "", ("motor",), "Simulation and experiment results of belt driven machine",
-               "Motor position, velocity and acceleration of the planned move (simulated; the thesis also "
-               "shows its experiment). Look at the motor velocity where the acceleration switches: it spikes "
-               "there (the 'spiky phenomenon' of section 2.3, the belt's reaction torque)."),
+               "Motor angle, velocity and acceleration, compensated and uncompensated, against the reference. "
+               "Look at the velocity: compensated, the motor reaches vmax and stops soon after the reference "
+               "ends; uncompensated, the slow position loop lags and never reaches vmax. The velocity spike at "
+               "the acceleration switches (the 'spiky phenomenon' of section 2.3) is too small to see at this "
+               "scale with these parameters; the summary measures it."),
     FigureSpec("2.11", "belt", "", ("load_error", "error"), "Comparison of load position error",
-               "Load angle minus target near the end of the move, with and without the compensator "
-               "F = H/G_L. Look after the reference ends: uncompensated, the lightly damped belt mode rings "
-               "and the slow servo pole adds lag; compensated, the error settles without overshoot."),
+               "Load angle minus target from just before the reference ends (dashed), on a symmetric log scale, "
+               "with the settling tolerance dotted. Look at how it reaches zero: compensated it settles quickly, "
+               "uncompensated it creeps in; neither overshoots nor rings."),
     FigureSpec("2.12", "belt", "", ("tracking", "load"), "Simulation results of load tracking",
-               "Load angle against the reference over the whole move. Look at the lag: compensated, the "
-               "load follows H(s) = 130^4/(s+130)^4 applied to the reference, a few ms behind it."),
+               "Top: the reference, the compensated input u (it runs ahead of the reference: the inverse of the "
+               "belt dynamics) and the load with and without compensation. Bottom: load minus reference. Look "
+               "at the lag: compensated it is the constant lag of H(s) = 130^4/(s+130)^4, 4 vmax/gamma; "
+               "uncompensated it is larger and lasts longer."),
     FigureSpec("3.9, 3.10", "coop", "", ("joints",), "Coarse level input trajectory prior to interpolation; fine "
                "level input trajectory after interpolation",
                "Joint angles of both arms at segment level (T = 0.1 s, the knots the state-tree search chose) and "
@@ -274,6 +279,64 @@ UNREPRODUCED_FIGURES = (
     ("3.11", "Experiment results of two robot trajectories: servotraj has no robots to run on; Fig. 3.12 "
              "(simulation) stands in."),
 )
+
+
+def _merit(plan: Plan, key: str, unit: str, scale: float = 1.0) -> str:
+    comp, unc = plan.summary.get("compensated") or {}, plan.summary.get("uncompensated") or {}
+    a, b = _num(comp.get(key)), _num(unc.get(key))
+    if a is None and b is None:
+        return ""
+    show = lambda v: "not settled" if v is None else fmt(v * scale, unit)  # noqa: E731
+    return f"{show(a)} compensated, {show(b)} uncompensated"
+
+
+def figure_facts(spec: FigureSpec, plan: Plan) -> str:
+    """One sentence of this run's numbers to read the plot against (empty when the summary lacks them)."""
+    n = spec.numbers[0]
+    parts: List[str] = []
+    if spec.planner == "belt":
+        if n == "2.10":
+            spike = _merit(plan, "motor_velocity_spike_rad_s", "rad/s")
+            parts.append(f"motor-velocity spike {spike}" if spike else "")
+        elif n == "2.11":
+            settle = _merit(plan, "settling_time_s", "ms", 1e3)
+            vib = _merit(plan, "residual_vibration_rad", "rad")
+            parts += [f"settling after the reference ends: {settle}" if settle else "",
+                      f"residual vibration (peak to peak): {vib}" if vib else ""]
+        elif n == "2.12":
+            err = _merit(plan, "max_tracking_error_rad", "rad")
+            parts.append(f"largest |load - reference|: {err}" if err else "")
+    elif spec.planner == "coop":
+        if n in ("3.9", "3.12"):
+            acc = plan.get("max_joint_accel")
+            if isinstance(acc, Mapping):
+                flat = [f"{r}.{j} {fmt(v, 'rad/s^2', 3)}" for r, d in acc.items() if isinstance(d, Mapping)
+                        for j, v in d.items()]
+                parts.append("largest sampled joint accelerations: " + ", ".join(flat))
+        elif n in ("3.13", "3.15"):
+            ex, ey = _pair(plan, "max_err_x_m"), _pair(plan, "max_err_y_m")
+            if None not in ex + ey:
+                parts.append(f"largest simulated error: X {fmt(ex[1] * 1e3, 'mm')} with two arms against "
+                             f"{fmt(ex[0] * 1e3, 'mm')} with one, Y {fmt(ey[1] * 1e3, 'mm')} against "
+                             f"{fmt(ey[0] * 1e3, 'mm')}")
+    elif spec.planner == "mintime":
+        dur, lim = _num(plan.get("duration_s")), _num(plan.get("limit_s"))
+        if dur is not None:
+            parts.append(f"duration {fmt(dur, 's', 5)}" + (f", {dur / lim:.4f} of the physical limit {fmt(lim, 's', 5)}"
+                                                          if lim else ""))
+        acc = plan.get("max_abs_accel")
+        if isinstance(acc, Mapping):
+            vals = [_num(v) for d in acc.values() for v in (d.values() if isinstance(d, Mapping) else [d])]
+            vals = [v for v in vals if v is not None]
+            if vals:
+                parts.append(f"largest sampled axis acceleration {fmt(max(vals), 'm/s^2', 6)} against amax "
+                             f"{fmt(plan.get('amax'), 'm/s^2')}")
+        if n == "4.11":
+            lo, hi = _num(plan.get("contribution_min")), _num(plan.get("contribution_max"))
+            if lo is not None and hi is not None:
+                parts.append(f"robot A's contribution stays within {lo:.3f}-{hi:.3f}")
+    text = "; ".join(p for p in parts if p)
+    return f"In this run: {text}." if text else ""
 
 
 def _figure_number_re(number: str) -> re.Pattern:
@@ -867,7 +930,7 @@ def _section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> s
         figs = "Figs." if len(spec.numbers) > 1 else "Fig."
         by_chapter[spec.chapter].append(
             f"<figure>{_img(img, f'{figs} {spec.number}', embed, rel_to)}<figcaption><b>Like thesis {figs} "
-            f"{_e(spec.number)}: {_e(spec.title)}.</b> {_e(spec.look_at)} "
+            f"{_e(spec.number)}: {_e(spec.title)}.</b> {_e(spec.look_at)} {_e(figure_facts(spec, plan))} "
             f'<span class="file">{_e(plan.path.name)}/{_e(img.name)}</span></figcaption></figure>')
     anims: Dict[str, List[str]] = {"3": [], "4": []}
     for folder, gif in data.animations.items():

@@ -82,6 +82,9 @@ def test_report_holds_every_table_and_figure(tmp_path, demo):
     belt = data.first("belt")
     assert belt.verified is True and len(belt.checks) >= 5
     assert re.search(r"Belt: rest-to-rest move of 3.142 rad.*?0.136463 s.*?0.136463 s.*?\+0.00%", page, re.S)
+    # Captions carry this run's numbers (the belt README section quotes 105.8 ms and 673.4 ms).
+    assert re.search(r"In this run: settling after the reference ends: 105\.\d ms compensated, 673\.\d ms "
+                     r"uncompensated", page)
     assert "Table 2.1" in page and re.search(r"Angular spring constant of belt \(KL\)</td><td[^>]*>0.0513 \[kN/rad\]"
                                              r"</td><td[^>]*>51.3 N m/rad</td><td[^>]*>51.3 N m/rad</td><td>same", page)
     matched, leftover = match_figures(data)
