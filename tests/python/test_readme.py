@@ -1,0 +1,38 @@
+"""A newcomer follows the README: its Python examples run as they stand, its commands exist."""
+import re
+
+import pytest
+
+from servotraj.docs import subparsers
+
+
+def _python_blocks(readme):
+    return re.findall(r"```python\n(.*?)```", readme, re.S)
+
+
+def test_readme_python_examples_run(repo, tmp_path, monkeypatch, capsys):
+    readme = (repo / "README.md").read_text(encoding="utf-8")
+    blocks = _python_blocks(readme)
+    assert len(blocks) >= 3
+    monkeypatch.chdir(tmp_path)
+    for i, code in enumerate(blocks):
+        try:
+            exec(compile(code, f"README.md python block {i + 1}", "exec"), {"__name__": "__readme__"})
+        except Exception as e:  # pragma: no cover - the message names the block
+            pytest.fail(f"README python block {i + 1} fails: {type(e).__name__}: {e}")
+    assert (tmp_path / "out" / "demo" / "report" / "report.html").is_file()
+
+
+def test_readme_shell_commands_are_real_subcommands(repo):
+    readme = (repo / "README.md").read_text(encoding="utf-8")
+    used = set(re.findall(r"^\s+servotraj ([a-z]+)", readme, re.M))
+    assert used, "the README's tour shows no commands"
+    assert used <= set(subparsers()), f"the README uses commands that do not exist: {used - set(subparsers())}"
+
+
+def test_readme_has_the_newcomer_sections(repo):
+    readme = (repo / "README.md").read_text(encoding="utf-8")
+    for heading in ("## Set-up (Debian 12)", "## A 5-minute tour", "## Command reference", "## Configuration keys",
+                    "## Python API", "## Assumptions, and how the results compare with the thesis"):
+        assert heading in readme
+    assert "make demo" in readme and "make test" in readme and "report.html" in readme
