@@ -45,17 +45,19 @@ def vibration_table() -> list:
              ("EI shaper", {"compensator": {"shaper": "ei"}}, "shaped"),
              (f"S-curve J={jerk:.3g}", {"move": {"jerk": jerk}}, "uncompensated"),
              (f"S-curve J={jerk:.3g} + F", {"move": {"jerk": jerk}}, "compensated")]
+    from servotraj.progress import track
+
     rows = []
-    for scale in (0.8, 1.0, 1.2):
-        for label, over, key in cases:
-            s = belt.SCHEMA.defaults()
-            for table, values in over.items():
-                s[table].update(values)
-            m = s["model"]
-            plant = servotraj.BeltParams(Kp=m["Kp"], Kv=m["Kv"], KL=m["KL"] * scale, DL=m["DL"], JM=m["JM"], JL=m["JL"])
-            f = belt.run_belt(s, plant=plant).summary[key]
-            rows.append({"input": label, "KL_scale": scale, **{k: f[k] for k in (
-                "duration_s", "residual_vibration_rad", "settling_time_s", "overshoot_rad")}})
+    runs = [(scale, case) for scale in (0.8, 1.0, 1.2) for case in cases]
+    for scale, (label, over, key) in track(runs, "vibration table", unit="run"):
+        s = belt.SCHEMA.defaults()
+        for table, values in over.items():
+            s[table].update(values)
+        m = s["model"]
+        plant = servotraj.BeltParams(Kp=m["Kp"], Kv=m["Kv"], KL=m["KL"] * scale, DL=m["DL"], JM=m["JM"], JL=m["JL"])
+        f = belt.run_belt(s, plant=plant).summary[key]
+        rows.append({"input": label, "KL_scale": scale, **{k: f[k] for k in (
+            "duration_s", "residual_vibration_rad", "settling_time_s", "overshoot_rad")}})
     return rows
 
 
