@@ -241,19 +241,19 @@ FIGURES: Tuple[FigureSpec, ...] = (
                "Simulated path error in X and Y, one arm against two, for trajectories of the same duration "
                "under the acceleration limit. Look at the size: one arm saturates and leaves the path; the "
                "cooperating pair stays much closer (Table 3.2)."),
-    FigureSpec("4.7", "mintime", "s2", ("pva", "axes", "accel", "kinematic"), "Minimum time input cooperative "
+    FigureSpec("4.7", "mintime", "s2", ("trajectories", "pva", "axes", "accel"), "Minimum time input cooperative "
                "trajectory of two Cartesian robots for S-shaped locus",
                "Position, velocity and acceleration of each robot's X and Y axes. Look at the acceleration "
                "row: bang-bang, with an axis at its bound of 1 m/s^2 almost everywhere and never beyond it."),
-    FigureSpec("4.8", "mintime", "v2", ("pva", "axes", "accel", "kinematic"), "Minimum time input joint space "
+    FigureSpec("4.8", "mintime", "v2", ("trajectories", "pva", "axes", "accel"), "Minimum time input joint space "
                "trajectory of two Cartesian robots for V-shaped locus",
                "The same for the V at 0.5 m/s^2 per axis. Look at the corner: both robots brake for the 0.5 cm "
                "fillet and accelerate out of it."),
-    FigureSpec("4.9", "mintime", "s1", ("pva", "axes", "accel", "kinematic"), "Minimum time input trajectory of "
+    FigureSpec("4.9", "mintime", "s1", ("trajectories", "pva", "axes", "accel"), "Minimum time input trajectory of "
                "single Cartesian robot for S-shaped locus",
                "One robot alone (robot B held still). Look at the same bang-bang accelerations stretched "
                "over a longer time: about sqrt(2) times the two-robot time."),
-    FigureSpec("4.10", "mintime", "v1", ("pva", "axes", "accel", "kinematic"), "Minimum time input trajectory "
+    FigureSpec("4.10", "mintime", "v1", ("trajectories", "pva", "axes", "accel"), "Minimum time input trajectory "
                "of single Cartesian robot for V-shaped locus",
                "One robot alone along the V. Look at the time against Fig. 4.8's, and at the stop "
                "at the end (rest to rest)."),
@@ -273,6 +273,9 @@ FIGURES: Tuple[FigureSpec, ...] = (
                "The relative path the two robots trace, with the V it should follow. Look at the fillet "
                "at the corner; the summary gives the largest deviation from the path."),
 )
+
+# For the facts under plots that match no thesis figure.
+_GENERIC = {p: FigureSpec("0.0", p, "", (), "", "") for p in _PLANNERS}
 
 #: Thesis figures with no servotraj counterpart, and why.
 UNREPRODUCED_FIGURES = (
@@ -337,6 +340,13 @@ def figure_facts(spec: FigureSpec, plan: Plan) -> str:
                 parts.append(f"robot A's contribution stays within {lo:.3f}-{hi:.3f}")
     text = "; ".join(p for p in parts if p)
     return f"In this run: {text}." if text else ""
+
+
+def _case_label(plan: Plan) -> str:
+    if plan.planner != "mintime":
+        return plan.path.name
+    locus, robots, variant = mintime_case(plan)
+    return f"{locus.upper()}, {robots} robot{'s' if robots != 1 else ''}, {variant} ({plan.path.name})"
 
 
 def _figure_number_re(number: str) -> re.Pattern:
@@ -974,10 +984,20 @@ def _section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> s
         if notes:
             out.append('<p class="cite">' + " ".join(notes) + "</p>")
     if leftover:
-        out.append("<h3>Other plots</h3>")
+        # Plots of the other cases (single-robot views, the thesis's literal variant...): all there, folded.
+        out.append("<h3>Every other plot</h3>")
+        by_plan: Dict[str, List[Tuple[Plan, Path]]] = {}
         for plan, img in leftover:
-            out.append(f"<figure>{_img(img, img.stem, embed, rel_to)}<figcaption><b>{_e(img.stem.replace('_', ' '))}"
-                       f"</b> <span class=\"file\">{_e(plan.path.name)}/{_e(img.name)}</span></figcaption></figure>")
+            by_plan.setdefault(str(plan.path), []).append((plan, img))
+        for items in by_plan.values():
+            plan = items[0][0]
+            out.append(f"<details><summary>{_e(plan.planner)}: {_e(_case_label(plan))} ({len(items)} plot"
+                       f"{'s' if len(items) != 1 else ''})</summary>")
+            for _, img in items:
+                out.append(f"<figure>{_img(img, img.stem, embed, rel_to)}<figcaption><b>"
+                           f"{_e(img.stem.replace('_', ' '))}</b> {_e(figure_facts(_GENERIC[plan.planner], plan))} "
+                           f"<span class=\"file\">{_e(plan.path.name)}/{_e(img.name)}</span></figcaption></figure>")
+            out.append("</details>")
     return "\n".join(out)
 
 
