@@ -1,0 +1,283 @@
+#include "servotraj/coop_search.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "servotraj/errors.hpp"
+#include "servotraj/locus.hpp"
+
+namespace servotraj {
+
+void CoopTimeLaw::validate() const {
+  require_positive("locus length", length_m);
+  require_positive("vmax", vmax_m_s);
+  require_positive("amax", amax_m_s2);
+}
+
+double CoopTimeLaw::duration_s() const {
+  if (length_m >= vmax_m_s * vmax_m_s / amax_m_s2) return length_m / vmax_m_s + vmax_m_s / amax_m_s2;
+  return 2.0 * std::sqrt(length_m / amax_m_s2);
+}
+
+double CoopTimeLaw::s_at(double t) const {
+  const double total = duration_s();
+  if (t <= 0.0) return 0.0;
+  if (t >= total) return length_m;
+  const double v_peak = std::min(vmax_m_s, std::sqrt(length_m * amax_m_s2));
+  const double t_acc = v_peak / amax_m_s2;
+  if (t <= t_acc) return 0.5 * amax_m_s2 * t * t;
+  const double t_dec = total - t_acc;
+  if (t <= t_dec) return 0.5 * amax_m_s2 * t_acc * t_acc + v_peak * (t - t_acc);
+  const double r = total - t;
+  return length_m - 0.5 * amax_m_s2 * r * r;
+}
+
+std::vector<Eigen::Vector2d> cooperative_knots(const Locus& locus, const CoopTimeLaw& law, double T) {
+  require_positive("segment_time", T);
+  law.validate();
+  const double total = law.duration_s();
+  const long n = static_cast<long>(std::ceil(total / T - 1e-9));
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(static_cast<std::size_t>(n) + 1);
+  for (long i = 0; i <= n; ++i) out.push_back(locus.position(law.s_at(static_cast<double>(i) * T)));
+  return out;
+}
+
+void CoopSearchInput::validate() const {
+  robot_a.validate("[robot_a]");
+  robot_b.validate("[robot_b]");
+  require_positive("[robot_a] joint_accel_limit", accel_limit_a_rad_s2);
+  require_positive("[robot_b] joint_accel_limit", accel_limit_b_rad_s2);
+  require_positive("[cooperative] segment_time", segment_time_s);
+  require_finite("[cooperative] start[0]", start_m.x());
+  require_finite("[cooperative] start[1]", start_m.y());
+  if (grid < 2) throw InvalidInput("[search] grid must be >= 2, got " + std::to_string(grid));
+  if (!(allowance_rad_s2 >= 0.0) || !std::isfinite(allowance_rad_s2))
+    throw InvalidInput("[search] allowance must be >= 0, got " + std::to_string(allowance_rad_s2));
+  if (!(tie_break >= 0.0) || !std::isfinite(tie_break)) throw InvalidInput("tie_break must be >= 0");
+  if (hold_segments < 0) throw InvalidInput("hold_segments must be >= 0");
+  if (!(min_sin_beta > 0.0 && min_sin_beta < 1.0)) throw InvalidInput("min_sin_beta must be in (0, 1)");
+  if (node_budget < 1) throw InvalidInput("[search] node_budget must be >= 1, got " + std::to_string(node_budget));
+  require_positive("time budget", time_budget_s);
+  if (objective.size() < 2) throw InvalidInput("the cooperative trajectory needs at least two knots");
+}
+
+Eigen::MatrixXd single_robot_knot_accel(const Arm& arm, const std::vector<Eigen::Vector2d>& points, double T) {
+  const Eigen::Index n = static_cast<Eigen::Index>(points.size());
+  Eigen::MatrixXd q(n, 2), a = Eigen::MatrixXd::Zero(n, 2);
+  for (Eigen::Index k = 0; k < n; ++k) q.row(k) = arm.ik_checked(points[k], "single-robot path").transpose();
+  for (Eigen::Index k = 1; k + 1 < n; ++k) a.row(k) = (q.row(k + 1) - 2.0 * q.row(k) + q.row(k - 1)) / (T * T);  // (3.15)
+  if (n >= 2) a.row(n - 1) = -(q.row(n - 1) - q.row(n - 2)) / (T * T);  // the stop after the last knot
+  return a;
+}
+
+namespace {
+
+struct Node {
+  Eigen::Vector2d qa, qb;  // joint positions at this knot
+  Eigen::Vector2d va, vb;  // Euler velocities of the segment that ends here (3.11)
+  double score = 0.0;
+  bool shortlisted = true;
+};
+
+double max_abs(const Eigen::Vector2d& v) { return std::max(std::abs(v.x()), std::abs(v.y())); }
+
+std::string how_far(int deepest, int needed, double T, long nodes, long folds) {
+  std::ostringstream s;
+  s << "deepest level " << deepest << " of " << needed << " (t = " << deepest * T << " s of the cooperative "
+    << "trajectory), " << nodes << " nodes generated, " << folds << " fold-backs";
+  return s.str();
+}
+
+}  // namespace
+
+CoopSearchResult search_cooperative(const CoopSearchInput& in) {
+  in.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  const Arm arm_a(in.robot_a), arm_b(in.robot_b);
+  const double T = in.segment_time_s, fa = in.accel_limit_a_rad_s2, fb = in.accel_limit_b_rad_s2;
+
+  // Knots: 0 is the start at rest, 1 repeats it (the lead-in segment the quartic needs, 3.25), then
+  // one knot per segment of the cooperative trajectory, then up to hold_segments holding the end.
+  const int n_obj = static_cast<int>(in.objective.size());
+  const int k_min = n_obj;                      // first knot at which the trajectory is covered
+  const int k_max = n_obj + in.hold_segments;   // last knot allowed
+  auto objective_at = [&](int k) -> const Eigen::Vector2d& {
+    return in.objective[static_cast<std::size_t>(std::clamp(k - 1, 0, n_obj - 1))];
+  };
+  const Eigen::Vector2d q0 = objective_at(0);
+
+  // Workspace and singularity checks on the start and on each arm's single-robot path: the split
+  // stays between the two, so a locus either arm cannot draw alone near its start is refused.
+  arm_a.require_regular(in.start_m, in.min_sin_beta, "[cooperative] start, robot A");
+  arm_b.require_regular(in.start_m, in.min_sin_beta, "[cooperative] start, robot B");
+  std::vector<Eigen::Vector2d> alone_a, alone_b;
+  for (int k = 0; k <= k_min; ++k) {
+    const Eigen::Vector2d d = objective_at(k) - q0;
+    alone_a.push_back(in.start_m + d);
+    alone_b.push_back(in.start_m - d);
+  }
+  for (std::size_t k = 0; k < alone_a.size(); ++k) {
+    arm_a.require_regular(alone_a[k], in.min_sin_beta, "locus drawn by robot A");
+    arm_b.require_regular(alone_b[k], in.min_sin_beta, "locus drawn by robot B");
+  }
+
+  CoopSearchResult res;
+  res.single_accel_a = single_robot_knot_accel(arm_a, alone_a, T);
+  res.single_accel_b = single_robot_knot_accel(arm_b, alone_b, T);
+
+  Node root;
+  root.qa = arm_a.ik_checked(in.start_m, "[cooperative] start, robot A");
+  root.qb = arm_b.ik_checked(in.start_m, "[cooperative] start, robot B");
+  root.va.setZero();
+  root.vb.setZero();
+  const Eigen::Vector2d pa0 = arm_a.fk(root.qa), pb0 = arm_b.fk(root.qb);
+  const double elbow_a = in.robot_a.elbow == Elbow::Positive ? 1.0 : -1.0;
+
+  std::vector<double> kgrid(static_cast<std::size_t>(in.grid));
+  for (int i = 0; i < in.grid; ++i) kgrid[static_cast<std::size_t>(i)] = -1.0 + 2.0 * i / (in.grid - 1);
+
+  CoopSearchStats& st = res.stats;
+  st.levels_needed = k_min - 1;
+  const double tol = 1e-9;
+
+  // Children of `node` at knot k: the feasible solution space of segment k (Fig. 3.6).
+  auto expand = [&](const Node& node, int k, std::vector<Node>& out) {
+    out.clear();
+    if (k >= k_max) return;
+    const Eigen::Vector2d sa = res.single_accel_a.row(std::min<Eigen::Index>(k, res.single_accel_a.rows() - 1)).transpose();
+    const Eigen::Vector2d sb = res.single_accel_b.row(std::min<Eigen::Index>(k, res.single_accel_b.rows() - 1)).transpose();
+    const double brake_a = fa * T * (k_max - k) * (1 + tol), brake_b = fb * T * (k_max - k) * (1 + tol);
+    const Eigen::Vector2d dq_obj = objective_at(k + 1) - q0;
+    for (double k1 : kgrid) {
+      for (double k2 : kgrid) {
+        ++st.candidates;
+        Node c;
+        c.va = node.va + Eigen::Vector2d(fa * k1, fa * k2) * T;  // (3.10)
+        if (in.braking_check && max_abs(c.va) > brake_a) continue;
+        c.qa = node.qa + c.va * T;  // (3.11)
+        if (elbow_a * std::sin(c.qa.y()) < in.min_sin_beta) continue;  // A may not cross its singularity
+        const Eigen::Vector2d pa = arm_a.fk(c.qa);  // (3.12)
+        // (3.13) with the sign the extraction lost: P_B moves with P_A minus the cooperative step.
+        const Eigen::Vector2d pb = pb0 + (pa - pa0) - dq_obj;
+        if (!arm_b.ik(pb, c.qb)) continue;  // (3.14)
+        if (std::abs(std::sin(c.qb.y())) < in.min_sin_beta) continue;
+        c.vb = (c.qb - node.qb) / T;
+        const Eigen::Vector2d ab = (c.vb - node.vb) / T;  // (3.15)
+        if (max_abs(ab) > fb * (1 + tol)) continue;
+        if (in.braking_check && max_abs(c.vb) > brake_b) continue;
+        if (in.shortlist != Shortlist::Off) {
+          // (3.16): d_a <= m_a + allowance, m_a the single-robot joint acceleration at this knot.
+          const Eigen::Vector2d aa(fa * k1, fa * k2);
+          const bool keep = (aa.cwiseAbs() - sa.cwiseAbs()).maxCoeff() <= in.allowance_rad_s2 &&
+                            (ab.cwiseAbs() - sb.cwiseAbs()).maxCoeff() <= in.allowance_rad_s2;
+          if (!keep) {
+            ++st.shortlisted_out;
+            if (in.shortlist == Shortlist::Prune) continue;
+            c.shortlisted = false;
+          }
+        }
+        const double sa_max = max_abs(c.va), sb_max = max_abs(c.vb);
+        c.score = std::abs(sa_max - sb_max) + in.tie_break * (sa_max + sb_max);  // (3.8) plus the tie-break
+        out.push_back(c);
+      }
+    }
+    std::sort(out.begin(), out.end(), [](const Node& x, const Node& y) {
+      if (x.shortlisted != y.shortlisted) return x.shortlisted;
+      return x.score < y.score;
+    });
+    st.nodes_generated += static_cast<long>(out.size());
+  };
+
+  auto at_rest = [&](const Node& n) {
+    return max_abs(n.va) <= fa * T * (1 + tol) && max_abs(n.vb) <= fb * T * (1 + tol);
+  };
+
+  // Depth-first over levels: each level holds the children of the chosen node of the level above,
+  // best first (Fig. 3.4 i-ii); a node without children is deleted and the next best tried (iii);
+  // a level that runs empty deletes its parent and folds back one level.
+  std::vector<std::vector<Node>> levels;
+  std::vector<std::size_t> cursor;
+  levels.push_back({root});
+  cursor.push_back(0);
+  std::vector<Node> children;
+  bool done = false;
+  while (!done) {
+    const int L = static_cast<int>(levels.size()) - 1;
+    const int k = L + 1;  // knot of this level
+    const Node& node = levels.back()[cursor.back()];
+    if (k >= k_min && at_rest(node)) {
+      done = true;
+      break;
+    }
+    ++st.expansions;
+    if ((st.expansions & 255) == 0) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (in.progress) in.progress(st.deepest_level, st.levels_needed, st.nodes_generated);
+      if (el > in.time_budget_s)
+        throw NoSolution("cooperative search: time budget of " + std::to_string(in.time_budget_s) + " s ran out; " +
+                         how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs));
+    }
+    if (st.nodes_generated > in.node_budget)
+      throw NoSolution("cooperative search: node budget of " + std::to_string(in.node_budget) + " ran out; " +
+                       how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs));
+    expand(node, k, children);
+    if (!children.empty()) {
+      levels.push_back(children);
+      cursor.push_back(0);
+      st.deepest_level = std::max(st.deepest_level, L + 1);
+      continue;
+    }
+    ++st.nodes_deleted;
+    while (true) {
+      if (++cursor.back() < levels.back().size()) break;
+      if (levels.size() == 1)
+        throw NoSolution("cooperative search: the state tree is exhausted (the limits admit no split at this "
+                         "grid); " + how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs));
+      levels.pop_back();
+      cursor.pop_back();
+      ++st.fold_backs;
+      ++st.nodes_deleted;  // the parent that produced the empty level
+    }
+  }
+
+  const int n_knots = static_cast<int>(levels.size()) + 1;  // knot 0 plus one per level
+  res.knots_a.resize(n_knots, 2);
+  res.knots_b.resize(n_knots, 2);
+  res.objective.resize(n_knots, 2);
+  res.knots_a.row(0) = root.qa.transpose();
+  res.knots_b.row(0) = root.qb.transpose();
+  double z_sum = 0.0;
+  for (std::size_t L = 0; L < levels.size(); ++L) {
+    const Node& n = levels[L][cursor[L]];
+    res.knots_a.row(static_cast<Eigen::Index>(L) + 1) = n.qa.transpose();
+    res.knots_b.row(static_cast<Eigen::Index>(L) + 1) = n.qb.transpose();
+    res.max_speed_a_rad_s = std::max(res.max_speed_a_rad_s, max_abs(n.va));
+    res.max_speed_b_rad_s = std::max(res.max_speed_b_rad_s, max_abs(n.vb));
+    z_sum += std::abs(max_abs(n.va) - max_abs(n.vb));
+  }
+  for (int k = 0; k < n_knots; ++k) res.objective.row(k) = objective_at(k).transpose();
+  res.hold_segments_used = n_knots - 1 - k_min;
+  res.fairness_rad_s = std::abs(res.max_speed_a_rad_s - res.max_speed_b_rad_s);  // (3.8) on the whole plan
+  res.mean_segment_z_rad_s = levels.size() > 1 ? z_sum / static_cast<double>(levels.size() - 1) : 0.0;
+  auto knot_accel = [&](const Eigen::MatrixXd& q) {
+    Eigen::Vector2d m(0, 0);
+    for (int k = 1; k < n_knots; ++k) {
+      const Eigen::Vector2d prev = k >= 2 ? Eigen::Vector2d((q.row(k - 1) - q.row(k - 2)).transpose()) : Eigen::Vector2d::Zero();
+      const Eigen::Vector2d cur = (q.row(k) - q.row(k - 1)).transpose();
+      m = m.cwiseMax(((cur - prev) / (T * T)).cwiseAbs());
+    }
+    const Eigen::Vector2d last = (q.row(n_knots - 1) - q.row(n_knots - 2)).transpose();
+    return Eigen::Vector2d(m.cwiseMax((last / (T * T)).cwiseAbs()));
+  };
+  res.max_knot_accel_a = knot_accel(res.knots_a);
+  res.max_knot_accel_b = knot_accel(res.knots_b);
+  st.search_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (in.progress) in.progress(st.deepest_level, st.levels_needed, st.nodes_generated);
+  return res;
+}
+
+}  // namespace servotraj
