@@ -1,0 +1,324 @@
+#include "servotraj/mono_baseline.hpp"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "servotraj/errors.hpp"
+#include "servotraj/locus.hpp"
+
+namespace servotraj {
+
+void MonoInput::validate() const {
+  arm.validate("single arm");
+  require_positive("single-arm joint acceleration limit", accel_limit_rad_s2);
+  require_positive("single-arm speed limit", speed_limit_m_s);
+  require_positive("sample_time", sample_time_s);
+  if (grid_intervals < 10) throw InvalidInput("grid_intervals must be >= 10");
+}
+
+Eigen::VectorXd sampled_accel_max(const Eigen::MatrixXd& q, double Ts) {
+  const Eigen::Index n = q.rows();
+  Eigen::VectorXd m = Eigen::VectorXd::Zero(q.cols());
+  for (Eigen::Index k = 0; k < n; ++k) {
+    for (Eigen::Index j = 0; j < q.cols(); ++j) {
+      const double prev = k > 0 ? q(k - 1, j) : q(0, j);
+      const double next = k + 1 < n ? q(k + 1, j) : q(n - 1, j);
+      m(j) = std::max(m(j), std::abs(next - 2 * q(k, j) + prev) / (Ts * Ts));
+    }
+  }
+  return m;
+}
+
+namespace {
+
+// Path derivatives of the joints at one point: q_s = dq/ds and q_ss = d2q/ds2.
+struct PathDeriv {
+  Eigen::Vector2d qs, qss;
+};
+
+PathDeriv path_deriv(const Arm& arm, const Eigen::Vector2d& q, const Eigen::Vector2d& tangent, double curvature) {
+  const ArmParams& p = arm.params();
+  const double sgn = p.mirrored ? -1.0 : 1.0;
+  const Eigen::Vector2d t_loc(sgn * tangent.x(), tangent.y());
+  const Eigen::Vector2d n_common(-tangent.y(), tangent.x());
+  const Eigen::Vector2d pss_loc(sgn * curvature * n_common.x(), curvature * n_common.y());
+  const double a = q.x(), ab = q.x() + q.y();
+  Eigen::Matrix2d J;  // d(x, y)/d(alpha, beta) of (3.12) in the arm's own frame
+  J << p.l2_m * std::cos(a) + p.l3_m * std::cos(ab), p.l3_m * std::cos(ab),
+      -p.l2_m * std::sin(a) - p.l3_m * std::sin(ab), -p.l3_m * std::sin(ab);
+  const Eigen::Matrix2d Ji = J.inverse();
+  PathDeriv d;
+  d.qs = Ji * t_loc;
+  const double wa = d.qs.x(), wab = d.qs.x() + d.qs.y();
+  const Eigen::Vector2d h(-p.l2_m * std::sin(a) * wa * wa - p.l3_m * std::sin(ab) * wab * wab,
+                          -p.l2_m * std::cos(a) * wa * wa - p.l3_m * std::cos(ab) * wab * wab);
+  d.qss = Ji * (pss_loc - h);
+  return d;
+}
+
+// Range of s'' allowed at s'^2 = x by |q_s s'' + q_ss x| <= a on both joints.
+bool accel_range(const PathDeriv& d, double x, double a, double& lo, double& hi) {
+  lo = -std::numeric_limits<double>::infinity();
+  hi = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < 2; ++j) {
+    const double qs = d.qs(j), c = d.qss(j) * x;
+    if (std::abs(qs) < 1e-14) {
+      if (std::abs(c) > a) return false;
+      continue;
+    }
+    double l = (-a - c) / qs, h = (a - c) / qs;
+    if (l > h) std::swap(l, h);
+    lo = std::max(lo, l);
+    hi = std::min(hi, h);
+  }
+  return lo <= hi;
+}
+
+double max_x(const PathDeriv& d, double a, double x_cap) {
+  double lo, hi;
+  if (accel_range(d, x_cap, a, lo, hi)) return x_cap;
+  double x0 = 0.0, x1 = x_cap;
+  for (int it = 0; it < 60; ++it) {
+    const double m = 0.5 * (x0 + x1);
+    (accel_range(d, m, a, lo, hi) ? x0 : x1) = m;
+  }
+  return x0;
+}
+
+struct Grid {
+  std::vector<double> s;
+  std::vector<Eigen::Vector2d> q;
+  std::vector<PathDeriv> left, right;  // derivatives seen from the interval before / after each node
+};
+
+Grid build_grid(const Locus& locus, const Arm& arm, const MonoInput& in) {
+  Grid g;
+  const int M = in.grid_intervals;
+  const double L = locus.length();
+  const Eigen::Vector2d shift = in.start_m - locus.start();
+  // Put the segment joints on the grid so that no interval straddles a jump in curvature.
+  std::vector<double> nodes;
+  for (std::size_t i = 0; i < locus.segment_count(); ++i) {
+    const double a = locus.segment_start(i), b = locus.segment_start(i + 1);
+    const int n = std::max(1, static_cast<int>(std::lround(M * (b - a) / L)));
+    for (int k = 0; k < n; ++k) nodes.push_back(a + (b - a) * k / n);
+  }
+  nodes.push_back(L);
+  const double eps = 1e-9 * L;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const double s = nodes[i];
+    const Eigen::Vector2d p = locus.position(s) + shift;
+    Eigen::Vector2d q = arm.ik_checked(p, "locus drawn by the single arm");
+    if (arm.manipulability(p) < in.min_sin_beta) arm.require_regular(p, in.min_sin_beta, "locus drawn by the single arm");
+    g.s.push_back(s);
+    g.q.push_back(q);
+    const double sl = std::max(0.0, s - eps), sr = std::min(L, s + eps);
+    g.left.push_back(path_deriv(arm, q, locus.tangent(sl), locus.curvature(sl)));
+    g.right.push_back(path_deriv(arm, q, locus.tangent(sr), locus.curvature(sr)));
+  }
+  return g;
+}
+
+MonoTrajectory sample_profile(const Locus& locus, const Arm& arm, const MonoInput& in, const Grid& g,
+                              const std::vector<double>& x) {
+  const std::size_t n = g.s.size();
+  std::vector<double> t(n, 0.0), v(n), u(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(std::max(0.0, x[i]));
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double ds = g.s[i + 1] - g.s[i];
+    u[i] = (x[i + 1] - x[i]) / (2 * ds);
+    t[i + 1] = t[i] + 2 * ds / (v[i] + v[i + 1]);
+  }
+  const double Ts = in.sample_time_s;
+  const double total = t.back();
+  const long ns = static_cast<long>(std::ceil(total / Ts - 1e-9)) + 1;
+  MonoTrajectory out;
+  out.t_s.resize(ns);
+  out.s_m.resize(ns);
+  out.q.resize(ns, 2);
+  out.p.resize(ns, 2);
+  const Eigen::Vector2d shift = in.start_m - locus.start();
+  std::size_t i = 0;
+  for (long k = 0; k < ns; ++k) {
+    const double tk = static_cast<double>(k) * Ts;
+    while (i + 2 < n && t[i + 1] <= tk) ++i;
+    const double tau = std::max(0.0, tk - t[i]);
+    double s = g.s[i] + v[i] * tau + 0.5 * u[i] * tau * tau;
+    if (tk >= total) s = g.s.back();
+    s = std::clamp(s, g.s[i], g.s[i + 1]);
+    out.t_s(k) = tk;
+    out.s_m(k) = s;
+    const Eigen::Vector2d p = locus.position(s) + shift;
+    out.p.row(k) = p.transpose();
+    out.q.row(k) = arm.ik_checked(p, "locus drawn by the single arm").transpose();
+  }
+  out.duration_s = out.t_s(ns - 1);
+  out.max_joint_accel = sampled_accel_max(out.q, Ts);
+  for (long k = 1; k < ns; ++k) out.max_speed_m_s = std::max(out.max_speed_m_s, (out.p.row(k) - out.p.row(k - 1)).norm() / Ts);
+  return out;
+}
+
+}  // namespace
+
+MonoTrajectory mono_min_time(const Locus& locus, const MonoInput& in) {
+  in.validate();
+  locus.validate();
+  const Arm arm(in.arm);
+  const Grid g = build_grid(locus, arm, in);
+  const std::size_t n = g.s.size();
+  const double a_true = in.accel_limit_rad_s2;
+  const double x_cap = in.speed_limit_m_s * in.speed_limit_m_s;
+  std::vector<double> corners = locus.corners();
+  double scale = 1.0 - 1e-4;
+  MonoTrajectory best;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    const double a = a_true * scale;
+    std::vector<double> mvc(n), x(n);
+    for (std::size_t i = 0; i < n; ++i) mvc[i] = std::min(max_x(g.left[i], a, x_cap), max_x(g.right[i], a, x_cap));
+    for (double c : corners) {  // a sharp corner is passed at rest
+      auto it = std::lower_bound(g.s.begin(), g.s.end(), c - 1e-12);
+      if (it != g.s.end()) mvc[static_cast<std::size_t>(it - g.s.begin())] = 0.0;
+    }
+    mvc.front() = 0.0;
+    mvc.back() = 0.0;
+    // Forward pass: accelerate as hard as the start of each interval allows, under the limit curve.
+    // The constraint is imposed where each interval starts (forward) or ends (backward); what the
+    // grid misses in between is caught on the samples below and closed by a lower planning limit.
+    x[0] = 0.0;
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      double lo, hi;
+      const double ds = g.s[i + 1] - g.s[i];
+      const double xi = std::min(x[i], mvc[i]);
+      const double up = accel_range(g.right[i], xi, a, lo, hi) ? hi : 0.0;
+      double xn = std::max(0.0, std::min(xi + 2 * up * ds, mvc[i + 1]));
+      x[i + 1] = std::max(0.0, xn);
+    }
+    // Backward pass: from rest at the end, brake as hard as each interval's end allows.
+    x[n - 1] = 0.0;
+    for (std::size_t i = n - 1; i > 0; --i) {
+      double lo, hi;
+      const double ds = g.s[i] - g.s[i - 1];
+      const double down = accel_range(g.left[i], x[i], a, lo, hi) ? lo : 0.0;
+      double xp = std::max(0.0, x[i] - 2 * down * ds);
+      x[i - 1] = std::min(x[i - 1], xp);
+    }
+    best = sample_profile(locus, arm, in, g, x);
+    best.limit_scale = scale;
+    const double worst = best.max_joint_accel.maxCoeff();
+    if (worst <= a_true && best.max_speed_m_s <= in.speed_limit_m_s * (1 + 1e-9)) return best;
+    scale *= std::min(a_true / std::max(worst, 1e-300), 1.0) * (1 - 1e-3);
+  }
+  throw NoSolution("single-arm baseline: the sampled trajectory still exceeds the joint acceleration limit after "
+                   "lowering the planning limit to " + std::to_string(scale) + " of it");
+}
+
+ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, double delta) {
+  in.validate();
+  locus.validate();
+  const Arm arm(in.arm);
+  const double Ts = in.sample_time_s, a = in.accel_limit_rad_s2, vmax = in.speed_limit_m_s;
+  const Eigen::Vector2d shift = in.start_m - locus.start();
+  const std::size_t half = locus.segment_count() / 2;
+  const double s_mid = locus.segment_count() >= 2 ? locus.segment_start(half) : locus.length();
+
+  // One section planned sample by sample (App. E step 3), direction +1 forward or -1 backward.
+  auto section = [&](double s_from, double s_to, double dir) {
+    std::vector<double> s_list{s_from};
+    Eigen::Vector2d q_old = arm.ik_checked(locus.position(s_from) + shift, "locus drawn by the single arm");
+    Eigen::Vector2d w_old(0, 0);
+    double s_old = s_from, d_trial = 0.5 * vmax * Ts;
+    auto index_of = [&](double d, Eigen::Vector2d& q_new, Eigen::Vector2d& w_new) {  // steps b-g
+      const double s_new = s_old + dir * d;
+      const Eigen::Vector2d p_old = locus.position(s_old) + shift, p_new = locus.position(s_new) + shift;
+      q_new = arm.ik_checked(p_new, "locus drawn by the single arm");
+      w_new = (q_new - q_old) / Ts;
+      const Eigen::Vector2d acc = (w_new - w_old) / Ts;
+      const double v = (p_new - p_old).norm() / Ts;
+      return std::max({std::abs(acc.x()) / a, std::abs(acc.y()) / a, v / vmax});
+    };
+    while (true) {
+      Eigen::Vector2d q_new, w_new;
+      // Steps a, h: the trial increment, then bisection. The index is unimodal in the increment
+      // (decelerating below its minimum, accelerating above), so the bisection runs on the
+      // accelerating side, from the least-index increment up; without look-ahead nothing else is known.
+      const double d_max = vmax * Ts * (1 + delta);
+      double d = std::min(d_trial, d_max);
+      double idx = index_of(d, q_new, w_new);
+      if (idx < 1 - delta || idx > 1 + delta) {
+        double lo = 0.0, hi = d_max;
+        for (int it = 0; it < 80; ++it) {  // ternary search for the least index
+          const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+          (index_of(m1, q_new, w_new) < index_of(m2, q_new, w_new) ? hi : lo) = (index_of(m1, q_new, w_new) < index_of(m2, q_new, w_new) ? m2 : m1);
+        }
+        const double d_least = 0.5 * (lo + hi);
+        if (index_of(d_least, q_new, w_new) > 1 + delta) {
+          d = d_least;  // no increment meets the limits: take the least violation
+        } else if (index_of(d_max, q_new, w_new) <= 1 + delta) {
+          d = d_max;
+        } else {
+          double a_lo = d_least, a_hi = d_max;
+          for (int it = 0; it < 60; ++it) {
+            d = 0.5 * (a_lo + a_hi);
+            idx = index_of(d, q_new, w_new);
+            if (idx > 1 + delta) a_hi = d;
+            else if (idx < 1 - delta) a_lo = d;
+            else break;
+          }
+          if (idx > 1 + delta) d = a_lo;
+        }
+        idx = index_of(d, q_new, w_new);
+      }
+      const double s_new = s_old + dir * d;
+      if ((s_new - s_to) * dir >= 0) break;  // step i: stop once the section's end is passed
+      s_list.push_back(s_new);
+      s_old = s_new;
+      q_old = q_new;
+      w_old = w_new;
+      d_trial = d;
+    }
+    s_list.push_back(s_to);
+    return s_list;
+  };
+
+  std::vector<double> s_all = section(0.0, s_mid, 1.0);
+  if (s_mid < locus.length()) {
+    std::vector<double> back = section(locus.length(), s_mid, -1.0);
+    for (std::size_t i = back.size() - 1; i-- > 0;) s_all.push_back(back[i]);  // reversed, junction once
+  }
+  ThesisBisection out;
+  const Eigen::Index n = static_cast<Eigen::Index>(s_all.size());
+  MonoTrajectory& tr = out.trajectory;
+  tr.t_s.resize(n);
+  tr.s_m.resize(n);
+  tr.q.resize(n, 2);
+  tr.p.resize(n, 2);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    tr.t_s(k) = static_cast<double>(k) * Ts;
+    tr.s_m(k) = s_all[static_cast<std::size_t>(k)];
+    const Eigen::Vector2d p = locus.position(tr.s_m(k)) + shift;
+    tr.p.row(k) = p.transpose();
+    tr.q.row(k) = arm.ik_checked(p, "locus drawn by the single arm").transpose();
+  }
+  tr.duration_s = tr.t_s(n - 1);
+  tr.max_joint_accel = sampled_accel_max(tr.q, Ts);
+  long above = 0, total = 0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    for (int j = 0; j < 2; ++j) {
+      const double prev = k > 0 ? tr.q(k - 1, j) : tr.q(0, j), next = k + 1 < n ? tr.q(k + 1, j) : tr.q(n - 1, j);
+      const double r = std::abs(next - 2 * tr.q(k, j) + prev) / (Ts * Ts) / a;
+      out.max_ratio = std::max(out.max_ratio, r);
+      above += r > 1.0 ? 1 : 0;
+      ++total;
+    }
+  }
+  for (Eigen::Index k = 1; k < n; ++k) tr.max_speed_m_s = std::max(tr.max_speed_m_s, (tr.p.row(k) - tr.p.row(k - 1)).norm() / Ts);
+  out.fraction_above = static_cast<double>(above) / static_cast<double>(std::max<long>(total, 1));
+  out.steps = static_cast<long>(n);
+  return out;
+}
+
+}  // namespace servotraj
