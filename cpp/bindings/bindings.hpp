@@ -4,5 +4,7 @@
 
 namespace servotraj::bindings {
 void bind_errors(pybind11::module_& m);
+void bind_arm(pybind11::module_& m);
+void bind_coop(pybind11::module_& m);
 void bind_locus(pybind11::module_& m);
 }  // namespace servotraj::bindings

@@ -9,5 +9,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = SERVOTRAJ_VERSION;
   namespace b = servotraj::bindings;
   b::bind_errors(m);
+  b::bind_arm(m);
+  b::bind_coop(m);
   b::bind_locus(m);
 }

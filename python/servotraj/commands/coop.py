@@ -1,0 +1,92 @@
+"""``servotraj coop``: two arms on a specified cooperative trajectory (thesis Chapter 3)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Callable, Optional
+
+from ..cli import add_common_output_flags
+from ..coop import KNOTS_HEADER, SCHEMA, TRAJECTORY_HEADER, plan
+from ..errors import NoSolutionError
+from ..io import atomic_output, jsonable, write_csv, write_json
+from ..verify import verify_plan
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("coop", help="split a cooperative trajectory between two arms (thesis Ch. 3)",
+                       description="Decompose a cooperative trajectory (locus + trapezoidal time law) into "
+                                   "complementary joint trajectories of two planar two-link arms, with the "
+                                   "single-arm baseline of Appendix E. Writes trajectory.csv, knots.csv, "
+                                   "summary.json and plots into DIR.")
+    SCHEMA.add_arguments(p)
+    add_common_output_flags(p, "out/coop")
+    p.set_defaults(func=run)
+
+
+def _progress(quiet: bool) -> Optional[Callable[[int, int, int], None]]:
+    """A progress bar on stderr: tqdm when installed, else a plain counter."""
+    if quiet:
+        return None
+    try:
+        from tqdm import tqdm  # type: ignore
+    except ImportError:
+        tqdm = None
+    state = {"bar": None}
+
+    def update(level: int, needed: int, nodes: int) -> None:
+        if tqdm is not None:
+            if state["bar"] is None:
+                state["bar"] = tqdm(total=needed, desc="coop search", unit="level", file=sys.stderr, leave=False)
+            bar = state["bar"]
+            bar.n = min(level, needed)
+            bar.set_postfix(nodes=nodes)
+            bar.refresh()
+        else:
+            print(f"\rcoop search: level {level}/{needed}, {nodes} nodes", end="", file=sys.stderr, flush=True)
+
+    update.close = lambda: (state["bar"].close() if state["bar"] is not None else  # type: ignore[attr-defined]
+                            (None if tqdm is not None else print("", file=sys.stderr)))
+    return update
+
+
+def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
+    """Plan, verify, and write DIR atomically; used by the CLI and the demo."""
+    progress = _progress(quiet)
+    try:
+        result = plan(settings, progress=progress)
+    finally:
+        if progress is not None:
+            progress.close()  # type: ignore[attr-defined]
+    columns = result.columns()
+    summary = result.summary()
+    report = verify_plan(columns, summary)
+    if not report.ok:
+        worst = "; ".join(c.line() for c in report.failures())
+        raise NoSolutionError(f"the plan failed its independent verification: {worst}")
+    summary["verification"] = [c.__dict__ for c in report.checks]
+    with atomic_output(out) as stage:
+        write_csv(stage / "trajectory.csv", TRAJECTORY_HEADER, [columns[h] for h in TRAJECTORY_HEADER])
+        knots = result.knot_columns()
+        write_csv(stage / "knots.csv", KNOTS_HEADER, [knots[h] for h in KNOTS_HEADER])
+        write_json(stage / "summary.json", summary)
+        from ..plots_coop import write_plots
+
+        write_plots(stage, result)
+    if as_json:
+        print(json.dumps(jsonable(summary), indent=2))
+    elif not quiet:
+        print(f"coop: {summary['duration_s']:.3f} s cooperative, single arm {summary['mono_duration_s']:.3f} s "
+              f"(knot-level f) / {summary['mono_duration_sampled_rule_s']:.3f} s (3f on samples); "
+              f"errors x {1e3 * summary['max_err_x_m']['cooperative']:.2f} mm vs "
+              f"{1e3 * summary['max_err_x_m']['single_arm']:.2f} mm, y "
+              f"{1e3 * summary['max_err_y_m']['cooperative']:.2f} mm vs {1e3 * summary['max_err_y_m']['single_arm']:.2f} mm; "
+              f"{summary['search']['nodes_generated']} nodes, {summary['search']['fold_backs']} fold-backs; "
+              f"planned in {1e3 * summary['planning_time_s']:.1f} ms -> {out}")
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    settings = SCHEMA.load(args.config, args)
+    return run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json)

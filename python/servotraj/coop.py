@@ -1,0 +1,213 @@
+"""Two arms on a specified cooperative trajectory (thesis Chapter 3 with Appendix E): the Python API.
+
+:func:`plan` takes validated settings (see :data:`SCHEMA`), plans in the C++ core and returns a
+:class:`CoopResult` whose :meth:`~CoopResult.columns`, :meth:`~CoopResult.knot_columns` and
+:meth:`~CoopResult.summary` are what ``servotraj coop`` writes.
+
+Assumptions where the thesis is silent (also in configs/coop.toml):
+- placement: robot A's base at the origin, robot B (mirrored) at XBO = 0.50 m, both end effectors
+  starting together at (0.25, 0.30) m, both elbows with beta > 0 (THESIS-NOTES.md);
+- servo gains Kp = 30 1/s, Kv = 120 1/s (Kv = 4 Kp: critically damped), and the servo saturates at
+  each arm's ``joint_accel_limit`` f ("limited torque conditions");
+- the single arm of the equal-time comparison is robot A on the same knots and quartic;
+- shortlisting (3.16) is off unless ``[search] allowance`` is given; then a candidate stays when each
+  joint acceleration of both arms is within |single-robot acceleration at that knot| + allowance.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, Optional
+
+import numpy as np
+
+from . import _core
+from .config import Key, Schema, Settings
+from .errors import InputError
+
+__all__ = ["SCHEMA", "CoopResult", "plan", "arm_params", "TRAJECTORY_HEADER", "KNOTS_HEADER", "demo"]
+
+TRAJECTORY_HEADER = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xa", "ya", "xb", "yb", "xc", "yc")
+KNOTS_HEADER = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xc_obj", "yc_obj")
+
+_ELBOWS = ("positive", "negative")
+
+
+def _robot(links, base, mirrored):
+    return [
+        Key("links", "floats", links, "m", "link lengths l2, l3", length=2,
+            check=lambda v: None if all(x > 0 for x in v) else "link lengths must be > 0"),
+        Key("base", "vec2", base, "m", "base (joint 1) in the common frame"),
+        Key("mirrored", "bool", mirrored, "", "x axis along the common -X (3.1)"),
+        Key("elbow", "str", "positive", "", "IK branch: sign of beta", choices=_ELBOWS),
+        Key("joint_accel_limit", "float", 0.3, "rad/s^2", "knot-level joint acceleration bound f", positive=True),
+    ]
+
+
+#: Every key of ``servotraj coop``, its unit and default.
+SCHEMA = Schema({
+    "robot_a": _robot([0.27, 0.23], [0.0, 0.0], False),
+    "robot_b": _robot([0.25, 0.215], [0.50, 0.0], True),
+    "cooperative": [
+        Key("locus", "str", "s", "", "s, v, or a CSV or G-code file"),
+        Key("vmax", "float", 0.035, "m/s", "cooperative speed limit", positive=True),
+        Key("amax", "float", 0.08, "m/s^2", "cooperative acceleration limit", positive=True),
+        Key("start", "vec2", [0.25, 0.30], "m", "common start point of both end effectors"),
+        Key("segment_time", "float", 0.1, "s", "segmentation time T", positive=True),
+        Key("sample_time", "float", 0.002, "s", "sampling time Ts", positive=True),
+    ],
+    "search": [
+        Key("grid", "int", 11, "", "values of k1 and k2 on [-1, 1]", minimum=2, maximum=101),
+        Key("allowance", "float", None, "rad/s^2", "shortlisting allowance (3.16); unset: no shortlisting",
+            nonnegative=True),
+        Key("node_budget", "int", 2_000_000, "", "most nodes generated before giving up", positive=True),
+    ],
+    "servo": [
+        Key("kp", "float", 30.0, "1/s", "position loop gain Kp of (3.9) (assumed)", positive=True),
+        Key("kv", "float", 120.0, "1/s", "velocity loop gain Kv of (3.9) (assumed)", positive=True),
+    ],
+})
+
+
+def arm_params(table: Dict[str, Any]) -> "_core.ArmParams":
+    """The ArmParams of a [robot_a] or [robot_b] table."""
+    elbow = _core.Elbow.Positive if table["elbow"] == "positive" else _core.Elbow.Negative
+    l2, l3 = table["links"]
+    return _core.ArmParams(float(l2), float(l3), np.asarray(table["base"], float), bool(table["mirrored"]), elbow)
+
+
+def _fk(table: Dict[str, Any], q: np.ndarray) -> np.ndarray:
+    l2, l3 = table["links"]
+    x = l2 * np.sin(q[:, 0]) + l3 * np.sin(q[:, 0] + q[:, 1])
+    y = l2 * np.cos(q[:, 0]) + l3 * np.cos(q[:, 0] + q[:, 1])
+    sign = -1.0 if table["mirrored"] else 1.0
+    return np.column_stack([table["base"][0] + sign * x, table["base"][1] + y])
+
+
+@dataclass
+class CoopResult:
+    """A cooperative plan with its baselines, as returned by :func:`plan`."""
+
+    settings: Settings  #: the validated settings it was planned with
+    raw: Dict[str, Any]  #: everything the C++ core returned
+    planning_time_s: float  #: wall time of the whole call, baselines included (s)
+    locus_start: np.ndarray = field(default_factory=lambda: np.zeros(2))  #: locus start (x0, y0) (m)
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        """trajectory.csv columns: t, joint angles (3.12 in each arm's frame), end effectors, relative motion."""
+        r = self.raw
+        q, pa, pb, pc = r["q"], r["pa"], r["pb"], r["pc"]
+        data = [r["t_s"], q[:, 0], q[:, 1], q[:, 2], q[:, 3], pa[:, 0], pa[:, 1], pb[:, 0], pb[:, 1], pc[:, 0], pc[:, 1]]
+        return dict(zip(TRAJECTORY_HEADER, data))
+
+    def knot_columns(self) -> Dict[str, np.ndarray]:
+        """knots.csv columns: segment-level joint positions and the objective at each knot."""
+        r = self.raw
+        ka, kb, obj = r["knots_a"], r["knots_b"], r["knot_objective"]
+        t = np.arange(len(ka)) * self.settings["cooperative"]["segment_time"]
+        return dict(zip(KNOTS_HEADER, [t, ka[:, 0], ka[:, 1], kb[:, 0], kb[:, 1], obj[:, 0], obj[:, 1]]))
+
+    def summary(self) -> Dict[str, Any]:
+        """summary.json: durations, robots, sampled accelerations, errors, fairness, search statistics, limits."""
+        r, s = self.raw, self.settings
+        acc = r["max_joint_accel"]
+        robots = {k: {"links": s[f"robot_{k}"]["links"], "base": s[f"robot_{k}"]["base"],
+                      "mirrored": s[f"robot_{k}"]["mirrored"], "elbow": s[f"robot_{k}"]["elbow"],
+                      "joint_accel_limit": s[f"robot_{k}"]["joint_accel_limit"]} for k in ("a", "b")}
+        ma, mb, th = r["mono_a"], r["mono_b"], r["thesis_a"]
+        fa, fb = s["robot_a"]["joint_accel_limit"], s["robot_b"]["joint_accel_limit"]
+        mono_knot = min(ma["knot_rule"]["duration_s"], mb["knot_rule"]["duration_s"])
+        mono_sampled = min(ma["sampled_rule"]["duration_s"], mb["sampled_rule"]["duration_s"])
+        allowance = s["search"]["allowance"]
+        return {
+            "planner": "coop",
+            "duration_s": r["duration_s"],
+            "time_law_s": r["time_law_s"],
+            "mono_duration_s": mono_knot,
+            "mono_duration_rule": "knot-level f with the same lead-in and quartic (the thesis's discipline)",
+            "mono_duration_sampled_rule_s": mono_sampled,
+            "planning_time_s": self.planning_time_s,
+            "search_and_fine_level_time_s": r["planning_time_s"],
+            "robots": robots,
+            "max_joint_accel": {"a": {"alpha": acc[0], "beta": acc[1]}, "b": {"alpha": acc[2], "beta": acc[3]}},
+            "max_knot_accel": {"a": list(r["max_knot_accel_a"]), "b": list(r["max_knot_accel_b"])},
+            "max_err_x_m": {"cooperative": r["coop_err_x_m"], "single_arm": r["single_err_x_m"]},
+            "max_err_y_m": {"cooperative": r["coop_err_y_m"], "single_arm": r["single_err_y_m"]},
+            "max_objective_err_m": r["max_objective_err_m"],
+            "max_path_distance_m": r["max_path_distance_m"],
+            "fairness": {"z_rad_s": r["fairness_rad_s"], "mean_segment_z_rad_s": r["mean_segment_z_rad_s"],
+                         "max_speed_a_rad_s": r["max_speed_a_rad_s"], "max_speed_b_rad_s": r["max_speed_b_rad_s"]},
+            "search": dict(r["stats"], hold_segments_used=r["hold_segments_used"], grid=s["search"]["grid"],
+                           shortlisting="off" if allowance is None else f"prune, allowance {allowance} rad/s^2"),
+            "single_arm": {
+                "a": {"knot_rule_s": ma["knot_rule"]["duration_s"], "sampled_rule_s": ma["sampled_rule"]["duration_s"],
+                      "knot_rule_max_sampled_accel": list(ma["knot_rule"]["max_joint_accel"]),
+                      "sampled_rule_max_sampled_accel": list(ma["sampled_rule"]["max_joint_accel"])},
+                "b": {"knot_rule_s": mb["knot_rule"]["duration_s"], "sampled_rule_s": mb["sampled_rule"]["duration_s"],
+                      "knot_rule_max_sampled_accel": list(mb["knot_rule"]["max_joint_accel"]),
+                      "sampled_rule_max_sampled_accel": list(mb["sampled_rule"]["max_joint_accel"])},
+                "equal_time_max_sampled_accel_a": list(r["single_max_joint_accel"]),
+                "thesis_bisection_a": {"duration_s": th["duration_s"], "fraction_above_limit": th["fraction_above"],
+                                       "max_ratio_to_limit": th["max_ratio"], "limit": 3 * fa},
+            },
+            "table_3_2": {
+                "thesis": {"mono_s": 2.67, "cooperative_s": 2.38, "err_x_mm": [6.1, 2.7], "err_y_mm": [5.6, 1.3]},
+                "servotraj": {"mono_knot_rule_s": mono_knot, "mono_sampled_rule_s": mono_sampled,
+                              "cooperative_s": r["duration_s"],
+                              "err_x_mm": [1e3 * r["single_err_x_m"], 1e3 * r["coop_err_x_m"]],
+                              "err_y_mm": [1e3 * r["single_err_y_m"], 1e3 * r["coop_err_y_m"]]},
+            },
+            "servo": {"kp": s["servo"]["kp"], "kv": s["servo"]["kv"], "saturation": "joint_accel_limit f of each arm"},
+            "cooperative": dict(s["cooperative"]),
+            "limits": {
+                "joint_accel_a": 3 * fa, "joint_accel_b": 3 * fb,
+                "knot_accel_a": fa, "knot_accel_b": fb,
+                "links_a": s["robot_a"]["links"], "links_b": s["robot_b"]["links"],
+                "base_a": s["robot_a"]["base"], "base_b": s["robot_b"]["base"],
+                "mirrored_a": s["robot_a"]["mirrored"], "mirrored_b": s["robot_b"]["mirrored"],
+                "locus": s["cooperative"]["locus"], "locus_start": list(self.locus_start),
+                "vmax": s["cooperative"]["vmax"], "amax": s["cooperative"]["amax"],
+                "segment_time": s["cooperative"]["segment_time"], "sample_time": s["cooperative"]["sample_time"],
+                "objective_tolerance_m": 2e-4, "fk_tolerance_m": 1e-9,
+                "objective_knots": r["knot_objective"].tolist(),
+            },
+        }
+
+
+def _check_times(s: Settings) -> None:
+    c = s["cooperative"]
+    ratio = c["segment_time"] / c["sample_time"]
+    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise InputError(f"[cooperative] segment_time {c['segment_time']} s must be a whole multiple of "
+                         f"sample_time {c['sample_time']} s")
+
+
+def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, int, int], None]] = None,
+         shortlist: Optional["_core.Shortlist"] = None, baselines: bool = True, **core_options: Any) -> CoopResult:
+    """Plan with ``settings`` (defaults of :data:`SCHEMA` when None). ``shortlist`` overrides the
+    shortlisting mode (e.g. ``Shortlist.Order``); ``core_options`` go to :func:`servotraj._core.plan_coop`."""
+    from .loci import load_locus
+
+    s = settings if settings is not None else SCHEMA.defaults()
+    _check_times(s)
+    c = s["cooperative"]
+    locus = load_locus(c["locus"])
+    allowance = s["search"]["allowance"]
+    mode = shortlist if shortlist is not None else (_core.Shortlist.Off if allowance is None else _core.Shortlist.Prune)
+    t0 = time.perf_counter()
+    raw = _core.plan_coop(
+        locus, arm_params(s["robot_a"]), arm_params(s["robot_b"]), s["robot_a"]["joint_accel_limit"],
+        s["robot_b"]["joint_accel_limit"], np.asarray(c["start"], float), c["vmax"], c["amax"], c["segment_time"],
+        c["sample_time"], grid=s["search"]["grid"], shortlist=mode,
+        allowance=0.0 if allowance is None else allowance, node_budget=s["search"]["node_budget"],
+        kp=s["servo"]["kp"], kv=s["servo"]["kv"], baselines=baselines, progress=progress, **core_options)
+    return CoopResult(s, raw, time.perf_counter() - t0, np.asarray(locus.start, float))
+
+
+def demo(out_dir: Path, quiet: bool) -> None:
+    """``servotraj demo`` case: the default S case, written like ``servotraj coop --out out_dir``."""
+    from .commands.coop import run_settings
+
+    run_settings(SCHEMA.defaults(), Path(out_dir), quiet=quiet, as_json=False)

@@ -1,0 +1,86 @@
+"""PNG figures of a cooperative plan, after thesis Figs. 3.9-3.15 (matplotlib, Agg backend)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["write_plots"]
+
+
+def write_plots(out_dir: Path, result) -> None:
+    """Write coop_joints.png (Figs. 3.9-3.10), coop_accel.png (3.12), coop_locus.png (3.13) and
+    coop_errors.png (3.15) into ``out_dir``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    r, s = result.raw, result.settings
+    T, ts = s["cooperative"]["segment_time"], s["cooperative"]["sample_time"]
+    t, q = r["t_s"], r["q"]
+    tk = np.arange(len(r["knots_a"])) * T
+    knots = np.column_stack([r["knots_a"], r["knots_b"]])
+    names = ["alpha_A", "beta_A", "alpha_B", "beta_B"]
+
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    for j, ax in enumerate(axes.flat):
+        ax.plot(t, q[:, j], label="fine level (quartic, Ts)")
+        ax.plot(tk, knots[:, j], "o", ms=3, label="knots (T)")
+        ax.set_title(names[j])
+        ax.set_ylabel("rad")
+    axes[1, 0].set_xlabel("t (s)")
+    axes[1, 1].set_xlabel("t (s)")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle("Joint trajectories, coarse and fine level (Figs. 3.9, 3.10)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "coop_joints.png", dpi=110)
+    plt.close(fig)
+
+    acc = np.diff(np.concatenate([q[:1], q, q[-1:]]), 2, axis=0) / ts ** 2
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    lims = [s["robot_a"]["joint_accel_limit"]] * 2 + [s["robot_b"]["joint_accel_limit"]] * 2
+    for j, ax in enumerate(axes.flat):
+        ax.plot(t, acc[:, j], lw=0.8)
+        for m, style in ((1, ":"), (3, "--")):
+            ax.axhline(m * lims[j], color="r", ls=style, lw=0.8)
+            ax.axhline(-m * lims[j], color="r", ls=style, lw=0.8)
+        ax.set_title(f"{names[j]}'' (f dotted, 3f dashed)")
+        ax.set_ylabel("rad/s^2")
+    fig.suptitle("Sampled joint accelerations (Fig. 3.12)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "coop_accel.png", dpi=110)
+    plt.close(fig)
+
+    obj, pc, sim, single = r["objective"], r["pc"], r["pc_sim"], r["single_p_sim"]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    axes[0].plot(t, obj[:, 0] * 1e3, "k", label="objective X")
+    axes[0].plot(t, sim[:, 0] * 1e3, "--", label="cooperative, simulated X")
+    axes[0].plot(t, obj[:, 1] * 1e3, "k", label="objective Y")
+    axes[0].plot(t, sim[:, 1] * 1e3, "--", label="cooperative, simulated Y")
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_ylabel("mm")
+    axes[0].legend(fontsize=7)
+    for ax, (data, label) in zip(axes[1:], ((sim, "cooperative"), (single, "single arm A, equal time"))):
+        ax.plot(obj[:, 0] * 1e3, obj[:, 1] * 1e3, "k", label="objective")
+        ax.plot(data[:, 0] * 1e3, data[:, 1] * 1e3, "--", label=f"{label}, simulated")
+        ax.set_aspect("equal")
+        ax.set_xlabel("X (mm)")
+        ax.set_ylabel("Y (mm)")
+        ax.legend(fontsize=7)
+    fig.suptitle("Objective and simulated cooperative trajectories (Fig. 3.13)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "coop_locus.png", dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for k, ax in enumerate(axes):
+        ax.plot(t, (sim[:, k] - obj[:, k]) * 1e3, label="cooperative")
+        ax.plot(t, (single[:, k] - obj[:, k]) * 1e3, label="single arm A")
+        ax.set_ylabel(f"error in {'XY'[k]} (mm)")
+        ax.legend(fontsize=8)
+    axes[1].set_xlabel("t (s)")
+    fig.suptitle("Simulated error, single arm against cooperative, equal time (Fig. 3.15)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "coop_errors.png", dpi=110)
+    plt.close(fig)
