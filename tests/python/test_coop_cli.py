@@ -1,0 +1,74 @@
+"""``servotraj coop`` through the CLI: outputs, independent re-verification, and bad input."""
+import json
+
+import numpy as np
+import pytest
+
+from servotraj.io import read_csv
+
+HEADER = "t,alpha_a,beta_a,alpha_b,beta_b,xa,ya,xb,yb,xc,yc"
+
+
+def test_default_run_writes_verified_outputs(cli, tmp_path):
+    out = tmp_path / "coop"
+    r = cli("coop", "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == ""
+    assert (out / "trajectory.csv").read_text().splitlines()[0] == HEADER
+    for name in ("knots.csv", "summary.json", "coop_locus.png", "coop_errors.png", "coop_joints.png", "coop_accel.png"):
+        assert (out / name).is_file(), name
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("duration_s", "mono_duration_s", "planning_time_s", "robots", "max_joint_accel", "max_err_x_m",
+                "max_err_y_m", "fairness", "search", "limits"):
+        assert key in s, key
+    assert s["planner"] == "coop"
+    assert set(s["robots"]["a"]) >= {"links", "base", "mirrored", "joint_accel_limit"}
+    for k in ("nodes_generated", "nodes_deleted", "fold_backs", "deepest_level"):
+        assert k in s["search"]
+    c = read_csv(out / "trajectory.csv")
+    assert len(c["t"]) == round(s["duration_s"] / 0.002) + 1
+    v = cli("verify", out)
+    assert v.returncode == 0, v.stdout + v.stderr
+
+
+def _bad(cli, tmp_path, toml, code, *needles):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(toml)
+    out = tmp_path / "never"
+    r = cli("coop", "--config", cfg, "--out", out, "--quiet")
+    assert r.returncode == code, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+    for n in needles:
+        assert n in lines[0], lines[0]
+    assert not out.exists()
+    return lines[0]
+
+
+@pytest.mark.parametrize("toml,needles", [
+    ("[robot_a\nlinks = 1", ("malformed TOML",)),
+    ("[search]\ngrd = 5\n", ("unknown key [search] grd",)),
+    ("[wrist]\nx = 1\n", ("unknown table wrist",)),
+    ("[robot_b]\njoint_accel_limit = -0.3\n", ("[robot_b] joint_accel_limit", "> 0")),
+    ("[cooperative]\nvmax = 0\n", ("[cooperative] vmax",)),
+    ("[servo]\nkp = -1\n", ("[servo] kp",)),
+    ("[robot_a]\nlinks = [0.27, 0.0]\n", ("[robot_a] links",)),
+    ("[cooperative]\nsample_time = 0.003\n", ("whole multiple",)),
+    ("[cooperative]\nstart = [0.25, 0.9]\n", ("outside the workspace",)),
+    ("[cooperative]\nstart = [0.26755, 0.40261]\n", ("singularity",)),
+    ("[cooperative]\nlocus = \"nope.csv\"\n", ("nope.csv",)),
+])
+def test_bad_input_is_one_line_exit_2(cli, tmp_path, toml, needles):
+    _bad(cli, tmp_path, toml, 2, *needles)
+
+
+def test_locus_beyond_a_workspace_is_bad_input(cli, tmp_path):
+    pts = tmp_path / "big.csv"
+    pts.write_text("x,y\n0,0\n0.3,0\n")
+    _bad(cli, tmp_path, f'[cooperative]\nlocus = "{pts}"\n', 2, "outside the workspace")
+
+
+def test_infeasible_limits_exit_1_saying_how_far(cli, tmp_path):
+    line = _bad(cli, tmp_path, "[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n", 1,
+                "exhausted", "deepest level")
+    assert "fold-backs" in line
