@@ -29,7 +29,8 @@ void bind_coop(py::module_& m) {
   py::enum_<Shortlist>(m, "Shortlist", "Use of the shortlisting criterion (3.16)")
       .value("Off", Shortlist::Off, "every feasible candidate becomes a child")
       .value("Prune", Shortlist::Prune, "drop candidates above the single-robot acceleration plus the allowance")
-      .value("Order", Shortlist::Order, "keep all, try the shortlisted ones first");
+      .value("Order", Shortlist::Order, "keep all, try the shortlisted ones first")
+      .value("Margin", Shortlist::Margin, "keep all, rank by Z plus margin_weight times B's used share of f");
   m.def("interpolate_quartic", [](const Eigen::MatrixXd& knots, double T, double Ts) {
           const QuarticSamples s = interpolate_quartic(knots, T, Ts);
           return py::make_tuple(s.t_s, s.q, s.f_max);
@@ -53,7 +54,7 @@ void bind_coop(py::module_& m) {
   m.def("plan_coop", [](const Locus& locus, const ArmParams& a, const ArmParams& b, double fa, double fb,
                         const Eigen::Vector2d& start, double vmax, double amax, double T, double Ts, int grid,
                         Shortlist shortlist, double allowance, double tie_break, bool braking, int hold, long budget,
-                        double time_budget, double kp, double kv, double saturation, bool baselines,
+                        double time_budget, double margin_weight, double kp, double kv, double saturation, bool baselines,
                         std::function<void(int, int, long)> progress) {
           CoopPlanInput in;
           in.search.robot_a = a;
@@ -70,6 +71,7 @@ void bind_coop(py::module_& m) {
           in.search.hold_segments = hold;
           in.search.node_budget = budget;
           in.search.time_budget_s = time_budget;
+          in.search.margin_weight = margin_weight;
           in.search.progress = progress;
           in.vmax_m_s = vmax;
           in.amax_m_s2 = amax;
@@ -146,7 +148,7 @@ void bind_coop(py::module_& m) {
         py::arg("start_m"), py::arg("vmax"), py::arg("amax"), py::arg("segment_time"), py::arg("sample_time"),
         py::arg("grid") = 11, py::arg("shortlist") = Shortlist::Off, py::arg("allowance") = 0.1,
         py::arg("tie_break") = 0.05, py::arg("braking_check") = true, py::arg("hold_segments") = 5,
-        py::arg("node_budget") = 2000000, py::arg("time_budget_s") = 20.0, py::arg("kp") = 30.0, py::arg("kv") = 120.0,
+        py::arg("node_budget") = 2000000, py::arg("time_budget_s") = 20.0, py::arg("margin_weight") = 0.05, py::arg("kp") = 30.0, py::arg("kv") = 120.0,
         py::arg("saturation_factor") = 1.0, py::arg("baselines") = true, py::arg("progress") = nullptr,
         "Plan the cooperative trajectory of Chapter 3 along a locus; returns a dict of arrays and figures");
 }

@@ -58,6 +58,7 @@ void CoopSearchInput::validate() const {
   if (!(allowance_rad_s2 >= 0.0) || !std::isfinite(allowance_rad_s2))
     throw InvalidInput("[search] allowance must be >= 0, got " + std::to_string(allowance_rad_s2));
   if (!(tie_break >= 0.0) || !std::isfinite(tie_break)) throw InvalidInput("tie_break must be >= 0");
+  if (!(margin_weight >= 0.0) || !std::isfinite(margin_weight)) throw InvalidInput("margin_weight must be >= 0");
   if (hold_segments < 0) throw InvalidInput("hold_segments must be >= 0");
   if (!(min_sin_beta > 0.0 && min_sin_beta < 1.0)) throw InvalidInput("min_sin_beta must be in (0, 1)");
   if (node_budget < 1) throw InvalidInput("[search] node_budget must be >= 1, got " + std::to_string(node_budget));
@@ -169,7 +170,7 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
         const Eigen::Vector2d ab = (c.vb - node.vb) / T;  // (3.15)
         if (max_abs(ab) > fb * (1 + tol)) continue;
         if (in.braking_check && max_abs(c.vb) > brake_b) continue;
-        if (in.shortlist != Shortlist::Off) {
+        if (in.shortlist == Shortlist::Prune || in.shortlist == Shortlist::Order) {
           // (3.16): d_a <= m_a + allowance, m_a the single-robot joint acceleration at this knot.
           const Eigen::Vector2d aa(fa * k1, fa * k2);
           const bool keep = (aa.cwiseAbs() - sa.cwiseAbs()).maxCoeff() <= in.allowance_rad_s2 &&
@@ -182,6 +183,8 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
         }
         const double sa_max = max_abs(c.va), sb_max = max_abs(c.vb);
         c.score = std::abs(sa_max - sb_max) + in.tie_break * (sa_max + sb_max);  // (3.8) plus the tie-break
+        // Leaving B slack keeps later segments open: B absorbs whatever A's grid step cannot.
+        if (in.shortlist == Shortlist::Margin) c.score += in.margin_weight * max_abs(ab) / fb;
         out.push_back(c);
       }
     }

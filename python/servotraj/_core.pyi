@@ -128,6 +128,7 @@ class Shortlist:
     Off: ClassVar[Shortlist]
     Prune: ClassVar[Shortlist]
     Order: ClassVar[Shortlist]
+    Margin: ClassVar[Shortlist]
     @property
     def name(self) -> str: ...
     @property
@@ -143,6 +144,6 @@ def plan_coop(locus: Locus, robot_a: ArmParams, robot_b: ArmParams, accel_limit_
               start_m: Vec2, vmax: float, amax: float, segment_time: float, sample_time: float, grid: int = 11,
               shortlist: Shortlist = ..., allowance: float = 0.1, tie_break: float = 0.05,
               braking_check: bool = True, hold_segments: int = 5, node_budget: int = 2000000,
-              time_budget_s: float = 20.0, kp: float = 30.0, kv: float = 120.0, saturation_factor: float = 1.0,
+              time_budget_s: float = 20.0, margin_weight: float = 0.05, kp: float = 30.0, kv: float = 120.0, saturation_factor: float = 1.0,
               baselines: bool = True, progress: Optional[Callable[[int, int, int], None]] = None
               ) -> Dict[str, Any]: ...

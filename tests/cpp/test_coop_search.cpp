@@ -69,3 +69,17 @@ TEST_CASE("a start outside a workspace or at a singularity is bad input") {
   in.search.start_m = {0.0, 0.495};  // robot A stretched out
   CHECK_THROWS_AS(plan_cooperative(s, in), InvalidInput);
 }
+
+TEST_CASE("margin ordering rescues a fine grid near the feasibility limit where plain Z ordering thrashes") {
+  const Locus s = make_s_locus(0.01);
+  CoopPlanInput in;
+  in.baselines = false;
+  in.search.grid = 21;
+  in.search.accel_limit_a_rad_s2 = in.search.accel_limit_b_rad_s2 = 0.18;
+  in.search.node_budget = 20000;
+  CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("node budget"), NoSolution);
+  in.search.shortlist = Shortlist::Margin;
+  const CoopPlan p = plan_cooperative(s, in);
+  CHECK(p.search.stats.nodes_generated < 5000);
+  CHECK(p.max_joint_accel.maxCoeff() <= 3 * 0.18 * (1 + 1e-9));
+}

@@ -35,7 +35,8 @@ std::vector<Eigen::Vector2d> cooperative_knots(const Locus& locus, const CoopTim
 enum class Shortlist {
   Off,    //!< every feasible candidate becomes a child
   Prune,  //!< drop candidates with a joint acceleration above the single-robot one plus the allowance
-  Order   //!< keep every feasible candidate but try the shortlisted ones first
+  Order,  //!< keep every feasible candidate but try the shortlisted ones first
+  Margin  //!< keep every feasible candidate; rank by Z plus margin_weight times B's used share of f
 };
 
 //! Everything the segment-level search needs.
@@ -50,6 +51,7 @@ struct CoopSearchInput {
   int grid = 11;                                   //!< values of k1 and of k2 on [-1, 1] (3.10); odd keeps k = 0
   Shortlist shortlist = Shortlist::Off;            //!< use of (3.16)
   double allowance_rad_s2 = 0.1;                   //!< a_allowance of (3.16) (rad/s^2)
+  double margin_weight = 0.05;                     //!< Shortlist::Margin: weight of max|a_B| / f_B beside Z (rad/s)
   double tie_break = 0.05;                         //!< weight of the two arms' speeds beside Z (3.8): stops common drift
   bool braking_check = true;                       //!< drop children whose joints can no longer stop in time
   int hold_segments = 5;                           //!< extra segments after the trajectory in which the arms may come to rest
