@@ -81,7 +81,7 @@ CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& in_raw) {
   const auto t0 = std::chrono::steady_clock::now();
   CoopPlanInput in = in_raw;
   const double T = in.search.segment_time_s, Ts = in.sample_time_s;
-  CoopTimeLaw law{locus.length(), in.vmax_m_s, in.amax_m_s2};
+  CoopTimeLaw law{locus.length(), in.vmax_m_s, in.amax_m_s2, locus.corners()};
   in.search.objective = cooperative_knots(locus, law, T);
   CoopPlan plan;
   plan.time_law_s = law.duration_s();

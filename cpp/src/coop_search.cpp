@@ -11,32 +11,61 @@
 
 namespace servotraj {
 
+double trapezoid_duration(double d, double vmax, double amax) {
+  if (d <= 0.0) return 0.0;
+  if (d >= vmax * vmax / amax) return d / vmax + vmax / amax;
+  return 2.0 * std::sqrt(d / amax);
+}
+
+double trapezoid_distance(double d, double vmax, double amax, double t) {
+  const double total = trapezoid_duration(d, vmax, amax);
+  if (t <= 0.0) return 0.0;
+  if (t >= total) return d;
+  const double v_peak = std::min(vmax, std::sqrt(d * amax));
+  const double t_acc = v_peak / amax;
+  if (t <= t_acc) return 0.5 * amax * t * t;
+  if (t <= total - t_acc) return 0.5 * amax * t_acc * t_acc + v_peak * (t - t_acc);
+  const double r = total - t;
+  return d - 0.5 * amax * r * r;
+}
+
 void CoopTimeLaw::validate() const {
   require_positive("locus length", length_m);
   require_positive("vmax", vmax_m_s);
   require_positive("amax", amax_m_s2);
+  double prev = 0.0;
+  for (double s : stops_m) {
+    if (!(s > prev && s < length_m)) throw InvalidInput("time law: stops must be ascending and inside the path");
+    prev = s;
+  }
 }
 
 double CoopTimeLaw::duration_s() const {
-  if (length_m >= vmax_m_s * vmax_m_s / amax_m_s2) return length_m / vmax_m_s + vmax_m_s / amax_m_s2;
-  return 2.0 * std::sqrt(length_m / amax_m_s2);
+  double total = 0.0, prev = 0.0;
+  for (double s : stops_m) {
+    total += trapezoid_duration(s - prev, vmax_m_s, amax_m_s2);
+    prev = s;
+  }
+  return total + trapezoid_duration(length_m - prev, vmax_m_s, amax_m_s2);
 }
 
 double CoopTimeLaw::s_at(double t) const {
-  const double total = duration_s();
   if (t <= 0.0) return 0.0;
-  if (t >= total) return length_m;
-  const double v_peak = std::min(vmax_m_s, std::sqrt(length_m * amax_m_s2));
-  const double t_acc = v_peak / amax_m_s2;
-  if (t <= t_acc) return 0.5 * amax_m_s2 * t * t;
-  const double t_dec = total - t_acc;
-  if (t <= t_dec) return 0.5 * amax_m_s2 * t_acc * t_acc + v_peak * (t - t_acc);
-  const double r = total - t;
-  return length_m - 0.5 * amax_m_s2 * r * r;
+  double prev = 0.0;
+  for (std::size_t i = 0; i <= stops_m.size(); ++i) {
+    const double end = i < stops_m.size() ? stops_m[i] : length_m;
+    const double d = end - prev, dur = trapezoid_duration(d, vmax_m_s, amax_m_s2);
+    if (t < dur || i == stops_m.size()) return prev + trapezoid_distance(d, vmax_m_s, amax_m_s2, t);
+    t -= dur;
+    prev = end;
+  }
+  return length_m;
 }
 
-std::vector<Eigen::Vector2d> cooperative_knots(const Locus& locus, const CoopTimeLaw& law, double T) {
+std::vector<Eigen::Vector2d> cooperative_knots(const Locus& locus, const CoopTimeLaw& law_in, double T) {
   require_positive("segment_time", T);
+  CoopTimeLaw law = law_in;
+  law.stops_m = locus.corners();
   law.validate();
   const double total = law.duration_s();
   const long n = static_cast<long>(std::ceil(total / T - 1e-9));
@@ -220,9 +249,12 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
     if ((st.expansions & 255) == 0) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (in.progress) in.progress(st.deepest_level, st.levels_needed, st.nodes_generated);
-      if (el > in.time_budget_s)
-        throw NoSolution("cooperative search: time budget of " + std::to_string(in.time_budget_s) + " s ran out; " +
-                         how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs));
+      if (el > in.time_budget_s) {
+        std::ostringstream m;
+        m << "cooperative search: time budget of " << in.time_budget_s << " s ran out; "
+          << how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs);
+        throw NoSolution(m.str());
+      }
     }
     if (st.nodes_generated > in.node_budget)
       throw NoSolution("cooperative search: node budget of " + std::to_string(in.node_budget) + " ran out; " +

@@ -94,6 +94,7 @@ class CoopResult:
     raw: Dict[str, Any]  #: everything the C++ core returned
     planning_time_s: float  #: wall time of the whole call, baselines included (s)
     locus_start: np.ndarray = field(default_factory=lambda: np.zeros(2))  #: locus start (x0, y0) (m)
+    stops_m: list = field(default_factory=list)  #: arc lengths of the sharp corners, passed at rest (m)
 
     def columns(self) -> Dict[str, np.ndarray]:
         """trajectory.csv columns: t, joint angles (3.12 in each arm's frame), end effectors, relative motion."""
@@ -168,6 +169,7 @@ class CoopResult:
                 "base_a": s["robot_a"]["base"], "base_b": s["robot_b"]["base"],
                 "mirrored_a": s["robot_a"]["mirrored"], "mirrored_b": s["robot_b"]["mirrored"],
                 "locus": s["cooperative"]["locus"], "locus_start": list(self.locus_start),
+                "stops_m": list(self.stops_m),
                 "vmax": s["cooperative"]["vmax"], "amax": s["cooperative"]["amax"],
                 "segment_time": s["cooperative"]["segment_time"], "sample_time": s["cooperative"]["sample_time"],
                 "objective_tolerance_m": 2e-4, "fk_tolerance_m": 1e-9,
@@ -203,7 +205,7 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
         c["sample_time"], grid=s["search"]["grid"], shortlist=mode,
         allowance=0.0 if allowance is None else allowance, node_budget=s["search"]["node_budget"],
         kp=s["servo"]["kp"], kv=s["servo"]["kv"], baselines=baselines, progress=progress, **core_options)
-    return CoopResult(s, raw, time.perf_counter() - t0, np.asarray(locus.start, float))
+    return CoopResult(s, raw, time.perf_counter() - t0, np.asarray(locus.start, float), list(locus.corners()))
 
 
 def demo(out_dir: Path, quiet: bool) -> None:

@@ -83,3 +83,15 @@ TEST_CASE("margin ordering rescues a fine grid near the feasibility limit where 
   CHECK(p.search.stats.nodes_generated < 5000);
   CHECK(p.max_joint_accel.maxCoeff() <= 3 * 0.18 * (1 + 1e-9));
 }
+
+TEST_CASE("the time law comes to rest at sharp corners: one trapezoid per piece") {
+  const Locus l = make_polyline({{0, 0}, {0.02, 0}, {0.02, 0.02}});
+  CoopTimeLaw law{l.length(), 0.035, 0.08, l.corners()};
+  REQUIRE(law.stops_m.size() == 1);
+  const double one = 0.02 / 0.035 + 0.035 / 0.08;  // each 2 cm leg is a full trapezoid
+  CHECK(law.duration_s() == doctest::Approx(2 * one));
+  CHECK(law.s_at(one) == doctest::Approx(0.02));
+  CHECK(law.s_at(one - 1e-3) == doctest::Approx(0.02 - 0.5 * 0.08 * 1e-6));  // braking into the corner
+  CHECK(law.s_at(2 * one) == doctest::Approx(0.04));
+  CHECK(trapezoid_duration(0.01, 0.035, 0.08) == doctest::Approx(2 * std::sqrt(0.01 / 0.08)));  // triangle
+}

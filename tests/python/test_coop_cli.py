@@ -72,3 +72,18 @@ def test_infeasible_limits_exit_1_saying_how_far(cli, tmp_path):
     line = _bad(cli, tmp_path, "[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n", 1,
                 "exhausted", "deepest level")
     assert "fold-backs" in line
+
+
+def test_sharp_corner_csv_locus_is_passed_at_rest_and_verifies(cli, tmp_path):
+    pts = tmp_path / "corner.csv"
+    pts.write_text("x,y\n0,0\n0.02,0\n0.02,0.02\n")
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(f'[cooperative]\nlocus = "{pts}"\n')
+    out = tmp_path / "o"
+    r = cli("coop", "--config", cfg, "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["limits"]["stops_m"] == pytest.approx([0.02])
+    # Two 2 cm trapezoids: 2 (0.02 / 0.035 + 0.035 / 0.08) = 2.018 s, plus lead-in, on whole segments.
+    assert s["time_law_s"] == pytest.approx(2 * (0.02 / 0.035 + 0.035 / 0.08))
+    assert cli("verify", out).returncode == 0

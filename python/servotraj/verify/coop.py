@@ -27,16 +27,30 @@ def _accel(q: np.ndarray, ts: float) -> np.ndarray:
     return np.abs(np.diff(padded, 2, axis=0)) / ts ** 2
 
 
-def _trapezoid_s(t: np.ndarray, length: float, vmax: float, amax: float) -> np.ndarray:
+def _trapezoid(t: np.ndarray, length: float, vmax: float, amax: float) -> np.ndarray:
+    if length <= 0:
+        return np.zeros_like(t)
     if length >= vmax ** 2 / amax:
         total, vp = length / vmax + vmax / amax, vmax
     else:
         total, vp = 2 * np.sqrt(length / amax), np.sqrt(length * amax)
     ta = vp / amax
     tc = np.clip(t, 0, total)
-    s = np.where(tc <= ta, 0.5 * amax * tc ** 2,
-                 np.where(tc <= total - ta, 0.5 * amax * ta ** 2 + vp * (tc - ta),
-                          length - 0.5 * amax * (total - tc) ** 2))
+    return np.where(tc <= ta, 0.5 * amax * tc ** 2,
+                    np.where(tc <= total - ta, 0.5 * amax * ta ** 2 + vp * (tc - ta),
+                             length - 0.5 * amax * (total - tc) ** 2))
+
+
+def _time_law_s(t: np.ndarray, length: float, stops, vmax: float, amax: float) -> np.ndarray:
+    """Arc length under rest-to-rest trapezoids between the stops (sharp corners)."""
+    edges = [0.0] + [float(x) for x in stops] + [length]
+    s = np.zeros_like(t)
+    t0 = 0.0
+    for a, b in zip(edges[:-1], edges[1:]):
+        d = b - a
+        dur = (d / vmax + vmax / amax) if d >= vmax ** 2 / amax else 2 * np.sqrt(d / amax)
+        s = np.where(t >= t0, a + _trapezoid(t - t0, d, vmax, amax), s)
+        t0 += dur
     return s
 
 
@@ -73,7 +87,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     from ..loci import load_locus
 
     locus = load_locus(str(lim["locus"]))
-    s = _trapezoid_s(t - seg, locus.length, float(lim["vmax"]), float(lim["amax"]))
+    s = _time_law_s(t - seg, locus.length, lim.get("stops_m", []), float(lim["vmax"]), float(lim["amax"]))
     obj = np.asarray(locus.positions(s), float)
     out.append(within("relative motion vs objective trajectory, all samples (m)",
                       np.linalg.norm(pc - obj, axis=1).max(), float(lim["objective_tolerance_m"])))
