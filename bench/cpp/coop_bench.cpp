@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
               plan.mono_b.knot_rule.duration_s, plan.mono_b.sampled_rule.duration_s);
   std::printf("  thesis bisection A: %.3f s, %.1f%% above, max ratio %.2f\n", plan.thesis_a.trajectory.duration_s,
               100 * plan.thesis_a.fraction_above, plan.thesis_a.max_ratio);
+  std::printf("  thesis plain bisection A: %.3f s, %.1f%% above, max ratio %.2f\n", plan.thesis_a_plain.trajectory.duration_s,
+              100 * plan.thesis_a_plain.fraction_above, plan.thesis_a_plain.max_ratio);
   std::printf("  fairness %.4f rad/s, max speeds A %.4f B %.4f\n", plan.search.fairness_rad_s,
               plan.search.max_speed_a_rad_s, plan.search.max_speed_b_rad_s);
   for (Shortlist mode : {Shortlist::Off, Shortlist::Prune, Shortlist::Order}) {

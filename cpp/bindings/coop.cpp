@@ -141,6 +141,11 @@ void bind_coop(py::module_& m) {
             th["max_ratio"] = p.thesis_a.max_ratio;
             th["steps"] = p.thesis_a.steps;
             d["thesis_a"] = th;
+            py::dict tp = mono_dict(p.thesis_a_plain.trajectory);
+            tp["fraction_above"] = p.thesis_a_plain.fraction_above;
+            tp["max_ratio"] = p.thesis_a_plain.max_ratio;
+            tp["steps"] = p.thesis_a_plain.steps;
+            d["thesis_a_plain"] = tp;
           }
           return d;
         },

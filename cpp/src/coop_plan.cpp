@@ -162,7 +162,8 @@ CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& in_raw) {
     mi.speed_limit_m_s = in.vmax_m_s;
     mi.sample_time_s = Ts;
     mi.start_m = in.search.start_m;
-    plan.thesis_a = mono_thesis_bisection(locus, mi);
+    plan.thesis_a = mono_thesis_bisection(locus, mi, 0.01, true);
+    plan.thesis_a_plain = mono_thesis_bisection(locus, mi, 0.01, false);
   }
   plan.total_time_s = seconds_since(t0);
   return plan;

@@ -216,7 +216,7 @@ MonoTrajectory mono_min_time(const Locus& locus, const MonoInput& in) {
                    "lowering the planning limit to " + std::to_string(scale) + " of it");
 }
 
-ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, double delta) {
+ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, double delta, bool accelerating_side) {
   in.validate();
   locus.validate();
   const Arm arm(in.arm);
@@ -248,7 +248,16 @@ ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, d
       const double d_max = vmax * Ts * (1 + delta);
       double d = std::min(d_trial, d_max);
       double idx = index_of(d, q_new, w_new);
-      if (idx < 1 - delta || idx > 1 + delta) {
+      if (!accelerating_side && (idx < 1 - delta || idx > 1 + delta)) {
+        double lo = 0.0, hi = d_max;
+        for (int it = 0; it < 60; ++it) {
+          d = 0.5 * (lo + hi);
+          idx = index_of(d, q_new, w_new);
+          if (idx > 1 + delta) hi = d;
+          else if (idx < 1 - delta) lo = d;
+          else break;
+        }
+      } else if (idx < 1 - delta || idx > 1 + delta) {
         double lo = 0.0, hi = d_max;
         for (int it = 0; it < 80; ++it) {  // ternary search for the least index
           const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;

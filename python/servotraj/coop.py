@@ -151,7 +151,12 @@ class CoopResult:
                       "sampled_rule_max_sampled_accel": list(mb["sampled_rule"]["max_joint_accel"])},
                 "equal_time_max_sampled_accel_a": list(r["single_max_joint_accel"]),
                 "thesis_bisection_a": {"duration_s": th["duration_s"], "fraction_above_limit": th["fraction_above"],
-                                       "max_ratio_to_limit": th["max_ratio"], "limit": 3 * fa},
+                                       "max_ratio_to_limit": th["max_ratio"], "limit": 3 * fa,
+                                       "reading": "bisection on the accelerating side of each step"},
+                "thesis_plain_bisection_a": {"duration_s": r["thesis_a_plain"]["duration_s"],
+                                             "fraction_above_limit": r["thesis_a_plain"]["fraction_above"],
+                                             "max_ratio_to_limit": r["thesis_a_plain"]["max_ratio"], "limit": 3 * fa,
+                                             "reading": "plain bisection treating the index as increasing"},
             },
             "table_3_2": {
                 "thesis": {"mono_s": 2.67, "cooperative_s": 2.38, "err_x_mm": [6.1, 2.7], "err_y_mm": [5.6, 1.3]},

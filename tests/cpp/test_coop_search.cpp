@@ -39,6 +39,7 @@ TEST_CASE("default S case: knots meet the objective, limits hold at knot level a
   CHECK(p.mono_a.sampled_rule.max_speed_m_s <= 0.035 * (1 + 1e-9));
   CHECK(p.mono_a.knot_rule_max_knot_accel.maxCoeff() <= 0.3 * (1 + 1e-9));
   CHECK(p.thesis_a.max_ratio > 1.0);  // Appendix E taken literally breaks its limit
+  CHECK(p.thesis_a_plain.fraction_above > 0.2);  // the plain bisection brakes and bangs: a third of the samples
   CHECK(p.single_err_x_m > 3 * p.coop_err_x_m);
   CHECK(r.stats.nodes_generated > 0);
   CHECK(r.fairness_rad_s < 0.1 * std::max(r.max_speed_a_rad_s, r.max_speed_b_rad_s));

@@ -58,7 +58,8 @@ struct CoopPlan {
   double single_err_y_m = 0.0;           //!< largest simulated |Y error| of the equal-time single arm (m)
   MonoComparison mono_a;                 //!< robot A alone at minimum time
   MonoComparison mono_b;                 //!< robot B alone at minimum time
-  ThesisBisection thesis_a;              //!< Appendix E taken literally for robot A, bound 3f on the samples
+  ThesisBisection thesis_a;              //!< Appendix E for robot A, bound 3f on the samples, bisection on the accelerating side
+  ThesisBisection thesis_a_plain;        //!< the same with the plain bisection that treats the index as increasing
   double planning_time_s = 0.0;          //!< search plus fine level (s)
   double total_time_s = 0.0;             //!< everything including simulations and baselines (s)
 };

@@ -52,7 +52,11 @@ struct ThesisBisection {
 
 //! Appendix E, steps 1-4: bisection on the parameter increment per sample, index within
 //! [1 - delta, 1 + delta], the first half of the locus forward and the second half backward, concatenated.
-ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& input, double delta = 0.01);
+//! With `accelerating_side` the bisection runs from the least-index increment upwards (the index
+//! is unimodal in the increment); without it, it is the plain bisection on [0, vmax Ts] that
+//! treats the index as increasing, which brakes whenever the index is too high, even to a crawl.
+ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& input, double delta = 0.01,
+                                      bool accelerating_side = true);
 
 //! Largest |second difference| / Ts^2 per column of q, with a rest before the first and after the last sample.
 Eigen::VectorXd sampled_accel_max(const Eigen::MatrixXd& q, double sample_time_s);
