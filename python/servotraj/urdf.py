@@ -1,16 +1,18 @@
 """Planar two-link arms from URDF files (read with xml.etree; no ROS needed).
 
 The chain must have exactly two revolute (or continuous) joints with parallel axes normal to the
-plane of motion (z), and the links must lie in that plane; the link lengths are the distances
-between consecutive joint origins and from the last joint to the tool frame (the child of the first
-fixed joint after it, or the origin of a joint named ``tool``/``tcp``/``ee``).
+plane of motion (z), and the links must lie in that plane along the +y axis at zero joint angles
+(the convention of (3.12)); the link lengths are the distances from the second joint's origin and
+from the first joint after it (the tool frame). A joint axis of -z turns the angles clockwise, as
+(3.12) measures them in the common frame; +z turns them counter-clockwise, which is the mirrored arm
+of (3.1). ``mirrored=None`` takes the mirroring from the axes.
 """
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import List, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -36,7 +38,7 @@ def _origin(joint: ET.Element) -> np.ndarray:
     return v
 
 
-def arm_from_urdf(path: Path | str, base_m: Sequence[float] = (0.0, 0.0), mirrored: bool = False,
+def arm_from_urdf(path: Path | str, base_m: Sequence[float] = (0.0, 0.0), mirrored: Optional[bool] = None,
                   elbow: "_core.Elbow" = _core.Elbow.Positive) -> "_core.ArmParams":
     """ArmParams of the planar two-link chain in the URDF at ``path``; InputError names what is wrong."""
     path = Path(path)
@@ -65,12 +67,16 @@ def arm_from_urdf(path: Path | str, base_m: Sequence[float] = (0.0, 0.0), mirror
                          "only revolute joints make a planar two-link arm")
     if len(revolute) != 2:
         raise InputError(f"{path}: expected 2 revolute joints in the chain, found {len(revolute)}")
+    signs = []
     for j in revolute:
         ax = j.find("axis")
         axis = np.array([float(x) for x in ((ax.get("xyz") if ax is not None else None) or "1 0 0").split()])
         if np.linalg.norm(axis[:2]) > 1e-9 * np.linalg.norm(axis):
             raise InputError(f"{path}: joint {j.get('name')!r} axis {axis.tolist()} is not normal to the plane "
                              "(non-planar chain)")
+        signs.append(np.sign(axis[2]))
+    if signs[0] != signs[1]:
+        raise InputError(f"{path}: the two joint axes point opposite ways; (3.12) needs both turning the same way")
     i2 = chain.index(revolute[1])
     after = chain[i2 + 1:]
     if not after:
@@ -79,7 +85,12 @@ def arm_from_urdf(path: Path | str, base_m: Sequence[float] = (0.0, 0.0), mirror
     for name, v in (("first", l2_vec), ("second", l3_vec)):
         if abs(v[2]) > 1e-9:
             raise InputError(f"{path}: the {name} link leaves the plane of motion (z offset {v[2]:g} m)")
+        if abs(v[0]) > 1e-9 or v[1] <= 0:
+            raise InputError(f"{path}: the {name} link must point along +y at zero joint angles (3.12), got "
+                             f"{v[:2].tolist()} m")
     l2, l3 = float(np.linalg.norm(l2_vec)), float(np.linalg.norm(l3_vec))
     if not (l2 > 0 and l3 > 0 and math.isfinite(l2 + l3)):
         raise InputError(f"{path}: link lengths must be > 0, got {l2:g} m and {l3:g} m")
+    if mirrored is None:
+        mirrored = bool(signs[0] > 0)
     return _core.ArmParams(l2, l3, np.asarray(base_m, float), bool(mirrored), elbow)

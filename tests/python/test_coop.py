@@ -117,12 +117,24 @@ def test_urdf_reader_builds_the_arm_and_refuses_non_planar_chains(tmp_path):
     p.write_text(urdf())
     a = arm_from_urdf(p)
     assert (a.l2_m, a.l3_m) == pytest.approx((0.27, 0.23))
+    assert a.mirrored  # +z axes turn counter-clockwise: the mirrored arm of (3.1)
+    # The arm built from the URDF has the FK of its KDL chain: (3.12), mirrored.
+    q = np.array([0.4, 0.9])
+    x = 0.27 * np.sin(0.4) + 0.23 * np.sin(1.3)
+    assert np.allclose(_core.Arm(a).fk_kdl(q), [-x, 0.27 * np.cos(0.4) + 0.23 * np.cos(1.3)], atol=1e-12)
+    p.write_text(urdf(axis2="0 0 -1"))
+    with pytest.raises(servotraj.InputError, match="opposite"):
+        arm_from_urdf(p)
     p.write_text(urdf(axis2="1 0 0"))
     with pytest.raises(servotraj.InputError, match="non-planar"):
         arm_from_urdf(p)
     p.write_text(urdf(joints=3))
     with pytest.raises(servotraj.InputError, match="2 revolute"):
         arm_from_urdf(p)
+
+
+def test_documented_config_equals_the_defaults(repo):
+    assert SCHEMA.load(repo / "configs" / "coop.toml") == SCHEMA.defaults()
 
 
 def test_schema_defaults_are_the_issue_keys():

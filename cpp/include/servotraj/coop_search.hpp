@@ -60,7 +60,9 @@ struct CoopSearchInput {
   Shortlist shortlist = Shortlist::Off;            //!< use of (3.16)
   double allowance_rad_s2 = 0.1;                   //!< a_allowance of (3.16) (rad/s^2)
   double margin_weight = 0.05;                     //!< Shortlist::Margin: weight of max|a_B| / f_B beside Z (rad/s)
-  double tie_break = 0.05;                         //!< weight of the two arms' speeds beside Z (3.8): stops common drift
+  //! Weight of the two arms' speeds beside Z (3.8), which ranks children by the speeds of the segment
+  //! they end (not by running maxima): Z alone leaves a common drift of both arms free.
+  double tie_break = 0.05;
   bool braking_check = true;                       //!< drop children whose joints can no longer stop in time
   int hold_segments = 5;                           //!< extra segments after the trajectory in which the arms may come to rest
   double min_sin_beta = 0.05;                      //!< smallest |sin(beta)| allowed on either arm (singularity margin)

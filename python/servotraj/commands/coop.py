@@ -15,6 +15,7 @@ from ..verify import verify_plan
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``servotraj coop`` to the CLI."""
     p = sub.add_parser("coop", help="split a cooperative trajectory between two arms (thesis Ch. 3)",
                        description="Decompose a cooperative trajectory (locus + trapezoidal time law) into "
                                    "complementary joint trajectories of two planar two-link arms, with the "
@@ -83,10 +84,12 @@ def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
               f"{1e3 * summary['max_err_x_m']['single_arm']:.2f} mm, y "
               f"{1e3 * summary['max_err_y_m']['cooperative']:.2f} mm vs {1e3 * summary['max_err_y_m']['single_arm']:.2f} mm; "
               f"{summary['search']['nodes_generated']} nodes, {summary['search']['fold_backs']} fold-backs; "
-              f"planned in {1e3 * summary['planning_time_s']:.1f} ms -> {out}")
+              f"planned in {1e3 * summary['planning_time_s']:.1f} ms ({1e3 * summary['total_time_s']:.0f} ms with "
+              f"baselines) -> {out}")
     return 0
 
 
 def run(args: argparse.Namespace) -> int:
+    """Load the settings (defaults, --config) and plan; exit 0, or raise InputError / NoSolutionError."""
     settings = SCHEMA.load(args.config, args)
     return run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json)
