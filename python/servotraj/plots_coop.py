@@ -9,8 +9,8 @@ __all__ = ["write_plots"]
 
 
 def write_plots(out_dir: Path, result) -> None:
-    """Write coop_joints.png (Figs. 3.9-3.10), coop_accel.png (3.12), coop_locus.png (3.13) and
-    coop_errors.png (3.15) into ``out_dir``."""
+    """Write coop_joints.png (Figs. 3.9-3.10), coop_accel.png (3.12), coop_locus.png (3.13),
+    coop_mono.png (3.14: the single-arm baselines) and coop_errors.png (3.15) into ``out_dir``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -84,3 +84,25 @@ def write_plots(out_dir: Path, result) -> None:
     fig.tight_layout()
     fig.savefig(out_dir / "coop_errors.png", dpi=110)
     plt.close(fig)
+
+    if "mono_a" in r:
+        fa = s["robot_a"]["joint_accel_limit"]
+        fig, axes = plt.subplots(2, 1, figsize=(10, 7))
+        for label, tr in (("knot-level f + quartic", r["mono_a"]["knot_rule"]),
+                          ("3f on the samples", r["mono_a"]["sampled_rule"]),
+                          ("Appendix E literal", r["thesis_a"])):
+            qq = tr["q"]
+            axes[0].plot(tr["t_s"], qq[:, 0], label=f"alpha, {label} ({tr['duration_s']:.2f} s)")
+            a = np.diff(np.concatenate([qq[:1], qq, qq[-1:]]), 2, axis=0) / ts ** 2
+            axes[1].plot(tr["t_s"], np.abs(a).max(axis=1), lw=0.7, label=label)
+        axes[1].axhline(3 * fa, color="r", ls="--", lw=0.8, label="3f")
+        axes[1].set_ylim(0, 6 * fa)
+        axes[0].set_ylabel("rad")
+        axes[1].set_ylabel("max |joint acc| (rad/s^2)")
+        axes[1].set_xlabel("t (s)")
+        axes[0].legend(fontsize=7)
+        axes[1].legend(fontsize=7)
+        fig.suptitle("Single arm (robot A) at minimum time (Fig. 3.14, App. E)")
+        fig.tight_layout()
+        fig.savefig(out_dir / "coop_mono.png", dpi=110)
+        plt.close(fig)

@@ -15,7 +15,7 @@ def test_default_run_writes_verified_outputs(cli, tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stdout == ""
     assert (out / "trajectory.csv").read_text().splitlines()[0] == HEADER
-    for name in ("knots.csv", "summary.json", "coop_locus.png", "coop_errors.png", "coop_joints.png", "coop_accel.png"):
+    for name in ("knots.csv", "summary.json", "coop_locus.png", "coop_errors.png", "coop_joints.png", "coop_accel.png", "coop_mono.png"):
         assert (out / name).is_file(), name
     s = json.loads((out / "summary.json").read_text())
     for key in ("duration_s", "mono_duration_s", "planning_time_s", "robots", "max_joint_accel", "max_err_x_m",
