@@ -17,6 +17,9 @@ option(SERVOTRAJ_BENCH "Build the C++ benchmark programs" OFF)
 if(SERVOTRAJ_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen switches to its own aligned malloc, while Debian's prebuilt liborocos-kdl frees
+  # with plain free(): a bad-free in KDL's solvers. glibc's malloc is 16-byte aligned on x86-64.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

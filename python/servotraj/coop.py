@@ -111,8 +111,12 @@ class CoopResult:
         return dict(zip(KNOTS_HEADER, [t, ka[:, 0], ka[:, 1], kb[:, 0], kb[:, 1], obj[:, 0], obj[:, 1]]))
 
     def summary(self) -> Dict[str, Any]:
-        """summary.json: durations, robots, sampled accelerations, errors, fairness, search statistics, limits."""
+        """summary.json: durations, robots, sampled accelerations, errors, fairness, search statistics, limits.
+
+        Needs a plan made with ``baselines=True`` (the single-arm figures are part of it)."""
         r, s = self.raw, self.settings
+        if "mono_a" not in r:
+            raise ValueError("CoopResult.summary() needs a plan made with baselines=True")
         acc = r["max_joint_accel"]
         robots = {k: {"links": s[f"robot_{k}"]["links"], "base": s[f"robot_{k}"]["base"],
                       "mirrored": s[f"robot_{k}"]["mirrored"], "elbow": s[f"robot_{k}"]["elbow"],
@@ -195,7 +199,10 @@ def _check_times(s: Settings) -> None:
 def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, int, int], None]] = None,
          shortlist: Optional["_core.Shortlist"] = None, baselines: bool = True, **core_options: Any) -> CoopResult:
     """Plan with ``settings`` (defaults of :data:`SCHEMA` when None). ``shortlist`` overrides the
-    shortlisting mode (e.g. ``Shortlist.Order``); ``core_options`` go to :func:`servotraj._core.plan_coop`."""
+    shortlisting mode (e.g. ``Shortlist.Order`` or ``Shortlist.Margin``); ``baselines=False`` skips the
+    single-arm baselines and the equal-time comparison (for benchmarks); ``core_options`` go to
+    :func:`servotraj._core.plan_coop` (tie_break, braking_check, hold_segments, time_budget_s,
+    margin_weight, saturation_factor). Raises InputError or NoSolutionError."""
     from .loci import load_locus
 
     s = settings if settings is not None else SCHEMA.defaults()
