@@ -15,7 +15,6 @@ Assumptions where the thesis is silent (also in configs/coop.toml):
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -76,14 +75,6 @@ def arm_params(table: Dict[str, Any]) -> "_core.ArmParams":
     elbow = _core.Elbow.Positive if table["elbow"] == "positive" else _core.Elbow.Negative
     l2, l3 = table["links"]
     return _core.ArmParams(float(l2), float(l3), np.asarray(table["base"], float), bool(table["mirrored"]), elbow)
-
-
-def _fk(table: Dict[str, Any], q: np.ndarray) -> np.ndarray:
-    l2, l3 = table["links"]
-    x = l2 * np.sin(q[:, 0]) + l3 * np.sin(q[:, 0] + q[:, 1])
-    y = l2 * np.cos(q[:, 0]) + l3 * np.cos(q[:, 0] + q[:, 1])
-    sign = -1.0 if table["mirrored"] else 1.0
-    return np.column_stack([table["base"][0] + sign * x, table["base"][1] + y])
 
 
 @dataclass

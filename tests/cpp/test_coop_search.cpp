@@ -77,7 +77,8 @@ TEST_CASE("margin ordering rescues a fine grid near the feasibility limit where 
   in.baselines = false;
   in.search.grid = 21;
   in.search.accel_limit_a_rad_s2 = in.search.accel_limit_b_rad_s2 = 0.18;
-  in.search.node_budget = 20000;
+  in.search.node_budget = 5000;
+  in.search.time_budget_s = 1e6;  // the node budget, not the clock, must decide (sanitizer builds are slow)
   CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("node budget"), NoSolution);
   in.search.shortlist = Shortlist::Margin;
   const CoopPlan p = plan_cooperative(s, in);

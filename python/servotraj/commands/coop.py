@@ -5,7 +5,6 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Callable, Optional
 
 from ..cli import add_common_output_flags
 from ..coop import KNOTS_HEADER, SCHEMA, TRAJECTORY_HEADER, plan
@@ -26,40 +25,45 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _progress(quiet: bool) -> Optional[Callable[[int, int, int], None]]:
-    """A progress bar on stderr: tqdm when installed, else a plain counter."""
-    if quiet:
-        return None
-    try:
-        from tqdm import tqdm  # type: ignore
-    except ImportError:
-        tqdm = None
-    state = {"bar": None}
+class _Progress:
+    """A progress bar on stderr: tqdm when installed, else a plain counter on one line."""
 
-    def update(level: int, needed: int, nodes: int) -> None:
-        if tqdm is not None:
-            if state["bar"] is None:
-                state["bar"] = tqdm(total=needed, desc="coop search", unit="level", file=sys.stderr, leave=False)
-            bar = state["bar"]
-            bar.n = min(level, needed)
-            bar.set_postfix(nodes=nodes)
-            bar.refresh()
+    def __init__(self) -> None:
+        try:
+            from tqdm import tqdm  # type: ignore
+        except ImportError:
+            tqdm = None
+        self._tqdm = tqdm
+        self._bar = None
+        self._printed = False
+
+    def __call__(self, level: int, needed: int, nodes: int) -> None:
+        if self._tqdm is not None:
+            if self._bar is None:
+                self._bar = self._tqdm(total=needed, desc="coop search", unit="level", file=sys.stderr, leave=False)
+            self._bar.n = min(level, needed)
+            self._bar.set_postfix(nodes=nodes)
+            self._bar.refresh()
         else:
             print(f"\rcoop search: level {level}/{needed}, {nodes} nodes", end="", file=sys.stderr, flush=True)
+            self._printed = True
 
-    update.close = lambda: (state["bar"].close() if state["bar"] is not None else  # type: ignore[attr-defined]
-                            (None if tqdm is not None else print("", file=sys.stderr)))
-    return update
+    def close(self) -> None:
+        """End the bar (or the counter's line)."""
+        if self._bar is not None:
+            self._bar.close()
+        elif self._printed:
+            print("", file=sys.stderr)
 
 
 def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
     """Plan, verify, and write DIR atomically; used by the CLI and the demo."""
-    progress = _progress(quiet)
+    progress = None if quiet else _Progress()
     try:
         result = plan(settings, progress=progress)
     finally:
         if progress is not None:
-            progress.close()  # type: ignore[attr-defined]
+            progress.close()
     columns = result.columns()
     summary = result.summary()
     report = verify_plan(columns, summary)
