@@ -13,7 +13,7 @@ def test_default_run_writes_verified_outputs(cli, tmp_path):
     out = tmp_path / "coop"
     r = cli("coop", "--out", out, "--quiet")
     assert r.returncode == 0, r.stderr
-    assert r.stdout == ""
+    assert r.stdout == "" and r.stderr == ""  # --quiet also turns the progress bar off
     assert (out / "trajectory.csv").read_text().splitlines()[0] == HEADER
     for name in ("knots.csv", "summary.json", "coop_locus.png", "coop_errors.png", "coop_joints.png", "coop_accel.png", "coop_mono.png"):
         assert (out / name).is_file(), name
@@ -87,3 +87,11 @@ def test_sharp_corner_csv_locus_is_passed_at_rest_and_verifies(cli, tmp_path):
     # Two 2 cm trapezoids: 2 (0.02 / 0.035 + 0.035 / 0.08) = 2.018 s, plus lead-in, on whole segments.
     assert s["time_law_s"] == pytest.approx(2 * (0.02 / 0.035 + 0.035 / 0.08))
     assert cli("verify", out).returncode == 0
+
+
+def test_json_flag_prints_the_summary_and_progress_goes_to_stderr(cli, tmp_path):
+    r = cli("coop", "--out", tmp_path / "j", "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    assert s["planner"] == "coop" and s["search"]["deepest_level"] == s["search"]["levels_needed"]
+    assert "coop search: level" in r.stderr
