@@ -8,14 +8,9 @@
 
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
+#include "servotraj/profile.hpp"
 
 namespace servotraj {
-
-double trapezoid_duration(double d, double vmax, double amax) {
-  if (d <= 0.0) return 0.0;
-  if (d >= vmax * vmax / amax) return d / vmax + vmax / amax;
-  return 2.0 * std::sqrt(d / amax);
-}
 
 double trapezoid_distance(double d, double vmax, double amax, double t) {
   const double total = trapezoid_duration(d, vmax, amax);

@@ -5,6 +5,7 @@
 #include "servotraj/coop_plan.hpp"
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
+#include "servotraj/profile.hpp"
 
 using namespace servotraj;
 

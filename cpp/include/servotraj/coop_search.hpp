@@ -29,9 +29,8 @@ struct CoopTimeLaw {
   void validate() const;
 };
 
-//! Duration of one rest-to-rest trapezoid (triangle if short) of length d_m (s).
-double trapezoid_duration(double d_m, double vmax_m_s, double amax_m_s2);
-//! Distance covered at time t by that trapezoid (m), clamped to [0, d_m].
+//! Distance covered at time t by the rest-to-rest trapezoid of length d_m (profile.hpp's
+//! trapezoid_duration gives its duration) (m), clamped to [0, d_m].
 double trapezoid_distance(double d_m, double vmax_m_s, double amax_m_s2, double t_s);
 
 //! Cooperative positions (the locus point, in the locus's frame) at t = 0, T, 2T, ... until the
