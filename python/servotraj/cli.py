@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from typing import List, Optional, Sequence
 
@@ -50,10 +51,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = build_parser()
     args = parser.parse_args(list(argv) if argv is not None else None)
     try:
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # inside the try, so a closed pipe is reported here and not at exit
+        return status
     except ServotrajError as e:
         print(f"servotraj {args.command}: error: {e}", file=sys.stderr)
         return exit_code(e)
+    except BrokenPipeError:
+        # The reader (say `| head`) went away: stop quietly, as Unix tools do.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except KeyboardInterrupt:
         print(f"servotraj {args.command}: interrupted", file=sys.stderr)
         return 130
