@@ -44,6 +44,8 @@ class Progress:
         self.desc = desc  #: label printed before the count
         self.done = 0  #: steps completed so far
         self.quiet = quiet  #: print nothing at all
+        self.info: dict = {}  #: shown beside the count (see :meth:`note`)
+        self.unit = unit  #: what is counted ("frame", "level"); "it" prints no unit
         self._stream = stream if stream is not None else sys.stderr
         if use_tqdm is None:
             use_tqdm = _tqdm is not None and getattr(self._stream, "isatty", lambda: False)()
@@ -68,13 +70,21 @@ class Progress:
             if fraction + 1e-12 >= self._next_report and self.done < self.total:
                 now = time.monotonic()
                 if now - self._last >= _MIN_INTERVAL_S:
-                    self._print(f"{self.desc}: {self.done}/{self.total} ({100 * fraction:.0f}%)")
+                    self._print(f"{self.desc}: {self.done}/{self.total}{self._unit()} ({100 * fraction:.0f}%){self._info()}")
                     self._last = now
                 while self._next_report <= fraction + 1e-12:
                     self._next_report += _STEP
 
-    def __call__(self, done: int, total: Optional[int] = None) -> None:
-        """Callback form: set the absolute count ``done`` (and ``total`` if it changed)."""
+    def note(self, **info: object) -> None:
+        """Show ``info`` (e.g. ``nodes=619``) beside the count from now on."""
+        self.info.update(info)
+        if self._bar is not None and not self.quiet:
+            self._bar.set_postfix(self.info, refresh=False)
+
+    def __call__(self, done: int, total: Optional[int] = None, **info: object) -> None:
+        """Callback form: set the absolute count ``done`` (and ``total`` if it changed, and ``info``)."""
+        if info:
+            self.note(**info)
         if total is not None and total != self.total:
             self.total = int(total)
             if self._bar is not None:
@@ -90,8 +100,14 @@ class Progress:
         if self._bar is not None:
             self._bar.close()
         elif not self.quiet:
-            count = f"{self.done}/{self.total}" if self.total else f"{self.done}"
-            self._print(f"{self.desc}: {count} done in {time.monotonic() - self._t0:.1f} s")
+            count = (f"{self.done}/{self.total}" if self.total else f"{self.done}") + self._unit()
+            self._print(f"{self.desc}: {count} done in {time.monotonic() - self._t0:.1f} s{self._info()}")
+
+    def _unit(self) -> str:
+        return f" {self.unit}s" if self.unit and self.unit != "it" else ""
+
+    def _info(self) -> str:
+        return "".join(f", {k} {v}" for k, v in self.info.items())
 
     def _print(self, line: str) -> None:
         print(line, file=self._stream, flush=True)

@@ -94,4 +94,5 @@ def test_json_flag_prints_the_summary_and_progress_goes_to_stderr(cli, tmp_path)
     assert r.returncode == 0, r.stderr
     s = json.loads(r.stdout)
     assert s["planner"] == "coop" and s["search"]["deepest_level"] == s["search"]["levels_needed"]
-    assert "coop search: level" in r.stderr
+    levels = s["search"]["levels_needed"]
+    assert f"coop search: {levels}/{levels} levels done" in r.stderr  # servotraj.progress's plain counter

@@ -53,3 +53,15 @@ def test_tqdm_bar_when_asked():
 def test_no_tqdm_bar_on_a_pipe():
     with Progress(4, "frames", stream=io.StringIO()) as bar:  # StringIO is not a terminal
         assert bar._bar is None
+
+
+def test_note_shows_extra_figures_beside_the_count(monkeypatch):
+    monkeypatch.setattr(progress_mod, "_MIN_INTERVAL_S", 0.0)
+    out = io.StringIO()
+    bar = Progress(4, "coop search", stream=out, use_tqdm=False, unit="level")
+    bar(1, 4, nodes=30)
+    bar(4, 4, nodes=619)
+    bar.close()
+    lines = out.getvalue().splitlines()
+    assert lines[0] == "coop search: 1/4 levels (25%), nodes 30"
+    assert lines[-1].startswith("coop search: 4/4 levels done in ") and lines[-1].endswith(", nodes 619")

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from ..cli import add_common_output_flags
@@ -26,34 +25,22 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 class _Progress:
-    """A progress bar on stderr: tqdm when installed, else a plain counter on one line."""
+    """The search's progress on stderr (servotraj.progress: tqdm on a terminal, else a short counter)."""
 
     def __init__(self) -> None:
-        try:
-            from tqdm import tqdm  # type: ignore
-        except ImportError:
-            tqdm = None
-        self._tqdm = tqdm
         self._bar = None
-        self._printed = False
 
     def __call__(self, level: int, needed: int, nodes: int) -> None:
-        if self._tqdm is not None:
-            if self._bar is None:
-                self._bar = self._tqdm(total=needed, desc="coop search", unit="level", file=sys.stderr, leave=False)
-            self._bar.n = min(level, needed)
-            self._bar.set_postfix(nodes=nodes)
-            self._bar.refresh()
-        else:
-            print(f"\rcoop search: level {level}/{needed}, {nodes} nodes", end="", file=sys.stderr, flush=True)
-            self._printed = True
+        from ..progress import Progress
+
+        if self._bar is None:
+            self._bar = Progress(needed, "coop search", unit="level")
+        self._bar(min(level, needed), needed, nodes=nodes)
 
     def close(self) -> None:
-        """End the bar (or the counter's line)."""
+        """End the bar (or the counter's last line)."""
         if self._bar is not None:
             self._bar.close()
-        elif self._printed:
-            print("", file=sys.stderr)
 
 
 def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
