@@ -227,20 +227,23 @@ FIGURES: Tuple[FigureSpec, ...] = (
                "accelerations: they stay within 3f, the bound the quartic guarantees."),
     FigureSpec("3.12", "coop", "", ("accel", "servo", "simulat", "output"), "Simulation results with two robot output "
                "trajectories",
-               "Both arms' joints through the second-order servo model (3.9), which saturates at the "
-               "joint-acceleration limit. Look at whether the accelerations reach the limit: the "
-               "cooperative input stays inside it, so the servos follow it."),
+               "Sampled joint accelerations of both arms' input at Ts, with the knot-level bound f dotted and 3f "
+               "dashed (the thesis plots the simulated servo output against its limit). Look at the peaks: they "
+               "reach 3f, the bound the quartic guarantees, and never pass it."),
     FigureSpec("3.13", "coop", "", ("locus", "cooperative", "objective", "relative"), "Objective and cooperative "
                "trajectories of simulation and experiment",
-               "Relative position of the two end effectors against time and in the work space, simulated, "
-               "with the objective S. Look at how closely the simulated relative path lies on the objective."),
+               "Left and middle: the relative position of the two end effectors, simulated through the servo "
+               "model, against the objective S, in time and in the work space. Right: one arm alone on the same "
+               "time law. Look at how closely the pair follows the S, and how far one arm strays."),
     FigureSpec("3.14", "coop", "", ("mono", "single"), "Minimum time mono robot trajectory",
-               "One arm alone along the same locus at minimum time (Appendix E, done with forward and "
-               "backward passes). Look at the joint accelerations riding the limit, and the longer task time."),
+               "One arm (robot A) alone along the same locus at minimum time, under three rules: knot-level f "
+               "with the same quartic as the cooperative plan (the thesis's discipline), 3f on the samples "
+               "(forward and backward passes), and Appendix E taken literally. Look at the bottom row: the "
+               "literal Appendix E spikes far above 3f at the arc junction; the other two stay within it."),
     FigureSpec("3.15", "coop", "", ("err",), "Comparison of simulation error in workspace",
                "Simulated path error in X and Y, one arm against two, for trajectories of the same duration "
-               "under the acceleration limit. Look at the size: one arm saturates and leaves the path; the "
-               "cooperating pair stays much closer (Table 3.2)."),
+               "through a servo that saturates at f. Look at the size: one arm saturates and leaves the path by "
+               "centimetres; the cooperating pair stays within a few millimetres (Table 3.2)."),
     FigureSpec("4.7", "mintime", "s2", ("trajectories", "pva", "axes", "accel"), "Minimum time input cooperative "
                "trajectory of two Cartesian robots for S-shaped locus",
                "Position, velocity and acceleration of each robot's X and Y axes. Look at the acceleration "
@@ -316,6 +319,18 @@ def figure_facts(spec: FigureSpec, plan: Plan) -> str:
                 flat = [f"{r}.{j} {fmt(v, 'rad/s^2', 3)}" for r, d in acc.items() if isinstance(d, Mapping)
                         for j, v in d.items()]
                 parts.append("largest sampled joint accelerations: " + ", ".join(flat))
+        elif n == "3.14":
+            single = plan.get("single_arm")
+            if isinstance(single, Mapping) and isinstance(single.get("a"), Mapping):
+                a = single["a"]
+                lit = single.get("thesis_bisection_a") or {}
+                parts.append(f"robot A alone needs {fmt(a.get('knot_rule_s'), 's')} at knot-level f and "
+                             f"{fmt(a.get('sampled_rule_s'), 's')} at 3f on the samples, against "
+                             f"{fmt(plan.get('duration_s'), 's')} for the pair")
+                if _num(lit.get("max_ratio_to_limit")) is not None:
+                    parts.append(f"Appendix E literally: {fmt(lit.get('duration_s'), 's')}, "
+                                 f"{100 * float(lit.get('fraction_above_limit') or 0):.1f}% of samples above 3f, up to "
+                                 f"{fmt(lit.get('max_ratio_to_limit'), '', 3)}x")
         elif n in ("3.13", "3.15"):
             ex, ey = _pair(plan, "max_err_x_m"), _pair(plan, "max_err_y_m")
             if None not in ex + ey:
@@ -581,9 +596,9 @@ def _status(plan: Optional[Plan]) -> _Raw:
     return _Raw(f'<span class="na" title="{_e(plan.verify_error)}">not verified</span>')
 
 
-def _missing(data: ReportData, planner: str, what: str) -> str:
-    cmd = {"belt": "servotraj belt --out DIR/belt", "coop": "servotraj coop --out DIR/coop",
-           "mintime": "servotraj mintime --locus s --robots 2 --out DIR/mintime/s2"}[planner]
+def _missing(data: ReportData, planner: str, what: str, cmd: str = "") -> str:
+    cmd = cmd or {"belt": "servotraj belt --out DIR/belt", "coop": "servotraj coop --out DIR/coop",
+                  "mintime": "servotraj mintime --locus s --robots 2 --out DIR/mintime/s2"}[planner]
     return (f'<div class="notice">No {_e(what)} plan was found in <code>{_e(data.source)}</code>, so this part '
             f'is empty. Run <code>servotraj demo --out {_e(data.source)}</code> (or <code>{_e(cmd)}</code>) and '
             f'then <code>servotraj report</code> again.</div>')
@@ -801,7 +816,8 @@ def _table_4_2(data: ReportData) -> str:
     out.append(_table(["Parameter", "Thesis (printed)", "Thesis (SI)", "servotraj", "Comparison"], rows))
     out.append("<p>Leg, fillet and angle are measured on the built-in V locus.</p>")
     if plan is None:
-        out.append(_missing(data, "mintime", "two-robot V (mintime)"))
+        out.append(_missing(data, "mintime", "two-robot V (mintime)",
+                            "servotraj mintime --locus v --amax 0.5 --robots 2 --out DIR/mintime/v2"))
     return "\n".join(out)
 
 
@@ -856,8 +872,12 @@ def _section_limits(data: ReportData) -> str:
         law = _num(coop.get("time_law_s", "trapezoid_duration_s"))
         rows.append(["Two arms: cooperative task", "the trapezoidal time law" if law else "-", fmt(dur, "s"),
                      fmt(law, "s"), _pct((dur / law - 1) if (dur and law) else None), _status(coop)])
-        rows.append([("sub", "One arm alone: minimum time along the same locus"), "single-arm baseline",
+        rows.append([("sub", "One arm alone, knot-level f with the same quartic"), "single-arm baseline",
                      fmt(mono, "s"), "-", "-", ""])
+        sampled = _num(coop.get("mono_duration_sampled_rule_s"))
+        if sampled is not None:
+            rows.append([("sub", "One arm alone, 3f on the samples"), "forward and backward passes",
+                         fmt(sampled, "s"), "-", "-", ""])
     for p in data.plans.get("mintime", []):
         locus, robots, variant = mintime_case(p)
         dur = _num(p.get("duration_s"))
@@ -888,13 +908,16 @@ def _section_glance(data: ReportData) -> str:
         comp, unc = belt.get("compensated", default={}) or {}, belt.get("uncompensated", default={}) or {}
         vib_key = next((k for k in comp if "vibration" in k), None)
         settle_key = next((k for k in comp if "settl" in k), None)
-        lines = [f'<div class="big">{_e(fmt(belt.get("duration_s"), "s"))}</div><p>planned move</p>']
+        d = belt.get("distance_rad", "distance")
+        lines = [f'<div class="big">{_e(fmt(belt.get("duration_s"), "s"))}</div><p>minimum-time move'
+                 f'{" of " + _e(fmt(d, "rad")) if _num(d) is not None else ""}, compensated for the belt</p>']
         if vib_key:
-            lines.append(f"<p>residual vibration: {_e(fmt(comp.get(vib_key)))} compensated against "
-                         f"{_e(fmt(unc.get(vib_key)))} without (<code>{_e(vib_key)}</code>)</p>")
+            lines.append(f"<p>residual vibration (peak to peak): {_e(fmt(comp.get(vib_key), 'rad', 2))} compensated, "
+                         f"{_e(fmt(unc.get(vib_key), 'rad', 2))} without</p>")
         if settle_key:
-            lines.append(f"<p>settling: {_e(fmt(comp.get(settle_key)))} against {_e(fmt(unc.get(settle_key)))} "
-                         f"(<code>{_e(settle_key)}</code>)</p>")
+            ms = lambda v: "not settled" if _num(v) is None else fmt(_num(v) * 1e3, "ms")  # noqa: E731
+            lines.append(f"<p>settling after the reference ends: {_e(ms(comp.get(settle_key)))} compensated, "
+                         f"{_e(ms(unc.get(settle_key)))} without</p>")
         out.append(f'<div class="card"><h3>Belt drive (Ch. 2)</h3>{"".join(lines)}<p>{_status(belt)}</p></div>')
     coop = data.first("coop")
     if coop is None:
@@ -902,9 +925,16 @@ def _section_glance(data: ReportData) -> str:
     else:
         dur, mono = _num(coop.get("duration_s")), _num(coop.get("mono_duration_s"))
         gain = f" ({100 * (mono - dur) / mono:.1f}% faster)" if (dur and mono) else ""
+        sampled = _num(coop.get("mono_duration_sampled_rule_s"))
+        rule2 = (f"<p>Held to the true bound 3f on the samples instead, one arm needs {_e(fmt(sampled, 's'))}"
+                 f"{' (faster than the pair: the gain depends on the rule)' if sampled and dur and sampled < dur else ''}"
+                 f".</p>") if sampled else ""
+        ex = _pair(coop, "max_err_x_m")
+        err = (f"<p>Equal-time path error in X: {_e(fmt(ex[1] * 1e3, 'mm'))} with two arms, "
+               f"{_e(fmt(ex[0] * 1e3, 'mm'))} with one.</p>") if None not in ex else ""
         out.append(f'<div class="card"><h3>Two arms (Ch. 3)</h3><div class="big">{_e(fmt(dur, "s"))}</div>'
-                   f"<p>cooperative, against {_e(fmt(mono, 's'))} for one arm alone{_e(gain)}</p>"
-                   f"<p>{_status(coop)}</p></div>")
+                   f"<p>cooperative, against {_e(fmt(mono, 's'))} for one arm alone at the same knot-level bound"
+                   f"{_e(gain)}.</p>{rule2}{err}<p>{_status(coop)}</p></div>")
     mt = data.plans.get("mintime", [])
     if not mt:
         out.append('<div class="card"><h3>Two Cartesian robots (Ch. 4)</h3><p class="na">no plan found</p></div>')

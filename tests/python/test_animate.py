@@ -46,9 +46,32 @@ def _frames(path):
         return frames
 
 
+def _real_coop(out):
+    from servotraj.commands.coop import run_settings
+    from servotraj.coop import SCHEMA
+
+    run_settings(SCHEMA.defaults(), out, quiet=True, as_json=False)
+    return out
+
+
+def test_arm_elbows_of_a_real_coop_plan(tmp_path):
+    """The drawn links close on the written end effectors, with the elbow where FK (3.12) puts it."""
+    from servotraj.io import read_csv, read_json
+
+    plan = _real_coop(tmp_path / "coop")
+    cols, summary = read_csv(plan / "trajectory.csv"), read_json(plan / "summary.json")
+    for name in ("a", "b"):
+        r = summary["robots"][name]
+        elbow = arm_elbows(r["base"], r["links"], r["mirrored"], cols[f"alpha_{name}"], cols[f"x{name}"], cols[f"y{name}"])
+        sx = -1.0 if r["mirrored"] else 1.0
+        np.testing.assert_allclose(elbow[:, 0], r["base"][0] + sx * r["links"][0] * np.sin(cols[f"alpha_{name}"]),
+                                   atol=1e-9)
+        np.testing.assert_allclose(elbow[:, 1], r["base"][1] + r["links"][0] * np.cos(cols[f"alpha_{name}"]), atol=1e-9)
+
+
 @pytest.mark.parametrize("kind", ["coop", "mintime"])
 def test_animation_is_a_gif_whose_frames_move(tmp_path, kind):
-    plan = sp.coop(tmp_path / "plan") if kind == "coop" else sp.mintime(tmp_path / "plan")
+    plan = _real_coop(tmp_path / "plan") if kind == "coop" else sp.mintime(tmp_path / "plan")
     gif = animate_dir(plan, max_frames=6, fps=10)
     assert gif == plan / "animation.gif"
     frames = _frames(gif)

@@ -60,11 +60,21 @@ def _real_belt(out):
     return out
 
 
+def _real_coop(out):
+    """A real coop plan on the defaults (Table 3.1, the placement of THESIS-NOTES.md)."""
+    from servotraj.commands.coop import run_settings
+    from servotraj.coop import SCHEMA
+
+    run_settings(SCHEMA.defaults(), out, quiet=True, as_json=False)
+    return out
+
+
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     root = tmp_path_factory.mktemp("demo")
     _real_belt(root / "belt")
-    return sp.demo_dir(root, with_belt=False)
+    _real_coop(root / "coop")
+    return sp.demo_dir(root, with_belt=False, with_coop=False)
 
 
 def test_report_holds_every_table_and_figure(tmp_path, demo):
@@ -74,8 +84,16 @@ def test_report_holds_every_table_and_figure(tmp_path, demo):
         assert f"Table {number}:" in page
     for printed in ("0.0513 [kN/rad]", "2.38 [s]", "6.1 [mm]", "0.828", "0.880", "3.5 [rad/s]"):
         assert printed in page
-    # servotraj's side of Table 3.2, from the synthetic coop summary: 3 s against 2 s is 33.3%.
-    assert "1 s (33.3%)" in page
+    # servotraj's side of Table 3.2, from the real coop summary (README: 2.80 s against 3.60 s).
+    coop = data.first("coop")
+    assert coop.verified is True
+    dur, mono = coop.summary["duration_s"], coop.summary["mono_duration_s"]
+    assert dur < mono
+    assert f"{mono - dur:.4g} s ({100 * (mono - dur) / mono:.1f}%)" in page
+    ex = coop.summary["max_err_x_m"]
+    assert f"{1e3 * ex['single_arm']:.4g} mm" in page and f"{1e3 * ex['cooperative']:.4g} mm" in page
+    # Table 3.1: the cooperative limits in m/s become the thesis's rad/s at the 1 cm radius.
+    assert "0.035 m/s = 3.5 rad/s at r = 0.01 m" in page
     # Gaps: the synthetic S two-robot plan records optimality_gap 0.01.
     assert "+1.00%" in page
     # The real belt move: verified, and at its closed-form minimum time, pi/24 + 24/4314 s.
@@ -89,14 +107,15 @@ def test_report_holds_every_table_and_figure(tmp_path, demo):
                                              r"</td><td[^>]*>51.3 N m/rad</td><td[^>]*>51.3 N m/rad</td><td>same", page)
     matched, leftover = match_figures(data)
     numbers = {n for spec, _, _ in matched for n in spec.numbers}
-    assert {"2.10", "2.11", "2.12", "3.9", "3.13", "3.15", "4.7", "4.8", "4.9", "4.10"} <= numbers
+    assert {"2.10", "2.11", "2.12", "3.9", "3.10", "3.12", "3.13", "3.14", "3.15", "4.7", "4.8", "4.9",
+            "4.10"} <= numbers
     for spec, _, _ in matched:
         assert f"{spec.number}: {spec.title}" in page
     assert leftover == []
     assert check_references(data.page) == []
     # Self-contained: the images are data URIs, as many as there are plots.
     n_png = sum(len(p.images) for ps in data.plans.values() for p in ps)
-    assert len(re.findall(r'<img src="data:image/png;base64,', page)) == n_png == 10
+    assert len(re.findall(r'<img src="data:image/png;base64,', page)) == n_png == 3 + 5 + 4
 
 
 def test_missing_planners_are_reported_not_fatal(tmp_path, cli, demo):
@@ -146,7 +165,7 @@ def test_report_loads_in_headless_chromium_with_every_image(tmp_path, demo):
     data = write_report(demo, tmp_path / "report", animations=True, max_frames=4)
     page = data.page.read_text(encoding="utf-8")
     n_img = page.count("<img ")
-    assert n_img == 13  # 10 plots and 3 animations (coop, S and V with two robots)
+    assert n_img == 12 + 3  # 12 plots and 3 animations (coop, S and V with two robots)
     seen = render(data.page, screenshot=tmp_path / "shot.png")
     assert seen.images == n_img
     assert seen.broken == []
