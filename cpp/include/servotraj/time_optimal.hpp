@@ -1,0 +1,46 @@
+#pragma once
+//! \file time_optimal.hpp
+//! Exact time-optimal reference for rest-to-rest motion along a Locus under a per-axis
+//! acceleration box |x''|, |y''| <= a: the physical limit behind every mintime plan's certificate.
+//!
+//! Phase-plane reachability on an arc-length grid: the state is the squared speed x = s'^2, the
+//! control u = s'' = (1/2) dx/ds is held constant on each grid interval, the path acceleration
+//! t u + kappa n x must stay in the box at the interval's start, forward and backward passes
+//! bound x by what can still stop, and tangent corners force x = 0. The time converges to the
+//! continuous optimum as the grid is refined (first order in the grid step).
+
+#include <Eigen/Core>
+#include <cstddef>
+
+#include "servotraj/locus.hpp"
+
+namespace servotraj {
+
+//! A time-optimal speed profile on one grid.
+struct TimeOptimalProfile {
+  double duration_s = 0.0;        //!< rest-to-rest time along the whole path (s)
+  double grid_step_m = 0.0;       //!< largest grid interval used (m)
+  Eigen::VectorXd s_m;            //!< grid arc lengths, every segment joint included (m)
+  Eigen::VectorXd speed_m_s;      //!< optimal path speed at each grid point (m/s)
+  Eigen::VectorXd max_speed_m_s;  //!< curvature speed limit at each grid point (m/s); 0 at corners and ends
+};
+
+//! Solves the phase-plane problem on a grid no coarser than grid_step_m.
+//! Throws InvalidInput for non-finite or non-positive amax or grid step, or an empty locus.
+TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, double grid_step_m);
+
+//! A refined limit: the grid is halved until two successive times agree within rel_tol.
+struct TimeOptimalLimit {
+  double limit_s = 0.0;       //!< Richardson-extrapolated time from the two finest grids (s)
+  double finest_s = 0.0;      //!< time on the finest grid (s); approaches limit_s from above
+  double grid_step_m = 0.0;   //!< finest grid step (m)
+  double change_rel = 0.0;    //!< relative change between the two finest grids
+  int refinements = 0;        //!< number of grids solved
+};
+
+//! Refines the grid from length/4000 by halving until the time changes by less than rel_tol
+//! (relative), or the step reaches min_step_m. Throws InvalidInput for bad arguments.
+TimeOptimalLimit time_optimal_limit(const Locus& locus, double amax_m_s2, double rel_tol = 2e-6,
+                                    double min_step_m = 2e-8);
+
+}  // namespace servotraj

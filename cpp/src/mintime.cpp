@@ -1,0 +1,696 @@
+#include "servotraj/mintime.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "servotraj/errors.hpp"
+
+namespace servotraj {
+
+namespace {
+
+using Eigen::Vector2d;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+
+struct Interval {
+  double lo, hi;
+};
+
+struct BudgetExhausted {};
+
+double inf_norm(const Vector2d& v) { return v.cwiseAbs().maxCoeff(); }
+
+// Intersect sorted interval lists.
+std::vector<Interval> intersect(const std::vector<Interval>& a, const std::vector<Interval>& b) {
+  std::vector<Interval> out;
+  for (const Interval& x : a)
+    for (const Interval& y : b) {
+      const double lo = std::max(x.lo, y.lo), hi = std::min(x.hi, y.hi);
+      if (lo <= hi) out.push_back({lo, hi});
+    }
+  return out;
+}
+
+// Arc-length parameters u in [ua, ub] of a segment where one coordinate lies in [lo, hi].
+std::vector<Interval> axis_set(const Segment& seg, int axis, double lo, double hi, double ua, double ub) {
+  std::vector<Interval> out;
+  if (seg.kind == SegmentKind::Line) {
+    const double p = seg.start[axis];
+    const double dir = (seg.end[axis] - seg.start[axis]) / seg.length_m;
+    if (std::abs(dir) < 1e-15) {
+      if (p >= lo && p <= hi) out.push_back({ua, ub});
+      return out;
+    }
+    double u1 = (lo - p) / dir, u2 = (hi - p) / dir;
+    if (u1 > u2) std::swap(u1, u2);
+    u1 = std::max(u1, ua);
+    u2 = std::min(u2, ub);
+    if (u1 <= u2) out.push_back({u1, u2});
+    return out;
+  }
+  // Arc: coordinate = centre + r cos(theta) (x) or r sin(theta) (y), theta = theta0 + sigma u / r.
+  const double r = seg.radius_m;
+  const double clo = (lo - seg.center[axis]) / r, chi = (hi - seg.center[axis]) / r;
+  if (clo > 1.0 || chi < -1.0) return out;
+  const double l = std::max(clo, -1.0), h = std::min(chi, 1.0);
+  std::vector<Interval> theta;
+  if (axis == 0) {
+    const double A = std::acos(h), B = std::acos(l);  // cos in [l, h] <=> |theta| in [A, B]
+    theta = {{A, B}, {-B, -A}};
+  } else {
+    const double A = std::asin(l), B = std::asin(h);
+    theta = {{A, B}, {kPi - B, kPi - A}};
+  }
+  const double sigma = seg.sweep_rad > 0 ? 1.0 : -1.0;
+  const double t0 = seg.start_angle_rad;
+  for (const Interval& th : theta) {
+    for (int k = -3; k <= 3; ++k) {
+      const double a = th.lo + kTwoPi * k, b = th.hi + kTwoPi * k;
+      double u1, u2;
+      if (sigma > 0) {
+        u1 = (a - t0) * r;
+        u2 = (b - t0) * r;
+      } else {
+        u1 = (t0 - b) * r;
+        u2 = (t0 - a) * r;
+      }
+      u1 = std::max(u1, ua);
+      u2 = std::min(u2, ub);
+      if (u1 <= u2) out.push_back({u1, u2});
+    }
+  }
+  return out;
+}
+
+// The path between arc lengths sa and sb, and the work counters shared by both variants.
+class Path {
+ public:
+  Path(const Locus& locus, MintimeStats& stats, std::size_t budget) : locus_(locus), stats_(stats), budget_(budget) {}
+
+  Vector2d at(double s) const { return locus_.position(s); }
+
+  bool in_box(double s, const Vector2d& lo, const Vector2d& hi) const {
+    const Vector2d q = at(s);
+    return q.x() >= lo.x() && q.x() <= hi.x() && q.y() >= lo.y() && q.y() <= hi.y();
+  }
+
+  void count() {
+    if (++stats_.steps > budget_) throw BudgetExhausted{};
+  }
+
+  // Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
+  // with both ends of every component confirmed by evaluating the position itself.
+  std::vector<Interval> window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {
+    count();
+    std::vector<Interval> raw;
+    const std::size_t k0 = locus_.segment_at(sa), k1 = locus_.segment_at(sb);
+    for (std::size_t k = k0; k <= k1; ++k) {
+      const Segment& seg = locus_.segment(k);
+      const double s0 = locus_.segment_start(k);
+      const double ua = std::max(0.0, sa - s0), ub = std::min(seg.length_m, sb - s0);
+      if (ua > ub) continue;
+      const auto both = intersect(axis_set(seg, 0, lo.x(), hi.x(), ua, ub), axis_set(seg, 1, lo.y(), hi.y(), ua, ub));
+      for (const Interval& iv : both) raw.push_back({std::max(sa, s0 + iv.lo), std::min(sb, s0 + iv.hi)});
+    }
+    std::sort(raw.begin(), raw.end(), [](const Interval& a, const Interval& b) { return a.lo < b.lo; });
+    std::vector<Interval> merged;
+    const double gap = 1e-13 + 1e-3 * (hi - lo).maxCoeff();
+    for (const Interval& iv : raw) {
+      if (!merged.empty() && iv.lo <= merged.back().hi + gap)
+        merged.back().hi = std::max(merged.back().hi, iv.hi);
+      else
+        merged.push_back(iv);
+    }
+    std::vector<Interval> out;
+    for (const Interval& iv : merged) {
+      Interval p;
+      if (polish(iv, lo, hi, p)) out.push_back(p);
+    }
+    return out;
+  }
+
+ private:
+  // The analytic ends can be off by rounding (acos near +-1): pull each end inside by bisection
+  // against the evaluated position, so every returned end is feasible as evaluated.
+  bool polish(const Interval& iv, const Vector2d& lo, const Vector2d& hi, Interval& out) const {
+    const bool lo_ok = in_box(iv.lo, lo, hi), hi_ok = in_box(iv.hi, lo, hi);
+    double inside = std::numeric_limits<double>::quiet_NaN();
+    if (lo_ok)
+      inside = iv.lo;
+    else if (hi_ok)
+      inside = iv.hi;
+    else
+      for (int k = 1; k < 16; ++k) {
+        const double s = iv.lo + (iv.hi - iv.lo) * k / 16.0;
+        if (in_box(s, lo, hi)) {
+          inside = s;
+          break;
+        }
+      }
+    if (std::isnan(inside)) return false;
+    out.lo = lo_ok ? iv.lo : edge(inside, iv.lo, lo, hi);
+    out.hi = hi_ok ? iv.hi : edge(inside, iv.hi, lo, hi);
+    return true;
+  }
+
+  double edge(double good, double bad, const Vector2d& lo, const Vector2d& hi) const {
+    for (int it = 0; it < 80 && good != bad; ++it) {
+      const double m = 0.5 * (good + bad);
+      if (m == good || m == bad) break;
+      (in_box(m, lo, hi) ? good : bad) = m;
+    }
+    return good;
+  }
+
+  const Locus& locus_;
+  MintimeStats& stats_;
+  std::size_t budget_;
+};
+
+std::string metres(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Improved variant. Both robots move +-d/2 along every chord (one robot: d), so the pair is one
+// robot whose relative second difference may reach h = c amax T^2 per axis (c = 2 with two robots).
+class ImprovedPiece {
+ public:
+  ImprovedPiece(Path& path, MintimeStats& stats, double h, double p0, double p1, double& furthest)
+      : path_(path), stats_(stats), h_(h), p0_(p0), p1_(p1), q_end_(path.at(p1)), furthest_(furthest) {
+    s_.push_back(p0);
+    q_.push_back(path.at(p0));
+  }
+
+  std::vector<double> plan() {
+    while (s_.back() < p1_) {
+      const std::size_t i = s_.size() - 1;
+      const Vector2d qp = i == 0 ? q_[0] : q_[i - 1];
+      bool clipped = false;
+      const auto w = window(qp, q_[i], s_[i], clipped);
+      if (!w.empty() && w.back().hi >= p1_ && inf_norm(q_end_ - q_[i]) <= h_) {
+        push(p1_);  // lands at rest: the hold sample after it is within h
+        break;
+      }
+      if (!w.empty() && w.back().hi < p1_) {
+        push(w.back().hi);  // progressive: maximum acceleration
+        continue;
+      }
+      fold_back(i, clipped);
+    }
+    return s_;
+  }
+
+ private:
+  enum class Outcome { Fail, Stall, Pass, Land };
+
+  // Feasible next arc lengths from state (q_prev, q_cur at s_cur): position in the box of
+  // half-width h about the linear extrapolation (the sampled (4.13)).
+  std::vector<Interval> window(const Vector2d& qp, const Vector2d& qc, double sc, bool& clipped) {
+    const Vector2d c = qc + (qc - qp);
+    const double reach = 1.25 * ((qc - qp).norm() + 2.0 * h_) + 1e-12;
+    const double sb = std::min(p1_, sc + reach);
+    clipped = sb >= p1_;
+    return path_.window(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sb);
+  }
+
+  void push(double s) {
+    s_.push_back(s);
+    q_.push_back(path_.at(s));
+    furthest_ = std::max(furthest_, s);
+  }
+
+  // Maximum deceleration from (sp, sc) until past s_fail (or landed at the end when stop).
+  Outcome rollout(double sp, double sc, double s_fail, bool stop, std::vector<double>* rec) {
+    Vector2d qp = path_.at(sp), qc = path_.at(sc);
+    double s = sc;
+    while (true) {
+      ++stats_.rollout_steps;
+      bool clipped = false;
+      const auto w = window(qp, qc, s, clipped);
+      if (w.empty()) return Outcome::Fail;
+      if (w.back().hi >= p1_ && inf_norm(q_end_ - qc) <= h_) {
+        if (rec) rec->push_back(p1_);
+        return Outcome::Land;
+      }
+      const double next = w.front().lo;
+      if (next <= s) return Outcome::Stall;  // can stop here: everything ahead is reachable
+      if (next >= p1_) return Outcome::Fail;   // only the end is left, too fast to stop there
+      if (rec) rec->push_back(next);
+      if (!stop && next > s_fail) return Outcome::Pass;
+      qp = qc;
+      qc = path_.at(next);
+      s = next;
+    }
+  }
+
+  // Does maximum deceleration after choosing s_next at sample j get past the failure?
+  bool succeeds(std::size_t j, double s_next, double s_fail, bool stop) {
+    if (s_next <= s_[j]) return true;  // a hold at j: at rest, everything ahead is reachable
+    return rollout(s_[j], s_next, s_fail, stop, nullptr) != Outcome::Fail;
+  }
+
+  std::vector<Interval> window_at(std::size_t j) {
+    bool clipped = false;
+    return window(j == 0 ? q_[0] : q_[j - 1], q_[j], s_[j], clipped);
+  }
+
+  // Step back k samples (doubling, then bisection on k for the latest sample that works) and
+  // bisect there for the largest increment whose maximum deceleration gets past the failure.
+  void fold_back(std::size_t i, bool clipped) {
+    ++stats_.fold_backs;
+    const double s_fail = s_[i];
+    const bool stop = clipped;  // the end is in reach: the goal is to land on it at rest
+    auto works = [&](std::size_t k) {
+      const std::size_t j = i - k;
+      const auto w = window_at(j);
+      if (w.empty()) return false;
+      return succeeds(j, w.front().lo, s_fail, stop);
+    };
+    std::size_t bad = 0, k = 1;
+    if (i == 0) throw NoSolution("no feasible first step from rest at s = " + metres(s_[0]) + " m");
+    while (true) {
+      if (k >= i) {
+        k = i;
+        if (works(k)) break;
+        throw NoSolution("no plan gets past s = " + metres(s_fail) + " m even from rest");
+      }
+      if (works(k)) break;
+      bad = k;
+      k *= 2;
+    }
+    std::size_t good = k;
+    while (good - bad > 1) {
+      const std::size_t mid = bad + (good - bad) / 2;
+      (works(mid) ? good : bad) = mid;
+    }
+    const std::size_t j = i - good;
+    stats_.max_step_back = std::max(stats_.max_step_back, good);
+    stats_.total_step_back += good;
+
+    const auto w = window_at(j);
+    double a = w.back().lo, b = w.back().hi;
+    if (!succeeds(j, a, s_fail, stop)) b = a = w.front().lo;
+    if (succeeds(j, b, s_fail, stop)) {
+      a = b;
+    } else {
+      // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
+      const double tol = 1e-7 * h_;
+      for (int it = 0; it < 60 && b - a > tol; ++it) {
+        const double m = 0.5 * (a + b);
+        (succeeds(j, m, s_fail, stop) ? a : b) = m;
+      }
+    }
+    s_.resize(j + 1);
+    q_.resize(j + 1);
+    push(a);
+    if (a <= s_[j]) return;
+    std::vector<double> rec;
+    rollout(s_[j], a, s_fail, stop, &rec);
+    for (double s : rec) push(s);
+  }
+
+  Path& path_;
+  MintimeStats& stats_;
+  double h_, p0_, p1_;
+  Vector2d q_end_;
+  double& furthest_;
+  std::vector<double> s_;
+  std::vector<Vector2d> q_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Thesis variant, steps a-w of 4.3.2.
+struct Sample {
+  double s;
+  Vector2d q;   // relative position on the locus
+  Vector2d pa;  // robot A displacement from its start
+  Vector2d pb;  // robot B displacement from its start
+};
+
+class ThesisPiece {
+ public:
+  ThesisPiece(Path& path, MintimeStats& stats, const MintimeInput& in, double h, double p0, double p1,
+              const Vector2d& pa0, const Vector2d& pb0, double& furthest)
+      : path_(path), stats_(stats), in_(in), h_(h), p0_(p0), p1_(p1), furthest_(furthest) {
+    hist_.push_back({p0, path.at(p0), pa0, pb0});
+  }
+
+  std::vector<Sample> plan() {
+    double ptr_a = -kInf, ptr_b = -kInf;  // (o) one fold-back pointer per robot
+    std::size_t degree = 0, i_ref = 0;     // degree of fold-back; sample where the pointer was set
+    double last_release = -kInf;           // where a stall near the end last restarted progressive mode
+    const bool two = in_.robots == 2;
+    while (hist_.back().s < p1_) {
+      const std::size_t i = hist_.size() - 1;
+      const Sample& e = hist_[i];
+      const bool fold_a = e.s <= ptr_a, fold_b = two && e.s <= ptr_b;
+      const bool fold = fold_a || fold_b;
+      int fail_robot = 0;  // 1: A, 2: B
+      bool stop_failure = false;
+      Range r = feasible(i, fold_a, false);
+      bool a_short = fold_a;
+      if (r.found) {
+        // (t)-(u): at the end the last step must be slow enough to stop (stoppage velocity amax T).
+        if (r.max >= p1_) {
+          Step land;
+          if (trial(i, p1_, a_short, true, land) == 0) {
+            push(i, p1_, land);
+            break;
+          }
+        }
+        // (l) and (q): furthest increment in progressive mode, shortest when B folds back.
+        bool take_min = two ? fold_b : fold_a;
+        bool creep = false;
+        if (fold && r.min <= e.s) {
+          if (std::max(ptr_a, ptr_b) < p1_ || e.s > last_release + h_) {
+            // Fold-back has slowed the pair to where it can stop within one step; from rest every
+            // point ahead is reachable, so the no-solution is resolved: (s) back to progressive.
+            // Near the end this starts a fresh approach; it is allowed once per place, so that
+            // the same approach cannot repeat (then the pair advances at the stoppage velocity).
+            if (std::max(ptr_a, ptr_b) >= p1_) last_release = e.s;
+            ptr_a = ptr_b = -kInf;
+            a_short = take_min = false;
+            r = feasible(i, false, false);
+          } else {
+            // (w) near the end, maximum deceleration would stop short: advance no faster than
+            // the stoppage velocity amax T until the end is reached.
+            const Range c = feasible(i, a_short, true);
+            if (c.found && c.max > e.s) {
+              r = c;
+              take_min = false;
+              creep = true;
+            }
+          }
+        }
+        const double s_next = take_min ? r.min : r.max;
+        Step st;
+        if (s_next >= p1_) {
+          stop_failure = true;  // (u) reaching the end too fast to stop
+        } else if (trial(i, s_next, a_short, creep, st) == 0) {
+          push(i, s_next, st);
+          continue;
+        } else {
+          fail_robot = 2;
+        }
+      } else {
+        fail_robot = r.any_a_ok ? 2 : 1;
+      }
+      // (o)-(p) and (v): no solution; set the pointer, step back by the degree of fold-back.
+      // (u) "near vicinity of the final position":
+      // within three steps (and 4 h) of the end every no-solution is a stoppage failure.
+      {
+        const Sample& pe = hist_[i == 0 ? 0 : i - 1];
+        const double n = (e.q - pe.q).norm(), box = two ? 2.0 * h_ : h_;
+        if (p1_ - e.s <= 3.0 * n + 4.0 * box) stop_failure = true;
+      }
+      // (v) a stoppage failure keeps its robot folding back until the end; others until past s_i.
+      const double ptr_value = stop_failure ? p1_ : e.s;
+      if (stop_failure) {
+        const Vector2d va = e.pa - hist_[i == 0 ? 0 : i - 1].pa, vb = e.pb - hist_[i == 0 ? 0 : i - 1].pb;
+        fail_robot = (two && inf_norm(vb) > inf_norm(va)) ? 2 : 1;  // the robot with the larger velocity
+      }
+      if (!two) fail_robot = 1;
+      double& ptr = fail_robot == 1 ? ptr_a : ptr_b;
+      ++stats_.fold_backs;
+      if (ptr < ptr_value) {
+        ptr = ptr_value;
+        degree = 1;
+        i_ref = i;
+      } else {
+        ++degree;  // (r) fold-back did not get past the pointer: step back further
+      }
+      if (degree > i_ref)
+        throw NoSolution("fold-back stepped back to the start of the piece at s = " + metres(p0_) +
+                         " m without getting past s = " + metres(ptr_value) + " m");
+      const std::size_t j = i_ref - degree;
+      stats_.max_step_back = std::max(stats_.max_step_back, i - j);
+      stats_.total_step_back += i - j;
+      hist_.resize(j + 1);
+    }
+    return hist_;
+  }
+
+ private:
+  struct Step {
+    Vector2d da, db;
+  };
+  struct Range {
+    bool found = false;
+    double min = 0, max = 0;
+    bool any_a_ok = false;
+  };
+
+  void push(std::size_t i, double s, const Step& st) {
+    hist_.push_back({s, path_.at(s), hist_[i].pa + st.da, hist_[i].pb + st.db});
+    furthest_ = std::max(furthest_, s);
+  }
+
+  // (c)-(j) for one trial arc length: 0 ok, 1 robot A has no feasible point, 2 robot B violates.
+  int trial(std::size_t i, double s_next, bool a_shortest, bool stoppage, Step& out) {
+    const Sample& e = hist_[i];
+    const Sample& p = hist_[i == 0 ? 0 : i - 1];
+    const Vector2d va = e.pa - p.pa, vb = e.pb - p.pb;
+    const Vector2d d = path_.at(s_next) - e.q;  // (4.8) direction vector
+    const double n = d.norm();
+    if (in_.robots == 1) {
+      // Same box form as the path window, so that a window end always passes its own trial.
+      out = {d, Vector2d::Zero()};
+      const Vector2d c = e.q + va, hv = Vector2d::Constant(h_);
+      const bool ok = path_.in_box(s_next, c - hv, c + hv) && (!stoppage || path_.in_box(s_next, e.q - hv, e.q + hv));
+      return ok ? 0 : 1;
+    }
+    if (n == 0.0) {
+      out = {Vector2d::Zero(), Vector2d::Zero()};
+      if (inf_norm(va) > h_) return 1;
+      return inf_norm(vb) <= h_ ? 0 : 2;
+    }
+    const Vector2d u = d / n;
+    // (e) robot A's feasible displacements alpha u along the chord, within (4.15); the test is
+    // whether the per-axis ranges overlap (4.21-4.24 corrected).
+    double lo = in_.contribution_min * n, hi = in_.contribution_max * n;
+    for (int j = 0; j < 2; ++j) {
+      if (std::abs(u[j]) < 1e-15) {
+        if (std::abs(va[j]) > h_) return 1;
+        continue;
+      }
+      double b1 = (va[j] - h_) / u[j], b2 = (va[j] + h_) / u[j];
+      if (b1 > b2) std::swap(b1, b2);
+      lo = std::max(lo, b1);
+      hi = std::min(hi, b2);
+      if (stoppage) hi = std::min(hi, h_ / std::abs(u[j]));
+    }
+    if (lo > hi) return 1;
+    // (f) furthest point, or (q) shortest when robot A folds back.
+    const double alpha = a_shortest ? lo : hi;
+    out.da = alpha * u;
+    out.db = out.da - d;  // (h) the complement, so that dA - dB = d (4.11)
+    if (inf_norm(out.da - va) > h_) return 1;
+    // (i)-(j) robot B's acceleration and stoppage.
+    if (inf_norm(out.db - vb) > h_) return 2;
+    if (stoppage && (inf_norm(out.db) > h_ || inf_norm(out.da) > h_)) return 2;
+    return 0;
+  }
+
+  // (k) the range of increments that pass (c)-(j).
+  Range feasible(std::size_t i, bool a_shortest, bool stoppage) {
+    const Sample& e = hist_[i];
+    const Sample& p = hist_[i == 0 ? 0 : i - 1];
+    const Vector2d va = e.pa - p.pa, vb = e.pb - p.pb;
+    const Vector2d vrel = va - vb;
+    const double box = in_.robots == 2 ? 2.0 * h_ : h_;
+    const Vector2d c = e.q + vrel;
+    Vector2d lo = c - Vector2d::Constant(box), hi = c + Vector2d::Constant(box);
+    if (stoppage) {
+      lo = lo.cwiseMax(e.q - Vector2d::Constant(box));
+      hi = hi.cwiseMin(e.q + Vector2d::Constant(box));
+    }
+    Range r;
+    if ((lo.array() > hi.array()).any()) return r;
+    const double reach = 1.25 * (vrel.norm() + 2.0 * box) + 1e-12;
+    const auto w = path_.window(lo, hi, e.s, std::min(p1_, e.s + reach));
+    if (in_.robots == 1) {
+      // One robot: the relative box is exactly robot A's constraint.
+      if (w.empty()) return r;
+      r.found = true;
+      r.any_a_ok = true;
+      r.min = w.front().lo;
+      r.max = w.back().hi;
+      return r;
+    }
+    // Two robots: the relative box is only necessary; scan it and refine the extreme passes.
+    constexpr int kScan = 48;
+    Step st;
+    auto ok = [&](double s) {
+      const int res = trial(i, s, a_shortest, stoppage, st);
+      if (res != 1) r.any_a_ok = true;
+      return res == 0;
+    };
+    for (const Interval& iv : w) {
+      double prev_s = iv.lo;
+      bool prev_ok = ok(iv.lo);
+      if (prev_ok && (!r.found || iv.lo < r.min)) r.min = iv.lo;
+      if (prev_ok) {
+        r.max = std::max(r.found ? r.max : iv.lo, iv.lo);
+        r.found = true;
+      }
+      for (int k = 1; k <= kScan; ++k) {
+        const double s = k == kScan ? iv.hi : iv.lo + (iv.hi - iv.lo) * k / kScan;
+        const bool now = ok(s);
+        if (now && !prev_ok) {
+          const double edge = refine(i, prev_s, s, a_shortest, stoppage);  // first passing point
+          if (!r.found || edge < r.min) r.min = edge;
+          r.max = std::max(r.found ? r.max : edge, edge);
+          r.found = true;
+        }
+        if (!now && prev_ok) r.max = std::max(r.max, refine(i, s, prev_s, a_shortest, stoppage));
+        if (now) {
+          if (!r.found || s < r.min) r.min = s;
+          r.max = std::max(r.found ? r.max : s, s);
+          r.found = true;
+        }
+        prev_s = s;
+        prev_ok = now;
+      }
+    }
+    return r;
+  }
+
+  // Bisection between a failing and a passing trial arc length; returns the passing side.
+  double refine(std::size_t i, double bad, double good, bool a_shortest, bool stoppage) {
+    Step st;
+    for (int it = 0; it < 40; ++it) {
+      const double m = 0.5 * (bad + good);
+      if (m == bad || m == good) break;
+      (trial(i, m, a_shortest, stoppage, st) == 0 ? good : bad) = m;
+    }
+    return good;
+  }
+
+  Path& path_;
+  MintimeStats& stats_;
+  const MintimeInput& in_;
+  double h_, p0_, p1_;
+  double& furthest_;
+  std::vector<Sample> hist_;
+};
+
+void validate(const MintimeInput& in) {
+  require_positive("amax", in.amax_m_s2);
+  require_positive("sample_time", in.sample_time_s);
+  if (in.robots != 1 && in.robots != 2) throw InvalidInput("robots must be 1 or 2, got " + std::to_string(in.robots));
+  require_finite("contribution_min", in.contribution_min);
+  require_finite("contribution_max", in.contribution_max);
+  if (!(in.contribution_min >= 0.0 && in.contribution_min <= 0.5))
+    throw InvalidInput("contribution_min must be in [0, 0.5], got " + metres(in.contribution_min));
+  if (!(in.contribution_max >= 0.5 && in.contribution_max <= 1.0))
+    throw InvalidInput("contribution_max must be in [0.5, 1], got " + metres(in.contribution_max));
+  require_finite("plan_margin", in.plan_margin);
+  if (!(in.plan_margin >= 0.0 && in.plan_margin < 1e-3))
+    throw InvalidInput("plan_margin must be in [0, 1e-3), got " + metres(in.plan_margin));
+  for (int j = 0; j < 2; ++j) {
+    require_finite("start_a", in.start_a_m[j]);
+    require_finite("start_b", in.start_b_m[j]);
+  }
+  if (in.step_budget == 0) throw InvalidInput("step_budget must be > 0");
+}
+
+}  // namespace
+
+std::string to_string(MintimeVariant variant) { return variant == MintimeVariant::Thesis ? "thesis" : "improved"; }
+
+MintimeVariant parse_mintime_variant(const std::string& name) {
+  if (name == "improved") return MintimeVariant::Improved;
+  if (name == "thesis") return MintimeVariant::Thesis;
+  throw InvalidInput("variant must be improved or thesis, got '" + name + "'");
+}
+
+MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
+  validate(in);
+  locus.validate();
+  MintimeResult out;
+  const double L = locus.length();
+  const double T = in.sample_time_s;
+  // Per-robot, per-axis bound on the second difference: the sampled (4.13).
+  const double h = in.amax_m_s2 * T * T * (1.0 - in.plan_margin);
+  const double max_samples = 4.0 * std::sqrt(2.0 * L / (in.amax_m_s2 * T * T)) + 100.0;
+  if (max_samples > 2e7)
+    throw InvalidInput("sample_time too small for this locus and amax: about " + metres(max_samples) +
+                       " samples would be needed");
+
+  // Unfilleted corners split the path into rest-to-rest pieces (zero speed at each corner).
+  std::vector<double> cuts{0.0};
+  for (double c : locus.corners())
+    if (c > cuts.back() && c < L) cuts.push_back(c);
+  cuts.push_back(L);
+  out.stats.corner_stops = cuts.size() - 2;
+
+  Path path(locus, out.stats, in.step_budget);
+  double furthest = 0.0;
+  std::vector<double> s_all;
+  std::vector<Vector2d> pa_all, pb_all;
+  const Vector2d q0 = locus.start();
+  try {
+    Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+      if (in.variant == MintimeVariant::Improved) {
+        const double box = in.robots == 2 ? 2.0 * h : h;
+        ImprovedPiece piece(path, out.stats, box, cuts[k], cuts[k + 1], furthest);
+        for (double s : piece.plan()) {
+          // Split 50/50 along the chord: each robot's second difference is half the relative one.
+          const Vector2d dq = path.at(s) - q0;
+          s_all.push_back(s);
+          pa_all.push_back(in.robots == 2 ? Vector2d(0.5 * dq) : dq);
+          pb_all.push_back(in.robots == 2 ? Vector2d(-0.5 * dq) : Vector2d::Zero());
+        }
+      } else {
+        ThesisPiece piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
+        for (const Sample& smp : piece.plan()) {
+          s_all.push_back(smp.s);
+          pa_all.push_back(smp.pa);
+          pb_all.push_back(smp.pb);
+        }
+        pa = pa_all.back();
+        pb = pb_all.back();
+      }
+    }
+  } catch (const BudgetExhausted&) {
+    throw NoSolution("step budget of " + std::to_string(in.step_budget) + " path evaluations exhausted after " +
+                     std::to_string(out.stats.fold_backs) + " fold-backs; got to s = " + metres(furthest) +
+                     " m of " + metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
+  }
+
+  const auto n = static_cast<Eigen::Index>(s_all.size());
+  out.path_length_m = L;
+  out.duration_s = static_cast<double>(n - 1) * T;
+  out.t_s.resize(n);
+  out.s_m.resize(n);
+  out.robot_a_m.resize(n, 2);
+  out.robot_b_m.resize(n, 2);
+  out.relative_m.resize(n, 2);
+  out.contribution_a.resize(std::max<Eigen::Index>(n - 1, 0));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    out.t_s[i] = static_cast<double>(i) * T;
+    out.s_m[i] = s_all[k];
+    out.robot_a_m.row(i) = (in.start_a_m + pa_all[k]).transpose();
+    out.robot_b_m.row(i) = (in.start_b_m + pb_all[k]).transpose();
+    out.relative_m.row(i) = (q0 + pa_all[k] - pb_all[k]).transpose();
+    if (i > 0) {
+      const double da = (pa_all[k] - pa_all[k - 1]).norm();
+      const double d = ((pa_all[k] - pb_all[k]) - (pa_all[k - 1] - pb_all[k - 1])).norm();
+      out.contribution_a[i - 1] = d > 0 ? da / d : std::numeric_limits<double>::quiet_NaN();  // (4.15)
+    }
+  }
+  return out;
+}
+
+}  // namespace servotraj
