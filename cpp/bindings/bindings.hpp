@@ -5,4 +5,6 @@
 namespace servotraj::bindings {
 void bind_errors(pybind11::module_& m);
 void bind_locus(pybind11::module_& m);
+void bind_time_optimal(pybind11::module_& m);
+void bind_mintime(pybind11::module_& m);
 }  // namespace servotraj::bindings

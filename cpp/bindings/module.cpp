@@ -10,4 +10,6 @@ PYBIND11_MODULE(_core, m) {
   namespace b = servotraj::bindings;
   b::bind_errors(m);
   b::bind_locus(m);
+  b::bind_time_optimal(m);
+  b::bind_mintime(m);
 }

@@ -15,7 +15,7 @@ from .errors import ServotrajError, exit_code
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Subcommands, in the order ``--help`` lists them.
-COMMANDS = ("demo", "verify")
+COMMANDS = ("demo", "verify", "mintime")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -8,6 +8,7 @@ from typing import Callable, List, Tuple
 
 #: Demo cases in order: (name, module providing ``demo(out_dir: Path, quiet: bool) -> None``).
 CASES: Tuple[Tuple[str, str], ...] = (
+    ("mintime", "servotraj.commands.mintime"),
 )
 
 

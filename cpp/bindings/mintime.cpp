@@ -1,0 +1,53 @@
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "servotraj/mintime.hpp"
+
+namespace py = pybind11;
+
+namespace servotraj::bindings {
+
+void bind_mintime(py::module_& m) {
+  py::enum_<MintimeVariant>(m, "MintimeVariant", "Rule set of the minimum-time planner")
+      .value("Improved", MintimeVariant::Improved, "50/50 split, step back k and bisect the increment (default)")
+      .value("Thesis", MintimeVariant::Thesis, "steps a-w of thesis 4.3.2 taken literally");
+
+  py::class_<MintimeInput>(m, "MintimeInput", "What the minimum-time planner plans (plain data)")
+      .def(py::init<>(), "Defaults: amax 1 m/s^2, T 2 ms, two robots, improved variant")
+      .def_readwrite("amax_m_s2", &MintimeInput::amax_m_s2, "per-axis acceleration limit of each robot (m/s^2)")
+      .def_readwrite("sample_time_s", &MintimeInput::sample_time_s, "segmentation time T (s)")
+      .def_readwrite("robots", &MintimeInput::robots, "2: cooperative; 1: robot B held still")
+      .def_readwrite("variant", &MintimeInput::variant, "rule set")
+      .def_readwrite("contribution_min", &MintimeInput::contribution_min, "lower bound of each robot's share (4.15)")
+      .def_readwrite("contribution_max", &MintimeInput::contribution_max, "upper bound of each robot's share (4.15)")
+      .def_readwrite("start_a_m", &MintimeInput::start_a_m, "robot A's start in the common frame (m)")
+      .def_readwrite("start_b_m", &MintimeInput::start_b_m, "robot B's start in the common frame (m)")
+      .def_readwrite("plan_margin", &MintimeInput::plan_margin, "safety factor on amax T^2 against rounding")
+      .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations");
+
+  py::class_<MintimeStats>(m, "MintimeStats", "Counters of the planner's work")
+      .def_readonly("fold_backs", &MintimeStats::fold_backs, "no-solution events resolved by stepping back")
+      .def_readonly("steps", &MintimeStats::steps, "path-window evaluations")
+      .def_readonly("rollout_steps", &MintimeStats::rollout_steps, "samples simulated in trial decelerations")
+      .def_readonly("max_step_back", &MintimeStats::max_step_back, "largest step back (samples)")
+      .def_readonly("total_step_back", &MintimeStats::total_step_back, "samples stepped back in total")
+      .def_readonly("corner_stops", &MintimeStats::corner_stops, "unfilleted corners passed at rest");
+
+  py::class_<MintimeResult>(m, "MintimeResult", "The sampled minimum-time plan")
+      .def_readonly("duration_s", &MintimeResult::duration_s, "time to the first sample at the end (s)")
+      .def_readonly("path_length_m", &MintimeResult::path_length_m, "locus length (m)")
+      .def_readonly("t_s", &MintimeResult::t_s, "sample times (s)")
+      .def_readonly("s_m", &MintimeResult::s_m, "arc length of the relative motion (m)")
+      .def_readonly("robot_a_m", &MintimeResult::robot_a_m, "robot A's end effector, shape (n, 2) (m)")
+      .def_readonly("robot_b_m", &MintimeResult::robot_b_m, "robot B's end effector, shape (n, 2) (m)")
+      .def_readonly("relative_m", &MintimeResult::relative_m, "relative motion in the locus frame, shape (n, 2) (m)")
+      .def_readonly("contribution_a", &MintimeResult::contribution_a, "robot A's share of each step (NaN: zero step)")
+      .def_readonly("stats", &MintimeResult::stats, "planner work counters");
+
+  m.def("plan_mintime", &plan_mintime, py::arg("locus"), py::arg("input"),
+        py::call_guard<py::gil_scoped_release>(),
+        "Plan the minimum-time rest-to-rest motion of one or two Cartesian robots along `locus`");
+}
+
+}  // namespace servotraj::bindings

@@ -1,0 +1,85 @@
+"""Independent checks of a mintime plan: numpy on the written samples, and the locus rebuilt from
+the summary's locus spec with its own point-to-segment geometry (no planner code involved)."""
+from __future__ import annotations
+
+from typing import Any, List, Mapping
+
+import numpy as np
+
+from . import Check, within
+
+__all__ = ["checks", "distance_to_segments"]
+
+
+def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
+    """Distance of every point (n, 2) to the nearest line or arc segment, by plain geometry."""
+    best = np.full(len(points), np.inf)
+    for seg in segments:
+        start, end = np.asarray(seg.start, float), np.asarray(seg.end, float)
+        if seg.radius_m == 0.0:
+            v = end - start
+            u = np.clip(((points - start) @ v) / float(v @ v), 0.0, 1.0)
+            d = np.linalg.norm(points - (start + u[:, None] * v), axis=1)
+        else:
+            c = np.asarray(seg.center, float)
+            rel = points - c
+            ang = np.arctan2(rel[:, 1], rel[:, 0])
+            sign = 1.0 if seg.sweep_rad > 0 else -1.0
+            swept = np.mod((ang - seg.start_angle_rad) * sign, 2 * np.pi)
+            inside = swept <= abs(seg.sweep_rad) + 1e-12
+            radial = np.abs(np.linalg.norm(rel, axis=1) - seg.radius_m)
+            ends = np.minimum(np.linalg.norm(points - start, axis=1), np.linalg.norm(points - end, axis=1))
+            d = np.where(inside, radial, ends)
+        best = np.minimum(best, d)
+    return best
+
+
+def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> List[Check]:
+    """Acceleration box on every axis, rest at both ends, relative motion on the path, contributions."""
+    lim = summary["limits"]
+    amax, T, robots = float(lim["amax"]), float(lim["sample_time_s"]), int(lim["robots"])
+    ulps = float(lim.get("rounding_ulps", 64))
+    t = np.asarray(columns["t"], float)
+    out: List[Check] = []
+    out.append(within("sample period deviation (s)", np.max(np.abs(np.diff(t) - T)) if t.size > 1 else 0.0, 1e-9 * T))
+    out.append(within("duration matches the last sample (s)", abs(t[-1] - t[0] - float(summary["duration_s"])), 1e-9))
+    pos = {}
+    for robot in ("a", "b"):
+        p = np.column_stack([columns[f"x{robot}"], columns[f"y{robot}"]]).astype(float)
+        pos[robot] = p
+        scale = float(np.max(np.abs(p))) if p.size else 0.0
+        rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / T ** 2
+        # Rest before the first and after the last sample: pad with the end samples.
+        padded = np.vstack([p[:1], p, p[-1:]])
+        acc = np.diff(padded, n=2, axis=0) / T ** 2
+        for k, axis in enumerate("xy"):
+            out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])), amax + rounding))
+        out.append(within(f"robot {robot.upper()} speed at start (m/s)", np.max(np.abs(p[1] - p[0])) / T if len(p) > 1 else 0.0,
+                          amax * T + rounding * T))
+        out.append(within(f"robot {robot.upper()} speed at end (m/s)", np.max(np.abs(p[-1] - p[-2])) / T if len(p) > 1 else 0.0,
+                          amax * T + rounding * T))
+    if robots == 1:
+        out.append(within("robot B held still (m)", np.max(np.abs(pos["b"] - pos["b"][0])), 0.0))
+    rel = np.column_stack([columns["xc"], columns["yc"]]).astype(float)
+    tol = float(lim["path_tolerance_m"])
+    if "locus" in summary:
+        from ..loci import load_locus
+
+        spec = summary["locus"]
+        locus = load_locus(spec["locus"], spec.get("fillet_m", 0.0))
+        x0 = np.asarray(locus.start, float)
+        expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
+        out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)), 1e-12))
+        dev = distance_to_segments(rel, list(locus.segments))
+        out.append(within("relative motion distance from the locus (m)", np.max(dev), tol))
+        out.append(within("starts at the locus start (m)", np.linalg.norm(rel[0] - x0), tol))
+        out.append(within("ends at the locus end (m)", np.linalg.norm(rel[-1] - np.asarray(locus.end, float)), tol))
+    if robots == 2 and lim.get("contribution_min") is not None:
+        da = np.linalg.norm(np.diff(pos["a"], axis=0), axis=1)
+        dc = np.linalg.norm(np.diff(rel, axis=0), axis=1)
+        moving = dc > 1e-15
+        share = da[moving] / dc[moving]
+        cmin, cmax = float(lim["contribution_min"]), float(lim["contribution_max"])
+        out.append(within("robot A's share of each step, below its lower bound", cmin - share.min(), 1e-9))
+        out.append(within("robot A's share of each step, above its upper bound", share.max() - cmax, 1e-9))
+    return out
