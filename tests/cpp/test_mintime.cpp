@@ -1,0 +1,180 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+#include "servotraj/errors.hpp"
+#include "servotraj/locus.hpp"
+#include "servotraj/mintime.hpp"
+#include "servotraj/time_optimal.hpp"
+
+using namespace servotraj;
+
+namespace {
+
+// Largest |second difference| / (amax T^2) of one robot, the plan padded with its first and last
+// sample (at rest before and after); computed here, not by the planner.
+double worst_accel_ratio(const Eigen::MatrixX2d& p, double amax, double T) {
+  double worst = 0.0;
+  const Eigen::Index n = p.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::RowVector2d prev = p.row(i == 0 ? 0 : i - 1), next = p.row(i + 1 == n ? n - 1 : i + 1);
+    const Eigen::RowVector2d d2 = next - 2.0 * p.row(i) + prev;
+    worst = std::max(worst, d2.cwiseAbs().maxCoeff() / (amax * T * T));
+  }
+  return worst;
+}
+
+double max_deviation(const Locus& l, const MintimeResult& r) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < r.relative_m.rows(); ++i)
+    worst = std::max(worst, l.distance_to(r.relative_m.row(i).transpose()));
+  return worst;
+}
+
+struct Case {
+  const char* name;
+  double amax;
+  int robots;
+};
+
+void check_constraints(const Locus& l, const MintimeInput& in, const MintimeResult& r) {
+  const double T = in.sample_time_s;
+  CHECK(worst_accel_ratio(r.robot_a_m, in.amax_m_s2, T) <= 1.0 + 1e-9);
+  CHECK(worst_accel_ratio(r.robot_b_m, in.amax_m_s2, T) <= 1.0 + 1e-9);
+  CHECK(max_deviation(l, r) < 1e-12);
+  // Rest at both ends, and the relative motion starts and ends on the locus's ends.
+  CHECK((r.relative_m.row(0).transpose() - l.start()).norm() < 1e-15);
+  CHECK((r.relative_m.row(r.relative_m.rows() - 1).transpose() - l.end()).norm() < 1e-12);
+  CHECK(r.duration_s == doctest::Approx(T * static_cast<double>(r.t_s.size() - 1)));
+  if (in.robots == 1) CHECK((r.robot_b_m.rowwise() - r.robot_b_m.row(0)).cwiseAbs().maxCoeff() == 0.0);
+}
+
+}  // namespace
+
+TEST_CASE("improved planner: S and V within 0.5% of the time-optimal limit at T = 2 ms, limits met on the samples") {
+  const Locus s = make_s_locus(0.01), v = make_v_locus();
+  struct {
+    const Locus* locus;
+    double amax;
+    int robots;
+  } cases[] = {{&s, 1.0, 1}, {&s, 1.0, 2}, {&v, 0.5, 1}, {&v, 0.5, 2}};
+  for (const auto& c : cases) {
+    MintimeInput in;
+    in.amax_m_s2 = c.amax;
+    in.robots = c.robots;
+    const MintimeResult r = plan_mintime(*c.locus, in);
+    const double limit = time_optimal_limit(*c.locus, c.robots == 2 ? 2 * c.amax : c.amax).limit_s;
+    CAPTURE(c.robots);
+    CAPTURE(r.duration_s);
+    CAPTURE(limit);
+    CHECK(r.duration_s <= limit * 1.005);
+    // The sampled problem is about one sample shorter than the continuous one, no more.
+    CHECK(r.duration_s >= limit - 1.5 * in.sample_time_s);
+    check_constraints(*c.locus, in, r);
+    if (c.robots == 2) {
+      for (Eigen::Index i = 0; i < r.contribution_a.size(); ++i)
+        if (std::isfinite(r.contribution_a[i])) CHECK(r.contribution_a[i] == doctest::Approx(0.5).epsilon(1e-6));
+    }
+  }
+}
+
+TEST_CASE("two robots take about 1/sqrt(2) of the single-robot time") {
+  const Locus s = make_s_locus(0.01);
+  MintimeInput one, two;
+  one.robots = 1;
+  two.robots = 2;
+  const double ratio = plan_mintime(s, two).duration_s / plan_mintime(s, one).duration_s;
+  CHECK(ratio == doctest::Approx(1.0 / std::sqrt(2.0)).epsilon(0.01));
+}
+
+TEST_CASE("improved planner closes in on the limit as T shrinks") {
+  const Locus s = make_s_locus(0.01);
+  const double limit = time_optimal_limit(s, 2.0).limit_s;
+  MintimeInput in;
+  in.sample_time_s = 0.002;
+  const double gap2 = std::abs(plan_mintime(s, in).duration_s / limit - 1);
+  in.sample_time_s = 0.001;
+  const double gap1 = std::abs(plan_mintime(s, in).duration_s / limit - 1);
+  CHECK(gap1 < gap2);
+  CHECK(gap1 < 0.0025);
+}
+
+TEST_CASE("thesis variant: limits met on the samples, contributions within (4.15), slower than the limit") {
+  const Locus s = make_s_locus(0.01), v = make_v_locus();
+  struct {
+    const Locus* locus;
+    double amax;
+    int robots;
+  } cases[] = {{&s, 1.0, 1}, {&s, 1.0, 2}, {&v, 0.5, 1}, {&v, 0.5, 2}};
+  for (const auto& c : cases) {
+    MintimeInput in;
+    in.amax_m_s2 = c.amax;
+    in.robots = c.robots;
+    in.variant = MintimeVariant::Thesis;
+    const MintimeResult r = plan_mintime(*c.locus, in);
+    const double limit = time_optimal_limit(*c.locus, c.robots == 2 ? 2 * c.amax : c.amax).limit_s;
+    CAPTURE(c.robots);
+    CAPTURE(r.duration_s);
+    CHECK(r.duration_s >= limit - 1.5 * in.sample_time_s);
+    CHECK(r.duration_s <= 1.5 * limit);
+    CHECK(r.stats.fold_backs > 0);
+    check_constraints(*c.locus, in, r);
+    if (c.robots == 2)
+      for (Eigen::Index i = 0; i < r.contribution_a.size(); ++i)
+        if (std::isfinite(r.contribution_a[i])) {
+          CHECK(r.contribution_a[i] >= 0.35 - 1e-9);
+          CHECK(r.contribution_a[i] <= 0.65 + 1e-9);
+        }
+  }
+}
+
+TEST_CASE("an unfilleted corner is passed at rest, both variants") {
+  const Locus l = make_polyline({Eigen::Vector2d(0, 0), Eigen::Vector2d(0.02, 0), Eigen::Vector2d(0.02, 0.02)}, 0.0);
+  for (auto variant : {MintimeVariant::Improved, MintimeVariant::Thesis}) {
+    MintimeInput in;
+    in.variant = variant;
+    const MintimeResult r = plan_mintime(l, in);
+    CHECK(r.stats.corner_stops == 1);
+    check_constraints(l, in, r);
+    // The corner sample is held for one period: zero velocity there.
+    int holds = 0;
+    for (Eigen::Index i = 1; i < r.s_m.size(); ++i)
+      if (r.s_m[i] == r.s_m[i - 1] && std::abs(r.s_m[i] - 0.02) < 1e-12) ++holds;
+    CHECK(holds == 1);
+    // Two rest-to-rest legs along an axis with relative box 2a: 2 * 2 sqrt(0.02 / 2).
+    if (variant == MintimeVariant::Improved) CHECK(r.duration_s <= 4 * std::sqrt(0.01) * 1.01);
+  }
+}
+
+TEST_CASE("a budget too small gives NoSolution saying how far it got") {
+  MintimeInput in;
+  in.step_budget = 200;
+  try {
+    plan_mintime(make_s_locus(0.01), in);
+    FAIL("expected NoSolution");
+  } catch (const NoSolution& e) {
+    const std::string msg = e.what();
+    CHECK(msg.find("budget") != std::string::npos);
+    CHECK(msg.find("got to s =") != std::string::npos);
+  }
+}
+
+TEST_CASE("bad inputs are refused naming the parameter") {
+  const Locus s = make_s_locus(0.01);
+  MintimeInput in;
+  in.amax_m_s2 = -1;
+  CHECK_THROWS_AS(plan_mintime(s, in), InvalidInput);
+  in = MintimeInput{};
+  in.sample_time_s = std::nan("");
+  CHECK_THROWS_AS(plan_mintime(s, in), InvalidInput);
+  in = MintimeInput{};
+  in.robots = 3;
+  CHECK_THROWS_AS(plan_mintime(s, in), InvalidInput);
+  in = MintimeInput{};
+  in.contribution_min = 0.7;
+  CHECK_THROWS_AS(plan_mintime(s, in), InvalidInput);
+  CHECK_THROWS_AS(parse_mintime_variant("literal"), InvalidInput);
+  CHECK(parse_mintime_variant("thesis") == MintimeVariant::Thesis);
+  CHECK(to_string(MintimeVariant::Improved) == "improved");
+}

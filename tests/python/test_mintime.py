@@ -1,0 +1,107 @@
+"""mintime Python API: durations against the certificate, limits re-checked on the samples with
+numpy here (independent of the planner), contributions, and bad inputs."""
+import math
+
+import numpy as np
+import pytest
+
+from servotraj import InputError, NoSolutionError, make_polyline, make_s_locus, make_v_locus
+from servotraj.loci import locus_spec
+from servotraj.mintime import plan, limit
+from servotraj.verify import verify_plan
+from servotraj.verify.mintime import distance_to_segments
+
+CASES = [("s", 1.0, 1), ("s", 1.0, 2), ("v", 0.5, 1), ("v", 0.5, 2)]
+LOCI = {"s": make_s_locus, "v": make_v_locus}
+
+
+def _second_differences(p):
+    padded = np.vstack([p[:1], p, p[-1:]])
+    return np.diff(padded, n=2, axis=0)
+
+
+def _check_samples(p):
+    T, a = p.sample_time_s, p.amax
+    for robot in (p.robot_a, p.robot_b):
+        scale = np.abs(robot).max()
+        assert np.abs(_second_differences(robot)).max() <= a * T * T + 64 * np.finfo(float).eps * scale
+    dev = distance_to_segments(p.relative, list(p.locus.segments))
+    assert dev.max() < 1e-12
+    assert np.allclose(p.relative[0], p.locus.start, atol=1e-15)
+    assert np.allclose(p.relative[-1], p.locus.end, atol=1e-12)
+
+
+@pytest.mark.parametrize("name,amax,robots", CASES)
+def test_improved_within_half_percent_of_the_limit(name, amax, robots):
+    p = plan(LOCI[name](), amax=amax, robots=robots)
+    # Reference limits of THESIS-NOTES.md (S: 0.85397 / 0.60385 s; V: 1.2106 / 0.85605 s).
+    reference = {("s", 1): 0.85397, ("s", 2): 0.60385, ("v", 1): 1.2106, ("v", 2): 0.85605}[(name, robots)]
+    assert p.limit_s == pytest.approx(reference, rel=5e-4)
+    assert p.optimality_gap <= 0.005
+    assert p.duration_s >= p.limit_s - 1.5 * p.sample_time_s
+    _check_samples(p)
+    report = verify_plan(p.columns(), p.summary(locus_spec(name)))
+    assert report.ok, report.text()
+
+
+@pytest.mark.parametrize("name,amax,robots", CASES)
+def test_thesis_variant_meets_its_limits_and_reports_its_figures(name, amax, robots):
+    p = plan(LOCI[name](), amax=amax, robots=robots, variant="thesis")
+    print(f"thesis variant {name} {robots} robot(s): {p.duration_s:.4f} s, gap {100 * p.optimality_gap:+.2f}%")
+    assert p.duration_s >= p.limit_s - 1.5 * p.sample_time_s
+    assert p.stats["fold_backs"] > 0
+    _check_samples(p)
+    if robots == 2:
+        share = p.contribution_a[np.isfinite(p.contribution_a)]
+        assert share.min() >= 0.35 - 1e-9 and share.max() <= 0.65 + 1e-9
+    assert verify_plan(p.columns(), p.summary(locus_spec(name))).ok
+
+
+def test_two_robots_take_about_one_over_sqrt2_of_one_robot():
+    s = make_s_locus()
+    one, two = plan(s, robots=1, certificate=False), plan(s, robots=2, certificate=False)
+    assert two.duration_s / one.duration_s == pytest.approx(1 / math.sqrt(2), rel=0.01)
+    # Robot B stays still with one robot; with two the split is 50/50.
+    assert np.ptp(one.robot_b, axis=0).max() == 0.0
+    share = two.contribution_a[np.isfinite(two.contribution_a)]
+    assert np.allclose(share, 0.5)
+
+
+def test_gap_closes_as_the_sample_time_shrinks():
+    s = make_s_locus()
+    gaps = [abs(plan(s, robots=2, sample_time=T).optimality_gap) for T in (0.002, 0.001)]
+    assert gaps[1] < gaps[0] < 0.005
+
+
+def test_corner_without_fillet_is_passed_at_rest():
+    l = make_polyline([[0, 0], [0.02, 0], [0.02, 0.02]], 0.0)
+    p = plan(l)
+    corner = np.flatnonzero(np.all(np.abs(p.relative - [0.02, 0.0]) < 1e-15, axis=1))
+    assert len(corner) == 2 and corner[1] == corner[0] + 1  # held for one sample: zero velocity
+    _check_samples(p)
+
+
+def test_verifier_catches_a_plan_that_breaks_the_limit():
+    p = plan(make_s_locus(), robots=1)
+    cols = p.columns()
+    summary = p.summary(locus_spec("s"))
+    summary["limits"]["amax"] = 0.99 * p.amax
+    assert not verify_plan(cols, summary).ok
+    summary = p.summary(locus_spec("s"))
+    cols["xc"] = cols["xc"] + 1e-6
+    assert not verify_plan(cols, summary).ok
+
+
+def test_bad_inputs():
+    s = make_s_locus()
+    for kw in ({"amax": 0.0}, {"amax": float("nan")}, {"sample_time": -1e-3}, {"sample_time": float("inf")},
+               {"robots": 3}, {"variant": "literal"}):
+        with pytest.raises(InputError):
+            plan(s, **kw)
+    with pytest.raises(InputError):
+        limit(s, -1.0, 1)
+
+
+def test_budget_exhausted_says_how_far_it_got():
+    with pytest.raises(NoSolutionError, match=r"got to s = .* m of .* m"):
+        plan(make_s_locus(), step_budget=300, certificate=False)
