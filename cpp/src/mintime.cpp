@@ -23,34 +23,50 @@ struct Interval {
 
 struct BudgetExhausted {};
 
+// A fixed-capacity list of intervals: the path window is evaluated millions of times, so it
+// avoids the heap. A line or a short arc piece meets an axis-aligned box in at most a few pieces.
+struct Intervals {
+  static constexpr int kCap = 32;
+  Interval v[kCap];
+  int n = 0;
+  void push(double lo, double hi) {
+    if (n < kCap) v[n++] = {lo, hi};
+  }
+  bool empty() const { return n == 0; }
+  const Interval* begin() const { return v; }
+  const Interval* end() const { return v + n; }
+  const Interval& front() const { return v[0]; }
+  const Interval& back() const { return v[n - 1]; }
+};
+
 double inf_norm(const Vector2d& v) { return v.cwiseAbs().maxCoeff(); }
 
-// Intersect sorted interval lists.
-std::vector<Interval> intersect(const std::vector<Interval>& a, const std::vector<Interval>& b) {
-  std::vector<Interval> out;
+// Intersect interval lists.
+Intervals intersect(const Intervals& a, const Intervals& b) {
+  Intervals out;
   for (const Interval& x : a)
     for (const Interval& y : b) {
       const double lo = std::max(x.lo, y.lo), hi = std::min(x.hi, y.hi);
-      if (lo <= hi) out.push_back({lo, hi});
+      if (lo <= hi) out.push(lo, hi);
     }
   return out;
 }
 
 // Arc-length parameters u in [ua, ub] of a segment where one coordinate lies in [lo, hi].
-std::vector<Interval> axis_set(const Segment& seg, int axis, double lo, double hi, double ua, double ub) {
-  std::vector<Interval> out;
+Intervals axis_set(const Segment& seg, int axis, double lo, double hi, double ua, double ub) {
+  Intervals out;
   if (seg.kind == SegmentKind::Line) {
     const double p = seg.start[axis];
     const double dir = (seg.end[axis] - seg.start[axis]) / seg.length_m;
     if (std::abs(dir) < 1e-15) {
-      if (p >= lo && p <= hi) out.push_back({ua, ub});
+      if (p >= lo && p <= hi) out.push(ua, ub);
       return out;
     }
     double u1 = (lo - p) / dir, u2 = (hi - p) / dir;
     if (u1 > u2) std::swap(u1, u2);
     u1 = std::max(u1, ua);
     u2 = std::min(u2, ub);
-    if (u1 <= u2) out.push_back({u1, u2});
+    if (u1 <= u2) out.push(u1, u2);
     return out;
   }
   // Arc: coordinate = centre + r cos(theta) (x) or r sin(theta) (y), theta = theta0 + sigma u / r.
@@ -58,18 +74,25 @@ std::vector<Interval> axis_set(const Segment& seg, int axis, double lo, double h
   const double clo = (lo - seg.center[axis]) / r, chi = (hi - seg.center[axis]) / r;
   if (clo > 1.0 || chi < -1.0) return out;
   const double l = std::max(clo, -1.0), h = std::min(chi, 1.0);
-  std::vector<Interval> theta;
+  Interval theta[2];
   if (axis == 0) {
     const double A = std::acos(h), B = std::acos(l);  // cos in [l, h] <=> |theta| in [A, B]
-    theta = {{A, B}, {-B, -A}};
+    theta[0] = {A, B};
+    theta[1] = {-B, -A};
   } else {
     const double A = std::asin(l), B = std::asin(h);
-    theta = {{A, B}, {kPi - B, kPi - A}};
+    theta[0] = {A, B};
+    theta[1] = {kPi - B, kPi - A};
   }
   const double sigma = seg.sweep_rad > 0 ? 1.0 : -1.0;
   const double t0 = seg.start_angle_rad;
+  // Only the turns that can overlap the angles swept by [ua, ub].
+  const double th_a = t0 + sigma * ua / r, th_b = t0 + sigma * ub / r;
+  const double th_min = std::min(th_a, th_b), th_max = std::max(th_a, th_b);
   for (const Interval& th : theta) {
-    for (int k = -3; k <= 3; ++k) {
+    const int k0 = static_cast<int>(std::floor((th_min - th.hi) / kTwoPi));
+    const int k1 = static_cast<int>(std::ceil((th_max - th.lo) / kTwoPi));
+    for (int k = k0; k <= k1; ++k) {
       const double a = th.lo + kTwoPi * k, b = th.hi + kTwoPi * k;
       double u1, u2;
       if (sigma > 0) {
@@ -81,7 +104,7 @@ std::vector<Interval> axis_set(const Segment& seg, int axis, double lo, double h
       }
       u1 = std::max(u1, ua);
       u2 = std::min(u2, ub);
-      if (u1 <= u2) out.push_back({u1, u2});
+      if (u1 <= u2) out.push(u1, u2);
     }
   }
   return out;
@@ -105,9 +128,9 @@ class Path {
 
   // Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
   // with both ends of every component confirmed by evaluating the position itself.
-  std::vector<Interval> window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {
+  Intervals window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {
     count();
-    std::vector<Interval> raw;
+    Intervals raw;
     const std::size_t k0 = locus_.segment_at(sa), k1 = locus_.segment_at(sb);
     for (std::size_t k = k0; k <= k1; ++k) {
       const Segment& seg = locus_.segment(k);
@@ -115,21 +138,21 @@ class Path {
       const double ua = std::max(0.0, sa - s0), ub = std::min(seg.length_m, sb - s0);
       if (ua > ub) continue;
       const auto both = intersect(axis_set(seg, 0, lo.x(), hi.x(), ua, ub), axis_set(seg, 1, lo.y(), hi.y(), ua, ub));
-      for (const Interval& iv : both) raw.push_back({std::max(sa, s0 + iv.lo), std::min(sb, s0 + iv.hi)});
+      for (const Interval& iv : both) raw.push(std::max(sa, s0 + iv.lo), std::min(sb, s0 + iv.hi));
     }
-    std::sort(raw.begin(), raw.end(), [](const Interval& a, const Interval& b) { return a.lo < b.lo; });
-    std::vector<Interval> merged;
+    std::sort(raw.v, raw.v + raw.n, [](const Interval& a, const Interval& b) { return a.lo < b.lo; });
+    Intervals merged;
     const double gap = 1e-13 + 1e-3 * (hi - lo).maxCoeff();
     for (const Interval& iv : raw) {
       if (!merged.empty() && iv.lo <= merged.back().hi + gap)
-        merged.back().hi = std::max(merged.back().hi, iv.hi);
+        merged.v[merged.n - 1].hi = std::max(merged.back().hi, iv.hi);
       else
-        merged.push_back(iv);
+        merged.push(iv.lo, iv.hi);
     }
-    std::vector<Interval> out;
+    Intervals out;
     for (const Interval& iv : merged) {
       Interval p;
-      if (polish(iv, lo, hi, p)) out.push_back(p);
+      if (polish(iv, lo, hi, p)) out.push(p.lo, p.hi);
     }
     return out;
   }
@@ -214,7 +237,7 @@ class ImprovedPiece {
 
   // Feasible next arc lengths from state (q_prev, q_cur at s_cur): position in the box of
   // half-width h about the linear extrapolation (the sampled (4.13)).
-  std::vector<Interval> window(const Vector2d& qp, const Vector2d& qc, double sc, bool& clipped) {
+  Intervals window(const Vector2d& qp, const Vector2d& qc, double sc, bool& clipped) {
     const Vector2d c = qc + (qc - qp);
     const double reach = 1.25 * ((qc - qp).norm() + 2.0 * h_) + 1e-12;
     const double sb = std::min(p1_, sc + reach);
@@ -258,7 +281,7 @@ class ImprovedPiece {
     return rollout(s_[j], s_next, s_fail, stop, nullptr) != Outcome::Fail;
   }
 
-  std::vector<Interval> window_at(std::size_t j) {
+  Intervals window_at(std::size_t j) {
     bool clipped = false;
     return window(j == 0 ? q_[0] : q_[j - 1], q_[j], s_[j], clipped);
   }
@@ -303,7 +326,7 @@ class ImprovedPiece {
       a = b;
     } else {
       // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
-      const double tol = 1e-7 * h_;
+      const double tol = 1e-4 * h_;  // the switch point to 1e-4 amax T^2: far below one sample's worth
       for (int it = 0; it < 60 && b - a > tol; ++it) {
         const double m = 0.5 * (a + b);
         (succeeds(j, m, s_fail, stop) ? a : b) = m;
