@@ -298,24 +298,40 @@ class ImprovedPiece {
       if (w.empty()) return false;
       return succeeds(j, w.front().lo, s_fail, stop);
     };
-    std::size_t bad = 0, k = 1;
     if (i == 0) throw NoSolution("no feasible first step from rest at s = " + metres(s_[0]) + " m");
-    while (true) {
-      if (k >= i) {
-        k = i;
-        if (works(k)) break;
-        throw NoSolution("no plan gets past s = " + metres(s_fail) + " m even from rest");
+    // Reuse what the previous fold-back learned: a chain of failures along a falling speed limit
+    // switches to deceleration near the same sample, so the search starts from it and moves by
+    // doubling steps (down while it works, up while it fails), then bisects on k.
+    const std::size_t k0 = (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_) : 1;
+    std::size_t good = 0, bad = 0;
+    if (works(k0)) {
+      good = k0;
+      for (std::size_t d = 1; good > 1; d *= 2) {
+        const std::size_t kk = good > d ? good - d : 1;
+        if (!works(kk)) {
+          bad = kk;
+          break;
+        }
+        good = kk;
       }
-      if (works(k)) break;
-      bad = k;
-      k *= 2;
+    } else {
+      bad = k0;
+      for (std::size_t d = 1;; d *= 2) {
+        const std::size_t kk = std::min(i, bad + d);
+        if (works(kk)) {
+          good = kk;
+          break;
+        }
+        if (kk == i) throw NoSolution("no plan gets past s = " + metres(s_fail) + " m even from rest");
+        bad = kk;
+      }
     }
-    std::size_t good = k;
     while (good - bad > 1) {
       const std::size_t mid = bad + (good - bad) / 2;
       (works(mid) ? good : bad) = mid;
     }
     const std::size_t j = i - good;
+    last_j_ = j;
     stats_.max_step_back = std::max(stats_.max_step_back, good);
     stats_.total_step_back += good;
 
@@ -326,7 +342,7 @@ class ImprovedPiece {
       a = b;
     } else {
       // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
-      const double tol = 1e-4 * h_;  // the switch point to 1e-4 amax T^2: far below one sample's worth
+      const double tol = 1e-4 * h_;  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
       for (int it = 0; it < 60 && b - a > tol; ++it) {
         const double m = 0.5 * (a + b);
         (succeeds(j, m, s_fail, stop) ? a : b) = m;
@@ -348,6 +364,7 @@ class ImprovedPiece {
   double& furthest_;
   std::vector<double> s_;
   std::vector<Vector2d> q_;
+  std::size_t last_j_ = std::numeric_limits<std::size_t>::max();  // sample the last fold-back switched at
 };
 
 // ---------------------------------------------------------------------------------------------
