@@ -9,6 +9,11 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = SERVOTRAJ_VERSION;
   namespace b = servotraj::bindings;
   b::bind_errors(m);
+  b::bind_profile(m);
+  b::bind_servo_model(m);
+  b::bind_compensator(m);
+  b::bind_arm(m);
+  b::bind_coop(m);
   b::bind_locus(m);
   b::bind_time_optimal(m);
   b::bind_mintime(m);

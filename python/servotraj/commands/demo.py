@@ -8,7 +8,9 @@ from typing import Callable, List, Tuple
 
 #: Demo cases in order: (name, module providing ``demo(out_dir: Path, quiet: bool) -> None``).
 CASES: Tuple[Tuple[str, str], ...] = (
+    ("belt", "servotraj.commands.belt"),
     ("mintime", "servotraj.commands.mintime"),
+    ("coop", "servotraj.coop"),
 )
 
 
