@@ -24,6 +24,8 @@ void bind_mintime(py::module_& m) {
       .def_readwrite("start_a_m", &MintimeInput::start_a_m, "robot A's start in the common frame (m)")
       .def_readwrite("start_b_m", &MintimeInput::start_b_m, "robot B's start in the common frame (m)")
       .def_readwrite("plan_margin", &MintimeInput::plan_margin, "safety factor on amax T^2 against rounding")
+      .def_readwrite("braking_guide", &MintimeInput::braking_guide,
+                     "improved variant: guide steps and fold-backs by the exact braking curve")
       .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations");
 
   py::class_<MintimeStats>(m, "MintimeStats", "Counters of the planner's work")

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/time_optimal.hpp"
 
 namespace servotraj {
 
@@ -207,8 +208,10 @@ std::string metres(double v) {
 // robot whose relative second difference may reach h = c amax T^2 per axis (c = 2 with two robots).
 class ImprovedPiece {
  public:
-  ImprovedPiece(Path& path, MintimeStats& stats, double h, double p0, double p1, double& furthest)
-      : path_(path), stats_(stats), h_(h), p0_(p0), p1_(p1), q_end_(path.at(p1)), furthest_(furthest) {
+  ImprovedPiece(Path& path, MintimeStats& stats, double h, double p0, double p1, double& furthest,
+                const TimeOptimalProfile* guide, double T)
+      : path_(path), stats_(stats), h_(h), p0_(p0), p1_(p1), q_end_(path.at(p1)), furthest_(furthest),
+        guide_(guide), T_(T) {
     s_.push_back(p0);
     q_.push_back(path.at(p0));
   }
@@ -224,7 +227,7 @@ class ImprovedPiece {
         break;
       }
       if (!w.empty() && w.back().hi < p1_) {
-        push(w.back().hi);  // progressive: maximum acceleration
+        push(capped(w, s_[i]));  // progressive: maximum acceleration
         continue;
       }
       fold_back(i, clipped);
@@ -243,6 +246,37 @@ class ImprovedPiece {
     const double sb = std::min(p1_, sc + reach);
     clipped = sb >= p1_;
     return path_.window(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sb);
+  }
+
+  // The continuous braking curve, when given, caps progressive steps 2% above it (the sampled
+  // problem is slightly laxer than the continuous one at line-arc joints), so that
+  // fold-backs start close to where the sampled braking begins and step back only a little.
+  double capped(const Intervals& w, double s) const {
+    const double hi = w.back().hi;
+    if (!guide_) return hi;
+    const double v = guide_speed(0.5 * (s + hi)) * 1.02 + 1e-12;
+    return std::clamp(s + v * T_, w.back().lo, hi);
+  }
+
+  double next_dip(double s) const {
+    const Eigen::VectorXd& g = guide_->s_m;
+    const Eigen::VectorXd& v = guide_->speed_m_s;
+    const double* b = g.data();
+    Eigen::Index k = static_cast<Eigen::Index>(std::upper_bound(b, b + g.size(), s) - b);
+    while (k + 1 < g.size() && g[k] < p1_ && v[k + 1] <= v[k]) ++k;
+    return std::clamp(k < g.size() ? g[k] : p1_, s, p1_);
+  }
+
+  double guide_speed(double s) const {
+    const Eigen::VectorXd& g = guide_->s_m;
+    const Eigen::Index n = g.size();
+    const double* b = g.data();
+    const double* it = std::upper_bound(b, b + n, s);
+    Eigen::Index k = std::clamp<Eigen::Index>(static_cast<Eigen::Index>(it - b), 1, n - 1);
+    const double t = (s - g[k - 1]) / std::max(g[k] - g[k - 1], 1e-300);
+    const double x0 = guide_->speed_m_s[k - 1] * guide_->speed_m_s[k - 1];
+    const double x1 = guide_->speed_m_s[k] * guide_->speed_m_s[k];
+    return std::sqrt(std::max(0.0, x0 + std::clamp(t, 0.0, 1.0) * (x1 - x0)));
   }
 
   void push(double s) {
@@ -290,7 +324,10 @@ class ImprovedPiece {
   // bisect there for the largest increment whose maximum deceleration gets past the failure.
   void fold_back(std::size_t i, bool clipped) {
     ++stats_.fold_backs;
-    const double s_fail = s_[i];
+    // With the guide, the deceleration must get past the dip of the speed limit ahead (where the
+    // continuous braking curve turns up again), not just past the failing sample: along a falling
+    // limit every later sample would fail again and fold back to the same switch sample.
+    const double s_fail = guide_ ? next_dip(s_[i]) : s_[i];
     const bool stop = clipped;  // the end is in reach: the goal is to land on it at rest
     auto works = [&](std::size_t k) {
       const std::size_t j = i - k;
@@ -365,6 +402,8 @@ class ImprovedPiece {
   std::vector<double> s_;
   std::vector<Vector2d> q_;
   std::size_t last_j_ = std::numeric_limits<std::size_t>::max();  // sample the last fold-back switched at
+  const TimeOptimalProfile* guide_;
+  double T_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -678,12 +717,20 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   std::vector<double> s_all;
   std::vector<Vector2d> pa_all, pb_all;
   const Vector2d q0 = locus.start();
+  // The braking-curve guide: the time-optimal profile for the relative motion's box, a backward
+  // pass computed once, so that the step-back does not have to rediscover it sample by sample.
+  TimeOptimalProfile guide;
+  const bool use_guide = in.variant == MintimeVariant::Improved && in.braking_guide;
+  if (use_guide) {
+    const double box_acc = (in.robots == 2 ? 2.0 : 1.0) * in.amax_m_s2;
+    guide = solve_time_optimal(locus, box_acc, L / 4000.0);
+  }
   try {
     Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
     for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
       if (in.variant == MintimeVariant::Improved) {
         const double box = in.robots == 2 ? 2.0 * h : h;
-        ImprovedPiece piece(path, out.stats, box, cuts[k], cuts[k + 1], furthest);
+        ImprovedPiece piece(path, out.stats, box, cuts[k], cuts[k + 1], furthest, use_guide ? &guide : nullptr, T);
         for (double s : piece.plan()) {
           // Split 50/50 along the chord: each robot's second difference is half the relative one.
           const Vector2d dq = path.at(s) - q0;

@@ -289,6 +289,7 @@ class MintimeInput:
     start_a_m: npt.NDArray[np.float64]
     start_b_m: npt.NDArray[np.float64]
     plan_margin: float
+    braking_guide: bool
     step_budget: int
     def __init__(self) -> None: ...
 

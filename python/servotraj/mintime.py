@@ -155,13 +155,15 @@ class MintimePlan:
 def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, robots: int = 2,
          variant: str = "improved", contribution: Sequence[float] = (0.35, 0.65),
          start_a: Sequence[float] = (0.15, 0.30), start_b: Sequence[float] = (0.15, 0.30),
-         step_budget: int = 20_000_000, certificate: bool = True) -> MintimePlan:
+         step_budget: int = 20_000_000, certificate: bool = True, braking_guide: bool = True) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
     ``robots`` 2 (cooperative) or 1 (robot B held still), ``variant`` "improved" or "thesis",
     ``contribution`` the (4.15) bounds, ``start_a``/``start_b`` the end effectors' common start
-    (m). ``certificate`` also computes the time-optimal limit. Raises InputError for bad values
+    (m). ``certificate`` also computes the time-optimal limit. ``braking_guide`` (improved variant)
+    guides progressive steps and fold-backs by the exact braking curve: same durations, far fewer
+    fold-backs. Raises InputError for bad values
     and NoSolutionError when the step budget runs out (saying how far it got).
     """
     if variant not in _VARIANT:
@@ -177,6 +179,7 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
     inp.start_a_m = np.asarray(start_a, dtype=float)
     inp.start_b_m = np.asarray(start_b, dtype=float)
     inp.step_budget = int(step_budget)
+    inp.braking_guide = bool(braking_guide)
     t0 = time.perf_counter()
     res = _core.plan_mintime(locus, inp)
     planning = time.perf_counter() - t0
@@ -194,16 +197,17 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
 
 
 def plan_timed(locus: "_core.Locus", amax: float, robots: int, variant: str = "improved",
-               sample_time: float = 0.002, repeats: int = 3) -> Dict[str, Any]:
+               sample_time: float = 0.002, repeats: int = 3, braking_guide: bool = True) -> Dict[str, Any]:
     """For benchmarks: the best planning time of ``repeats`` runs, the duration and the gap."""
     best = math.inf
     p = None
     for _ in range(max(1, int(repeats))):
-        p = plan(locus, amax=amax, sample_time=sample_time, robots=robots, variant=variant, certificate=False)
+        p = plan(locus, amax=amax, sample_time=sample_time, robots=robots, variant=variant, certificate=False,
+                 braking_guide=braking_guide)
         best = min(best, p.planning_time_s)
     assert p is not None
     lim = limit(locus, amax, robots)
     return {"variant": variant, "robots": robots, "amax": amax, "sample_time_s": sample_time,
             "planning_time_s": best, "duration_s": p.duration_s, "limit_s": lim,
             "optimality_gap": p.duration_s / lim - 1.0, "fold_backs": p.stats["fold_backs"],
-            "steps": p.stats["steps"]}
+            "steps": p.stats["steps"], "braking_guide": braking_guide}

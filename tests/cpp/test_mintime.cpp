@@ -79,6 +79,19 @@ TEST_CASE("improved planner: S and V within 0.5% of the time-optimal limit at T 
   }
 }
 
+TEST_CASE("the braking guide keeps the durations and saves fold-backs") {
+  const Locus s = make_s_locus(0.01), v = make_v_locus();
+  for (const Locus* l : {&s, &v}) {
+    MintimeInput guided, plain;
+    plain.braking_guide = false;
+    const MintimeResult a = plan_mintime(*l, guided), b = plan_mintime(*l, plain);
+    CHECK(std::abs(a.duration_s - b.duration_s) <= 1.5 * guided.sample_time_s);
+    CHECK(a.stats.fold_backs * 3 < b.stats.fold_backs);
+    CHECK(a.stats.steps < b.stats.steps);
+    check_constraints(*l, guided, a);
+  }
+}
+
 TEST_CASE("two robots take about 1/sqrt(2) of the single-robot time") {
   const Locus s = make_s_locus(0.01);
   MintimeInput one, two;

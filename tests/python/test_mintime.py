@@ -57,6 +57,15 @@ def test_thesis_variant_meets_its_limits_and_reports_its_figures(name, amax, rob
     assert verify_plan(p.columns(), p.summary(locus_spec(name))).ok
 
 
+def test_braking_guide_off_gives_the_same_duration():
+    v = make_v_locus()
+    a = plan(v, amax=0.5, certificate=False)
+    b = plan(v, amax=0.5, certificate=False, braking_guide=False)
+    assert abs(a.duration_s - b.duration_s) <= 1.5 * a.sample_time_s
+    assert a.stats["fold_backs"] < b.stats["fold_backs"]
+    _check_samples(b)
+
+
 def test_two_robots_take_about_one_over_sqrt2_of_one_robot():
     s = make_s_locus()
     one, two = plan(s, robots=1, certificate=False), plan(s, robots=2, certificate=False)
