@@ -10,4 +10,6 @@ void bind_compensator(pybind11::module_& m);
 void bind_arm(pybind11::module_& m);
 void bind_coop(pybind11::module_& m);
 void bind_locus(pybind11::module_& m);
+void bind_time_optimal(pybind11::module_& m);
+void bind_mintime(pybind11::module_& m);
 }  // namespace servotraj::bindings

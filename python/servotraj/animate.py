@@ -144,7 +144,7 @@ def _figure():
     fig = Figure(figsize=(9.0, 4.2), dpi=80)
     FigureCanvasAgg(fig)
     ax_ws, ax_rel = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.35, 1.0]})
-    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.12, top=0.86, wspace=0.25)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.12, top=0.84, wspace=0.25)
     return fig, ax_ws, ax_rel
 
 
@@ -209,7 +209,7 @@ def animate_coop(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any], 
         trail_b.set_data(xb[:k + 1], yb[:k + 1])
         traced.set_data(xc[:k + 1] * 1e3, yc[:k + 1] * 1e3)
         head.set_data([xc[k] * 1e3], [yc[k] * 1e3])
-        title.set_text(f"two arms (thesis Ch. 3): t = {t[k]:.2f} s of {t[-1]:.2f} s, played at {1 / speed:.2g}x")
+        title.set_text(f"two arms (thesis Ch. 3): t = {t[k]:.2f} s of {t[-1]:.2f} s, played at {speed:.2g}x")
         return arm_a, arm_b, trail_a, trail_b, traced, head, title
 
     return _save(fig, update, len(idx), Path(out), fps, quiet)
@@ -247,11 +247,15 @@ def animate_mintime(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any
     (rail_x,) = ax.plot([], [], color=_COLOR_A, lw=0.8, ls="--", zorder=3)
     (rail_y,) = ax.plot([], [], color=_COLOR_A, lw=0.8, ls="--", zorder=3)
     (tool,) = ax.plot([], [], "v", color=_COLOR_A, ms=10, zorder=4, label="tool (robot A)")
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=7, frameon=False,
+              handlelength=1.5, columnspacing=1.0)
     traced, head = _relative_axes(ax_rel, xc, yc, "relative path: tool on workpiece")
     speed = _speed_note(t, len(idx), fps)
     robots = summary.get("robots", 2)
-    locus = str(summary.get("locus", "")).upper()
+    locus = summary.get("locus", "")
+    if isinstance(locus, Mapping):  # loci.locus_spec: {"locus": ..., "fillet_m": ...}
+        locus = locus.get("locus", "")
+    locus = Path(str(locus or "")).name.upper() if len(str(locus or "")) > 1 else str(locus or "").upper()
     title = fig.suptitle("", fontsize=10)
     x_lo, x_hi = ax.get_xlim()
     y_lo, y_hi = ax.get_ylim()
@@ -267,7 +271,7 @@ def animate_mintime(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any
         traced.set_data(xc[:k + 1] * 1e3, yc[:k + 1] * 1e3)
         head.set_data([xc[k] * 1e3], [yc[k] * 1e3])
         title.set_text(f"{robots} Cartesian robot{'s' if robots != 1 else ''} (thesis Ch. 4) {locus}: "
-                       f"t = {t[k]:.3f} s of {t[-1]:.3f} s, played at {1 / speed:.2g}x")
+                       f"t = {t[k]:.3f} s of {t[-1]:.3f} s, played at {speed:.2g}x")
         return plate, ink, tool, rail_x, rail_y, traced, head, title
 
     return _save(fig, update, len(idx), Path(out), fps, quiet)

@@ -155,7 +155,7 @@ def render(page: Path | str, screenshot: Optional[Path | str] = None, timeout_s:
         result = BrowserResult(int(seen["images"]), list(seen["broken"]), str(seen.get("title", "")),
                                int(seen.get("height", 0)), [tuple(s) for s in seen.get("sizes", [])])
         if screenshot is not None:
-            height = max(600, min(result.height_px, 16000))
+            height = max(600, min(result.height_px, 32000))
             subprocess.run(common + [f"--screenshot={Path(screenshot).resolve()}", f"--window-size={width_px},{height}",
                                      page.as_uri()], capture_output=True, text=True, timeout=timeout_s, check=False)
         return result

@@ -82,7 +82,10 @@ def find_key(data: Any, names: Sequence[str], default: Any = None) -> Any:
 
 def mintime_case(plan: Plan) -> Tuple[str, int, str]:
     """(locus, robots, variant) of a mintime plan: locus "s", "v" or the file name, variant as recorded."""
-    locus = str(plan.summary.get("locus", "")).strip()
+    locus = plan.summary.get("locus", "")
+    if isinstance(locus, Mapping):  # mintime records loci.locus_spec: {"locus": ..., "fillet_m": ...}
+        locus = locus.get("locus", "")
+    locus = str(locus or "").strip()
     name = Path(locus).name.lower() if locus else ""
     if name not in ("s", "v"):
         folder = plan.path.name.lower()
@@ -262,19 +265,22 @@ FIGURES: Tuple[FigureSpec, ...] = (
                "at the end (rest to rest)."),
     FigureSpec("4.11", "mintime", "s2", ("contribution",), "Cumulative contribution of robot A in cooperative "
                "control of two Cartesian robots for S-shaped locus",
-               "Robot A's share of the relative motion so far. Look at whether it stays inside the "
-               "contribution bound 0.35-0.65 (4.15)."),
+               "Robot A's share of the relative motion so far, against the contribution bound 0.35-0.65 (4.15). "
+               "Look at the line: the default variant splits every step 50/50 along the chord, so it is flat at "
+               "0.5; the thesis's literal split (under 'Every other plot') moves within the bound."),
     FigureSpec("4.12", "mintime", "s2", ("tangential", "velocity", "speed"), "Tangential cooperative velocity "
                "profile for S-shaped locus",
-               "Speed along the S. Look at the dip at the junction of the two arcs and at the rest-to-rest "
-               "ends: that is where the axis limits bind."),
+               "Speed along the S (chord per sample). Look at the plateau: along the arcs the speed is held at "
+               "the curvature limit that the axis box allows, rippling as the direction of the acceleration "
+               "turns; it falls to rest only at the ends."),
     FigureSpec("4.13", "mintime", "v2", ("tangential", "velocity", "speed"), "Tangential and cooperative velocity "
                "profiles for V-shaped locus",
-               "Speed along the V and its X and Y components. Look at the corner: the speed falls to what "
-               "the fillet allows under the axis limits."),
-    FigureSpec("4.14", "mintime", "v2", ("locus", "workspace", "path"), "V-shaped locus in work space",
-               "The relative path the two robots trace, with the V it should follow. Look at the fillet "
-               "at the corner; the summary gives the largest deviation from the path."),
+               "Speed along the V (chord per sample). Look at the corner: the speed falls to what the 0.5 cm "
+               "fillet allows under the axis limits, then rises again along the second leg."),
+    FigureSpec("4.14", "mintime", "v2", ("workspace", "locus", "path"), "V-shaped locus in work space",
+               "Robot A's and robot B's end-effector paths in the common frame, and the relative motion they "
+               "produce (dashed, drawn from B's start). Look at the sharing: each robot draws half of the V, "
+               "and together they draw the whole V with its fillet."),
 )
 
 # For the facts under plots that match no thesis figure.
@@ -834,10 +840,10 @@ def _table_4_3(data: ReportData) -> str:
         any_plan = any_plan or plan is not None
         ours = _num(plan.get("duration_s")) if plan else None
         lit = _num(literal.get("duration_s")) if literal else None
-        rows.append([r.label, f"{r.printed} s", fmt(limit, "s"),
+        rows.append([r.label, f"{r.printed} s", fmt(limit, "s", 5),
                      f"{r.value / limit:.4f}" if limit else "-",
-                     fmt(ours, "s"), f"{ours / limit:.4f}" if (ours and limit) else "-",
-                     fmt(lit, "s"), f"{lit / limit:.4f}" if (lit and limit) else "-",
+                     fmt(ours, "s", 5), f"{ours / limit:.4f}" if (ours and limit) else "-",
+                     fmt(lit, "s", 5), f"{lit / limit:.4f}" if (lit and limit) else "-",
                      _status(plan)])
     out.append(_table(["Case", "Thesis", "Physical limit", "Thesis / limit", "servotraj", "servotraj / limit",
                        "thesis rules (literal)", "literal / limit", "servotraj plan"], rows))
@@ -870,7 +876,8 @@ def _section_limits(data: ReportData) -> str:
     if coop is not None:
         dur, mono = _num(coop.get("duration_s")), _num(coop.get("mono_duration_s"))
         law = _num(coop.get("time_law_s", "trapezoid_duration_s"))
-        rows.append(["Two arms: cooperative task", "the trapezoidal time law" if law else "-", fmt(dur, "s"),
+        rows.append(["Two arms: cooperative task (a lead-in segment, then whole segments of T)",
+                     "the trapezoidal time law" if law else "-", fmt(dur, "s"),
                      fmt(law, "s"), _pct((dur / law - 1) if (dur and law) else None), _status(coop)])
         rows.append([("sub", "One arm alone, knot-level f with the same quartic"), "single-arm baseline",
                      fmt(mono, "s"), "-", "-", ""])
@@ -890,7 +897,10 @@ def _section_limits(data: ReportData) -> str:
             gap = dur / lim - 1
         label = f"Cartesian: {locus.upper()}, {robots} robot{'s' if robots != 1 else ''}" + (
             ", thesis rules" if variant == "thesis" else "") + (f", amax {fmt(amax, 'm/s^2')}" if amax else "")
-        rows.append([label, "minimum time along the path (per-axis box)", fmt(dur, "s", 5), fmt(lim, "s", 5),
+        source = "exact time-optimal solver (certificate)" if _num(p.get("limit_s")) is not None else \
+            "THESIS-NOTES.md reference"
+        rows.append([label, f"{source}, per-axis box {'2 amax' if robots == 2 else 'amax'}", fmt(dur, "s", 5),
+                     fmt(lim, "s", 5),
                      _pct(gap), _status(p)])
     if rows:
         out.append(_table(["Case", "Limit from", "servotraj", "Physical limit", "Gap", "Verification"], rows))
@@ -948,7 +958,7 @@ def _section_glance(data: ReportData) -> str:
             lim = _num(p.get("limit_s")) or (tt.limit_for(locus, robots, _num(p.get("amax")) or -1))
             ratio = f", {dur / lim:.4f} of the limit" if (dur and lim) else ""
             lines.append(f"<p>{_e(locus.upper())}, {robots} robot{'s' if robots != 1 else ''}: "
-                         f"<b>{_e(fmt(dur, 's'))}</b>{_e(ratio)} {_status(p)}</p>")
+                         f"<b>{_e(fmt(dur, 's', 5))}</b>{_e(ratio)} {_status(p)}</p>")
         out.append(f'<div class="card"><h3>Cartesian robots (Ch. 4)</h3>{"".join(lines)}</div>')
     out.append("</div>")
     if data.problems:

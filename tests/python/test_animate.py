@@ -54,6 +54,13 @@ def _real_coop(out):
     return out
 
 
+def _real_mintime(out):
+    from servotraj.commands.mintime import SCHEMA, run_plan
+
+    run_plan(SCHEMA.load(overrides={"": {"locus": "v", "amax": 0.5, "plots": False}}), out)
+    return out
+
+
 def test_arm_elbows_of_a_real_coop_plan(tmp_path):
     """The drawn links close on the written end effectors, with the elbow where FK (3.12) puts it."""
     from servotraj.io import read_csv, read_json
@@ -71,7 +78,7 @@ def test_arm_elbows_of_a_real_coop_plan(tmp_path):
 
 @pytest.mark.parametrize("kind", ["coop", "mintime"])
 def test_animation_is_a_gif_whose_frames_move(tmp_path, kind):
-    plan = _real_coop(tmp_path / "plan") if kind == "coop" else sp.mintime(tmp_path / "plan")
+    plan = _real_coop(tmp_path / "plan") if kind == "coop" else _real_mintime(tmp_path / "plan")
     gif = animate_dir(plan, max_frames=6, fps=10)
     assert gif == plan / "animation.gif"
     frames = _frames(gif)

@@ -25,7 +25,7 @@ def test_readme_python_examples_run(repo, tmp_path, monkeypatch, capsys):
 
 def test_readme_shell_commands_are_real_subcommands(repo):
     readme = (repo / "README.md").read_text(encoding="utf-8")
-    used = set(re.findall(r"^\s+servotraj ([a-z]+)", readme, re.M))
+    used = set(re.findall(r"^[ \t]+servotraj ([a-z]+)", readme, re.M))
     assert used, "the README's tour shows no commands"
     assert used <= set(subparsers()), f"the README uses commands that do not exist: {used - set(subparsers())}"
 

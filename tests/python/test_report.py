@@ -69,12 +69,26 @@ def _real_coop(out):
     return out
 
 
+def _real_mintime(out, locus, robots, variant="improved"):
+    """A real mintime plan for one case of Table 4.3, as `servotraj demo` writes it."""
+    from servotraj.commands.mintime import SCHEMA, run_plan
+
+    amax = 1.0 if locus == "s" else 0.5
+    settings = SCHEMA.load(overrides={"": {"locus": locus, "amax": amax, "robots": robots, "variant": variant}})
+    run_plan(settings, out)
+    return out
+
+
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     root = tmp_path_factory.mktemp("demo")
     _real_belt(root / "belt")
     _real_coop(root / "coop")
-    return sp.demo_dir(root, with_belt=False, with_coop=False)
+    for locus in ("s", "v"):
+        for robots in (1, 2):
+            _real_mintime(root / "mintime" / f"{locus}{robots}", locus, robots)
+    _real_mintime(root / "mintime" / "s2_thesis", "s", 2, "thesis")
+    return root
 
 
 def test_report_holds_every_table_and_figure(tmp_path, demo):
@@ -94,8 +108,18 @@ def test_report_holds_every_table_and_figure(tmp_path, demo):
     assert f"{1e3 * ex['single_arm']:.4g} mm" in page and f"{1e3 * ex['cooperative']:.4g} mm" in page
     # Table 3.1: the cooperative limits in m/s become the thesis's rad/s at the 1 cm radius.
     assert "0.035 m/s = 3.5 rad/s at r = 0.01 m" in page
-    # Gaps: the synthetic S two-robot plan records optimality_gap 0.01.
-    assert "+1.00%" in page
+    # Table 4.3 and the gaps, from the real mintime plans: each case against its certificate.
+    for locus in ("s", "v"):
+        for robots in (1, 2):
+            plan = data.mintime(locus, robots)
+            assert plan.verified is True
+            dur, lim = plan.summary["duration_s"], plan.summary["limit_s"]
+            assert abs(dur / lim - 1) < 0.005  # issue 3's goal: within 0.5% of the limit at T = 2 ms
+            assert f"<td class=\"num\">{dur / lim:.4f}</td>" in page
+            assert f"{100 * plan.summary['optimality_gap']:+.2f}%" in page
+    literal = data.mintime("s", 2, thesis_variant=True)
+    assert literal is not None and literal.summary["duration_s"] > data.mintime("s", 2).summary["duration_s"]
+    assert f"{literal.summary['duration_s'] / literal.summary['limit_s']:.4f}" in page
     # The real belt move: verified, and at its closed-form minimum time, pi/24 + 24/4314 s.
     belt = data.first("belt")
     assert belt.verified is True and len(belt.checks) >= 5
@@ -111,11 +135,13 @@ def test_report_holds_every_table_and_figure(tmp_path, demo):
             "4.10"} <= numbers
     for spec, _, _ in matched:
         assert f"{spec.number}: {spec.title}" in page
-    assert leftover == []
+    # Every plot is shown once: those of other cases (single-robot views, the literal variant) folded.
+    assert {p.path.name for p, _ in leftover} <= {"s1", "v1", "s2", "v2", "s2_thesis"}
     assert check_references(data.page) == []
     # Self-contained: the images are data URIs, as many as there are plots.
     n_png = sum(len(p.images) for ps in data.plans.values() for p in ps)
-    assert len(re.findall(r'<img src="data:image/png;base64,', page)) == n_png == 3 + 5 + 4
+    assert n_png == 3 + 5 + 5 * 4
+    assert len(re.findall(r'<img src="data:image/png;base64,', page)) == n_png
 
 
 def test_missing_planners_are_reported_not_fatal(tmp_path, cli, demo):
@@ -165,7 +191,7 @@ def test_report_loads_in_headless_chromium_with_every_image(tmp_path, demo):
     data = write_report(demo, tmp_path / "report", animations=True, max_frames=4)
     page = data.page.read_text(encoding="utf-8")
     n_img = page.count("<img ")
-    assert n_img == 12 + 3  # 12 plots and 3 animations (coop, S and V with two robots)
+    assert n_img == 28 + 3  # 28 plots and 3 animations (coop, S and V with two robots)
     seen = render(data.page, screenshot=tmp_path / "shot.png")
     assert seen.images == n_img
     assert seen.broken == []
