@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 from PIL import Image, ImageChops
 
-import synthetic_plans as sp
 from servotraj.animate import animate_dir, arm_elbows, frame_indices
 from servotraj.errors import InputError
 
@@ -61,6 +60,12 @@ def _real_mintime(out):
     return out
 
 
+@pytest.fixture(scope="module")
+def v2(tmp_path_factory):
+    """A real two-robot V plan (mintime), shared by the CLI tests."""
+    return _real_mintime(tmp_path_factory.mktemp("mintime") / "v2")
+
+
 def test_arm_elbows_of_a_real_coop_plan(tmp_path):
     """The drawn links close on the written end effectors, with the elbow where FK (3.12) puts it."""
     from servotraj.io import read_csv, read_json
@@ -89,8 +94,8 @@ def test_animation_is_a_gif_whose_frames_move(tmp_path, kind):
         assert ImageChops.difference(a, b).getbbox() is not None
 
 
-def test_animate_cli(tmp_path, cli):
-    plan = sp.mintime(tmp_path / "s2")
+def test_animate_cli(tmp_path, cli, v2):
+    plan = v2
     r = cli("animate", plan, "--out", tmp_path / "x.gif", "--max-frames", "5", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
@@ -105,15 +110,19 @@ def test_animate_cli(tmp_path, cli):
     (["--max-frames", "1"], "--max-frames"),
     (["--out", "x.png"], ".gif"),
 ])
-def test_animate_bad_flags(tmp_path, cli, args, needle):
-    plan = sp.mintime(tmp_path / "s2")
+def test_animate_bad_flags(tmp_path, cli, args, needle, v2):
+    plan = v2
     r = cli("animate", plan, *args, cwd=tmp_path)
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1 and needle in r.stderr and "Traceback" not in r.stderr
 
 
 def test_animate_refuses_other_folders(tmp_path, cli):
-    belt = sp.belt(tmp_path / "belt")
+    from servotraj.belt import SCHEMA
+    from servotraj.commands.belt import write_plan
+
+    belt = tmp_path / "belt"
+    write_plan(belt, SCHEMA.defaults(), plots=False, quiet=True)
     r = cli("animate", belt)
     assert r.returncode == 2 and "cannot be animated" in r.stderr
     r = cli("animate", tmp_path / "nothing")

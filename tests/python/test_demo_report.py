@@ -3,7 +3,6 @@ import json
 import sys
 import types
 
-import synthetic_plans as sp
 from servotraj import cli
 from servotraj.commands import demo as demo_cmd
 
@@ -13,8 +12,10 @@ def test_demo_writes_the_report_after_the_cases(tmp_path, monkeypatch, capsys):
     fake = types.ModuleType("fake_demo_case")
 
     def demo(out_dir, quiet):
+        from servotraj.commands.mintime import SCHEMA, run_plan
+
         calls.append((out_dir.name, quiet))
-        sp.mintime(out_dir, "s", 2)
+        run_plan(SCHEMA.load(overrides={"": {"plots": False}}), out_dir)  # S, two robots
 
     fake.demo = demo
     monkeypatch.setitem(sys.modules, "fake_demo_case", fake)

@@ -36,3 +36,19 @@ def test_readme_has_the_newcomer_sections(repo):
                     "## Python API", "## Assumptions, and how the results compare with the thesis"):
         assert heading in readme
     assert "make demo" in readme and "make test" in readme and "report.html" in readme
+
+
+def test_readme_tour_commands_parse(repo):
+    """Every command line of the README's tour is accepted by the parser as written."""
+    import shlex
+
+    from servotraj.cli import build_parser
+
+    readme = (repo / "README.md").read_text(encoding="utf-8")
+    tour = readme[readme.index("## A 5-minute tour"):readme.index("## Command reference")]
+    lines = [l.strip() for l in tour.splitlines() if l.startswith("    servotraj ")]
+    assert len(lines) >= 6
+    parser = build_parser()
+    for line in lines:
+        args = parser.parse_args(shlex.split(line)[1:])  # exits 2 (SystemExit) on a wrong flag
+        assert callable(args.func), line

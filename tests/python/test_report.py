@@ -4,7 +4,6 @@ from pathlib import Path
 
 import pytest
 
-import synthetic_plans as sp
 from servotraj import thesis_tables as tt
 from servotraj.browser_check import check_references, find_chromium, render
 from servotraj.report import (FIGURES, belt_limit_s, collect, find_key, match_figures, render_html,
@@ -203,10 +202,37 @@ def test_report_loads_in_headless_chromium_with_every_image(tmp_path, demo):
 @needs_chromium
 def test_browser_probe_sees_a_broken_image(tmp_path):
     good = tmp_path / "ok.png"
-    sp._png(good, "ok")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(2, 1))
+    FigureCanvasAgg(fig)
+    fig.savefig(good)
     page = tmp_path / "p.html"
     page.write_text('<html><head><title>t</title></head><body><img alt="fine" src="ok.png">'
                     '<img alt="missing" src="missing.png"></body></html>')
     seen = render(page)
     assert seen.images == 2
     assert seen.broken == ["missing"]
+
+
+def test_unreadable_and_unverifiable_folders_are_reported(tmp_path, demo):
+    import shutil
+
+    root = tmp_path / "demo"
+    shutil.copytree(demo / "belt", root / "belt")
+    shutil.copytree(demo / "coop", root / "coop")
+    (root / "broken").mkdir()
+    (root / "broken" / "summary.json").write_text("{not json")
+    # A coop plan whose samples were cut short: it reads, but no longer verifies.
+    traj = root / "coop" / "trajectory.csv"
+    lines = traj.read_text().splitlines()
+    traj.write_text("\n".join(lines[: len(lines) // 2]) + "\n")
+    data = write_report(root, tmp_path / "rep", animations=False)
+    page = data.page.read_text(encoding="utf-8")
+    assert any("broken" in p and "unreadable" in p for p in data.problems)
+    assert "Some folders could not be read" in page
+    coop = data.first("coop")
+    assert coop.verified is not True
+    assert "VIOLATES ITS LIMITS" in page or "not verified" in page
+    assert data.first("belt").verified is True
