@@ -473,9 +473,19 @@ ASSUMPTIONS: Tuple[Assumption, ...] = (
                "samples; Appendix E's literal method is kept as the thesis variant. Two fair bounds are "
                "reported: knot-level f with the same quartic as the cooperative plan, and the same true bound "
                "on the samples."),
-    Assumption("Minimum-time planner (Ch. 4)", "4", "Steps a-w, taken literally, end 2.6-5.9% above the limit.",
-               "By default, when no increment works, step back and bisect for the largest increment from which "
-               "maximum deceleration still gets past the failure point; `--variant thesis` keeps the literal rules."),
+    Assumption("Equal-time single arm (Table 3.2)", "3", "Which arm, and on what trajectory, is not said.",
+               "Robot A on the same knots and quartic as the cooperative plan, both simulated through the same "
+               "saturating servo."),
+    Assumption("Start of the Cartesian robots", "4", "Not given.",
+               "Both end effectors start at (0.15, 0.30) m in the common frame, where Fig. 4.7 shows robot A."),
+    Assumption("Minimum-time planner (Ch. 4)", "4", "Steps a-w, taken literally, end 2.6-16% above the limit.",
+               "By default, when no increment works, step back k samples (k by doubling, then bisection) and "
+               "bisect there for the largest increment from which maximum deceleration still gets past the "
+               "failure point, guided by the braking curve of an exact time-optimal solver (same durations, far "
+               "fewer fold-backs); `--variant thesis` keeps the literal rules."),
+    Assumption("Literal steps p), r), u)-w) (Ch. 4)", "4", "Ambiguous in the text.",
+               "Step p) counts from the sample where the fold-back pointer was set; r) means q); the stoppage "
+               "velocity is amax T per axis (cpp/src/mintime.cpp)."),
     Assumption("Sharing between two Cartesian robots", "4", "A goes to its furthest point, B takes the rest.",
                "Every step is split 50/50 along the chord, so the pair is exactly one robot at 2 amax; "
                "the contribution bound (4.15) then never binds."),
