@@ -346,7 +346,7 @@ def figure_facts(spec: FigureSpec, plan: Plan) -> str:
     elif spec.planner == "mintime":
         dur, lim = _num(plan.get("duration_s")), _num(plan.get("limit_s"))
         if dur is not None:
-            parts.append(f"duration {fmt(dur, 's', 5)}" + (f", {dur / lim:.4f} of the physical limit {fmt(lim, 's', 5)}"
+            parts.append(f"duration {_sec(dur)}" + (f", {dur / lim:.4f} of the physical limit {fmt(lim, 's', 5)}"
                                                           if lim else ""))
         acc = plan.get("max_abs_accel")
         if isinstance(acc, Mapping):
@@ -529,6 +529,12 @@ def fmt(x: Any, unit: str = "", digits: int = 4) -> str:
         return "-"
     s = f"{v:.{digits}g}"
     return f"{s} {unit}".strip()
+
+
+def _sec(x: Any) -> str:
+    """A duration to the sample (four decimals, as the plans are sampled at 2 ms or finer)."""
+    v = _num(x)
+    return "-" if v is None else f"{v:.4f} s"
 
 
 def _pct(x: Optional[float]) -> str:
@@ -852,8 +858,8 @@ def _table_4_3(data: ReportData) -> str:
         lit = _num(literal.get("duration_s")) if literal else None
         rows.append([r.label, f"{r.printed} s", fmt(limit, "s", 5),
                      f"{r.value / limit:.4f}" if limit else "-",
-                     fmt(ours, "s", 5), f"{ours / limit:.4f}" if (ours and limit) else "-",
-                     fmt(lit, "s", 5), f"{lit / limit:.4f}" if (lit and limit) else "-",
+                     _sec(ours), f"{ours / limit:.4f}" if (ours and limit) else "-",
+                     _sec(lit), f"{lit / limit:.4f}" if (lit and limit) else "-",
                      _status(plan)])
     out.append(_table(["Case", "Thesis", "Physical limit", "Thesis / limit", "servotraj", "servotraj / limit",
                        "thesis rules (literal)", "literal / limit", "servotraj plan"], rows))
@@ -909,7 +915,7 @@ def _section_limits(data: ReportData) -> str:
             ", thesis rules" if variant == "thesis" else "") + (f", amax {fmt(amax, 'm/s^2')}" if amax else "")
         source = "exact time-optimal solver (certificate)" if _num(p.get("limit_s")) is not None else \
             "THESIS-NOTES.md reference"
-        rows.append([label, f"{source}, per-axis box {'2 amax' if robots == 2 else 'amax'}", fmt(dur, "s", 5),
+        rows.append([label, f"{source}, per-axis box {'2 amax' if robots == 2 else 'amax'}", _sec(dur),
                      fmt(lim, "s", 5),
                      _pct(gap), _status(p)])
     if rows:
@@ -968,7 +974,7 @@ def _section_glance(data: ReportData) -> str:
             lim = _num(p.get("limit_s")) or (tt.limit_for(locus, robots, _num(p.get("amax")) or -1))
             ratio = f", {dur / lim:.4f} of the limit" if (dur and lim) else ""
             lines.append(f"<p>{_e(locus.upper())}, {robots} robot{'s' if robots != 1 else ''}: "
-                         f"<b>{_e(fmt(dur, 's', 5))}</b>{_e(ratio)} {_status(p)}</p>")
+                         f"<b>{_e(_sec(dur))}</b>{_e(ratio)} {_status(p)}</p>")
         out.append(f'<div class="card"><h3>Cartesian robots (Ch. 4)</h3>{"".join(lines)}</div>')
     out.append("</div>")
     if data.problems:
