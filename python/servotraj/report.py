@@ -1066,7 +1066,10 @@ def _section_verification(data: ReportData) -> str:
     if not plans:
         out.append('<div class="notice">No plans found.</div>')
     for p in plans:
-        out.append(f"<h3>{_e(p.planner)}: <code>{_e(p.path)}</code> {_status(p)}</h3>")
+        # Folded when every check holds; a plan that fails (or could not be checked) is shown open.
+        label = _e(_case_label(p)) if p.planner == "mintime" else _e(p.path.name)
+        out.append(f"<details{'' if p.verified else ' open'}><summary><b>{_e(p.planner)}</b>: {label} "
+                   f"{_status(p)}</summary><p class=\"file\">{_e(p.path)}</p>")
         if p.verify_error:
             out.append(f'<p class="cite">Verification could not run: {_e(p.verify_error)}</p>')
         if p.checks:
@@ -1074,6 +1077,7 @@ def _section_verification(data: ReportData) -> str:
                               [[c.name, f"{c.value:.6g}", f"{c.bound:.6g}",
                                 _Raw('<span class="ok">yes</span>' if c.ok else '<span class="bad">NO</span>')]
                                for c in p.checks]))
+        out.append("</details>")
     return "\n".join(out)
 
 
