@@ -1,0 +1,170 @@
+"""Part 3: minimum time along a path, servotraj mintime against toppra.
+
+toppra gets an exact path (bench/locus_path.py: the Locus's own lines and arcs, no spline fit),
+one ``JointAccelerationConstraint`` with the per-axis box, the ``seidel`` solver wrapper and the
+``ParametrizeConstAccel`` parametrizer, from rest to rest. Its gridpoints are uniform in arc
+length plus every segment joint and a point just either side of it (the curvature jumps there); the headline uses HEADLINE_GRID of them, and a sweep shows how
+its duration moves as the grid is refined.
+
+toppra's forward pass keeps only 0.9999 of each step's reachable squared speed (and subtracts a
+tiny constant), so refining the grid does not converge to the limit: past some grid its duration
+rises again. That is measured here as it is, not tuned away.
+
+One robot: the box is a per axis. Two robots: the relative motion can have 2a per axis, so toppra
+and the limit use a box of 2a (THESIS-NOTES.md), and servotraj plans two robots at a each.
+The limit comes from servotraj's exact time-optimal reference solver (grid refined until it
+converges). servotraj plans at T = 2 ms.
+"""
+from __future__ import annotations
+
+import time
+from typing import Dict, List, Optional
+
+import numpy as np
+
+import adapters
+from common import (MEASURED, NOT_MEASURED, UNAVAILABLE, Unavailable, anchor_label, best_of, check_size,
+                    import_anchor, missing, row, speedup)
+
+SECTION = "minimum time along a path"
+HEADLINE_GRID = 1000
+#: Gridpoints also sit this fraction of the length either side of every segment joint, so that toppra
+#: sees the curvature on both sides of a jump (at the joint itself the path reports the incoming side).
+JOINT_EPS = 1e-7
+SWEEP = {"full": (100, 300, 1000, 3000, 10000, 30000, 100000), "quick": (100, 1000, 10000), "tiny": (50,)}
+REPEATS = {"full": 5, "quick": 3, "tiny": 1}
+SAMPLE_TIME_S = 0.002
+GOAL_SPEEDUP = 10.0
+GOAL_GAP = 0.005
+#: THESIS-NOTES.md reference limits (two methods agreeing within 0.05%), for a cross-check.
+NOTES_LIMITS = {("S", 1.0): 0.85397, ("S", 2.0): 0.60385, ("V", 0.5): 1.2106, ("V", 1.0): 0.85605}
+
+
+def loci():
+    """(name, locus, per-robot amax m/s^2) of the benchmarked paths."""
+    import servotraj as st
+    return [
+        ("S", st.make_s_locus(0.01), 1.0),
+        ("V", st.make_v_locus(), 0.5),
+        ("circle r=2cm", st.make_circle([0.0, 0.0], 0.02), 1.0),
+        ("rounded rectangle 10x5cm r=1cm", st.make_rounded_rectangle(0.10, 0.05, 0.01), 1.0),
+    ]
+
+
+def toppra_solve(locus, box: float, gridpoints: int):
+    """toppra's rest-to-rest time (s) in the per-axis box, and the trajectory (None if it failed)."""
+    toppra = import_anchor("toppra")
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+    from locus_path import toppra_path
+    toppra.setup_logging("WARNING")
+    path = toppra_path(locus)
+    joints = path.inner.joints()
+    eps = JOINT_EPS * locus.length
+    gp = np.union1d(np.linspace(0.0, locus.length, gridpoints), np.concatenate([joints - eps, joints, joints + eps]))
+    pc = constraint.JointAccelerationConstraint(np.array([[-box, box], [-box, box]]))
+    inst = algo.TOPPRA([pc], path, gridpoints=gp, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
+    traj = inst.compute_trajectory(0.0, 0.0)
+    return (None if traj is None else float(traj.duration)), traj
+
+
+def toppra_accel_excess(traj, box: float, samples: int = 20000) -> float:
+    """Largest sampled |axis acceleration| of toppra's trajectory over the box, minus 1."""
+    ts = np.linspace(0.0, traj.duration, samples)
+    acc = np.asarray(traj(ts, 2))
+    return float(np.abs(acc).max() / box - 1.0)
+
+
+def _gap(duration: Optional[float], limit: Optional[float]) -> Optional[float]:
+    return None if duration is None or limit is None else duration / limit - 1.0
+
+
+def run(size: str = "full") -> List[Dict[str, object]]:
+    """Rows of part 3."""
+    check_size(size)
+    reps = REPEATS[size]
+    headline = HEADLINE_GRID if size != "tiny" else SWEEP["tiny"][0]
+    rows: List[Dict[str, object]] = []
+    cases = loci() if size != "tiny" else loci()[:1]
+    try:
+        import_anchor("toppra")
+        t_label = anchor_label("toppra")
+        t_err = None
+    except Unavailable as e:
+        t_label, t_err = "toppra", str(e)
+        rows.append(missing(SECTION, "all", "toppra side", t_err, anchor="toppra", status=UNAVAILABLE))
+
+    for name, locus, amax in cases:
+        for robots in (1, 2):
+            box = amax * robots
+            case = f"{name}, {robots} robot{'s' if robots > 1 else ''}, a={amax:g}, box {box:g} m/s^2"
+            # the limit, from servotraj's reference solver
+            try:
+                lim = adapters.time_optimal_limit(locus, box)
+                limit = lim["limit_s"]
+                note = f"grid step {lim['grid_step_m']:.2e} m"
+                ref = NOTES_LIMITS.get((name, box))
+                if ref is not None:
+                    note += f"; THESIS-NOTES.md: {ref:g} s ({(limit / ref - 1) * 100:+.3f}%)"
+                rows.append(row(SECTION, case, "limit (exact time-optimal reference)", unit="s",
+                                servotraj=limit, note=note))
+            except Unavailable as e:
+                limit = None
+                rows.append(missing(SECTION, case, "limit (exact time-optimal reference)", str(e)))
+
+            # servotraj mintime
+            try:
+                dur, _ = adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S)
+                t_st = best_of(lambda: adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S), reps)
+            except Unavailable as e:
+                dur = t_st = None
+                rows.append(missing(SECTION, case, "servotraj mintime", str(e), anchor=t_label))
+
+            # toppra at the headline grid
+            t_dur = t_tp = excess = None
+            if t_err is None:
+                t_dur, traj = toppra_solve(locus, box, headline)
+                t_tp = best_of(lambda: toppra_solve(locus, box, headline), reps)
+                if traj is not None:
+                    excess = toppra_accel_excess(traj, box)
+
+            if dur is not None or t_dur is not None:
+                rows.append(row(SECTION, case, "duration", unit="s", servotraj=dur, anchor=t_label,
+                                anchor_value=t_dur, status=MEASURED,
+                                note=f"servotraj at T = {SAMPLE_TIME_S * 1e3:g} ms; toppra on {headline} gridpoints"))
+            if limit is not None:
+                g_st, g_tp = _gap(dur, limit), _gap(t_dur, limit)
+                if g_st is not None or g_tp is not None:
+                    rows.append(row(SECTION, case, "duration / limit - 1", unit="1", servotraj=g_st, anchor=t_label,
+                                    anchor_value=g_tp, note=f"goal for servotraj: <= {GOAL_GAP:g}"))
+            if excess is not None:
+                rows.append(row(SECTION, case, "toppra sampled max |axis accel| / box - 1", unit="1",
+                                anchor=t_label, anchor_value=excess,
+                                note="> 0: toppra's plan exceeds the box between its gridpoints"))
+            if t_st is not None or t_tp is not None:
+                sp = speedup(t_tp, t_st)
+                rows.append(row(SECTION, case, "planning time", unit="ms",
+                                servotraj=None if t_st is None else t_st * 1e3, anchor=t_label,
+                                anchor_value=None if t_tp is None else t_tp * 1e3, ratio=sp,
+                                status=MEASURED if sp is not None else NOT_MEASURED,
+                                note="speed-up = toppra / servotraj, best of %d" % reps))
+                if sp is not None and limit is not None and dur is not None:
+                    met = sp >= GOAL_SPEEDUP and _gap(dur, limit) <= GOAL_GAP
+                    rows.append(row(SECTION, case, "goal: >= 10x faster than toppra and within 0.5% of the limit",
+                                    servotraj=float(met), anchor=t_label, ratio=sp,
+                                    note=("met" if met else "NOT met") +
+                                    f" (speed-up {sp:.1f}x, gap {_gap(dur, limit) * 100:+.3f}%)"))
+
+            # toppra's convergence as its grid is refined (one robot only: the two-robot case is the
+            # same problem at another box)
+            if t_err is None and robots == 1:
+                for n in SWEEP[size]:
+                    t0 = time.perf_counter()
+                    d_n, _ = toppra_solve(locus, box, n)
+                    dt = time.perf_counter() - t0
+                    g = _gap(d_n, limit)
+                    rows.append(row(SECTION, case, f"toppra duration on {n} gridpoints", unit="s",
+                                    anchor=t_label, anchor_value=d_n,
+                                    ratio=g, note=("ratio column = duration / limit - 1; " if g is not None else "")
+                                    + f"one solve {dt * 1e3:.1f} ms"))
+    return rows
