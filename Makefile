@@ -11,7 +11,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE := $(VENV)/bin/cmake
 PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
 
-.PHONY: all deps venv install demo test ctest pytest bench sanitize fuzz clean
+.PHONY: all deps venv install demo test ctest pytest bench bench-quick bench-deps sanitize fuzz clean
 
 all: install
 
@@ -66,8 +66,22 @@ fuzz: install
 	set -o pipefail; $(PY) tests/fuzz/fuzz_loci.py build/fuzz-corpus tests/fuzz/corpus -max_total_time=$(FUZZ_SECONDS) \
 	  -rss_limit_mb=2048 -print_final_stats=1 2>&1 | grep -vE '^#[0-9]+' | tail -n 12
 
-bench: install ctest
+# Anchors of the benchmarks (issue 5), installed into the venv by the bench targets only. A package
+# that cannot be installed here is left out; its rows then say "unavailable".
+BENCH_PKGS ?= ruckig toppra scipy control
+bench-deps: venv
+	@for p in $(BENCH_PKGS); do \
+	  $(PY) -m pip install -q --disable-pip-version-check $$p 2> >(grep -v "^WARNING: Location" >&2) \
+	    || echo "bench: could not install $$p; its rows will say unavailable"; \
+	done
+
+# Every benchmark beside its anchors, in one run: prints the table, writes OUT/bench/bench.{json,md}.
+bench: install ctest bench-deps
 	$(PY) bench/run.py --out $(OUT)/bench
+
+# The same at smaller sizes, for iterating (no ctest).
+bench-quick: install bench-deps
+	$(PY) bench/run.py --size quick --out $(OUT)/bench-quick
 
 clean:
 	rm -rf build $(OUT) _skbuild dist *.egg-info

@@ -98,10 +98,16 @@ def time_optimal_limit(locus, box_amax: float) -> Dict[str, float]:
 
 # ---- dual arm ---------------------------------------------------------------------------------
 
-def coop_plan(locus):
-    """servotraj's Ch. 3 cooperative plan of locus with the default arms: returns the result."""
-    fn = _need("coop.plan_coop", what="the dual-arm planner (servotraj.coop.plan_coop)")
-    return fn(locus=locus)
+def coop_plan(locus_spec: str):
+    """servotraj's Ch. 3 cooperative plan with the default arms and time law along ``locus_spec``
+    (a name or a CSV/G-code file, as ``servotraj coop`` takes it), without the single-arm baselines."""
+    try:
+        from servotraj import coop
+    except ImportError as e:
+        raise Unavailable(f"the dual-arm planner (servotraj.coop) is not in this servotraj build ({e})") from None
+    settings = coop.SCHEMA.defaults()
+    settings["cooperative"]["locus"] = locus_spec
+    return coop.plan(settings, baselines=False)
 
 
 # ---- belt planner: vibration restraint --------------------------------------------------------

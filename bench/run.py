@@ -114,7 +114,7 @@ def main(argv=None) -> int:
     """Entry point."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="out/bench", help="output folder (default out/bench)")
-    ap.add_argument("--size", default="full", choices=SIZES[:2], help="full (default) or quick")
+    ap.add_argument("--size", default="full", choices=SIZES, help="full (default), quick, or tiny (smoke test)")
     ap.add_argument("--only", default="", help="comma-separated subset of " + ", ".join(MODULES))
     args = ap.parse_args(argv)
     chosen = [m.strip() for m in args.only.split(",") if m.strip()] or list(MODULES)

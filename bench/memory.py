@@ -1,0 +1,173 @@
+"""Part 6: peak resident memory of each planner on its largest case, beside the anchors'.
+
+Each case runs in a fresh Python subprocess (``python bench/memory.py --child CASE --size SIZE``);
+the parent reads the child's own peak RSS from ``os.wait4`` (ru_maxrss, KiB on Linux). A baseline
+child that only imports numpy and servotraj gives the interpreter's share, which the
+``above baseline`` figure takes off.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Callable, Dict, List, Tuple
+
+HERE = Path(__file__).resolve().parent
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))
+
+from common import UNAVAILABLE, Unavailable, check_size, missing, row  # noqa: E402
+
+SECTION = "memory"
+EXIT_UNAVAILABLE = 3
+
+
+def _baseline(size: str) -> None:
+    import numpy  # noqa: F401
+    import servotraj  # noqa: F401
+
+
+def _mintime(size: str) -> None:
+    import adapters
+    from scaling import FACTORS, chained_s
+    adapters.mintime_plan(chained_s(FACTORS[size][-1]), 1.0, 2, 0.002)
+
+
+def _time_optimal(size: str) -> None:
+    import adapters
+    from scaling import FACTORS, chained_s
+    adapters.time_optimal_limit(chained_s(FACTORS[size][-1]), 2.0)
+
+
+def _coop(size: str) -> None:
+    import tempfile
+    import adapters
+    from scaling import FACTORS, circle_gcode
+    with tempfile.TemporaryDirectory() as tmp:
+        adapters.coop_plan(str(circle_gcode(FACTORS[size][-1], Path(tmp))))
+
+
+def _belt_sim(size: str) -> None:
+    import adapters
+    from belt_sim import SAMPLE_TIME_S, SAMPLES, reference_input
+    adapters.belt_simulate_fn(SAMPLE_TIME_S)(reference_input(SAMPLES[size]))
+
+
+def _belt_planner(size: str) -> None:
+    import adapters
+    adapters.belt_plan_largest(size)
+
+
+def _profiles(size: str) -> None:
+    import adapters
+    from profiles import COUNTS, problems
+    p = problems(COUNTS[size])
+    adapters.trapezoid_batch(p["distance"], p["vmax"], p["amax"])
+
+
+def _ruckig(size: str) -> None:
+    from profiles import COUNTS, problems, ruckig_durations
+    ruckig_durations(problems(COUNTS[size]))
+
+
+def _toppra(size: str) -> None:
+    from path_timing import SWEEP, loci, toppra_solve
+    name, locus, amax = loci()[-1] if size != "tiny" else loci()[0]
+    toppra_solve(locus, 2 * amax, SWEEP[size][-1])
+
+
+def _scipy(size: str) -> None:
+    import numpy as np
+    from common import import_anchor
+    sig = import_anchor("scipy.signal")
+    import adapters
+    from belt_sim import SAMPLE_TIME_S, SAMPLES, reference_input
+    A, B, C, D = adapters.belt_state_space()
+    Ad, Bd, Cd, Dd, _ = sig.cont2discrete((A, B, C, D), SAMPLE_TIME_S, method="zoh")
+    sig.dlsim((Ad, Bd, Cd, Dd, SAMPLE_TIME_S), reference_input(SAMPLES[size]), x0=np.zeros(A.shape[0]))
+
+
+def _control(size: str) -> None:
+    import numpy as np
+    from common import import_anchor
+    ct = import_anchor("control")
+    import adapters
+    from belt_sim import SAMPLE_TIME_S, SAMPLES, reference_input
+    A, B, C, D = adapters.belt_state_space()
+    u = reference_input(SAMPLES[size])
+    sysd = ct.c2d(ct.ss(A, B, C, D), SAMPLE_TIME_S, "zoh")
+    ct.forced_response(sysd, T=np.arange(u.size) * SAMPLE_TIME_S, U=u, X0=np.zeros(4))
+
+
+#: case -> (what it runs, is it servotraj's, the anchor it stands beside, description)
+CASES: Dict[str, Tuple[Callable[[str], None], str]] = {
+    "baseline": (_baseline, "python + numpy + servotraj imported, nothing run"),
+    "mintime": (_mintime, "mintime, S chained x16, 2 robots, T = 2 ms"),
+    "time_optimal": (_time_optimal, "time-optimal reference, S chained x16, box 2 m/s^2"),
+    "coop": (_coop, "coop, circle r=1cm traced x16, default arms"),
+    "belt_simulation": (_belt_sim, "belt model C++ simulation, 10^6 samples"),
+    "belt_planner": (_belt_planner, "belt planner, its largest benchmarked move"),
+    "profiles": (_profiles, "vectorised profiles, 10^4 problems"),
+    "anchor ruckig": (_ruckig, "Ruckig, 10^4 profiles"),
+    "anchor toppra": (_toppra, "toppra, rounded rectangle, box 2, 100000 gridpoints"),
+    "anchor scipy": (_scipy, "scipy cont2discrete + dlsim, 10^6 samples"),
+    "anchor control": (_control, "python-control c2d + forced_response, 10^6 samples"),
+}
+
+
+def measure(case: str, size: str) -> Tuple[int, float, str]:
+    """Run case in a child; (exit status, peak RSS in MiB, its stdout)."""
+    proc = subprocess.Popen([sys.executable, str(Path(__file__).resolve()), "--child", case, "--size", size],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    out = proc.stdout.read()
+    proc.stdout.close()
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    return proc.returncode, usage.ru_maxrss / 1024.0, out.strip()
+
+
+def run(size: str = "full") -> List[Dict[str, object]]:
+    """Rows of part 6."""
+    check_size(size)
+    rows: List[Dict[str, object]] = []
+    code, base, out = measure("baseline", size)
+    if code != 0:
+        return [missing(SECTION, "baseline", "peak RSS", f"baseline child failed: {out[-300:]}")]
+    rows.append(row(SECTION, CASES["baseline"][1], "peak RSS", unit="MiB", servotraj=base))
+    for case, (_, what) in CASES.items():
+        if case == "baseline":
+            continue
+        code, rss, out = measure(case, size)
+        anchor = case.startswith("anchor ")
+        label = what if size == "full" else f"{what} ({size} size)"
+        if code == EXIT_UNAVAILABLE:
+            rows.append(missing(SECTION, label, "peak RSS", out.splitlines()[-1] if out else "unavailable",
+                                anchor=case[7:] if anchor else "", status=UNAVAILABLE if anchor else "not measured"))
+            continue
+        if code != 0:
+            rows.append(missing(SECTION, label, "peak RSS", f"child failed (exit {code}): {out[-300:]}"))
+            continue
+        kw = {"anchor": case[7:], "anchor_value": rss} if anchor else {"servotraj": rss}
+        rows.append(row(SECTION, label, "peak RSS", unit="MiB", ratio=rss - base,
+                        note="ratio column = MiB above the baseline child", **kw))
+    return rows
+
+
+def _child(case: str, size: str) -> int:
+    fn = CASES[case][0]
+    try:
+        fn(size)
+    except Unavailable as e:
+        print(str(e))
+        return EXIT_UNAVAILABLE
+    return 0
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--child", required=True, choices=sorted(CASES))
+    ap.add_argument("--size", default="full")
+    a = ap.parse_args()
+    sys.exit(_child(a.child, a.size))

@@ -1,0 +1,78 @@
+"""Part 5: how planning time grows with the path, for mintime and coop.
+
+mintime: the S locus chained k = 1, 4, 16 times (each copy starts where the last ends, with the
+same tangent, so the path stays smooth), two robots at a = 1 m/s^2, T = 2 ms.
+coop: a circle of radius 1 cm traced k = 1, 4, 16 times (a chained S would leave the arms'
+workspace), given to ``servotraj coop`` as a G-code file with the default arms and time law.
+The growth exponent p is the least-squares slope of log(time) against log(k): time ~ k^p.
+"""
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Dict, List
+
+import adapters
+from common import Unavailable, best_of, check_size, fit_exponent, missing, row
+
+SECTION = "scaling"
+FACTORS = {"full": (1, 4, 16), "quick": (1, 4, 16), "tiny": (1, 2)}
+REPEATS = {"full": 3, "quick": 1, "tiny": 1}
+
+
+def chained_s(copies: int, radius_m: float = 0.01):
+    """The S locus (4.3) repeated ``copies`` times end to end (tangent-continuous)."""
+    import servotraj as st
+    s = st.make_s_locus(radius_m)
+    offset = s.end - s.start
+    seg1, seg2 = s.segments
+    locus = st.Locus(s.start)
+    for k in range(copies):
+        locus.arc(seg1.center + k * offset, seg1.sweep_rad)
+        locus.arc(seg2.center + k * offset, seg2.sweep_rad)
+    return locus
+
+
+def circle_gcode(turns: int, folder: Path, radius_mm: float = 10.0) -> Path:
+    """A G-code file tracing a circle of radius_mm ``turns`` times, counter-clockwise from its bottom."""
+    lines = ["G21 G90 G17", "G1 X0 Y0"]
+    lines += [f"G3 X0 Y0 I0 J{radius_mm:g}" for _ in range(turns)]
+    path = folder / f"circle_x{turns}.gcode"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _series(name: str, case_of, plan_of, factors, reps) -> List[Dict[str, object]]:
+    rows: List[Dict[str, object]] = []
+    times = []
+    for k in factors:
+        case = case_of(k)
+        try:
+            plan = plan_of(k)
+            plan()
+            t = best_of(plan, reps)
+        except Unavailable as e:
+            rows.append(missing(SECTION, case, f"{name} planning time", str(e)))
+            return rows
+        times.append(t)
+        rows.append(row(SECTION, case, f"{name} planning time", unit="ms", servotraj=t * 1e3,
+                        ratio=t / times[0], note="ratio column = time / time at x1"))
+    if len(times) >= 2:
+        p = fit_exponent(factors[:len(times)], times)
+        rows.append(row(SECTION, f"{name}, path x{factors[0]}..x{factors[-1]}", "fitted growth exponent p (time ~ length^p)",
+                        unit="1", servotraj=p, note="least squares on log-log"))
+    return rows
+
+
+def run(size: str = "full") -> List[Dict[str, object]]:
+    """Rows of part 5."""
+    check_size(size)
+    factors, reps = FACTORS[size], REPEATS[size]
+    rows = _series("mintime", lambda k: f"mintime: S chained x{k}, 2 robots, a=1, T=2 ms",
+                   lambda k: (lambda locus=chained_s(k): adapters.mintime_plan(locus, 1.0, 2, 0.002)),
+                   factors, reps)
+    with tempfile.TemporaryDirectory() as tmp:
+        rows += _series("coop", lambda k: f"coop: circle r=1cm traced x{k}, default arms",
+                        lambda k: (lambda f=circle_gcode(k, Path(tmp)): adapters.coop_plan(str(f))),
+                        factors, reps)
+    return rows
