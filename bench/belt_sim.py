@@ -3,7 +3,8 @@
 All three get servotraj's own 4th-order belt model (A, B, C, D with the default parameters), the
 same sample time (125 us) and the same input of N samples, from rest: a chain of rest-to-rest
 trapezoid moves between random targets, held for a dwell after each, sampled for a zero-order
-hold. Each side is timed discretisation plus simulation, best of several runs:
+hold. Each side is timed discretisation plus simulation, best of up to three runs (a slow anchor stops
+after 15 s of runs):
 - servotraj: ``discretize_zoh`` then ``simulate`` (C++);
 - scipy.signal: ``cont2discrete(..., method="zoh")`` then ``dlsim``;
 - python-control: ``c2d(..., "zoh")`` then ``forced_response`` on the discrete system (exact ZOH,
@@ -89,7 +90,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             return y
 
         y_sp = np.asarray(scipy_run())
-        t_sp = best_of(scipy_run, reps)
+        t_sp = best_of(scipy_run, reps, max_time_s=15.0)
         label = anchor_label("scipy")
         rows.append(row(SECTION, case, "largest output difference vs scipy cont2discrete+dlsim",
                         unit="rad or rad/s", servotraj=float(np.abs(y_sp - y_st).max()), anchor=label,
@@ -114,7 +115,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             return ct.forced_response(ct.ss(A, B, C, D), T=tt, U=u, X0=np.zeros(A.shape[0])).outputs
 
         y_cz = np.asarray(control_zoh()).T
-        t_cz = best_of(control_zoh, reps)
+        t_cz = best_of(control_zoh, reps, max_time_s=15.0)
         rows.append(row(SECTION, case, "largest output difference vs control c2d(zoh)+forced_response",
                         unit="rad or rad/s", servotraj=float(np.abs(y_cz - y_st).max()), anchor=label,
                         note="max over all four outputs"))
@@ -122,7 +123,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                         servotraj=t_st * 1e3, anchor=label, anchor_value=t_cz * 1e3, ratio=speedup(t_cz, t_st),
                         note="speed-up = control / servotraj"))
         y_cc = np.asarray(control_cont()).T
-        t_cc = best_of(control_cont, reps)
+        t_cc = best_of(control_cont, reps, max_time_s=15.0)
         load = 2  # theta_l
         rows.append(row(SECTION, case, "largest load-angle difference vs control forced_response (continuous)",
                         unit="rad", servotraj=float(np.abs(y_cc[:, load] - y_st[:, load]).max()), anchor=label,

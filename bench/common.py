@@ -78,12 +78,14 @@ def anchor_label(module_name: str, dist_name: Optional[str] = None) -> str:
         return dist
 
 
-def best_of(fn: Callable[[], object], repeats: int = 5, min_time_s: float = 0.0) -> float:
-    """Best wall time of ``repeats`` calls of fn (s); at least one call, and more until min_time_s."""
+def best_of(fn: Callable[[], object], repeats: int = 5, min_time_s: float = 0.0,
+            max_time_s: float = math.inf) -> float:
+    """Best wall time of ``repeats`` calls of fn (s): at least one call, more until min_time_s, and
+    no new call once max_time_s has been spent (slow anchors)."""
     best = math.inf
     spent = 0.0
     n = 0
-    while n < repeats or spent < min_time_s:
+    while (n < repeats or spent < min_time_s) and not (n >= 1 and spent >= max_time_s):
         t0 = time.perf_counter()
         fn()
         dt = time.perf_counter() - t0
