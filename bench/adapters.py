@@ -110,13 +110,15 @@ def coop_plan(locus_spec: str):
     return coop.plan(settings, baselines=False)
 
 
-# ---- belt planner: vibration restraint --------------------------------------------------------
+# ---- belt planner ------------------------------------------------------------------------------
 
-def belt_move(method: str, distance: float, KL_scale: float) -> Dict[str, float]:
-    """Plan a belt move with ``method`` tuned to the nominal belt and run it on a belt whose KL is
-    scaled by KL_scale: returns move_time_s, residual_vibration_rad, settling_time_s."""
-    _need("belt", what="the belt planner API (servotraj.belt)")
-    raise Unavailable("the belt planner API (servotraj.belt) has no move-evaluation entry point yet")
+def belt_run_default():
+    """servotraj.belt's whole pipeline on its default move (plan, compensate, simulate, figures)."""
+    try:
+        from servotraj import belt
+    except ImportError as e:
+        raise Unavailable(f"the belt planner (servotraj.belt) is not in this servotraj build ({e})") from None
+    return belt.run_belt(belt.SCHEMA.defaults())
 
 
 def servotraj_version() -> str:

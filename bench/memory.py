@@ -57,7 +57,7 @@ def _belt_sim(size: str) -> None:
 
 def _belt_planner(size: str) -> None:
     import adapters
-    adapters.belt_plan_largest(size)
+    adapters.belt_run_default()
 
 
 def _profiles(size: str) -> None:
@@ -108,7 +108,7 @@ CASES: Dict[str, Tuple[Callable[[str], None], str]] = {
     "time_optimal": (_time_optimal, "time-optimal reference, S chained x16, box 2 m/s^2"),
     "coop": (_coop, "coop, circle r=1cm traced x16, default arms"),
     "belt_simulation": (_belt_sim, "belt model C++ simulation, 10^6 samples"),
-    "belt_planner": (_belt_planner, "belt planner, its largest benchmarked move"),
+    "belt_planner": (_belt_planner, "belt planner, default move (pi rad, 1 s settle window)"),
     "profiles": (_profiles, "vectorised profiles, 10^4 problems"),
     "anchor ruckig": (_ruckig, "Ruckig, 10^4 profiles"),
     "anchor toppra": (_toppra, "toppra, rounded rectangle, box 2, 100000 gridpoints"),

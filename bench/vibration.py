@@ -7,9 +7,11 @@ command is planned for the nominal model and then run on the nominal belt and on
 - ZV, ZVD, EI (5% tolerance) input shapers on the trapezoid, tuned to the belt mode's frequency and
   damping (servotraj's make_shaper, the standard definitions);
 - the plain trapezoid (the servo gets r itself);
-- a jerk-limited S-curve whose jerk phase lasts one damped period of the belt mode
-  (jmax = amax f_d), which nulls that mode's residual for an undamped oscillator.
-Figures come from servotraj.belt.figures_of_merit with the modes of the belt actually simulated:
+- a jerk-limited S-curve whose jerk phase lasts one period of the belt mode (jmax = amax f_belt,
+  as in the belt helper's bench/belt.py), which nulls that mode's residual for an undamped
+  oscillator; and the same S-curve through the compensator.
+Every figure comes from ``servotraj.belt.run_belt(settings, plant=...)``, whose figures of merit use
+the modes of the belt actually simulated:
 move time (the command's reference ends, shaper included), residual vibration (peak-to-peak of the
 belt-mode oscillation of the load after that), settling time to the belt planner's tolerance counted
 from the move's end, and "move + settle", the time from the start until the load has settled, which
@@ -17,18 +19,18 @@ is what a user waits for. The ratio column is each figure over the plain trapezo
 """
 from __future__ import annotations
 
-import math
+import copy
+import inspect
 from typing import Dict, List, Optional
-
-import numpy as np
 
 from common import MEASURED, NOT_MEASURED, Unavailable, check_size, missing, row
 
 SECTION = "vibration restraint"
 KL_SCALES = {"full": (1.0, 0.8, 1.2), "quick": (1.0, 0.8, 1.2), "tiny": (1.0,)}
-METHODS = ("trapezoid", "compensator", "zv", "zvd", "ei", "scurve")
+METHODS = ("trapezoid", "compensator", "zv", "zvd", "ei", "scurve", "scurve+F")
 LABELS = {"trapezoid": "plain trapezoid", "compensator": "compensator F = H/G_L", "zv": "ZV shaper",
-          "zvd": "ZVD shaper", "ei": "EI shaper (5%)", "scurve": "S-curve, jerk time = belt period"}
+          "zvd": "ZVD shaper", "ei": "EI shaper (5%)", "scurve": "S-curve, jerk time = belt period",
+          "scurve+F": "S-curve + compensator"}
 
 
 def _belt():
@@ -36,77 +38,55 @@ def _belt():
         from servotraj import _core, belt
     except ImportError as e:
         raise Unavailable(f"the belt planner (servotraj.belt) is not in this servotraj build ({e})") from None
+    if "plant" not in inspect.signature(belt.run_belt).parameters:
+        raise Unavailable("servotraj.belt.run_belt has no plant= argument in this build (robustness runs)")
     return belt, _core
 
 
-def commands(settings=None) -> Dict[str, object]:
-    """The nominal plan: every method's command u, its move time and what figures_of_merit needs."""
-    belt, core = _belt()
-    s = settings if settings is not None else belt.SCHEMA.defaults()
-    mv, comp, sim = s["move"], s["compensator"], s["simulation"]
-    params = belt.params_from_settings(s)
-    T, gamma = sim["sample_time"], comp["gamma"]
-    modes = belt.belt_modes(params)
-    f_hz, zeta = modes["belt_mode_hz"], modes["belt_mode_damping"]
-    f_d = f_hz * math.sqrt(1.0 - zeta ** 2)
-    trap = belt.plan_reference(mv["start"], mv["distance"], mv["vmax"], mv["amax"])
-    jerk = mv["amax"] * f_d
-    scurve = belt.plan_reference(mv["start"], mv["distance"], mv["vmax"], mv["amax"], jerk)
-    shapers = {n: core.make_shaper(n, f_hz, zeta, comp["ei_tolerance"]) for n in ("zv", "zvd", "ei")}
-    longest = max([trap.duration_s + max(sh.duration_s() for sh in shapers.values()), scurve.duration_s])
-    n = int(math.ceil((longest + sim["settle_window"]) / T)) + 1
-    r = belt.sample_reference(trap, T, n - int(math.ceil(trap.duration_s / T)) - 1)[:n]
-    rs = belt.sample_reference(scurve, T, n - int(math.ceil(scurve.duration_s / T)) - 1)[:n]
-    out = {
-        "trapezoid": (r, r, trap.duration_s, None),
-        "compensator": (r, belt.compensate(params, gamma, r, T), trap.duration_s, gamma),
-        "scurve": (rs, rs, scurve.duration_s, None),
-    }
-    for name, sh in shapers.items():
-        out[name] = (r, belt.shaped_reference(trap, sh, T, r.size), trap.duration_s + sh.duration_s(), None)
-    return {"settings": s, "params": params, "T": T, "inputs": out, "jerk": jerk, "mode_hz": f_hz, "zeta": zeta,
-            "target": mv["start"] + mv["distance"], "distance": mv["distance"], "start": mv["start"],
-            "tolerance": sim["tolerance"]}
+def method_settings(belt, base, method: str, jerk: float):
+    """Settings for one method, and which figures of run_belt's summary belong to it."""
+    s = copy.deepcopy(base)
+    if method in ("zv", "zvd", "ei"):
+        s["compensator"]["shaper"] = method
+        return s, "shaped"
+    if method in ("scurve", "scurve+F"):
+        s["move"]["jerk"] = jerk
+    return s, ("compensated" if method in ("compensator", "scurve+F") else "uncompensated")
 
 
-def evaluate(plan: Dict[str, object], method: str, KL_scale: float) -> Dict[str, Optional[float]]:
-    """Figures of one method's nominal command on a belt with KL scaled by KL_scale."""
-    belt, core = _belt()
-    nominal = plan["params"]
-    p = core.BeltParams(Kp=nominal.Kp, Kv=nominal.Kv, KL=nominal.KL * KL_scale, DL=nominal.DL, JM=nominal.JM,
-                        JL=nominal.JL)
-    r, u, t_end, gamma = plan["inputs"][method]
-    T = plan["T"]
-    sim = belt.simulate_belt(p, u, T, plan["start"])
-    t = np.arange(u.size) * T
-    fm = belt.figures_of_merit(t, r, u, sim, plan["target"], plan["distance"], t_end, plan["tolerance"],
-                               belt.belt_modes(p), gamma, T)
-    settle = fm["settling_time_s"]
-    return {"move_time_s": t_end, "residual_vibration_rad": fm["residual_vibration_rad"],
-            "settling_time_s": settle, "move_and_settle_s": None if settle is None else t_end + settle,
-            "overshoot_rad": fm["overshoot_rad"]}
+def evaluate(belt, core, base, method: str, KL_scale: float, jerk: float) -> Dict[str, Optional[float]]:
+    """Figures of one method, designed on the nominal model, on a belt with KL scaled by KL_scale."""
+    s, key = method_settings(belt, base, method, jerk)
+    m = s["model"]
+    plant = core.BeltParams(Kp=m["Kp"], Kv=m["Kv"], KL=m["KL"] * KL_scale, DL=m["DL"], JM=m["JM"], JL=m["JL"])
+    f = belt.run_belt(s, plant=plant).summary[key]
+    settle = f["settling_time_s"]
+    return {"move_time_s": f["duration_s"], "residual_vibration_rad": f["residual_vibration_rad"],
+            "settling_time_s": settle, "move_and_settle_s": None if settle is None else f["duration_s"] + settle}
 
 
 def run(size: str = "full") -> List[Dict[str, object]]:
     """Rows of part 4."""
     check_size(size)
     try:
-        belt, _ = _belt()
-        s = belt.SCHEMA.defaults()
-        if size == "tiny":
-            s["move"]["distance"] = 0.05
-            s["simulation"]["settle_window"] = 0.05
-        plan = commands(s)
+        belt, core = _belt()
     except Unavailable as e:
         return [missing(SECTION, "all", "all of part 4 (needs servotraj.belt)", str(e))]
+    base = belt.SCHEMA.defaults()
+    if size == "tiny":
+        base["move"]["distance"] = 0.05
+        base["simulation"]["settle_window"] = 0.05
+    modes = belt.belt_modes(belt.params_from_settings(base))
+    jerk = base["move"]["amax"] * modes["belt_mode_hz"]
     rows: List[Dict[str, object]] = []
-    head = (f"move {plan['distance']:g} rad, belt mode {plan['mode_hz']:.1f} Hz, zeta {plan['zeta']:.3f}; "
-            f"S-curve jerk {plan['jerk']:.3g} rad/s^3; tolerance {plan['tolerance']:g} rad")
+    head = (f"move {base['move']['distance']:g} rad, belt mode {modes['belt_mode_hz']:.1f} Hz, "
+            f"zeta {modes['belt_mode_damping']:.3f}; S-curve jerk {jerk:.3g} rad/s^3; "
+            f"tolerance {base['simulation']['tolerance']:g} rad")
     methods = METHODS if size != "tiny" else ("trapezoid", "compensator", "zv")
     for scale in KL_SCALES[size]:
         kl = "nominal KL" if scale == 1.0 else f"KL {(scale - 1) * 100:+.0f}%"
-        figs = {m: evaluate(plan, m, scale) for m in methods}
-        base = figs["trapezoid"]
+        figs = {m: evaluate(belt, core, base, m, scale, jerk) for m in methods}
+        ref = figs["trapezoid"]
         for m in methods:
             f = figs[m]
             case = f"{LABELS[m]}, {kl}"
@@ -116,7 +96,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             if scale == 1.0:
                 quantities.insert(0, ("move time", "s", "move_time_s"))
             for q, unit, key in quantities:
-                v, b = f[key], base[key]
+                v, b = f[key], ref[key]
                 ratio = None if v is None or b is None or b == 0 else v / b
                 note = "ratio column = value / plain trapezoid's on the same belt"
                 if v is None:
