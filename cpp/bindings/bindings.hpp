@@ -7,5 +7,7 @@ void bind_errors(pybind11::module_& m);
 void bind_profile(pybind11::module_& m);
 void bind_servo_model(pybind11::module_& m);
 void bind_compensator(pybind11::module_& m);
+void bind_arm(pybind11::module_& m);
+void bind_coop(pybind11::module_& m);
 void bind_locus(pybind11::module_& m);
 }  // namespace servotraj::bindings
