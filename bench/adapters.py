@@ -78,15 +78,14 @@ def belt_simulate_fn(sample_time_s: float):
 
 # ---- minimum time along a path ----------------------------------------------------------------
 
-def mintime_plan(locus, amax: float, robots: int, sample_time_s: float = 0.002):
-    """servotraj's Ch. 4 plan: returns (duration_s, result)."""
-    plan_mintime, MintimeInput = _need("plan_mintime", "MintimeInput", what="the mintime planner (plan_mintime)")
-    inp = MintimeInput()
-    inp.amax_m_s2 = amax
-    inp.sample_time_s = sample_time_s
-    inp.robots = robots
-    res = plan_mintime(locus, inp)
-    return float(res.duration_s), res
+def mintime_plan(locus, amax: float, robots: int, sample_time_s: float = 0.002, variant: str = "improved"):
+    """servotraj's Ch. 4 plan through its Python API (no certificate): returns (duration_s, plan)."""
+    try:
+        from servotraj import mintime
+    except ImportError as e:
+        raise Unavailable(f"the mintime planner (servotraj.mintime) is not in this servotraj build ({e})") from None
+    p = mintime.plan(locus, amax=amax, sample_time=sample_time_s, robots=robots, variant=variant, certificate=False)
+    return float(p.duration_s), p
 
 
 def time_optimal_limit(locus, box_amax: float) -> Dict[str, float]:

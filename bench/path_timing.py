@@ -120,6 +120,18 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 dur = t_st = None
                 rows.append(missing(SECTION, case, "servotraj mintime", str(e), anchor=t_label))
 
+            # the thesis's literal rules, for reference (same planner, --variant thesis)
+            try:
+                d_th, _ = adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S, variant="thesis")
+                rows.append(row(SECTION, case, "servotraj thesis variant: duration / limit - 1", unit="1",
+                                servotraj=_gap(d_th, limit) if limit is not None else None,
+                                status=MEASURED if limit is not None else NOT_MEASURED,
+                                note=f"duration {d_th:.6g} s (steps a-w taken literally)"))
+            except Unavailable:
+                pass
+            except Exception as e:  # the literal rules may fail on a locus the thesis never tried
+                rows.append(missing(SECTION, case, "servotraj thesis variant", f"{type(e).__name__}: {e}"))
+
             # toppra at the headline grid
             t_dur = t_tp = excess = None
             if t_err is None:

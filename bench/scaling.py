@@ -42,21 +42,32 @@ def circle_gcode(turns: int, folder: Path, radius_mm: float = 10.0) -> Path:
     return path
 
 
-def _series(name: str, case_of, plan_of, factors, reps) -> List[Dict[str, object]]:
+def _mintime_note(result) -> str:
+    _, p = result
+    return f"plan lasts {p.duration_s:.4g} s, {p.stats['fold_backs']} fold-backs"
+
+
+def _coop_note(result) -> str:
+    st = result.raw["stats"]
+    return (f"plan lasts {result.raw['duration_s']:.4g} s, {st['nodes_generated']} nodes, "
+            f"{st['fold_backs']} fold-backs")
+
+
+def _series(name: str, case_of, plan_of, factors, reps, describe) -> List[Dict[str, object]]:
     rows: List[Dict[str, object]] = []
     times = []
     for k in factors:
         case = case_of(k)
         try:
             plan = plan_of(k)
-            plan()
-            t = best_of(plan, reps)
+            note = describe(plan())
+            t = best_of(plan, reps, min_time_s=0.3, max_time_s=20.0)
         except Unavailable as e:
             rows.append(missing(SECTION, case, f"{name} planning time", str(e)))
             return rows
         times.append(t)
         rows.append(row(SECTION, case, f"{name} planning time", unit="ms", servotraj=t * 1e3,
-                        ratio=t / times[0], note="ratio column = time / time at x1"))
+                        ratio=t / times[0], note=f"ratio column = time / time at x1; {note}"))
     if len(times) >= 2:
         p = fit_exponent(factors[:len(times)], times)
         rows.append(row(SECTION, f"{name}, path x{factors[0]}..x{factors[-1]}", "fitted growth exponent p (time ~ length^p)",
@@ -70,9 +81,9 @@ def run(size: str = "full") -> List[Dict[str, object]]:
     factors, reps = FACTORS[size], REPEATS[size]
     rows = _series("mintime", lambda k: f"mintime: S chained x{k}, 2 robots, a=1, T=2 ms",
                    lambda k: (lambda locus=chained_s(k): adapters.mintime_plan(locus, 1.0, 2, 0.002)),
-                   factors, reps)
+                   factors, reps, _mintime_note)
     with tempfile.TemporaryDirectory() as tmp:
         rows += _series("coop", lambda k: f"coop: circle r=1cm traced x{k}, default arms",
                         lambda k: (lambda f=circle_gcode(k, Path(tmp)): adapters.coop_plan(str(f))),
-                        factors, reps)
+                        factors, reps, _coop_note)
     return rows
