@@ -1,14 +1,15 @@
 """Part 6: peak resident memory of each planner on its largest case, beside the anchors'.
 
-Each case runs in a fresh Python subprocess (``python bench/memory.py --child CASE --size SIZE``);
-the parent reads the child's own peak RSS from ``os.wait4`` (ru_maxrss, KiB on Linux). A baseline
-child that only imports numpy and servotraj gives the interpreter's share, which the
+Each case runs in a fresh Python subprocess (``python bench/memory.py --child CASE --size SIZE``),
+which reports its peak RSS at the end: VmHWM from /proc/self/status, the high-water mark of its own
+address space. (ru_maxrss from wait4/getrusage is no good here: Linux carries the parent's peak
+across fork and exec, so every child would report at least the benchmark process's own peak.)
+A baseline child that only imports numpy and servotraj gives the interpreter's share, which the
 ``above baseline`` figure takes off.
 """
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -117,15 +118,29 @@ CASES: Dict[str, Tuple[Callable[[str], None], str]] = {
 }
 
 
+PEAK_TAG = "peak-rss-kib:"
+
+
+def _peak_kib() -> int:
+    """This process's peak resident set (KiB): VmHWM of /proc/self/status."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1])
+    raise Unavailable("no VmHWM in /proc/self/status (not Linux?)")
+
+
 def measure(case: str, size: str) -> Tuple[int, float, str]:
-    """Run case in a child; (exit status, peak RSS in MiB, its stdout)."""
-    proc = subprocess.Popen([sys.executable, str(Path(__file__).resolve()), "--child", case, "--size", size],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    out = proc.stdout.read()
-    proc.stdout.close()
-    _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    return proc.returncode, usage.ru_maxrss / 1024.0, out.strip()
+    """Run case in a child; (exit status, peak RSS in MiB or NaN, its output without the peak line)."""
+    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", case, "--size", size],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    peak = float("nan")
+    lines = []
+    for line in proc.stdout.splitlines():
+        if line.startswith(PEAK_TAG):
+            peak = int(line[len(PEAK_TAG):]) / 1024.0
+        else:
+            lines.append(line)
+    return proc.returncode, peak, "\n".join(lines).strip()
 
 
 def run(size: str = "full") -> List[Dict[str, object]]:
@@ -159,6 +174,7 @@ def _child(case: str, size: str) -> int:
     fn = CASES[case][0]
     try:
         fn(size)
+        print(f"{PEAK_TAG}{_peak_kib()}", flush=True)
     except Unavailable as e:
         print(str(e))
         return EXIT_UNAVAILABLE
