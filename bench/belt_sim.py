@@ -125,7 +125,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
         y_cc = np.asarray(control_cont()).T
         t_cc = best_of(control_cont, reps, max_time_s=15.0)
         load = 2  # theta_l
-        rows.append(row(SECTION, case, "largest load-angle difference vs control forced_response (continuous)",
+        rows.append(row(SECTION, case, "largest load-angle diff. vs control forced_response (continuous)",
                         unit="rad", servotraj=float(np.abs(y_cc[:, load] - y_st[:, load]).max()), anchor=label,
                         note="control interpolates the input linearly between samples (not a ZOH): "
                              "this is the hold mismatch, not an error of either side"))

@@ -141,7 +141,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                         status=MEASURED if t_single is not None and r_time is not None else NOT_MEASURED,
                         note="speed-up = Ruckig / servotraj; best of %d passes" % reps))
     if t_batch is not None:
-        rows.append(row(SECTION, case, "time per profile, servotraj vectorised batch vs Ruckig per call",
+        rows.append(row(SECTION, case, "time per profile, vectorised batch (Ruckig: one call each)",
                         unit="us", servotraj=t_batch * 1e6, anchor=r_label,
                         anchor_value=None if r_time is None else r_time * 1e6, ratio=speedup(r_time, t_batch),
                         status=MEASURED if r_time is not None else NOT_MEASURED,

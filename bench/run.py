@@ -88,7 +88,7 @@ def markdown(rows: List[Dict[str, object]], info: Dict[str, object]) -> str:
 def text_table(rows: List[Dict[str, object]]) -> str:
     """The table for the terminal: section and case as headings, then one line per quantity."""
     out = []
-    keys = (("quantity", 62), ("unit", 12), ("servotraj", 11), ("anchor_value", 11), ("ratio", 9), ("anchor", 15))
+    keys = (("quantity", 64), ("unit", 10), ("servotraj", 11), ("anchor_value", 12), ("ratio", 9), ("anchor", 15))
     head = "  ".join(f"{('anchor value' if k == 'anchor_value' else k):<{w}}" for k, w in keys) + "  status / note"
     last = (None, None)
     for r in rows:
