@@ -16,7 +16,7 @@ from .errors import ServotrajError, exit_code
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Subcommands, in the order ``--help`` lists them.
-COMMANDS = ("belt", "coop", "demo", "verify")
+COMMANDS = ("belt", "mintime", "coop", "demo", "verify")
 
 
 class _Parser(argparse.ArgumentParser):
