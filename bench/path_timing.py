@@ -33,6 +33,8 @@ HEADLINE_GRID = 1000
 JOINT_EPS = 1e-7
 SWEEP = {"full": (100, 300, 1000, 3000, 10000, 30000, 100000), "quick": (100, 1000, 10000), "tiny": (50,)}
 REPEATS = {"full": 5, "quick": 3, "tiny": 1}
+#: Both sides repeat until they have run this long (s), so that the best time is not one noisy run.
+MIN_TIME_S = {"full": 0.5, "quick": 0.5, "tiny": 0.0}
 SAMPLE_TIME_S = 0.002
 GOAL_SPEEDUP = 10.0
 GOAL_GAP = 0.005
@@ -115,7 +117,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             # servotraj mintime
             try:
                 dur, _ = adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S)
-                t_st = best_of(lambda: adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S), reps)
+                t_st = best_of(lambda: adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S), reps, min_time_s=MIN_TIME_S[size])
             except Unavailable as e:
                 dur = t_st = None
                 rows.append(missing(SECTION, case, "servotraj mintime", str(e), anchor=t_label))
@@ -136,7 +138,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             t_dur = t_tp = excess = None
             if t_err is None:
                 t_dur, traj = toppra_solve(locus, box, headline)
-                t_tp = best_of(lambda: toppra_solve(locus, box, headline), reps)
+                t_tp = best_of(lambda: toppra_solve(locus, box, headline), reps, min_time_s=MIN_TIME_S[size])
                 if traj is not None:
                     excess = toppra_accel_excess(traj, box)
 
@@ -148,7 +150,9 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 g_st, g_tp = _gap(dur, limit), _gap(t_dur, limit)
                 if g_st is not None or g_tp is not None:
                     rows.append(row(SECTION, case, "duration / limit - 1", unit="1", servotraj=g_st, anchor=t_label,
-                                    anchor_value=g_tp, note=f"goal for servotraj: <= {GOAL_GAP:g}"))
+                                    anchor_value=g_tp, note=f"goal for servotraj: |gap| <= {GOAL_GAP:g}; below 0 by about "
+                                    f"T/duration = {SAMPLE_TIME_S / dur * 100 if dur else float('nan'):.2f}% is "
+                                    "the sampled problem's one-sample head start"))
             if excess is not None:
                 rows.append(row(SECTION, case, "toppra sampled max |axis accel| / box - 1", unit="1",
                                 anchor=t_label, anchor_value=excess,
@@ -159,9 +163,10 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                                 servotraj=None if t_st is None else t_st * 1e3, anchor=t_label,
                                 anchor_value=None if t_tp is None else t_tp * 1e3, ratio=sp,
                                 status=MEASURED if sp is not None else NOT_MEASURED,
-                                note="speed-up = toppra / servotraj, best of %d" % reps))
+                                note="speed-up = toppra / servotraj; best of >= %d runs and >= %g s; servotraj: "
+                                "the whole mintime.plan call" % (reps, MIN_TIME_S[size])))
                 if sp is not None and limit is not None and dur is not None:
-                    met = sp >= GOAL_SPEEDUP and _gap(dur, limit) <= GOAL_GAP
+                    met = sp >= GOAL_SPEEDUP and abs(_gap(dur, limit)) <= GOAL_GAP
                     rows.append(row(SECTION, case, "goal: >= 10x faster than toppra and within 0.5% of the limit",
                                     servotraj=float(met), anchor=t_label, ratio=sp,
                                     note=("met" if met else "NOT met") +

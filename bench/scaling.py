@@ -4,6 +4,8 @@ mintime: the S locus chained k = 1, 4, 16 times (each copy starts where the last
 same tangent, so the path stays smooth), two robots at a = 1 m/s^2, T = 2 ms.
 coop: a circle of radius 1 cm traced k = 1, 4, 16 times (a chained S would leave the arms'
 workspace), given to ``servotraj coop`` as a G-code file with the default arms and time law.
+toppra on the same chained S (box 2 m/s^2, the two-robot problem) with gridpoints in proportion to
+the length (path_timing's headline grid per copy) stands beside mintime.
 The growth exponent p is the least-squares slope of log(time) against log(k): time ~ k^p.
 """
 from __future__ import annotations
@@ -53,7 +55,12 @@ def _coop_note(result) -> str:
             f"{st['fold_backs']} fold-backs")
 
 
-def _series(name: str, case_of, plan_of, factors, reps, describe) -> List[Dict[str, object]]:
+def _toppra_note(result) -> str:
+    duration, _ = result
+    return f"toppra's plan lasts {duration:.4g} s"
+
+
+def _series(name: str, case_of, plan_of, factors, reps, describe, anchor: str = "") -> List[Dict[str, object]]:
     rows: List[Dict[str, object]] = []
     times = []
     for k in factors:
@@ -63,15 +70,18 @@ def _series(name: str, case_of, plan_of, factors, reps, describe) -> List[Dict[s
             note = describe(plan())
             t = best_of(plan, reps, min_time_s=0.3, max_time_s=20.0)
         except Unavailable as e:
-            rows.append(missing(SECTION, case, f"{name} planning time", str(e)))
+            rows.append(missing(SECTION, case, f"{name} planning time", str(e), anchor=anchor,
+                                status="unavailable" if anchor else "not measured"))
             return rows
         times.append(t)
-        rows.append(row(SECTION, case, f"{name} planning time", unit="ms", servotraj=t * 1e3,
-                        ratio=t / times[0], note=f"ratio column = time / time at x1; {note}"))
+        value = {"anchor": anchor, "anchor_value": t * 1e3} if anchor else {"servotraj": t * 1e3}
+        rows.append(row(SECTION, case, f"{name} planning time", unit="ms", ratio=t / times[0],
+                        note=f"ratio column = time / time at x1; {note}", **value))
     if len(times) >= 2:
         p = fit_exponent(factors[:len(times)], times)
+        value = {"anchor": anchor, "anchor_value": p} if anchor else {"servotraj": p}
         rows.append(row(SECTION, f"{name}, path x{factors[0]}..x{factors[-1]}", "fitted growth exponent p (time ~ length^p)",
-                        unit="1", servotraj=p, note="least squares on log-log"))
+                        unit="1", note="least squares on log-log", **value))
     return rows
 
 
@@ -82,6 +92,17 @@ def run(size: str = "full") -> List[Dict[str, object]]:
     rows = _series("mintime", lambda k: f"mintime: S chained x{k}, 2 robots, a=1, T=2 ms",
                    lambda k: (lambda locus=chained_s(k): adapters.mintime_plan(locus, 1.0, 2, 0.002)),
                    factors, reps, _mintime_note)
+    try:
+        from common import anchor_label, import_anchor
+        from path_timing import HEADLINE_GRID, toppra_solve
+        import_anchor("toppra")
+        rows += _series(f"toppra ({HEADLINE_GRID} gridpoints per S)",
+                        lambda k: f"toppra: S chained x{k}, box 2 m/s^2",
+                        lambda k: (lambda locus=chained_s(k): toppra_solve(locus, 2.0, HEADLINE_GRID * k)),
+                        factors, reps, _toppra_note, anchor=anchor_label("toppra"))
+    except Unavailable as e:
+        rows.append(missing(SECTION, "toppra: S chained", "toppra planning time", str(e), anchor="toppra",
+                            status="unavailable"))
     with tempfile.TemporaryDirectory() as tmp:
         rows += _series("coop", lambda k: f"coop: circle r=1cm traced x{k}, default arms",
                         lambda k: (lambda f=circle_gcode(k, Path(tmp)): adapters.coop_plan(str(f))),
