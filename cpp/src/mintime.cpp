@@ -114,9 +114,21 @@ Intervals axis_set(const Segment& seg, int axis, double lo, double hi, double ua
 // The path between arc lengths sa and sb, and the work counters shared by both variants.
 class Path {
  public:
-  Path(const Locus& locus, MintimeStats& stats, std::size_t budget) : locus_(locus), stats_(stats), budget_(budget) {}
+  Path(const Locus& locus, MintimeStats& stats, std::size_t budget) : locus_(locus), stats_(stats), budget_(budget) {
+    for (std::size_t k = 0; k <= locus.segment_count(); ++k) starts_.push_back(locus.segment_start(k));
+  }
 
-  Vector2d at(double s) const { return locus_.position(s); }
+  // Same value as locus.position(s), but the planner evaluates millions of positions close to
+  // one another, so the segment of the previous evaluation is tried before a binary search.
+  Vector2d at(double s) const {
+    const std::size_t n = starts_.size() - 1;
+    std::size_t k = hint_;
+    // Locus::segment_at: the first segment whose end exceeds s, the last one past the end.
+    const bool in_k = (k == 0 || s >= starts_[k]) && (k + 1 == n || s < starts_[k + 1]);
+    if (!in_k) hint_ = k = locus_.segment_at(s);
+    const Segment& seg = locus_.segment(k);
+    return seg.position(std::clamp(s - starts_[k], 0.0, seg.length_m));
+  }
 
   bool in_box(double s, const Vector2d& lo, const Vector2d& hi) const {
     const Vector2d q = at(s);
@@ -182,8 +194,24 @@ class Path {
     return true;
   }
 
+  // The analytic end is off by rounding only (a few ulps; ~sqrt(eps) r where acos is flat), so
+  // walk in from it by growing steps and bisect the last step, instead of bisecting the whole
+  // interval: a handful of position evaluations rather than ~55, at the same ulp-level accuracy.
   double edge(double good, double bad, const Vector2d& lo, const Vector2d& hi) const {
-    for (int it = 0; it < 80 && good != bad; ++it) {
+    const double dir = good > bad ? 1.0 : -1.0;
+    const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(good), std::abs(bad));
+    double step = std::max(tol, 1e-300);
+    for (int it = 0; it < 40; ++it) {
+      const double m = bad + dir * step;
+      if (dir * (m - good) >= 0.0) break;  // walked up to the known-good point
+      if (in_box(m, lo, hi)) {
+        good = m;
+        break;
+      }
+      bad = m;
+      step *= 4.0;
+    }
+    for (int it = 0; it < 80 && std::abs(good - bad) > tol; ++it) {
       const double m = 0.5 * (good + bad);
       if (m == good || m == bad) break;
       (in_box(m, lo, hi) ? good : bad) = m;
@@ -194,6 +222,8 @@ class Path {
   const Locus& locus_;
   MintimeStats& stats_;
   std::size_t budget_;
+  std::vector<double> starts_;    // segment_start(k) for k = 0..segment_count()
+  mutable std::size_t hint_ = 0;  // segment of the last position evaluated
 };
 
 std::string metres(double v) {

@@ -87,6 +87,14 @@ TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, doub
   std::vector<double> s{0.0};
   std::vector<std::size_t> seg_of;  // segment of interval i
   std::vector<double> u_of, h_of;   // start within its segment, and length, of interval i
+  const double n_est = locus.length() / grid_step_m + static_cast<double>(locus.segment_count()) + 1.0;
+  if (n_est <= 5e7) {  // a finer grid is refused below; no reserve of gigabytes for it
+    const auto m = static_cast<std::size_t>(n_est);
+    s.reserve(m + 1);
+    seg_of.reserve(m);
+    u_of.reserve(m);
+    h_of.reserve(m);
+  }
   for (std::size_t k = 0; k < locus.segment_count(); ++k) {
     const Segment& seg = locus.segment(k);
     const double n_d = std::ceil(seg.length_m / grid_step_m);
@@ -103,12 +111,20 @@ TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, doub
   }
   const std::size_t n = seg_of.size();
 
+  // The geometry at each interval's start is used by the limit and by both passes: evaluated once.
+  std::vector<Geometry> g_of;
+  g_of.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) g_of.push_back(geometry(locus.segment(seg_of[i]), u_of[i]));
+
   // Speed limit at each grid point: the tighter of the segments meeting there; corners stop.
   std::vector<double> cap(n + 1, kInf);
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& seg = locus.segment(seg_of[i]);
-    cap[i] = std::min(cap[i], max_squared_speed(geometry(seg, u_of[i]), a));
-    cap[i + 1] = std::min(cap[i + 1], max_squared_speed(geometry(seg, u_of[i] + h_of[i]), a));
+    cap[i] = std::min(cap[i], max_squared_speed(g_of[i], a));
+    const double u_end = u_of[i] + h_of[i];
+    // Inside a segment the end of interval i is the start of interval i + 1: bounded next round.
+    if (i + 1 < n && seg_of[i + 1] == seg_of[i] && u_of[i + 1] == u_end) continue;
+    cap[i + 1] = std::min(cap[i + 1], max_squared_speed(geometry(seg, u_end), a));
   }
   for (double sc : locus.corners()) {
     const auto it = std::lower_bound(s.begin(), s.end(), sc - 1e-12);
@@ -121,7 +137,7 @@ TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, doub
   std::vector<double> beta(n + 1);
   beta[n] = 0.0;
   for (std::size_t i = n; i-- > 0;) {
-    const Geometry g = geometry(locus.segment(seg_of[i]), u_of[i]);
+    const Geometry& g = g_of[i];
     beta[i] = std::min(cap[i], backward_bound(g, a, h_of[i], beta[i + 1], cap[i]));
   }
   // Forward pass: maximum acceleration, clipped by what can still stop.
@@ -129,7 +145,7 @@ TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, doub
   x[0] = 0.0;
   double duration = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Geometry g = geometry(locus.segment(seg_of[i]), u_of[i]);
+    const Geometry& g = g_of[i];
     double lo, hi;
     accel_bounds(g, a, x[i], lo, hi);
     double next = x[i] + 2.0 * h_of[i] * hi;
