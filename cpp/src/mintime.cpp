@@ -121,13 +121,18 @@ class Path {
   // Same value as locus.position(s), but the planner evaluates millions of positions close to
   // one another, so the segment of the previous evaluation is tried before a binary search.
   Vector2d at(double s) const {
-    const std::size_t n = starts_.size() - 1;
-    std::size_t k = hint_;
-    // Locus::segment_at: the first segment whose end exceeds s, the last one past the end.
-    const bool in_k = (k == 0 || s >= starts_[k]) && (k + 1 == n || s < starts_[k + 1]);
-    if (!in_k) hint_ = k = locus_.segment_at(s);
+    const std::size_t k = segment_at(s);
     const Segment& seg = locus_.segment(k);
     return seg.position(std::clamp(s - starts_[k], 0.0, seg.length_m));
+  }
+
+  // Same value as locus.segment_at(s): the first segment whose end exceeds s, the last one past
+  // the end; the last segment found is tried first.
+  std::size_t segment_at(double s) const {
+    const std::size_t n = starts_.size() - 1, k = hint_;
+    const bool in_k = (k == 0 || s >= starts_[k]) && (k + 1 == n || s < starts_[k + 1]);
+    if (!in_k) hint_ = locus_.segment_at(s);
+    return hint_;
   }
 
   bool in_box(double s, const Vector2d& lo, const Vector2d& hi) const {
@@ -142,12 +147,39 @@ class Path {
   // Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
   // with both ends of every component confirmed by evaluating the position itself.
   Intervals window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {
+    const Intervals merged = raw_window(lo, hi, sa, sb);
+    Intervals out;
+    for (const Interval& iv : merged) {
+      Interval p;
+      if (polish(iv, lo, hi, p)) out.push(p.lo, p.hi);
+    }
+    return out;
+  }
+
+  // window(lo, hi, sa, sb).front().lo, if the window is not empty, without polishing the ends
+  // nobody reads (maximum deceleration only needs the nearest feasible point): same value, same
+  // count, about half the position evaluations.
+  bool window_front(const Vector2d& lo, const Vector2d& hi, double sa, double sb, double& front) {
+    const Intervals merged = raw_window(lo, hi, sa, sb);
+    for (const Interval& iv : merged) {
+      double inside;
+      bool lo_ok;
+      if (!inside_point(iv, lo, hi, inside, lo_ok)) continue;
+      front = lo_ok ? iv.lo : edge(inside, iv.lo, lo, hi);
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  // The analytic components of the window, merged across small gaps, ends not yet confirmed.
+  Intervals raw_window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {
     count();
     Intervals raw;
-    const std::size_t k0 = locus_.segment_at(sa), k1 = locus_.segment_at(sb);
+    const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
     for (std::size_t k = k0; k <= k1; ++k) {
       const Segment& seg = locus_.segment(k);
-      const double s0 = locus_.segment_start(k);
+      const double s0 = starts_[k];
       const double ua = std::max(0.0, sa - s0), ub = std::min(seg.length_m, sb - s0);
       if (ua > ub) continue;
       const auto both = intersect(axis_set(seg, 0, lo.x(), hi.x(), ua, ub), axis_set(seg, 1, lo.y(), hi.y(), ua, ub));
@@ -162,63 +194,70 @@ class Path {
       else
         merged.push(iv.lo, iv.hi);
     }
-    Intervals out;
-    for (const Interval& iv : merged) {
-      Interval p;
-      if (polish(iv, lo, hi, p)) out.push(p.lo, p.hi);
-    }
-    return out;
+    return merged;
   }
 
- private:
   // The analytic ends can be off by rounding (acos near +-1): pull each end inside by bisection
   // against the evaluated position, so every returned end is feasible as evaluated.
   bool polish(const Interval& iv, const Vector2d& lo, const Vector2d& hi, Interval& out) const {
-    const bool lo_ok = in_box(iv.lo, lo, hi), hi_ok = in_box(iv.hi, lo, hi);
-    double inside = std::numeric_limits<double>::quiet_NaN();
-    if (lo_ok)
-      inside = iv.lo;
-    else if (hi_ok)
-      inside = iv.hi;
-    else
-      for (int k = 1; k < 16; ++k) {
-        const double s = iv.lo + (iv.hi - iv.lo) * k / 16.0;
-        if (in_box(s, lo, hi)) {
-          inside = s;
-          break;
-        }
-      }
-    if (std::isnan(inside)) return false;
+    double inside;
+    bool lo_ok;
+    if (!inside_point(iv, lo, hi, inside, lo_ok)) return false;
+    const bool hi_ok = in_box(iv.hi, lo, hi);
     out.lo = lo_ok ? iv.lo : edge(inside, iv.lo, lo, hi);
     out.hi = hi_ok ? iv.hi : edge(inside, iv.hi, lo, hi);
     return true;
   }
 
-  // The analytic end is off by rounding only (a few ulps; ~sqrt(eps) r where acos is flat), so
-  // walk in from it by growing steps and bisect the last step, instead of bisecting the whole
-  // interval: a handful of position evaluations rather than ~55, at the same ulp-level accuracy.
+  // A point of iv whose evaluated position is in the box: its low end, else its high end, else
+  // the first of 15 interior points that is; false if none is.
+  bool inside_point(const Interval& iv, const Vector2d& lo, const Vector2d& hi, double& inside, bool& lo_ok) const {
+    lo_ok = in_box(iv.lo, lo, hi);
+    if (lo_ok) {
+      inside = iv.lo;
+      return true;
+    }
+    if (in_box(iv.hi, lo, hi)) {
+      inside = iv.hi;
+      return true;
+    }
+    for (int k = 1; k < 16; ++k) {
+      const double s = iv.lo + (iv.hi - iv.lo) * k / 16.0;
+      if (in_box(s, lo, hi)) {
+        inside = s;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // Bisection between a point in the box and one outside it, to adjacent doubles. The analytic
+  // end is off by rounding only (a few ulps; ~sqrt(eps) r where acos is flat), so a walk in from
+  // it by growing steps first finds a point g close to it that is in the box; the bisection's
+  // midpoints between g and the good end are then taken as in the box without evaluating them
+  // (as the bisection itself assumes), so the result is the plain bisection's at a handful of
+  // position evaluations instead of ~55.
   double edge(double good, double bad, const Vector2d& lo, const Vector2d& hi) const {
     const double dir = good > bad ? 1.0 : -1.0;
-    const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(good), std::abs(bad));
-    double step = std::max(tol, 1e-300);
+    double known = good;  // every point from here to good counts as in the box
+    double step = std::max(4.0 * std::numeric_limits<double>::epsilon() * std::abs(bad), 1e-300);
     for (int it = 0; it < 40; ++it) {
       const double m = bad + dir * step;
-      if (dir * (m - good) >= 0.0) break;  // walked up to the known-good point
+      if (dir * (m - good) >= 0.0) break;
       if (in_box(m, lo, hi)) {
-        good = m;
+        known = m;
         break;
       }
-      bad = m;
       step *= 4.0;
     }
-    for (int it = 0; it < 80 && std::abs(good - bad) > tol; ++it) {
+    for (int it = 0; it < 80 && good != bad; ++it) {
       const double m = 0.5 * (good + bad);
       if (m == good || m == bad) break;
-      (in_box(m, lo, hi) ? good : bad) = m;
+      const bool ok = dir * (m - known) >= 0.0 || in_box(m, lo, hi);
+      (ok ? good : bad) = m;
     }
     return good;
   }
-
   const Locus& locus_;
   MintimeStats& stats_;
   std::size_t budget_;
@@ -272,10 +311,18 @@ class ImprovedPiece {
   // half-width h about the linear extrapolation (the sampled (4.13)).
   Intervals window(const Vector2d& qp, const Vector2d& qc, double sc, bool& clipped) {
     const Vector2d c = qc + (qc - qp);
-    const double reach = 1.25 * ((qc - qp).norm() + 2.0 * h_) + 1e-12;
-    const double sb = std::min(p1_, sc + reach);
+    const double sb = std::min(p1_, sc + reach(qp, qc));
     clipped = sb >= p1_;
     return path_.window(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sb);
+  }
+
+  // Arc length searched ahead of the current sample: beyond it no point can be in the box.
+  double reach(const Vector2d& qp, const Vector2d& qc) const { return 1.25 * ((qc - qp).norm() + 2.0 * h_) + 1e-12; }
+
+  // window(qp, qc, sc, ...).front().lo when the end is out of reach; false if the window is empty.
+  bool window_front(const Vector2d& qp, const Vector2d& qc, double sc, double& front) {
+    const Vector2d c = qc + (qc - qp);
+    return path_.window_front(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sc + reach(qp, qc), front);
   }
 
   // The continuous braking curve, when given, caps progressive steps 2% above it (the sampled
@@ -321,14 +368,20 @@ class ImprovedPiece {
     double s = sc;
     while (true) {
       ++stats_.rollout_steps;
-      bool clipped = false;
-      const auto w = window(qp, qc, s, clipped);
-      if (w.empty()) return Outcome::Fail;
-      if (w.back().hi >= p1_ && inf_norm(q_end_ - qc) <= h_) {
-        if (rec) rec->push_back(p1_);
-        return Outcome::Land;
+      double next;
+      if (s + reach(qp, qc) < p1_) {
+        // The end is out of reach, so only the nearest feasible point matters.
+        if (!window_front(qp, qc, s, next)) return Outcome::Fail;
+      } else {
+        bool clipped = false;
+        const auto w = window(qp, qc, s, clipped);
+        if (w.empty()) return Outcome::Fail;
+        if (w.back().hi >= p1_ && inf_norm(q_end_ - qc) <= h_) {
+          if (rec) rec->push_back(p1_);
+          return Outcome::Land;
+        }
+        next = w.front().lo;
       }
-      const double next = w.front().lo;
       if (next <= s) return Outcome::Stall;  // can stop here: everything ahead is reachable
       if (next >= p1_) return Outcome::Fail;   // only the end is left, too fast to stop there
       if (rec) rec->push_back(next);
