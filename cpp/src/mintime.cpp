@@ -231,33 +231,33 @@ class Path {
     return false;
   }
 
-  // Bisection between a point in the box and one outside it, to adjacent doubles. The analytic
-  // end is off by rounding only (a few ulps; ~sqrt(eps) r where acos is flat), so a walk in from
-  // it by growing steps first finds a point g close to it that is in the box; the bisection's
-  // midpoints between g and the good end are then taken as in the box without evaluating them
-  // (as the bisection itself assumes), so the result is the plain bisection's at a handful of
-  // position evaluations instead of ~55.
+  // The boundary between a point in the box (good) and one outside it (bad), to adjacent doubles.
+  // The analytic end is off by rounding only (a few ulps; ~sqrt(eps) r where acos is flat), so a
+  // walk in from it by growing steps brackets the boundary within a few ulps of it, and the
+  // bisection then only has that bracket left: a handful of position evaluations instead of ~55
+  // for bisecting the whole interval. Where the box is crossed once between the two (what a
+  // bisection assumes anyway), the result is the same double.
   double edge(double good, double bad, const Vector2d& lo, const Vector2d& hi) const {
     const double dir = good > bad ? 1.0 : -1.0;
-    double known = good;  // every point from here to good counts as in the box
     double step = std::max(4.0 * std::numeric_limits<double>::epsilon() * std::abs(bad), 1e-300);
     for (int it = 0; it < 40; ++it) {
       const double m = bad + dir * step;
       if (dir * (m - good) >= 0.0) break;
       if (in_box(m, lo, hi)) {
-        known = m;
+        good = m;
         break;
       }
+      bad = m;
       step *= 4.0;
     }
     for (int it = 0; it < 80 && good != bad; ++it) {
       const double m = 0.5 * (good + bad);
       if (m == good || m == bad) break;
-      const bool ok = dir * (m - known) >= 0.0 || in_box(m, lo, hi);
-      (ok ? good : bad) = m;
+      (in_box(m, lo, hi) ? good : bad) = m;
     }
     return good;
   }
+
   const Locus& locus_;
   MintimeStats& stats_;
   std::size_t budget_;
