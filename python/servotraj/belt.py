@@ -29,9 +29,10 @@ DEFAULT_DISTANCE = math.pi
 #: Every key of ``servotraj belt``, with units and defaults (configs/belt.toml documents them).
 SCHEMA = Schema({
     "move": [
-        Key("start", "float", 0.0, unit="rad", help="position at rest before the move"),
+        Key("start", "float", 0.0, unit="rad", help="position at rest before the move",
+            minimum=-1e6, maximum=1e6),
         Key("distance", "float", DEFAULT_DISTANCE, unit="rad", help="signed move distance (0: empty move)",
-            flag="--distance"),
+            flag="--distance", minimum=-1e6, maximum=1e6),
         Key("vmax", "float", 24.0, unit="rad/s", help="velocity limit of the reference", positive=True, flag="--vmax"),
         Key("amax", "float", 4314.0, unit="rad/s^2", help="acceleration limit of the reference", positive=True,
             flag="--amax"),
@@ -64,6 +65,8 @@ SCHEMA = Schema({
 
 #: Largest number of samples a run may simulate (memory and time guard).
 MAX_SAMPLES = 20_000_000
+# Positions are bounded (|start|, |distance| <= 1e6 rad) so that the 12 significant digits of
+# trajectory.csv still resolve a sample's step (amax T^2 is ~7e-5 rad with Table 2.1's figures).
 
 
 def params_from_settings(settings: Dict[str, Dict[str, Any]]) -> "_core.BeltParams":
@@ -270,11 +273,12 @@ def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltPar
                                    comp["ei_tolerance"])
     shaper_s = shaper.duration_s() if shaper is not None else 0.0
     window = simcfg["settle_window"]
-    n_move = int(math.ceil(profile.duration_s / T))
+    # Count in floats first: a move of 1e300 s (tiny vmax) must be refused, not overflow int().
+    n_total = profile.duration_s / T + (shaper_s + window) / T + 3.0
+    if not n_total <= MAX_SAMPLES:
+        raise InputError(f"[simulation] sample_time (--sample-time): {T:g} s gives {n_total:.3g} samples for a "
+                         f"{profile.duration_s:.3g} s move, more than {MAX_SAMPLES}")
     extra = int(math.ceil((shaper_s + window) / T))
-    if n_move + extra + 1 > MAX_SAMPLES:
-        raise InputError(f"[simulation] sample_time (--sample-time): {T:g} s gives {n_move + extra + 1} samples, "
-                         f"more than {MAX_SAMPLES}")
     r = sample_reference(profile, T, extra)
     t = np.arange(r.size) * T
     target = mv["start"] + mv["distance"]

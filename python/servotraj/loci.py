@@ -75,7 +75,10 @@ def load_locus(spec: str, fillet_m: float = 0.0, radius_m: Optional[float] = Non
         known = ", ".join(BUILTIN_LOCI)
         raise InputError(f"locus: unknown locus {spec!r}: expected {known}, a .csv file or a G-code file "
                          f"({', '.join(GCODE_SUFFIXES)})")
-    locus.validate()
+    try:
+        locus.validate()
+    except InputError as e:
+        raise InputError(f"{spec}: {e}") from None
     return locus
 
 
@@ -143,6 +146,8 @@ def _first_content_line(path: Path) -> int:
 # ---- G-code ---------------------------------------------------------------------------------
 
 _WORD = re.compile(r"([A-Za-z])\s*([-+]?(?:\d+\.?\d*|\.\d+))")
+# G-code numbers have no exponent: "X1e2" would otherwise read as X1 followed by a word E2.
+_EXPONENT = re.compile(r"(?:\d|\.)[eE]\s*[-+]?\d")
 _CANNED = {73, 74, 76, 81, 82, 83, 84, 85, 86, 87, 88, 89}
 # G codes accepted as having no effect on the XY contour shape.
 _NEUTRAL_G = {4, 40, 43, 49, 54, 55, 56, 57, 58, 59, 61, 64, 80, 93, 94, 95, 98, 99}
@@ -185,6 +190,9 @@ def read_gcode(path: Path | str) -> "_core.Locus":
         if not line or line.startswith("%"):
             continue
         where = f"{path}:{number}"
+        if _EXPONENT.search(line):
+            raise InputError(f"{where}: numbers in exponent notation are not G-code (write X100, not X1e2): "
+                             f"{raw_line.strip()!r}")
         rest = _WORD.sub("", line).strip()
         if rest:
             raise InputError(f"{where}: cannot read {rest!r} in {raw_line.strip()!r}")
@@ -244,11 +252,12 @@ def read_gcode(path: Path | str) -> "_core.Locus":
             continue
         if locus is None:
             locus = _core.Locus(list(start))
+        # _arc_center's complaints name the line already; the core's are prefixed below.
+        center = _arc_center(where, words, state, start, (x, y)) if state.motion != 1 else None
         try:
-            if state.motion == 1:
+            if center is None:
                 locus.line_to([x, y])
             else:
-                center = _arc_center(where, words, state, start, (x, y))
                 tol = max(2e-6, 1e-3 * math.hypot(start[0] - center[0], start[1] - center[1]))
                 locus.arc_to([x, y], list(center), state.motion == 3, tol)
         except InputError as e:

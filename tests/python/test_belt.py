@@ -159,3 +159,26 @@ def test_model_error_on_kl_shows_the_robustness_of_each_input():
     zv = belt.run_belt(settings(compensator={"shaper": "zv"}), plant=stiff).summary["shaped"]
     zvd = belt.run_belt(settings(compensator={"shaper": "zvd"}), plant=stiff).summary["shaped"]
     assert zvd["residual_vibration_rad"] < zv["residual_vibration_rad"]
+
+
+def test_regression_huge_distance_is_bad_input_not_overflow():
+    # --distance 1e308 used to end in OverflowError (int(inf) samples) with a traceback.
+    s = belt.SCHEMA.defaults()
+    s["move"]["vmax"] = 1e-300
+    with pytest.raises(servotraj.InputError, match=r"samples for a .* move, more than 20000000"):
+        belt.run_belt(s)
+    with pytest.raises(servotraj.InputError, match=r"\[move\] distance: must be <= 1e\+06"):
+        belt.SCHEMA.load(overrides={"move": {"distance": 1e308}})
+    with pytest.raises(servotraj.InputError, match=r"\[move\] start: must be >= -1e\+06"):
+        belt.SCHEMA.load(overrides={"move": {"start": -1e300}})
+
+
+def test_regression_move_shorter_than_one_sample_verifies():
+    # amax = vmax = 1e300 plans a move far shorter than T: it arrives at sample 1, which the verifier
+    # used to refuse (it looked for the target from sample ceil(duration/T - 1e-9) = 0).
+    s = belt.SCHEMA.defaults()
+    s["move"].update(vmax=1e300, amax=1e300)
+    run = belt.run_belt(s)
+    assert run.columns["r"][0] == 0.0 and run.columns["r"][1] == pytest.approx(math.pi, rel=1e-15)
+    report = verify_plan(run.columns, jsonable(run.summary))
+    assert report.ok, report.text()

@@ -137,3 +137,26 @@ def test_unknown_locus_and_suffix():
         load_locus("path.txt")
     with pytest.raises(InputError, match="cannot read"):
         load_locus("/nonexistent/p.csv")
+
+
+def test_regression_gcode_exponent_is_refused_not_read_as_an_e_word(tmp_path):
+    # "X1e2" used to read as X1 plus a word E2: a silently wrong contour (1 mm instead of 100 mm).
+    p = tmp_path / "e.gcode"
+    p.write_text("G21 G90\nG0 X0 Y0\nG1 X1e2 Y0\n")
+    with pytest.raises(InputError, match=r"e\.gcode:3: numbers in exponent notation"):
+        load_locus(str(p))
+
+
+def test_regression_gcode_arc_error_names_the_line_once(tmp_path):
+    p = tmp_path / "r.gcode"
+    p.write_text("G21 G90\nG0 X0 Y0\nG2 X0 Y0 R10\n")
+    with pytest.raises(InputError) as e:
+        load_locus(str(p))
+    assert str(e.value) == f"{p}:3: a full circle cannot be given by R; use I/J"
+
+
+def test_regression_nonfinite_locus_length_names_the_file(tmp_path):
+    p = tmp_path / "huge.csv"
+    p.write_text("0,0\n1e308,1e308\n-1e308,0\n")
+    with pytest.raises(InputError, match=r"huge\.csv: .*not finite"):
+        load_locus(str(p))

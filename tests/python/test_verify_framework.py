@@ -1,5 +1,8 @@
 """servotraj verify on folders that are not plans: clear errors, exit 2, no traceback."""
 import json
+import re
+
+import numpy as np
 
 import pytest
 
@@ -44,3 +47,32 @@ def test_cli_verify_on_a_non_plan(cli, tmp_path, files):
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1
     assert "Traceback" not in r.stderr
+
+
+def _belt_summary():
+    return {"planner": "belt", "limits": {"sample_time": 0.1, "vmax": 1.0, "amax": 1.0, "start": 0.0,
+                                          "distance": 0.0, "duration_s": 0.0}}
+
+
+@pytest.mark.parametrize("mutate, fragment", [
+    (lambda s: s.pop("limits"), "'limits' must be a JSON object"),
+    (lambda s: s.update(limits="x"), "'limits' must be a JSON object"),
+    (lambda s: s["limits"].update(amax="nan"), "limits.amax must be a finite number"),
+    (lambda s: s["limits"].update(amax=None), "limits.amax must be a finite number"),
+    (lambda s: s["limits"].update(amax=float("nan")), "limits.amax must be a finite number"),
+    (lambda s: s["limits"].update(sample_time=0), "limits.sample_time must be > 0"),
+    (lambda s: s["limits"].pop("start"), "limits.start must be a finite number"),
+    (lambda s: s["limits"].update(jerk="fast", distance=1.0), "not a complete belt plan"),
+])
+def test_regression_malformed_limits_are_input_errors_not_tracebacks(mutate, fragment):
+    # These used to end in KeyError, TypeError or ZeroDivisionError inside the belt checker.
+    s = _belt_summary()
+    mutate(s)
+    cols = {"t": np.zeros(3), "r": np.zeros(3), "u": np.zeros(3)}
+    with pytest.raises(InputError, match=re.escape(fragment)):
+        verify_plan(cols, s)
+
+
+def test_regression_missing_column_is_an_input_error():
+    with pytest.raises(InputError, match="no column 'u'"):
+        verify_plan({"t": np.zeros(3), "r": np.zeros(3)}, _belt_summary())

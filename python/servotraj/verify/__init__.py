@@ -8,6 +8,7 @@ same data before they write anything.
 from __future__ import annotations
 
 import importlib
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, List, Mapping
@@ -73,7 +74,38 @@ def verify_plan(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -
     if planner not in PLANNERS:
         raise InputError(f"summary.json: planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
     module = importlib.import_module(f"servotraj.verify.{planner}")
-    return Report(planner, list(module.checks(columns, summary)))
+    _require_fields(planner, module, columns, summary)
+    try:
+        # NaN or inf in a tampered file must fail its checks (within() never holds on NaN), not warn.
+        with np.errstate(all="ignore"):
+            return Report(planner, list(module.checks(columns, summary)))
+    except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError, AttributeError, OverflowError) as e:
+        # A checker indexing a summary or trajectory that lacks what it needs: say so in one line.
+        what = f"missing {e.args[0]!r}" if isinstance(e, KeyError) and e.args else f"{type(e).__name__}: {e}"
+        raise InputError(f"summary.json/trajectory.csv: not a complete {planner} plan ({what})") from None
+
+
+def _require_fields(planner: str, module: Any, columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> None:
+    """Refuse, naming the field, a plan whose limits or columns a checker could not use.
+
+    A checker module may declare ``COLUMNS`` (trajectory columns it reads), ``POSITIVE_LIMITS`` and
+    ``FINITE_LIMITS`` (numbers in ``summary["limits"]`` that must be finite, and > 0).
+    """
+    limits = summary.get("limits")
+    if not isinstance(limits, Mapping):
+        raise InputError(f"summary.json: 'limits' must be a JSON object, got {type(limits).__name__}")
+    for name in getattr(module, "COLUMNS", ()):
+        if name not in columns:
+            raise InputError(f"trajectory.csv: no column {name!r} (a {planner} plan has {', '.join(module.COLUMNS)})")
+        if np.asarray(columns[name]).size == 0:
+            raise InputError(f"trajectory.csv: column {name!r} is empty")
+    positive = tuple(getattr(module, "POSITIVE_LIMITS", ()))
+    for name in positive + tuple(getattr(module, "FINITE_LIMITS", ())):
+        value = limits.get(name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InputError(f"summary.json: limits.{name} must be a finite number, got {value!r}")
+        if name in positive and not value > 0:
+            raise InputError(f"summary.json: limits.{name} must be > 0, got {value!r}")
 
 
 def verify_dir(path: Path | str) -> Report:

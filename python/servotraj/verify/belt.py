@@ -13,7 +13,12 @@ import numpy as np
 
 from . import Check, within
 
-__all__ = ["checks", "closed_form_duration"]
+__all__ = ["checks", "closed_form_duration", "COLUMNS", "POSITIVE_LIMITS", "FINITE_LIMITS"]
+
+#: Trajectory columns the checks read, and the numbers of summary["limits"] they need.
+COLUMNS = ("t", "r", "u")
+POSITIVE_LIMITS = ("sample_time", "vmax", "amax")
+FINITE_LIMITS = ("start", "distance", "duration_s")
 
 
 def closed_form_duration(distance: float, vmax: float, amax: float, jerk: float | None) -> float:
@@ -72,6 +77,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     duration = closed_form_duration(distance, vmax, amax, jerk)
     out.append(within("|duration_s - closed form| (s)", abs(lim["duration_s"] - duration), 1e-9 * max(1.0, duration)))
     k_end = int(math.ceil(duration / T - 1e-9))
+    if distance != 0:
+        k_end = max(k_end, 1)  # a move shorter than one sample still arrives at sample 1, not 0
     if k_end < r.size:
         out.append(within("max |r - target| after the duration (rad)", np.max(np.abs(r[k_end:] - target)), rnd))
     out.append(within("|u[-1] - target| (rad)", abs(u[-1] - target), 1e-6 * max(1.0, abs(distance))))
