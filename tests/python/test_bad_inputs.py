@@ -1,0 +1,279 @@
+"""A table of bad inputs, each run through the CLI as a user would.
+
+Every row must end with its exit code (2 bad input, 1 no solution), exactly one line on stderr that
+names the problem (no traceback, no progress output), and no output: the --out folder does not
+exist afterwards, or is unchanged when it existed before. ``servotraj verify`` rows that find a
+violation exit 1 and say so on stdout instead (that is its report, not an error).
+
+Rows for a command that is not registered on this branch are skipped (the planners land one by one).
+"""
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Dict, Sequence, Union
+
+import pytest
+
+from servotraj.cli import COMMANDS
+
+Content = Union[str, bytes, Callable[[bytes], Union[str, bytes]]]
+
+GARBAGE = bytes(range(256)) * 4 + b"\xff\xfe\x00\x01" * 64
+
+
+@dataclass
+class Row:
+    """One bad input: command line (``{name}`` is replaced by the path of file ``name``), the files
+    to create first, the expected exit code and a fragment the one-line message must contain."""
+
+    id: str
+    args: Sequence[str]
+    code: int
+    fragment: str
+    files: Dict[str, Content] = field(default_factory=dict)
+    plan: str = ""  #: for verify rows: copy this good plan into {plan} first ("belt", "coop", ...)
+
+    @property
+    def command(self) -> str:
+        return self.args[0]
+
+
+def toml(text: str) -> Dict[str, Content]:
+    return {"c.toml": text}
+
+
+def edit_json(**changes) -> Callable[[bytes], str]:
+    """A summary.json edit: keys (``limits__amax`` for nested ones) to new values; _DELETE removes."""
+    def apply(old: bytes) -> str:
+        data = json.loads(old)
+        for dotted, value in changes.items():
+            *path, last = dotted.split("__")
+            node = data
+            for p in path:
+                node = node[p]
+            if value is _DELETE:
+                del node[last]
+            else:
+                node[last] = value
+        return json.dumps(data)
+    return apply
+
+
+_DELETE = object()
+
+
+def edit_csv_cell(row: int, col: int, value: str) -> Callable[[bytes], str]:
+    """Replace one cell of trajectory.csv (row 0 is the header)."""
+    def apply(old: bytes) -> str:
+        lines = old.decode().splitlines()
+        cells = lines[row].split(",")
+        cells[col] = value
+        lines[row] = ",".join(cells)
+        return "\n".join(lines) + "\n"
+    return apply
+
+
+BELT = ["belt", "--no-plots"]
+BELT_CFG = BELT + ["--config", "{c.toml}"]
+COOP_CFG = ["coop", "--config", "{c.toml}"]
+
+
+def coop_locus(name: str, content: Content) -> Dict[str, Content]:
+    return {name: content, "c.toml": f'[cooperative]\nlocus = "{{{name}}}"\n'}
+
+
+ROWS = [
+    # ---- belt: numbers ------------------------------------------------------------------
+    Row("belt-vmax-nan", BELT + ["--vmax", "nan"], 2, "--vmax: must be finite"),
+    Row("belt-amax-inf", BELT + ["--amax", "inf"], 2, "--amax: must be finite"),
+    Row("belt-vmax-negative", BELT + ["--vmax", "-3"], 2, "--vmax: must be > 0"),
+    Row("belt-sample-time-zero", BELT + ["--sample-time", "0"], 2, "--sample-time: must be > 0"),
+    Row("belt-distance-huge", BELT + ["--distance", "1e308"], 2, "--distance: must be <= 1e+06"),
+    Row("belt-start-huge", BELT_CFG, 2, "[move] start: must be <= 1e+06", toml("[move]\nstart = 1e300\n")),
+    Row("belt-vmax-tiny", BELT + ["--vmax", "1e-300"], 2, "more than 20000000"),
+    Row("belt-jerk-nan-toml", BELT_CFG, 2, "[move] jerk: must be finite", toml("[move]\njerk = nan\n")),
+    Row("belt-sample-time-too-coarse", BELT + ["--sample-time", "2e-3"], 2, "too coarse"),
+    Row("belt-stiff-belt-huge", BELT_CFG, 2, "too coarse for the model", toml("[model]\nKL = 1e300\n")),
+    Row("belt-window-above-max", BELT_CFG, 2, "[simulation] settle_window: must be <= 100",
+        toml("[simulation]\nsettle_window = 1e9\n")),
+    # The window after the move is too short for the compensated input to come back to the target:
+    # the plan cannot pass its own verification, so nothing is written (exit 1, no solution).
+    Row("belt-window-too-short", BELT_CFG, 1, "fails its own verification", toml("[simulation]\nsettle_window = 1e-6\n")),
+    # ---- belt: types, keys, files ---------------------------------------------------------
+    Row("belt-string-number", BELT_CFG, 2, "[move] distance: expected a number, got 'abc'",
+        toml('[move]\ndistance = "abc"\n')),
+    Row("belt-bool-number", BELT_CFG, 2, "[move] vmax: expected a number, got True", toml("[move]\nvmax = true\n")),
+    Row("belt-list-number", BELT_CFG, 2, "[move] amax: expected a number", toml("[move]\namax = [1, 2]\n")),
+    Row("belt-unknown-key", BELT_CFG, 2, "unknown key [move] speed", toml("[move]\nspeed = 3\n")),
+    Row("belt-unknown-table", BELT_CFG, 2, "unknown table motor", toml("[motor]\nJ = 1\n")),
+    Row("belt-table-as-key", BELT_CFG, 2, "unknown key move", toml("move = 3\n")),
+    Row("belt-shaper-choice", BELT + ["--shaper", "zvdd"], 2, "--shaper: must be one of"),
+    Row("belt-toml-garbage", BELT_CFG, 2, "malformed TOML", {"c.toml": GARBAGE}),
+    Row("belt-toml-malformed", BELT_CFG, 2, "malformed TOML", toml("[move\nvmax = 3\n")),
+    Row("belt-config-missing", BELT + ["--config", "{missing.toml}"], 2, "cannot read config"),
+    Row("belt-config-is-folder", BELT + ["--config", "{folder}"], 2, "cannot read config", {"folder/x": "x"}),
+    Row("belt-unknown-flag", BELT + ["--speed", "3"], 2, "unrecognized arguments: --speed"),
+    # ---- verify ---------------------------------------------------------------------------
+    Row("verify-no-folder", ["verify", "{nothing}"], 2, "not found"),
+    Row("verify-empty-summary", ["verify", "{plan}"], 2, "summary.json: not valid JSON", {"plan/summary.json": ""},
+        plan="belt"),
+    Row("verify-garbage-summary", ["verify", "{plan}"], 2, "not valid JSON", {"plan/summary.json": GARBAGE},
+        plan="belt"),
+    Row("verify-summary-list", ["verify", "{plan}"], 2, "expected a JSON object", {"plan/summary.json": "[1, 2]"},
+        plan="belt"),
+    Row("verify-unknown-planner", ["verify", "{plan}"], 2, "planner must be one of",
+        {"plan/summary.json": edit_json(planner="robot")}, plan="belt"),
+    Row("verify-no-limits", ["verify", "{plan}"], 2, "'limits' must be a JSON object",
+        {"plan/summary.json": edit_json(limits=_DELETE)}, plan="belt"),
+    Row("verify-limit-string", ["verify", "{plan}"], 2, "limits.amax must be a finite number",
+        {"plan/summary.json": edit_json(limits__amax="fast")}, plan="belt"),
+    Row("verify-limit-zero", ["verify", "{plan}"], 2, "limits.sample_time must be > 0",
+        {"plan/summary.json": edit_json(limits__sample_time=0)}, plan="belt"),
+    Row("verify-limit-nan", ["verify", "{plan}"], 2, "limits.vmax must be a finite number",
+        {"plan/summary.json": edit_json(limits__vmax=float("nan"))}, plan="belt"),
+    Row("verify-empty-csv", ["verify", "{plan}"], 2, "not a servotraj trajectory", {"plan/trajectory.csv": ""},
+        plan="belt"),
+    Row("verify-garbage-csv", ["verify", "{plan}"], 2, "not a servotraj trajectory",
+        {"plan/trajectory.csv": GARBAGE}, plan="belt"),
+    Row("verify-header-only-csv", ["verify", "{plan}"], 2, "no data rows",
+        {"plan/trajectory.csv": "t,r,u,theta_m,theta_l\n"}, plan="belt"),
+    Row("verify-missing-column", ["verify", "{plan}"], 2, "no column 'u'", {"plan/trajectory.csv": "t,r\n0,0\n"},
+        plan="belt"),
+    # A tampered sample (one position moved by 1 rad) and a NaN sample must be found: exit 1.
+    Row("verify-tampered-sample", ["verify", "{plan}"], 1, "FAIL max |second difference|/T^2 of r",
+        {"plan/trajectory.csv": edit_csv_cell(400, 1, "1.0")}, plan="belt"),
+    Row("verify-nan-sample", ["verify", "{plan}"], 1, "FAIL", {"plan/trajectory.csv": edit_csv_cell(3, 1, "nan")},
+        plan="belt"),
+    # ---- coop: numbers, types, keys -------------------------------------------------------
+    Row("coop-vmax-nan", COOP_CFG, 2, "[cooperative] vmax: must be finite", toml("[cooperative]\nvmax = nan\n")),
+    Row("coop-amax-inf", COOP_CFG, 2, "[cooperative] amax: must be finite", toml("[cooperative]\namax = inf\n")),
+    Row("coop-negative-link", COOP_CFG, 2, "[robot_a] links", toml("[robot_a]\nlinks = [0.27, -0.23]\n")),
+    Row("coop-zero-limit", COOP_CFG, 2, "[robot_b] joint_accel_limit: must be > 0",
+        toml("[robot_b]\njoint_accel_limit = 0\n")),
+    Row("coop-grid-fraction", COOP_CFG, 2, "[search] grid: expected a whole number", toml("[search]\ngrid = 5.5\n")),
+    Row("coop-node-budget-huge", COOP_CFG, 2, "[search] node_budget", toml("[search]\nnode_budget = 1e30\n")),
+    Row("coop-mirrored-string", COOP_CFG, 2, "[robot_a] mirrored: expected true or false",
+        toml('[robot_a]\nmirrored = "yes"\n')),
+    Row("coop-elbow-choice", COOP_CFG, 2, "[robot_b] elbow: must be one of", toml('[robot_b]\nelbow = "up"\n')),
+    Row("coop-start-one-number", COOP_CFG, 2, "[cooperative] start: expected 2 numbers",
+        toml("[cooperative]\nstart = [0.25]\n")),
+    Row("coop-locus-number", COOP_CFG, 2, "[cooperative] locus: expected a string", toml("[cooperative]\nlocus = 3\n")),
+    Row("coop-unknown-key", COOP_CFG, 2, "unknown key [search] grd", toml("[search]\ngrd = 5\n")),
+    Row("coop-toml-garbage", COOP_CFG, 2, "malformed TOML", {"c.toml": GARBAGE}),
+    # ---- coop: times, reach, budgets ------------------------------------------------------
+    Row("coop-sample-longer-than-segment", COOP_CFG, 2, "whole multiple",
+        toml("[cooperative]\nsample_time = 0.2\n")),
+    Row("coop-sample-time-tiny", COOP_CFG, 2, "sample_time", toml("[cooperative]\nsample_time = 1e-300\n")),
+    Row("coop-segment-time-huge", COOP_CFG, 2, "segment_time", toml("[cooperative]\nsegment_time = 1e300\n")),
+    Row("coop-start-out-of-reach", COOP_CFG, 2, "outside the workspace", toml("[cooperative]\nstart = [0.25, 0.9]\n")),
+    Row("coop-start-singular", COOP_CFG, 2, "singularity", toml("[cooperative]\nstart = [0.26755, 0.40261]\n")),
+    Row("coop-node-budget-too-small", COOP_CFG, 1, "node budget of 5 ran out", toml("[search]\nnode_budget = 5\n")),
+    # ---- loci through coop ----------------------------------------------------------------
+    Row("locus-csv-empty", COOP_CFG, 2, "empty CSV file", coop_locus("p.csv", "")),
+    Row("locus-csv-garbage", COOP_CFG, 2, "not a text file (binary data)", coop_locus("p.csv", GARBAGE)),
+    Row("locus-csv-nan", COOP_CFG, 2, "p.csv:2: coordinates must be finite", coop_locus("p.csv", "0,0\nnan,0.01\n")),
+    Row("locus-csv-three-fields", COOP_CFG, 2, "p.csv:1: expected two numbers x,y, got 3 fields",
+        coop_locus("p.csv", "0,0,0\n0.01,0,0\n")),
+    Row("locus-csv-duplicates-only", COOP_CFG, 2, "at least two distinct points",
+        coop_locus("p.csv", "0.01,0.01\n0.01,0.01\n0.01,0.01\n")),
+    Row("locus-csv-huge", COOP_CFG, 2, "p.csv", coop_locus("p.csv", "0,0\n1e308,1e308\n-1e308,0\n")),
+    Row("locus-missing-file", COOP_CFG, 2, "cannot read", {"c.toml": '[cooperative]\nlocus = "{nowhere.csv}"\n'}),
+    Row("locus-gcode-empty", COOP_CFG, 2, "empty G-code file", coop_locus("p.gcode", "\n\n")),
+    Row("locus-gcode-garbage", COOP_CFG, 2, "p.gcode", coop_locus("p.gcode", GARBAGE.replace(b"\x00", b""))),
+    Row("locus-gcode-zero-length-only", COOP_CFG, 2, "no XY contour",
+        coop_locus("p.gcode", "G21 G90\nG0 X0 Y0\nG1 X0 Y0\n")),
+    Row("locus-gcode-full-circle-by-r", COOP_CFG, 2, "p.gcode:3: a full circle cannot be given by R",
+        coop_locus("p.gcode", "G21 G90\nG0 X0 Y0\nG2 X0 Y0 R5\n")),
+    Row("locus-gcode-exponent", COOP_CFG, 2, "exponent notation", coop_locus("p.gcode", "G21\nG1 X1e1 Y0\n")),
+    Row("locus-gcode-radii-disagree", COOP_CFG, 2, "arc start and end radii disagree",
+        coop_locus("p.gcode", "G21 G90\nG0 X0 Y0\nG2 X10 Y0 I3 J0\n")),
+]
+
+
+def _materialise(row: Row, tmp: Path, good_plans: Callable[[str], Path]) -> list:
+    if row.plan:
+        shutil.copytree(good_plans(row.plan), tmp / "plan")
+    names = {}
+    for name in row.files:
+        names[name] = tmp / name
+    for name, content in row.files.items():
+        path = tmp / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if callable(content):
+            content = content(path.read_bytes())
+        if isinstance(content, str):
+            # {other} inside a file (a config naming a locus) is the path of that file.
+            for other in list(row.files) + ["nowhere.csv"]:
+                content = content.replace("{" + other + "}", str(tmp / other))
+            path.write_text(content)
+        else:
+            path.write_bytes(content)
+    args = []
+    for a in row.args:
+        if a.startswith("{") and a.endswith("}"):
+            a = str(tmp / a[1:-1])
+        args.append(a)
+    return args
+
+
+@pytest.fixture(scope="module")
+def good_plans(tmp_path_factory):
+    """Good plans to tamper with, written once per module."""
+    from conftest import run_cli
+
+    made: Dict[str, Path] = {}
+
+    def get(planner: str) -> Path:
+        if planner not in made:
+            out = tmp_path_factory.mktemp("good") / planner
+            extra = ["--no-plots"] if planner == "belt" else []
+            r = run_cli(planner, *extra, "--quiet", "--out", out)
+            assert r.returncode == 0, r.stderr
+            made[planner] = out
+        return made[planner]
+
+    return get
+
+
+@pytest.mark.parametrize("row", ROWS, ids=[r.id for r in ROWS])
+def test_bad_input(row, cli, tmp_path, good_plans):
+    if row.command not in COMMANDS:
+        pytest.skip(f"servotraj {row.command} is not on this branch")
+    index = ROWS.index(row)
+    args = _materialise(row, tmp_path, good_plans)
+    out = tmp_path / "out"
+    planning = row.command != "verify"
+    if planning:
+        if index % 2:  # every other row: an existing --out folder must come through unchanged
+            out.mkdir()
+            (out / "keep.txt").write_text("from before\n")
+        args += ["--out", str(out)]
+    before = sorted(p.name for p in tmp_path.iterdir())
+    r = cli(*args, timeout=120)
+    assert "Traceback" not in r.stderr, r.stderr
+    assert r.returncode == row.code, (r.returncode, r.stderr, r.stdout[-2000:])
+    if row.command == "verify" and row.code == 1:
+        assert r.stderr == ""
+        assert "VIOLATES ITS LIMITS" in r.stdout and row.fragment in r.stdout, r.stdout
+    else:
+        lines = r.stderr.splitlines()
+        assert len(lines) == 1, r.stderr
+        assert lines[0].startswith(f"servotraj {row.command}: error: ") or lines[0].startswith("servotraj: error: ")
+        assert row.fragment in lines[0], lines[0]
+        assert r.stdout == ""
+    if planning:
+        if index % 2:
+            assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
+            assert (out / "keep.txt").read_text() == "from before\n"
+        else:
+            assert not out.exists()
+    # No staging folder (.out.partial-*) or anything else left behind.
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_table_is_large_enough():
+    assert len(ROWS) >= 30
+    assert {r.command for r in ROWS} >= {"belt", "coop", "verify"}
