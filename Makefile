@@ -11,7 +11,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE := $(VENV)/bin/cmake
 PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
 
-.PHONY: all deps venv install demo test ctest pytest bench sanitize fuzz clean
+.PHONY: all deps venv install demo test ctest pytest bench sanitize fuzz property clean
 
 all: install
 
@@ -65,6 +65,11 @@ fuzz: install
 	@rm -rf build/fuzz-corpus && mkdir -p build/fuzz-corpus && cp tests/fuzz/corpus/* build/fuzz-corpus/
 	set -o pipefail; $(PY) tests/fuzz/fuzz_loci.py build/fuzz-corpus tests/fuzz/corpus -max_total_time=$(FUZZ_SECONDS) \
 	  -rss_limit_mb=2048 -print_final_stats=1 2>&1 | grep -vE '^#[0-9]+' | tail -n 12
+
+# Property tests and the bad-input table with 20x the CI examples (HYPOTHESIS_PROFILE=long).
+property: install
+	HYPOTHESIS_PROFILE=long $(PY) -m pytest -q --hypothesis-show-statistics tests/python/test_properties_*.py \
+	  tests/python/test_loci_properties.py tests/python/test_bad_inputs.py
 
 bench: install ctest
 	$(PY) bench/run.py --out $(OUT)/bench
