@@ -69,7 +69,7 @@ fuzz: install
 # Property tests and the bad-input table with 20x the CI examples (HYPOTHESIS_PROFILE=long).
 property: install
 	HYPOTHESIS_PROFILE=long $(PY) -m pytest -q --hypothesis-show-statistics tests/python/test_properties_*.py \
-	  tests/python/test_loci_properties.py tests/python/test_bad_inputs.py
+	  tests/python/test_bad_inputs.py
 
 bench: install ctest
 	$(PY) bench/run.py --out $(OUT)/bench

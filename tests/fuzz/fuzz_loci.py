@@ -35,7 +35,7 @@ def _check(locus):
 def test_one_input(data: bytes) -> None:
     if not data:
         return
-    mode = data[0] % 4
+    mode = data[0] % 5
     body = data[1:]
     if mode < 2:
         path = os.path.join(_TMP, "input" + _SUFFIXES[mode])
@@ -44,6 +44,24 @@ def test_one_input(data: bytes) -> None:
         fillet = 0.0
         try:
             _check(load_locus(path, fillet))
+        except InputError:
+            pass
+    elif mode == 4:
+        # Chains of lines and arcs built directly (what the G-code reader calls): any end, centre,
+        # direction and radius tolerance.
+        fdp = atheris.FuzzedDataProvider(body)
+        try:
+            locus = _core.Locus([fdp.ConsumeRegularFloat(), fdp.ConsumeRegularFloat()])
+            for _ in range(fdp.ConsumeIntInRange(0, 8)):
+                end = [fdp.ConsumeRegularFloat(), fdp.ConsumeRegularFloat()]
+                if fdp.ConsumeBool():
+                    locus.line_to(end)
+                else:
+                    centre = [fdp.ConsumeRegularFloat(), fdp.ConsumeRegularFloat()]
+                    locus.arc_to(end, centre, fdp.ConsumeBool(), fdp.ConsumeFloatInRange(0.0, 1.0))
+            locus.validate()
+            if locus.segment_count > 0:
+                _check(locus)
         except InputError:
             pass
     else:
