@@ -79,6 +79,8 @@ def edit_csv_cell(row: int, col: int, value: str) -> Callable[[bytes], str]:
 BELT = ["belt", "--no-plots"]
 BELT_CFG = BELT + ["--config", "{c.toml}"]
 COOP_CFG = ["coop", "--config", "{c.toml}"]
+MINTIME = ["mintime", "--no-plots"]
+CORNER = "x,y\n0,0\n0.01,0\n0.01,0.01\n"  # two 1 cm legs at a right angle
 
 
 def coop_locus(name: str, content: Content) -> Dict[str, Content]:
@@ -193,6 +195,30 @@ ROWS = [
 ]
 
 
+ROWS += [
+    # ---- mintime -------------------------------------------------------------------------
+    Row("mintime-amax-nan", MINTIME + ["--amax", "nan"], 2, "--amax: must be finite"),
+    Row("mintime-amax-zero", MINTIME + ["--amax", "0"], 2, "--amax: must be > 0"),
+    Row("mintime-sample-time-negative", MINTIME + ["--sample-time", "-0.002"], 2, "--sample-time: must be > 0"),
+    Row("mintime-robots-three", MINTIME + ["--robots", "3"], 2, "--robots: must be one of"),
+    Row("mintime-variant-choice", MINTIME + ["--variant", "fast"], 2, "--variant: must be one of"),
+    Row("mintime-unknown-locus", MINTIME + ["--locus", "spiral"], 2, "unknown locus 'spiral'"),
+    Row("mintime-fillet-does-not-fit", MINTIME + ["--locus", "{p.csv}", "--fillet", "0.05"], 2, "does not fit",
+        {"p.csv": CORNER}),
+    Row("mintime-fillet-negative", MINTIME + ["--locus", "{p.csv}", "--fillet", "-0.001"], 2, "--fillet: must be >= 0",
+        {"p.csv": CORNER}),
+    Row("mintime-fillet-on-builtin", MINTIME + ["--locus", "s", "--fillet", "0.001"], 2, "applies to CSV polylines only"),
+    Row("mintime-fillet-on-gcode", MINTIME + ["--locus", "{p.gcode}", "--fillet", "0.001"], 2,
+        "applies to CSV polylines only", {"p.gcode": "G21 G90\nG0 X0 Y0\nG1 X10 Y0\n"}),
+    Row("mintime-start-wrong-type", ["mintime", "--config", "{c.toml}"], 2, "start_a: expected a list of numbers",
+        toml("start_a = 0.15\n")),
+    Row("mintime-unknown-key", ["mintime", "--config", "{c.toml}"], 2, "unknown key radius", toml("radius = 0.01\n")),
+    Row("mintime-csv-garbage", MINTIME + ["--locus", "{p.csv}"], 2, "binary data", {"p.csv": GARBAGE}),
+    Row("mintime-gcode-empty", MINTIME + ["--locus", "{p.gcode}"], 2, "empty G-code file", {"p.gcode": ""}),
+    Row("mintime-budget-too-small", MINTIME + ["--budget", "300"], 1, "budget"),
+]
+
+
 def _materialise(row: Row, tmp: Path, good_plans: Callable[[str], Path]) -> list:
     if row.plan:
         shutil.copytree(good_plans(row.plan), tmp / "plan")
@@ -276,4 +302,4 @@ def test_bad_input(row, cli, tmp_path, good_plans):
 
 def test_table_is_large_enough():
     assert len(ROWS) >= 30
-    assert {r.command for r in ROWS} >= {"belt", "coop", "verify"}
+    assert {r.command for r in ROWS} >= {"belt", "coop", "mintime", "verify"}
