@@ -12,5 +12,7 @@ PYBIND11_MODULE(_core, m) {
   b::bind_profile(m);
   b::bind_servo_model(m);
   b::bind_compensator(m);
+  b::bind_arm(m);
+  b::bind_coop(m);
   b::bind_locus(m);
 }
