@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
@@ -82,6 +83,13 @@ CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& in_raw) {
   CoopPlanInput in = in_raw;
   const double T = in.search.segment_time_s, Ts = in.sample_time_s;
   CoopTimeLaw law{locus.length(), in.vmax_m_s, in.amax_m_s2, locus.corners()};
+  const double samples = law.duration_s() / Ts;
+  if (!(samples <= kMaxCoopSamples)) {
+    std::ostringstream m;
+    m << "[cooperative] sample_time " << Ts << " s gives " << samples << " samples over the " << law.duration_s()
+      << " s trajectory, more than " << kMaxCoopSamples;
+    throw InvalidInput(m.str());
+  }
   in.search.objective = cooperative_knots(locus, law, T);
   CoopPlan plan;
   plan.time_law_s = law.duration_s();

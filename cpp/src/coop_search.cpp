@@ -63,7 +63,16 @@ std::vector<Eigen::Vector2d> cooperative_knots(const Locus& locus, const CoopTim
   law.stops_m = locus.corners();
   law.validate();
   const double total = law.duration_s();
-  const long n = static_cast<long>(std::ceil(total / T - 1e-9));
+  const double segments = total / T;
+  // Refuse before casting: a tiny vmax gives a count beyond long (or inf), and memory grows with it.
+  if (!(segments <= kMaxCoopSegments)) {
+    std::ostringstream m;
+    m << "[cooperative] the trajectory lasts " << total << " s: " << segments << " segments of segment_time " << T
+      << " s, more than " << kMaxCoopSegments << " (raise vmax, amax or segment_time)";
+    throw InvalidInput(m.str());
+  }
+  // A trajectory shorter than one segment still has its end knot (ceil(x - 1e-9) is 0 for tiny x).
+  const long n = std::max(total > 0.0 ? 1L : 0L, static_cast<long>(std::ceil(segments - 1e-9)));
   std::vector<Eigen::Vector2d> out;
   out.reserve(static_cast<std::size_t>(n) + 1);
   for (long i = 0; i <= n; ++i) out.push_back(locus.position(law.s_at(static_cast<double>(i) * T)));

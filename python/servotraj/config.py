@@ -23,6 +23,8 @@ __all__ = ["Key", "Schema", "Settings", "read_toml"]
 
 Settings = Dict[str, Dict[str, Any]]
 
+_MAX_INT = 2 ** 53  # largest magnitude of an "int" key
+
 
 @dataclass(frozen=True)
 class Key:
@@ -97,9 +99,14 @@ class Key:
             raise InputError(f"{where}: expected a number, got {value!r}")
         if self.kind == "int" and not as_float:
             if isinstance(value, float):
+                if not math.isfinite(value):
+                    raise InputError(f"{where}: must be finite, got {value!r}")
                 if not value.is_integer():
                     raise InputError(f"{where}: expected a whole number, got {value!r}")
                 value = int(value)
+            # Whole numbers go to C++ as 64-bit integers; beyond 2^53 a float would not even be exact.
+            if abs(value) > _MAX_INT:
+                raise InputError(f"{where}: must be at most {_MAX_INT:.3g} in magnitude, got {value!r}")
         else:
             value = float(value)
         if isinstance(value, float) and not math.isfinite(value):

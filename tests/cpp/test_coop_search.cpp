@@ -98,3 +98,26 @@ TEST_CASE("the time law comes to rest at sharp corners: one trapezoid per piece"
   CHECK(law.s_at(2 * one) == doctest::Approx(0.04));
   CHECK(trapezoid_duration(0.01, 0.035, 0.08) == doctest::Approx(2 * std::sqrt(0.01 / 0.08)));  // triangle
 }
+
+TEST_CASE("regression: a trajectory shorter than one segment keeps its end knot") {
+  // ceil(total / T - 1e-9) is 0 when total / T is below 1e-9: the end knot used to be lost, and the
+  // planner refused with "needs at least two knots".
+  const Locus s = make_s_locus(0.01);
+  const CoopTimeLaw law{s.length(), 0.035, 0.08};
+  const auto knots = cooperative_knots(s, law, 1e300);
+  REQUIRE(knots.size() == 2);
+  CHECK((knots.back() - s.end()).norm() < 1e-12);
+}
+
+TEST_CASE("regression: a trajectory of too many segments or samples is refused before allocating") {
+  // vmax = 1e-9 m/s used to build 7.8e8 knots (12 GB) and hang; 1e-300 cast inf to long.
+  const Locus s = make_s_locus(0.01);
+  for (double vmax : {1e-9, 1e-300}) {
+    const CoopTimeLaw law{s.length(), vmax, 0.08};
+    CHECK_THROWS_WITH_AS(cooperative_knots(s, law, 0.1), doctest::Contains("more than 100000"), InvalidInput);
+  }
+  CoopPlanInput in;
+  in.sample_time_s = 1e-300;
+  CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("[cooperative] sample_time 1e-300 s gives"),
+                       InvalidInput);
+}

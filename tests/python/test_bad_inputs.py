@@ -168,11 +168,19 @@ ROWS = [
     # ---- coop: times, reach, budgets ------------------------------------------------------
     Row("coop-sample-longer-than-segment", COOP_CFG, 2, "whole multiple",
         toml("[cooperative]\nsample_time = 0.2\n")),
-    Row("coop-sample-time-tiny", COOP_CFG, 2, "sample_time", toml("[cooperative]\nsample_time = 1e-300\n")),
-    Row("coop-segment-time-huge", COOP_CFG, 2, "segment_time", toml("[cooperative]\nsegment_time = 1e300\n")),
+    Row("coop-sample-time-tiny", COOP_CFG, 2, "[cooperative] sample_time 1e-300 s gives",
+        toml("[cooperative]\nsample_time = 1e-300\n")),
+    Row("coop-segment-time-huge", COOP_CFG, 2, "segment_time 1e+300 s must be a whole multiple", toml("[cooperative]\nsegment_time = 1e300\n")),
     Row("coop-start-out-of-reach", COOP_CFG, 2, "outside the workspace", toml("[cooperative]\nstart = [0.25, 0.9]\n")),
     Row("coop-start-singular", COOP_CFG, 2, "singularity", toml("[cooperative]\nstart = [0.26755, 0.40261]\n")),
     Row("coop-node-budget-too-small", COOP_CFG, 1, "node budget of 5 ran out", toml("[search]\nnode_budget = 5\n")),
+    # Joint limits too small for any split: the tree is exhausted after many expansions, which used to
+    # leave the search's progress counter as an extra line on a piped stderr.
+    Row("coop-limits-too-small", COOP_CFG, 1, "the state tree is exhausted",
+        toml("[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n")),
+    Row("coop-vmax-tiny", COOP_CFG, 2, "samples over the 7.85398e+07 s trajectory", toml("[cooperative]\nvmax = 1e-9\n")),
+    Row("coop-shorter-than-one-sample", COOP_CFG, 1, "cooperative search",
+        toml("[cooperative]\nvmax = 1e9\namax = 1e9\n")),
     # ---- loci through coop ----------------------------------------------------------------
     Row("locus-csv-empty", COOP_CFG, 2, "empty CSV file", coop_locus("p.csv", "")),
     Row("locus-csv-garbage", COOP_CFG, 2, "not a text file (binary data)", coop_locus("p.csv", GARBAGE)),

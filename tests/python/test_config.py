@@ -65,3 +65,15 @@ def test_bad_flag_names_the_flag():
     SCHEMA.add_arguments(parser)
     with pytest.raises(InputError, match="--amax: must be > 0"):
         SCHEMA.load(None, parser.parse_args(["--amax", "0"]))
+
+
+def test_regression_huge_whole_number_is_refused_not_passed_to_cpp():
+    # node_budget = 1e30 used to reach pybind11 as a Python int beyond int64: a TypeError traceback.
+    from servotraj.config import Key, Schema
+    from servotraj.errors import InputError
+
+    schema = Schema({"search": [Key("node_budget", "int", 10, positive=True)]})
+    for value in (1e30, 2 ** 60, float("inf")):
+        with pytest.raises(InputError, match=r"\[search\] node_budget: must be"):
+            schema.load(overrides={"search": {"node_budget": value}})
+    assert schema.load(overrides={"search": {"node_budget": 2.0 ** 53}})["search"]["node_budget"] == 2 ** 53

@@ -64,6 +64,9 @@ struct CoopPlan {
   double total_time_s = 0.0;             //!< everything including simulations and baselines (s)
 };
 
+//! Most samples a cooperative plan may have (memory bound: q, pa, pb, pc and the simulations per sample).
+constexpr double kMaxCoopSamples = 2000000.0;
+
 //! Plans the cooperative trajectory along `locus`. Throws InvalidInput for bad parameters or
 //! unreachable or singular paths, NoSolution when the search fails (saying how far it got).
 CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& input);

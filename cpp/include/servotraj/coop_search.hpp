@@ -36,6 +36,10 @@ double trapezoid_distance(double d_m, double vmax_m_s, double amax_m_s2, double 
 //! Cooperative positions (the locus point, in the locus's frame) at t = 0, T, 2T, ... until the
 //! trapezoid has ended: the objective at knot level, without the lead-in segment. The law stops at
 //! the locus's sharp corners (Locus::corners) whatever `law.stops_m` says.
+//! Most segments a cooperative trajectory may have (memory bound: every level of the state tree is kept).
+constexpr double kMaxCoopSegments = 100000.0;
+
+//! Throws InvalidInput when the trajectory needs more than kMaxCoopSegments segments.
 std::vector<Eigen::Vector2d> cooperative_knots(const Locus& locus, const CoopTimeLaw& law, double segment_time_s);
 
 //! How the shortlisting criterion (3.16) is applied to the feasible solution space.

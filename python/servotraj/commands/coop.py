@@ -58,7 +58,8 @@ class _Progress:
 
 def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
     """Plan, verify, and write DIR atomically; used by the CLI and the demo."""
-    progress = None if quiet else _Progress()
+    # Only a terminal gets the progress line: in a log or a pipe it would be a second line on stderr.
+    progress = None if quiet or not sys.stderr.isatty() else _Progress()
     try:
         result = plan(settings, progress=progress)
     finally:
