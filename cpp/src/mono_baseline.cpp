@@ -104,7 +104,9 @@ Grid build_grid(const Locus& locus, const Arm& arm, const MonoInput& in) {
   std::vector<double> nodes;
   for (std::size_t i = 0; i < locus.segment_count(); ++i) {
     const double a = locus.segment_start(i), b = locus.segment_start(i + 1);
-    const int n = std::max(1, static_cast<int>(std::lround(M * (b - a) / L)));
+    // At least two intervals per segment: a short segment between two sharp corners (both passed
+    // at rest) needs an interior node to speed up and slow down on, else it is never crossed.
+    const int n = std::max(2, static_cast<int>(std::lround(M * (b - a) / L)));
     for (int k = 0; k < n; ++k) nodes.push_back(a + (b - a) * k / n);
   }
   nodes.push_back(L);
@@ -135,6 +137,8 @@ MonoTrajectory sample_profile(const Locus& locus, const Arm& arm, const MonoInpu
   }
   const double Ts = in.sample_time_s;
   const double total = t.back();
+  if (!(total / Ts < 1e8))  // never cast an infinite or huge count (a stretch at rest would be infinite)
+    throw NoSolution("single-arm baseline: the path cannot be traversed in finite time at the grid's resolution");
   const long ns = static_cast<long>(std::ceil(total / Ts - 1e-9)) + 1;
   MonoTrajectory out;
   out.t_s.resize(ns);

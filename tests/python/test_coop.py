@@ -143,3 +143,19 @@ def test_schema_defaults_are_the_issue_keys():
     assert set(SCHEMA.tables["cooperative"]) == {"locus", "vmax", "amax", "start", "segment_time", "sample_time"}
     assert set(SCHEMA.tables["search"]) == {"grid", "allowance", "node_budget"}
     assert set(SCHEMA.tables["servo"]) == {"kp", "kv"}
+
+
+def test_regression_short_segment_between_two_corners_plans(tmp_path):
+    # A 6e-8 m piece between two reversals made the single-arm baseline divide by zero and cast
+    # inf to a sample count: servotraj coop died with a segmentation fault (found by hypothesis).
+    from servotraj import coop as coop_api
+    from servotraj.io import jsonable
+    from servotraj.verify import verify_plan
+
+    p = tmp_path / "seg.csv"
+    p.write_text("x,y\n5.960464477539063e-08,-0.005732033231935742\n-0.0,4.758328897212133e-247\n"
+                 "5.960464477539063e-08,-2.2250738585072014e-308\n-0.008921548142645699,2.225073858507e-311\n")
+    s = coop_api.SCHEMA.load(overrides={"cooperative": {"locus": str(p)}})
+    r = coop_api.plan(s)
+    assert r.summary()["mono_duration_s"] > 0
+    assert verify_plan(r.columns(), jsonable(r.summary())).ok

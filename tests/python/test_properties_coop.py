@@ -1,0 +1,125 @@
+"""Property tests of the cooperative planner (thesis Ch. 3): random loci (built-in S and V, CSV
+polylines, G-code with arcs), limits, segment and sample times, grids and robot placements give a
+plan that servotraj.verify confirms, or a clear ServotrajError. Never another exception, a hang
+(every case runs under node and time budgets) or a written plan that breaks its limits.
+
+The cases are kept small (short paths, coarse samples, small grids) so that 1000 of them run in
+about a minute; ``make property`` runs 20 times as many.
+"""
+import itertools
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import pytest
+from hypothesis import event, given
+from hypothesis import strategies as st
+
+from property_budget import budget
+
+coop = pytest.importorskip("servotraj.coop")
+from servotraj.errors import InputError, NoSolutionError, ServotrajError  # noqa: E402
+from servotraj.io import jsonable  # noqa: E402
+from servotraj.verify import verify_plan  # noqa: E402
+
+_DIR = Path(tempfile.mkdtemp(prefix="servotraj-coop-props-"))
+_NAMES = itertools.count()
+OUTCOMES = {}
+
+small = st.floats(-0.02, 0.02)
+
+
+@st.composite
+def locus_spec(draw):
+    kind = draw(st.sampled_from(["s", "v", "csv", "gcode"]))
+    if kind in ("s", "v"):
+        return kind
+    if kind == "csv":
+        pts = draw(st.lists(st.tuples(small, small), min_size=2, max_size=4))
+        path = _DIR / f"p{next(_NAMES)}.csv"
+        path.write_text("x,y\n" + "".join(f"{x!r},{y!r}\n" for x, y in pts))
+        return str(path)
+    # G-code in mm: lines and arcs (I/J), short.
+    lines, x, y = ["G21 G90 G17", "G0 X0 Y0"], 0.0, 0.0
+    for _ in range(draw(st.integers(1, 3))):
+        if draw(st.booleans()):
+            x, y = round(draw(small) * 1e3, 3), round(draw(small) * 1e3, 3)
+            lines.append(f"G1 X{x:.3f} Y{y:.3f}")
+        else:
+            i, j = round(draw(st.floats(-8, 8)), 3), round(draw(st.floats(-8, 8)), 3)
+            # Full circle when the end is the start; otherwise end on the same circle.
+            import math
+            r = math.hypot(i, j)
+            a = math.atan2(-j, -i) + draw(st.floats(-3.0, 3.0))
+            cx, cy = x + i, y + j
+            nx, ny = round(cx + r * math.cos(a), 4), round(cy + r * math.sin(a), 4)
+            lines.append(f"{draw(st.sampled_from(['G2', 'G3']))} X{nx:.4f} Y{ny:.4f} I{i:.3f} J{j:.3f}")
+            x, y = nx, ny
+    path = _DIR / f"p{next(_NAMES)}.nc"
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+@st.composite
+def coop_settings(draw):
+    s = coop.SCHEMA.defaults()
+    T = draw(st.sampled_from([0.05, 0.1, 0.2]))
+    s["cooperative"].update(
+        locus=draw(locus_spec()), vmax=draw(st.floats(0.01, 0.06)), amax=draw(st.floats(0.04, 0.3)),
+        start=[draw(st.floats(0.18, 0.32)), draw(st.floats(0.22, 0.38))],
+        segment_time=T, sample_time=T / draw(st.sampled_from([2, 4, 5, 10])))
+    for robot in ("robot_a", "robot_b"):
+        s[robot].update(joint_accel_limit=draw(st.floats(0.15, 1.0)),
+                        elbow=draw(st.sampled_from(["positive", "negative"])))
+    s["robot_b"]["base"] = [draw(st.floats(0.35, 0.65)), draw(st.floats(-0.05, 0.05))]
+    s["search"].update(grid=draw(st.integers(3, 7)), node_budget=20000)
+    return s
+
+
+def _log_case(s):
+    """With COOP_PROPS_LOG=FILE, keep the case about to run (and its locus file): a crash in the core
+    kills the test process before hypothesis can report the example."""
+    log = os.environ.get("COOP_PROPS_LOG")
+    if log:
+        spec = s["cooperative"]["locus"]
+        Path(log).write_text(json.dumps(s) + "\n" + (Path(spec).read_text() if spec not in ("s", "v") else ""))
+
+
+def plan_or_refuse(s):
+    """What ``servotraj coop`` does before writing: plan, verify, refuse if verification fails."""
+    _log_case(s)
+    result = coop.plan(s, time_budget_s=2.0)
+    report = verify_plan(result.columns(), jsonable(result.summary()))
+    if not report.ok:
+        raise NoSolutionError("verification: " + "; ".join(c.name for c in report.failures()))
+    return result, report
+
+
+@budget(1000)
+@given(coop_settings())
+def test_coop_plan_verifies_or_is_refused(s):
+    try:
+        result, report = plan_or_refuse(s)
+    except ServotrajError as e:
+        message = str(e)
+        assert message and "\n" not in message, message
+        kind = "input" if isinstance(e, InputError) else (
+            "no solution: verification" if message.startswith("verification") else "no solution: search")
+        OUTCOMES[kind] = OUTCOMES.get(kind, 0) + 1
+        event(kind)
+        return
+    OUTCOMES["verified"] = OUTCOMES.get("verified", 0) + 1
+    event("verified")
+    lim = result.summary()["limits"]
+    acc = result.summary()["max_joint_accel"]
+    assert max(acc["a"].values()) <= lim["joint_accel_a"] * (1 + 1e-9)
+    assert max(acc["b"].values()) <= lim["joint_accel_b"] * (1 + 1e-9)
+
+
+def test_coop_properties_cover_every_outcome():
+    if not OUTCOMES:
+        pytest.skip("the property test did not run")
+    total = sum(OUTCOMES.values())
+    # The generator must not be degenerate: a fair share of the cases plan and verify.
+    assert OUTCOMES.get("verified", 0) >= 0.15 * total, OUTCOMES
