@@ -25,6 +25,7 @@ import numpy as np
 from . import _core
 from .config import Key, Schema, Settings
 from .errors import InputError
+from .loci import locus_spec
 
 __all__ = ["SCHEMA", "CoopResult", "plan", "arm_params", "TRAJECTORY_HEADER", "KNOTS_HEADER", "demo"]
 
@@ -169,7 +170,8 @@ class CoopResult:
                 "links_a": s["robot_a"]["links"], "links_b": s["robot_b"]["links"],
                 "base_a": s["robot_a"]["base"], "base_b": s["robot_b"]["base"],
                 "mirrored_a": s["robot_a"]["mirrored"], "mirrored_b": s["robot_b"]["mirrored"],
-                "locus": s["cooperative"]["locus"], "locus_start": list(self.locus_start),
+                # Resolved, so that `servotraj verify DIR` finds the file from any working folder.
+                "locus": locus_spec(s["cooperative"]["locus"])["locus"], "locus_start": list(self.locus_start),
                 "stops_m": list(self.stops_m),
                 "vmax": s["cooperative"]["vmax"], "amax": s["cooperative"]["amax"],
                 "segment_time": s["cooperative"]["segment_time"], "sample_time": s["cooperative"]["sample_time"],

@@ -178,6 +178,10 @@ ROWS = [
     # leave the search's progress counter as an extra line on a piped stderr.
     Row("coop-limits-too-small", COOP_CFG, 1, "the state tree is exhausted",
         toml("[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n")),
+    # Segments of 0.2 s are too coarse for the quartic to stay within 0.2 mm of the objective:
+    # the independent check refuses the plan, nothing is written.
+    Row("coop-segment-time-too-coarse", COOP_CFG, 1, "relative motion vs objective trajectory",
+        toml("[cooperative]\nsegment_time = 0.2\n")),
     Row("coop-vmax-tiny", COOP_CFG, 2, "samples over the 7.85398e+07 s trajectory", toml("[cooperative]\nvmax = 1e-9\n")),
     Row("coop-shorter-than-one-sample", COOP_CFG, 1, "cooperative search",
         toml("[cooperative]\nvmax = 1e9\namax = 1e9\n")),

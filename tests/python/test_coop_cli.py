@@ -89,9 +89,47 @@ def test_sharp_corner_csv_locus_is_passed_at_rest_and_verifies(cli, tmp_path):
     assert cli("verify", out).returncode == 0
 
 
-def test_json_flag_prints_the_summary_and_progress_goes_to_stderr(cli, tmp_path):
+def test_json_flag_prints_the_summary_and_progress_goes_to_a_terminal_only(cli, tmp_path):
     r = cli("coop", "--out", tmp_path / "j", "--json")
     assert r.returncode == 0, r.stderr
     s = json.loads(r.stdout)
     assert s["planner"] == "coop" and s["search"]["deepest_level"] == s["search"]["levels_needed"]
-    assert "coop search: level" in r.stderr
+    # Piped (a log, CI): no progress line, so an error would be the only line on stderr.
+    assert r.stderr == ""
+    # On a terminal the progress counter shows.
+    import os
+    import subprocess
+    import sys
+
+    master, slave = os.openpty()
+    try:
+        p = subprocess.run([sys.executable, "-m", "servotraj", "coop", "--out", str(tmp_path / "t")],
+                           stdout=subprocess.DEVNULL, stderr=slave, timeout=300)
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 65536)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+    finally:
+        os.close(master)
+    assert p.returncode == 0
+    assert b"coop search: level" in b"".join(chunks)
+
+
+def test_regression_relative_locus_path_verifies_from_another_folder(cli, tmp_path):
+    # summary.json used to record the locus as given ("seg.csv"), so `servotraj verify DIR` run from
+    # another folder could not find it and refused a good plan.
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "l.csv").write_text("x,y\n0,0\n0.01,0\n")
+    (work / "c.toml").write_text('[cooperative]\nlocus = "l.csv"\n')
+    r = cli("coop", "--config", "c.toml", "--out", "plan", "--quiet", cwd=work)
+    assert r.returncode == 0, r.stderr
+    v = cli("verify", work / "plan", cwd=tmp_path)
+    assert v.returncode == 0, v.stdout + v.stderr
+    assert "coop: verified" in v.stdout
