@@ -63,6 +63,7 @@ SCHEMA = Schema({
         Key("allowance", "float", None, "rad/s^2", "shortlisting allowance (3.16); unset: no shortlisting",
             nonnegative=True),
         Key("node_budget", "int", 2_000_000, "", "most nodes generated before giving up", positive=True),
+        Key("time_budget", "float", 20.0, "s", "most wall time of the search before giving up", positive=True),
     ],
     "servo": [
         Key("kp", "float", 30.0, "1/s", "position loop gain Kp of (3.9) (assumed)", positive=True),
@@ -210,6 +211,7 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
         s["robot_b"]["joint_accel_limit"], np.asarray(c["start"], float), c["vmax"], c["amax"], c["segment_time"],
         c["sample_time"], grid=s["search"]["grid"], shortlist=mode,
         allowance=0.0 if allowance is None else allowance, node_budget=s["search"]["node_budget"],
+        time_budget_s=core_options.pop("time_budget_s", s["search"]["time_budget"]),
         kp=s["servo"]["kp"], kv=s["servo"]["kv"], baselines=baselines, progress=progress, **core_options)
     return CoopResult(s, raw, time.perf_counter() - t0, np.asarray(locus.start, float), list(locus.corners()))
 

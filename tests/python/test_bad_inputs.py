@@ -182,6 +182,10 @@ ROWS = [
     # the independent check refuses the plan, nothing is written.
     Row("coop-segment-time-too-coarse", COOP_CFG, 1, "relative motion vs objective trajectory",
         toml("[cooperative]\nsegment_time = 0.2\n")),
+    Row("coop-time-budget-too-small", COOP_CFG, 1, "time budget of 0.3 s ran out; deepest level",
+        toml("[robot_a]\njoint_accel_limit = 0.13\n[robot_b]\njoint_accel_limit = 0.13\n"
+             "[search]\ngrid = 41\ntime_budget = 0.3\n")),
+    Row("coop-time-budget-zero", COOP_CFG, 2, "[search] time_budget: must be > 0", toml("[search]\ntime_budget = 0\n")),
     Row("coop-vmax-tiny", COOP_CFG, 2, "samples over the 7.85398e+07 s trajectory", toml("[cooperative]\nvmax = 1e-9\n")),
     Row("coop-shorter-than-one-sample", COOP_CFG, 1, "cooperative search",
         toml("[cooperative]\nvmax = 1e9\namax = 1e9\n")),

@@ -73,7 +73,7 @@ def coop_settings(draw):
         s[robot].update(joint_accel_limit=draw(st.floats(0.15, 1.0)),
                         elbow=draw(st.sampled_from(["positive", "negative"])))
     s["robot_b"]["base"] = [draw(st.floats(0.35, 0.65)), draw(st.floats(-0.05, 0.05))]
-    s["search"].update(grid=draw(st.integers(3, 7)), node_budget=20000)
+    s["search"].update(grid=draw(st.integers(3, 7)), node_budget=20000, time_budget=2.0)
     return s
 
 
@@ -89,7 +89,7 @@ def _log_case(s):
 def plan_or_refuse(s):
     """What ``servotraj coop`` does before writing: plan, verify, refuse if verification fails."""
     _log_case(s)
-    result = coop.plan(s, time_budget_s=2.0)
+    result = coop.plan(s)
     report = verify_plan(result.columns(), jsonable(result.summary()))
     if not report.ok:
         raise NoSolutionError("verification: " + "; ".join(c.name for c in report.failures()))
