@@ -112,7 +112,9 @@ Locus& Locus::arc_to(const Eigen::Vector2d& to, const Eigen::Vector2d& center, b
   }
   const double a0 = std::atan2(from.y() - center.y(), from.x() - center.x());
   const double a1 = std::atan2(to.y() - center.y(), to.x() - center.x());
-  const bool full_turn = (to - from).norm() <= std::max(kSamePoint_m, radius_tol_m);
+  // Start == end (to rounding, relative to the radius) means a full circle. Not the radius tolerance:
+  // with it, any arc whose chord is below it (a 1.5 um arc of CAM output) became a full circle.
+  const bool full_turn = (to - from).norm() <= std::max(kSamePoint_m, 1e-9 * r0);
   // Sweep in (0, 2 pi] in the chosen direction; start == end means a full circle, as in G-code.
   double sweep = full_turn ? kTwoPi : std::fmod(ccw ? a1 - a0 : a0 - a1, kTwoPi);
   if (sweep <= 0) sweep += kTwoPi;

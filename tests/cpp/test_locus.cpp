@@ -144,3 +144,22 @@ TEST_CASE("circle and rounded rectangle") {
   CHECK_THROWS_AS(make_rounded_rectangle(0.1, 0.05, 0.03), InvalidInput);
   CHECK_THROWS_AS(make_circle(Vector2d(0, 0), 0.0), InvalidInput);
 }
+
+TEST_CASE("regression: an arc whose chord is below the radius tolerance is not a full circle") {
+  // G-code arcs are read with a 2 um radius tolerance; a quarter arc of 1 um radius (chord 1.4 um)
+  // used to become a full circle that ended at its start, silently leaving the path.
+  Locus l(Vector2d(1e-6, 0));
+  l.arc_to(Vector2d(2e-6, 1e-6), Vector2d(1e-6, 1e-6), true, 2e-6);
+  REQUIRE(l.segment_count() == 1);
+  CHECK(l.segments()[0].sweep_rad == doctest::Approx(M_PI / 2).epsilon(1e-12));
+  CHECK((l.end() - Vector2d(2e-6, 1e-6)).norm() < 1e-18);
+  // A 1.5 um chord on a 5 mm radius: a tiny arc, not a 31 mm circle.
+  Locus t(Vector2d(0.005, 0));
+  const double a = 1.5e-6 / 0.005;
+  t.arc_to(Vector2d(0.005 * std::cos(a), 0.005 * std::sin(a)), Vector2d(0, 0), true, 2e-6);
+  CHECK(t.length() == doctest::Approx(1.5e-6).epsilon(1e-6));
+  // Start == end is still a full circle.
+  Locus f(Vector2d(0.005, 0));
+  f.arc_to(Vector2d(0.005, 0), Vector2d(0, 0), true, 2e-6);
+  CHECK(f.length() == doctest::Approx(2 * M_PI * 0.005).epsilon(1e-12));
+}

@@ -160,3 +160,15 @@ def test_regression_nonfinite_locus_length_names_the_file(tmp_path):
     p.write_text("0,0\n1e308,1e308\n-1e308,0\n")
     with pytest.raises(InputError, match=r"huge\.csv: .*not finite"):
         load_locus(str(p))
+
+
+def test_regression_tiny_gcode_arc_is_not_read_as_a_full_circle(tmp_path):
+    # A quarter arc of 1 um radius has a chord below the reader's 2 um radius tolerance; the core
+    # took that for start == end and drew a full circle ending at the start instead.
+    p = tmp_path / "t.nc"
+    p.write_text("G21 G90\nG0 X0 Y0\nG1 X0.001 Y0\nG3 X0.002 Y0.001 I0 J0.001\nG1 X0.002 Y10\n")
+    loc = load_locus(str(p))
+    arc = loc.segments[1]
+    assert arc.sweep_rad == pytest.approx(math.pi / 2, rel=1e-9)
+    assert np.allclose(arc.end, [2e-6, 1e-6], atol=1e-15)
+    assert loc.length == pytest.approx(1e-6 + math.pi / 2 * 1e-6 + 9.999e-3, rel=1e-12)
