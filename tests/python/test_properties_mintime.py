@@ -1,0 +1,104 @@
+"""Property tests of the minimum-time planner (thesis Ch. 4): random loci (built-in S and V, CSV
+polylines with fillets, G-code with arcs), limits, sample times, one or two robots, both variants
+and contribution bounds give a plan that servotraj.verify confirms, or a clear ServotrajError.
+Never another exception, a hang (every case runs under a step budget) or a plan that breaks its
+limits. Cases are small (short paths, coarse samples); ``make property`` runs 20 times as many."""
+import itertools
+import math
+import tempfile
+from pathlib import Path
+
+import pytest
+from hypothesis import event, given
+from hypothesis import strategies as st
+
+from property_budget import budget
+
+mintime = pytest.importorskip("servotraj.mintime")
+from servotraj.errors import InputError, NoSolutionError, ServotrajError  # noqa: E402
+from servotraj.loci import load_locus, locus_spec  # noqa: E402
+from servotraj.verify import verify_plan  # noqa: E402
+
+_DIR = Path(tempfile.mkdtemp(prefix="servotraj-mintime-props-"))
+_NAMES = itertools.count()
+OUTCOMES = {}
+
+small = st.floats(-0.03, 0.03)
+
+
+@st.composite
+def locus_case(draw):
+    """(spec, fillet) as the command takes them."""
+    kind = draw(st.sampled_from(["s", "v", "csv", "csv", "gcode"]))
+    if kind in ("s", "v"):
+        return kind, 0.0
+    if kind == "csv":
+        pts = draw(st.lists(st.tuples(small, small), min_size=2, max_size=5))
+        path = _DIR / f"p{next(_NAMES)}.csv"
+        path.write_text("".join(f"{x!r},{y!r}\n" for x, y in pts))
+        return str(path), draw(st.one_of(st.just(0.0), st.floats(1e-4, 5e-3)))
+    lines, x, y = ["G21 G90 G17", "G0 X0 Y0"], 0.0, 0.0
+    for _ in range(draw(st.integers(1, 4))):
+        if draw(st.booleans()):
+            x, y = round(draw(small) * 1e3, 3), round(draw(small) * 1e3, 3)
+            lines.append(f"G1 X{x:.3f} Y{y:.3f}")
+        else:
+            i, j = round(draw(st.floats(-10, 10)), 3), round(draw(st.floats(-10, 10)), 3)
+            r = math.hypot(i, j)
+            a = math.atan2(-j, -i) + draw(st.floats(-3.1, 3.1))
+            nx, ny = round(x + i + r * math.cos(a), 4), round(y + j + r * math.sin(a), 4)
+            lines.append(f"{draw(st.sampled_from(['G2', 'G3']))} X{nx:.4f} Y{ny:.4f} I{i:.3f} J{j:.3f}")
+            x, y = nx, ny
+    path = _DIR / f"p{next(_NAMES)}.nc"
+    path.write_text("\n".join(lines) + "\n")
+    return str(path), 0.0
+
+
+@st.composite
+def mintime_case(draw):
+    spec, fillet = draw(locus_case())
+    lo = draw(st.floats(0.0, 0.5))
+    return dict(spec=spec, fillet=fillet, amax=draw(st.floats(0.2, 5.0)),
+                sample_time=draw(st.sampled_from([0.004, 0.005, 0.01, 0.02])), robots=draw(st.sampled_from([1, 2])),
+                variant=draw(st.sampled_from(list(mintime.VARIANTS))),
+                contribution=(lo, draw(st.floats(max(lo, 0.5), 1.0))),
+                start_a=[draw(small), draw(small)], start_b=[draw(small), draw(small)])
+
+
+def plan_or_refuse(c):
+    """What ``servotraj mintime`` does before writing: load, plan, verify, refuse on a failed check."""
+    locus = load_locus(c["spec"], c["fillet"])
+    p = mintime.plan(locus, amax=c["amax"], sample_time=c["sample_time"], robots=c["robots"], variant=c["variant"],
+                     contribution=c["contribution"], start_a=c["start_a"], start_b=c["start_b"],
+                     step_budget=2_000_000, certificate=False)
+    summary = p.summary(locus_spec(c["spec"], c["fillet"]))
+    report = verify_plan(p.columns(), summary)
+    if not report.ok:
+        raise NoSolutionError("verification: " + "; ".join(x.line() for x in report.failures()))
+    return p, summary
+
+
+@budget(1000)
+@given(mintime_case())
+def test_mintime_plan_verifies_or_is_refused(c):
+    try:
+        p, summary = plan_or_refuse(c)
+    except ServotrajError as e:
+        message = str(e)
+        assert message and "\n" not in message, message
+        # A plan the planner made but the independent check refused is a planner defect: fail on it.
+        assert not message.startswith("verification"), (c, message)
+        kind = "input" if isinstance(e, InputError) else "no solution"
+        OUTCOMES[kind] = OUTCOMES.get(kind, 0) + 1
+        event(kind)
+        return
+    OUTCOMES["verified"] = OUTCOMES.get("verified", 0) + 1
+    event(f"verified, {c['robots']} robot(s), {c['variant']}")
+    worst = max(v for r in summary["max_abs_accel"].values() for v in r.values())
+    assert worst <= c["amax"] * (1 + 1e-9)
+
+
+def test_mintime_properties_mostly_plan():
+    if not OUTCOMES:
+        pytest.skip("the property test did not run")
+    assert OUTCOMES.get("verified", 0) >= 0.5 * sum(OUTCOMES.values()), OUTCOMES
