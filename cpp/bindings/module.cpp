@@ -15,4 +15,6 @@ PYBIND11_MODULE(_core, m) {
   b::bind_arm(m);
   b::bind_coop(m);
   b::bind_locus(m);
+  b::bind_time_optimal(m);
+  b::bind_mintime(m);
 }
