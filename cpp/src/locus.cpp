@@ -110,16 +110,25 @@ Locus& Locus::arc_to(const Eigen::Vector2d& to, const Eigen::Vector2d& center, b
       << " m to " << point_text(to) << " about centre " << point_text(center);
     throw InvalidInput(s.str());
   }
-  const double a0 = std::atan2(from.y() - center.y(), from.x() - center.x());
-  const double a1 = std::atan2(to.y() - center.y(), to.x() - center.x());
   // Start == end (to rounding, relative to the radius) means a full circle. Not the radius tolerance:
   // with it, any arc whose chord is below it (a 1.5 um arc of CAM output) became a full circle.
   const bool full_turn = (to - from).norm() <= std::max(kSamePoint_m, 1e-9 * r0);
+  // Radii that disagree within the tolerance (rounded G-code) would leave the arc's own end up to
+  // the tolerance away from `to`, a jump in position where the next segment starts. Moving the centre
+  // onto the chord's perpendicular bisector (by about |r0 - r1|) puts both ends exactly on the arc.
+  Eigen::Vector2d c = center;
+  if (!full_turn) {
+    const Eigen::Vector2d mid = 0.5 * (from + to), chord = to - from;
+    const Eigen::Vector2d normal(-chord.y(), chord.x());
+    c = mid + normal * (normal.dot(center - mid) / normal.squaredNorm());
+  }
+  const double a0 = std::atan2(from.y() - c.y(), from.x() - c.x());
+  const double a1 = std::atan2(to.y() - c.y(), to.x() - c.x());
   // Sweep in (0, 2 pi] in the chosen direction; start == end means a full circle, as in G-code.
   double sweep = full_turn ? kTwoPi : std::fmod(ccw ? a1 - a0 : a0 - a1, kTwoPi);
   if (sweep <= 0) sweep += kTwoPi;
   if (!ccw) sweep = -sweep;
-  arc(center, sweep);
+  arc(c, sweep);
   if (std::abs(std::abs(sweep) - kTwoPi) > 1e-12) {
     // Land exactly on the requested end so consecutive moves stay continuous.
     segments_.back().end = to;

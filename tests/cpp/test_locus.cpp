@@ -163,3 +163,16 @@ TEST_CASE("regression: an arc whose chord is below the radius tolerance is not a
   f.arc_to(Vector2d(0.005, 0), Vector2d(0, 0), true, 2e-6);
   CHECK(f.length() == doctest::Approx(2 * M_PI * 0.005).epsilon(1e-12));
 }
+
+TEST_CASE("regression: an arc with rounded end radii ends exactly where the next segment starts") {
+  // G-code rounded to 0.1 um: radius 1 mm from the start, 0.99998 mm to the end. The arc used to keep
+  // the given centre, so position(s) at its end was 2.3e-8 m from the stored end and the next start.
+  Locus l(Vector2d(0, 0));
+  l.arc_to(Vector2d(0.8415e-3, 0.4597e-3), Vector2d(0, 1e-3), false, 2e-6);
+  l.line_to(Vector2d(2e-3, 0));
+  const double s_end = l.segment_start(1);
+  CHECK((l.position(s_end * (1 - 1e-15)) - Vector2d(0.8415e-3, 0.4597e-3)).norm() < 1e-15);
+  CHECK((l.segments()[0].end - l.segments()[1].start).norm() == 0.0);
+  CHECK((l.segments()[0].center - Vector2d(0, 1e-3)).norm() < 3e-8);
+  CHECK(l.segments()[0].sweep_rad == doctest::Approx(-5.283167690291431).epsilon(1e-5));
+}

@@ -87,3 +87,14 @@ def test_csv_polyline_with_fillet(cli, tmp_path):
     r = cli("mintime", "--locus", pts, "--out", tmp_path / "sharp", "--no-plots", "--json")
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["stats"]["corner_stops"] == 1
+
+
+def test_regression_rounded_gcode_arc_plans_and_verifies(cli, tmp_path):
+    # End coordinates rounded to 0.1 um leave the arc's radii 2e-8 m apart; the arc used to end that far
+    # from the next segment's start, and the plan failed its own check "ends at the locus end" (exit 1).
+    p = tmp_path / "arc.nc"
+    p.write_text("G21 G90 G17\nG0 X0 Y0\nG2 X0.8415 Y0.4597 I0.000 J1.000\n")
+    out = tmp_path / "plan"
+    r = cli("mintime", "--locus", p, "--robots", "1", "--sample-time", "0.004", "--no-plots", "--quiet", "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert cli("verify", out).returncode == 0
