@@ -26,7 +26,8 @@ void bind_mintime(py::module_& m) {
       .def_readwrite("plan_margin", &MintimeInput::plan_margin, "safety factor on amax T^2 against rounding")
       .def_readwrite("braking_guide", &MintimeInput::braking_guide,
                      "improved variant: guide steps and fold-backs by the exact braking curve")
-      .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations");
+      .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations")
+      .def_readwrite("time_budget_s", &MintimeInput::time_budget_s, "budget of wall time (s)");
 
   py::class_<MintimeStats>(m, "MintimeStats", "Counters of the planner's work")
       .def_readonly("fold_backs", &MintimeStats::fold_backs, "no-solution events resolved by stepping back")

@@ -1,6 +1,7 @@
 #include "servotraj/mintime.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -23,6 +24,7 @@ struct Interval {
 };
 
 struct BudgetExhausted {};
+struct TimeBudgetExhausted {};
 
 // A fixed-capacity list of intervals: the path window is evaluated millions of times, so it
 // avoids the heap. A line or a short arc piece meets an axis-aligned box in at most a few pieces.
@@ -114,7 +116,10 @@ Intervals axis_set(const Segment& seg, int axis, double lo, double hi, double ua
 // The path between arc lengths sa and sb, and the work counters shared by both variants.
 class Path {
  public:
-  Path(const Locus& locus, MintimeStats& stats, std::size_t budget) : locus_(locus), stats_(stats), budget_(budget) {}
+  Path(const Locus& locus, MintimeStats& stats, std::size_t budget, double time_budget_s)
+      : locus_(locus), stats_(stats), budget_(budget),
+        deadline_(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                          std::chrono::duration<double>(time_budget_s))) {}
 
   Vector2d at(double s) const { return locus_.position(s); }
 
@@ -125,6 +130,8 @@ class Path {
 
   void count() {
     if (++stats_.steps > budget_) throw BudgetExhausted{};
+    // The clock is read every 4096 evaluations only: it costs more than one evaluation.
+    if ((stats_.steps & 4095u) == 0 && std::chrono::steady_clock::now() > deadline_) throw TimeBudgetExhausted{};
   }
 
   // Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
@@ -194,6 +201,7 @@ class Path {
   const Locus& locus_;
   MintimeStats& stats_;
   std::size_t budget_;
+  std::chrono::steady_clock::time_point deadline_;
 };
 
 std::string metres(double v) {
@@ -680,6 +688,8 @@ void validate(const MintimeInput& in) {
     require_finite("start_b", in.start_b_m[j]);
   }
   if (in.step_budget == 0) throw InvalidInput("step_budget must be > 0");
+  if (!(in.time_budget_s > 0.0) || !std::isfinite(in.time_budget_s))
+    throw InvalidInput("time_budget must be finite and > 0, got " + metres(in.time_budget_s));
 }
 
 }  // namespace
@@ -712,7 +722,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   cuts.push_back(L);
   out.stats.corner_stops = cuts.size() - 2;
 
-  Path path(locus, out.stats, in.step_budget);
+  Path path(locus, out.stats, in.step_budget, in.time_budget_s);
   double furthest = 0.0;
   std::vector<double> s_all;
   std::vector<Vector2d> pa_all, pb_all;
@@ -753,6 +763,11 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     throw NoSolution("step budget of " + std::to_string(in.step_budget) + " path evaluations exhausted after " +
                      std::to_string(out.stats.fold_backs) + " fold-backs; got to s = " + metres(furthest) +
                      " m of " + metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
+  } catch (const TimeBudgetExhausted&) {
+    throw NoSolution("time budget of " + metres(in.time_budget_s) + " s ran out after " +
+                     std::to_string(out.stats.steps) + " path evaluations and " + std::to_string(out.stats.fold_backs) +
+                     " fold-backs; got to s = " + metres(furthest) + " m of " + metres(L) + " m (" +
+                     metres(100.0 * furthest / L) + "%)");
   }
 
   const auto n = static_cast<Eigen::Index>(s_all.size());

@@ -291,6 +291,7 @@ class MintimeInput:
     plan_margin: float
     braking_guide: bool
     step_budget: int
+    time_budget_s: float
     def __init__(self) -> None: ...
 
 class MintimeStats:

@@ -155,7 +155,8 @@ class MintimePlan:
 def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, robots: int = 2,
          variant: str = "improved", contribution: Sequence[float] = (0.35, 0.65),
          start_a: Sequence[float] = (0.15, 0.30), start_b: Sequence[float] = (0.15, 0.30),
-         step_budget: int = 20_000_000, certificate: bool = True, braking_guide: bool = True) -> MintimePlan:
+         step_budget: int = 20_000_000, certificate: bool = True, braking_guide: bool = True,
+         time_budget: float = 60.0) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -164,7 +165,8 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
     (m). ``certificate`` also computes the time-optimal limit. ``braking_guide`` (improved variant)
     guides progressive steps and fold-backs by the exact braking curve: same durations, far fewer
     fold-backs. Raises InputError for bad values
-    and NoSolutionError when the step budget runs out (saying how far it got).
+    and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out, saying
+    how far it got.
     """
     if variant not in _VARIANT:
         raise InputError(f"variant: must be one of {', '.join(VARIANTS)}, got {variant!r}")
@@ -179,6 +181,7 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
     inp.start_a_m = np.asarray(start_a, dtype=float)
     inp.start_b_m = np.asarray(start_b, dtype=float)
     inp.step_budget = int(step_budget)
+    inp.time_budget_s = _positive("time_budget", time_budget)
     inp.braking_guide = bool(braking_guide)
     t0 = time.perf_counter()
     res = _core.plan_mintime(locus, inp)

@@ -149,6 +149,16 @@ ROWS = [
         {"plan/trajectory.csv": edit_csv_cell(400, 1, "1.0")}, plan="belt"),
     Row("verify-nan-sample", ["verify", "{plan}"], 1, "FAIL", {"plan/trajectory.csv": edit_csv_cell(3, 1, "nan")},
         plan="belt"),
+    Row("verify-mintime-no-locus", ["verify", "{plan}"], 2, "no locus spec",
+        {"plan/summary.json": edit_json(locus=_DELETE)}, plan="mintime"),
+    Row("verify-mintime-tampered-sample", ["verify", "{plan}"], 1, "FAIL max |x''| of robot A",
+        {"plan/trajectory.csv": edit_csv_cell(100, 1, "0.2")}, plan="mintime"),
+    Row("verify-mintime-missing-column", ["verify", "{plan}"], 2, "no column 'xc'",
+        {"plan/trajectory.csv": "t,xa,ya,xb,yb\n0,0,0,0,0\n"}, plan="mintime"),
+    Row("verify-coop-tampered-joint", ["verify", "{plan}"], 1, "FAIL robot a max |alpha''|",
+        {"plan/trajectory.csv": edit_csv_cell(200, 1, "0.5")}, plan="coop"),
+    Row("verify-coop-limit-negative", ["verify", "{plan}"], 2, "limits.joint_accel_a must be > 0",
+        {"plan/summary.json": edit_json(limits__joint_accel_a=-0.9)}, plan="coop"),
     # ---- coop: numbers, types, keys -------------------------------------------------------
     Row("coop-vmax-nan", COOP_CFG, 2, "[cooperative] vmax: must be finite", toml("[cooperative]\nvmax = nan\n")),
     Row("coop-amax-inf", COOP_CFG, 2, "[cooperative] amax: must be finite", toml("[cooperative]\namax = inf\n")),
@@ -231,7 +241,11 @@ ROWS += [
     Row("mintime-unknown-key", ["mintime", "--config", "{c.toml}"], 2, "unknown key radius", toml("radius = 0.01\n")),
     Row("mintime-csv-garbage", MINTIME + ["--locus", "{p.csv}"], 2, "binary data", {"p.csv": GARBAGE}),
     Row("mintime-gcode-empty", MINTIME + ["--locus", "{p.gcode}"], 2, "empty G-code file", {"p.gcode": ""}),
-    Row("mintime-budget-too-small", MINTIME + ["--budget", "300"], 1, "budget"),
+    Row("mintime-budget-too-small", MINTIME + ["--budget", "300"], 1, "step budget of 300 path evaluations exhausted"),
+    Row("mintime-time-budget-too-small", ["mintime", "--config", "{c.toml}", "--time-budget", "0.3"], 1,
+        "time budget of 0.3 s ran out", toml("locus = 'v'\namax = 0.2\nsample_time = 0.004\nvariant = 'thesis'\n"
+                                               "contribution_min = 0.1\ncontribution_max = 0.9\nplots = false\n")),
+    Row("mintime-time-budget-nan", MINTIME + ["--time-budget", "nan"], 2, "--time-budget: must be finite"),
 ]
 
 
@@ -271,7 +285,7 @@ def good_plans(tmp_path_factory):
     def get(planner: str) -> Path:
         if planner not in made:
             out = tmp_path_factory.mktemp("good") / planner
-            extra = ["--no-plots"] if planner == "belt" else []
+            extra = ["--no-plots"] if planner in ("belt", "mintime") else []
             r = run_cli(planner, *extra, "--quiet", "--out", out)
             assert r.returncode == 0, r.stderr
             made[planner] = out
@@ -282,8 +296,9 @@ def good_plans(tmp_path_factory):
 
 @pytest.mark.parametrize("row", ROWS, ids=[r.id for r in ROWS])
 def test_bad_input(row, cli, tmp_path, good_plans):
-    if row.command not in COMMANDS:
-        pytest.skip(f"servotraj {row.command} is not on this branch")
+    for needed in (row.command, row.plan or row.command):
+        if needed not in COMMANDS:
+            pytest.skip(f"servotraj {needed} is not on this branch")
     index = ROWS.index(row)
     args = _materialise(row, tmp_path, good_plans)
     out = tmp_path / "out"

@@ -141,7 +141,7 @@ def test_schema_defaults_are_the_issue_keys():
     assert set(SCHEMA.tables) == {"robot_a", "robot_b", "cooperative", "search", "servo"}
     assert set(SCHEMA.tables["robot_a"]) == {"links", "base", "mirrored", "elbow", "joint_accel_limit"}
     assert set(SCHEMA.tables["cooperative"]) == {"locus", "vmax", "amax", "start", "segment_time", "sample_time"}
-    assert set(SCHEMA.tables["search"]) == {"grid", "allowance", "node_budget"}
+    assert set(SCHEMA.tables["search"]) == {"grid", "allowance", "node_budget", "time_budget"}
     assert set(SCHEMA.tables["servo"]) == {"kp", "kv"}
 
 

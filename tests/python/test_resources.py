@@ -112,6 +112,20 @@ def test_mintime_budget_stops_and_says_how_far(cli, tmp_path):
 
 
 @pytest.mark.skipif("mintime" not in COMMANDS, reason="servotraj mintime is not on this branch")
+def test_mintime_time_budget_stops_and_says_how_far(cli, tmp_path):
+    # The literal thesis variant with wide contribution bounds thrashes on the V (millions of fold-backs).
+    cfg = tmp_path / "m.toml"
+    cfg.write_text("locus = 'v'\namax = 0.2\nsample_time = 0.004\nvariant = 'thesis'\n"
+                   "contribution_min = 0.1\ncontribution_max = 0.9\n")
+    r = cli("mintime", "--config", cfg, "--time-budget", "0.5", "--no-plots", "--out", tmp_path / "o")
+    assert r.returncode == 1
+    line = _one_line(r)
+    assert re.search(r"time budget of 0\.5 s ran out after \d+ path evaluations and \d+ fold-backs; got to "
+                     r"s = [0-9.e-]+ m of 0\.110472 m \([0-9.]+%\)", line), line
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.skipif("mintime" not in COMMANDS, reason="servotraj mintime is not on this branch")
 def test_mintime_memory_stays_bounded_on_a_100x_longer_s(tmp_path):
     (tmp_path / "s100.nc").write_text(s_chain_gcode(100))
     code, err, mib = peak_rss_mib(["mintime", "--locus", "s100.nc", "--no-plots", "--out", "plan", "--quiet"],

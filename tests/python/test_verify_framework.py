@@ -76,3 +76,13 @@ def test_regression_malformed_limits_are_input_errors_not_tracebacks(mutate, fra
 def test_regression_missing_column_is_an_input_error():
     with pytest.raises(InputError, match="no column 'u'"):
         verify_plan({"t": np.zeros(3), "r": np.zeros(3)}, _belt_summary())
+
+
+def test_regression_mintime_summary_without_locus_is_refused_not_half_verified():
+    # Without summary["locus"] the mintime checker skipped every path check and still said "verified".
+    cols = {k: np.zeros(3) for k in ("t", "xa", "ya", "xb", "yb", "xc", "yc")}
+    cols["t"] = np.array([0.0, 0.1, 0.2])
+    s = {"planner": "mintime", "duration_s": 0.2,
+         "limits": {"amax": 1.0, "sample_time_s": 0.1, "robots": 1, "path_tolerance_m": 1e-9}}
+    with pytest.raises(InputError, match="no locus spec"):
+        verify_plan(cols, s)

@@ -48,6 +48,8 @@ struct MintimeInput {
   bool braking_guide = true;
   //! Budget of path-window evaluations (the planner's unit of work); exhausted: NoSolution.
   std::size_t step_budget = 20000000;
+  //! Budget of wall time (s); exhausted: NoSolution saying how far the plan got.
+  double time_budget_s = 60.0;
 };
 
 //! Counters of the planner's work.

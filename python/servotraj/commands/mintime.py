@@ -39,6 +39,8 @@ SCHEMA = Schema({"": [
     Key("start_b", "vec2", [0.15, 0.30], "m", "robot B's end-effector start in the common frame"),
     Key("step_budget", "int", 20_000_000, help="budget of path evaluations before giving up", positive=True,
         flag="--budget"),
+    Key("time_budget", "float", 60.0, "s", "wall time the planner may take before giving up", positive=True,
+        flag="--time-budget"),
     Key("braking_guide", "bool", True, help="improved variant: guide steps and fold-backs by the exact braking "
         "curve (same durations, far fewer fold-backs)", flag="--braking-guide"),
     Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
@@ -65,7 +67,8 @@ def run_plan(settings: Dict[str, Any], out_dir: Path, title: str = "") -> Dict[s
     locus = load_locus(cfg["locus"], cfg["fillet"])
     p = plan(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"], variant=cfg["variant"],
              contribution=(cfg["contribution_min"], cfg["contribution_max"]), start_a=cfg["start_a"],
-             start_b=cfg["start_b"], step_budget=cfg["step_budget"], braking_guide=cfg["braking_guide"])
+             start_b=cfg["start_b"], step_budget=cfg["step_budget"], braking_guide=cfg["braking_guide"],
+             time_budget=cfg["time_budget"])
     columns = p.columns()
     summary = p.summary(locus_spec(cfg["locus"], cfg["fillet"]))
     report = verify_plan(columns, summary)

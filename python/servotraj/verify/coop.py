@@ -14,6 +14,11 @@ import numpy as np
 
 from . import Check, within
 
+#: Trajectory columns the checks read, and the numbers of summary["limits"] that must be > 0.
+COLUMNS = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xa", "ya", "xb", "yb", "xc", "yc")
+POSITIVE_LIMITS = ("sample_time", "segment_time", "joint_accel_a", "joint_accel_b", "vmax", "amax",
+                   "objective_tolerance_m", "fk_tolerance_m")
+
 
 def _fk(q: np.ndarray, links, base, mirrored) -> np.ndarray:
     l2, l3 = links

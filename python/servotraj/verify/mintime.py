@@ -6,9 +6,14 @@ from typing import Any, List, Mapping
 
 import numpy as np
 
+from ..errors import InputError
 from . import Check, within
 
-__all__ = ["checks", "distance_to_segments"]
+__all__ = ["checks", "distance_to_segments", "COLUMNS", "POSITIVE_LIMITS"]
+
+#: Trajectory columns the checks read, and the numbers of summary["limits"] that must be > 0.
+COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc")
+POSITIVE_LIMITS = ("amax", "sample_time_s", "path_tolerance_m")
 
 
 def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
@@ -62,18 +67,20 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         out.append(within("robot B held still (m)", np.max(np.abs(pos["b"] - pos["b"][0])), 0.0))
     rel = np.column_stack([columns["xc"], columns["yc"]]).astype(float)
     tol = float(lim["path_tolerance_m"])
-    if "locus" in summary:
-        from ..loci import load_locus
+    # Without the locus the path could not be checked: refuse rather than report a partial "verified".
+    if not isinstance(summary.get("locus"), Mapping) or not isinstance(summary["locus"].get("locus"), str):
+        raise InputError("summary.json: no locus spec ('locus': {'locus': ..., 'fillet_m': ...}) to check the path against")
+    from ..loci import load_locus
 
-        spec = summary["locus"]
-        locus = load_locus(spec["locus"], spec.get("fillet_m", 0.0))
-        x0 = np.asarray(locus.start, float)
-        expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
-        out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)), 1e-12))
-        dev = distance_to_segments(rel, list(locus.segments))
-        out.append(within("relative motion distance from the locus (m)", np.max(dev), tol))
-        out.append(within("starts at the locus start (m)", np.linalg.norm(rel[0] - x0), tol))
-        out.append(within("ends at the locus end (m)", np.linalg.norm(rel[-1] - np.asarray(locus.end, float)), tol))
+    spec = summary["locus"]
+    locus = load_locus(spec["locus"], spec.get("fillet_m", 0.0))
+    x0 = np.asarray(locus.start, float)
+    expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
+    out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)), 1e-12))
+    dev = distance_to_segments(rel, list(locus.segments))
+    out.append(within("relative motion distance from the locus (m)", np.max(dev), tol))
+    out.append(within("starts at the locus start (m)", np.linalg.norm(rel[0] - x0), tol))
+    out.append(within("ends at the locus end (m)", np.linalg.norm(rel[-1] - np.asarray(locus.end, float)), tol))
     if robots == 2 and lim.get("contribution_min") is not None:
         da = np.linalg.norm(np.diff(pos["a"], axis=0), axis=1)
         dc = np.linalg.norm(np.diff(rel, axis=0), axis=1)
