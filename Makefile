@@ -5,13 +5,13 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 JOBS ?= 2
-APT_PKGS ?= g++ make libeigen3-dev liborocos-kdl-dev doctest-dev python3-venv python3-dev
-PIP_PKGS := scikit-build-core pybind11 numpy matplotlib pytest hypothesis cmake ninja
+APT_PKGS ?= g++ make libeigen3-dev liborocos-kdl-dev doctest-dev python3-venv python3-dev chromium
+PIP_PKGS := scikit-build-core pybind11 numpy matplotlib tqdm pytest hypothesis cmake ninja
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE := $(VENV)/bin/cmake
 PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
 
-.PHONY: all deps venv install demo test ctest pytest bench sanitize fuzz property clean
+.PHONY: all deps venv install demo test ctest pytest bench bench-quick bench-deps sanitize fuzz property clean readme report-check
 
 all: install
 
@@ -37,6 +37,15 @@ install: venv
 
 demo: install
 	$(VENV)/bin/servotraj demo --out $(OUT)/demo
+
+# Regenerate the reference sections of README.md from the parsers and config schemas.
+readme: install
+	$(PY) -m servotraj.docs README.md
+
+# The demo's report, rendered in headless Chromium: every image must load.
+report-check: install
+	$(VENV)/bin/servotraj report --from $(OUT)/demo --out $(OUT)/demo/report --quiet
+	$(PY) -m servotraj.browser_check $(OUT)/demo/report/report.html
 
 build/cpp/CMakeCache.txt: CMakeLists.txt | venv
 	$(CMAKE) -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release \
@@ -71,8 +80,22 @@ property: install
 	HYPOTHESIS_PROFILE=long $(PY) -m pytest -q --hypothesis-show-statistics tests/python/test_properties_*.py \
 	  tests/python/test_bad_inputs.py
 
-bench: install ctest
+# Anchors of the benchmarks (issue 5), installed into the venv by the bench targets only. A package
+# that cannot be installed here is left out; its rows then say "unavailable".
+BENCH_PKGS ?= ruckig toppra scipy control
+bench-deps: venv
+	@for p in $(BENCH_PKGS); do \
+	  $(PY) -m pip install -q --disable-pip-version-check $$p 2> >(grep -v "^WARNING: Location" >&2) \
+	    || echo "bench: could not install $$p; its rows will say unavailable"; \
+	done
+
+# Every benchmark beside its anchors, in one run: prints the table, writes OUT/bench/bench.{json,md}.
+bench: install ctest bench-deps
 	$(PY) bench/run.py --out $(OUT)/bench
+
+# The same at smaller sizes, for iterating (no ctest).
+bench-quick: install bench-deps
+	$(PY) bench/run.py --size quick --out $(OUT)/bench-quick
 
 clean:
 	rm -rf build $(OUT) _skbuild dist *.egg-info

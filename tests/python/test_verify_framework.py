@@ -86,3 +86,15 @@ def test_regression_mintime_summary_without_locus_is_refused_not_half_verified()
          "limits": {"amax": 1.0, "sample_time_s": 0.1, "robots": 1, "path_tolerance_m": 1e-9}}
     with pytest.raises(InputError, match="no locus spec"):
         verify_plan(cols, s)
+
+
+def test_a_summary_lacking_limit_keys_is_input_error(tmp_path, cli):
+    import numpy as np
+    from servotraj.io import write_csv, write_json
+
+    t = np.linspace(0, 1, 5)
+    write_csv(tmp_path / "trajectory.csv", ["t", "r", "u", "theta_m", "theta_l"], [t, t, t, t, t])
+    write_json(tmp_path / "summary.json", {"planner": "belt", "limits": {}})
+    r = cli("verify", tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "lacks" in r.stderr

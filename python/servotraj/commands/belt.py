@@ -15,6 +15,7 @@ HEADER = ("t", "r", "u", "theta_m", "theta_l")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``belt`` subcommand to ``sub``."""
     p = sub.add_parser("belt", help="belt drive: minimum-time move, compensator F = H/G_L, 4th-order simulation",
                        description="Plan a rest-to-rest minimum-time move for the belt drive of thesis Ch. 2, "
                                    "compensate it with F = H/G_L (or an input shaper), simulate the 4th-order "
@@ -55,6 +56,7 @@ def write_plan(out: Path, settings, plots: bool = True, quiet: bool = False, as_
 
 
 def run(args: argparse.Namespace) -> int:
+    """Plan the move from the config file and flags, verify it and write DIR."""
     settings = SCHEMA.load(args.config, args)
     write_plan(Path(args.out), settings, plots=not args.no_plots, quiet=args.quiet, as_json=args.json)
     return 0

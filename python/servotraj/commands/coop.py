@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from ..cli import add_common_output_flags
@@ -26,45 +25,38 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 class _Progress:
-    """A progress bar on stderr: tqdm when installed, else a plain counter on one line."""
+    """The search's progress on stderr (servotraj.progress: tqdm on a terminal, else a short counter)."""
 
     def __init__(self) -> None:
-        try:
-            from tqdm import tqdm  # type: ignore
-        except ImportError:
-            tqdm = None
-        self._tqdm = tqdm
         self._bar = None
-        self._printed = False
 
     def __call__(self, level: int, needed: int, nodes: int) -> None:
-        if self._tqdm is not None:
-            if self._bar is None:
-                self._bar = self._tqdm(total=needed, desc="coop search", unit="level", file=sys.stderr, leave=False)
-            self._bar.n = min(level, needed)
-            self._bar.set_postfix(nodes=nodes)
-            self._bar.refresh()
-        else:
-            print(f"\rcoop search: level {level}/{needed}, {nodes} nodes", end="", file=sys.stderr, flush=True)
-            self._printed = True
+        from ..progress import Progress
 
-    def close(self) -> None:
-        """End the bar (or the counter's line)."""
+        if self._bar is None:
+            self._bar = Progress(needed, "coop search", unit="level")
+        self._bar(min(level, needed), needed, nodes=nodes)
+
+    def close(self, failed: bool = False) -> None:
+        """End the bar (or print the counter's last line, unless the search ``failed``)."""
         if self._bar is not None:
+            if failed:
+                self._bar.quiet = True
             self._bar.close()
-        elif self._printed:
-            print("", file=sys.stderr)
 
 
 def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
     """Plan, verify, and write DIR atomically; used by the CLI and the demo."""
-    # Only a terminal gets the progress line: in a log or a pipe it would be a second line on stderr.
-    progress = None if quiet or not sys.stderr.isatty() else _Progress()
+    progress = None if quiet else _Progress()
     try:
         result = plan(settings, progress=progress)
-    finally:
+    except BaseException:
+        # The error is then the only line on stderr (no "levels done" line before it).
         if progress is not None:
-            progress.close()
+            progress.close(failed=True)
+        raise
+    if progress is not None:
+        progress.close()
     columns = result.columns()
     summary = result.summary()
     report = verify_plan(columns, summary)

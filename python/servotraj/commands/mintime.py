@@ -48,6 +48,7 @@ SCHEMA = Schema({"": [
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``mintime`` subcommand to ``sub``."""
     p = sub.add_parser("mintime", help="minimum-time trajectories of two Cartesian robots along a locus (Ch. 4)",
                        description="Plan minimum-time, rest-to-rest, complementary trajectories of two Cartesian "
                                    "robots (or one) along a locus under per-axis acceleration limits; verify the "
@@ -95,6 +96,7 @@ def _text(summary: Dict[str, Any], out: Path) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Plan the case given by the config file and flags, verify it and write DIR."""
     settings = SCHEMA.load(args.config, args)
     out = Path(args.out)
     summary = run_plan(settings, out)

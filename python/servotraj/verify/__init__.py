@@ -101,7 +101,9 @@ def _require_fields(planner: str, module: Any, columns: Mapping[str, np.ndarray]
             raise InputError(f"trajectory.csv: column {name!r} is empty")
     positive = tuple(getattr(module, "POSITIVE_LIMITS", ()))
     for name in positive + tuple(getattr(module, "FINITE_LIMITS", ())):
-        value = limits.get(name)
+        if name not in limits:
+            raise InputError(f"cannot verify this {planner} plan: summary.json lacks limits.{name}")
+        value = limits[name]
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise InputError(f"summary.json: limits.{name} must be a finite number, got {value!r}")
         if name in positive and not value > 0:
