@@ -61,7 +61,7 @@ def _belt_summary():
     (lambda s: s["limits"].update(amax=None), "limits.amax must be a finite number"),
     (lambda s: s["limits"].update(amax=float("nan")), "limits.amax must be a finite number"),
     (lambda s: s["limits"].update(sample_time=0), "limits.sample_time must be > 0"),
-    (lambda s: s["limits"].pop("start"), "limits.start must be a finite number"),
+    (lambda s: s["limits"].pop("start"), "summary.json lacks limits.start"),
     (lambda s: s["limits"].update(jerk="fast", distance=1.0), "not a complete belt plan"),
 ])
 def test_regression_malformed_limits_are_input_errors_not_tracebacks(mutate, fragment):

@@ -48,21 +48,20 @@ class _Progress:
 def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
     """Plan, verify, and write DIR atomically; used by the CLI and the demo."""
     progress = None if quiet else _Progress()
+    verified = False
     try:
         result = plan(settings, progress=progress)
-    except BaseException:
-        # The error is then the only line on stderr (no "levels done" line before it).
+        columns = result.columns()
+        summary = result.summary()
+        report = verify_plan(columns, summary)
+        if not report.ok:
+            worst = "; ".join(c.line() for c in report.failures())
+            raise NoSolutionError(f"the plan failed its independent verification: {worst}")
+        verified = True
+    finally:
+        # A failed search or check: the error is then the only line on stderr (no "levels done" before it).
         if progress is not None:
-            progress.close(failed=True)
-        raise
-    if progress is not None:
-        progress.close()
-    columns = result.columns()
-    summary = result.summary()
-    report = verify_plan(columns, summary)
-    if not report.ok:
-        worst = "; ".join(c.line() for c in report.failures())
-        raise NoSolutionError(f"the plan failed its independent verification: {worst}")
+            progress.close(failed=not verified)
     summary["verification"] = [c.__dict__ for c in report.checks]
     with atomic_output(out) as stage:
         write_csv(stage / "trajectory.csv", TRAJECTORY_HEADER, [columns[h] for h in TRAJECTORY_HEADER])
