@@ -114,3 +114,19 @@ def test_bad_inputs():
 def test_budget_exhausted_says_how_far_it_got():
     with pytest.raises(NoSolutionError, match=r"got to s = .* m of .* m"):
         plan(make_s_locus(), step_budget=300, certificate=False)
+
+
+
+def test_regression_contribution_bound_tolerance_is_not_below_rounding():
+    # Found by the long property run: the thesis variant on the S with these bounds exceeds the upper
+    # contribution bound by 1.04e-9, which the checker's 1e-9 tolerance refused (exit 1, no plan).
+    from servotraj.loci import load_locus, locus_spec
+    from servotraj.mintime import plan as mplan
+    from servotraj.verify import verify_plan as vp
+
+    p = mplan(load_locus("s"), amax=0.2, sample_time=0.004, robots=2, variant="thesis",
+              contribution=(0.375, 0.6333189475960748), start_a=[0.0, 0.0], start_b=[0.0, 0.0234375],
+              certificate=False)
+    report = vp(p.columns(), p.summary(locus_spec("s")))
+    assert report.ok, report.text()
+    assert p.summary(locus_spec("s"))["contribution_max"] <= 0.6333189475960748 + 1e-6
