@@ -11,7 +11,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE := $(VENV)/bin/cmake
 PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
 
-.PHONY: all deps venv install demo test ctest pytest bench bench-quick bench-deps sanitize fuzz clean readme report-check
+.PHONY: all deps venv install demo test ctest pytest bench bench-quick bench-deps sanitize fuzz property clean readme report-check
 
 all: install
 
@@ -74,6 +74,11 @@ fuzz: install
 	@rm -rf build/fuzz-corpus && mkdir -p build/fuzz-corpus && cp tests/fuzz/corpus/* build/fuzz-corpus/
 	set -o pipefail; $(PY) tests/fuzz/fuzz_loci.py build/fuzz-corpus tests/fuzz/corpus -max_total_time=$(FUZZ_SECONDS) \
 	  -rss_limit_mb=2048 -print_final_stats=1 2>&1 | grep -vE '^#[0-9]+' | tail -n 12
+
+# Property tests and the bad-input table with 20x the CI examples (HYPOTHESIS_PROFILE=long).
+property: install
+	HYPOTHESIS_PROFILE=long $(PY) -m pytest -q --hypothesis-show-statistics tests/python/test_properties_*.py \
+	  tests/python/test_bad_inputs.py
 
 # Anchors of the benchmarks (issue 5), installed into the venv by the bench targets only. A package
 # that cannot be installed here is left out; its rows then say "unavailable".

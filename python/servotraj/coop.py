@@ -25,6 +25,7 @@ import numpy as np
 from . import _core
 from .config import Key, Schema, Settings
 from .errors import InputError
+from .loci import locus_spec
 
 __all__ = ["SCHEMA", "CoopResult", "plan", "arm_params", "TRAJECTORY_HEADER", "KNOTS_HEADER", "demo"]
 
@@ -62,6 +63,7 @@ SCHEMA = Schema({
         Key("allowance", "float", None, "rad/s^2", "shortlisting allowance (3.16); unset: no shortlisting",
             nonnegative=True),
         Key("node_budget", "int", 2_000_000, "", "most nodes generated before giving up", positive=True),
+        Key("time_budget", "float", 20.0, "s", "most wall time of the search before giving up", positive=True),
     ],
     "servo": [
         Key("kp", "float", 30.0, "1/s", "position loop gain Kp of (3.9) (assumed)", positive=True),
@@ -169,7 +171,8 @@ class CoopResult:
                 "links_a": s["robot_a"]["links"], "links_b": s["robot_b"]["links"],
                 "base_a": s["robot_a"]["base"], "base_b": s["robot_b"]["base"],
                 "mirrored_a": s["robot_a"]["mirrored"], "mirrored_b": s["robot_b"]["mirrored"],
-                "locus": s["cooperative"]["locus"], "locus_start": list(self.locus_start),
+                # Resolved, so that `servotraj verify DIR` finds the file from any working folder.
+                "locus": locus_spec(s["cooperative"]["locus"])["locus"], "locus_start": list(self.locus_start),
                 "stops_m": list(self.stops_m),
                 "vmax": s["cooperative"]["vmax"], "amax": s["cooperative"]["amax"],
                 "segment_time": s["cooperative"]["segment_time"], "sample_time": s["cooperative"]["sample_time"],
@@ -208,6 +211,7 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
         s["robot_b"]["joint_accel_limit"], np.asarray(c["start"], float), c["vmax"], c["amax"], c["segment_time"],
         c["sample_time"], grid=s["search"]["grid"], shortlist=mode,
         allowance=0.0 if allowance is None else allowance, node_budget=s["search"]["node_budget"],
+        time_budget_s=core_options.pop("time_budget_s", s["search"]["time_budget"]),
         kp=s["servo"]["kp"], kv=s["servo"]["kv"], baselines=baselines, progress=progress, **core_options)
     return CoopResult(s, raw, time.perf_counter() - t0, np.asarray(locus.start, float), list(locus.corners()))
 

@@ -96,3 +96,17 @@ def test_json_flag_prints_the_summary_and_progress_goes_to_stderr(cli, tmp_path)
     assert s["planner"] == "coop" and s["search"]["deepest_level"] == s["search"]["levels_needed"]
     levels = s["search"]["levels_needed"]
     assert f"coop search: {levels}/{levels} levels done" in r.stderr  # servotraj.progress's plain counter
+
+
+def test_regression_relative_locus_path_verifies_from_another_folder(cli, tmp_path):
+    # summary.json used to record the locus as given ("seg.csv"), so `servotraj verify DIR` run from
+    # another folder could not find it and refused a good plan.
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "l.csv").write_text("x,y\n0,0\n0.01,0\n")
+    (work / "c.toml").write_text('[cooperative]\nlocus = "l.csv"\n')
+    r = cli("coop", "--config", "c.toml", "--out", "plan", "--quiet", cwd=work)
+    assert r.returncode == 0, r.stderr
+    v = cli("verify", work / "plan", cwd=tmp_path)
+    assert v.returncode == 0, v.stdout + v.stderr
+    assert "coop: verified" in v.stdout
