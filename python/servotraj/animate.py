@@ -18,7 +18,7 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence
 import numpy as np
 
 from .errors import InputError
-from .io import read_csv, read_json
+from .io import read_plan
 
 __all__ = ["animate_dir", "animate_coop", "animate_mintime", "frame_indices", "arm_elbows",
            "DEFAULT_FPS", "DEFAULT_MAX_FRAMES", "ANIMATED_PLANNERS"]
@@ -281,22 +281,11 @@ def animate_dir(plan_dir: Path | str, out: Optional[Path | str] = None, fps: int
                 max_frames: int = DEFAULT_MAX_FRAMES, quiet: bool = True) -> Path:
     """Animate the coop or mintime plan in ``plan_dir``; writes ``out`` (default PLAN_DIR/animation.gif)."""
     plan_dir = Path(plan_dir)
-    summary_path, traj_path = plan_dir / "summary.json", plan_dir / "trajectory.csv"
-    for p in (summary_path, traj_path):
-        if not p.is_file():
-            raise InputError(f"{p}: not found (is {plan_dir} a plan folder?)")
-    try:
-        summary = read_json(summary_path)
-    except ValueError as e:
-        raise InputError(f"{summary_path}: not valid JSON: {e}") from None
+    summary, columns = read_plan(plan_dir)
     planner = summary.get("planner") if isinstance(summary, dict) else None
     if planner not in ANIMATED_PLANNERS:
-        raise InputError(f"{summary_path}: planner {planner!r} cannot be animated "
+        raise InputError(f"{plan_dir / 'summary.json'}: planner {planner!r} cannot be animated "
                          f"(only {' and '.join(ANIMATED_PLANNERS)} plans)")
-    try:
-        columns = read_csv(traj_path)
-    except (ValueError, UnicodeDecodeError) as e:
-        raise InputError(f"{traj_path}: not a servotraj trajectory: {e}") from None
     if int(fps) != fps or fps <= 0:
         raise InputError(f"--fps: must be a whole number > 0, got {fps!r}")
     target = Path(out) if out is not None else plan_dir / "animation.gif"

@@ -13,13 +13,13 @@ import shutil
 import tempfile
 import warnings
 from pathlib import Path
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any, Dict, Iterator, Mapping, Sequence, Tuple
 
 import numpy as np
 
 from .errors import InputError
 
-__all__ = ["atomic_output", "write_csv", "read_csv", "write_json", "read_json", "jsonable"]
+__all__ = ["atomic_output", "write_csv", "read_csv", "write_json", "read_json", "jsonable", "read_plan"]
 
 
 @contextlib.contextmanager
@@ -103,3 +103,24 @@ def read_json(path: Path | str) -> Any:
     """Read a JSON file."""
     with open(path, encoding="utf-8") as f:
         return json.load(f)
+
+
+def read_plan(plan_dir: Path | str) -> Tuple[Any, Dict[str, np.ndarray]]:
+    """Read a plan folder back: (summary.json as parsed, trajectory.csv as columns).
+
+    Every way a folder can fail to be a plan is an InputError naming the file.
+    """
+    plan_dir = Path(plan_dir)
+    summary_path, traj_path = plan_dir / "summary.json", plan_dir / "trajectory.csv"
+    for p in (summary_path, traj_path):
+        if not p.is_file():
+            raise InputError(f"{p}: not found (is {plan_dir} a plan folder?)")
+    try:
+        summary = read_json(summary_path)
+    except (ValueError, UnicodeDecodeError) as e:
+        raise InputError(f"{summary_path}: not valid JSON: {e}") from None
+    try:
+        columns = read_csv(traj_path)
+    except (ValueError, UnicodeDecodeError, UserWarning) as e:
+        raise InputError(f"{traj_path}: not a servotraj trajectory: {e}") from None
+    return summary, columns

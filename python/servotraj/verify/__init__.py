@@ -11,12 +11,12 @@ import importlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Mapping
+from typing import Any, List, Mapping
 
 import numpy as np
 
 from ..errors import InputError
-from ..io import read_csv, read_json
+from ..io import read_plan
 
 __all__ = ["Check", "Report", "verify_plan", "verify_dir", "PLANNERS"]
 
@@ -112,17 +112,5 @@ def _require_fields(planner: str, module: Any, columns: Mapping[str, np.ndarray]
 
 def verify_dir(path: Path | str) -> Report:
     """Re-check the plan written in folder ``path`` (trajectory.csv and summary.json)."""
-    path = Path(path)
-    summary_path, traj_path = path / "summary.json", path / "trajectory.csv"
-    for p in (summary_path, traj_path):
-        if not p.is_file():
-            raise InputError(f"{p}: not found (is {path} a plan folder?)")
-    try:
-        summary = read_json(summary_path)
-    except ValueError as e:
-        raise InputError(f"{summary_path}: not valid JSON: {e}") from None
-    try:
-        columns: Dict[str, np.ndarray] = read_csv(traj_path)
-    except (ValueError, UnicodeDecodeError, UserWarning) as e:
-        raise InputError(f"{traj_path}: not a servotraj trajectory: {e}") from None
+    summary, columns = read_plan(path)
     return verify_plan(columns, summary)
