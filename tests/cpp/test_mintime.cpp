@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <vector>
+
 #include <cmath>
 #include <string>
 
@@ -32,11 +34,16 @@ double max_deviation(const Locus& l, const MintimeResult& r) {
   return worst;
 }
 
-struct Case {
-  const char* name;
+// The S and V cases of Tables 4.1-4.3: one and two robots at the thesis's per-axis limits.
+struct TableCase {
+  const Locus* locus;
   double amax;
   int robots;
 };
+
+std::vector<TableCase> table_cases(const Locus& s, const Locus& v) {
+  return {{&s, 1.0, 1}, {&s, 1.0, 2}, {&v, 0.5, 1}, {&v, 0.5, 2}};
+}
 
 void check_constraints(const Locus& l, const MintimeInput& in, const MintimeResult& r) {
   const double T = in.sample_time_s;
@@ -54,12 +61,7 @@ void check_constraints(const Locus& l, const MintimeInput& in, const MintimeResu
 
 TEST_CASE("improved planner: S and V within 0.5% of the time-optimal limit at T = 2 ms, limits met on the samples") {
   const Locus s = make_s_locus(0.01), v = make_v_locus();
-  struct {
-    const Locus* locus;
-    double amax;
-    int robots;
-  } cases[] = {{&s, 1.0, 1}, {&s, 1.0, 2}, {&v, 0.5, 1}, {&v, 0.5, 2}};
-  for (const auto& c : cases) {
+  for (const TableCase& c : table_cases(s, v)) {
     MintimeInput in;
     in.amax_m_s2 = c.amax;
     in.robots = c.robots;
@@ -115,12 +117,7 @@ TEST_CASE("improved planner closes in on the limit as T shrinks") {
 
 TEST_CASE("thesis variant: limits met on the samples, contributions within (4.15), slower than the limit") {
   const Locus s = make_s_locus(0.01), v = make_v_locus();
-  struct {
-    const Locus* locus;
-    double amax;
-    int robots;
-  } cases[] = {{&s, 1.0, 1}, {&s, 1.0, 2}, {&v, 0.5, 1}, {&v, 0.5, 2}};
-  for (const auto& c : cases) {
+  for (const TableCase& c : table_cases(s, v)) {
     MintimeInput in;
     in.amax_m_s2 = c.amax;
     in.robots = c.robots;
