@@ -19,6 +19,14 @@ def _pyplot():
     return plt
 
 
+def _save(plt, fig, path: Path) -> Path:
+    """Lay out, write and close ``fig``; returns ``path``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def write_plots(out_dir: Path, result) -> List[Path]:
     """Write motor position/velocity/acceleration (Fig. 2.10), load position error near the end (Fig. 2.11)
     and load tracking (Fig. 2.12) for a :class:`servotraj.belt.BeltRun` into out_dir."""
@@ -44,10 +52,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     ax[0].legend(fontsize=8)
     ax[1].legend(fontsize=8)
     ax[0].set_title("Motor position, velocity and acceleration (cf. thesis Fig. 2.10)")
-    fig.tight_layout()
-    paths.append(out_dir / PLOTS[0])
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    paths.append(_save(plt, fig, out_dir / PLOTS[0]))
 
     fig, ax = plt.subplots(figsize=(8, 4))
     target = s["target_rad"]
@@ -66,10 +71,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     ax.set_ylabel("load position error θL − target [mrad]")
     ax.set_title("Load position error near the end (cf. thesis Fig. 2.11)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    paths.append(out_dir / PLOTS[1])
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    paths.append(_save(plt, fig, out_dir / PLOTS[1]))
 
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     ax[0].plot(ms, result.columns["r"], "k--", lw=1, label="reference r")
@@ -83,8 +85,5 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     ax[0].legend(fontsize=8)
     ax[1].legend(fontsize=8)
     ax[0].set_title("Load tracking (cf. thesis Fig. 2.12)")
-    fig.tight_layout()
-    paths.append(out_dir / PLOTS[2])
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    paths.append(_save(plt, fig, out_dir / PLOTS[2]))
     return paths
