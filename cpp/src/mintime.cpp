@@ -178,6 +178,17 @@ class Path {
     return false;
   }
 
+  // The analytic front of the window, unconfirmed: off from window_front by rounding only (a few
+  // ulps of s), which cannot change whether a trial deceleration gets past a failure at the
+  // bisection's tolerance, and it costs no position evaluation. For trials whose samples are
+  // never kept.
+  bool window_front_analytic(const Vector2d& lo, const Vector2d& hi, double sa, double sb, double& front) {
+    const Intervals merged = raw_window(lo, hi, sa, sb);
+    if (merged.empty()) return false;
+    front = merged.front().lo;
+    return true;
+  }
+
  private:
   // The analytic components of the window, merged across small gaps, ends not yet confirmed.
   Intervals raw_window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {
@@ -328,9 +339,12 @@ class ImprovedPiece {
   double reach(const Vector2d& qp, const Vector2d& qc) const { return 1.25 * ((qc - qp).norm() + 2.0 * h_) + 1e-12; }
 
   // window(qp, qc, sc, ...).front().lo when the end is out of reach; false if the window is empty.
-  bool window_front(const Vector2d& qp, const Vector2d& qc, double sc, double& front) {
+  // Analytic (unconfirmed) when the samples are only a trial and are not kept.
+  bool window_front(const Vector2d& qp, const Vector2d& qc, double sc, bool kept, double& front) {
     const Vector2d c = qc + (qc - qp);
-    return path_.window_front(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sc + reach(qp, qc), front);
+    const Vector2d lo = c - Vector2d::Constant(h_), hi = c + Vector2d::Constant(h_);
+    const double sb = sc + reach(qp, qc);
+    return kept ? path_.window_front(lo, hi, sc, sb, front) : path_.window_front_analytic(lo, hi, sc, sb, front);
   }
 
   // The continuous braking curve, when given, caps progressive steps 2% above it (the sampled
@@ -350,6 +364,24 @@ class ImprovedPiece {
     Eigen::Index k = static_cast<Eigen::Index>(std::upper_bound(b, b + g.size(), s) - b);
     while (k + 1 < g.size() && g[k] < p1_ && v[k + 1] <= v[k]) ++k;
     return std::clamp(k < g.size() ? g[k] : p1_, s, p1_);
+  }
+
+  // Arc length where the guide's braking towards s begins: its last speed maximum before s
+  // (plateaus of equal speed, as on an arc at its curvature limit, belong to the braking run).
+  double braking_start(double s) const {
+    const Eigen::VectorXd& g = guide_->s_m;
+    const Eigen::VectorXd& v = guide_->speed_m_s;
+    const double* b = g.data();
+    Eigen::Index k = static_cast<Eigen::Index>(std::upper_bound(b, b + g.size(), s) - b) - 1;
+    k = std::clamp<Eigen::Index>(k, 0, g.size() - 1);
+    while (k > 0 && v[k - 1] >= v[k]) --k;
+    return g[k];
+  }
+
+  // Index of the last planned sample at or before arc length s (0 if none).
+  std::size_t sample_before(double s) const {
+    const auto it = std::upper_bound(s_.begin(), s_.end(), s);
+    return it == s_.begin() ? 0 : static_cast<std::size_t>(it - s_.begin()) - 1;
   }
 
   double guide_speed(double s) const {
@@ -379,7 +411,7 @@ class ImprovedPiece {
       double next;
       if (s + reach(qp, qc) < p1_) {
         // The end is out of reach, so only the nearest feasible point matters.
-        if (!window_front(qp, qc, s, next)) return Outcome::Fail;
+        if (!window_front(qp, qc, s, rec != nullptr, next)) return Outcome::Fail;
       } else {
         bool clipped = false;
         const auto w = window(qp, qc, s, clipped);
@@ -427,10 +459,13 @@ class ImprovedPiece {
       return succeeds(j, w.front().lo, s_fail, stop);
     };
     if (i == 0) throw NoSolution("no feasible first step from rest at s = " + metres(s_[0]) + " m");
-    // Reuse what the previous fold-back learned: a chain of failures along a falling speed limit
-    // switches to deceleration near the same sample, so the search starts from it and moves by
-    // doubling steps (down while it works, up while it fails), then bisects on k.
-    const std::size_t k0 = (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_) : 1;
+    // The search starts from a guess and moves by doubling steps (down while it works, up while
+    // it fails), then bisects on k. With the guide, the guess is where the continuous profile
+    // switches to braking: the sampled switch lies within a sample of it nearly always, so two
+    // trial decelerations settle k instead of a dozen. Without it, reuse what the previous
+    // fold-back learned: a chain of failures along a falling speed limit switches near the same sample.
+    const std::size_t k0 = guide_ ? std::clamp<std::size_t>(i - sample_before(braking_start(s_[i])), 1, i)
+                                  : (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_) : 1;
     std::size_t good = 0, bad = 0;
     if (works(k0)) {
       good = k0;
@@ -816,7 +851,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   const bool use_guide = in.variant == MintimeVariant::Improved && in.braking_guide;
   if (use_guide) {
     const double box_acc = (in.robots == 2 ? 2.0 : 1.0) * in.amax_m_s2;
-    guide = solve_time_optimal(locus, box_acc, L / 4000.0);
+    guide = solve_time_optimal(locus, box_acc, L / 2000.0);
   }
   try {
     Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
