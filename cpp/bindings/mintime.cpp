@@ -26,6 +26,8 @@ void bind_mintime(py::module_& m) {
       .def_readwrite("plan_margin", &MintimeInput::plan_margin, "safety factor on amax T^2 against rounding")
       .def_readwrite("braking_guide", &MintimeInput::braking_guide,
                      "improved variant: guide steps and fold-backs by the exact braking curve")
+      .def_readwrite("speed_cap", &MintimeInput::speed_cap,
+                     "improved variant with the guide: hold each step within the curvature speed limit")
       .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations")
       .def_readwrite("time_budget_s", &MintimeInput::time_budget_s, "budget of wall time (s)");
 

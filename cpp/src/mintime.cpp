@@ -140,6 +140,42 @@ class Path {
     return hint_;
   }
 
+  // The longest step from sa (position qa) that ends at sb (position qb) under the curvature
+  // speed limit: on an arc v^2 <= (h / T^2) r f with f = |cos| + |sin| of the normal's angle (the
+  // box's vertex solution, where the tangential acceleration takes what the centripetal leaves),
+  // so the step may be sqrt(h r f) long, with f its least value over the angles the step covers.
+  // f is concave on each quarter turn: its least value is at an end, or 1 at an axis direction
+  // inside. The ends' f comes from their positions, so no trigonometry. Lines: no limit (inf).
+  double step_cap(double sa, const Vector2d& qa, double sb, const Vector2d& qb, double h) const {
+    double cap = kInf;
+    const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
+    for (std::size_t k = k0; k <= k1; ++k) {
+      const Segment& seg = locus_.segment(k);
+      if (seg.kind != SegmentKind::Arc) continue;
+      const double ua = std::clamp(sa - starts_[k], 0.0, seg.length_m), ub = std::clamp(sb - starts_[k], 0.0, seg.length_m);
+      const Vector2d pa = (k == k0 ? qa : seg.start) - seg.center, pb = (k == k1 ? qb : seg.end) - seg.center;
+      const double sigma = seg.sweep_rad > 0 ? 1.0 : -1.0, quarter = 0.5 * kPi;
+      const double ta = seg.start_angle_rad + sigma * ua / seg.radius_m, tb = seg.start_angle_rad + sigma * ub / seg.radius_m;
+      const double f = std::floor(std::min(ta, tb) / quarter) != std::floor(std::max(ta, tb) / quarter)
+                           ? 1.0
+                           : std::min(pa.cwiseAbs().sum(), pb.cwiseAbs().sum()) / seg.radius_m;
+      cap = std::min(cap, std::sqrt(h * seg.radius_m * std::max(f, 1.0)));
+    }
+    return cap;
+  }
+
+  // The least sqrt(h r) over the arcs in [sa, sb]: no step shorter than it can break the
+  // curvature speed limit (f >= 1), so step_cap need not be evaluated for it. inf without arcs.
+  double step_floor(double sa, double sb, double h) const {
+    double lo = kInf;
+    const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
+    for (std::size_t k = k0; k <= k1; ++k) {
+      const Segment& seg = locus_.segment(k);
+      if (seg.kind == SegmentKind::Arc) lo = std::min(lo, std::sqrt(h * seg.radius_m));
+    }
+    return lo;
+  }
+
   bool in_box(double s, const Vector2d& lo, const Vector2d& hi) const {
     const Vector2d q = at(s);
     return q.x() >= lo.x() && q.x() <= hi.x() && q.y() >= lo.y() && q.y() <= hi.y();
@@ -297,9 +333,9 @@ std::string metres(double v) {
 class ImprovedPiece {
  public:
   ImprovedPiece(Path& path, MintimeStats& stats, double h, double p0, double p1, double& furthest,
-                const TimeOptimalProfile* guide, double T)
+                const TimeOptimalProfile* guide, double T, bool speed_cap)
       : path_(path), stats_(stats), h_(h), p0_(p0), p1_(p1), q_end_(path.at(p1)), furthest_(furthest),
-        guide_(guide), T_(T) {
+        guide_(guide), T_(T), speed_cap_(speed_cap) {
     s_.push_back(p0);
     q_.push_back(path.at(p0));
   }
@@ -332,7 +368,27 @@ class ImprovedPiece {
     const Vector2d c = qc + (qc - qp);
     const double sb = std::min(p1_, sc + reach(qp, qc));
     clipped = sb >= p1_;
-    return path_.window(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sb);
+    Intervals w = path_.window(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sb);
+    if (speed_cap_ && !w.empty()) {
+      const double n = speed_capped(sc, qc, w.back().hi);
+      while (!w.empty() && w.back().lo > n) --w.n;
+      if (!w.empty()) w.v[w.n - 1].hi = std::min(w.back().hi, n);
+    }
+    return w;
+  }
+
+  // The furthest end of a step from sc (position qc) within sb that keeps the curvature speed
+  // limit over the arc lengths the step covers: the range shrinks to the cap over it until that
+  // cap allows the whole range (each round only shrinks it; one or two rounds in practice). A step
+  // that would end just short of an arc is held to that arc's limit too: at most one step at the
+  // arc's speed where a slightly faster one would do.
+  double speed_capped(double sc, const Vector2d& qc, double sb) const {
+    for (int it = 0; it < 8 && sb - sc > path_.step_floor(sc, sb, h_); ++it) {
+      const double cap = path_.step_cap(sc, qc, sb, path_.at(sb), h_);
+      if (sc + cap >= sb) break;
+      sb = sc + cap;
+    }
+    return sb;
   }
 
   // Arc length searched ahead of the current sample: beyond it no point can be in the box.
@@ -404,7 +460,7 @@ class ImprovedPiece {
 
   // Maximum deceleration from (sp, sc) until past s_fail (or landed at the end when stop).
   Outcome rollout(double sp, double sc, double s_fail, bool stop, std::vector<double>* rec) {
-    Vector2d qp = path_.at(sp), qc = path_.at(sc);
+    Vector2d qp = path_.at(sp), qc = path_.at(sc), qn;
     double s = sc;
     while (true) {
       ++stats_.rollout_steps;
@@ -412,6 +468,10 @@ class ImprovedPiece {
       if (s + reach(qp, qc) < p1_) {
         // The end is out of reach, so only the nearest feasible point matters.
         if (!window_front(qp, qc, s, rec != nullptr, next)) return Outcome::Fail;
+        qn = path_.at(next);
+        // Maximum deceleration's step is the shortest feasible one: over the cap, none is.
+        if (speed_cap_ && next - s > path_.step_floor(s, next, h_) && next - s > path_.step_cap(s, qc, next, qn, h_))
+          return Outcome::Fail;
       } else {
         bool clipped = false;
         const auto w = window(qp, qc, s, clipped);
@@ -421,13 +481,14 @@ class ImprovedPiece {
           return Outcome::Land;
         }
         next = w.front().lo;
+        qn = path_.at(next);
       }
       if (next <= s) return Outcome::Stall;  // can stop here: everything ahead is reachable
       if (next >= p1_) return Outcome::Fail;   // only the end is left, too fast to stop there
       if (rec) rec->push_back(next);
       if (!stop && next > s_fail) return Outcome::Pass;
       qp = qc;
-      qc = path_.at(next);
+      qc = qn;
       s = next;
     }
   }
@@ -517,7 +578,14 @@ class ImprovedPiece {
     if (a <= s_[j]) return;
     std::vector<double> rec;
     rollout(s_[j], a, s_fail, stop, &rec);
-    for (double s : rec) push(s);
+    for (double s : rec) {
+      // Maximum deceleration is only needed up to where the plan is tight; once it falls well
+      // below the guide's profile it would only lose time (a tight speed cap at an arc's start
+      // leaves the rest of the arc to slow down for nothing): progressive mode takes over there.
+      const double prev = s_.back();
+      if (guide_ && !stop && s_.size() >= 2 && s - prev < 0.98 * guide_speed(0.5 * (s + prev)) * T_) break;
+      push(s);
+    }
   }
 
   Path& path_;
@@ -530,6 +598,7 @@ class ImprovedPiece {
   std::size_t last_j_ = std::numeric_limits<std::size_t>::max();  // sample the last fold-back switched at
   const TimeOptimalProfile* guide_;
   double T_;
+  bool speed_cap_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -858,7 +927,8 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
       if (in.variant == MintimeVariant::Improved) {
         const double box = in.robots == 2 ? 2.0 * h : h;
-        ImprovedPiece piece(path, out.stats, box, cuts[k], cuts[k + 1], furthest, use_guide ? &guide : nullptr, T);
+        ImprovedPiece piece(path, out.stats, box, cuts[k], cuts[k + 1], furthest, use_guide ? &guide : nullptr, T,
+                            use_guide && in.speed_cap);
         for (double s : piece.plan()) {
           // Split 50/50 along the chord: each robot's second difference is half the relative one.
           const Vector2d dq = path.at(s) - q0;

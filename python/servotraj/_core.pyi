@@ -290,6 +290,7 @@ class MintimeInput:
     start_b_m: npt.NDArray[np.float64]
     plan_margin: float
     braking_guide: bool
+    speed_cap: bool
     step_budget: int
     time_budget_s: float
     def __init__(self) -> None: ...

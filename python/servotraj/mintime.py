@@ -79,6 +79,7 @@ class MintimePlan:
     variant: str  #: "improved" or "thesis"
     contribution_bounds: Tuple[float, float]  #: (4.15) bounds
     stats: Dict[str, int]  #: planner counters (fold_backs, steps, ...)
+    speed_cap: bool  #: steps held within the continuous curvature speed limit (improved variant with the guide)
     locus: "_core.Locus" = field(repr=False)  #: the path planned along
 
     @property
@@ -134,6 +135,7 @@ class MintimePlan:
             "max_path_deviation_m": dev,
             "max_chord_deviation_m": self.max_chord_deviation_m(),
             "fold_backs": int(self.stats["fold_backs"]),
+            "speed_cap": self.speed_cap,
             "limit_s": self.limit_s,
             "optimality_gap": self.optimality_gap,
             "stats": dict(self.stats),
@@ -144,6 +146,7 @@ class MintimePlan:
                 "contribution_min": self.contribution_bounds[0] if self.robots == 2 else None,
                 "contribution_max": self.contribution_bounds[1] if self.robots == 2 else None,
                 "path_tolerance_m": PATH_TOLERANCE_M,
+                "curvature_speed_cap": self.speed_cap,
                 "rounding_ulps": ROUNDING_ULPS,
             },
         }
@@ -156,7 +159,7 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
          variant: str = "improved", contribution: Sequence[float] = (0.35, 0.65),
          start_a: Sequence[float] = (0.15, 0.30), start_b: Sequence[float] = (0.15, 0.30),
          step_budget: int = 20_000_000, certificate: bool = True, braking_guide: bool = True,
-         time_budget: float = 60.0) -> MintimePlan:
+         time_budget: float = 60.0, speed_cap: bool = True) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -164,7 +167,9 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
     ``contribution`` the (4.15) bounds, ``start_a``/``start_b`` the end effectors' common start
     (m). ``certificate`` also computes the time-optimal limit. ``braking_guide`` (improved variant)
     guides progressive steps and fold-backs by the exact braking curve: same durations, far fewer
-    fold-backs. Raises InputError for bad values
+    fold-backs. ``speed_cap`` (improved variant, with the guide) also holds each step's path speed
+    within the continuous curvature speed limit over the step, so that no step that straddles a
+    line-arc joint enters the arc faster than the arc allows. Raises InputError for bad values
     and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out, saying
     how far it got.
     """
@@ -183,6 +188,7 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
     inp.step_budget = int(step_budget)
     inp.time_budget_s = _positive("time_budget", time_budget)
     inp.braking_guide = bool(braking_guide)
+    inp.speed_cap = bool(speed_cap)
     t0 = time.perf_counter()
     res = _core.plan_mintime(locus, inp)
     planning = time.perf_counter() - t0
@@ -196,7 +202,8 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
                        contribution_a=np.asarray(res.contribution_a), duration_s=float(res.duration_s),
                        planning_time_s=planning, limit_s=lim, robots=int(robots), amax=float(amax),
                        sample_time_s=float(sample_time), variant=variant,
-                       contribution_bounds=(inp.contribution_min, inp.contribution_max), stats=stats, locus=locus)
+                       contribution_bounds=(inp.contribution_min, inp.contribution_max), stats=stats,
+                       speed_cap=variant == "improved" and bool(braking_guide) and bool(speed_cap), locus=locus)
 
 
 def plan_timed(locus: "_core.Locus", amax: float, robots: int, variant: str = "improved",

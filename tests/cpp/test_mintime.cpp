@@ -188,3 +188,53 @@ TEST_CASE("bad inputs are refused naming the parameter") {
   CHECK(parse_mintime_variant("thesis") == MintimeVariant::Thesis);
   CHECK(to_string(MintimeVariant::Improved) == "improved");
 }
+
+namespace {
+
+// Largest (step speed / continuous curvature speed limit)^2 over every step of the plan, the
+// limit being A r (|n_x| + |n_y|) of the arc normal n at 33 points of each step (inf on lines),
+// with A the box of the relative motion; evaluated from the locus here, not by the planner.
+double worst_curvature_speed_ratio(const Locus& l, const MintimeResult& r, double box, double T) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i + 1 < r.s_m.size(); ++i) {
+    const double a = r.s_m[i], b = r.s_m[i + 1], v2 = (b - a) * (b - a) / (T * T);
+    for (int k = 0; k <= 32; ++k) {
+      const double s = a + (b - a) * k / 32.0;
+      const Segment& seg = l.segment(l.segment_at(s));
+      if (seg.kind != SegmentKind::Arc) continue;
+      const Eigen::Vector2d t = l.tangent(s);
+      worst = std::max(worst, v2 / (box * seg.radius_m * (std::abs(t.x()) + std::abs(t.y()))));
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("speed cap: every step within the continuous curvature speed limit, and the rounded rectangle within 0.5% of its limit") {
+  const Locus rrect = make_rounded_rectangle(0.10, 0.05, 0.01), s = make_s_locus(0.01), circle = make_circle({0.0, 0.0}, 0.02);
+  for (const Locus* l : {&rrect, &s, &circle}) {
+    for (int robots = 1; robots <= 2; ++robots) {
+      MintimeInput capped, free;
+      capped.amax_m_s2 = free.amax_m_s2 = 1.0;
+      capped.robots = free.robots = robots;
+      free.speed_cap = false;
+      const MintimeResult rc = plan_mintime(*l, capped), rf = plan_mintime(*l, free);
+      const double box = robots * 1.0, T = capped.sample_time_s;
+      const double limit = time_optimal_limit(*l, box).limit_s;
+      CAPTURE(robots);
+      CAPTURE(rc.duration_s);
+      CAPTURE(rf.duration_s);
+      CAPTURE(limit);
+      CHECK(worst_curvature_speed_ratio(*l, rc, box, T) <= 1.0 + 1e-9);
+      CHECK(std::abs(rc.duration_s / limit - 1.0) <= 0.005);
+      check_constraints(*l, capped, rc);
+      if (l == &rrect) {
+        // Regression: without the cap the steps that straddle a line-arc joint enter the arcs too
+        // fast, and the plan is 0.5-0.7% below the continuous limit.
+        CHECK(worst_curvature_speed_ratio(*l, rf, box, T) > 1.01);
+        CHECK(rf.duration_s < limit * 0.995);
+      }
+    }
+  }
+}

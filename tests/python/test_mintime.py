@@ -130,3 +130,30 @@ def test_regression_contribution_bound_tolerance_is_not_below_rounding():
     report = vp(p.columns(), p.summary(locus_spec("s")))
     assert report.ok, report.text()
     assert p.summary(locus_spec("s"))["contribution_max"] <= 0.6333189475960748 + 1e-6
+
+
+def test_speed_cap_holds_the_continuous_curvature_limit_and_verify_checks_it():
+    # Regression: the sampled (4.13) alone let the rounded rectangle's steps enter its arcs 9-12%
+    # over the curvature limit in v^2, and the plan ended 0.5-0.6% below the continuous limit.
+    from servotraj import make_rounded_rectangle
+    from servotraj.verify.mintime import curvature_speed_ratio
+
+    rr = make_rounded_rectangle(0.10, 0.05, 0.01)
+    spec = locus_spec("rectangle")
+    for robots in (1, 2):
+        capped = plan(rr, amax=1.0, robots=robots)
+        free = plan(rr, amax=1.0, robots=robots, speed_cap=False, certificate=False)
+        box = 1.0 * robots
+        assert curvature_speed_ratio(capped.relative, list(rr.segments), box, 0.002) <= 1.0 + 1e-9
+        assert curvature_speed_ratio(free.relative, list(rr.segments), box, 0.002) > 1.05
+        assert abs(capped.optimality_gap) <= 0.005
+        assert free.duration_s < capped.limit_s * 0.995
+        summary = capped.summary(spec)
+        assert summary["speed_cap"] is True and summary["limits"]["curvature_speed_cap"] is True
+        assert verify_plan(capped.columns(), summary).ok
+        # The same check refuses the uncapped plan once its summary claims the cap.
+        claimed = free.summary(spec)
+        claimed["limits"]["curvature_speed_cap"] = True
+        report = verify_plan(free.columns(), claimed)
+        assert not report.ok
+        assert any("curvature speed limit" in c.line() for c in report.failures())

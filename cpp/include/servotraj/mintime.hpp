@@ -46,6 +46,13 @@ struct MintimeInput {
   //! time-optimal solver, and make each fold-back get past the next dip of that curve rather than
   //! only the failing sample. Same durations, 5-10x fewer fold-backs and path evaluations.
   bool braking_guide = true;
+  //! Improved variant: also hold each step's path speed (arc length per T) within the continuous
+  //! path's curvature speed limit over the step, v^2 <= c amax r (|cos| + |sin|) of the normal's
+  //! angle on an arc (c = 2 with two robots). The sampled (4.13) alone lets a step that straddles
+  //! a line-arc joint enter the arc faster than the arc allows, since only part of its second
+  //! difference is curved; with this the plan honours the continuous limit at every sample.
+  //! Needs the braking guide (ignored without it: the fold-back then stalls along a capped arc).
+  bool speed_cap = true;
   //! Budget of path-window evaluations (the planner's unit of work); exhausted: NoSolution.
   std::size_t step_budget = 20000000;
   //! Budget of wall time (s); exhausted: NoSolution saying how far the plan got.

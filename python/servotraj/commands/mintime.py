@@ -43,6 +43,9 @@ SCHEMA = Schema({"": [
         flag="--time-budget"),
     Key("braking_guide", "bool", True, help="improved variant: guide steps and fold-backs by the exact braking "
         "curve (same durations, far fewer fold-backs)", flag="--braking-guide"),
+    Key("speed_cap", "bool", True, help="improved variant with the braking guide: hold each step's path speed "
+        "within the continuous curvature speed limit (no step enters an arc faster than it allows)",
+        flag="--speed-cap"),
     Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
 ]})
 
@@ -69,7 +72,7 @@ def run_plan(settings: Dict[str, Any], out_dir: Path, title: str = "") -> Dict[s
     p = plan(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"], variant=cfg["variant"],
              contribution=(cfg["contribution_min"], cfg["contribution_max"]), start_a=cfg["start_a"],
              start_b=cfg["start_b"], step_budget=cfg["step_budget"], braking_guide=cfg["braking_guide"],
-             time_budget=cfg["time_budget"])
+             time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"])
     columns = p.columns()
     summary = p.summary(locus_spec(cfg["locus"], cfg["fillet"]))
     report = verify_plan(columns, summary)

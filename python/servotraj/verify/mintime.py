@@ -9,7 +9,7 @@ import numpy as np
 from ..errors import InputError
 from . import Check, within
 
-__all__ = ["checks", "distance_to_segments", "COLUMNS", "POSITIVE_LIMITS"]
+__all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "COLUMNS", "POSITIVE_LIMITS"]
 
 #: Trajectory columns the checks read, and the numbers of summary["limits"] that must be > 0.
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc")
@@ -37,6 +37,40 @@ def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
             d = np.where(inside, radial, ends)
         best = np.minimum(best, d)
     return best
+
+
+def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: float, T: float) -> float:
+    """Largest (chord / T)^2 over the continuous curvature speed limit box r (|cos| + |sin|) of the
+    arc normal's angle, over every step of ``points`` with an end on an arc; the least value of the
+    limit over the angles the step covers on that arc (1 inside at an axis direction). 0 with no arcs."""
+    worst = 0.0
+    if len(points) < 2:
+        return worst
+    speed2 = np.sum(np.diff(points, axis=0) ** 2, axis=1) / T ** 2
+    for seg in segments:
+        if seg.radius_m == 0.0:
+            continue
+        c, r = np.asarray(seg.center, float), float(seg.radius_m)
+        sign = 1.0 if seg.sweep_rad > 0 else -1.0
+        rel = points - c
+        # Angle swept from the arc start, clipped to the arc: an end off the arc counts as its nearer end.
+        swept = np.mod((np.arctan2(rel[:, 1], rel[:, 0]) - seg.start_angle_rad) * sign + 1e-9, 2 * np.pi) - 1e-9
+        on_arc = (np.abs(np.linalg.norm(rel, axis=1) - r) < 1e-9) & (swept <= abs(seg.sweep_rad) + 1e-9)
+        beyond = swept > abs(seg.sweep_rad)
+        nearer_start = (2 * np.pi - swept) < (swept - abs(seg.sweep_rad))
+        swept = np.where(beyond, np.where(nearer_start, 0.0, abs(seg.sweep_rad)), np.clip(swept, 0.0, None))
+        steps = on_arc[1:] | on_arc[:-1]
+        if not steps.any():
+            continue
+        a0, a1 = swept[:-1][steps], swept[1:][steps]
+        th0 = seg.start_angle_rad + sign * a0
+        th1 = seg.start_angle_rad + sign * a1
+        f = np.minimum(np.abs(np.cos(th0)) + np.abs(np.sin(th0)), np.abs(np.cos(th1)) + np.abs(np.sin(th1)))
+        quarter = 0.5 * np.pi
+        crosses = np.floor(np.minimum(th0, th1) / quarter) != np.floor(np.maximum(th0, th1) / quarter)
+        f = np.where(crosses, 1.0, f)
+        worst = max(worst, float(np.max(speed2[steps] / (box * r * f))))
+    return worst
 
 
 def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> List[Check]:
@@ -81,6 +115,10 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     out.append(within("relative motion distance from the locus (m)", np.max(dev), tol))
     out.append(within("starts at the locus start (m)", np.linalg.norm(rel[0] - x0), tol))
     out.append(within("ends at the locus end (m)", np.linalg.norm(rel[-1] - np.asarray(locus.end, float)), tol))
+    if lim.get("curvature_speed_cap"):
+        # The chord is shorter than the arc by ~phi^2/24 (phi the step's angle): allow 1e-4 of it.
+        ratio = curvature_speed_ratio(rel, list(locus.segments), amax * robots, T)
+        out.append(within("(step speed / curvature speed limit)^2 - 1", ratio - 1.0, 1e-4))
     if robots == 2 and lim.get("contribution_min") is not None:
         da = np.linalg.norm(np.diff(pos["a"], axis=0), axis=1)
         dc = np.linalg.norm(np.diff(rel, axis=0), axis=1)
