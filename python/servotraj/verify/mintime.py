@@ -41,28 +41,28 @@ def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
 
 def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: float, T: float) -> float:
     """Largest (chord / T)^2 over the continuous curvature speed limit box r (|cos| + |sin|) of the
-    arc normal's angle, over every step of ``points`` with an end on an arc; the least value of the
-    limit over the angles the step covers on that arc (1 inside at an axis direction). 0 with no arcs."""
+    arc normal's angle, over every step of ``points`` that lies on an arc: both ends on it and the
+    chord's midpoint inside its circle (so a step on a tangent neighbour through a shared joint is
+    not counted). The least value of the limit over the angles the step covers (1 at an axis
+    direction inside). Steps that straddle a line-arc joint are not counted. 0 with no such step."""
     worst = 0.0
     if len(points) < 2:
         return worst
     speed2 = np.sum(np.diff(points, axis=0) ** 2, axis=1) / T ** 2
+    mid = 0.5 * (points[1:] + points[:-1])
     for seg in segments:
         if seg.radius_m == 0.0:
             continue
         c, r = np.asarray(seg.center, float), float(seg.radius_m)
         sign = 1.0 if seg.sweep_rad > 0 else -1.0
         rel = points - c
-        # Angle swept from the arc start, clipped to the arc: an end off the arc counts as its nearer end.
         swept = np.mod((np.arctan2(rel[:, 1], rel[:, 0]) - seg.start_angle_rad) * sign + 1e-9, 2 * np.pi) - 1e-9
         on_arc = (np.abs(np.linalg.norm(rel, axis=1) - r) < 1e-9) & (swept <= abs(seg.sweep_rad) + 1e-9)
-        beyond = swept > abs(seg.sweep_rad)
-        nearer_start = (2 * np.pi - swept) < (swept - abs(seg.sweep_rad))
-        swept = np.where(beyond, np.where(nearer_start, 0.0, abs(seg.sweep_rad)), np.clip(swept, 0.0, None))
-        steps = on_arc[1:] | on_arc[:-1]
+        steps = on_arc[1:] & on_arc[:-1] & (np.linalg.norm(mid - c, axis=1) < r)
         if not steps.any():
             continue
         a0, a1 = swept[:-1][steps], swept[1:][steps]
+        a1 = a1 - 2 * np.pi * np.round((a1 - a0) / (2 * np.pi))  # a full circle's joint is at 0 and 2 pi
         th0 = seg.start_angle_rad + sign * a0
         th1 = seg.start_angle_rad + sign * a1
         f = np.minimum(np.abs(np.cos(th0)) + np.abs(np.sin(th0)), np.abs(np.cos(th1)) + np.abs(np.sin(th1)))
