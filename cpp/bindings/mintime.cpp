@@ -28,6 +28,8 @@ void bind_mintime(py::module_& m) {
                      "improved variant: guide steps and fold-backs by the exact braking curve")
       .def_readwrite("speed_cap", &MintimeInput::speed_cap,
                      "improved variant with the guide: hold each step within the curvature speed limit")
+      .def_readwrite("chord_tolerance_m", &MintimeInput::chord_tolerance_m,
+                     "improved variant with the guide: every step's chord within this distance of the path (m); 0: unbounded")
       .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations")
       .def_readwrite("time_budget_s", &MintimeInput::time_budget_s, "budget of wall time (s)");
 

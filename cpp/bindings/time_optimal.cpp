@@ -1,4 +1,5 @@
 #include <pybind11/eigen.h>
+#include <pybind11/stl.h>
 
 #include "bindings.hpp"
 #include "servotraj/time_optimal.hpp"
@@ -22,7 +23,9 @@ void bind_time_optimal(py::module_& m) {
       .def_readonly("change_rel", &TimeOptimalLimit::change_rel, "relative change between the two finest grids")
       .def_readonly("refinements", &TimeOptimalLimit::refinements, "number of grids solved");
   m.def("solve_time_optimal", &solve_time_optimal, py::arg("locus"), py::arg("amax_m_s2"), py::arg("grid_step_m"),
-        "Exact phase-plane time-optimal profile along `locus` under |x''|, |y''| <= amax, on one grid");
+        py::arg("segment_max_speed_m_s") = std::vector<double>{},
+        "Exact phase-plane time-optimal profile along `locus` under |x''|, |y''| <= amax, on one grid, "
+        "with an optional extra speed limit per segment (m/s)");
   m.def("time_optimal_limit", &time_optimal_limit, py::arg("locus"), py::arg("amax_m_s2"), py::arg("rel_tol") = 2e-6,
         py::arg("min_step_m") = 2e-8,
         "The rest-to-rest time-optimal limit along `locus` under a per-axis box amax, refined until converged");

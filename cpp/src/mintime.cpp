@@ -140,38 +140,50 @@ class Path {
     return hint_;
   }
 
-  // The longest step from sa (position qa) that ends at sb (position qb) under the curvature
-  // speed limit: on an arc v^2 <= (h / T^2) r f with f = |cos| + |sin| of the normal's angle (the
-  // box's vertex solution, where the tangential acceleration takes what the centripetal leaves),
-  // so the step may be sqrt(h r f) long, with f its least value over the angles the step covers.
-  // f is concave on each quarter turn: its least value is at an end, or 1 at an axis direction
-  // inside. The ends' f comes from their positions, so no trigonometry. Lines: no limit (inf).
-  double step_cap(double sa, const Vector2d& qa, double sb, const Vector2d& qb, double h) const {
+  // The longest step from sa (position qa) that ends at sb (position qb), under
+  // - the curvature speed limit (when speed_cap): on an arc v^2 <= (h / T^2) r f with
+  //   f = |cos| + |sin| of the normal's angle (the box's vertex solution, where the tangential
+  //   acceleration takes what the centripetal leaves), so the step may be sqrt(h r f) long with f
+  //   its least value over the angles the step covers. f is concave on each quarter turn: its
+  //   least value is at an end, or 1 at an axis direction inside. The ends' f comes from their
+  //   positions, so no trigonometry;
+  // - the chord tolerance (when chord_tol > 0): a step within one arc has sagitta
+  //   r (1 - cos(phi / 2)), so it may be 2 r acos(1 - tol / r) long; a step across a joint stays
+  //   within d^2 / (2 r) of the joint's tangent line, and so does its chord: sqrt(2 r tol).
+  // Lines alone: no limit (inf).
+  double step_cap(double sa, const Vector2d& qa, double sb, const Vector2d& qb, double h, bool speed_cap,
+                  double chord_tol) const {
     double cap = kInf;
     const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
     for (std::size_t k = k0; k <= k1; ++k) {
       const Segment& seg = locus_.segment(k);
       if (seg.kind != SegmentKind::Arc) continue;
+      const double r = seg.radius_m;
+      if (chord_tol > 0.0 && chord_tol < 2.0 * r)
+        cap = std::min(cap, k0 == k1 ? 2.0 * r * std::acos(1.0 - chord_tol / r) : std::sqrt(2.0 * r * chord_tol));
+      if (!speed_cap) continue;
       const double ua = std::clamp(sa - starts_[k], 0.0, seg.length_m), ub = std::clamp(sb - starts_[k], 0.0, seg.length_m);
       const Vector2d pa = (k == k0 ? qa : seg.start) - seg.center, pb = (k == k1 ? qb : seg.end) - seg.center;
       const double sigma = seg.sweep_rad > 0 ? 1.0 : -1.0, quarter = 0.5 * kPi;
-      const double ta = seg.start_angle_rad + sigma * ua / seg.radius_m, tb = seg.start_angle_rad + sigma * ub / seg.radius_m;
+      const double ta = seg.start_angle_rad + sigma * ua / r, tb = seg.start_angle_rad + sigma * ub / r;
       const double f = std::floor(std::min(ta, tb) / quarter) != std::floor(std::max(ta, tb) / quarter)
                            ? 1.0
-                           : std::min(pa.cwiseAbs().sum(), pb.cwiseAbs().sum()) / seg.radius_m;
-      cap = std::min(cap, std::sqrt(h * seg.radius_m * std::max(f, 1.0)));
+                           : std::min(pa.cwiseAbs().sum(), pb.cwiseAbs().sum()) / r;
+      cap = std::min(cap, std::sqrt(h * r * std::max(f, 1.0)));
     }
     return cap;
   }
 
-  // The least sqrt(h r) over the arcs in [sa, sb]: no step shorter than it can break the
-  // curvature speed limit (f >= 1), so step_cap need not be evaluated for it. inf without arcs.
-  double step_floor(double sa, double sb, double h) const {
+  // A step no longer than this cannot break step_cap, so step_cap need not be evaluated for it:
+  // the least of sqrt(h r) (f >= 1) and sqrt(2 r tol) over the arcs in [sa, sb]. inf without arcs.
+  double step_floor(double sa, double sb, double h, bool speed_cap, double chord_tol) const {
     double lo = kInf;
     const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
     for (std::size_t k = k0; k <= k1; ++k) {
       const Segment& seg = locus_.segment(k);
-      if (seg.kind == SegmentKind::Arc) lo = std::min(lo, std::sqrt(h * seg.radius_m));
+      if (seg.kind != SegmentKind::Arc) continue;
+      if (speed_cap) lo = std::min(lo, std::sqrt(h * seg.radius_m));
+      if (chord_tol > 0.0 && chord_tol < 2.0 * seg.radius_m) lo = std::min(lo, std::sqrt(2.0 * seg.radius_m * chord_tol));
     }
     return lo;
   }
@@ -333,9 +345,9 @@ std::string metres(double v) {
 class ImprovedPiece {
  public:
   ImprovedPiece(Path& path, MintimeStats& stats, double h, double p0, double p1, double& furthest,
-                const TimeOptimalProfile* guide, double T, bool speed_cap)
+                const TimeOptimalProfile* guide, double T, bool speed_cap, double chord_tol)
       : path_(path), stats_(stats), h_(h), p0_(p0), p1_(p1), q_end_(path.at(p1)), furthest_(furthest),
-        guide_(guide), T_(T), speed_cap_(speed_cap) {
+        guide_(guide), T_(T), speed_cap_(speed_cap), chord_tol_(chord_tol) {
     s_.push_back(p0);
     q_.push_back(path.at(p0));
   }
@@ -369,7 +381,7 @@ class ImprovedPiece {
     const double sb = std::min(p1_, sc + reach(qp, qc));
     clipped = sb >= p1_;
     Intervals w = path_.window(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sb);
-    if (speed_cap_ && !w.empty()) {
+    if (steps_capped() && !w.empty()) {
       const double n = speed_capped(sc, qc, w.back().hi);
       while (!w.empty() && w.back().lo > n) --w.n;
       if (!w.empty()) w.v[w.n - 1].hi = std::min(w.back().hi, n);
@@ -377,14 +389,16 @@ class ImprovedPiece {
     return w;
   }
 
+  bool steps_capped() const { return speed_cap_ || chord_tol_ > 0.0; }
+
   // The furthest end of a step from sc (position qc) within sb that keeps the curvature speed
-  // limit over the arc lengths the step covers: the range shrinks to the cap over it until that
+  // limit and the chord tolerance over the arc lengths the step covers: the range shrinks to the cap over it until that
   // cap allows the whole range (each round only shrinks it; one or two rounds in practice). A step
   // that would end just short of an arc is held to that arc's limit too: at most one step at the
   // arc's speed where a slightly faster one would do.
   double speed_capped(double sc, const Vector2d& qc, double sb) const {
-    for (int it = 0; it < 8 && sb - sc > path_.step_floor(sc, sb, h_); ++it) {
-      const double cap = path_.step_cap(sc, qc, sb, path_.at(sb), h_);
+    for (int it = 0; it < 8 && sb - sc > path_.step_floor(sc, sb, h_, speed_cap_, chord_tol_); ++it) {
+      const double cap = path_.step_cap(sc, qc, sb, path_.at(sb), h_, speed_cap_, chord_tol_);
       if (sc + cap >= sb) break;
       sb = sc + cap;
     }
@@ -470,7 +484,8 @@ class ImprovedPiece {
         if (!window_front(qp, qc, s, rec != nullptr, next)) return Outcome::Fail;
         qn = path_.at(next);
         // Maximum deceleration's step is the shortest feasible one: over the cap, none is.
-        if (speed_cap_ && next - s > path_.step_floor(s, next, h_) && next - s > path_.step_cap(s, qc, next, qn, h_))
+        if (steps_capped() && next - s > path_.step_floor(s, next, h_, speed_cap_, chord_tol_) &&
+            next - s > path_.step_cap(s, qc, next, qn, h_, speed_cap_, chord_tol_))
           return Outcome::Fail;
       } else {
         bool clipped = false;
@@ -555,6 +570,10 @@ class ImprovedPiece {
       (works(mid) ? good : bad) = mid;
     }
     const std::size_t j = i - good;
+    // A fold-back back to the switch sample of the one before means the last recorded
+    // deceleration was cut short too early (below the guide where the guide is too optimistic, as
+    // at a joint that a capped step straddles): this time it is recorded to the end.
+    const bool cut_short_ok = j != last_j_;
     last_j_ = j;
     stats_.max_step_back = std::max(stats_.max_step_back, good);
     stats_.total_step_back += good;
@@ -583,7 +602,8 @@ class ImprovedPiece {
       // below the guide's profile it would only lose time (a tight speed cap at an arc's start
       // leaves the rest of the arc to slow down for nothing): progressive mode takes over there.
       const double prev = s_.back();
-      if (guide_ && !stop && s_.size() >= 2 && s - prev < 0.98 * guide_speed(0.5 * (s + prev)) * T_) break;
+      if (guide_ && cut_short_ok && !stop && s_.size() >= 2 && s - prev < 0.98 * guide_speed(0.5 * (s + prev)) * T_)
+        break;
       push(s);
     }
   }
@@ -599,6 +619,7 @@ class ImprovedPiece {
   const TimeOptimalProfile* guide_;
   double T_;
   bool speed_cap_;
+  double chord_tol_;  // 0: chords unbounded
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -874,6 +895,8 @@ void validate(const MintimeInput& in) {
     require_finite("start_a", in.start_a_m[j]);
     require_finite("start_b", in.start_b_m[j]);
   }
+  require_finite("chord_tolerance", in.chord_tolerance_m);
+  if (in.chord_tolerance_m < 0.0) throw InvalidInput("chord_tolerance must be >= 0, got " + metres(in.chord_tolerance_m));
   if (in.step_budget == 0) throw InvalidInput("step_budget must be > 0");
   if (!(in.time_budget_s > 0.0) || !std::isfinite(in.time_budget_s))
     throw InvalidInput("time_budget must be finite and > 0, got " + metres(in.time_budget_s));
@@ -918,9 +941,19 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   // pass computed once, so that the step-back does not have to rediscover it sample by sample.
   TimeOptimalProfile guide;
   const bool use_guide = in.variant == MintimeVariant::Improved && in.braking_guide;
+  // The chord tolerance is a speed limit on every arc, which the guide must know too.
+  const double chord_tol = use_guide ? in.chord_tolerance_m : 0.0;
   if (use_guide) {
     const double box_acc = (in.robots == 2 ? 2.0 : 1.0) * in.amax_m_s2;
-    guide = solve_time_optimal(locus, box_acc, L / 2000.0);
+    std::vector<double> chord_speed;
+    if (chord_tol > 0.0) {
+      for (std::size_t k = 0; k < locus.segment_count(); ++k) {
+        const Segment& seg = locus.segment(k);
+        const bool bounded = seg.kind == SegmentKind::Arc && chord_tol < 2.0 * seg.radius_m;
+        chord_speed.push_back(bounded ? 2.0 * seg.radius_m * std::acos(1.0 - chord_tol / seg.radius_m) / T : kInf);
+      }
+    }
+    guide = solve_time_optimal(locus, box_acc, L / 2000.0, chord_speed);
   }
   try {
     Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
@@ -928,7 +961,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       if (in.variant == MintimeVariant::Improved) {
         const double box = in.robots == 2 ? 2.0 * h : h;
         ImprovedPiece piece(path, out.stats, box, cuts[k], cuts[k + 1], furthest, use_guide ? &guide : nullptr, T,
-                            use_guide && in.speed_cap);
+                            use_guide && in.speed_cap, chord_tol);
         for (double s : piece.plan()) {
           // Split 50/50 along the chord: each robot's second difference is half the relative one.
           const Vector2d dq = path.at(s) - q0;

@@ -77,10 +77,17 @@ double backward_bound(const Geometry& g, double a, double h, double x_next, doub
 
 }  // namespace
 
-TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, double grid_step_m) {
+TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, double grid_step_m,
+                                      const std::vector<double>& segment_max_speed_m_s) {
   require_positive("amax", amax_m_s2);
   require_positive("grid step", grid_step_m);
   locus.validate();
+  const bool extra = !segment_max_speed_m_s.empty();
+  if (extra && segment_max_speed_m_s.size() != locus.segment_count())
+    throw InvalidInput("segment_max_speed: one limit per segment needed, got " +
+                       std::to_string(segment_max_speed_m_s.size()) + " for " + std::to_string(locus.segment_count()));
+  for (double v : segment_max_speed_m_s)
+    if (!(v >= 0.0)) throw InvalidInput("segment_max_speed: limits must be >= 0, got " + std::to_string(v));
   const double a = amax_m_s2;
 
   // Grid: every segment split evenly, so joints (and corners) are grid points.
@@ -121,6 +128,9 @@ TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, doub
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& seg = locus.segment(seg_of[i]);
     cap[i] = std::min(cap[i], max_squared_speed(g_of[i], a));
+    const double seg_cap = extra ? segment_max_speed_m_s[seg_of[i]] * segment_max_speed_m_s[seg_of[i]] : kInf;
+    cap[i] = std::min(cap[i], seg_cap);
+    cap[i + 1] = std::min(cap[i + 1], seg_cap);
     const double u_end = u_of[i] + h_of[i];
     // Inside a segment the end of interval i is the start of interval i + 1: bounded next round.
     if (i + 1 < n && seg_of[i + 1] == seg_of[i] && u_of[i + 1] == u_end) continue;

@@ -108,7 +108,7 @@ class TimeOptimalLimit:
     @property
     def refinements(self) -> int: ...
 
-def solve_time_optimal(locus: Locus, amax_m_s2: float, grid_step_m: float) -> TimeOptimalProfile: ...
+def solve_time_optimal(locus: Locus, amax_m_s2: float, grid_step_m: float, segment_max_speed_m_s: List[float] = ...) -> TimeOptimalProfile: ...
 def time_optimal_limit(locus: Locus, amax_m_s2: float, rel_tol: float = 2e-6, min_step_m: float = 2e-8) -> TimeOptimalLimit: ...
 
 # ---- mintime (thesis Ch. 4) ---------------------------------------------------------------------
@@ -291,6 +291,7 @@ class MintimeInput:
     plan_margin: float
     braking_guide: bool
     speed_cap: bool
+    chord_tolerance_m: float
     step_budget: int
     time_budget_s: float
     def __init__(self) -> None: ...

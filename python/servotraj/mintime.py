@@ -80,6 +80,7 @@ class MintimePlan:
     contribution_bounds: Tuple[float, float]  #: (4.15) bounds
     stats: Dict[str, int]  #: planner counters (fold_backs, steps, ...)
     speed_cap: bool  #: steps held within the continuous curvature speed limit (improved variant with the guide)
+    chord_tolerance_m: Optional[float]  #: bound on every step's chord distance from the path (m); None: unbounded
     locus: "_core.Locus" = field(repr=False)  #: the path planned along
 
     @property
@@ -136,6 +137,7 @@ class MintimePlan:
             "max_chord_deviation_m": self.max_chord_deviation_m(),
             "fold_backs": int(self.stats["fold_backs"]),
             "speed_cap": self.speed_cap,
+            "chord_tolerance_m": self.chord_tolerance_m,
             "limit_s": self.limit_s,
             "optimality_gap": self.optimality_gap,
             "stats": dict(self.stats),
@@ -147,6 +149,7 @@ class MintimePlan:
                 "contribution_max": self.contribution_bounds[1] if self.robots == 2 else None,
                 "path_tolerance_m": PATH_TOLERANCE_M,
                 "curvature_speed_cap": self.speed_cap,
+                "chord_tolerance_m": self.chord_tolerance_m,
                 "rounding_ulps": ROUNDING_ULPS,
             },
         }
@@ -159,7 +162,7 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
          variant: str = "improved", contribution: Sequence[float] = (0.35, 0.65),
          start_a: Sequence[float] = (0.15, 0.30), start_b: Sequence[float] = (0.15, 0.30),
          step_budget: int = 20_000_000, certificate: bool = True, braking_guide: bool = True,
-         time_budget: float = 60.0, speed_cap: bool = True) -> MintimePlan:
+         time_budget: float = 60.0, speed_cap: bool = True, chord_tolerance: float = 1e-5) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -169,7 +172,9 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
     guides progressive steps and fold-backs by the exact braking curve: same durations, far fewer
     fold-backs. ``speed_cap`` (improved variant, with the guide) also holds each step's path speed
     within the continuous curvature speed limit over the step, so that no step that straddles a
-    line-arc joint enters the arc faster than the arc allows. Raises InputError for bad values
+    line-arc joint enters the arc faster than the arc allows. ``chord_tolerance`` (m, improved
+    variant with the guide; 0: unbounded) keeps the chord of every step, the motion between two
+    samples, within that distance of the path. Raises InputError for bad values
     and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out, saying
     how far it got.
     """
@@ -189,6 +194,8 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
     inp.time_budget_s = _positive("time_budget", time_budget)
     inp.braking_guide = bool(braking_guide)
     inp.speed_cap = bool(speed_cap)
+    inp.chord_tolerance_m = float(chord_tolerance)
+    guided = variant == "improved" and bool(braking_guide)  # the caps need the braking guide
     t0 = time.perf_counter()
     res = _core.plan_mintime(locus, inp)
     planning = time.perf_counter() - t0
@@ -203,7 +210,9 @@ def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, ro
                        planning_time_s=planning, limit_s=lim, robots=int(robots), amax=float(amax),
                        sample_time_s=float(sample_time), variant=variant,
                        contribution_bounds=(inp.contribution_min, inp.contribution_max), stats=stats,
-                       speed_cap=variant == "improved" and bool(braking_guide) and bool(speed_cap), locus=locus)
+                       speed_cap=guided and bool(speed_cap),
+                       chord_tolerance_m=inp.chord_tolerance_m if guided and inp.chord_tolerance_m > 0 else None,
+                       locus=locus)
 
 
 def plan_timed(locus: "_core.Locus", amax: float, robots: int, variant: str = "improved",

@@ -238,3 +238,49 @@ TEST_CASE("speed cap: every step within the continuous curvature speed limit, an
     }
   }
 }
+
+TEST_CASE("chord tolerance: at a coarse sample time every chord stays within it; unbounded, chords cut across") {
+  const Locus s = make_s_locus(0.01), rrect = make_rounded_rectangle(0.10, 0.05, 0.01), v = make_v_locus();
+  for (const Locus* l : {&s, &rrect, &v}) {
+    MintimeInput bounded, free;
+    bounded.sample_time_s = free.sample_time_s = 0.02;
+    free.chord_tolerance_m = 0.0;
+    const MintimeResult rb = plan_mintime(*l, bounded), rf = plan_mintime(*l, free);
+    // Distance from the locus of 9 points inside every chord, by the locus's own distance.
+    auto worst_chord = [&](const MintimeResult& r) {
+      double worst = 0.0;
+      for (Eigen::Index i = 0; i + 1 < r.relative_m.rows(); ++i)
+        for (int k = 1; k <= 9; ++k) {
+          const Eigen::Vector2d p = r.relative_m.row(i).transpose() +
+                                    0.1 * k * (r.relative_m.row(i + 1) - r.relative_m.row(i)).transpose();
+          worst = std::max(worst, l->distance_to(p));
+        }
+      return worst;
+    };
+    CAPTURE(rb.duration_s);
+    CAPTURE(rf.duration_s);
+    CHECK(worst_chord(rb) <= bounded.chord_tolerance_m * (1 + 1e-9));
+    CHECK(worst_chord(rf) > 10.0 * bounded.chord_tolerance_m);
+    check_constraints(*l, bounded, rb);
+  }
+  // At the default 2 ms the default tolerance does not bind: the same plan as without it.
+  MintimeInput def, free;
+  free.chord_tolerance_m = 0.0;
+  CHECK(plan_mintime(s, def).duration_s == plan_mintime(s, free).duration_s);
+  MintimeInput bad;
+  bad.chord_tolerance_m = -1e-6;
+  CHECK_THROWS_AS(plan_mintime(s, bad), InvalidInput);
+}
+
+TEST_CASE("regression: a recorded deceleration cut short below the guide cannot fold back forever") {
+  // The V at T = 0.05 s with two robots exhausted 20 million path evaluations (384 616 fold-backs)
+  // when every fold-back switched at the same sample and cut its deceleration short again.
+  MintimeInput in;
+  in.amax_m_s2 = 1.0;
+  in.sample_time_s = 0.05;
+  in.chord_tolerance_m = 0.0;
+  const Locus v = make_v_locus();
+  const MintimeResult r = plan_mintime(v, in);
+  CHECK(r.stats.fold_backs < 100);
+  check_constraints(v, in, r);
+}

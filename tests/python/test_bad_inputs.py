@@ -227,6 +227,8 @@ ROWS += [
     Row("mintime-amax-zero", MINTIME + ["--amax", "0"], 2, "--amax: must be > 0"),
     Row("mintime-sample-time-negative", MINTIME + ["--sample-time", "-0.002"], 2, "--sample-time: must be > 0"),
     Row("mintime-robots-three", MINTIME + ["--robots", "3"], 2, "--robots: must be one of"),
+    Row("mintime-chord-tolerance-negative", MINTIME + ["--chord-tolerance", "-0.000001"], 2, "--chord-tolerance: must be >= 0"),
+    Row("mintime-chord-tolerance-nan", MINTIME + ["--chord-tolerance", "nan"], 2, "--chord-tolerance: must be finite"),
     Row("mintime-variant-choice", MINTIME + ["--variant", "fast"], 2, "--variant: must be one of"),
     Row("mintime-unknown-locus", MINTIME + ["--locus", "spiral"], 2, "unknown locus 'spiral'"),
     Row("mintime-fillet-does-not-fit", MINTIME + ["--locus", "{p.csv}", "--fillet", "0.05"], 2, "does not fit",

@@ -98,3 +98,31 @@ def test_regression_rounded_gcode_arc_plans_and_verifies(cli, tmp_path):
     r = cli("mintime", "--locus", p, "--robots", "1", "--sample-time", "0.004", "--no-plots", "--quiet", "--out", out)
     assert r.returncode == 0, r.stderr
     assert cli("verify", out).returncode == 0
+
+
+def test_coarse_sample_time_keeps_every_chord_within_the_tolerance(cli, tmp_path):
+    # Regression: at a coarse --sample-time the samples were on the S but the motion between them
+    # cut across it (0.7 mm at T = 50 ms), and the plan still verified.
+    out = tmp_path / "coarse"
+    r = cli("mintime", "--locus", "s", "--sample-time", "0.05", "--no-plots", "--out", out, "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    assert s["chord_tolerance_m"] == 1e-5 and s["limits"]["chord_tolerance_m"] == 1e-5
+    assert s["max_chord_deviation_m"] <= 1e-5 * (1 + 1e-9)
+    v = cli("verify", out)
+    assert v.returncode == 0, v.stdout + v.stderr
+    assert "chord distance from the locus between samples" in v.stdout
+
+    loose = tmp_path / "loose"
+    r = cli("mintime", "--locus", "s", "--sample-time", "0.05", "--chord-tolerance", "0", "--no-plots",
+            "--out", loose, "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    assert s["chord_tolerance_m"] is None and s["max_chord_deviation_m"] > 1e-4
+    # The same check refuses the unbounded plan once its summary claims the tolerance.
+    summary = json.loads((loose / "summary.json").read_text())
+    summary["limits"]["chord_tolerance_m"] = 1e-5
+    (loose / "summary.json").write_text(json.dumps(summary))
+    v = cli("verify", loose)
+    assert v.returncode == 1
+    assert "FAIL chord distance from the locus between samples" in v.stdout

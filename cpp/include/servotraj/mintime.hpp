@@ -53,6 +53,11 @@ struct MintimeInput {
   //! difference is curved; with this the plan honours the continuous limit at every sample.
   //! Needs the braking guide (ignored without it: the fold-back then stalls along a capped arc).
   bool speed_cap = true;
+  //! Improved variant with the braking guide: the chord of every step (the motion between two
+  //! samples) stays within this distance of the path (m); 0 leaves it unbounded. On an arc of
+  //! radius r a step covering angle phi has sagitta r (1 - cos(phi / 2)); a step across a joint is
+  //! held to sqrt(2 r tol), which bounds its chord's distance from the path by tol as well.
+  double chord_tolerance_m = 1e-5;
   //! Budget of path-window evaluations (the planner's unit of work); exhausted: NoSolution.
   std::size_t step_budget = 20000000;
   //! Budget of wall time (s); exhausted: NoSolution saying how far the plan got.

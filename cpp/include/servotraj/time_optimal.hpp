@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <vector>
 
 #include "servotraj/locus.hpp"
 
@@ -25,9 +26,12 @@ struct TimeOptimalProfile {
   Eigen::VectorXd max_speed_m_s;  //!< curvature speed limit at each grid point (m/s); 0 at corners and ends
 };
 
-//! Solves the phase-plane problem on a grid no coarser than grid_step_m.
-//! Throws InvalidInput for non-finite or non-positive amax or grid step, or an empty locus.
-TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, double grid_step_m);
+//! Solves the phase-plane problem on a grid no coarser than grid_step_m. segment_max_speed_m_s,
+//! when not empty, holds one more speed limit per segment (m/s; inf for none), such as a planner's
+//! chord-tolerance limit. Throws InvalidInput for non-finite or non-positive amax or grid step, an
+//! empty locus, or a list of limits of the wrong size or with a negative or NaN entry.
+TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, double grid_step_m,
+                                      const std::vector<double>& segment_max_speed_m_s = {});
 
 //! A refined limit: the grid is halved until two successive times agree within rel_tol.
 struct TimeOptimalLimit {

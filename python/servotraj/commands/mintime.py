@@ -46,6 +46,9 @@ SCHEMA = Schema({"": [
     Key("speed_cap", "bool", True, help="improved variant with the braking guide: hold each step's path speed "
         "within the continuous curvature speed limit (no step enters an arc faster than it allows)",
         flag="--speed-cap"),
+    Key("chord_tolerance", "float", 1e-5, "m", "improved variant with the braking guide: every step's chord (the "
+        "motion between two samples) within this distance of the path; 0: unbounded", minimum=0.0,
+        flag="--chord-tolerance"),
     Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
 ]})
 
@@ -72,7 +75,8 @@ def run_plan(settings: Dict[str, Any], out_dir: Path, title: str = "") -> Dict[s
     p = plan(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"], variant=cfg["variant"],
              contribution=(cfg["contribution_min"], cfg["contribution_max"]), start_a=cfg["start_a"],
              start_b=cfg["start_b"], step_budget=cfg["step_budget"], braking_guide=cfg["braking_guide"],
-             time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"])
+             time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
+             chord_tolerance=cfg["chord_tolerance"])
     columns = p.columns()
     summary = p.summary(locus_spec(cfg["locus"], cfg["fillet"]))
     report = verify_plan(columns, summary)

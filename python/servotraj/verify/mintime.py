@@ -115,6 +115,15 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     out.append(within("relative motion distance from the locus (m)", np.max(dev), tol))
     out.append(within("starts at the locus start (m)", np.linalg.norm(rel[0] - x0), tol))
     out.append(within("ends at the locus end (m)", np.linalg.norm(rel[-1] - np.asarray(locus.end, float)), tol))
+    chord_tol = lim.get("chord_tolerance_m")
+    if chord_tol is not None:
+        # Nine points inside every chord: the sagitta peaks at the middle on one arc, elsewhere
+        # across a joint; distance_to_segments is this module's own geometry.
+        frac = np.linspace(0.1, 0.9, 9)
+        inner = (rel[:-1, None, :] + frac[None, :, None] * (rel[1:] - rel[:-1])[:, None, :]).reshape(-1, 2)
+        chord_dev = float(np.max(distance_to_segments(inner, list(locus.segments)))) if len(inner) else 0.0
+        out.append(within("chord distance from the locus between samples (m)", chord_dev,
+                          float(chord_tol) * (1 + 1e-9) + 1e-15))
     if lim.get("curvature_speed_cap"):
         # The chord is shorter than the arc by ~phi^2/24 (phi the step's angle): allow 1e-4 of it.
         ratio = curvature_speed_ratio(rel, list(locus.segments), amax * robots, T)
