@@ -15,6 +15,7 @@ Assumptions where the thesis is silent (also in configs/coop.toml):
 """
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,7 +28,7 @@ from .config import Key, Schema, Settings
 from .errors import InputError
 from .loci import locus_spec
 
-__all__ = ["SCHEMA", "CoopResult", "plan", "arm_params", "TRAJECTORY_HEADER", "KNOTS_HEADER", "demo"]
+__all__ = ["SCHEMA", "CoopResult", "plan", "arm_params", "resolve_urdf_arms", "TRAJECTORY_HEADER", "KNOTS_HEADER", "demo"]
 
 TRAJECTORY_HEADER = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xa", "ya", "xb", "yb", "xc", "yc")
 KNOTS_HEADER = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xc_obj", "yc_obj")
@@ -43,6 +44,8 @@ def _robot(links, base, mirrored):
         Key("mirrored", "bool", mirrored, "", "x axis along the common -X (3.1)"),
         Key("elbow", "str", "positive", "", "IK branch: sign of beta", choices=_ELBOWS),
         Key("joint_accel_limit", "float", 0.3, "rad/s^2", "knot-level joint acceleration bound f", positive=True),
+        Key("urdf", "str", None, "", "a URDF file whose planar two-link chain gives links and mirrored "
+            "(its joint axes' sign); leave links at its default then"),
     ]
 
 
@@ -72,8 +75,30 @@ SCHEMA = Schema({
 })
 
 
+def resolve_urdf_arms(settings: Settings) -> Settings:
+    """A copy of ``settings`` in which every robot table with a ``urdf`` has its ``links`` and
+    ``mirrored`` read from that file (and the path made absolute, so that a plan folder names it
+    from anywhere). InputError when the table also changes ``links``, naming the table."""
+    s = copy.deepcopy(settings)
+    defaults = SCHEMA.defaults()
+    for name in ("robot_a", "robot_b"):
+        t = s[name]
+        if not t.get("urdf"):
+            continue
+        if list(t["links"]) != list(defaults[name]["links"]):
+            raise InputError(f"[{name}] links: set either links or urdf, not both")
+        from .urdf import arm_from_urdf
+
+        elbow = _core.Elbow.Positive if t["elbow"] == "positive" else _core.Elbow.Negative
+        arm = arm_from_urdf(t["urdf"], t["base"], None, elbow)
+        t["links"] = [float(arm.l2_m), float(arm.l3_m)]
+        t["mirrored"] = bool(arm.mirrored)
+        t["urdf"] = str(Path(t["urdf"]).resolve())
+    return s
+
+
 def arm_params(table: Dict[str, Any]) -> "_core.ArmParams":
-    """The ArmParams of a [robot_a] or [robot_b] table."""
+    """The ArmParams of a [robot_a] or [robot_b] table (its urdf already resolved)."""
     elbow = _core.Elbow.Positive if table["elbow"] == "positive" else _core.Elbow.Negative
     l2, l3 = table["links"]
     return _core.ArmParams(float(l2), float(l3), np.asarray(table["base"], float), bool(table["mirrored"]), elbow)
@@ -113,7 +138,8 @@ class CoopResult:
         acc = r["max_joint_accel"]
         robots = {k: {"links": s[f"robot_{k}"]["links"], "base": s[f"robot_{k}"]["base"],
                       "mirrored": s[f"robot_{k}"]["mirrored"], "elbow": s[f"robot_{k}"]["elbow"],
-                      "joint_accel_limit": s[f"robot_{k}"]["joint_accel_limit"]} for k in ("a", "b")}
+                      "joint_accel_limit": s[f"robot_{k}"]["joint_accel_limit"],
+                      "urdf": s[f"robot_{k}"]["urdf"]} for k in ("a", "b")}
         ma, mb, th = r["mono_a"], r["mono_b"], r["thesis_a"]
         fa, fb = s["robot_a"]["joint_accel_limit"], s["robot_b"]["joint_accel_limit"]
         mono_knot = min(ma["knot_rule"]["duration_s"], mb["knot_rule"]["duration_s"])
@@ -199,7 +225,7 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
     margin_weight, saturation_factor). Raises InputError or NoSolutionError."""
     from .loci import load_locus
 
-    s = settings if settings is not None else SCHEMA.defaults()
+    s = resolve_urdf_arms(settings if settings is not None else SCHEMA.defaults())
     _check_times(s)
     c = s["cooperative"]
     locus = load_locus(c["locus"])

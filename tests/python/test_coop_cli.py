@@ -110,3 +110,45 @@ def test_regression_relative_locus_path_verifies_from_another_folder(cli, tmp_pa
     v = cli("verify", work / "plan", cwd=tmp_path)
     assert v.returncode == 0, v.stdout + v.stderr
     assert "coop: verified" in v.stdout
+
+
+def _planar_urdf(l2, l3, axis="0 0 -1"):
+    """A planar two-link chain along +y at zero angles; -z axes turn clockwise (robot A of (3.1))."""
+    return f"""<robot name="arm"><link name="base"/><link name="l1"/><link name="l2"/><link name="tool"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0"/><axis xyz="{axis}"/></joint>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 {l2} 0"/><axis xyz="{axis}"/></joint>
+<joint name="tcp" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="0 {l3} 0"/></joint></robot>"""
+
+
+def test_urdf_arms_from_the_config_file(cli, tmp_path):
+    (tmp_path / "a.urdf").write_text(_planar_urdf(0.28, 0.22))
+    (tmp_path / "b.urdf").write_text(_planar_urdf(0.25, 0.215, axis="0 0 1"))
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(f'[robot_a]\nurdf = "{tmp_path / "a.urdf"}"\n[robot_b]\nurdf = "{tmp_path / "b.urdf"}"\n')
+    out = tmp_path / "coop"
+    r = cli("coop", "--config", cfg, "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["robots"]["a"]["links"] == pytest.approx([0.28, 0.22]) and s["robots"]["a"]["mirrored"] is False
+    assert s["robots"]["b"]["links"] == pytest.approx([0.25, 0.215]) and s["robots"]["b"]["mirrored"] is True
+    assert s["robots"]["a"]["urdf"] == str((tmp_path / "a.urdf").resolve())
+    assert s["limits"]["links_a"] == pytest.approx([0.28, 0.22])
+    v = cli("verify", out)
+    assert v.returncode == 0, v.stdout + v.stderr
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ('[robot_a]\nurdf = "{missing}"\n', "cannot read URDF"),
+    ('[robot_a]\nurdf = "{a}"\nlinks = [0.3, 0.2]\n', "[robot_a] links: set either links or urdf, not both"),
+    ('[robot_a]\nurdf = "{bad}"\n', "non-planar"),
+])
+def test_urdf_bad_input_is_one_line_and_exit_2(cli, tmp_path, text, fragment):
+    (tmp_path / "a.urdf").write_text(_planar_urdf(0.27, 0.23))
+    (tmp_path / "bad.urdf").write_text(_planar_urdf(0.27, 0.23, axis="1 0 0"))
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(text.format(missing=tmp_path / "none.urdf", a=tmp_path / "a.urdf", bad=tmp_path / "bad.urdf"))
+    out = tmp_path / "coop"
+    r = cli("coop", "--config", cfg, "--out", out, "--quiet")
+    assert r.returncode == 2, r.stderr
+    assert len(r.stderr.splitlines()) == 1 and fragment in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr and not out.exists()
