@@ -1010,7 +1010,11 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     if (i > 0) {
       const double da = (pa_all[k] - pa_all[k - 1]).norm();
       const double d = ((pa_all[k] - pb_all[k]) - (pa_all[k - 1] - pb_all[k - 1])).norm();
-      out.contribution_a[i - 1] = d > 0 ? da / d : std::numeric_limits<double>::quiet_NaN();  // (4.15)
+      // A step within rounding of zero (a hold whose arc length moved by an ulp) has no share to
+      // speak of: da / d would be the ratio of two rounding errors. Below 1e-9 of the positions'
+      // size the share's rounding exceeds 1e-6, so such steps are held (NaN) like exact holds.
+      const double scale = pa_all[k].norm() + pb_all[k].norm() + pa_all[k - 1].norm() + pb_all[k - 1].norm();
+      out.contribution_a[i - 1] = d > 1e-9 * scale ? da / d : std::numeric_limits<double>::quiet_NaN();  // (4.15)
     }
   }
   return out;

@@ -157,3 +157,19 @@ def test_speed_cap_holds_the_continuous_curvature_limit_and_verify_checks_it():
         report = verify_plan(free.columns(), claimed)
         assert not report.ok
         assert any("curvature speed limit" in c.line() for c in report.failures())
+
+
+def test_regression_thesis_shares_on_steps_within_rounding_of_zero():
+    # The thesis variant "broke" (4.15): a share of 0.7071 on the S, 0.673 and 0.316 on the V, each on
+    # a hold whose arc length moved by one ulp (a step of ~1e-18 m: the ratio of two rounding errors).
+    from servotraj import make_s_locus, make_v_locus
+
+    cases = [(make_s_locus(0.01), "s", 2.164155854571974, 0.005, (0.35495936876730594, 0.6027559113243068)),
+             (make_v_locus(), "v", 3.984457776456341, 0.004, (0.3453497889480652, 0.6134041697247165)),
+             (make_v_locus(), "v", 3.92807894884303, 0.005, (0.3917297704790903, 0.6039592876664203))]
+    for locus, name, amax, T, bounds in cases:
+        p = plan(locus, amax=amax, sample_time=T, robots=2, variant="thesis", contribution=bounds, certificate=False)
+        share = p.contribution_a[np.isfinite(p.contribution_a)]
+        assert share.min() >= bounds[0] - 1e-9 and share.max() <= bounds[1] + 1e-9
+        assert np.isnan(p.contribution_a).any()  # the holds, exact or within rounding
+        assert verify_plan(p.columns(), p.summary(locus_spec(name))).ok

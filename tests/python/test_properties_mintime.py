@@ -58,10 +58,11 @@ def locus_case(draw):
 def mintime_case(draw):
     spec, fillet = draw(locus_case())
     variant = draw(st.sampled_from(list(mintime.VARIANTS)))
-    # The literal thesis variant can break its contribution bounds (robot A's share 0.0014 above 1.0 on
-    # the V with bounds [0, 1]; 0.0016 above 0.625 on the S at amax 2.018, T = 4 ms with (0.375, 0.625),
-    # found by the long run; not fixed, the command refuses such plans, exit 1). Here it is drawn with
-    # bounds near the thesis's (4.15) only, where the CI examples pass. The improved variant gets any bounds.
+    # The literal thesis variant is drawn with bounds near the thesis's (4.15) only: with wide bounds it
+    # thrashes on the V (millions of fold-backs) and would spend the run in its time budget. (Its
+    # shares 0.0014-0.0016 over the bounds, found by the long run, were rounding on steps of 1e-14 m
+    # and less, not the planner: verify now allows the share's rounding and the planner reports no
+    # share for a step within rounding of zero; see test_mintime.py.) The improved variant gets any bounds.
     lo = draw(st.floats(0.0, 0.5) if variant == "improved" else st.floats(0.3, 0.4))
     hi = draw(st.floats(0.5, 1.0) if variant == "improved" else st.floats(0.6, 0.7))
     return dict(spec=spec, fillet=fillet, amax=draw(st.floats(0.2, 5.0)),

@@ -83,7 +83,7 @@ struct MintimeResult {
   Eigen::MatrixX2d robot_a_m;     //!< robot A's end effector in the common frame (m)
   Eigen::MatrixX2d robot_b_m;     //!< robot B's end effector in the common frame (m)
   Eigen::MatrixX2d relative_m;    //!< relative motion in the locus frame: locus.start() + (A - A0) - (B - B0) (m)
-  Eigen::VectorXd contribution_a; //!< robot A's share |dA| / |d| of each step (NaN for steps of zero length)
+  Eigen::VectorXd contribution_a; //!< robot A's share |dA| / |d| of each step (NaN for steps within rounding of zero)
   MintimeStats stats;             //!< planner work counters
 };
 

@@ -135,7 +135,13 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         share = da[moving] / dc[moving]
         cmin, cmax = float(lim["contribution_min"]), float(lim["contribution_max"])
         # (4.15) is a sharing rule, not a physical limit; the share is a ratio of differences of written
-        # positions, so allow 1e-6 of it (1e-9 refused the thesis variant at 1.04e-9 over, on the S).
-        out.append(within("robot A's share of each step, below its lower bound", cmin - share.min(), 1e-6))
-        out.append(within("robot A's share of each step, above its upper bound", share.max() - cmax, 1e-6))
+        # positions, so allow 1e-6 of it (1e-9 refused the thesis variant at 1.04e-9 over, on the S),
+        # plus its rounding: a few ulps of the coordinates over the step (a 1e-14 m step gave 0.0014).
+        scale = max(float(np.max(np.abs(pos["a"]))), float(np.max(np.abs(pos["b"]))), float(np.max(np.abs(rel))))
+        slack = 1e-6 + ulps * np.finfo(float).eps * scale / dc[moving]
+        if share.size:
+            out.append(within("robot A's share of each step, below its lower bound (less rounding)",
+                              float(np.max(cmin - share - slack)), 0.0))
+            out.append(within("robot A's share of each step, above its upper bound (less rounding)",
+                              float(np.max(share - cmax - slack)), 0.0))
     return out
