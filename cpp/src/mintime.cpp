@@ -392,10 +392,10 @@ class ImprovedPiece {
   bool steps_capped() const { return speed_cap_ || chord_tol_ > 0.0; }
 
   // The furthest end of a step from sc (position qc) within sb that keeps the curvature speed
-  // limit and the chord tolerance over the arc lengths the step covers: the range shrinks to the cap over it until that
-  // cap allows the whole range (each round only shrinks it; one or two rounds in practice). A step
-  // that would end just short of an arc is held to that arc's limit too: at most one step at the
-  // arc's speed where a slightly faster one would do.
+  // limit and the chord tolerance over the arc lengths the step covers: the range shrinks to the
+  // cap over it until that cap allows the whole range (each round only shrinks it; one or two
+  // rounds in practice). A step that would end just short of an arc is held to that arc's limit
+  // too: at most one step at the arc's speed where a slightly faster one would do.
   double speed_capped(double sc, const Vector2d& qc, double sb) const {
     for (int it = 0; it < 8 && sb - sc > path_.step_floor(sc, sb, h_, speed_cap_, chord_tol_); ++it) {
       const double cap = path_.step_cap(sc, qc, sb, path_.at(sb), h_, speed_cap_, chord_tol_);
