@@ -954,6 +954,11 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       }
     }
     guide = solve_time_optimal(locus, box_acc, L / 2000.0, chord_speed);
+    // The guide must resolve the samples, not only the path: a plan of more samples than grid
+    // points (the S chained 16 times: 4400 samples, 125 grid points per S, 1.7x the fold-backs)
+    // gets one grid point per sample, up to L / 50000.
+    const double samples = guide.duration_s / T;
+    if (samples > 2000.0) guide = solve_time_optimal(locus, box_acc, L / std::min(samples, 50000.0), chord_speed);
   }
   try {
     Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();

@@ -173,3 +173,20 @@ def test_regression_thesis_shares_on_steps_within_rounding_of_zero():
         assert share.min() >= bounds[0] - 1e-9 and share.max() <= bounds[1] + 1e-9
         assert np.isnan(p.contribution_a).any()  # the holds, exact or within rounding
         assert verify_plan(p.columns(), p.summary(locus_spec(name))).ok
+
+
+def test_regression_long_paths_stay_near_the_limit():
+    # The braking guide was solved on L / 2000 grid points whatever the path: the S chained 16 times
+    # had 125 points per S and planned +0.6% above the limit, 64 times +15%. It now has at least one
+    # grid point per sample.
+    import servotraj as st
+
+    s = st.make_s_locus(0.01)
+    offset = s.end - s.start
+    seg1, seg2 = s.segments
+    chained = st.Locus(s.start)
+    for k in range(16):
+        chained.arc(seg1.center + k * offset, seg1.sweep_rad)
+        chained.arc(seg2.center + k * offset, seg2.sweep_rad)
+    p = plan(chained, amax=1.0, robots=2)
+    assert abs(p.optimality_gap) < 0.001, p.optimality_gap
