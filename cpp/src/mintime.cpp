@@ -481,7 +481,7 @@ class ImprovedPiece {
       double next;
       if (s + reach(qp, qc) < p1_) {
         // The end is out of reach, so only the nearest feasible point matters.
-        if (!window_front(qp, qc, s, rec != nullptr, next)) return Outcome::Fail;
+        if (!window_front(qp, qc, s, rec != nullptr || exact_trials_, next)) return Outcome::Fail;
         qn = path_.at(next);
         // Maximum deceleration's step is the shortest feasible one: over the cap, none is.
         if (steps_capped() && next - s > path_.step_floor(s, next, h_, speed_cap_, chord_tol_) &&
@@ -540,71 +540,78 @@ class ImprovedPiece {
     // switches to braking: the sampled switch lies within a sample of it nearly always, so two
     // trial decelerations settle k instead of a dozen. Without it, reuse what the previous
     // fold-back learned: a chain of failures along a falling speed limit switches near the same sample.
-    const std::size_t k0 = guide_ ? std::clamp<std::size_t>(i - sample_before(braking_start(s_[i])), 1, i)
-                                  : (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_) : 1;
-    std::size_t good = 0, bad = 0;
-    if (works(k0)) {
-      good = k0;
-      for (std::size_t d = 1; good > 1; d *= 2) {
-        const std::size_t kk = good > d ? good - d : 1;
-        if (!works(kk)) {
-          bad = kk;
-          break;
-        }
-        good = kk;
-      }
-    } else {
-      bad = k0;
-      for (std::size_t d = 1;; d *= 2) {
-        const std::size_t kk = std::min(i, bad + d);
-        if (works(kk)) {
+    // Trial decelerations use the path window's analytic fronts. Should the recorded deceleration
+    // (polished fronts) then fail where its trial passed, a rounding-level disagreement at the
+    // switch that would repeat the same fold-back forever, the search is redone with exact trials.
+    for (int attempt = 0;; ++attempt) {
+      exact_trials_ = attempt > 0;
+      const std::size_t k0 = guide_ ? std::clamp<std::size_t>(i - sample_before(braking_start(s_[i])), 1, i)
+                                    : (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_) : 1;
+      std::size_t good = 0, bad = 0;
+      if (works(k0)) {
+        good = k0;
+        for (std::size_t d = 1; good > 1; d *= 2) {
+          const std::size_t kk = good > d ? good - d : 1;
+          if (!works(kk)) {
+            bad = kk;
+            break;
+          }
           good = kk;
-          break;
         }
-        if (kk == i) throw NoSolution("no plan gets past s = " + metres(s_fail) + " m even from rest");
-        bad = kk;
+      } else {
+        bad = k0;
+        for (std::size_t d = 1;; d *= 2) {
+          const std::size_t kk = std::min(i, bad + d);
+          if (works(kk)) {
+            good = kk;
+            break;
+          }
+          if (kk == i) throw NoSolution("no plan gets past s = " + metres(s_fail) + " m even from rest");
+          bad = kk;
+        }
       }
-    }
-    while (good - bad > 1) {
-      const std::size_t mid = bad + (good - bad) / 2;
-      (works(mid) ? good : bad) = mid;
-    }
-    const std::size_t j = i - good;
-    // A fold-back back to the switch sample of the one before means the last recorded
-    // deceleration was cut short too early (below the guide where the guide is too optimistic, as
-    // at a joint that a capped step straddles): this time it is recorded to the end.
-    const bool cut_short_ok = j != last_j_;
-    last_j_ = j;
-    stats_.max_step_back = std::max(stats_.max_step_back, good);
-    stats_.total_step_back += good;
+      while (good - bad > 1) {
+        const std::size_t mid = bad + (good - bad) / 2;
+        (works(mid) ? good : bad) = mid;
+      }
+      const std::size_t j = i - good;
+      // A fold-back back to the switch sample of the one before means the last recorded
+      // deceleration was cut short too early (below the guide where the guide is too optimistic,
+      // as at a joint that a capped step straddles): this time it is recorded to the end.
+      const bool cut_short_ok = j != last_j_;
+      last_j_ = j;
 
-    const auto w = window_at(j);
-    double a = w.back().lo, b = w.back().hi;
-    if (!succeeds(j, a, s_fail, stop)) b = a = w.front().lo;
-    if (succeeds(j, b, s_fail, stop)) {
-      a = b;
-    } else {
-      // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
-      const double tol = 1e-4 * h_;  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
-      for (int it = 0; it < 60 && b - a > tol; ++it) {
-        const double m = 0.5 * (a + b);
-        (succeeds(j, m, s_fail, stop) ? a : b) = m;
+      const auto w = window_at(j);
+      double a = w.back().lo, b = w.back().hi;
+      if (!succeeds(j, a, s_fail, stop)) b = a = w.front().lo;
+      if (succeeds(j, b, s_fail, stop)) {
+        a = b;
+      } else {
+        // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
+        const double tol = 1e-4 * h_;  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
+        for (int it = 0; it < 60 && b - a > tol; ++it) {
+          const double m = 0.5 * (a + b);
+          (succeeds(j, m, s_fail, stop) ? a : b) = m;
+        }
       }
-    }
-    s_.resize(j + 1);
-    q_.resize(j + 1);
-    push(a);
-    if (a <= s_[j]) return;
-    std::vector<double> rec;
-    rollout(s_[j], a, s_fail, stop, &rec);
-    for (double s : rec) {
-      // Maximum deceleration is only needed up to where the plan is tight; once it falls well
-      // below the guide's profile it would only lose time (a tight speed cap at an arc's start
-      // leaves the rest of the arc to slow down for nothing): progressive mode takes over there.
-      const double prev = s_.back();
-      if (guide_ && cut_short_ok && !stop && s_.size() >= 2 && s - prev < 0.98 * guide_speed(0.5 * (s + prev)) * T_)
-        break;
-      push(s);
+      std::vector<double> rec;
+      if (a > s_[j] && rollout(s_[j], a, s_fail, stop, &rec) == Outcome::Fail && !exact_trials_) continue;
+      exact_trials_ = false;
+      stats_.max_step_back = std::max(stats_.max_step_back, good);
+      stats_.total_step_back += good;
+      s_.resize(j + 1);
+      q_.resize(j + 1);
+      push(a);
+      for (double s : rec) {
+        // Maximum deceleration is only needed up to where the plan is tight; once it falls well
+        // below the guide's profile it would only lose time (a tight speed cap at an arc's start
+        // leaves the rest of the arc to slow down for nothing): progressive mode takes over there.
+        const double prev = s_.back();
+        if (guide_ && cut_short_ok && !stop && s_.size() >= 2 && s - prev < 0.98 * guide_speed(0.5 * (s + prev)) * T_)
+          break;
+        push(s);
+      }
+      return;
     }
   }
 
@@ -616,6 +623,7 @@ class ImprovedPiece {
   std::vector<double> s_;
   std::vector<Vector2d> q_;
   std::size_t last_j_ = std::numeric_limits<std::size_t>::max();  // sample the last fold-back switched at
+  bool exact_trials_ = false;  // trial decelerations polish their fronts (after a disagreement)
   const TimeOptimalProfile* guide_;
   double T_;
   bool speed_cap_;

@@ -82,15 +82,24 @@ TEST_CASE("improved planner: S and V within 0.5% of the time-optimal limit at T 
 }
 
 TEST_CASE("the braking guide keeps the durations and saves fold-backs") {
+  // Both robot counts: with one robot and no guide, a trial deceleration on the window's analytic
+  // front once passed where the recorded one (polished fronts) failed, and the S and the V then
+  // folded back forever (regression); the search is now redone with exact trials.
   const Locus s = make_s_locus(0.01), v = make_v_locus();
   for (const Locus* l : {&s, &v}) {
-    MintimeInput guided, plain;
-    plain.braking_guide = false;
-    const MintimeResult a = plan_mintime(*l, guided), b = plan_mintime(*l, plain);
-    CHECK(std::abs(a.duration_s - b.duration_s) <= 1.5 * guided.sample_time_s);
-    CHECK(a.stats.fold_backs * 3 < b.stats.fold_backs);
-    CHECK(a.stats.steps < b.stats.steps);
-    check_constraints(*l, guided, a);
+    for (int robots = 1; robots <= 2; ++robots) {
+      MintimeInput guided, plain;
+      guided.robots = plain.robots = robots;
+      guided.amax_m_s2 = plain.amax_m_s2 = l == &v ? 0.5 : 1.0;
+      plain.braking_guide = false;
+      const MintimeResult a = plan_mintime(*l, guided), b = plan_mintime(*l, plain);
+      CAPTURE(robots);
+      CHECK(std::abs(a.duration_s - b.duration_s) <= 1.5 * guided.sample_time_s);
+      CHECK(a.stats.fold_backs * 3 < b.stats.fold_backs);
+      CHECK(a.stats.steps < b.stats.steps);
+      check_constraints(*l, guided, a);
+      check_constraints(*l, plain, b);
+    }
   }
 }
 
