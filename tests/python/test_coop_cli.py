@@ -74,15 +74,20 @@ def test_infeasible_limits_exit_1_saying_how_far(cli, tmp_path):
     assert "fold-backs" in line
 
 
-def test_sharp_corner_csv_locus_is_passed_at_rest_and_verifies(cli, tmp_path):
-    pts = tmp_path / "corner.csv"
-    pts.write_text("x,y\n0,0\n0.02,0\n0.02,0.02\n")
+def _plan_from_config(cli, tmp_path, toml_text):
+    """Run ``servotraj coop --config`` on ``toml_text``; the plan folder and its summary."""
     cfg = tmp_path / "c.toml"
-    cfg.write_text(f'[cooperative]\nlocus = "{pts}"\n')
+    cfg.write_text(toml_text)
     out = tmp_path / "o"
     r = cli("coop", "--config", cfg, "--out", out, "--quiet")
     assert r.returncode == 0, r.stderr
-    s = json.loads((out / "summary.json").read_text())
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def test_sharp_corner_csv_locus_is_passed_at_rest_and_verifies(cli, tmp_path):
+    pts = tmp_path / "corner.csv"
+    pts.write_text("x,y\n0,0\n0.02,0\n0.02,0.02\n")
+    out, s = _plan_from_config(cli, tmp_path, f'[cooperative]\nlocus = "{pts}"\n')
     assert s["limits"]["stops_m"] == pytest.approx([0.02])
     # Two 2 cm trapezoids: 2 (0.02 / 0.035 + 0.035 / 0.08) = 2.018 s, plus lead-in, on whole segments.
     assert s["time_law_s"] == pytest.approx(2 * (0.02 / 0.035 + 0.035 / 0.08))
@@ -123,12 +128,8 @@ def _planar_urdf(l2, l3, axis="0 0 -1"):
 def test_urdf_arms_from_the_config_file(cli, tmp_path):
     (tmp_path / "a.urdf").write_text(_planar_urdf(0.28, 0.22))
     (tmp_path / "b.urdf").write_text(_planar_urdf(0.25, 0.215, axis="0 0 1"))
-    cfg = tmp_path / "c.toml"
-    cfg.write_text(f'[robot_a]\nurdf = "{tmp_path / "a.urdf"}"\n[robot_b]\nurdf = "{tmp_path / "b.urdf"}"\n')
-    out = tmp_path / "coop"
-    r = cli("coop", "--config", cfg, "--out", out, "--quiet")
-    assert r.returncode == 0, r.stderr
-    s = json.loads((out / "summary.json").read_text())
+    out, s = _plan_from_config(cli, tmp_path,
+                               f'[robot_a]\nurdf = "{tmp_path / "a.urdf"}"\n[robot_b]\nurdf = "{tmp_path / "b.urdf"}"\n')
     assert s["robots"]["a"]["links"] == pytest.approx([0.28, 0.22]) and s["robots"]["a"]["mirrored"] is False
     assert s["robots"]["b"]["links"] == pytest.approx([0.25, 0.215]) and s["robots"]["b"]["mirrored"] is True
     assert s["robots"]["a"]["urdf"] == str((tmp_path / "a.urdf").resolve())
