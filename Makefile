@@ -23,7 +23,8 @@ deps:
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
 	fi
 
-$(VENV)/.deps-ok: pyproject.toml | deps
+# The Makefile too: PIP_PKGS lives here.
+$(VENV)/.deps-ok: pyproject.toml Makefile | deps
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check $(PIP_PKGS)
 	touch $@

@@ -236,6 +236,13 @@ Locus make_v_locus(double leg_m, double fillet_m, double angle_rad) {
 Locus make_polyline(const std::vector<Eigen::Vector2d>& points, double fillet_m) {
   require_finite("fillet radius", fillet_m);
   if (fillet_m < 0) throw InvalidInput("fillet radius must be >= 0, got " + std::to_string(fillet_m));
+  // A fillet at or below the locus's point resolution would make an arc about its own start point.
+  if (fillet_m > 0 && fillet_m <= kSamePoint_m) {
+    std::ostringstream msg;
+    msg << "fillet radius " << fillet_m << " m is at or below the locus's resolution of " << kSamePoint_m
+        << " m; use 0 for sharp corners";
+    throw InvalidInput(msg.str());
+  }
   std::vector<Eigen::Vector2d> pts;
   for (std::size_t i = 0; i < points.size(); ++i) {
     require_finite("point x", points[i].x());

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Dict, Optional
+from typing import Any, Callable, Dict, Optional
 
 import numpy as np
 
@@ -247,6 +247,23 @@ class BeltRun:
     variants: Dict[str, Dict[str, np.ndarray]] = field(default_factory=dict)  #: u and sim per variant
 
 
+
+def _check_settle_window(u: np.ndarray, target: float, distance: float, window: float,
+                         u_end_with: Callable[[float], float]) -> None:
+    """InputError naming [simulation] settle_window when the compensated command F r has not come
+    to the target by the window's end (F's tail outlasts the reference), with a window that does."""
+    bound = 1e-6 * max(1.0, abs(distance))  # the bound `servotraj verify` puts on |u[-1] - target|
+    if abs(u[-1] - target) <= bound:
+        return
+    enough = window
+    while enough < 1e4:
+        enough *= 2.0
+        if abs(u_end_with(enough) - target) <= bound:
+            break
+    raise InputError(f"[simulation] settle_window: {window:g} s is too short for the compensated command to settle "
+                     f"(it ends {abs(u[-1] - target):.3g} rad from the target, bound {bound:.3g} rad); "
+                     f"{enough:g} s is enough")
+
 def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltParams"] = None) -> BeltRun:
     """Plan, compensate (or shape), simulate and measure one move from validated settings.
 
@@ -287,6 +304,8 @@ def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltPar
     inputs = {"compensated": (compensate(params, gamma, r, T), profile.duration_s, gamma),
               "uncompensated": (r.copy(), profile.duration_s, None),
               "rigid_compensated": (rigid_compensate(params, gamma, r, T), profile.duration_s, gamma)}
+    _check_settle_window(inputs["compensated"][0], target, mv["distance"], window,
+                         lambda w: compensate(params, gamma, sample_reference(profile, T, int(math.ceil((shaper_s + w) / T))), T)[-1])
     if shaper is not None:
         inputs["shaped"] = (shaped_reference(profile, shaper, T, r.size), profile.duration_s + shaper_s, None)
     for name, (u, t_end, g) in inputs.items():

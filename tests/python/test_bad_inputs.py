@@ -102,8 +102,10 @@ ROWS = [
     Row("belt-window-above-max", BELT_CFG, 2, "[simulation] settle_window: must be <= 100",
         toml("[simulation]\nsettle_window = 1e9\n")),
     # The window after the move is too short for the compensated input to come back to the target:
-    # the plan cannot pass its own verification, so nothing is written (exit 1, no solution).
-    Row("belt-window-too-short", BELT_CFG, 1, "fails its own verification", toml("[simulation]\nsettle_window = 1e-6\n")),
+    # a bad value, named with a window that is enough (it used to surface as the plan failing its
+    # own verification on |u[-1] - target|, exit 1).
+    Row("belt-window-too-short", BELT_CFG, 2, "[simulation] settle_window: 1e-06 s is too short for the compensated command",
+        toml("[simulation]\nsettle_window = 1e-6\n")),
     # ---- belt: types, keys, files ---------------------------------------------------------
     Row("belt-string-number", BELT_CFG, 2, "[move] distance: expected a number, got 'abc'",
         toml('[move]\ndistance = "abc"\n')),
@@ -235,6 +237,9 @@ ROWS += [
         {"p.csv": CORNER}),
     Row("mintime-fillet-negative", MINTIME + ["--locus", "{p.csv}", "--fillet", "-0.001"], 2, "--fillet: must be >= 0",
         {"p.csv": CORNER}),
+    # Regression: a 1e-12 m fillet was refused as "arc radius must be > 0: centre ... is the start point".
+    Row("mintime-fillet-below-resolution", MINTIME + ["--locus", "{p.csv}", "--fillet", "1e-12"], 2,
+        "fillet radius 1e-12 m is at or below the locus's resolution", {"p.csv": CORNER}),
     Row("mintime-fillet-on-builtin", MINTIME + ["--locus", "s", "--fillet", "0.001"], 2, "applies to CSV polylines only"),
     Row("mintime-fillet-on-gcode", MINTIME + ["--locus", "{p.gcode}", "--fillet", "0.001"], 2,
         "applies to CSV polylines only", {"p.gcode": "G21 G90\nG0 X0 Y0\nG1 X10 Y0\n"}),
