@@ -6,7 +6,6 @@ plan that servotraj.verify confirms, or a clear ServotrajError. Never another ex
 The cases are kept small (short paths, coarse samples, small grids) so that 1000 of them run in
 about a minute; ``make property`` runs 20 times as many.
 """
-import itertools
 import json
 import os
 import tempfile
@@ -17,6 +16,7 @@ from hypothesis import event, given
 from hypothesis import strategies as st
 
 from property_budget import budget
+from property_loci import csv_polyline, gcode_path
 
 coop = pytest.importorskip("servotraj.coop")
 from servotraj.errors import InputError, NoSolutionError, ServotrajError  # noqa: E402
@@ -24,7 +24,6 @@ from servotraj.io import jsonable  # noqa: E402
 from servotraj.verify import verify_plan  # noqa: E402
 
 _DIR = Path(tempfile.mkdtemp(prefix="servotraj-coop-props-"))
-_NAMES = itertools.count()
 OUTCOMES = {}
 
 small = st.floats(-0.02, 0.02)
@@ -36,29 +35,8 @@ def locus_spec(draw):
     if kind in ("s", "v"):
         return kind
     if kind == "csv":
-        pts = draw(st.lists(st.tuples(small, small), min_size=2, max_size=4))
-        path = _DIR / f"p{next(_NAMES)}.csv"
-        path.write_text("x,y\n" + "".join(f"{x!r},{y!r}\n" for x, y in pts))
-        return str(path)
-    # G-code in mm: lines and arcs (I/J), short.
-    lines, x, y = ["G21 G90 G17", "G0 X0 Y0"], 0.0, 0.0
-    for _ in range(draw(st.integers(1, 3))):
-        if draw(st.booleans()):
-            x, y = round(draw(small) * 1e3, 3), round(draw(small) * 1e3, 3)
-            lines.append(f"G1 X{x:.3f} Y{y:.3f}")
-        else:
-            i, j = round(draw(st.floats(-8, 8)), 3), round(draw(st.floats(-8, 8)), 3)
-            # Full circle when the end is the start; otherwise end on the same circle.
-            import math
-            r = math.hypot(i, j)
-            a = math.atan2(-j, -i) + draw(st.floats(-3.0, 3.0))
-            cx, cy = x + i, y + j
-            nx, ny = round(cx + r * math.cos(a), 4), round(cy + r * math.sin(a), 4)
-            lines.append(f"{draw(st.sampled_from(['G2', 'G3']))} X{nx:.4f} Y{ny:.4f} I{i:.3f} J{j:.3f}")
-            x, y = nx, ny
-    path = _DIR / f"p{next(_NAMES)}.nc"
-    path.write_text("\n".join(lines) + "\n")
-    return str(path)
+        return draw(csv_polyline(_DIR, small, max_points=4, header=True))
+    return draw(gcode_path(_DIR, small, max_moves=3, offset_mm=8.0, turn_rad=3.0))
 
 
 @st.composite

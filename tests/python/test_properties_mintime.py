@@ -3,8 +3,6 @@ polylines with fillets, G-code with arcs), limits, sample times, one or two robo
 and contribution bounds give a plan that servotraj.verify confirms, or a clear ServotrajError.
 Never another exception, a hang (every case runs under a step budget) or a plan that breaks its
 limits. Cases are small (short paths, coarse samples); ``make property`` runs 20 times as many."""
-import itertools
-import math
 import tempfile
 from pathlib import Path
 
@@ -13,6 +11,7 @@ from hypothesis import event, given
 from hypothesis import strategies as st
 
 from property_budget import budget
+from property_loci import csv_polyline, gcode_path
 
 mintime = pytest.importorskip("servotraj.mintime")
 from servotraj.errors import InputError, NoSolutionError, ServotrajError  # noqa: E402
@@ -20,7 +19,6 @@ from servotraj.loci import load_locus, locus_spec  # noqa: E402
 from servotraj.verify import verify_plan  # noqa: E402
 
 _DIR = Path(tempfile.mkdtemp(prefix="servotraj-mintime-props-"))
-_NAMES = itertools.count()
 OUTCOMES = {}
 
 small = st.floats(-0.03, 0.03)
@@ -33,25 +31,9 @@ def locus_case(draw):
     if kind in ("s", "v"):
         return kind, 0.0
     if kind == "csv":
-        pts = draw(st.lists(st.tuples(small, small), min_size=2, max_size=5))
-        path = _DIR / f"p{next(_NAMES)}.csv"
-        path.write_text("".join(f"{x!r},{y!r}\n" for x, y in pts))
-        return str(path), draw(st.one_of(st.just(0.0), st.floats(1e-4, 5e-3)))
-    lines, x, y = ["G21 G90 G17", "G0 X0 Y0"], 0.0, 0.0
-    for _ in range(draw(st.integers(1, 4))):
-        if draw(st.booleans()):
-            x, y = round(draw(small) * 1e3, 3), round(draw(small) * 1e3, 3)
-            lines.append(f"G1 X{x:.3f} Y{y:.3f}")
-        else:
-            i, j = round(draw(st.floats(-10, 10)), 3), round(draw(st.floats(-10, 10)), 3)
-            r = math.hypot(i, j)
-            a = math.atan2(-j, -i) + draw(st.floats(-3.1, 3.1))
-            nx, ny = round(x + i + r * math.cos(a), 4), round(y + j + r * math.sin(a), 4)
-            lines.append(f"{draw(st.sampled_from(['G2', 'G3']))} X{nx:.4f} Y{ny:.4f} I{i:.3f} J{j:.3f}")
-            x, y = nx, ny
-    path = _DIR / f"p{next(_NAMES)}.nc"
-    path.write_text("\n".join(lines) + "\n")
-    return str(path), 0.0
+        path = draw(csv_polyline(_DIR, small, max_points=5, header=False))
+        return path, draw(st.one_of(st.just(0.0), st.floats(1e-4, 5e-3)))
+    return draw(gcode_path(_DIR, small, max_moves=4, offset_mm=10.0, turn_rad=3.1)), 0.0
 
 
 @st.composite
