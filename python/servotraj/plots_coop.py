@@ -53,21 +53,23 @@ def write_plots(out_dir: Path, result) -> None:
     plt.close(fig)
 
     obj, pc, sim, single = r["objective"], r["pc"], r["pc_sim"], r["single_p_sim"]
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.8))
     axes[0].plot(t, obj[:, 0] * 1e3, "k", label="objective X")
     axes[0].plot(t, sim[:, 0] * 1e3, "--", label="cooperative, simulated X")
     axes[0].plot(t, obj[:, 1] * 1e3, "k", label="objective Y")
     axes[0].plot(t, sim[:, 1] * 1e3, "--", label="cooperative, simulated Y")
     axes[0].set_xlabel("t (s)")
     axes[0].set_ylabel("mm")
-    axes[0].legend(fontsize=7)
+    # Legends below the axes: inside, they covered the S and the axis labels.
+    below = dict(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), frameon=False)
+    axes[0].legend(ncol=2, **below)
     for ax, (data, label) in zip(axes[1:], ((sim, "cooperative"), (single, "single arm A, equal time"))):
         ax.plot(obj[:, 0] * 1e3, obj[:, 1] * 1e3, "k", label="objective")
         ax.plot(data[:, 0] * 1e3, data[:, 1] * 1e3, "--", label=f"{label}, simulated")
         ax.set_aspect("equal")
         ax.set_xlabel("X (mm)")
         ax.set_ylabel("Y (mm)")
-        ax.legend(fontsize=7)
+        ax.legend(**below)
     fig.suptitle("Objective and simulated cooperative trajectories (Fig. 3.13)")
     fig.tight_layout()
     fig.savefig(out_dir / "coop_locus.png", dpi=110)
