@@ -44,6 +44,10 @@ struct Intervals {
 
 double inf_norm(const Vector2d& v) { return v.cwiseAbs().maxCoeff(); }
 
+// The longest step along an arc of radius r whose chord stays within tol of the arc: the sagitta
+// r (1 - cos(phi / 2)) <= tol. inf when tol >= 2 r, where every chord is within tol.
+double arc_step_for_chord(double r, double tol) { return tol < 2.0 * r ? 2.0 * r * std::acos(1.0 - tol / r) : kInf; }
+
 // Intersect interval lists.
 Intervals intersect(const Intervals& a, const Intervals& b) {
   Intervals out;
@@ -160,7 +164,7 @@ class Path {
       if (seg.kind != SegmentKind::Arc) continue;
       const double r = seg.radius_m;
       if (chord_tol > 0.0 && chord_tol < 2.0 * r)
-        cap = std::min(cap, k0 == k1 ? 2.0 * r * std::acos(1.0 - chord_tol / r) : std::sqrt(2.0 * r * chord_tol));
+        cap = std::min(cap, k0 == k1 ? arc_step_for_chord(r, chord_tol) : std::sqrt(2.0 * r * chord_tol));
       if (!speed_cap) continue;
       const double ua = std::clamp(sa - starts_[k], 0.0, seg.length_m), ub = std::clamp(sb - starts_[k], 0.0, seg.length_m);
       const Vector2d pa = (k == k0 ? qa : seg.start) - seg.center, pb = (k == k1 ? qb : seg.end) - seg.center;
@@ -957,8 +961,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     if (chord_tol > 0.0) {
       for (std::size_t k = 0; k < locus.segment_count(); ++k) {
         const Segment& seg = locus.segment(k);
-        const bool bounded = seg.kind == SegmentKind::Arc && chord_tol < 2.0 * seg.radius_m;
-        chord_speed.push_back(bounded ? 2.0 * seg.radius_m * std::acos(1.0 - chord_tol / seg.radius_m) / T : kInf);
+        chord_speed.push_back(seg.kind == SegmentKind::Arc ? arc_step_for_chord(seg.radius_m, chord_tol) / T : kInf);
       }
     }
     guide = solve_time_optimal(locus, box_acc, L / 2000.0, chord_speed);
