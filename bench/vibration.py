@@ -75,7 +75,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
     base = belt.SCHEMA.defaults()
     if size == "tiny":
         base["move"]["distance"] = 0.05
-        base["simulation"]["settle_window"] = 0.05
+        base["simulation"]["settle_window"] = 0.3  # enough for the compensated command to settle
     modes = belt.belt_modes(belt.params_from_settings(base))
     jerk = base["move"]["amax"] * modes["belt_mode_hz"]
     rows: List[Dict[str, object]] = []
