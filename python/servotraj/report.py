@@ -489,6 +489,11 @@ ASSUMPTIONS: Tuple[Assumption, ...] = (
     Assumption("Sharing between two Cartesian robots", "4", "A goes to its furthest point, B takes the rest.",
                "Every step is split 50/50 along the chord, so the pair is exactly one robot at 2 amax; "
                "the contribution bound (4.15) then never binds."),
+    Assumption("Between samples (Ch. 4)", "4", "Constrains the samples only (4.13).",
+               "With the braking guide (default), every step's path speed also stays within the continuous "
+               "curvature speed limit over the step (`speed_cap`): a step straddling a line-arc joint may not "
+               "enter the arc faster than it allows (the rounded rectangle otherwise ends 0.5-0.6% below the "
+               "continuous limit); and every chord stays within 10 um of the path (`chord_tolerance`)."),
     Assumption("Discretisation (4.17)", "4", "Writes the displacement as v T + a T^2.",
                "The constraint is imposed on the sampled second difference, which is what the servo sees, "
                "planned at amax T^2 (1 - 1e-10) so rounding cannot break it."),
