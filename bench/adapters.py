@@ -84,7 +84,7 @@ def mintime_plan(locus, amax: float, robots: int, sample_time_s: float = 0.002, 
         from servotraj import mintime
     except ImportError as e:
         raise Unavailable(f"the mintime planner (servotraj.mintime) is not in this servotraj build ({e})") from None
-    p = mintime.plan(locus, amax=amax, sample_time=sample_time_s, robots=robots, variant=variant, certificate=False)
+    p = mintime.plan_along(locus, amax=amax, sample_time=sample_time_s, robots=robots, variant=variant, certificate=False)
     return float(p.duration_s), p
 
 
@@ -117,7 +117,7 @@ def belt_run_default():
         from servotraj import belt
     except ImportError as e:
         raise Unavailable(f"the belt planner (servotraj.belt) is not in this servotraj build ({e})") from None
-    return belt.run_belt(belt.SCHEMA.defaults())
+    return belt.plan(belt.SCHEMA.defaults())
 
 
 def servotraj_version() -> str:

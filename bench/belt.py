@@ -55,7 +55,7 @@ def vibration_table() -> list:
             s[table].update(values)
         m = s["model"]
         plant = servotraj.BeltParams(Kp=m["Kp"], Kv=m["Kv"], KL=m["KL"] * scale, DL=m["DL"], JM=m["JM"], JL=m["JL"])
-        f = belt.run_belt(s, plant=plant).summary[key]
+        f = belt.plan(s, plant=plant).summary()[key]
         rows.append({"input": label, "KL_scale": scale, **{k: f[k] for k in (
             "duration_s", "residual_vibration_rad", "settling_time_s", "overshoot_rad")}})
     return rows

@@ -164,7 +164,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                                 anchor_value=None if t_tp is None else t_tp * 1e3, ratio=sp,
                                 status=MEASURED if sp is not None else NOT_MEASURED,
                                 note="speed-up = toppra / servotraj; best of >= %d runs and >= %g s; servotraj: "
-                                "the whole mintime.plan call" % (reps, MIN_TIME_S[size])))
+                                "the whole mintime.plan_along call" % (reps, MIN_TIME_S[size])))
                 if sp is not None and limit is not None and dur is not None:
                     met = sp >= GOAL_SPEEDUP and abs(_gap(dur, limit)) <= GOAL_GAP
                     rows.append(row(SECTION, case, "goal: >= 10x faster than toppra and within 0.5% of the limit",

@@ -10,7 +10,7 @@ command is planned for the nominal model and then run on the nominal belt and on
 - a jerk-limited S-curve whose jerk phase lasts one period of the belt mode (jmax = amax f_belt,
   as in the belt helper's bench/belt.py), which nulls that mode's residual for an undamped
   oscillator; and the same S-curve through the compensator.
-Every figure comes from ``servotraj.belt.run_belt(settings, plant=...)``, whose figures of merit use
+Every figure comes from ``servotraj.belt.plan(settings, plant=...)``, whose figures of merit use
 the modes of the belt actually simulated:
 move time (the command's reference ends, shaper included), residual vibration (peak-to-peak of the
 belt-mode oscillation of the load after that), settling time to the belt planner's tolerance counted
@@ -38,13 +38,13 @@ def _belt():
         from servotraj import _core, belt
     except ImportError as e:
         raise Unavailable(f"the belt planner (servotraj.belt) is not in this servotraj build ({e})") from None
-    if "plant" not in inspect.signature(belt.run_belt).parameters:
-        raise Unavailable("servotraj.belt.run_belt has no plant= argument in this build (robustness runs)")
+    if "plant" not in inspect.signature(belt.plan).parameters:
+        raise Unavailable("servotraj.belt.plan has no plant= argument in this build (robustness runs)")
     return belt, _core
 
 
 def method_settings(belt, base, method: str, jerk: float):
-    """Settings for one method, and which figures of run_belt's summary belong to it."""
+    """Settings for one method, and which figures of belt.plan's summary belong to it."""
     s = copy.deepcopy(base)
     if method in ("zv", "zvd", "ei"):
         s["compensator"]["shaper"] = method
@@ -59,7 +59,7 @@ def evaluate(belt, core, base, method: str, KL_scale: float, jerk: float) -> Dic
     s, key = method_settings(belt, base, method, jerk)
     m = s["model"]
     plant = core.BeltParams(Kp=m["Kp"], Kv=m["Kv"], KL=m["KL"] * KL_scale, DL=m["DL"], JM=m["JM"], JL=m["JL"])
-    f = belt.run_belt(s, plant=plant).summary[key]
+    f = belt.plan(s, plant=plant).summary()[key]
     settle = f["settling_time_s"]
     return {"move_time_s": f["duration_s"], "residual_vibration_rad": f["residual_vibration_rad"],
             "settling_time_s": settle, "move_and_settle_s": None if settle is None else f["duration_s"] + settle}

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Optional
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
@@ -20,7 +21,7 @@ from .errors import InputError
 __all__ = [
     "SCHEMA", "DEFAULT_DISTANCE", "params_from_settings", "plan_reference", "sample_reference",
     "belt_modes", "check_sample_time", "simulate_belt", "compensate", "rigid_compensate", "shaped_reference",
-    "figures_of_merit", "high_pass", "BeltRun", "run_belt",
+    "figures_of_merit", "high_pass", "BeltRun", "plan",
 ]
 
 #: Demo move: half a revolution of the pulleys (the thesis gives no distance; servotraj's choice).
@@ -240,12 +241,26 @@ def figures_of_merit(t: np.ndarray, r: np.ndarray, u: np.ndarray, sim: Dict[str,
 
 @dataclass
 class BeltRun:
-    """Everything one belt plan produced: the written columns, the summary, and the other variants."""
+    """Everything one belt plan produced (a :class:`servotraj.planner.Plan`): the written samples,
+    the summary, and the other variants."""
 
-    columns: Dict[str, np.ndarray]  #: t, r, u, theta_m, theta_l (what trajectory.csv holds)
-    summary: Dict[str, Any]  #: what summary.json holds
+    trajectory: Dict[str, np.ndarray]  #: t, r, u, theta_m, theta_l (what trajectory.csv holds)
+    figures: Dict[str, Any]  #: what summary.json holds
     variants: Dict[str, Dict[str, np.ndarray]] = field(default_factory=dict)  #: u and sim per variant
 
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The trajectory.csv columns: t (s), r, u, theta_m, theta_l (rad)."""
+        return self.trajectory
+
+    def summary(self) -> Dict[str, Any]:
+        """What summary.json holds: the move, the model, figures of merit per variant, the limits."""
+        return self.figures
+
+    def write_plots(self, out_dir: Path) -> List[Path]:
+        """Figs. 2.10-2.12 as PNG files in ``out_dir``."""
+        from .plots_belt import write_plots
+
+        return write_plots(out_dir, self)
 
 
 def _check_settle_window(u: np.ndarray, target: float, distance: float, window: float,
@@ -264,12 +279,15 @@ def _check_settle_window(u: np.ndarray, target: float, distance: float, window: 
                      f"(it ends {abs(u[-1] - target):.3g} rad from the target, bound {bound:.3g} rad); "
                      f"{enough:g} s is enough")
 
-def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltParams"] = None) -> BeltRun:
-    """Plan, compensate (or shape), simulate and measure one move from validated settings.
+def plan(settings: Optional[Dict[str, Dict[str, Any]]] = None, plant: Optional["_core.BeltParams"] = None) -> BeltRun:
+    """Plan, compensate (or shape), simulate and measure one move from validated settings (:data:`SCHEMA`;
+    its defaults when None).
 
     The compensator and the shaper are designed on the ``[model]`` parameters; ``plant`` (default: the
     same) is the belt that is simulated, to measure robustness to a model error (e.g. KL off by 20%).
     """
+    if settings is None:
+        settings = SCHEMA.defaults()
     mv, comp, simcfg = settings["move"], settings["compensator"], settings["simulation"]
     params = params_from_settings(settings)
     T, gamma = simcfg["sample_time"], comp["gamma"]
@@ -339,4 +357,4 @@ def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltPar
                                                "times_s": list(shaper.times_s)},
         **figures,
     }
-    return BeltRun(columns=columns, summary=summary, variants=variants)
+    return BeltRun(trajectory=columns, figures=summary, variants=variants)

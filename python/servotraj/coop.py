@@ -19,16 +19,18 @@ import copy
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
 from . import _core
 from .config import Key, Schema, Settings
 from .errors import InputError
+from .io import write_csv
 from .loci import locus_spec
+from .thesis_tables import TABLE_3_2
 
-__all__ = ["SCHEMA", "CoopResult", "plan", "arm_params", "resolve_urdf_arms", "TRAJECTORY_HEADER", "KNOTS_HEADER", "demo"]
+__all__ = ["SCHEMA", "CoopResult", "plan", "arm_params", "resolve_urdf_arms", "TRAJECTORY_HEADER", "KNOTS_HEADER"]
 
 TRAJECTORY_HEADER = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xa", "ya", "xb", "yb", "xc", "yc")
 KNOTS_HEADER = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xc_obj", "yc_obj")
@@ -106,7 +108,8 @@ def arm_params(table: Dict[str, Any]) -> "_core.ArmParams":
 
 @dataclass
 class CoopResult:
-    """A cooperative plan with its baselines, as returned by :func:`plan`."""
+    """A cooperative plan with its baselines, as returned by :func:`plan` (a :class:`servotraj.planner.Plan`
+    whose folder also holds knots.csv)."""
 
     settings: Settings  #: the validated settings it was planned with
     raw: Dict[str, Any]  #: everything the C++ core returned
@@ -127,6 +130,20 @@ class CoopResult:
         ka, kb, obj = r["knots_a"], r["knots_b"], r["knot_objective"]
         t = np.arange(len(ka)) * self.settings["cooperative"]["segment_time"]
         return dict(zip(KNOTS_HEADER, [t, ka[:, 0], ka[:, 1], kb[:, 0], kb[:, 1], obj[:, 0], obj[:, 1]]))
+
+    def extra_files(self) -> Dict[str, Callable[[Path], None]]:
+        """knots.csv beside trajectory.csv."""
+        def knots(path: Path) -> None:
+            k = self.knot_columns()
+            write_csv(path, KNOTS_HEADER, [k[h] for h in KNOTS_HEADER])
+
+        return {"knots.csv": knots}
+
+    def write_plots(self, out_dir: Path) -> List[Path]:
+        """Figs. 3.9-3.15 as PNG files in ``out_dir``."""
+        from .plots_coop import write_plots
+
+        return write_plots(out_dir, self)
 
     def summary(self) -> Dict[str, Any]:
         """summary.json: durations, robots, sampled accelerations, errors, fairness, search statistics, limits.
@@ -183,7 +200,7 @@ class CoopResult:
                                              "reading": "plain bisection treating the index as increasing"},
             },
             "table_3_2": {
-                "thesis": {"mono_s": 2.67, "cooperative_s": 2.38, "err_x_mm": [6.1, 2.7], "err_y_mm": [5.6, 1.3]},
+                "thesis": _thesis_table_3_2(),
                 "servotraj": {"mono_knot_rule_s": mono_knot, "mono_sampled_rule_s": mono_sampled,
                               "cooperative_s": r["duration_s"],
                               "err_x_mm": [1e3 * r["single_err_x_m"], 1e3 * r["coop_err_x_m"]],
@@ -206,6 +223,16 @@ class CoopResult:
                 "objective_knots": r["knot_objective"].tolist(),
             },
         }
+
+
+def _thesis_table_3_2() -> Dict[str, Any]:
+    """Table 3.2's figures as summary.json records them (s, and mm as printed)."""
+    def mm(key: str) -> float:
+        return float(TABLE_3_2.row(key).printed.split()[0])
+
+    return {"mono_s": TABLE_3_2.row("mono_duration_s").value, "cooperative_s": TABLE_3_2.row("duration_s").value,
+            "err_x_mm": [mm("mono_max_err_x_m"), mm("max_err_x_m")],
+            "err_y_mm": [mm("mono_max_err_y_m"), mm("max_err_y_m")]}
 
 
 def _check_times(s: Settings) -> None:
@@ -241,9 +268,3 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
         kp=s["servo"]["kp"], kv=s["servo"]["kv"], baselines=baselines, progress=progress, **core_options)
     return CoopResult(s, raw, time.perf_counter() - t0, np.asarray(locus.start, float), list(locus.corners()))
 
-
-def demo(out_dir: Path, quiet: bool) -> None:
-    """``servotraj demo`` case: the default S case, written like ``servotraj coop --out out_dir``."""
-    from .commands.coop import run_settings
-
-    run_settings(SCHEMA.defaults(), Path(out_dir), quiet=quiet, as_json=False)

@@ -1,6 +1,8 @@
 """Minimum-time cooperative planning for two Cartesian robots along a locus (thesis Ch. 4).
 
-:func:`plan` runs the C++ planner and returns a :class:`MintimePlan` with numpy arrays, the
+:func:`plan` takes validated settings (:data:`SCHEMA`, what ``servotraj mintime`` reads), builds
+the locus and calls :func:`plan_along`, which runs the C++ planner along a given locus. Both
+return a :class:`MintimePlan` (a :class:`servotraj.planner.Plan`) with numpy arrays, the
 summary that ``servotraj mintime`` writes, and the optimality certificate: ``limit_s`` from the
 exact time-optimal reference solver (one robot: the per-axis box ``amax``; two robots: ``2 amax``,
 since two robots each limited to ``amax`` give their relative motion at most ``2 amax`` per axis)
@@ -20,15 +22,17 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Dict, Optional, Sequence, Tuple
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core
+from .config import Key, Schema, Settings
 from .errors import InputError
 
-__all__ = ["MintimePlan", "plan", "limit", "plan_timed", "VARIANTS", "PATH_TOLERANCE_M", "ROUNDING_ULPS",
-           "THESIS_TABLE_4_3"]
+__all__ = ["SCHEMA", "MintimePlan", "plan", "plan_along", "limit", "plan_timed", "VARIANTS", "PATH_TOLERANCE_M",
+           "ROUNDING_ULPS"]
 
 #: Planner rule sets: the default closes the gap to the limit; "thesis" is steps a-w read literally.
 VARIANTS = ("improved", "thesis")
@@ -36,8 +40,37 @@ VARIANTS = ("improved", "thesis")
 PATH_TOLERANCE_M = 1e-9
 #: Rounding allowance of the acceleration check, in units in the last place of the largest coordinate.
 ROUNDING_ULPS = 64
-#: Table 4.3 of the thesis: task completion times (s) it reports.
-THESIS_TABLE_4_3 = {("s", 1): 0.828, ("s", 2): 0.584, ("v", 1): 1.226, ("v", 2): 0.880}
+
+#: Every setting of ``servotraj mintime``. Robot start positions are not given by the thesis:
+#: (0.15, 0.30) m is where Fig. 4.7 shows robot A; both end effectors start at the same point, as in 4.1.3.
+SCHEMA = Schema({"": [
+    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus"),
+    Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
+    Key("robots", "int", 2, help="2: cooperative; 1: robot B held still", choices=(1, 2), flag="--robots"),
+    Key("amax", "float", 1.0, "m/s^2", "per-axis acceleration limit of each robot", positive=True, flag="--amax"),
+    Key("sample_time", "float", 0.002, "s", "segmentation (sampling) time T", positive=True, flag="--sample-time"),
+    Key("variant", "str", "improved", help="improved (default) or thesis (steps a-w literally)",
+        choices=VARIANTS, flag="--variant"),
+    Key("contribution_min", "float", 0.35, help="lower bound of each robot's share of a step (4.15)",
+        minimum=0.0, maximum=0.5),
+    Key("contribution_max", "float", 0.65, help="upper bound of each robot's share of a step (4.15)",
+        minimum=0.5, maximum=1.0),
+    Key("start_a", "vec2", [0.15, 0.30], "m", "robot A's end-effector start in the common frame"),
+    Key("start_b", "vec2", [0.15, 0.30], "m", "robot B's end-effector start in the common frame"),
+    Key("step_budget", "int", 20_000_000, help="budget of path evaluations before giving up", positive=True,
+        flag="--budget"),
+    Key("time_budget", "float", 60.0, "s", "wall time the planner may take before giving up", positive=True,
+        flag="--time-budget"),
+    Key("braking_guide", "bool", True, help="improved variant: guide steps and fold-backs by the exact braking "
+        "curve (same durations, far fewer fold-backs)", flag="--braking-guide"),
+    Key("speed_cap", "bool", True, help="improved variant with the braking guide: hold each step's path speed "
+        "within the continuous curvature speed limit (no step enters an arc faster than it allows)",
+        flag="--speed-cap"),
+    Key("chord_tolerance", "float", 1e-5, "m", "improved variant with the braking guide: every step's chord (the "
+        "motion between two samples) within this distance of the path; 0: unbounded", minimum=0.0,
+        flag="--chord-tolerance"),
+    Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
+]})
 
 _VARIANT = {"improved": _core.MintimeVariant.Improved, "thesis": _core.MintimeVariant.Thesis}
 
@@ -82,6 +115,11 @@ class MintimePlan:
     speed_cap: bool  #: steps held within the continuous curvature speed limit (improved variant with the guide)
     chord_tolerance_m: Optional[float]  #: bound on every step's chord distance from the path (m); None: unbounded
     locus: "_core.Locus" = field(repr=False)  #: the path planned along
+    locus_spec: Optional[Dict[str, Any]] = None  #: how the locus was given (summary.json "locus"), if known
+    title: str = ""  #: the figures' title
+
+    #: trajectory.csv keeps every digit: the acceleration check takes second differences of it.
+    csv_precision = 17
 
     @property
     def optimality_gap(self) -> Optional[float]:
@@ -109,8 +147,17 @@ class MintimePlan:
         mid = 0.5 * (self.relative[1:] + self.relative[:-1])
         return float(max((self.locus.distance_to(p) for p in mid), default=0.0))
 
+    def write_plots(self, out_dir: Path) -> List[Path]:
+        """The PNG figures (Fig. 4.7-4.14) into ``out_dir``."""
+        from .plots_mintime import write_plots
+
+        return write_plots(self, out_dir, self.title)
+
     def summary(self, locus_spec: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
-        """The summary.json content: figures, certificate, statistics and the limits to re-check."""
+        """The summary.json content: figures, certificate, statistics and the limits to re-check.
+        ``locus_spec`` (default: the one the plan was made with) is recorded as ``locus``."""
+        if locus_spec is None:
+            locus_spec = self.locus_spec
         acc = self.accelerations()
         finite = self.contribution_a[np.isfinite(self.contribution_a)]
         if self.robots == 1:
@@ -158,7 +205,26 @@ class MintimePlan:
         return out
 
 
-def plan(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, robots: int = 2,
+def plan(settings: Optional[Settings] = None) -> MintimePlan:
+    """Plan the case of validated ``settings`` (:data:`SCHEMA`; its defaults when None): load the
+    locus, then :func:`plan_along`. Raises InputError or NoSolutionError."""
+    from .loci import load_locus, locus_spec
+
+    cfg = (settings if settings is not None else SCHEMA.defaults())[""]
+    if cfg["contribution_min"] > cfg["contribution_max"]:
+        raise InputError("contribution_min: must not exceed contribution_max")
+    locus = load_locus(cfg["locus"], cfg["fillet"])
+    p = plan_along(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"],
+                   variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),
+                   start_a=cfg["start_a"], start_b=cfg["start_b"], step_budget=cfg["step_budget"],
+                   braking_guide=cfg["braking_guide"], time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
+                   chord_tolerance=cfg["chord_tolerance"])
+    p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"])
+    p.title = cfg["locus"]
+    return p
+
+
+def plan_along(locus: "_core.Locus", amax: float = 1.0, sample_time: float = 0.002, robots: int = 2,
          variant: str = "improved", contribution: Sequence[float] = (0.35, 0.65),
          start_a: Sequence[float] = (0.15, 0.30), start_b: Sequence[float] = (0.15, 0.30),
          step_budget: int = 20_000_000, certificate: bool = True, braking_guide: bool = True,
@@ -221,8 +287,8 @@ def plan_timed(locus: "_core.Locus", amax: float, robots: int, variant: str = "i
     best = math.inf
     p = None
     for _ in range(max(1, int(repeats))):
-        p = plan(locus, amax=amax, sample_time=sample_time, robots=robots, variant=variant, certificate=False,
-                 braking_guide=braking_guide)
+        p = plan_along(locus, amax=amax, sample_time=sample_time, robots=robots, variant=variant,
+                       certificate=False, braking_guide=braking_guide)
         best = min(best, p.planning_time_s)
     assert p is not None
     lim = limit(locus, amax, robots)

@@ -32,8 +32,8 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     and load tracking (Fig. 2.12) for a :class:`servotraj.belt.BeltRun` into out_dir."""
     plt = _pyplot()
     out_dir = Path(out_dir)
-    s = result.summary
-    t = result.columns["t"]
+    s = result.summary()
+    t = result.columns()["t"]
     ms = t * 1e3
     v = result.variants
     names = [n for n in ("compensated", "uncompensated", "shaped") if n in v]
@@ -44,7 +44,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
         ax[0].plot(ms, v[n]["theta_m"], label=f"motor, {n}")
         ax[1].plot(ms, v[n]["omega_m"], label=n)
         ax[2].plot(ms, v[n]["alpha_m"], label=n)
-    ax[0].plot(ms, result.columns["r"], "k--", lw=1, label="reference r")
+    ax[0].plot(ms, result.columns()["r"], "k--", lw=1, label="reference r")
     ax[0].set_ylabel("motor angle [rad]")
     ax[1].set_ylabel("motor velocity [rad/s]")
     ax[2].set_ylabel("motor acceleration [rad/s²]")
@@ -74,11 +74,11 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     paths.append(_save(plt, fig, out_dir / PLOTS[1]))
 
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    ax[0].plot(ms, result.columns["r"], "k--", lw=1, label="reference r")
-    ax[0].plot(ms, result.columns["u"], lw=1, label=f"input u ({s['input']})")
+    ax[0].plot(ms, result.columns()["r"], "k--", lw=1, label="reference r")
+    ax[0].plot(ms, result.columns()["u"], lw=1, label=f"input u ({s['input']})")
     for n in names:
         ax[0].plot(ms, v[n]["theta_l"], label=f"load, {n}")
-        ax[1].plot(ms, v[n]["theta_l"] - result.columns["r"], label=n)
+        ax[1].plot(ms, v[n]["theta_l"] - result.columns()["r"], label=n)
     ax[0].set_ylabel("angle [rad]")
     ax[1].set_ylabel("θL − r [rad]")
     ax[1].set_xlabel("time [ms]")

@@ -2,13 +2,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import List
 
 import numpy as np
 
 __all__ = ["write_plots"]
 
 
-def write_plots(out_dir: Path, result) -> None:
+def write_plots(out_dir: Path, result) -> List[Path]:
     """Write coop_joints.png (Figs. 3.9-3.10), coop_accel.png (3.12), coop_locus.png (3.13),
     coop_mono.png (3.14: the single-arm baselines) and coop_errors.png (3.15) into ``out_dir``."""
     import matplotlib
@@ -16,6 +17,8 @@ def write_plots(out_dir: Path, result) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    out_dir = Path(out_dir)
+    files: List[Path] = []
     r, s = result.raw, result.settings
     T, ts = s["cooperative"]["segment_time"], s["cooperative"]["sample_time"]
     t, q = r["t_s"], r["q"]
@@ -34,7 +37,8 @@ def write_plots(out_dir: Path, result) -> None:
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Joint trajectories, coarse and fine level (Figs. 3.9, 3.10)")
     fig.tight_layout()
-    fig.savefig(out_dir / "coop_joints.png", dpi=110)
+    files.append(out_dir / "coop_joints.png")
+    fig.savefig(files[-1], dpi=110)
     plt.close(fig)
 
     acc = np.diff(np.concatenate([q[:1], q, q[-1:]]), 2, axis=0) / ts ** 2
@@ -49,7 +53,8 @@ def write_plots(out_dir: Path, result) -> None:
         ax.set_ylabel("rad/s^2")
     fig.suptitle("Sampled joint accelerations (Fig. 3.12)")
     fig.tight_layout()
-    fig.savefig(out_dir / "coop_accel.png", dpi=110)
+    files.append(out_dir / "coop_accel.png")
+    fig.savefig(files[-1], dpi=110)
     plt.close(fig)
 
     obj, pc, sim, single = r["objective"], r["pc"], r["pc_sim"], r["single_p_sim"]
@@ -72,7 +77,8 @@ def write_plots(out_dir: Path, result) -> None:
         ax.legend(**below)
     fig.suptitle("Objective and simulated cooperative trajectories (Fig. 3.13)")
     fig.tight_layout()
-    fig.savefig(out_dir / "coop_locus.png", dpi=110)
+    files.append(out_dir / "coop_locus.png")
+    fig.savefig(files[-1], dpi=110)
     plt.close(fig)
 
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
@@ -84,7 +90,8 @@ def write_plots(out_dir: Path, result) -> None:
     axes[1].set_xlabel("t (s)")
     fig.suptitle("Simulated error, single arm against cooperative, equal time (Fig. 3.15)")
     fig.tight_layout()
-    fig.savefig(out_dir / "coop_errors.png", dpi=110)
+    files.append(out_dir / "coop_errors.png")
+    fig.savefig(files[-1], dpi=110)
     plt.close(fig)
 
     if "mono_a" in r:
@@ -106,5 +113,7 @@ def write_plots(out_dir: Path, result) -> None:
         axes[1].legend(fontsize=7)
         fig.suptitle("Single arm (robot A) at minimum time (Fig. 3.14, App. E)")
         fig.tight_layout()
-        fig.savefig(out_dir / "coop_mono.png", dpi=110)
+        files.append(out_dir / "coop_mono.png")
+        fig.savefig(files[-1], dpi=110)
         plt.close(fig)
+    return files

@@ -46,17 +46,18 @@ def _frames(path):
 
 
 def _real_coop(out):
-    from servotraj.commands.coop import run_settings
-    from servotraj.coop import SCHEMA
+    from servotraj import coop
+    from servotraj.planner import write_verified
 
-    run_settings(SCHEMA.defaults(), out, quiet=True, as_json=False)
+    write_verified(out, coop.plan(coop.SCHEMA.defaults()))
     return out
 
 
 def _real_mintime(out):
-    from servotraj.commands.mintime import SCHEMA, run_plan
+    from servotraj import mintime
+    from servotraj.planner import write_verified
 
-    run_plan(SCHEMA.load(overrides={"": {"locus": "v", "amax": 0.5, "plots": False}}), out)
+    write_verified(out, mintime.plan(mintime.SCHEMA.load(overrides={"": {"locus": "v", "amax": 0.5}})), plots=False)
     return out
 
 
@@ -118,11 +119,11 @@ def test_animate_bad_flags(tmp_path, cli, args, needle, v2):
 
 
 def test_animate_refuses_other_folders(tmp_path, cli):
-    from servotraj.belt import SCHEMA
-    from servotraj.commands.belt import write_plan
+    from servotraj import belt as belt_planner
+    from servotraj.planner import write_verified
 
     belt = tmp_path / "belt"
-    write_plan(belt, SCHEMA.defaults(), plots=False, quiet=True)
+    write_verified(belt, belt_planner.plan(), plots=False)
     r = cli("animate", belt)
     assert r.returncode == 2 and "cannot be animated" in r.stderr
     r = cli("animate", tmp_path / "nothing")

@@ -21,7 +21,7 @@ def settings(**over):
 
 @pytest.fixture(scope="module")
 def demo():
-    return belt.run_belt(belt.SCHEMA.defaults())
+    return belt.plan(belt.SCHEMA.defaults())
 
 
 def test_vectorised_durations_match_the_closed_form():
@@ -74,8 +74,8 @@ def test_vibration_estimator_separates_ringing_from_lag():
 
 
 def test_compensated_versus_uncompensated_figures(demo):
-    c, u = demo.summary["compensated"], demo.summary["uncompensated"]
-    assert demo.summary["duration_s"] == pytest.approx(math.pi / VMAX + VMAX / AMAX, rel=1e-14)
+    c, u = demo.summary()["compensated"], demo.summary()["uncompensated"]
+    assert demo.summary()["duration_s"] == pytest.approx(math.pi / VMAX + VMAX / AMAX, rel=1e-14)
     # The compensated load follows H r: its ramp lag is 4 vmax / gamma.
     assert c["max_tracking_error_rad"] == pytest.approx(4 * VMAX / 130.0, rel=2e-3)
     # Uncompensated: the slow servo lag, about vmax/Kp (1 + DL/Kv) at cruise.
@@ -93,9 +93,9 @@ def test_compensated_versus_uncompensated_figures(demo):
 def test_motor_velocity_spike_sits_at_the_acceleration_changes(demo):
     # The belt-mode content of the motor velocity appears right after the acceleration jumps of r.
     switches = belt.plan_reference(0.0, math.pi, VMAX, AMAX).switch_times()
-    u = demo.summary["uncompensated"]
+    u = demo.summary()["uncompensated"]
     assert np.min(np.abs(u["motor_velocity_spike_time_s"] - switches)) < 0.01
-    assert u["motor_velocity_spike_rad_s"] > 10 * demo.summary["compensated"]["motor_velocity_spike_rad_s"]
+    assert u["motor_velocity_spike_rad_s"] > 10 * demo.summary()["compensated"]["motor_velocity_spike_rad_s"]
     # The high-pass keeps a 441 Hz sinusoid and removes a 20 Hz one.
     t = np.arange(0, 0.2, T)
     x = np.sin(2 * np.pi * 20 * t) + 1e-3 * np.sin(2 * np.pi * 441 * t)
@@ -104,47 +104,47 @@ def test_motor_velocity_spike_sits_at_the_acceleration_changes(demo):
 
 
 def test_demo_plan_passes_its_verification_and_runs_past_the_end(demo):
-    report = verify_plan(demo.columns, jsonable(demo.summary))
+    report = verify_plan(demo.columns(), jsonable(demo.summary()))
     assert report.ok, report.text()
-    assert demo.columns["t"][-1] >= demo.summary["duration_s"] + 1.0 - T
+    assert demo.columns()["t"][-1] >= demo.summary()["duration_s"] + 1.0 - T
 
 
 def test_shaper_option_adds_the_shaped_figures_and_keeps_limits_on_u():
-    run = belt.run_belt(settings(compensator={"shaper": "zvd"}))
-    s = run.summary
+    run = belt.plan(settings(compensator={"shaper": "zvd"}))
+    s = run.summary()
     assert s["input"] == "shaper:zvd"
     td = 1 / (s["model"]["belt_mode_hz"] * math.sqrt(1 - s["model"]["belt_mode_damping"] ** 2))
     assert s["shaped"]["duration_s"] == pytest.approx(s["duration_s"] + td, rel=1e-12)
     assert s["shaper"]["amplitudes"][1] == pytest.approx(0.5, abs=0.03)
     assert s["shaped"]["residual_vibration_rad"] < s["uncompensated"]["residual_vibration_rad"] / 10
-    report = verify_plan(run.columns, jsonable(s))
+    report = verify_plan(run.columns(), jsonable(s))
     assert report.ok and any("of u" in c.name for c in report.checks)
 
 
 def test_jerk_option_plans_the_s_curve():
-    run = belt.run_belt(settings(move={"jerk": 2e6}))
-    s = run.summary
+    run = belt.plan(settings(move={"jerk": 2e6}))
+    s = run.summary()
     assert s["profile"] == "scurve"
     assert s["duration_s"] == pytest.approx(math.pi / VMAX + VMAX / AMAX + AMAX / 2e6, rel=1e-14)
-    assert verify_plan(run.columns, jsonable(s)).ok
+    assert verify_plan(run.columns(), jsonable(s)).ok
 
 
 def test_zero_distance_negative_distance_and_offset_start():
-    empty = belt.run_belt(settings(move={"distance": 0.0, "start": 1.0}))
-    assert empty.summary["duration_s"] == 0.0
-    assert np.all(empty.columns["r"] == 1.0) and np.allclose(empty.columns["theta_l"], 1.0, atol=1e-12)
-    assert empty.summary["compensated"]["settling_time_s"] == 0.0
-    back = belt.run_belt(settings(move={"distance": -0.1, "start": 2.0}))
-    assert back.summary["profile"] == "triangle"
-    assert back.summary["duration_s"] == pytest.approx(2 * math.sqrt(0.1 / AMAX), rel=1e-14)
-    assert back.columns["theta_l"][-1] == pytest.approx(1.9, abs=1e-4)
-    assert back.summary["compensated"]["overshoot_rad"] < 1e-9
-    assert verify_plan(back.columns, jsonable(back.summary)).ok
+    empty = belt.plan(settings(move={"distance": 0.0, "start": 1.0}))
+    assert empty.summary()["duration_s"] == 0.0
+    assert np.all(empty.columns()["r"] == 1.0) and np.allclose(empty.columns()["theta_l"], 1.0, atol=1e-12)
+    assert empty.summary()["compensated"]["settling_time_s"] == 0.0
+    back = belt.plan(settings(move={"distance": -0.1, "start": 2.0}))
+    assert back.summary()["profile"] == "triangle"
+    assert back.summary()["duration_s"] == pytest.approx(2 * math.sqrt(0.1 / AMAX), rel=1e-14)
+    assert back.columns()["theta_l"][-1] == pytest.approx(1.9, abs=1e-4)
+    assert back.summary()["compensated"]["overshoot_rad"] < 1e-9
+    assert verify_plan(back.columns(), jsonable(back.summary())).ok
 
 
 def test_sample_time_too_coarse_is_refused():
     with pytest.raises(servotraj.InputError, match="too coarse.*441.*Nyquist"):
-        belt.run_belt(settings(simulation={"sample_time": 2e-3}))
+        belt.plan(settings(simulation={"sample_time": 2e-3}))
 
 
 def test_model_error_on_kl_shows_the_robustness_of_each_input():
@@ -152,12 +152,12 @@ def test_model_error_on_kl_shows_the_robustness_of_each_input():
     # belt mode exactly and the load rings; the ZVD shaper is the robust one of the shapers.
     nominal = servotraj.BeltParams()
     stiff = servotraj.BeltParams(KL=1.2 * nominal.KL)
-    c = belt.run_belt(settings(), plant=stiff).summary
+    c = belt.plan(settings(), plant=stiff).summary()
     assert c["plant"]["KL"] == pytest.approx(1.2 * 51.3)
-    assert c["compensated"]["residual_vibration_rad"] > 1e3 * belt.run_belt(settings()).summary["compensated"]["residual_vibration_rad"]
+    assert c["compensated"]["residual_vibration_rad"] > 1e3 * belt.plan(settings()).summary()["compensated"]["residual_vibration_rad"]
     assert c["compensated"]["overshoot_rad"] < 1e-6
-    zv = belt.run_belt(settings(compensator={"shaper": "zv"}), plant=stiff).summary["shaped"]
-    zvd = belt.run_belt(settings(compensator={"shaper": "zvd"}), plant=stiff).summary["shaped"]
+    zv = belt.plan(settings(compensator={"shaper": "zv"}), plant=stiff).summary()["shaped"]
+    zvd = belt.plan(settings(compensator={"shaper": "zvd"}), plant=stiff).summary()["shaped"]
     assert zvd["residual_vibration_rad"] < zv["residual_vibration_rad"]
 
 
@@ -166,7 +166,7 @@ def test_regression_huge_distance_is_bad_input_not_overflow():
     s = belt.SCHEMA.defaults()
     s["move"]["vmax"] = 1e-300
     with pytest.raises(servotraj.InputError, match=r"samples for a .* move, more than 20000000"):
-        belt.run_belt(s)
+        belt.plan(s)
     with pytest.raises(servotraj.InputError, match=r"\[move\] distance: must be <= 1e\+06"):
         belt.SCHEMA.load(overrides={"move": {"distance": 1e308}})
     with pytest.raises(servotraj.InputError, match=r"\[move\] start: must be >= -1e\+06"):
@@ -178,7 +178,7 @@ def test_regression_move_shorter_than_one_sample_verifies():
     # used to refuse (it looked for the target from sample ceil(duration/T - 1e-9) = 0).
     s = belt.SCHEMA.defaults()
     s["move"].update(vmax=1e300, amax=1e300)
-    run = belt.run_belt(s)
-    assert run.columns["r"][0] == 0.0 and run.columns["r"][1] == pytest.approx(math.pi, rel=1e-15)
-    report = verify_plan(run.columns, jsonable(run.summary))
+    run = belt.plan(s)
+    assert run.columns()["r"][0] == 0.0 and run.columns()["r"][1] == pytest.approx(math.pi, rel=1e-15)
+    report = verify_plan(run.columns(), jsonable(run.summary()))
     assert report.ok, report.text()

@@ -12,10 +12,11 @@ def test_demo_writes_the_report_after_the_cases(tmp_path, monkeypatch, capsys):
     fake = types.ModuleType("fake_demo_case")
 
     def demo(out_dir, quiet):
-        from servotraj.commands.mintime import SCHEMA, run_plan
+        from servotraj import mintime
+        from servotraj.planner import write_verified
 
         calls.append((out_dir.name, quiet))
-        run_plan(SCHEMA.load(overrides={"": {"plots": False}}), out_dir)  # S, two robots
+        write_verified(out_dir, mintime.plan(), plots=False)  # S, two robots
 
     fake.demo = demo
     monkeypatch.setitem(sys.modules, "fake_demo_case", fake)

@@ -7,7 +7,8 @@ import pytest
 
 from servotraj import InputError, NoSolutionError, make_polyline, make_s_locus, make_v_locus
 from servotraj.loci import locus_spec
-from servotraj.mintime import plan, limit
+from servotraj.mintime import limit
+from servotraj.mintime import plan_along as plan
 from servotraj.verify import verify_plan
 from servotraj.verify.mintime import distance_to_segments
 
@@ -121,7 +122,7 @@ def test_regression_contribution_bound_tolerance_is_not_below_rounding():
     # Found by the long property run: the thesis variant on the S with these bounds exceeds the upper
     # contribution bound by 1.04e-9, which the checker's 1e-9 tolerance refused (exit 1, no plan).
     from servotraj.loci import load_locus, locus_spec
-    from servotraj.mintime import plan as mplan
+    from servotraj.mintime import plan_along as mplan
     from servotraj.verify import verify_plan as vp
 
     p = mplan(load_locus("s"), amax=0.2, sample_time=0.004, robots=2, variant="thesis",

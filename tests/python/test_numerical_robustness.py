@@ -75,19 +75,19 @@ def test_very_short_segment_and_tiny_arcs_in_gcode(tmp_path):
 def test_belt_moves_from_nanoradians_to_a_thousand_radians(distance, sample_time):
     s = belt.SCHEMA.load(overrides={"move": {"distance": distance},
                                     "simulation": {"sample_time": sample_time, "settle_window": 0.5}})
-    run = belt.run_belt(s)
-    report = verify_plan(run.columns, jsonable(run.summary))
+    run = belt.plan(s)
+    report = verify_plan(run.columns(), jsonable(run.summary()))
     assert report.ok, report.text()
-    assert run.columns["r"][-1] == pytest.approx(distance, rel=1e-12)
+    assert run.columns()["r"][-1] == pytest.approx(distance, rel=1e-12)
 
 
 def test_belt_huge_amax_and_tiny_jerk_plan_or_are_refused():
     s = belt.SCHEMA.load(overrides={"move": {"amax": 1e12}})
-    run = belt.run_belt(s)  # a velocity step at sample 0: every sampled second difference is within amax
-    assert verify_plan(run.columns, jsonable(run.summary)).ok
+    run = belt.plan(s)  # a velocity step at sample 0: every sampled second difference is within amax
+    assert verify_plan(run.columns(), jsonable(run.summary())).ok
     s = belt.SCHEMA.load(overrides={"move": {"jerk": 1e-12}})  # an S-curve of ~1.5e4 s
     with pytest.raises(InputError, match="more than 20000000"):
-        belt.run_belt(s)
+        belt.plan(s)
 
 
 # ---- coop: geometry, reach, folding, units --------------------------------------------------

@@ -38,17 +38,17 @@ def belt_settings(draw):
 @given(belt_settings())
 def test_belt_plan_verifies_or_is_refused(s):
     try:
-        run = belt.run_belt(s)
+        run = belt.plan(s)
     except InputError as e:
         assert str(e) and "\n" not in str(e)
         COUNTS["refused"] += 1
         event("refused")
         return
-    report = verify_plan(run.columns, jsonable(run.summary))
+    report = verify_plan(run.columns(), jsonable(run.summary()))
     assert report.ok, report.text()
     COUNTS["verified"] += 1
     event("verified")
-    r = run.columns["r"]
+    r = run.columns()["r"]
     mv = s["move"]
     assert r[-1] == pytest.approx(mv["start"] + mv["distance"], abs=1e-12 * max(1.0, abs(mv["start"])) + 1e-15)
     T = s["simulation"]["sample_time"]
@@ -76,8 +76,8 @@ def test_any_number_in_the_move_table_is_checked(value, key):
     s["simulation"]["settle_window"] = 0.5
     s["simulation"]["sample_time"] = 5e-4
     try:
-        run = belt.run_belt(s)
+        run = belt.plan(s)
     except ServotrajError as e:
         assert str(e)
         return
-    assert verify_plan(run.columns, jsonable(run.summary)).ok
+    assert verify_plan(run.columns(), jsonable(run.summary())).ok

@@ -52,29 +52,30 @@ def test_find_key_is_breadth_first():
 
 def _real_belt(out):
     """A real belt plan, as `servotraj demo` writes it (defaults, with plots)."""
-    from servotraj.belt import SCHEMA
-    from servotraj.commands.belt import write_plan
+    from servotraj import belt
+    from servotraj.planner import write_verified
 
-    write_plan(out, SCHEMA.defaults(), plots=True, quiet=True)
+    write_verified(out, belt.plan(belt.SCHEMA.defaults()), plots=True)
     return out
 
 
 def _real_coop(out):
     """A real coop plan on the defaults (Table 3.1, the placement of THESIS-NOTES.md)."""
-    from servotraj.commands.coop import run_settings
-    from servotraj.coop import SCHEMA
+    from servotraj import coop
+    from servotraj.planner import write_verified
 
-    run_settings(SCHEMA.defaults(), out, quiet=True, as_json=False)
+    write_verified(out, coop.plan(coop.SCHEMA.defaults()))
     return out
 
 
 def _real_mintime(out, locus, robots, variant="improved"):
     """A real mintime plan for one case of Table 4.3, as `servotraj demo` writes it."""
-    from servotraj.commands.mintime import SCHEMA, run_plan
+    from servotraj import mintime
+    from servotraj.planner import write_verified
 
     amax = 1.0 if locus == "s" else 0.5
-    settings = SCHEMA.load(overrides={"": {"locus": locus, "amax": amax, "robots": robots, "variant": variant}})
-    run_plan(settings, out)
+    settings = mintime.SCHEMA.load(overrides={"": {"locus": locus, "amax": amax, "robots": robots, "variant": variant}})
+    write_verified(out, mintime.plan(settings))
     return out
 
 

@@ -1,15 +1,18 @@
-"""``servotraj coop``: two arms on a specified cooperative trajectory (thesis Chapter 3)."""
+"""``servotraj coop``: two arms on a specified cooperative trajectory (thesis Chapter 3), and its demo case."""
 from __future__ import annotations
 
 import argparse
 import json
 from pathlib import Path
 
+from typing import Any, Dict
+
+from .. import coop
 from ..cli import add_common_output_flags
-from ..coop import KNOTS_HEADER, SCHEMA, TRAJECTORY_HEADER, plan
-from ..errors import NoSolutionError
-from ..io import atomic_output, jsonable, write_csv, write_json
-from ..verify import verify_plan
+from ..config import Settings
+from ..planner import write_verified
+
+__all__ = ["register", "run", "run_settings", "demo"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "complementary joint trajectories of two planar two-link arms, with the "
                                    "single-arm baseline of Appendix E. Writes trajectory.csv, knots.csv, "
                                    "summary.json and plots into DIR.")
-    SCHEMA.add_arguments(p)
+    coop.SCHEMA.add_arguments(p)
     add_common_output_flags(p, "out/coop")
     p.set_defaults(func=run)
 
@@ -45,34 +48,20 @@ class _Progress:
             self._bar.close()
 
 
-def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
-    """Plan, verify, and write DIR atomically; used by the CLI and the demo."""
+def run_settings(settings: Settings, out: Path, quiet: bool, as_json: bool) -> Dict[str, Any]:
+    """Plan (with the search's progress on stderr unless ``quiet``), verify and write DIR; print the
+    one-line result (or the summary as JSON). Returns the summary written."""
     progress = None if quiet else _Progress()
-    verified = False
+    written = False
     try:
-        result = plan(settings, progress=progress)
-        columns = result.columns()
-        summary = result.summary()
-        report = verify_plan(columns, summary)
-        if not report.ok:
-            worst = "; ".join(c.line() for c in report.failures())
-            raise NoSolutionError(f"the plan failed its independent verification: {worst}")
-        verified = True
+        summary = write_verified(out, coop.plan(settings, progress=progress))
+        written = True
     finally:
         # A failed search or check: the error is then the only line on stderr (no "levels done" before it).
         if progress is not None:
-            progress.close(failed=not verified)
-    summary["verification"] = [c.__dict__ for c in report.checks]
-    with atomic_output(out) as stage:
-        write_csv(stage / "trajectory.csv", TRAJECTORY_HEADER, [columns[h] for h in TRAJECTORY_HEADER])
-        knots = result.knot_columns()
-        write_csv(stage / "knots.csv", KNOTS_HEADER, [knots[h] for h in KNOTS_HEADER])
-        write_json(stage / "summary.json", summary)
-        from ..plots_coop import write_plots
-
-        write_plots(stage, result)
+            progress.close(failed=not written)
     if as_json:
-        print(json.dumps(jsonable(summary), indent=2))
+        print(json.dumps(summary, indent=2))
     elif not quiet:
         print(f"coop: {summary['duration_s']:.3f} s cooperative, single arm {summary['mono_duration_s']:.3f} s "
               f"(knot-level f) / {summary['mono_duration_sampled_rule_s']:.3f} s (3f on samples); "
@@ -82,10 +71,16 @@ def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
               f"{summary['search']['nodes_generated']} nodes, {summary['search']['fold_backs']} fold-backs; "
               f"planned in {1e3 * summary['planning_time_s']:.1f} ms ({1e3 * summary['total_time_s']:.0f} ms with "
               f"baselines) -> {out}")
-    return 0
+    return summary
 
 
 def run(args: argparse.Namespace) -> int:
     """Load the settings (defaults, --config) and plan; exit 0, or raise InputError / NoSolutionError."""
-    settings = SCHEMA.load(args.config, args)
-    return run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json)
+    settings = coop.SCHEMA.load(args.config, args)
+    run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json)
+    return 0
+
+
+def demo(out_dir: Path, quiet: bool) -> None:
+    """``servotraj demo`` case: the default S case, written like ``servotraj coop --out out_dir``."""
+    run_settings(coop.SCHEMA.defaults(), Path(out_dir), quiet=quiet, as_json=False)

@@ -11,7 +11,7 @@ from typing import Callable, List, Tuple
 CASES: Tuple[Tuple[str, str], ...] = (
     ("belt", "servotraj.commands.belt"),
     ("mintime", "servotraj.commands.mintime"),
-    ("coop", "servotraj.coop"),
+    ("coop", "servotraj.commands.coop"),
 )
 
 

@@ -11,46 +11,13 @@ import json
 from pathlib import Path
 from typing import Any, Dict, List
 
+from .. import mintime
 from ..cli import add_common_output_flags
-from ..config import Key, Schema
-from ..errors import NoSolutionError
-from ..io import atomic_output, write_csv, write_json
-from ..loci import load_locus, locus_spec
-from ..mintime import THESIS_TABLE_4_3, VARIANTS, plan
-from ..verify import verify_plan
+from ..io import atomic_output, write_json
+from ..planner import write_verified
+from ..thesis_tables import TABLE_4_3
 
-__all__ = ["SCHEMA", "register", "run", "run_plan", "demo"]
-
-#: Every setting of the command. Robot start positions are not given by the thesis: (0.15, 0.30) m
-#: is where Fig. 4.7 shows robot A; both end effectors start at the same point, as in 4.1.3.
-SCHEMA = Schema({"": [
-    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus"),
-    Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
-    Key("robots", "int", 2, help="2: cooperative; 1: robot B held still", choices=(1, 2), flag="--robots"),
-    Key("amax", "float", 1.0, "m/s^2", "per-axis acceleration limit of each robot", positive=True, flag="--amax"),
-    Key("sample_time", "float", 0.002, "s", "segmentation (sampling) time T", positive=True, flag="--sample-time"),
-    Key("variant", "str", "improved", help="improved (default) or thesis (steps a-w literally)",
-        choices=VARIANTS, flag="--variant"),
-    Key("contribution_min", "float", 0.35, help="lower bound of each robot's share of a step (4.15)",
-        minimum=0.0, maximum=0.5),
-    Key("contribution_max", "float", 0.65, help="upper bound of each robot's share of a step (4.15)",
-        minimum=0.5, maximum=1.0),
-    Key("start_a", "vec2", [0.15, 0.30], "m", "robot A's end-effector start in the common frame"),
-    Key("start_b", "vec2", [0.15, 0.30], "m", "robot B's end-effector start in the common frame"),
-    Key("step_budget", "int", 20_000_000, help="budget of path evaluations before giving up", positive=True,
-        flag="--budget"),
-    Key("time_budget", "float", 60.0, "s", "wall time the planner may take before giving up", positive=True,
-        flag="--time-budget"),
-    Key("braking_guide", "bool", True, help="improved variant: guide steps and fold-backs by the exact braking "
-        "curve (same durations, far fewer fold-backs)", flag="--braking-guide"),
-    Key("speed_cap", "bool", True, help="improved variant with the braking guide: hold each step's path speed "
-        "within the continuous curvature speed limit (no step enters an arc faster than it allows)",
-        flag="--speed-cap"),
-    Key("chord_tolerance", "float", 1e-5, "m", "improved variant with the braking guide: every step's chord (the "
-        "motion between two samples) within this distance of the path; 0: unbounded", minimum=0.0,
-        flag="--chord-tolerance"),
-    Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
-]})
+__all__ = ["register", "run", "demo"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -59,38 +26,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Plan minimum-time, rest-to-rest, complementary trajectories of two Cartesian "
                                    "robots (or one) along a locus under per-axis acceleration limits; verify the "
                                    "samples independently; write trajectory.csv, summary.json and plots into DIR.")
-    SCHEMA.add_arguments(p)
+    mintime.SCHEMA.add_arguments(p)
     add_common_output_flags(p, "out/mintime")
     p.set_defaults(func=run)
-
-
-def run_plan(settings: Dict[str, Any], out_dir: Path, title: str = "") -> Dict[str, Any]:
-    """Plan, verify and write one case; returns the summary. Raises NoSolutionError if verification fails."""
-    cfg = settings[""]
-    if cfg["contribution_min"] > cfg["contribution_max"]:
-        from ..errors import InputError
-
-        raise InputError("contribution_min: must not exceed contribution_max")
-    locus = load_locus(cfg["locus"], cfg["fillet"])
-    p = plan(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"], variant=cfg["variant"],
-             contribution=(cfg["contribution_min"], cfg["contribution_max"]), start_a=cfg["start_a"],
-             start_b=cfg["start_b"], step_budget=cfg["step_budget"], braking_guide=cfg["braking_guide"],
-             time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
-             chord_tolerance=cfg["chord_tolerance"])
-    columns = p.columns()
-    summary = p.summary(locus_spec(cfg["locus"], cfg["fillet"]))
-    report = verify_plan(columns, summary)
-    if not report.ok:
-        failed = "; ".join(c.line() for c in report.failures())
-        raise NoSolutionError(f"plan fails verification, nothing written: {failed}")
-    with atomic_output(out_dir) as stage:
-        write_csv(stage / "trajectory.csv", list(columns), list(columns.values()), precision=17)
-        write_json(stage / "summary.json", summary)
-        if cfg["plots"]:
-            from ..plots_mintime import write_plots
-
-            write_plots(p, stage, title or cfg["locus"])
-    return summary
 
 
 def _text(summary: Dict[str, Any], out: Path) -> str:
@@ -104,9 +42,9 @@ def _text(summary: Dict[str, Any], out: Path) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Plan the case given by the config file and flags, verify it and write DIR."""
-    settings = SCHEMA.load(args.config, args)
+    settings = mintime.SCHEMA.load(args.config, args)
     out = Path(args.out)
-    summary = run_plan(settings, out)
+    summary = write_verified(out, mintime.plan(settings), plots=settings[""]["plots"])
     if args.json:
         print(json.dumps(summary, indent=2))
     elif not args.quiet:
@@ -120,15 +58,17 @@ def demo(out_dir: Path, quiet: bool) -> None:
     rows: List[Dict[str, Any]] = []
     for locus, amax in (("s", 1.0), ("v", 0.5)):
         for robots in (1, 2):
-            for variant in VARIANTS:
+            for variant in mintime.VARIANTS:
                 name = f"{locus}_{robots}robot{'s' if robots == 2 else ''}_{variant}"
-                settings = SCHEMA.load(overrides={"": {"locus": locus, "amax": amax, "robots": robots,
-                                                       "variant": variant}})
-                summary = run_plan(settings, out_dir / name, title=f"{locus.upper()} locus")
+                settings = mintime.SCHEMA.load(overrides={"": {"locus": locus, "amax": amax, "robots": robots,
+                                                               "variant": variant}})
+                p = mintime.plan(settings)
+                p.title = f"{locus.upper()} locus"
+                summary = write_verified(out_dir / name, p, plots=settings[""]["plots"])
                 rows.append({"case": name, "locus": locus, "robots": robots, "variant": variant, "amax": amax,
                              "duration_s": summary["duration_s"], "limit_s": summary["limit_s"],
                              "optimality_gap": summary["optimality_gap"],
-                             "thesis_table_4_3_s": THESIS_TABLE_4_3[(locus, robots)],
+                             "thesis_table_4_3_s": TABLE_4_3.row(f"{locus}{robots}").value,
                              "fold_backs": summary["fold_backs"], "planning_time_s": summary["planning_time_s"]})
                 if not quiet:
                     print(_text(summary, out_dir / name))

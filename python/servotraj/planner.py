@@ -1,0 +1,81 @@
+"""The one shape every planner has, and the one way a plan reaches the disk.
+
+A planner module (``servotraj.belt``, ``servotraj.mintime``, ``servotraj.coop``, ...) exposes
+``SCHEMA`` (a :class:`servotraj.config.Schema`) and ``plan(settings) -> Plan``. A :class:`Plan`
+gives its samples (:meth:`Plan.columns`, the columns of trajectory.csv in order), its summary
+(:meth:`Plan.summary`, what summary.json holds, with ``planner`` and the ``limits`` to re-check)
+and its figures (:meth:`Plan.write_plots`). :func:`write_verified` checks a plan with code that
+shares nothing with the planners (:mod:`servotraj.verify`) and only then writes it, whole.
+
+Optional members a plan may declare:
+
+- ``extra_files() -> Dict[str, Callable[[Path], None]]``: more files of the plan folder, by name,
+  each written by its callable into the given path (e.g. coop's knots.csv);
+- ``csv_precision`` (int): significant digits of trajectory.csv (default 12).
+
+Nothing here assumes one motion per plan: a plan of many blocks (a whole program of contours,
+rapids and dwells) is a Plan whose columns hold every sample of every block in time order.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Protocol, Union, runtime_checkable
+
+import numpy as np
+
+from .errors import NoSolutionError
+from .io import atomic_output, jsonable, write_csv, write_json
+
+__all__ = ["Plan", "write_verified", "verify", "DEFAULT_CSV_PRECISION"]
+
+#: Significant digits of trajectory.csv unless a plan declares ``csv_precision``.
+DEFAULT_CSV_PRECISION = 12
+
+
+@runtime_checkable
+class Plan(Protocol):
+    """What every planner's ``plan(settings)`` returns."""
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The trajectory.csv columns, in file order (SI units, names with the unit where it helps)."""
+        ...
+
+    def summary(self) -> Dict[str, Any]:
+        """What summary.json holds: ``planner``, the figures, and the ``limits`` the samples must meet."""
+        ...
+
+    def write_plots(self, out_dir: Path) -> List[Path]:
+        """Write the plan's figures into ``out_dir``; returns the files written."""
+        ...
+
+
+def verify(plan: Plan):
+    """The independent checks of ``plan``: (columns, summary, :class:`servotraj.verify.Report`)."""
+    from .verify import verify_plan
+
+    columns = plan.columns()
+    summary = jsonable(plan.summary())
+    return columns, summary, verify_plan(columns, summary)
+
+
+def write_verified(out_dir: Union[Path, str], plan: Plan, *, plots: bool = True) -> Dict[str, Any]:
+    """Verify ``plan`` independently, then write DIR in one atomic step: trajectory.csv, summary.json
+    (with the checks it passed under ``verification``), any files of ``plan.extra_files()`` and,
+    when ``plots``, the figures. Returns the summary written.
+
+    Raises NoSolutionError naming the failed checks, and writes nothing then."""
+    columns, summary, report = verify(plan)
+    if not report.ok:
+        failed = "; ".join(c.line() for c in report.failures())
+        raise NoSolutionError(f"the plan fails its independent verification, nothing written: {failed}")
+    summary["verification"] = [dict(c.__dict__) for c in report.checks]
+    extra: Dict[str, Callable[[Path], None]] = plan.extra_files() if hasattr(plan, "extra_files") else {}
+    precision = int(getattr(plan, "csv_precision", DEFAULT_CSV_PRECISION))
+    with atomic_output(out_dir) as stage:
+        write_csv(stage / "trajectory.csv", list(columns), list(columns.values()), precision=precision)
+        write_json(stage / "summary.json", summary)
+        for name, write in extra.items():
+            write(stage / name)
+        if plots:
+            plan.write_plots(stage)
+    return summary
