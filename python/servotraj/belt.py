@@ -17,6 +17,7 @@ import numpy as np
 from . import _core
 from .config import Key, Schema
 from .errors import InputError
+from .thesis_tables import TABLE_2_1
 
 __all__ = [
     "SCHEMA", "DEFAULT_DISTANCE", "params_from_settings", "plan_reference", "sample_reference",
@@ -27,29 +28,33 @@ __all__ = [
 #: Demo move: half a revolution of the pulleys (the thesis gives no distance; servotraj's choice).
 DEFAULT_DISTANCE = math.pi
 
-#: Every key of ``servotraj belt``, with units and defaults (configs/belt.toml documents them).
+#: The model's defaults are the C++ BeltParams' (Table 2.1 with servotraj's inertias).
+_MODEL = _core.BeltParams()
+
+#: Every key of ``servotraj belt``, with units and defaults (configs/belt.toml documents them): the
+#: limits and the filter poles of Table 2.1 (thesis_tables), the model of BeltParams.
 SCHEMA = Schema({
     "move": [
         Key("start", "float", 0.0, unit="rad", help="position at rest before the move",
             minimum=-1e6, maximum=1e6),
         Key("distance", "float", DEFAULT_DISTANCE, unit="rad", help="signed move distance (0: empty move)",
             flag="--distance", minimum=-1e6, maximum=1e6),
-        Key("vmax", "float", 24.0, unit="rad/s", help="velocity limit of the reference", positive=True, flag="--vmax"),
-        Key("amax", "float", 4314.0, unit="rad/s^2", help="acceleration limit of the reference", positive=True,
+        Key("vmax", "float", TABLE_2_1.row("vmax").value, unit="rad/s", help="velocity limit of the reference", positive=True, flag="--vmax"),
+        Key("amax", "float", TABLE_2_1.row("amax").value, unit="rad/s^2", help="acceleration limit of the reference", positive=True,
             flag="--amax"),
         Key("jerk", "float", 0.0, unit="rad/s^3", help="jerk limit, 0 for the trapezoid (S-curve if > 0)",
             nonnegative=True, flag="--jerk"),
     ],
     "model": [
-        Key("Kp", "float", 15.0, unit="1/s", help="position loop gain", positive=True),
-        Key("Kv", "float", 0.0023, unit="N m s/rad", help="servo amplifier velocity gain Kv^g", positive=True),
-        Key("KL", "float", 51.3, unit="N m/rad", help="belt angular spring constant", positive=True),
-        Key("DL", "float", 5.24e-4, unit="N m s/rad", help="load viscous damping", nonnegative=True),
-        Key("JM", "float", 1.0e-5, unit="kg m^2", help="motor + pulley inertia", positive=True),
-        Key("JL", "float", 2.0e-5, unit="kg m^2", help="load + pulley inertia", positive=True),
+        Key("Kp", "float", _MODEL.Kp, unit="1/s", help="position loop gain", positive=True),
+        Key("Kv", "float", _MODEL.Kv, unit="N m s/rad", help="servo amplifier velocity gain Kv^g", positive=True),
+        Key("KL", "float", _MODEL.KL, unit="N m/rad", help="belt angular spring constant", positive=True),
+        Key("DL", "float", _MODEL.DL, unit="N m s/rad", help="load viscous damping", nonnegative=True),
+        Key("JM", "float", _MODEL.JM, unit="kg m^2", help="motor + pulley inertia", positive=True),
+        Key("JL", "float", _MODEL.JL, unit="kg m^2", help="load + pulley inertia", positive=True),
     ],
     "compensator": [
-        Key("gamma", "float", 130.0, unit="rad/s", help="desired filter poles at -gamma (2.14)", positive=True,
+        Key("gamma", "float", -TABLE_2_1.row("gamma").value, unit="rad/s", help="desired filter poles at -gamma (2.14)", positive=True,
             flag="--gamma"),
         Key("shaper", "str", "none", help="input shaper instead of the compensator: zv, zvd, ei or none",
             choices=("none", "zv", "zvd", "ei"), flag="--shaper"),
