@@ -161,7 +161,7 @@ def config_reference() -> str:
 
 def assumptions_reference() -> str:
     """Markdown: servotraj's decisions where the thesis is silent or ambiguous."""
-    from .report import ASSUMPTIONS
+    from .assumptions import ASSUMPTIONS
 
     out = ["| chapter | topic | the thesis | servotraj's decision |", "|---|---|---|---|"]
     for a in ASSUMPTIONS:

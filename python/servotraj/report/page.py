@@ -1,0 +1,78 @@
+"""The whole page, and writing it (with the animations) into the report folder atomically."""
+from __future__ import annotations
+
+import datetime as _dt
+from pathlib import Path
+from typing import Optional
+
+from ..errors import ServotrajError
+from ..io import atomic_output
+from .collect import REPORT_FILE, ReportData, collect, mintime_case
+from .html import CSS, esc
+from .sections import (
+    section_assumptions,
+    section_figures,
+    section_glance,
+    section_limits,
+    section_plans,
+    section_tables,
+    section_verification,
+)
+
+__all__ = ["render_html", "write_report"]
+
+
+def render_html(data: ReportData, embed: bool = True, rel_to: Optional[Path] = None) -> str:
+    """The whole page as a string; images are data URIs when ``embed``, else paths relative to ``rel_to``."""
+    from .. import __version__
+
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    counts = ", ".join(f"{len(v)} {k}" for k, v in data.plans.items())
+    body = "\n".join([
+        section_glance(data), section_tables(data), section_limits(data), section_figures(data, embed, rel_to),
+        section_verification(data), section_assumptions(data), section_plans(data)])
+    nav = "".join(f'<a href="#{a}">{t}</a>' for a, t in (
+        ("glance", "At a glance"), ("tables", "Thesis tables"), ("limits", "Limits and gaps"), ("figures", "Figures"),
+        ("verification", "Verification"), ("assumptions", "Assumptions"), ("plans", "Plan folders")))
+    return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+            f"<title>servotraj report</title><style>{CSS}</style></head><body>\n"
+            f"<header><h1>servotraj report</h1><p>Offline trajectory plans for servo-driven machines, set beside the "
+            f"thesis they implement.</p><p>servotraj {esc(__version__)} &middot; generated {esc(now)} &middot; plans "
+            f"from <code>{esc(data.source)}</code> ({esc(counts)})</p></header>\n<nav>{nav}</nav>\n<main>\n{body}\n"
+            f"</main></body></html>\n")
+
+
+def write_report(source: Path | str, out_dir: Path | str, animations: bool = True, quiet: bool = True,
+                 fps: Optional[int] = None, max_frames: Optional[int] = None) -> ReportData:
+    """Read the plans below ``source`` and write ``out_dir/report.html`` (and its GIFs).
+
+    Returns what was read, with ``page`` set to the written page and ``animations`` to the GIFs.
+
+    Animations are made for the coop plan and the two-robot mintime plans (default variant) when
+    ``animations`` is True. The folder is written atomically: a failure leaves the old report in place.
+    """
+    from ..animate import DEFAULT_FPS, DEFAULT_MAX_FRAMES, animate_dir
+
+    data = collect(source)
+    out_dir = Path(out_dir)
+    with atomic_output(out_dir) as stage:
+        if animations:
+            targets = list(data.plans.get("coop", []))
+            targets += [p for p in data.plans.get("mintime", [])
+                        if mintime_case(p)[1] == 2 and mintime_case(p)[2] != "thesis"]
+            for plan in targets:
+                name = f"animation_{plan.planner}_{plan.path.name}.gif"
+                try:
+                    gif = animate_dir(plan.path, stage / name, fps=fps or DEFAULT_FPS,
+                                      max_frames=max_frames or DEFAULT_MAX_FRAMES, quiet=quiet)
+                except ServotrajError as e:
+                    data.problems.append(f"animation of {plan.path}: {e}")
+                    continue
+                data.animations[str(plan.path)] = gif
+        page = render_html(data, embed=True)
+        (stage / REPORT_FILE).write_text(page, encoding="utf-8")
+        # The page embeds the GIFs; keep the files too, under their final names.
+        data.animations = {k: out_dir / v.name for k, v in data.animations.items()}
+    data.page = out_dir / REPORT_FILE
+    return data
