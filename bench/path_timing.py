@@ -11,7 +11,7 @@ tiny constant), so refining the grid does not converge to the limit: past some g
 rises again. That is measured here as it is, not tuned away.
 
 One robot: the box is a per axis. Two robots: the relative motion can have 2a per axis, so toppra
-and the limit use a box of 2a (THESIS-NOTES.md), and servotraj plans two robots at a each.
+and the limit use a box of 2a (docs/assumptions.md), and servotraj plans two robots at a each.
 The limit comes from servotraj's exact time-optimal reference solver (grid refined until it
 converges). servotraj plans at T = 2 ms.
 """
@@ -38,7 +38,7 @@ MIN_TIME_S = {"full": 0.5, "quick": 0.5, "tiny": 0.0}
 SAMPLE_TIME_S = 0.002
 GOAL_SPEEDUP = 10.0
 GOAL_GAP = 0.005
-#: THESIS-NOTES.md reference limits (two methods agreeing within 0.05%), for a cross-check.
+#: docs/assumptions.md reference limits (two methods agreeing within 0.05%), for a cross-check.
 NOTES_LIMITS = {("S", 1.0): 0.85397, ("S", 2.0): 0.60385, ("V", 0.5): 1.2106, ("V", 1.0): 0.85605}
 
 
@@ -107,7 +107,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 note = f"grid step {lim['grid_step_m']:.2e} m"
                 ref = NOTES_LIMITS.get((name, box))
                 if ref is not None:
-                    note += f"; THESIS-NOTES.md: {ref:g} s ({(limit / ref - 1) * 100:+.3f}%)"
+                    note += f"; docs/assumptions.md: {ref:g} s ({(limit / ref - 1) * 100:+.3f}%)"
                 rows.append(row(SECTION, case, "limit (exact time-optimal reference)", unit="s",
                                 servotraj=limit, note=note))
             except Unavailable as e:

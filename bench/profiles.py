@@ -38,7 +38,7 @@ def problems(n: int, seed: int = 5) -> Dict[str, np.ndarray]:
 
 
 def closed_form(distance: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> np.ndarray:
-    """Minimum rest-to-rest time (THESIS-NOTES.md): 2 sqrt(d/a) if d <= v^2/a, else d/v + v/a."""
+    """Minimum rest-to-rest time (docs/assumptions.md): 2 sqrt(d/a) if d <= v^2/a, else d/v + v/a."""
     d = np.abs(distance)
     return np.where(d <= vmax ** 2 / amax, 2.0 * np.sqrt(d / amax), d / vmax + vmax / amax)
 

@@ -18,8 +18,8 @@ class Assumption:
     decision: str  #: servotraj's choice, and why
 
 
-#: servotraj's decisions, summarised from THESIS-NOTES.md ("Parameters the thesis does not give",
-#: "Known ambiguities" and the prototypes' findings). The report adds the values each plan used.
+#: servotraj's decisions, summarised from docs/assumptions.md (its defaults, readings and differences
+#: from the thesis). The report adds the values each plan used.
 ASSUMPTIONS: Tuple[Assumption, ...] = (
     Assumption("Belt inertias JM, JL", "2", "Not in Table 2.1.",
                "JM = 1.0e-5 kg m^2 and JL = 2.0e-5 kg m^2: they give the pole structure the analytic solution "

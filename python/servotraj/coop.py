@@ -6,7 +6,7 @@
 
 Assumptions where the thesis is silent (also in configs/coop.toml):
 - placement: robot A's base at the origin, robot B (mirrored) at XBO = 0.50 m, both end effectors
-  starting together at (0.25, 0.30) m, both elbows with beta > 0 (THESIS-NOTES.md);
+  starting together at (0.25, 0.30) m, both elbows with beta > 0 (docs/assumptions.md);
 - servo gains Kp = 30 1/s, Kv = 120 1/s (Kv = 4 Kp: critically damped), and the servo saturates at
   each arm's ``joint_accel_limit`` f ("limited torque conditions");
 - the single arm of the equal-time comparison is robot A on the same knots and quartic;

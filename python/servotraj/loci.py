@@ -25,7 +25,7 @@ from .errors import InputError
 
 __all__ = ["load_locus", "read_csv_points", "read_gcode", "BUILTIN_LOCI", "GCODE_SUFFIXES", "locus_spec"]
 
-#: Built-in loci by name, each with its defaults (THESIS-NOTES.md, Tables 3.1, 4.1, 4.2).
+#: Built-in loci by name, each with its defaults (docs/assumptions.md, Tables 3.1, 4.1, 4.2).
 BUILTIN_LOCI = {
     "s": "the thesis's S locus (4.3), radius 1 cm",
     "v": "a V: 5 cm straight legs, 0.5 cm fillet, pi/3 between the legs",

@@ -1,13 +1,13 @@
 """The thesis's tables that servotraj reproduces, transcribed as data.
 
-Source: the thesis text beside THESIS-NOTES.md (``000_1cc2eeb06d912920.txt``). Each table cites
-the line of the text where its caption stands. ``printed`` keeps the value exactly as printed;
+Source: the thesis text (``000_1cc2eeb06d912920.txt``; docs/assumptions.md says what servotraj
+takes from it). Each table cites the line of the text where its caption stands. ``printed`` keeps the value exactly as printed;
 ``value`` is the same quantity in the SI unit servotraj uses (``unit``), so the report can set
 the thesis's numbers beside servotraj's without converting again.
 
 The reference limits in :data:`LIMITS` are not from the thesis: they are the minimum rest-to-rest
-times measured independently for THESIS-NOTES.md ("Reference numbers measured independently",
-two methods that agree within 0.05%).
+times measured independently by two methods that agree within 0.05% (docs/assumptions.md,
+"Physical limits, and the thesis's results beside them").
 """
 from __future__ import annotations
 
@@ -138,7 +138,7 @@ class Limit:
     limit_s: float  #: the minimum time, s
 
 
-#: THESIS-NOTES.md, "Reference numbers measured independently": the physical limits of Table 4.3's cases.
+#: docs/assumptions.md, "Physical limits, and the thesis's results beside them": the physical limits of Table 4.3's cases.
 LIMITS: Tuple[Limit, ...] = (
     Limit("s", 1, 1.0, 0.85397),
     Limit("s", 2, 1.0, 0.60385),
@@ -148,7 +148,7 @@ LIMITS: Tuple[Limit, ...] = (
 
 
 def limit_for(locus: str, robots: int, amax: float) -> Optional[float]:
-    """The reference limit for this case, or None when THESIS-NOTES.md measured none for it."""
+    """The reference limit for this case, or None when docs/assumptions.md gives none for it."""
     for lim in LIMITS:
         if lim.locus == locus and lim.robots == robots and abs(lim.amax - amax) <= 1e-9 * max(1.0, amax):
             return lim.limit_s

@@ -72,7 +72,7 @@ def test_single_arm_baseline_meets_its_limits_on_its_samples():
     assert _acc(q, 0.002).max() <= 0.9
     assert (np.linalg.norm(np.diff(p, axis=0), axis=1) / 0.002).max() <= 0.035 * (1 + 1e-9)
     assert np.linalg.norm(p[-1] - (np.array([0.25, 0.30]) + locus.end - locus.start)) < 1e-12
-    assert 2.0 < r["duration_s"] < 2.6  # about 2.35 s (THESIS-NOTES.md)
+    assert 2.0 < r["duration_s"] < 2.6  # about 2.35 s (docs/assumptions.md)
 
 
 def test_thesis_bisection_breaks_its_limit(default_plan):

@@ -51,3 +51,28 @@ def test_check_reports_a_stale_section(tmp_path, repo):
     assert update_readme(stale, check=True) == ["cli"]
     assert update_readme(stale) == ["cli"]
     assert update_readme(stale, check=True) == []
+
+
+def test_project_notes_live_in_the_repository(repo):
+    """docs/assumptions.md holds what servotraj assumes; the code cites it, not notes kept elsewhere."""
+    from servotraj import thesis_tables as tt
+
+    notes = repo / "docs" / "assumptions.md"
+    text = notes.read_text(encoding="utf-8")
+    headings = {line.lstrip("#").strip() for line in text.splitlines() if line.startswith("#")}
+    cited = 0
+    for path in [*repo.glob("python/**/*.py"), *repo.glob("cpp/**/*.[ch]pp"), *repo.glob("tests/**/*.py"),
+                 *repo.glob("bench/**/*.py"), *repo.glob("configs/*"), repo / "README.md"]:
+        source = path.read_text(encoding="utf-8")
+        assert "THESIS" + "-NOTES" not in source, f"{path} cites notes that are not in the repository"
+        cited += source.count("docs/assumptions.md")
+        for quoted in re.findall(r'docs/assumptions\.md, "([^"]+)"', source):
+            assert quoted in headings, f"{path} cites a section docs/assumptions.md does not have: {quoted}"
+    assert cited >= 8
+    # The figures it quotes are thesis_tables' (the one copy in the code).
+    for lim in tt.LIMITS:
+        assert f"{lim.limit_s:g} s" in text, lim
+    for row in tt.TABLE_4_3.rows:
+        assert f"{row.printed} s" in text, row
+    for key in ("mono_duration_s", "duration_s"):
+        assert tt.TABLE_3_2.row(key).printed.replace(" [s]", " s") in text

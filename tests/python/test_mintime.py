@@ -35,7 +35,7 @@ def _check_samples(p):
 @pytest.mark.parametrize("name,amax,robots", CASES)
 def test_improved_within_half_percent_of_the_limit(name, amax, robots):
     p = plan(LOCI[name](), amax=amax, robots=robots)
-    # Reference limits of THESIS-NOTES.md (S: 0.85397 / 0.60385 s; V: 1.2106 / 0.85605 s).
+    # Reference limits of docs/assumptions.md (S: 0.85397 / 0.60385 s; V: 1.2106 / 0.85605 s).
     reference = {("s", 1): 0.85397, ("s", 2): 0.60385, ("v", 1): 1.2106, ("v", 2): 0.85605}[(name, robots)]
     assert p.limit_s == pytest.approx(reference, rel=5e-4)
     assert p.optimality_gap <= 0.005

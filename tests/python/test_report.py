@@ -24,7 +24,7 @@ def test_thesis_tables_transcribed_with_their_numbers():
     assert tt.TABLE_4_3.row("s2").value == 0.584 and tt.TABLE_4_3.row("v1").value == 1.226
     assert tt.limit_for("s", 2, 1.0) == 0.60385 and tt.limit_for("v", 1, 0.5) == 1.2106
     assert tt.limit_for("s", 2, 3.0) is None
-    # The thesis's S figures are below the physical limit (THESIS-NOTES.md): about 3%.
+    # The thesis's S figures are below the physical limit (docs/assumptions.md): about 3%.
     assert tt.TABLE_4_3.row("s1").value / tt.limit_for("s", 1, 1.0) == pytest.approx(0.9696, abs=1e-4)
 
 
@@ -60,7 +60,7 @@ def _real_belt(out):
 
 
 def _real_coop(out):
-    """A real coop plan on the defaults (Table 3.1, the placement of THESIS-NOTES.md)."""
+    """A real coop plan on the defaults (Table 3.1, the placement of docs/assumptions.md)."""
     from servotraj import coop
     from servotraj.planner import write_verified
 

@@ -90,7 +90,7 @@ class Locus {
 Locus make_s_locus(double radius_m = 0.01);
 
 //! A letter V drawn from the top of its left leg: straight legs of `leg_m` after filleting,
-//! a corner fillet of `fillet_m` and `angle_rad` between the legs (THESIS-NOTES.md, Table 4.2).
+//! a corner fillet of `fillet_m` and `angle_rad` between the legs (docs/assumptions.md, Table 4.2).
 Locus make_v_locus(double leg_m = 0.05, double fillet_m = 0.005, double angle_rad = 3.14159265358979323846 / 3);
 
 //! A polyline through `points` (m); with fillet_m > 0 each corner becomes a tangent arc of that

@@ -11,7 +11,7 @@
 
 namespace servotraj {
 
-//! Belt-drive parameters (Table 2.1; JM and JL are not in the thesis, see THESIS-NOTES.md).
+//! Belt-drive parameters (Table 2.1; JM and JL are not in the thesis, see docs/assumptions.md).
 struct BeltParams {
   double Kp = 15.0;       //!< position loop gain, 1/s
   double Kv = 0.0023;     //!< servo amplifier velocity gain Kv^g, N m s/rad (= kg m^2/s)

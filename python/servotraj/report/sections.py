@@ -258,7 +258,7 @@ def _table_4_3(data: ReportData) -> str:
 def section_limits(data: ReportData) -> str:
     out = ["<h2 id=\"limits\">Physical limits and optimality gaps</h2>",
            "<p>The physical limit is the shortest time any planner could take under the same limits while following "
-           "the path exactly (THESIS-NOTES.md measured those of Chapter 4 by two independent methods). "
+           "the path exactly (docs/assumptions.md gives those of Chapter 4, measured by two independent methods). "
            "The gap is how much longer servotraj's plan is.</p>"]
     rows = []
     belt = data.first("belt")
@@ -297,7 +297,7 @@ def section_limits(data: ReportData) -> str:
         label = f"Cartesian: {locus.upper()}, {robots} robot{'s' if robots != 1 else ''}" + (
             ", thesis rules" if variant == "thesis" else "") + (f", amax {fmt(amax, 'm/s^2')}" if amax else "")
         source = "exact time-optimal solver (certificate)" if num(p.get("limit_s")) is not None else \
-            "THESIS-NOTES.md reference"
+            "docs/assumptions.md reference"
         rows.append([label, f"{source}, per-axis box {'2 amax' if robots == 2 else 'amax'}", seconds(dur),
                      fmt(lim, "s", 5),
                      percent(gap), status_cell(p)])
@@ -500,7 +500,7 @@ def _plan_values(data: ReportData) -> Dict[str, str]:
 def section_assumptions(data: ReportData) -> str:
     vals = _plan_values(data)
     out = ["<h2 id=\"assumptions\">Assumptions: servotraj's decisions where the thesis is silent</h2>",
-           "<p>From THESIS-NOTES.md: parameters the thesis does not give, places where its text is ambiguous or "
+           "<p>From docs/assumptions.md: parameters the thesis does not give, places where its text is ambiguous or "
            "damaged, and what prototypes measured. The last column shows the value this run used, where a plan "
            "records it.</p>"]
     rows = [[f"Ch. {a.chapter}", a.topic, a.thesis, a.decision, vals.get(a.topic, "")] for a in ASSUMPTIONS]
