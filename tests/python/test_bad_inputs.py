@@ -304,8 +304,7 @@ def good_plans(tmp_path_factory):
 @pytest.mark.parametrize("row", ROWS, ids=[r.id for r in ROWS])
 def test_bad_input(row, cli, tmp_path, good_plans):
     for needed in (row.command, row.plan or row.command):
-        if needed not in COMMANDS:
-            pytest.skip(f"servotraj {needed} is not on this branch")
+        assert needed in COMMANDS, f"the table names a command servotraj does not have: {needed}"
     index = ROWS.index(row)
     args = _materialise(row, tmp_path, good_plans)
     out = tmp_path / "out"

@@ -26,6 +26,7 @@ def test_regression_closed_stdout_pipe_gives_no_traceback(tmp_path):
                          stderr=subprocess.PIPE)
     p.stdout.close()
     err = p.stderr.read().decode()
-    p.wait(timeout=60)
+    status = p.wait(timeout=60)
     assert "Traceback" not in err
     assert "BrokenPipeError" not in err
+    assert status == 141, (status, err)  # 128 + SIGPIPE, as Unix tools report a reader that went away

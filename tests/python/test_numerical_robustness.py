@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from servotraj import _core, belt
-from servotraj.cli import COMMANDS
 from servotraj.errors import InputError, NoSolutionError, ServotrajError
 from servotraj.io import jsonable
 from servotraj.loci import load_locus
@@ -92,8 +91,7 @@ def test_belt_huge_amax_and_tiny_jerk_plan_or_are_refused():
 
 # ---- coop: geometry, reach, folding, units --------------------------------------------------
 
-coop = pytest.importorskip("servotraj.coop") if "coop" in COMMANDS else None
-needs_coop = pytest.mark.skipif(coop is None, reason="servotraj coop is not on this branch")
+from servotraj import coop  # noqa: E402
 
 
 def coop_outcome(tmp_path, csv=None, gcode=None, **tables):
@@ -115,19 +113,16 @@ def coop_outcome(tmp_path, csv=None, gcode=None, **tables):
     return ("verified" if report.ok else "violates"), report.text()
 
 
-@needs_coop
 def test_coop_collinear_polyline_plans(tmp_path):
     kind, text = coop_outcome(tmp_path, csv="0,0\n0.005,0\n0.01,0\n0.02,0\n")
     assert kind == "verified", text
 
 
-@needs_coop
 def test_coop_very_short_segment_between_corners_plans(tmp_path):
     kind, text = coop_outcome(tmp_path, csv="0,0\n0.01,0\n0.01,1e-6\n0.02,1e-6\n")
     assert kind == "verified", text
 
 
-@needs_coop
 def test_coop_tiny_arc_between_lines(tmp_path):
     # A 10 um radius corner arc at 0.035 m/s would need 122 m/s^2 centripetal: far beyond amax, so
     # the time law slows down there; the plan must still verify, or be refused with a reason.
@@ -137,7 +132,6 @@ def test_coop_tiny_arc_between_lines(tmp_path):
         assert "cooperative" in text or "curvature" in text, text
 
 
-@needs_coop
 @pytest.mark.parametrize("start, expected", [
     # 0.5 mm inside robot A's full reach of 0.50 m: the split moves A inwards, and the plan verifies.
     ([0.35320, 0.35320], "verified"),
@@ -153,14 +147,12 @@ def test_coop_start_near_full_extension_or_folding(tmp_path, start, expected):
         assert "outside the workspace" in text or "singularity" in text, text
 
 
-@needs_coop
 def test_coop_near_full_extension_but_clear_of_it_plans(tmp_path):
     # 4 cm inside A's full reach: the S stays clear of the singular band, and the plan verifies.
     kind, text = coop_outcome(tmp_path, cooperative={"start": [0.32527, 0.32527]})
     assert kind == "verified", text
 
 
-@needs_coop
 def test_coop_mm_scale_locus_plans(tmp_path):
     # An S of 1 mm radius (the thesis's is 1 cm), as G-code in mm.
     # Limits scaled with it (the same 3.5 rad/s and 8 rad/s^2 in the locus parameter, Table 3.1).
@@ -169,7 +161,6 @@ def test_coop_mm_scale_locus_plans(tmp_path):
     assert kind == "verified", text
 
 
-@needs_coop
 def test_coop_metre_scale_locus_is_refused_as_out_of_reach(tmp_path):
     kind, text = coop_outcome(tmp_path, csv="0,0\n1.0,0\n")
     assert kind == "refused" and "outside the workspace" in text, text

@@ -14,9 +14,6 @@ from servotraj.errors import InputError, ServotrajError
 from servotraj.io import jsonable
 from servotraj.verify import verify_plan
 
-COUNTS = {"verified": 0, "refused": 0}
-
-
 @st.composite
 def belt_settings(draw):
     s = belt.SCHEMA.defaults()
@@ -34,34 +31,37 @@ def belt_settings(draw):
     return s
 
 
-@budget(1000)
-@given(belt_settings())
-def test_belt_plan_verifies_or_is_refused(s):
-    try:
-        run = belt.plan(s)
-    except InputError as e:
-        assert str(e) and "\n" not in str(e)
-        COUNTS["refused"] += 1
-        event("refused")
-        return
-    report = verify_plan(run.columns(), jsonable(run.summary()))
-    assert report.ok, report.text()
-    COUNTS["verified"] += 1
-    event("verified")
-    r = run.columns()["r"]
-    mv = s["move"]
-    assert r[-1] == pytest.approx(mv["start"] + mv["distance"], abs=1e-12 * max(1.0, abs(mv["start"])) + 1e-15)
-    T = s["simulation"]["sample_time"]
-    # The planner works at amax exactly; allow the rounding of positions of magnitude max|r|.
-    rounding = 8 * np.finfo(float).eps * max(1.0, float(np.max(np.abs(r)))) / T ** 2
-    assert np.max(np.abs(np.diff(r, 2))) / T ** 2 <= mv["amax"] * (1 + 1e-9) + rounding
+def test_belt_plan_verifies_or_is_refused():
+    """Every drawn move verifies or is refused clearly, and most of them plan and verify."""
+    outcomes = {"verified": 0, "refused": 0}
 
+    @budget(1000)
+    @given(belt_settings())
+    def case(s):
+        try:
+            run = belt.plan(s)
+        except InputError as e:
+            assert str(e) and "\n" not in str(e)
+            outcomes["refused"] += 1
+            event("refused")
+            return
+        report = verify_plan(run.columns(), jsonable(run.summary()))
+        assert report.ok, report.text()
+        outcomes["verified"] += 1
+        event("verified")
+        r = run.columns()["r"]
+        mv = s["move"]
+        assert r[-1] == pytest.approx(mv["start"] + mv["distance"], abs=1e-12 * max(1.0, abs(mv["start"])) + 1e-15)
+        T = s["simulation"]["sample_time"]
+        # The planner works at amax exactly; allow the rounding of positions of magnitude max|r|.
+        rounding = 8 * np.finfo(float).eps * max(1.0, float(np.max(np.abs(r)))) / T ** 2
+        assert np.max(np.abs(np.diff(r, 2))) / T ** 2 <= mv["amax"] * (1 + 1e-9) + rounding
 
-def test_belt_properties_mostly_plan():
-    # Run after the property test (file order): refusals are only the too-coarse sample times.
-    if COUNTS["verified"] + COUNTS["refused"] == 0:
-        pytest.skip("the property test did not run")
-    assert COUNTS["verified"] >= 0.5 * (COUNTS["verified"] + COUNTS["refused"]), COUNTS
+    case()
+    # Refusals are only the too-coarse sample times.
+    total = outcomes["verified"] + outcomes["refused"]
+    assert total and outcomes["verified"] >= 0.5 * total, outcomes
+
 
 
 @budget(300)

@@ -18,13 +18,12 @@ from hypothesis import strategies as st
 from property_budget import budget
 from property_loci import csv_polyline, gcode_path
 
-coop = pytest.importorskip("servotraj.coop")
-from servotraj.errors import InputError, NoSolutionError, ServotrajError  # noqa: E402
-from servotraj.io import jsonable  # noqa: E402
-from servotraj.verify import verify_plan  # noqa: E402
+from servotraj import coop
+from servotraj.errors import InputError, NoSolutionError, ServotrajError
+from servotraj.io import jsonable
+from servotraj.verify import verify_plan
 
 _DIR = Path(tempfile.mkdtemp(prefix="servotraj-coop-props-"))
-OUTCOMES = {}
 
 small = st.floats(-0.02, 0.02)
 
@@ -74,30 +73,31 @@ def plan_or_refuse(s):
     return result, report
 
 
-@budget(1000)
-@given(coop_settings())
-def test_coop_plan_verifies_or_is_refused(s):
-    try:
-        result, report = plan_or_refuse(s)
-    except ServotrajError as e:
-        message = str(e)
-        assert message and "\n" not in message, message
-        kind = "input" if isinstance(e, InputError) else (
-            "no solution: verification" if message.startswith("verification") else "no solution: search")
-        OUTCOMES[kind] = OUTCOMES.get(kind, 0) + 1
-        event(kind)
-        return
-    OUTCOMES["verified"] = OUTCOMES.get("verified", 0) + 1
-    event("verified")
-    lim = result.summary()["limits"]
-    acc = result.summary()["max_joint_accel"]
-    assert max(acc["a"].values()) <= lim["joint_accel_a"] * (1 + 1e-9)
-    assert max(acc["b"].values()) <= lim["joint_accel_b"] * (1 + 1e-9)
+def test_coop_plan_verifies_or_is_refused():
+    """Every drawn case verifies or is refused clearly, and a fair share of them plan and verify."""
+    outcomes = {}
 
+    @budget(1000)
+    @given(coop_settings())
+    def case(s):
+        try:
+            result, report = plan_or_refuse(s)
+        except ServotrajError as e:
+            message = str(e)
+            assert message and "\n" not in message, message
+            kind = "input" if isinstance(e, InputError) else (
+                "no solution: verification" if message.startswith("verification") else "no solution: search")
+            outcomes[kind] = outcomes.get(kind, 0) + 1
+            event(kind)
+            return
+        outcomes["verified"] = outcomes.get("verified", 0) + 1
+        event("verified")
+        lim = result.summary()["limits"]
+        acc = result.summary()["max_joint_accel"]
+        assert max(acc["a"].values()) <= lim["joint_accel_a"] * (1 + 1e-9)
+        assert max(acc["b"].values()) <= lim["joint_accel_b"] * (1 + 1e-9)
 
-def test_coop_properties_cover_every_outcome():
-    if not OUTCOMES:
-        pytest.skip("the property test did not run")
-    total = sum(OUTCOMES.values())
+    case()
+    total = sum(outcomes.values())
     # The generator must not be degenerate: a fair share of the cases plan and verify.
-    assert OUTCOMES.get("verified", 0) >= 0.15 * total, OUTCOMES
+    assert total and outcomes.get("verified", 0) >= 0.15 * total, outcomes

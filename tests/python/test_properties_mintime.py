@@ -13,13 +13,12 @@ from hypothesis import strategies as st
 from property_budget import budget
 from property_loci import csv_polyline, gcode_path
 
-mintime = pytest.importorskip("servotraj.mintime")
-from servotraj.errors import InputError, NoSolutionError, ServotrajError  # noqa: E402
-from servotraj.loci import load_locus, locus_spec  # noqa: E402
-from servotraj.verify import verify_plan  # noqa: E402
+from servotraj import mintime
+from servotraj.errors import InputError, NoSolutionError, ServotrajError
+from servotraj.loci import load_locus, locus_spec
+from servotraj.verify import verify_plan
 
 _DIR = Path(tempfile.mkdtemp(prefix="servotraj-mintime-props-"))
-OUTCOMES = {}
 
 small = st.floats(-0.03, 0.03)
 
@@ -66,27 +65,29 @@ def plan_or_refuse(c):
     return p, summary
 
 
-@budget(1000)
-@given(mintime_case())
-def test_mintime_plan_verifies_or_is_refused(c):
-    try:
-        p, summary = plan_or_refuse(c)
-    except ServotrajError as e:
-        message = str(e)
-        assert message and "\n" not in message, message
-        # A plan the planner made but the independent check refused is a planner defect: fail on it.
-        assert not message.startswith("verification"), (c, message)
-        kind = "input" if isinstance(e, InputError) else "no solution"
-        OUTCOMES[kind] = OUTCOMES.get(kind, 0) + 1
-        event(kind)
-        return
-    OUTCOMES["verified"] = OUTCOMES.get("verified", 0) + 1
-    event(f"verified, {c['robots']} robot(s), {c['variant']}")
-    worst = max(v for r in summary["max_abs_accel"].values() for v in r.values())
-    assert worst <= c["amax"] * (1 + 1e-9)
+def test_mintime_plan_verifies_or_is_refused():
+    """Every drawn case verifies or is refused clearly, and most of them plan and verify."""
+    outcomes = {}
 
+    @budget(1000)
+    @given(mintime_case())
+    def case(c):
+        try:
+            p, summary = plan_or_refuse(c)
+        except ServotrajError as e:
+            message = str(e)
+            assert message and "\n" not in message, message
+            # A plan the planner made but the independent check refused is a planner defect: fail on it.
+            assert not message.startswith("verification"), (c, message)
+            kind = "input" if isinstance(e, InputError) else "no solution"
+            outcomes[kind] = outcomes.get(kind, 0) + 1
+            event(kind)
+            return
+        outcomes["verified"] = outcomes.get("verified", 0) + 1
+        event(f"verified, {c['robots']} robot(s), {c['variant']}")
+        worst = max(v for r in summary["max_abs_accel"].values() for v in r.values())
+        assert worst <= c["amax"] * (1 + 1e-9)
 
-def test_mintime_properties_mostly_plan():
-    if not OUTCOMES:
-        pytest.skip("the property test did not run")
-    assert OUTCOMES.get("verified", 0) >= 0.5 * sum(OUTCOMES.values()), OUTCOMES
+    case()
+    total = sum(outcomes.values())
+    assert total and outcomes.get("verified", 0) >= 0.5 * total, outcomes

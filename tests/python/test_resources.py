@@ -13,7 +13,6 @@ import sys
 import pytest
 
 from servotraj import _core
-from servotraj.cli import COMMANDS
 
 #: Peak RSS bounds (MiB) for the 100x S runs. Measured on the development machine: coop 463 MiB
 #: (73 MiB of which is the cooperative plan itself; the rest is the single-arm baselines and
@@ -64,7 +63,6 @@ def _one_line(r):
     return lines[0]
 
 
-@pytest.mark.skipif("coop" not in COMMANDS, reason="servotraj coop is not on this branch")
 def test_coop_node_budget_stops_and_says_how_far(cli, tmp_path):
     cfg = tmp_path / "c.toml"
     cfg.write_text("[search]\nnode_budget = 300\n")
@@ -76,7 +74,6 @@ def test_coop_node_budget_stops_and_says_how_far(cli, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-@pytest.mark.skipif("coop" not in COMMANDS, reason="servotraj coop is not on this branch")
 def test_coop_time_budget_stops_and_says_how_far(cli, tmp_path):
     # Joint limits just too small on a fine grid: the search thrashes until its time budget ends.
     cfg = tmp_path / "c.toml"
@@ -90,7 +87,6 @@ def test_coop_time_budget_stops_and_says_how_far(cli, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-@pytest.mark.skipif("coop" not in COMMANDS, reason="servotraj coop is not on this branch")
 def test_coop_memory_stays_bounded_on_a_100x_longer_s(tmp_path):
     (tmp_path / "s100.nc").write_text(s_chain_gcode(100))
     (tmp_path / "c.toml").write_text('[cooperative]\nlocus = "s100.nc"\n')
@@ -102,7 +98,6 @@ def test_coop_memory_stays_bounded_on_a_100x_longer_s(tmp_path):
     assert s["duration_s"] > 100 * 2.68
 
 
-@pytest.mark.skipif("mintime" not in COMMANDS, reason="servotraj mintime is not on this branch")
 def test_mintime_budget_stops_and_says_how_far(cli, tmp_path):
     r = cli("mintime", "--budget", "300", "--no-plots", "--out", tmp_path / "o")
     assert r.returncode == 1
@@ -111,7 +106,6 @@ def test_mintime_budget_stops_and_says_how_far(cli, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-@pytest.mark.skipif("mintime" not in COMMANDS, reason="servotraj mintime is not on this branch")
 def test_mintime_time_budget_stops_and_says_how_far(cli, tmp_path):
     # The literal thesis variant with wide contribution bounds thrashes on the V (millions of fold-backs).
     cfg = tmp_path / "m.toml"
@@ -125,7 +119,6 @@ def test_mintime_time_budget_stops_and_says_how_far(cli, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-@pytest.mark.skipif("mintime" not in COMMANDS, reason="servotraj mintime is not on this branch")
 def test_mintime_memory_stays_bounded_on_a_100x_longer_s(tmp_path):
     (tmp_path / "s100.nc").write_text(s_chain_gcode(100))
     code, err, mib = peak_rss_mib(["mintime", "--locus", "s100.nc", "--no-plots", "--out", "plan", "--quiet"],
