@@ -1,5 +1,12 @@
 cmake_minimum_required(VERSION 3.18)
-project(servotraj VERSION 0.1.0 LANGUAGES CXX)
+# The version lives in pyproject.toml alone: scikit-build-core passes it, a plain CMake build reads it.
+if(DEFINED SKBUILD_PROJECT_VERSION)
+  set(SERVOTRAJ_VERSION "${SKBUILD_PROJECT_VERSION}")
+else()
+  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" SERVOTRAJ_VERSION REGEX "^version = \"[^\"]+\"$")
+  string(REGEX REPLACE "^version = \"([^\"]+)\"$" "\\1" SERVOTRAJ_VERSION "${SERVOTRAJ_VERSION}")
+endif()
+project(servotraj VERSION ${SERVOTRAJ_VERSION} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -6,12 +6,11 @@ PY := $(VENV)/bin/python
 OUT ?= out
 JOBS ?= 2
 APT_PKGS ?= g++ make libeigen3-dev liborocos-kdl-dev doctest-dev python3-venv python3-dev chromium
-PIP_PKGS := scikit-build-core pybind11 numpy matplotlib tqdm pytest hypothesis cmake ninja
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE := $(VENV)/bin/cmake
 PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
 
-.PHONY: all deps venv install demo test ctest pytest bench bench-quick bench-deps sanitize fuzz property clean readme report-check
+.PHONY: all deps venv install demo test ctest pytest lint bench bench-quick bench-deps sanitize fuzz property clean readme report-check
 
 all: install
 
@@ -23,10 +22,15 @@ deps:
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
 	fi
 
-# The Makefile too: PIP_PKGS lives here.
-$(VENV)/.deps-ok: pyproject.toml Makefile | deps
+# The Python packages come from pyproject.toml alone: the build requirements (the install below
+# uses --no-build-isolation), the dependencies and the test and dev extras.
+PY_REQUIREMENTS := import tomllib; p = tomllib.load(open("pyproject.toml", "rb")); \
+  print("\n".join(p["build-system"]["requires"] + p["project"]["dependencies"] \
+  + [r for extra in ("test", "dev") for r in p["project"]["optional-dependencies"][extra]]))
+$(VENV)/.deps-ok: pyproject.toml | deps
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --disable-pip-version-check $(PIP_PKGS)
+	$(PY) -c '$(PY_REQUIREMENTS)' > $(VENV)/requirements.txt
+	$(PY) -m pip install -q --disable-pip-version-check -r $(VENV)/requirements.txt
 	touch $@
 
 venv: deps $(VENV)/.deps-ok
@@ -59,7 +63,11 @@ ctest: venv build/cpp/CMakeCache.txt
 pytest: install
 	$(PY) -m pytest -q tests/python
 
-test: ctest pytest
+# ruff, configured in pyproject.toml.
+lint: venv
+	$(VENV)/bin/ruff check .
+
+test: ctest lint pytest
 
 # C++ tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 sanitize: venv

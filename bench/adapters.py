@@ -7,7 +7,7 @@ and the benchmark writes a "not measured" row instead of a number.
 from __future__ import annotations
 
 import math
-from typing import Dict, Tuple
+from typing import Dict
 
 import numpy as np
 
@@ -84,7 +84,8 @@ def mintime_plan(locus, amax: float, robots: int, sample_time_s: float = 0.002, 
         from servotraj import mintime
     except ImportError as e:
         raise Unavailable(f"the mintime planner (servotraj.mintime) is not in this servotraj build ({e})") from None
-    p = mintime.plan_along(locus, amax=amax, sample_time=sample_time_s, robots=robots, variant=variant, certificate=False)
+    p = mintime.plan_along(locus, amax=amax, sample_time=sample_time_s, robots=robots, variant=variant,
+                           certificate=False)
     return float(p.duration_s), p
 
 

@@ -107,14 +107,18 @@ def main() -> None:
     if args.json:
         print(json.dumps(figures, indent=2))
         return
-    print(f"belt 4th-order simulation (C++, exact ZOH, {args.samples} samples): {figures['belt_simulation_samples_per_s']:.3g} samples/s")
-    print(f"compensator u = F r ({args.samples} samples):                   {figures['compensator_samples_per_s']:.3g} samples/s")
+    print(f"belt 4th-order simulation (C++, exact ZOH, {args.samples} samples): "
+          f"{figures['belt_simulation_samples_per_s']:.3g} samples/s")
+    print(f"compensator u = F r ({args.samples} samples):                   "
+          f"{figures['compensator_samples_per_s']:.3g} samples/s")
     print(f"trapezoid duration, single call from Python:  {figures['profile_duration_single_call_us']:.3g} us")
     print(f"trapezoid plan (segments), single call:        {figures['profile_plan_single_call_us']:.3g} us")
-    print(f"trapezoid durations, batch of {args.problems}:          {figures['profile_duration_batch_us_per_profile']:.3g} us per profile")
+    print(f"trapezoid durations, batch of {args.problems}:          "
+          f"{figures['profile_duration_batch_us_per_profile']:.3g} us per profile")
     print()
     print("vibration restraint (designed on the nominal belt; KL of the simulated belt scaled):")
-    print(f"  {'input':28s} {'KL':>5s} {'move [ms]':>10s} {'vibration p-p [rad]':>20s} {'settling [ms]':>14s} {'overshoot [rad]':>16s}")
+    print(f"  {'input':28s} {'KL':>5s} {'move [ms]':>10s} {'vibration p-p [rad]':>20s} {'settling [ms]':>14s} "
+          f"{'overshoot [rad]':>16s}")
     for row in figures["vibration_restraint"]:
         ts = "not settled" if row["settling_time_s"] is None else f"{row['settling_time_s'] * 1e3:.1f}"
         print(f"  {row['input']:28s} {row['KL_scale']:5.2f} {row['duration_s'] * 1e3:10.3f} "

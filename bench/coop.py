@@ -50,15 +50,19 @@ def main() -> None:
         times.append(r.raw["planning_time_s"])
     st = r.raw["stats"]
     full = plan()
-    out["default"] = {"search_and_fine_ms_best": 1e3 * min(times), "search_and_fine_ms_median": 1e3 * sorted(times)[len(times) // 2],
-                      "python_call_ms_best": 1e3 * min(walls), "with_baselines_and_simulation_ms": 1e3 * full.planning_time_s,
+    out["default"] = {"search_and_fine_ms_best": 1e3 * min(times),
+                      "search_and_fine_ms_median": 1e3 * sorted(times)[len(times) // 2],
+                      "python_call_ms_best": 1e3 * min(walls),
+                      "with_baselines_and_simulation_ms": 1e3 * full.planning_time_s,
                       "nodes": st["nodes_generated"], "fold_backs": st["fold_backs"], "deleted": st["nodes_deleted"],
                       "duration_s": r.raw["duration_s"]}
     d = out["default"]
     print(f"default S case: search + fine level {d['search_and_fine_ms_best']:.2f} ms best "
-          f"({d['search_and_fine_ms_median']:.2f} ms median) of {args.reps}; Python call {d['python_call_ms_best']:.2f} ms; "
+          f"({d['search_and_fine_ms_median']:.2f} ms median) of {args.reps}; "
+          f"Python call {d['python_call_ms_best']:.2f} ms; "
           f"with baselines and simulations {d['with_baselines_and_simulation_ms']:.1f} ms (goal: < 50 ms)")
-    print(f"  {d['nodes']} nodes, {d['deleted']} deleted, {d['fold_backs']} fold-backs, duration {d['duration_s']:.2f} s")
+    print(f"  {d['nodes']} nodes, {d['deleted']} deleted, {d['fold_backs']} fold-backs, "
+          f"duration {d['duration_s']:.2f} s")
 
     fs = (0.3, 0.25, 0.2, 0.19, 0.18, 0.175, 0.17)
     variants = [("off", None, None), ("prune a=0.02", 0.02, _core.Shortlist.Prune),

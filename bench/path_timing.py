@@ -3,8 +3,8 @@
 toppra gets an exact path (bench/locus_path.py: the Locus's own lines and arcs, no spline fit),
 one ``JointAccelerationConstraint`` with the per-axis box, the ``seidel`` solver wrapper and the
 ``ParametrizeConstAccel`` parametrizer, from rest to rest. Its gridpoints are uniform in arc
-length plus every segment joint and a point just either side of it (the curvature jumps there); the headline uses HEADLINE_GRID of them, and a sweep shows how
-its duration moves as the grid is refined.
+length plus every segment joint and a point just either side of it (the curvature jumps there); the
+headline uses HEADLINE_GRID of them, and a sweep shows how its duration moves as the grid is refined.
 
 toppra's forward pass keeps only 0.9999 of each step's reachable squared speed (and subtracts a
 tiny constant), so refining the grid does not converge to the limit: past some grid its duration
@@ -117,7 +117,8 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             # servotraj mintime
             try:
                 dur, _ = adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S)
-                t_st = best_of(lambda: adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S), reps, min_time_s=MIN_TIME_S[size])
+                t_st = best_of(lambda locus=locus, amax=amax, robots=robots: adapters.mintime_plan(
+                    locus, amax, robots, SAMPLE_TIME_S), reps, min_time_s=MIN_TIME_S[size])
             except Unavailable as e:
                 dur = t_st = None
                 rows.append(missing(SECTION, case, "servotraj mintime", str(e), anchor=t_label))
@@ -138,7 +139,8 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             t_dur = t_tp = excess = None
             if t_err is None:
                 t_dur, traj = toppra_solve(locus, box, headline)
-                t_tp = best_of(lambda: toppra_solve(locus, box, headline), reps, min_time_s=MIN_TIME_S[size])
+                t_tp = best_of(lambda locus=locus, box=box: toppra_solve(locus, box, headline), reps,
+                               min_time_s=MIN_TIME_S[size])
                 if traj is not None:
                     excess = toppra_accel_excess(traj, box)
 
@@ -150,7 +152,8 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 g_st, g_tp = _gap(dur, limit), _gap(t_dur, limit)
                 if g_st is not None or g_tp is not None:
                     rows.append(row(SECTION, case, "duration / limit - 1", unit="1", servotraj=g_st, anchor=t_label,
-                                    anchor_value=g_tp, note=f"goal for servotraj: |gap| <= {GOAL_GAP:g}; below 0 by about "
+                                    anchor_value=g_tp,
+                                    note=f"goal for servotraj: |gap| <= {GOAL_GAP:g}; below 0 by about "
                                     f"T/duration = {SAMPLE_TIME_S / dur * 100 if dur else float('nan'):.2f}% is "
                                     "the sampled problem's one-sample head start"))
             if excess is not None:

@@ -150,7 +150,8 @@ def main(argv=None) -> int:
     os.replace(tmp_json, out / "bench.json")
     os.replace(tmp_md, out / "bench.md")
     print(f"servotraj benchmarks, {info['date_utc']}, {info['nproc']} cores, {info['cpu']}")
-    print("ratio column: speed-up = anchor time / servotraj time (> 1: servotraj faster), unless the note says otherwise")
+    print("ratio column: speed-up = anchor time / servotraj time (> 1: servotraj faster), "
+          "unless the note says otherwise")
     print(text_table(rows))
     print(f"\nwrote {out / 'bench.json'} and {out / 'bench.md'}")
     return 0

@@ -80,8 +80,9 @@ def _series(name: str, case_of, plan_of, factors, reps, describe, anchor: str = 
     if len(times) >= 2:
         p = fit_exponent(factors[:len(times)], times)
         value = {"anchor": anchor, "anchor_value": p} if anchor else {"servotraj": p}
-        rows.append(row(SECTION, f"{name}, path x{factors[0]}..x{factors[-1]}", "fitted growth exponent p (time ~ length^p)",
-                        unit="1", note="least squares on log-log", **value))
+        rows.append(row(SECTION, f"{name}, path x{factors[0]}..x{factors[-1]}",
+                        "fitted growth exponent p (time ~ length^p)", unit="1", note="least squares on log-log",
+                        **value))
     return rows
 
 
@@ -90,7 +91,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
     check_size(size)
     factors, reps = FACTORS[size], REPEATS[size]
     rows = _series("mintime", lambda k: f"mintime: S chained x{k}, 2 robots, a=1, T=2 ms",
-                   lambda k: (lambda locus=chained_s(k): adapters.mintime_plan(locus, 1.0, 2, 0.002)),
+                   lambda k: (lambda locus=chained_s(k): adapters.mintime_plan(locus, 1.0, 2, 0.002)),  # noqa: B008
                    factors, reps, _mintime_note)
     try:
         from common import anchor_label, import_anchor
@@ -98,13 +99,13 @@ def run(size: str = "full") -> List[Dict[str, object]]:
         import_anchor("toppra")
         rows += _series(f"toppra ({HEADLINE_GRID} gridpoints per S)",
                         lambda k: f"toppra: S chained x{k}, box 2 m/s^2",
-                        lambda k: (lambda locus=chained_s(k): toppra_solve(locus, 2.0, HEADLINE_GRID * k)),
+                        lambda k: (lambda locus=chained_s(k): toppra_solve(locus, 2.0, HEADLINE_GRID * k)),  # noqa: B008
                         factors, reps, _toppra_note, anchor=anchor_label("toppra"))
     except Unavailable as e:
         rows.append(missing(SECTION, "toppra: S chained", "toppra planning time", str(e), anchor="toppra",
                             status="unavailable"))
     with tempfile.TemporaryDirectory() as tmp:
         rows += _series("coop", lambda k: f"coop: circle r=1cm traced x{k}, default arms",
-                        lambda k: (lambda f=circle_gcode(k, Path(tmp)): adapters.coop_plan(str(f))),
+                        lambda k: (lambda f=circle_gcode(k, Path(tmp)): adapters.coop_plan(str(f))),  # noqa: B008
                         factors, reps, _coop_note)
     return rows

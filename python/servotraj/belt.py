@@ -39,9 +39,10 @@ SCHEMA = Schema({
             minimum=-1e6, maximum=1e6),
         Key("distance", "float", DEFAULT_DISTANCE, unit="rad", help="signed move distance (0: empty move)",
             flag="--distance", minimum=-1e6, maximum=1e6),
-        Key("vmax", "float", TABLE_2_1.row("vmax").value, unit="rad/s", help="velocity limit of the reference", positive=True, flag="--vmax"),
-        Key("amax", "float", TABLE_2_1.row("amax").value, unit="rad/s^2", help="acceleration limit of the reference", positive=True,
-            flag="--amax"),
+        Key("vmax", "float", TABLE_2_1.row("vmax").value, unit="rad/s", help="velocity limit of the reference",
+            positive=True, flag="--vmax"),
+        Key("amax", "float", TABLE_2_1.row("amax").value, unit="rad/s^2", help="acceleration limit of the reference",
+            positive=True, flag="--amax"),
         Key("jerk", "float", 0.0, unit="rad/s^3", help="jerk limit, 0 for the trapezoid (S-curve if > 0)",
             nonnegative=True, flag="--jerk"),
     ],
@@ -54,8 +55,8 @@ SCHEMA = Schema({
         Key("JL", "float", _MODEL.JL, unit="kg m^2", help="load + pulley inertia", positive=True),
     ],
     "compensator": [
-        Key("gamma", "float", -TABLE_2_1.row("gamma").value, unit="rad/s", help="desired filter poles at -gamma (2.14)", positive=True,
-            flag="--gamma"),
+        Key("gamma", "float", -TABLE_2_1.row("gamma").value, unit="rad/s", help="desired filter poles at -gamma (2.14)",
+            positive=True, flag="--gamma"),
         Key("shaper", "str", "none", help="input shaper instead of the compensator: zv, zvd, ei or none",
             choices=("none", "zv", "zvd", "ei"), flag="--shaper"),
         Key("ei_tolerance", "float", 0.05, help="EI shaper's vibration tolerance", positive=True, maximum=0.5),
@@ -121,7 +122,8 @@ def check_sample_time(params: "_core.BeltParams", gamma: float, sample_time: flo
                          f"{which} needs T < {limit:.4g} s (Nyquist)")
 
 
-def simulate_belt(params: "_core.BeltParams", u: np.ndarray, sample_time: float, u_before: float) -> Dict[str, np.ndarray]:
+def simulate_belt(params: "_core.BeltParams", u: np.ndarray, sample_time: float,
+                  u_before: float) -> Dict[str, np.ndarray]:
     """Exact ZOH simulation of the 4th-order belt model under held u[k], from rest at u_before.
 
     Returns arrays theta_m, omega_m, alpha_m (motor acceleration just after each sample), theta_l,
@@ -328,13 +330,15 @@ def plan(settings: Optional[Dict[str, Dict[str, Any]]] = None, plant: Optional["
               "uncompensated": (r.copy(), profile.duration_s, None),
               "rigid_compensated": (rigid_compensate(params, gamma, r, T), profile.duration_s, gamma)}
     _check_settle_window(inputs["compensated"][0], target, mv["distance"], window,
-                         lambda w: compensate(params, gamma, sample_reference(profile, T, int(math.ceil((shaper_s + w) / T))), T)[-1])
+                         lambda w: compensate(params, gamma,
+                                              sample_reference(profile, T, int(math.ceil((shaper_s + w) / T))), T)[-1])
     if shaper is not None:
         inputs["shaped"] = (shaped_reference(profile, shaper, T, r.size), profile.duration_s + shaper_s, None)
     for name, (u, t_end, g) in inputs.items():
         sim = simulate_belt(sim_params, u, T, mv["start"])
         variants[name] = {"u": u, **sim}
-        figures[name] = figures_of_merit(t, r, u, sim, target, mv["distance"], t_end, simcfg["tolerance"], plant_modes, g, T)
+        figures[name] = figures_of_merit(t, r, u, sim, target, mv["distance"], t_end, simcfg["tolerance"], plant_modes,
+                                         g, T)
     written = "shaped" if shaper is not None else "compensated"
     w = variants[written]
     columns = {"t": t, "r": r, "u": w["u"], "theta_m": w["theta_m"], "theta_l": w["theta_l"]}

@@ -143,8 +143,8 @@ def render(page: Path | str, screenshot: Optional[Path | str] = None, timeout_s:
         common = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                   "--no-first-run", "--hide-scrollbars", f"--user-data-dir={profile}",
                   "--virtual-time-budget=15000"]
-        r = subprocess.run(common + [f"--window-size={width_px},900", "--dump-dom", probe.as_uri()], capture_output=True, text=True,
-                           timeout=timeout_s)
+        r = subprocess.run(common + [f"--window-size={width_px},900", "--dump-dom", probe.as_uri()],
+                           capture_output=True, text=True, timeout=timeout_s)
         m = re.search(rf'<pre id="{_PROBE_ID}">(.*?)</pre>', r.stdout, re.S)
         if r.returncode != 0 or not m:
             tail = " | ".join(r.stderr.strip().splitlines()[-3:])

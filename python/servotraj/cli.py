@@ -9,7 +9,7 @@ import argparse
 import importlib
 import os
 import sys
-from typing import List, Optional, Sequence
+from typing import Optional, Sequence
 
 from .errors import ServotrajError, exit_code
 

@@ -121,7 +121,8 @@ class CoopResult:
         """trajectory.csv columns: t, joint angles (3.12 in each arm's frame), end effectors, relative motion."""
         r = self.raw
         q, pa, pb, pc = r["q"], r["pa"], r["pb"], r["pc"]
-        data = [r["t_s"], q[:, 0], q[:, 1], q[:, 2], q[:, 3], pa[:, 0], pa[:, 1], pb[:, 0], pb[:, 1], pc[:, 0], pc[:, 1]]
+        data = [r["t_s"], q[:, 0], q[:, 1], q[:, 2], q[:, 3], pa[:, 0], pa[:, 1], pb[:, 0], pb[:, 1], pc[:, 0],
+                pc[:, 1]]
         return dict(zip(TRAJECTORY_HEADER, data))
 
     def knot_columns(self) -> Dict[str, np.ndarray]:

@@ -46,34 +46,40 @@ _VARIANT = {"improved": _core.MintimeVariant.Improved, "thesis": _core.MintimeVa
 _DEFAULT = _core.MintimeInput()
 _DEFAULT_VARIANT = next(name for name, v in _VARIANT.items() if v == _DEFAULT.variant)
 
-#: Every setting of ``servotraj mintime``; the planner's defaults are MintimeInput's. Robot start positions are not given by the thesis:
-#: (0.15, 0.30) m is where Fig. 4.7 shows robot A; both end effectors start at the same point, as in 4.1.3.
+#: Every setting of ``servotraj mintime``; the planner's defaults are MintimeInput's. Robot start
+#: positions are not given by the thesis: (0.15, 0.30) m is where Fig. 4.7 shows robot A; both end
+#: effectors start at the same point, as in 4.1.3.
 SCHEMA = Schema({"": [
     Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus"),
     Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
-    Key("robots", "int", int(_DEFAULT.robots), help="2: cooperative; 1: robot B held still", choices=(1, 2), flag="--robots"),
-    Key("amax", "float", _DEFAULT.amax_m_s2, "m/s^2", "per-axis acceleration limit of each robot", positive=True, flag="--amax"),
-    Key("sample_time", "float", _DEFAULT.sample_time_s, "s", "segmentation (sampling) time T", positive=True, flag="--sample-time"),
+    Key("robots", "int", int(_DEFAULT.robots), help="2: cooperative; 1: robot B held still", choices=(1, 2),
+        flag="--robots"),
+    Key("amax", "float", _DEFAULT.amax_m_s2, "m/s^2", "per-axis acceleration limit of each robot", positive=True,
+        flag="--amax"),
+    Key("sample_time", "float", _DEFAULT.sample_time_s, "s", "segmentation (sampling) time T", positive=True,
+        flag="--sample-time"),
     Key("variant", "str", _DEFAULT_VARIANT, help="improved (default) or thesis (steps a-w literally)",
         choices=VARIANTS, flag="--variant"),
-    Key("contribution_min", "float", _DEFAULT.contribution_min, help="lower bound of each robot's share of a step (4.15)",
-        minimum=0.0, maximum=0.5),
-    Key("contribution_max", "float", _DEFAULT.contribution_max, help="upper bound of each robot's share of a step (4.15)",
-        minimum=0.5, maximum=1.0),
-    Key("start_a", "vec2", [float(x) for x in _DEFAULT.start_a_m], "m", "robot A's end-effector start in the common frame"),
-    Key("start_b", "vec2", [float(x) for x in _DEFAULT.start_b_m], "m", "robot B's end-effector start in the common frame"),
-    Key("step_budget", "int", int(_DEFAULT.step_budget), help="budget of path evaluations before giving up", positive=True,
-        flag="--budget"),
-    Key("time_budget", "float", _DEFAULT.time_budget_s, "s", "wall time the planner may take before giving up", positive=True,
-        flag="--time-budget"),
-    Key("braking_guide", "bool", bool(_DEFAULT.braking_guide), help="improved variant: guide steps and fold-backs by the exact braking "
-        "curve (same durations, far fewer fold-backs)", flag="--braking-guide"),
-    Key("speed_cap", "bool", bool(_DEFAULT.speed_cap), help="improved variant with the braking guide: hold each step's path speed "
-        "within the continuous curvature speed limit (no step enters an arc faster than it allows)",
-        flag="--speed-cap"),
-    Key("chord_tolerance", "float", _DEFAULT.chord_tolerance_m, "m", "improved variant with the braking guide: every step's chord (the "
-        "motion between two samples) within this distance of the path; 0: unbounded", minimum=0.0,
-        flag="--chord-tolerance"),
+    Key("contribution_min", "float", _DEFAULT.contribution_min,
+        help="lower bound of each robot's share of a step (4.15)", minimum=0.0, maximum=0.5),
+    Key("contribution_max", "float", _DEFAULT.contribution_max,
+        help="upper bound of each robot's share of a step (4.15)", minimum=0.5, maximum=1.0),
+    Key("start_a", "vec2", [float(x) for x in _DEFAULT.start_a_m], "m",
+        "robot A's end-effector start in the common frame"),
+    Key("start_b", "vec2", [float(x) for x in _DEFAULT.start_b_m], "m",
+        "robot B's end-effector start in the common frame"),
+    Key("step_budget", "int", int(_DEFAULT.step_budget), help="budget of path evaluations before giving up",
+        positive=True, flag="--budget"),
+    Key("time_budget", "float", _DEFAULT.time_budget_s, "s", "wall time the planner may take before giving up",
+        positive=True, flag="--time-budget"),
+    Key("braking_guide", "bool", bool(_DEFAULT.braking_guide), help="improved variant: guide steps and fold-backs "
+        "by the exact braking curve (same durations, far fewer fold-backs)", flag="--braking-guide"),
+    Key("speed_cap", "bool", bool(_DEFAULT.speed_cap), help="improved variant with the braking guide: hold each "
+        "step's path speed within the continuous curvature speed limit (no step enters an arc faster than it "
+        "allows)", flag="--speed-cap"),
+    Key("chord_tolerance", "float", _DEFAULT.chord_tolerance_m, "m", "improved variant with the braking guide: "
+        "every step's chord (the motion between two samples) within this distance of the path; 0: unbounded",
+        minimum=0.0, flag="--chord-tolerance"),
     Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
 ]})
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import List
 
-import numpy as np
 
 __all__ = ["write_plots", "PLOTS"]
 

@@ -57,7 +57,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     fig.savefig(files[-1], dpi=110)
     plt.close(fig)
 
-    obj, pc, sim, single = r["objective"], r["pc"], r["pc_sim"], r["single_p_sim"]
+    obj, sim, single = r["objective"], r["pc_sim"], r["single_p_sim"]
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.8))
     axes[0].plot(t, obj[:, 0] * 1e3, "k", label="objective X")
     axes[0].plot(t, sim[:, 0] * 1e3, "--", label="cooperative, simulated X")

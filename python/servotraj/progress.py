@@ -70,7 +70,8 @@ class Progress:
             if fraction + 1e-12 >= self._next_report and self.done < self.total:
                 now = time.monotonic()
                 if now - self._last >= _MIN_INTERVAL_S:
-                    self._print(f"{self.desc}: {self.done}/{self.total}{self._unit()} ({100 * fraction:.0f}%){self._info()}")
+                    self._print(f"{self.desc}: {self.done}/{self.total}{self._unit()} ({100 * fraction:.0f}%)"
+                                f"{self._info()}")
                     self._last = now
                 while self._next_report <= fraction + 1e-12:
                     self._next_report += _STEP

@@ -1,9 +1,9 @@
 """The thesis's tables that servotraj reproduces, transcribed as data.
 
 Source: the thesis text (``000_1cc2eeb06d912920.txt``; docs/assumptions.md says what servotraj
-takes from it). Each table cites the line of the text where its caption stands. ``printed`` keeps the value exactly as printed;
-``value`` is the same quantity in the SI unit servotraj uses (``unit``), so the report can set
-the thesis's numbers beside servotraj's without converting again.
+takes from it). Each table cites the line of the text where its caption stands. ``printed`` keeps
+the value exactly as printed; ``value`` is the same quantity in the SI unit servotraj uses
+(``unit``), so the report can set the thesis's numbers beside servotraj's without converting again.
 
 The reference limits in :data:`LIMITS` are not from the thesis: they are the minimum rest-to-rest
 times measured independently by two methods that agree within 0.05% (docs/assumptions.md,
@@ -138,7 +138,8 @@ class Limit:
     limit_s: float  #: the minimum time, s
 
 
-#: docs/assumptions.md, "Physical limits, and the thesis's results beside them": the physical limits of Table 4.3's cases.
+#: The physical limits of Table 4.3's cases (docs/assumptions.md, "Physical limits, and the thesis's results
+#: beside them").
 LIMITS: Tuple[Limit, ...] = (
     Limit("s", 1, 1.0, 0.85397),
     Limit("s", 2, 1.0, 0.60385),

@@ -51,7 +51,7 @@ def arm_from_urdf(path: Path | str, base_m: Sequence[float] = (0.0, 0.0), mirror
     joints: List[ET.Element] = root.findall("joint")
     by_parent = {j.find("parent").get("link"): j for j in joints if j.find("parent") is not None}
     children = {j.find("child").get("link") for j in joints if j.find("child") is not None}
-    roots = [l.get("name") for l in root.findall("link") if l.get("name") not in children]
+    roots = [link.get("name") for link in root.findall("link") if link.get("name") not in children]
     if len(roots) != 1:
         raise InputError(f"{path}: expected one root link, found {len(roots)}")
     chain: List[ET.Element] = []

@@ -7,7 +7,6 @@ exception, a crash in the C++ core, a locus with non-finite geometry) is a bug.
 """
 import math
 import os
-import struct
 import sys
 import tempfile
 

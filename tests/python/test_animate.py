@@ -75,7 +75,8 @@ def test_arm_elbows_of_a_real_coop_plan(tmp_path):
     cols, summary = read_csv(plan / "trajectory.csv"), read_json(plan / "summary.json")
     for name in ("a", "b"):
         r = summary["robots"][name]
-        elbow = arm_elbows(r["base"], r["links"], r["mirrored"], cols[f"alpha_{name}"], cols[f"x{name}"], cols[f"y{name}"])
+        elbow = arm_elbows(r["base"], r["links"], r["mirrored"], cols[f"alpha_{name}"], cols[f"x{name}"],
+                           cols[f"y{name}"])
         sx = -1.0 if r["mirrored"] else 1.0
         np.testing.assert_allclose(elbow[:, 0], r["base"][0] + sx * r["links"][0] * np.sin(cols[f"alpha_{name}"]),
                                    atol=1e-9)

@@ -26,7 +26,8 @@ def _public_names(module):
     names = getattr(module, "__all__", None)
     if names is None:
         names = [n for n, v in vars(module).items() if not n.startswith("_")
-                 and getattr(v, "__module__", None) == module.__name__ and (inspect.isclass(v) or inspect.isfunction(v))]
+                 and getattr(v, "__module__", None) == module.__name__
+                 and (inspect.isclass(v) or inspect.isfunction(v))]
     return names
 
 
@@ -123,3 +124,22 @@ def test_the_core_throws_only_servotraj_exceptions(repo):
             if "throw std::" in code or "throw  std::" in code:
                 offenders.append(f"{path.relative_to(repo)}:{lineno}: {line.strip()}")
     assert offenders == []
+
+
+def test_version_lives_in_pyproject_alone(repo, cli):
+    """pyproject.toml states the version; the wheel's metadata, the extension and the CLI report it."""
+    import importlib.metadata
+
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python < 3.11
+        import tomli as tomllib
+
+    import servotraj
+
+    version = tomllib.loads((repo / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
+    assert servotraj.__version__ == servotraj._core.__version__ == version
+    assert importlib.metadata.version("servotraj") == version
+    assert cli("--version").stdout.strip() == f"servotraj {version}"
+    cmake = (repo / "CMakeLists.txt").read_text(encoding="utf-8")
+    assert version not in cmake, "CMakeLists.txt must read the version, not repeat it"

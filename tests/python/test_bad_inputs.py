@@ -104,7 +104,8 @@ ROWS = [
     # The window after the move is too short for the compensated input to come back to the target:
     # a bad value, named with a window that is enough (it used to surface as the plan failing its
     # own verification on |u[-1] - target|, exit 1).
-    Row("belt-window-too-short", BELT_CFG, 2, "[simulation] settle_window: 1e-06 s is too short for the compensated command",
+    Row("belt-window-too-short", BELT_CFG, 2,
+        "[simulation] settle_window: 1e-06 s is too short for the compensated command",
         toml("[simulation]\nsettle_window = 1e-6\n")),
     # ---- belt: types, keys, files ---------------------------------------------------------
     Row("belt-string-number", BELT_CFG, 2, "[move] distance: expected a number, got 'abc'",
@@ -182,7 +183,8 @@ ROWS = [
         toml("[cooperative]\nsample_time = 0.2\n")),
     Row("coop-sample-time-tiny", COOP_CFG, 2, "[cooperative] sample_time 1e-300 s gives",
         toml("[cooperative]\nsample_time = 1e-300\n")),
-    Row("coop-segment-time-huge", COOP_CFG, 2, "segment_time 1e+300 s must be a whole multiple", toml("[cooperative]\nsegment_time = 1e300\n")),
+    Row("coop-segment-time-huge", COOP_CFG, 2, "segment_time 1e+300 s must be a whole multiple",
+        toml("[cooperative]\nsegment_time = 1e300\n")),
     Row("coop-start-out-of-reach", COOP_CFG, 2, "outside the workspace", toml("[cooperative]\nstart = [0.25, 0.9]\n")),
     Row("coop-start-singular", COOP_CFG, 2, "singularity", toml("[cooperative]\nstart = [0.26755, 0.40261]\n")),
     Row("coop-node-budget-too-small", COOP_CFG, 1, "node budget of 5 ran out", toml("[search]\nnode_budget = 5\n")),
@@ -198,7 +200,8 @@ ROWS = [
         toml("[robot_a]\njoint_accel_limit = 0.13\n[robot_b]\njoint_accel_limit = 0.13\n"
              "[search]\ngrid = 41\ntime_budget = 0.3\n")),
     Row("coop-time-budget-zero", COOP_CFG, 2, "[search] time_budget: must be > 0", toml("[search]\ntime_budget = 0\n")),
-    Row("coop-vmax-tiny", COOP_CFG, 2, "samples over the 7.85398e+07 s trajectory", toml("[cooperative]\nvmax = 1e-9\n")),
+    Row("coop-vmax-tiny", COOP_CFG, 2, "samples over the 7.85398e+07 s trajectory",
+        toml("[cooperative]\nvmax = 1e-9\n")),
     Row("coop-shorter-than-one-sample", COOP_CFG, 1, "cooperative search",
         toml("[cooperative]\nvmax = 1e9\namax = 1e9\n")),
     # ---- loci through coop ----------------------------------------------------------------
@@ -229,7 +232,8 @@ ROWS += [
     Row("mintime-amax-zero", MINTIME + ["--amax", "0"], 2, "--amax: must be > 0"),
     Row("mintime-sample-time-negative", MINTIME + ["--sample-time", "-0.002"], 2, "--sample-time: must be > 0"),
     Row("mintime-robots-three", MINTIME + ["--robots", "3"], 2, "--robots: must be one of"),
-    Row("mintime-chord-tolerance-negative", MINTIME + ["--chord-tolerance", "-0.000001"], 2, "--chord-tolerance: must be >= 0"),
+    Row("mintime-chord-tolerance-negative", MINTIME + ["--chord-tolerance", "-0.000001"], 2,
+        "--chord-tolerance: must be >= 0"),
     Row("mintime-chord-tolerance-nan", MINTIME + ["--chord-tolerance", "nan"], 2, "--chord-tolerance: must be finite"),
     Row("mintime-variant-choice", MINTIME + ["--variant", "fast"], 2, "--variant: must be one of"),
     Row("mintime-unknown-locus", MINTIME + ["--locus", "spiral"], 2, "unknown locus 'spiral'"),
@@ -240,7 +244,8 @@ ROWS += [
     # Regression: a 1e-12 m fillet was refused as "arc radius must be > 0: centre ... is the start point".
     Row("mintime-fillet-below-resolution", MINTIME + ["--locus", "{p.csv}", "--fillet", "1e-12"], 2,
         "fillet radius 1e-12 m is at or below the locus's resolution", {"p.csv": CORNER}),
-    Row("mintime-fillet-on-builtin", MINTIME + ["--locus", "s", "--fillet", "0.001"], 2, "applies to CSV polylines only"),
+    Row("mintime-fillet-on-builtin", MINTIME + ["--locus", "s", "--fillet", "0.001"], 2,
+        "applies to CSV polylines only"),
     Row("mintime-fillet-on-gcode", MINTIME + ["--locus", "{p.gcode}", "--fillet", "0.001"], 2,
         "applies to CSV polylines only", {"p.gcode": "G21 G90\nG0 X0 Y0\nG1 X10 Y0\n"}),
     Row("mintime-start-wrong-type", ["mintime", "--config", "{c.toml}"], 2, "start_a: expected a list of numbers",

@@ -154,7 +154,8 @@ def test_model_error_on_kl_shows_the_robustness_of_each_input():
     stiff = servotraj.BeltParams(KL=1.2 * nominal.KL)
     c = belt.plan(settings(), plant=stiff).summary()
     assert c["plant"]["KL"] == pytest.approx(1.2 * 51.3)
-    assert c["compensated"]["residual_vibration_rad"] > 1e3 * belt.plan(settings()).summary()["compensated"]["residual_vibration_rad"]
+    nominal = belt.plan(settings()).summary()["compensated"]["residual_vibration_rad"]
+    assert c["compensated"]["residual_vibration_rad"] > 1e3 * nominal
     assert c["compensated"]["overshoot_rad"] < 1e-6
     zv = belt.plan(settings(compensator={"shaper": "zv"}), plant=stiff).summary()["shaped"]
     zvd = belt.plan(settings(compensator={"shaper": "zvd"}), plant=stiff).summary()["shaped"]

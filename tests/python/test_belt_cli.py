@@ -51,7 +51,8 @@ def test_shaper_and_jerk_flags(cli, tmp_path):
 
 
 def test_config_file_and_zero_distance(cli, tmp_path, repo):
-    r = cli("belt", "--config", repo / "configs" / "belt.toml", "--distance", "0", "--no-plots", "--out", tmp_path / "z")
+    r = cli("belt", "--config", repo / "configs" / "belt.toml", "--distance", "0", "--no-plots",
+            "--out", tmp_path / "z")
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "z" / "summary.json").read_text())
     assert s["duration_s"] == 0.0 and s["compensated"]["settling_time_s"] == 0.0

@@ -84,7 +84,8 @@ def test_node_counts_with_and_without_shortlisting_are_measured():
     counts = {}
     settings = SCHEMA.defaults()
     settings["search"]["allowance"] = 0.1
-    for name, mode in (("off", _core.Shortlist.Off), ("prune", _core.Shortlist.Prune), ("order", _core.Shortlist.Order)):
+    modes = (("off", _core.Shortlist.Off), ("prune", _core.Shortlist.Prune), ("order", _core.Shortlist.Order))
+    for name, mode in modes:
         r = plan(settings, shortlist=mode, baselines=False)
         counts[name] = r.raw["stats"]["nodes_generated"]
     assert counts["prune"] < counts["off"]
@@ -112,7 +113,7 @@ def test_urdf_reader_builds_the_arm_and_refuses_non_planar_chains(tmp_path):
         return f"""<robot name="r"><link name="base"/><link name="l1"/><link name="l2"/>{l3}<link name="tool"/>
 <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0"/><axis xyz="0 0 1"/></joint>
 <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0.27 0"/><axis xyz="{axis2}"/></joint>
-{j3}<joint name="tcp" type="fixed"><parent link="{tool_parent}"/><child link="tool"/><origin xyz="0 0.23 0"/></joint></robot>"""
+{j3}<joint name="tcp" type="fixed"><parent link="{tool_parent}"/><child link="tool"/><origin xyz="0 0.23 0"/></joint></robot>"""  # noqa: E501
     p = tmp_path / "arm.urdf"
     p.write_text(urdf())
     a = arm_from_urdf(p)

@@ -1,7 +1,6 @@
 """``servotraj coop`` through the CLI: outputs, independent re-verification, and bad input."""
 import json
 
-import numpy as np
 import pytest
 
 from servotraj.io import read_csv
@@ -15,7 +14,8 @@ def test_default_run_writes_verified_outputs(cli, tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stdout == "" and r.stderr == ""  # --quiet also turns the progress bar off
     assert (out / "trajectory.csv").read_text().splitlines()[0] == HEADER
-    for name in ("knots.csv", "summary.json", "coop_locus.png", "coop_errors.png", "coop_joints.png", "coop_accel.png", "coop_mono.png"):
+    for name in ("knots.csv", "summary.json", "coop_locus.png", "coop_errors.png", "coop_joints.png", "coop_accel.png",
+                 "coop_mono.png"):
         assert (out / name).is_file(), name
     s = json.loads((out / "summary.json").read_text())
     for key in ("duration_s", "mono_duration_s", "planning_time_s", "robots", "max_joint_accel", "max_err_x_m",
@@ -122,14 +122,15 @@ def _planar_urdf(l2, l3, axis="0 0 -1"):
     return f"""<robot name="arm"><link name="base"/><link name="l1"/><link name="l2"/><link name="tool"/>
 <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0"/><axis xyz="{axis}"/></joint>
 <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 {l2} 0"/><axis xyz="{axis}"/></joint>
-<joint name="tcp" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="0 {l3} 0"/></joint></robot>"""
+<joint name="tcp" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="0 {l3} 0"/></joint></robot>"""  # noqa: E501
 
 
 def test_urdf_arms_from_the_config_file(cli, tmp_path):
     (tmp_path / "a.urdf").write_text(_planar_urdf(0.28, 0.22))
     (tmp_path / "b.urdf").write_text(_planar_urdf(0.25, 0.215, axis="0 0 1"))
     out, s = _plan_from_config(cli, tmp_path,
-                               f'[robot_a]\nurdf = "{tmp_path / "a.urdf"}"\n[robot_b]\nurdf = "{tmp_path / "b.urdf"}"\n')
+                               f'[robot_a]\nurdf = "{tmp_path / "a.urdf"}"\n'
+                               f'[robot_b]\nurdf = "{tmp_path / "b.urdf"}"\n')
     assert s["robots"]["a"]["links"] == pytest.approx([0.28, 0.22]) and s["robots"]["a"]["mirrored"] is False
     assert s["robots"]["b"]["links"] == pytest.approx([0.25, 0.215]) and s["robots"]["b"]["mirrored"] is True
     assert s["robots"]["a"]["urdf"] == str((tmp_path / "a.urdf").resolve())

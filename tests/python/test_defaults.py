@@ -41,7 +41,8 @@ def test_mintime_schema_defaults_are_mintime_input():
     schema = mintime.SCHEMA.defaults()[""]
     for key, value in _mintime_input_defaults().items():
         assert schema[key] == value, key
-    assert schema["amax"] == TABLE_4_1.row("amax").value and schema["sample_time"] == TABLE_4_1.row("sample_time_s").value
+    assert schema["amax"] == TABLE_4_1.row("amax").value
+    assert schema["sample_time"] == TABLE_4_1.row("sample_time_s").value
 
 
 @pytest.mark.parametrize("kwarg, key", [("amax", "amax"), ("sample_time", "sample_time"), ("robots", "robots"),

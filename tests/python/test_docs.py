@@ -1,9 +1,8 @@
 """README's reference sections are generated from the parsers and schemas, and cover every option."""
-import argparse
 import re
 
 from servotraj.cli import build_parser
-from servotraj.docs import SECTIONS, config_reference, schemas, subparsers, update_readme
+from servotraj.docs import SECTIONS, schemas, subparsers, update_readme
 
 
 def test_generated_sections_are_up_to_date(repo):

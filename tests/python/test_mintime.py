@@ -84,8 +84,8 @@ def test_gap_closes_as_the_sample_time_shrinks():
 
 
 def test_corner_without_fillet_is_passed_at_rest():
-    l = make_polyline([[0, 0], [0.02, 0], [0.02, 0.02]], 0.0)
-    p = plan(l)
+    corner_path = make_polyline([[0, 0], [0.02, 0], [0.02, 0.02]], 0.0)
+    p = plan(corner_path)
     corner = np.flatnonzero(np.all(np.abs(p.relative - [0.02, 0.0]) < 1e-15, axis=1))
     assert len(corner) == 2 and corner[1] == corner[0] + 1  # held for one sample: zero velocity
     _check_samples(p)

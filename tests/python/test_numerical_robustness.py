@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from servotraj import _core, belt
-from servotraj.errors import InputError, NoSolutionError, ServotrajError
+from servotraj.errors import InputError, ServotrajError
 from servotraj.io import jsonable
 from servotraj.loci import load_locus
 from servotraj.verify import verify_plan

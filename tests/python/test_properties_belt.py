@@ -1,7 +1,6 @@
 """Property tests of the belt planner: random moves, limits, sample times, models and inputs must give
 a plan that the independent checks of servotraj.verify confirm, or a clear ServotrajError; never
 another exception and never a plan that breaks its limits."""
-import math
 
 import numpy as np
 import pytest
@@ -25,7 +24,8 @@ def belt_settings(draw):
         jerk=draw(st.one_of(st.just(0.0), st.floats(1e3, 1e8))),
     )
     s["model"].update(KL=draw(st.floats(20.0, 100.0)), JL=draw(st.floats(1e-5, 5e-5)))
-    s["compensator"].update(gamma=draw(st.floats(100.0, 400.0)), shaper=draw(st.sampled_from(["none", "zv", "zvd", "ei"])))
+    s["compensator"].update(gamma=draw(st.floats(100.0, 400.0)),
+                            shaper=draw(st.sampled_from(["none", "zv", "zvd", "ei"])))
     # Coarse samples keep every case small; some are above the Nyquist limit and must be refused.
     s["simulation"].update(sample_time=draw(st.floats(3e-4, 1.5e-3)), settle_window=draw(st.floats(0.4, 0.7)))
     return s

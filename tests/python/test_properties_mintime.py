@@ -6,7 +6,6 @@ limits. Cases are small (short paths, coarse samples); ``make property`` runs 20
 import tempfile
 from pathlib import Path
 
-import pytest
 from hypothesis import event, given
 from hypothesis import strategies as st
 
@@ -55,9 +54,9 @@ def mintime_case(draw):
 def plan_or_refuse(c):
     """What ``servotraj mintime`` does before writing: load, plan, verify, refuse on a failed check."""
     locus = load_locus(c["spec"], c["fillet"])
-    p = mintime.plan_along(locus, amax=c["amax"], sample_time=c["sample_time"], robots=c["robots"], variant=c["variant"],
-                           contribution=c["contribution"], start_a=c["start_a"], start_b=c["start_b"],
-                           step_budget=200_000, certificate=False)
+    p = mintime.plan_along(locus, amax=c["amax"], sample_time=c["sample_time"], robots=c["robots"],
+                           variant=c["variant"], contribution=c["contribution"], start_a=c["start_a"],
+                           start_b=c["start_b"], step_budget=200_000, certificate=False)
     summary = p.summary(locus_spec(c["spec"], c["fillet"]))
     report = verify_plan(p.columns(), summary)
     if not report.ok:

@@ -46,7 +46,7 @@ def test_readme_tour_commands_parse(repo):
 
     readme = (repo / "README.md").read_text(encoding="utf-8")
     tour = readme[readme.index("## A 5-minute tour"):readme.index("## Command reference")]
-    lines = [l.strip() for l in tour.splitlines() if l.startswith("    servotraj ")]
+    lines = [line.strip() for line in tour.splitlines() if line.startswith("    servotraj ")]
     assert len(lines) >= 6
     parser = build_parser()
     for line in lines:

@@ -6,8 +6,7 @@ import pytest
 
 from servotraj import thesis_tables as tt
 from servotraj.browser_check import check_references, find_chromium, render
-from servotraj.report import (FIGURES, belt_limit_s, collect, find_key, match_figures, render_html,
-                              write_report)
+from servotraj.report import (belt_limit_s, find_key, match_figures, write_report)
 
 
 def test_thesis_tables_transcribed_with_their_numbers():

@@ -1,5 +1,4 @@
 """servotraj verify on folders that are not plans: clear errors, exit 2, no traceback."""
-import json
 import re
 
 import numpy as np

@@ -67,7 +67,8 @@ def run_settings(settings: Settings, out: Path, quiet: bool, as_json: bool) -> D
               f"(knot-level f) / {summary['mono_duration_sampled_rule_s']:.3f} s (3f on samples); "
               f"errors x {1e3 * summary['max_err_x_m']['cooperative']:.2f} mm vs "
               f"{1e3 * summary['max_err_x_m']['single_arm']:.2f} mm, y "
-              f"{1e3 * summary['max_err_y_m']['cooperative']:.2f} mm vs {1e3 * summary['max_err_y_m']['single_arm']:.2f} mm; "
+              f"{1e3 * summary['max_err_y_m']['cooperative']:.2f} mm vs "
+              f"{1e3 * summary['max_err_y_m']['single_arm']:.2f} mm; "
               f"{summary['search']['nodes_generated']} nodes, {summary['search']['fold_backs']} fold-backs; "
               f"planned in {1e3 * summary['planning_time_s']:.1f} ms ({1e3 * summary['total_time_s']:.0f} ms with "
               f"baselines) -> {out}")

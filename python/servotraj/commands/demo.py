@@ -5,7 +5,7 @@ import argparse
 import importlib
 import json
 from pathlib import Path
-from typing import Callable, List, Tuple
+from typing import Callable, Tuple
 
 #: Demo cases in order: (name, module providing ``demo(out_dir: Path, quiet: bool) -> None``).
 CASES: Tuple[Tuple[str, str], ...] = (

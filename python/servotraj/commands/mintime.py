@@ -72,7 +72,8 @@ def demo(out_dir: Path, quiet: bool) -> None:
                              "fold_backs": summary["fold_backs"], "planning_time_s": summary["planning_time_s"]})
                 if not quiet:
                     print(_text(summary, out_dir / name))
-    lines = ["| locus | robots | variant | duration (s) | limit (s) | gap | Table 4.3 (s) | Table 4.3 vs limit | fold-backs |",
+    lines = ["| locus | robots | variant | duration (s) | limit (s) | gap | Table 4.3 (s) | Table 4.3 vs limit "
+             "| fold-backs |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['locus'].upper()} | {r['robots']} | {r['variant']} | {r['duration_s']:.4f} | "

@@ -9,7 +9,8 @@ from typing import List, Mapping, Tuple
 from .collect import PLANNERS, Plan, ReportData, coop_pair, mintime_case
 from .numbers import fmt, num, seconds
 
-__all__ = ["FigureSpec", "FIGURES", "UNREPRODUCED_FIGURES", "figure_facts", "match_figures", "plans_for", "case_label", "GENERIC"]
+__all__ = ["FigureSpec", "FIGURES", "UNREPRODUCED_FIGURES", "figure_facts", "match_figures", "plans_for", "case_label",
+           "GENERIC"]
 
 
 @dataclass(frozen=True)

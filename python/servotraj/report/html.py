@@ -41,7 +41,7 @@ figcaption{font-size:14px;margin-top:8px} figcaption b{color:#1d2b45}
 details{margin:8px 0} summary{cursor:pointer;color:#1d5fbf}
 pre{background:#fff;border:1px solid #d5dae2;padding:10px;overflow:auto;font-size:12px;max-height:420px}
 code{font-family:ui-monospace,Menlo,monospace;font-size:13px}
-"""
+"""  # noqa: E501 (one rule a line)
 
 
 def data_uri(path: Path) -> str:

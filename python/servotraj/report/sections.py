@@ -53,7 +53,8 @@ def _table_2_1(data: ReportData) -> str:
         ours = num(params.get(r.key))
         if r.key == "gamma" and ours is not None:
             # servotraj configures the pole location by its magnitude: poles at s = -gamma.
-            verdict = "same (poles at s = -130)" if abs(abs(ours) - abs(r.value)) < 1e-9 else same_mark(abs(r.value), abs(ours))
+            same = abs(abs(ours) - abs(r.value)) < 1e-9
+            verdict = "same (poles at s = -130)" if same else same_mark(abs(r.value), abs(ours))
         else:
             verdict = same_mark(r.value, ours)
         rows.append([f"{r.label} ({r.symbol})", r.printed, fmt(r.value, r.unit), fmt(ours, r.unit), verdict])
@@ -101,7 +102,8 @@ def _table_3_1(data: ReportData) -> str:
             if lin is not None:
                 r_eff = radius if radius is not None else None
                 ours = lin / r_eff if r_eff else None
-                shown = fmt(lin, unit) + (f" = {fmt(ours, r.unit)} at r = {fmt(r_eff, 'm')}" if ours is not None else "")
+                at = f" = {fmt(ours, r.unit)} at r = {fmt(r_eff, 'm')}" if ours is not None else ""
+                shown = fmt(lin, unit) + at
         elif r.key == "joint_accel_limit":
             fa, fb = num(ra.get("joint_accel_limit")), num(rb.get("joint_accel_limit"))
             ours = fa if fa is not None and (fb is None or fa == fb) else None
@@ -144,7 +146,8 @@ def _table_3_2(data: ReportData) -> str:
         rows.append([label, th_mono.printed, th_coop.printed, th_gain.printed,
                      fmt(mono * scale if mono is not None else None, unit),
                      fmt(coop * scale if coop is not None else None, unit),
-                     (fmt(gain * scale, unit) + (f" ({100 * rel:.1f}%)" if rel is not None else "")) if gain is not None else "-"])
+                     (fmt(gain * scale, unit) + (f" ({100 * rel:.1f}%)" if rel is not None else ""))
+                     if gain is not None else "-"])
     out.append(table(["Criterion", "Thesis: mono-robot", "Thesis: cooperative", "Thesis: improvement",
                        "servotraj: one arm", "servotraj: two arms", "servotraj: improvement"], rows))
     if plan is not None:
@@ -196,7 +199,8 @@ def _table_4_1(data: ReportData) -> str:
             ours = num(geo.get("radius"))
         else:
             ours = num(plan.get(r.key)) if plan else None
-        rows.append([f"{r.label} ({r.symbol})", r.printed, fmt(r.value, r.unit), fmt(ours, r.unit), same_mark(r.value, ours)])
+        rows.append([f"{r.label} ({r.symbol})", r.printed, fmt(r.value, r.unit), fmt(ours, r.unit),
+                     same_mark(r.value, ours)])
     out.append(table(["Parameter", "Thesis (printed)", "Thesis (SI)", "servotraj", "Comparison"], rows))
     out.append("<p>servotraj reads the maximum cooperative acceleration as each robot's per-axis limit, and the "
                "2 ms 'segmentation time' as the sample time. The radius is measured on the built-in S locus.</p>")
@@ -270,7 +274,8 @@ def section_limits(data: ReportData) -> str:
         lim = belt_limit_s(d, vmax, amax) if None not in (d, vmax, amax) else None
         gap = (dur / lim - 1) if (dur is not None and lim) else None
         rows.append(["Belt: rest-to-rest move" + (f" of {fmt(d, 'rad')}" if d is not None else ""),
-                     "closed-form trapezoid / triangle", fmt(dur, "s", 6), fmt(lim, "s", 6), percent(gap), status_cell(belt)])
+                     "closed-form trapezoid / triangle", fmt(dur, "s", 6), fmt(lim, "s", 6), percent(gap),
+                     status_cell(belt)])
     coop = data.first("coop")
     if coop is not None:
         dur, mono = num(coop.get("duration_s")), num(coop.get("mono_duration_s"))
@@ -336,7 +341,7 @@ def section_glance(data: ReportData) -> str:
         gain = f" ({100 * (mono - dur) / mono:.1f}% faster)" if (dur and mono) else ""
         sampled = num(coop.get("mono_duration_sampled_rule_s"))
         rule2 = (f"<p>Held to the true bound 3f on the samples instead, one arm needs {esc(fmt(sampled, 's'))}"
-                 f"{' (faster than the pair: the gain depends on the rule)' if sampled and dur and sampled < dur else ''}"
+                 f"{' (faster than the pair: the gain depends on the rule)' if sampled and dur and sampled < dur else ''}"  # noqa: E501
                  f".</p>") if sampled else ""
         ex = coop_pair(coop, "max_err_x_m")
         err = (f"<p>Equal-time path error in X: {esc(fmt(ex[1] * 1e3, 'mm'))} with two arms, "

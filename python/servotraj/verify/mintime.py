@@ -92,18 +92,20 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         padded = np.vstack([p[:1], p, p[-1:]])
         acc = np.diff(padded, n=2, axis=0) / T ** 2
         for k, axis in enumerate("xy"):
-            out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])), amax + rounding))
-        out.append(within(f"robot {robot.upper()} speed at start (m/s)", np.max(np.abs(p[1] - p[0])) / T if len(p) > 1 else 0.0,
-                          amax * T + rounding * T))
-        out.append(within(f"robot {robot.upper()} speed at end (m/s)", np.max(np.abs(p[-1] - p[-2])) / T if len(p) > 1 else 0.0,
-                          amax * T + rounding * T))
+            out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
+                              amax + rounding))
+        out.append(within(f"robot {robot.upper()} speed at start (m/s)",
+                          np.max(np.abs(p[1] - p[0])) / T if len(p) > 1 else 0.0, amax * T + rounding * T))
+        out.append(within(f"robot {robot.upper()} speed at end (m/s)",
+                          np.max(np.abs(p[-1] - p[-2])) / T if len(p) > 1 else 0.0, amax * T + rounding * T))
     if robots == 1:
         out.append(within("robot B held still (m)", np.max(np.abs(pos["b"] - pos["b"][0])), 0.0))
     rel = np.column_stack([columns["xc"], columns["yc"]]).astype(float)
     tol = float(lim["path_tolerance_m"])
     # Without the locus the path could not be checked: refuse rather than report a partial "verified".
     if not isinstance(summary.get("locus"), Mapping) or not isinstance(summary["locus"].get("locus"), str):
-        raise InputError("summary.json: no locus spec ('locus': {'locus': ..., 'fillet_m': ...}) to check the path against")
+        raise InputError("summary.json: no locus spec ('locus': {'locus': ..., 'fillet_m': ...}) to check the path "
+                         "against")
     from ..loci import load_locus
 
     spec = summary["locus"]
