@@ -27,10 +27,10 @@ def run(s, **kw):
     t0 = time.perf_counter()
     try:
         r = plan(s, baselines=False, **kw)
-        st = r.raw["stats"]
-        return {"ok": True, "duration_s": r.raw["duration_s"], "nodes": st["nodes_generated"],
-                "fold_backs": st["fold_backs"], "deleted": st["nodes_deleted"], "deepest": st["deepest_level"],
-                "search_ms": 1e3 * st["search_time_s"], "wall_ms": 1e3 * (time.perf_counter() - t0)}
+        st = r.raw.search.stats
+        return {"ok": True, "duration_s": r.raw.duration_s, "nodes": st.nodes_generated,
+                "fold_backs": st.fold_backs, "deleted": st.nodes_deleted, "deepest": st.deepest_level,
+                "search_ms": 1e3 * st.search_time_s, "wall_ms": 1e3 * (time.perf_counter() - t0)}
     except NoSolutionError as e:
         return {"ok": False, "why": str(e), "wall_ms": 1e3 * (time.perf_counter() - t0)}
 
@@ -47,13 +47,13 @@ def main() -> None:
         t0 = time.perf_counter()
         r = plan(baselines=False)
         walls.append(time.perf_counter() - t0)
-        times.append(r.raw["planning_time_s"])
-    st = r.raw["stats"]
+        times.append(r.raw.planning_time_s)
+    st = r.raw.search.stats
     full = plan()
     out["default"] = {"search_and_fine_ms_best": 1e3 * min(times), "search_and_fine_ms_median": 1e3 * sorted(times)[len(times) // 2],
                       "python_call_ms_best": 1e3 * min(walls), "with_baselines_and_simulation_ms": 1e3 * full.planning_time_s,
-                      "nodes": st["nodes_generated"], "fold_backs": st["fold_backs"], "deleted": st["nodes_deleted"],
-                      "duration_s": r.raw["duration_s"]}
+                      "nodes": st.nodes_generated, "fold_backs": st.fold_backs, "deleted": st.nodes_deleted,
+                      "duration_s": r.raw.duration_s}
     d = out["default"]
     print(f"default S case: search + fine level {d['search_and_fine_ms_best']:.2f} ms best "
           f"({d['search_and_fine_ms_median']:.2f} ms median) of {args.reps}; Python call {d['python_call_ms_best']:.2f} ms; "

@@ -50,9 +50,9 @@ def _mintime_note(result) -> str:
 
 
 def _coop_note(result) -> str:
-    st = result.raw["stats"]
-    return (f"plan lasts {result.raw['duration_s']:.4g} s, {st['nodes_generated']} nodes, "
-            f"{st['fold_backs']} fold-backs")
+    st = result.raw.search.stats
+    return (f"plan lasts {result.raw.duration_s:.4g} s, {st.nodes_generated} nodes, "
+            f"{st.fold_backs} fold-backs")
 
 
 def _toppra_note(result) -> str:

@@ -21,11 +21,6 @@ void bind_errors(py::module_& m) {
       py::set_error(nosol, e.what());
     }
   });
-  py::enum_<Result>(m, "Result", "Outcome of a planning call")
-      .value("Ok", Result::Ok, "the plan exists and meets its limits")
-      .value("InvalidInput", Result::InvalidInput, "a parameter is out of its domain")
-      .value("NoSolution", Result::NoSolution, "the limits admit no plan")
-      .value("BudgetExhausted", Result::BudgetExhausted, "a budget ran out before a plan was found");
 }
 
 }  // namespace servotraj::bindings

@@ -13,8 +13,11 @@ PYBIND11_MODULE(_core, m) {
   b::bind_servo_model(m);
   b::bind_compensator(m);
   b::bind_arm(m);
-  b::bind_coop(m);
   b::bind_locus(m);
+  b::bind_quartic(m);
+  b::bind_joint_servo(m);
+  b::bind_mono_baseline(m);
+  b::bind_coop(m);
   b::bind_time_optimal(m);
   b::bind_mintime(m);
 }

@@ -142,6 +142,7 @@ CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& in_raw) {
     plan.coop_err_y_m = std::max(plan.coop_err_y_m, std::abs(e.y()));
   }
 
+  plan.has_baselines = in.baselines;
   if (in.baselines) {
     // Equal time: robot A alone on the cooperative knots (same lead-in, holds and quartic).
     Eigen::MatrixXd single_knots(sr.objective.rows(), 2);

@@ -109,7 +109,7 @@ class CoopResult:
     """A cooperative plan with its baselines, as returned by :func:`plan`."""
 
     settings: Settings  #: the validated settings it was planned with
-    raw: Dict[str, Any]  #: everything the C++ core returned
+    raw: "_core.CoopPlan"  #: everything the C++ core returned
     planning_time_s: float  #: wall time of the whole call, baselines included (s)
     locus_start: np.ndarray = field(default_factory=lambda: np.zeros(2))  #: locus start (x0, y0) (m)
     stops_m: list = field(default_factory=list)  #: arc lengths of the sharp corners, passed at rest (m)
@@ -117,14 +117,14 @@ class CoopResult:
     def columns(self) -> Dict[str, np.ndarray]:
         """trajectory.csv columns: t, joint angles (3.12 in each arm's frame), end effectors, relative motion."""
         r = self.raw
-        q, pa, pb, pc = r["q"], r["pa"], r["pb"], r["pc"]
-        data = [r["t_s"], q[:, 0], q[:, 1], q[:, 2], q[:, 3], pa[:, 0], pa[:, 1], pb[:, 0], pb[:, 1], pc[:, 0], pc[:, 1]]
+        q, pa, pb, pc = r.q, r.pa, r.pb, r.pc
+        data = [r.t_s, q[:, 0], q[:, 1], q[:, 2], q[:, 3], pa[:, 0], pa[:, 1], pb[:, 0], pb[:, 1], pc[:, 0], pc[:, 1]]
         return dict(zip(TRAJECTORY_HEADER, data))
 
     def knot_columns(self) -> Dict[str, np.ndarray]:
         """knots.csv columns: segment-level joint positions and the objective at each knot."""
         r = self.raw
-        ka, kb, obj = r["knots_a"], r["knots_b"], r["knot_objective"]
+        ka, kb, obj = r.search.knots_a, r.search.knots_b, r.search.objective
         t = np.arange(len(ka)) * self.settings["cooperative"]["segment_time"]
         return dict(zip(KNOTS_HEADER, [t, ka[:, 0], ka[:, 1], kb[:, 0], kb[:, 1], obj[:, 0], obj[:, 1]]))
 
@@ -133,61 +133,63 @@ class CoopResult:
 
         Needs a plan made with ``baselines=True`` (the single-arm figures are part of it)."""
         r, s = self.raw, self.settings
-        if "mono_a" not in r:
+        if not r.has_baselines:
             raise ValueError("CoopResult.summary() needs a plan made with baselines=True")
-        acc = r["max_joint_accel"]
+        acc = r.max_joint_accel
         robots = {k: {"links": s[f"robot_{k}"]["links"], "base": s[f"robot_{k}"]["base"],
                       "mirrored": s[f"robot_{k}"]["mirrored"], "elbow": s[f"robot_{k}"]["elbow"],
                       "joint_accel_limit": s[f"robot_{k}"]["joint_accel_limit"],
                       "urdf": s[f"robot_{k}"]["urdf"]} for k in ("a", "b")}
-        ma, mb, th = r["mono_a"], r["mono_b"], r["thesis_a"]
+        ma, mb, th, tp = r.mono_a, r.mono_b, r.thesis_a, r.thesis_a_plain
         fa, fb = s["robot_a"]["joint_accel_limit"], s["robot_b"]["joint_accel_limit"]
-        mono_knot = min(ma["knot_rule"]["duration_s"], mb["knot_rule"]["duration_s"])
-        mono_sampled = min(ma["sampled_rule"]["duration_s"], mb["sampled_rule"]["duration_s"])
+        mono_knot = min(ma.knot_rule.duration_s, mb.knot_rule.duration_s)
+        mono_sampled = min(ma.sampled_rule.duration_s, mb.sampled_rule.duration_s)
         allowance = s["search"]["allowance"]
         return {
             "planner": "coop",
-            "duration_s": r["duration_s"],
-            "time_law_s": r["time_law_s"],
+            "duration_s": r.duration_s,
+            "time_law_s": r.time_law_s,
             "mono_duration_s": mono_knot,
             "mono_duration_rule": "knot-level f with the same lead-in and quartic (the thesis's discipline)",
             "mono_duration_sampled_rule_s": mono_sampled,
-            "planning_time_s": r["planning_time_s"],
+            "planning_time_s": r.planning_time_s,
             "planning_time_note": "search and fine level; total_time_s adds the baselines and simulations",
             "total_time_s": self.planning_time_s,
             "robots": robots,
             "max_joint_accel": {"a": {"alpha": acc[0], "beta": acc[1]}, "b": {"alpha": acc[2], "beta": acc[3]}},
-            "max_knot_accel": {"a": list(r["max_knot_accel_a"]), "b": list(r["max_knot_accel_b"])},
-            "max_err_x_m": {"cooperative": r["coop_err_x_m"], "single_arm": r["single_err_x_m"]},
-            "max_err_y_m": {"cooperative": r["coop_err_y_m"], "single_arm": r["single_err_y_m"]},
-            "max_objective_err_m": r["max_objective_err_m"],
-            "max_path_distance_m": r["max_path_distance_m"],
-            "fairness": {"z_rad_s": r["fairness_rad_s"], "mean_segment_z_rad_s": r["mean_segment_z_rad_s"],
-                         "max_speed_a_rad_s": r["max_speed_a_rad_s"], "max_speed_b_rad_s": r["max_speed_b_rad_s"]},
-            "search": dict(r["stats"], hold_segments_used=r["hold_segments_used"], grid=s["search"]["grid"],
+            "max_knot_accel": {"a": list(r.search.max_knot_accel_a), "b": list(r.search.max_knot_accel_b)},
+            "max_err_x_m": {"cooperative": r.coop_err_x_m, "single_arm": r.single_err_x_m},
+            "max_err_y_m": {"cooperative": r.coop_err_y_m, "single_arm": r.single_err_y_m},
+            "max_objective_err_m": r.max_objective_err_m,
+            "max_path_distance_m": r.max_path_distance_m,
+            "fairness": {"z_rad_s": r.search.fairness_rad_s, "mean_segment_z_rad_s": r.search.mean_segment_z_rad_s,
+                         "max_speed_a_rad_s": r.search.max_speed_a_rad_s,
+                         "max_speed_b_rad_s": r.search.max_speed_b_rad_s},
+            "search": dict(_search_stats(r.search.stats), hold_segments_used=r.search.hold_segments_used,
+                           grid=s["search"]["grid"],
                            shortlisting="off" if allowance is None else f"prune, allowance {allowance} rad/s^2"),
             "single_arm": {
-                "a": {"knot_rule_s": ma["knot_rule"]["duration_s"], "sampled_rule_s": ma["sampled_rule"]["duration_s"],
-                      "knot_rule_max_sampled_accel": list(ma["knot_rule"]["max_joint_accel"]),
-                      "sampled_rule_max_sampled_accel": list(ma["sampled_rule"]["max_joint_accel"])},
-                "b": {"knot_rule_s": mb["knot_rule"]["duration_s"], "sampled_rule_s": mb["sampled_rule"]["duration_s"],
-                      "knot_rule_max_sampled_accel": list(mb["knot_rule"]["max_joint_accel"]),
-                      "sampled_rule_max_sampled_accel": list(mb["sampled_rule"]["max_joint_accel"])},
-                "equal_time_max_sampled_accel_a": list(r["single_max_joint_accel"]),
-                "thesis_bisection_a": {"duration_s": th["duration_s"], "fraction_above_limit": th["fraction_above"],
-                                       "max_ratio_to_limit": th["max_ratio"], "limit": 3 * fa,
+                "a": {"knot_rule_s": ma.knot_rule.duration_s, "sampled_rule_s": ma.sampled_rule.duration_s,
+                      "knot_rule_max_sampled_accel": list(ma.knot_rule.max_joint_accel),
+                      "sampled_rule_max_sampled_accel": list(ma.sampled_rule.max_joint_accel)},
+                "b": {"knot_rule_s": mb.knot_rule.duration_s, "sampled_rule_s": mb.sampled_rule.duration_s,
+                      "knot_rule_max_sampled_accel": list(mb.knot_rule.max_joint_accel),
+                      "sampled_rule_max_sampled_accel": list(mb.sampled_rule.max_joint_accel)},
+                "equal_time_max_sampled_accel_a": list(r.single_max_joint_accel),
+                "thesis_bisection_a": {"duration_s": th.trajectory.duration_s, "fraction_above_limit": th.fraction_above,
+                                       "max_ratio_to_limit": th.max_ratio, "limit": 3 * fa,
                                        "reading": "bisection on the accelerating side of each step"},
-                "thesis_plain_bisection_a": {"duration_s": r["thesis_a_plain"]["duration_s"],
-                                             "fraction_above_limit": r["thesis_a_plain"]["fraction_above"],
-                                             "max_ratio_to_limit": r["thesis_a_plain"]["max_ratio"], "limit": 3 * fa,
+                "thesis_plain_bisection_a": {"duration_s": tp.trajectory.duration_s,
+                                             "fraction_above_limit": tp.fraction_above,
+                                             "max_ratio_to_limit": tp.max_ratio, "limit": 3 * fa,
                                              "reading": "plain bisection treating the index as increasing"},
             },
             "table_3_2": {
                 "thesis": {"mono_s": 2.67, "cooperative_s": 2.38, "err_x_mm": [6.1, 2.7], "err_y_mm": [5.6, 1.3]},
                 "servotraj": {"mono_knot_rule_s": mono_knot, "mono_sampled_rule_s": mono_sampled,
-                              "cooperative_s": r["duration_s"],
-                              "err_x_mm": [1e3 * r["single_err_x_m"], 1e3 * r["coop_err_x_m"]],
-                              "err_y_mm": [1e3 * r["single_err_y_m"], 1e3 * r["coop_err_y_m"]]},
+                              "cooperative_s": r.duration_s,
+                              "err_x_mm": [1e3 * r.single_err_x_m, 1e3 * r.coop_err_x_m],
+                              "err_y_mm": [1e3 * r.single_err_y_m, 1e3 * r.coop_err_y_m]},
             },
             "servo": {"kp": s["servo"]["kp"], "kv": s["servo"]["kv"], "saturation": "joint_accel_limit f of each arm"},
             "cooperative": dict(s["cooperative"]),
@@ -203,9 +205,18 @@ class CoopResult:
                 "vmax": s["cooperative"]["vmax"], "amax": s["cooperative"]["amax"],
                 "segment_time": s["cooperative"]["segment_time"], "sample_time": s["cooperative"]["sample_time"],
                 "objective_tolerance_m": 2e-4, "fk_tolerance_m": 1e-9,
-                "objective_knots": r["knot_objective"].tolist(),
+                "objective_knots": r.search.objective.tolist(),
             },
         }
+
+
+#: CoopSearchStats fields, in the order summary.json lists them.
+_STATS_FIELDS = ("nodes_generated", "nodes_deleted", "fold_backs", "expansions", "candidates", "shortlisted_out",
+                 "deepest_level", "levels_needed", "search_time_s")
+
+
+def _search_stats(stats: "_core.CoopSearchStats") -> Dict[str, Any]:
+    return {name: getattr(stats, name) for name in _STATS_FIELDS}
 
 
 def _check_times(s: Settings) -> None:
@@ -220,9 +231,10 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
          shortlist: Optional["_core.Shortlist"] = None, baselines: bool = True, **core_options: Any) -> CoopResult:
     """Plan with ``settings`` (defaults of :data:`SCHEMA` when None). ``shortlist`` overrides the
     shortlisting mode (e.g. ``Shortlist.Order`` or ``Shortlist.Margin``); ``baselines=False`` skips the
-    single-arm baselines and the equal-time comparison (for benchmarks); ``core_options`` go to
-    :func:`servotraj._core.plan_coop` (tie_break, braking_check, hold_segments, time_budget_s,
-    margin_weight, saturation_factor). Raises InputError or NoSolutionError."""
+    single-arm baselines and the equal-time comparison (for benchmarks); ``core_options`` set fields of
+    :class:`servotraj._core.CoopSearchInput` or :class:`servotraj._core.CoopPlanInput` by name
+    (tie_break, braking_check, hold_segments, time_budget_s, margin_weight, saturation_factor).
+    Raises InputError or NoSolutionError."""
     from .loci import load_locus
 
     s = resolve_urdf_arms(settings if settings is not None else SCHEMA.defaults())
@@ -231,14 +243,29 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
     locus = load_locus(c["locus"])
     allowance = s["search"]["allowance"]
     mode = shortlist if shortlist is not None else (_core.Shortlist.Off if allowance is None else _core.Shortlist.Prune)
+    inp = _core.CoopPlanInput()
+    se = inp.search
+    se.robot_a, se.robot_b = arm_params(s["robot_a"]), arm_params(s["robot_b"])
+    se.accel_limit_a_rad_s2 = s["robot_a"]["joint_accel_limit"]
+    se.accel_limit_b_rad_s2 = s["robot_b"]["joint_accel_limit"]
+    se.start_m = np.asarray(c["start"], float)
+    se.segment_time_s = c["segment_time"]
+    se.grid = s["search"]["grid"]
+    se.shortlist = mode
+    se.allowance_rad_s2 = 0.0 if allowance is None else allowance
+    se.node_budget = s["search"]["node_budget"]
+    se.time_budget_s = s["search"]["time_budget"]
+    se.progress = progress
+    inp.vmax_m_s, inp.amax_m_s2, inp.sample_time_s = c["vmax"], c["amax"], c["sample_time"]
+    inp.kp_per_s, inp.kv_per_s = s["servo"]["kp"], s["servo"]["kv"]
+    inp.baselines = baselines
+    for name, value in core_options.items():
+        target = se if hasattr(se, name) else inp if hasattr(inp, name) else None
+        if target is None:
+            raise TypeError(f"plan() got an unexpected keyword argument {name!r}")
+        setattr(target, name, value)
     t0 = time.perf_counter()
-    raw = _core.plan_coop(
-        locus, arm_params(s["robot_a"]), arm_params(s["robot_b"]), s["robot_a"]["joint_accel_limit"],
-        s["robot_b"]["joint_accel_limit"], np.asarray(c["start"], float), c["vmax"], c["amax"], c["segment_time"],
-        c["sample_time"], grid=s["search"]["grid"], shortlist=mode,
-        allowance=0.0 if allowance is None else allowance, node_budget=s["search"]["node_budget"],
-        time_budget_s=core_options.pop("time_budget_s", s["search"]["time_budget"]),
-        kp=s["servo"]["kp"], kv=s["servo"]["kv"], baselines=baselines, progress=progress, **core_options)
+    raw = _core.plan_coop(locus, inp)
     return CoopResult(s, raw, time.perf_counter() - t0, np.asarray(locus.start, float), list(locus.corners()))
 
 

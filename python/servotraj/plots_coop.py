@@ -18,9 +18,9 @@ def write_plots(out_dir: Path, result) -> None:
 
     r, s = result.raw, result.settings
     T, ts = s["cooperative"]["segment_time"], s["cooperative"]["sample_time"]
-    t, q = r["t_s"], r["q"]
-    tk = np.arange(len(r["knots_a"])) * T
-    knots = np.column_stack([r["knots_a"], r["knots_b"]])
+    t, q = r.t_s, r.q
+    tk = np.arange(len(r.search.knots_a)) * T
+    knots = np.column_stack([r.search.knots_a, r.search.knots_b])
     names = ["alpha_A", "beta_A", "alpha_B", "beta_B"]
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
@@ -52,7 +52,7 @@ def write_plots(out_dir: Path, result) -> None:
     fig.savefig(out_dir / "coop_accel.png", dpi=110)
     plt.close(fig)
 
-    obj, pc, sim, single = r["objective"], r["pc"], r["pc_sim"], r["single_p_sim"]
+    obj, pc, sim, single = r.objective, r.pc, r.pc_sim, r.single_p_sim
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.8))
     axes[0].plot(t, obj[:, 0] * 1e3, "k", label="objective X")
     axes[0].plot(t, sim[:, 0] * 1e3, "--", label="cooperative, simulated X")
@@ -87,16 +87,16 @@ def write_plots(out_dir: Path, result) -> None:
     fig.savefig(out_dir / "coop_errors.png", dpi=110)
     plt.close(fig)
 
-    if "mono_a" in r:
+    if r.has_baselines:
         fa = s["robot_a"]["joint_accel_limit"]
         fig, axes = plt.subplots(2, 1, figsize=(10, 7))
-        for label, tr in (("knot-level f + quartic", r["mono_a"]["knot_rule"]),
-                          ("3f on the samples", r["mono_a"]["sampled_rule"]),
-                          ("Appendix E literal", r["thesis_a"])):
-            qq = tr["q"]
-            axes[0].plot(tr["t_s"], qq[:, 0], label=f"alpha, {label} ({tr['duration_s']:.2f} s)")
+        for label, tr in (("knot-level f + quartic", r.mono_a.knot_rule),
+                          ("3f on the samples", r.mono_a.sampled_rule),
+                          ("Appendix E literal", r.thesis_a.trajectory)):
+            qq = tr.q
+            axes[0].plot(tr.t_s, qq[:, 0], label=f"alpha, {label} ({tr.duration_s:.2f} s)")
             a = np.diff(np.concatenate([qq[:1], qq, qq[-1:]]), 2, axis=0) / ts ** 2
-            axes[1].plot(tr["t_s"], np.abs(a).max(axis=1), lw=0.7, label=label)
+            axes[1].plot(tr.t_s, np.abs(a).max(axis=1), lw=0.7, label=label)
         axes[1].axhline(3 * fa, color="r", ls="--", lw=0.8, label="3f")
         axes[1].set_ylim(0, 6 * fa)
         axes[0].set_ylabel("rad")

@@ -67,12 +67,15 @@ def test_cooperative_beats_single_arm_under_the_thesis_discipline(default_plan):
 
 def test_single_arm_baseline_meets_its_limits_on_its_samples():
     locus = servotraj.make_s_locus(0.01)
-    r = _core.mono_min_time(locus, _core.performer_mk2(), 0.9, 0.035, 0.002, [0.25, 0.30])
-    q, p = r["q"], r["p"]
+    inp = _core.MonoInput()
+    inp.arm, inp.accel_limit_rad_s2, inp.speed_limit_m_s, inp.sample_time_s = _core.performer_mk2(), 0.9, 0.035, 0.002
+    inp.start_m = [0.25, 0.30]
+    r = _core.mono_min_time(locus, inp)
+    q, p = r.q, r.p
     assert _acc(q, 0.002).max() <= 0.9
     assert (np.linalg.norm(np.diff(p, axis=0), axis=1) / 0.002).max() <= 0.035 * (1 + 1e-9)
     assert np.linalg.norm(p[-1] - (np.array([0.25, 0.30]) + locus.end - locus.start)) < 1e-12
-    assert 2.0 < r["duration_s"] < 2.6  # about 2.35 s (THESIS-NOTES.md)
+    assert 2.0 < r.duration_s < 2.6  # about 2.35 s (THESIS-NOTES.md)
 
 
 def test_thesis_bisection_breaks_its_limit(default_plan):
@@ -86,7 +89,7 @@ def test_node_counts_with_and_without_shortlisting_are_measured():
     settings["search"]["allowance"] = 0.1
     for name, mode in (("off", _core.Shortlist.Off), ("prune", _core.Shortlist.Prune), ("order", _core.Shortlist.Order)):
         r = plan(settings, shortlist=mode, baselines=False)
-        counts[name] = r.raw["stats"]["nodes_generated"]
+        counts[name] = r.raw.search.stats.nodes_generated
     assert counts["prune"] < counts["off"]
     assert counts["order"] == counts["off"]  # ordering keeps every feasible child
     print("nodes generated:", counts)

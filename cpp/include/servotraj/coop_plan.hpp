@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "servotraj/coop_search.hpp"
+#include "servotraj/coop_time_law.hpp"
 #include "servotraj/joint_servo.hpp"
 #include "servotraj/mono_baseline.hpp"
 
@@ -60,6 +61,7 @@ struct CoopPlan {
   MonoComparison mono_b;                 //!< robot B alone at minimum time
   ThesisBisection thesis_a;              //!< Appendix E for robot A, bound 3f on the samples, bisection on the accelerating side
   ThesisBisection thesis_a_plain;        //!< the same with the plain bisection that treats the index as increasing
+  bool has_baselines = false;            //!< the single-arm baselines and the equal-time comparison were planned
   double planning_time_s = 0.0;          //!< search plus fine level (s)
   double total_time_s = 0.0;             //!< everything including simulations and baselines (s)
 };

@@ -7,14 +7,6 @@
 
 namespace servotraj {
 
-//! Outcome of a planning call, as in Ruckig: plain data rather than error strings.
-enum class Result {
-  Ok,              //!< the plan exists and meets its limits
-  InvalidInput,    //!< a parameter is out of its domain (the message names it)
-  NoSolution,      //!< the limits admit no plan (the message says how far it got)
-  BudgetExhausted  //!< a node, step or time budget ran out before a plan was found
-};
-
 //! Thrown for a parameter out of its domain; what() names the parameter and its value.
 struct InvalidInput : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
