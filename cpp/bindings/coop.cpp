@@ -49,7 +49,20 @@ void bind_coop(py::module_& m) {
       .def_readonly("shortlisted_out", &CoopSearchStats::shortlisted_out, "feasible candidates the shortlisting dropped or moved back")
       .def_readonly("deepest_level", &CoopSearchStats::deepest_level, "deepest level reached (knots after the lead-in)")
       .def_readonly("levels_needed", &CoopSearchStats::levels_needed, "levels of the shortest complete plan")
-      .def_readonly("search_time_s", &CoopSearchStats::search_time_s, "wall time of the search (s)");
+      .def_readonly("search_time_s", &CoopSearchStats::search_time_s, "wall time of the search (s)")
+      .def_readonly("pruned_by_bound", &CoopSearchStats::pruned_by_bound,
+                    "nodes cut unexpanded because the acceleration bound proves they have no completion");
+
+  py::class_<CoopHold>(m, "CoopHold", "The hold segments after the cooperative trajectory, and why they were needed")
+      .def_readonly("segments", &CoopHold::segments, "hold segments used, each of T")
+      .def_readonly("end_speed_a_rad_s", &CoopHold::end_speed_a_rad_s,
+                    "largest joint speed of robot A at the knot where the trajectory ends (rad/s)")
+      .def_readonly("end_speed_b_rad_s", &CoopHold::end_speed_b_rad_s, "same for robot B (rad/s)")
+      .def_readonly("stop_speed_a_rad_s", &CoopHold::stop_speed_a_rad_s,
+                    "largest joint speed robot A stops from in one segment, f_A T (rad/s)")
+      .def_readonly("stop_speed_b_rad_s", &CoopHold::stop_speed_b_rad_s, "same for robot B (rad/s)")
+      .def_readonly("reason", &CoopHold::reason, "one sentence saying whether and why the arms hold the end point");
+
 
   using R = CoopSearchResult;
   py::class_<R>(m, "CoopSearchResult", "The knot-level plan: joint positions of both arms at every knot, lead-in included")
@@ -65,6 +78,7 @@ void bind_coop(py::module_& m) {
       .def_readonly("max_knot_accel_b", &R::max_knot_accel_b, "same for B")
       .def_readonly("single_accel_a", &R::single_accel_a, "knot-level joint accelerations of A doing the task alone (per knot)")
       .def_readonly("single_accel_b", &R::single_accel_b, "same for B alone")
+      .def_readonly("hold", &R::hold, "the hold segments and why they were needed")
       .def_readonly("stats", &R::stats, "tree statistics");
 
   py::class_<CoopPlanInput>(m, "CoopPlanInput", "Everything the cooperative planner needs besides the locus (plain data)")
@@ -78,6 +92,8 @@ void bind_coop(py::module_& m) {
       .def_readwrite("saturation_factor", &CoopPlanInput::saturation_factor,
                      "the servo saturates at this multiple of each arm's f (1: the joint_accel_limit itself)")
       .def_readwrite("baselines", &CoopPlanInput::baselines, "also plan the single-arm baselines and the equal-time comparison")
+      .def_readwrite("objective_tolerance_m", &CoopPlanInput::objective_tolerance_m,
+                     "largest |relative motion - objective| allowed on the samples (m)")
       .def("validate", &CoopPlanInput::validate, "Raise InputError for a non-positive parameter");
 
   py::class_<MonoComparison>(m, "MonoComparison", "The single-arm side of Table 3.2 for one arm")
@@ -100,6 +116,8 @@ void bind_coop(py::module_& m) {
       .def_readonly("max_joint_accel", &CoopPlan::max_joint_accel, "largest sampled |second difference| / Ts^2 per joint (rad/s^2)")
       .def_readonly("max_objective_err_m", &CoopPlan::max_objective_err_m, "largest |pc - objective| on the samples (m)")
       .def_readonly("max_path_distance_m", &CoopPlan::max_path_distance_m, "largest distance of pc from the locus (m)")
+      .def_readonly("objective_tolerance_m", &CoopPlan::objective_tolerance_m,
+                    "the tolerance max_objective_err_m was held to (m)")
       .def_readonly("q_sim", &CoopPlan::q_sim, "joint outputs of (3.9) with saturation (rad)")
       .def_readonly("pc_sim", &CoopPlan::pc_sim, "simulated relative motion (m)")
       .def_readonly("coop_err_x_m", &CoopPlan::coop_err_x_m, "largest simulated |X error| against the objective (m)")

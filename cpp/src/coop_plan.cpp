@@ -18,6 +18,7 @@ void CoopPlanInput::validate() const {
   require_positive("[servo] kp", kp_per_s);
   require_positive("[servo] kv", kv_per_s);
   require_positive("servo saturation factor", saturation_factor);
+  require_positive("objective tolerance", objective_tolerance_m);
   require_positive("[cooperative] segment_time", search.segment_time_s);
   if (sample_time_s > search.segment_time_s)
     throw InvalidInput("[cooperative] sample_time must not exceed segment_time");
@@ -120,9 +121,26 @@ CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& in_raw) {
   }
   plan.max_joint_accel = sampled_accel_max(qs.q, Ts);
   plan.planning_time_s = seconds_since(t0);
+  Eigen::Index worst = 0;
   for (Eigen::Index k = 0; k < n; ++k) {
-    plan.max_objective_err_m = std::max(plan.max_objective_err_m, (plan.pc.row(k) - plan.objective.row(k)).norm());
+    const double e = (plan.pc.row(k) - plan.objective.row(k)).norm();
+    if (e > plan.max_objective_err_m) {
+      plan.max_objective_err_m = e;
+      worst = k;
+    }
     plan.max_path_distance_m = std::max(plan.max_path_distance_m, locus.distance_to(plan.pc.row(k).transpose()));
+  }
+  plan.objective_tolerance_m = in.objective_tolerance_m;
+  if (plan.max_objective_err_m > in.objective_tolerance_m) {
+    // The knots meet the objective exactly; between them each joint follows its own quartic (3.25),
+    // whose chord error grows with the joint accelerations a fast law asks for, times T^2.
+    std::ostringstream m;
+    m.precision(3);
+    m << "[cooperative] the fine level strays " << 1e3 * plan.max_objective_err_m << " mm from the objective at t = "
+      << qs.t_s(worst) << " s, more than the " << 1e3 * in.objective_tolerance_m << " mm tolerance: the knots meet "
+      << "it, but between knots T = " << T << " s apart the joints' quartics (3.25) cut the locus's bends, and "
+      << "more so the faster the time law; lower vmax (now " << in.vmax_m_s << " m/s)";
+    throw NoSolution(m.str());
   }
 
   // Tracking: (3.9) per joint, saturating at the arm's joint acceleration limit ("limited torque").

@@ -41,6 +41,65 @@ Eigen::MatrixXd single_robot_knot_accel(const Arm& arm, const std::vector<Eigen:
 
 namespace {
 
+// Bounds both the second directional derivative of (3.12) (|d2p[d, d]| <= l2 da^2 + l3 (da + db)^2)
+// and the change of the Jacobian's columns (sum |dJ_i| <= (l2 + 4 l3) |dq|_inf) of a two-link arm.
+double curvature_bound(const ArmParams& p) { return p.l2_m + 4.0 * p.l3_m; }
+
+// The acceleration bound of cooperative_reach from a node at knot k: configuration (qa, qb) and the
+// largest joint speeds (speed_a, speed_b) of the segment ending there, over the knots k .. last.
+struct ReachFrom {
+  const Arm& arm_a;
+  const Arm& arm_b;
+  double fa, fb, T, ca, cb;
+  int k_max;
+  const std::vector<Eigen::Vector2d>& objective;
+
+  const Eigen::Vector2d& at(int k) const {
+    const int n = static_cast<int>(objective.size());
+    return objective[static_cast<std::size_t>(std::clamp(k - 1, 0, n - 1))];
+  }
+
+  CoopReach operator()(int k, const Eigen::Vector2d& qa, const Eigen::Vector2d& qb, double speed_a, double speed_b,
+                       int last) const {
+    CoopReach worst;
+    double worst_ratio = -1.0, travel_a = 0.0, travel_b = 0.0;
+    const Eigen::Matrix2d ja = arm_a.jacobian(qa), jb = arm_b.jacobian(qb);
+    // Most joint speed at knot j: from this node's speeds at f per segment, and low enough to stop by k_max.
+    auto vmax_a = [&](int j) { return std::min(speed_a + fa * T * (j - k), fa * T * (k_max - j + 1)); };
+    auto vmax_b = [&](int j) { return std::min(speed_b + fb * T * (j - k), fb * T * (k_max - j + 1)); };
+    for (int j = k; j <= std::min(last, k_max - 1); ++j) {
+      if (j > k) {
+        travel_a += vmax_a(j) * T;
+        travel_b += vmax_b(j) * T;
+      }
+      const Eigen::Vector2d d2c = (at(j + 1) - 2.0 * at(j) + at(j - 1)) / (T * T);  // (3.13): = d2pa - d2pb
+      const double demand = d2c.norm();
+      if (demand <= 0.0) continue;
+      const Eigen::Vector2d u = d2c / demand;
+      const double va0 = vmax_a(j), va1 = vmax_a(j + 1), vb0 = vmax_b(j), vb1 = vmax_b(j + 1);
+      const double bound =
+          fa * ((ja.transpose() * u).cwiseAbs().sum() + ca * travel_a) + 0.5 * ca * (va0 * va0 + va1 * va1) +
+          fb * ((jb.transpose() * u).cwiseAbs().sum() + cb * travel_b) + 0.5 * cb * (vb0 * vb0 + vb1 * vb1);
+      const double padded = bound * (1.0 + 1e-6);  // the search's checks allow 1e-9 relative
+      if (demand / padded > worst_ratio) {
+        worst_ratio = demand / padded;
+        worst = CoopReach{j, demand, padded};
+      }
+    }
+    return worst;
+  }
+};
+
+std::string reach_message(const CoopReach& r, double T) {
+  std::ostringstream m;
+  m.precision(3);
+  m << "cooperative search: no split exists: at knot " << r.knot << " (t = " << (r.knot - 1) * T
+    << " s of the cooperative trajectory) the relative motion needs " << r.demand_m_s2
+    << " m/s^2, more than the " << r.bound_m_s2 << " m/s^2 both arms can give there under their joint "
+    << "acceleration limits f (joint-speed terms included); lower vmax or amax, or raise joint_accel_limit";
+  return m.str();
+}
+
 struct Node {
   Eigen::Vector2d qa, qb;  // joint positions at this knot
   Eigen::Vector2d va, vb;  // Euler velocities of the segment that ends here (3.11)
@@ -58,6 +117,18 @@ std::string how_far(int deepest, int needed, double T, long nodes, long folds) {
 }
 
 }  // namespace
+
+CoopReach cooperative_reach(const CoopSearchInput& in) {
+  in.validate();
+  const Arm arm_a(in.robot_a), arm_b(in.robot_b);
+  const int n_obj = static_cast<int>(in.objective.size());
+  const ReachFrom reach{arm_a, arm_b, in.accel_limit_a_rad_s2, in.accel_limit_b_rad_s2, in.segment_time_s,
+                        curvature_bound(in.robot_a), curvature_bound(in.robot_b), n_obj + in.hold_segments,
+                        in.objective};
+  const Eigen::Vector2d qa = arm_a.ik_checked(in.start_m, "[cooperative] start, robot A");
+  const Eigen::Vector2d qb = arm_b.ik_checked(in.start_m, "[cooperative] start, robot B");
+  return reach(1, qa, qb, 0.0, 0.0, n_obj + in.hold_segments);
+}
 
 CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   in.validate();
@@ -108,6 +179,16 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   CoopSearchStats& st = res.stats;
   st.levels_needed = k_min - 1;
   const double tol = 1e-9;
+
+  // A necessary condition first: if the objective asks for more relative acceleration somewhere
+  // than both arms can give, no split exists and the tree need not be searched.
+  const ReachFrom reach{arm_a, arm_b, fa, fb, T, curvature_bound(in.robot_a), curvature_bound(in.robot_b), k_max,
+                        in.objective};
+  const CoopReach root_reach = reach(1, root.qa, root.qb, 0.0, 0.0, k_max);
+  if (!root_reach.feasible()) throw NoSolution(reach_message(root_reach, T));
+  // Per node the same bound, from its own configuration and speeds, over a short window: further
+  // ahead the travel terms make it too loose to cut anything, and the window bounds its cost.
+  constexpr int kReachWindow = 16;
 
   // Children of `node` at knot k: the feasible solution space of segment k (Fig. 3.6).
   auto expand = [&](const Node& node, int k, std::vector<Node>& out) {
@@ -194,7 +275,12 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
     if (st.nodes_generated > in.node_budget)
       throw NoSolution("cooperative search: node budget of " + std::to_string(in.node_budget) + " ran out; " +
                        how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs));
-    expand(node, k, children);
+    if (L > 0 && !reach(k, node.qa, node.qb, max_abs(node.va), max_abs(node.vb), k + kReachWindow).feasible()) {
+      children.clear();  // no completion exists below this node
+      ++st.pruned_by_bound;
+    } else {
+      expand(node, k, children);
+    }
     if (!children.empty()) {
       levels.push_back(children);
       cursor.push_back(0);
@@ -231,6 +317,34 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   }
   for (int k = 0; k < n_knots; ++k) res.objective.row(k) = objective_at(k).transpose();
   res.hold_segments_used = n_knots - 1 - k_min;
+  {
+    CoopHold& h = res.hold;
+    h.segments = res.hold_segments_used;
+    const Node& end = levels[static_cast<std::size_t>(k_min - 1)][cursor[static_cast<std::size_t>(k_min - 1)]];
+    h.end_speed_a_rad_s = max_abs(end.va);
+    h.end_speed_b_rad_s = max_abs(end.vb);
+    h.stop_speed_a_rad_s = fa * T;
+    h.stop_speed_b_rad_s = fb * T;
+    std::ostringstream m;
+    m.precision(3);
+    const bool a_fast = h.end_speed_a_rad_s > h.stop_speed_a_rad_s * (1 + tol);
+    const bool b_fast = h.end_speed_b_rad_s > h.stop_speed_b_rad_s * (1 + tol);
+    if (h.segments == 0) {
+      m << "no hold: when the cooperative trajectory ends, both arms' joints are slow enough to stop within one "
+        << "segment (A " << h.end_speed_a_rad_s << " rad/s, B " << h.end_speed_b_rad_s << " rad/s; f T = "
+        << h.stop_speed_a_rad_s << " and " << h.stop_speed_b_rad_s << " rad/s)";
+    } else {
+      m << "when the cooperative trajectory ends, ";
+      if (a_fast) m << "robot A's joints still move at up to " << h.end_speed_a_rad_s << " rad/s";
+      if (a_fast && b_fast) m << " and ";
+      if (b_fast) m << "robot B's at up to " << h.end_speed_b_rad_s << " rad/s";
+      m << ", more than the f T = " << (a_fast ? h.stop_speed_a_rad_s : h.stop_speed_b_rad_s)
+        << " rad/s one segment can stop (the time law ends at rest only for the relative motion, and "
+        << "the arms share a common drift): both arms hold the relative end point for " << h.segments
+        << " segment" << (h.segments == 1 ? "" : "s") << " (" << h.segments * T << " s) while they brake together";
+    }
+    h.reason = m.str();
+  }
   res.fairness_rad_s = std::abs(res.max_speed_a_rad_s - res.max_speed_b_rad_s);  // (3.8) on the whole plan
   res.mean_segment_z_rad_s = levels.size() > 1 ? z_sum / static_cast<double>(levels.size() - 1) : 0.0;
   auto knot_accel = [&](const Eigen::MatrixXd& q) {

@@ -168,6 +168,13 @@ class CoopResult:
             "search": dict(_search_stats(r.search.stats), hold_segments_used=r.search.hold_segments_used,
                            grid=s["search"]["grid"],
                            shortlisting="off" if allowance is None else f"prune, allowance {allowance} rad/s^2"),
+            "hold": {"segments": r.search.hold.segments,
+                     "duration_s": r.search.hold.segments * s["cooperative"]["segment_time"],
+                     "end_speed_a_rad_s": r.search.hold.end_speed_a_rad_s,
+                     "end_speed_b_rad_s": r.search.hold.end_speed_b_rad_s,
+                     "stop_speed_a_rad_s": r.search.hold.stop_speed_a_rad_s,
+                     "stop_speed_b_rad_s": r.search.hold.stop_speed_b_rad_s,
+                     "reason": r.search.hold.reason},
             "single_arm": {
                 "a": {"knot_rule_s": ma.knot_rule.duration_s, "sampled_rule_s": ma.sampled_rule.duration_s,
                       "knot_rule_max_sampled_accel": list(ma.knot_rule.max_joint_accel),
@@ -204,7 +211,7 @@ class CoopResult:
                 "stops_m": list(self.stops_m),
                 "vmax": s["cooperative"]["vmax"], "amax": s["cooperative"]["amax"],
                 "segment_time": s["cooperative"]["segment_time"], "sample_time": s["cooperative"]["sample_time"],
-                "objective_tolerance_m": 2e-4, "fk_tolerance_m": 1e-9,
+                "objective_tolerance_m": r.objective_tolerance_m, "fk_tolerance_m": 1e-9,
                 "objective_knots": r.search.objective.tolist(),
             },
         }
@@ -212,7 +219,7 @@ class CoopResult:
 
 #: CoopSearchStats fields, in the order summary.json lists them.
 _STATS_FIELDS = ("nodes_generated", "nodes_deleted", "fold_backs", "expansions", "candidates", "shortlisted_out",
-                 "deepest_level", "levels_needed", "search_time_s")
+                 "deepest_level", "levels_needed", "search_time_s", "pruned_by_bound")
 
 
 def _search_stats(stats: "_core.CoopSearchStats") -> Dict[str, Any]:

@@ -153,3 +153,30 @@ TEST_CASE("regression: a trajectory of too many samples is refused before alloca
   CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("[cooperative] sample_time 1e-300 s gives"),
                        InvalidInput);
 }
+
+TEST_CASE("regression: a fine level beyond its objective tolerance is refused saying where and why") {
+  // Issue 14: vmax 0.045 m/s planned, then failed the independent check with 0.258 mm against 0.2 mm.
+  const Locus s = make_s_locus(0.01);
+  CoopPlanInput in;
+  in.vmax_m_s = 0.045;
+  in.baselines = false;
+  CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("strays 0.258 mm from the objective at t = "),
+                       NoSolution);
+  CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("more than the 0.2 mm tolerance"), NoSolution);
+  in.objective_tolerance_m = 3e-4;  // a looser tolerance accepts the same plan
+  const CoopPlan p = plan_cooperative(s, in);
+  CHECK(p.max_objective_err_m == doctest::Approx(2.58e-4).epsilon(1e-2));
+  CHECK(p.objective_tolerance_m == 3e-4);
+  CHECK(p.max_joint_accel.maxCoeff() <= 0.9 * (1 + 1e-9));
+}
+
+TEST_CASE("amax 0.16 at vmax 0.035: a verified plan of 3.1 s, 5 of whose segments hold the end point") {
+  CoopPlanInput in;
+  in.amax_m_s2 = 0.16;
+  in.baselines = false;
+  const CoopPlan p = plan_cooperative(make_s_locus(0.01), in);
+  CHECK(p.duration_s == doctest::Approx(3.1).epsilon(1e-12));
+  CHECK(p.search.hold.segments == 5);
+  CHECK(p.max_objective_err_m < in.objective_tolerance_m);
+  CHECK(sampled_accel(p.q, in.sample_time_s).maxCoeff() <= 0.9 * (1 + 1e-9));
+}

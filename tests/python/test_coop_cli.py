@@ -69,9 +69,37 @@ def test_locus_beyond_a_workspace_is_bad_input(cli, tmp_path):
 
 
 def test_infeasible_limits_exit_1_saying_how_far(cli, tmp_path):
-    line = _bad(cli, tmp_path, "[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n", 1,
-                "exhausted", "deepest level")
+    line = _bad(cli, tmp_path, "[cooperative]\nvmax = 0.08\namax = 0.08\n", 1, "exhausted", "deepest level")
     assert "fold-backs" in line
+
+
+def test_limits_below_what_the_locus_needs_exit_1_saying_where(cli, tmp_path):
+    # Caught by the acceleration bound before the search: the S needs more than both arms give at f = 0.12.
+    _bad(cli, tmp_path, "[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n", 1,
+         "no split exists: at knot", "m/s^2", "raise joint_accel_limit")
+
+
+@pytest.mark.parametrize("vmax,amax", [(0.06, 0.16), (0.08, 0.16)])
+def test_regression_split_that_does_not_exist_is_refused_at_once(cli, tmp_path, vmax, amax):
+    # Issue 14: "state tree exhausted" at level 3 after the search; now the bound says where and why.
+    _bad(cli, tmp_path, f"[cooperative]\nvmax = {vmax}\namax = {amax}\n[search]\nnode_budget = 1\n", 1,
+         "no split exists: at knot 6", "lower vmax or amax")
+
+
+def test_regression_fine_level_beyond_its_tolerance_says_why(cli, tmp_path):
+    # Issue 14: vmax 0.045 failed its own check ("relative motion vs objective 0.258 mm, bound 0.2 mm").
+    _bad(cli, tmp_path, "[cooperative]\nvmax = 0.045\n", 1, "strays 0.258 mm from the objective",
+         "0.2 mm tolerance", "lower vmax")
+
+
+def test_regression_hold_segments_are_reported_with_why(cli, tmp_path):
+    # Issue 14: amax 0.16 at vmax 0.035 takes 3.1 s, longer than at amax 0.08, because of 5 hold segments.
+    out, s = _plan_from_config(cli, tmp_path, "[cooperative]\namax = 0.16\n")
+    assert s["duration_s"] == pytest.approx(3.1)
+    assert s["hold"]["segments"] == s["search"]["hold_segments_used"] == 5
+    assert s["hold"]["duration_s"] == pytest.approx(0.5)
+    assert max(s["hold"]["end_speed_a_rad_s"], s["hold"]["end_speed_b_rad_s"]) > s["hold"]["stop_speed_a_rad_s"]
+    assert "hold the relative end point for 5 segments" in s["hold"]["reason"]
 
 
 def _plan_from_config(cli, tmp_path, toml_text):

@@ -24,6 +24,9 @@ struct CoopPlanInput {
   double kv_per_s = 120.0;               //!< servo velocity gain Kv of (3.9) (1/s), assumed
   double saturation_factor = 1.0;        //!< the servo saturates at this multiple of each arm's f (1: the joint_accel_limit itself)
   bool baselines = true;                 //!< also plan the single-arm baselines and the equal-time comparison
+  //! Largest |relative motion - objective| allowed on the samples (m): the quartic (3.25) meets the
+  //! objective at the knots only, and between them it cuts the locus's bends.
+  double objective_tolerance_m = 2e-4;
   //! Throws InvalidInput for a non-positive parameter.
   void validate() const;
 };
@@ -48,6 +51,7 @@ struct CoopPlan {
   Eigen::Vector4d max_joint_accel{0, 0, 0, 0};  //!< largest sampled |second difference| / Ts^2 per joint (rad/s^2)
   double max_objective_err_m = 0.0;      //!< largest |pc - objective| on the samples (planned, before simulation)
   double max_path_distance_m = 0.0;      //!< largest distance of pc from the locus (between knots)
+  double objective_tolerance_m = 0.0;    //!< the tolerance max_objective_err_m was held to (m)
   Eigen::MatrixXd q_sim;                 //!< joint outputs of (3.9) with saturation (rad)
   Eigen::MatrixXd pc_sim;                //!< simulated relative motion (m)
   double coop_err_x_m = 0.0;             //!< largest simulated |X error| against the objective (m)
@@ -70,7 +74,8 @@ struct CoopPlan {
 constexpr double kMaxCoopSamples = 2000000.0;
 
 //! Plans the cooperative trajectory along `locus`. Throws InvalidInput for bad parameters or
-//! unreachable or singular paths, NoSolution when the search fails (saying how far it got).
+//! unreachable or singular paths, NoSolution when the search fails (saying how far it got) or when
+//! the fine level strays from the objective by more than objective_tolerance_m (saying where and why).
 CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& input);
 
 }  // namespace servotraj

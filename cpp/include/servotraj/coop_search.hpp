@@ -58,8 +58,39 @@ struct CoopSearchStats {
   long shortlisted_out = 0;   //!< feasible candidates the shortlisting dropped or moved back
   int deepest_level = 0;      //!< deepest level reached (knots after the lead-in)
   int levels_needed = 0;      //!< levels of the shortest complete plan
+  long pruned_by_bound = 0;   //!< nodes cut without expansion because the acceleration bound proves they have no completion
   double search_time_s = 0.0; //!< wall time of the search (s)
 };
+
+//! Why the arms hold the end point after the cooperative trajectory has ended: the search stops
+//! only when both arms' joints can stop within one segment (|v| <= f T), so arms that reach the
+//! end still drifting together need hold segments in which the relative motion stays put.
+struct CoopHold {
+  int segments = 0;                 //!< hold segments used, each of T
+  double end_speed_a_rad_s = 0.0;   //!< largest joint speed of robot A at the knot where the trajectory ends
+  double end_speed_b_rad_s = 0.0;   //!< same for robot B
+  double stop_speed_a_rad_s = 0.0;  //!< largest joint speed robot A stops from in one segment, f_A T
+  double stop_speed_b_rad_s = 0.0;  //!< same for robot B
+  std::string reason;               //!< one sentence saying whether and why the arms hold the end point
+};
+
+//! The acceleration bound of a split: the relative acceleration the objective asks for at a knot
+//! against the most both arms can give there (a necessary condition for a split to exist).
+struct CoopReach {
+  int knot = -1;                    //!< knot where the demand is highest relative to the bound (-1: no demand)
+  double demand_m_s2 = 0.0;         //!< |second difference of the objective| / T^2 there (m/s^2)
+  double bound_m_s2 = 0.0;          //!< the most the two arms can give there (m/s^2)
+  //! Whether the demand is within the bound everywhere (otherwise no split exists).
+  bool feasible() const { return demand_m_s2 <= bound_m_s2; }
+};
+
+//! The acceleration bound for the whole trajectory from the start at rest (the search's root).
+//! At knot k, with u the direction of the objective's second difference d2c_k (3.13):
+//! |d2c_k| <= sum over both arms of T^2 f (sum_i |J_i(q0) . u| + C D_k) + C (V_k^2 + V_(k+1)^2) T^2 / 2,
+//! C = l2 + 4 l3 (bounds both the Hessian of (3.12) and the change of J), V_k the most joint speed
+//! (f T (k - 1) from rest, f T (k_max - k + 1) to stop in time) and D_k the most joint travel from q0.
+//! Throws InvalidInput as search_cooperative does for an unreachable start.
+CoopReach cooperative_reach(const CoopSearchInput& input);
 
 //! The knot-level plan: joint positions of both arms at every knot, lead-in included.
 struct CoopSearchResult {
@@ -75,12 +106,14 @@ struct CoopSearchResult {
   Eigen::Vector2d max_knot_accel_b{0, 0};  //!< same for B
   Eigen::MatrixXd single_accel_a;        //!< knot-level joint accelerations of A doing the task alone (per knot)
   Eigen::MatrixXd single_accel_b;        //!< same for B alone
+  CoopHold hold;                         //!< the hold segments and why they were needed
   CoopSearchStats stats;                 //!< tree statistics
 };
 
 //! Runs the state-tree search. Throws InvalidInput when the start or either arm's single-robot path
 //! leaves its workspace or meets a singularity, and NoSolution (saying how far it got) when the tree
-//! is exhausted or a budget runs out.
+//! is exhausted or a budget runs out, or at once (saying where) when the acceleration bound of
+//! cooperative_reach shows that no split exists. A node whose own bound fails is cut unexpanded.
 CoopSearchResult search_cooperative(const CoopSearchInput& input);
 
 //! Knot-level joint accelerations of one arm tracing `points` (common frame) alone, lead-in
