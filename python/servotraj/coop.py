@@ -38,41 +38,50 @@ KNOTS_HEADER = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xc_obj", "yc_obj
 _ELBOWS = ("positive", "negative")
 
 
-def _robot(links, base, mirrored):
+#: The C++ input's defaults (CoopPlanInput and its search): the one place that states them.
+_DEFAULT = _core.CoopPlanInput()
+_SEARCH = _DEFAULT.search
+
+
+def _robot(arm: "_core.ArmParams", accel_limit_rad_s2: float):
     return [
-        Key("links", "floats", links, "m", "link lengths l2, l3", length=2,
+        Key("links", "floats", [float(arm.l2_m), float(arm.l3_m)], "m", "link lengths l2, l3", length=2,
             check=lambda v: None if all(x > 0 for x in v) else "link lengths must be > 0"),
-        Key("base", "vec2", base, "m", "base (joint 1) in the common frame"),
-        Key("mirrored", "bool", mirrored, "", "x axis along the common -X (3.1)"),
-        Key("elbow", "str", "positive", "", "IK branch: sign of beta", choices=_ELBOWS),
-        Key("joint_accel_limit", "float", 0.3, "rad/s^2", "knot-level joint acceleration bound f", positive=True),
+        Key("base", "vec2", [float(x) for x in arm.base_m], "m", "base (joint 1) in the common frame"),
+        Key("mirrored", "bool", bool(arm.mirrored), "", "x axis along the common -X (3.1)"),
+        Key("elbow", "str", "positive" if arm.elbow == _core.Elbow.Positive else "negative", "",
+            "IK branch: sign of beta", choices=_ELBOWS),
+        Key("joint_accel_limit", "float", float(accel_limit_rad_s2), "rad/s^2", "knot-level joint acceleration bound f",
+            positive=True),
         Key("urdf", "str", None, "", "a URDF file whose planar two-link chain gives links and mirrored "
             "(its joint axes' sign); leave links at its default then"),
     ]
 
 
-#: Every key of ``servotraj coop``, its unit and default.
+#: Every key of ``servotraj coop``, its unit and default (the defaults are CoopPlanInput's).
 SCHEMA = Schema({
-    "robot_a": _robot([0.27, 0.23], [0.0, 0.0], False),
-    "robot_b": _robot([0.25, 0.215], [0.50, 0.0], True),
+    "robot_a": _robot(_SEARCH.robot_a, _SEARCH.accel_limit_a_rad_s2),
+    "robot_b": _robot(_SEARCH.robot_b, _SEARCH.accel_limit_b_rad_s2),
     "cooperative": [
         Key("locus", "str", "s", "", "s, v, or a CSV or G-code file"),
-        Key("vmax", "float", 0.035, "m/s", "cooperative speed limit", positive=True),
-        Key("amax", "float", 0.08, "m/s^2", "cooperative acceleration limit", positive=True),
-        Key("start", "vec2", [0.25, 0.30], "m", "common start point of both end effectors"),
-        Key("segment_time", "float", 0.1, "s", "segmentation time T", positive=True),
-        Key("sample_time", "float", 0.002, "s", "sampling time Ts", positive=True),
+        Key("vmax", "float", _DEFAULT.vmax_m_s, "m/s", "cooperative speed limit", positive=True),
+        Key("amax", "float", _DEFAULT.amax_m_s2, "m/s^2", "cooperative acceleration limit", positive=True),
+        Key("start", "vec2", [float(x) for x in _SEARCH.start_m], "m", "common start point of both end effectors"),
+        Key("segment_time", "float", _SEARCH.segment_time_s, "s", "segmentation time T", positive=True),
+        Key("sample_time", "float", _DEFAULT.sample_time_s, "s", "sampling time Ts", positive=True),
     ],
     "search": [
-        Key("grid", "int", 11, "", "values of k1 and k2 on [-1, 1]", minimum=2, maximum=101),
+        Key("grid", "int", int(_SEARCH.grid), "", "values of k1 and k2 on [-1, 1]", minimum=2, maximum=101),
         Key("allowance", "float", None, "rad/s^2", "shortlisting allowance (3.16); unset: no shortlisting",
             nonnegative=True),
-        Key("node_budget", "int", 2_000_000, "", "most nodes generated before giving up", positive=True),
-        Key("time_budget", "float", 20.0, "s", "most wall time of the search before giving up", positive=True),
+        Key("node_budget", "int", int(_SEARCH.node_budget), "", "most nodes generated before giving up",
+            positive=True),
+        Key("time_budget", "float", _SEARCH.time_budget_s, "s", "most wall time of the search before giving up",
+            positive=True),
     ],
     "servo": [
-        Key("kp", "float", 30.0, "1/s", "position loop gain Kp of (3.9) (assumed)", positive=True),
-        Key("kv", "float", 120.0, "1/s", "velocity loop gain Kv of (3.9) (assumed)", positive=True),
+        Key("kp", "float", _DEFAULT.kp_per_s, "1/s", "position loop gain Kp of (3.9) (assumed)", positive=True),
+        Key("kv", "float", _DEFAULT.kv_per_s, "1/s", "velocity loop gain Kv of (3.9) (assumed)", positive=True),
     ],
 })
 

@@ -59,3 +59,36 @@ def test_mintime_plan_along_vector_defaults_are_mintime_input():
     d = _mintime_input_defaults()
     assert list(params["contribution"].default) == [d["contribution_min"], d["contribution_max"]]
     assert list(params["start_a"].default) == d["start_a"] and list(params["start_b"].default) == d["start_b"]
+
+
+def test_coop_schema_defaults_are_coop_plan_input_and_table_3_1(repo):
+    from servotraj import coop
+    from servotraj.thesis_tables import TABLE_3_1
+
+    d = coop.SCHEMA.defaults()
+    inp = _core.CoopPlanInput()
+    se = inp.search
+    for name, arm, f in (("robot_a", se.robot_a, se.accel_limit_a_rad_s2), ("robot_b", se.robot_b,
+                                                                              se.accel_limit_b_rad_s2)):
+        t = d[name]
+        assert t["links"] == [arm.l2_m, arm.l3_m] and t["base"] == list(np.asarray(arm.base_m, float))
+        assert t["mirrored"] == arm.mirrored and t["joint_accel_limit"] == f
+        assert t["elbow"] == ("positive" if arm.elbow == _core.Elbow.Positive else "negative")
+    c = d["cooperative"]
+    assert (c["vmax"], c["amax"], c["sample_time"]) == (inp.vmax_m_s, inp.amax_m_s2, inp.sample_time_s)
+    assert c["start"] == list(np.asarray(se.start_m, float)) and c["segment_time"] == se.segment_time_s
+    assert (d["search"]["grid"], d["search"]["node_budget"], d["search"]["time_budget"]) == (
+        se.grid, se.node_budget, se.time_budget_s)
+    assert d["search"]["allowance"] is None and se.shortlist == _core.Shortlist.Off  # unset: no shortlisting
+    assert (d["servo"]["kp"], d["servo"]["kv"]) == (inp.kp_per_s, inp.kv_per_s)
+    # The C++ defaults are Table 3.1's (its cooperative limits are in the locus parameter, at r = 1 cm).
+    r = TABLE_3_1.row("radius").value
+    assert inp.vmax_m_s == pytest.approx(TABLE_3_1.row("vmax").value * r, rel=1e-12)
+    assert inp.amax_m_s2 == pytest.approx(TABLE_3_1.row("amax").value * r, rel=1e-12)
+    assert se.accel_limit_a_rad_s2 == se.accel_limit_b_rad_s2 == TABLE_3_1.row("joint_accel_limit").value
+    assert se.segment_time_s == TABLE_3_1.row("segment_time").value
+    assert inp.sample_time_s == TABLE_3_1.row("sample_time").value
+    assert [se.robot_a.l2_m, se.robot_a.l3_m] == [TABLE_3_1.row("links_a_l2").value, TABLE_3_1.row("links_a_l3").value]
+    assert [se.robot_b.l2_m, se.robot_b.l3_m] == [TABLE_3_1.row("links_b_l2").value, TABLE_3_1.row("links_b_l3").value]
+    assert coop.SCHEMA.load(repo / "configs" / "coop.toml") == d
+

@@ -199,6 +199,7 @@ def figure_facts(spec: FigureSpec, plan: Plan) -> str:
 
 
 def case_label(plan: Plan) -> str:
+    """The plan's case as a caption names it."""
     if plan.planner != "mintime":
         return plan.path.name
     locus, robots, variant = mintime_case(plan)
@@ -249,6 +250,7 @@ def match_figures(data: ReportData) -> Tuple[List[Tuple[FigureSpec, Plan, Path]]
 
 
 def plans_for(data: ReportData, spec: FigureSpec) -> List[Plan]:
+    """The plans a figure spec draws from, in the order the page shows them."""
     if spec.planner != "mintime":
         return list(data.plans.get(spec.planner, []))
     locus, robots = spec.case[0], int(spec.case[1])

@@ -13,6 +13,7 @@ __all__ = ["esc", "CSS", "data_uri", "table", "Raw", "NUMERIC", "status_cell", "
 
 
 def esc(text: Any) -> str:
+    """``text`` escaped for HTML (quotes too)."""
     return html.escape(str(text), quote=True)
 
 
@@ -45,12 +46,14 @@ code{font-family:ui-monospace,Menlo,monospace;font-size:13px}
 
 
 def data_uri(path: Path) -> str:
+    """The image at ``path`` as a base64 data URI, so the page stands alone."""
     kind = {".png": "image/png", ".gif": "image/gif", ".jpg": "image/jpeg", ".svg": "image/svg+xml"}.get(
         path.suffix.lower(), "application/octet-stream")
     return f"data:{kind};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
 
 
 def table(head: Sequence[str], rows: Iterable[Sequence[Any]], numeric_from: int = 1) -> str:
+    """An HTML table; cells from column ``numeric_from`` on that look like numbers are right-aligned."""
     out = ["<table><thead><tr>" + "".join(f"<th>{esc(h)}</th>" for h in head) + "</tr></thead><tbody>"]
     for row in rows:
         cls = ""
@@ -75,6 +78,7 @@ NUMERIC = re.compile(r"^[-+(]?[0-9.]")
 
 
 def status_cell(plan: Optional[Plan]) -> Raw:
+    """A plan's verification as a coloured cell: verified, violated, or not checked."""
     if plan is None:
         return Raw('<span class="na">no plan</span>')
     if plan.verified is True:
@@ -86,6 +90,7 @@ def status_cell(plan: Optional[Plan]) -> Raw:
 
 
 def missing_notice(data: ReportData, planner: str, what: str, cmd: str = "") -> str:
+    """The notice that stands where a planner's plan folder is missing, with the command that writes it."""
     cmd = cmd or {"belt": "servotraj belt --out DIR/belt", "coop": "servotraj coop --out DIR/coop",
                   "mintime": "servotraj mintime --locus s --robots 2 --out DIR/mintime/s2"}[planner]
     return (f'<div class="notice">No {esc(what)} plan was found in <code>{esc(data.source)}</code>, so this part '
@@ -94,6 +99,7 @@ def missing_notice(data: ReportData, planner: str, what: str, cmd: str = "") -> 
 
 
 def same_mark(a: Optional[float], b: Optional[float]) -> str:
+    """How servotraj's figure ``b`` compares with the thesis's ``a``: same, or their ratio."""
     if a is None or b is None:
         return "-"
     return "same" if abs(a - b) <= 1e-9 * max(abs(a), abs(b), 1e-300) else f"differs ({b / a:.4g}x)" if a else "differs"

@@ -16,6 +16,7 @@ def belt_limit_s(distance: float, vmax: float, amax: float) -> float:
 
 
 def num(x: Any) -> Optional[float]:
+    """``x`` as a finite float, or None (missing, not a number, or not finite)."""
     if isinstance(x, bool) or x is None:
         return None
     if isinstance(x, (int, float)):
@@ -43,4 +44,5 @@ def seconds(x: Any) -> str:
 
 
 def percent(x: Optional[float]) -> str:
+    """A ratio minus one as a signed percentage; "-" when missing."""
     return "-" if x is None else f"{100 * x:+.2f}%"

@@ -26,6 +26,7 @@ __all__ = ["section_glance", "section_tables", "section_limits", "section_figure
 
 
 def section_tables(data: ReportData) -> str:
+    """The thesis tables with servotraj's figures beside them."""
     parts = ["<h2 id=\"tables\">Thesis tables, side by side</h2>",
              "<p>Each table is transcribed from the thesis (values as printed, then in SI units) with the figure "
              "servotraj used or obtained beside it. Where servotraj's figure differs, the last column says so; "
@@ -260,6 +261,7 @@ def _table_4_3(data: ReportData) -> str:
 
 
 def section_limits(data: ReportData) -> str:
+    """Each plan's duration against its physical limit, and the gap."""
     out = ["<h2 id=\"limits\">Physical limits and optimality gaps</h2>",
            "<p>The physical limit is the shortest time any planner could take under the same limits while following "
            "the path exactly (docs/assumptions.md gives those of Chapter 4, measured by two independent methods). "
@@ -314,6 +316,7 @@ def section_limits(data: ReportData) -> str:
 
 
 def section_glance(data: ReportData) -> str:
+    """The page's summary: what was planned and how it compares, in a few lines."""
     out = ["<h2 id=\"glance\">At a glance</h2>", '<div class="cards">']
     belt = data.first("belt")
     if belt is None:
@@ -378,6 +381,7 @@ def _img(path: Path, alt: str, embed: bool, rel_to: Optional[Path]) -> str:
 
 
 def section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> str:
+    """The plots, each beside the thesis figure it answers and captioned with what to look at."""
     matched, leftover = match_figures(data)
     by_chapter: Dict[str, List[str]] = {"2": [], "3": [], "4": []}
     for spec, plan, img in matched:
@@ -446,6 +450,7 @@ def section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> st
 
 
 def section_verification(data: ReportData) -> str:
+    """Every plan's independent checks."""
     out = ["<h2 id=\"verification\">Independent verification</h2>",
            "<p>Every plan is re-read from its folder and checked against the limits recorded with it, by code that "
            "shares nothing with the planners (<code>servotraj verify DIR</code>). A servo runs the sampled plan, so "
@@ -503,6 +508,7 @@ def _plan_values(data: ReportData) -> Dict[str, str]:
 
 
 def section_assumptions(data: ReportData) -> str:
+    """servotraj's decisions where the thesis is silent, with the values this run used."""
     vals = _plan_values(data)
     out = ["<h2 id=\"assumptions\">Assumptions: servotraj's decisions where the thesis is silent</h2>",
            "<p>From docs/assumptions.md: parameters the thesis does not give, places where its text is ambiguous or "
@@ -514,6 +520,7 @@ def section_assumptions(data: ReportData) -> str:
 
 
 def section_plans(data: ReportData) -> str:
+    """The plan folders read, with their files."""
     out = ["<h2 id=\"plans\">Plan folders</h2>",
            f"<p>Read from <code>{esc(data.source.resolve())}</code>. Each folder holds trajectory.csv (the sampled "
            "plan), summary.json (shown below) and the plots.</p>"]
