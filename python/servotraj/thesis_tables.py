@@ -138,8 +138,8 @@ class Limit:
     limit_s: float  #: the minimum time, s
 
 
-#: The physical limits of Table 4.3's cases (docs/assumptions.md, "Physical limits, and the thesis's results
-#: beside them").
+#: The physical limits of Table 4.3's cases, measured independently (docs/assumptions.md,
+#: "Physical limits, and the thesis's results beside them").
 LIMITS: Tuple[Limit, ...] = (
     Limit("s", 1, 1.0, 0.85397),
     Limit("s", 2, 1.0, 0.60385),

@@ -25,7 +25,8 @@ def test_regression_closed_stdout_pipe_gives_no_traceback(tmp_path):
     p = subprocess.Popen([sys.executable, "-m", "servotraj", "verify", str(plan)], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE)
     p.stdout.close()
-    err = p.stderr.read().decode()
+    with p.stderr:
+        err = p.stderr.read().decode()
     status = p.wait(timeout=60)
     assert "Traceback" not in err
     assert "BrokenPipeError" not in err
