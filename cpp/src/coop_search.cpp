@@ -1,6 +1,7 @@
 #include "servotraj/coop_search.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -190,6 +191,31 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   // ahead the travel terms make it too loose to cut anything, and the window bounds its cost.
   constexpr int kReachWindow = 16;
 
+  // Why candidates were dropped, per knot of the node expanded: an exhausted tree says what closed
+  // the level it could not fill.
+  enum Drop { kBrakeA, kSingularA, kReachB, kSingularB, kAccelB, kBrakeB, kDrops };
+  std::vector<std::array<long, kDrops>> drops(static_cast<std::size_t>(k_max) + 1, std::array<long, kDrops>{});
+  auto drop = [&](int k, Drop why) { ++drops[static_cast<std::size_t>(k)][why]; };
+  auto why_closed = [&](int deepest) {
+    const auto& d = drops[static_cast<std::size_t>(std::min(deepest + 1, k_max))];
+    static const char* names[kDrops] = {"robot A could not brake in time", "robot A at its singularity",
+                                        "outside robot B's workspace", "robot B at its singularity",
+                                        "robot B's joint acceleration above f", "robot B could not brake in time"};
+    std::ostringstream m;
+    m << "; the candidates for knot " << deepest + 2 << " were dropped for: ";
+    bool first = true;
+    for (int i = 0; i < kDrops; ++i) {
+      if (d[static_cast<std::size_t>(i)] == 0) continue;
+      m << (first ? "" : ", ") << names[i] << " (" << d[static_cast<std::size_t>(i)] << ")";
+      first = false;
+    }
+    if (first)
+      m << (st.pruned_by_bound > 0 ? "none, every node of level " + std::to_string(deepest) +
+                                         " was cut by the acceleration bound (no completion exists below it)"
+                                   : std::string("none (no node of that level was expanded)"));
+    return m.str();
+  };
+
   // Children of `node` at knot k: the feasible solution space of segment k (Fig. 3.6).
   auto expand = [&](const Node& node, int k, std::vector<Node>& out) {
     out.clear();
@@ -203,18 +229,18 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
         ++st.candidates;
         Node c;
         c.va = node.va + Eigen::Vector2d(fa * k1, fa * k2) * T;  // (3.10)
-        if (in.braking_check && max_abs(c.va) > brake_a) continue;
+        if (in.braking_check && max_abs(c.va) > brake_a) { drop(k, kBrakeA); continue; }
         c.qa = node.qa + c.va * T;  // (3.11)
-        if (elbow_a * std::sin(c.qa.y()) < in.min_sin_beta) continue;  // A may not cross its singularity
+        if (elbow_a * std::sin(c.qa.y()) < in.min_sin_beta) { drop(k, kSingularA); continue; }  // A may not cross its singularity
         const Eigen::Vector2d pa = arm_a.fk(c.qa);  // (3.12)
         // (3.13) with the sign the extraction lost: P_B moves with P_A minus the cooperative step.
         const Eigen::Vector2d pb = pb0 + (pa - pa0) - dq_obj;
-        if (!arm_b.ik(pb, c.qb)) continue;  // (3.14)
-        if (std::abs(std::sin(c.qb.y())) < in.min_sin_beta) continue;
+        if (!arm_b.ik(pb, c.qb)) { drop(k, kReachB); continue; }  // (3.14)
+        if (std::abs(std::sin(c.qb.y())) < in.min_sin_beta) { drop(k, kSingularB); continue; }
         c.vb = (c.qb - node.qb) / T;
         const Eigen::Vector2d ab = (c.vb - node.vb) / T;  // (3.15)
-        if (max_abs(ab) > fb * (1 + tol)) continue;
-        if (in.braking_check && max_abs(c.vb) > brake_b) continue;
+        if (max_abs(ab) > fb * (1 + tol)) { drop(k, kAccelB); continue; }
+        if (in.braking_check && max_abs(c.vb) > brake_b) { drop(k, kBrakeB); continue; }
         if (in.shortlist == Shortlist::Prune || in.shortlist == Shortlist::Order) {
           // (3.16): d_a <= m_a + allowance, m_a the single-robot joint acceleration at this knot.
           const Eigen::Vector2d aa(fa * k1, fa * k2);
@@ -268,13 +294,15 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
       if (el > in.time_budget_s) {
         std::ostringstream m;
         m << "cooperative search: time budget of " << in.time_budget_s << " s ran out; "
-          << how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs);
+          << how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs)
+          << why_closed(st.deepest_level);
         throw NoSolution(m.str());
       }
     }
     if (st.nodes_generated > in.node_budget)
       throw NoSolution("cooperative search: node budget of " + std::to_string(in.node_budget) + " ran out; " +
-                       how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs));
+                       how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs) +
+                       why_closed(st.deepest_level));
     if (L > 0 && !reach(k, node.qa, node.qb, max_abs(node.va), max_abs(node.vb), k + kReachWindow).feasible()) {
       children.clear();  // no completion exists below this node
       ++st.pruned_by_bound;
@@ -292,7 +320,8 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
       if (++cursor.back() < levels.back().size()) break;
       if (levels.size() == 1)
         throw NoSolution("cooperative search: the state tree is exhausted (the limits admit no split at this "
-                         "grid); " + how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs));
+                         "grid); " + how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs) +
+                         why_closed(st.deepest_level));
       levels.pop_back();
       cursor.pop_back();
       ++st.fold_backs;

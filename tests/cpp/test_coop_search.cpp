@@ -87,7 +87,8 @@ TEST_CASE("regression: a split that does not exist is refused with where and why
   // level 3 (amax 0.16). A node budget far below what the old search used must now be enough.
   for (auto [vmax, amax, what] : {std::tuple{0.06, 0.16, "no split exists: at knot 6 (t = 0.5 s"},
                                   {0.08, 0.16, "no split exists: at knot 6 (t = 0.5 s"},
-                                  {0.08, 0.08, "the state tree is exhausted"}}) {
+                                  {0.08, 0.08, "the state tree is exhausted"},
+                                  {0.08, 0.08, "the candidates for knot 4 were dropped for: "}}) {
     CoopSearchInput in = search_input(vmax, amax);
     in.node_budget = 5000;
     in.time_budget_s = 1e6;  // the node budget, not the clock, decides (sanitizer builds are slow)

@@ -187,16 +187,18 @@ ROWS = [
     Row("coop-start-singular", COOP_CFG, 2, "singularity", toml("[cooperative]\nstart = [0.26755, 0.40261]\n")),
     Row("coop-node-budget-too-small", COOP_CFG, 1, "node budget of 5 ran out", toml("[search]\nnode_budget = 5\n")),
     # Joint limits too small for any split: the tree is exhausted after many expansions, which used to
-    # leave the search's progress counter as an extra line on a piped stderr.
+    # leave the search's progress counter as an extra line on a piped stderr. (At f = 0.12 the
+    # acceleration bound now refuses before the search; 0.15 passes it and runs the tree empty.)
     Row("coop-limits-too-small", COOP_CFG, 1, "the state tree is exhausted",
+        toml("[robot_a]\njoint_accel_limit = 0.15\n[robot_b]\njoint_accel_limit = 0.15\n")),
+    Row("coop-limits-below-the-bound", COOP_CFG, 1, "no split exists: at knot 5",
         toml("[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n")),
     # Segments of 0.2 s are too coarse for the quartic to stay within 0.2 mm of the objective:
-    # the independent check refuses the plan, nothing is written.
-    Row("coop-segment-time-too-coarse", COOP_CFG, 1, "relative motion vs objective trajectory",
+    # the planner refuses the plan saying where, nothing is written.
+    Row("coop-segment-time-too-coarse", COOP_CFG, 1, "more than the 0.2 mm tolerance",
         toml("[cooperative]\nsegment_time = 0.2\n")),
     Row("coop-time-budget-too-small", COOP_CFG, 1, "time budget of 0.3 s ran out; deepest level",
-        toml("[robot_a]\njoint_accel_limit = 0.13\n[robot_b]\njoint_accel_limit = 0.13\n"
-             "[search]\ngrid = 41\ntime_budget = 0.3\n")),
+        toml("[cooperative]\nvmax = 0.06\n[search]\ntime_budget = 0.3\n")),
     Row("coop-time-budget-zero", COOP_CFG, 2, "[search] time_budget: must be > 0", toml("[search]\ntime_budget = 0\n")),
     Row("coop-vmax-tiny", COOP_CFG, 2, "samples over the 7.85398e+07 s trajectory", toml("[cooperative]\nvmax = 1e-9\n")),
     Row("coop-shorter-than-one-sample", COOP_CFG, 1, "cooperative search",

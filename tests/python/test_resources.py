@@ -78,14 +78,14 @@ def test_coop_node_budget_stops_and_says_how_far(cli, tmp_path):
 
 @pytest.mark.skipif("coop" not in COMMANDS, reason="servotraj coop is not on this branch")
 def test_coop_time_budget_stops_and_says_how_far(cli, tmp_path):
-    # Joint limits just too small on a fine grid: the search thrashes until its time budget ends.
+    # A speed the arms cannot share on the S's bends (no split, but within the acceleration bound at
+    # the start): the search thrashes until its time budget ends.
     cfg = tmp_path / "c.toml"
-    cfg.write_text("[robot_a]\njoint_accel_limit = 0.13\n[robot_b]\njoint_accel_limit = 0.13\n"
-                   "[search]\ngrid = 41\ntime_budget = 0.5\n")
+    cfg.write_text("[cooperative]\nvmax = 0.06\n[search]\ntime_budget = 0.5\n")
     r = cli("coop", "--config", cfg, "--out", tmp_path / "o")
     assert r.returncode == 1
     line = _one_line(r)
-    assert re.search(r"time budget of 0\.5 s ran out; deepest level \d+ of 27 .*\d+ nodes generated, \d+ fold-backs",
+    assert re.search(r"time budget of 0\.5 s ran out; deepest level \d+ of 21 .*\d+ nodes generated, \d+ fold-backs",
                      line), line
     assert not (tmp_path / "o").exists()
 
