@@ -48,91 +48,247 @@ double Segment::curvature() const {
   return (sweep_rad > 0 ? 1.0 : -1.0) / radius_m;
 }
 
-Locus::Locus(const Eigen::Vector2d& start) : start_(start) {
+Locus::Locus(const Eigen::Vector2d& start) : start_(start), cursor_(start) {
   require_finite("locus start x", start.x());
   require_finite("locus start y", start.y());
 }
+
+namespace {
+
+Segment line_piece(const Eigen::Vector2d& from, const Eigen::Vector2d& to, int tag) {
+  Segment seg;
+  seg.kind = SegmentKind::Line;
+  seg.start = from;
+  seg.end = to;
+  seg.length_m = (to - from).norm();
+  seg.tag = tag;
+  return seg;
+}
+
+// An arc from `from` about `center` sweeping `sweep`; a full turn ends exactly at its start.
+Segment arc_piece(const Eigen::Vector2d& from, const Eigen::Vector2d& center, double sweep, int tag) {
+  Segment seg;
+  seg.kind = SegmentKind::Arc;
+  seg.start = from;
+  seg.center = center;
+  seg.radius_m = (from - center).norm();
+  seg.start_angle_rad = std::atan2(from.y() - center.y(), from.x() - center.x());
+  seg.sweep_rad = sweep;
+  seg.length_m = seg.radius_m * std::abs(sweep);
+  seg.tag = tag;
+  const double a1 = seg.start_angle_rad + sweep;
+  seg.end = center + seg.radius_m * Eigen::Vector2d(std::cos(a1), std::sin(a1));
+  if (std::abs(std::abs(sweep) - kTwoPi) < 1e-12) seg.end = from;
+  return seg;
+}
+
+// Angle from a to b turning in direction dir (+1 counter-clockwise), in [0, 2 pi).
+double turn_between(double a, double b, double dir) {
+  double d = std::fmod(dir * (b - a), kTwoPi);
+  if (d < 0) d += kTwoPi;
+  return d;
+}
+
+// The centre on the perpendicular bisector of from-to nearest to `hint`: both ends then lie on the arc.
+Eigen::Vector2d bisector_centre(const Eigen::Vector2d& from, const Eigen::Vector2d& to, const Eigen::Vector2d& hint) {
+  const Eigen::Vector2d mid = 0.5 * (from + to), chord = to - from;
+  const Eigen::Vector2d normal(-chord.y(), chord.x());
+  return mid + normal * (normal.dot(hint - mid) / normal.squaredNorm());
+}
+
+// `seg` re-aimed so that it ends at q (within ~kMinPiece_m of its end), as one or two pieces of at
+// least kMinPiece_m, keeping its start; false when the segment is too short for that.
+bool reaim(const Segment& seg, const Eigen::Vector2d& q, std::vector<Segment>& out) {
+  out.clear();
+  if (seg.kind == SegmentKind::Line) {
+    if ((q - seg.start).norm() < kMinPiece_m) return false;
+    Segment s = line_piece(seg.start, q, seg.tag);
+    s.blend = seg.blend;
+    out.push_back(s);
+    return true;
+  }
+  const double dir = seg.sweep_rad > 0 ? 1.0 : -1.0;
+  // (a) The same arc through its start and q, its centre moved onto their bisector: used where that
+  // barely moves the centre (not for a near-full circle nudged radially, where it would collapse).
+  if ((q - seg.start).norm() >= kMinPiece_m) {
+    const Eigen::Vector2d c = bisector_centre(seg.start, q, seg.center);
+    const double a0 = std::atan2(seg.start.y() - c.y(), seg.start.x() - c.x());
+    const double a1 = std::atan2(q.y() - c.y(), q.x() - c.x());
+    const double sweep = turn_between(a0, a1, dir);
+    if ((c - seg.center).norm() <= 0.1 * seg.radius_m && std::abs(sweep - std::abs(seg.sweep_rad)) < 0.5 &&
+        sweep * (c - seg.start).norm() >= kMinPiece_m) {
+      Segment s = arc_piece(seg.start, c, dir * sweep, seg.tag);
+      s.end = q;
+      s.blend = seg.blend;
+      out.push_back(s);
+      return true;
+    }
+  }
+  // (b) The arc shortened by a few kMinPiece_m, then a line to q.
+  for (double cut : {2 * kMinPiece_m, 4 * kMinPiece_m, 8 * kMinPiece_m}) {
+    if (seg.length_m - cut < kMinPiece_m) break;
+    Segment s = arc_piece(seg.start, seg.center, dir * (seg.length_m - cut) / seg.radius_m, seg.tag);
+    if ((q - s.end).norm() < kMinPiece_m) continue;
+    s.blend = seg.blend;
+    out.push_back(s);
+    out.push_back(line_piece(s.end, q, seg.tag));
+    return true;
+  }
+  // (c) Its chord.
+  if ((q - seg.start).norm() >= kMinPiece_m) {
+    out.push_back(line_piece(seg.start, q, seg.tag));
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 void Locus::push(const Segment& seg) {
   segments_.push_back(seg);
   cumulative_.push_back(length() + seg.length_m);
 }
 
-Locus& Locus::line_to(const Eigen::Vector2d& to) {
+void Locus::pop() {
+  segments_.pop_back();
+  cumulative_.pop_back();
+}
+
+void Locus::restore_tail() {
+  if (!provisional_) return;
+  while (segments_.size() > tail_base_) pop();
+  for (const Segment& seg : tail_saved_) push(seg);
+  tail_saved_.clear();
+  provisional_ = false;
+}
+
+// A displacement below kMinPiece_m from the committed end: the tail is re-aimed at `to` until the
+// next piece comes (restore_tail), which then starts at the committed end and so takes it over.
+void Locus::absorb(const Eigen::Vector2d& to, int tag) {
+  const Eigen::Vector2d e = end();
+  const double gap = (to - e).norm();
+  if (gap <= kSamePoint_m) return;
+  if (gap >= kMinPiece_m) {  // tiny moves that added up: one line from the committed end
+    push(line_piece(e, to, tag));
+    return;
+  }
+  tail_base_ = segments_.size();
+  tail_saved_.clear();
+  std::vector<Segment> repl;
+  while (!segments_.empty()) {
+    const Segment last = segments_.back();
+    pop();
+    --tail_base_;
+    tail_saved_.insert(tail_saved_.begin(), last);
+    if (reaim(last, to, repl)) {
+      for (const Segment& seg : repl) push(seg);
+      break;
+    }
+    // Too short to re-aim (a short piece doubling back): re-aim the one before, from its own start.
+  }
+  provisional_ = true;
+}
+
+void Locus::append(const Segment& seg, const Eigen::Vector2d& programmed_end, int tag) {
+  if (seg.length_m >= kMinPiece_m) {
+    push(seg);
+    // Built from the committed end, it may miss the programmed end by the absorbed displacement.
+    if ((programmed_end - seg.end).norm() > kSamePoint_m) absorb(programmed_end, tag);
+  } else {
+    absorb(programmed_end, tag);
+  }
+  cursor_ = programmed_end;
+}
+
+Locus& Locus::line_to(const Eigen::Vector2d& to, int tag) {
   require_finite("line end x", to.x());
   require_finite("line end y", to.y());
+  restore_tail();
   const Eigen::Vector2d from = end();
-  const double len = (to - from).norm();
-  if (len <= kSamePoint_m) return *this;
-  Segment seg;
-  seg.kind = SegmentKind::Line;
-  seg.start = from;
-  seg.end = to;
-  seg.length_m = len;
-  push(seg);
+  append(line_piece(from, to, tag), to, tag);
   return *this;
 }
 
-Locus& Locus::arc(const Eigen::Vector2d& center, double sweep_rad) {
+Locus& Locus::arc(const Eigen::Vector2d& center, double sweep_rad, int tag) {
   require_finite("arc centre x", center.x());
   require_finite("arc centre y", center.y());
   require_finite("arc sweep", sweep_rad);
   if (sweep_rad == 0.0) throw InvalidInput("arc sweep must be non-zero");
   if (std::abs(sweep_rad) > kTwoPi * (1.0 + 1e-12)) throw InvalidInput("arc sweep must be at most one full turn");
-  const Eigen::Vector2d from = end();
-  const double r = (from - center).norm();
+  const Eigen::Vector2d programmed_from = cursor_;
+  const double r = (programmed_from - center).norm();
   if (r <= kSamePoint_m) throw InvalidInput("arc radius must be > 0: centre " + point_text(center) + " is the start point");
-  Segment seg;
-  seg.kind = SegmentKind::Arc;
-  seg.start = from;
-  seg.center = center;
-  seg.radius_m = r;
-  seg.start_angle_rad = std::atan2(from.y() - center.y(), from.x() - center.x());
-  seg.sweep_rad = sweep_rad;
-  seg.length_m = r * std::abs(sweep_rad);
-  const double a1 = seg.start_angle_rad + sweep_rad;
-  seg.end = center + r * Eigen::Vector2d(std::cos(a1), std::sin(a1));
-  if (std::abs(std::abs(sweep_rad) - kTwoPi) < 1e-12) seg.end = from;
-  push(seg);
+  // The programmed end, from the programmed start; the arc itself starts at the committed end.
+  const Segment programmed = arc_piece(programmed_from, center, sweep_rad, tag);
+  restore_tail();
+  const Eigen::Vector2d from = end();
+  if ((from - center).norm() <= kSamePoint_m) {
+    absorb(programmed.end, tag);
+    cursor_ = programmed.end;
+    return *this;
+  }
+  append(arc_piece(from, center, sweep_rad, tag), programmed.end, tag);
   return *this;
 }
 
-Locus& Locus::arc_to(const Eigen::Vector2d& to, const Eigen::Vector2d& center, bool ccw, double radius_tol_m) {
+Locus& Locus::arc_to(const Eigen::Vector2d& to, const Eigen::Vector2d& center, bool ccw, double radius_tol_m, int tag) {
   require_finite("arc end x", to.x());
   require_finite("arc end y", to.y());
-  const Eigen::Vector2d from = end();
-  const double r0 = (from - center).norm();
+  require_finite("arc centre x", center.x());
+  require_finite("arc centre y", center.y());
+  const Eigen::Vector2d programmed_from = cursor_;
+  const double r0 = (programmed_from - center).norm();
   const double r1 = (to - center).norm();
   if (std::abs(r0 - r1) > radius_tol_m) {
     std::ostringstream s;
     s.precision(9);
-    s << "arc start and end radii disagree: " << r0 << " m from " << point_text(from) << " but " << r1
+    s << "arc start and end radii disagree: " << r0 << " m from " << point_text(programmed_from) << " but " << r1
       << " m to " << point_text(to) << " about centre " << point_text(center);
     throw InvalidInput(s.str());
   }
+  if (r0 <= kSamePoint_m) throw InvalidInput("arc radius must be > 0: centre " + point_text(center) + " is the start point");
   // Start == end (to rounding, relative to the radius) means a full circle. Not the radius tolerance:
   // with it, any arc whose chord is below it (a 1.5 um arc of CAM output) became a full circle.
-  const bool full_turn = (to - from).norm() <= std::max(kSamePoint_m, 1e-9 * r0);
+  const bool full_turn = (to - programmed_from).norm() <= std::max(kSamePoint_m, 1e-9 * r0);
+  const double dir = ccw ? 1.0 : -1.0;
   // Radii that disagree within the tolerance (rounded G-code) would leave the arc's own end up to
   // the tolerance away from `to`, a jump in position where the next segment starts. Moving the centre
   // onto the chord's perpendicular bisector (by about |r0 - r1|) puts both ends exactly on the arc.
-  Eigen::Vector2d c = center;
-  if (!full_turn) {
-    const Eigen::Vector2d mid = 0.5 * (from + to), chord = to - from;
-    const Eigen::Vector2d normal(-chord.y(), chord.x());
-    c = mid + normal * (normal.dot(center - mid) / normal.squaredNorm());
-  }
-  const double a0 = std::atan2(from.y() - c.y(), from.x() - c.x());
+  const Eigen::Vector2d c = full_turn ? center : bisector_centre(programmed_from, to, center);
+  const double a0 = std::atan2(programmed_from.y() - c.y(), programmed_from.x() - c.x());
   const double a1 = std::atan2(to.y() - c.y(), to.x() - c.x());
   // Sweep in (0, 2 pi] in the chosen direction; start == end means a full circle, as in G-code.
-  double sweep = full_turn ? kTwoPi : std::fmod(ccw ? a1 - a0 : a0 - a1, kTwoPi);
-  if (sweep <= 0) sweep += kTwoPi;
-  if (!ccw) sweep = -sweep;
-  arc(c, sweep);
-  if (std::abs(std::abs(sweep) - kTwoPi) > 1e-12) {
-    // Land exactly on the requested end so consecutive moves stay continuous.
-    segments_.back().end = to;
+  double sweep = full_turn ? kTwoPi : turn_between(a0, a1, dir);
+  if (sweep <= 0) sweep = kTwoPi;
+  restore_tail();
+  const Eigen::Vector2d from = end();
+  if ((from - programmed_from).norm() <= kSamePoint_m) {
+    Segment seg = arc_piece(from, c, dir * sweep, tag);
+    if (!full_turn) seg.end = to;  // land exactly on the requested end so consecutive moves stay continuous
+    append(seg, full_turn ? seg.end : to, tag);
+    return *this;
   }
+  // After an absorbed tiny move the arc starts at the committed end: same centre, the sweep to the
+  // angle of `to` nearest to the programmed one; append() absorbs what is left to `to`.
+  if ((from - c).norm() <= kSamePoint_m) {
+    absorb(to, tag);
+    cursor_ = to;
+    return *this;
+  }
+  double actual = full_turn ? kTwoPi : turn_between(std::atan2(from.y() - c.y(), from.x() - c.x()), a1, dir);
+  if (actual <= 0 || std::abs(actual - sweep) > kPi) actual = sweep;
+  append(arc_piece(from, c, dir * actual, tag), to, tag);
+  return *this;
+}
+
+Locus& Locus::append_segment(const Segment& seg) {
+  restore_tail();
+  if (!(seg.length_m >= kMinPiece_m) || !std::isfinite(seg.length_m))
+    throw InvalidInput("segment length " + std::to_string(seg.length_m) + " m is below the locus's shortest piece");
+  if ((seg.start - end()).norm() > kSamePoint_m)
+    throw InvalidInput("segment starts at " + point_text(seg.start) + ", not at the locus end " + point_text(end()));
+  push(seg);
+  cursor_ = seg.end;
   return *this;
 }
 
@@ -179,29 +335,53 @@ std::vector<double> Locus::corners(double angle_tol_rad) const {
   return out;
 }
 
+double segment_distance(const Segment& seg, const Eigen::Vector2d& p) {
+  if (seg.kind == SegmentKind::Line) {
+    const Eigen::Vector2d v = seg.end - seg.start;
+    const double vv = v.squaredNorm();
+    const double u = vv > 0 ? std::clamp((p - seg.start).dot(v) / vv, 0.0, 1.0) : 0.0;
+    return (p - (seg.start + u * v)).norm();
+  }
+  // Inside the swept angle the nearest point is radial; outside it is an end point.
+  const double a = std::atan2(p.y() - seg.center.y(), p.x() - seg.center.x());
+  const double rel = turn_between(seg.start_angle_rad, a, seg.sweep_rad > 0 ? 1.0 : -1.0);
+  if (rel <= std::abs(seg.sweep_rad)) return std::abs((p - seg.center).norm() - seg.radius_m);
+  return std::min((p - seg.start).norm(), (p - seg.end).norm());
+}
+
 double Locus::distance_to(const Eigen::Vector2d& p) const {
   double best = std::numeric_limits<double>::infinity();
-  for (const Segment& seg : segments_) {
-    double d;
-    if (seg.kind == SegmentKind::Line) {
-      const Eigen::Vector2d v = seg.end - seg.start;
-      const double u = std::clamp((p - seg.start).dot(v) / v.squaredNorm(), 0.0, 1.0);
-      d = (p - (seg.start + u * v)).norm();
-    } else {
-      // Inside the swept angle the nearest point is radial; outside it is an end point.
-      const double a = std::atan2(p.y() - seg.center.y(), p.x() - seg.center.x());
-      double rel = (a - seg.start_angle_rad) * (seg.sweep_rad > 0 ? 1.0 : -1.0);
-      rel = std::fmod(rel, kTwoPi);
-      if (rel < 0) rel += kTwoPi;
-      if (rel <= std::abs(seg.sweep_rad)) {
-        d = std::abs((p - seg.center).norm() - seg.radius_m);
-      } else {
-        d = std::min((p - seg.start).norm(), (p - seg.end).norm());
-      }
-    }
-    best = std::min(best, d);
-  }
+  for (const Segment& seg : segments_) best = std::min(best, segment_distance(seg, p));
   return segments_.empty() ? (p - start_).norm() : best;
+}
+
+Eigen::VectorXd Locus::distances_to(const Eigen::MatrixX2d& points, const Eigen::VectorXd& s_hint, double window_m) const {
+  if (points.rows() != s_hint.size())
+    throw InvalidInput("distances_to: " + std::to_string(points.rows()) + " points but " +
+                       std::to_string(s_hint.size()) + " arc lengths");
+  require_finite("distances_to window", window_m);
+  if (window_m < 0) throw InvalidInput("distances_to window must be >= 0");
+  Eigen::VectorXd out(points.rows());
+  if (segments_.empty()) {
+    for (Eigen::Index k = 0; k < points.rows(); ++k) out[k] = (points.row(k).transpose() - start_).norm();
+    return out;
+  }
+  const std::size_t n = segments_.size();
+  std::size_t first = 0;  // first segment ending at or after the window's start; moves forward for sorted hints
+  double last_lo = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < points.rows(); ++k) {
+    require_finite("distances_to arc length", s_hint[k]);
+    const double lo = s_hint[k] - window_m, hi = s_hint[k] + window_m;
+    if (lo < last_lo) first = static_cast<std::size_t>(std::lower_bound(cumulative_.begin(), cumulative_.end(), lo) - cumulative_.begin());
+    while (first + 1 < n && cumulative_[first] < lo) ++first;
+    last_lo = lo;
+    const Eigen::Vector2d p = points.row(k).transpose();
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = std::min(first, n - 1); i < n && (i == first || segment_start(i) <= hi); ++i)
+      best = std::min(best, segment_distance(segments_[i], p));
+    out[k] = best;
+  }
+  return out;
 }
 
 void Locus::validate() const {
@@ -243,11 +423,17 @@ Locus make_polyline(const std::vector<Eigen::Vector2d>& points, double fillet_m)
         << " m; use 0 for sharp corners";
     throw InvalidInput(msg.str());
   }
+  // Points closer than the shortest piece merge, so no direction comes from a sub-micrometre step;
+  // the last point is kept exactly (it replaces a kept point it is too close to).
   std::vector<Eigen::Vector2d> pts;
   for (std::size_t i = 0; i < points.size(); ++i) {
     require_finite("point x", points[i].x());
     require_finite("point y", points[i].y());
-    if (pts.empty() || (points[i] - pts.back()).norm() > kSamePoint_m) pts.push_back(points[i]);
+    if (pts.empty() || (points[i] - pts.back()).norm() >= kMinPiece_m) {
+      pts.push_back(points[i]);
+    } else if (i + 1 == points.size() && pts.size() > 1 && (points[i] - pts.back()).norm() > kSamePoint_m) {
+      pts.back() = points[i];
+    }
   }
   if (pts.size() < 2) throw InvalidInput("a polyline needs at least two distinct points, got " + std::to_string(pts.size()));
   // Drop interior points that neither turn nor reverse the path.

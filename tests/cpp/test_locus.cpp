@@ -1,6 +1,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
@@ -10,6 +12,8 @@ using Eigen::Vector2d;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2 * kPi;
+Vector2d left_normal_for_test(const Vector2d& t) { return {-t.y(), t.x()}; }
 }
 
 TEST_CASE("S locus follows (4.3): start at lambda = pi/4 on arc 1, smooth junction, length 2.5 pi r") {
@@ -175,4 +179,199 @@ TEST_CASE("regression: an arc with rounded end radii ends exactly where the next
   CHECK((l.segments()[0].end - l.segments()[1].start).norm() == 0.0);
   CHECK((l.segments()[0].center - Vector2d(0, 1e-3)).norm() < 3e-8);
   CHECK(l.segments()[0].sweep_rad == doctest::Approx(-5.283167690291431).epsilon(1e-5));
+}
+
+TEST_CASE("segments carry the caller's tag; plain calls keep -1 and no segment is a blend") {
+  Locus l(Vector2d(0, 0));
+  l.line_to(Vector2d(0.01, 0), 7).arc_to(Vector2d(0.02, 0.01), Vector2d(0.01, 0.01), true, 1e-6, 8);
+  l.arc(Vector2d(0.01, 0.01), kPi / 2, 9).line_to(Vector2d(0, 0.03));
+  REQUIRE(l.segment_count() == 4);
+  CHECK(l.segment(0).tag == 7);
+  CHECK(l.segment(1).tag == 8);
+  CHECK(l.segment(2).tag == 9);
+  CHECK(l.segment(3).tag == -1);
+  for (const Segment& s : l.segments()) CHECK_FALSE(s.blend);
+}
+
+namespace {
+
+// Every segment at least the shortest piece, each starting exactly where the one before ends.
+void check_well_formed(const Locus& l) {
+  Vector2d at = l.start();
+  for (const Segment& s : l.segments()) {
+    CHECK(s.length_m >= kMinPiece_m);
+    CHECK((s.start - at).norm() == 0.0);
+    CHECK((s.position(s.length_m) - s.end).norm() < 1e-12);
+    CHECK(std::isfinite(s.tangent(0).norm()));
+    at = s.end;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("zero-length and sub-micrometre moves are not segments, the path stays continuous and ends exactly") {
+  Locus l(Vector2d(0, 0));
+  l.line_to(Vector2d(0, 0));                 // zero length: nothing
+  l.line_to(Vector2d(3e-7, 0));              // first move below 1 um: joins the next piece
+  l.line_to(Vector2d(0.01, 0));
+  l.line_to(Vector2d(0.01, 0));              // repeated point
+  l.line_to(Vector2d(0.01 + 2e-7, 4e-7));    // a 0.45 um jog
+  l.line_to(Vector2d(0.02, 0));
+  REQUIRE(l.segment_count() == 2);
+  check_well_formed(l);
+  CHECK((l.segment(0).start - Vector2d(0, 0)).norm() == 0.0);
+  CHECK((l.end() - Vector2d(0.02, 0)).norm() == 0.0);
+  // The jog's point is dropped but stays within its own size of the path.
+  CHECK(l.distance_to(Vector2d(0.01 + 2e-7, 4e-7)) < 5e-7);
+  // A last move below 1 um re-aims the last segment: the end is still exact.
+  l.line_to(Vector2d(0.02, 6e-7));
+  REQUIRE(l.segment_count() == 2);
+  check_well_formed(l);
+  CHECK((l.end() - Vector2d(0.02, 6e-7)).norm() == 0.0);
+  // ... and the next real move takes the displacement over from the committed end.
+  l.line_to(Vector2d(0.03, 0));
+  REQUIRE(l.segment_count() == 3);
+  check_well_formed(l);
+  CHECK((l.segment(1).end - Vector2d(0.02, 0)).norm() == 0.0);
+}
+
+TEST_CASE("a run of sub-micrometre moves along a curve becomes pieces of about 1 um, each point within 2 um") {
+  const double r = 1e-3;
+  Locus l(Vector2d(r, 0));
+  std::vector<Vector2d> pts;
+  for (int k = 1; k <= 2500; ++k) {  // 0.4 um steps over 1 mm of a 1 mm circle
+    const double a = k * 4e-7 / r;
+    pts.emplace_back(r * std::cos(a), r * std::sin(a));
+    l.line_to(pts.back());
+  }
+  check_well_formed(l);
+  CHECK(l.segment_count() > 300);
+  CHECK((l.end() - pts.back()).norm() == 0.0);
+  double worst = 0;
+  for (const Vector2d& p : pts) worst = std::max(worst, l.distance_to(p));
+  CHECK(worst < 2e-6);
+  // No piece of a smooth curve turns sharply: the joints stay below 2 degrees.
+  for (std::size_t i = 1; i < l.segment_count(); ++i)
+    CHECK(l.segment(i - 1).tangent(l.segment(i - 1).length_m).dot(l.segment(i).tangent(0)) > std::cos(0.035));
+}
+
+TEST_CASE("a sub-micrometre move after a full circle or an arc ends the locus exactly") {
+  Locus full(Vector2d(0.005, 0));
+  full.arc_to(Vector2d(0.005, 0), Vector2d(0, 0), true, 1e-6);
+  full.line_to(Vector2d(0.005 - 5e-7, 0));  // radially inwards: no arc through both points fits
+  check_well_formed(full);
+  CHECK((full.end() - Vector2d(0.005 - 5e-7, 0)).norm() == 0.0);
+  CHECK(full.length() == doctest::Approx(2 * kPi * 0.005).epsilon(1e-6));
+  Locus arc(Vector2d(0.005, 0));
+  arc.arc_to(Vector2d(0, 0.005), Vector2d(0, 0), true, 1e-6);
+  arc.line_to(Vector2d(-3e-7, 0.005 + 4e-7));
+  REQUIRE(arc.segment_count() == 1);
+  check_well_formed(arc);
+  CHECK((arc.end() - Vector2d(-3e-7, 0.005 + 4e-7)).norm() == 0.0);
+  CHECK(arc.segment(0).radius_m == doctest::Approx(0.005).epsilon(1e-3));
+}
+
+TEST_CASE("a sub-micrometre first move, then an arc: the radius check uses the programmed start") {
+  Locus l(Vector2d(0, 0));
+  l.line_to(Vector2d(0, 5e-7));
+  // About (0.005, 5e-7): the radius from the programmed start is 0.005 exactly.
+  l.arc_to(Vector2d(0.01, 5e-7), Vector2d(0.005, 5e-7), false, 1e-9);
+  check_well_formed(l);
+  CHECK((l.start() - Vector2d(0, 0)).norm() == 0.0);
+  CHECK((l.end() - Vector2d(0.01, 5e-7)).norm() == 0.0);
+  CHECK(l.length() == doctest::Approx(kPi * 0.005).epsilon(1e-6));
+}
+
+TEST_CASE("arcs of a few micrometres with rounded radii land exactly on their end") {
+  Locus l(Vector2d(0, 0));
+  l.line_to(Vector2d(0.005, 0));
+  // A 3 um arc of a 5 mm circle whose end radius is 1 um off, within a 2 um tolerance.
+  const double a = 3e-6 / 0.005;
+  const Vector2d to = Vector2d(0.005, 0.005) + (0.005 + 1e-6) * Vector2d(std::sin(a), -std::cos(a));
+  l.arc_to(to, Vector2d(0.005, 0.005), true, 2e-6);
+  l.line_to(Vector2d(0.01, 0.0));
+  check_well_formed(l);
+  REQUIRE(l.segment_count() == 3);
+  CHECK(l.segment(1).kind == SegmentKind::Arc);
+  CHECK(l.segment(1).length_m == doctest::Approx(3e-6).epsilon(0.01));
+  CHECK((l.segment(1).end - to).norm() == 0.0);
+}
+
+TEST_CASE("nearly collinear joints give no corner above their true angle") {
+  // Points on a line with 1e-13 m noise and a 0.3 um spike: no joint turns by more than 1e-6 rad.
+  std::vector<Vector2d> pts;
+  for (int k = 0; k <= 200; ++k) pts.emplace_back(1e-4 * k, ((k * 7919) % 13 - 6) * 1e-14);
+  pts.insert(pts.begin() + 100, Vector2d(1e-4 * 99.5, 1e-13));
+  pts.insert(pts.begin() + 51, pts[50] + Vector2d(1e-7, 3e-7));
+  Locus l(pts.front());
+  for (std::size_t k = 1; k < pts.size(); ++k) l.line_to(pts[k]);
+  check_well_formed(l);
+  CHECK(l.corners(1e-6).empty());
+  CHECK(make_polyline(pts).corners(1e-6).empty());
+}
+
+TEST_CASE("random moves with tiny pieces: well formed, continuous, exact end, every point near the path") {
+  std::uint64_t state = 12345;
+  const auto uniform = [&state]() {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  for (int trial = 0; trial < 300; ++trial) {
+    Locus l(Vector2d(0, 0));
+    Vector2d at(0, 0);
+    std::vector<Vector2d> programmed{at};
+    const int moves = 2 + static_cast<int>(uniform() * 30);
+    for (int m = 0; m < moves; ++m) {
+      const double pick = uniform();
+      const double scale = pick < 0.3 ? 0.0 : pick < 0.5 ? 1e-9 : pick < 0.75 ? 9e-7 * uniform() : 1e-3 * uniform();
+      const double ang = kTwoPi * uniform();
+      if (uniform() < 0.6 || scale < 1e-6) {
+        at += scale * Vector2d(std::cos(ang), std::sin(ang));
+        l.line_to(at);
+      } else {
+        const double r = 1e-4 + 2e-3 * uniform();
+        const Vector2d c = at + r * Vector2d(std::cos(ang), std::sin(ang));
+        const double b = kTwoPi * uniform();
+        const Vector2d to = c + r * Vector2d(std::cos(b), std::sin(b));
+        l.arc_to(to, c, uniform() < 0.5, 1e-6);
+        at = to;
+      }
+      programmed.push_back(at);
+    }
+    check_well_formed(l);
+    INFO("trial ", trial, " segments ", l.segment_count(), " moves ", moves);
+    if (l.segment_count() == 0) {  // all of it below 1 um: no path, which validate() refuses
+      CHECK((at - l.start()).norm() < 2 * kMinPiece_m);
+      CHECK_THROWS_AS(l.validate(), InvalidInput);
+      continue;
+    }
+    CHECK((l.end() - at).norm() == 0.0);
+    for (const Vector2d& p : programmed) CHECK(l.distance_to(p) < 2.5e-6);
+  }
+}
+
+TEST_CASE("distances_to: the windowed distance equals distance_to near the hint and never undercuts it") {
+  const Locus s = make_s_locus(0.01);
+  Eigen::MatrixX2d pts(200, 2);
+  Eigen::VectorXd hint(200);
+  for (int k = 0; k < 200; ++k) {
+    hint[k] = s.length() * k / 199.0;
+    const Vector2d n = left_normal_for_test(s.tangent(hint[k]));
+    pts.row(k) = (s.position(hint[k]) + 1e-4 * std::sin(k) * n).transpose();
+  }
+  const Eigen::VectorXd d = s.distances_to(pts, hint, 1e-3);
+  for (int k = 0; k < 200; ++k) CHECK(d[k] == doctest::Approx(s.distance_to(pts.row(k).transpose())).epsilon(1e-12));
+  // A point near the start, hinted at the end: the window holds only the far segment.
+  Eigen::MatrixX2d one(1, 2);
+  one.row(0) = s.start().transpose();
+  Eigen::VectorXd far(1);
+  far[0] = s.length();
+  CHECK(s.distances_to(one, far, 1e-3)[0] > 0.01);
+  CHECK(s.distances_to(one, far, 1.0)[0] < 1e-15);
+  // Unsorted hints still give the same answer.
+  Eigen::MatrixX2d rev = pts.colwise().reverse();
+  Eigen::VectorXd rhint = hint.reverse();
+  const Eigen::VectorXd dr = s.distances_to(rev, rhint, 1e-3);
+  for (int k = 0; k < 200; ++k) CHECK(dr[k] == doctest::Approx(d[199 - k]).epsilon(1e-12));
+  CHECK_THROWS_AS(s.distances_to(pts, far, 1e-3), InvalidInput);
 }

@@ -11,7 +11,8 @@ using namespace servotraj;
 TEST_CASE("regression: a very short segment between two sharp corners is crossed, not a segfault") {
   // A 6e-8 m piece between two reversals got one grid interval with rest at both ends: its traversal
   // time was 2 ds / 0 = inf, cast to long for the sample count (a segfault in servotraj coop).
-  const Locus l = make_polyline({{6e-8, -0.00573203}, {0.0, 0.0}, {6e-8, 0.0}, {-0.00892155, 0.0}}, 0.0);
+  // Pieces below 1 um are no longer segments (locus.hpp), so the short piece is now 1.5 um.
+  const Locus l = make_polyline({{1.5e-6, -0.00573203}, {0.0, 0.0}, {1.5e-6, 0.0}, {-0.00892155, 0.0}}, 0.0);
   REQUIRE(l.corners().size() == 2);
   MonoInput in;
   in.accel_limit_rad_s2 = 0.9;

@@ -21,6 +21,8 @@ struct Segment {
   double start_angle_rad = 0.0;          //!< angle of start about center (rad); arcs only
   double sweep_rad = 0.0;                //!< signed swept angle, > 0 counter-clockwise (rad); arcs only
   double length_m = 0.0;                 //!< arc length (m)
+  int tag = -1;                          //!< the caller's id (e.g. the G-code source line); -1 for none
+  bool blend = false;                    //!< true for an arc inserted by blend_corners
 
   //! Position at arc length u in [0, length_m] from the segment start.
   Eigen::Vector2d position(double u) const;
@@ -30,19 +32,35 @@ struct Segment {
   double curvature() const;
 };
 
+//! Shortest piece a locus holds (m): a move below it never gives a direction and is never divided by.
+constexpr double kMinPiece_m = 1e-6;
+
 //! A continuous path of segments, parameterised by arc length from its start.
+//!
+//! Construction is robust to what CAM writes: every segment is at least kMinPiece_m long. A shorter
+//! move (zero-length included) is not a segment: its displacement joins the next piece, which then
+//! starts where the locus really ends, so the path stays continuous without ever dividing by a tiny
+//! length. Until a next piece comes, the last segment is provisionally re-aimed at the move's end,
+//! so end() is always the last requested point exactly. Dropped points stay within about
+//! 2 kMinPiece_m of the path; a dropped move's tag is not kept. Moves that stay within kMinPiece_m
+//! of the start make no segment at all (validate() refuses such a locus).
 class Locus {
  public:
   //! An empty locus starting at `start`.
   explicit Locus(const Eigen::Vector2d& start = Eigen::Vector2d::Zero());
 
-  //! Appends a straight line from the current end to `to`; a zero-length line is ignored.
-  Locus& line_to(const Eigen::Vector2d& to);
+  //! Appends a straight line from the current end to `to` (a move below kMinPiece_m joins a neighbour).
+  Locus& line_to(const Eigen::Vector2d& to, int tag = -1);
   //! Appends an arc about `center` sweeping `sweep_rad` (signed, > 0 counter-clockwise) from the current end.
-  Locus& arc(const Eigen::Vector2d& center, double sweep_rad);
+  Locus& arc(const Eigen::Vector2d& center, double sweep_rad, int tag = -1);
   //! Appends an arc from the current end to `to` about `center`; `ccw` picks the direction.
-  //! Start and end radii must agree within `radius_tol_m`; to == current end gives a full circle.
-  Locus& arc_to(const Eigen::Vector2d& to, const Eigen::Vector2d& center, bool ccw, double radius_tol_m = 1e-6);
+  //! Start and end radii must agree within `radius_tol_m`; the centre then moves onto the chord's
+  //! perpendicular bisector so the arc ends exactly at `to`. to == current end gives a full circle.
+  Locus& arc_to(const Eigen::Vector2d& to, const Eigen::Vector2d& center, bool ccw, double radius_tol_m = 1e-6,
+                int tag = -1);
+  //! Appends `seg` exactly as given (for tools that compute exact geometry, e.g. corner blending).
+  //! Throws InvalidInput unless it starts at end() and is at least kMinPiece_m long.
+  Locus& append_segment(const Segment& seg);
 
   //! Total arc length (m).
   double length() const { return cumulative_.empty() ? 0.0 : cumulative_.back(); }
@@ -73,8 +91,13 @@ class Locus {
   //! Arc lengths of the interior joints where the tangent jumps by more than `angle_tol_rad`:
   //! points the path must pass at zero speed.
   std::vector<double> corners(double angle_tol_rad = 1e-9) const;
-  //! Distance from p to the nearest point of the path (m).
+  //! Distance from p to the nearest point of the path (m); exact, O(segments).
   double distance_to(const Eigen::Vector2d& p) const;
+  //! Distance of each point (one row each) to the segments overlapping arc lengths
+  //! [s_hint - window_m, s_hint + window_m], its row's s_hint: never below distance_to, and equal to it
+  //! whenever the nearest point lies in the window. O(points + segments) for hints in path order with
+  //! windows spanning few segments, so verifying a long plan is not samples x segments.
+  Eigen::VectorXd distances_to(const Eigen::MatrixX2d& points, const Eigen::VectorXd& s_hint, double window_m) const;
   //! Throws InvalidInput unless the locus has at least one segment and positive length.
   void validate() const;
 
@@ -82,8 +105,20 @@ class Locus {
   Eigen::Vector2d start_;
   std::vector<Segment> segments_;
   std::vector<double> cumulative_;  // arc length at each segment's end
+  Eigen::Vector2d cursor_;          // the last requested point (the programmed current position)
+  // The provisional tail: segments_[tail_base_..] re-aimed at cursor_; tail_saved_ holds them as built.
+  bool provisional_ = false;
+  std::size_t tail_base_ = 0;
+  std::vector<Segment> tail_saved_;
   void push(const Segment& seg);
+  void pop();
+  void restore_tail();
+  void absorb(const Eigen::Vector2d& to, int tag);
+  void append(const Segment& seg, const Eigen::Vector2d& programmed_end, int tag);
 };
+
+//! Distance from p to one segment (m).
+double segment_distance(const Segment& seg, const Eigen::Vector2d& p);
 
 //! The thesis's S locus (4.3): two arcs of radius r about (r, 3r) and (r, r), lambda from pi/4 to
 //! 3pi/2 on the first (counter-clockwise) and from pi/2 to -3pi/4 on the second (clockwise).
