@@ -2,6 +2,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "servotraj/blend.hpp"
 #include "servotraj/locus.hpp"
 
 namespace py = pybind11;
@@ -22,6 +23,8 @@ void bind_locus(py::module_& m) {
       .def_readonly("start_angle_rad", &Segment::start_angle_rad, "angle of start about the centre (rad)")
       .def_readonly("sweep_rad", &Segment::sweep_rad, "signed swept angle, > 0 counter-clockwise (rad)")
       .def_readonly("length_m", &Segment::length_m, "arc length (m)")
+      .def_readonly("tag", &Segment::tag, "the caller's id (e.g. the G-code source line); -1 for none")
+      .def_readonly("blend", &Segment::blend, "True for an arc inserted by blend_corners")
       .def("position", &Segment::position, py::arg("u"), "Position at arc length u from the segment start")
       .def("tangent", &Segment::tangent, py::arg("u"), "Unit tangent at arc length u")
       .def("curvature", &Segment::curvature, "Signed curvature (1/m), > 0 turning left")
@@ -33,14 +36,16 @@ void bind_locus(py::module_& m) {
   py::class_<Locus>(m, "Locus", "A continuous planar path of lines and arcs, parameterised by arc length s (m)")
       .def(py::init<const Eigen::Vector2d&>(), py::arg("start") = Eigen::Vector2d::Zero(),
            "An empty locus starting at `start` (m)")
-      .def("line_to", &Locus::line_to, py::arg("to"), py::return_value_policy::reference_internal,
-           "Append a line from the current end to `to`; zero-length lines are ignored")
-      .def("arc", &Locus::arc, py::arg("center"), py::arg("sweep_rad"), py::return_value_policy::reference_internal,
+      .def("line_to", &Locus::line_to, py::arg("to"), py::kw_only(), py::arg("tag") = -1,
+           py::return_value_policy::reference_internal,
+           "Append a line from the current end to `to`; a move below 1 um joins its neighbour")
+      .def("arc", &Locus::arc, py::arg("center"), py::arg("sweep_rad"), py::kw_only(), py::arg("tag") = -1,
+           py::return_value_policy::reference_internal,
            "Append an arc about `center` sweeping `sweep_rad` (> 0 counter-clockwise)")
       .def("arc_to", &Locus::arc_to, py::arg("to"), py::arg("center"), py::arg("ccw"), py::arg("radius_tol_m") = 1e-6,
-           py::return_value_policy::reference_internal,
-           "Append an arc to `to` about `center`; start and end radii must agree within radius_tol_m; "
-           "to == current end gives a full circle")
+           py::kw_only(), py::arg("tag") = -1, py::return_value_policy::reference_internal,
+           "Append an arc to `to` about `center`; start and end radii must agree within radius_tol_m (the "
+           "centre then moves so the arc ends exactly at `to`); to == current end gives a full circle")
       .def_property_readonly("length", &Locus::length, "total arc length (m)")
       .def_property_readonly("segment_count", &Locus::segment_count, "number of segments")
       .def_property_readonly("segments", &Locus::segments, "all segments in order")
@@ -54,11 +59,34 @@ void bind_locus(py::module_& m) {
       .def("positions", &Locus::positions, py::arg("s"), "Positions at every arc length in s, shape (n, 2)")
       .def("corners", &Locus::corners, py::arg("angle_tol_rad") = 1e-9,
            "Arc lengths of interior joints where the tangent jumps: points passed at zero speed")
-      .def("distance_to", &Locus::distance_to, py::arg("p"), "Distance from p to the nearest point of the path (m)")
+      .def("distance_to", &Locus::distance_to, py::arg("p"), "Distance from p to the nearest point of the path (m), exact")
+      .def("distances_to", &Locus::distances_to, py::arg("points"), py::arg("s_hint"), py::arg("window_m"),
+           "Distance of each point (n, 2) to the segments overlapping [s_hint - window_m, s_hint + window_m]: "
+           "never below distance_to, equal to it when the nearest point is in the window; "
+           "O(points + segments) for hints in path order")
       .def("validate", &Locus::validate, "Raise InputError unless the locus has positive length")
       .def("__repr__", [](const Locus& l) {
         return "<Locus " + std::to_string(l.segment_count()) + " segments, length " + std::to_string(l.length()) + " m>";
       });
+
+  py::class_<BlendedLocus>(m, "BlendedLocus", "A blended locus with what was done at each interior joint of the input")
+      .def_readonly("locus", &BlendedLocus::locus, "the blended path (blend arcs have blend = True)")
+      .def_readonly("deviation_m", &BlendedLocus::deviation_m,
+                    "per input joint: bound on the blend arc's distance from the programmed path (m), 0 if none")
+      .def_readonly("radius_m", &BlendedLocus::radius_m, "per input joint: the blend arc's radius (m), 0 if none")
+      .def_readonly("sharp", &BlendedLocus::sharp,
+                    "per input joint: True where a tangent jump remains (tolerance 0 or no blend fits)");
+  m.def("blend_corners", py::overload_cast<const Locus&, double>(&blend_corners), py::arg("locus"),
+        py::arg("tolerance_m"),
+        "Replace every corner by a tangent arc within tolerance_m (m) of the programmed path, a guaranteed "
+        "bound; 0 keeps corners sharp. tolerance_m is one value for all joints or one per interior joint");
+  m.def("blend_corners", py::overload_cast<const Locus&, const std::vector<double>&>(&blend_corners),
+        py::arg("locus"), py::arg("tolerance_m"));
+  m.def("blend_corners_detailed", &blend_corners_detailed, py::arg("locus"), py::arg("tolerance_m"),
+        "blend_corners with the bound, radius and sharpness of each joint; tolerance_m is a list (one "
+        "per interior joint, or one for all)");
+  m.def("max_deviation", &max_deviation, py::arg("path"), py::arg("reference"), py::arg("step_m"),
+        "Largest distance from path to reference (m) over samples of path at most step_m apart (slow: for checks)");
 
   m.def("make_s_locus", &make_s_locus, py::arg("radius_m") = 0.01,
         "The thesis's S locus (4.3): two arcs of radius r about (r, 3r) and (r, r)");

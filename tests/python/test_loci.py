@@ -172,3 +172,50 @@ def test_regression_tiny_gcode_arc_is_not_read_as_a_full_circle(tmp_path):
     assert arc.sweep_rad == pytest.approx(math.pi / 2, rel=1e-9)
     assert np.allclose(arc.end, [2e-6, 1e-6], atol=1e-15)
     assert loc.length == pytest.approx(1e-6 + math.pi / 2 * 1e-6 + 9.999e-3, rel=1e-12)
+
+
+def test_segment_tags_are_keywords_and_plain_calls_are_unchanged():
+    loc = servotraj.Locus([0.0, 0.0])
+    loc.line_to([0.01, 0.0], tag=12).arc_to([0.02, 0.01], [0.01, 0.01], True, 1e-6, tag=13)
+    loc.arc([0.01, 0.01], math.pi / 2, tag=14).line_to([0.0, 0.03])
+    assert [s.tag for s in loc.segments] == [12, 13, 14, -1]
+    assert not any(s.blend for s in loc.segments)
+    with pytest.raises(TypeError):
+        loc.line_to([0.0, 0.04], 5)  # the tag is keyword-only
+
+
+def test_sub_micrometre_moves_join_a_neighbour_and_the_end_is_exact():
+    loc = servotraj.Locus([0.0, 0.0])
+    for p in ([0.0, 0.0], [2e-7, 0.0], [0.01, 0.0], [0.01, 3e-7], [0.02, 0.0], [0.02, 5e-7]):
+        loc.line_to(p)
+    assert loc.segment_count == 2
+    assert min(s.length_m for s in loc.segments) >= 1e-6
+    assert list(loc.end) == [0.02, 5e-7]
+    assert all(np.array_equal(a.end, b.start) for a, b in zip(loc.segments, loc.segments[1:]))
+
+
+def test_distances_to_matches_distance_to_near_the_hint():
+    s = load_locus("s")
+    hint = np.linspace(0, s.length, 300)
+    pts = s.positions(hint) + 1e-4 * np.sin(np.arange(300))[:, None] * np.array([[0.6, 0.8]])
+    batch = s.distances_to(pts, hint, 2e-3)
+    exact = np.array([s.distance_to(p) for p in pts])
+    assert batch == pytest.approx(exact, rel=1e-12, abs=1e-15)
+    with pytest.raises(InputError):
+        s.distances_to(pts, hint[:3], 2e-3)
+
+
+def test_blend_corners_from_python_float_or_list():
+    sharp = servotraj.make_polyline([[0, 0], [0.01, 0], [0.01, 0.01], [0.02, 0.01]])
+    assert len(sharp.corners()) == 2
+    one = servotraj.blend_corners(sharp, 1e-5)
+    assert one.corners() == []
+    assert [s.blend for s in one.segments] == [False, True, False, True, False]
+    mixed = servotraj.blend_corners_detailed(sharp, [0.0, 1e-5])
+    assert mixed.sharp == [True, False]
+    assert mixed.radius_m[0] == 0.0 and mixed.deviation_m[1] <= 1e-5
+    assert len(mixed.locus.corners()) == 1
+    assert servotraj.max_deviation(mixed.locus, sharp, 1e-6) <= 1e-5
+    assert np.array_equal(one.end, sharp.end) and np.array_equal(one.start, sharp.start)
+    with pytest.raises(InputError, match="interior joints"):
+        servotraj.blend_corners(sharp, [1e-5, 1e-5, 1e-5])

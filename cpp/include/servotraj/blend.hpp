@@ -1,0 +1,55 @@
+#pragma once
+//! \file blend.hpp
+//! Corner blending: every tangent jump of a locus becomes a tangent arc whose distance from the
+//! programmed path is bounded by the joint's tolerance (a guaranteed bound, not an estimate).
+//!
+//! The fillet at a joint is the circle tangent to both neighbouring pieces on the inner side of the
+//! turn (for lines the classical fillet; for arcs the circle on both offset curves: offset lines and
+//! concentric circles). Its radius is the largest that keeps (i) its distance from the programmed
+//! path within the tolerance, (ii) its tangent points within half of each neighbour (less half the
+//! shortest piece, so consecutive blends never overlap and no piece falls below kMinPiece_m).
+//! For two lines that is rho = min(tol / (1 - cos(phi/2)), room / tan(phi/2)); for arcs it is found
+//! by bisection on rho, each candidate's deviation bounded exactly (below). Where no tangent circle
+//! exists in that room (an arc curving away faster than the corner turns, a reversal, a blend arc
+//! below kMinPiece_m), the corner stays sharp and is passed at rest.
+//!
+//! The deviation of a blend arc is max over its points of min(d1, d2), d_i the distance to piece i.
+//! Along the arc d1 grows monotonically from its tangent point and d2 shrinks towards its own, so
+//! the maximum is where they cross; a bisection brackets the crossing and the reported value is the
+//! larger of d1 and d2 at the bracket's ends, an upper bound (checked only where each nearest point
+//! lies on its piece, otherwise the radius is refused).
+
+#include <vector>
+
+#include "servotraj/locus.hpp"
+
+namespace servotraj {
+
+//! A blended locus with what was done at each interior joint of the input.
+struct BlendedLocus {
+  Locus locus;                      //!< the blended path (blend arcs have blend = true)
+  std::vector<double> deviation_m;  //!< per input joint: bound on the blend arc's distance from the programmed path (m), 0 if none
+  std::vector<double> radius_m;     //!< per input joint: the blend arc's radius (m), 0 if the joint was left as it is
+  std::vector<bool> sharp;          //!< per input joint: true where a tangent jump remains (tolerance 0 or no blend fits)
+};
+
+//! Joints whose tangents differ by at most this angle (rad) are tangent-continuous and left as they are.
+constexpr double kTangentJoint_rad = 1e-9;
+
+//! Blends every corner of `locus`: tolerance_m holds one tolerance (m) per interior joint (joint i
+//! joins segments i and i + 1), or a single value for all; 0 keeps that corner sharp. A blend arc
+//! carries the tag of the segment it leaves. Throws InvalidInput for a negative or non-finite
+//! tolerance or a list of the wrong length.
+BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double>& tolerance_m);
+
+//! blend_corners_detailed(...).locus.
+Locus blend_corners(const Locus& locus, const std::vector<double>& tolerance_m);
+
+//! The same tolerance (m) at every joint.
+Locus blend_corners(const Locus& locus, double tolerance_m);
+
+//! Largest distance from `path` to `reference` (m) over samples of `path` at most step_m apart (and
+//! every segment end): for tests and checks, O(samples x reference segments).
+double max_deviation(const Locus& path, const Locus& reference, double step_m);
+
+}  // namespace servotraj

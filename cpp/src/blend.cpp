@@ -1,0 +1,307 @@
+#include "servotraj/blend.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "servotraj/errors.hpp"
+
+namespace servotraj {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+// Largest blend radius: positions on an arc cost about radius x 1e-16 in rounding, 0.1 pm here.
+constexpr double kMaxRadius_m = 1e3;
+// Relative margin kept below the tolerance (1 ppm), for rounding in the geometry.
+constexpr double kMargin = 1e-6;
+// A blend inside an arc stays below this share of its radius: nearer, the tangent point's direction
+// comes from the difference of two nearly equal centres and loses its digits.
+constexpr double kInnerShare = 0.999;
+
+// What rounding can add to the distance of a point computed on the arc (centre + r (cos, sin)).
+double rounding_m(const Eigen::Vector2d& centre, double radius) { return 1e-15 * (centre.lpNorm<Eigen::Infinity>() + radius); }
+
+using Eigen::Vector2d;
+
+Vector2d left(const Vector2d& t) { return {-t.y(), t.x()}; }
+double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double angle_of(const Vector2d& v) { return std::atan2(v.y(), v.x()); }
+Vector2d unit_at(double a) { return {std::cos(a), std::sin(a)}; }
+
+// Angle from a to b turning in direction dir (+1 counter-clockwise), in [0, 2 pi).
+double turn_between(double a, double b, double dir) {
+  double d = std::fmod(dir * (b - a), kTwoPi);
+  if (d < 0) d += kTwoPi;
+  return d;
+}
+
+// One neighbour of a joint V: its carrier (line or circle) and how much of it a blend may take.
+struct Piece {
+  const Segment* seg;
+  bool line;
+  Vector2d t;     // line direction
+  Vector2d c;     // arc centre
+  double r = 0;   // arc radius
+  double dir = 0; // arc direction, +1 counter-clockwise
+  double room = 0;
+
+  // The carrier offset by rho to side sigma (+1 left of travel): a line through `at` or a circle.
+  double offset_radius(double sigma, double rho) const {
+    const double off = r - sigma * dir * rho;
+    return off >= (1 - kInnerShare) * r ? off : -1.0;
+  }
+  // Distance from p to the carrier (line or full circle).
+  double carrier_distance(const Vector2d& p, const Vector2d& v) const {
+    return line ? std::abs(cross(t, p - v)) : std::abs((p - c).norm() - r);
+  }
+  // Nearest point of the carrier to p.
+  Vector2d foot(const Vector2d& p, const Vector2d& v) const {
+    return line ? Vector2d(v + t * (p - v).dot(t)) : Vector2d(c + r * (p - c).normalized());
+  }
+  // Unit tangent of the carrier at its point q, in the direction of travel.
+  Vector2d tangent_at(const Vector2d& q) const { return line ? t : Vector2d(dir * left((q - c) / r)); }
+  // True when the carrier's nearest point to p lies on the segment itself.
+  bool foot_on_segment(const Vector2d& p) const {
+    const double eps = 1e-12;
+    if (line) {
+      const double u = (p - seg->start).dot(t);
+      return u >= -eps && u <= seg->length_m + eps;
+    }
+    const double rel = turn_between(seg->start_angle_rad, angle_of(p - c), dir);
+    return rel <= std::abs(seg->sweep_rad) + eps / r || rel >= kTwoPi - eps / r;
+  }
+};
+
+Piece make_piece(const Segment& seg) {
+  Piece p;
+  p.seg = &seg;
+  p.line = seg.kind == SegmentKind::Line;
+  p.t = p.line ? Vector2d((seg.end - seg.start) / seg.length_m) : Vector2d::Zero();
+  p.c = seg.center;
+  p.r = seg.radius_m;
+  p.dir = seg.sweep_rad > 0 ? 1.0 : -1.0;
+  // Half of the piece less the shortest piece: blends from both ends never overlap, never leave a sliver.
+  p.room = std::max(0.0, 0.5 * seg.length_m - kMinPiece_m);
+  return p;
+}
+
+struct Fillet {
+  Vector2d centre, t1, t2;
+  double sigma = 1, radius = 0, sweep = 0, trim1 = 0, trim2 = 0, deviation = 0;
+};
+
+// Centres at distance rho from both carriers on side sigma (at most two).
+int offset_intersections(const Piece& a, const Piece& b, const Vector2d& v, double sigma, double rho,
+                         std::array<Vector2d, 2>& out) {
+  const auto line_circle = [&](const Vector2d& p, const Vector2d& t, const Vector2d& c, double radius) {
+    if (radius <= 0) return 0;
+    const Vector2d w = p - c;
+    const double tw = t.dot(w), disc = tw * tw - (w.squaredNorm() - radius * radius);
+    if (disc < 0) return 0;
+    const double q = std::sqrt(disc);
+    out[0] = p + (-tw - q) * t;
+    out[1] = p + (-tw + q) * t;
+    return 2;
+  };
+  if (a.line && b.line) {
+    const Vector2d pa = v + sigma * rho * left(a.t), pb = v + sigma * rho * left(b.t);
+    const double den = cross(a.t, b.t);
+    if (den == 0) return 0;
+    out[0] = pa + a.t * (cross(pb - pa, b.t) / den);
+    return 1;
+  }
+  if (a.line) return line_circle(v + sigma * rho * left(a.t), a.t, b.c, b.offset_radius(sigma, rho));
+  if (b.line) return line_circle(v + sigma * rho * left(b.t), b.t, a.c, a.offset_radius(sigma, rho));
+  const double ra = a.offset_radius(sigma, rho), rb = b.offset_radius(sigma, rho);
+  if (ra <= 0 || rb <= 0) return 0;
+  const Vector2d d = b.c - a.c;
+  const double dist = d.norm();
+  if (dist == 0 || dist > ra + rb || dist < std::abs(ra - rb)) return 0;
+  const Vector2d e = d / dist;
+  const double along = (ra * ra - rb * rb + dist * dist) / (2 * dist);
+  const double h = std::sqrt(std::max(0.0, ra * ra - along * along));
+  out[0] = a.c + along * e + h * left(e);
+  out[1] = a.c + along * e - h * left(e);
+  return 2;
+}
+
+// The fillet of radius rho at joint v turning to side sigma, if it fits the room, is tangent on the
+// right side of both pieces and stays within tol: the deviation is bounded as in blend.hpp.
+std::optional<Fillet> fillet_at(const Piece& a, const Piece& b, const Vector2d& v, double sigma, double rho, double tol) {
+  std::array<Vector2d, 2> centres;
+  const int n = offset_intersections(a, b, v, sigma, rho, centres);
+  std::optional<Fillet> best;
+  for (int k = 0; k < n; ++k) {
+    Fillet f;
+    f.centre = centres[k];
+    f.sigma = sigma;
+    f.radius = rho;
+    f.t1 = a.foot(f.centre, v);
+    f.t2 = b.foot(f.centre, v);
+    f.trim1 = a.line ? (v - f.t1).dot(a.t) : a.r * turn_between(angle_of(f.t1 - a.c), angle_of(v - a.c), a.dir);
+    f.trim2 = b.line ? (f.t2 - v).dot(b.t) : b.r * turn_between(angle_of(v - b.c), angle_of(f.t2 - b.c), b.dir);
+    if (!(f.trim1 >= 0 && f.trim1 <= a.room && f.trim2 >= 0 && f.trim2 <= b.room)) continue;
+    const Vector2d u1 = (f.t1 - f.centre) / rho, u2 = (f.t2 - f.centre) / rho;
+    // Tangent to each piece in the direction of travel (not the circle touching it the wrong way).
+    if ((sigma * left(u1)).dot(a.tangent_at(f.t1)) < 1 - 1e-9) continue;
+    if ((sigma * left(u2)).dot(b.tangent_at(f.t2)) < 1 - 1e-9) continue;
+    const double a1 = angle_of(u1);
+    f.sweep = turn_between(a1, angle_of(u2), sigma);
+    if (!(f.sweep > 0 && f.sweep < kPi)) continue;
+    // d1 grows from t1, d2 shrinks to t2 (both monotone over a sweep below pi): bracket the crossing.
+    const auto at = [&](double beta) { return Vector2d(f.centre + rho * unit_at(a1 + sigma * beta)); };
+    double lo = 0, hi = f.sweep;
+    for (int it = 0; it < 60 && hi - lo > 1e-16 * f.sweep; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const Vector2d p = at(mid);
+      if (a.carrier_distance(p, v) < b.carrier_distance(p, v)) lo = mid; else hi = mid;
+    }
+    const Vector2d phi = at(hi), plo = at(lo);
+    if (!a.foot_on_segment(phi) || !b.foot_on_segment(plo)) continue;
+    f.deviation = std::max(a.carrier_distance(phi, v), b.carrier_distance(plo, v)) + rounding_m(f.centre, rho);
+    if (f.deviation > tol) continue;
+    if (!best || f.trim1 + f.trim2 < best->trim1 + best->trim2) best = f;
+  }
+  return best;
+}
+
+// The blend at the joint between a and b (meeting at v), or none where the corner stays sharp.
+std::optional<Fillet> blend_joint(const Piece& a, const Piece& b, const Vector2d& v, double tol) {
+  const Vector2d t0 = a.tangent_at(v), t1 = b.tangent_at(v);
+  const double c = cross(t0, t1), phi = std::atan2(std::abs(c), t0.dot(t1));
+  if (c == 0 || phi >= kPi) return std::nullopt;
+  const double sigma = c > 0 ? 1.0 : -1.0;
+  const double bulge = 2 * std::pow(std::sin(phi / 4), 2);  // 1 - cos(phi/2), without cancellation
+  const double tan_half = std::tan(phi / 2);
+  const double limit = tol * (1 - kMargin);
+  // Two lines: the exact fillet; deviation rho (1 - cos(phi/2)) at the arc's middle, tangent length rho tan(phi/2).
+  double rho = std::min({limit / bulge, a.room / tan_half, b.room / tan_half, kMaxRadius_m});
+  if (a.line && b.line) {
+    // Leave room for rounding_m of the centre, which lies rho / cos(phi/2) from v.
+    const double centre_norm = v.lpNorm<Eigen::Infinity>() + rho / std::cos(phi / 2);
+    rho = std::min(rho, (limit - 1e-15 * (centre_norm + rho)) / bulge);
+    if (!(rho > 0) || rho * phi < kMinPiece_m) return std::nullopt;
+    Fillet f;
+    f.sigma = sigma;
+    f.radius = rho;
+    const double tl = rho * tan_half;
+    f.t1 = v - t0 * tl;
+    f.t2 = v + t1 * tl;
+    f.centre = f.t1 + sigma * rho * left(t0);
+    f.sweep = phi;
+    f.trim1 = f.trim2 = tl;
+    f.deviation = rho * bulge + rounding_m(f.centre, rho);
+    if (f.deviation > limit) return std::nullopt;
+    return f;
+  }
+  // With an arc: the two-line radius first (usually it fits), else the largest that fits by bisection.
+  std::optional<Fillet> f = rho > 0 ? fillet_at(a, b, v, sigma, rho, limit) : std::nullopt;
+  if (!f) {
+    double lo = 0, hi = rho;
+    for (int it = 0; it < 30; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      std::optional<Fillet> g = fillet_at(a, b, v, sigma, mid, limit);
+      if (g) { lo = mid; f = g; } else { hi = mid; }
+    }
+  }
+  if (!f || f->radius * f->sweep < kMinPiece_m) return std::nullopt;
+  return f;
+}
+
+// Segment `seg` with trim_start cut from its start (ending at new_start) and trim_end from its end.
+Segment trimmed(const Segment& seg, double trim_start, const Vector2d& new_start, double trim_end, const Vector2d& new_end) {
+  Segment out = seg;
+  out.start = new_start;
+  out.end = new_end;
+  if (seg.kind == SegmentKind::Line) {
+    out.length_m = (new_end - new_start).norm();
+    return out;
+  }
+  const double dir = seg.sweep_rad > 0 ? 1.0 : -1.0;
+  const double sweep = std::abs(seg.sweep_rad) - (trim_start + trim_end) / seg.radius_m;
+  out.start_angle_rad = trim_start > 0 ? angle_of(new_start - seg.center) : seg.start_angle_rad;
+  out.sweep_rad = dir * sweep;
+  out.length_m = seg.radius_m * sweep;
+  return out;
+}
+
+}  // namespace
+
+BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double>& tolerance_m) {
+  const std::size_t n = locus.segment_count();
+  const std::size_t joints = n > 0 ? n - 1 : 0;
+  if (tolerance_m.size() != joints && tolerance_m.size() != 1)
+    throw InvalidInput("blend_corners: " + std::to_string(tolerance_m.size()) + " tolerances for " +
+                       std::to_string(joints) + " interior joints (give one per joint, or one for all)");
+  for (std::size_t j = 0; j < tolerance_m.size(); ++j) {
+    if (!std::isfinite(tolerance_m[j]) || tolerance_m[j] < 0)
+      throw InvalidInput("blend_corners: corner tolerance " + std::to_string(tolerance_m[j]) + " m at joint " +
+                         std::to_string(j) + " must be finite and >= 0");
+  }
+  BlendedLocus out{Locus(locus.start()), std::vector<double>(joints, 0.0), std::vector<double>(joints, 0.0),
+                   std::vector<bool>(joints, false)};
+  const std::vector<Segment>& segs = locus.segments();
+  std::vector<std::optional<Fillet>> fillets(joints);
+  for (std::size_t j = 0; j < joints; ++j) {
+    const double tol = tolerance_m.size() == 1 ? tolerance_m[0] : tolerance_m[j];
+    const Piece a = make_piece(segs[j]), b = make_piece(segs[j + 1]);
+    const Vector2d v = segs[j].end;
+    const Vector2d t0 = a.tangent_at(v), t1 = b.tangent_at(v);
+    if (std::atan2(std::abs(cross(t0, t1)), t0.dot(t1)) <= kTangentJoint_rad) continue;
+    if (tol > 0) fillets[j] = blend_joint(a, b, v, tol);
+    if (fillets[j]) {
+      out.deviation_m[j] = fillets[j]->deviation;
+      out.radius_m[j] = fillets[j]->radius;
+    } else {
+      out.sharp[j] = true;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Segment& seg = segs[i];
+    const std::optional<Fillet>* before = i > 0 ? &fillets[i - 1] : nullptr;
+    const std::optional<Fillet>* after = i < joints ? &fillets[i] : nullptr;
+    const bool cut_start = before && before->has_value(), cut_end = after && after->has_value();
+    out.locus.append_segment(trimmed(seg, cut_start ? (*before)->trim2 : 0.0, cut_start ? (*before)->t2 : seg.start,
+                                     cut_end ? (*after)->trim1 : 0.0, cut_end ? (*after)->t1 : seg.end));
+    if (!cut_end) continue;
+    const Fillet& f = **after;
+    Segment arc;
+    arc.kind = SegmentKind::Arc;
+    arc.start = f.t1;
+    arc.end = f.t2;
+    arc.center = f.centre;
+    arc.radius_m = f.radius;
+    arc.start_angle_rad = angle_of(f.t1 - f.centre);
+    arc.sweep_rad = f.sigma * f.sweep;
+    arc.length_m = f.radius * f.sweep;
+    arc.tag = seg.tag;
+    arc.blend = true;
+    out.locus.append_segment(arc);
+  }
+  return out;
+}
+
+Locus blend_corners(const Locus& locus, const std::vector<double>& tolerance_m) {
+  return blend_corners_detailed(locus, tolerance_m).locus;
+}
+
+Locus blend_corners(const Locus& locus, double tolerance_m) {
+  return blend_corners_detailed(locus, std::vector<double>{tolerance_m}).locus;
+}
+
+double max_deviation(const Locus& path, const Locus& reference, double step_m) {
+  require_positive("max_deviation step", step_m);
+  double worst = 0.0;
+  for (const Segment& seg : path.segments()) {
+    const int k = std::max(1, static_cast<int>(std::ceil(seg.length_m / step_m)));
+    for (int q = 0; q <= k; ++q)
+      worst = std::max(worst, reference.distance_to(seg.position(seg.length_m * q / k)));
+  }
+  return worst;
+}
+
+}  // namespace servotraj

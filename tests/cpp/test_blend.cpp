@@ -1,0 +1,226 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "servotraj/blend.hpp"
+#include "servotraj/errors.hpp"
+
+using namespace servotraj;
+using Eigen::Vector2d;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Rng {
+  std::uint64_t state;
+  double uniform() {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  }
+  double log_uniform(double lo, double hi) { return lo * std::pow(hi / lo, uniform()); }
+};
+
+Vector2d rotate(const Vector2d& v, double a) {
+  return {std::cos(a) * v.x() - std::sin(a) * v.y(), std::sin(a) * v.x() + std::cos(a) * v.y()};
+}
+
+// A turn at a joint: none, nearly collinear, moderate, or close to a reversal.
+double random_turn(Rng& rng) {
+  const double pick = rng.uniform(), side = rng.uniform() < 0.5 ? -1.0 : 1.0;
+  if (pick < 0.1) return 0.0;
+  if (pick < 0.25) return side * rng.log_uniform(1e-8, 1e-3);
+  if (pick < 0.9) return side * rng.uniform() * 2.5;
+  return side * (kPi - rng.log_uniform(1e-6, 0.5));
+}
+
+Locus random_polyline(Rng& rng, int points) {
+  Vector2d at(0, 0), dir(1, 0);
+  Locus l(at);
+  for (int k = 1; k < points; ++k) {
+    dir = rotate(dir, random_turn(rng));
+    at += rng.log_uniform(3e-6, 1e-2) * dir;
+    l.line_to(at, k);
+  }
+  return l;
+}
+
+Locus random_chain(Rng& rng, int pieces) {
+  Vector2d at(0, 0), dir(1, 0);
+  Locus l(at);
+  for (int k = 0; k < pieces; ++k) {
+    dir = rotate(dir, random_turn(rng));
+    if (rng.uniform() < 0.5) {
+      at += rng.log_uniform(3e-6, 1e-2) * dir;
+      l.line_to(at, k);
+    } else {
+      const double r = rng.log_uniform(1e-5, 0.05), side = rng.uniform() < 0.5 ? -1.0 : 1.0;
+      const double sweep = side * std::max(rng.log_uniform(1e-3, 4.0), 4e-6 / r);
+      const Vector2d c = at + side * r * Vector2d(-dir.y(), dir.x());
+      l.arc(c, sweep, k);
+      at = l.end();
+      dir = l.segments().back().tangent(l.segments().back().length_m);
+    }
+  }
+  return l;
+}
+
+std::vector<double> random_tolerances(Rng& rng, std::size_t joints) {
+  std::vector<double> tol(joints);
+  for (double& t : tol) t = rng.uniform() < 0.1 ? 0.0 : rng.log_uniform(1e-7, 1e-3);
+  return tol;
+}
+
+// The blended path: same ends, continuous, tangent at every blend, corners only where reported sharp,
+// every blend arc within its joint's tolerance (sampled densely) and within its reported bound.
+void check_blend(const Locus& original, const BlendedLocus& b, const std::vector<double>& tol) {
+  const Locus& out = b.locus;
+  CHECK((out.start() - original.start()).norm() == 0.0);
+  CHECK((out.end() - original.end()).norm() == 0.0);
+  std::size_t blends = 0;
+  for (std::size_t i = 0; i < out.segment_count(); ++i) {
+    const Segment& s = out.segment(i);
+    CHECK(s.length_m >= kMinPiece_m);
+    if (i > 0) CHECK((s.start - out.segment(i - 1).end).norm() == 0.0);
+    if (!s.blend) {
+      // Trimmed pieces of the original lie on it.
+      for (int q = 0; q <= 8; ++q) CHECK(original.distance_to(s.position(s.length_m * q / 8)) < 1e-12);
+      continue;
+    }
+    REQUIRE(i > 0);
+    REQUIRE(i + 1 < out.segment_count());
+    const Segment& prev = out.segment(i - 1);
+    const Segment& next = out.segment(i + 1);
+    CHECK((prev.tangent(prev.length_m) - s.tangent(0)).norm() < 1e-9);
+    CHECK((s.tangent(s.length_m) - next.tangent(0)).norm() < 1e-9);
+    CHECK(s.tag == prev.tag);
+    // Which input joint: the blend's tag and order (the k-th blend belongs to the k-th non-sharp blended joint).
+    std::size_t j = 0, seen = 0;
+    for (; j < b.radius_m.size(); ++j)
+      if (b.radius_m[j] > 0 && seen++ == blends) break;
+    REQUIRE(j < b.radius_m.size());
+    ++blends;
+    const double t = tol.size() == 1 ? tol[0] : tol[j];
+    CHECK(b.deviation_m[j] <= t);
+    CHECK(s.radius_m == doctest::Approx(b.radius_m[j]).epsilon(1e-12));
+    double worst = 0;
+    for (int q = 0; q <= 400; ++q) worst = std::max(worst, original.distance_to(s.position(s.length_m * q / 400)));
+    CHECK(worst <= t + 1e-13);
+    CHECK(worst <= b.deviation_m[j] + 1e-13);
+  }
+  std::size_t sharp = 0;
+  for (bool x : b.sharp) sharp += x;
+  CHECK(out.corners(1e-8).size() == sharp);
+}
+
+}  // namespace
+
+TEST_CASE("two lines: the exact fillet, tangent length R tan(phi/2), deviation R (1 - cos(phi/2)) = tolerance") {
+  const Locus l = make_polyline({{0, 0}, {0.01, 0}, {0.01, 0.01}});
+  const BlendedLocus b = blend_corners_detailed(l, {1e-4});
+  REQUIRE(b.locus.segment_count() == 3);
+  const double r = 1e-4 / (1 - std::cos(kPi / 4));
+  CHECK(b.radius_m[0] == doctest::Approx(r).epsilon(2e-6));
+  CHECK(b.deviation_m[0] == doctest::Approx(1e-4).epsilon(2e-6));
+  CHECK(b.deviation_m[0] <= 1e-4);
+  const Segment& arc = b.locus.segment(1);
+  CHECK(arc.blend);
+  CHECK(arc.sweep_rad == doctest::Approx(kPi / 2));
+  CHECK((arc.start - Vector2d(0.01 - arc.radius_m, 0)).norm() < 1e-15);
+  CHECK((arc.end - Vector2d(0.01, arc.radius_m)).norm() < 1e-15);
+  CHECK(max_deviation(b.locus, l, 1e-7) == doctest::Approx(1e-4).epsilon(1e-6));
+  CHECK(b.locus.corners().empty());
+}
+
+TEST_CASE("room: a blend takes at most half of each neighbour, so consecutive blends never overlap") {
+  // A 1 mm middle leg between two right angles and a generous tolerance.
+  const Locus l = make_polyline({{0, 0}, {0.01, 0}, {0.01, 0.001}, {0, 0.001}});
+  const BlendedLocus b = blend_corners_detailed(l, {1e-3});
+  REQUIRE(b.locus.segment_count() == 5);
+  CHECK(b.radius_m[0] == doctest::Approx(0.0005 - kMinPiece_m).epsilon(1e-8));
+  CHECK(b.locus.segment(2).length_m == doctest::Approx(2 * kMinPiece_m).epsilon(1e-6));
+  CHECK(b.deviation_m[0] < 1e-3);
+  check_blend(l, b, {1e-3});
+}
+
+TEST_CASE("tolerance 0 keeps a corner sharp; tangent joints are untouched; per-joint tolerances") {
+  const Locus l = make_polyline({{0, 0}, {0.01, 0}, {0.01, 0.01}, {0.02, 0.01}});
+  const BlendedLocus b = blend_corners_detailed(l, {0.0, 2e-5});
+  CHECK(b.sharp[0]);
+  CHECK_FALSE(b.sharp[1]);
+  CHECK(b.radius_m[0] == 0.0);
+  CHECK(b.deviation_m[1] <= 2e-5);
+  CHECK(b.locus.corners().size() == 1);
+  check_blend(l, b, {0.0, 2e-5});
+  const Locus s = make_s_locus(0.01);  // tangent (only the curvature jumps)
+  const BlendedLocus bs = blend_corners_detailed(s, {1e-4});
+  CHECK(bs.locus.segment_count() == 2);
+  CHECK_FALSE(bs.sharp[0]);
+  CHECK((bs.locus.segment(0).end - s.segment(0).end).norm() == 0.0);
+  CHECK(blend_corners(l, 0.0).segment_count() == l.segment_count());
+}
+
+TEST_CASE("bad tolerances are refused with a reason") {
+  const Locus l = make_polyline({{0, 0}, {0.01, 0}, {0.01, 0.01}, {0.02, 0.01}});
+  CHECK_THROWS_AS(blend_corners(l, -1e-6), InvalidInput);
+  CHECK_THROWS_AS(blend_corners(l, std::nan("")), InvalidInput);
+  try {
+    blend_corners(l, std::vector<double>{1e-5, 1e-5, 1e-5});
+    FAIL("three tolerances for two joints should be refused");
+  } catch (const InvalidInput& e) {
+    CHECK(std::string(e.what()).find("2 interior joints") != std::string::npos);
+  }
+}
+
+TEST_CASE("line-arc and arc-arc corners: a tangent arc trimmed exactly on both pieces") {
+  Locus l(Vector2d(0, 0));
+  l.line_to(Vector2d(0.01, 0), 1);
+  l.arc(Vector2d(0.01, 0.005) + Vector2d(0.005, 0), kPi / 2, 2);  // leaves at 45 degrees' worth of jump
+  l.arc(l.end() + Vector2d(0, -0.003), -kPi / 3, 3);
+  l.line_to(l.end() + Vector2d(0.01, 0.0), 4);
+  REQUIRE(l.corners().size() == 3);
+  const BlendedLocus b = blend_corners_detailed(l, {5e-5});
+  for (bool s : b.sharp) CHECK_FALSE(s);
+  check_blend(l, b, {5e-5});
+  CHECK(b.locus.corners().empty());
+  // The bound is tight: the densest sampling gets within 1% of it.
+  CHECK(max_deviation(b.locus, l, 1e-7) > 0.99 * *std::max_element(b.deviation_m.begin(), b.deviation_m.end()));
+}
+
+TEST_CASE("random polylines (2000, seeded): within tolerance everywhere, tangent at every blend, same ends") {
+  Rng rng{20261216};
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Locus l = random_polyline(rng, 2 + static_cast<int>(rng.uniform() * 12));
+    if (l.segment_count() < 2) continue;
+    const std::vector<double> tol = random_tolerances(rng, l.segment_count() - 1);
+    INFO("trial ", trial);
+    check_blend(l, blend_corners_detailed(l, tol), tol);
+  }
+}
+
+TEST_CASE("random line/arc chains (2000, seeded): within tolerance everywhere, tangent at every blend, same ends") {
+  Rng rng{77};
+  std::size_t blended = 0, corners = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Locus l = random_chain(rng, 2 + static_cast<int>(rng.uniform() * 10));
+    if (l.segment_count() < 2) continue;
+    const std::vector<double> tol = random_tolerances(rng, l.segment_count() - 1);
+    INFO("trial ", trial);
+    const BlendedLocus b = blend_corners_detailed(l, tol);
+    check_blend(l, b, tol);
+    for (std::size_t j = 0; j < tol.size(); ++j) {
+      // Corners with room for a blend of 1 um or more: neighbours of 0.1 mm, 10 um tolerance, no reversal.
+      const Segment &p = l.segment(j), &q = l.segment(j + 1);
+      const double turn = std::acos(std::clamp(p.tangent(p.length_m).dot(q.tangent(0)), -1.0, 1.0));
+      if (tol[j] < 1e-5 || p.length_m < 1e-4 || q.length_m < 1e-4 || turn > 2.5 || turn < 1e-3) continue;
+      ++corners;
+      blended += b.radius_m[j] > 0;
+    }
+  }
+  MESSAGE("blended ", blended, " of ", corners, " corners with room");
+  CHECK(blended >= 0.99 * corners);
+}
