@@ -129,9 +129,9 @@ int offset_intersections(const Piece& a, const Piece& b, const Vector2d& v, doub
   return 2;
 }
 
-// The fillet of radius rho at joint v turning to side sigma, if it fits the room, is tangent on the
-// right side of both pieces and stays within tol: the deviation is bounded as in blend.hpp.
-std::optional<Fillet> fillet_at(const Piece& a, const Piece& b, const Vector2d& v, double sigma, double rho, double tol) {
+// The fillet of radius rho at joint v turning to side sigma: tangent on the right side of both
+// pieces, touching each on the piece itself, with its deviation bounded as in blend.hpp.
+std::optional<Fillet> fillet_at(const Piece& a, const Piece& b, const Vector2d& v, double sigma, double rho) {
   std::array<Vector2d, 2> centres;
   const int n = offset_intersections(a, b, v, sigma, rho, centres);
   std::optional<Fillet> best;
@@ -144,7 +144,7 @@ std::optional<Fillet> fillet_at(const Piece& a, const Piece& b, const Vector2d& 
     f.t2 = b.foot(f.centre, v);
     f.trim1 = a.line ? (v - f.t1).dot(a.t) : a.r * turn_between(angle_of(f.t1 - a.c), angle_of(v - a.c), a.dir);
     f.trim2 = b.line ? (f.t2 - v).dot(b.t) : b.r * turn_between(angle_of(v - b.c), angle_of(f.t2 - b.c), b.dir);
-    if (!(f.trim1 >= 0 && f.trim1 <= a.room && f.trim2 >= 0 && f.trim2 <= b.room)) continue;
+    if (!(f.trim1 >= 0 && f.trim1 <= a.seg->length_m && f.trim2 >= 0 && f.trim2 <= b.seg->length_m)) continue;
     const Vector2d u1 = (f.t1 - f.centre) / rho, u2 = (f.t2 - f.centre) / rho;
     // Tangent to each piece in the direction of travel (not the circle touching it the wrong way).
     if ((sigma * left(u1)).dot(a.tangent_at(f.t1)) < 1 - 1e-9) continue;
@@ -155,7 +155,7 @@ std::optional<Fillet> fillet_at(const Piece& a, const Piece& b, const Vector2d& 
     // d1 grows from t1, d2 shrinks to t2 (both monotone over a sweep below pi): bracket the crossing.
     const auto at = [&](double beta) { return Vector2d(f.centre + rho * unit_at(a1 + sigma * beta)); };
     double lo = 0, hi = f.sweep;
-    for (int it = 0; it < 60 && hi - lo > 1e-16 * f.sweep; ++it) {
+    for (int it = 0; it < 60 && hi - lo > 1e-13 * f.sweep; ++it) {
       const double mid = 0.5 * (lo + hi);
       const Vector2d p = at(mid);
       if (a.carrier_distance(p, v) < b.carrier_distance(p, v)) lo = mid; else hi = mid;
@@ -163,7 +163,6 @@ std::optional<Fillet> fillet_at(const Piece& a, const Piece& b, const Vector2d& 
     const Vector2d phi = at(hi), plo = at(lo);
     if (!a.foot_on_segment(phi) || !b.foot_on_segment(plo)) continue;
     f.deviation = std::max(a.carrier_distance(phi, v), b.carrier_distance(plo, v)) + rounding_m(f.centre, rho);
-    if (f.deviation > tol) continue;
     if (!best || f.trim1 + f.trim2 < best->trim1 + best->trim2) best = f;
   }
   return best;
@@ -198,14 +197,24 @@ std::optional<Fillet> blend_joint(const Piece& a, const Piece& b, const Vector2d
     if (f.deviation > limit) return std::nullopt;
     return f;
   }
-  // With an arc: the two-line radius first (usually it fits), else the largest that fits by bisection.
-  std::optional<Fillet> f = rho > 0 ? fillet_at(a, b, v, sigma, rho, limit) : std::nullopt;
+  // With an arc: from the two-line radius, rescale by what limits it (deviation ~ rho, trims ~ rho);
+  // that converges in a few steps. Where the geometry fails on the way, the largest fitting radius
+  // below by bisection.
+  const auto fits = [&](const Fillet& g) { return g.trim1 <= a.room && g.trim2 <= b.room && g.deviation <= limit; };
+  std::optional<Fillet> f;
+  for (int it = 0; it < 8 && rho > 0; ++it) {
+    const std::optional<Fillet> g = fillet_at(a, b, v, sigma, rho);
+    if (!g) break;
+    if (fits(*g)) { f = g; break; }
+    const double scale = std::min({limit / g->deviation, a.room / std::max(g->trim1, 1e-300), b.room / std::max(g->trim2, 1e-300)});
+    rho *= std::min(scale, 1.0) * (1 - 1e-4);
+  }
   if (!f) {
     double lo = 0, hi = rho;
     for (int it = 0; it < 30; ++it) {
       const double mid = 0.5 * (lo + hi);
-      std::optional<Fillet> g = fillet_at(a, b, v, sigma, mid, limit);
-      if (g) { lo = mid; f = g; } else { hi = mid; }
+      std::optional<Fillet> g = fillet_at(a, b, v, sigma, mid);
+      if (g && fits(*g)) { lo = mid; f = g; } else { hi = mid; }
     }
   }
   if (!f || f->radius * f->sweep < kMinPiece_m) return std::nullopt;
