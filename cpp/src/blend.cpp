@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -14,6 +16,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
+// Pieces shorter than this between corners merge into a neighbouring line before blending.
+constexpr double kShortPiece_m = 10e-6;
 // Largest blend radius: positions on an arc cost about radius x 1e-16 in rounding, 0.1 pm here.
 constexpr double kMaxRadius_m = 1e3;
 // Relative margin kept below the tolerance (1 ppm), for rounding in the geometry.
@@ -252,30 +256,117 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
                          std::to_string(j) + " must be finite and >= 0");
   }
   BlendedLocus out{Locus(locus.start()), std::vector<double>(joints, 0.0), std::vector<double>(joints, 0.0),
-                   std::vector<bool>(joints, false)};
-  const std::vector<Segment>& segs = locus.segments();
-  std::vector<std::optional<Fillet>> fillets(joints);
-  for (std::size_t j = 0; j < joints; ++j) {
-    const double tol = tolerance_m.size() == 1 ? tolerance_m[0] : tolerance_m[j];
-    const Piece a = make_piece(segs[j]), b = make_piece(segs[j + 1]);
-    const Vector2d v = segs[j].end;
-    const Vector2d t0 = a.tangent_at(v), t1 = b.tangent_at(v);
-    if (std::atan2(std::abs(cross(t0, t1)), t0.dot(t1)) <= kTangentJoint_rad) continue;
-    if (tol > 0) fillets[j] = blend_joint(a, b, v, tol);
-    if (fillets[j]) {
-      out.deviation_m[j] = fillets[j]->deviation;
-      out.radius_m[j] = fillets[j]->radius;
-    } else {
-      out.sharp[j] = true;
+                   std::vector<bool>(joints, false), {}};
+  // The working path, a linked list over the input's pieces so merging is O(1): each piece with a
+  // bound on its distance from the programmed path (its drift) and the joint after it (tolerance,
+  // input joint).
+  const std::size_t none = std::numeric_limits<std::size_t>::max();
+  std::vector<Segment> piece(locus.segments());
+  std::vector<double> drift(n, 0.0), jtol(n, 0.0);
+  std::vector<std::size_t> jinput(n, none), prev(n), next(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    prev[i] = i == 0 ? none : i - 1;
+    next[i] = i + 1 < n ? i + 1 : none;
+    if (i < joints) {
+      jtol[i] = tolerance_m.size() == 1 ? tolerance_m[0] : tolerance_m[i];
+      jinput[i] = i;
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const Segment& seg = segs[i];
+  const auto corner_after = [&](std::size_t i) {  // is the joint after piece i a tangent jump?
+    const Segment &a = piece[i], &b = piece[next[i]];
+    const Vector2d t0 = a.tangent(a.length_m), t1 = b.tangent(0);
+    return std::atan2(std::abs(cross(t0, t1)), t0.dot(t1)) > kTangentJoint_rad;
+  };
+  // A piece below kShortPiece_m between corners leaves no room for blends (CAM's turn-arounds have
+  // 1 um flats): it merges with a neighbouring line into one line, which stays within the short
+  // piece's chord of both (a point t of the way along the new line is t x chord from the same
+  // fraction of the neighbour) and, for a short line, within the height of the removed vertex.
+  // The drift is spent from the tolerance of every joint it touches, at most half of each.
+  struct Option { bool ok = false; Segment line; double drift = 0; };
+  const auto option = [&](std::size_t k, bool backward) {
+    Option o;
+    const std::size_t nb = backward ? prev[k] : next[k];
+    if (nb == none) return o;
+    const Segment &sh = piece[k], &other = piece[nb];
+    const std::size_t left = backward ? nb : k;  // the piece before the removed joint
+    if (other.kind != SegmentKind::Line || !corner_after(left)) return o;
+    const Vector2d from = backward ? other.start : sh.start, to = backward ? sh.end : other.end;
+    const Vector2d vertex = backward ? sh.start : sh.end;
+    if ((to - from).norm() < 2 * kMinPiece_m) return o;
+    double d = (sh.end - sh.start).norm();
+    if (sh.kind == SegmentKind::Line) {
+      const Vector2d dir = (to - from).normalized();
+      const double u = (vertex - from).dot(dir);
+      if (u >= 0 && u <= (to - from).norm()) d = std::min(d, std::abs(cross(dir, vertex - from)));
+    }
+    o.drift = std::max(drift[k], drift[nb]) + d;
+    // Joints touched: the removed one and the far ends of both pieces.
+    double budget = jtol[left];
+    if (prev[left] != none) budget = std::min(budget, jtol[prev[left]]);
+    if (next[next[left]] != none) budget = std::min(budget, jtol[next[left]]);
+    if (!(o.drift <= 0.5 * budget)) return o;
+    o.line = other;
+    o.line.start = from;
+    o.line.end = to;
+    o.line.length_m = (to - from).norm();
+    o.ok = true;
+    return o;
+  };
+  for (std::size_t k = n > 1 ? 0 : none; k != none;) {
+    if (piece[k].length_m >= kShortPiece_m) { k = next[k]; continue; }
+    const Option back = option(k, true), fwd = option(k, false);
+    if (!back.ok && !fwd.ok) { k = next[k]; continue; }
+    const bool backward = back.ok && (!fwd.ok || back.drift <= fwd.drift);
+    const Option& o = backward ? back : fwd;
+    // Keep the left piece's slot; the joint after the right piece becomes the joint after it.
+    const std::size_t left = backward ? prev[k] : k, right = next[left];
+    out.deviation_m[jinput[left]] = o.drift;
+    piece[left] = o.line;
+    drift[left] = o.drift;
+    jtol[left] = jtol[right];
+    jinput[left] = jinput[right];
+    next[left] = next[right];
+    if (next[right] != none) prev[next[right]] = left;
+    k = left;  // the merged line may take the next short piece too
+  }
+  std::vector<Segment> work;
+  std::vector<double> wdrift, tol;
+  std::vector<std::size_t> input_joint;
+  for (std::size_t i = n > 0 ? 0 : none; i != none; i = next[i]) {
+    work.push_back(piece[i]);
+    wdrift.push_back(drift[i]);
+    if (next[i] != none) {
+      tol.push_back(jtol[i]);
+      input_joint.push_back(jinput[i]);
+    }
+  }
+  drift.swap(wdrift);
+  const auto is_corner = [&](std::size_t j) {
+    const Vector2d t0 = work[j].tangent(work[j].length_m), t1 = work[j + 1].tangent(0);
+    return std::atan2(std::abs(cross(t0, t1)), t0.dot(t1)) > kTangentJoint_rad;
+  };
+  const std::size_t m = work.size();
+  std::vector<std::optional<Fillet>> fillets(m > 0 ? m - 1 : 0);
+  for (std::size_t j = 0; j + 1 < m; ++j) {
+    if (!is_corner(j)) continue;
+    const double spare = tol[j] - std::max(drift[j], drift[j + 1]);
+    if (tol[j] > 0 && spare > 0) fillets[j] = blend_joint(make_piece(work[j]), make_piece(work[j + 1]), work[j].end, spare);
+    const std::size_t ij = input_joint[j];
+    if (fillets[j]) {
+      out.deviation_m[ij] = fillets[j]->deviation + std::max(drift[j], drift[j + 1]);
+      out.radius_m[ij] = fillets[j]->radius;
+    } else {
+      out.sharp[ij] = true;
+    }
+  }
+  for (std::size_t i = 0; i < m; ++i) {
+    const Segment& seg = work[i];
     const std::optional<Fillet>* before = i > 0 ? &fillets[i - 1] : nullptr;
-    const std::optional<Fillet>* after = i < joints ? &fillets[i] : nullptr;
+    const std::optional<Fillet>* after = i + 1 < m ? &fillets[i] : nullptr;
     const bool cut_start = before && before->has_value(), cut_end = after && after->has_value();
     out.locus.append_segment(trimmed(seg, cut_start ? (*before)->trim2 : 0.0, cut_start ? (*before)->t2 : seg.start,
                                      cut_end ? (*after)->trim1 : 0.0, cut_end ? (*after)->t1 : seg.end));
+    out.segment_deviation_m.push_back(drift[i]);
     if (!cut_end) continue;
     const Fillet& f = **after;
     Segment arc;
@@ -290,6 +381,7 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
     arc.tag = seg.tag;
     arc.blend = true;
     out.locus.append_segment(arc);
+    out.segment_deviation_m.push_back(out.deviation_m[input_joint[i]]);
   }
   return out;
 }

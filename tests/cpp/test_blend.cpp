@@ -76,21 +76,31 @@ std::vector<double> random_tolerances(Rng& rng, std::size_t joints) {
 }
 
 // The blended path: same ends, continuous, tangent at every blend, corners only where reported sharp,
-// every blend arc within its joint's tolerance (sampled densely) and within its reported bound.
+// every segment within its reported bound (sampled densely), every bound within its joint's tolerance.
 void check_blend(const Locus& original, const BlendedLocus& b, const std::vector<double>& tol) {
   const Locus& out = b.locus;
   CHECK((out.start() - original.start()).norm() == 0.0);
   CHECK((out.end() - original.end()).norm() == 0.0);
+  REQUIRE(b.segment_deviation_m.size() == out.segment_count());
+  double max_tol = 0;
+  for (std::size_t j = 0; j < b.deviation_m.size(); ++j) {
+    const double t = tol.size() == 1 ? tol[0] : tol[j];
+    max_tol = std::max(max_tol, t);
+    CHECK(b.deviation_m[j] <= t);
+    if (t == 0.0) CHECK(b.radius_m[j] == 0.0);
+  }
   std::size_t blends = 0;
   for (std::size_t i = 0; i < out.segment_count(); ++i) {
     const Segment& s = out.segment(i);
+    const double bound = b.segment_deviation_m[i];
     CHECK(s.length_m >= kMinPiece_m);
+    CHECK(bound <= max_tol);
     if (i > 0) CHECK((s.start - out.segment(i - 1).end).norm() == 0.0);
-    if (!s.blend) {
-      // Trimmed pieces of the original lie on it.
-      for (int q = 0; q <= 8; ++q) CHECK(original.distance_to(s.position(s.length_m * q / 8)) < 1e-12);
-      continue;
-    }
+    double worst = 0;
+    for (int q = 0; q <= 400; ++q) worst = std::max(worst, original.distance_to(s.position(s.length_m * q / 400)));
+    CHECK(worst <= bound + 1e-12);
+    if (!s.blend) continue;
+    ++blends;
     REQUIRE(i > 0);
     REQUIRE(i + 1 < out.segment_count());
     const Segment& prev = out.segment(i - 1);
@@ -98,22 +108,13 @@ void check_blend(const Locus& original, const BlendedLocus& b, const std::vector
     CHECK((prev.tangent(prev.length_m) - s.tangent(0)).norm() < 1e-9);
     CHECK((s.tangent(s.length_m) - next.tangent(0)).norm() < 1e-9);
     CHECK(s.tag == prev.tag);
-    // Which input joint: the blend's tag and order (the k-th blend belongs to the k-th non-sharp blended joint).
-    std::size_t j = 0, seen = 0;
-    for (; j < b.radius_m.size(); ++j)
-      if (b.radius_m[j] > 0 && seen++ == blends) break;
-    REQUIRE(j < b.radius_m.size());
-    ++blends;
-    const double t = tol.size() == 1 ? tol[0] : tol[j];
-    CHECK(b.deviation_m[j] <= t);
-    CHECK(s.radius_m == doctest::Approx(b.radius_m[j]).epsilon(1e-12));
-    double worst = 0;
-    for (int q = 0; q <= 400; ++q) worst = std::max(worst, original.distance_to(s.position(s.length_m * q / 400)));
-    CHECK(worst <= t + 1e-13);
-    CHECK(worst <= b.deviation_m[j] + 1e-13);
   }
-  std::size_t sharp = 0;
-  for (bool x : b.sharp) sharp += x;
+  std::size_t sharp = 0, with_radius = 0;
+  for (std::size_t j = 0; j < b.sharp.size(); ++j) {
+    sharp += b.sharp[j];
+    with_radius += b.radius_m[j] > 0;
+  }
+  CHECK(blends == with_radius);
   CHECK(out.corners(1e-8).size() == sharp);
 }
 
@@ -189,6 +190,26 @@ TEST_CASE("line-arc and arc-arc corners: a tangent arc trimmed exactly on both p
   CHECK(b.locus.corners().empty());
   // The bound is tight: the densest sampling gets within 1% of it.
   CHECK(max_deviation(b.locus, l, 1e-7) > 0.99 * *std::max_element(b.deviation_m.begin(), b.deviation_m.end()));
+}
+
+TEST_CASE("a CAM turn-around with a 1.3 um flat is blended as one corner, not left as two stops") {
+  // cncjs_tball-pocket.gcode lines 127-129 (mm): two corners 1.28 um apart, no room for a blend at either.
+  const Locus l = make_polyline({{82.5470e-3, -49.9036e-3}, {82.7035e-3, -49.8571e-3}, {82.7027e-3, -49.8581e-3},
+                                 {82.6458e-3, -49.9511e-3}});
+  REQUIRE(l.corners().size() == 2);
+  const BlendedLocus b = blend_corners_detailed(l, {5e-5});
+  CHECK(b.locus.corners().empty());
+  CHECK(b.locus.segment_count() == 3);
+  CHECK_FALSE(b.sharp[0]);
+  CHECK_FALSE(b.sharp[1]);
+  // One joint is merged away (within the flat's chord), the other carries the blend arc.
+  CHECK(std::min(b.deviation_m[0], b.deviation_m[1]) <= 1.3e-6);
+  CHECK((b.radius_m[0] > 0) != (b.radius_m[1] > 0));
+  check_blend(l, b, {5e-5});
+  // With an exact stop at either joint nothing is merged.
+  const BlendedLocus exact = blend_corners_detailed(l, {0.0, 5e-5});
+  CHECK(exact.sharp[0]);
+  check_blend(l, exact, {0.0, 5e-5});
 }
 
 TEST_CASE("random polylines (2000, seeded): within tolerance everywhere, tangent at every blend, same ends") {

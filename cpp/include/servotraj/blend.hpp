@@ -13,6 +13,11 @@
 //! exists in that room (an arc curving away faster than the corner turns, a reversal, a blend arc
 //! below kMinPiece_m), the corner stays sharp and is passed at rest.
 //!
+//! A piece shorter than 10 um between corners (CAM's turn-arounds have 1 um flats) leaves no room
+//! for blends: it first merges with a neighbouring line into one line, within the short piece's
+//! chord of the programmed path; that drift is spent from the tolerance of every joint it touches
+//! (at most half of each) and counted in the reported bounds.
+//!
 //! The deviation of a blend arc is max over its points of min(d1, d2), d_i the distance to piece i.
 //! Along the arc d1 grows monotonically from its tangent point and d2 shrinks towards its own, so
 //! the maximum is where they cross; a bisection brackets the crossing and the reported value is the
@@ -31,6 +36,7 @@ struct BlendedLocus {
   std::vector<double> deviation_m;  //!< per input joint: bound on the blend arc's distance from the programmed path (m), 0 if none
   std::vector<double> radius_m;     //!< per input joint: the blend arc's radius (m), 0 if the joint was left as it is
   std::vector<bool> sharp;          //!< per input joint: true where a tangent jump remains (tolerance 0 or no blend fits)
+  std::vector<double> segment_deviation_m;  //!< per output segment: bound on its distance from the programmed path (m)
 };
 
 //! Joints whose tangents differ by at most this angle (rad) are tangent-continuous and left as they are.
