@@ -75,7 +75,9 @@ void bind_locus(py::module_& m) {
                     "per input joint: bound on the blend arc's distance from the programmed path (m), 0 if none")
       .def_readonly("radius_m", &BlendedLocus::radius_m, "per input joint: the blend arc's radius (m), 0 if none")
       .def_readonly("sharp", &BlendedLocus::sharp,
-                    "per input joint: True where a tangent jump remains (tolerance 0 or no blend fits)");
+                    "per input joint: True where a tangent jump remains (tolerance 0 or no blend fits)")
+      .def_readonly("segment_deviation_m", &BlendedLocus::segment_deviation_m,
+                    "per output segment: bound on its distance from the programmed path (m)");
   m.def("blend_corners", py::overload_cast<const Locus&, double>(&blend_corners), py::arg("locus"),
         py::arg("tolerance_m"),
         "Replace every corner by a tangent arc within tolerance_m (m) of the programmed path, a guaranteed "

@@ -10,8 +10,12 @@
 //! shortest piece, so consecutive blends never overlap and no piece falls below kMinPiece_m).
 //! For two lines that is rho = min(tol / (1 - cos(phi/2)), room / tan(phi/2)); for arcs it is found
 //! by bisection on rho, each candidate's deviation bounded exactly (below). Where no tangent circle
-//! exists in that room (an arc curving away faster than the corner turns, a reversal, a blend arc
-//! below kMinPiece_m), the corner stays sharp and is passed at rest.
+//! exists in that room, the corner stays sharp and is passed at rest: a reversal; a blend arc that
+//! would be below kMinPiece_m (a tolerance too small for the angle); an inner blend that would need
+//! 99.9% or more of an arc's radius; and a small kink into an arc that curves the same way more
+//! tightly than the piece before it (a single circle would then have to turn tighter than both, so
+//! it fits only within about kink / (curvature jump) of the joint: found in real programs as kinks
+//! of 1e-5..1e-3 rad between arcs; a biarc would blend them, not done yet).
 //!
 //! A piece shorter than 10 um between corners (CAM's turn-arounds have 1 um flats) leaves no room
 //! for blends: it first merges with a neighbouring line into one line, within the short piece's
