@@ -77,7 +77,10 @@ void bind_locus(py::module_& m) {
       .def_readonly("sharp", &BlendedLocus::sharp,
                     "per input joint: True where a tangent jump remains (tolerance 0 or no blend fits)")
       .def_readonly("segment_deviation_m", &BlendedLocus::segment_deviation_m,
-                    "per output segment: bound on its distance from the programmed path (m)");
+                    "per output segment: bound on its distance from the programmed path (m)")
+      .def_readonly("source_s_m", &BlendedLocus::source_s_m,
+                    "per output segment: arc length on the input locus where it starts (m); a point at s on "
+                    "segment i is near source_s_m[i] + s - locus.segment_start(i) there (hint for distances_to)");
   m.def("blend_corners", py::overload_cast<const Locus&, double>(&blend_corners), py::arg("locus"),
         py::arg("tolerance_m"),
         "Replace every corner by a tangent arc within tolerance_m (m) of the programmed path, a guaranteed "

@@ -256,7 +256,7 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
                          std::to_string(j) + " must be finite and >= 0");
   }
   BlendedLocus out{Locus(locus.start()), std::vector<double>(joints, 0.0), std::vector<double>(joints, 0.0),
-                   std::vector<bool>(joints, false), {}};
+                   std::vector<bool>(joints, false), {}, {}};
   // The working path, a linked list over the input's pieces so merging is O(1): each piece with a
   // bound on its distance from the programmed path (its drift) and the joint after it (tolerance,
   // input joint).
@@ -330,11 +330,13 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
     k = left;  // the merged line may take the next short piece too
   }
   std::vector<Segment> work;
-  std::vector<double> wdrift, tol;
+  std::vector<double> wdrift, tol, source_start, source_end;  // source: arc lengths on the input
   std::vector<std::size_t> input_joint;
   for (std::size_t i = n > 0 ? 0 : none; i != none; i = next[i]) {
     work.push_back(piece[i]);
     wdrift.push_back(drift[i]);
+    source_start.push_back(locus.segment_start(i));
+    source_end.push_back(next[i] == none ? locus.length() : locus.segment_start(next[i]));
     if (next[i] != none) {
       tol.push_back(jtol[i]);
       input_joint.push_back(jinput[i]);
@@ -367,6 +369,7 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
     out.locus.append_segment(trimmed(seg, cut_start ? (*before)->trim2 : 0.0, cut_start ? (*before)->t2 : seg.start,
                                      cut_end ? (*after)->trim1 : 0.0, cut_end ? (*after)->t1 : seg.end));
     out.segment_deviation_m.push_back(drift[i]);
+    out.source_s_m.push_back(source_start[i] + (cut_start ? (*before)->trim2 : 0.0));
     if (!cut_end) continue;
     const Fillet& f = **after;
     Segment arc;
@@ -382,6 +385,7 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
     arc.blend = true;
     out.locus.append_segment(arc);
     out.segment_deviation_m.push_back(out.deviation_m[input_joint[i]]);
+    out.source_s_m.push_back(source_end[i] - f.trim1);
   }
   return out;
 }

@@ -82,6 +82,7 @@ void check_blend(const Locus& original, const BlendedLocus& b, const std::vector
   CHECK((out.start() - original.start()).norm() == 0.0);
   CHECK((out.end() - original.end()).norm() == 0.0);
   REQUIRE(b.segment_deviation_m.size() == out.segment_count());
+  REQUIRE(b.source_s_m.size() == out.segment_count());
   double max_tol = 0;
   for (std::size_t j = 0; j < b.deviation_m.size(); ++j) {
     const double t = tol.size() == 1 ? tol[0] : tol[j];
@@ -99,6 +100,19 @@ void check_blend(const Locus& original, const BlendedLocus& b, const std::vector
     double worst = 0;
     for (int q = 0; q <= 400; ++q) worst = std::max(worst, original.distance_to(s.position(s.length_m * q / 400)));
     CHECK(worst <= bound + 1e-12);
+    // The source arc length is where the programmed path passes near the segment's start.
+    // (exactly, unless the piece it starts on is a merged one).
+    const double on = s.blend ? b.segment_deviation_m[i - 1] : bound;
+    CHECK((original.position(b.source_s_m[i]) - s.start).norm() <= (on > 0 ? 2e-5 : 1e-9));
+    if (i > 0) CHECK(b.source_s_m[i] >= b.source_s_m[i - 1] - 1e-12);
+    // Hinted by it, the programmed path near the segment's midpoint is within the segment's bound.
+    {
+      Eigen::MatrixX2d mid(1, 2);
+      mid.row(0) = s.position(0.5 * s.length_m).transpose();
+      Eigen::VectorXd hint(1);
+      hint[0] = b.source_s_m[i] + 0.5 * s.length_m;
+      CHECK(original.distances_to(mid, hint, 2 * s.length_m + 1e-2)[0] <= bound + 1e-12);
+    }
     if (!s.blend) continue;
     ++blends;
     REQUIRE(i > 0);

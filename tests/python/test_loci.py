@@ -219,3 +219,17 @@ def test_blend_corners_from_python_float_or_list():
     assert np.array_equal(one.end, sharp.end) and np.array_equal(one.start, sharp.start)
     with pytest.raises(InputError, match="interior joints"):
         servotraj.blend_corners(sharp, [1e-5, 1e-5, 1e-5])
+
+
+def test_blended_locus_maps_back_to_the_programmed_path_for_a_windowed_check():
+    sharp = servotraj.make_polyline([[0, 0], [0.01, 0], [0.01, 0.01], [0.0, 0.01], [0.0, 0.002]])
+    b = servotraj.blend_corners_detailed(sharp, 2e-5 * np.ones(3))
+    path = b.locus
+    s = np.linspace(0, path.length, 40001)
+    seg = np.array([path.segment_at(x) for x in s])
+    starts = np.array([path.segment_start(i) for i in range(path.segment_count)])
+    hint = np.asarray(b.source_s_m)[seg] + s - starts[seg]
+    d = sharp.distances_to(path.positions(s), hint, 1e-3)
+    assert d.max() <= 2e-5
+    assert d.max() > 1.9e-5  # the tolerance is used, not wasted
+    assert len(b.segment_deviation_m) == path.segment_count

@@ -41,6 +41,10 @@ struct BlendedLocus {
   std::vector<double> radius_m;     //!< per input joint: the blend arc's radius (m), 0 if the joint was left as it is
   std::vector<bool> sharp;          //!< per input joint: true where a tangent jump remains (tolerance 0 or no blend fits)
   std::vector<double> segment_deviation_m;  //!< per output segment: bound on its distance from the programmed path (m)
+  //! per output segment: arc length on the input locus where it starts (m), so that a point at s on
+  //! segment i maps to about source_s_m[i] + s - locus.segment_start(i) there (exact on kept pieces,
+  //! within the blend's length on blends): the hint for Locus::distances_to on the programmed path.
+  std::vector<double> source_s_m;
 };
 
 //! Joints whose tangents differ by at most this angle (rad) are tangent-continuous and left as they are.
