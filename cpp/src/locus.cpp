@@ -451,15 +451,20 @@ Locus make_polyline(const std::vector<Eigen::Vector2d>& points, double fillet_m)
     return locus;
   }
   const std::size_t n = kept.size();
-  std::vector<double> tangent_len(n, 0.0), turn(n, 0.0);
+  // A corner so slight that its fillet arc would be below the shortest piece gets the radius that
+  // makes the arc kMinPiece_m long (it then stays within kMinPiece_m |phi| / 8 of the corner); below
+  // 1e-9 rad, the limit of a 1 km radius, it is no corner and stays as it is.
+  std::vector<double> tangent_len(n, 0.0), turn(n, 0.0), radius(n, fillet_m);
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const Eigen::Vector2d d0 = (kept[i] - kept[i - 1]).normalized();
     const Eigen::Vector2d d1 = (kept[i + 1] - kept[i]).normalized();
     const double phi = std::atan2(cross(d0, d1), d0.dot(d1));  // signed turning angle
     if (std::abs(std::abs(phi) - kPi) < 1e-9)
       throw InvalidInput("fillet does not fit at point " + point_text(kept[i]) + ": the path reverses there");
+    if (std::abs(phi) <= 1e-9) continue;
     turn[i] = phi;
-    tangent_len[i] = fillet_m * std::tan(std::abs(phi) / 2);
+    radius[i] = std::max(fillet_m, kMinPiece_m * (1 + 1e-9) / std::abs(phi));
+    tangent_len[i] = radius[i] * std::tan(std::abs(phi) / 2);
   }
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const double len = (kept[i + 1] - kept[i]).norm();
@@ -473,11 +478,12 @@ Locus make_polyline(const std::vector<Eigen::Vector2d>& points, double fillet_m)
     }
   }
   for (std::size_t i = 1; i + 1 < n; ++i) {
+    if (turn[i] == 0.0) continue;
     const Eigen::Vector2d d0 = (kept[i] - kept[i - 1]).normalized();
     const Eigen::Vector2d entry = kept[i] - d0 * tangent_len[i];
     locus.line_to(entry);
     const Eigen::Vector2d normal = turn[i] > 0 ? Eigen::Vector2d(-d0.y(), d0.x()) : Eigen::Vector2d(d0.y(), -d0.x());
-    locus.arc(entry + fillet_m * normal, turn[i]);
+    locus.arc(entry + radius[i] * normal, turn[i]);
   }
   locus.line_to(kept.back());
   return locus;

@@ -375,3 +375,18 @@ TEST_CASE("distances_to: the windowed distance equals distance_to near the hint 
   for (int k = 0; k < 200; ++k) CHECK(dr[k] == doctest::Approx(d[199 - k]).epsilon(1e-12));
   CHECK_THROWS_AS(s.distances_to(pts, far, 1e-3), InvalidInput);
 }
+
+TEST_CASE("a filleted polyline keeps nearly straight corners tangent: the arc is at least the shortest piece") {
+  for (double d : {1e-3, 1e-6, 3e-9}) {
+    const std::vector<Vector2d> pts{{0, 0}, {0.05, 0}, {0.05 + 0.05 * std::cos(d), 0.05 * std::sin(d)}};
+    const Locus l = make_polyline(pts, 0.01);
+    check_well_formed(l);
+    CHECK(l.corners().empty());
+    CHECK(l.segment_count() == 3);
+    CHECK(l.segment(1).radius_m == doctest::Approx(std::max(0.01, kMinPiece_m / d)).epsilon(1e-6));
+    // Its middle is R (1 - cos(d/2)) from the sharp path, below 1e-13 m for the slight ones.
+    const double off = make_polyline(pts, 0.0).distance_to(l.position(l.segment_start(1) + 0.5 * l.segment(1).length_m));
+    const double expected = l.segment(1).radius_m * 2 * std::pow(std::sin(d / 4), 2);
+    CHECK(std::abs(off - expected) < 1e-3 * expected + 1e-13);
+  }
+}

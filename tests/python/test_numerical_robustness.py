@@ -38,7 +38,9 @@ def test_nearly_straight_corner_gets_a_nearly_tangent_fillet(deflection_rad):
     loc = _core.make_polyline(pts, 0.01)
     _sound(loc)
     sharp = _core.make_polyline(pts, 0.0)
-    assert loc.length <= sharp.length
+    # Within rounding: a corner this slight gets the radius that makes its arc 1 um (locus.hpp), and
+    # the length it saves, r (2 tan(d/2) - d), is then below the rounding of the sum.
+    assert loc.length <= sharp.length * (1 + 1e-15)
     assert sharp.length - loc.length == pytest.approx(0.01 * (2 * math.tan(deflection_rad / 2) - deflection_rad),
                                                       abs=1e-15)
     assert loc.corners() == []

@@ -129,7 +129,9 @@ Locus make_s_locus(double radius_m = 0.01);
 Locus make_v_locus(double leg_m = 0.05, double fillet_m = 0.005, double angle_rad = 3.14159265358979323846 / 3);
 
 //! A polyline through `points` (m); with fillet_m > 0 each corner becomes a tangent arc of that
-//! radius, otherwise corners stay sharp (passed at rest). Repeated and collinear points are merged.
+//! radius, otherwise corners stay sharp (passed at rest). Repeated and collinear points are merged,
+//! and so are points closer than kMinPiece_m; a corner too slight for an arc of kMinPiece_m at
+//! fillet_m gets the radius that makes its arc that long.
 //! Throws InvalidInput for fewer than two distinct points or a fillet that does not fit.
 Locus make_polyline(const std::vector<Eigen::Vector2d>& points, double fillet_m = 0.0);
 
