@@ -1,0 +1,190 @@
+#pragma once
+//! \file locus_window.hpp
+//! The path window of the minimum-time planners (thesis 4.3): which arc lengths ahead of a sample
+//! put the relative motion inside the box that the acceleration limit allows, from the exact
+//! line and arc geometry, confirmed by evaluating positions. Internal to the planners.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "servotraj/locus.hpp"
+#include "servotraj/mintime.hpp"
+
+namespace servotraj::detail {
+
+using Eigen::Vector2d;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+
+//! A closed interval of arc length (m).
+struct Interval {
+  double lo, hi;
+};
+
+
+//! Thrown when the step budget runs out (caught by the driver, which says how far it got).
+struct BudgetExhausted {};
+//! Thrown when the wall-time budget runs out.
+struct TimeBudgetExhausted {};
+
+
+// A fixed-capacity list of intervals: the path window is evaluated millions of times, so it
+// avoids the heap. A line or a short arc piece meets an axis-aligned box in at most a few pieces.
+struct Intervals {
+  static constexpr int kCap = 32;
+  Interval v[kCap];
+  int n = 0;
+  void push(double lo, double hi) {
+    if (n < kCap) v[n++] = {lo, hi};
+  }
+  bool empty() const { return n == 0; }
+  const Interval* begin() const { return v; }
+  const Interval* end() const { return v + n; }
+  const Interval& front() const { return v[0]; }
+  const Interval& back() const { return v[n - 1]; }
+};
+
+//! Largest coordinate magnitude.
+inline double inf_norm(const Vector2d& v) { return v.cwiseAbs().maxCoeff(); }
+
+// The longest step along an arc of radius r whose chord stays within tol of the arc: the sagitta
+// r (1 - cos(phi / 2)) <= tol. inf when tol >= 2 r, where every chord is within tol.
+inline double arc_step_for_chord(double r, double tol) { return tol < 2.0 * r ? 2.0 * r * std::acos(1.0 - tol / r) : kInf; }
+
+//! A number as the planners' messages print it (6 significant digits).
+std::string metres(double v);
+
+//! The locus between arc lengths sa and sb as the planners see it: positions, the step caps of
+//! arcs, and the window of arc lengths whose position lies in an axis-aligned box; it also counts
+//! the work against the budgets shared by both planner variants.
+class LocusWindow {
+ public:
+  LocusWindow(const Locus& locus, MintimeStats& stats, std::size_t budget, double time_budget_s)
+      : locus_(locus), stats_(stats), budget_(budget),
+        deadline_(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                          std::chrono::duration<double>(time_budget_s))) {
+    for (std::size_t k = 0; k <= locus.segment_count(); ++k) starts_.push_back(locus.segment_start(k));
+  }
+
+  //! Same value as locus.position(s), but the planner evaluates millions of positions close to
+  //! one another, so the segment of the previous evaluation is tried before a binary search.
+  Vector2d at(double s) const {
+    const std::size_t k = segment_at(s);
+    const Segment& seg = locus_.segment(k);
+    return seg.position(std::clamp(s - starts_[k], 0.0, seg.length_m));
+  }
+
+  //! Same value as locus.segment_at(s): the first segment whose end exceeds s, the last one past
+  //! the end; the last segment found is tried first.
+  std::size_t segment_at(double s) const {
+    const std::size_t n = starts_.size() - 1, k = hint_;
+    const bool in_k = (k == 0 || s >= starts_[k]) && (k + 1 == n || s < starts_[k + 1]);
+    if (!in_k) hint_ = locus_.segment_at(s);
+    return hint_;
+  }
+
+  //! The longest step from sa (position qa) that ends at sb (position qb), under
+  //! - the curvature speed limit (when speed_cap): on an arc v^2 <= (h / T^2) r f with
+  //!   f = |cos| + |sin| of the normal's angle (the box's vertex solution, where the tangential
+  //!   acceleration takes what the centripetal leaves), so the step may be sqrt(h r f) long with f
+  //!   its least value over the angles the step covers. f is concave on each quarter turn: its
+  //!   least value is at an end, or 1 at an axis direction inside. The ends' f comes from their
+  //!   positions, so no trigonometry;
+  //! - the chord tolerance (when chord_tol > 0): a step within one arc has sagitta
+  //!   r (1 - cos(phi / 2)), so it may be 2 r acos(1 - tol / r) long; a step across a joint stays
+  //!   within d^2 / (2 r) of the joint's tangent line, and so does its chord: sqrt(2 r tol).
+  //! Lines alone: no limit (inf).
+  double step_cap(double sa, const Vector2d& qa, double sb, const Vector2d& qb, double h, bool speed_cap,
+                  double chord_tol) const {
+    double cap = kInf;
+    const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
+    for (std::size_t k = k0; k <= k1; ++k) {
+      const Segment& seg = locus_.segment(k);
+      if (seg.kind != SegmentKind::Arc) continue;
+      const double r = seg.radius_m;
+      if (chord_tol > 0.0 && chord_tol < 2.0 * r)
+        cap = std::min(cap, k0 == k1 ? arc_step_for_chord(r, chord_tol) : std::sqrt(2.0 * r * chord_tol));
+      if (!speed_cap) continue;
+      const double ua = std::clamp(sa - starts_[k], 0.0, seg.length_m), ub = std::clamp(sb - starts_[k], 0.0, seg.length_m);
+      const Vector2d pa = (k == k0 ? qa : seg.start) - seg.center, pb = (k == k1 ? qb : seg.end) - seg.center;
+      const double sigma = seg.sweep_rad > 0 ? 1.0 : -1.0, quarter = 0.5 * kPi;
+      const double ta = seg.start_angle_rad + sigma * ua / r, tb = seg.start_angle_rad + sigma * ub / r;
+      const double f = std::floor(std::min(ta, tb) / quarter) != std::floor(std::max(ta, tb) / quarter)
+                           ? 1.0
+                           : std::min(pa.cwiseAbs().sum(), pb.cwiseAbs().sum()) / r;
+      cap = std::min(cap, std::sqrt(h * r * std::max(f, 1.0)));
+    }
+    return cap;
+  }
+
+  //! A step no longer than this cannot break step_cap, so step_cap need not be evaluated for it:
+  //! the least of sqrt(h r) (f >= 1) and sqrt(2 r tol) over the arcs in [sa, sb]. inf without arcs.
+  double step_floor(double sa, double sb, double h, bool speed_cap, double chord_tol) const {
+    double lo = kInf;
+    const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
+    for (std::size_t k = k0; k <= k1; ++k) {
+      const Segment& seg = locus_.segment(k);
+      if (seg.kind != SegmentKind::Arc) continue;
+      if (speed_cap) lo = std::min(lo, std::sqrt(h * seg.radius_m));
+      if (chord_tol > 0.0 && chord_tol < 2.0 * seg.radius_m) lo = std::min(lo, std::sqrt(2.0 * seg.radius_m * chord_tol));
+    }
+    return lo;
+  }
+
+  bool in_box(double s, const Vector2d& lo, const Vector2d& hi) const {
+    const Vector2d q = at(s);
+    return q.x() >= lo.x() && q.x() <= hi.x() && q.y() >= lo.y() && q.y() <= hi.y();
+  }
+
+  void count() {
+    if (++stats_.steps > budget_) throw BudgetExhausted{};
+    // The clock is read every 4096 evaluations only: it costs more than one evaluation.
+    if ((stats_.steps & 4095u) == 0 && std::chrono::steady_clock::now() > deadline_) throw TimeBudgetExhausted{};
+  }
+
+  //! Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
+  //! with both ends of every component confirmed by evaluating the position itself.
+  Intervals window(const Vector2d& lo, const Vector2d& hi, double sa, double sb);
+  //! window(lo, hi, sa, sb).front().lo, if the window is not empty, without polishing the ends
+  //! nobody reads (maximum deceleration only needs the nearest feasible point): same value, same
+  //! count, about half the position evaluations.
+  bool window_front(const Vector2d& lo, const Vector2d& hi, double sa, double sb, double& front);
+  //! The analytic front of the window, unconfirmed: off from window_front by rounding only (a few
+  //! ulps of s), which cannot change whether a trial deceleration gets past a failure at the
+  //! bisection's tolerance, and it costs no position evaluation. For trials whose samples are
+  //! never kept.
+  bool window_front_analytic(const Vector2d& lo, const Vector2d& hi, double sa, double sb, double& front);
+
+ private:
+  //! The analytic components of the window, merged across small gaps, ends not yet confirmed.
+  Intervals raw_window(const Vector2d& lo, const Vector2d& hi, double sa, double sb);
+  //! The analytic ends can be off by rounding (acos near +-1): pull each end inside by bisection
+  //! against the evaluated position, so every returned end is feasible as evaluated.
+  bool polish(const Interval& iv, const Vector2d& lo, const Vector2d& hi, Interval& out) const;
+  //! A point of iv whose evaluated position is in the box: its low end, else its high end, else
+  //! the first of 15 interior points that is; false if none is.
+  bool inside_point(const Interval& iv, const Vector2d& lo, const Vector2d& hi, double& inside, bool& lo_ok) const;
+  //! The boundary between a point in the box (good) and one outside it (bad), to adjacent doubles.
+  //! The analytic end is off by rounding only (a few ulps; ~sqrt(eps) r where acos is flat), so a
+  //! walk in from it by growing steps brackets the boundary within a few ulps of it, and the
+  //! bisection then only has that bracket left: a handful of position evaluations instead of ~55
+  //! for bisecting the whole interval. Where the box is crossed once between the two (what a
+  //! bisection assumes anyway), the result is the same double.
+  double edge(double good, double bad, const Vector2d& lo, const Vector2d& hi) const;
+
+  const Locus& locus_;
+  MintimeStats& stats_;
+  std::size_t budget_;
+  std::chrono::steady_clock::time_point deadline_;
+  std::vector<double> starts_;    // segment_start(k) for k = 0..segment_count()
+  mutable std::size_t hint_ = 0;  // segment of the last position evaluated
+};
+
+}  // namespace servotraj::detail

@@ -1,0 +1,211 @@
+#include "servotraj/locus_window.hpp"
+
+#include <sstream>
+
+namespace servotraj::detail {
+
+namespace {
+
+// Intersect interval lists.
+Intervals intersect(const Intervals& a, const Intervals& b) {
+  Intervals out;
+  for (const Interval& x : a)
+    for (const Interval& y : b) {
+      const double lo = std::max(x.lo, y.lo), hi = std::min(x.hi, y.hi);
+      if (lo <= hi) out.push(lo, hi);
+    }
+  return out;
+}
+
+// Arc-length parameters u in [ua, ub] of a segment where one coordinate lies in [lo, hi].
+Intervals axis_set(const Segment& seg, int axis, double lo, double hi, double ua, double ub) {
+  Intervals out;
+  if (seg.kind == SegmentKind::Line) {
+    const double p = seg.start[axis];
+    const double dir = (seg.end[axis] - seg.start[axis]) / seg.length_m;
+    if (std::abs(dir) < 1e-15) {
+      if (p >= lo && p <= hi) out.push(ua, ub);
+      return out;
+    }
+    double u1 = (lo - p) / dir, u2 = (hi - p) / dir;
+    if (u1 > u2) std::swap(u1, u2);
+    u1 = std::max(u1, ua);
+    u2 = std::min(u2, ub);
+    if (u1 <= u2) out.push(u1, u2);
+    return out;
+  }
+  // Arc: coordinate = centre + r cos(theta) (x) or r sin(theta) (y), theta = theta0 + sigma u / r.
+  const double r = seg.radius_m;
+  const double clo = (lo - seg.center[axis]) / r, chi = (hi - seg.center[axis]) / r;
+  if (clo > 1.0 || chi < -1.0) return out;
+  const double l = std::max(clo, -1.0), h = std::min(chi, 1.0);
+  Interval theta[2];
+  if (axis == 0) {
+    const double A = std::acos(h), B = std::acos(l);  // cos in [l, h] <=> |theta| in [A, B]
+    theta[0] = {A, B};
+    theta[1] = {-B, -A};
+  } else {
+    const double A = std::asin(l), B = std::asin(h);
+    theta[0] = {A, B};
+    theta[1] = {kPi - B, kPi - A};
+  }
+  const double sigma = seg.sweep_rad > 0 ? 1.0 : -1.0;
+  const double t0 = seg.start_angle_rad;
+  // Only the turns that can overlap the angles swept by [ua, ub].
+  const double th_a = t0 + sigma * ua / r, th_b = t0 + sigma * ub / r;
+  const double th_min = std::min(th_a, th_b), th_max = std::max(th_a, th_b);
+  for (const Interval& th : theta) {
+    const int k0 = static_cast<int>(std::floor((th_min - th.hi) / kTwoPi));
+    const int k1 = static_cast<int>(std::ceil((th_max - th.lo) / kTwoPi));
+    for (int k = k0; k <= k1; ++k) {
+      const double a = th.lo + kTwoPi * k, b = th.hi + kTwoPi * k;
+      double u1, u2;
+      if (sigma > 0) {
+        u1 = (a - t0) * r;
+        u2 = (b - t0) * r;
+      } else {
+        u1 = (t0 - b) * r;
+        u2 = (t0 - a) * r;
+      }
+      u1 = std::max(u1, ua);
+      u2 = std::min(u2, ub);
+      if (u1 <= u2) out.push(u1, u2);
+    }
+  }
+  return out;
+}
+
+
+}  // namespace
+
+std::string metres(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
+// with both ends of every component confirmed by evaluating the position itself.
+Intervals LocusWindow::window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {
+  const Intervals merged = raw_window(lo, hi, sa, sb);
+  Intervals out;
+  for (const Interval& iv : merged) {
+    Interval p;
+    if (polish(iv, lo, hi, p)) out.push(p.lo, p.hi);
+  }
+  return out;
+}
+
+// window(lo, hi, sa, sb).front().lo, if the window is not empty, without polishing the ends
+// nobody reads (maximum deceleration only needs the nearest feasible point): same value, same
+// count, about half the position evaluations.
+bool LocusWindow::window_front(const Vector2d& lo, const Vector2d& hi, double sa, double sb, double& front) {
+  const Intervals merged = raw_window(lo, hi, sa, sb);
+  for (const Interval& iv : merged) {
+    double inside;
+    bool lo_ok;
+    if (!inside_point(iv, lo, hi, inside, lo_ok)) continue;
+    front = lo_ok ? iv.lo : edge(inside, iv.lo, lo, hi);
+    return true;
+  }
+  return false;
+}
+
+// The analytic front of the window, unconfirmed: off from window_front by rounding only (a few
+// ulps of s), which cannot change whether a trial deceleration gets past a failure at the
+// bisection's tolerance, and it costs no position evaluation. For trials whose samples are
+// never kept.
+bool LocusWindow::window_front_analytic(const Vector2d& lo, const Vector2d& hi, double sa, double sb, double& front) {
+  const Intervals merged = raw_window(lo, hi, sa, sb);
+  if (merged.empty()) return false;
+  front = merged.front().lo;
+  return true;
+}
+
+// The analytic components of the window, merged across small gaps, ends not yet confirmed.
+Intervals LocusWindow::raw_window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {
+  count();
+  Intervals raw;
+  const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
+  for (std::size_t k = k0; k <= k1; ++k) {
+    const Segment& seg = locus_.segment(k);
+    const double s0 = starts_[k];
+    const double ua = std::max(0.0, sa - s0), ub = std::min(seg.length_m, sb - s0);
+    if (ua > ub) continue;
+    const auto both = intersect(axis_set(seg, 0, lo.x(), hi.x(), ua, ub), axis_set(seg, 1, lo.y(), hi.y(), ua, ub));
+    for (const Interval& iv : both) raw.push(std::max(sa, s0 + iv.lo), std::min(sb, s0 + iv.hi));
+  }
+  std::sort(raw.v, raw.v + raw.n, [](const Interval& a, const Interval& b) { return a.lo < b.lo; });
+  Intervals merged;
+  const double gap = 1e-13 + 1e-3 * (hi - lo).maxCoeff();
+  for (const Interval& iv : raw) {
+    if (!merged.empty() && iv.lo <= merged.back().hi + gap)
+      merged.v[merged.n - 1].hi = std::max(merged.back().hi, iv.hi);
+    else
+      merged.push(iv.lo, iv.hi);
+  }
+  return merged;
+}
+
+// The analytic ends can be off by rounding (acos near +-1): pull each end inside by bisection
+// against the evaluated position, so every returned end is feasible as evaluated.
+bool LocusWindow::polish(const Interval& iv, const Vector2d& lo, const Vector2d& hi, Interval& out) const {
+  double inside;
+  bool lo_ok;
+  if (!inside_point(iv, lo, hi, inside, lo_ok)) return false;
+  const bool hi_ok = in_box(iv.hi, lo, hi);
+  out.lo = lo_ok ? iv.lo : edge(inside, iv.lo, lo, hi);
+  out.hi = hi_ok ? iv.hi : edge(inside, iv.hi, lo, hi);
+  return true;
+}
+
+// A point of iv whose evaluated position is in the box: its low end, else its high end, else
+// the first of 15 interior points that is; false if none is.
+bool LocusWindow::inside_point(const Interval& iv, const Vector2d& lo, const Vector2d& hi, double& inside, bool& lo_ok) const {
+  lo_ok = in_box(iv.lo, lo, hi);
+  if (lo_ok) {
+    inside = iv.lo;
+    return true;
+  }
+  if (in_box(iv.hi, lo, hi)) {
+    inside = iv.hi;
+    return true;
+  }
+  for (int k = 1; k < 16; ++k) {
+    const double s = iv.lo + (iv.hi - iv.lo) * k / 16.0;
+    if (in_box(s, lo, hi)) {
+      inside = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+// The boundary between a point in the box (good) and one outside it (bad), to adjacent doubles.
+// The analytic end is off by rounding only (a few ulps; ~sqrt(eps) r where acos is flat), so a
+// walk in from it by growing steps brackets the boundary within a few ulps of it, and the
+// bisection then only has that bracket left: a handful of position evaluations instead of ~55
+// for bisecting the whole interval. Where the box is crossed once between the two (what a
+// bisection assumes anyway), the result is the same double.
+double LocusWindow::edge(double good, double bad, const Vector2d& lo, const Vector2d& hi) const {
+  const double dir = good > bad ? 1.0 : -1.0;
+  double step = std::max(4.0 * std::numeric_limits<double>::epsilon() * std::abs(bad), 1e-300);
+  for (int it = 0; it < 40; ++it) {
+    const double m = bad + dir * step;
+    if (dir * (m - good) >= 0.0) break;
+    if (in_box(m, lo, hi)) {
+      good = m;
+      break;
+    }
+    bad = m;
+    step *= 4.0;
+  }
+  for (int it = 0; it < 80 && good != bad; ++it) {
+    const double m = 0.5 * (good + bad);
+    if (m == good || m == bad) break;
+    (in_box(m, lo, hi) ? good : bad) = m;
+  }
+  return good;
+}
+}  // namespace servotraj::detail

@@ -1,0 +1,312 @@
+#include "servotraj/mintime_improved.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "servotraj/errors.hpp"
+
+namespace servotraj::detail {
+
+namespace {
+
+// Both robots move +-d/2 along every chord (one robot: d), so the pair is one robot whose
+// relative second difference may reach h = c amax T^2 per axis (c = 2 with two robots).
+class ImprovedPiece {
+ public:
+  ImprovedPiece(LocusWindow& path, MintimeStats& stats, double h, double p0, double p1, double& furthest,
+                const TimeOptimalProfile* guide, double T, bool speed_cap, double chord_tol)
+      : path_(path), stats_(stats), h_(h), p0_(p0), p1_(p1), q_end_(path.at(p1)), furthest_(furthest),
+        guide_(guide), T_(T), speed_cap_(speed_cap), chord_tol_(chord_tol) {
+    s_.push_back(p0);
+    q_.push_back(path.at(p0));
+  }
+
+  std::vector<double> plan() {
+    while (s_.back() < p1_) {
+      const std::size_t i = s_.size() - 1;
+      const Vector2d qp = i == 0 ? q_[0] : q_[i - 1];
+      bool clipped = false;
+      const auto w = window(qp, q_[i], s_[i], clipped);
+      if (!w.empty() && w.back().hi >= p1_ && inf_norm(q_end_ - q_[i]) <= h_) {
+        push(p1_);  // lands at rest: the hold sample after it is within h
+        break;
+      }
+      if (!w.empty() && w.back().hi < p1_) {
+        push(capped(w, s_[i]));  // progressive: maximum acceleration
+        continue;
+      }
+      fold_back(i, clipped);
+    }
+    return s_;
+  }
+
+ private:
+  enum class Outcome { Fail, Stall, Pass, Land };
+
+  // Feasible next arc lengths from state (q_prev, q_cur at s_cur): position in the box of
+  // half-width h about the linear extrapolation (the sampled (4.13)).
+  Intervals window(const Vector2d& qp, const Vector2d& qc, double sc, bool& clipped) {
+    const Vector2d c = qc + (qc - qp);
+    const double sb = std::min(p1_, sc + reach(qp, qc));
+    clipped = sb >= p1_;
+    Intervals w = path_.window(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sb);
+    if (steps_capped() && !w.empty()) {
+      const double n = speed_capped(sc, qc, w.back().hi);
+      while (!w.empty() && w.back().lo > n) --w.n;
+      if (!w.empty()) w.v[w.n - 1].hi = std::min(w.back().hi, n);
+    }
+    return w;
+  }
+
+  bool steps_capped() const { return speed_cap_ || chord_tol_ > 0.0; }
+
+  // The furthest end of a step from sc (position qc) within sb that keeps the curvature speed
+  // limit and the chord tolerance over the arc lengths the step covers: the range shrinks to the
+  // cap over it until that cap allows the whole range (each round only shrinks it; one or two
+  // rounds in practice). A step that would end just short of an arc is held to that arc's limit
+  // too: at most one step at the arc's speed where a slightly faster one would do.
+  double speed_capped(double sc, const Vector2d& qc, double sb) const {
+    for (int it = 0; it < 8 && sb - sc > path_.step_floor(sc, sb, h_, speed_cap_, chord_tol_); ++it) {
+      const double cap = path_.step_cap(sc, qc, sb, path_.at(sb), h_, speed_cap_, chord_tol_);
+      if (sc + cap >= sb) break;
+      sb = sc + cap;
+    }
+    return sb;
+  }
+
+  // Arc length searched ahead of the current sample: beyond it no point can be in the box.
+  double reach(const Vector2d& qp, const Vector2d& qc) const { return 1.25 * ((qc - qp).norm() + 2.0 * h_) + 1e-12; }
+
+  // window(qp, qc, sc, ...).front().lo when the end is out of reach; false if the window is empty.
+  // Analytic (unconfirmed) when the samples are only a trial and are not kept.
+  bool window_front(const Vector2d& qp, const Vector2d& qc, double sc, bool kept, double& front) {
+    const Vector2d c = qc + (qc - qp);
+    const Vector2d lo = c - Vector2d::Constant(h_), hi = c + Vector2d::Constant(h_);
+    const double sb = sc + reach(qp, qc);
+    return kept ? path_.window_front(lo, hi, sc, sb, front) : path_.window_front_analytic(lo, hi, sc, sb, front);
+  }
+
+  // The continuous braking curve, when given, caps progressive steps 2% above it (the sampled
+  // problem is slightly laxer than the continuous one at line-arc joints), so that
+  // fold-backs start close to where the sampled braking begins and step back only a little.
+  double capped(const Intervals& w, double s) const {
+    const double hi = w.back().hi;
+    if (!guide_) return hi;
+    const double v = guide_speed(0.5 * (s + hi)) * 1.02 + 1e-12;
+    return std::clamp(s + v * T_, w.back().lo, hi);
+  }
+
+  double next_dip(double s) const {
+    const Eigen::VectorXd& g = guide_->s_m;
+    const Eigen::VectorXd& v = guide_->speed_m_s;
+    const double* b = g.data();
+    Eigen::Index k = static_cast<Eigen::Index>(std::upper_bound(b, b + g.size(), s) - b);
+    while (k + 1 < g.size() && g[k] < p1_ && v[k + 1] <= v[k]) ++k;
+    return std::clamp(k < g.size() ? g[k] : p1_, s, p1_);
+  }
+
+  // Arc length where the guide's braking towards s begins: its last speed maximum before s
+  // (plateaus of equal speed, as on an arc at its curvature limit, belong to the braking run).
+  double braking_start(double s) const {
+    const Eigen::VectorXd& g = guide_->s_m;
+    const Eigen::VectorXd& v = guide_->speed_m_s;
+    const double* b = g.data();
+    Eigen::Index k = static_cast<Eigen::Index>(std::upper_bound(b, b + g.size(), s) - b) - 1;
+    k = std::clamp<Eigen::Index>(k, 0, g.size() - 1);
+    while (k > 0 && v[k - 1] >= v[k]) --k;
+    return g[k];
+  }
+
+  // Index of the last planned sample at or before arc length s (0 if none).
+  std::size_t sample_before(double s) const {
+    const auto it = std::upper_bound(s_.begin(), s_.end(), s);
+    return it == s_.begin() ? 0 : static_cast<std::size_t>(it - s_.begin()) - 1;
+  }
+
+  double guide_speed(double s) const {
+    const Eigen::VectorXd& g = guide_->s_m;
+    const Eigen::Index n = g.size();
+    const double* b = g.data();
+    const double* it = std::upper_bound(b, b + n, s);
+    Eigen::Index k = std::clamp<Eigen::Index>(static_cast<Eigen::Index>(it - b), 1, n - 1);
+    const double t = (s - g[k - 1]) / std::max(g[k] - g[k - 1], 1e-300);
+    const double x0 = guide_->speed_m_s[k - 1] * guide_->speed_m_s[k - 1];
+    const double x1 = guide_->speed_m_s[k] * guide_->speed_m_s[k];
+    return std::sqrt(std::max(0.0, x0 + std::clamp(t, 0.0, 1.0) * (x1 - x0)));
+  }
+
+  void push(double s) {
+    s_.push_back(s);
+    q_.push_back(path_.at(s));
+    furthest_ = std::max(furthest_, s);
+  }
+
+  // Maximum deceleration from (sp, sc) until past s_fail (or landed at the end when stop).
+  Outcome rollout(double sp, double sc, double s_fail, bool stop, std::vector<double>* rec) {
+    Vector2d qp = path_.at(sp), qc = path_.at(sc), qn;
+    double s = sc;
+    while (true) {
+      ++stats_.rollout_steps;
+      double next;
+      if (s + reach(qp, qc) < p1_) {
+        // The end is out of reach, so only the nearest feasible point matters.
+        if (!window_front(qp, qc, s, rec != nullptr || exact_trials_, next)) return Outcome::Fail;
+        qn = path_.at(next);
+        // Maximum deceleration's step is the shortest feasible one: over the cap, none is.
+        if (steps_capped() && next - s > path_.step_floor(s, next, h_, speed_cap_, chord_tol_) &&
+            next - s > path_.step_cap(s, qc, next, qn, h_, speed_cap_, chord_tol_))
+          return Outcome::Fail;
+      } else {
+        bool clipped = false;
+        const auto w = window(qp, qc, s, clipped);
+        if (w.empty()) return Outcome::Fail;
+        if (w.back().hi >= p1_ && inf_norm(q_end_ - qc) <= h_) {
+          if (rec) rec->push_back(p1_);
+          return Outcome::Land;
+        }
+        next = w.front().lo;
+        qn = path_.at(next);
+      }
+      if (next <= s) return Outcome::Stall;  // can stop here: everything ahead is reachable
+      if (next >= p1_) return Outcome::Fail;   // only the end is left, too fast to stop there
+      if (rec) rec->push_back(next);
+      if (!stop && next > s_fail) return Outcome::Pass;
+      qp = qc;
+      qc = qn;
+      s = next;
+    }
+  }
+
+  // Does maximum deceleration after choosing s_next at sample j get past the failure?
+  bool succeeds(std::size_t j, double s_next, double s_fail, bool stop) {
+    if (s_next <= s_[j]) return true;  // a hold at j: at rest, everything ahead is reachable
+    return rollout(s_[j], s_next, s_fail, stop, nullptr) != Outcome::Fail;
+  }
+
+  Intervals window_at(std::size_t j) {
+    bool clipped = false;
+    return window(j == 0 ? q_[0] : q_[j - 1], q_[j], s_[j], clipped);
+  }
+
+  // Step back k samples (doubling, then bisection on k for the latest sample that works) and
+  // bisect there for the largest increment whose maximum deceleration gets past the failure.
+  void fold_back(std::size_t i, bool clipped) {
+    ++stats_.fold_backs;
+    // With the guide, the deceleration must get past the dip of the speed limit ahead (where the
+    // continuous braking curve turns up again), not just past the failing sample: along a falling
+    // limit every later sample would fail again and fold back to the same switch sample.
+    const double s_fail = guide_ ? next_dip(s_[i]) : s_[i];
+    const bool stop = clipped;  // the end is in reach: the goal is to land on it at rest
+    auto works = [&](std::size_t k) {
+      const std::size_t j = i - k;
+      const auto w = window_at(j);
+      if (w.empty()) return false;
+      return succeeds(j, w.front().lo, s_fail, stop);
+    };
+    if (i == 0) throw NoSolution("no feasible first step from rest at s = " + metres(s_[0]) + " m");
+    // The search starts from a guess and moves by doubling steps (down while it works, up while
+    // it fails), then bisects on k. With the guide, the guess is where the continuous profile
+    // switches to braking: the sampled switch lies within a sample of it nearly always, so two
+    // trial decelerations settle k instead of a dozen. Without it, reuse what the previous
+    // fold-back learned: a chain of failures along a falling speed limit switches near the same sample.
+    // Trial decelerations use the path window's analytic fronts. Should the recorded deceleration
+    // (polished fronts) then fail where its trial passed, a rounding-level disagreement at the
+    // switch that would repeat the same fold-back forever, the search is redone with exact trials.
+    for (int attempt = 0;; ++attempt) {
+      exact_trials_ = attempt > 0;
+      const std::size_t k0 = guide_ ? std::clamp<std::size_t>(i - sample_before(braking_start(s_[i])), 1, i)
+                                    : (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_) : 1;
+      std::size_t good = 0, bad = 0;
+      if (works(k0)) {
+        good = k0;
+        for (std::size_t d = 1; good > 1; d *= 2) {
+          const std::size_t kk = good > d ? good - d : 1;
+          if (!works(kk)) {
+            bad = kk;
+            break;
+          }
+          good = kk;
+        }
+      } else {
+        bad = k0;
+        for (std::size_t d = 1;; d *= 2) {
+          const std::size_t kk = std::min(i, bad + d);
+          if (works(kk)) {
+            good = kk;
+            break;
+          }
+          if (kk == i) throw NoSolution("no plan gets past s = " + metres(s_fail) + " m even from rest");
+          bad = kk;
+        }
+      }
+      while (good - bad > 1) {
+        const std::size_t mid = bad + (good - bad) / 2;
+        (works(mid) ? good : bad) = mid;
+      }
+      const std::size_t j = i - good;
+      // A fold-back back to the switch sample of the one before means the last recorded
+      // deceleration was cut short too early (below the guide where the guide is too optimistic,
+      // as at a joint that a capped step straddles): this time it is recorded to the end.
+      const bool cut_short_ok = j != last_j_;
+      last_j_ = j;
+
+      const auto w = window_at(j);
+      double a = w.back().lo, b = w.back().hi;
+      if (!succeeds(j, a, s_fail, stop)) b = a = w.front().lo;
+      if (succeeds(j, b, s_fail, stop)) {
+        a = b;
+      } else {
+        // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
+        const double tol = 1e-4 * h_;  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
+        for (int it = 0; it < 60 && b - a > tol; ++it) {
+          const double m = 0.5 * (a + b);
+          (succeeds(j, m, s_fail, stop) ? a : b) = m;
+        }
+      }
+      std::vector<double> rec;
+      if (a > s_[j] && rollout(s_[j], a, s_fail, stop, &rec) == Outcome::Fail && !exact_trials_) continue;
+      exact_trials_ = false;
+      stats_.max_step_back = std::max(stats_.max_step_back, good);
+      stats_.total_step_back += good;
+      s_.resize(j + 1);
+      q_.resize(j + 1);
+      push(a);
+      for (double s : rec) {
+        // Maximum deceleration is only needed up to where the plan is tight; once it falls well
+        // below the guide's profile it would only lose time (a tight speed cap at an arc's start
+        // leaves the rest of the arc to slow down for nothing): progressive mode takes over there.
+        const double prev = s_.back();
+        if (guide_ && cut_short_ok && !stop && s_.size() >= 2 && s - prev < 0.98 * guide_speed(0.5 * (s + prev)) * T_)
+          break;
+        push(s);
+      }
+      return;
+    }
+  }
+
+  LocusWindow& path_;
+  MintimeStats& stats_;
+  double h_, p0_, p1_;
+  Vector2d q_end_;
+  double& furthest_;
+  std::vector<double> s_;
+  std::vector<Vector2d> q_;
+  std::size_t last_j_ = std::numeric_limits<std::size_t>::max();  // sample the last fold-back switched at
+  bool exact_trials_ = false;  // trial decelerations polish their fronts (after a disagreement)
+  const TimeOptimalProfile* guide_;
+  double T_;
+  bool speed_cap_;
+  double chord_tol_;  // 0: chords unbounded
+};
+
+}  // namespace
+
+std::vector<double> plan_improved_piece(LocusWindow& path, MintimeStats& stats, double h, double p0, double p1,
+                                        double& furthest, const TimeOptimalProfile* guide, double T, bool speed_cap,
+                                        double chord_tol) {
+  ImprovedPiece piece(path, stats, h, p0, p1, furthest, guide, T, speed_cap, chord_tol);
+  return piece.plan();
+}
+
+}  // namespace servotraj::detail
