@@ -9,6 +9,7 @@
 
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
+#include "servotraj/phase_plane.hpp"
 
 namespace servotraj {
 
@@ -60,31 +61,22 @@ PathDeriv path_deriv(const Arm& arm, const Eigen::Vector2d& q, const Eigen::Vect
   return d;
 }
 
-// Range of s'' allowed at s'^2 = x by |q_s s'' + q_ss x| <= a on both joints.
-bool accel_range(const PathDeriv& d, double x, double a, double& lo, double& hi) {
-  lo = -std::numeric_limits<double>::infinity();
-  hi = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < 2; ++j) {
-    const double qs = d.qs(j), c = d.qss(j) * x;
-    if (std::abs(qs) < 1e-14) {
-      if (std::abs(c) > a) return false;
-      continue;
-    }
-    double l = (-a - c) / qs, h = (a - c) / qs;
-    if (l > h) std::swap(l, h);
-    lo = std::max(lo, l);
-    hi = std::min(hi, h);
-  }
-  return lo <= hi;
+// The joint bound |q_s s'' + q_ss x| <= a on both joints, as phase-plane rows.
+PhaseBounds joint_rows(const PathDeriv& d, double a) {
+  PhaseBounds b;
+  for (int j = 0; j < 2; ++j) b.add({d.qs(j), d.qss(j), -a, a});
+  return b;
 }
 
+// The joint bound's speed limit: the largest x <= x_cap with an admissible s'', by bisection.
 double max_x(const PathDeriv& d, double a, double x_cap) {
+  const PhaseBounds b = joint_rows(d, a);
   double lo, hi;
-  if (accel_range(d, x_cap, a, lo, hi)) return x_cap;
+  if (b.accel_range(x_cap, lo, hi)) return x_cap;
   double x0 = 0.0, x1 = x_cap;
   for (int it = 0; it < 60; ++it) {
     const double m = 0.5 * (x0 + x1);
-    (accel_range(d, m, a, lo, hi) ? x0 : x1) = m;
+    (b.accel_range(m, lo, hi) ? x0 : x1) = m;
   }
   return x0;
 }
@@ -181,35 +173,22 @@ MonoTrajectory mono_min_time(const Locus& locus, const MonoInput& in) {
   MonoTrajectory best;
   for (int attempt = 0; attempt < 6; ++attempt) {
     const double a = a_true * scale;
-    std::vector<double> mvc(n), x(n);
-    for (std::size_t i = 0; i < n; ++i) mvc[i] = std::min(max_x(g.left[i], a, x_cap), max_x(g.right[i], a, x_cap));
+    PhaseGrid grid;
+    grid.s = g.s;
+    grid.x_cap.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      grid.x_cap[i] = std::min(max_x(g.left[i], a, x_cap), max_x(g.right[i], a, x_cap));
     for (double c : corners) {  // a sharp corner is passed at rest
       auto it = std::lower_bound(g.s.begin(), g.s.end(), c - 1e-12);
-      if (it != g.s.end()) mvc[static_cast<std::size_t>(it - g.s.begin())] = 0.0;
+      if (it != g.s.end()) grid.x_cap[static_cast<std::size_t>(it - g.s.begin())] = 0.0;
     }
-    mvc.front() = 0.0;
-    mvc.back() = 0.0;
-    // Forward pass: accelerate as hard as the start of each interval allows, under the limit curve.
-    // The constraint is imposed where each interval starts (forward) or ends (backward); what the
+    grid.x_cap.front() = 0.0;
+    grid.x_cap.back() = 0.0;
+    // The joint rows where each interval starts (forward pass) and ends (backward pass); what the
     // grid misses in between is caught on the samples below and closed by a lower planning limit.
-    x[0] = 0.0;
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      double lo, hi;
-      const double ds = g.s[i + 1] - g.s[i];
-      const double xi = std::min(x[i], mvc[i]);
-      const double up = accel_range(g.right[i], xi, a, lo, hi) ? hi : 0.0;
-      double xn = std::max(0.0, std::min(xi + 2 * up * ds, mvc[i + 1]));
-      x[i + 1] = std::max(0.0, xn);
-    }
-    // Backward pass: from rest at the end, brake as hard as each interval's end allows.
-    x[n - 1] = 0.0;
-    for (std::size_t i = n - 1; i > 0; --i) {
-      double lo, hi;
-      const double ds = g.s[i] - g.s[i - 1];
-      const double down = accel_range(g.left[i], x[i], a, lo, hi) ? lo : 0.0;
-      double xp = std::max(0.0, x[i] - 2 * down * ds);
-      x[i - 1] = std::min(x[i - 1], xp);
-    }
+    const BoundsAt start = [&](std::size_t i, PhaseBounds& b) { b = joint_rows(g.right[i], a); };
+    const BoundsAt end = [&](std::size_t i, PhaseBounds& b) { b = joint_rows(g.left[i + 1], a); };
+    const std::vector<double> x = solve_phase_plane(grid, start, end, PassRule::Explicit).x;
     best = sample_profile(locus, arm, in, g, x);
     best.limit_scale = scale;
     const double worst = best.max_joint_accel.maxCoeff();

@@ -1,7 +1,8 @@
 #pragma once
 //! \file mono_baseline.hpp
 //! Appendix E: one arm's minimum-time trajectory along a locus under its joint-acceleration limit
-//! and an end-effector speed limit, the single-robot baseline of Table 3.2.
+//! and an end-effector speed limit, the single-robot baseline of Table 3.2. The passes are the
+//! phase-plane core's (phase_plane.hpp) with joint-space bounds.
 
 #include <Eigen/Core>
 

@@ -1,16 +1,17 @@
 #pragma once
 //! \file time_optimal.hpp
 //! Exact time-optimal reference for rest-to-rest motion along a Locus under a per-axis
-//! acceleration box |x''|, |y''| <= a: the physical limit behind every mintime plan's certificate.
+//! acceleration box |x''| <= ax, |y''| <= ay, optionally a per-axis velocity box and a path speed
+//! cap per segment: the physical limit behind every mintime plan's certificate.
 //!
-//! Phase-plane reachability on an arc-length grid: the state is the squared speed x = s'^2, the
-//! control u = s'' = (1/2) dx/ds is held constant on each grid interval, the path acceleration
-//! t u + kappa n x must stay in the box at the interval's start, forward and backward passes
-//! bound x by what can still stop, and tangent corners force x = 0. The time converges to the
-//! continuous optimum as the grid is refined (first order in the grid step).
+//! The phase-plane core (phase_plane.hpp) with Cartesian bounds: the path acceleration
+//! t u + kappa n x must stay in the box at each interval's start, the passes bound x by what can
+//! still stop, and tangent corners force x = 0. The time converges to the continuous optimum as
+//! the grid is refined (first order in the grid step).
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "servotraj/locus.hpp"
@@ -25,6 +26,19 @@ struct TimeOptimalProfile {
   Eigen::VectorXd speed_m_s;      //!< optimal path speed at each grid point (m/s)
   Eigen::VectorXd max_speed_m_s;  //!< curvature speed limit at each grid point (m/s); 0 at corners and ends
 };
+
+//! The bounds on a point moving along the path.
+struct PathLimits {
+  Eigen::Vector2d amax_m_s2{1.0, 1.0};  //!< per-axis acceleration limit (m/s^2), each > 0
+  //! per-axis speed limit (m/s), > 0, inf for none
+  Eigen::Vector2d vmax_m_s{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  std::vector<double> segment_max_speed_m_s;  //!< path speed cap per segment (m/s, inf: none); empty: none
+};
+
+//! Solves the phase-plane problem under `limits` on a grid no coarser than grid_step_m, at least
+//! two intervals per segment. Throws InvalidInput for a bad limit or step, an empty locus, or a
+//! list of segment caps of the wrong size or with a negative or NaN entry.
+TimeOptimalProfile solve_time_optimal(const Locus& locus, const PathLimits& limits, double grid_step_m);
 
 //! Solves the phase-plane problem on a grid no coarser than grid_step_m. segment_max_speed_m_s,
 //! when not empty, holds one more speed limit per segment (m/s; inf for none), such as a planner's
@@ -41,6 +55,12 @@ struct TimeOptimalLimit {
   double change_rel = 0.0;    //!< relative change between the two finest grids
   int refinements = 0;        //!< number of grids solved
 };
+
+//! The limit under `limits`: grids from length/4000 (at least two intervals per segment) halved
+//! until two successive Richardson-extrapolated times agree within rel_tol, or the step reaches
+//! min_step_m, or the grid would exceed 2e7 intervals. Throws InvalidInput for bad arguments.
+TimeOptimalLimit time_optimal_limit(const Locus& locus, const PathLimits& limits, double rel_tol = 2e-6,
+                                    double min_step_m = 2e-8);
 
 //! Refines the grid from length/4000 by halving until the time changes by less than rel_tol
 //! (relative), or the step reaches min_step_m. Throws InvalidInput for bad arguments.

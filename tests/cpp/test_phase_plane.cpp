@@ -1,0 +1,136 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "servotraj/errors.hpp"
+#include "servotraj/locus.hpp"
+#include "servotraj/phase_plane.hpp"
+#include "servotraj/time_optimal.hpp"
+
+using namespace servotraj;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Rest-to-rest time of a straight move of length d at acceleration a and speed cap v (trapezoid).
+double trapezoid_s(double d, double a, double v) {
+  if (v * v / a >= d) return 2.0 * std::sqrt(d / a);
+  return d / v + v / a;
+}
+
+PathLimits box(double ax, double ay) {
+  PathLimits l;
+  l.amax_m_s2 = Eigen::Vector2d(ax, ay);
+  return l;
+}
+}  // namespace
+
+TEST_CASE("phase-plane rows: range, speed limit and backward bound of one axis row") {
+  PhaseBounds b;
+  b.add({2.0, 1.0, -4.0, 4.0});  // |2 u + x| <= 4
+  double lo, hi;
+  REQUIRE(b.accel_range(0.0, lo, hi));
+  CHECK(lo == doctest::Approx(-2.0));
+  CHECK(hi == doctest::Approx(2.0));
+  REQUIRE(b.accel_range(2.0, lo, hi));
+  CHECK(lo == doctest::Approx(-3.0));
+  CHECK(hi == doctest::Approx(1.0));
+  CHECK(b.max_squared_speed() == kInf);  // one row: u absorbs any x
+  b.add({0.0, 1.0, -1.0, 1.0});          // |x| <= 1 bounds x only
+  CHECK_FALSE(b.accel_range(2.0, lo, hi));
+  CHECK(b.max_squared_speed() == doctest::Approx(1.0));
+  b.cap(0.25);
+  CHECK(b.max_squared_speed() == doctest::Approx(0.25));
+  PhaseBounds full;
+  for (int k = 0; k < PhaseBounds::kMaxRows; ++k) full.add({1.0, 0.0, -1.0, 1.0});
+  CHECK_THROWS_AS(full.add({1.0, 0.0, -1.0, 1.0}), InvalidInput);
+}
+
+TEST_CASE("unequal axis box: a line along x is limited by ax, along y by ay, a diagonal by the tighter") {
+  const double d = 0.1;
+  for (auto [to, expect] : {std::pair<Eigen::Vector2d, double>{{d, 0.0}, 2.0 * std::sqrt(d / 2.0)},
+                            {{0.0, d}, 2.0 * std::sqrt(d / 0.5)},
+                            // along (1, 1)/sqrt2 the y axis binds: s'' <= 0.5 sqrt2
+                            {{d, d}, 2.0 * std::sqrt(std::sqrt(2.0) * d / (0.5 * std::sqrt(2.0)))}}) {
+    Locus l;
+    l.line_to(to);
+    const TimeOptimalLimit lim = time_optimal_limit(l, box(2.0, 0.5));
+    CHECK(lim.limit_s == doctest::Approx(expect).epsilon(1e-5));
+  }
+}
+
+TEST_CASE("per-axis velocity box and per-segment speed caps give the trapezoid time") {
+  Locus l;
+  l.line_to({0.2, 0.0});
+  PathLimits lim = box(1.0, 1.0);
+  lim.vmax_m_s = Eigen::Vector2d(0.1, kInf);
+  CHECK(time_optimal_limit(l, lim).limit_s == doctest::Approx(trapezoid_s(0.2, 1.0, 0.1)).epsilon(1e-5));
+  lim.vmax_m_s = Eigen::Vector2d(kInf, kInf);
+  lim.segment_max_speed_m_s = {0.05};
+  CHECK(time_optimal_limit(l, lim).limit_s == doctest::Approx(trapezoid_s(0.2, 1.0, 0.05)).epsilon(1e-5));
+  // Along y the x speed limit does not bind.
+  Locus ly;
+  ly.line_to({0.0, 0.2});
+  lim.segment_max_speed_m_s.clear();
+  lim.vmax_m_s = Eigen::Vector2d(0.01, kInf);
+  CHECK(time_optimal_limit(ly, lim).limit_s == doctest::Approx(2.0 * std::sqrt(0.2)).epsilon(1e-5));
+  // Two collinear segments with different feeds: the slow one is crossed at its feed.
+  Locus two;
+  two.line_to({0.1, 0.0}).line_to({0.2, 0.0});
+  lim.vmax_m_s = Eigen::Vector2d(kInf, kInf);
+  lim.segment_max_speed_m_s = {kInf, 0.02};
+  const TimeOptimalProfile p = solve_time_optimal(two, lim, 1e-5);
+  for (Eigen::Index i = 0; i < p.s_m.size(); ++i)
+    if (p.s_m[i] > 0.1) CHECK(p.speed_m_s[i] <= 0.02 * (1 + 1e-12));
+  CHECK(p.speed_m_s.maxCoeff() > 0.2);
+}
+
+TEST_CASE("equal per-axis limits give the scalar solver's result to the last bit") {
+  const Locus s = make_s_locus();
+  const TimeOptimalProfile a = solve_time_optimal(s, 2.0, s.length() / 2000.0);
+  const TimeOptimalProfile b = solve_time_optimal(s, box(2.0, 2.0), s.length() / 2000.0);
+  CHECK(a.duration_s == b.duration_s);
+  CHECK((a.speed_m_s - b.speed_m_s).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST_CASE("regression: thousands of tiny segments with corners between them do not stall the solver") {
+  // A short segment with a corner at both ends got one grid interval with rest at both ends:
+  // 'time-optimal solver stalled'. CAM polylines of 0.05-1.5 mm pieces, and pieces below a micrometre.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> len(5e-5, 1.5e-3), turn(-0.6, 0.6);
+  std::vector<Eigen::Vector2d> pts{{0.0, 0.0}};
+  double heading = 0.0;
+  for (int k = 0; k < 4000; ++k) {
+    heading += turn(rng);
+    const double d = k % 97 == 0 ? 3e-7 : len(rng);
+    pts.push_back(pts.back() + d * Eigen::Vector2d(std::cos(heading), std::sin(heading)));
+  }
+  const Locus l = make_polyline(pts);
+  REQUIRE(l.corners().size() > 3000);
+  const TimeOptimalProfile p = solve_time_optimal(l, 1.0, l.length() / 2000.0);
+  CHECK(std::isfinite(p.duration_s));
+  // Every corner is a node at rest.
+  for (double c : l.corners()) {
+    const auto* b = p.s_m.data();
+    const auto k = std::lower_bound(b, b + p.s_m.size(), c - 1e-12) - b;
+    CHECK(p.speed_m_s[k] == 0.0);
+  }
+  const TimeOptimalLimit lim = time_optimal_limit(l, 1.0);
+  CHECK(lim.limit_s <= p.duration_s);
+  CHECK(lim.limit_s > 0.0);
+}
+
+TEST_CASE("a micrometre arc between two lines is solved") {
+  Locus l;
+  l.line_to({0.01, 0.0});
+  l.arc({0.01, 2e-6}, 3.14159265358979323846 / 2);  // radius 2 um, tangent to both lines
+  l.line_to({0.01 + 2e-6, 0.02});
+  REQUIRE(l.corners().empty());
+  const TimeOptimalLimit lim = time_optimal_limit(l, 1.0);
+  CHECK(std::isfinite(lim.limit_s));
+  // Through the arc at its curvature limit sqrt(sqrt2 a r): almost a stop, so close to two stops.
+  CHECK(lim.limit_s == doctest::Approx(2.0 * std::sqrt(0.01) + 2.0 * std::sqrt(0.02 - 2e-6)).epsilon(2e-3));
+}
