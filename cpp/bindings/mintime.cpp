@@ -13,6 +13,13 @@ void bind_mintime(py::module_& m) {
       .value("Improved", MintimeVariant::Improved, "50/50 split, step back k and bisect the increment (default)")
       .value("Thesis", MintimeVariant::Thesis, "steps a-w of thesis 4.3.2 taken literally");
 
+  py::class_<RobotAxisLimits>(m, "RobotAxisLimits", "One robot's limits per axis, in the common frame")
+      .def(py::init<>(), "Defaults: amax (1, 1) m/s^2, no speed limit, unbounded travel")
+      .def_readwrite("amax_m_s2", &RobotAxisLimits::amax_m_s2, "acceleration limit per axis (m/s^2)")
+      .def_readwrite("vmax_m_s", &RobotAxisLimits::vmax_m_s, "speed limit per axis (m/s), inf for none")
+      .def_readwrite("travel_m", &RobotAxisLimits::travel_m,
+                     "travel range of the end effector, rows x and y, columns min and max (m)");
+
   py::class_<MintimeInput>(m, "MintimeInput", "What the minimum-time planner plans (plain data)")
       .def(py::init<>(), "Defaults: amax 1 m/s^2, T 2 ms, two robots, improved variant")
       .def_readwrite("amax_m_s2", &MintimeInput::amax_m_s2, "per-axis acceleration limit of each robot (m/s^2)")
@@ -30,6 +37,16 @@ void bind_mintime(py::module_& m) {
                      "improved variant with the guide: hold each step within the curvature speed limit")
       .def_readwrite("chord_tolerance_m", &MintimeInput::chord_tolerance_m,
                      "improved variant with the guide: every step's chord within this distance of the path (m); 0: unbounded")
+      .def_readwrite("per_robot_limits", &MintimeInput::per_robot_limits,
+                     "improved variant: robot_a and robot_b replace amax (per robot and per axis)")
+      .def_readwrite("robot_a", &MintimeInput::robot_a, "robot A's limits (with per_robot_limits)")
+      .def_readwrite("robot_b", &MintimeInput::robot_b, "robot B's limits (with per_robot_limits)")
+      .def_readwrite("split_a", &MintimeInput::split_a,
+                     "improved variant: robot A's fixed share of each axis; NaN: the planner's choice")
+      .def_readwrite("contribution_bounds", &MintimeInput::contribution_bounds,
+                     "improved variant: hold robot A's share of each axis within the (4.15) bounds")
+      .def_readwrite("segment_max_speed_m_s", &MintimeInput::segment_max_speed_m_s,
+                     "improved variant: relative path speed cap per locus segment (m/s, inf: none); empty: none")
       .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations")
       .def_readwrite("time_budget_s", &MintimeInput::time_budget_s, "budget of wall time (s)");
 
@@ -50,6 +67,11 @@ void bind_mintime(py::module_& m) {
       .def_readonly("robot_b_m", &MintimeResult::robot_b_m, "robot B's end effector, shape (n, 2) (m)")
       .def_readonly("relative_m", &MintimeResult::relative_m, "relative motion in the locus frame, shape (n, 2) (m)")
       .def_readonly("contribution_a", &MintimeResult::contribution_a, "robot A's share of each step (NaN: zero step)")
+      .def_readonly("split_a", &MintimeResult::split_a, "robot A's share of each axis of the relative motion")
+      .def_readonly("relative_amax_m_s2", &MintimeResult::relative_amax_m_s2,
+                    "the relative motion's acceleration limit per axis planned with (m/s^2)")
+      .def_readonly("relative_vmax_m_s", &MintimeResult::relative_vmax_m_s,
+                    "the relative motion's speed limit per axis (m/s; inf: none)")
       .def_readonly("stats", &MintimeResult::stats, "planner work counters");
 
   m.def("plan_mintime", &plan_mintime, py::arg("locus"), py::arg("input"),

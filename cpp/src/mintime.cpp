@@ -45,6 +45,82 @@ void validate(const MintimeInput& in) {
   if (in.step_budget == 0) throw InvalidInput("step_budget must be > 0");
   if (!(in.time_budget_s > 0.0) || !std::isfinite(in.time_budget_s))
     throw InvalidInput("time_budget must be finite and > 0, got " + metres(in.time_budget_s));
+  const bool improved = in.variant == MintimeVariant::Improved;
+  if (in.per_robot_limits) {
+    if (!improved) throw InvalidInput("per-robot limits: the thesis variant takes the scalar amax only");
+    for (const auto* r : {&in.robot_a, &in.robot_b}) {
+      const std::string who = r == &in.robot_a ? "robot_a" : "robot_b";
+      for (int j = 0; j < 2; ++j) {
+        const std::string axis = j == 0 ? " x" : " y";
+        require_positive((who + " amax" + axis).c_str(), r->amax_m_s2[j]);
+        if (!(r->vmax_m_s[j] > 0.0)) throw InvalidInput(who + " vmax" + axis + " must be > 0 (inf for none), got " + metres(r->vmax_m_s[j]));
+        if (!(r->travel_m(j, 0) <= r->travel_m(j, 1)))
+          throw InvalidInput(who + " travel" + axis + ": min must be <= max, got [" + metres(r->travel_m(j, 0)) + ", " +
+                             metres(r->travel_m(j, 1)) + "]");
+      }
+    }
+  }
+  for (int j = 0; j < 2; ++j) {
+    const double r = in.split_a[j];
+    if (std::isnan(r)) continue;
+    if (!improved) throw InvalidInput("split_a: the thesis variant splits by its own rules");
+    if (!(r >= 0.0 && r <= 1.0)) throw InvalidInput("split_a must be in [0, 1] per axis, got " + metres(r));
+  }
+  if (!in.segment_max_speed_m_s.empty()) {
+    if (!improved) throw InvalidInput("segment_max_speed: the thesis variant has no feed caps");
+    for (double v : in.segment_max_speed_m_s)
+      if (!(v > 0.0)) throw InvalidInput("segment_max_speed: caps must be > 0 (inf for none), got " + metres(v));
+  }
+}
+
+// Robot A's share of each axis and the relative motion's limits it gives. With shares r and
+// 1 - r of a relative second difference d'', robot A moves r d'' and robot B (1 - r) d'', so the
+// relative limit per axis is min(a_A / r, a_B / (1 - r)) (the sum a_A + a_B at r = a_A / (a_A + a_B)),
+// and the same for speeds. One robot: r = 1.
+struct Split {
+  Vector2d r_a, amax_rel, vmax_rel;
+};
+
+Split choose_split(const MintimeInput& in) {
+  RobotAxisLimits a, b;
+  if (in.per_robot_limits) {
+    a = in.robot_a;
+    b = in.robot_b;
+  } else {
+    a.amax_m_s2 = b.amax_m_s2 = Vector2d::Constant(in.amax_m_s2);
+  }
+  Split s;
+  for (int j = 0; j < 2; ++j) {
+    double r = 1.0;
+    if (in.robots == 2) {
+      r = std::isnan(in.split_a[j]) ? a.amax_m_s2[j] / (a.amax_m_s2[j] + b.amax_m_s2[j]) : in.split_a[j];
+      if (in.contribution_bounds && std::isnan(in.split_a[j])) r = std::clamp(r, in.contribution_min, in.contribution_max);
+    }
+    s.r_a[j] = r;
+    const double rb = in.robots == 2 ? 1.0 - r : 0.0;
+    // x / 0 is inf here: a robot that takes no share of an axis does not bound it.
+    s.amax_rel[j] = std::min(r > 0 ? a.amax_m_s2[j] / r : kInf, rb > 0 ? b.amax_m_s2[j] / rb : kInf);
+    s.vmax_rel[j] = std::min(r > 0 ? a.vmax_m_s[j] / r : kInf, rb > 0 ? b.vmax_m_s[j] / rb : kInf);
+  }
+  return s;
+}
+
+// Every sample of each robot within its travel; NoSolution naming the robot, axis and time.
+void check_travel(const MintimeInput& in, const MintimeResult& out) {
+  if (!in.per_robot_limits) return;
+  for (const auto* r : {&in.robot_a, &in.robot_b}) {
+    const Eigen::MatrixX2d& p = r == &in.robot_a ? out.robot_a_m : out.robot_b_m;
+    for (int j = 0; j < 2; ++j) {
+      const Eigen::Index n = p.rows();
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double v = p(i, j);
+        if (v >= r->travel_m(j, 0) && v <= r->travel_m(j, 1)) continue;
+        throw NoSolution(std::string(r == &in.robot_a ? "robot A" : "robot B") + " leaves its " + (j == 0 ? "x" : "y") +
+                         " travel [" + metres(r->travel_m(j, 0)) + ", " + metres(r->travel_m(j, 1)) + "] m at t = " +
+                         metres(out.t_s[i]) + " s (" + metres(v) + " m)");
+      }
+    }
+  }
 }
 
 
@@ -66,7 +142,12 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   const double T = in.sample_time_s;
   // Per-robot, per-axis bound on the second difference: the sampled (4.13).
   const double h = in.amax_m_s2 * T * T * (1.0 - in.plan_margin);
-  const double max_samples = 4.0 * std::sqrt(2.0 * L / (in.amax_m_s2 * T * T)) + 100.0;
+  const Split split = choose_split(in);
+  out.split_a = split.r_a;
+  out.relative_amax_m_s2 = split.amax_rel;
+  out.relative_vmax_m_s = split.vmax_rel;
+  const double a_min = in.per_robot_limits ? split.amax_rel.minCoeff() : in.amax_m_s2;
+  const double max_samples = 4.0 * std::sqrt(2.0 * L / (a_min * T * T)) + 100.0;
   if (max_samples > 2e7)
     throw InvalidInput("sample_time too small for this locus and amax: about " + metres(max_samples) +
                        " samples would be needed");
@@ -89,36 +170,57 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   const bool use_guide = in.variant == MintimeVariant::Improved && in.braking_guide;
   // The chord tolerance is a speed limit on every arc, which the guide must know too.
   const double chord_tol = use_guide ? in.chord_tolerance_m : 0.0;
+  const bool feeds = !in.segment_max_speed_m_s.empty();
+  if (feeds && in.segment_max_speed_m_s.size() != locus.segment_count())
+    throw InvalidInput("segment_max_speed: one cap per locus segment needed, got " +
+                       std::to_string(in.segment_max_speed_m_s.size()) + " for " + std::to_string(locus.segment_count()));
+  std::vector<double> feed_step;  // F T per segment, less the margin: the sampled feed cap
+  for (double v : in.segment_max_speed_m_s) feed_step.push_back(v * T * (1.0 - in.plan_margin));
   if (use_guide) {
-    const double box_acc = (in.robots == 2 ? 2.0 : 1.0) * in.amax_m_s2;
-    std::vector<double> chord_speed;
-    if (chord_tol > 0.0) {
+    // The relative motion's box: 2 amax per axis for two equal robots, the split's limits otherwise.
+    PathLimits box;
+    box.amax_m_s2 = split.amax_rel;
+    box.vmax_m_s = split.vmax_rel;
+    if (chord_tol > 0.0 || feeds) {
       for (std::size_t k = 0; k < locus.segment_count(); ++k) {
         const Segment& seg = locus.segment(k);
-        chord_speed.push_back(seg.kind == SegmentKind::Arc ? detail::arc_step_for_chord(seg.radius_m, chord_tol) / T : kInf);
+        double v = seg.kind == SegmentKind::Arc && chord_tol > 0.0 ? detail::arc_step_for_chord(seg.radius_m, chord_tol) / T : kInf;
+        if (feeds) v = std::min(v, in.segment_max_speed_m_s[k]);
+        box.segment_max_speed_m_s.push_back(v);
       }
     }
-    guide = solve_time_optimal(locus, box_acc, L / 2000.0, chord_speed);
+    guide = solve_time_optimal(locus, box, L / 2000.0);
     // The guide must resolve the samples, not only the path: a plan of more samples than grid
     // points (the S chained 16 times: 4400 samples, 125 grid points per S, 1.7x the fold-backs)
     // gets one grid point per sample, up to L / 50000.
     const double samples = guide.duration_s / T;
-    if (samples > 2000.0) guide = solve_time_optimal(locus, box_acc, L / std::min(samples, 50000.0), chord_speed);
+    if (samples > 2000.0) guide = solve_time_optimal(locus, box, L / std::min(samples, 50000.0));
   }
+  // The sampled bounds of the relative motion per axis: (4.13) and the speed limit. h / r is
+  // exact for the equal robots' r = 1/2, so their box is 2 h as before to the last bit.
+  detail::StepLimits lim;
+  for (int j = 0; j < 2; ++j) {
+    const double ra = split.r_a[j], rb = in.robots == 2 ? 1.0 - ra : 0.0;
+    const double ha = (in.per_robot_limits ? in.robot_a.amax_m_s2[j] : in.amax_m_s2) * T * T * (1.0 - in.plan_margin);
+    const double hb = (in.per_robot_limits ? in.robot_b.amax_m_s2[j] : in.amax_m_s2) * T * T * (1.0 - in.plan_margin);
+    lim.h[j] = std::min(ra > 0 ? ha / ra : kInf, rb > 0 ? hb / rb : kInf);
+    lim.v[j] = split.vmax_rel[j] * T * (1.0 - in.plan_margin);
+  }
+  lim.feed_step = feeds ? &feed_step : nullptr;
   try {
     Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
     for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
       if (in.variant == MintimeVariant::Improved) {
-        const double box = in.robots == 2 ? 2.0 * h : h;
-        const auto piece = detail::plan_improved_piece(path, out.stats, box, cuts[k], cuts[k + 1], furthest,
+        const auto piece = detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
                                                        use_guide ? &guide : nullptr, T, use_guide && in.speed_cap,
                                                        chord_tol);
         for (double s : piece) {
-          // Split 50/50 along the chord: each robot's second difference is half the relative one.
+          // Each axis split in the fixed shares r and 1 - r (1/2 each for equal robots): each
+          // robot's differences are those shares of the relative ones.
           const Vector2d dq = path.at(s) - q0;
           s_all.push_back(s);
-          pa_all.push_back(in.robots == 2 ? Vector2d(0.5 * dq) : dq);
-          pb_all.push_back(in.robots == 2 ? Vector2d(-0.5 * dq) : Vector2d::Zero());
+          pa_all.push_back(in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq);
+          pb_all.push_back(in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq)) : Vector2d::Zero());
         }
       } else {
         const auto piece = detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
@@ -168,6 +270,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       out.contribution_a[i - 1] = d > 1e-9 * scale ? da / d : std::numeric_limits<double>::quiet_NaN();  // (4.15)
     }
   }
+  check_travel(in, out);
   return out;
 }
 

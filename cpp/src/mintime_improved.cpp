@@ -10,13 +10,15 @@ namespace servotraj::detail {
 
 namespace {
 
-// Both robots move +-d/2 along every chord (one robot: d), so the pair is one robot whose
-// relative second difference may reach h = c amax T^2 per axis (c = 2 with two robots).
+// The robots split every axis of the relative motion in fixed shares (1/2 each for equal robots;
+// one robot: all of it), so the pair is one robot whose relative second difference may reach h
+// per axis (2 amax T^2 for two equal robots) and whose first difference may reach v.
 class ImprovedPiece {
  public:
-  ImprovedPiece(LocusWindow& path, MintimeStats& stats, double h, double p0, double p1, double& furthest,
+  ImprovedPiece(LocusWindow& path, MintimeStats& stats, const StepLimits& lim, double p0, double p1, double& furthest,
                 const TimeOptimalProfile* guide, double T, bool speed_cap, double chord_tol)
-      : path_(path), stats_(stats), h_(h), p0_(p0), p1_(p1), q_end_(path.at(p1)), furthest_(furthest),
+      : path_(path), stats_(stats), h_(lim.h), v_(lim.v), feed_(lim.feed_step), p0_(p0), p1_(p1), q_end_(path.at(p1)),
+        furthest_(furthest),
         guide_(guide), T_(T), speed_cap_(speed_cap), chord_tol_(chord_tol) {
     s_.push_back(p0);
     q_.push_back(path.at(p0));
@@ -28,7 +30,7 @@ class ImprovedPiece {
       const Vector2d qp = i == 0 ? q_[0] : q_[i - 1];
       bool clipped = false;
       const auto w = window(qp, q_[i], s_[i], clipped);
-      if (!w.empty() && w.back().hi >= p1_ && inf_norm(q_end_ - q_[i]) <= h_) {
+      if (!w.empty() && w.back().hi >= p1_ && within_h(q_end_ - q_[i])) {
         push(p1_);  // lands at rest: the hold sample after it is within h
         break;
       }
@@ -50,7 +52,9 @@ class ImprovedPiece {
     const Vector2d c = qc + (qc - qp);
     const double sb = std::min(p1_, sc + reach(qp, qc));
     clipped = sb >= p1_;
-    Intervals w = path_.window(c - Vector2d::Constant(h_), c + Vector2d::Constant(h_), sc, sb);
+    Vector2d lo, hi;
+    box(qc, c, lo, hi);
+    Intervals w = path_.window(lo, hi, sc, sb);
     if (steps_capped() && !w.empty()) {
       const double n = speed_capped(sc, qc, w.back().hi);
       while (!w.empty() && w.back().lo > n) --w.n;
@@ -59,7 +63,21 @@ class ImprovedPiece {
     return w;
   }
 
-  bool steps_capped() const { return speed_cap_ || chord_tol_ > 0.0; }
+  bool steps_capped() const { return speed_cap_ || chord_tol_ > 0.0 || feed_ != nullptr; }
+
+  // The box of next positions: within h of the linear extrapolation c (the sampled (4.13)) and
+  // within v of the current position qc (the sampled speed limit per axis).
+  void box(const Vector2d& qc, const Vector2d& c, Vector2d& lo, Vector2d& hi) const {
+    lo = c - h_;
+    hi = c + h_;
+    if (v_limited_) {
+      lo = lo.cwiseMax(qc - v_);
+      hi = hi.cwiseMin(qc + v_);
+    }
+  }
+
+  // Every axis of d within h (landing: the hold after the last step).
+  bool within_h(const Vector2d& d) const { return (d.cwiseAbs().array() <= h_.array()).all(); }
 
   // The furthest end of a step from sc (position qc) within sb that keeps the curvature speed
   // limit and the chord tolerance over the arc lengths the step covers: the range shrinks to the
@@ -67,8 +85,8 @@ class ImprovedPiece {
   // rounds in practice). A step that would end just short of an arc is held to that arc's limit
   // too: at most one step at the arc's speed where a slightly faster one would do.
   double speed_capped(double sc, const Vector2d& qc, double sb) const {
-    for (int it = 0; it < 8 && sb - sc > path_.step_floor(sc, sb, h_, speed_cap_, chord_tol_); ++it) {
-      const double cap = path_.step_cap(sc, qc, sb, path_.at(sb), h_, speed_cap_, chord_tol_);
+    for (int it = 0; it < 8 && sb - sc > path_.step_floor(sc, sb, h_, speed_cap_, chord_tol_, feed_); ++it) {
+      const double cap = path_.step_cap(sc, qc, sb, path_.at(sb), h_, speed_cap_, chord_tol_, feed_);
       if (sc + cap >= sb) break;
       sb = sc + cap;
     }
@@ -76,13 +94,14 @@ class ImprovedPiece {
   }
 
   // Arc length searched ahead of the current sample: beyond it no point can be in the box.
-  double reach(const Vector2d& qp, const Vector2d& qc) const { return 1.25 * ((qc - qp).norm() + 2.0 * h_) + 1e-12; }
+  double reach(const Vector2d& qp, const Vector2d& qc) const { return 1.25 * ((qc - qp).norm() + 2.0 * h_.maxCoeff()) + 1e-12; }
 
   // window(qp, qc, sc, ...).front().lo when the end is out of reach; false if the window is empty.
   // Analytic (unconfirmed) when the samples are only a trial and are not kept.
   bool window_front(const Vector2d& qp, const Vector2d& qc, double sc, bool kept, double& front) {
     const Vector2d c = qc + (qc - qp);
-    const Vector2d lo = c - Vector2d::Constant(h_), hi = c + Vector2d::Constant(h_);
+    Vector2d lo, hi;
+    box(qc, c, lo, hi);
     const double sb = sc + reach(qp, qc);
     return kept ? path_.window_front(lo, hi, sc, sb, front) : path_.window_front_analytic(lo, hi, sc, sb, front);
   }
@@ -154,21 +173,28 @@ class ImprovedPiece {
         if (!window_front(qp, qc, s, rec != nullptr || exact_trials_, next)) return Outcome::Fail;
         qn = path_.at(next);
         // Maximum deceleration's step is the shortest feasible one: over the cap, none is.
-        if (steps_capped() && next - s > path_.step_floor(s, next, h_, speed_cap_, chord_tol_) &&
-            next - s > path_.step_cap(s, qc, next, qn, h_, speed_cap_, chord_tol_))
+        if (steps_capped() && next - s > path_.step_floor(s, next, h_, speed_cap_, chord_tol_, feed_) &&
+            next - s > path_.step_cap(s, qc, next, qn, h_, speed_cap_, chord_tol_, feed_))
           return Outcome::Fail;
       } else {
         bool clipped = false;
         const auto w = window(qp, qc, s, clipped);
         if (w.empty()) return Outcome::Fail;
-        if (w.back().hi >= p1_ && inf_norm(q_end_ - qc) <= h_) {
+        if (w.back().hi >= p1_ && within_h(q_end_ - qc)) {
           if (rec) rec->push_back(p1_);
           return Outcome::Land;
         }
         next = w.front().lo;
         qn = path_.at(next);
       }
-      if (next <= s) return Outcome::Stall;  // can stop here: everything ahead is reachable
+      if (next <= s) {
+        // Can stop here: everything ahead is reachable. A fold-back to the same switch as the
+        // one before, approaching the end, records the hold too: without it the plan resumes at
+        // speed, finds the end in reach but too close to land on, and folds back to this same
+        // deceleration forever (a 30 um piece between two corners).
+        if (rec && stop && record_hold_) rec->push_back(s);
+        return Outcome::Stall;
+      }
       if (next >= p1_) return Outcome::Fail;   // only the end is left, too fast to stop there
       if (rec) rec->push_back(next);
       if (!stop && next > s_fail) return Outcome::Pass;
@@ -258,13 +284,14 @@ class ImprovedPiece {
         a = b;
       } else {
         // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
-        const double tol = 1e-4 * h_;  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
+        const double tol = 1e-4 * h_.minCoeff();  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
         for (int it = 0; it < 60 && b - a > tol; ++it) {
           const double m = 0.5 * (a + b);
           (succeeds(j, m, s_fail, stop) ? a : b) = m;
         }
       }
       std::vector<double> rec;
+      record_hold_ = !cut_short_ok;
       if (a > s_[j] && rollout(s_[j], a, s_fail, stop, &rec) == Outcome::Fail && !exact_trials_) continue;
       exact_trials_ = false;
       stats_.max_step_back = std::max(stats_.max_step_back, good);
@@ -287,13 +314,17 @@ class ImprovedPiece {
 
   LocusWindow& path_;
   MintimeStats& stats_;
-  double h_, p0_, p1_;
+  Vector2d h_, v_;
+  bool v_limited_ = std::isfinite(v_.x()) || std::isfinite(v_.y());
+  const std::vector<double>* feed_;
+  double p0_, p1_;
   Vector2d q_end_;
   double& furthest_;
   std::vector<double> s_;
   std::vector<Vector2d> q_;
   std::size_t last_j_ = std::numeric_limits<std::size_t>::max();  // sample the last fold-back switched at
   bool exact_trials_ = false;  // trial decelerations polish their fronts (after a disagreement)
+  bool record_hold_ = false;   // a recorded deceleration that stalls approaching the end keeps its hold
   const TimeOptimalProfile* guide_;
   double T_;
   bool speed_cap_;
@@ -302,10 +333,10 @@ class ImprovedPiece {
 
 }  // namespace
 
-std::vector<double> plan_improved_piece(LocusWindow& path, MintimeStats& stats, double h, double p0, double p1,
-                                        double& furthest, const TimeOptimalProfile* guide, double T, bool speed_cap,
-                                        double chord_tol) {
-  ImprovedPiece piece(path, stats, h, p0, p1, furthest, guide, T, speed_cap, chord_tol);
+std::vector<double> plan_improved_piece(LocusWindow& path, MintimeStats& stats, const StepLimits& lim, double p0,
+                                        double p1, double& furthest, const TimeOptimalProfile* guide, double T,
+                                        bool speed_cap, double chord_tol) {
+  ImprovedPiece piece(path, stats, lim, p0, p1, furthest, guide, T, speed_cap, chord_tol);
   return piece.plan();
 }
 

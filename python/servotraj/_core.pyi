@@ -291,6 +291,12 @@ class Elbow:
     @property
     def value(self) -> int: ...
 
+class RobotAxisLimits:
+    amax_m_s2: npt.NDArray[np.float64]
+    vmax_m_s: npt.NDArray[np.float64]
+    travel_m: npt.NDArray[np.float64]
+    def __init__(self) -> None: ...
+
 class MintimeInput:
     amax_m_s2: float
     sample_time_s: float
@@ -304,6 +310,12 @@ class MintimeInput:
     braking_guide: bool
     speed_cap: bool
     chord_tolerance_m: float
+    per_robot_limits: bool
+    robot_a: RobotAxisLimits
+    robot_b: RobotAxisLimits
+    split_a: npt.NDArray[np.float64]
+    contribution_bounds: bool
+    segment_max_speed_m_s: List[float]
     step_budget: int
     time_budget_s: float
     def __init__(self) -> None: ...
@@ -339,6 +351,12 @@ class MintimeResult:
     def relative_m(self) -> npt.NDArray[np.float64]: ...
     @property
     def contribution_a(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def split_a(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def relative_amax_m_s2(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def relative_vmax_m_s(self) -> npt.NDArray[np.float64]: ...
     @property
     def stats(self) -> MintimeStats: ...
 

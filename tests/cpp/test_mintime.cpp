@@ -3,6 +3,9 @@
 #include <vector>
 
 #include <cmath>
+#include <limits>
+#include <random>
+#include <tuple>
 #include <string>
 
 #include "servotraj/errors.hpp"
@@ -292,4 +295,147 @@ TEST_CASE("regression: a recorded deceleration cut short below the guide cannot 
   const MintimeResult r = plan_mintime(v, in);
   CHECK(r.stats.fold_backs < 100);
   check_constraints(v, in, r);
+}
+
+namespace {
+
+// Largest |first difference| / T per axis of one robot (m/s); computed here, not by the planner.
+Eigen::Vector2d max_axis_speed(const Eigen::MatrixX2d& p, double T) {
+  Eigen::Vector2d worst(0, 0);
+  for (Eigen::Index i = 1; i < p.rows(); ++i) worst = worst.cwiseMax((p.row(i) - p.row(i - 1)).transpose().cwiseAbs() / T);
+  return worst;
+}
+
+// Largest |second difference| / T^2 per axis of one robot, padded with rest (m/s^2).
+Eigen::Vector2d max_axis_accel(const Eigen::MatrixX2d& p, double T) {
+  Eigen::Vector2d worst(0, 0);
+  const Eigen::Index n = p.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::RowVector2d prev = p.row(i == 0 ? 0 : i - 1), next = p.row(i + 1 == n ? n - 1 : i + 1);
+    worst = worst.cwiseMax((next - 2.0 * p.row(i) + prev).transpose().cwiseAbs() / (T * T));
+  }
+  return worst;
+}
+
+MintimeInput unequal_robots() {
+  MintimeInput in;
+  in.per_robot_limits = true;
+  in.robot_a.amax_m_s2 = Eigen::Vector2d(2.0, 0.5);
+  in.robot_b.amax_m_s2 = Eigen::Vector2d(0.5, 2.0);
+  return in;
+}
+
+}  // namespace
+
+TEST_CASE("regression: a 30 um piece between two corners is planned (two robots folded back forever)") {
+  // The window reached the corner but too fast to land; maximum deceleration stalled short of it
+  // and the plan resumed at speed from the same sample: 4e6 fold-backs, budget exhausted.
+  const double d = 3.25e-5 / std::sqrt(2.0);
+  Locus l(Eigen::Vector2d(0.001923, -0.005926));
+  l.line_to({0.001923 + d, -0.005926 + d}).line_to({0.001923 + d + 1e-3, -0.005926 + d});
+  for (int robots : {1, 2}) {
+    MintimeInput in;
+    in.robots = robots;
+    in.step_budget = 200000;
+    const MintimeResult r = plan_mintime(l, in);
+    check_constraints(l, in, r);
+    CHECK(r.stats.fold_backs < 10);
+  }
+}
+
+TEST_CASE("thousands of tiny segments (0.05-1.5 mm, some below a micrometre) are planned without stalling") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> len(5e-5, 1.5e-3), turn(-0.4, 0.4);
+  std::vector<Eigen::Vector2d> pts{{0.0, 0.0}};
+  double heading = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    heading += k % 3 == 0 ? turn(rng) : 0.0;
+    const double step = k % 89 == 0 ? 4e-7 : len(rng);
+    pts.push_back(pts.back() + step * Eigen::Vector2d(std::cos(heading), std::sin(heading)));
+  }
+  const Locus l = make_polyline(pts);
+  MintimeInput in;
+  const MintimeResult r = plan_mintime(l, in);
+  check_constraints(l, in, r);
+  CHECK(r.stats.corner_stops == l.corners().size());
+  // Every corner is passed at rest: the sample at the corner is held.
+  const double lim = time_optimal_limit(l, 2.0 * in.amax_m_s2).limit_s;
+  CHECK(r.duration_s >= lim - 2.0 * in.sample_time_s * static_cast<double>(r.stats.corner_stops + 1));
+}
+
+TEST_CASE("unequal robots: the per-axis split in proportion to amax beats every fixed chord split") {
+  // Robot A is strong in x, robot B in y: the pair's relative box is (2.5, 2.5), while a fixed
+  // share r of the chord gives min(a_A / r, a_B / (1 - r)) per axis, at best 1.25 at r = 0.4 or 0.6.
+  const Locus s = make_s_locus();
+  MintimeInput in = unequal_robots();
+  const MintimeResult best = plan_mintime(s, in);
+  CHECK(best.split_a.x() == doctest::Approx(0.8));
+  CHECK(best.split_a.y() == doctest::Approx(0.2));
+  CHECK(best.relative_amax_m_s2.x() == doctest::Approx(2.5));
+  CHECK(max_axis_accel(best.robot_a_m, in.sample_time_s).x() <= 2.0 * (1 + 1e-9));
+  CHECK(max_axis_accel(best.robot_a_m, in.sample_time_s).y() <= 0.5 * (1 + 1e-9));
+  CHECK(max_axis_accel(best.robot_b_m, in.sample_time_s).x() <= 0.5 * (1 + 1e-9));
+  CHECK(max_axis_accel(best.robot_b_m, in.sample_time_s).y() <= 2.0 * (1 + 1e-9));
+  double best_fixed = std::numeric_limits<double>::infinity();
+  for (double r = 0.1; r < 0.95; r += 0.1) {
+    MintimeInput f = unequal_robots();
+    f.split_a = Eigen::Vector2d(r, r);
+    const MintimeResult fr = plan_mintime(s, f);
+    CHECK(max_axis_accel(fr.robot_a_m, f.sample_time_s).x() <= 2.0 * (1 + 1e-9));
+    CHECK(max_axis_accel(fr.robot_b_m, f.sample_time_s).x() <= 0.5 * (1 + 1e-9));
+    best_fixed = std::min(best_fixed, fr.duration_s);
+  }
+  MESSAGE("unequal robots on the S: per-axis split " << best.duration_s << " s, best fixed chord split " << best_fixed
+                                                    << " s (" << 100.0 * (1.0 - best.duration_s / best_fixed) << "% faster)");
+  // The relative box doubles: the time falls by about 1 - 1/sqrt(2).
+  CHECK(best.duration_s < 0.75 * best_fixed);
+}
+
+TEST_CASE("per-robot speed limits and feed caps hold on the samples") {
+  const Locus v = make_v_locus();
+  MintimeInput in;
+  in.per_robot_limits = true;
+  in.robot_a.amax_m_s2 = Eigen::Vector2d(1.0, 1.0);
+  in.robot_b.amax_m_s2 = Eigen::Vector2d(0.5, 0.5);
+  in.robot_a.vmax_m_s = Eigen::Vector2d(0.04, 0.03);
+  in.robot_b.vmax_m_s = Eigen::Vector2d(0.03, 0.02);
+  const MintimeResult r = plan_mintime(v, in);
+  const double T = in.sample_time_s;
+  for (const auto& [p, vm, am] : {std::tuple{&r.robot_a_m, in.robot_a.vmax_m_s, in.robot_a.amax_m_s2},
+                                  std::tuple{&r.robot_b_m, in.robot_b.vmax_m_s, in.robot_b.amax_m_s2}}) {
+    const Eigen::Vector2d vs = max_axis_speed(*p, T), as = max_axis_accel(*p, T);
+    for (int j = 0; j < 2; ++j) {
+      CHECK(vs[j] <= vm[j] * (1 + 1e-9));
+      CHECK(as[j] <= am[j] * (1 + 1e-9));
+    }
+  }
+  // The speed limit binds: the plan is slower than without it.
+  MintimeInput free = in;
+  free.robot_a.vmax_m_s = free.robot_b.vmax_m_s = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  CHECK(plan_mintime(v, free).duration_s < r.duration_s - 0.05);
+
+  // A feed cap per segment: the relative motion's speed over each step within the caps it covers.
+  MintimeInput fed;
+  fed.segment_max_speed_m_s.assign(v.segment_count(), std::numeric_limits<double>::infinity());
+  fed.segment_max_speed_m_s.front() = 0.02;
+  const MintimeResult f = plan_mintime(v, fed);
+  const double first_end = v.segment_start(1);
+  for (Eigen::Index i = 1; i < f.s_m.size(); ++i)
+    if (f.s_m[i] <= first_end) CHECK((f.relative_m.row(i) - f.relative_m.row(i - 1)).norm() / T <= 0.02 * (1 + 1e-9));
+  CHECK(f.duration_s > plan_mintime(v, MintimeInput{}).duration_s + 1.0);
+}
+
+TEST_CASE("machine limits: bad values are refused naming the key, and travel is checked") {
+  MintimeInput in = unequal_robots();
+  in.robot_b.vmax_m_s.x() = 0.0;
+  CHECK_THROWS_WITH_AS(plan_mintime(make_s_locus(), in), doctest::Contains("robot_b vmax x"), InvalidInput);
+  in = unequal_robots();
+  in.variant = MintimeVariant::Thesis;
+  CHECK_THROWS_AS(plan_mintime(make_s_locus(), in), InvalidInput);
+  in = unequal_robots();
+  in.robot_a.travel_m << 0.0, 0.152, -1.0, 1.0;  // robot A starts at x = 0.15 and must move further
+  CHECK_THROWS_WITH_AS(plan_mintime(make_s_locus(), in), doctest::Contains("robot A leaves its x travel"), NoSolution);
+  in = MintimeInput{};
+  in.segment_max_speed_m_s = {1.0};
+  CHECK_THROWS_WITH_AS(plan_mintime(make_s_locus(), in), doctest::Contains("one cap per locus segment"), InvalidInput);
 }

@@ -100,12 +100,18 @@ class LocusWindow {
   //! - the chord tolerance (when chord_tol > 0): a step within one arc has sagitta
   //!   r (1 - cos(phi / 2)), so it may be 2 r acos(1 - tol / r) long; a step across a joint stays
   //!   within d^2 / (2 r) of the joint's tangent line, and so does its chord: sqrt(2 r tol).
-  //! Lines alone: no limit (inf).
-  double step_cap(double sa, const Vector2d& qa, double sb, const Vector2d& qb, double h, bool speed_cap,
-                  double chord_tol) const {
+  //! With per-axis bounds h = (hx, hy) the vertex solution is v^2 T^2 <= hx |px| + hy |py| (p the
+  //! end's offset from the centre), concave on each quarter turn as well, hx r or hy r at an axis
+  //! direction inside (the least of them taken).
+  //! - the feed (when feed_step): a step covering segment k may be feed_step[k] long.
+  //! Lines alone without feeds: no limit (inf).
+  double step_cap(double sa, const Vector2d& qa, double sb, const Vector2d& qb, const Vector2d& hv, bool speed_cap,
+                  double chord_tol, const std::vector<double>* feed_step) const {
     double cap = kInf;
     const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
+    const double h = hv.x();
     for (std::size_t k = k0; k <= k1; ++k) {
+      if (feed_step) cap = std::min(cap, (*feed_step)[k]);
       const Segment& seg = locus_.segment(k);
       if (seg.kind != SegmentKind::Arc) continue;
       const double r = seg.radius_m;
@@ -116,20 +122,29 @@ class LocusWindow {
       const Vector2d pa = (k == k0 ? qa : seg.start) - seg.center, pb = (k == k1 ? qb : seg.end) - seg.center;
       const double sigma = seg.sweep_rad > 0 ? 1.0 : -1.0, quarter = 0.5 * kPi;
       const double ta = seg.start_angle_rad + sigma * ua / r, tb = seg.start_angle_rad + sigma * ub / r;
-      const double f = std::floor(std::min(ta, tb) / quarter) != std::floor(std::max(ta, tb) / quarter)
-                           ? 1.0
-                           : std::min(pa.cwiseAbs().sum(), pb.cwiseAbs().sum()) / r;
-      cap = std::min(cap, std::sqrt(h * r * std::max(f, 1.0)));
+      const bool crosses = std::floor(std::min(ta, tb) / quarter) != std::floor(std::max(ta, tb) / quarter);
+      if (hv.x() == hv.y()) {
+        const double f = crosses ? 1.0 : std::min(pa.cwiseAbs().sum(), pb.cwiseAbs().sum()) / r;
+        cap = std::min(cap, std::sqrt(h * r * std::max(f, 1.0)));
+      } else {
+        const double h_lo = hv.minCoeff() * r;
+        const double g = std::min(hv.dot(pa.cwiseAbs()), hv.dot(pb.cwiseAbs()));
+        cap = std::min(cap, std::sqrt(std::max(crosses ? std::min(g, h_lo) : g, h_lo)));
+      }
     }
     return cap;
   }
 
   //! A step no longer than this cannot break step_cap, so step_cap need not be evaluated for it:
-  //! the least of sqrt(h r) (f >= 1) and sqrt(2 r tol) over the arcs in [sa, sb]. inf without arcs.
-  double step_floor(double sa, double sb, double h, bool speed_cap, double chord_tol) const {
+  //! the least of sqrt(h r) (f >= 1, h the smaller axis), sqrt(2 r tol) over the arcs in [sa, sb]
+  //! and the feed steps of the segments there. inf without arcs and feeds.
+  double step_floor(double sa, double sb, const Vector2d& hv, bool speed_cap, double chord_tol,
+                    const std::vector<double>* feed_step) const {
     double lo = kInf;
     const std::size_t k0 = segment_at(sa), k1 = segment_at(sb);
+    const double h = hv.minCoeff();
     for (std::size_t k = k0; k <= k1; ++k) {
+      if (feed_step) lo = std::min(lo, (*feed_step)[k]);
       const Segment& seg = locus_.segment(k);
       if (seg.kind != SegmentKind::Arc) continue;
       if (speed_cap) lo = std::min(lo, std::sqrt(h * seg.radius_m));

@@ -11,7 +11,9 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "servotraj/locus.hpp"
 
@@ -30,9 +32,21 @@ enum class MintimeVariant {
   Thesis
 };
 
+//! One robot's limits per axis, in the common frame.
+struct RobotAxisLimits {
+  Eigen::Vector2d amax_m_s2{1.0, 1.0};  //!< acceleration limit per axis (m/s^2), (4.13)
+  //! speed limit per axis (m/s), inf for none
+  Eigen::Vector2d vmax_m_s{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  //! travel range of the end effector per axis, rows x and y, columns min and max (m)
+  Eigen::Matrix2d travel_m = (Eigen::Matrix2d() << -std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity())
+                                 .finished();
+};
+
 //! What to plan. Plain data, as in Ruckig.
 struct MintimeInput {
-  double amax_m_s2 = 1.0;         //!< per-axis acceleration limit of each robot (m/s^2), (4.13)
+  double amax_m_s2 = 1.0;         //!< per-axis acceleration limit of each robot (m/s^2), (4.13); unused with per_robot_limits
   double sample_time_s = 0.002;   //!< segmentation time T = servo sampling time (s)
   int robots = 2;                 //!< 2: cooperative; 1: robot B held still
   MintimeVariant variant = MintimeVariant::Improved;  //!< rule set
@@ -58,6 +72,22 @@ struct MintimeInput {
   //! radius r a step covering angle phi has sagitta r (1 - cos(phi / 2)); a step across a joint is
   //! held to sqrt(2 r tol), which bounds its chord's distance from the path by tol as well.
   double chord_tolerance_m = 1e-5;
+  //! Improved variant: robot_a and robot_b replace amax_m_s2 (per robot and per axis, with speed
+  //! limits and travel). The robots may differ: each axis of the relative motion is then split
+  //! in proportion to the robots' acceleration limits on that axis (within the (4.15) bounds when
+  //! contribution_bounds is set), which makes the pair one robot whose relative box is the sum of
+  //! the two, and whose speed limit per axis is the least of v_A / r and v_B / (1 - r).
+  bool per_robot_limits = false;
+  RobotAxisLimits robot_a;  //!< robot A's limits (with per_robot_limits)
+  RobotAxisLimits robot_b;  //!< robot B's limits (with per_robot_limits)
+  //! Improved variant: robot A's share of each axis of the relative motion, fixed; NaN (default):
+  //! the planner's choice above. With scalar limits the choice is 1/2 on both axes.
+  Eigen::Vector2d split_a{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  //! Improved variant: hold robot A's share of each axis within [contribution_min, contribution_max] (4.15).
+  bool contribution_bounds = false;
+  //! Improved variant: cap of the relative motion's path speed along each locus segment (m/s, inf:
+  //! none), e.g. a feed F; empty: none. Every step is held to the least cap of the segments it covers.
+  std::vector<double> segment_max_speed_m_s;
   //! Budget of path-window evaluations (the planner's unit of work); exhausted: NoSolution.
   std::size_t step_budget = 20000000;
   //! Budget of wall time (s); exhausted: NoSolution saying how far the plan got.
@@ -84,6 +114,9 @@ struct MintimeResult {
   Eigen::MatrixX2d robot_b_m;     //!< robot B's end effector in the common frame (m)
   Eigen::MatrixX2d relative_m;    //!< relative motion in the locus frame: locus.start() + (A - A0) - (B - B0) (m)
   Eigen::VectorXd contribution_a; //!< robot A's share |dA| / |d| of each step (NaN for steps within rounding of zero)
+  Eigen::Vector2d split_a{0.5, 0.5};  //!< improved variant: robot A's share of each axis of the relative motion
+  Eigen::Vector2d relative_amax_m_s2{0, 0};  //!< improved variant: the relative motion's acceleration limit per axis it planned with (m/s^2)
+  Eigen::Vector2d relative_vmax_m_s{0, 0};   //!< improved variant: the relative motion's speed limit per axis (m/s; inf: none)
   MintimeStats stats;             //!< planner work counters
 };
 

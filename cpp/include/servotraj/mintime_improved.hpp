@@ -12,12 +12,19 @@
 
 namespace servotraj::detail {
 
-//! Arc lengths of the samples from rest at p0 to rest at p1 (m). `h` is the per-axis bound on the
-//! relative motion's second difference (m), `guide` the braking curve (nullptr: none), `T` the
+//! What bounds each step of the relative motion.
+struct StepLimits {
+  Vector2d h;  //!< per-axis bound on the second difference (m): relative amax T^2, (4.13)
+  Vector2d v;  //!< per-axis bound on the first difference (m): relative vmax T; inf for none
+  //! longest step along each segment (m): its feed cap F T; nullptr for none
+  const std::vector<double>* feed_step = nullptr;
+};
+
+//! Arc lengths of the samples from rest at p0 to rest at p1 (m) under `lim`, `guide` the braking curve (nullptr: none), `T` the
 //! sample time (s), `speed_cap` and `chord_tol` (m, 0: none) cap each step as MintimeInput says.
 //! `furthest` is raised to the furthest arc length planned. Throws NoSolution.
-std::vector<double> plan_improved_piece(LocusWindow& path, MintimeStats& stats, double h, double p0, double p1,
-                                        double& furthest, const TimeOptimalProfile* guide, double T, bool speed_cap,
-                                        double chord_tol);
+std::vector<double> plan_improved_piece(LocusWindow& path, MintimeStats& stats, const StepLimits& lim, double p0,
+                                        double p1, double& furthest, const TimeOptimalProfile* guide, double T,
+                                        bool speed_cap, double chord_tol);
 
 }  // namespace servotraj::detail
