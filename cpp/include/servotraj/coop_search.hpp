@@ -1,7 +1,8 @@
 #pragma once
 //! \file coop_search.hpp
 //! Segment level of Chapter 3: candidates (3.10-3.15), shortlisting (3.16) and the state tree
-//! (Fig. 3.4-3.6) that splits a given cooperative trajectory between two arms.
+//! (Fig. 3.4-3.6) that splits a given cooperative trajectory (the knots of coop_time_law.hpp)
+//! between two arms.
 
 #include <Eigen/Core>
 #include <functional>
@@ -11,36 +12,6 @@
 #include "servotraj/arm.hpp"
 
 namespace servotraj {
-
-class Locus;
-
-//! The cooperative time law: a rest-to-rest trapezoid (triangle if short) along the locus (3.5, 3.6),
-//! one per piece between the stops (sharp corners of the locus, which it passes at rest).
-struct CoopTimeLaw {
-  double length_m = 0.0;      //!< path length (m)
-  double vmax_m_s = 0.035;    //!< cooperative speed limit (m/s)
-  double amax_m_s2 = 0.08;    //!< cooperative acceleration limit (m/s^2)
-  std::vector<double> stops_m;  //!< interior arc lengths where the motion comes to rest (m), ascending
-  //! Duration (s): per piece of length d, d / vmax + vmax / amax, or 2 sqrt(d / amax) for a triangle.
-  double duration_s() const;
-  //! Arc length reached at time t (clamped to [0, length]) (m).
-  double s_at(double t_s) const;
-  //! Throws InvalidInput unless all three are positive and the stops lie inside the path.
-  void validate() const;
-};
-
-//! Distance covered at time t by the rest-to-rest trapezoid of length d_m (profile.hpp's
-//! trapezoid_duration gives its duration) (m), clamped to [0, d_m].
-double trapezoid_distance(double d_m, double vmax_m_s, double amax_m_s2, double t_s);
-
-//! Cooperative positions (the locus point, in the locus's frame) at t = 0, T, 2T, ... until the
-//! trapezoid has ended: the objective at knot level, without the lead-in segment. The law stops at
-//! the locus's sharp corners (Locus::corners) whatever `law.stops_m` says.
-//! Most segments a cooperative trajectory may have (memory bound: every level of the state tree is kept).
-constexpr double kMaxCoopSegments = 100000.0;
-
-//! Throws InvalidInput when the trajectory needs more than kMaxCoopSegments segments.
-std::vector<Eigen::Vector2d> cooperative_knots(const Locus& locus, const CoopTimeLaw& law, double segment_time_s);
 
 //! How the shortlisting criterion (3.16) is applied to the feasible solution space.
 enum class Shortlist {
@@ -87,8 +58,39 @@ struct CoopSearchStats {
   long shortlisted_out = 0;   //!< feasible candidates the shortlisting dropped or moved back
   int deepest_level = 0;      //!< deepest level reached (knots after the lead-in)
   int levels_needed = 0;      //!< levels of the shortest complete plan
+  long pruned_by_bound = 0;   //!< nodes cut without expansion because the acceleration bound proves they have no completion
   double search_time_s = 0.0; //!< wall time of the search (s)
 };
+
+//! Why the arms hold the end point after the cooperative trajectory has ended: the search stops
+//! only when both arms' joints can stop within one segment (|v| <= f T), so arms that reach the
+//! end still drifting together need hold segments in which the relative motion stays put.
+struct CoopHold {
+  int segments = 0;                 //!< hold segments used, each of T
+  double end_speed_a_rad_s = 0.0;   //!< largest joint speed of robot A at the knot where the trajectory ends
+  double end_speed_b_rad_s = 0.0;   //!< same for robot B
+  double stop_speed_a_rad_s = 0.0;  //!< largest joint speed robot A stops from in one segment, f_A T
+  double stop_speed_b_rad_s = 0.0;  //!< same for robot B
+  std::string reason;               //!< one sentence saying whether and why the arms hold the end point
+};
+
+//! The acceleration bound of a split: the relative acceleration the objective asks for at a knot
+//! against the most both arms can give there (a necessary condition for a split to exist).
+struct CoopReach {
+  int knot = -1;                    //!< knot where the demand is highest relative to the bound (-1: no demand)
+  double demand_m_s2 = 0.0;         //!< |second difference of the objective| / T^2 there (m/s^2)
+  double bound_m_s2 = 0.0;          //!< the most the two arms can give there (m/s^2)
+  //! Whether the demand is within the bound everywhere (otherwise no split exists).
+  bool feasible() const { return demand_m_s2 <= bound_m_s2; }
+};
+
+//! The acceleration bound for the whole trajectory from the start at rest (the search's root).
+//! At knot k, with u the direction of the objective's second difference d2c_k (3.13):
+//! |d2c_k| <= sum over both arms of T^2 f (sum_i |J_i(q0) . u| + C D_k) + C (V_k^2 + V_(k+1)^2) T^2 / 2,
+//! C = l2 + 4 l3 (bounds both the Hessian of (3.12) and the change of J), V_k the most joint speed
+//! (f T (k - 1) from rest, f T (k_max - k + 1) to stop in time) and D_k the most joint travel from q0.
+//! Throws InvalidInput as search_cooperative does for an unreachable start.
+CoopReach cooperative_reach(const CoopSearchInput& input);
 
 //! The knot-level plan: joint positions of both arms at every knot, lead-in included.
 struct CoopSearchResult {
@@ -104,12 +106,14 @@ struct CoopSearchResult {
   Eigen::Vector2d max_knot_accel_b{0, 0};  //!< same for B
   Eigen::MatrixXd single_accel_a;        //!< knot-level joint accelerations of A doing the task alone (per knot)
   Eigen::MatrixXd single_accel_b;        //!< same for B alone
+  CoopHold hold;                         //!< the hold segments and why they were needed
   CoopSearchStats stats;                 //!< tree statistics
 };
 
 //! Runs the state-tree search. Throws InvalidInput when the start or either arm's single-robot path
 //! leaves its workspace or meets a singularity, and NoSolution (saying how far it got) when the tree
-//! is exhausted or a budget runs out.
+//! is exhausted or a budget runs out, or at once (saying where) when the acceleration bound of
+//! cooperative_reach shows that no split exists. A node whose own bound fails is cut unexpanded.
 CoopSearchResult search_cooperative(const CoopSearchInput& input);
 
 //! Knot-level joint accelerations of one arm tracing `points` (common frame) alone, lead-in

@@ -5,13 +5,13 @@ import argparse
 import importlib
 import json
 from pathlib import Path
-from typing import Callable, List, Tuple
+from typing import Callable, Tuple
 
 #: Demo cases in order: (name, module providing ``demo(out_dir: Path, quiet: bool) -> None``).
 CASES: Tuple[Tuple[str, str], ...] = (
     ("belt", "servotraj.commands.belt"),
     ("mintime", "servotraj.commands.mintime"),
-    ("coop", "servotraj.coop"),
+    ("coop", "servotraj.commands.coop"),
 )
 
 
