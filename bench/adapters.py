@@ -78,14 +78,16 @@ def belt_simulate_fn(sample_time_s: float):
 
 # ---- minimum time along a path ----------------------------------------------------------------
 
-def mintime_plan(locus, amax: float, robots: int, sample_time_s: float = 0.002, variant: str = "improved"):
-    """servotraj's Ch. 4 plan through its Python API (no certificate): returns (duration_s, plan)."""
+def mintime_plan(locus, amax: float, robots: int, sample_time_s: float = 0.002, variant: str = "improved",
+                 certificate: bool = False):
+    """servotraj's Ch. 4 plan through its Python API (with ``certificate``: and its time-optimal
+    limit, the call the CLI makes): returns (duration_s, plan)."""
     try:
         from servotraj import mintime
     except ImportError as e:
         raise Unavailable(f"the mintime planner (servotraj.mintime) is not in this servotraj build ({e})") from None
     p = mintime.plan_along(locus, amax=amax, sample_time=sample_time_s, robots=robots, variant=variant,
-                           certificate=False)
+                           certificate=certificate)
     return float(p.duration_s), p
 
 

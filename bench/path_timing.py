@@ -27,7 +27,8 @@ from common import (MEASURED, NOT_MEASURED, UNAVAILABLE, Unavailable, anchor_lab
                     import_anchor, missing, row, speedup)
 
 SECTION = "minimum time along a path"
-HEADLINE_GRID = 1000
+#: 300 gridpoints: where toppra lands within 0.5% of the limit (issue 12 item 8: equal precision).
+HEADLINE_GRID = 300
 #: Gridpoints also sit this fraction of the length either side of every segment joint, so that toppra
 #: sees the curvature on both sides of a jump (at the joint itself the path reports the incoming side).
 JOINT_EPS = 1e-7
@@ -117,8 +118,9 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             # servotraj mintime
             try:
                 dur, _ = adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S)
+                # Timed: the call users make, plan and certificate (mintime.plan_along, as the CLI runs it).
                 t_st = best_of(lambda locus=locus, amax=amax, robots=robots: adapters.mintime_plan(
-                    locus, amax, robots, SAMPLE_TIME_S), reps, min_time_s=MIN_TIME_S[size])
+                    locus, amax, robots, SAMPLE_TIME_S, certificate=True), reps, min_time_s=MIN_TIME_S[size])
             except Unavailable as e:
                 dur = t_st = None
                 rows.append(missing(SECTION, case, "servotraj mintime", str(e), anchor=t_label))
@@ -167,7 +169,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                                 anchor_value=None if t_tp is None else t_tp * 1e3, ratio=sp,
                                 status=MEASURED if sp is not None else NOT_MEASURED,
                                 note="speed-up = toppra / servotraj; best of >= %d runs and >= %g s; servotraj: "
-                                "the whole mintime.plan_along call" % (reps, MIN_TIME_S[size])))
+                                "the whole mintime.plan_along call with its certificate" % (reps, MIN_TIME_S[size])))
                 if sp is not None and limit is not None and dur is not None:
                     met = sp >= GOAL_SPEEDUP and abs(_gap(dur, limit)) <= GOAL_GAP
                     rows.append(row(SECTION, case, "goal: >= 10x faster than toppra and within 0.5% of the limit",

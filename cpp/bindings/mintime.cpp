@@ -47,6 +47,8 @@ void bind_mintime(py::module_& m) {
                      "improved variant: hold robot A's share of each axis within the (4.15) bounds")
       .def_readwrite("segment_max_speed_m_s", &MintimeInput::segment_max_speed_m_s,
                      "improved variant: relative path speed cap per locus segment (m/s, inf: none); empty: none")
+      .def_readwrite("certificate", &MintimeInput::certificate,
+                     "also compute the time-optimal limit of the relative motion (reusing the braking guide)")
       .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations")
       .def_readwrite("time_budget_s", &MintimeInput::time_budget_s, "budget of wall time (s)");
 
@@ -72,6 +74,8 @@ void bind_mintime(py::module_& m) {
                     "the relative motion's acceleration limit per axis planned with (m/s^2)")
       .def_readonly("relative_vmax_m_s", &MintimeResult::relative_vmax_m_s,
                     "the relative motion's speed limit per axis (m/s; inf: none)")
+      .def_readonly("limit_s", &MintimeResult::limit_s, "the certificate (s); NaN when not asked for")
+      .def_readonly("limit_grid_step_m", &MintimeResult::limit_grid_step_m, "finest grid step of the certificate (m)")
       .def_readonly("stats", &MintimeResult::stats, "planner work counters");
 
   m.def("plan_mintime", &plan_mintime, py::arg("locus"), py::arg("input"),

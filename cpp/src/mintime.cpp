@@ -176,6 +176,21 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
                        std::to_string(in.segment_max_speed_m_s.size()) + " for " + std::to_string(locus.segment_count()));
   std::vector<double> feed_step;  // F T per segment, less the margin: the sampled feed cap
   for (double v : in.segment_max_speed_m_s) feed_step.push_back(v * T * (1.0 - in.plan_margin));
+  // The certificate's bounds: what the two robots together allow whatever their split.
+  PathLimits cert;
+  {
+    RobotAxisLimits a, b;
+    if (in.per_robot_limits) {
+      a = in.robot_a;
+      b = in.robot_b;
+    } else {
+      a.amax_m_s2 = b.amax_m_s2 = Vector2d::Constant(in.amax_m_s2);
+    }
+    cert.amax_m_s2 = in.robots == 2 ? Vector2d(a.amax_m_s2 + b.amax_m_s2) : a.amax_m_s2;
+    cert.vmax_m_s = in.robots == 2 ? Vector2d(a.vmax_m_s + b.vmax_m_s) : a.vmax_m_s;
+    cert.segment_max_speed_m_s = in.segment_max_speed_m_s;
+  }
+  bool guide_is_cert = false;
   if (use_guide) {
     // The relative motion's box: 2 amax per axis for two equal robots, the split's limits otherwise.
     PathLimits box;
@@ -194,7 +209,38 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     // points (the S chained 16 times: 4400 samples, 125 grid points per S, 1.7x the fold-backs)
     // gets one grid point per sample, up to L / 50000.
     const double samples = guide.duration_s / T;
-    if (samples > 2000.0) guide = solve_time_optimal(locus, box, L / std::min(samples, 50000.0));
+    double step = L / 2000.0;
+    if (samples > 2000.0) {
+      step = L / std::min(samples, 50000.0);
+      guide = solve_time_optimal(locus, box, step);
+    }
+    // The guide solved the certificate's problem when the split's limits are the sums and no
+    // chord-tolerance cap can bind: on an arc the box allows at most v^2 = r (ax + ay).
+    // (The split's a_A / r is the sum a_A + a_B up to rounding.)
+    auto same = [](const Vector2d& x, const Vector2d& y) {
+      for (int j = 0; j < 2; ++j)
+        if (!(x[j] == y[j] || std::abs(x[j] - y[j]) <= 1e-12 * std::abs(y[j]))) return false;
+      return true;
+    };
+    guide_is_cert = same(box.amax_m_s2, cert.amax_m_s2) && same(box.vmax_m_s, cert.vmax_m_s);
+    for (std::size_t k = 0; guide_is_cert && k < box.segment_max_speed_m_s.size(); ++k) {
+      const double feed = feeds ? in.segment_max_speed_m_s[k] : kInf;
+      const double v = box.segment_max_speed_m_s[k];  // min(chord cap, feed)
+      const Segment& seg = locus.segment(k);
+      guide_is_cert = v == feed || (seg.kind == SegmentKind::Arc && v * v >= seg.radius_m * cert.amax_m_s2.sum());
+    }
+    if (in.certificate && guide_is_cert) {
+      // Two Richardson values within 1e-5 of each other: their own error is second order in the
+      // grid step, a few 1e-6 at most, far below the sampled plan's one-sample head start.
+      const TimeOptimalLimit l = refine_time_optimal_limit(locus, cert, guide.duration_s, step, 1e-5);
+      out.limit_s = l.limit_s;
+      out.limit_grid_step_m = l.grid_step_m;
+    }
+  }
+  if (in.certificate && !guide_is_cert) {
+    const TimeOptimalLimit l = time_optimal_limit(locus, cert);
+    out.limit_s = l.limit_s;
+    out.limit_grid_step_m = l.grid_step_m;
   }
   // The sampled bounds of the relative motion per axis: (4.13) and the speed limit. h / r is
   // exact for the equal robots' r = 1/2, so their box is 2 h as before to the last bit.

@@ -94,8 +94,35 @@ TimeOptimalLimit time_optimal_limit(const Locus& locus, const PathLimits& limits
     out.grid_step_m = step;
     out.change_rel = std::abs(prev - cur) / cur;
     out.limit_s = 2.0 * cur - prev;  // first-order error: Richardson from the two finest grids
-    if (out.change_rel < rel_tol || step / 2.0 < min_step_m) break;
+    // A grid of more than 2e7 intervals (a long program) costs more than its digits are worth.
+    if (out.change_rel < rel_tol || step / 2.0 < min_step_m || 2.0 * locus.length() / step > 2e7) break;
     prev = cur;
+  }
+  return out;
+}
+
+TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits& limits, double coarse_s,
+                                           double coarse_step_m, double rel_tol, double min_step_m) {
+  require_positive("rel_tol", rel_tol);
+  require_positive("min_step_m", min_step_m);
+  require_positive("coarse_step_m", coarse_step_m);
+  require_positive("coarse_s", coarse_s);
+  locus.validate();
+  const CartesianBounds b(locus, limits);
+  TimeOptimalLimit out;
+  double step = coarse_step_m, prev = coarse_s, prev_r = std::numeric_limits<double>::quiet_NaN();
+  while (true) {
+    step /= 2.0;
+    const double cur = solve_duration(locus, b, step);
+    ++out.refinements;
+    out.finest_s = cur;
+    out.grid_step_m = step;
+    out.limit_s = 2.0 * cur - prev;  // first-order error: Richardson from the two finest grids
+    out.change_rel = std::abs(out.limit_s - prev_r) / out.limit_s;
+    const bool too_fine = step / 2.0 < min_step_m || 2.0 * locus.length() / step > 2e7;
+    if (out.change_rel < rel_tol || too_fine) break;
+    prev = cur;
+    prev_r = out.limit_s;
   }
   return out;
 }

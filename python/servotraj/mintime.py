@@ -8,6 +8,27 @@ exact time-optimal reference solver (one robot: the per-axis box ``amax``; two r
 since two robots each limited to ``amax`` give their relative motion at most ``2 amax`` per axis)
 and ``optimality_gap = duration / limit - 1``.
 
+Machine limits (``robot_a``/``robot_b`` as :class:`servotraj.machine.RobotLimits`, and
+``segment_max_speed_m_s``, the feed cap of the relative motion along each locus segment):
+
+* The split is a planner decision. Robot A takes the share ``r_j`` of axis j of every step of the
+  relative motion and robot B ``1 - r_j`` (opposite sign), with ``r_j = aA_j / (aA_j + aB_j)``
+  (clamped into the (4.15) bounds with ``split_within_contribution``). Then robot A's second
+  difference on axis j is ``r_j`` times the relative one and robot B's ``1 - r_j`` times it, so
+  the relative motion may accelerate at ``min(aA_j / r_j, aB_j / (1 - r_j))`` per axis, which is
+  ``aA_j + aB_j`` at this ``r_j``: the pair acts as one robot with the summed box. Its speed limit
+  per axis is ``min(vA_j / r_j, vB_j / (1 - r_j))`` (``vA_j + vB_j`` when the robots' speed
+  limits are in the proportion of their accelerations). Equal robots give ``r = 1/2``, today's
+  split, to the last bit. Every robot's per-axis ``vmax`` (first differences) and ``amax``
+  (second differences) hold on its samples, and its travel is checked (NoSolutionError when left).
+* The certificate ``limit_s`` is the exact time-optimal limit of the relative motion under the
+  bounds that the two robots together allow whatever their split: on axis j the relative
+  acceleration is ``dA_j'' - dB_j''``, so ``|.| <= aA_j + aB_j``; likewise the relative speed is at
+  most ``vA_j + vB_j``; and the relative path speed on segment i at most
+  ``segment_max_speed_m_s[i]``. No split, fixed or varying, beats it, so it is a lower bound on
+  every plan; a plan under robots whose ``v / a`` differ may stay above it by what the fixed
+  proportional split gives up at top speed. One robot: its own limits.
+
 Stated tolerances of a plan (checked independently by :mod:`servotraj.verify.mintime`):
 
 * every axis of every robot has second differences within ``amax T^2``, to rounding
@@ -30,9 +51,10 @@ import numpy as np
 from . import _core
 from .config import Key, Schema, Settings
 from .errors import InputError
+from .machine import RobotLimits
 
-__all__ = ["SCHEMA", "MintimePlan", "plan", "plan_along", "limit", "plan_timed", "VARIANTS", "PATH_TOLERANCE_M",
-           "ROUNDING_ULPS"]
+__all__ = ["SCHEMA", "MintimePlan", "plan", "plan_along", "limit", "relative_limit", "plan_timed", "VARIANTS",
+           "PATH_TOLERANCE_M", "ROUNDING_ULPS"]
 
 #: Planner rule sets: the default closes the gap to the limit; "thesis" is steps a-w read literally.
 VARIANTS = ("improved", "thesis")
@@ -127,6 +149,12 @@ class MintimePlan:
     locus: "_core.Locus" = field(repr=False)  #: the path planned along
     locus_spec: Optional[Dict[str, Any]] = None  #: how the locus was given (summary.json "locus"), if known
     title: str = ""  #: the figures' title
+    robot_a_limits: Optional[RobotLimits] = None  #: robot A's per-axis limits, when given
+    robot_b_limits: Optional[RobotLimits] = None  #: robot B's per-axis limits, when given
+    split_a: Tuple[float, float] = (0.5, 0.5)  #: robot A's share of each axis of the relative motion
+    relative_amax_m_s2: Tuple[float, float] = (0.0, 0.0)  #: relative acceleration limit per axis planned with
+    segment_max_speed_m_s: Optional[List[float]] = None  #: feed cap of the relative motion per segment (m/s)
+    contribution_applied: bool = True  #: the (4.15) bounds hold (False: per-robot limits split freely)
 
     #: trajectory.csv keeps every digit: the acceleration check takes second differences of it.
     csv_precision = 17
@@ -202,14 +230,25 @@ class MintimePlan:
                 "amax": self.amax,
                 "sample_time_s": self.sample_time_s,
                 "robots": self.robots,
-                "contribution_min": self.contribution_bounds[0] if self.robots == 2 else None,
-                "contribution_max": self.contribution_bounds[1] if self.robots == 2 else None,
+                "contribution_min": self.contribution_bounds[0] if self.robots == 2 and self.contribution_applied
+                else None,
+                "contribution_max": self.contribution_bounds[1] if self.robots == 2 and self.contribution_applied
+                else None,
                 "path_tolerance_m": PATH_TOLERANCE_M,
                 "curvature_speed_cap": self.speed_cap,
                 "chord_tolerance_m": self.chord_tolerance_m,
                 "rounding_ulps": ROUNDING_ULPS,
             },
         }
+        if self.robot_a_limits is not None:
+            lim = out["limits"]
+            lim["robot_a"] = self.robot_a_limits.summary()
+            lim["robot_b"] = self.robot_b_limits.summary() if self.robot_b_limits is not None else None
+            lim["split_a"] = [float(r) for r in self.split_a]
+            lim["relative_amax_m_s2"] = [float(a) for a in self.relative_amax_m_s2]
+        if self.segment_max_speed_m_s is not None:
+            out["limits"]["segment_max_speed_m_s"] = [None if math.isinf(v) else float(v)
+                                                     for v in self.segment_max_speed_m_s]
         if locus_spec is not None:
             out["locus"] = dict(locus_spec)
         return out
@@ -242,7 +281,9 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                step_budget: int = int(_DEFAULT.step_budget), certificate: bool = True,
                braking_guide: bool = bool(_DEFAULT.braking_guide), time_budget: float = _DEFAULT.time_budget_s,
                speed_cap: bool = bool(_DEFAULT.speed_cap),
-               chord_tolerance: float = _DEFAULT.chord_tolerance_m) -> MintimePlan:
+               chord_tolerance: float = _DEFAULT.chord_tolerance_m, robot_a: Optional[RobotLimits] = None,
+               robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
+               split_within_contribution: bool = False) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -254,9 +295,16 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     within the continuous curvature speed limit over the step, so that no step that straddles a
     line-arc joint enters the arc faster than the arc allows. ``chord_tolerance`` (m, improved
     variant with the guide; 0: unbounded) keeps the chord of every step, the motion between two
-    samples, within that distance of the path. Raises InputError for bad values
-    and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out, saying
-    how far it got.
+    samples, within that distance of the path.
+
+    ``robot_a``/``robot_b`` (:class:`servotraj.machine.RobotLimits`; one given, the other defaults
+    to the scalar ``amax``) replace ``amax`` per robot and per axis, with speed limits and travel;
+    the robots may differ (improved variant). ``segment_max_speed_m_s[i]`` caps the speed of the
+    relative motion along locus segment i (m/s, inf: none), e.g. a feed F. With
+    ``split_within_contribution`` the planner's split stays within the ``contribution`` bounds
+    (4.15). See the module docstring for the split and the certificate. Raises InputError for bad
+    values and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out,
+    saying how far it got, or a robot leaves its travel.
     """
     if variant not in _VARIANT:
         raise InputError(f"variant: must be one of {', '.join(VARIANTS)}, got {variant!r}")
@@ -276,6 +324,21 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     inp.speed_cap = bool(speed_cap)
     inp.chord_tolerance_m = float(chord_tolerance)
     guided = variant == "improved" and bool(braking_guide)  # the caps need the braking guide
+    per_robot = robot_a is not None or robot_b is not None
+    if per_robot:
+        robot_a = _robot("robot_a", robot_a, inp.amax_m_s2)
+        robot_b = _robot("robot_b", robot_b, inp.amax_m_s2)
+        inp.per_robot_limits = True
+        inp.robot_a = robot_a.to_core()
+        inp.robot_b = robot_b.to_core()
+    inp.contribution_bounds = bool(split_within_contribution)
+    caps: Optional[List[float]] = None
+    if segment_max_speed_m_s is not None:
+        caps = _feed_caps(segment_max_speed_m_s, int(locus.segment_count))
+        inp.segment_max_speed_m_s = caps
+    # The certificate comes with the plan: where the braking guide solved the certificate's very
+    # problem, its profile is reused (one more solve on a grid twice as fine).
+    inp.certificate = bool(certificate)
     t0 = time.perf_counter()
     res = _core.plan_mintime(locus, inp)
     planning = time.perf_counter() - t0
@@ -283,7 +346,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     stats = {"fold_backs": st.fold_backs, "steps": st.steps, "rollout_steps": st.rollout_steps,
              "max_step_back": st.max_step_back, "total_step_back": st.total_step_back,
              "corner_stops": st.corner_stops}
-    lim = limit(locus, amax, robots) if certificate else None
+    lim = float(res.limit_s) if certificate else None
     return MintimePlan(t=np.asarray(res.t_s), s=np.asarray(res.s_m), robot_a=np.asarray(res.robot_a_m),
                        robot_b=np.asarray(res.robot_b_m), relative=np.asarray(res.relative_m),
                        contribution_a=np.asarray(res.contribution_a), duration_s=float(res.duration_s),
@@ -292,7 +355,50 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                        contribution_bounds=(inp.contribution_min, inp.contribution_max), stats=stats,
                        speed_cap=guided and bool(speed_cap),
                        chord_tolerance_m=inp.chord_tolerance_m if guided and inp.chord_tolerance_m > 0 else None,
-                       locus=locus)
+                       locus=locus, robot_a_limits=robot_a if per_robot else None,
+                       robot_b_limits=robot_b if per_robot else None,
+                       split_a=tuple(float(r) for r in res.split_a),
+                       relative_amax_m_s2=tuple(float(a) for a in res.relative_amax_m_s2),
+                       segment_max_speed_m_s=caps,
+                       contribution_applied=not per_robot or bool(split_within_contribution))
+
+
+def _robot(name: str, given: Optional[RobotLimits], amax: float) -> RobotLimits:
+    if given is None:
+        return RobotLimits.scalar(amax)
+    if not isinstance(given, RobotLimits):
+        raise InputError(f"{name}: expected a servotraj.machine.RobotLimits, got {type(given).__name__}")
+    return given
+
+
+def _feed_caps(caps: Sequence[float], segments: int) -> List[float]:
+    try:
+        out = [float(v) for v in caps]
+    except (TypeError, ValueError):
+        raise InputError(f"segment_max_speed_m_s: expected numbers (m/s), got {caps!r}") from None
+    if len(out) != segments:
+        raise InputError(f"segment_max_speed_m_s: one cap per locus segment needed, got {len(out)} for {segments}")
+    bad = next((i for i, v in enumerate(out) if not v > 0), None)
+    if bad is not None:
+        raise InputError(f"segment_max_speed_m_s[{bad}]: must be > 0 (inf for none), got {out[bad]!r}")
+    return out
+
+
+def relative_limit(locus: "_core.Locus", robot_a: RobotLimits, robot_b: RobotLimits, robots: int,
+                   segment_max_speed_m_s: Optional[Sequence[float]] = None) -> float:
+    """The time-optimal limit (s) of the relative motion under the bounds the robots together allow:
+    per axis the sum of their ``amax`` and of their ``vmax`` (robot A's alone with one robot), and
+    the per-segment speed caps (see the module docstring)."""
+    lim = _core.PathLimits()
+    if robots == 2:
+        lim.amax_m_s2 = [a + b for a, b in zip(robot_a.amax_m_s2, robot_b.amax_m_s2)]
+        lim.vmax_m_s = [a + b for a, b in zip(robot_a.vmax_m_s, robot_b.vmax_m_s)]
+    else:
+        lim.amax_m_s2 = list(robot_a.amax_m_s2)
+        lim.vmax_m_s = list(robot_a.vmax_m_s)
+    if segment_max_speed_m_s is not None:
+        lim.segment_max_speed_m_s = [float(v) for v in segment_max_speed_m_s]
+    return float(_core.time_optimal_limit(locus, lim).limit_s)
 
 
 def plan_timed(locus: "_core.Locus", amax: float, robots: int, variant: str = "improved",

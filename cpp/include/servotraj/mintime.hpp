@@ -88,6 +88,12 @@ struct MintimeInput {
   //! Improved variant: cap of the relative motion's path speed along each locus segment (m/s, inf:
   //! none), e.g. a feed F; empty: none. Every step is held to the least cap of the segments it covers.
   std::vector<double> segment_max_speed_m_s;
+  //! Also compute the certificate: the time-optimal limit of the relative motion under the bounds
+  //! the robots together allow (per axis the sum of their amax and of their vmax; the feed caps).
+  //! Where the braking guide solved that very problem (no chord-tolerance cap binds, the split's
+  //! limits are the sums), its profile is reused: one more solve on a grid twice as fine, and the
+  //! Richardson extrapolation of the two; otherwise time_optimal_limit.
+  bool certificate = false;
   //! Budget of path-window evaluations (the planner's unit of work); exhausted: NoSolution.
   std::size_t step_budget = 20000000;
   //! Budget of wall time (s); exhausted: NoSolution saying how far the plan got.
@@ -117,6 +123,8 @@ struct MintimeResult {
   Eigen::Vector2d split_a{0.5, 0.5};  //!< improved variant: robot A's share of each axis of the relative motion
   Eigen::Vector2d relative_amax_m_s2{0, 0};  //!< improved variant: the relative motion's acceleration limit per axis it planned with (m/s^2)
   Eigen::Vector2d relative_vmax_m_s{0, 0};   //!< improved variant: the relative motion's speed limit per axis (m/s; inf: none)
+  double limit_s = std::numeric_limits<double>::quiet_NaN();  //!< the certificate (s); NaN when not asked for
+  double limit_grid_step_m = 0.0;  //!< finest grid step of the certificate (m)
   MintimeStats stats;             //!< planner work counters
 };
 

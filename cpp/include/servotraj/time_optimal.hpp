@@ -62,6 +62,13 @@ struct TimeOptimalLimit {
 TimeOptimalLimit time_optimal_limit(const Locus& locus, const PathLimits& limits, double rel_tol = 2e-6,
                                     double min_step_m = 2e-8);
 
+//! The limit under `limits` continued from a solve already made (coarse_s on a grid of step
+//! coarse_step_m, e.g. a planner's braking guide): the grid is halved until two successive
+//! Richardson-extrapolated times agree within rel_tol (their second-order error then is well
+//! below it), or the step reaches min_step_m, or the grid would exceed 2e7 intervals.
+TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits& limits, double coarse_s,
+                                           double coarse_step_m, double rel_tol = 2e-6, double min_step_m = 2e-8);
+
 //! Refines the grid from length/4000 by halving until the time changes by less than rel_tol
 //! (relative), or the step reaches min_step_m. Throws InvalidInput for bad arguments.
 TimeOptimalLimit time_optimal_limit(const Locus& locus, double amax_m_s2, double rel_tol = 2e-6,

@@ -39,9 +39,10 @@ def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
     return best
 
 
-def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: float, T: float) -> float:
-    """Largest (chord / T)^2 over the continuous curvature speed limit box r (|cos| + |sin|) of the
-    arc normal's angle, over every step of ``points`` that lies on an arc: both ends on it and the
+def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: Any, T: float) -> float:
+    """Largest (chord / T)^2 over the continuous curvature speed limit r (bx |cos| + by |sin|) of the
+    arc normal's angle (``box`` one number or per axis (bx, by)), over every step of ``points``
+    that lies on an arc: both ends on it and the
     chord's midpoint inside its circle (so a step on a tangent neighbour through a shared joint is
     not counted). The least value of the limit over the angles the step covers (1 at an axis
     direction inside). Steps that straddle a line-arc joint are not counted. 0 with no such step."""
@@ -65,11 +66,13 @@ def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: float, T
         a1 = a1 - 2 * np.pi * np.round((a1 - a0) / (2 * np.pi))  # a full circle's joint is at 0 and 2 pi
         th0 = seg.start_angle_rad + sign * a0
         th1 = seg.start_angle_rad + sign * a1
-        f = np.minimum(np.abs(np.cos(th0)) + np.abs(np.sin(th0)), np.abs(np.cos(th1)) + np.abs(np.sin(th1)))
+        bx, by = (float(box), float(box)) if np.isscalar(box) else (float(box[0]), float(box[1]))
+        f = np.minimum(bx * np.abs(np.cos(th0)) + by * np.abs(np.sin(th0)),
+                       bx * np.abs(np.cos(th1)) + by * np.abs(np.sin(th1)))
         quarter = 0.5 * np.pi
         crosses = np.floor(np.minimum(th0, th1) / quarter) != np.floor(np.maximum(th0, th1) / quarter)
-        f = np.where(crosses, 1.0, f)
-        worst = max(worst, float(np.max(speed2[steps] / (box * r * f))))
+        f = np.where(crosses, np.minimum(f, min(bx, by)), f)
+        worst = max(worst, float(np.max(speed2[steps] / (r * f))))
     return worst
 
 
@@ -91,6 +94,30 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         # Rest before the first and after the last sample: pad with the end samples.
         padded = np.vstack([p[:1], p, p[-1:]])
         acc = np.diff(padded, n=2, axis=0) / T ** 2
+        per_robot = lim.get(f"robot_{robot}")
+        if isinstance(per_robot, Mapping):
+            # Per-robot, per-axis limits: second differences within amax_j T^2, first differences
+            # within vmax_j T (null: none), every sample within the travel, rest at both ends.
+            a_axis = [float(a) for a in per_robot["amax_m_s2"]]
+            v_axis = [np.inf if v is None else float(v) for v in per_robot["vmax_m_s"]]
+            vel = np.diff(p, axis=0) / T if len(p) > 1 else np.zeros((0, 2))
+            for k, axis in enumerate("xy"):
+                out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
+                                  a_axis[k] + rounding))
+                if np.isfinite(v_axis[k]) and len(vel):
+                    out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", np.max(np.abs(vel[:, k])),
+                                      v_axis[k] + rounding * T))
+                travel = per_robot.get("travel_m")
+                if travel is not None:
+                    lo = -np.inf if travel[k][0] is None else float(travel[k][0])
+                    hi = np.inf if travel[k][1] is None else float(travel[k][1])
+                    out.append(within(f"robot {robot.upper()} outside its {axis} travel (m)",
+                                      float(np.max(np.maximum(lo - p[:, k], p[:, k] - hi))), 0.0))
+                out.append(within(f"robot {robot.upper()} {axis} speed at start (m/s)",
+                                  abs(p[1, k] - p[0, k]) / T if len(p) > 1 else 0.0, a_axis[k] * T + rounding * T))
+                out.append(within(f"robot {robot.upper()} {axis} speed at end (m/s)",
+                                  abs(p[-1, k] - p[-2, k]) / T if len(p) > 1 else 0.0, a_axis[k] * T + rounding * T))
+            continue
         for k, axis in enumerate("xy"):
             out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
                               amax + rounding))
@@ -126,9 +153,35 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         chord_dev = float(np.max(distance_to_segments(inner, list(locus.segments)))) if len(inner) else 0.0
         out.append(within("chord distance from the locus between samples (m)", chord_dev,
                           float(chord_tol) * (1 + 1e-9) + 1e-15))
+    feeds = lim.get("segment_max_speed_m_s")
+    if feeds is not None and len(rel) > 1:
+        # The feed cap of the segment nearest each step's midpoint bounds the step's chord speed.
+        caps = np.array([np.inf if v is None else float(v) for v in feeds])
+        segs = list(locus.segments)
+        if len(caps) != len(segs):
+            raise InputError(f"summary.json: {len(caps)} feed caps for a locus of {len(segs)} segments")
+        mid = 0.5 * (rel[1:] + rel[:-1])
+        best = np.full(len(mid), np.inf)
+        cap_of = np.full(len(mid), np.inf)
+        for k, seg in enumerate(segs):
+            d = distance_to_segments(mid, [seg])
+            closer = d < best
+            best = np.where(closer, d, best)
+            cap_of = np.where(closer, caps[k], cap_of)
+        speed = np.linalg.norm(np.diff(rel, axis=0), axis=1) / T
+        out.append(within("step speed over its segment's feed cap (m/s)", float(np.max(speed - cap_of)),
+                          1e-9 * float(np.max(speed, initial=0.0)) + 1e-12))
     if lim.get("curvature_speed_cap"):
         # The chord is shorter than the arc by ~phi^2/24 (phi the step's angle): allow 1e-4 of it.
-        ratio = curvature_speed_ratio(rel, list(locus.segments), amax * robots, T)
+        box: Any = amax * robots
+        if isinstance(lim.get("robot_a"), Mapping):
+            # The relative box of the declared split r: min(aA / r, aB / (1 - r)) per axis.
+            r = [float(x) for x in lim["split_a"]]
+            aa = [float(a) for a in lim["robot_a"]["amax_m_s2"]]
+            ab = [float(a) for a in lim["robot_b"]["amax_m_s2"]] if robots == 2 else [np.inf, np.inf]
+            box = tuple(min(aa[k] / r[k] if r[k] > 0 else np.inf, ab[k] / (1 - r[k]) if r[k] < 1 else np.inf)
+                        for k in range(2))
+        ratio = curvature_speed_ratio(rel, list(locus.segments), box, T)
         out.append(within("(step speed / curvature speed limit)^2 - 1", ratio - 1.0, 1e-4))
     if robots == 2 and lim.get("contribution_min") is not None:
         da = np.linalg.norm(np.diff(pos["a"], axis=0), axis=1)
