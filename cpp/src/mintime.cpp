@@ -229,15 +229,55 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       const Segment& seg = locus.segment(k);
       guide_is_cert = v == feed || (seg.kind == SegmentKind::Arc && v * v >= seg.radius_m * cert.amax_m_s2.sum());
     }
-    if (in.certificate && guide_is_cert) {
-      // Two Richardson values within 1e-5 of each other: their own error is second order in the
-      // grid step, a few 1e-6 at most, far below the sampled plan's one-sample head start.
-      const TimeOptimalLimit l = refine_time_optimal_limit(locus, cert, guide.duration_s, step, 1e-5);
+    if (in.certificate && guide_is_cert && cuts.size() == 2) {
+      // Two Richardson values within 1e-4 of each other: on the thesis's loci their own error is
+      // a few 1e-6 (second order in the grid step); on CAM polylines of thousands of pieces shorter
+      // than the grid step, whose times converge only once the grid resolves every piece, about
+      // 2e-4, below the sampled plan's one-sample head start and 25x within the 0.5% goal.
+      const TimeOptimalLimit l = refine_time_optimal_limit(locus, cert, guide.duration_s, step, 1e-4);
       out.limit_s = l.limit_s;
       out.limit_grid_step_m = l.grid_step_m;
     }
   }
-  if (in.certificate && !guide_is_cert) {
+  if (in.certificate && cuts.size() > 2) {
+    // Corners stop the motion, so the limit is the sum over the rest-to-rest pieces. A piece that
+    // is one line (CAM polylines: nearly all) has the exact trapezoid time; the others are refined
+    // on their own. A grid for the whole path would have to resolve every piece of 50 um, which
+    // it does only some ten halvings below the guide's step.
+    double total = 0.0, finest = 0.0;
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+      std::size_t first = locus.segment_at(cuts[k]), last = first;
+      while (last + 1 < locus.segment_count() && locus.segment_start(last + 1) < cuts[k + 1]) ++last;
+      const double feed = feeds ? in.segment_max_speed_m_s[first] : kInf;
+      if (first == last && locus.segment(first).kind == SegmentKind::Line) {
+        total += rest_to_rest_line_time(locus.segment(first), cert, feed);
+        continue;
+      }
+      Locus piece(locus.segment(first).start);
+      double feed_max = 0.0;
+      for (std::size_t j = first; j <= last; ++j) {
+        const Segment& seg = locus.segment(j);
+        if (seg.kind == SegmentKind::Line)
+          piece.line_to(seg.end);
+        else
+          piece.arc(seg.center, seg.sweep_rad);
+        feed_max = std::max(feed_max, feeds ? in.segment_max_speed_m_s[j] : kInf);
+      }
+      PathLimits sub = cert;
+      if (feeds) {
+        sub.segment_max_speed_m_s.assign(in.segment_max_speed_m_s.begin() + static_cast<std::ptrdiff_t>(first),
+                                         in.segment_max_speed_m_s.begin() + static_cast<std::ptrdiff_t>(last + 1));
+        // Pieces the locus construction merged: the largest cap is a relaxation, still a lower bound.
+        if (sub.segment_max_speed_m_s.size() != piece.segment_count())
+          sub.segment_max_speed_m_s.assign(piece.segment_count(), feed_max);
+      }
+      const TimeOptimalLimit l = time_optimal_limit(piece, sub);
+      total += l.limit_s;
+      finest = std::max(finest, l.grid_step_m);
+    }
+    out.limit_s = total;
+    out.limit_grid_step_m = finest;
+  } else if (in.certificate && !guide_is_cert) {
     const TimeOptimalLimit l = time_optimal_limit(locus, cert);
     out.limit_s = l.limit_s;
     out.limit_grid_step_m = l.grid_step_m;

@@ -52,6 +52,20 @@ double solve_duration(const Locus& locus, const CartesianBounds& b, double step)
 
 }  // namespace
 
+double rest_to_rest_line_time(const Segment& line, const PathLimits& limits, double max_speed_m_s) {
+  if (line.kind != SegmentKind::Line) throw InvalidInput("rest_to_rest_line_time: not a line segment");
+  const Eigen::Vector2d t = line.tangent(0.0);
+  double a = kInf, v = max_speed_m_s;
+  for (int j = 0; j < 2; ++j) {
+    if (std::abs(t[j]) < 1e-14) continue;  // the axis does not move
+    a = std::min(a, limits.amax_m_s2[j] / std::abs(t[j]));
+    v = std::min(v, limits.vmax_m_s[j] / std::abs(t[j]));
+  }
+  const double d = line.length_m;
+  if (v * v >= a * d) return 2.0 * std::sqrt(d / a);  // triangle: top speed never reached
+  return d / v + v / a;                              // trapezoid: cruise at v
+}
+
 TimeOptimalProfile solve_time_optimal(const Locus& locus, const PathLimits& limits, double grid_step_m) {
   require_positive("grid step", grid_step_m);
   locus.validate();

@@ -439,3 +439,20 @@ TEST_CASE("machine limits: bad values are refused naming the key, and travel is 
   in.segment_max_speed_m_s = {1.0};
   CHECK_THROWS_WITH_AS(plan_mintime(make_s_locus(), in), doctest::Contains("one cap per locus segment"), InvalidInput);
 }
+
+TEST_CASE("the certificate comes with the plan: the guide's solve refined, or exact lines between corners") {
+  MintimeInput in;
+  in.certificate = true;
+  const Locus s = make_s_locus();
+  const MintimeResult rs = plan_mintime(s, in);
+  CHECK(rs.limit_s == doctest::Approx(time_optimal_limit(s, 2.0).limit_s).epsilon(2e-5));
+  // A polyline with a corner at every joint: the sum of the pieces' exact trapezoids, the limit the
+  // refined grid converges to.
+  std::vector<Eigen::Vector2d> pts{{0, 0}, {0.01, 0.0}, {0.012, 0.003}, {0.0125, 0.0031}, {0.02, -0.004}};
+  const Locus p = make_polyline(pts);
+  const MintimeResult rp = plan_mintime(p, in);
+  CHECK(rp.limit_s == doctest::Approx(time_optimal_limit(p, 2.0, 1e-7).limit_s).epsilon(1e-5));
+  CHECK(rp.duration_s >= rp.limit_s - in.sample_time_s * 5);
+  in.certificate = false;
+  CHECK(std::isnan(plan_mintime(s, in).limit_s));
+}

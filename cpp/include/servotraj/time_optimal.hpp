@@ -47,6 +47,10 @@ TimeOptimalProfile solve_time_optimal(const Locus& locus, const PathLimits& limi
 TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, double grid_step_m,
                                       const std::vector<double>& segment_max_speed_m_s = {});
 
+//! The exact rest-to-rest time along one line segment under `limits` (its segment caps unused) and
+//! a path speed cap `max_speed_m_s` (inf: none): the trapezoid of the tightest axis.
+double rest_to_rest_line_time(const Segment& line, const PathLimits& limits, double max_speed_m_s);
+
 //! A refined limit: the grid is halved until two successive times agree within rel_tol.
 struct TimeOptimalLimit {
   double limit_s = 0.0;       //!< Richardson-extrapolated time from the two finest grids (s)
