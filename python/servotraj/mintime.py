@@ -63,6 +63,10 @@ PATH_TOLERANCE_M = 1e-9
 #: Rounding allowance of the acceleration check, in units in the last place of the largest coordinate.
 ROUNDING_ULPS = 64
 
+#: Above this many segments the summary's deviations use the arc lengths (linear) instead of a
+#: nearest-point search per sample (samples x segments).
+_EXACT_DISTANCE_SEGMENTS = 200
+
 _VARIANT = {"improved": _core.MintimeVariant.Improved, "thesis": _core.MintimeVariant.Thesis}
 #: The C++ input's defaults (MintimeInput): the one place that states them; SCHEMA and plan_along read them.
 _DEFAULT = _core.MintimeInput()
@@ -181,9 +185,22 @@ class MintimePlan:
         return out
 
     def max_chord_deviation_m(self) -> float:
-        """Largest distance from the locus of the midpoint of any step's chord (m)."""
+        """Largest distance from the locus of the midpoint of any step's chord (m). On a locus of
+        more than ``_EXACT_DISTANCE_SEGMENTS`` segments (a CAM program), the distance to the path's
+        point at the step's middle arc length instead: an upper bound (exact within one arc), and
+        linear in the samples where the nearest-point search is not."""
         mid = 0.5 * (self.relative[1:] + self.relative[:-1])
+        if self.locus.segment_count > _EXACT_DISTANCE_SEGMENTS:
+            s_mid = 0.5 * (self.s[1:] + self.s[:-1])
+            return float(np.max(np.linalg.norm(mid - self.locus.positions(s_mid), axis=1), initial=0.0))
         return float(max((self.locus.distance_to(p) for p in mid), default=0.0))
+
+    def max_path_deviation_m(self) -> float:
+        """Largest distance of a sample of the relative motion from the locus (m); on a long locus
+        (see max_chord_deviation_m) the distance to the path's point at the sample's arc length."""
+        if self.locus.segment_count > _EXACT_DISTANCE_SEGMENTS:
+            return float(np.max(np.linalg.norm(self.relative - self.locus.positions(self.s), axis=1), initial=0.0))
+        return float(max((self.locus.distance_to(p) for p in self.relative), default=0.0))
 
     def write_plots(self, out_dir: Path) -> List[Path]:
         """The PNG figures (Fig. 4.7-4.14) into ``out_dir``."""
@@ -203,7 +220,7 @@ class MintimePlan:
         else:
             cmin = float(finite.min()) if finite.size else 0.5
             cmax = float(finite.max()) if finite.size else 0.5
-        dev = float(max((self.locus.distance_to(p) for p in self.relative), default=0.0))
+        dev = self.max_path_deviation_m()
         out: Dict[str, Any] = {
             "planner": "mintime",
             "variant": self.variant,

@@ -124,3 +124,21 @@ def test_split_within_contribution_clamps_the_share_and_verify_checks_4_15():
     report = verify_plan(p.columns(), summary)
     assert report.ok, report.text()
     assert free.summary(locus_spec("s"))["limits"]["contribution_min"] is None
+
+
+def test_summary_of_a_long_cam_polyline_is_linear_in_the_samples():
+    # Regression: the summary searched the nearest segment for every sample (samples x segments:
+    # minutes on a 28 000-segment contour); beyond 200 segments it reads the path at the arc lengths.
+    from servotraj import make_polyline
+
+    rng = np.random.default_rng(3)
+    steps = rng.uniform(5e-5, 1.5e-3, 400)
+    heading = np.cumsum(rng.uniform(-0.5, 0.5, 400))
+    pts = np.vstack([[0.0, 0.0], np.cumsum(np.column_stack([steps * np.cos(heading), steps * np.sin(heading)]), 0)])
+    p = plan_along(make_polyline(pts), segment_max_speed_m_s=[0.05] * 400)
+    s = p.summary()
+    assert s["max_path_deviation_m"] < 1e-12
+    assert s["max_chord_deviation_m"] < 1e-12  # lines only: every chord on its segment
+    assert p.duration_s >= p.limit_s
+    speeds = np.linalg.norm(np.diff(p.relative, axis=0), axis=1) / p.sample_time_s
+    assert speeds.max() <= 0.05 * (1 + 1e-9)
