@@ -1,5 +1,5 @@
 """Type stubs for the compiled extension servotraj._core (kept in step by tests/python/test_stubs.py)."""
-from typing import Callable, ClassVar, Optional
+from typing import Callable, ClassVar, List, Optional, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -121,8 +121,22 @@ class TimeOptimalLimit:
     @property
     def refinements(self) -> int: ...
 
+class PathLimits:
+    def __init__(self) -> None: ...
+    amax_m_s2: npt.NDArray[np.float64]
+    vmax_m_s: npt.NDArray[np.float64]
+    segment_max_speed_m_s: List[float]
+
+@overload
 def solve_time_optimal(locus: Locus, amax_m_s2: float, grid_step_m: float, segment_max_speed_m_s: List[float] = ...) -> TimeOptimalProfile: ...
+@overload
+def solve_time_optimal(locus: Locus, limits: PathLimits, grid_step_m: float) -> TimeOptimalProfile: ...
+@overload
 def time_optimal_limit(locus: Locus, amax_m_s2: float, rel_tol: float = 2e-6, min_step_m: float = 2e-8) -> TimeOptimalLimit: ...
+@overload
+def time_optimal_limit(locus: Locus, limits: PathLimits, rel_tol: float = 2e-6, min_step_m: float = 2e-8) -> TimeOptimalLimit: ...
+def refine_time_optimal_limit(locus: Locus, limits: PathLimits, coarse_s: float, coarse_step_m: float,
+                              rel_tol: float = 2e-6, min_step_m: float = 2e-8) -> TimeOptimalLimit: ...
 
 # ---- mintime (thesis Ch. 4) ---------------------------------------------------------------------
 class MintimeVariant:
@@ -292,6 +306,12 @@ class Elbow:
     @property
     def value(self) -> int: ...
 
+class RobotAxisLimits:
+    amax_m_s2: npt.NDArray[np.float64]
+    vmax_m_s: npt.NDArray[np.float64]
+    travel_m: npt.NDArray[np.float64]
+    def __init__(self) -> None: ...
+
 class MintimeInput:
     amax_m_s2: float
     sample_time_s: float
@@ -305,6 +325,13 @@ class MintimeInput:
     braking_guide: bool
     speed_cap: bool
     chord_tolerance_m: float
+    per_robot_limits: bool
+    robot_a: RobotAxisLimits
+    robot_b: RobotAxisLimits
+    split_a: npt.NDArray[np.float64]
+    contribution_bounds: bool
+    segment_max_speed_m_s: List[float]
+    certificate: bool
     step_budget: int
     time_budget_s: float
     def __init__(self) -> None: ...
@@ -340,6 +367,16 @@ class MintimeResult:
     def relative_m(self) -> npt.NDArray[np.float64]: ...
     @property
     def contribution_a(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def split_a(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def relative_amax_m_s2(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def relative_vmax_m_s(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def limit_s(self) -> float: ...
+    @property
+    def limit_grid_step_m(self) -> float: ...
     @property
     def stats(self) -> MintimeStats: ...
 
