@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Optional
+from typing import Any, Callable, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -38,6 +38,8 @@ SCHEMA = Schema({
             flag="--amax"),
         Key("jerk", "float", 0.0, unit="rad/s^3", help="jerk limit, 0 for the trapezoid (S-curve if > 0)",
             nonnegative=True, flag="--jerk"),
+        Key("fit_command", "bool", False, help="slow the reference until the compensated command u stays within "
+            "vmax and amax (reports the time it costs)", flag="--fit-command"),
     ],
     "model": [
         Key("Kp", "float", 15.0, unit="1/s", help="position loop gain", positive=True),
@@ -63,8 +65,9 @@ SCHEMA = Schema({
     ],
 })
 
-#: Largest number of samples a run may simulate (memory and time guard).
-MAX_SAMPLES = 20_000_000
+#: Largest number of samples a run may simulate (memory and time guard: about 250 s of motion at the
+#: default T, a few seconds of planning and a CSV of some 100 MB).
+MAX_SAMPLES = 2_000_000
 # Positions are bounded (|start|, |distance| <= 1e6 rad) so that the 12 significant digits of
 # trajectory.csv still resolve a sample's step (amax T^2 is ~7e-5 rad with Table 2.1's figures).
 
@@ -264,12 +267,78 @@ def _check_settle_window(u: np.ndarray, target: float, distance: float, window: 
                      f"(it ends {abs(u[-1] - target):.3g} rad from the target, bound {bound:.3g} rad); "
                      f"{enough:g} s is enough")
 
+def command_peaks(u: np.ndarray, sample_time: float) -> Tuple[float, float]:
+    """(max |first difference| / T, max |second difference| / T^2) of a command: what the servo sees,
+    and what ``servotraj verify`` checks against vmax and amax."""
+    u = np.asarray(u, float)
+    v = float(np.max(np.abs(np.diff(u)))) / sample_time if u.size >= 2 else 0.0
+    a = float(np.max(np.abs(np.diff(u, 2)))) / sample_time ** 2 if u.size >= 3 else 0.0
+    return v, a
+
+
+#: The fitted command's peaks stay this far inside the limits (so that rounding in the CSV cannot cross them).
+FIT_MARGIN = 1e-6
+
+
+def fit_command(settings: Dict[str, Dict[str, Any]]) -> Tuple[Dict[str, Dict[str, Any]], Dict[str, Any]]:
+    """The fastest time-scaled reference (vmax * s, amax * s^2, jerk * s^3, 0 < s <= 1) whose compensated
+    command u = F r stays within the motor's vmax and amax, by bisection on s; returns the settings to
+    plan with and what it cost. InputError when even a 1000 times slower move does not fit."""
+    import copy
+
+    mv, simcfg, comp = settings["move"], settings["simulation"], settings["compensator"]
+    params = params_from_settings(settings)
+    T, gamma = simcfg["sample_time"], comp["gamma"]
+    vmax, amax = mv["vmax"], mv["amax"]
+    limit_v, limit_a = vmax * (1 - FIT_MARGIN), amax * (1 - FIT_MARGIN)
+
+    def peaks(scale: float) -> Tuple[float, float, float]:
+        prof = plan_reference(mv["start"], mv["distance"], vmax * scale, amax * scale ** 2,
+                              mv["jerk"] * scale ** 3)
+        n = prof.duration_s / T + simcfg["settle_window"] / T
+        if not n <= MAX_SAMPLES:
+            raise InputError(f"[move] fit_command: a fitting move would need more than {MAX_SAMPLES} samples")
+        r = sample_reference(prof, T, int(math.ceil(simcfg["settle_window"] / T)))
+        return (*command_peaks(compensate(params, gamma, r, T), T), float(prof.duration_s))
+
+    def fits(scale: float) -> bool:
+        v, a, _ = peaks(scale)
+        return v <= limit_v and a <= limit_a
+
+    unfitted = peaks(1.0)
+    out = copy.deepcopy(settings)
+    info: Dict[str, Any] = {"unfitted_duration_s": unfitted[2], "unfitted_u_peak_velocity_rad_s": unfitted[0],
+                            "unfitted_u_peak_acceleration_rad_s2": unfitted[1]}
+    if fits(1.0):
+        info.update(scale=1.0, duration_s=unfitted[2], cost_s=0.0, reference_vmax=vmax, reference_amax=amax)
+        return out, info
+    lo, hi = 1e-3, 1.0
+    if not fits(lo):
+        raise InputError("[move] fit_command: even a 1000 times slower reference gives a command beyond vmax or amax")
+    for _ in range(40):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+        if hi / lo - 1 < 1e-4:
+            break
+    v, a, duration = peaks(lo)
+    out["move"].update(vmax=vmax * lo, amax=amax * lo ** 2, jerk=mv["jerk"] * lo ** 3)
+    info.update(scale=lo, duration_s=duration, cost_s=duration - unfitted[2], reference_vmax=vmax * lo,
+                reference_amax=amax * lo ** 2, u_peak_velocity_rad_s=v, u_peak_acceleration_rad_s2=a)
+    return out, info
+
+
 def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltParams"] = None) -> BeltRun:
     """Plan, compensate (or shape), simulate and measure one move from validated settings.
 
     The compensator and the shaper are designed on the ``[model]`` parameters; ``plant`` (default: the
     same) is the belt that is simulated, to measure robustness to a model error (e.g. KL off by 20%).
     """
+    motor = dict(settings["move"])  # the motor's limits, which the command u should meet
+    fitted: Optional[Dict[str, Any]] = None
+    if settings["move"].get("fit_command") and settings["compensator"]["shaper"] == "none":
+        check_sample_time(params_from_settings(settings), settings["compensator"]["gamma"],
+                          settings["simulation"]["sample_time"])
+        settings, fitted = fit_command(settings)
     mv, comp, simcfg = settings["move"], settings["compensator"], settings["simulation"]
     params = params_from_settings(settings)
     T, gamma = simcfg["sample_time"], comp["gamma"]
@@ -316,6 +385,13 @@ def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltPar
     w = variants[written]
     columns = {"t": t, "r": r, "u": w["u"], "theta_m": w["theta_m"], "theta_l": w["theta_l"]}
     m = settings["model"]
+    u_v, u_a = command_peaks(w["u"], T)
+    u_ok = bool(u_v <= motor["vmax"] * (1 + 1e-9) and u_a <= motor["amax"] * (1 + 1e-9))
+    warnings = []
+    if not u_ok:
+        warnings.append(f"the command u peaks at {u_v:.4g} rad/s (vmax {motor['vmax']:g}) and {u_a:.4g} rad/s^2 "
+                        f"(amax {motor['amax']:g}): beyond the drive's limits; --fit-command slows the move until "
+                        f"it fits")
     summary: Dict[str, Any] = {
         "planner": "belt",
         "duration_s": float(profile.duration_s),
@@ -331,7 +407,13 @@ def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltPar
                    "settle_window": window},
         "limits": {"vmax": mv["vmax"], "amax": mv["amax"], "jerk": mv["jerk"] if mv["jerk"] > 0 else None,
                    "sample_time": T, "start": mv["start"], "distance": mv["distance"],
-                   "duration_s": float(profile.duration_s), "u_within_limits": shaper is not None},
+                   "duration_s": float(profile.duration_s), "u_within_limits": u_ok,
+                   "u_vmax": motor["vmax"], "u_amax": motor["amax"],
+                   "u_jerk": (mv["jerk"] if mv["jerk"] > 0 else None) if shaper is not None else None},
+        "command": {"peak_velocity_rad_s": u_v, "peak_acceleration_rad_s2": u_a, "within_limits": u_ok,
+                    "vmax": motor["vmax"], "amax": motor["amax"]},
+        "fit_command": fitted,
+        "warnings": warnings,
         "model": modes,
         "plant": None if plant is None else {"Kp": plant.Kp, "Kv": plant.Kv, "KL": plant.KL, "DL": plant.DL,
                                              "JM": plant.JM, "JL": plant.JL, **belt_modes(plant)},

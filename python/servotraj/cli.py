@@ -7,16 +7,19 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import errno
 import os
+import signal
 import sys
+import threading
 from typing import List, Optional, Sequence
 
-from .errors import ServotrajError, exit_code
+from .errors import InputError, ServotrajError, exit_code
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Subcommands, in the order ``--help`` lists them.
-COMMANDS = ("belt", "mintime", "coop", "demo", "verify", "report", "animate")
+COMMANDS = ("belt", "mintime", "coop", "demo", "verify", "export", "report", "animate")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -39,19 +42,54 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def add_common_output_flags(parser: argparse.ArgumentParser, default_out: str) -> None:
-    """``--out``, ``--quiet`` and ``--json``, shared by every planning command."""
-    parser.add_argument("--out", default=default_out, metavar="DIR", help=f"output folder (default {default_out})")
+def add_common_output_flags(parser: argparse.ArgumentParser, default_out: str, plots: bool = False) -> None:
+    """``--out``, ``--force``, ``--quiet`` and ``--json`` (and ``--plots/--no-plots`` when ``plots``),
+    shared by every planning command."""
+    parser.add_argument("--out", default=default_out, metavar="DIR",
+                        help=f"output folder, replaced whole by the new plan (default {default_out})")
+    parser.add_argument("--force", action="store_true",
+                        help="replace --out even when it holds files servotraj did not write")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+    if plots:
+        add_plot_flags(parser)
+
+
+def add_plot_flags(parser: argparse.ArgumentParser) -> None:
+    """``--plots`` (the default) / ``--no-plots``: write the PNG figures or not."""
+    parser.add_argument("--plots", dest="plots", action=argparse.BooleanOptionalAction, default=True,
+                        help="write the PNG figures (default: yes)")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised in the main thread so that clean-ups run as for Ctrl-C."""
+
+
+def _on_terminate(signum: int, frame: object) -> None:
+    raise Terminated(signum)
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that Python's last flush at exit does not fail again."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the CLI; returns the exit status (0 ok, 1 no solution, 2 bad input)."""
     parser = build_parser()
     args = parser.parse_args(list(argv) if argv is not None else None)
+    from .io import force_overwrite
+
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGTERM, signal.SIGHUP):
+            previous[sig] = signal.signal(sig, _on_terminate)
     try:
-        status = int(args.func(args) or 0)
+        if getattr(args, "out", None) == "":
+            raise InputError("--out: empty; name a folder")
+        with force_overwrite(bool(getattr(args, "force", False))):
+            status = int(args.func(args) or 0)
         sys.stdout.flush()  # inside the try, so a closed pipe is reported here and not at exit
         return status
     except ServotrajError as e:
@@ -59,12 +97,30 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return exit_code(e)
     except BrokenPipeError:
         # The reader (say `| head`) went away: stop quietly, as Unix tools do.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        _quiet_stdout()
         return 141
-    except KeyboardInterrupt:
-        print(f"servotraj {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:
+        what = "terminated" if isinstance(e, Terminated) else "interrupted"
+        print(f"servotraj {args.command}: {what}", file=sys.stderr)
+        return 128 + int(e.args[0]) if isinstance(e, Terminated) and e.args else 130
+    except MemoryError:
+        print(f"servotraj {args.command}: error: out of memory; ask for fewer samples (a longer sample time "
+              f"or a coarser tolerance)", file=sys.stderr)
+        return 2
+    except RecursionError:
+        print(f"servotraj {args.command}: error: an input is nested too deeply", file=sys.stderr)
+        return 2
+    except OSError as e:
+        # Disk full, /dev/full as stdout, a folder vanishing: one line, not a traceback.
+        where = f" {e.filename}" if getattr(e, "filename", None) else ""
+        if e.errno in (errno.ENOSPC, errno.EIO, errno.EDQUOT) or not where:
+            _quiet_stdout()
+            where = where or " (standard output)"
+        print(f"servotraj {args.command}: error: cannot write{where}: {e.strerror or e}", file=sys.stderr)
+        return 2
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def run() -> None:  # pragma: no cover - console entry point

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
@@ -24,6 +26,12 @@ __all__ = ["Key", "Schema", "Settings", "read_toml"]
 Settings = Dict[str, Dict[str, Any]]
 
 _MAX_INT = 2 ** 53  # largest magnitude of an "int" key
+# A number on the command line: ASCII digits, optional sign, point and exponent; no "_" separators,
+# no full-width digits (Python's float() takes both). inf and nan are read so as to be refused by name.
+_FLOAT_TEXT = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
+_INT_TEXT = re.compile(r"[+-]?\d+")
+#: Largest config file read (bytes).
+MAX_CONFIG_BYTES = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -43,13 +51,15 @@ class Key:
     flag: Optional[str] = None  #: command-line flag that overrides it, e.g. "--amax"
     length: Optional[int] = None  #: for kind "floats", the required number of elements
     check: Optional[Callable[[Any], Optional[str]]] = None  #: extra check, returns a complaint
+    path: bool = False  #: a file path (a bare name such as "s" is not): in a TOML file, relative to its folder
 
     def where(self, table: str) -> str:
         """The key as a user would write it, with its table."""
         return f"[{table}] {self.name}" if table else self.name
 
-    def coerce(self, table: str, value: Any) -> Any:
-        """Validate ``value`` for this key and return it in canonical form."""
+    def coerce(self, table: str, value: Any, text: bool = False) -> Any:
+        """Validate ``value`` for this key and return it in canonical form. ``text``: the value is
+        command-line text, so a number may be written as a string; in a file it must not be."""
         where = self.where(table)
         kind = self.kind
         if value is None:
@@ -63,9 +73,11 @@ class Key:
                 raise InputError(f"{where}: expected a string, got {value!r}")
             out: Any = value
         elif kind in ("float", "int"):
-            out = self._number(where, value)
+            out = self._number(where, value, text=text)
         elif kind in ("vec2", "floats"):
             if isinstance(value, str):
+                if not text:
+                    raise InputError(f"{where}: expected a list of numbers, got the string {value!r}")
                 parts = [p for p in value.replace(",", " ").split() if p]
                 value = parts
             if not isinstance(value, (list, tuple)):
@@ -75,7 +87,7 @@ class Key:
                 raise InputError(f"{where}: expected {need} numbers, got {len(value)}")
             if len(value) == 0:
                 raise InputError(f"{where}: expected at least one number")
-            out = [self._number(where, v, as_float=True) for v in value]
+            out = [self._number(where, v, as_float=True, text=text) for v in value]
         else:  # pragma: no cover - a programming error in a schema
             raise ValueError(f"unknown kind {kind!r} for {where}")
         if self.choices is not None and out not in self.choices:
@@ -87,14 +99,11 @@ class Key:
                 raise InputError(f"{where}: {complaint}")
         return out
 
-    def _number(self, where: str, value: Any, as_float: bool = False) -> Any:
+    def _number(self, where: str, value: Any, as_float: bool = False, text: bool = False) -> Any:
         if isinstance(value, bool):
             raise InputError(f"{where}: expected a number, got {value!r}")
         if isinstance(value, str):
-            try:
-                value = float(value) if (as_float or self.kind == "float") else int(value)
-            except ValueError:
-                raise InputError(f"{where}: expected a number, got {value!r}") from None
+            value = self._parse_text(where, value, as_float, text)
         if not isinstance(value, (int, float)):
             raise InputError(f"{where}: expected a number, got {value!r}")
         if self.kind == "int" and not as_float:
@@ -122,19 +131,45 @@ class Key:
         return value
 
 
+    def _parse_text(self, where: str, value: str, as_float: bool, text: bool) -> Any:
+        """A number written as text: only on the command line, and only in plain ASCII notation."""
+        if not text:
+            raise InputError(f"{where}: expected a number, got the string {value!r} (write it without quotes)")
+        stripped = value.strip()
+        if as_float or self.kind == "float":
+            if not _FLOAT_TEXT.fullmatch(stripped):
+                raise InputError(f"{where}: expected a number, got {value!r}")
+            return float(stripped)
+        if not _INT_TEXT.fullmatch(stripped):
+            if _FLOAT_TEXT.fullmatch(stripped):
+                raise InputError(f"{where}: expected a whole number, got {value!r}")
+            raise InputError(f"{where}: expected a number, got {value!r}")
+        return int(stripped)
+
+
 def read_toml(path: Path | str) -> Dict[str, Any]:
     """Parse a TOML file; malformed or unreadable files raise InputError naming the file."""
+    from .io import read_input_bytes
+
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as e:
-        raise InputError(f"{path}: cannot read config: {e.strerror or e}") from None
+    raw = read_input_bytes(path, "config", MAX_CONFIG_BYTES)
     try:
         return tomllib.loads(raw.decode("utf-8"))
     except UnicodeDecodeError:
         raise InputError(f"{path}: malformed TOML: not UTF-8 text") from None
     except tomllib.TOMLDecodeError as e:
         raise InputError(f"{path}: malformed TOML: {e}") from None
+    except RecursionError:
+        raise InputError(f"{path}: malformed TOML: nested too deeply") from None
+
+
+def resolve_path(value: str, base: Path) -> str:
+    """``value`` made relative to folder ``base`` when it is a relative file path (it has a folder
+    part or a file ending); a bare name such as "s" or "circle" is left as it is."""
+    p = Path(value)
+    if p.is_absolute() or not (p.suffix or os.sep in value or "/" in value):
+        return value
+    return str(base / p)
 
 
 class Schema:
@@ -173,13 +208,13 @@ class Schema:
              overrides: Optional[Mapping[str, Mapping[str, Any]]] = None) -> Settings:
         """Defaults, then the TOML file at ``path``, then ``overrides``, then flags in ``args``."""
         settings = self.defaults()
-        layers: List[Tuple[str, Mapping[str, Any]]] = []
+        layers: List[Tuple[str, Mapping[str, Any], Optional[Path]]] = []
         if path is not None:
-            layers.append((str(path), read_toml(path)))
+            layers.append((str(path), read_toml(path), Path(path).absolute().parent))
         if overrides:
-            layers.append(("overrides", overrides))
-        for source, data in layers:
-            self._merge(settings, data, source)
+            layers.append(("overrides", overrides, None))
+        for source, data, base in layers:
+            self._merge(settings, data, source, base)
         if args is not None:
             for table, key in self.keys():
                 if key.flag is None:
@@ -191,11 +226,11 @@ class Schema:
 
     def _coerce_flag(self, table: str, key: Key, value: Any) -> Any:
         try:
-            return key.coerce(table, value)
+            return key.coerce(table, value, text=True)
         except InputError as e:
             raise InputError(f"{key.flag}: {str(e).split(': ', 1)[1]}") from None
 
-    def _merge(self, settings: Settings, data: Mapping[str, Any], source: str) -> None:
+    def _merge(self, settings: Settings, data: Mapping[str, Any], source: str, base: Optional[Path] = None) -> None:
         for name, value in data.items():
             if name in self.tables and isinstance(value, Mapping):
                 table = name
@@ -203,19 +238,22 @@ class Schema:
                     key = self.tables[table].get(key_name)
                     if key is None:
                         raise InputError(f"{source}: unknown key [{table}] {key_name}{self._hint(table)}")
-                    settings[table][key_name] = self._coerce_in(source, table, key, v)
+                    settings[table][key_name] = self._coerce_in(source, table, key, v, base)
             elif "" in self.tables and name in self.tables[""]:
-                settings[""][name] = self._coerce_in(source, "", self.tables[""][name], value)
+                settings[""][name] = self._coerce_in(source, "", self.tables[""][name], value, base)
             else:
                 kind = "table" if isinstance(value, Mapping) else "key"
                 raise InputError(f"{source}: unknown {kind} {name}{self._hint(None)}")
 
     @staticmethod
-    def _coerce_in(source: str, table: str, key: Key, value: Any) -> Any:
+    def _coerce_in(source: str, table: str, key: Key, value: Any, base: Optional[Path] = None) -> Any:
         try:
-            return key.coerce(table, value)
+            out = key.coerce(table, value)
         except InputError as e:
             raise InputError(f"{source}: {e}") from None
+        if key.path and base is not None and isinstance(out, str):
+            out = resolve_path(out, base)
+        return out
 
     def _hint(self, table: Optional[str]) -> str:
         if table is None:

@@ -45,7 +45,7 @@ def _robot(links, base, mirrored):
         Key("elbow", "str", "positive", "", "IK branch: sign of beta", choices=_ELBOWS),
         Key("joint_accel_limit", "float", 0.3, "rad/s^2", "knot-level joint acceleration bound f", positive=True),
         Key("urdf", "str", None, "", "a URDF file whose planar two-link chain gives links and mirrored "
-            "(its joint axes' sign); leave links at its default then"),
+            "(its joint axes' sign); leave links at its default then", path=True),
     ]
 
 
@@ -54,9 +54,12 @@ SCHEMA = Schema({
     "robot_a": _robot([0.27, 0.23], [0.0, 0.0], False),
     "robot_b": _robot([0.25, 0.215], [0.50, 0.0], True),
     "cooperative": [
-        Key("locus", "str", "s", "", "s, v, or a CSV or G-code file"),
-        Key("vmax", "float", 0.035, "m/s", "cooperative speed limit", positive=True),
-        Key("amax", "float", 0.08, "m/s^2", "cooperative acceleration limit", positive=True),
+        Key("locus", "str", "s", "", "s, v, or a CSV or G-code file", flag="--locus", path=True),
+        Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
+        Key("units", "str", None, "", "length unit of a CSV locus: m, mm or in (unset: m, refusing one over 5 m)",
+            choices=("m", "mm", "in"), flag="--units"),
+        Key("vmax", "float", 0.035, "m/s", "cooperative speed limit", positive=True, flag="--vmax"),
+        Key("amax", "float", 0.08, "m/s^2", "cooperative acceleration limit", positive=True, flag="--amax"),
         Key("start", "vec2", [0.25, 0.30], "m", "common start point of both end effectors"),
         Key("segment_time", "float", 0.1, "s", "segmentation time T", positive=True),
         Key("sample_time", "float", 0.002, "s", "sampling time Ts", positive=True),
@@ -199,6 +202,7 @@ class CoopResult:
                 "mirrored_a": s["robot_a"]["mirrored"], "mirrored_b": s["robot_b"]["mirrored"],
                 # Resolved, so that `servotraj verify DIR` finds the file from any working folder.
                 "locus": locus_spec(s["cooperative"]["locus"])["locus"], "locus_start": list(self.locus_start),
+                "locus_fillet_m": s["cooperative"].get("fillet", 0.0), "locus_units": s["cooperative"].get("units"),
                 "stops_m": list(self.stops_m),
                 "vmax": s["cooperative"]["vmax"], "amax": s["cooperative"]["amax"],
                 "segment_time": s["cooperative"]["segment_time"], "sample_time": s["cooperative"]["sample_time"],
@@ -228,7 +232,7 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
     s = resolve_urdf_arms(settings if settings is not None else SCHEMA.defaults())
     _check_times(s)
     c = s["cooperative"]
-    locus = load_locus(c["locus"])
+    locus = load_locus(c["locus"], c.get("fillet", 0.0), units=c.get("units"))
     allowance = s["search"]["allowance"]
     mode = shortlist if shortlist is not None else (_core.Shortlist.Off if allowance is None else _core.Shortlist.Prune)
     t0 = time.perf_counter()

@@ -1,49 +1,327 @@
-"""Output files: written whole or not at all.
+"""Output files: written whole or not at all, and input files read within bounds.
 
-Every planning command writes into a temporary folder beside DIR and moves the files into DIR only
-once the plan has been verified, so a failed run leaves nothing half-written behind.
+Every planning command stages its whole plan folder beside DIR and swaps it in with one rename
+under a lock, only once the plan has been verified: a failed, killed or concurrent run leaves
+either the old plan or the new one, never a mix, and nothing from an earlier plan survives.
+A folder servotraj writes holds ``.servotraj`` (the names it wrote); an existing ``--out`` that
+holds anything else is refused unless ``--force`` is given.
 """
 from __future__ import annotations
 
 import contextlib
+import contextvars
+import ctypes
+import ctypes.util
+import errno
+import fcntl
+import hashlib
 import json
 import math
 import os
+import re
 import shutil
+import signal
+import stat
 import tempfile
 import warnings
 from pathlib import Path
-from typing import Any, Dict, Iterator, Mapping, Sequence, Tuple
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .errors import InputError
 
-__all__ = ["atomic_output", "write_csv", "read_csv", "write_json", "read_json", "jsonable", "read_plan"]
+__all__ = ["atomic_output", "write_csv", "read_csv", "write_json", "read_json", "jsonable", "read_plan",
+           "read_input_bytes", "force_overwrite", "MANIFEST", "SOURCE_PREFIX", "file_sha256",
+           "MAX_INPUT_BYTES", "MAX_PLAN_BYTES"]
+
+#: The file that marks a folder as written by servotraj, listing what it wrote.
+MANIFEST = ".servotraj"
+#: Name stem of the copy of a plan's locus source kept in its folder (the suffix is the source's).
+SOURCE_PREFIX = "locus_source"
+#: Largest locus, G-code or config file read (bytes).
+MAX_INPUT_BYTES = 32 * 2 ** 20
+#: Largest trajectory.csv or summary.json read back (bytes).
+MAX_PLAN_BYTES = 1024 * 2 ** 20
+
+_FORCE: contextvars.ContextVar[bool] = contextvars.ContextVar("servotraj_force", default=False)
+# Staging and old folders beside DIR: short names (a 250-character DIR still fits), with the pid so a
+# later run can sweep what a killed run left.
+_STAGE = re.compile(r"^\.st-(?:partial|old)-(\d+)-")
+_BLOCK = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
 
 
 @contextlib.contextmanager
-def atomic_output(out_dir: Path | str) -> Iterator[Path]:
-    """Yield a staging folder; on success its files replace those of the same name in ``out_dir``."""
-    out = Path(out_dir)
+def force_overwrite(force: bool = True) -> Iterator[None]:
+    """Within the block, :func:`atomic_output` replaces an ``--out`` holding files servotraj did not write."""
+    token = _FORCE.set(bool(force))
+    try:
+        yield
+    finally:
+        _FORCE.reset(token)
+
+
+def read_input_bytes(path: Path | str, what: str, max_bytes: int = MAX_INPUT_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes``; a FIFO, device, folder or larger file
+    is refused (InputError naming the file) without blocking or reading it."""
+    path = Path(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as e:
+        raise InputError(f"{path}: cannot read {what}: {e.strerror or e}") from None
+    try:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise InputError(f"{path}: cannot read {what}: Is a directory")
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(f"{path}: cannot read {what}: not a regular file")
+        if st.st_size > max_bytes:
+            raise InputError(f"{path}: {what} is {st.st_size / 2 ** 20:.1f} MB, more than the "
+                             f"{max_bytes / 2 ** 20:.0f} MB servotraj reads")
+        chunks, total = [], 0
+        while True:
+            try:
+                chunk = os.read(fd, 1 << 20)
+            except OSError as e:
+                raise InputError(f"{path}: cannot read {what}: {e.strerror or e}") from None
+            if not chunk:
+                break
+            total += len(chunk)
+            if total > max_bytes:  # grew while being read
+                raise InputError(f"{path}: {what} is more than the {max_bytes / 2 ** 20:.0f} MB servotraj reads")
+            chunks.append(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
+def file_sha256(path: Path | str) -> str:
+    """Hex SHA-256 of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _is_ours(folder: Path) -> Tuple[bool, List[str]]:
+    """(written by servotraj, names in it that servotraj did not write)."""
+    names = sorted(os.listdir(folder))
+    if not names:
+        return True, []
+    try:
+        listed = set(json.loads((folder / MANIFEST).read_text(encoding="utf-8")).get("files", []))
+    except (OSError, ValueError, AttributeError, RecursionError):
+        return False, names
+    return True, [n for n in names if n != MANIFEST and n not in listed]
+
+
+def _refuse_foreign(out: Path, merge: bool) -> None:
+    if not out.exists() or _FORCE.get():
+        return
+    ours, foreign = _is_ours(out)
+    if merge and ours:
+        return
+    if foreign:
+        shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise InputError(f"--out {out}: holds files servotraj did not write ({shown}); "
+                         f"give an empty or new folder, or --force to replace it")
+
+
+def _check_out(out_dir: Path | str) -> Path:
+    raw = os.fspath(out_dir)
+    if raw == "":
+        raise InputError("--out: empty; name a folder")
+    out = Path(os.path.abspath(raw))
+    if out.is_symlink():
+        raise InputError(f"--out {raw}: is a symbolic link; name the folder itself")
     if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out}: exists and is not a folder")
-    parent = out.resolve().parent
+        raise InputError(f"--out {raw}: exists and is not a folder")
+    if out.parent == out:
+        raise InputError(f"--out {raw}: is the file-system root")
+    try:
+        cwd = Path.cwd().resolve()
+        real = out.resolve()
+    except (OSError, RuntimeError) as e:
+        raise InputError(f"--out {raw}: cannot resolve the path: {e}") from None
+    if real == cwd or real in cwd.parents:
+        raise InputError(f"--out {raw}: is the current folder or holds it; name a folder below it")
+    if len(out.name.encode()) > 255:
+        raise InputError(f"--out {raw}: the name is longer than 255 bytes")
+    return out
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _sweep(parent: Path) -> None:
+    """Remove staging folders that a killed run (its pid gone) left in ``parent``."""
+    try:
+        names = os.listdir(parent)
+    except OSError:
+        return
+    for name in names:
+        m = _STAGE.match(name)
+        if m and int(m.group(1)) != os.getpid() and not _pid_alive(int(m.group(1))):
+            shutil.rmtree(parent / name, ignore_errors=True)
+
+
+_RENAME_EXCHANGE = 2
+_libc = None
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths in one step (Linux renameat2 RENAME_EXCHANGE); False where not supported."""
+    global _libc
+    if _libc is None:
+        try:
+            _libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+            _libc.renameat2  # noqa: B018 - raises AttributeError where absent
+        except (OSError, AttributeError):
+            _libc = False
+    if _libc is False:
+        return False
+    AT_FDCWD = -100
+    rc = _libc.renameat2(AT_FDCWD, os.fsencode(a), AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
+    if rc == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP if hasattr(errno, "ENOTSUP") else errno.EINVAL):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM until the block ends (they are delivered then), so that a swap and its
+    clean-up are never cut in half."""
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, _BLOCK)
+    except (ValueError, OSError, AttributeError):  # not the main thread, or no such call
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextlib.contextmanager
+def _locked(parent: Path) -> Iterator[None]:
+    fd = os.open(parent, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _write_manifest(folder: Path, extra: Sequence[str] = ()) -> None:
+    names = sorted(set([n for n in os.listdir(folder) if n != MANIFEST] + list(extra)))
+    (folder / MANIFEST).write_text(json.dumps({"written_by": "servotraj", "files": names}, indent=1) + "\n",
+                                   encoding="utf-8")
+
+
+def record_written(folder: Path | str, name: str) -> None:
+    """Add ``name`` (a file servotraj wrote into an existing plan folder, e.g. animation.gif) to its manifest."""
+    folder = Path(folder)
+    if (folder / MANIFEST).is_file():
+        _write_manifest(folder, [name])
+
+
+def _umask() -> int:
+    mask = os.umask(0o22)
+    os.umask(mask)
+    return mask
+
+
+@contextlib.contextmanager
+def atomic_output(out_dir: Path | str, merge: bool = False) -> Iterator[Path]:
+    """Yield an empty staging folder; on success it becomes ``out_dir`` in one rename, under a lock.
+
+    The old folder stays in place until the swap and is removed after it, so nothing of an earlier
+    plan survives. With ``merge``, the staged files replace only those of the same name (for files
+    beside plan folders, such as the demo's tables). An existing ``out_dir`` holding files servotraj
+    did not write is refused unless :func:`force_overwrite` is in effect. A plan whose summary.json
+    names a locus file gets a copy of it and its hash (:func:`keep_locus_source`).
+    """
+    out = _check_out(out_dir)
+    _refuse_foreign(out, merge)  # early, before any planning time is spent
+    parent = out.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=parent))
+        _sweep(parent)
+        stage = Path(tempfile.mkdtemp(prefix=f".st-partial-{os.getpid()}-", dir=parent))
+        os.chmod(stage, 0o777 & ~_umask())
     except OSError as e:
-        raise InputError(f"--out {out}: cannot write there: {e.strerror or e}") from None
+        raise InputError(f"--out {out_dir}: cannot write there: {e.strerror or e}") from None
     try:
         yield stage
-        out.mkdir(parents=True, exist_ok=True)
-        for item in sorted(stage.iterdir()):
-            target = out / item.name
-            if target.is_dir() and not target.is_symlink():
-                shutil.rmtree(target)
-            os.replace(item, target)
+        if (stage / "summary.json").is_file():
+            keep_locus_source(stage)
+        with _signals_held(), _locked(parent):
+            _refuse_foreign(out, merge)  # again under the lock: another writer may have been first
+            if merge:
+                out.mkdir(exist_ok=True)
+                for item in sorted(stage.iterdir()):
+                    target = out / item.name
+                    if target.is_dir() and not target.is_symlink():
+                        raise InputError(f"--out {out_dir}: {target.name} is a folder; servotraj writes a file there")
+                    os.replace(item, target)
+                _write_manifest(out)
+            else:
+                _write_manifest(stage)
+                if not out.exists():
+                    os.rename(stage, out)
+                elif not _exchange(stage, out):
+                    old = Path(tempfile.mkdtemp(prefix=f".st-old-{os.getpid()}-", dir=parent))
+                    os.replace(out, old / "x")
+                    os.rename(stage, out)
+                    shutil.rmtree(old, ignore_errors=True)
+            shutil.rmtree(stage, ignore_errors=True)  # after an exchange: the old plan
+    except OSError as e:
+        raise InputError(f"--out {out_dir}: cannot write there: {e.strerror or e}") from None
     finally:
-        shutil.rmtree(stage, ignore_errors=True)
+        with _signals_held():
+            shutil.rmtree(stage, ignore_errors=True)
+
+
+#: Where a summary.json may name a locus file: (table, key) pairs, "" for the top level.
+_LOCUS_FIELDS = (("locus", "locus"), ("limits", "locus"), ("cooperative", "locus"))
+
+
+def keep_locus_source(folder: Path) -> None:
+    """Copy the locus file named in ``folder``/summary.json into the folder as ``locus_source<suffix>``
+    and record its SHA-256 under ``source``, so that the folder stands alone (``servotraj verify`` uses
+    the copy). Built-in loci (no file) are left as they are."""
+    summary_path = folder / "summary.json"
+    try:
+        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return
+    if not isinstance(summary, dict) or "source" in summary:
+        return
+    path = None
+    for table, key in _LOCUS_FIELDS:
+        node = summary.get(table)
+        value = node.get(key) if isinstance(node, dict) else None
+        if isinstance(value, str) and Path(value).is_absolute() and Path(value).is_file():
+            path = Path(value)
+            break
+    if path is None:
+        return
+    data = read_input_bytes(path, "locus file")
+    copy = f"{SOURCE_PREFIX}{path.suffix.lower()}"
+    (folder / copy).write_bytes(data)
+    summary["source"] = {"locus": str(path), "copy": copy, "sha256": hashlib.sha256(data).hexdigest()}
+    write_json(summary_path, summary)
 
 
 def write_csv(path: Path | str, header: Sequence[str], columns: Sequence[Any], precision: int = 12) -> None:
@@ -54,14 +332,15 @@ def write_csv(path: Path | str, header: Sequence[str], columns: Sequence[Any], p
     np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt=f"%.{precision}g")
 
 
-def read_csv(path: Path | str) -> dict:
+def read_csv(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> dict:
     """Read a CSV written by :func:`write_csv` into a dict of column name -> numpy array.
 
-    Raises ValueError for an empty file, a missing header, no data rows or ragged rows.
+    Raises ValueError for an empty file, a missing header, no data rows or ragged rows, and
+    InputError for a file that is not regular or larger than ``max_bytes``.
     """
-    with open(path, encoding="utf-8") as f:
-        header = f.readline().strip().split(",")
-        rows = [line for line in f if line.strip()]
+    lines = read_input_bytes(path, "CSV file", max_bytes).decode("utf-8").splitlines()
+    header = (lines[0] if lines else "").strip().split(",")
+    rows = [line for line in lines[1:] if line.strip()]
     if not header or not all(name.strip() for name in header):
         raise ValueError("no header line")
     if not rows:
@@ -99,10 +378,14 @@ def write_json(path: Path | str, data: Mapping[str, Any]) -> None:
         f.write("\n")
 
 
-def read_json(path: Path | str) -> Any:
-    """Read a JSON file."""
-    with open(path, encoding="utf-8") as f:
-        return json.load(f)
+def read_json(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> Any:
+    """Read a JSON file (ValueError when malformed or nested too deeply, InputError when not a
+    regular file or larger than ``max_bytes``)."""
+    text = read_input_bytes(path, "JSON file", max_bytes).decode("utf-8")
+    try:
+        return json.loads(text)
+    except RecursionError:
+        raise ValueError("nested too deeply") from None
 
 
 def read_plan(plan_dir: Path | str) -> Tuple[Any, Dict[str, np.ndarray]]:

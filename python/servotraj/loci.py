@@ -37,12 +37,18 @@ GCODE_SUFFIXES = (".gcode", ".nc", ".ngc", ".tap", ".cnc")
 
 _MM = 1e-3
 _INCH = 25.4e-3
+#: Length units a CSV locus may be written in, and their size in metres.
+CSV_UNITS = {"m": 1.0, "mm": _MM, "in": _INCH}
+#: Largest extent (m) a CSV locus may have when no units are given: beyond it, it is likely in mm.
+MAX_DEFAULT_EXTENT_M = 5.0
 
 
-def load_locus(spec: str, fillet_m: float = 0.0, radius_m: Optional[float] = None) -> "_core.Locus":
+def load_locus(spec: str, fillet_m: float = 0.0, radius_m: Optional[float] = None,
+               units: Optional[str] = None) -> "_core.Locus":
     """Resolve ``spec`` (s, v, circle, rectangle, a .csv file or a G-code file) to a Locus.
 
-    ``fillet_m`` rounds the corners of a CSV polyline; ``radius_m`` overrides the S locus radius.
+    ``fillet_m`` rounds the corners of a CSV polyline; ``radius_m`` overrides the S locus radius;
+    ``units`` (m, mm or in; None: m, refusing a polyline over 5 m across) is a CSV file's length unit.
     """
     if not isinstance(spec, str) or not spec.strip():
         raise InputError(f"locus: expected s, v, circle, rectangle or a file, got {spec!r}")
@@ -62,7 +68,7 @@ def load_locus(spec: str, fillet_m: float = 0.0, radius_m: Optional[float] = Non
     path = Path(spec)
     suffix = path.suffix.lower()
     if suffix == ".csv":
-        points = read_csv_points(path)
+        points = read_csv_points(path, units)
         try:
             locus = _core.make_polyline(points.tolist(), fillet_m)
         except InputError as e:
@@ -82,18 +88,20 @@ def load_locus(spec: str, fillet_m: float = 0.0, radius_m: Optional[float] = Non
     return locus
 
 
-def locus_spec(spec: str, fillet_m: float = 0.0) -> Dict[str, object]:
+def locus_spec(spec: str, fillet_m: float = 0.0, units: Optional[str] = None) -> Dict[str, object]:
     """What a summary.json records so that the same locus can be rebuilt by :func:`load_locus`."""
     name = spec.strip().lower()
     source = name if name in BUILTIN_LOCI else str(Path(spec).resolve())
-    return {"locus": source, "fillet_m": float(fillet_m)}
+    out: Dict[str, object] = {"locus": source, "fillet_m": float(fillet_m)}
+    if units is not None:
+        out["units"] = units
+    return out
 
 
 def _read_text(path: Path, what: str) -> List[str]:
-    try:
-        raw = path.read_bytes()
-    except OSError as e:
-        raise InputError(f"{path}: cannot read {what}: {e.strerror or e}") from None
+    from .io import read_input_bytes
+
+    raw = read_input_bytes(path, what)  # regular files only, within a size bound
     if b"\x00" in raw:
         raise InputError(f"{path}: not a text file (binary data)")
     try:
@@ -108,39 +116,60 @@ def _read_text(path: Path, what: str) -> List[str]:
     return text.splitlines()
 
 
-def read_csv_points(path: Path | str) -> np.ndarray:
-    """Read x,y points in metres, one per line (comma, semicolon or blank separated).
+def read_csv_points(path: Path | str, units: Optional[str] = None) -> np.ndarray:
+    """Read x,y points, one per line (comma, semicolon or blank separated), in ``units`` (m, mm or
+    in; None: m), and return them in metres.
 
-    A first line that is not numeric is a header; ``#`` starts a comment.
+    A first line of words is a header (a line that looks like a mistyped point, such as ``O.1,0``
+    or ``0x10,0``, is refused); ``#`` starts a comment. With no ``units``, points over 5 m across
+    are refused as likely millimetres.
     """
     path = Path(path)
+    if units is not None and units not in CSV_UNITS:
+        raise InputError(f"units: must be one of {', '.join(CSV_UNITS)}, got {units!r}")
+    scale = CSV_UNITS[units or "m"]
     points: List[Tuple[float, float]] = []
+    first = True
     for number, line in enumerate(_read_text(path, "CSV file"), start=1):
         text = line.split("#", 1)[0].strip()
         if not text:
             continue
         fields = [f for f in re.split(r"[,;\s]+", text) if f]
-        try:
-            values = [float(f) for f in fields]
-        except ValueError:
-            if not points and number == _first_content_line(path):
+        values = [_csv_number(f) for f in fields]
+        if any(v is None for v in values):
+            if first and all(_header_word(f) for f in fields):
+                first = False
                 continue  # header
-            raise InputError(f"{path}:{number}: expected two numbers x,y, got {line.strip()!r}") from None
+            bad = next(f for f, v in zip(fields, values) if v is None)
+            raise InputError(f"{path}:{number}: expected two numbers x,y, got {bad!r} in {line.strip()!r}")
+        first = False
         if len(values) != 2:
             raise InputError(f"{path}:{number}: expected two numbers x,y, got {len(values)} fields")
         if not all(math.isfinite(v) for v in values):
             raise InputError(f"{path}:{number}: coordinates must be finite, got {line.strip()!r}")
-        points.append((values[0], values[1]))
+        points.append((values[0] * scale, values[1] * scale))
     if len(points) < 2:
         raise InputError(f"{path}: a polyline needs at least two points, found {len(points)}")
-    return np.asarray(points, dtype=float)
+    out = np.asarray(points, dtype=float)
+    extent = float(np.max(np.ptp(out, axis=0)))
+    if units is None and extent > MAX_DEFAULT_EXTENT_M:
+        raise InputError(f"{path}: the points span {extent:g} m when read in metres (the default units); "
+                         f"use --units mm (or units = \"mm\" in the config) if they are millimetres, or --units m "
+                         f"to plan them as metres")
+    return out
 
 
-def _first_content_line(path: Path) -> int:
-    for number, line in enumerate(_read_text(path, "CSV file"), start=1):
-        if line.split("#", 1)[0].strip():
-            return number
-    return 0
+_CSV_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan)", re.IGNORECASE)
+
+
+def _csv_number(text: str) -> Optional[float]:
+    """A plain ASCII decimal number, or None (Python's float() would also take "1_0" and full-width digits)."""
+    return float(text) if _CSV_NUMBER.fullmatch(text) else None
+
+
+def _header_word(text: str) -> bool:
+    """A column name (x, y_mm, "(mm)", p1), not a mistyped number such as O.1 or 0x10."""
+    return bool(re.fullmatch(r"[A-Za-z_(\[\"'][A-Za-z0-9_()\[\]/\"']*", text))
 
 
 # ---- G-code ---------------------------------------------------------------------------------

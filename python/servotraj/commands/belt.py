@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from ..belt import SCHEMA, run_belt
@@ -21,8 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "compensate it with F = H/G_L (or an input shaper), simulate the 4th-order "
                                    "model and write DIR/trajectory.csv, DIR/summary.json and plots.")
     SCHEMA.add_arguments(p)
-    add_common_output_flags(p, "out/belt")
-    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    add_common_output_flags(p, "out/belt", plots=True)
     p.set_defaults(func=run)
 
 
@@ -39,6 +39,8 @@ def write_plan(out: Path, settings, plots: bool = True, quiet: bool = False, as_
         if plots:
             from ..plots_belt import write_plots
             write_plots(stage, result)
+    for warning in result.summary.get("warnings", []):
+        print(f"servotraj belt: warning: {warning}", file=sys.stderr)
     if as_json:
         print(json.dumps(jsonable(result.summary), indent=2))
     elif not quiet:
@@ -52,13 +54,18 @@ def write_plan(out: Path, settings, plots: bool = True, quiet: bool = False, as_
                 print(f"  {name:18s} max error {f['max_tracking_error_rad']:.4g} rad, overshoot "
                       f"{f['overshoot_rad']:.3g} rad, vibration {f['residual_vibration_rad']:.3g} rad p-p, "
                       f"settling {ts}, motor velocity spike {f['motor_velocity_spike_rad_s']:.3g} rad/s")
+        fit = s.get("fit_command")
+        if fit:
+            print(f"  fit-command: reference slowed to {fit['scale']:.4g} x vmax, {fit['scale'] ** 2:.4g} x amax; "
+                  f"{fit['duration_s'] * 1e3:.4f} ms instead of {fit['unfitted_duration_s'] * 1e3:.4f} ms "
+                  f"(+{fit['cost_s'] * 1e3:.4f} ms)")
     return result.summary
 
 
 def run(args: argparse.Namespace) -> int:
     """Plan the move from the config file and flags, verify it and write DIR."""
     settings = SCHEMA.load(args.config, args)
-    write_plan(Path(args.out), settings, plots=not args.no_plots, quiet=args.quiet, as_json=args.json)
+    write_plan(Path(args.out), settings, plots=args.plots, quiet=args.quiet, as_json=args.json)
     return 0
 
 

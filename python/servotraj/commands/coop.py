@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "single-arm baseline of Appendix E. Writes trajectory.csv, knots.csv, "
                                    "summary.json and plots into DIR.")
     SCHEMA.add_arguments(p)
-    add_common_output_flags(p, "out/coop")
+    add_common_output_flags(p, "out/coop", plots=True)
     p.set_defaults(func=run)
 
 
@@ -45,7 +45,7 @@ class _Progress:
             self._bar.close()
 
 
-def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
+def run_settings(settings, out: Path, quiet: bool, as_json: bool, plots: bool = True) -> int:
     """Plan, verify, and write DIR atomically; used by the CLI and the demo."""
     progress = None if quiet else _Progress()
     verified = False
@@ -68,9 +68,10 @@ def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
         knots = result.knot_columns()
         write_csv(stage / "knots.csv", KNOTS_HEADER, [knots[h] for h in KNOTS_HEADER])
         write_json(stage / "summary.json", summary)
-        from ..plots_coop import write_plots
+        if plots:
+            from ..plots_coop import write_plots
 
-        write_plots(stage, result)
+            write_plots(stage, result)
     if as_json:
         print(json.dumps(jsonable(summary), indent=2))
     elif not quiet:
@@ -88,4 +89,4 @@ def run_settings(settings, out: Path, quiet: bool, as_json: bool) -> int:
 def run(args: argparse.Namespace) -> int:
     """Load the settings (defaults, --config) and plan; exit 0, or raise InputError / NoSolutionError."""
     settings = SCHEMA.load(args.config, args)
-    return run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json)
+    return run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json, plots=args.plots)

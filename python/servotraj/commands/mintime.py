@@ -24,7 +24,10 @@ __all__ = ["SCHEMA", "register", "run", "run_plan", "demo"]
 #: Every setting of the command. Robot start positions are not given by the thesis: (0.15, 0.30) m
 #: is where Fig. 4.7 shows robot A; both end effectors start at the same point, as in 4.1.3.
 SCHEMA = Schema({"": [
-    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus"),
+    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus",
+        path=True),
+    Key("units", "str", None, help="length unit of a CSV locus: m, mm or in (unset: m, refusing one over 5 m)",
+        choices=("m", "mm", "in"), flag="--units"),
     Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
     Key("robots", "int", 2, help="2: cooperative; 1: robot B held still", choices=(1, 2), flag="--robots"),
     Key("amax", "float", 1.0, "m/s^2", "per-axis acceleration limit of each robot", positive=True, flag="--amax"),
@@ -71,14 +74,17 @@ def run_plan(settings: Dict[str, Any], out_dir: Path, title: str = "") -> Dict[s
         from ..errors import InputError
 
         raise InputError("contribution_min: must not exceed contribution_max")
-    locus = load_locus(cfg["locus"], cfg["fillet"])
+    locus = load_locus(cfg["locus"], cfg["fillet"], units=cfg["units"])
     p = plan(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"], variant=cfg["variant"],
              contribution=(cfg["contribution_min"], cfg["contribution_max"]), start_a=cfg["start_a"],
              start_b=cfg["start_b"], step_budget=cfg["step_budget"], braking_guide=cfg["braking_guide"],
              time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
              chord_tolerance=cfg["chord_tolerance"])
+    if p.planning_time_s > cfg["time_budget"]:
+        raise NoSolutionError(f"the planner took {p.planning_time_s:.3g} s, more than time_budget "
+                              f"(--time-budget) {cfg['time_budget']:g} s")
     columns = p.columns()
-    summary = p.summary(locus_spec(cfg["locus"], cfg["fillet"]))
+    summary = p.summary(locus_spec(cfg["locus"], cfg["fillet"], cfg["units"]))
     report = verify_plan(columns, summary)
     if not report.ok:
         failed = "; ".join(c.line() for c in report.failures())
@@ -96,7 +102,8 @@ def run_plan(settings: Dict[str, Any], out_dir: Path, title: str = "") -> Dict[s
 def _text(summary: Dict[str, Any], out: Path) -> str:
     acc = summary["max_abs_accel"]
     worst = max(v for r in acc.values() for v in r.values())
-    return (f"mintime {summary['variant']}, {summary['robots']} robot(s): {summary['duration_s']:.4f} s "
+    robots = f"{summary['robots']} robot{'s' if summary['robots'] != 1 else ''}"
+    return (f"mintime {summary['variant']}, {robots}: {summary['duration_s']:.4f} s "
             f"(limit {summary['limit_s']:.5f} s, gap {100 * summary['optimality_gap']:+.3f}%), "
             f"max |accel| {worst:.6g} of {summary['amax']:g} m/s^2, {summary['fold_backs']} fold-backs, "
             f"planned in {1e3 * summary['planning_time_s']:.1f} ms -> {out}")

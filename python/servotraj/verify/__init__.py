@@ -111,6 +111,34 @@ def _require_fields(planner: str, module: Any, columns: Mapping[str, np.ndarray]
 
 
 def verify_dir(path: Path | str) -> Report:
-    """Re-check the plan written in folder ``path`` (trajectory.csv and summary.json)."""
+    """Re-check the plan written in folder ``path`` (trajectory.csv and summary.json).
+
+    A plan folder stands alone: its locus is read from the copy kept beside it (``source`` in
+    summary.json), after checking that copy's SHA-256, not from where the locus was when planned."""
     summary, columns = read_plan(path)
-    return verify_plan(columns, summary)
+    return verify_plan(columns, standalone_summary(Path(path), summary))
+
+
+def standalone_summary(folder: Path, summary: Any) -> Any:
+    """``summary`` with every mention of its locus file replaced by the copy in ``folder``, once the
+    copy's hash matches the one recorded. A plan from before copies were kept is returned as is."""
+    from ..io import _LOCUS_FIELDS, file_sha256
+
+    if not isinstance(summary, Mapping) or "source" not in summary:
+        return summary
+    source = summary["source"]
+    if not (isinstance(source, Mapping) and all(isinstance(source.get(k), str) for k in ("locus", "copy", "sha256"))
+            and "/" not in source["copy"] and source["copy"] not in ("", ".", "..")):
+        raise InputError("summary.json: 'source' must name the locus, its copy in the folder and its sha256")
+    copy = folder / source["copy"]
+    if not copy.is_file():
+        raise InputError(f"{copy}: the plan's copy of its locus is missing (the folder does not stand alone)")
+    if file_sha256(copy) != source["sha256"]:
+        raise InputError(f"{copy}: the plan's copy of its locus has changed since planning (its sha256 differs "
+                         f"from summary.json's)")
+    out = dict(summary)
+    for table, key in _LOCUS_FIELDS:
+        node = out.get(table)
+        if isinstance(node, Mapping) and node.get(key) == source["locus"]:
+            out[table] = dict(node, **{key: str(copy.resolve())})
+    return out

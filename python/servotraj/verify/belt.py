@@ -83,5 +83,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         out.append(within("max |r - target| after the duration (rad)", np.max(np.abs(r[k_end:] - target)), rnd))
     out.append(within("|u[-1] - target| (rad)", abs(u[-1] - target), 1e-6 * max(1.0, abs(distance))))
     if lim.get("u_within_limits"):
-        out += _limit_checks("u", u, T, vmax, amax, jerk, rnd)
+        # The command's own limits (the motor's) when recorded: a fitted reference is slower than them.
+        u_vmax, u_amax = lim.get("u_vmax", vmax), lim.get("u_amax", amax)
+        out += _limit_checks("u", u, T, float(u_vmax), float(u_amax), lim.get("u_jerk", jerk), rnd)
     return out

@@ -91,7 +91,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     # The objective between knots: the locus under the trapezoid, after the lead-in segment.
     from ..loci import load_locus
 
-    locus = load_locus(str(lim["locus"]))
+    locus = load_locus(str(lim["locus"]), float(lim.get("locus_fillet_m", 0.0)), units=lim.get("locus_units"))
     s = _time_law_s(t - seg, locus.length, lim.get("stops_m", []), float(lim["vmax"]), float(lim["amax"]))
     obj = np.asarray(locus.positions(s), float)
     out.append(within("relative motion vs objective trajectory, all samples (m)",

@@ -93,9 +93,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         acc = np.diff(padded, n=2, axis=0) / T ** 2
         for k, axis in enumerate("xy"):
             out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])), amax + rounding))
-        out.append(within(f"robot {robot.upper()} speed at start (m/s)", np.max(np.abs(p[1] - p[0])) / T if len(p) > 1 else 0.0,
+        out.append(within(f"robot {robot.upper()} speed over the first step, from rest (m/s)", np.max(np.abs(p[1] - p[0])) / T if len(p) > 1 else 0.0,
                           amax * T + rounding * T))
-        out.append(within(f"robot {robot.upper()} speed at end (m/s)", np.max(np.abs(p[-1] - p[-2])) / T if len(p) > 1 else 0.0,
+        out.append(within(f"robot {robot.upper()} speed over the last step, to rest (m/s)", np.max(np.abs(p[-1] - p[-2])) / T if len(p) > 1 else 0.0,
                           amax * T + rounding * T))
     if robots == 1:
         out.append(within("robot B held still (m)", np.max(np.abs(pos["b"] - pos["b"][0])), 0.0))
@@ -107,7 +107,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     from ..loci import load_locus
 
     spec = summary["locus"]
-    locus = load_locus(spec["locus"], spec.get("fillet_m", 0.0))
+    locus = load_locus(spec["locus"], spec.get("fillet_m", 0.0), units=spec.get("units"))
     x0 = np.asarray(locus.start, float)
     expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
     out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)), 1e-12))
