@@ -77,7 +77,7 @@ class Key:
         elif kind in ("vec2", "floats"):
             if isinstance(value, str):
                 if not text:
-                    raise InputError(f"{where}: expected a list of numbers, got the string {value!r}")
+                    raise InputError(f"{where}: expected a list of numbers, got {value!r}, a string")
                 parts = [p for p in value.replace(",", " ").split() if p]
                 value = parts
             if not isinstance(value, (list, tuple)):
@@ -134,7 +134,7 @@ class Key:
     def _parse_text(self, where: str, value: str, as_float: bool, text: bool) -> Any:
         """A number written as text: only on the command line, and only in plain ASCII notation."""
         if not text:
-            raise InputError(f"{where}: expected a number, got the string {value!r} (write it without quotes)")
+            raise InputError(f"{where}: expected a number, got {value!r}, a string (write numbers without quotes)")
         stripped = value.strip()
         if as_float or self.kind == "float":
             if not _FLOAT_TEXT.fullmatch(stripped):

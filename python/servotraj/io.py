@@ -117,11 +117,10 @@ def _is_ours(folder: Path) -> Tuple[bool, List[str]]:
 
 
 def _refuse_foreign(out: Path, merge: bool) -> None:
-    if not out.exists() or _FORCE.get():
+    # Merging replaces only the staged names (a folder among them is refused), so it touches nothing else.
+    if merge or not out.exists() or _FORCE.get():
         return
     ours, foreign = _is_ours(out)
-    if merge and ours:
-        return
     if foreign:
         shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
         raise InputError(f"--out {out}: holds files servotraj did not write ({shown}); "

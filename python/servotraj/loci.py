@@ -151,8 +151,10 @@ def read_csv_points(path: Path | str, units: Optional[str] = None) -> np.ndarray
     if len(points) < 2:
         raise InputError(f"{path}: a polyline needs at least two points, found {len(points)}")
     out = np.asarray(points, dtype=float)
-    extent = float(np.max(np.ptp(out, axis=0)))
-    if units is None and extent > MAX_DEFAULT_EXTENT_M:
+    with np.errstate(over="ignore", invalid="ignore"):
+        extent = float(np.max(np.ptp(out, axis=0)))
+    # A non-finite span (coordinates near the float limit) is the core's to refuse, naming the length.
+    if units is None and math.isfinite(extent) and extent > MAX_DEFAULT_EXTENT_M:
         raise InputError(f"{path}: the points span {extent:g} m when read in metres (the default units); "
                          f"use --units mm (or units = \"mm\" in the config) if they are millimetres, or --units m "
                          f"to plan them as metres")

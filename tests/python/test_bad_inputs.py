@@ -95,7 +95,7 @@ ROWS = [
     Row("belt-sample-time-zero", BELT + ["--sample-time", "0"], 2, "--sample-time: must be > 0"),
     Row("belt-distance-huge", BELT + ["--distance", "1e308"], 2, "--distance: must be <= 1e+06"),
     Row("belt-start-huge", BELT_CFG, 2, "[move] start: must be <= 1e+06", toml("[move]\nstart = 1e300\n")),
-    Row("belt-vmax-tiny", BELT + ["--vmax", "1e-300"], 2, "more than 20000000"),
+    Row("belt-vmax-tiny", BELT + ["--vmax", "1e-300"], 2, "more than 2000000"),
     Row("belt-jerk-nan-toml", BELT_CFG, 2, "[move] jerk: must be finite", toml("[move]\njerk = nan\n")),
     Row("belt-sample-time-too-coarse", BELT + ["--sample-time", "2e-3"], 2, "too coarse"),
     Row("belt-stiff-belt-huge", BELT_CFG, 2, "too coarse for the model", toml("[model]\nKL = 1e300\n")),

@@ -12,7 +12,7 @@ def test_defaults_write_trajectory_summary_and_plots(cli, tmp_path):
     out = tmp_path / "belt"
     r = cli("belt", "--out", out)
     assert r.returncode == 0, r.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["load_error.png", "load_tracking.png", "motor.png",
+    assert sorted(p.name for p in out.iterdir()) == [".servotraj", "load_error.png", "load_tracking.png", "motor.png",
                                                      "summary.json", "trajectory.csv"]
     assert (out / "trajectory.csv").read_text().splitlines()[0] == "t,r,u,theta_m,theta_l"
     s = json.loads((out / "summary.json").read_text())

@@ -148,6 +148,6 @@ def demo(out_dir: Path, quiet: bool) -> None:
     note = ("\nT = 2 ms; S at amax = 1 m/s^2, V at 0.5 m/s^2 per axis and robot. The limit is the exact "
             "time-optimal rest-to-rest time (one robot: box amax; two robots: box 2 amax). Table 4.3's S "
             "figures lie below the limit, so they cannot have met the stated bound on the sampled plan.\n")
-    with atomic_output(out_dir) as stage:
+    with atomic_output(out_dir, merge=True) as stage:  # beside the case folders
         (stage / "demo_table.md").write_text("\n".join(lines) + "\n" + note)
         write_json(stage / "demo_table.json", {"rows": rows})
