@@ -9,32 +9,38 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Optional, Tuple
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
 from . import _core
 from .config import Key, Schema
 from .errors import InputError
+from .thesis_tables import TABLE_2_1
 
 __all__ = [
     "SCHEMA", "DEFAULT_DISTANCE", "params_from_settings", "plan_reference", "sample_reference",
     "belt_modes", "check_sample_time", "simulate_belt", "compensate", "rigid_compensate", "shaped_reference",
-    "figures_of_merit", "high_pass", "BeltRun", "run_belt",
+    "figures_of_merit", "high_pass", "BeltRun", "plan",
 ]
 
 #: Demo move: half a revolution of the pulleys (the thesis gives no distance; servotraj's choice).
 DEFAULT_DISTANCE = math.pi
 
-#: Every key of ``servotraj belt``, with units and defaults (configs/belt.toml documents them).
+#: The model's defaults are the C++ BeltParams' (Table 2.1 with servotraj's inertias).
+_MODEL = _core.BeltParams()
+
+#: Every key of ``servotraj belt``, with units and defaults (configs/belt.toml documents them): the
+#: limits and the filter poles of Table 2.1 (thesis_tables), the model of BeltParams.
 SCHEMA = Schema({
     "move": [
         Key("start", "float", 0.0, unit="rad", help="position at rest before the move",
             minimum=-1e6, maximum=1e6),
         Key("distance", "float", DEFAULT_DISTANCE, unit="rad", help="signed move distance (0: empty move)",
             flag="--distance", minimum=-1e6, maximum=1e6),
-        Key("vmax", "float", 24.0, unit="rad/s", help="velocity limit of the reference", positive=True, flag="--vmax"),
-        Key("amax", "float", 4314.0, unit="rad/s^2", help="acceleration limit of the reference", positive=True,
+        Key("vmax", "float", TABLE_2_1.row("vmax").value, unit="rad/s", help="velocity limit of the reference", positive=True, flag="--vmax"),
+        Key("amax", "float", TABLE_2_1.row("amax").value, unit="rad/s^2", help="acceleration limit of the reference", positive=True,
             flag="--amax"),
         Key("jerk", "float", 0.0, unit="rad/s^3", help="jerk limit, 0 for the trapezoid (S-curve if > 0)",
             nonnegative=True, flag="--jerk"),
@@ -42,15 +48,15 @@ SCHEMA = Schema({
             "vmax and amax (reports the time it costs)", flag="--fit-command"),
     ],
     "model": [
-        Key("Kp", "float", 15.0, unit="1/s", help="position loop gain", positive=True),
-        Key("Kv", "float", 0.0023, unit="N m s/rad", help="servo amplifier velocity gain Kv^g", positive=True),
-        Key("KL", "float", 51.3, unit="N m/rad", help="belt angular spring constant", positive=True),
-        Key("DL", "float", 5.24e-4, unit="N m s/rad", help="load viscous damping", nonnegative=True),
-        Key("JM", "float", 1.0e-5, unit="kg m^2", help="motor + pulley inertia", positive=True),
-        Key("JL", "float", 2.0e-5, unit="kg m^2", help="load + pulley inertia", positive=True),
+        Key("Kp", "float", _MODEL.Kp, unit="1/s", help="position loop gain", positive=True),
+        Key("Kv", "float", _MODEL.Kv, unit="N m s/rad", help="servo amplifier velocity gain Kv^g", positive=True),
+        Key("KL", "float", _MODEL.KL, unit="N m/rad", help="belt angular spring constant", positive=True),
+        Key("DL", "float", _MODEL.DL, unit="N m s/rad", help="load viscous damping", nonnegative=True),
+        Key("JM", "float", _MODEL.JM, unit="kg m^2", help="motor + pulley inertia", positive=True),
+        Key("JL", "float", _MODEL.JL, unit="kg m^2", help="load + pulley inertia", positive=True),
     ],
     "compensator": [
-        Key("gamma", "float", 130.0, unit="rad/s", help="desired filter poles at -gamma (2.14)", positive=True,
+        Key("gamma", "float", -TABLE_2_1.row("gamma").value, unit="rad/s", help="desired filter poles at -gamma (2.14)", positive=True,
             flag="--gamma"),
         Key("shaper", "str", "none", help="input shaper instead of the compensator: zv, zvd, ei or none",
             choices=("none", "zv", "zvd", "ei"), flag="--shaper"),
@@ -243,12 +249,26 @@ def figures_of_merit(t: np.ndarray, r: np.ndarray, u: np.ndarray, sim: Dict[str,
 
 @dataclass
 class BeltRun:
-    """Everything one belt plan produced: the written columns, the summary, and the other variants."""
+    """Everything one belt plan produced (a :class:`servotraj.planner.Plan`): the written samples,
+    the summary, and the other variants."""
 
-    columns: Dict[str, np.ndarray]  #: t, r, u, theta_m, theta_l (what trajectory.csv holds)
-    summary: Dict[str, Any]  #: what summary.json holds
+    trajectory: Dict[str, np.ndarray]  #: t, r, u, theta_m, theta_l (what trajectory.csv holds)
+    figures: Dict[str, Any]  #: what summary.json holds
     variants: Dict[str, Dict[str, np.ndarray]] = field(default_factory=dict)  #: u and sim per variant
 
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The trajectory.csv columns: t (s), r, u, theta_m, theta_l (rad)."""
+        return self.trajectory
+
+    def summary(self) -> Dict[str, Any]:
+        """What summary.json holds: the move, the model, figures of merit per variant, the limits."""
+        return self.figures
+
+    def write_plots(self, out_dir: Path) -> List[Path]:
+        """Figs. 2.10-2.12 as PNG files in ``out_dir``."""
+        from .plots_belt import write_plots
+
+        return write_plots(out_dir, self)
 
 
 def _check_settle_window(u: np.ndarray, target: float, distance: float, window: float,
@@ -327,12 +347,16 @@ def fit_command(settings: Dict[str, Dict[str, Any]]) -> Tuple[Dict[str, Dict[str
     return out, info
 
 
-def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltParams"] = None) -> BeltRun:
-    """Plan, compensate (or shape), simulate and measure one move from validated settings.
+def plan(settings: Optional[Dict[str, Dict[str, Any]]] = None, plant: Optional["_core.BeltParams"] = None) -> BeltRun:
+    """Plan, compensate (or shape), simulate and measure one move from validated settings (:data:`SCHEMA`;
+    its defaults when None). With ``[move] fit_command``, the reference is first slowed until the
+    compensated command u meets vmax and amax (:func:`fit_command`).
 
     The compensator and the shaper are designed on the ``[model]`` parameters; ``plant`` (default: the
     same) is the belt that is simulated, to measure robustness to a model error (e.g. KL off by 20%).
     """
+    if settings is None:
+        settings = SCHEMA.defaults()
     motor = dict(settings["move"])  # the motor's limits, which the command u should meet
     fitted: Optional[Dict[str, Any]] = None
     if settings["move"].get("fit_command") and settings["compensator"]["shaper"] == "none":
@@ -421,4 +445,4 @@ def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltPar
                                                "times_s": list(shaper.times_s)},
         **figures,
     }
-    return BeltRun(columns=columns, summary=summary, variants=variants)
+    return BeltRun(trajectory=columns, figures=summary, variants=variants)
