@@ -23,7 +23,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -212,6 +212,32 @@ class MintimePlan:
         return out
 
 
+#: Most samples a plan's settings may imply (checked before planning: memory and time guard).
+MAX_SAMPLES = 2_000_000
+
+
+def implied_samples(locus: "_core.Locus", cfg: Mapping[str, Any]) -> float:
+    """A lower bound on the number of samples the settings imply: the time-optimal limit over T, and,
+    with a chord tolerance, every arc's length over the longest chord it allows, sqrt(8 r tol)."""
+    T = float(cfg["sample_time"])
+    n = limit(locus, cfg["amax"], cfg["robots"]) / T
+    tol = float(cfg["chord_tolerance"])
+    if tol > 0 and cfg["variant"] == "improved" and cfg["braking_guide"]:
+        for seg in locus.segments:
+            if seg.radius_m > 0:
+                n += abs(seg.sweep_rad) * seg.radius_m / math.sqrt(8.0 * seg.radius_m * tol)
+    return n
+
+
+def check_sample_count(locus: "_core.Locus", cfg: Mapping[str, Any]) -> None:
+    """InputError naming the settings when they imply more than :data:`MAX_SAMPLES` samples."""
+    n = implied_samples(locus, cfg)
+    if not n <= MAX_SAMPLES:
+        raise InputError(f"sample_time {cfg['sample_time']:g} s with chord_tolerance {cfg['chord_tolerance']:g} m "
+                         f"imply at least {n:.3g} samples, more than {MAX_SAMPLES}; use a longer sample time or a "
+                         f"larger chord tolerance")
+
+
 def plan(settings: Optional[Settings] = None) -> MintimePlan:
     """Plan the case of validated ``settings`` (:data:`SCHEMA`; its defaults when None): load the
     locus, then :func:`plan_along`. Raises InputError or NoSolutionError."""
@@ -221,6 +247,7 @@ def plan(settings: Optional[Settings] = None) -> MintimePlan:
     if cfg["contribution_min"] > cfg["contribution_max"]:
         raise InputError("contribution_min: must not exceed contribution_max")
     locus = load_locus(cfg["locus"], cfg["fillet"], units=cfg["units"])
+    check_sample_count(locus, cfg)
     p = plan_along(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"],
                    variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),
                    start_a=cfg["start_a"], start_b=cfg["start_b"], step_budget=cfg["step_budget"],
