@@ -161,7 +161,7 @@ def read_csv_points(path: Path | str, units: Optional[str] = None) -> np.ndarray
     return out
 
 
-_CSV_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan)", re.IGNORECASE)
+_CSV_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan)", re.IGNORECASE | re.ASCII)
 
 
 def _csv_number(text: str) -> Optional[float]:

@@ -1,0 +1,175 @@
+"""servotraj export: csv, pvt and pulses of the demo's plans, read back and re-checked independently."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from servotraj.export import continuous
+from servotraj.io import read_csv
+
+
+@pytest.fixture(scope="module")
+def plans(tmp_path_factory):
+    from conftest import run_cli
+
+    root = tmp_path_factory.mktemp("plans")
+    for name, args in (("belt", ["belt", "--fit-command"]), ("belt_raw", ["belt"]), ("mintime", ["mintime"]),
+                       ("coop", ["coop"])):
+        r = run_cli(*args, "--no-plots", "--quiet", "--out", root / name)
+        assert r.returncode == 0, r.stderr
+    return root
+
+
+def _export(cli, plan, *args):
+    r = cli("export", plan, "--json", *args)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def _second_diff(p, dt):
+    padded = np.concatenate([p[:1], p, p[-1:]])
+    return np.abs(np.diff(padded, 2)) / dt ** 2
+
+
+def test_csv_at_the_plans_period_round_trips_with_units_in_the_header(cli, plans, tmp_path):
+    meta = _export(cli, plans / "mintime", "--format", "csv", "--out", tmp_path / "e")
+    back = read_csv(tmp_path / "e" / "axes.csv")
+    plan = read_csv(plans / "mintime" / "trajectory.csv")
+    assert list(back)[:4] == ["t[s]", "xa[m]", "xa_v[m/s]", "xa_a[m/s^2]"]
+    for axis in ("xa", "ya", "xb", "yb"):
+        assert np.array_equal(back[f"{axis}[m]"], plan[axis])
+        T = meta["plan_sample_time_s"]
+        assert np.max(_second_diff(back[f"{axis}[m]"], T)) <= 1.0 * (1 + 1e-9) + 1e-9
+        # Velocity is the central difference, acceleration the second difference, at rest outside.
+        p = plan[axis]
+        padded = np.concatenate([p[:1], p, p[-1:]])
+        assert np.allclose(back[f"{axis}_v[m/s]"], (padded[2:] - padded[:-2]) / (2 * T), rtol=0, atol=1e-12)
+        assert np.allclose(back[f"{axis}_a[m/s^2]"], np.diff(padded, 2) / T ** 2, rtol=0, atol=1e-9)
+    assert all(c["ok"] for c in meta["verification"])
+
+
+def test_resampled_csv_stays_within_the_limits_and_near_the_samples(cli, plans, tmp_path):
+    meta = _export(cli, plans / "coop", "--format", "csv", "--period", "0.0005", "--out", tmp_path / "e")
+    back = read_csv(tmp_path / "e" / "axes.csv")
+    plan = read_csv(plans / "coop" / "trajectory.csv")
+    summary = json.loads((plans / "coop" / "summary.json").read_text())
+    T, P = summary["limits"]["sample_time"], 0.0005
+    assert np.allclose(np.diff(back["t[s]"]), P)
+    for axis, bound in (("alpha_a", summary["limits"]["joint_accel_a"]), ("beta_b", summary["limits"]["joint_accel_b"])):
+        p = back[f"{axis}[rad]"]
+        assert np.max(_second_diff(p, P)) <= bound * (1 + 1e-6)
+        a_plan = np.max(_second_diff(plan[axis], T))
+        # The resampled motion at (k + 1/2) T is within max|a| T^2 / 8 of sample k.
+        at = (np.arange(plan[axis].size) + 0.5) * T
+        assert np.max(np.abs(np.interp(at, back["t[s]"], p) - plan[axis])) <= a_plan * (T ** 2 + P ** 2) / 8 + 1e-12
+        assert p[0] == plan[axis][0] and abs(p[-1] - plan[axis][-1]) < 1e-15
+    assert meta["motion"].startswith("continuous")
+
+
+def test_pvt_is_exact_for_a_drives_cubic_interpolation(cli, plans, tmp_path):
+    _export(cli, plans / "mintime", "--format", "pvt", "--out", tmp_path / "e")
+    plan = read_csv(plans / "mintime" / "trajectory.csv")
+    T = 0.002
+    for axis in ("xa", "yb"):
+        table = read_csv(tmp_path / "e" / f"{axis}.pvt.csv")
+        t, p, v = table["t[s]"], table[f"{axis}[m]"], table[f"{axis}_v[m/s]"]
+        # Cubic Hermite between the points: its acceleration is linear, so check both ends of every segment.
+        h, dp = np.diff(t), np.diff(p)
+        a0 = (6 * dp - h * (4 * v[:-1] + 2 * v[1:])) / h ** 2
+        a1 = (-6 * dp + h * (2 * v[:-1] + 4 * v[1:])) / h ** 2
+        assert max(np.max(np.abs(a0)), np.max(np.abs(a1))) <= 1.0 + 1e-6
+        # The points are the sample midpoints; the motion starts and ends at rest at the plan's ends.
+        mid = 0.5 * (np.concatenate([plan[axis][:1], plan[axis]]) + np.concatenate([plan[axis], plan[axis][-1:]]))
+        assert np.allclose(p, mid, rtol=0, atol=1e-15)
+        assert v[0] == 0 and v[-1] == 0
+        assert np.allclose(np.diff(t), T)
+
+
+def test_pulses_carry_the_rounding_remainder_app_c_ratios(cli, plans, tmp_path):
+    meta = _export(cli, plans / "coop", "--format", "pulses", "--out", tmp_path / "e")
+    assert meta["axes"]["alpha_a"]["counts_per_rev"] == 8192 and meta["axes"]["alpha_a"]["gear_ratio"] == 160
+    k = 8192 * 160 / (2 * math.pi)
+    back = read_csv(tmp_path / "e" / "pulses.csv")
+    plan = read_csv(plans / "coop" / "trajectory.csv")
+    for axis in ("alpha_a", "beta_a", "alpha_b", "beta_b"):
+        counts, step = back[f"{axis}_count"], back[f"{axis}_step"]
+        assert np.array_equal(counts, np.rint(counts)) and np.array_equal(step, np.rint(step))
+        assert np.max(np.abs(counts / k - plan[axis])) <= 0.5 / k * (1 + 1e-9)
+        assert np.sum(step) == counts[-1] - counts[0]  # no count lost
+        # Rounding each step alone would drift: the carried sum must equal the rounded end exactly.
+        assert counts[-1] == np.rint(plan[axis][-1] * k)
+
+
+def test_pulses_take_gear_ratios_per_axis_and_refuse_a_wrong_count(cli, plans, tmp_path):
+    meta = _export(cli, plans / "coop", "--format", "pulses", "--gear-ratio", "120,160,160,160", "--out",
+                   tmp_path / "e")
+    assert [meta["axes"][a]["gear_ratio"] for a in ("alpha_a", "beta_a", "alpha_b", "beta_b")] == [120, 160, 160, 160]
+    r = cli("export", plans / "coop", "--format", "pulses", "--gear-ratio", "120,160", "--out", tmp_path / "f")
+    assert r.returncode == 2 and "give one ratio or 4" in r.stderr and not (tmp_path / "f").exists()
+
+
+def test_pulses_of_a_linear_axis_need_the_lead(cli, plans, tmp_path):
+    r = cli("export", plans / "mintime", "--format", "pulses", "--out", tmp_path / "e")
+    assert r.returncode == 2 and "lead_m (--lead-m)" in r.stderr
+    meta = _export(cli, plans / "mintime", "--format", "pulses", "--lead-m", "0.005", "--out", tmp_path / "e")
+    assert meta["axes"]["xa"]["counts_per_unit"] == pytest.approx(8192 / 0.005)
+
+
+def test_belt_as_a_linear_axis_by_its_pulley_radius(cli, plans, tmp_path):
+    meta = _export(cli, plans / "belt", "--format", "csv", "--pulley-radius", "0.02", "--out", tmp_path / "e")
+    back = read_csv(tmp_path / "e" / "axes.csv")
+    plan = read_csv(plans / "belt" / "trajectory.csv")
+    assert np.allclose(back["u[m]"], 0.02 * plan["u"], rtol=0, atol=1e-15)
+    summary = json.loads((plans / "belt" / "summary.json").read_text())
+    assert meta["axes"]["u"]["vmax"] == pytest.approx(0.02 * summary["limits"]["u_vmax"])
+    names = [c["name"] for c in meta["verification"]]
+    assert any("first difference" in n for n in names)  # the fitted command is checked against vmax
+
+
+def test_unfitted_belt_command_is_exported_with_a_warning(cli, plans, tmp_path):
+    r = cli("export", plans / "belt_raw", "--format", "csv", "--out", tmp_path / "e")
+    assert r.returncode == 0 and "warning: the belt's compensated command u is not held" in r.stderr
+
+
+def test_export_of_a_tampered_plan_is_refused_and_writes_nothing(cli, plans, tmp_path):
+    import shutil
+
+    plan = tmp_path / "plan"
+    shutil.copytree(plans / "mintime", plan)
+    lines = (plan / "trajectory.csv").read_text().splitlines()
+    cells = lines[100].split(",")
+    cells[1] = "0.2"
+    lines[100] = ",".join(cells)
+    (plan / "trajectory.csv").write_text("\n".join(lines) + "\n")
+    r = cli("export", plan, "--format", "csv", "--out", tmp_path / "e")
+    assert r.returncode == 1 and "fails `servotraj verify`" in r.stderr
+    assert not (tmp_path / "e").exists()
+
+
+def test_export_inside_the_plan_folder_goes_with_the_next_plan(cli, plans, tmp_path):
+    out = tmp_path / "m"
+    assert cli("mintime", "--no-plots", "--quiet", "--out", out).returncode == 0
+    assert cli("export", out, "--format", "pvt", "--quiet").returncode == 0
+    assert (out / "export_pvt" / "xa.pvt.csv").is_file()
+    r = cli("mintime", "--locus", "v", "--amax", "0.5", "--no-plots", "--quiet", "--out", out)
+    assert r.returncode == 0, r.stderr  # the export is servotraj's: no --force needed
+    assert not (out / "export_pvt").exists()
+
+
+def test_pvt_refuses_a_period(cli, plans, tmp_path):
+    r = cli("export", plans / "mintime", "--format", "pvt", "--period", "0.001", "--out", tmp_path / "e")
+    assert r.returncode == 2 and "--period" in r.stderr
+
+
+def test_continuous_motion_bounds_hold_for_random_samples():
+    rng = np.random.default_rng(1)
+    T = 0.002
+    p = np.cumsum(np.cumsum(rng.uniform(-1, 1, 200) * T ** 2))
+    amax = np.max(_second_diff(p, T))
+    t = np.linspace(0, p.size * T, 3001)
+    pos, vel, acc = continuous(p, T, t)
+    assert np.max(np.abs(acc)) <= amax * (1 + 1e-12)
+    assert pos[0] == p[0] and pos[-1] == p[-1] and vel[0] == 0 and vel[-1] == 0
+    mid, _, _ = continuous(p, T, (np.arange(p.size) + 0.5) * T)
+    assert np.max(np.abs(mid - p)) <= amax * T ** 2 / 8 * (1 + 1e-9)
