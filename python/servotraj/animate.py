@@ -12,6 +12,8 @@ and capped (120 by default) so a GIF takes seconds to write; the title gives the
 """
 from __future__ import annotations
 
+import os
+
 from pathlib import Path
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence
 
@@ -122,18 +124,38 @@ def _save(fig: Any, update: Callable[[int], Sequence[Any]], n_frames: int, out: 
             self._frames.append(Image.frombuffer("RGBA", size, canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
                                 .convert("RGB"))
 
+    partial = _partial_beside(out)
     anim = animation.FuncAnimation(fig, update, frames=n_frames, blit=False, repeat=False)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    partial = out.with_name(f".{out.name}.partial.gif")
-    with progress(n_frames, f"animate {out.name}", quiet=quiet, unit="frame") as bar:
-        try:
+    try:
+        with progress(n_frames, f"animate {out.name}", quiet=quiet, unit="frame") as bar:
             anim.save(str(partial), writer=_CanvasPillowWriter(fps=fps),
                       progress_callback=lambda i, n: bar(i + 1, n))
-        except OSError as e:
-            partial.unlink(missing_ok=True)
-            raise InputError(f"--out {out}: cannot write: {e.strerror or e}") from None
-    partial.replace(out)
+        os.replace(partial, out)
+    except OSError as e:
+        raise InputError(f"--out {out}: cannot write: {e.strerror or e}") from None
+    finally:
+        partial.unlink(missing_ok=True)  # also on Ctrl-C and SIGTERM
     return out
+
+
+def _partial_beside(out: Path) -> Path:
+    """A fresh, short-named file beside ``out`` to render into (two runs never share one), after
+    checking that ``out`` can be a file there; InputError otherwise."""
+    import tempfile
+
+    if out.is_dir():
+        raise InputError(f"--out {out}: is a folder; give a file name ending in .gif")
+    if out.parent.exists() and not out.parent.is_dir():
+        raise InputError(f"--out {out}: {out.parent} is not a folder")
+    if len(out.name.encode()) > 255:
+        raise InputError(f"--out {out}: the name is longer than 255 bytes")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(prefix=f".st-partial-{os.getpid()}-", suffix=".gif", dir=out.parent)
+    except OSError as e:
+        raise InputError(f"--out {out}: cannot write there: {e.strerror or e}") from None
+    os.close(fd)
+    return Path(name)
 
 
 def _figure():
@@ -292,4 +314,9 @@ def animate_dir(plan_dir: Path | str, out: Optional[Path | str] = None, fps: int
     if target.suffix.lower() != ".gif":
         raise InputError(f"--out {target}: the animation is a GIF; give a file name ending in .gif")
     make = animate_coop if planner == "coop" else animate_mintime
-    return make(columns, summary, target, fps=int(fps), max_frames=int(max_frames), quiet=quiet)
+    path = make(columns, summary, target, fps=int(fps), max_frames=int(max_frames), quiet=quiet)
+    if path.resolve().parent == plan_dir.resolve():
+        from .io import record_written
+
+        record_written(plan_dir, path.name)  # the plan folder knows its animation is servotraj's
+    return path

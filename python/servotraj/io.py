@@ -169,7 +169,12 @@ def _sweep(parent: Path) -> None:
     for name in names:
         m = _STAGE.match(name)
         if m and int(m.group(1)) != os.getpid() and not _pid_alive(int(m.group(1))):
-            shutil.rmtree(parent / name, ignore_errors=True)
+            path = parent / name
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                with contextlib.suppress(OSError):
+                    path.unlink()
 
 
 _RENAME_EXCHANGE = 2

@@ -11,7 +11,7 @@ import importlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, List, Mapping
+from typing import Any, List, Mapping, Optional
 
 import numpy as np
 
@@ -50,6 +50,7 @@ class Report:
 
     planner: str  #: which planner wrote the plan
     checks: List[Check] = field(default_factory=list)  #: in the order they ran
+    limits_from: str = "the plan's own summary.json"  #: where the bounds checked against came from
 
     @property
     def ok(self) -> bool:
@@ -62,7 +63,8 @@ class Report:
 
     def text(self) -> str:
         """The short report that ``servotraj verify`` prints."""
-        head = f"{self.planner}: {'verified' if self.ok else 'VIOLATES ITS LIMITS'} ({len(self.checks)} checks)"
+        head = (f"{self.planner}: {'verified' if self.ok else 'VIOLATES ITS LIMITS'} ({len(self.checks)} checks; "
+                f"limits from {self.limits_from})")
         return "\n".join([head] + ["  " + c.line() for c in self.checks])
 
 
@@ -78,7 +80,7 @@ def verify_plan(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -
     try:
         # NaN or inf in a tampered file must fail its checks (within() never holds on NaN), not warn.
         with np.errstate(all="ignore"):
-            return Report(planner, list(module.checks(columns, summary)))
+            return Report(planner, consistency_checks(planner, summary) + list(module.checks(columns, summary)))
     except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError, AttributeError, OverflowError) as e:
         # A checker indexing a summary or trajectory that lacks what it needs: say so in one line.
         what = f"missing {e.args[0]!r}" if isinstance(e, KeyError) and e.args else f"{type(e).__name__}: {e}"
@@ -110,13 +112,85 @@ def _require_fields(planner: str, module: Any, columns: Mapping[str, np.ndarray]
             raise InputError(f"summary.json: limits.{name} must be > 0, got {value!r}")
 
 
-def verify_dir(path: Path | str) -> Report:
+def verify_dir(path: Path | str, machine: Optional[Path | str] = None) -> Report:
     """Re-check the plan written in folder ``path`` (trajectory.csv and summary.json).
 
     A plan folder stands alone: its locus is read from the copy kept beside it (``source`` in
-    summary.json), after checking that copy's SHA-256, not from where the locus was when planned."""
+    summary.json), after checking that copy's SHA-256, not from where the locus was when planned.
+    ``machine``: a TOML file in the planner's own settings format whose limits are checked instead
+    of those the summary states (:func:`machine_limits`)."""
     summary, columns = read_plan(path)
-    return verify_plan(columns, standalone_summary(Path(path), summary))
+    summary = standalone_summary(Path(path), summary)
+    if machine is None:
+        return verify_plan(columns, summary)
+    summary = machine_limits(summary, machine)
+    report = verify_plan(columns, summary)
+    report.limits_from = str(machine)
+    return report
+
+
+def _same(a: Any, b: Any) -> bool:
+    try:
+        return bool(np.allclose(np.asarray(a, float), np.asarray(b, float), rtol=1e-12, atol=0))
+    except (TypeError, ValueError):
+        return a == b
+
+
+def consistency_checks(planner: str, summary: Mapping[str, Any]) -> List[Check]:
+    """Checks that the limits a summary states agree with the inputs it records elsewhere (so that
+    raising one ``limits.*`` entry alone is caught): one Check per disagreeing pair, or one that holds."""
+    lim = summary.get("limits", {})
+    pairs: List[tuple] = []
+    if planner == "belt" and isinstance(summary.get("params"), Mapping):
+        p = summary["params"]
+        pairs = [("vmax", lim.get("vmax"), p.get("vmax")), ("amax", lim.get("amax"), p.get("amax")),
+                 ("sample_time", lim.get("sample_time"), p.get("sample_time"))]
+    elif planner == "mintime":
+        pairs = [("amax", lim.get("amax"), summary.get("amax")),
+                 ("sample_time_s", lim.get("sample_time_s"), summary.get("sample_time_s")),
+                 ("robots", lim.get("robots"), summary.get("robots")),
+                 ("curvature_speed_cap", lim.get("curvature_speed_cap"), summary.get("speed_cap")),
+                 ("chord_tolerance_m", lim.get("chord_tolerance_m"), summary.get("chord_tolerance_m"))]
+    elif planner == "coop" and isinstance(summary.get("robots"), Mapping):
+        r = summary["robots"]
+        for k in ("a", "b"):
+            f = r.get(k, {}).get("joint_accel_limit") if isinstance(r.get(k), Mapping) else None
+            if f is not None:
+                pairs += [(f"joint_accel_{k}", lim.get(f"joint_accel_{k}"), 3 * float(f)),
+                          (f"knot_accel_{k}", lim.get(f"knot_accel_{k}"), f)]
+    bad = [name for name, a, b in pairs if not _same(a, b)]
+    return [Check(f"summary's limits agree with its inputs ({', '.join(bad) if bad else 'all'})",
+                  float(len(bad)), 0.0, not bad)]
+
+
+def machine_limits(summary: Mapping[str, Any], machine: Path | str) -> Mapping[str, Any]:
+    """``summary`` with its limits replaced by those of ``machine`` (a TOML file in the format of the
+    planner that wrote the plan): belt: [move] vmax and amax bound the command u; mintime: amax;
+    coop: each [robot_*] joint_accel_limit f (3 f on the samples). Unset keys keep their defaults."""
+    import copy
+
+    planner = summary.get("planner")
+    if planner not in PLANNERS:
+        raise InputError(f"summary.json: planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
+    schema = importlib.import_module(f"servotraj.{planner}").SCHEMA
+    settings = schema.load(machine)
+    out = copy.deepcopy(dict(summary))
+    lim = out.setdefault("limits", {})
+    if not isinstance(lim, dict):
+        raise InputError("summary.json: 'limits' must be a JSON object")
+    if planner == "belt":
+        lim.update(u_vmax=settings["move"]["vmax"], u_amax=settings["move"]["amax"], u_within_limits=True,
+                   u_jerk=settings["move"]["jerk"] or None)
+    elif planner == "mintime":
+        lim["amax"] = settings[""]["amax"]
+        out["amax"] = settings[""]["amax"]
+    else:
+        for k in ("a", "b"):
+            f = settings[f"robot_{k}"]["joint_accel_limit"]
+            lim[f"joint_accel_{k}"], lim[f"knot_accel_{k}"] = 3 * f, f
+            if isinstance(out.get("robots"), dict) and isinstance(out["robots"].get(k), dict):
+                out["robots"][k]["joint_accel_limit"] = f
+    return out
 
 
 def standalone_summary(folder: Path, summary: Any) -> Any:

@@ -14,28 +14,90 @@ __all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "COLUMNS",
 #: Trajectory columns the checks read, and the numbers of summary["limits"] that must be > 0.
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc")
 POSITIVE_LIMITS = ("amax", "sample_time_s", "path_tolerance_m")
+#: Rounding allowance of the acceleration check, in units in the last place of the largest coordinate.
+ROUNDING_ULPS = 64.0
+
+
+def _segment_distances(points: np.ndarray, seg: Any) -> np.ndarray:
+    """Distance of every point (n, 2) to one line or arc segment, by plain geometry."""
+    start, end = np.asarray(seg.start, float), np.asarray(seg.end, float)
+    if seg.radius_m == 0.0:
+        v = end - start
+        vv = float(v @ v)
+        u = np.clip(((points - start) @ v) / vv, 0.0, 1.0) if vv > 0 else np.zeros(len(points))
+        return np.linalg.norm(points - (start + u[:, None] * v), axis=1)
+    c = np.asarray(seg.center, float)
+    rel = points - c
+    ang = np.arctan2(rel[:, 1], rel[:, 0])
+    sign = 1.0 if seg.sweep_rad > 0 else -1.0
+    swept = np.mod((ang - seg.start_angle_rad) * sign, 2 * np.pi)
+    inside = swept <= abs(seg.sweep_rad) + 1e-12
+    radial = np.abs(np.linalg.norm(rel, axis=1) - seg.radius_m)
+    ends = np.minimum(np.linalg.norm(points - start, axis=1), np.linalg.norm(points - end, axis=1))
+    return np.where(inside, radial, ends)
+
+
+def _bbox(seg: Any) -> np.ndarray:
+    """(xmin, ymin, xmax, ymax) of a segment (an arc: of its whole circle, which holds it)."""
+    if seg.radius_m == 0.0:
+        a, b = np.asarray(seg.start, float), np.asarray(seg.end, float)
+        return np.concatenate([np.minimum(a, b), np.maximum(a, b)])
+    c, r = np.asarray(seg.center, float), float(seg.radius_m)
+    return np.concatenate([c - r, c + r])
 
 
 def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
-    """Distance of every point (n, 2) to the nearest line or arc segment, by plain geometry."""
+    """Distance of every point (n, 2) to the nearest line or arc segment, by plain geometry.
+
+    O(points + segments) for points near the path: the segments are binned on a grid of cells of
+    size h, each registered in every cell its box grown by h touches, so every segment within h of a
+    point is among the candidates of the point's cell and the nearest candidate, when within h, is
+    the nearest segment. Points with none within h (far from the path) are measured against all."""
+    points = np.asarray(points, float).reshape(-1, 2)
     best = np.full(len(points), np.inf)
-    for seg in segments:
-        start, end = np.asarray(seg.start, float), np.asarray(seg.end, float)
-        if seg.radius_m == 0.0:
-            v = end - start
-            u = np.clip(((points - start) @ v) / float(v @ v), 0.0, 1.0)
-            d = np.linalg.norm(points - (start + u[:, None] * v), axis=1)
-        else:
-            c = np.asarray(seg.center, float)
-            rel = points - c
-            ang = np.arctan2(rel[:, 1], rel[:, 0])
-            sign = 1.0 if seg.sweep_rad > 0 else -1.0
-            swept = np.mod((ang - seg.start_angle_rad) * sign, 2 * np.pi)
-            inside = swept <= abs(seg.sweep_rad) + 1e-12
-            radial = np.abs(np.linalg.norm(rel, axis=1) - seg.radius_m)
-            ends = np.minimum(np.linalg.norm(points - start, axis=1), np.linalg.norm(points - end, axis=1))
-            d = np.where(inside, radial, ends)
-        best = np.minimum(best, d)
+    if len(points) == 0 or not segments:
+        return best
+    if len(segments) <= 16:
+        for seg in segments:
+            best = np.minimum(best, _segment_distances(points, seg))
+        return best
+    boxes = np.array([_bbox(seg) for seg in segments])
+    lo = np.minimum(boxes[:, :2].min(axis=0), points.min(axis=0))
+    hi = np.maximum(boxes[:, 2:].max(axis=0), points.max(axis=0))
+    extent = float(np.max(hi - lo))
+    sizes = np.max(boxes[:, 2:] - boxes[:, :2], axis=1)
+    h = max(float(np.median(sizes)), extent / 512, 1e-9)
+    ncol = int(np.floor((hi[0] - lo[0]) / h)) + 3
+    cells_of_seg = []
+    for k, b in enumerate(boxes):
+        i0, j0 = np.floor((b[:2] - h - lo) / h).astype(int) + 1
+        i1, j1 = np.floor((b[2:] + h - lo) / h).astype(int) + 1
+        ii, jj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
+        cells_of_seg.append(np.stack([(jj * ncol + ii).ravel(), np.full(ii.size, k)], axis=1))
+    reg = np.concatenate(cells_of_seg)
+    reg = reg[np.argsort(reg[:, 0], kind="stable")]
+    ij = np.floor((points - lo) / h).astype(int) + 1
+    cell = ij[:, 1] * ncol + ij[:, 0]
+    first = np.searchsorted(reg[:, 0], cell, side="left")
+    last = np.searchsorted(reg[:, 0], cell, side="right")
+    counts = last - first
+    pair_point = np.repeat(np.arange(len(points)), counts)
+    offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    pair_seg = reg[np.repeat(first, counts) + offsets, 1]
+    order = np.argsort(pair_seg, kind="stable")
+    pair_point, pair_seg = pair_point[order], pair_seg[order]
+    bounds = np.searchsorted(pair_seg, np.arange(len(segments) + 1))
+    for k, seg in enumerate(segments):
+        a, b = bounds[k], bounds[k + 1]
+        if a < b:
+            idx = pair_point[a:b]
+            np.minimum.at(best, idx, _segment_distances(points[idx], seg))
+    far = np.nonzero(~(best <= h))[0]
+    if far.size:
+        exact = np.full(far.size, np.inf)
+        for seg in segments:
+            exact = np.minimum(exact, _segment_distances(points[far], seg))
+        best[far] = exact
     return best
 
 
@@ -77,7 +139,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     """Acceleration box on every axis, rest at both ends, relative motion on the path, contributions."""
     lim = summary["limits"]
     amax, T, robots = float(lim["amax"]), float(lim["sample_time_s"]), int(lim["robots"])
-    ulps = float(lim.get("rounding_ulps", 64))
+    # The rounding allowance is this module's: a summary may lower it, never raise it.
+    ulps = min(float(lim.get("rounding_ulps", ROUNDING_ULPS)), ROUNDING_ULPS)
     t = np.asarray(columns["t"], float)
     out: List[Check] = []
     out.append(within("sample period deviation (s)", np.max(np.abs(np.diff(t) - T)) if t.size > 1 else 0.0, 1e-9 * T))
