@@ -379,3 +379,144 @@ def test_verify_names_the_rest_check_as_the_first_step(cli, tmp_path):
     assert cli("mintime", "--no-plots", "--quiet", "--out", tmp_path / "p").returncode == 0
     out = cli("verify", tmp_path / "p").stdout
     assert "speed at start" not in out and "speed over the first step, from rest" in out
+
+
+# ---- D2: verify does not trust the summary's own bounds ----------------------------------------
+
+def _edit_summary(plan: Path, **changes):
+    s = json.loads((plan / "summary.json").read_text())
+    for dotted, value in changes.items():
+        node = s
+        *path, last = dotted.split("__")
+        for p in path:
+            node = node[p]
+        node[last] = value
+    (plan / "summary.json").write_text(json.dumps(s))
+
+
+@pytest.mark.parametrize("change", [{"limits__amax": 5.0}, {"limits__curvature_speed_cap": False},
+                                    {"limits__chord_tolerance_m": None}])
+def test_raising_or_unsetting_a_limit_in_summary_json_alone_fails_verify(cli, tmp_path, change):
+    plan = tmp_path / "p"
+    assert cli("mintime", "--no-plots", "--quiet", "--out", plan).returncode == 0
+    _edit_summary(plan, **change)
+    r = cli("verify", plan)
+    assert r.returncode == 1 and "FAIL summary's limits agree with its inputs" in r.stdout, r.stdout
+
+
+def test_raised_rounding_ulps_does_not_hide_a_tampered_sample(cli, tmp_path):
+    plan = tmp_path / "p"
+    assert cli("mintime", "--no-plots", "--quiet", "--out", plan).returncode == 0
+    lines = (plan / "trajectory.csv").read_text().splitlines()
+    cells = lines[100].split(",")
+    cells[1] = repr(float(cells[1]) + 1e-7)  # 25 m/s^2 of second difference at T = 2 ms
+    lines[100] = ",".join(cells)
+    (plan / "trajectory.csv").write_text("\n".join(lines) + "\n")
+    _edit_summary(plan, limits__rounding_ulps=1e12)
+    r = cli("verify", plan)
+    assert r.returncode == 1 and "FAIL max |x''| of robot A" in r.stdout
+
+
+def test_verify_against_the_users_machine_file(cli, tmp_path):
+    plan = tmp_path / "p"
+    assert cli("mintime", "--no-plots", "--quiet", "--out", plan).returncode == 0
+    (tmp_path / "machine.toml").write_text("amax = 0.5\n")
+    r = cli("verify", plan, "--config", tmp_path / "machine.toml")
+    assert r.returncode == 1 and "limits from" in r.stdout and "machine.toml" in r.stdout
+    (tmp_path / "machine.toml").write_text("amax = 1.0\n")
+    r = cli("verify", plan, "--config", tmp_path / "machine.toml")
+    assert r.returncode == 0, r.stdout
+    assert "limits from the plan's own summary.json" in cli("verify", plan).stdout
+
+
+def test_verify_of_the_belt_against_the_machine_checks_the_command(cli, tmp_path):
+    plan = tmp_path / "p"
+    assert cli("belt", "--no-plots", "--quiet", "--out", plan).returncode == 0
+    (tmp_path / "machine.toml").write_text("[move]\nvmax = 24.0\namax = 4314.0\n")
+    r = cli("verify", plan, "--config", tmp_path / "machine.toml")
+    assert r.returncode == 1 and "FAIL max |first difference|/T of u" in r.stdout
+
+
+# ---- D6, D7: long polylines --------------------------------------------------------------------
+
+def _zigzag(path: Path, n: int) -> None:
+    path.write_text("".join(f"{0.001 * i:.6f},{0.001 * (i % 2):.6f}\n" for i in range(n)))
+
+
+def test_verify_of_a_1500_point_zigzag_takes_seconds_not_minutes(cli, tmp_path):
+    _zigzag(tmp_path / "zig.csv", 1500)
+    plan = tmp_path / "p"
+    t0 = time.monotonic()
+    r = cli("mintime", "--locus", tmp_path / "zig.csv", "--no-plots", "--quiet", "--out", plan, timeout=120)
+    assert r.returncode == 0, r.stderr
+    r = cli("verify", plan, timeout=120)  # was 91 s: samples x segments
+    assert r.returncode == 0
+    assert time.monotonic() - t0 < 120
+
+
+def test_a_2000_point_grid_polyline_is_planned_not_refused_as_no_solution(cli, tmp_path):
+    pts = []
+    for i in range(40):
+        row = [(j * 0.0025, i * 0.0025) for j in range(50)]
+        pts += row if i % 2 == 0 else row[::-1]
+    (tmp_path / "grid.csv").write_text("".join(f"{x:.6f},{y:.6f}\n" for x, y in pts))
+    r = cli("mintime", "--locus", tmp_path / "grid.csv", "--no-plots", "--quiet", "--out", tmp_path / "p", timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert cli("verify", tmp_path / "p", timeout=300).returncode == 0
+
+
+# ---- D9, D10: animate paths ----------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def mintime_plan(tmp_path_factory):
+    from conftest import run_cli
+
+    plan = tmp_path_factory.mktemp("anim") / "plan"
+    assert run_cli("mintime", "--no-plots", "--quiet", "--out", plan).returncode == 0
+    return plan
+
+
+def test_animate_into_a_path_below_a_file_is_one_line(cli, tmp_path, mintime_plan):
+    (tmp_path / "afile").write_text("x")
+    r = cli("animate", mintime_plan, "--out", tmp_path / "afile" / "x.gif")
+    assert r.returncode == 2
+    _one_error_line(r, "animate", "is not a folder")
+
+
+def test_animate_onto_a_folder_named_gif_is_one_line(cli, tmp_path, mintime_plan):
+    (tmp_path / "dir.gif").mkdir()
+    r = cli("animate", mintime_plan, "--out", tmp_path / "dir.gif")
+    assert r.returncode == 2
+    _one_error_line(r, "animate", "is a folder")
+
+
+def test_two_concurrent_animations_both_finish_and_leave_no_partial_file(tmp_path, mintime_plan):
+    out = tmp_path / "a.gif"
+    procs = [subprocess.Popen([sys.executable, "-m", "servotraj", "animate", str(mintime_plan), "--out", str(out),
+                               "--quiet", "--max-frames", "20"], stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    for p in procs:
+        assert p.wait(timeout=300) == 0, p.stderr.read()
+    assert _names(tmp_path) == ["a.gif"]
+
+
+def test_ctrl_c_in_animate_leaves_no_partial_gif(tmp_path, mintime_plan):
+    out = tmp_path / "a.gif"
+    p = subprocess.Popen([sys.executable, "-m", "servotraj", "animate", str(mintime_plan), "--out", str(out)],
+                         stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    if p.returncode == 0:
+        pytest.skip("the animation finished before the signal")
+    assert p.returncode == 130 and "Traceback" not in err
+    assert _names(tmp_path) == []
+
+
+def test_an_animation_in_the_plan_folder_does_not_block_the_next_plan(cli, tmp_path):
+    plan = tmp_path / "p"
+    assert cli("mintime", "--no-plots", "--quiet", "--out", plan).returncode == 0
+    assert cli("animate", plan, "--quiet", "--max-frames", "10").returncode == 0
+    assert (plan / "animation.gif").is_file()
+    r = cli("mintime", "--locus", "v", "--amax", "0.5", "--no-plots", "--quiet", "--out", plan)
+    assert r.returncode == 0, r.stderr
+    assert not (plan / "animation.gif").exists()  # the S's animation is gone with the S
