@@ -225,9 +225,15 @@ def export_plan(plan_dir: Path | str, settings: Mapping[str, Mapping[str, Any]],
     ratios = _gear_ratios(cfg["gear_ratio"], planner, len(axes))
     cpr = APP_C_COUNTS_PER_REV if cfg["counts_per_rev"] is None else float(cfg["counts_per_rev"])
     out = plan_dir / f"export_{fmt}" if out_dir is None else Path(out_dir)
+    for axis, gear in zip(axes, ratios):  # every setting checked before any output
+        info: Dict[str, Any] = {"unit": axis.unit, "vmax": axis.vmax, "amax": axis.amax, "jerk": axis.jerk}
+        if fmt == "pulses":
+            info.update(counts_per_rev=cpr, gear_ratio=gear, lead_m=None if axis.rotary else cfg["lead_m"],
+                        counts_per_unit=_counts_per_unit(axis, cpr, gear, cfg["lead_m"], cfg["pulley_radius"]))
+        meta["axes"][axis.name] = info
     with atomic_output(out) as stage:
         data: Dict[str, Dict[str, np.ndarray]] = {}
-        for axis, gear in zip(axes, ratios):
+        for axis in axes:
             if resampled or fmt == "pvt":
                 pos, vel, acc = continuous(axis.position, T, t)
                 jerk = None
@@ -235,11 +241,6 @@ def export_plan(plan_dir: Path | str, settings: Mapping[str, Mapping[str, Any]],
                 pos = axis.position
                 vel, acc, jerk = _sampled_derivatives(pos, T)
             data[axis.name] = {"p": pos, "v": vel, "a": acc, "j": jerk}
-            info: Dict[str, Any] = {"unit": axis.unit, "vmax": axis.vmax, "amax": axis.amax, "jerk": axis.jerk}
-            if fmt == "pulses":
-                info.update(counts_per_rev=cpr, gear_ratio=gear, lead_m=None if axis.rotary else cfg["lead_m"],
-                            counts_per_unit=_counts_per_unit(axis, cpr, gear, cfg["lead_m"], cfg["pulley_radius"]))
-            meta["axes"][axis.name] = info
         u = {a.name: a.unit for a in axes}
         if fmt == "csv":
             header, cols = [f"t[s]"], [t]

@@ -77,3 +77,56 @@ def test_regression_huge_whole_number_is_refused_not_passed_to_cpp():
         with pytest.raises(InputError, match=r"\[search\] node_budget: must be"):
             schema.load(overrides={"search": {"node_budget": value}})
     assert schema.load(overrides={"search": {"node_budget": 2.0 ** 53}})["search"]["node_budget"] == 2 ** 53
+
+
+# ---- strict numbers (issue 15, D13) and paths relative to the TOML file (item 3) ---------------
+
+def _flags(*argv):
+    parser = argparse.ArgumentParser()
+    SCHEMA.add_arguments(parser)
+    return parser.parse_args(list(argv))
+
+
+@pytest.mark.parametrize("text", ["1_0", "\uff11", "0x10", "1.5.2", "", " "])
+def test_a_flag_number_must_be_plain_ascii(text):
+    with pytest.raises(InputError, match="--amax: expected a number"):
+        SCHEMA.load(args=_flags("--amax", text))
+
+
+@pytest.mark.parametrize("text, value", [("2", 2.0), ("1e-3", 1e-3), ("+.5", 0.5), (" 3.25 ", 3.25)])
+def test_a_flag_number_in_plain_notation_is_read(text, value):
+    assert SCHEMA.load(args=_flags("--amax", text))[""]["amax"] == value
+
+
+def test_a_whole_number_flag_refuses_a_fraction(tmp_path):
+    with pytest.raises(InputError, match="--grid: expected a whole number, got '2.7'"):
+        SCHEMA.load(args=_flags("--grid", "2.7"))
+
+
+@pytest.mark.parametrize("text", ['amax = "11"\n', "amax = '5e-5'\n", '[robot_a]\nbase = "1, 2"\n'])
+def test_a_string_for_a_number_in_toml_is_refused(tmp_path, text):
+    f = tmp_path / "c.toml"
+    f.write_text(text)
+    with pytest.raises(InputError, match="a string"):
+        SCHEMA.load(f)
+
+
+def test_path_keys_resolve_against_the_tomls_folder(tmp_path):
+    schema = Schema({"": [Key("locus", "str", "s", path=True), Key("name", "str", "x")]})
+    f = tmp_path / "sub" / "c.toml"
+    f.parent.mkdir()
+    f.write_text('locus = "parts/a.csv"\nname = "parts/a.csv"\n')
+    s = schema.load(f)
+    assert s[""]["locus"] == str(tmp_path / "sub" / "parts" / "a.csv")
+    assert s[""]["name"] == "parts/a.csv"  # not a path key
+    f.write_text('locus = "circle"\n')
+    assert schema.load(f)[""]["locus"] == "circle"  # a bare name is not a path
+    f.write_text(f'locus = "{tmp_path / "abs.csv"}"\n')
+    assert schema.load(f)[""]["locus"] == str(tmp_path / "abs.csv")
+
+
+def test_deeply_nested_toml_is_an_input_error(tmp_path):
+    f = tmp_path / "c.toml"
+    f.write_text("x = " + "[" * 5000 + "]" * 5000 + "\n")
+    with pytest.raises(InputError, match="malformed TOML"):
+        SCHEMA.load(f)

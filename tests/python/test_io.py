@@ -30,3 +30,74 @@ def test_json_is_strict_and_numpy_friendly(tmp_path):
     write_json(tmp_path / "s.json", {"x": np.float64(1.5), "bad": math.nan, "arr": np.arange(2)})
     data = json.loads((tmp_path / "s.json").read_text())
     assert data == {"x": 1.5, "bad": None, "arr": [0, 1]}
+
+
+# ---- whole-folder replacement (issue 15, item 4 and D1, D8, D9, D15) ---------------------------
+
+import os  # noqa: E402
+
+from servotraj.errors import InputError  # noqa: E402
+from servotraj.io import MANIFEST, force_overwrite, read_input_bytes  # noqa: E402
+
+
+def _plan(out, names):
+    with atomic_output(out) as stage:
+        for n in names:
+            (stage / n).write_text(n)
+
+
+def test_atomic_output_replaces_the_whole_folder(tmp_path):
+    out = tmp_path / "plan"
+    _plan(out, ["a.csv", "old.png"])
+    _plan(out, ["a.csv"])
+    assert sorted(p.name for p in out.iterdir()) == [MANIFEST, "a.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan"]
+
+
+def test_atomic_output_keeps_the_old_folder_when_the_new_one_fails(tmp_path):
+    out = tmp_path / "plan"
+    _plan(out, ["a.csv"])
+    with pytest.raises(RuntimeError):
+        with atomic_output(out) as stage:
+            (stage / "b.csv").write_text("b")
+            raise RuntimeError("failed")
+    assert sorted(p.name for p in out.iterdir()) == [MANIFEST, "a.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan"]
+
+
+def test_atomic_output_refuses_a_folder_of_foreign_files_unless_forced(tmp_path):
+    out = tmp_path / "plan"
+    out.mkdir()
+    (out / "mine.txt").write_text("x")
+    with pytest.raises(InputError, match="holds files servotraj did not write"):
+        _plan(out, ["a.csv"])
+    assert (out / "mine.txt").exists()
+    with force_overwrite():
+        _plan(out, ["a.csv"])
+    assert not (out / "mine.txt").exists()
+
+
+def test_atomic_output_merge_replaces_only_the_staged_names(tmp_path):
+    out = tmp_path / "demo"
+    out.mkdir()
+    (out / "case").mkdir()
+    with atomic_output(out, merge=True) as stage:
+        (stage / "table.md").write_text("t")
+    assert (out / "case").is_dir() and (out / "table.md").read_text() == "t"
+
+
+def test_atomic_output_sweeps_what_a_killed_run_left(tmp_path):
+    dead = tmp_path / ".st-partial-999999999-abc"
+    dead.mkdir()
+    _plan(tmp_path / "plan", ["a.csv"])
+    assert not dead.exists()
+
+
+def test_read_input_bytes_refuses_fifos_and_large_files(tmp_path):
+    os.mkfifo(tmp_path / "f")
+    with pytest.raises(InputError, match="not a regular file"):
+        read_input_bytes(tmp_path / "f", "CSV file")
+    (tmp_path / "big").write_bytes(b"x" * 2000)
+    with pytest.raises(InputError, match="more than"):
+        read_input_bytes(tmp_path / "big", "CSV file", max_bytes=1000)
+    assert read_input_bytes(tmp_path / "big", "CSV file") == b"x" * 2000
