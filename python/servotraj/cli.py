@@ -12,7 +12,7 @@ import os
 import signal
 import sys
 import threading
-from typing import List, Optional, Sequence
+from typing import Optional, Sequence
 
 from .errors import InputError, ServotrajError, exit_code
 

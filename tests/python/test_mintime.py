@@ -35,7 +35,7 @@ def _check_samples(p):
 @pytest.mark.parametrize("name,amax,robots", CASES)
 def test_improved_within_half_percent_of_the_limit(name, amax, robots):
     p = plan(LOCI[name](), amax=amax, robots=robots)
-    # Reference limits of THESIS-NOTES.md (S: 0.85397 / 0.60385 s; V: 1.2106 / 0.85605 s).
+    # Reference limits of docs/assumptions.md (S: 0.85397 / 0.60385 s; V: 1.2106 / 0.85605 s).
     reference = {("s", 1): 0.85397, ("s", 2): 0.60385, ("v", 1): 1.2106, ("v", 2): 0.85605}[(name, robots)]
     assert p.limit_s == pytest.approx(reference, rel=5e-4)
     assert p.optimality_gap <= 0.005
@@ -84,8 +84,8 @@ def test_gap_closes_as_the_sample_time_shrinks():
 
 
 def test_corner_without_fillet_is_passed_at_rest():
-    l = make_polyline([[0, 0], [0.02, 0], [0.02, 0.02]], 0.0)
-    p = plan(l)
+    corner_path = make_polyline([[0, 0], [0.02, 0], [0.02, 0.02]], 0.0)
+    p = plan(corner_path)
     corner = np.flatnonzero(np.all(np.abs(p.relative - [0.02, 0.0]) < 1e-15, axis=1))
     assert len(corner) == 2 and corner[1] == corner[0] + 1  # held for one sample: zero velocity
     _check_samples(p)
