@@ -28,7 +28,8 @@ Settings = Dict[str, Dict[str, Any]]
 _MAX_INT = 2 ** 53  # largest magnitude of an "int" key
 # A number on the command line: ASCII digits, optional sign, point and exponent; no "_" separators,
 # no full-width digits (Python's float() takes both). inf and nan are read so as to be refused by name.
-_FLOAT_TEXT = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|infinity|nan)", re.IGNORECASE | re.ASCII)
+_FLOAT_TEXT = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|infinity|nan)",
+                         re.IGNORECASE | re.ASCII)
 _INT_TEXT = re.compile(r"[+-]?\d+", re.ASCII)
 #: Largest config file read (bytes).
 MAX_CONFIG_BYTES = 1 << 20

@@ -25,7 +25,6 @@ format's resolution, and every axis against the plan's limits (:class:`~servotra
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -243,7 +242,7 @@ def export_plan(plan_dir: Path | str, settings: Mapping[str, Mapping[str, Any]],
             data[axis.name] = {"p": pos, "v": vel, "a": acc, "j": jerk}
         u = {a.name: a.unit for a in axes}
         if fmt == "csv":
-            header, cols = [f"t[s]"], [t]
+            header, cols = ["t[s]"], [t]
             for name, d in data.items():
                 header += [f"{name}[{u[name]}]", f"{name}_v[{u[name]}/s]", f"{name}_a[{u[name]}/s^2]"]
                 cols += [d["p"], d["v"], d["a"]]
@@ -255,7 +254,7 @@ def export_plan(plan_dir: Path | str, settings: Mapping[str, Mapping[str, Any]],
         elif fmt == "pvt":
             meta["files"] = []
             for name, d in data.items():
-                write_csv(stage / f"{name}.pvt.csv", [f"t[s]", f"{name}[{u[name]}]", f"{name}_v[{u[name]}/s]"],
+                write_csv(stage / f"{name}.pvt.csv", ["t[s]", f"{name}[{u[name]}]", f"{name}_v[{u[name]}/s]"],
                           [t, d["p"], d["v"]], precision=PRECISION)
                 meta["files"].append(f"{name}.pvt.csv")
         else:
@@ -330,7 +329,8 @@ def check_export(folder: Path | str, meta: Mapping[str, Any], axes: Mapping[str,
             k = float(meta["axes"][name]["counts_per_unit"])
             t = cols["t[s]"]
             counts, step = cols[f"{name}_count"], cols[f"{name}_step"]
-            out.append(within(f"{name}: counts are whole numbers", float(np.max(np.abs(counts - np.rint(counts)))), 0.0))
+            out.append(within(f"{name}: counts are whole numbers",
+                              float(np.max(np.abs(counts - np.rint(counts)))), 0.0))
             out.append(within(f"{name}: steps sum to the last count, no count lost",
                               abs(float(np.sum(step)) - float(counts[-1] - counts[0])), 0.0))
             p = counts / k

@@ -30,6 +30,7 @@ import numpy as np
 from . import _core
 from .config import Key, Schema, Settings
 from .errors import InputError, NoSolutionError
+from .interrupt import run_interruptible
 
 __all__ = ["SCHEMA", "MintimePlan", "plan", "plan_along", "limit", "plan_timed", "VARIANTS", "PATH_TOLERANCE_M",
            "ROUNDING_ULPS"]
@@ -310,7 +311,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     inp.chord_tolerance_m = float(chord_tolerance)
     guided = variant == "improved" and bool(braking_guide)  # the caps need the braking guide
     t0 = time.perf_counter()
-    res = _core.plan_mintime(locus, inp)
+    res = run_interruptible(_core.plan_mintime, locus, inp)  # Ctrl-C acts at once, not when the core returns
     planning = time.perf_counter() - t0
     st = res.stats
     stats = {"fold_backs": st.fold_backs, "steps": st.steps, "rollout_steps": st.rollout_steps,

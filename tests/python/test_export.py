@@ -56,7 +56,8 @@ def test_resampled_csv_stays_within_the_limits_and_near_the_samples(cli, plans, 
     summary = json.loads((plans / "coop" / "summary.json").read_text())
     T, P = summary["limits"]["sample_time"], 0.0005
     assert np.allclose(np.diff(back["t[s]"]), P)
-    for axis, bound in (("alpha_a", summary["limits"]["joint_accel_a"]), ("beta_b", summary["limits"]["joint_accel_b"])):
+    lim = summary["limits"]
+    for axis, bound in (("alpha_a", lim["joint_accel_a"]), ("beta_b", lim["joint_accel_b"])):
         p = back[f"{axis}[rad]"]
         assert np.max(_second_diff(p, P)) <= bound * (1 + 1e-6)
         a_plan = np.max(_second_diff(plan[axis], T))

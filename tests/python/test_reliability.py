@@ -100,29 +100,28 @@ def test_concurrent_writers_leave_one_whole_plan_that_verifies(cli, tmp_path):
 
 def test_sigterm_while_planning_leaves_no_staging_folder(tmp_path):
     out = tmp_path / "plan"
-    # The S at a fine sample time takes several seconds of plotting and planning.
-    p = subprocess.Popen([sys.executable, "-m", "servotraj", "coop", "--out", str(out)],
+    # About 1.6 million samples: seconds of planning, verifying and writing.
+    p = subprocess.Popen([sys.executable, "-m", "servotraj", "mintime", "--chord-tolerance", "3e-14", "--out", str(out)],
                          stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    time.sleep(1.2)
+    time.sleep(1.5)
     p.send_signal(signal.SIGTERM)
-    _, err = p.communicate(timeout=120)
-    if p.returncode == 0:
-        pytest.skip("the run finished before the signal")
+    _, err = p.communicate(timeout=300)
     assert p.returncode == 143, err
-    assert "Traceback" not in err and err.strip().splitlines()[-1] == "servotraj coop: terminated"
+    assert "Traceback" not in err and err.strip().splitlines()[-1] == "servotraj mintime: terminated"
     assert _names(tmp_path) == []
 
 
-def test_ctrl_c_during_the_core_exits_130_with_one_line(tmp_path):
-    # The core does not poll for interrupts yet: the interrupt is acted on when it returns.
-    p = subprocess.Popen([sys.executable, "-m", "servotraj", "mintime", "--no-plots", "--chord-tolerance", "1e-13",
+def test_ctrl_c_during_the_core_acts_at_once_with_one_line_and_exit_130(tmp_path):
+    # About 1.6 million samples: seconds of planning in the core, then as long again verifying.
+    p = subprocess.Popen([sys.executable, "-m", "servotraj", "mintime", "--no-plots", "--chord-tolerance", "3e-14",
                           "--out", str(tmp_path / "plan")], stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    time.sleep(1.0)
+    time.sleep(1.5)
     p.send_signal(signal.SIGINT)
+    t0 = time.monotonic()
     _, err = p.communicate(timeout=300)
-    if p.returncode == 0:
-        pytest.skip("the run finished before the signal")
+    waited = time.monotonic() - t0
     assert p.returncode == 130 and err.strip() == "servotraj mintime: interrupted", err
+    assert waited < 3.0, waited  # not when the core returns
     assert _names(tmp_path) == []
 
 
@@ -506,9 +505,7 @@ def test_ctrl_c_in_animate_leaves_no_partial_gif(tmp_path, mintime_plan):
     time.sleep(3.0)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
-    if p.returncode == 0:
-        pytest.skip("the animation finished before the signal")
-    assert p.returncode == 130 and "Traceback" not in err
+    assert p.returncode == 130 and "Traceback" not in err, err
     assert _names(tmp_path) == []
 
 
