@@ -130,3 +130,16 @@ def test_deeply_nested_toml_is_an_input_error(tmp_path):
     f.write_text("x = " + "[" * 5000 + "]" * 5000 + "\n")
     with pytest.raises(InputError, match="malformed TOML"):
         SCHEMA.load(f)
+
+
+@pytest.mark.parametrize("planner", ["belt", "mintime", "coop"])
+def test_every_planner_has_a_commented_template_naming_every_key(repo, planner):
+    import importlib
+
+    schema = importlib.import_module(f"servotraj.{planner}").SCHEMA
+    path = repo / "configs" / f"{planner}.toml"
+    assert schema.load(path) == schema.defaults()
+    text = path.read_text()
+    for table, key in schema.keys():
+        assert key.name in text, (planner, table, key.name)
+    assert text.count("#") >= len(list(schema.keys()))  # commented

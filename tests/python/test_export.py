@@ -174,3 +174,12 @@ def test_continuous_motion_bounds_hold_for_random_samples():
     assert pos[0] == p[0] and pos[-1] == p[-1] and vel[0] == 0 and vel[-1] == 0
     mid, _, _ = continuous(p, T, (np.arange(p.size) + 0.5) * T)
     assert np.max(np.abs(mid - p)) <= amax * T ** 2 / 8 * (1 + 1e-9)
+
+
+def test_the_export_template_holds_the_defaults(repo):
+    from servotraj.export import SCHEMA
+
+    assert SCHEMA.load(repo / "configs" / "export.toml") == SCHEMA.defaults()
+    text = (repo / "configs" / "export.toml").read_text()
+    for _, key in SCHEMA.keys():
+        assert key.name in text

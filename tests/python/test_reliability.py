@@ -92,7 +92,8 @@ def test_concurrent_writers_leave_one_whole_plan_that_verifies(cli, tmp_path):
                                "--out", str(out)], stderr=subprocess.PIPE, text=True, env=env)
              for d in ("1", "2", "3")]
     for p in procs:
-        assert p.wait(timeout=300) == 0, p.stderr.read()
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err
     r = cli("verify", out)
     assert r.returncode == 0, r.stdout
     assert _names(tmp_path) == ["plan"]
@@ -494,7 +495,8 @@ def test_two_concurrent_animations_both_finish_and_leave_no_partial_file(tmp_pat
     procs = [subprocess.Popen([sys.executable, "-m", "servotraj", "animate", str(mintime_plan), "--out", str(out),
                                "--quiet", "--max-frames", "20"], stderr=subprocess.PIPE, text=True) for _ in range(2)]
     for p in procs:
-        assert p.wait(timeout=300) == 0, p.stderr.read()
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err
     assert _names(tmp_path) == ["a.gif"]
 
 
