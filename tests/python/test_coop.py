@@ -145,7 +145,9 @@ def test_schema_defaults_are_the_issue_keys():
     assert set(SCHEMA.tables) == {"robot_a", "robot_b", "cooperative", "search", "servo"}
     # The issue's keys, plus urdf (a planar two-link chain from a URDF file gives links and mirrored).
     assert set(SCHEMA.tables["robot_a"]) == {"links", "base", "mirrored", "elbow", "joint_accel_limit", "urdf"}
-    assert set(SCHEMA.tables["cooperative"]) == {"locus", "vmax", "amax", "start", "segment_time", "sample_time"}
+    # Issue 15: a CSV locus's corner fillet and length unit.
+    assert set(SCHEMA.tables["cooperative"]) == {"locus", "fillet", "units", "vmax", "amax", "start", "segment_time",
+                                                 "sample_time"}
     assert set(SCHEMA.tables["search"]) == {"grid", "allowance", "node_budget", "time_budget"}
     assert set(SCHEMA.tables["servo"]) == {"kp", "kv"}
 

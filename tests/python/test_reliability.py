@@ -102,8 +102,8 @@ def test_concurrent_writers_leave_one_whole_plan_that_verifies(cli, tmp_path):
 def test_sigterm_while_planning_leaves_no_staging_folder(tmp_path):
     out = tmp_path / "plan"
     # About 1.6 million samples: seconds of planning, verifying and writing.
-    p = subprocess.Popen([sys.executable, "-m", "servotraj", "mintime", "--chord-tolerance", "3e-14", "--out", str(out)],
-                         stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    p = subprocess.Popen([sys.executable, "-m", "servotraj", "mintime", "--chord-tolerance", "3e-14",
+                          "--out", str(out)], stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     time.sleep(1.5)
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=300)
