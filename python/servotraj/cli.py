@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import errno
 import os
 import signal
 import sys
@@ -111,12 +110,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"servotraj {args.command}: error: an input is nested too deeply", file=sys.stderr)
         return 2
     except OSError as e:
-        # Disk full, /dev/full as stdout, a folder vanishing: one line, not a traceback.
-        where = f" {e.filename}" if getattr(e, "filename", None) else ""
-        if e.errno in (errno.ENOSPC, errno.EIO, errno.EDQUOT) or not where:
+        # Disk full, /dev/full as stdout, an unreadable or vanishing file: one line, not a traceback.
+        if getattr(e, "filename", None):
+            print(f"servotraj {args.command}: error: {e.filename}: {e.strerror or e}", file=sys.stderr)
+        else:
             _quiet_stdout()
-            where = where or " (standard output)"
-        print(f"servotraj {args.command}: error: cannot write{where}: {e.strerror or e}", file=sys.stderr)
+            print(f"servotraj {args.command}: error: cannot write (standard output): {e.strerror or e}",
+                  file=sys.stderr)
         return 2
     finally:
         for sig, handler in previous.items():
