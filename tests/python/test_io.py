@@ -101,3 +101,20 @@ def test_read_input_bytes_refuses_fifos_and_large_files(tmp_path):
     with pytest.raises(InputError, match="more than"):
         read_input_bytes(tmp_path / "big", "CSV file", max_bytes=1000)
     assert read_input_bytes(tmp_path / "big", "CSV file") == b"x" * 2000
+
+
+def test_a_run_killed_before_its_swap_leaves_the_old_plan_whole(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "plan"
+    _plan(out, ["summary.json", "trajectory.csv"])
+    code = ("import os, sys\nfrom servotraj.io import atomic_output\n"
+            f"with atomic_output({str(out)!r}) as stage:\n"
+            "    (stage / 'summary.json').write_text('new')\n"
+            "    os._exit(9)\n")  # killed: no clean-up runs at all
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 9
+    assert (out / "summary.json").read_text() == "summary.json"  # the old plan, whole
+    assert len(list(tmp_path.iterdir())) == 2  # and what the killed run staged
+    _plan(tmp_path / "other", ["a.csv"])  # the next writer there sweeps it
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other", "plan"]
