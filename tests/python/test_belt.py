@@ -166,7 +166,7 @@ def test_regression_huge_distance_is_bad_input_not_overflow():
     # --distance 1e308 used to end in OverflowError (int(inf) samples) with a traceback.
     s = belt.SCHEMA.defaults()
     s["move"]["vmax"] = 1e-300
-    with pytest.raises(servotraj.InputError, match=r"samples for a .* move, more than 20000000"):
+    with pytest.raises(servotraj.InputError, match=r"samples for a .* move, more than 2000000"):
         belt.plan(s)
     with pytest.raises(servotraj.InputError, match=r"\[move\] distance: must be <= 1e\+06"):
         belt.SCHEMA.load(overrides={"move": {"distance": 1e308}})

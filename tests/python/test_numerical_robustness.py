@@ -85,7 +85,7 @@ def test_belt_huge_amax_and_tiny_jerk_plan_or_are_refused():
     run = belt.plan(s)  # a velocity step at sample 0: every sampled second difference is within amax
     assert verify_plan(run.columns(), jsonable(run.summary())).ok
     s = belt.SCHEMA.load(overrides={"move": {"jerk": 1e-12}})  # an S-curve of ~1.5e4 s
-    with pytest.raises(InputError, match="more than 20000000"):
+    with pytest.raises(InputError, match="more than 2000000"):
         belt.plan(s)
 
 

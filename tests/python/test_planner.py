@@ -62,7 +62,8 @@ def test_write_verified_writes_the_folder_with_its_checks(name, plans, tmp_path)
     cols = read_csv(tmp_path / name / "trajectory.csv")
     assert list(cols) == list(plan.columns())
     extra = set(plan.extra_files()) if hasattr(plan, "extra_files") else set()
-    assert {p.name for p in (tmp_path / name).iterdir()} == {"trajectory.csv", "summary.json"} | extra
+    # .servotraj: the manifest of what servotraj wrote (issue 15)
+    assert {p.name for p in (tmp_path / name).iterdir()} == {"trajectory.csv", "summary.json", ".servotraj"} | extra
 
 
 class _Tampered:

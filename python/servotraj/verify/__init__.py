@@ -130,6 +130,8 @@ def verify_dir(path: Path | str, machine: Optional[Path | str] = None) -> Report
 
 
 def _same(a: Any, b: Any) -> bool:
+    if a is None or b is None or isinstance(a, bool) or isinstance(b, bool):
+        return a == b
     try:
         return bool(np.allclose(np.asarray(a, float), np.asarray(b, float), rtol=1e-12, atol=0))
     except (TypeError, ValueError):

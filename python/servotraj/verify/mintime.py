@@ -46,6 +46,10 @@ def _bbox(seg: Any) -> np.ndarray:
     return np.concatenate([c - r, c + r])
 
 
+#: Points measured at a time by :func:`distance_to_segments`.
+_CHUNK = 8192
+
+
 def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
     """Distance of every point (n, 2) to the nearest line or arc segment, by plain geometry.
 
@@ -54,6 +58,10 @@ def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
     point is among the candidates of the point's cell and the nearest candidate, when within h, is
     the nearest segment. Points with none within h (far from the path) are measured against all."""
     points = np.asarray(points, float).reshape(-1, 2)
+    if len(points) > _CHUNK and len(segments) > 16:
+        # In chunks: where the path retraces itself a cell holds many segments, and memory stays bounded.
+        return np.concatenate([distance_to_segments(points[i:i + _CHUNK], segments)
+                               for i in range(0, len(points), _CHUNK)])
     best = np.full(len(points), np.inf)
     if len(points) == 0 or not segments:
         return best
