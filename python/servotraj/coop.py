@@ -54,7 +54,7 @@ def _robot(arm: "_core.ArmParams", accel_limit_rad_s2: float):
         Key("joint_accel_limit", "float", float(accel_limit_rad_s2), "rad/s^2", "knot-level joint acceleration bound f",
             positive=True),
         Key("urdf", "str", None, "", "a URDF file whose planar two-link chain gives links and mirrored "
-            "(its joint axes' sign); leave links at its default then"),
+            "(its joint axes' sign); leave links at its default then", path=True),
     ]
 
 
@@ -63,9 +63,13 @@ SCHEMA = Schema({
     "robot_a": _robot(_SEARCH.robot_a, _SEARCH.accel_limit_a_rad_s2),
     "robot_b": _robot(_SEARCH.robot_b, _SEARCH.accel_limit_b_rad_s2),
     "cooperative": [
-        Key("locus", "str", "s", "", "s, v, or a CSV or G-code file"),
-        Key("vmax", "float", _DEFAULT.vmax_m_s, "m/s", "cooperative speed limit", positive=True),
-        Key("amax", "float", _DEFAULT.amax_m_s2, "m/s^2", "cooperative acceleration limit", positive=True),
+        Key("locus", "str", "s", "", "s, v, or a CSV or G-code file", flag="--locus", path=True),
+        Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
+        Key("units", "str", None, "", "length unit of a CSV locus: m, mm or in (unset: m, refusing one over 5 m)",
+            choices=("m", "mm", "in"), flag="--units"),
+        Key("vmax", "float", _DEFAULT.vmax_m_s, "m/s", "cooperative speed limit", positive=True, flag="--vmax"),
+        Key("amax", "float", _DEFAULT.amax_m_s2, "m/s^2", "cooperative acceleration limit", positive=True,
+            flag="--amax"),
         Key("start", "vec2", [float(x) for x in _SEARCH.start_m], "m", "common start point of both end effectors"),
         Key("segment_time", "float", _SEARCH.segment_time_s, "s", "segmentation time T", positive=True),
         Key("sample_time", "float", _DEFAULT.sample_time_s, "s", "sampling time Ts", positive=True),
@@ -236,6 +240,7 @@ class CoopResult:
                 "mirrored_a": s["robot_a"]["mirrored"], "mirrored_b": s["robot_b"]["mirrored"],
                 # Resolved, so that `servotraj verify DIR` finds the file from any working folder.
                 "locus": locus_spec(s["cooperative"]["locus"])["locus"], "locus_start": list(self.locus_start),
+                "locus_fillet_m": s["cooperative"].get("fillet", 0.0), "locus_units": s["cooperative"].get("units"),
                 "stops_m": list(self.stops_m),
                 "vmax": s["cooperative"]["vmax"], "amax": s["cooperative"]["amax"],
                 "segment_time": s["cooperative"]["segment_time"], "sample_time": s["cooperative"]["sample_time"],
@@ -285,7 +290,7 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
     s = resolve_urdf_arms(settings if settings is not None else SCHEMA.defaults())
     _check_times(s)
     c = s["cooperative"]
-    locus = load_locus(c["locus"])
+    locus = load_locus(c["locus"], c.get("fillet", 0.0), units=c.get("units"))
     allowance = s["search"]["allowance"]
     mode = shortlist if shortlist is not None else (_core.Shortlist.Off if allowance is None else _core.Shortlist.Prune)
     inp = _core.CoopPlanInput()

@@ -44,13 +44,14 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core
 from .config import Key, Schema, Settings
-from .errors import InputError
+from .errors import InputError, NoSolutionError
+from .interrupt import run_interruptible
 from .machine import RobotLimits
 
 __all__ = ["SCHEMA", "MintimePlan", "plan", "plan_along", "limit", "relative_limit", "plan_timed", "VARIANTS",
@@ -76,7 +77,10 @@ _DEFAULT_VARIANT = next(name for name, v in _VARIANT.items() if v == _DEFAULT.va
 #: positions are not given by the thesis: (0.15, 0.30) m is where Fig. 4.7 shows robot A; both end
 #: effectors start at the same point, as in 4.1.3.
 SCHEMA = Schema({"": [
-    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus"),
+    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus",
+        path=True),
+    Key("units", "str", None, help="length unit of a CSV locus: m, mm or in (unset: m, refusing one over 5 m)",
+        choices=("m", "mm", "in"), flag="--units"),
     Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
     Key("robots", "int", int(_DEFAULT.robots), help="2: cooperative; 1: robot B held still", choices=(1, 2),
         flag="--robots"),
@@ -271,6 +275,32 @@ class MintimePlan:
         return out
 
 
+#: Most samples a plan's settings may imply (checked before planning: memory and time guard).
+MAX_SAMPLES = 2_000_000
+
+
+def implied_samples(locus: "_core.Locus", cfg: Mapping[str, Any]) -> float:
+    """A lower bound on the number of samples the settings imply: the time-optimal limit over T, and,
+    with a chord tolerance, every arc's length over the longest chord it allows, sqrt(8 r tol)."""
+    T = float(cfg["sample_time"])
+    n = limit(locus, cfg["amax"], cfg["robots"]) / T
+    tol = float(cfg["chord_tolerance"])
+    if tol > 0 and cfg["variant"] == "improved" and cfg["braking_guide"]:
+        for seg in locus.segments:
+            if seg.radius_m > 0:
+                n += abs(seg.sweep_rad) * seg.radius_m / math.sqrt(8.0 * seg.radius_m * tol)
+    return n
+
+
+def check_sample_count(locus: "_core.Locus", cfg: Mapping[str, Any]) -> None:
+    """InputError naming the settings when they imply more than :data:`MAX_SAMPLES` samples."""
+    n = implied_samples(locus, cfg)
+    if not n <= MAX_SAMPLES:
+        raise InputError(f"sample_time {cfg['sample_time']:g} s with chord_tolerance {cfg['chord_tolerance']:g} m "
+                         f"imply at least {n:.3g} samples, more than {MAX_SAMPLES}; use a longer sample time or a "
+                         f"larger chord tolerance")
+
+
 def plan(settings: Optional[Settings] = None) -> MintimePlan:
     """Plan the case of validated ``settings`` (:data:`SCHEMA`; its defaults when None): load the
     locus, then :func:`plan_along`. Raises InputError or NoSolutionError."""
@@ -279,13 +309,17 @@ def plan(settings: Optional[Settings] = None) -> MintimePlan:
     cfg = (settings if settings is not None else SCHEMA.defaults())[""]
     if cfg["contribution_min"] > cfg["contribution_max"]:
         raise InputError("contribution_min: must not exceed contribution_max")
-    locus = load_locus(cfg["locus"], cfg["fillet"])
+    locus = load_locus(cfg["locus"], cfg["fillet"], units=cfg["units"])
+    check_sample_count(locus, cfg)
     p = plan_along(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"],
                    variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),
                    start_a=cfg["start_a"], start_b=cfg["start_b"], step_budget=cfg["step_budget"],
                    braking_guide=cfg["braking_guide"], time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
                    chord_tolerance=cfg["chord_tolerance"])
-    p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"])
+    if p.planning_time_s > cfg["time_budget"]:
+        raise NoSolutionError(f"the planner took {p.planning_time_s:.3g} s, more than time_budget "
+                              f"(--time-budget) {cfg['time_budget']:g} s")
+    p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"], cfg["units"])
     p.title = cfg["locus"]
     return p
 
@@ -357,7 +391,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     # problem, its profile is reused (one more solve on a grid twice as fine).
     inp.certificate = bool(certificate)
     t0 = time.perf_counter()
-    res = _core.plan_mintime(locus, inp)
+    res = run_interruptible(_core.plan_mintime, locus, inp)  # Ctrl-C acts at once, not when the core returns
     planning = time.perf_counter() - t0
     st = res.stats
     stats = {"fold_backs": st.fold_backs, "steps": st.steps, "rollout_steps": st.rollout_steps,

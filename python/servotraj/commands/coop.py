@@ -23,7 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "single-arm baseline of Appendix E. Writes trajectory.csv, knots.csv, "
                                    "summary.json and plots into DIR.")
     coop.SCHEMA.add_arguments(p)
-    add_common_output_flags(p, "out/coop")
+    add_common_output_flags(p, "out/coop", plots=True)
     p.set_defaults(func=run)
 
 
@@ -48,13 +48,13 @@ class _Progress:
             self._bar.close()
 
 
-def run_settings(settings: Settings, out: Path, quiet: bool, as_json: bool) -> Dict[str, Any]:
+def run_settings(settings: Settings, out: Path, quiet: bool, as_json: bool, plots: bool = True) -> Dict[str, Any]:
     """Plan (with the search's progress on stderr unless ``quiet``), verify and write DIR; print the
     one-line result (or the summary as JSON). Returns the summary written."""
     progress = None if quiet else _Progress()
     written = False
     try:
-        summary = write_verified(out, coop.plan(settings, progress=progress))
+        summary = write_verified(out, coop.plan(settings, progress=progress), plots=plots)
         written = True
     finally:
         # A failed search or check: the error is then the only line on stderr (no "levels done" before it).
@@ -78,7 +78,7 @@ def run_settings(settings: Settings, out: Path, quiet: bool, as_json: bool) -> D
 def run(args: argparse.Namespace) -> int:
     """Load the settings (defaults, --config) and plan; exit 0, or raise InputError / NoSolutionError."""
     settings = coop.SCHEMA.load(args.config, args)
-    run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json)
+    run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json, plots=args.plots)
     return 0
 
 

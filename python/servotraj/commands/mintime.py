@@ -34,7 +34,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _text(summary: Dict[str, Any], out: Path) -> str:
     acc = summary["max_abs_accel"]
     worst = max(v for r in acc.values() for v in r.values())
-    return (f"mintime {summary['variant']}, {summary['robots']} robot(s): {summary['duration_s']:.4f} s "
+    robots = f"{summary['robots']} robot{'s' if summary['robots'] != 1 else ''}"
+    return (f"mintime {summary['variant']}, {robots}: {summary['duration_s']:.4f} s "
             f"(limit {summary['limit_s']:.5f} s, gap {100 * summary['optimality_gap']:+.3f}%), "
             f"max |accel| {worst:.6g} of {summary['amax']:g} m/s^2, {summary['fold_backs']} fold-backs, "
             f"planned in {1e3 * summary['planning_time_s']:.1f} ms -> {out}")
@@ -82,6 +83,6 @@ def demo(out_dir: Path, quiet: bool) -> None:
     note = ("\nT = 2 ms; S at amax = 1 m/s^2, V at 0.5 m/s^2 per axis and robot. The limit is the exact "
             "time-optimal rest-to-rest time (one robot: box amax; two robots: box 2 amax). Table 4.3's S "
             "figures lie below the limit, so they cannot have met the stated bound on the sampled plan.\n")
-    with atomic_output(out_dir) as stage:
+    with atomic_output(out_dir, merge=True) as stage:  # beside the case folders
         (stage / "demo_table.md").write_text("\n".join(lines) + "\n" + note)
         write_json(stage / "demo_table.json", {"rows": rows})
