@@ -9,16 +9,12 @@
 #include <sstream>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/text.hpp"
 
 namespace servotraj {
 
 namespace {
-std::string fmt_point(const Eigen::Vector2d& p) {
-  std::ostringstream s;
-  s.precision(6);
-  s << "(" << p.x() << ", " << p.y() << ") m";
-  return s.str();
-}
+std::string fmt_point(const Eigen::Vector2d& p) { return point_text(p, 6, "m"); }
 }  // namespace
 
 void ArmParams::validate(const std::string& name) const {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/text.hpp"
 
 namespace servotraj {
 
@@ -17,13 +18,6 @@ constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kSamePoint_m = 1e-12;
 
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-std::string point_text(const Eigen::Vector2d& p) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "(" << p.x() << ", " << p.y() << ")";
-  return s.str();
-}
 
 }  // namespace
 

@@ -78,13 +78,6 @@ Intervals axis_set(const Segment& seg, int axis, double lo, double hi, double ua
 
 }  // namespace
 
-std::string metres(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
 // Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
 // with both ends of every component confirmed by evaluating the position itself.
 Intervals LocusWindow::window(const Vector2d& lo, const Vector2d& hi, double sa, double sb) {

@@ -15,6 +15,7 @@
 
 #include "servotraj/locus.hpp"
 #include "servotraj/mintime.hpp"
+#include "servotraj/text.hpp"
 
 namespace servotraj::detail {
 
@@ -59,7 +60,7 @@ inline double inf_norm(const Vector2d& v) { return v.cwiseAbs().maxCoeff(); }
 inline double arc_step_for_chord(double r, double tol) { return tol < 2.0 * r ? 2.0 * r * std::acos(1.0 - tol / r) : kInf; }
 
 //! A number as the planners' messages print it (6 significant digits).
-std::string metres(double v);
+inline std::string metres(double v) { return number_text(v); }
 
 //! The locus between arc lengths sa and sb as the planners see it: positions, the step caps of
 //! arcs, and the window of arc lengths whose position lies in an axis-aligned box; it also counts
