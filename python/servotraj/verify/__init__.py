@@ -1,6 +1,6 @@
 """Independent checks of a sampled plan, sharing no code with the planners.
 
-Every planning command writes ``summary.json`` with a ``planner`` key ("belt", "mintime", "coop")
+Every planning command writes ``summary.json`` with a ``planner`` key ("belt", "mintime", "coop", "program")
 and the ``limits`` it planned under. :func:`verify_dir` re-reads the written files and runs the
 checks of ``servotraj.verify.<planner>``; the planning commands call :func:`verify_plan` on the
 same data before they write anything.
@@ -21,7 +21,7 @@ from ..io import read_plan
 __all__ = ["Check", "Report", "verify_plan", "verify_dir", "PLANNERS"]
 
 #: Planners with a checker module ``servotraj.verify.<name>`` providing ``checks(columns, summary)``.
-PLANNERS = ("belt", "mintime", "coop")
+PLANNERS = ("belt", "mintime", "coop", "program")
 
 
 @dataclass

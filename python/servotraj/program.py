@@ -1,0 +1,530 @@
+"""Whole G-code programs, planned in order: every contour, rapid, dwell and stop (issue 12).
+
+The program model (read by :mod:`servotraj.gcode`, the whole file first) is a sequence of blocks:
+
+* ``contour``: consecutive feed moves (G1/G2/G3) that change X or Y, with no stop between them.
+  It is planned at minimum time along one Locus (each segment tagged with its source line) by
+  :func:`servotraj.mintime.plan_along`, rest to rest, each segment's speed capped by its feed:
+  F along the 3-D move, so F·|Δxy|/|Δxyz| in XY where Z changes too (and Z's own vmax likewise).
+  Corners are blended within the corner tolerance when the core offers ``blend_corners``
+  (``--corner-tolerance``; G64 P and G61 in the program override it from their line on; 0 is an
+  exact stop at every corner);
+* ``rapid``: consecutive G0 moves that change X or Y, each straight, at the machine's limits
+  (exact stops between them);
+* ``dwell``: G4 P, at rest for P seconds;
+* ``stop``: a Z-only move (XY at rest; it lasts a rest-to-rest trapezoid under ``[z] vmax`` and
+  ``amax``, and F for a feed move), M0, M1, M6 (tool change: 0 s of planned time; the operator's
+  time is not the machine's), and ``end`` at M2/M30.
+
+Between two blocks both robots are at rest: the sample at the end of one block is repeated, one
+period later, as the first sample of the next (one period T per joint). The certificate
+(``limit_s``) of the whole program is the sum of the blocks' limits: each motion block's exact
+time-optimal limit under the same bounds, plus the exact dwell and stop times; the gap reported
+is the whole cycle time's over it.
+
+Z is not planned: a feed move that changes Z and XY together is planned in XY, its XY speed
+capped so that Z stays within its vmax; Z's acceleration along such a move is not planned (a
+warning says how many moves). XY positions are program coordinates (m), the program starts at
+(0, 0, 0).
+"""
+from __future__ import annotations
+
+import hashlib
+import inspect
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _core, gcode, mintime
+from .config import Key, Schema
+from .errors import InputError, NoSolutionError
+from .gcode import Event, Move, Program
+
+__all__ = ["SCHEMA", "Block", "ProgramPlan", "plan", "plan_program", "contour_locus", "DEFAULT_CORNER_TOLERANCE_M",
+           "DEFAULT_Z_VMAX_M_S", "DEFAULT_Z_AMAX_M_S2", "DEFAULT_VMAX_M_S", "feed_caps"]
+
+#: Corner tolerance when neither the command line nor G64 P sets one (m): grbl's default junction
+#: deviation ($11 = 0.010 mm), the figure real machines already cut with, here guaranteed.
+DEFAULT_CORNER_TOLERANCE_M = 1e-5
+#: Z axis defaults: 6 m/min and 1 m/s^2, a small router's Z.
+DEFAULT_Z_VMAX_M_S = 0.1
+DEFAULT_Z_AMAX_M_S2 = 1.0
+#: Per-axis velocity limit of each robot when none is given (m/s): 30 m/min, a fast gantry's rapid.
+DEFAULT_VMAX_M_S = 0.5
+
+
+def _vec2_or_none(name: str, unit: str, help_: str) -> Key:
+    return Key(name, "vec2", None, unit, help_, positive=True)
+
+
+SCHEMA = Schema({
+    "": [
+        Key("program", "str", None, help="the G-code program", flag="--program"),
+        Key("robots", "int", 2, help="2: cooperative (A carries the tool, B the workpiece); 1: B held still",
+            choices=(1, 2), flag="--robots"),
+        Key("amax", "float", 1.0, "m/s^2", "per-axis acceleration limit of both robots (unless [robot_a]/[robot_b])",
+            positive=True, flag="--amax"),
+        Key("vmax", "float", DEFAULT_VMAX_M_S, "m/s", "per-axis velocity limit of both robots (unless "
+            "[robot_a]/[robot_b])", positive=True, flag="--vmax"),
+        Key("sample_time", "float", 0.002, "s", "segmentation (sampling) time T", positive=True, flag="--sample-time"),
+        Key("corner_tolerance", "float", DEFAULT_CORNER_TOLERANCE_M, "m", "corners of a contour blended within this "
+            "distance of the programmed path (G64 P / G61 override it); 0: exact stop at every corner",
+            nonnegative=True, flag="--corner-tolerance"),
+        Key("chord_tolerance", "float", 1e-5, "m", "every step's chord within this distance of the path",
+            minimum=0.0, flag="--chord-tolerance"),
+        Key("contribution_min", "float", 0.35, help="lower bound of each robot's share of a step (4.15)",
+            minimum=0.0, maximum=0.5),
+        Key("contribution_max", "float", 0.65, help="upper bound of each robot's share of a step (4.15)",
+            minimum=0.5, maximum=1.0),
+        Key("start_a", "vec2", [0.15, 0.30], "m", "robot A's end-effector start in the common frame"),
+        Key("start_b", "vec2", [0.15, 0.30], "m", "robot B's end-effector start in the common frame"),
+        Key("time_budget", "float", 600.0, "s", "wall time the whole program may take to plan", positive=True,
+            flag="--time-budget"),
+        Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
+    ],
+    "robot_a": [_vec2_or_none("amax", "m/s^2", "robot A's acceleration limits [ax, ay]"),
+                _vec2_or_none("vmax", "m/s", "robot A's velocity limits [vx, vy]")],
+    "robot_b": [_vec2_or_none("amax", "m/s^2", "robot B's acceleration limits [ax, ay]"),
+                _vec2_or_none("vmax", "m/s", "robot B's velocity limits [vx, vy]")],
+    "z": [Key("vmax", "float", DEFAULT_Z_VMAX_M_S, "m/s", "Z velocity limit (Z-only moves, Z coupled to XY)",
+              positive=True),
+          Key("amax", "float", DEFAULT_Z_AMAX_M_S2, "m/s^2", "Z acceleration limit (Z-only moves)", positive=True)],
+})
+
+
+@dataclass
+class Block:
+    """One block of the program and its share of the plan."""
+
+    kind: str  #: "contour", "rapid", "dwell", "stop" or "end"
+    first_line: int  #: first source line
+    last_line: int  #: last source line
+    moves: List[Move] = field(default_factory=list)  #: the moves of a contour, rapid or Z-only stop
+    what: str = ""  #: for stops and dwells: "M0", "G4 P0.5", "Z-only move", ...
+    rest_s: float = 0.0  #: for dwells and stops: the time at rest (s)
+    duration_s: float = 0.0  #: time from the end of the previous block to the end of this one (s)
+    limit_s: float = 0.0  #: this block's time-optimal limit (s)
+    planning_time_s: float = 0.0  #: wall time spent planning it (s)
+    gap: Optional[float] = None  #: duration / limit - 1 of the block's own motion
+
+    def row(self) -> Dict[str, Any]:
+        """The summary's entry."""
+        out: Dict[str, Any] = {"kind": self.kind, "first_line": self.first_line, "last_line": self.last_line,
+                               "duration_s": self.duration_s, "limit_s": self.limit_s}
+        if self.what:
+            out["what"] = self.what
+        if self.moves and self.kind in ("contour", "rapid"):
+            out["moves"] = len(self.moves)
+            out["xy_length_m"] = float(sum(m.xy_length_m for m in self.moves))
+        return out
+
+
+def blocks_of(program: Program) -> List[Block]:
+    """Split a program into its blocks, in order."""
+    out: List[Block] = []
+    run: List[Move] = []
+    run_kind = ""
+
+    def flush() -> None:
+        nonlocal run, run_kind
+        if run:
+            out.append(Block(run_kind, run[0].line, run[-1].line, list(run)))
+        run, run_kind = [], ""
+
+    for item in program.items:
+        if isinstance(item, Move):
+            if not item.moves_xy:
+                flush()
+                out.append(Block("stop", item.line, item.line, [item], "Z-only move"))
+                continue
+            kind = "rapid" if item.rapid else "contour"
+            if kind != run_kind:
+                flush()
+                run_kind = kind
+            run.append(item)
+        else:
+            flush()
+            if item.kind == "dwell":
+                out.append(Block("dwell", item.line, item.line, what=item.what, rest_s=item.seconds))
+            elif item.kind == "stop":
+                out.append(Block("stop", item.line, item.line, what=item.what))
+            else:
+                out.append(Block("end", item.line, item.line, what=item.what))
+    flush()
+    return out
+
+
+def contour_locus(moves: Sequence[Move]) -> "_core.Locus":
+    """The XY Locus of consecutive moves (m), each segment tagged with its source line where the
+    core supports tags (contract: ``Locus.line_to(to, tag=)``)."""
+    locus = _core.Locus(list(moves[0].start[:2]))
+    tagged = _supports_tags()
+    for m in moves:
+        kw = {"tag": m.line} if tagged else {}
+        try:
+            if m.center is None:
+                locus.line_to(list(m.end[:2]), **kw)
+            else:
+                locus.arc_to(list(m.end[:2]), list(m.center), m.ccw, m.radius_tol_m, **kw)
+        except InputError as e:
+            raise InputError(f"line {m.line}: {e}") from None
+    return locus
+
+
+_TAGS: Optional[bool] = None
+
+
+def _supports_tags() -> bool:
+    global _TAGS
+    if _TAGS is None:
+        try:
+            _core.Locus([0.0, 0.0]).line_to([1.0, 0.0], tag=1)
+            _TAGS = True
+        except TypeError:
+            _TAGS = False
+    return _TAGS
+
+
+def _planner() -> Callable[..., Any]:
+    return getattr(mintime, "plan_along", None) or mintime.plan
+
+
+def _planner_accepts(name: str) -> bool:
+    return name in inspect.signature(_planner()).parameters
+
+
+def machine_speed_m_s(move: Move, vmax_a: Sequence[float], vmax_b: Sequence[float], robots: int) -> float:
+    """The highest speed of the relative motion that the robots' velocity limits allow along a move:
+    per axis the two robots' limits add (one robot: its own), divided by the move's direction
+    cosine on that axis; for an arc the least over its directions (every axis direction, bounded)."""
+    per_axis = [vmax_a[k] + (vmax_b[k] if robots == 2 else 0.0) for k in range(2)]
+    if move.center is not None:
+        return min(per_axis)
+    d = np.array(move.end[:2]) - np.array(move.start[:2])
+    u = np.abs(d) / max(float(np.hypot(*d)), 1e-300)
+    return float(min(per_axis[k] / u[k] if u[k] > 0 else math.inf for k in range(2)))
+
+
+def feed_caps(move: Move, z_vmax: float) -> float:
+    """The XY speed cap of a feed move from its F and from Z's velocity limit (m/s; inf: none).
+
+    F caps the tool's speed along the 3-D move, so the XY speed is at most F·|Δxy|/|Δxyz|; where
+    Z changes, Z's speed is (XY speed)·|Δz|/|Δxy|, so Z's vmax caps XY at vmax·|Δxy|/|Δz|."""
+    if move.rapid:
+        cap = math.inf
+    else:
+        cap = move.feed_m_s if move.feed_m_s is not None else math.inf
+    dxy, dz = move.xy_length_m, abs(move.dz_m)
+    if dz > 0 and dxy > 0:
+        cap = min(cap * dxy / math.hypot(dxy, dz), z_vmax * dxy / dz)
+    return cap
+
+
+@dataclass
+class _Machine:
+    robots: int
+    amax_a: Tuple[float, float]
+    amax_b: Tuple[float, float]
+    vmax_a: Tuple[float, float]
+    vmax_b: Tuple[float, float]
+    z_vmax: float
+    z_amax: float
+    sample_time_s: float
+    corner_tolerance_m: float
+    chord_tolerance_m: float
+    contribution: Tuple[float, float]
+    start_a: Tuple[float, float]
+    start_b: Tuple[float, float]
+    time_budget_s: float
+
+
+def _machine(settings: Dict[str, Any]) -> _Machine:
+    cfg = settings[""]
+    if cfg["contribution_min"] > cfg["contribution_max"]:
+        raise InputError("contribution_min: must not exceed contribution_max")
+
+    def pick(table: str, key: str) -> Tuple[float, float]:
+        v = settings.get(table, {}).get(key)
+        return (float(v[0]), float(v[1])) if v is not None else (float(cfg[key]),) * 2
+
+    z = settings.get("z", {})
+    return _Machine(int(cfg["robots"]), pick("robot_a", "amax"), pick("robot_b", "amax"), pick("robot_a", "vmax"),
+                    pick("robot_b", "vmax"), float(z.get("vmax", DEFAULT_Z_VMAX_M_S)),
+                    float(z.get("amax", DEFAULT_Z_AMAX_M_S2)), float(cfg["sample_time"]),
+                    float(cfg["corner_tolerance"]), float(cfg["chord_tolerance"]),
+                    (float(cfg["contribution_min"]), float(cfg["contribution_max"])),
+                    tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]))
+
+
+@dataclass
+class ProgramPlan:
+    """A whole program's sampled plan, its blocks, certificate and warnings."""
+
+    program: Program  #: what was read
+    blocks: List[Block]  #: in program order
+    t: np.ndarray  #: sample times (s)
+    robot_a: np.ndarray  #: robot A's end effector (n, 2), common frame (m)
+    robot_b: np.ndarray  #: robot B's end effector (n, 2), common frame (m)
+    relative: np.ndarray  #: tool relative to the workpiece (n, 2), program coordinates (m)
+    line: np.ndarray  #: source line of the move under way at each sample
+    cap: np.ndarray  #: speed cap (F) in force at each sample (m/s, inf: none)
+    machine: _Machine  #: the limits planned under
+    warnings: List[str]  #: the reader's and the planner's
+    planning_time_s: float  #: wall time of the whole planning (s)
+    feed_caps_applied: bool  #: the planner honoured F and vmax per segment
+    blending_applied: bool  #: corners were blended (else exact stops)
+
+    @property
+    def duration_s(self) -> float:
+        """The cycle time (s)."""
+        return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+
+    @property
+    def limit_s(self) -> float:
+        """The whole program's time-optimal limit: the sum of the blocks' limits (s)."""
+        return float(sum(b.limit_s for b in self.blocks))
+
+    @property
+    def optimality_gap(self) -> Optional[float]:
+        """duration / limit - 1 for the whole program."""
+        lim = self.limit_s
+        return self.duration_s / lim - 1.0 if lim > 0 else None
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The trajectory.csv columns: t, xa, ya, xb, yb, xc, yc, line."""
+        return {"t": self.t, "xa": self.robot_a[:, 0], "ya": self.robot_a[:, 1], "xb": self.robot_b[:, 0],
+                "yb": self.robot_b[:, 1], "xc": self.relative[:, 0], "yc": self.relative[:, 1],
+                "line": self.line.astype(float)}
+
+    def counts(self) -> Dict[str, int]:
+        """How many of each thing the program holds."""
+        moves = self.program.moves
+        kinds = [b.kind for b in self.blocks]
+        return {"lines": self.program.line_count, "moves": len(moves),
+                "feed_moves": sum(1 for m in moves if not m.rapid and m.moves_xy),
+                "arcs": sum(1 for m in moves if m.is_arc), "rapids": sum(1 for m in moves if m.rapid and m.moves_xy),
+                "z_only_moves": sum(1 for m in moves if not m.moves_xy),
+                "contours": kinds.count("contour"), "rapid_blocks": kinds.count("rapid"),
+                "dwells": kinds.count("dwell"), "stops": kinds.count("stop"),
+                "tool_changes": sum(1 for b in self.blocks if b.what.startswith("M6")),
+                "skipped_lines": len(self.program.skipped_lines)}
+
+    def summary(self) -> Dict[str, Any]:
+        """The summary.json content."""
+        m = self.machine
+        T = m.sample_time_s
+        speed = np.linalg.norm(np.diff(self.relative, axis=0), axis=1) / T if self.t.size > 1 else np.zeros(0)
+        finite = np.isfinite(self.cap[1:]) & (speed > 0)
+        ratio = float(np.max(speed[finite] / self.cap[1:][finite])) if finite.any() else None
+        src = self.program.path.resolve()
+        return {
+            "planner": "program",
+            "duration_s": self.duration_s,
+            "limit_s": self.limit_s,
+            "optimality_gap": self.optimality_gap,
+            "planning_time_s": self.planning_time_s,
+            "robots": m.robots,
+            "sample_time_s": T,
+            "samples": int(self.t.size),
+            "max_speed_m_s": float(speed.max()) if speed.size else 0.0,
+            "max_speed_over_feed": ratio,
+            "program": {
+                "source": str(src),
+                "sha256": _sha256(src),
+                "units": self.program.units,
+                "feed_length_m": self.program.feed_length_m(),
+                "rapid_length_m": self.program.rapid_length_m(),
+                "counts": self.counts(),
+                "ended_at_line": self.program.ended_at_line,
+                "early_stop": self.program.early_stop,
+                "blocks": [b.row() for b in self.blocks],
+                "warnings": list(self.warnings),
+            },
+            "limits": {
+                "sample_time_s": T,
+                "robots": m.robots,
+                "robot_a": {"amax_m_s2": list(m.amax_a), "vmax_m_s": list(m.vmax_a)},
+                "robot_b": {"amax_m_s2": list(m.amax_b), "vmax_m_s": list(m.vmax_b)},
+                "z": {"vmax_m_s": m.z_vmax, "amax_m_s2": m.z_amax},
+                "corner_tolerance_m": m.corner_tolerance_m if self.blending_applied else 0.0,
+                "chord_tolerance_m": m.chord_tolerance_m,
+                "path_tolerance_m": mintime.PATH_TOLERANCE_M,
+                "rounding_ulps": mintime.ROUNDING_ULPS,
+                "contribution_min": m.contribution[0] if m.robots == 2 else None,
+                "contribution_max": m.contribution[1] if m.robots == 2 else None,
+                "feed_caps": self.feed_caps_applied,
+                "velocity_limits": self.feed_caps_applied,
+                "start_m": [0.0, 0.0],
+            },
+        }
+
+    def write_plots(self, out_dir: Path) -> List[Path]:
+        """The path coloured by speed, speed over time against F, and time per block."""
+        from .plots_program import write_plots
+
+        return write_plots(self, Path(out_dir))
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _joint_tolerances(locus: "_core.Locus", moves: Sequence[Move], default_m: float) -> List[float]:
+    by_line = {m.line: (default_m if m.corner_tolerance_m is None else m.corner_tolerance_m) for m in moves}
+    tags = [getattr(s, "tag", -1) for s in locus.segments]
+    if len(tags) != len(moves) and any(t < 0 for t in tags):
+        return [0.0] * max(0, locus.segment_count - 1)
+    lines = tags if all(t >= 0 for t in tags) else [m.line for m in moves]
+    return [min(by_line.get(lines[j], 0.0), by_line.get(lines[j + 1], 0.0)) for j in range(len(lines) - 1)]
+
+
+def _segment_lines(locus: "_core.Locus", moves: Sequence[Move]) -> np.ndarray:
+    """The source line of every locus segment: its tag, or by position where the core has no tags."""
+    segs = locus.segments
+    tags = [getattr(s, "tag", -1) for s in segs]
+    if all(t >= 0 for t in tags):
+        return np.asarray(tags, dtype=int)
+    if len(segs) == len(moves):
+        return np.asarray([m.line for m in moves], dtype=int)
+    # The core dropped pieces: map each segment by the programmed length up to its middle.
+    cum = np.cumsum([m.xy_length_m for m in moves])
+    mids = np.asarray([locus.segment_start(i) + 0.5 * s.length_m for i, s in enumerate(segs)])
+    idx = np.minimum(np.searchsorted(cum, mids), len(moves) - 1)
+    return np.asarray([moves[i].line for i in idx], dtype=int)
+
+
+def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
+    """Plan a read program under ``settings`` (see :data:`SCHEMA`)."""
+    m = _machine(settings)
+    T = m.sample_time_s
+    blocks = blocks_of(program)
+    warnings = list(program.warnings)
+    t0 = time.perf_counter()
+    deadline = t0 + m.time_budget_s
+    has_caps = _planner_accepts("segment_max_speed_m_s") and _planner_accepts("robot_a")
+    blend = getattr(_core, "blend_corners", None)
+    blending = blend is not None and m.corner_tolerance_m >= 0
+    if not has_caps:
+        warnings.append("this build's planner takes no per-segment speed caps or velocity limits: F and vmax "
+                        "are not applied (acceleration limits only)")
+    if blend is None:
+        warnings.append("this build's core has no corner blending: every corner is an exact stop")
+    clamped: List[int] = []
+    coupled = 0
+    a_pos = np.asarray(m.start_a, float)
+    b_pos = np.asarray(m.start_b, float)
+    c_pos = np.zeros(2)
+    ts: List[np.ndarray] = []
+    As: List[np.ndarray] = []
+    Bs: List[np.ndarray] = []
+    Cs: List[np.ndarray] = []
+    Ls: List[np.ndarray] = []
+    Ks: List[np.ndarray] = []
+    t_end: Optional[float] = None
+    amax_scalar = min(min(m.amax_a), min(m.amax_b) if m.robots == 2 else math.inf)
+
+    def append(t: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, line: np.ndarray, cap: np.ndarray) -> None:
+        nonlocal t_end, a_pos, b_pos, c_pos
+        offset = 0.0 if t_end is None else t_end + T
+        ts.append(t - t[0] + offset)
+        As.append(a)
+        Bs.append(b)
+        Cs.append(c)
+        Ls.append(line)
+        Ks.append(cap)
+        t_end = float(ts[-1][-1])
+        a_pos, b_pos, c_pos = a[-1].copy(), b[-1].copy(), c[-1].copy()
+
+    def rest(n: int, line: int) -> None:
+        n = max(1, n)
+        t = np.arange(n) * T
+        append(t, np.tile(a_pos, (n, 1)), np.tile(b_pos, (n, 1)), np.tile(c_pos, (n, 1)), np.full(n, line),
+               np.full(n, math.inf))
+
+    for block in blocks:
+        started = time.perf_counter()
+        before = t_end
+        if block.kind in ("contour", "rapid"):
+            moves = block.moves
+            locus = contour_locus(moves)
+            if block.kind == "contour" and blending and any(
+                    (mv.corner_tolerance_m is None and m.corner_tolerance_m > 0) or (mv.corner_tolerance_m or 0) > 0
+                    for mv in moves) and len(moves) > 1:
+                locus = blend(locus, _joint_tolerances(locus, moves, m.corner_tolerance_m))
+            seg_lines = _segment_lines(locus, moves)
+            cap_by_line: Dict[int, float] = {}
+            for mv in moves:
+                cap = feed_caps(mv, m.z_vmax)
+                machine = machine_speed_m_s(mv, m.vmax_a, m.vmax_b, m.robots)
+                if not mv.rapid and cap > machine and math.isfinite(cap):
+                    clamped.append(mv.line)
+                if abs(mv.dz_m) > 0:
+                    coupled += 1
+                cap_by_line[mv.line] = min(cap, machine) if has_caps else cap
+            seg_caps = [cap_by_line.get(int(ln), math.inf) for ln in seg_lines]
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0:
+                raise NoSolutionError(f"time budget of {m.time_budget_s:g} s used up at line {block.first_line}")
+            kwargs: Dict[str, Any] = dict(amax=amax_scalar, sample_time=T, robots=m.robots,
+                                          contribution=m.contribution, start_a=tuple(a_pos), start_b=tuple(b_pos),
+                                          time_budget=remaining, chord_tolerance=m.chord_tolerance_m)
+            if has_caps:
+                from .machine import RobotLimits
+
+                kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a)
+                kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b)
+                kwargs["segment_max_speed_m_s"] = seg_caps
+            try:
+                p = _planner()(locus, **kwargs)
+            except NoSolutionError as e:
+                raise NoSolutionError(f"{program.path}:{block.first_line}-{block.last_line} ({block.kind}): {e}") from None
+            rel = np.asarray(p.robot_a) - np.asarray(p.robot_a)[0] - (np.asarray(p.robot_b) - np.asarray(p.robot_b)[0])
+            rel = rel + np.asarray(locus.start)
+            starts = np.asarray([locus.segment_start(i) for i in range(locus.segment_count)])
+            seg = np.clip(np.searchsorted(starts, np.asarray(p.s), side="right") - 1, 0, locus.segment_count - 1)
+            # A sample at a joint belongs to the move under way: the one it starts, except at the end.
+            line = seg_lines[seg]
+            cap = np.asarray(seg_caps, dtype=float)[seg]
+            append(np.asarray(p.t), np.asarray(p.robot_a), np.asarray(p.robot_b), rel, line, cap)
+            block.limit_s = float(p.limit_s) if p.limit_s is not None else 0.0
+            block.gap = p.optimality_gap
+        elif block.kind == "stop" and block.moves:
+            mv = block.moves[0]
+            vz = m.z_vmax if mv.rapid or mv.feed_m_s is None else min(m.z_vmax, mv.feed_m_s)
+            block.rest_s = float(_core.trapezoid_duration(abs(mv.dz_m), vz, m.z_amax))
+            block.limit_s = block.rest_s
+            rest(_rest_samples(block.rest_s, T, t_end is None), block.first_line)
+        else:
+            block.limit_s = block.rest_s
+            rest(_rest_samples(block.rest_s, T, t_end is None), block.first_line)
+        block.duration_s = float(t_end - (before if before is not None else 0.0)) if t_end is not None else 0.0
+        block.planning_time_s = time.perf_counter() - started
+    if not ts:
+        raise InputError(f"{program.path}: nothing to plan")
+    if clamped:
+        warnings.append(f"F above what the machine can do on {len(clamped)} feed move(s) (first at line {clamped[0]}): "
+                        f"clamped to the machine's speed")
+    if coupled:
+        warnings.append(f"Z changes during {coupled} XY move(s): Z's speed is held within [z] vmax through the XY "
+                        f"speed cap, but its acceleration is not planned (Z coupling dropped)")
+    return ProgramPlan(program, blocks, np.concatenate(ts), np.vstack(As), np.vstack(Bs), np.vstack(Cs),
+                       np.concatenate(Ls).astype(int), np.concatenate(Ks), m, warnings, time.perf_counter() - t0,
+                       has_caps, blending and blend is not None)
+
+
+def _rest_samples(rest_s: float, T: float, first: bool) -> int:
+    """Samples at rest for a stop of ``rest_s``: after a motion the joint itself adds one period."""
+    n = math.ceil(rest_s / T - 1e-9)
+    return max(1, n if first else n - 1)
+
+
+def plan(settings: Dict[str, Any]) -> ProgramPlan:
+    """Read ``settings[""]["program"]`` whole, then plan it (the planner protocol)."""
+    path = settings[""].get("program")
+    if not path:
+        raise InputError("program: no G-code file given (--program FILE)")
+    return plan_program(gcode.read_program(path), settings)
