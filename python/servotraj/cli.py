@@ -16,7 +16,7 @@ from .errors import ServotrajError, exit_code
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Subcommands, in the order ``--help`` lists them.
-COMMANDS = ("belt", "mintime", "coop", "demo", "verify", "report", "animate")
+COMMANDS = ("belt", "mintime", "program", "coop", "demo", "verify", "report", "animate")
 
 
 class _Parser(argparse.ArgumentParser):

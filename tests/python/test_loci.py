@@ -111,15 +111,17 @@ def test_gcode_units_incremental_and_full_circle(tmp_path):
 
 @pytest.mark.parametrize("text, fragment", [
     ("G1 X1\nG5 X2 Y2 I1 J1 P1 Q1\n", ":2: G5 (spline motion)"),
-    ("G18\nG1 X1\n", ":1: G18 selects another plane"),
+    ("G18\nG1 X1\nG2 X2 I0.5\n", ":3: G2 arc in the G18 (ZX) plane (selected at line 1)"),
     ("G1 X1\nG81 X2 Y2 Z-1 R1\n", ":2: G81 (canned cycle)"),
     ("G1 X1\nG3 X2 Y0 I0.3 J0\n", ":2: arc start and end radii disagree"),
     ("G1 X1\nG2 X3 Y0 R0.5\n", ":2: arc radius R0.5 is shorter than half the chord"),
     ("X1 Y1\n", ":1: coordinates without a motion mode"),
     ("G0 X1\nG0 Y1\n", "no XY contour"),
-    ("G1 X1 @@\n", ":1: cannot read"),
+    ("G1 X1 $$\n", ":1: cannot read"),
+    ("G1 X1 @@\n", ":1: polar coordinates"),
     ("G1 X1 X2\n", ":1: word X given twice"),
-    ("G1 X1\nG53 X0\n", ":2: unsupported G-code G53"),
+    ("G1 X1\nG53 X0\n", ":2: G53 with X or Y"),
+    ("G1 X1\nG10 L2 P1 X0\n", ":2: unsupported G-code G10"),
     ("", "empty G-code file"),
 ])
 def test_bad_gcode_names_the_line(tmp_path, text, fragment):

@@ -15,16 +15,24 @@ from ..cli import add_common_output_flags
 from ..config import Key, Schema
 from ..errors import NoSolutionError
 from ..io import atomic_output, write_csv, write_json
-from ..loci import load_locus, locus_spec
+from ..loci import FORMATS, is_gcode, load_locus, locus_spec
+from ..program import DEFAULT_CORNER_TOLERANCE_M, DEFAULT_Z_AMAX_M_S2, DEFAULT_Z_VMAX_M_S
 from ..mintime import THESIS_TABLE_4_3, VARIANTS, plan
 from ..verify import verify_plan
+from .program import text as program_text
 
 __all__ = ["SCHEMA", "register", "run", "run_plan", "demo"]
 
 #: Every setting of the command. Robot start positions are not given by the thesis: (0.15, 0.30) m
 #: is where Fig. 4.7 shows robot A; both end effectors start at the same point, as in 4.1.3.
 SCHEMA = Schema({"": [
-    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus"),
+    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file (a G-code file is "
+        "planned whole, as `servotraj program` does)", flag="--locus"),
+    Key("format", "str", "auto", help="reader of the locus file: auto (by suffix), gcode or csv", choices=FORMATS,
+        flag="--format"),
+    Key("corner_tolerance", "float", DEFAULT_CORNER_TOLERANCE_M, "m", "G-code programs: corners blended within this "
+        "distance of the programmed path (G64 P / G61 override it); 0: exact stop at every corner", nonnegative=True,
+        flag="--corner-tolerance"),
     Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
     Key("robots", "int", 2, help="2: cooperative; 1: robot B held still", choices=(1, 2), flag="--robots"),
     Key("amax", "float", 1.0, "m/s^2", "per-axis acceleration limit of each robot", positive=True, flag="--amax"),
@@ -50,7 +58,8 @@ SCHEMA = Schema({"": [
         "motion between two samples) within this distance of the path; 0: unbounded", minimum=0.0,
         flag="--chord-tolerance"),
     Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
-]})
+], "z": [Key("vmax", "float", DEFAULT_Z_VMAX_M_S, "m/s", "G-code programs: Z velocity limit", positive=True),
+         Key("amax", "float", DEFAULT_Z_AMAX_M_S2, "m/s^2", "G-code programs: Z acceleration limit", positive=True)]})
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -71,7 +80,14 @@ def run_plan(settings: Dict[str, Any], out_dir: Path, title: str = "") -> Dict[s
         from ..errors import InputError
 
         raise InputError("contribution_min: must not exceed contribution_max")
-    locus = load_locus(cfg["locus"], cfg["fillet"])
+    if is_gcode(cfg["locus"], cfg["format"]):
+        from ..errors import InputError
+        from .program import from_mintime, run_plan as run_program
+
+        if cfg["fillet"] > 0:
+            raise InputError(f"fillet: applies to CSV polylines only, not to the G-code file {cfg['locus']}")
+        return run_program(from_mintime(settings), out_dir)
+    locus = load_locus(cfg["locus"], cfg["fillet"], fmt=cfg["format"])
     p = plan(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"], variant=cfg["variant"],
              contribution=(cfg["contribution_min"], cfg["contribution_max"]), start_a=cfg["start_a"],
              start_b=cfg["start_b"], step_budget=cfg["step_budget"], braking_guide=cfg["braking_guide"],
@@ -110,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     elif not args.quiet:
-        print(_text(summary, out))
+        print(program_text(summary, out) if summary.get("planner") == "program" else _text(summary, out))
     return 0
 
 
