@@ -44,7 +44,7 @@ from .config import Key, Schema
 from .errors import InputError, NoSolutionError
 from .gcode import Event, Move, Program
 
-__all__ = ["SCHEMA", "Block", "ProgramPlan", "plan", "plan_program", "contour_locus", "DEFAULT_CORNER_TOLERANCE_M",
+__all__ = ["SCHEMA", "Block", "ProgramPlan", "plan", "plan_program", "settings_from_mintime", "contour_locus", "DEFAULT_CORNER_TOLERANCE_M",
            "DEFAULT_Z_VMAX_M_S", "DEFAULT_Z_AMAX_M_S2", "DEFAULT_VMAX_M_S", "feed_caps"]
 
 #: Corner tolerance when neither the command line nor G64 P sets one (m): grbl's default junction
@@ -520,6 +520,20 @@ def _rest_samples(rest_s: float, T: float, first: bool) -> int:
     """Samples at rest for a stop of ``rest_s``: after a motion the joint itself adds one period."""
     n = math.ceil(rest_s / T - 1e-9)
     return max(1, n if first else n - 1)
+
+
+def settings_from_mintime(mintime_settings: Dict[str, Any]) -> Dict[str, Any]:
+    """Program settings from ``servotraj mintime`` settings whose locus is a G-code file: every key
+    both commands know is carried over, tables included."""
+    settings = SCHEMA.defaults()
+    for table, values in mintime_settings.items():
+        if table not in settings:
+            continue
+        for key, value in values.items():
+            if key in settings[table] and value is not None:
+                settings[table][key] = value
+    settings[""]["program"] = mintime_settings[""]["locus"]
+    return settings
 
 
 def plan(settings: Dict[str, Any]) -> ProgramPlan:

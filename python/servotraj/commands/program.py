@@ -1,6 +1,6 @@
 """``servotraj program``: a whole G-code program planned in order (every contour, rapid, dwell and
 stop), verified independently before anything is written. ``servotraj mintime --locus FILE.nc``
-delegates here (:func:`from_mintime`)."""
+plans the same way (:func:`servotraj.mintime.plan` hands G-code files to :mod:`servotraj.program`)."""
 from __future__ import annotations
 
 import argparse
@@ -10,12 +10,10 @@ from pathlib import Path
 from typing import Any, Dict
 
 from ..cli import add_common_output_flags
-from ..errors import NoSolutionError
-from ..io import atomic_output, jsonable, write_csv, write_json
+from ..planner import write_verified
 from ..program import SCHEMA, plan
-from ..verify import verify_plan
 
-__all__ = ["register", "run", "run_plan", "from_mintime", "text"]
+__all__ = ["register", "run", "warn", "text"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,24 +29,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def run_plan(settings: Dict[str, Any], out_dir: Path, *, warn: bool = True) -> Dict[str, Any]:
-    """Plan, verify and write one program; returns the summary. Warnings go to stderr too."""
-    p = plan(settings)
-    columns = p.columns()
-    summary = jsonable(p.summary())
-    report = verify_plan(columns, summary)
-    if not report.ok:
-        failed = "; ".join(c.line() for c in report.failures())
-        raise NoSolutionError(f"plan fails verification, nothing written: {failed}")
-    with atomic_output(out_dir) as stage:
-        write_csv(stage / "trajectory.csv", list(columns), list(columns.values()), precision=17)
-        write_json(stage / "summary.json", summary)
-        if settings[""]["plots"]:
-            p.write_plots(stage)
-    if warn:
-        for w in summary["program"]["warnings"]:
-            print(f"servotraj: warning: {p.program.path}: {w}", file=sys.stderr)
-    return summary
+def warn(p: Any) -> None:
+    """The plan's warnings, one line each on stderr (they are in summary.json too)."""
+    for w in p.warnings:
+        print(f"servotraj: warning: {p.program.path}: {w}", file=sys.stderr)
 
 
 def text(summary: Dict[str, Any], out: Path) -> str:
@@ -68,23 +52,12 @@ def run(args: argparse.Namespace) -> int:
     if args.gcode and getattr(args, "cfg____program", None) is None:
         settings[""]["program"] = args.gcode
     out = Path(args.out)
-    summary = run_plan(settings, out, warn=not args.quiet)
+    p = plan(settings)
+    summary = write_verified(out, p, plots=settings[""]["plots"])
+    if not args.quiet:
+        warn(p)
     if args.json:
         print(json.dumps(summary, indent=2))
     elif not args.quiet:
         print(text(summary, out))
     return 0
-
-
-def from_mintime(mintime_settings: Dict[str, Any]) -> Dict[str, Any]:
-    """Program settings from ``servotraj mintime`` settings whose locus is a G-code file: every key
-    both commands know is carried over, tables included."""
-    settings = SCHEMA.defaults()
-    for table, values in mintime_settings.items():
-        if table not in settings:
-            continue
-        for key, value in values.items():
-            if key in settings[table] and value is not None:
-                settings[table][key] = value
-    settings[""]["program"] = mintime_settings[""]["locus"]
-    return settings
