@@ -309,7 +309,7 @@ def read_program(path: Path | str) -> Program:
             msg += f"; also refused: {', '.join(parts[:4])}{', ...' if len(parts) > 4 else ''}"
         raise InputError(msg)
     if not any(isinstance(i, Move) for i in prog.items):
-        raise InputError(f"{path}: no move (no G0, G1, G2 or G3 that changes X, Y or Z)")
+        raise InputError(f"{path}: no move: no XY contour and no Z move (no G0, G1, G2 or G3 that changes X, Y or Z)")
     if prog.units_assumed:
         prog.warnings.insert(0, f"no units word (G20/G21) before the first move: assumed mm "
                                 f"(F in mm/min)")

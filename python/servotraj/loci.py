@@ -163,8 +163,8 @@ def _first_content_line(path: Path) -> int:
 def read_gcode(path: Path | str) -> "_core.Locus":
     """The first contour of a G-code program (m): the whole file is read and checked first by
     :func:`servotraj.gcode.read_program`; the contour is its first run of feed moves that change X
-    or Y with no rapid, dwell, stop or Z-only move between them (see :mod:`servotraj.program`)."""
-    from .program import blocks_of, contour_locus
+    or Y with no rapid, dwell, stop or Z-only move between them (see :mod:`servotraj.blocks`)."""
+    from .blocks import blocks_of, contour_locus
 
     path = Path(path)
     prog = read_gcode_program(path)

@@ -212,22 +212,17 @@ class MintimePlan:
         return out
 
 
-def plan(settings: Optional[Settings] = None) -> Any:
+def plan(settings: Optional[Settings] = None) -> MintimePlan:
     """Plan the case of validated ``settings`` (:data:`SCHEMA`; its defaults when None): load the
-    locus, then :func:`plan_along`. A G-code file is planned whole instead: this returns
-    :func:`servotraj.program.plan`'s ProgramPlan. Raises InputError or NoSolutionError."""
-    from .loci import is_gcode, load_locus, locus_spec
+    locus, then :func:`plan_along` (of a G-code file, its first contour: ``servotraj mintime`` hands
+    G-code files to :func:`servotraj.program.plan`, which plans them whole). Raises InputError or
+    NoSolutionError."""
+    from .loci import load_locus, locus_spec
 
     settings = settings if settings is not None else SCHEMA.defaults()
     cfg = settings[""]
     if cfg["contribution_min"] > cfg["contribution_max"]:
         raise InputError("contribution_min: must not exceed contribution_max")
-    if is_gcode(cfg["locus"], cfg.get("format", "auto")):
-        from . import program
-
-        if cfg["fillet"] > 0:
-            raise InputError(f"fillet: applies to CSV polylines only, not to the G-code file {cfg['locus']}")
-        return program.plan(program.settings_from_mintime(settings))
     locus = load_locus(cfg["locus"], cfg["fillet"], fmt=cfg.get("format", "auto"))
     p = plan_along(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"],
                    variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),

@@ -42,7 +42,8 @@ import numpy as np
 from . import _core, gcode, mintime
 from .config import Key, Schema
 from .errors import InputError, NoSolutionError
-from .gcode import Event, Move, Program
+from .blocks import Block, blocks_of, contour_locus
+from .gcode import Move, Program
 
 __all__ = ["SCHEMA", "Block", "ProgramPlan", "plan", "plan_program", "settings_from_mintime", "contour_locus", "DEFAULT_CORNER_TOLERANCE_M",
            "DEFAULT_Z_VMAX_M_S", "DEFAULT_Z_AMAX_M_S2", "DEFAULT_VMAX_M_S", "feed_caps"]
@@ -94,99 +95,6 @@ SCHEMA = Schema({
               positive=True),
           Key("amax", "float", DEFAULT_Z_AMAX_M_S2, "m/s^2", "Z acceleration limit (Z-only moves)", positive=True)],
 })
-
-
-@dataclass
-class Block:
-    """One block of the program and its share of the plan."""
-
-    kind: str  #: "contour", "rapid", "dwell", "stop" or "end"
-    first_line: int  #: first source line
-    last_line: int  #: last source line
-    moves: List[Move] = field(default_factory=list)  #: the moves of a contour, rapid or Z-only stop
-    what: str = ""  #: for stops and dwells: "M0", "G4 P0.5", "Z-only move", ...
-    rest_s: float = 0.0  #: for dwells and stops: the time at rest (s)
-    duration_s: float = 0.0  #: time from the end of the previous block to the end of this one (s)
-    limit_s: float = 0.0  #: this block's time-optimal limit (s)
-    planning_time_s: float = 0.0  #: wall time spent planning it (s)
-    gap: Optional[float] = None  #: duration / limit - 1 of the block's own motion
-
-    def row(self) -> Dict[str, Any]:
-        """The summary's entry."""
-        out: Dict[str, Any] = {"kind": self.kind, "first_line": self.first_line, "last_line": self.last_line,
-                               "duration_s": self.duration_s, "limit_s": self.limit_s}
-        if self.what:
-            out["what"] = self.what
-        if self.moves and self.kind in ("contour", "rapid"):
-            out["moves"] = len(self.moves)
-            out["xy_length_m"] = float(sum(m.xy_length_m for m in self.moves))
-        return out
-
-
-def blocks_of(program: Program) -> List[Block]:
-    """Split a program into its blocks, in order."""
-    out: List[Block] = []
-    run: List[Move] = []
-    run_kind = ""
-
-    def flush() -> None:
-        nonlocal run, run_kind
-        if run:
-            out.append(Block(run_kind, run[0].line, run[-1].line, list(run)))
-        run, run_kind = [], ""
-
-    for item in program.items:
-        if isinstance(item, Move):
-            if not item.moves_xy:
-                flush()
-                out.append(Block("stop", item.line, item.line, [item], "Z-only move"))
-                continue
-            kind = "rapid" if item.rapid else "contour"
-            if kind != run_kind:
-                flush()
-                run_kind = kind
-            run.append(item)
-        else:
-            flush()
-            if item.kind == "dwell":
-                out.append(Block("dwell", item.line, item.line, what=item.what, rest_s=item.seconds))
-            elif item.kind == "stop":
-                out.append(Block("stop", item.line, item.line, what=item.what))
-            else:
-                out.append(Block("end", item.line, item.line, what=item.what))
-    flush()
-    return out
-
-
-def contour_locus(moves: Sequence[Move]) -> "_core.Locus":
-    """The XY Locus of consecutive moves (m), each segment tagged with its source line where the
-    core supports tags (contract: ``Locus.line_to(to, tag=)``)."""
-    locus = _core.Locus(list(moves[0].start[:2]))
-    tagged = _supports_tags()
-    for m in moves:
-        kw = {"tag": m.line} if tagged else {}
-        try:
-            if m.center is None:
-                locus.line_to(list(m.end[:2]), **kw)
-            else:
-                locus.arc_to(list(m.end[:2]), list(m.center), m.ccw, m.radius_tol_m, **kw)
-        except InputError as e:
-            raise InputError(f"line {m.line}: {e}") from None
-    return locus
-
-
-_TAGS: Optional[bool] = None
-
-
-def _supports_tags() -> bool:
-    global _TAGS
-    if _TAGS is None:
-        try:
-            _core.Locus([0.0, 0.0]).line_to([1.0, 0.0], tag=1)
-            _TAGS = True
-        except TypeError:
-            _TAGS = False
-    return _TAGS
 
 
 def _planner() -> Callable[..., Any]:
@@ -277,6 +185,8 @@ class ProgramPlan:
     planning_time_s: float  #: wall time of the whole planning (s)
     feed_caps_applied: bool  #: the planner honoured F and vmax per segment
     blending_applied: bool  #: corners were blended (else exact stops)
+    #: trajectory.csv digits: all of a double, so the re-read samples pass the same checks
+    csv_precision = 17
 
     @property
     def duration_s(self) -> float:

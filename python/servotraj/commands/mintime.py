@@ -11,7 +11,9 @@ import json
 from pathlib import Path
 from typing import Any, Dict, List
 
-from .. import mintime
+from .. import mintime, program
+from ..errors import InputError
+from ..loci import is_gcode
 from ..cli import add_common_output_flags
 from ..io import atomic_output, write_json
 from ..planner import write_verified
@@ -44,7 +46,12 @@ def run(args: argparse.Namespace) -> int:
     """Plan the case given by the config file and flags, verify it and write DIR."""
     settings = mintime.SCHEMA.load(args.config, args)
     out = Path(args.out)
-    p = mintime.plan(settings)
+    if is_gcode(settings[""]["locus"], settings[""]["format"]):
+        if settings[""]["fillet"] > 0:
+            raise InputError(f"fillet: applies to CSV polylines only, not to the G-code file {settings['']['locus']}")
+        p = program.plan(program.settings_from_mintime(settings))  # the whole program
+    else:
+        p = mintime.plan(settings)
     summary = write_verified(out, p, plots=settings[""]["plots"])
     if summary.get("planner") == "program":  # a G-code file, planned whole
         from .program import text, warn
