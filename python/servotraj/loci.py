@@ -96,11 +96,14 @@ def load_locus(spec: str, fillet_m: float = 0.0, radius_m: Optional[float] = Non
     return locus
 
 
-def locus_spec(spec: str, fillet_m: float = 0.0) -> Dict[str, object]:
+def locus_spec(spec: str, fillet_m: float = 0.0, fmt: str = "auto") -> Dict[str, object]:
     """What a summary.json records so that the same locus can be rebuilt by :func:`load_locus`."""
     name = spec.strip().lower()
-    source = name if name in BUILTIN_LOCI else str(Path(spec).resolve())
-    return {"locus": source, "fillet_m": float(fillet_m)}
+    source = name if name in BUILTIN_LOCI and fmt == "auto" else str(Path(spec).resolve())
+    out: Dict[str, object] = {"locus": source, "fillet_m": float(fillet_m)}
+    if fmt != "auto":
+        out["format"] = fmt
+    return out
 
 
 def _read_text(path: Path, what: str) -> List[str]:

@@ -229,7 +229,7 @@ def plan(settings: Optional[Settings] = None) -> MintimePlan:
                    start_a=cfg["start_a"], start_b=cfg["start_b"], step_budget=cfg["step_budget"],
                    braking_guide=cfg["braking_guide"], time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
                    chord_tolerance=cfg["chord_tolerance"])
-    p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"])
+    p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"], cfg.get("format", "auto"))
     p.title = cfg["locus"]
     return p
 

@@ -427,9 +427,9 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
 
 
 def _rest_samples(rest_s: float, T: float, first: bool) -> int:
-    """Samples at rest for a stop of ``rest_s``: after a motion the joint itself adds one period."""
-    n = math.ceil(rest_s / T - 1e-9)
-    return max(1, n if first else n - 1)
+    """Samples at rest for a stop of ``rest_s`` (at least one, so that every stop has a sample):
+    the block then lasts a whole number of periods, at least ``rest_s``."""
+    return max(1, math.ceil(rest_s / T - 1e-9))
 
 
 def settings_from_mintime(mintime_settings: Dict[str, Any]) -> Dict[str, Any]:

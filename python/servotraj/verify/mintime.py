@@ -107,7 +107,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     from ..loci import load_locus
 
     spec = summary["locus"]
-    locus = load_locus(spec["locus"], spec.get("fillet_m", 0.0))
+    locus = load_locus(spec["locus"], spec.get("fillet_m", 0.0), fmt=spec.get("format", "auto"))
     x0 = np.asarray(locus.start, float)
     expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
     out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)), 1e-12))

@@ -1,0 +1,241 @@
+"""The program model and the whole-program planner, on small programs written here."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from servotraj import _core, program
+from servotraj.blocks import blocks_of
+from servotraj.errors import InputError
+from servotraj.gcode import read_program
+from servotraj.io import jsonable, read_csv
+from servotraj.verify import verify_plan
+from servotraj.verify.program import rest_to_rest_s
+
+# A rapid, a plunge, a contour of lines and a tangent arc, a dwell, an optional stop, a retract,
+# a rapid home and the end: every kind of block.
+PART = """%
+G21 G90 G17 G94
+G0 Z5
+G0 X10 Y0
+G1 Z-1 F300
+G1 X20 F1200
+G3 X20 Y10 I0 J5
+S2000
+G1 X10
+G4 P0.25
+M1
+G0 Z5
+G0 X0 Y0
+M30
+%
+"""
+
+
+def write(tmp_path, text, name="part.ngc"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def plan(tmp_path, text=PART, **overrides):
+    s = program.SCHEMA.load(overrides={"": {"program": str(write(tmp_path, text)), **overrides}})
+    return program.plan(s)
+
+
+def test_blocks_in_program_order(tmp_path):
+    blocks = blocks_of(read_program(write(tmp_path, PART)))
+    assert [(b.kind, b.first_line, b.last_line) for b in blocks] == [
+        ("stop", 3, 3), ("rapid", 4, 4), ("stop", 5, 5), ("contour", 6, 9), ("dwell", 10, 10), ("stop", 11, 11),
+        ("stop", 12, 12), ("rapid", 13, 13), ("end", 14, 14)]
+    assert [b.what for b in blocks if b.kind == "stop"] == ["Z-only move", "Z-only move", "M1", "Z-only move"]
+
+
+def test_s_and_f_words_between_moves_do_not_break_a_contour(tmp_path):
+    blocks = blocks_of(read_program(write(tmp_path, "G21\nG1 X1 F100\nS100\nX2 F200\nM3\nY1\n")))
+    assert [b.kind for b in blocks] == ["contour"]
+    assert len(blocks[0].moves) == 3
+
+
+def test_whole_program_plan_verifies_and_covers_every_block(tmp_path):
+    p = plan(tmp_path)
+    cols = p.columns()
+    assert list(cols) == ["t", "xa", "ya", "xb", "yb", "xc", "yc", "line"]
+    report = verify_plan(cols, jsonable(p.summary()))
+    assert report.ok, report.text()
+    # Every block's duration adds up to the cycle time, every limit to the program's limit.
+    assert sum(b.duration_s for b in p.blocks) == pytest.approx(p.duration_s, abs=1e-12)
+    assert sum(b.limit_s for b in p.blocks) == pytest.approx(p.limit_s, abs=1e-12)
+    assert p.duration_s >= p.limit_s * (1 - 0.01)
+    # The tool is where the program says at the ends of the contour and home at the end.
+    lines = cols["line"].astype(int)
+    c = np.column_stack([cols["xc"], cols["yc"]])
+    assert np.allclose(c[lines == 10], [0.010, 0.010], atol=1e-9)  # the dwell, after G1 X10 at Y10
+    assert np.allclose(c[-1], [0, 0], atol=1e-9)
+    assert set(lines) == {3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14}
+
+
+def test_dwell_and_z_only_moves_take_their_time_at_rest(tmp_path):
+    p = plan(tmp_path)
+    T = p.machine.sample_time_s
+    dwell = next(b for b in p.blocks if b.kind == "dwell")
+    assert dwell.limit_s == 0.25 and dwell.duration_s >= 0.25 - 1e-12
+    plunge = next(b for b in p.blocks if b.first_line == 5)
+    # 6 mm at [z] vmax 0.1 m/s capped by F300 = 5 mm/s, amax 1 m/s^2: a trapezoid.
+    expected = rest_to_rest_s(6e-3, 5e-3, program.DEFAULT_Z_AMAX_M_S2)
+    assert plunge.limit_s == pytest.approx(expected, rel=1e-12)
+    assert plunge.limit_s == pytest.approx(float(_core.trapezoid_duration(6e-3, 5e-3, 1.0)), rel=1e-12)
+    assert plunge.duration_s == pytest.approx(math.ceil(expected / T - 1e-9) * T, abs=1e-12)
+    cols = p.columns()
+    at_dwell = cols["line"] == 10
+    assert np.ptp(cols["xa"][at_dwell]) == 0 and np.ptp(cols["xb"][at_dwell]) == 0
+
+
+def test_summary_program_section(tmp_path):
+    s = jsonable(plan(tmp_path).summary())
+    prog = s["program"]
+    assert s["planner"] == "program"
+    assert prog["feed_length_m"] == pytest.approx(0.020 + math.pi * 0.005)
+    assert prog["rapid_length_m"] == pytest.approx(0.010 + math.hypot(0.010, 0.010))
+    assert prog["counts"]["contours"] == 1 and prog["counts"]["dwells"] == 1 and prog["counts"]["arcs"] == 1
+    assert [b["kind"] for b in prog["blocks"]][:4] == ["stop", "rapid", "stop", "contour"]
+    for b in prog["blocks"]:
+        assert set(b) >= {"kind", "first_line", "last_line", "duration_s", "limit_s"}
+    assert s["optimality_gap"] == pytest.approx(s["duration_s"] / s["limit_s"] - 1)
+
+
+def test_robots_start_each_block_where_the_last_one_ended(tmp_path):
+    p = plan(tmp_path)
+    for robot in (p.robot_a, p.robot_b):
+        steps = np.linalg.norm(np.diff(robot, axis=0), axis=1)
+        # No jump anywhere: every step within what amax allows from the step before.
+        assert steps.max() < 0.5 * p.machine.sample_time_s * 1.0 + 1e-9
+
+
+def test_one_robot_holds_b_still(tmp_path):
+    p = plan(tmp_path, robots=1)
+    assert np.ptp(p.robot_b, axis=0).max() == 0
+    assert verify_plan(p.columns(), jsonable(p.summary())).ok
+
+
+@pytest.mark.skipif(not program._planner_accepts("segment_max_speed_m_s"),
+                    reason="this build's mintime.plan_along takes no segment_max_speed_m_s (program-core not merged)")
+def test_feed_caps_the_speed_along_feed_moves(tmp_path):
+    p = plan(tmp_path, amax=50.0)
+    cols = p.columns()
+    T = p.machine.sample_time_s
+    speed = np.linalg.norm(np.diff(np.column_stack([cols["xc"], cols["yc"]]), axis=0), axis=1) / T
+    feed = np.isin(cols["line"][1:], [6, 7, 9]) & np.isin(cols["line"][:-1], [6, 7, 9])
+    assert speed[feed].max() <= 0.02 * (1 + 1e-6)  # F1200 = 20 mm/s
+    assert speed[feed].max() >= 0.02 * 0.99  # and reaches it at 50 m/s^2 on 10 mm
+    s = jsonable(p.summary())
+    assert s["limits"]["feed_caps"] and s["max_speed_over_feed"] <= 1 + 1e-6
+
+
+def test_feed_above_the_machine_is_clamped_with_a_warning(tmp_path):
+    p = plan(tmp_path, text="G21\nG1 X100 F600000\n", vmax=0.5)
+    assert any("clamped" in w and "line 2" in w for w in p.warnings)
+
+
+def test_a_refused_program_is_refused_before_anything_is_planned(tmp_path):
+    with pytest.raises(InputError, match=r"part\.ngc:5: G41"):
+        plan(tmp_path, text="G21\nG1 X1 F100\nG1 X2\nG0 X5\nG41 D1\nG1 X6\n")
+
+
+def test_verify_finds_a_motion_during_a_dwell(tmp_path):
+    p = plan(tmp_path)
+    cols = {k: v.copy() for k, v in p.columns().items()}
+    s = jsonable(p.summary())
+    k = np.nonzero(cols["line"] == 10)[0][3]
+    cols["xa"][k:] += 1e-7
+    cols["xc"][k:] += 1e-7
+    bad = [c.name for c in verify_plan(cols, s).failures()]
+    assert "motion during a stop or dwell (m)" in bad
+
+
+def test_verify_finds_a_skipped_feed_line(tmp_path):
+    p = plan(tmp_path)
+    cols = {k: v.copy() for k, v in p.columns().items()}
+    cols["line"][cols["line"] == 7] = 6  # the arc's samples claim the line before
+    bad = [c.name for c in verify_plan(cols, jsonable(p.summary())).failures()]
+    assert bad, "relabelled samples must fail"
+
+
+def test_verify_finds_a_path_off_the_program(tmp_path):
+    p = plan(tmp_path)
+    cols = {k: v.copy() for k, v in p.columns().items()}
+    on_arc = np.nonzero(cols["line"] == 7)[0]
+    k = on_arc[len(on_arc) // 2]
+    for c in ("ya", "yc"):
+        cols[c][k] += 1e-4
+    bad = [c.name for c in verify_plan(cols, jsonable(p.summary())).failures()]
+    assert any("distance from its programmed move" in b for b in bad)
+
+
+def test_cli_program_and_mintime_plan_the_whole_file(cli, tmp_path):
+    src = write(tmp_path, PART)
+    r = cli("program", src, "--out", tmp_path / "a", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    r2 = cli("mintime", "--locus", src, "--out", tmp_path / "b", "--no-plots", "--json")
+    assert r2.returncode == 0, r2.stderr
+    s = json.loads(r2.stdout)
+    assert s["planner"] == "program" and s["program"]["counts"]["contours"] == 1
+    cols = read_csv(tmp_path / "b" / "trajectory.csv")
+    assert list(cols) == ["t", "xa", "ya", "xb", "yb", "xc", "yc", "line"]
+    assert cli("verify", tmp_path / "a").returncode == 0
+    assert cli("verify", tmp_path / "b").returncode == 0
+
+
+def test_cli_writes_the_three_program_plots(cli, tmp_path):
+    r = cli("program", write(tmp_path, PART), "--out", tmp_path / "p", "--quiet")
+    assert r.returncode == 0, r.stderr
+    for name in ("program_path.png", "program_speed.png", "program_blocks.png"):
+        assert (tmp_path / "p" / name).stat().st_size > 1000
+
+
+def test_cli_warnings_go_to_stderr_and_the_summary(cli, tmp_path):
+    src = write(tmp_path, "G90\n/M6 T2\nG1 X1 F100\n")
+    r = cli("program", src, "--out", tmp_path / "w", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    assert "assumed mm" in r.stderr and "block delete" in r.stderr
+    s = json.loads((tmp_path / "w" / "summary.json").read_text())
+    assert any("assumed mm" in w for w in s["program"]["warnings"])
+
+
+def test_cli_refusal_exits_2_with_one_line_and_writes_nothing(cli, tmp_path):
+    src = write(tmp_path, "G21\nG1 X1 F100\nG1 X2\nG0 X5\nG1 X6\nG19\nG2 Y1 Z1 J0.5\n")
+    out = tmp_path / "never"
+    for cmd in (["program", src], ["mintime", "--locus", src]):
+        r = cli(*cmd, "--out", out)
+        assert r.returncode == 2
+        assert r.stderr.count("\n") == 1 and "part.ngc:7:" in r.stderr and "G19" in r.stderr
+        assert "Traceback" not in r.stderr
+        assert not out.exists()
+
+
+def test_cli_format_forces_the_reader(cli, tmp_path):
+    src = write(tmp_path, "G21\nG1 X1 F100\n", name="part.txt")
+    r = cli("mintime", "--locus", src, "--format", "gcode", "--out", tmp_path / "g", "--no-plots", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["planner"] == "program"
+    csv = write(tmp_path, "0,0\n0.01,0\n", name="pts.nc")
+    r = cli("mintime", "--locus", csv, "--format", "csv", "--out", tmp_path / "c", "--no-plots", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["planner"] == "mintime"
+
+
+def test_cli_verify_refuses_a_changed_program(cli, tmp_path):
+    src = write(tmp_path, PART)
+    assert cli("program", src, "--out", tmp_path / "p", "--no-plots").returncode == 0
+    src.write_text(PART.replace("X20", "X21"))
+    r = cli("verify", tmp_path / "p")
+    assert r.returncode == 2 and "changed since it was planned" in r.stderr
+
+
+def test_thesis_loci_through_mintime_are_unchanged(cli, tmp_path):
+    r = cli("mintime", "--locus", "s", "--out", tmp_path / "s", "--no-plots", "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    assert s["planner"] == "mintime"
+    assert s["duration_s"] == pytest.approx(0.584, abs=0.02)
