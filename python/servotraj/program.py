@@ -210,6 +210,18 @@ class ProgramPlan:
                 "yb": self.robot_b[:, 1], "xc": self.relative[:, 0], "yc": self.relative[:, 1],
                 "line": self.line.astype(float)}
 
+    def feed_utilisation(self) -> Optional[float]:
+        """Distance travelled over the distance F would allow, over the steps of feed moves with an F
+        (1: at F throughout; None: no such step)."""
+        if self.t.size < 2:
+            return None
+        cap = np.maximum(self.cap[1:], self.cap[:-1])
+        ok = np.isfinite(cap) & (cap > 0)
+        if not ok.any():
+            return None
+        step = np.linalg.norm(np.diff(self.relative, axis=0), axis=1)
+        return float(step[ok].sum() / (cap[ok].sum() * self.machine.sample_time_s))
+
     def counts(self) -> Dict[str, int]:
         """How many of each thing the program holds."""
         moves = self.program.moves
@@ -242,6 +254,7 @@ class ProgramPlan:
             "samples": int(self.t.size),
             "max_speed_m_s": float(speed.max()) if speed.size else 0.0,
             "max_speed_over_feed": ratio,
+            "feed_utilisation": self.feed_utilisation(),
             "program": {
                 "source": str(src),
                 "sha256": _sha256(src),
@@ -421,9 +434,14 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     if coupled:
         warnings.append(f"Z changes during {coupled} XY move(s): Z's speed is held within [z] vmax through the XY "
                         f"speed cap, but its acceleration is not planned (Z coupling dropped)")
-    return ProgramPlan(program, blocks, np.concatenate(ts), np.vstack(As), np.vstack(Bs), np.vstack(Cs),
-                       np.concatenate(Ls).astype(int), np.concatenate(Ks), m, warnings, time.perf_counter() - t0,
-                       has_caps, blending and blend is not None)
+    out = ProgramPlan(program, blocks, np.concatenate(ts), np.vstack(As), np.vstack(Bs), np.vstack(Cs),
+                      np.concatenate(Ls).astype(int), np.concatenate(Ks), m, warnings, time.perf_counter() - t0,
+                      has_caps, blending and blend is not None)
+    use = out.feed_utilisation()
+    if use is not None and use < 0.5:
+        warnings.append(f"the feed moves run at {100 * use:.0f}% of their F on average: the machine's acceleration "
+                        f"and the path's curvature limit them, not F")
+    return out
 
 
 def _rest_samples(rest_s: float, T: float, first: bool) -> int:
