@@ -60,6 +60,8 @@ _SAME_POINT_M = 1e-12
 
 _WORD = re.compile(r"([A-Z])([-+]?(?:\d+\.?\d*|\.\d+))")
 _EXPONENT = re.compile(r"(?:\d|\.)[eE]\s*[-+]?\d")
+_BLANKS = re.compile(r"\s+")
+_SPECIAL = re.compile(r"[#\[@^]")
 _O_WORD = re.compile(r"^O(\d+|<[^>]*>)(.*)$")
 _CANNED = {73, 74, 76, 81, 82, 83, 84, 85, 86, 87, 88, 89}
 _MOTION = {0: "G0", 1: "G1", 2: "G2", 3: "G3"}
@@ -189,6 +191,8 @@ def _read_lines(path: Path) -> List[str]:
 
 
 def _strip_comments(line: str) -> str:
+    if "(" not in line and ";" not in line:
+        return line
     out, depth = [], 0
     for ch in line:
         if ch == "(":
@@ -279,7 +283,7 @@ def read_program(path: Path | str) -> Program:
             if _EXPONENT.search(text):
                 raise _Refusal("exponent notation", "numbers in exponent notation are not G-code "
                                                     f"(write X100, not X1e2): {raw.strip()!r}")
-            compact = re.sub(r"\s+", "", text).upper()
+            compact = _BLANKS.sub("", text).upper()
             items, end = _read_block(number, compact, raw, st, prog, other_m, offsets, g53_lines)
             if st.feed is None and no_feed_line is None and any(isinstance(i, Move) and not i.rapid for i in items):
                 no_feed_line = number
@@ -338,15 +342,16 @@ def _read_block(number: int, compact: str, raw: str, st: _State, prog: Program, 
                 offsets: Dict[str, int], g53_lines: List[int]) -> Tuple[List[Item], bool]:
     """Read one block (a line without comments, blanks removed, upper case): its items and whether
     it ends the program."""
-    m = _O_WORD.match(compact)
+    m = _O_WORD.match(compact) if compact.startswith("O") else None
     if m:
         if m.group(2) == "" and not st.moved:
             return [], False  # a program number, as Fanuc-style posts write
         raise _Refusal("O-word", f"O-word {raw.strip()!r} (subroutines and loops) is not supported")
-    for ch, feature in (("#", "# parameters"), ("[", "[...] expressions"), ("@", "polar coordinates"),
-                        ("^", "polar coordinates")):
-        if ch in compact:
-            raise _Refusal(feature, f"{feature} ({ch!r}) are not supported: {raw.strip()!r}")
+    special = _SPECIAL.search(compact)
+    if special:
+        ch = special.group(0)
+        feature = {"#": "# parameters", "[": "[...] expressions"}.get(ch, "polar coordinates")
+        raise _Refusal(feature, f"{feature} ({ch!r}) are not supported: {raw.strip()!r}")
     rest = _WORD.sub("", compact)
     if rest:
         raise _Refusal("unreadable text", f"cannot read {rest!r} in {raw.strip()!r}")

@@ -239,3 +239,24 @@ def test_thesis_loci_through_mintime_are_unchanged(cli, tmp_path):
     s = json.loads(r.stdout)
     assert s["planner"] == "mintime"
     assert s["duration_s"] == pytest.approx(0.584, abs=0.02)
+
+
+def test_gco_and_g_suffixes_are_g_code(tmp_path):
+    from servotraj.loci import is_gcode, load_locus
+
+    for name in ("part.gco", "part.g", "PART.NGC"):
+        src = write(tmp_path, "G21\nG1 X1 F100\nG1 Y1\n", name=name)
+        assert is_gcode(str(src))
+        assert load_locus(str(src)).segment_count == 2
+    assert not is_gcode("s") and not is_gcode("pts.csv") and is_gcode("pts.csv", "gcode")
+
+
+def test_load_locus_of_a_program_is_its_first_contour_after_reading_it_all(tmp_path):
+    from servotraj.loci import load_locus
+
+    src = write(tmp_path, "G21\nG0 X1\nG1 X2 F100\nG1 Y1\nG0 Z5\nG1 X9\nG91 G81 Z-1 R1\n")
+    with pytest.raises(InputError, match=r"part\.ngc:7: G81"):
+        load_locus(str(src))
+    src = write(tmp_path, "G21\nG0 X1\nG1 X2 F100\nG1 Y1\nG0 Z5\nG1 X9\n")
+    loc = load_locus(str(src))
+    assert loc.length == pytest.approx(2e-3)

@@ -199,12 +199,12 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     on_move = np.isin(line_int, geo.line)
     out.append(within("samples whose line is neither a move nor a stop (count)", int(np.sum(~(is_stop | on_move))), 0))
     if geo.line.size:
-        idx_of_line = {int(ln): i for i, ln in reversed(list(enumerate(geo.line.tolist())))}
-        last_of_line = {int(ln): i for i, ln in enumerate(geo.line.tolist())}
-        k = np.array([idx_of_line.get(int(ln), -1) for ln in line_int])
-        kl = np.array([last_of_line.get(int(ln), -1) for ln in line_int])
-        # Where the line has no move (a stop), the sample is between moves: its neighbours are the
-        # last move before and the first after.
+        # Moves are in program order, so their lines never decrease: first and last move of a line by search.
+        lo_i = np.searchsorted(geo.line, line_int, side="left")
+        hi_i = np.searchsorted(geo.line, line_int, side="right") - 1
+        has = (lo_i <= hi_i)
+        k = np.where(has, lo_i, -1)
+        kl = np.where(has, hi_i, -1)
         nxt = np.searchsorted(geo.line, line_int, side="right")
         prev = np.clip(np.where(k >= 0, k - 1, nxt - 1), 0, len(xy) - 1)
         nxt = np.clip(np.where(kl >= 0, kl + 1, nxt), 0, len(xy) - 1)
@@ -228,10 +228,11 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                                   float(np.max((dm - bm)[mv])), 0.0))
         if lim.get("feed_caps"):
             cap_of_move = np.array([_cap(m, float(zlim.get("vmax_m_s", math.inf))) for m in xy])
-            cap_line = {int(ln): math.inf for ln in geo.line.tolist()}
-            for ln, c in zip(geo.line.tolist(), cap_of_move.tolist()):
-                cap_line[int(ln)] = min(cap_line[int(ln)], c)
-            caps = np.array([cap_line.get(int(ln), 0.0) for ln in line_int])
+            # A line's cap: the least of its moves' (a line holds one move in practice).
+            first = np.searchsorted(geo.line, geo.line, side="left")
+            per_line = cap_of_move.copy()
+            np.minimum.at(per_line, first, cap_of_move)
+            caps = np.where(has, per_line[np.clip(lo_i, 0, len(xy) - 1)], 0.0)
             step_cap = np.maximum(caps[1:], caps[:-1])
             finite = np.isfinite(step_cap)
             if finite.any():
