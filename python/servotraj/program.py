@@ -392,7 +392,10 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             remaining = deadline - time.perf_counter()
             if remaining <= 0:
                 raise NoSolutionError(f"time budget of {m.time_budget_s:g} s used up at line {block.first_line}")
-            kwargs: Dict[str, Any] = dict(amax=amax_scalar, sample_time=T, robots=m.robots,
+            # The planner's budget of path evaluations grows with the contour (20 M per 100 segments);
+            # the wall-time budget of the whole program is the guard.
+            budget = int(20_000_000 * max(1.0, locus.segment_count / 100))
+            kwargs: Dict[str, Any] = dict(amax=amax_scalar, sample_time=T, robots=m.robots, step_budget=budget,
                                           contribution=m.contribution, start_a=tuple(a_pos), start_b=tuple(b_pos),
                                           time_budget=remaining, chord_tolerance=m.chord_tolerance_m)
             if has_caps:
