@@ -95,7 +95,8 @@ def test_planned_whole_and_verified(name):
 def test_meander_plans_to_line_900_and_says_why_it_stops():
     p = _plan("lcnc_51MeanderAve.ngc")
     assert p.program.ended_at_line == 901
-    assert int(p.line.max()) <= 900
+    # Moves up to line 900; the last sample is the program's end (M30 on line 901), at rest.
+    assert int(p.line[:-1].max()) <= 900 and p.blocks[-1].kind == "end" and p.blocks[-1].first_line == 901
     assert any("line 901: G28" in w for w in p.warnings)
 
 
