@@ -1,7 +1,6 @@
 """``servotraj coop`` through the CLI: outputs, independent re-verification, and bad input."""
 import json
 
-import numpy as np
 import pytest
 
 from servotraj.io import read_csv
@@ -15,7 +14,8 @@ def test_default_run_writes_verified_outputs(cli, tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stdout == "" and r.stderr == ""  # --quiet also turns the progress bar off
     assert (out / "trajectory.csv").read_text().splitlines()[0] == HEADER
-    for name in ("knots.csv", "summary.json", "coop_locus.png", "coop_errors.png", "coop_joints.png", "coop_accel.png", "coop_mono.png"):
+    for name in ("knots.csv", "summary.json", "coop_locus.png", "coop_errors.png", "coop_joints.png", "coop_accel.png",
+                 "coop_mono.png"):
         assert (out / name).is_file(), name
     s = json.loads((out / "summary.json").read_text())
     for key in ("duration_s", "mono_duration_s", "planning_time_s", "robots", "max_joint_accel", "max_err_x_m",
@@ -69,9 +69,37 @@ def test_locus_beyond_a_workspace_is_bad_input(cli, tmp_path):
 
 
 def test_infeasible_limits_exit_1_saying_how_far(cli, tmp_path):
-    line = _bad(cli, tmp_path, "[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n", 1,
-                "exhausted", "deepest level")
+    line = _bad(cli, tmp_path, "[cooperative]\nvmax = 0.08\namax = 0.08\n", 1, "exhausted", "deepest level")
     assert "fold-backs" in line
+
+
+def test_limits_below_what_the_locus_needs_exit_1_saying_where(cli, tmp_path):
+    # Caught by the acceleration bound before the search: the S needs more than both arms give at f = 0.12.
+    _bad(cli, tmp_path, "[robot_a]\njoint_accel_limit = 0.12\n[robot_b]\njoint_accel_limit = 0.12\n", 1,
+         "no split exists: at knot", "m/s^2", "raise joint_accel_limit")
+
+
+@pytest.mark.parametrize("vmax,amax", [(0.06, 0.16), (0.08, 0.16)])
+def test_regression_split_that_does_not_exist_is_refused_at_once(cli, tmp_path, vmax, amax):
+    # Issue 14: "state tree exhausted" at level 3 after the search; now the bound says where and why.
+    _bad(cli, tmp_path, f"[cooperative]\nvmax = {vmax}\namax = {amax}\n[search]\nnode_budget = 1\n", 1,
+         "no split exists: at knot 6", "lower vmax or amax")
+
+
+def test_regression_fine_level_beyond_its_tolerance_says_why(cli, tmp_path):
+    # Issue 14: vmax 0.045 failed its own check ("relative motion vs objective 0.258 mm, bound 0.2 mm").
+    _bad(cli, tmp_path, "[cooperative]\nvmax = 0.045\n", 1, "strays 0.258 mm from the objective",
+         "0.2 mm tolerance", "lower vmax")
+
+
+def test_regression_hold_segments_are_reported_with_why(cli, tmp_path):
+    # Issue 14: amax 0.16 at vmax 0.035 takes 3.1 s, longer than at amax 0.08, because of 5 hold segments.
+    out, s = _plan_from_config(cli, tmp_path, "[cooperative]\namax = 0.16\n")
+    assert s["duration_s"] == pytest.approx(3.1)
+    assert s["hold"]["segments"] == s["search"]["hold_segments_used"] == 5
+    assert s["hold"]["duration_s"] == pytest.approx(0.5)
+    assert max(s["hold"]["end_speed_a_rad_s"], s["hold"]["end_speed_b_rad_s"]) > s["hold"]["stop_speed_a_rad_s"]
+    assert "hold the relative end point for 5 segments" in s["hold"]["reason"]
 
 
 def _plan_from_config(cli, tmp_path, toml_text):
@@ -122,14 +150,15 @@ def _planar_urdf(l2, l3, axis="0 0 -1"):
     return f"""<robot name="arm"><link name="base"/><link name="l1"/><link name="l2"/><link name="tool"/>
 <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0"/><axis xyz="{axis}"/></joint>
 <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 {l2} 0"/><axis xyz="{axis}"/></joint>
-<joint name="tcp" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="0 {l3} 0"/></joint></robot>"""
+<joint name="tcp" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="0 {l3} 0"/></joint></robot>"""  # noqa: E501
 
 
 def test_urdf_arms_from_the_config_file(cli, tmp_path):
     (tmp_path / "a.urdf").write_text(_planar_urdf(0.28, 0.22))
     (tmp_path / "b.urdf").write_text(_planar_urdf(0.25, 0.215, axis="0 0 1"))
     out, s = _plan_from_config(cli, tmp_path,
-                               f'[robot_a]\nurdf = "{tmp_path / "a.urdf"}"\n[robot_b]\nurdf = "{tmp_path / "b.urdf"}"\n')
+                               f'[robot_a]\nurdf = "{tmp_path / "a.urdf"}"\n'
+                               f'[robot_b]\nurdf = "{tmp_path / "b.urdf"}"\n')
     assert s["robots"]["a"]["links"] == pytest.approx([0.28, 0.22]) and s["robots"]["a"]["mirrored"] is False
     assert s["robots"]["b"]["links"] == pytest.approx([0.25, 0.215]) and s["robots"]["b"]["mirrored"] is True
     assert s["robots"]["a"]["urdf"] == str((tmp_path / "a.urdf").resolve())
