@@ -273,7 +273,8 @@ class ProgramPlan:
                 "robot_a": {"amax_m_s2": list(m.amax_a), "vmax_m_s": list(m.vmax_a)},
                 "robot_b": {"amax_m_s2": list(m.amax_b), "vmax_m_s": list(m.vmax_b)},
                 "z": {"vmax_m_s": m.z_vmax, "amax_m_s2": m.z_amax},
-                "corner_tolerance_m": m.corner_tolerance_m if self.blending_applied else 0.0,
+                "corner_tolerance_m": m.corner_tolerance_m,
+                "corner_blending": self.blending_applied,
                 "chord_tolerance_m": m.chord_tolerance_m,
                 "path_tolerance_m": mintime.PATH_TOLERANCE_M,
                 "rounding_ulps": mintime.ROUNDING_ULPS,
@@ -330,7 +331,7 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     deadline = t0 + m.time_budget_s
     has_caps = _planner_accepts("segment_max_speed_m_s") and _planner_accepts("robot_a")
     blend = getattr(_core, "blend_corners", None)
-    blending = blend is not None and m.corner_tolerance_m >= 0
+    blending = blend is not None
     if not has_caps:
         warnings.append("this build's planner takes no per-segment speed caps or velocity limits: F and vmax "
                         "are not applied (acceleration limits only)")
@@ -439,7 +440,7 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                         f"speed cap, but its acceleration is not planned (Z coupling dropped)")
     out = ProgramPlan(program, blocks, np.concatenate(ts), np.vstack(As), np.vstack(Bs), np.vstack(Cs),
                       np.concatenate(Ls).astype(int), np.concatenate(Ks), m, warnings, time.perf_counter() - t0,
-                      has_caps, blending and blend is not None)
+                      has_caps, blending)
     use = out.feed_utilisation()
     if use is not None and use < 0.5:
         warnings.append(f"the feed moves run at {100 * use:.0f}% of their F on average: the machine's acceleration "

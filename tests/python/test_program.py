@@ -260,3 +260,23 @@ def test_load_locus_of_a_program_is_its_first_contour_after_reading_it_all(tmp_p
     src = write(tmp_path, "G21\nG0 X1\nG1 X2 F100\nG1 Y1\nG0 Z5\nG1 X9\n")
     loc = load_locus(str(src))
     assert loc.length == pytest.approx(2e-3)
+
+
+@pytest.mark.skipif(getattr(_core, "blend_corners", None) is None, reason="this build's core has no blend_corners")
+def test_corner_tolerance_blends_corners_and_g61_g64_override_it(tmp_path):
+    square = "G21\nG1 X10 F6000\nG1 Y10\nG1 X0\nG1 Y0\n"
+    exact = plan(tmp_path, text=square, corner_tolerance=0.0)
+    blended = plan(tmp_path, text=square, corner_tolerance=1e-4)
+    assert blended.duration_s < exact.duration_s
+    for p in (exact, blended):
+        assert verify_plan(p.columns(), jsonable(p.summary())).ok
+    # G64 P in the program blends even when the command line says 0; G61 stops again.
+    by_program = plan(tmp_path, text="G21 G64 P0.1\n" + square[4:], corner_tolerance=0.0)
+    assert by_program.duration_s < exact.duration_s
+    assert verify_plan(by_program.columns(), jsonable(by_program.summary())).ok
+    stopped = plan(tmp_path, text="G21 G61\n" + square[4:], corner_tolerance=1e-4)
+    assert stopped.duration_s == pytest.approx(exact.duration_s, abs=2 * exact.machine.sample_time_s)
+    # The blended corner keeps within its tolerance: the verifier's bound, tightened, fails.
+    s = jsonable(blended.summary())
+    s["limits"]["corner_tolerance_m"] = 1e-7
+    assert not verify_plan(blended.columns(), s).ok

@@ -102,8 +102,9 @@ def test_meander_plans_to_line_900_and_says_why_it_stops():
 
 def test_size_test_tball_pocket(tmp_path):
     # 40 265 G1 lines, 2 013 of them below a micrometre: read, planned whole and verified.
+    # The budget bounds the test's time; the 2 s goal itself is measured by bench/program.py.
     start = time.perf_counter()
-    p = _plan("cncjs_tball-pocket.gcode")
+    p = _plan("cncjs_tball-pocket.gcode", time_budget=120.0)
     elapsed = time.perf_counter() - start
     summary = jsonable(p.summary())
     report = verify_plan(p.columns(), summary)

@@ -152,7 +152,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     moves = prog.moves
     flat = [m.center is None and math.hypot(m.end[0] - m.start[0], m.end[1] - m.start[1]) <= 1e-12 for m in moves]
     xy = [m for m, f in zip(moves, flat) if not f]
-    blended = float(lim.get("corner_tolerance_m") or 0.0) > 0
+    # Blended corners: each move within its G64 P (or the default) of the program; else exact stops.
+    blended = bool(lim.get("corner_blending"))
     geo = _Geometry(xy, float(lim.get("corner_tolerance_m") or 0.0), blended)
     path_tol = float(lim["path_tolerance_m"])
     chord_tol = float(lim.get("chord_tolerance_m") or 0.0)
