@@ -166,8 +166,8 @@ def test_verify_finds_a_path_off_the_program(tmp_path):
     p = plan(tmp_path)
     cols = {k: v.copy() for k, v in p.columns().items()}
     on_arc = np.nonzero(cols["line"] == 7)[0]
-    k = on_arc[len(on_arc) // 2]
-    for c in ("ya", "yc"):
+    k = on_arc[len(on_arc) // 2]  # the arc's middle, at (25, 5) mm: X is radial there
+    for c in ("xa", "xc"):
         cols[c][k] += 1e-4
     bad = [c.name for c in verify_plan(cols, jsonable(p.summary())).failures()]
     assert any("distance from its programmed move" in b for b in bad)
