@@ -211,9 +211,19 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         nxt = np.clip(np.where(kl >= 0, kl + 1, nxt), 0, len(xy) - 1)
         k = np.where(k >= 0, k, prev)
         kl = np.where(kl >= 0, kl, prev)
-        cand = [k, kl, prev, nxt]
+        # Moves below a micrometre are no segments of a Locus: a blend may join the moves on either
+        # side of them, so the neighbours beyond any run of such moves are candidates too.
+        big = np.nonzero(geo.length >= 1e-6)[0]
+        if big.size:
+            pb = big[np.clip(np.searchsorted(big, k, side="left") - 1, 0, big.size - 1)]
+            nb = big[np.clip(np.searchsorted(big, kl, side="right"), 0, big.size - 1)]
+        else:
+            pb, nb = prev, nxt
+        cand = [k, kl, prev, nxt, pb, nb]
+        # Folding a sub-micrometre move into its neighbour moves that neighbour's start by its length.
+        folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
         d = np.min(np.stack([geo.distance(rel, c) for c in cand]), axis=0)
-        bound = np.max(np.stack([geo.tol[c] for c in cand]), axis=0) + path_tol
+        bound = np.max(np.stack([geo.tol[c] for c in cand]), axis=0) + path_tol + folded
         moving = on_move
         if moving.any():
             out.append(within("sample distance from its programmed move, beyond the corner tolerance (m)",
@@ -222,7 +232,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             mid = 0.5 * (rel[1:] + rel[:-1])
             cm = [np.minimum(c[1:], c[:-1]) for c in cand] + [np.maximum(c[1:], c[:-1]) for c in cand]
             dm = np.min(np.stack([geo.distance(mid, c) for c in cm]), axis=0)
-            bm = np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
+            bm = (np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
+                  + np.maximum(folded[1:], folded[:-1]))
             mv = (on_move[1:] | on_move[:-1]) & (step > 0)
             if mv.any():
                 out.append(within("step midpoint distance from the program, beyond corner + chord tolerance (m)",
