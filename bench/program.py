@@ -71,7 +71,9 @@ def main(argv: List[str] | None = None) -> int:
         r = measure(path, overrides)
         rows.append(r)
         gap = "" if r.get("gap") is None else f"{100 * r['gap']:+.2f}%"
-        fmt = (lambda k, f: f.format(r[k]) if r.get(k) is not None else "")
+
+        def fmt(k: str, f: str, r: Dict[str, Any] = r) -> str:
+            return f.format(r[k]) if r.get(k) is not None else ""
         print(f"| {r['file']} | {r['result']} | {fmt('cycle_s', '{:.3f}')} | {fmt('limit_s', '{:.3f}')} | {gap} | "
               f"{fmt('planning_s', '{:.2f}')} | {fmt('verify_s', '{:.2f}')} | {r.get('message', '')} |")
         sys.stdout.flush()

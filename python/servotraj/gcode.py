@@ -313,10 +313,10 @@ def read_program(path: Path | str) -> Program:
             msg += f"; also refused: {', '.join(parts[:4])}{', ...' if len(parts) > 4 else ''}"
         raise InputError(msg)
     if not any(isinstance(i, Move) for i in prog.items):
-        raise InputError(f"{path}: no move: no XY contour and no Z move (no G0, G1, G2 or G3 that changes X, Y or Z)")
+        raise InputError(f"{path}: no move: no XY contour and no Z move "
+                         "(no G0, G1, G2 or G3 that changes X, Y or Z)")
     if prog.units_assumed:
-        prog.warnings.insert(0, f"no units word (G20/G21) before the first move: assumed mm "
-                                f"(F in mm/min)")
+        prog.warnings.insert(0, "no units word (G20/G21) before the first move: assumed mm (F in mm/min)")
     if prog.skipped_lines:
         shown = ", ".join(str(n) for n in prog.skipped_lines[:8])
         prog.warnings.append(f"block delete: skipped {len(prog.skipped_lines)} line(s) starting with '/' "
@@ -495,7 +495,8 @@ def _move(number: int, words: Dict[str, List[float]], st: _State, raw: str, g53:
     feed = None if st.motion == 0 or st.feed is None else st.feed * u / 60.0
     if st.motion in (0, 1):
         st.x, st.y, st.z = end
-        if math.hypot(end[0] - start[0], end[1] - start[1]) <= _SAME_POINT_M and abs(end[2] - start[2]) <= _SAME_POINT_M:
+        flat = math.hypot(end[0] - start[0], end[1] - start[1]) <= _SAME_POINT_M
+        if flat and abs(end[2] - start[2]) <= _SAME_POINT_M:
             return None  # a zero-length move: nothing to do
         return Move(number, st.motion == 0, start, end, None, False, feed, st.tolerance)
     code = _MOTION[st.motion]
@@ -546,7 +547,9 @@ def _arc_center(code: str, words: Dict[str, List[float]], st: _State, start: Tup
     big, small = (0.05 * _INCH, 0.0005 * _INCH) if inch else (0.5 * _MM, 0.005 * _MM)
     delta = abs(r1 - r0)
     if delta > big or (delta > small and delta > 1e-3 * r0):
-        shown = (lambda v: f"{v / unit:.6g} {'in' if inch else 'mm'}")
+        def shown(v: float) -> str:
+            return f"{v / unit:.6g} {'in' if inch else 'mm'}"
+
         raise _Refusal("arc radius mismatch", f"arc start and end radii disagree: {shown(r0)} and {shown(r1)}, "
                                               f"beyond LinuxCNC's and grbl's tolerance ({shown(big)}, or "
                                               f"{shown(small)} and 0.1% of the radius)")

@@ -33,7 +33,7 @@ import hashlib
 import inspect
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -45,7 +45,8 @@ from .errors import InputError, NoSolutionError
 from .blocks import Block, blocks_of, contour_locus
 from .gcode import Move, Program
 
-__all__ = ["SCHEMA", "Block", "ProgramPlan", "plan", "plan_program", "settings_from_mintime", "contour_locus", "DEFAULT_CORNER_TOLERANCE_M",
+__all__ = ["SCHEMA", "Block", "ProgramPlan", "plan", "plan_program", "settings_from_mintime", "contour_locus",
+           "DEFAULT_CORNER_TOLERANCE_M",
            "DEFAULT_Z_VMAX_M_S", "DEFAULT_Z_AMAX_M_S2", "DEFAULT_VMAX_M_S", "feed_caps"]
 
 #: Corner tolerance when neither the command line nor G64 P sets one (m): grbl's default junction
@@ -408,7 +409,8 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             try:
                 p = _planner()(locus, **kwargs)
             except NoSolutionError as e:
-                raise NoSolutionError(f"{program.path}:{block.first_line}-{block.last_line} ({block.kind}): {e}") from None
+                where = f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})"
+                raise NoSolutionError(f"{where}: {e}") from None
             rel = np.asarray(p.robot_a) - np.asarray(p.robot_a)[0] - (np.asarray(p.robot_b) - np.asarray(p.robot_b)[0])
             rel = rel + np.asarray(locus.start)
             starts = np.asarray([locus.segment_start(i) for i in range(locus.segment_count)])
