@@ -77,10 +77,15 @@ _DEFAULT_VARIANT = next(name for name, v in _VARIANT.items() if v == _DEFAULT.va
 #: positions are not given by the thesis: (0.15, 0.30) m is where Fig. 4.7 shows robot A; both end
 #: effectors start at the same point, as in 4.1.3.
 SCHEMA = Schema({"": [
-    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file", flag="--locus",
-        path=True),
+    Key("locus", "str", "s", help="s, v, circle, rectangle, a .csv polyline or a G-code file (a G-code file is "
+        "planned whole, as `servotraj program` does)", flag="--locus", path=True),
     Key("units", "str", None, help="length unit of a CSV locus: m, mm or in (unset: m, refusing one over 5 m)",
         choices=("m", "mm", "in"), flag="--units"),
+    Key("format", "str", "auto", help="reader of the locus file: auto (by suffix), gcode or csv",
+        choices=("auto", "gcode", "csv"), flag="--format"),
+    Key("corner_tolerance", "float", 1e-5, "m", "G-code programs: corners blended within this distance of the "
+        "programmed path (G64 P / G61 override it); 0: exact stop at every corner", nonnegative=True,
+        flag="--corner-tolerance"),
     Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
     Key("robots", "int", int(_DEFAULT.robots), help="2: cooperative; 1: robot B held still", choices=(1, 2),
         flag="--robots"),
@@ -111,7 +116,8 @@ SCHEMA = Schema({"": [
         "every step's chord (the motion between two samples) within this distance of the path; 0: unbounded",
         minimum=0.0, flag="--chord-tolerance"),
     Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
-]})
+], "z": [Key("vmax", "float", 0.1, "m/s", "G-code programs: Z velocity limit", positive=True),
+         Key("amax", "float", 1.0, "m/s^2", "G-code programs: Z acceleration limit", positive=True)]})
 
 
 
@@ -303,13 +309,16 @@ def check_sample_count(locus: "_core.Locus", cfg: Mapping[str, Any]) -> None:
 
 def plan(settings: Optional[Settings] = None) -> MintimePlan:
     """Plan the case of validated ``settings`` (:data:`SCHEMA`; its defaults when None): load the
-    locus, then :func:`plan_along`. Raises InputError or NoSolutionError."""
+    locus, then :func:`plan_along` (of a G-code file, its first contour: ``servotraj mintime`` hands
+    G-code files to :func:`servotraj.program.plan`, which plans them whole). Raises InputError or
+    NoSolutionError."""
     from .loci import load_locus, locus_spec
 
-    cfg = (settings if settings is not None else SCHEMA.defaults())[""]
+    settings = settings if settings is not None else SCHEMA.defaults()
+    cfg = settings[""]
     if cfg["contribution_min"] > cfg["contribution_max"]:
         raise InputError("contribution_min: must not exceed contribution_max")
-    locus = load_locus(cfg["locus"], cfg["fillet"], units=cfg["units"])
+    locus = load_locus(cfg["locus"], cfg["fillet"], units=cfg["units"], fmt=cfg.get("format", "auto"))
     check_sample_count(locus, cfg)
     p = plan_along(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"],
                    variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),
@@ -319,7 +328,7 @@ def plan(settings: Optional[Settings] = None) -> MintimePlan:
     if p.planning_time_s > cfg["time_budget"]:
         raise NoSolutionError(f"the planner took {p.planning_time_s:.3g} s, more than time_budget "
                               f"(--time-budget) {cfg['time_budget']:g} s")
-    p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"], cfg["units"])
+    p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"], cfg["units"], cfg.get("format", "auto"))
     p.title = cfg["locus"]
     return p
 

@@ -11,7 +11,9 @@ import json
 from pathlib import Path
 from typing import Any, Dict, List
 
-from .. import mintime
+from .. import mintime, program
+from ..errors import InputError
+from ..loci import is_gcode
 from ..cli import add_common_output_flags
 from ..io import atomic_output, write_json
 from ..planner import write_verified
@@ -45,11 +47,22 @@ def run(args: argparse.Namespace) -> int:
     """Plan the case given by the config file and flags, verify it and write DIR."""
     settings = mintime.SCHEMA.load(args.config, args)
     out = Path(args.out)
-    summary = write_verified(out, mintime.plan(settings), plots=settings[""]["plots"])
+    if is_gcode(settings[""]["locus"], settings[""]["format"]):
+        if settings[""]["fillet"] > 0:
+            raise InputError(f"fillet: applies to CSV polylines only, not to the G-code file {settings['']['locus']}")
+        p = program.plan(program.settings_from_mintime(settings))  # the whole program
+    else:
+        p = mintime.plan(settings)
+    summary = write_verified(out, p, plots=settings[""]["plots"])
+    if summary.get("planner") == "program":  # a G-code file, planned whole
+        from .program import text, warn
+
+        if not args.quiet:
+            warn(p)
     if args.json:
         print(json.dumps(summary, indent=2))
     elif not args.quiet:
-        print(_text(summary, out))
+        print(text(summary, out) if summary.get("planner") == "program" else _text(summary, out))
     return 0
 
 
