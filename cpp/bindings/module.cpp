@@ -17,4 +17,5 @@ PYBIND11_MODULE(_core, m) {
   b::bind_locus(m);
   b::bind_time_optimal(m);
   b::bind_mintime(m);
+  b::bind_coop_mintime(m);
 }

@@ -1,0 +1,566 @@
+#include "servotraj/coop_mintime.hpp"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <chrono>
+#include <functional>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "servotraj/errors.hpp"
+#include "servotraj/locus.hpp"
+#include "servotraj/phase_plane.hpp"
+
+namespace servotraj {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Warp of the basis coordinate theta onto sigma = s / L, sigma = (1 - w) theta + w (3 theta^2 -
+// 2 theta^3): uniform in theta is denser near both ends, where the motion is slow in s.
+double theta_of(double sg, double w, double& th_s, double& th_ss) {
+  double th = sg;
+  for (int it = 0; it < 30; ++it) {  // Newton; sigma(theta) is monotone for w < 1
+    const double f = (1 - w) * th + w * (3 * th * th - 2 * th * th * th) - sg;
+    th -= f / ((1 - w) + w * 6 * th * (1 - th));
+  }
+  const double d1 = (1 - w) + w * 6 * th * (1 - th), d2 = w * (6 - 12 * th);
+  th_s = 1 / d1;
+  th_ss = -d2 / (d1 * d1 * d1);
+  return th;
+}
+
+// The split's basis at sigma = s / L and its derivatives in s: phi_0 = sigma carries the end
+// point, phi_k = sin(k pi theta(sigma)) (zero at both ends) shape the way there.
+void basis_at(double s, double L, int K, double* phi, double* phi_s, double* phi_ss) {
+  const double sg = std::clamp(s / L, 0.0, 1.0);
+  constexpr double warp = 0.5;
+  phi[0] = sg;
+  phi_s[0] = 1 / L;
+  phi_ss[0] = 0.0;
+  double th_s = 1, th_ss = 0;
+  const double th = theta_of(sg, warp, th_s, th_ss);
+  for (int k = 1; k < K; ++k) {
+    const double w = k * 3.14159265358979323846;
+    phi[k] = std::sin(w * th);
+    phi_s[k] = w * std::cos(w * th) * th_s / L;
+    phi_ss[k] = (-w * w * std::sin(w * th) * th_s * th_s + w * std::cos(w * th) * th_ss) / (L * L);
+  }
+}
+
+// The locus displacement d(s) = locus(s) - locus(0) and its path derivatives, seen from one side.
+struct Side {
+  Eigen::Vector2d d_s{0, 0}, d_ss{0, 0};
+};
+
+// What does not depend on the split: the grid, the locus at each node, the basis functions.
+struct Geometry {
+  std::vector<double> s;                 // nodes (m)
+  std::vector<Eigen::Vector2d> d;        // d(s) at each node (m)
+  std::vector<Side> left, right;         // derivatives of d from the interval before / after the node
+  Eigen::MatrixXd phi, phi_s, phi_ss;    // basis and its s-derivatives, node x basis
+  std::vector<char> corner;              // passed at rest
+};
+
+Geometry make_geometry(const Locus& locus, int intervals, int basis) {
+  Geometry g;
+  const double L = locus.length();
+  for (std::size_t i = 0; i < locus.segment_count(); ++i) {
+    const double a = locus.segment_start(i), b = locus.segment_start(i + 1);
+    // At least two intervals per segment: a segment between two stops needs a node to speed up on.
+    const int n = std::max(2, static_cast<int>(std::lround(intervals * (b - a) / L)));
+    for (int k = 0; k < n; ++k) g.s.push_back(a + (b - a) * k / n);
+  }
+  g.s.push_back(L);
+  const std::size_t n = g.s.size();
+  const double eps = 1e-9 * L;
+  const Eigen::Vector2d x0 = locus.start();
+  auto side = [&](double s) {
+    Side r;
+    const Eigen::Vector2d t = locus.tangent(s);
+    r.d_s = t;
+    r.d_ss = locus.curvature(s) * Eigen::Vector2d(-t.y(), t.x());  // kappa times the left normal
+    return r;
+  };
+  g.phi.resize(n, basis);
+  g.phi_s.resize(n, basis);
+  g.phi_ss.resize(n, basis);
+  g.corner.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = g.s[i];
+    g.d.push_back(locus.position(s) - x0);
+    g.left.push_back(side(std::max(0.0, s - eps)));
+    g.right.push_back(side(std::min(L, s + eps)));
+    std::vector<double> f(basis), fs(basis), fss(basis);
+    basis_at(s, L, basis, f.data(), fs.data(), fss.data());
+    for (int k = 0; k < basis; ++k) {
+      const Eigen::Index r = static_cast<Eigen::Index>(i);
+      g.phi(r, k) = f[k];
+      g.phi_s(r, k) = fs[k];
+      g.phi_ss(r, k) = fss[k];
+    }
+  }
+  for (double c : locus.corners()) {
+    const auto it = std::lower_bound(g.s.begin(), g.s.end(), c - 1e-12 * L);
+    if (it != g.s.end()) g.corner[static_cast<std::size_t>(it - g.s.begin())] = 1;
+  }
+  return g;
+}
+
+// The split: D(s) = -lambda d(s) + sum_k c_k phi_k(s).
+struct Split {
+  double lambda = 0.0;
+  Eigen::MatrixXd c;  // basis x 2
+};
+
+Split split_from(const Eigen::VectorXd& p, int basis) {
+  Split sp;
+  sp.lambda = p(0);
+  sp.c.resize(basis, 2);
+  for (int k = 0; k < basis; ++k) sp.c.row(k) << p(1 + 2 * k), p(2 + 2 * k);
+  return sp;
+}
+
+// Scaled bounds the phase plane plans with.
+struct Bounds {
+  Eigen::Vector4d accel, vel;  // alpha_a, beta_a, alpha_b, beta_b
+  double x_rel = kInf;         // relative speed cap squared
+};
+
+// Joint rows and caps of both arms at one node and side; false when an arm cannot reach or is
+// too close to a singularity (`why` says which).
+bool node_bounds(const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
+                 const Eigen::Vector2d& pa, const Eigen::Vector2d& pb, const Eigen::Vector2d& pa_s,
+                 const Eigen::Vector2d& pa_ss, const Eigen::Vector2d& pb_s, const Eigen::Vector2d& pb_ss,
+                 PhaseBounds& out, Eigen::Vector4d* q_out, std::string* why) {
+  out = PhaseBounds{};
+  out.cap(bd.x_rel);
+  const Arm* arms[2] = {&arm_a, &arm_b};
+  const Eigen::Vector2d* p[2] = {&pa, &pb};
+  const Eigen::Vector2d* ps[2] = {&pa_s, &pb_s};
+  const Eigen::Vector2d* pss[2] = {&pa_ss, &pb_ss};
+  for (int r = 0; r < 2; ++r) {
+    Eigen::Vector2d q;
+    if (!arms[r]->ik(*p[r], q)) {
+      if (why) *why = std::string(r == 0 ? "robot A" : "robot B") + " cannot reach it";
+      return false;
+    }
+    if (std::abs(std::sin(q.y())) < in.min_sin_beta) {
+      if (why) *why = std::string(r == 0 ? "robot A" : "robot B") + " is within min_sin_beta of a singularity";
+      return false;
+    }
+    Eigen::Vector2d qs, qss;
+    joint_path_derivatives(arms[r]->params(), q, *ps[r], *pss[r], qs, qss);
+    for (int j = 0; j < 2; ++j) {
+      const double a = bd.accel(2 * r + j), v = bd.vel(2 * r + j);
+      out.add({qs(j), qss(j), -a, a});  // |q_s s'' + q_ss s'^2| <= a: joint acceleration along the path
+      if (std::abs(qs(j)) > 0 && std::isfinite(v)) out.cap((v / qs(j)) * (v / qs(j)));  // |q_s| s' <= v
+    }
+    if (q_out) q_out->segment<2>(2 * r) = q;
+  }
+  return true;
+}
+
+constexpr double kCapMargin = 0.97;
+PhaseBounds capped(PhaseBounds b) {
+  for (int j = 0; j < b.n; ++j) {
+    b.rows[j].lo *= kCapMargin;
+    b.rows[j].hi *= kCapMargin;
+  }
+  return b;
+}
+
+// The phase-plane grid and bounds of one split; false (with `why`) when it leaves a workspace.
+bool build_phase(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
+                 const Split& sp, PhaseGrid& grid, std::vector<PhaseBounds>& rows, std::string* why) {
+  const std::size_t n = g.s.size();
+  grid.s = g.s;
+  grid.h.clear();
+  grid.x_cap.assign(n, 0.0);
+  rows.resize(n);
+  PhaseBounds left;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Index r = static_cast<Eigen::Index>(i);
+    Eigen::Vector2d D = -sp.lambda * g.d[i], Ds(0, 0), Dss(0, 0);
+    for (Eigen::Index k = 0; k < sp.c.rows(); ++k) {
+      const Eigen::Vector2d ck(sp.c(k, 0), sp.c(k, 1));
+      D += g.phi(r, k) * ck;
+      Ds += g.phi_s(r, k) * ck;
+      Dss += g.phi_ss(r, k) * ck;
+    }
+    const Eigen::Vector2d pb = in.start_m + D, pa = pb + g.d[i];
+    const Side& R = g.right[i];
+    const Side& Lf = g.left[i];
+    const Eigen::Vector2d pb_s = Ds - sp.lambda * R.d_s, pb_ss = Dss - sp.lambda * R.d_ss;
+    if (!node_bounds(arm_a, arm_b, in, bd, pa, pb, pb_s + R.d_s, pb_ss + R.d_ss, pb_s, pb_ss, rows[i], nullptr, why)) {
+      if (why) *why += " at s = " + std::to_string(g.s[i]) + " m";
+      return false;
+    }
+    // The speed limit is taken with a margin on the accelerations, so that where the profile runs
+    // along it some s'' remains admissible (on the exact limit only one is, and the grid misses it).
+    double cap = capped(rows[i]).max_squared_speed();
+    const bool joint = (Lf.d_s - R.d_s).squaredNorm() + (Lf.d_ss - R.d_ss).squaredNorm() > 0;
+    if (joint) {  // a segment joint: the interval before sees the other segment's geometry
+      const Eigen::Vector2d lb_s = Ds - sp.lambda * Lf.d_s, lb_ss = Dss - sp.lambda * Lf.d_ss;
+      node_bounds(arm_a, arm_b, in, bd, pa, pb, lb_s + Lf.d_s, lb_ss + Lf.d_ss, lb_s, lb_ss, left, nullptr, nullptr);
+      cap = std::min(cap, capped(left).max_squared_speed());
+    }
+    grid.x_cap[i] = g.corner[i] ? 0.0 : cap;
+  }
+  grid.x_cap.front() = 0.0;
+  grid.x_cap.back() = 0.0;
+  return true;
+}
+
+// Minimum time of one split on `g`, inf when it is not reachable or the passes stall.
+double split_time(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
+                  const Split& sp, std::string* why = nullptr, PhaseProfile* profile = nullptr) {
+  PhaseGrid grid;
+  std::vector<PhaseBounds> rows;
+  if (!build_phase(g, arm_a, arm_b, in, bd, sp, grid, rows, why)) return kInf;
+  const BoundsAt at = [&](std::size_t i, PhaseBounds& b) { b = rows[i]; };
+  try {
+    PhaseProfile p = solve_phase_plane(grid, at, at, PassRule::Exact);
+    const double t = p.duration_s;
+    if (profile) *profile = std::move(p);
+    return std::isfinite(t) ? t : kInf;
+  } catch (const NoSolution& e) {
+    if (why) *why = e.what();
+    return kInf;
+  }
+}
+
+// Deterministic compass search on (lambda, c) with step halving, within the evaluation budget.
+Eigen::VectorXd compass_search(const std::function<double(const Eigen::VectorXd&)>& f, Eigen::VectorXd x,
+                               const Eigen::VectorXd& step0, long budget, long& used, double& fx) {
+  Eigen::VectorXd step = step0;
+  fx = f(x);
+  ++used;
+  const double shrink_to = 1e-4;
+  double level = 1.0;
+  while (used < budget && level > shrink_to) {
+    bool improved = false;
+    for (Eigen::Index i = 0; i < x.size() && used < budget; ++i) {
+      for (double dir : {1.0, -1.0}) {
+        Eigen::VectorXd y = x;
+        y(i) += dir * step(i) * level;
+        const double fy = f(y);
+        ++used;
+        if (fy < fx) {
+          x = y;
+          fx = fy;
+          improved = true;
+          // Keep going while it pays: a longer stride along a direction that worked.
+          for (int k = 0; k < 8 && used < budget; ++k) {
+            Eigen::VectorXd z = x;
+            z(i) += dir * step(i) * level;
+            const double fz = f(z);
+            ++used;
+            if (!(fz < fx)) break;
+            x = z;
+            fx = fz;
+          }
+          break;
+        }
+      }
+    }
+    if (!improved) level *= 0.5;
+  }
+  return x;
+}
+
+// Quasi-Newton (BFGS) on forward-difference gradients with a backtracking line search: the time is
+// smooth between the kinks where the active joint changes, and BFGS crosses most of them.
+Eigen::VectorXd bfgs_search(const std::function<double(const Eigen::VectorXd&)>& f, Eigen::VectorXd x, double& fx,
+                            const Eigen::VectorXd& scale, long budget, long& used) {
+  const Eigen::Index n = x.size();
+  // Work in scaled coordinates y = x / scale so that one unit is a comparable change everywhere.
+  auto grad = [&](const Eigen::VectorXd& xx, double fxx) {
+    Eigen::VectorXd g(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::VectorXd z = xx;
+      const double hstep = 1e-4 * scale(i);
+      z(i) += hstep;
+      const double fz = f(z);
+      ++used;
+      g(i) = std::isfinite(fz) ? (fz - fxx) / 1e-4 : 0.0;  // per scaled unit
+    }
+    return g;
+  };
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd g = grad(x, fx);
+  double t0 = 0.1;
+  while (used + n + 20 < budget) {
+    Eigen::VectorXd d = -H * g;
+    if (g.dot(d) >= 0) {
+      H.setIdentity();
+      d = -g;
+    }
+    const double dn = d.norm();
+    if (dn == 0) break;
+    double t = std::min(1.0, t0 / dn * 10);
+    bool ok = false;
+    Eigen::VectorXd xn;
+    double fn = fx;
+    for (int k = 0; k < 20 && used < budget; ++k) {
+      xn = x + (t * d).cwiseProduct(scale);
+      fn = f(xn);
+      ++used;
+      if (fn < fx + 1e-4 * t * g.dot(d)) {
+        ok = true;
+        break;
+      }
+      t *= 0.3;
+    }
+    if (!ok) {
+      if (H.isIdentity()) break;
+      H.setIdentity();
+      continue;
+    }
+    const Eigen::VectorXd gn = grad(xn, fn);
+    const Eigen::VectorXd sv = t * d, yv = gn - g;
+    const double sy = sv.dot(yv);
+    if (sy > 1e-12) {
+      const Eigen::VectorXd Hy = H * yv;
+      H += ((sy + yv.dot(Hy)) / (sy * sy)) * (sv * sv.transpose()) - (Hy * sv.transpose() + sv * Hy.transpose()) / sy;
+    }
+    t0 = (t * d).norm();
+    x = xn;
+    fx = fn;
+    g = gn;
+  }
+  return x;
+}
+
+// (1+1) evolution strategy with the 1/5 success rule and a fixed seed: it follows the ridges where
+// the minimum time has kinks (two joints both at their bound) and the compass directions stall.
+Eigen::VectorXd evolution_search(const std::function<double(const Eigen::VectorXd&)>& f, Eigen::VectorXd x, double fx,
+                                 Eigen::VectorXd sigma, long budget, long& used) {
+  std::mt19937_64 rng(20261216);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double level = 1.0;
+  while (used < budget && level > 1e-4) {
+    Eigen::VectorXd y = x;
+    for (Eigen::Index i = 0; i < x.size(); ++i) y(i) += level * sigma(i) * normal(rng);
+    const double fy = f(y);
+    ++used;
+    if (fy < fx) {
+      x = y;
+      fx = fy;
+      level *= 1.5;
+    } else {
+      level *= std::pow(1.5, -0.25);
+    }
+  }
+  return x;
+}
+
+Eigen::Vector4d limits4(const JointLimits& a, const JointLimits& b, bool accel) {
+  Eigen::Vector4d v;
+  v << (accel ? a.accel_max_rad_s2 : a.vel_max_rad_s), (accel ? b.accel_max_rad_s2 : b.vel_max_rad_s);
+  return v;
+}
+
+}  // namespace
+
+void JointLimits::validate(const std::string& name) const {
+  for (int j = 0; j < 2; ++j) {
+    if (!(accel_max_rad_s2(j) > 0) || !std::isfinite(accel_max_rad_s2(j)))
+      throw InvalidInput(name + " joint_accel_max must be finite and > 0, got " + std::to_string(accel_max_rad_s2(j)));
+    if (!(vel_max_rad_s(j) > 0))
+      throw InvalidInput(name + " joint_vel_max must be > 0 (inf: none), got " + std::to_string(vel_max_rad_s(j)));
+  }
+}
+
+void CoopMinTimeInput::validate() const {
+  robot_a.validate("robot A");
+  robot_b.validate("robot B");
+  limits_a.validate("robot A");
+  limits_b.validate("robot B");
+  require_finite("start", start_m.x());
+  require_finite("start", start_m.y());
+  require_finite("cooperative vmax", vmax_m_s);
+  if (vmax_m_s < 0) throw InvalidInput("cooperative vmax must be >= 0 (0: no cap), got " + std::to_string(vmax_m_s));
+  require_positive("sample_time", sample_time_s);
+  require_positive("tolerance", tolerance_m);
+  if (!(min_sin_beta >= 0 && min_sin_beta < 1)) throw InvalidInput("min_sin_beta must be in [0, 1)");
+  if (basis < 1 || basis > 40) throw InvalidInput("basis must be in [1, 40], got " + std::to_string(basis));
+  if (search_intervals < 10 || search_intervals > 100000) throw InvalidInput("search_intervals must be in [10, 100000]");
+  if (final_intervals < 10 || final_intervals > 2000000) throw InvalidInput("final_intervals must be in [10, 2000000]");
+  if (evaluation_budget < 1) throw InvalidInput("evaluation_budget must be >= 1");
+}
+
+void joint_path_derivatives(const ArmParams& p, const Eigen::Vector2d& q, const Eigen::Vector2d& p_s,
+                            const Eigen::Vector2d& p_ss, Eigen::Vector2d& q_s, Eigen::Vector2d& q_ss) {
+  const double sgn = p.mirrored ? -1.0 : 1.0;  // the mirrored arm's x axis is the common -X (3.1)
+  const Eigen::Vector2d ps_loc(sgn * p_s.x(), p_s.y()), pss_loc(sgn * p_ss.x(), p_ss.y());
+  const double a = q.x(), ab = q.x() + q.y();
+  Eigen::Matrix2d J;  // d(x, y)/d(alpha, beta) of (3.12) in the arm's own frame
+  J << p.l2_m * std::cos(a) + p.l3_m * std::cos(ab), p.l3_m * std::cos(ab),
+      -p.l2_m * std::sin(a) - p.l3_m * std::sin(ab), -p.l3_m * std::sin(ab);
+  const Eigen::Matrix2d Ji = J.inverse();
+  q_s = Ji * ps_loc;
+  // p_ss = J q_ss + h(q, q_s): h is (3.12)'s second derivative at q_ss = 0.
+  const double wa = q_s.x(), wab = q_s.x() + q_s.y();
+  const Eigen::Vector2d h(-p.l2_m * std::sin(a) * wa * wa - p.l3_m * std::sin(ab) * wab * wab,
+                          -p.l2_m * std::cos(a) * wa * wa - p.l3_m * std::cos(ab) * wab * wab);
+  q_ss = Ji * (pss_loc - h);
+}
+
+CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& in, CoopMovers movers) {
+  const auto t0 = std::chrono::steady_clock::now();
+  in.validate();
+  locus.validate();
+  const Arm arm_a(in.robot_a), arm_b(in.robot_b);
+  const int K = in.basis;
+  Bounds full;
+  full.accel = limits4(in.limits_a, in.limits_b, true);
+  full.vel = limits4(in.limits_a, in.limits_b, false);
+  full.x_rel = in.vmax_m_s > 0 ? in.vmax_m_s * in.vmax_m_s : kInf;
+
+  const char* who = movers == CoopMovers::OnlyA ? "robot A alone" : movers == CoopMovers::OnlyB ? "robot B alone" : "the pair";
+  CoopMinTimePlan plan;
+  plan.movers = movers;
+  Eigen::VectorXd best = Eigen::VectorXd::Zero(1 + 2 * K);
+  if (movers == CoopMovers::OnlyB) best(0) = 1.0;  // D = -d: the tool is still, B moves the workpiece
+  if (movers == CoopMovers::Both) {
+    const Geometry g = make_geometry(locus, in.search_intervals, K);
+    double extent = 0.0;
+    for (const Eigen::Vector2d& d : g.d) extent = std::max(extent, d.norm());
+    const auto f = [&](const Eigen::VectorXd& p) { return split_time(g, arm_a, arm_b, in, full, split_from(p, K)); };
+    // Starts: shares of the relative motion taken by B, no correction; the best one is refined.
+    double f_best = kInf;
+    std::string why;
+    for (double lam : {0.5, 0.25, 0.75, 0.0, 1.0}) {
+      Eigen::VectorXd p = Eigen::VectorXd::Zero(1 + 2 * K);
+      p(0) = lam;
+      std::string w;
+      const double t = split_time(g, arm_a, arm_b, in, full, split_from(p, K), &w);
+      ++plan.evaluations;
+      if (t < f_best) {
+        f_best = t;
+        best = p;
+      } else if (why.empty() && !std::isfinite(t)) {
+        why = w;
+      }
+    }
+    if (!std::isfinite(f_best))
+      throw NoSolution("min-time cooperation: no split tried is feasible (" + why + ")");
+    Eigen::VectorXd step = Eigen::VectorXd::Constant(1 + 2 * K, 0.25 * std::max(extent, 1e-6));
+    step(0) = 0.25;
+    // phi_k's second derivative grows as k^2: equal steps in its effect on the accelerations.
+    for (int k = 1; k < K; ++k) step.segment<2>(1 + 2 * k) /= static_cast<double>(k * k);
+    double fx = 0.0;
+    // A short compass search settles the coarse shape, BFGS does most of the work, and a few
+    // random steps of an evolution strategy try to leave the kink where BFGS stopped.
+    const long compass_budget = std::min<long>(300, in.evaluation_budget / 4);
+    best = compass_search(f, best, step, compass_budget, plan.evaluations, fx);
+    best = bfgs_search(f, best, fx, step, in.evaluation_budget * 9 / 10, plan.evaluations);
+    best = evolution_search(f, best, fx, 0.05 * step, in.evaluation_budget, plan.evaluations);
+  }
+  const Split sp = split_from(best, K);
+  plan.lambda = sp.lambda;
+  plan.coefficients = sp.c;
+
+  // The final grid; then the samples, with the bounds lowered until the samples meet the true ones.
+  const Geometry g = make_geometry(locus, in.final_intervals, K);
+  const double Ts = in.sample_time_s, L = locus.length();
+  const Eigen::Vector2d x0 = locus.start();
+  double scale_a = 1.0 - 5e-4, scale_v = 1.0 - 5e-4;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    Bounds bd = full;
+    bd.accel *= scale_a;
+    bd.vel *= scale_v;
+    bd.x_rel = full.x_rel * scale_v * scale_v;
+    std::string why;
+    PhaseProfile prof;
+    const double T = split_time(g, arm_a, arm_b, in, bd, sp, &why, &prof);
+    if (!std::isfinite(T)) {
+      if (movers == CoopMovers::Both) throw NoSolution(std::string("min-time cooperation: ") + why);
+      throw InvalidInput(std::string("locus drawn by ") + who + ": " + why);
+    }
+    if (!(T / Ts < 1e7)) throw NoSolution(std::string("min-time plan of ") + who + " needs more than 1e7 samples");
+    const std::size_t n = g.s.size();
+    std::vector<double> t(n, 0.0), v(n), u(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(std::max(0.0, prof.x[i]));
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      const double h = g.s[i + 1] - g.s[i];
+      u[i] = (prof.x[i + 1] - prof.x[i]) / (2 * h);
+      t[i + 1] = t[i] + 2 * h / (v[i] + v[i + 1]);
+    }
+    // Stretch time so that the motion ends on a sample: slower by f >= 1 lowers every joint
+    // acceleration by f^2 and velocity by f, and the last sample is at rest at the locus end.
+    const long ns = static_cast<long>(std::ceil(t.back() / Ts - 1e-9));
+    const double stretch = static_cast<double>(ns) * Ts / t.back();
+    plan.inner_time_s = T;
+    plan.t_s.resize(ns + 1);
+    plan.s_m.resize(ns + 1);
+    plan.q.resize(ns + 1, 4);
+    plan.pa.resize(ns + 1, 2);
+    plan.pb.resize(ns + 1, 2);
+    plan.pc.resize(ns + 1, 2);
+    std::size_t i = 0;
+    std::vector<double> f(K), fs(K), fss(K);
+    for (long k = 0; k <= ns; ++k) {
+      const double tk = static_cast<double>(k) * Ts / stretch;
+      while (i + 2 < n && t[i + 1] <= tk) ++i;
+      const double tau = std::max(0.0, tk - t[i]);
+      double s = std::clamp(g.s[i] + v[i] * tau + 0.5 * u[i] * tau * tau, g.s[i], g.s[i + 1]);
+      if (k == ns) s = L;
+      plan.t_s(k) = static_cast<double>(k) * Ts;
+      plan.s_m(k) = s;
+      basis_at(s, L, K, f.data(), fs.data(), fss.data());
+      Eigen::Vector2d D = -sp.lambda * (locus.position(s) - x0);
+      for (int b = 0; b < K; ++b) D += sp.c.row(b).transpose() * f[b];
+      const Eigen::Vector2d pb = in.start_m + D, pa = pb + (locus.position(s) - x0);
+      Eigen::Vector2d qa, qb;
+      if (!arm_a.ik(pa, qa) || !arm_b.ik(pb, qb))
+        throw NoSolution(std::string("min-time plan of ") + who + ": a sample leaves a workspace at s = " + std::to_string(s));
+      plan.q.row(k) << qa.x(), qa.y(), qb.x(), qb.y();
+      plan.pa.row(k) = arm_a.fk(qa).transpose();
+      plan.pb.row(k) = arm_b.fk(qb).transpose();
+    }
+    plan.max_joint_accel.setZero();
+    plan.max_joint_vel.setZero();
+    plan.max_relative_speed_m_s = 0.0;
+    plan.max_locus_distance_m = 0.0;
+    for (long k = 0; k <= ns; ++k) {
+      plan.pc.row(k) = x0.transpose() + (plan.pa.row(k) - plan.pa.row(0)) - (plan.pb.row(k) - plan.pb.row(0));
+      plan.max_locus_distance_m =
+          std::max(plan.max_locus_distance_m, (plan.pc.row(k).transpose() - locus.position(plan.s_m(k))).norm());
+      for (int j = 0; j < 4; ++j) {
+        const double prev = k > 0 ? plan.q(k - 1, j) : plan.q(0, j), next = k < ns ? plan.q(k + 1, j) : plan.q(ns, j);
+        plan.max_joint_accel(j) = std::max(plan.max_joint_accel(j), std::abs(next - 2 * plan.q(k, j) + prev) / (Ts * Ts));
+        if (k > 0) plan.max_joint_vel(j) = std::max(plan.max_joint_vel(j), std::abs(plan.q(k, j) - plan.q(k - 1, j)) / Ts);
+      }
+      if (k > 0) plan.max_relative_speed_m_s = std::max(plan.max_relative_speed_m_s, (plan.pc.row(k) - plan.pc.row(k - 1)).norm() / Ts);
+    }
+    plan.duration_s = plan.t_s(ns);
+    plan.limit_scale = scale_a;
+    double ra = 0.0, rv = 0.0;
+    for (int j = 0; j < 4; ++j) {
+      ra = std::max(ra, plan.max_joint_accel(j) / full.accel(j));
+      rv = std::max(rv, plan.max_joint_vel(j) / full.vel(j));
+    }
+    if (in.vmax_m_s > 0) rv = std::max(rv, plan.max_relative_speed_m_s / in.vmax_m_s);
+    if (plan.max_locus_distance_m > in.tolerance_m)
+      throw NoSolution(std::string("min-time plan of ") + who + ": relative motion " + std::to_string(plan.max_locus_distance_m) +
+                       " m from the locus, tolerance " + std::to_string(in.tolerance_m) + " m");
+    if (ra <= 1.0 && rv <= 1.0) {
+      plan.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return plan;
+    }
+    if (ra > 1.0) scale_a *= (1.0 / ra) * (1 - 1e-3);
+    if (rv > 1.0) scale_v *= (1.0 / rv) * (1 - 1e-3);
+  }
+  throw NoSolution(std::string("min-time plan of ") + who +
+                   ": the samples still exceed the joint bounds after lowering the planning bounds to " +
+                   std::to_string(scale_a) + " of them");
+}
+
+}  // namespace servotraj

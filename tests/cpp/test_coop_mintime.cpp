@@ -1,0 +1,119 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "servotraj/coop_mintime.hpp"
+#include "servotraj/errors.hpp"
+#include "servotraj/locus.hpp"
+#include "servotraj/mono_baseline.hpp"
+
+using namespace servotraj;
+
+namespace {
+
+// The plan's own samples within the true bounds, on the locus, and at rest at both ends.
+void check_samples(const CoopMinTimePlan& p, const CoopMinTimeInput& in, const Locus& l) {
+  const double Ts = in.sample_time_s;
+  const Eigen::Index n = p.q.rows();
+  for (int j = 0; j < 4; ++j) {
+    const JointLimits& lim = j < 2 ? in.limits_a : in.limits_b;
+    CHECK(p.max_joint_accel(j) <= lim.accel_max_rad_s2(j % 2));
+    CHECK(p.max_joint_vel(j) <= lim.vel_max_rad_s(j % 2));
+    CHECK(std::abs(p.q(1, j) - p.q(0, j)) / Ts <= lim.accel_max_rad_s2(j % 2) * Ts);
+    CHECK(std::abs(p.q(n - 1, j) - p.q(n - 2, j)) / Ts <= lim.accel_max_rad_s2(j % 2) * Ts);
+  }
+  CHECK(p.max_locus_distance_m <= in.tolerance_m);
+  CHECK((p.pc.row(n - 1).transpose() - l.end()).norm() < 1e-9);
+  if (in.vmax_m_s > 0) CHECK(p.max_relative_speed_m_s <= in.vmax_m_s);
+  CHECK(p.duration_s == doctest::Approx(static_cast<double>(n - 1) * Ts));
+}
+
+}  // namespace
+
+TEST_CASE("joint path derivatives agree with finite differences of the IK") {
+  for (const ArmParams& ap : {performer_mk2(), performer_mk3()}) {
+    const Arm arm(ap);
+    // A curved path p(s) = c + r (cos(s / r), sin(s / r)) through the workspace.
+    const Eigen::Vector2d c(0.25, 0.28);
+    const double r = 0.02, s = 0.013, h = 1e-5;
+    auto p = [&](double t) { return Eigen::Vector2d(c + r * Eigen::Vector2d(std::cos(t / r), std::sin(t / r))); };
+    Eigen::Vector2d qm, q0, qp;
+    REQUIRE(arm.ik(p(s - h), qm));
+    REQUIRE(arm.ik(p(s), q0));
+    REQUIRE(arm.ik(p(s + h), qp));
+    const Eigen::Vector2d ps = (p(s + h) - p(s - h)) / (2 * h), pss = (p(s + h) - 2 * p(s) + p(s - h)) / (h * h);
+    Eigen::Vector2d qs, qss;
+    joint_path_derivatives(ap, q0, ps, pss, qs, qss);
+    CHECK((qs - (qp - qm) / (2 * h)).norm() < 1e-6 * qs.norm());
+    CHECK((qss - (qp - 2 * q0 + qm) / (h * h)).norm() < 1e-3 * qss.norm());
+  }
+}
+
+TEST_CASE("single arms on the default task: the independent references within 0.5 %") {
+  const Locus l = make_s_locus();
+  CoopMinTimeInput in;
+  const CoopMinTimePlan a = plan_coop_min_time(l, in, CoopMovers::OnlyA);
+  const CoopMinTimePlan b = plan_coop_min_time(l, in, CoopMovers::OnlyB);
+  CHECK(a.duration_s == doctest::Approx(1.9946).epsilon(0.005));
+  CHECK(b.duration_s == doctest::Approx(2.3713).epsilon(0.005));
+  check_samples(a, in, l);
+  check_samples(b, in, l);
+  // The still arm does not move.
+  CHECK((a.q.col(2).array() - a.q(0, 2)).abs().maxCoeff() < 1e-12);
+  CHECK((b.q.col(0).array() - b.q(0, 0)).abs().maxCoeff() < 1e-12);
+  // mono_baseline solves the same single-arm problem (no joint speed bound, which does not bind here).
+  MonoInput mi;
+  mi.speed_limit_m_s = 1e3;
+  CHECK(a.duration_s == doctest::Approx(mono_min_time(l, mi).duration_s).epsilon(0.005));
+}
+
+TEST_CASE("the pair on the default task is verified and much faster than either arm alone") {
+  const Locus l = make_s_locus();
+  CoopMinTimeInput in;
+  const CoopMinTimePlan p = plan_coop_min_time(l, in);
+  check_samples(p, in, l);
+  // The direct-transcription reference is 1.1097 s; the searched split reaches within 5 % of it.
+  CHECK(p.duration_s <= 1.1097 * 1.05);
+  CHECK(p.duration_s >= 1.1097 * 0.99);  // below the reference would mean a bound is not held
+  CHECK(p.duration_s < 0.6 * 1.9946);
+  const CoopMinTimePlan again = plan_coop_min_time(l, in);
+  CHECK(again.duration_s == p.duration_s);
+  CHECK(again.coefficients == p.coefficients);
+  CHECK(again.evaluations == p.evaluations);
+}
+
+TEST_CASE("with the cooperative speed cap 0.035 m/s: pair within 1 % of 2.293 s, A alone within 0.5 % of 2.351 s") {
+  const Locus l = make_s_locus();
+  CoopMinTimeInput in;
+  in.vmax_m_s = 0.035;
+  const CoopMinTimePlan p = plan_coop_min_time(l, in);
+  const CoopMinTimePlan a = plan_coop_min_time(l, in, CoopMovers::OnlyA);
+  CHECK(p.duration_s == doctest::Approx(2.293).epsilon(0.01));
+  CHECK(a.duration_s == doctest::Approx(2.351).epsilon(0.005));
+  check_samples(p, in, l);
+  check_samples(a, in, l);
+}
+
+TEST_CASE("a joint speed bound that binds is held on the samples and slows the plan") {
+  const Locus l = make_s_locus();
+  CoopMinTimeInput in;
+  in.limits_b.vel_max_rad_s = Eigen::Vector2d(0.3, 0.3);  // B alone reaches 0.44 rad/s on beta unbounded
+  const CoopMinTimePlan b = plan_coop_min_time(l, in, CoopMovers::OnlyB);
+  check_samples(b, in, l);
+  CHECK(b.max_joint_vel(3) > 0.29);
+  CHECK(b.duration_s > 2.3713 * 1.005);
+}
+
+TEST_CASE("bad input and unreachable loci are refused with a reason") {
+  const Locus l = make_s_locus();
+  CoopMinTimeInput in;
+  in.vmax_m_s = -1;
+  CHECK_THROWS_AS(plan_coop_min_time(l, in), InvalidInput);
+  in = CoopMinTimeInput{};
+  in.limits_a.accel_max_rad_s2 = Eigen::Vector2d(0.9, 0.0);
+  CHECK_THROWS_AS(plan_coop_min_time(l, in), InvalidInput);
+  in = CoopMinTimeInput{};
+  in.start_m = Eigen::Vector2d(0.9, 0.9);  // outside both workspaces
+  CHECK_THROWS_AS(plan_coop_min_time(l, in, CoopMovers::OnlyA), InvalidInput);
+  CHECK_THROWS_AS(plan_coop_min_time(l, in), NoSolution);
+}
