@@ -462,6 +462,12 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
     best = compass_search(f, best, step, compass_budget, plan.evaluations, fx);
     best = bfgs_search(f, best, fx, step, in.evaluation_budget * 9 / 10, plan.evaluations);
     best = evolution_search(f, best, fx, 0.05 * step, in.evaluation_budget, plan.evaluations);
+    // Polish on a grid twice as fine, where the coarse grid's error no longer steers the split.
+    const Geometry fine = make_geometry(locus, 2 * in.search_intervals, K);
+    const auto f2 = [&](const Eigen::VectorXd& p) { return split_time(fine, arm_a, arm_b, in, full, split_from(p, K)); };
+    double f2x = f2(best);
+    ++plan.evaluations;
+    best = bfgs_search(f2, best, f2x, 0.1 * step, plan.evaluations + in.evaluation_budget / 5, plan.evaluations);
   }
   const Split sp = split_from(best, K);
   plan.lambda = sp.lambda;

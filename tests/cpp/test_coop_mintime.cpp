@@ -11,6 +11,8 @@ using namespace servotraj;
 
 namespace {
 
+double rel_err(double x, double ref) { return std::abs(x / ref - 1.0); }
+
 // The plan's own samples within the true bounds, on the locus, and at rest at both ends.
 void check_samples(const CoopMinTimePlan& p, const CoopMinTimeInput& in, const Locus& l) {
   const double Ts = in.sample_time_s;
@@ -54,8 +56,8 @@ TEST_CASE("single arms on the default task: the independent references within 0.
   CoopMinTimeInput in;
   const CoopMinTimePlan a = plan_coop_min_time(l, in, CoopMovers::OnlyA);
   const CoopMinTimePlan b = plan_coop_min_time(l, in, CoopMovers::OnlyB);
-  CHECK(a.duration_s == doctest::Approx(1.9946).epsilon(0.005));
-  CHECK(b.duration_s == doctest::Approx(2.3713).epsilon(0.005));
+  CHECK(rel_err(a.duration_s, 1.9946) <= 0.005);
+  CHECK(rel_err(b.duration_s, 2.3713) <= 0.005);
   check_samples(a, in, l);
   check_samples(b, in, l);
   // The still arm does not move.
@@ -64,7 +66,7 @@ TEST_CASE("single arms on the default task: the independent references within 0.
   // mono_baseline solves the same single-arm problem (no joint speed bound, which does not bind here).
   MonoInput mi;
   mi.speed_limit_m_s = 1e3;
-  CHECK(a.duration_s == doctest::Approx(mono_min_time(l, mi).duration_s).epsilon(0.005));
+  CHECK(rel_err(a.duration_s, mono_min_time(l, mi).duration_s) <= 0.005);
 }
 
 TEST_CASE("the pair on the default task is verified and much faster than either arm alone") {
@@ -88,8 +90,8 @@ TEST_CASE("with the cooperative speed cap 0.035 m/s: pair within 1 % of 2.293 s,
   in.vmax_m_s = 0.035;
   const CoopMinTimePlan p = plan_coop_min_time(l, in);
   const CoopMinTimePlan a = plan_coop_min_time(l, in, CoopMovers::OnlyA);
-  CHECK(p.duration_s == doctest::Approx(2.293).epsilon(0.01));
-  CHECK(a.duration_s == doctest::Approx(2.351).epsilon(0.005));
+  CHECK(rel_err(p.duration_s, 2.293) <= 0.01);
+  CHECK(rel_err(a.duration_s, 2.351) <= 0.005);
   check_samples(p, in, l);
   check_samples(a, in, l);
 }

@@ -21,7 +21,7 @@ from ..io import read_plan
 __all__ = ["Check", "Report", "verify_plan", "verify_dir", "PLANNERS"]
 
 #: Planners with a checker module ``servotraj.verify.<name>`` providing ``checks(columns, summary)``.
-PLANNERS = ("belt", "mintime", "coop")
+PLANNERS = ("belt", "mintime", "coop", "coop_mintime")
 
 
 @dataclass

@@ -1,0 +1,83 @@
+"""servotraj.coop_mintime: the pair's minimum time against the single arms, on the default task,
+pinned to the independent direct-transcription references of issue 14, and verified independently."""
+import numpy as np
+import pytest
+
+from servotraj import _core
+from servotraj.coop_mintime import plan_pair
+from servotraj.errors import InputError
+from servotraj.verify import verify_plan
+
+
+@pytest.fixture(scope="module")
+def default_plan():
+    return plan_pair(_core.make_s_locus())
+
+
+@pytest.fixture(scope="module")
+def capped_plan():
+    return plan_pair(_core.make_s_locus(), vmax_m_s=0.035, singles=True)
+
+
+def test_single_arms_meet_the_references(default_plan):
+    t = default_plan.single_arm_min_s()
+    assert t["a"] == pytest.approx(1.9946, rel=0.005)
+    assert t["b"] == pytest.approx(2.3713, rel=0.005)
+
+
+def test_the_pair_is_verified_and_faster_than_the_best_single_arm(default_plan):
+    s = default_plan.summary()
+    report = verify_plan(default_plan.columns(), s)
+    assert report.ok, report.text()
+    # Reference 1.1097 s (direct transcription); the searched split is within 5 % of it, never below it.
+    assert 1.1097 * 0.99 <= s["duration_s"] <= 1.1097 * 1.05
+    assert s["speedup_vs_best_single"] == pytest.approx(min(s["single_arm_min_s"].values()) / s["duration_s"])
+    assert s["speedup_vs_best_single"] > 1.65
+    assert s["objective"] == "min-time"
+
+
+def test_with_the_speed_cap_the_references_hold(capped_plan):
+    s = capped_plan.summary()
+    assert s["duration_s"] == pytest.approx(2.293, rel=0.01)
+    assert s["single_arm_min_s"]["a"] == pytest.approx(2.351, rel=0.005)
+    assert s["max_relative_speed_m_s"] <= 0.035
+    assert verify_plan(capped_plan.columns(), s).ok
+
+
+def test_verify_finds_a_sample_off_its_bounds_and_off_the_locus(default_plan):
+    s = default_plan.summary()
+    cols = {k: np.array(v, copy=True) for k, v in default_plan.columns().items()}
+    cols["alpha_a"][len(cols["alpha_a"]) // 2] += 1e-5  # 1e-5 rad / Ts^2 = 2.5 rad/s^2 of extra acceleration
+    failed = {c.name for c in verify_plan(cols, s).failed()}
+    assert "robot a max |alpha''| on the samples (rad/s^2)" in failed
+    assert "own FK of robot A vs written xa, ya (m)" in failed
+    cols = {k: np.array(v, copy=True) for k, v in default_plan.columns().items()}
+    cols["xa"] += 1e-4
+    cols["xc"] += 1e-4
+    failed = {c.name for c in verify_plan(cols, s).failed()}
+    assert "own FK of robot A vs written xa, ya (m)" in failed
+    s2 = dict(s, limits=dict(s["limits"], joint_vel_max_b=[0.05, 0.05]))
+    assert "robot b max |alpha'| on the samples (rad/s)" in {c.name for c in verify_plan(default_plan.columns(), s2).failed()}
+
+
+def test_planning_is_deterministic(default_plan):
+    again = plan_pair(_core.make_s_locus(), singles=False)
+    assert again.duration_s == default_plan.duration_s
+    np.testing.assert_array_equal(np.asarray(again.pair.q), np.asarray(default_plan.pair.q))
+
+
+@pytest.mark.parametrize("kw, key", [
+    ({"joint_accel_max_a": (0.9, -1.0)}, "[robot_a] joint_accel_max"),
+    ({"joint_vel_max_b": (1.0,)}, "[robot_b] joint_vel_max"),
+    ({"vmax_m_s": -0.01}, "[cooperative] vmax"),
+])
+def test_bad_bounds_name_their_key(kw, key):
+    with pytest.raises(InputError, match=key.replace("[", r"\[").replace("]", r"\]")):
+        plan_pair(_core.make_s_locus(), **kw)
+
+
+def test_a_start_neither_arm_reaches_is_refused_with_a_reason():
+    from servotraj.errors import NoSolutionError
+
+    with pytest.raises(NoSolutionError, match="no split tried is feasible"):
+        plan_pair(_core.make_s_locus(), start_m=(0.9, 0.9))
