@@ -48,16 +48,16 @@ def test_verify_finds_a_sample_off_its_bounds_and_off_the_locus(default_plan):
     s = default_plan.summary()
     cols = {k: np.array(v, copy=True) for k, v in default_plan.columns().items()}
     cols["alpha_a"][len(cols["alpha_a"]) // 2] += 1e-5  # 1e-5 rad / Ts^2 = 2.5 rad/s^2 of extra acceleration
-    failed = {c.name for c in verify_plan(cols, s).failed()}
+    failed = {c.name for c in verify_plan(cols, s).failures()}
     assert "robot a max |alpha''| on the samples (rad/s^2)" in failed
     assert "own FK of robot A vs written xa, ya (m)" in failed
     cols = {k: np.array(v, copy=True) for k, v in default_plan.columns().items()}
     cols["xa"] += 1e-4
     cols["xc"] += 1e-4
-    failed = {c.name for c in verify_plan(cols, s).failed()}
+    failed = {c.name for c in verify_plan(cols, s).failures()}
     assert "own FK of robot A vs written xa, ya (m)" in failed
     s2 = dict(s, limits=dict(s["limits"], joint_vel_max_b=[0.05, 0.05]))
-    assert "robot b max |alpha'| on the samples (rad/s)" in {c.name for c in verify_plan(default_plan.columns(), s2).failed()}
+    assert "robot b max |alpha'| on the samples (rad/s)" in {c.name for c in verify_plan(default_plan.columns(), s2).failures()}
 
 
 def test_planning_is_deterministic(default_plan):
