@@ -3,15 +3,15 @@
 toppra gets an exact path (bench/locus_path.py: the Locus's own lines and arcs, no spline fit),
 one ``JointAccelerationConstraint`` with the per-axis box, the ``seidel`` solver wrapper and the
 ``ParametrizeConstAccel`` parametrizer, from rest to rest. Its gridpoints are uniform in arc
-length plus every segment joint and a point just either side of it (the curvature jumps there); the headline uses HEADLINE_GRID of them, and a sweep shows how
-its duration moves as the grid is refined.
+length plus every segment joint and a point just either side of it (the curvature jumps there); the
+headline uses HEADLINE_GRID of them, and a sweep shows how its duration moves as the grid is refined.
 
 toppra's forward pass keeps only 0.9999 of each step's reachable squared speed (and subtracts a
 tiny constant), so refining the grid does not converge to the limit: past some grid its duration
 rises again. That is measured here as it is, not tuned away.
 
 One robot: the box is a per axis. Two robots: the relative motion can have 2a per axis, so toppra
-and the limit use a box of 2a (THESIS-NOTES.md), and servotraj plans two robots at a each.
+and the limit use a box of 2a (docs/assumptions.md), and servotraj plans two robots at a each.
 The limit comes from servotraj's exact time-optimal reference solver (grid refined until it
 converges). servotraj plans at T = 2 ms.
 """
@@ -38,7 +38,7 @@ MIN_TIME_S = {"full": 0.5, "quick": 0.5, "tiny": 0.0}
 SAMPLE_TIME_S = 0.002
 GOAL_SPEEDUP = 10.0
 GOAL_GAP = 0.005
-#: THESIS-NOTES.md reference limits (two methods agreeing within 0.05%), for a cross-check.
+#: docs/assumptions.md reference limits (two methods agreeing within 0.05%), for a cross-check.
 NOTES_LIMITS = {("S", 1.0): 0.85397, ("S", 2.0): 0.60385, ("V", 0.5): 1.2106, ("V", 1.0): 0.85605}
 
 
@@ -107,7 +107,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 note = f"grid step {lim['grid_step_m']:.2e} m"
                 ref = NOTES_LIMITS.get((name, box))
                 if ref is not None:
-                    note += f"; THESIS-NOTES.md: {ref:g} s ({(limit / ref - 1) * 100:+.3f}%)"
+                    note += f"; docs/assumptions.md: {ref:g} s ({(limit / ref - 1) * 100:+.3f}%)"
                 rows.append(row(SECTION, case, "limit (exact time-optimal reference)", unit="s",
                                 servotraj=limit, note=note))
             except Unavailable as e:
@@ -117,7 +117,8 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             # servotraj mintime
             try:
                 dur, _ = adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S)
-                t_st = best_of(lambda: adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S), reps, min_time_s=MIN_TIME_S[size])
+                t_st = best_of(lambda locus=locus, amax=amax, robots=robots: adapters.mintime_plan(
+                    locus, amax, robots, SAMPLE_TIME_S), reps, min_time_s=MIN_TIME_S[size])
             except Unavailable as e:
                 dur = t_st = None
                 rows.append(missing(SECTION, case, "servotraj mintime", str(e), anchor=t_label))
@@ -138,7 +139,8 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             t_dur = t_tp = excess = None
             if t_err is None:
                 t_dur, traj = toppra_solve(locus, box, headline)
-                t_tp = best_of(lambda: toppra_solve(locus, box, headline), reps, min_time_s=MIN_TIME_S[size])
+                t_tp = best_of(lambda locus=locus, box=box: toppra_solve(locus, box, headline), reps,
+                               min_time_s=MIN_TIME_S[size])
                 if traj is not None:
                     excess = toppra_accel_excess(traj, box)
 
@@ -150,7 +152,8 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 g_st, g_tp = _gap(dur, limit), _gap(t_dur, limit)
                 if g_st is not None or g_tp is not None:
                     rows.append(row(SECTION, case, "duration / limit - 1", unit="1", servotraj=g_st, anchor=t_label,
-                                    anchor_value=g_tp, note=f"goal for servotraj: |gap| <= {GOAL_GAP:g}; below 0 by about "
+                                    anchor_value=g_tp,
+                                    note=f"goal for servotraj: |gap| <= {GOAL_GAP:g}; below 0 by about "
                                     f"T/duration = {SAMPLE_TIME_S / dur * 100 if dur else float('nan'):.2f}% is "
                                     "the sampled problem's one-sample head start"))
             if excess is not None:
@@ -164,7 +167,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                                 anchor_value=None if t_tp is None else t_tp * 1e3, ratio=sp,
                                 status=MEASURED if sp is not None else NOT_MEASURED,
                                 note="speed-up = toppra / servotraj; best of >= %d runs and >= %g s; servotraj: "
-                                "the whole mintime.plan call" % (reps, MIN_TIME_S[size])))
+                                "the whole mintime.plan_along call" % (reps, MIN_TIME_S[size])))
                 if sp is not None and limit is not None and dur is not None:
                     met = sp >= GOAL_SPEEDUP and abs(_gap(dur, limit)) <= GOAL_GAP
                     rows.append(row(SECTION, case, "goal: >= 10x faster than toppra and within 0.5% of the limit",

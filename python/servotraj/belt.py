@@ -9,47 +9,54 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Optional
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
 from . import _core
 from .config import Key, Schema
 from .errors import InputError
+from .thesis_tables import TABLE_2_1
 
 __all__ = [
     "SCHEMA", "DEFAULT_DISTANCE", "params_from_settings", "plan_reference", "sample_reference",
     "belt_modes", "check_sample_time", "simulate_belt", "compensate", "rigid_compensate", "shaped_reference",
-    "figures_of_merit", "high_pass", "BeltRun", "run_belt",
+    "figures_of_merit", "high_pass", "BeltRun", "plan",
 ]
 
 #: Demo move: half a revolution of the pulleys (the thesis gives no distance; servotraj's choice).
 DEFAULT_DISTANCE = math.pi
 
-#: Every key of ``servotraj belt``, with units and defaults (configs/belt.toml documents them).
+#: The model's defaults are the C++ BeltParams' (Table 2.1 with servotraj's inertias).
+_MODEL = _core.BeltParams()
+
+#: Every key of ``servotraj belt``, with units and defaults (configs/belt.toml documents them): the
+#: limits and the filter poles of Table 2.1 (thesis_tables), the model of BeltParams.
 SCHEMA = Schema({
     "move": [
         Key("start", "float", 0.0, unit="rad", help="position at rest before the move",
             minimum=-1e6, maximum=1e6),
         Key("distance", "float", DEFAULT_DISTANCE, unit="rad", help="signed move distance (0: empty move)",
             flag="--distance", minimum=-1e6, maximum=1e6),
-        Key("vmax", "float", 24.0, unit="rad/s", help="velocity limit of the reference", positive=True, flag="--vmax"),
-        Key("amax", "float", 4314.0, unit="rad/s^2", help="acceleration limit of the reference", positive=True,
-            flag="--amax"),
+        Key("vmax", "float", TABLE_2_1.row("vmax").value, unit="rad/s", help="velocity limit of the reference",
+            positive=True, flag="--vmax"),
+        Key("amax", "float", TABLE_2_1.row("amax").value, unit="rad/s^2", help="acceleration limit of the reference",
+            positive=True, flag="--amax"),
         Key("jerk", "float", 0.0, unit="rad/s^3", help="jerk limit, 0 for the trapezoid (S-curve if > 0)",
             nonnegative=True, flag="--jerk"),
     ],
     "model": [
-        Key("Kp", "float", 15.0, unit="1/s", help="position loop gain", positive=True),
-        Key("Kv", "float", 0.0023, unit="N m s/rad", help="servo amplifier velocity gain Kv^g", positive=True),
-        Key("KL", "float", 51.3, unit="N m/rad", help="belt angular spring constant", positive=True),
-        Key("DL", "float", 5.24e-4, unit="N m s/rad", help="load viscous damping", nonnegative=True),
-        Key("JM", "float", 1.0e-5, unit="kg m^2", help="motor + pulley inertia", positive=True),
-        Key("JL", "float", 2.0e-5, unit="kg m^2", help="load + pulley inertia", positive=True),
+        Key("Kp", "float", _MODEL.Kp, unit="1/s", help="position loop gain", positive=True),
+        Key("Kv", "float", _MODEL.Kv, unit="N m s/rad", help="servo amplifier velocity gain Kv^g", positive=True),
+        Key("KL", "float", _MODEL.KL, unit="N m/rad", help="belt angular spring constant", positive=True),
+        Key("DL", "float", _MODEL.DL, unit="N m s/rad", help="load viscous damping", nonnegative=True),
+        Key("JM", "float", _MODEL.JM, unit="kg m^2", help="motor + pulley inertia", positive=True),
+        Key("JL", "float", _MODEL.JL, unit="kg m^2", help="load + pulley inertia", positive=True),
     ],
     "compensator": [
-        Key("gamma", "float", 130.0, unit="rad/s", help="desired filter poles at -gamma (2.14)", positive=True,
-            flag="--gamma"),
+        Key("gamma", "float", -TABLE_2_1.row("gamma").value, unit="rad/s", help="desired filter poles at -gamma (2.14)",
+            positive=True, flag="--gamma"),
         Key("shaper", "str", "none", help="input shaper instead of the compensator: zv, zvd, ei or none",
             choices=("none", "zv", "zvd", "ei"), flag="--shaper"),
         Key("ei_tolerance", "float", 0.05, help="EI shaper's vibration tolerance", positive=True, maximum=0.5),
@@ -115,7 +122,8 @@ def check_sample_time(params: "_core.BeltParams", gamma: float, sample_time: flo
                          f"{which} needs T < {limit:.4g} s (Nyquist)")
 
 
-def simulate_belt(params: "_core.BeltParams", u: np.ndarray, sample_time: float, u_before: float) -> Dict[str, np.ndarray]:
+def simulate_belt(params: "_core.BeltParams", u: np.ndarray, sample_time: float,
+                  u_before: float) -> Dict[str, np.ndarray]:
     """Exact ZOH simulation of the 4th-order belt model under held u[k], from rest at u_before.
 
     Returns arrays theta_m, omega_m, alpha_m (motor acceleration just after each sample), theta_l,
@@ -240,12 +248,26 @@ def figures_of_merit(t: np.ndarray, r: np.ndarray, u: np.ndarray, sim: Dict[str,
 
 @dataclass
 class BeltRun:
-    """Everything one belt plan produced: the written columns, the summary, and the other variants."""
+    """Everything one belt plan produced (a :class:`servotraj.planner.Plan`): the written samples,
+    the summary, and the other variants."""
 
-    columns: Dict[str, np.ndarray]  #: t, r, u, theta_m, theta_l (what trajectory.csv holds)
-    summary: Dict[str, Any]  #: what summary.json holds
+    trajectory: Dict[str, np.ndarray]  #: t, r, u, theta_m, theta_l (what trajectory.csv holds)
+    figures: Dict[str, Any]  #: what summary.json holds
     variants: Dict[str, Dict[str, np.ndarray]] = field(default_factory=dict)  #: u and sim per variant
 
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The trajectory.csv columns: t (s), r, u, theta_m, theta_l (rad)."""
+        return self.trajectory
+
+    def summary(self) -> Dict[str, Any]:
+        """What summary.json holds: the move, the model, figures of merit per variant, the limits."""
+        return self.figures
+
+    def write_plots(self, out_dir: Path) -> List[Path]:
+        """Figs. 2.10-2.12 as PNG files in ``out_dir``."""
+        from .plots_belt import write_plots
+
+        return write_plots(out_dir, self)
 
 
 def _check_settle_window(u: np.ndarray, target: float, distance: float, window: float,
@@ -264,12 +286,15 @@ def _check_settle_window(u: np.ndarray, target: float, distance: float, window: 
                      f"(it ends {abs(u[-1] - target):.3g} rad from the target, bound {bound:.3g} rad); "
                      f"{enough:g} s is enough")
 
-def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltParams"] = None) -> BeltRun:
-    """Plan, compensate (or shape), simulate and measure one move from validated settings.
+def plan(settings: Optional[Dict[str, Dict[str, Any]]] = None, plant: Optional["_core.BeltParams"] = None) -> BeltRun:
+    """Plan, compensate (or shape), simulate and measure one move from validated settings (:data:`SCHEMA`;
+    its defaults when None).
 
     The compensator and the shaper are designed on the ``[model]`` parameters; ``plant`` (default: the
     same) is the belt that is simulated, to measure robustness to a model error (e.g. KL off by 20%).
     """
+    if settings is None:
+        settings = SCHEMA.defaults()
     mv, comp, simcfg = settings["move"], settings["compensator"], settings["simulation"]
     params = params_from_settings(settings)
     T, gamma = simcfg["sample_time"], comp["gamma"]
@@ -305,13 +330,15 @@ def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltPar
               "uncompensated": (r.copy(), profile.duration_s, None),
               "rigid_compensated": (rigid_compensate(params, gamma, r, T), profile.duration_s, gamma)}
     _check_settle_window(inputs["compensated"][0], target, mv["distance"], window,
-                         lambda w: compensate(params, gamma, sample_reference(profile, T, int(math.ceil((shaper_s + w) / T))), T)[-1])
+                         lambda w: compensate(params, gamma,
+                                              sample_reference(profile, T, int(math.ceil((shaper_s + w) / T))), T)[-1])
     if shaper is not None:
         inputs["shaped"] = (shaped_reference(profile, shaper, T, r.size), profile.duration_s + shaper_s, None)
     for name, (u, t_end, g) in inputs.items():
         sim = simulate_belt(sim_params, u, T, mv["start"])
         variants[name] = {"u": u, **sim}
-        figures[name] = figures_of_merit(t, r, u, sim, target, mv["distance"], t_end, simcfg["tolerance"], plant_modes, g, T)
+        figures[name] = figures_of_merit(t, r, u, sim, target, mv["distance"], t_end, simcfg["tolerance"], plant_modes,
+                                         g, T)
     written = "shaped" if shaper is not None else "compensated"
     w = variants[written]
     columns = {"t": t, "r": r, "u": w["u"], "theta_m": w["theta_m"], "theta_l": w["theta_l"]}
@@ -339,4 +366,4 @@ def run_belt(settings: Dict[str, Dict[str, Any]], plant: Optional["_core.BeltPar
                                                "times_s": list(shaper.times_s)},
         **figures,
     }
-    return BeltRun(columns=columns, summary=summary, variants=variants)
+    return BeltRun(trajectory=columns, figures=summary, variants=variants)

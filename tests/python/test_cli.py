@@ -25,7 +25,9 @@ def test_regression_closed_stdout_pipe_gives_no_traceback(tmp_path):
     p = subprocess.Popen([sys.executable, "-m", "servotraj", "verify", str(plan)], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE)
     p.stdout.close()
-    err = p.stderr.read().decode()
-    p.wait(timeout=60)
+    with p.stderr:
+        err = p.stderr.read().decode()
+    status = p.wait(timeout=60)
     assert "Traceback" not in err
     assert "BrokenPipeError" not in err
+    assert status == 141, (status, err)  # 128 + SIGPIPE, as Unix tools report a reader that went away

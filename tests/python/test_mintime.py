@@ -7,7 +7,8 @@ import pytest
 
 from servotraj import InputError, NoSolutionError, make_polyline, make_s_locus, make_v_locus
 from servotraj.loci import locus_spec
-from servotraj.mintime import plan, limit
+from servotraj.mintime import limit
+from servotraj.mintime import plan_along as plan
 from servotraj.verify import verify_plan
 from servotraj.verify.mintime import distance_to_segments
 
@@ -34,7 +35,7 @@ def _check_samples(p):
 @pytest.mark.parametrize("name,amax,robots", CASES)
 def test_improved_within_half_percent_of_the_limit(name, amax, robots):
     p = plan(LOCI[name](), amax=amax, robots=robots)
-    # Reference limits of THESIS-NOTES.md (S: 0.85397 / 0.60385 s; V: 1.2106 / 0.85605 s).
+    # Reference limits of docs/assumptions.md (S: 0.85397 / 0.60385 s; V: 1.2106 / 0.85605 s).
     reference = {("s", 1): 0.85397, ("s", 2): 0.60385, ("v", 1): 1.2106, ("v", 2): 0.85605}[(name, robots)]
     assert p.limit_s == pytest.approx(reference, rel=5e-4)
     assert p.optimality_gap <= 0.005
@@ -83,8 +84,8 @@ def test_gap_closes_as_the_sample_time_shrinks():
 
 
 def test_corner_without_fillet_is_passed_at_rest():
-    l = make_polyline([[0, 0], [0.02, 0], [0.02, 0.02]], 0.0)
-    p = plan(l)
+    corner_path = make_polyline([[0, 0], [0.02, 0], [0.02, 0.02]], 0.0)
+    p = plan(corner_path)
     corner = np.flatnonzero(np.all(np.abs(p.relative - [0.02, 0.0]) < 1e-15, axis=1))
     assert len(corner) == 2 and corner[1] == corner[0] + 1  # held for one sample: zero velocity
     _check_samples(p)
@@ -121,7 +122,7 @@ def test_regression_contribution_bound_tolerance_is_not_below_rounding():
     # Found by the long property run: the thesis variant on the S with these bounds exceeds the upper
     # contribution bound by 1.04e-9, which the checker's 1e-9 tolerance refused (exit 1, no plan).
     from servotraj.loci import load_locus, locus_spec
-    from servotraj.mintime import plan as mplan
+    from servotraj.mintime import plan_along as mplan
     from servotraj.verify import verify_plan as vp
 
     p = mplan(load_locus("s"), amax=0.2, sample_time=0.004, robots=2, variant="thesis",

@@ -6,8 +6,7 @@ import pytest
 
 from servotraj import thesis_tables as tt
 from servotraj.browser_check import check_references, find_chromium, render
-from servotraj.report import (FIGURES, belt_limit_s, collect, find_key, match_figures, render_html,
-                              write_report)
+from servotraj.report import (belt_limit_s, find_key, match_figures, write_report)
 
 
 def test_thesis_tables_transcribed_with_their_numbers():
@@ -24,7 +23,7 @@ def test_thesis_tables_transcribed_with_their_numbers():
     assert tt.TABLE_4_3.row("s2").value == 0.584 and tt.TABLE_4_3.row("v1").value == 1.226
     assert tt.limit_for("s", 2, 1.0) == 0.60385 and tt.limit_for("v", 1, 0.5) == 1.2106
     assert tt.limit_for("s", 2, 3.0) is None
-    # The thesis's S figures are below the physical limit (THESIS-NOTES.md): about 3%.
+    # The thesis's S figures are below the physical limit (docs/assumptions.md): about 3%.
     assert tt.TABLE_4_3.row("s1").value / tt.limit_for("s", 1, 1.0) == pytest.approx(0.9696, abs=1e-4)
 
 
@@ -52,29 +51,30 @@ def test_find_key_is_breadth_first():
 
 def _real_belt(out):
     """A real belt plan, as `servotraj demo` writes it (defaults, with plots)."""
-    from servotraj.belt import SCHEMA
-    from servotraj.commands.belt import write_plan
+    from servotraj import belt
+    from servotraj.planner import write_verified
 
-    write_plan(out, SCHEMA.defaults(), plots=True, quiet=True)
+    write_verified(out, belt.plan(belt.SCHEMA.defaults()), plots=True)
     return out
 
 
 def _real_coop(out):
-    """A real coop plan on the defaults (Table 3.1, the placement of THESIS-NOTES.md)."""
-    from servotraj.commands.coop import run_settings
-    from servotraj.coop import SCHEMA
+    """A real coop plan on the defaults (Table 3.1, the placement of docs/assumptions.md)."""
+    from servotraj import coop
+    from servotraj.planner import write_verified
 
-    run_settings(SCHEMA.defaults(), out, quiet=True, as_json=False)
+    write_verified(out, coop.plan(coop.SCHEMA.defaults()))
     return out
 
 
 def _real_mintime(out, locus, robots, variant="improved"):
     """A real mintime plan for one case of Table 4.3, as `servotraj demo` writes it."""
-    from servotraj.commands.mintime import SCHEMA, run_plan
+    from servotraj import mintime
+    from servotraj.planner import write_verified
 
     amax = 1.0 if locus == "s" else 0.5
-    settings = SCHEMA.load(overrides={"": {"locus": locus, "amax": amax, "robots": robots, "variant": variant}})
-    run_plan(settings, out)
+    settings = mintime.SCHEMA.load(overrides={"": {"locus": locus, "amax": amax, "robots": robots, "variant": variant}})
+    write_verified(out, mintime.plan(settings))
     return out
 
 
