@@ -19,7 +19,7 @@ import copy
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, Union
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from .errors import InputError
 from .io import write_csv
 from .loci import locus_spec
 from .thesis_tables import TABLE_3_2
+
+if TYPE_CHECKING:
+    from .coop_mintime import PairPlan
 
 __all__ = ["SCHEMA", "CoopResult", "plan", "arm_params", "resolve_urdf_arms", "TRAJECTORY_HEADER", "KNOTS_HEADER"]
 
@@ -43,6 +46,16 @@ _DEFAULT = _core.CoopPlanInput()
 _SEARCH = _DEFAULT.search
 
 
+#: The minimum-time planner's joint bounds (its joint speed default: 1 rad/s).
+_JOINT = _core.JointLimits()
+#: What [cooperative] objective chooses.
+OBJECTIVES = ("time-law", "min-time")
+
+
+def _positive_pair(v) -> Optional[str]:
+    return None if all(x > 0 for x in v) else "both bounds must be > 0"
+
+
 def _robot(arm: "_core.ArmParams", accel_limit_rad_s2: float):
     return [
         Key("links", "floats", [float(arm.l2_m), float(arm.l3_m)], "m", "link lengths l2, l3", length=2,
@@ -55,6 +68,11 @@ def _robot(arm: "_core.ArmParams", accel_limit_rad_s2: float):
             positive=True),
         Key("urdf", "str", None, "", "a URDF file whose planar two-link chain gives links and mirrored "
             "(its joint axes' sign); leave links at its default then"),
+        Key("joint_accel_max", "floats", None, "rad/s^2", "objective min-time: joint acceleration bounds [a1, a2] "
+            "true on the samples; unset: 3 x joint_accel_limit", length=2, check=_positive_pair),
+        Key("joint_vel_max", "floats", [float(x) for x in _JOINT.vel_max_rad_s], "rad/s",
+            "objective min-time: joint speed bounds [v1, v2] true on the samples (the default task needs 0.44)",
+            length=2, check=_positive_pair),
     ]
 
 
@@ -64,7 +82,10 @@ SCHEMA = Schema({
     "robot_b": _robot(_SEARCH.robot_b, _SEARCH.accel_limit_b_rad_s2),
     "cooperative": [
         Key("locus", "str", "s", "", "s, v, or a CSV or G-code file"),
-        Key("vmax", "float", _DEFAULT.vmax_m_s, "m/s", "cooperative speed limit", positive=True),
+        Key("objective", "str", "time-law", "", "time-law: the thesis's fixed time law (Ch. 3); min-time: the "
+            "fastest motion, split and time law chosen together, beside each arm's own optimum", choices=OBJECTIVES),
+        Key("vmax", "float", _DEFAULT.vmax_m_s, "m/s", "cooperative speed limit (min-time: 0 = no cap)",
+            nonnegative=True),
         Key("amax", "float", _DEFAULT.amax_m_s2, "m/s^2", "cooperative acceleration limit", positive=True),
         Key("start", "vec2", [float(x) for x in _SEARCH.start_m], "m", "common start point of both end effectors"),
         Key("segment_time", "float", _SEARCH.segment_time_s, "s", "segmentation time T", positive=True),
@@ -273,7 +294,7 @@ def _check_times(s: Settings) -> None:
 
 
 def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, int, int], None]] = None,
-         shortlist: Optional["_core.Shortlist"] = None, baselines: bool = True, **core_options: Any) -> CoopResult:
+         shortlist: Optional["_core.Shortlist"] = None, baselines: bool = True, **core_options: Any) -> Union[CoopResult, "PairPlan"]:
     """Plan with ``settings`` (defaults of :data:`SCHEMA` when None). ``shortlist`` overrides the
     shortlisting mode (e.g. ``Shortlist.Order`` or ``Shortlist.Margin``); ``baselines=False`` skips the
     single-arm baselines and the equal-time comparison (for benchmarks); ``core_options`` set fields of
@@ -283,8 +304,12 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
     from .loci import load_locus
 
     s = resolve_urdf_arms(settings if settings is not None else SCHEMA.defaults())
-    _check_times(s)
     c = s["cooperative"]
+    if c.get("objective", "time-law") == "min-time":
+        return plan_min_time(s)
+    if not c["vmax"] > 0:
+        raise InputError(f"[cooperative] vmax must be > 0 with objective time-law, got {c['vmax']}")
+    _check_times(s)
     locus = load_locus(c["locus"])
     allowance = s["search"]["allowance"]
     mode = shortlist if shortlist is not None else (_core.Shortlist.Off if allowance is None else _core.Shortlist.Prune)
@@ -313,3 +338,27 @@ def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, 
     raw = _core.plan_coop(locus, inp)
     return CoopResult(s, raw, time.perf_counter() - t0, np.asarray(locus.start, float), list(locus.corners()))
 
+
+
+def plan_min_time(settings: Settings) -> "PairPlan":
+    """``[cooperative] objective = "min-time"``: the pair's fastest motion along the locus and each
+    arm's own optimum under the same bounds (:func:`servotraj.coop_mintime.plan_pair`)."""
+    from .coop_mintime import plan_pair
+    from .loci import load_locus
+
+    s = resolve_urdf_arms(settings)
+    c = s["cooperative"]
+    bounds = {}
+    for r in ("a", "b"):
+        t = s[f"robot_{r}"]
+        acc = t.get("joint_accel_max")
+        bounds[f"joint_accel_max_{r}"] = acc if acc is not None else [3 * t["joint_accel_limit"]] * 2
+        bounds[f"joint_vel_max_{r}"] = t.get("joint_vel_max", [float(x) for x in _JOINT.vel_max_rad_s])
+    plan = plan_pair(load_locus(c["locus"]), arm_params(s["robot_a"]), arm_params(s["robot_b"]),
+                     start_m=c["start"], vmax_m_s=c["vmax"], sample_time_s=c["sample_time"],
+                     locus_name=locus_spec(c["locus"])["locus"], **bounds)
+    plan.extra["cooperative"] = dict(c)
+    plan.extra["thesis_reading"] = ("the thesis compares knot-level plans (its Table 3.2: 2.80 s for the pair on "
+                                    "the fixed time law against 3.60 s for one arm); objective time-law reproduces "
+                                    "that reading")
+    return plan

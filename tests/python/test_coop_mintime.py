@@ -81,3 +81,45 @@ def test_a_start_neither_arm_reaches_is_refused_with_a_reason():
 
     with pytest.raises(NoSolutionError, match="no split tried is feasible"):
         plan_pair(_core.make_s_locus(), start_m=(0.9, 0.9))
+
+
+def test_servotraj_coop_with_objective_min_time_writes_a_verified_plan(cli, tmp_path):
+    import json
+
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[cooperative]\nobjective = "min-time"\nvmax = 0.0\n[robot_b]\njoint_accel_limit = 0.3\n')
+    out = tmp_path / "mt"
+    r = cli("coop", "--config", cfg, "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert "coop (min-time): pair" in r.stdout
+    s = json.loads((out / "summary.json").read_text())
+    assert s["planner"] == "coop_mintime" and s["objective"] == "min-time"
+    assert set(s["single_arm_min_s"]) == {"a", "b"}
+    assert s["speedup_vs_best_single"] == pytest.approx(min(s["single_arm_min_s"].values()) / s["duration_s"])
+    assert s["limits"]["joint_accel_max_a"] == [0.9, 0.9]  # unset: 3 x joint_accel_limit
+    assert (out / "coop_mintime.png").is_file()
+    v = cli("verify", out)
+    assert v.returncode == 0, v.stdout + v.stderr
+
+
+def test_time_law_refuses_vmax_0_naming_the_key():
+    from servotraj import coop
+
+    s = coop.SCHEMA.defaults()
+    s["cooperative"]["vmax"] = 0.0
+    with pytest.raises(InputError, match=r"\[cooperative\] vmax"):
+        coop.plan(s)
+
+
+def test_unset_joint_accel_max_is_three_times_f():
+    from servotraj import coop
+
+    s = coop.SCHEMA.defaults()
+    s["cooperative"]["objective"] = "min-time"
+    s["robot_a"]["joint_accel_limit"] = 0.2
+    s["robot_b"]["joint_accel_max"] = [0.8, 0.7]
+    p = coop.plan(s)
+    lim = p.summary()["limits"]
+    assert lim["joint_accel_max_a"] == pytest.approx([0.6, 0.6])
+    assert lim["joint_accel_max_b"] == [0.8, 0.7]
+    assert p.pair.max_joint_accel[0] <= 0.6 and p.pair.max_joint_accel[3] <= 0.7

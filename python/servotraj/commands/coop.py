@@ -62,6 +62,13 @@ def run_settings(settings: Settings, out: Path, quiet: bool, as_json: bool) -> D
             progress.close(failed=not written)
     if as_json:
         print(json.dumps(summary, indent=2))
+    elif not quiet and summary["planner"] == "coop_mintime":
+        single = summary["single_arm_min_s"]
+        alone = ", ".join(f"{k.upper()} alone " + ("cannot" if v is None else f"{v:.4f} s") for k, v in single.items())
+        speedup = summary["speedup_vs_best_single"]
+        print(f"coop (min-time): pair {summary['duration_s']:.4f} s; {alone}"
+              + ("" if speedup is None else f"; speed-up {speedup:.3f} over the best single arm")
+              + f"; planned in {1e3 * summary['planning_time_s']:.0f} ms -> {out}")
     elif not quiet:
         print(f"coop: {summary['duration_s']:.3f} s cooperative, single arm {summary['mono_duration_s']:.3f} s "
               f"(knot-level f) / {summary['mono_duration_sampled_rule_s']:.3f} s (3f on samples); "
