@@ -1,5 +1,5 @@
 """Type stubs for the compiled extension servotraj._core (kept in step by tests/python/test_stubs.py)."""
-from typing import Callable, ClassVar, Optional
+from typing import Callable, ClassVar, Optional, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -98,8 +98,20 @@ class TimeOptimalLimit:
     @property
     def refinements(self) -> int: ...
 
+class PathLimits:
+    def __init__(self) -> None: ...
+    amax_m_s2: npt.NDArray[np.float64]
+    vmax_m_s: npt.NDArray[np.float64]
+    segment_max_speed_m_s: List[float]
+
+@overload
 def solve_time_optimal(locus: Locus, amax_m_s2: float, grid_step_m: float, segment_max_speed_m_s: List[float] = ...) -> TimeOptimalProfile: ...
+@overload
+def solve_time_optimal(locus: Locus, limits: PathLimits, grid_step_m: float) -> TimeOptimalProfile: ...
+@overload
 def time_optimal_limit(locus: Locus, amax_m_s2: float, rel_tol: float = 2e-6, min_step_m: float = 2e-8) -> TimeOptimalLimit: ...
+@overload
+def time_optimal_limit(locus: Locus, limits: PathLimits, rel_tol: float = 2e-6, min_step_m: float = 2e-8) -> TimeOptimalLimit: ...
 
 # ---- mintime (thesis Ch. 4) ---------------------------------------------------------------------
 class MintimeVariant:

@@ -143,9 +143,12 @@ def test_documented_config_equals_the_defaults(repo):
 
 def test_schema_defaults_are_the_issue_keys():
     assert set(SCHEMA.tables) == {"robot_a", "robot_b", "cooperative", "search", "servo"}
-    # The issue's keys, plus urdf (a planar two-link chain from a URDF file gives links and mirrored).
-    assert set(SCHEMA.tables["robot_a"]) == {"links", "base", "mirrored", "elbow", "joint_accel_limit", "urdf"}
-    assert set(SCHEMA.tables["cooperative"]) == {"locus", "vmax", "amax", "start", "segment_time", "sample_time"}
+    # The issue's keys, plus urdf (a planar two-link chain from a URDF file gives links and mirrored),
+    # plus issue 14's minimum-time objective and its joint bounds on the samples.
+    assert set(SCHEMA.tables["robot_a"]) == {"links", "base", "mirrored", "elbow", "joint_accel_limit", "urdf",
+                                             "joint_accel_max", "joint_vel_max"}
+    assert set(SCHEMA.tables["cooperative"]) == {"locus", "objective", "vmax", "amax", "start", "segment_time",
+                                                 "sample_time"}
     assert set(SCHEMA.tables["search"]) == {"grid", "allowance", "node_budget", "time_budget"}
     assert set(SCHEMA.tables["servo"]) == {"kp", "kv"}
 

@@ -96,7 +96,7 @@ def test_servotraj_coop_with_objective_min_time_writes_a_verified_plan(cli, tmp_
     assert s["planner"] == "coop_mintime" and s["objective"] == "min-time"
     assert set(s["single_arm_min_s"]) == {"a", "b"}
     assert s["speedup_vs_best_single"] == pytest.approx(min(s["single_arm_min_s"].values()) / s["duration_s"])
-    assert s["limits"]["joint_accel_max_a"] == [0.9, 0.9]  # unset: 3 x joint_accel_limit
+    assert s["limits"]["joint_accel_max_a"] == pytest.approx([0.9, 0.9])  # unset: 3 x joint_accel_limit
     assert (out / "coop_mintime.png").is_file()
     v = cli("verify", out)
     assert v.returncode == 0, v.stdout + v.stderr
