@@ -294,7 +294,8 @@ def _check_times(s: Settings) -> None:
 
 
 def plan(settings: Optional[Settings] = None, progress: Optional[Callable[[int, int, int], None]] = None,
-         shortlist: Optional["_core.Shortlist"] = None, baselines: bool = True, **core_options: Any) -> Union[CoopResult, "PairPlan"]:
+         shortlist: Optional["_core.Shortlist"] = None, baselines: bool = True,
+         **core_options: Any) -> Union[CoopResult, "PairPlan"]:
     """Plan with ``settings`` (defaults of :data:`SCHEMA` when None). ``shortlist`` overrides the
     shortlisting mode (e.g. ``Shortlist.Order`` or ``Shortlist.Margin``); ``baselines=False`` skips the
     single-arm baselines and the equal-time comparison (for benchmarks); ``core_options`` set fields of

@@ -128,7 +128,8 @@ class PairPlan:
                 "locus_start": [float(x) for x in np.asarray(self.locus.start)],
                 "locus_end": [float(x) for x in np.asarray(self.locus.end)],
                 "start": [float(x) for x in np.asarray(inp.start_m)],
-                **{f"{k}_{r}": v for r, arm in (("a", inp.robot_a), ("b", inp.robot_b)) for k, v in _arm_table(arm).items()},
+                **{f"{k}_{r}": v for r, arm in (("a", inp.robot_a), ("b", inp.robot_b))
+                   for k, v in _arm_table(arm).items()},
             },
         }
         out.update(self.extra)

@@ -57,7 +57,8 @@ def test_verify_finds_a_sample_off_its_bounds_and_off_the_locus(default_plan):
     failed = {c.name for c in verify_plan(cols, s).failures()}
     assert "own FK of robot A vs written xa, ya (m)" in failed
     s2 = dict(s, limits=dict(s["limits"], joint_vel_max_b=[0.05, 0.05]))
-    assert "robot b max |alpha'| on the samples (rad/s)" in {c.name for c in verify_plan(default_plan.columns(), s2).failures()}
+    failed = {c.name for c in verify_plan(default_plan.columns(), s2).failures()}
+    assert "robot b max |alpha'| on the samples (rad/s)" in failed
 
 
 def test_planning_is_deterministic(default_plan):
