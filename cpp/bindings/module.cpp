@@ -20,4 +20,5 @@ PYBIND11_MODULE(_core, m) {
   b::bind_coop(m);
   b::bind_time_optimal(m);
   b::bind_mintime(m);
+  b::bind_coop_mintime(m);
 }
