@@ -280,7 +280,7 @@ ROWS += [
     Row("coop-units-choice", ["coop", "--units", "ft"], 2, "--units: must be one of m, mm, in"),
     Row("coop-fillet-string", COOP_CFG, 2, "[cooperative] fillet: expected a number",
         toml('[cooperative]\nfillet = "0.001"\n')),
-    Row("coop-vmax-flag-negative", ["coop", "--vmax", "-1"], 2, "--vmax: must be > 0"),
+    Row("coop-vmax-flag-negative", ["coop", "--vmax", "-1"], 2, "--vmax: must be >= 0"),
     Row("export-no-plan", ["export", "{nothing}"], 2, "not found"),
     Row("export-format-choice", ["export", "{plan}", "--format", "gif"], 2, "--format: must be one of csv, pvt, pulses",
         plan="mintime"),
