@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 JOBS ?= 2
-APT_PKGS ?= g++ make libeigen3-dev liborocos-kdl-dev doctest-dev python3-venv python3-dev chromium
+APT_PKGS ?= g++ make libeigen3-dev liborocos-kdl-dev doctest-dev python3-venv python3-dev chromium clang-format
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE := $(VENV)/bin/cmake
 PYBIND11_DIR = $$($(PY) -m pybind11 --cmakedir)
@@ -63,9 +63,11 @@ ctest: venv build/cpp/CMakeCache.txt
 pytest: install
 	$(PY) -m pytest -q tests/python
 
-# ruff, configured in pyproject.toml.
+# ruff (configured in pyproject.toml) on the Python, clang-format (.clang-format) on the C++.
+CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'bench/cpp/*.cpp' 2>/dev/null)
 lint: venv
 	$(VENV)/bin/ruff check .
+	@clang-format --dry-run --Werror $(CXX_SOURCES) && echo "clang-format: $(words $(CXX_SOURCES)) C++ files formatted"
 
 test: ctest lint pytest
 

@@ -37,7 +37,10 @@ std::vector<Vector2d> pocket(int n) {
   std::vector<Vector2d> pts{{0, 0}};
   double a = 0;
   for (int k = 1; k < n; ++k) {
-    if (k % 50 == 0) { pts.push_back(pts.back()); continue; }
+    if (k % 50 == 0) {
+      pts.push_back(pts.back());
+      continue;
+    }
     const double step = k % 37 == 0 ? 4e-7 : 5e-5 + 4.5e-4 * (0.5 + 0.5 * std::sin(0.37 * k));
     a += (k % 7 == 0) ? 1.2 : 0.004 * std::sin(0.01 * k);
     const Vector2d p = pts.back() + step * Vector2d(std::cos(a), std::sin(a));
@@ -51,7 +54,8 @@ Locus chain(int n) {
   Vector2d dir(1, 0);
   for (int k = 0; k < n; ++k) {
     const double turn = (k % 3 == 0) ? 0.6 * std::sin(0.7 * k) : 0.0;
-    dir = Vector2d(std::cos(turn) * dir.x() - std::sin(turn) * dir.y(), std::sin(turn) * dir.x() + std::cos(turn) * dir.y());
+    dir = Vector2d(std::cos(turn) * dir.x() - std::sin(turn) * dir.y(),
+                   std::sin(turn) * dir.x() + std::cos(turn) * dir.y());
     if (k % 2 == 0) {
       l.line_to(l.end() + 3e-4 * dir, k);
     } else {

@@ -50,10 +50,11 @@ int main(int argc, char** argv) {
       const double box = c.amax * robots;
       const double t_guide = best_ms(reps, [&] { solve_time_optimal(c.locus, box, c.locus.length() / 4000.0); });
       const TimeOptimalLimit lim = time_optimal_limit(c.locus, box);
-      std::printf("%-7s robots %d: plan %7.3f ms (guide solve %6.3f ms), duration %.4f s, limit %.6f s, gap %+.3f%%, "
-                  "steps %zu, rollout %zu, fold-backs %zu\n",
-                  c.name, robots, t_plan, t_guide, res.duration_s, lim.limit_s, (res.duration_s / lim.limit_s - 1) * 100,
-                  res.stats.steps, res.stats.rollout_steps, res.stats.fold_backs);
+      std::printf(
+          "%-7s robots %d: plan %7.3f ms (guide solve %6.3f ms), duration %.4f s, limit %.6f s, gap %+.3f%%, "
+          "steps %zu, rollout %zu, fold-backs %zu\n",
+          c.name, robots, t_plan, t_guide, res.duration_s, lim.limit_s, (res.duration_s / lim.limit_s - 1) * 100,
+          res.stats.steps, res.stats.rollout_steps, res.stats.fold_backs);
     }
   }
   return 0;

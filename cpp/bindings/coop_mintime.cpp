@@ -18,7 +18,8 @@ void bind_coop_mintime(py::module_& m) {
       .value("Both", CoopMovers::Both, "the pair, split searched")
       .value("OnlyA", CoopMovers::OnlyA, "robot A alone, B holds the workpiece still")
       .value("OnlyB", CoopMovers::OnlyB, "robot B alone under a still tool");
-  py::class_<CoopMinTimeInput>(m, "CoopMinTimeInput", "Everything the minimum-time cooperative planner needs besides the locus")
+  py::class_<CoopMinTimeInput>(m, "CoopMinTimeInput",
+                               "Everything the minimum-time cooperative planner needs besides the locus")
       .def(py::init<>(), "Defaults: Table 3.1's arms, 0.9 rad/s^2, 1 rad/s, start (0.25, 0.30) m, no speed cap")
       .def_readwrite("robot_a", &CoopMinTimeInput::robot_a, "robot A (tool)")
       .def_readwrite("robot_b", &CoopMinTimeInput::robot_b, "robot B (workpiece)")
@@ -27,7 +28,8 @@ void bind_coop_mintime(py::module_& m) {
       .def_readwrite("start_m", &CoopMinTimeInput::start_m, "common start of both end effectors (m)")
       .def_readwrite("vmax_m_s", &CoopMinTimeInput::vmax_m_s, "cap on the relative speed (m/s), 0: none")
       .def_readwrite("sample_time_s", &CoopMinTimeInput::sample_time_s, "sampling time Ts (s)")
-      .def_readwrite("tolerance_m", &CoopMinTimeInput::tolerance_m, "largest distance of the relative motion from the locus (m)")
+      .def_readwrite("tolerance_m", &CoopMinTimeInput::tolerance_m,
+                     "largest distance of the relative motion from the locus (m)")
       .def_readwrite("min_sin_beta", &CoopMinTimeInput::min_sin_beta, "smallest |sin(beta)| allowed")
       .def_readwrite("basis", &CoopMinTimeInput::basis, "basis functions of the split")
       .def_readwrite("search_intervals", &CoopMinTimeInput::search_intervals, "phase-plane intervals inside the search")
@@ -46,7 +48,8 @@ void bind_coop_mintime(py::module_& m) {
       .def_readonly("inner_time_s", &CoopMinTimePlan::inner_time_s, "phase-plane time before sampling (s)")
       .def_readonly("max_joint_accel", &CoopMinTimePlan::max_joint_accel, "largest sampled |q''| per joint (rad/s^2)")
       .def_readonly("max_joint_vel", &CoopMinTimePlan::max_joint_vel, "largest sampled |q'| per joint (rad/s)")
-      .def_readonly("max_relative_speed_m_s", &CoopMinTimePlan::max_relative_speed_m_s, "largest sampled relative speed (m/s)")
+      .def_readonly("max_relative_speed_m_s", &CoopMinTimePlan::max_relative_speed_m_s,
+                    "largest sampled relative speed (m/s)")
       .def_readonly("max_locus_distance_m", &CoopMinTimePlan::max_locus_distance_m, "largest |pc - locus(s)| (m)")
       .def_readonly("lambda_", &CoopMinTimePlan::lambda, "share of the relative motion taken by B")
       .def_readonly("coefficients", &CoopMinTimePlan::coefficients, "basis coefficients of the split (m)")

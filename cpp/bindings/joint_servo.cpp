@@ -17,12 +17,13 @@ void bind_joint_servo(py::module_& m) {
                      "saturation of the commanded joint acceleration (rad/s^2), the limited torque")
       .def("validate", &JointServoParams::validate, "Raise InputError unless all three are positive and finite");
   // The lambda only drops the substep count, so the C++ default stays the one default.
-  m.def("simulate_joint_servo",
-        [](const Eigen::MatrixXd& reference, double sample_time_s, const JointServoParams& params) {
-          return simulate_joint_servo(reference, sample_time_s, params);
-        },
-        py::arg("reference"), py::arg("sample_time_s"), py::arg("params"),
-        "Second-order servo (3.9) per column from rest on the first sample, acceleration clamped; returns the outputs");
+  m.def(
+      "simulate_joint_servo",
+      [](const Eigen::MatrixXd& reference, double sample_time_s, const JointServoParams& params) {
+        return simulate_joint_servo(reference, sample_time_s, params);
+      },
+      py::arg("reference"), py::arg("sample_time_s"), py::arg("params"),
+      "Second-order servo (3.9) per column from rest on the first sample, acceleration clamped; returns the outputs");
 }
 
 }  // namespace servotraj::bindings

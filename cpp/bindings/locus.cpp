@@ -59,14 +59,16 @@ void bind_locus(py::module_& m) {
       .def("positions", &Locus::positions, py::arg("s"), "Positions at every arc length in s, shape (n, 2)")
       .def("corners", &Locus::corners, py::arg("angle_tol_rad") = 1e-9,
            "Arc lengths of interior joints where the tangent jumps: points passed at zero speed")
-      .def("distance_to", &Locus::distance_to, py::arg("p"), "Distance from p to the nearest point of the path (m), exact")
+      .def("distance_to", &Locus::distance_to, py::arg("p"),
+           "Distance from p to the nearest point of the path (m), exact")
       .def("distances_to", &Locus::distances_to, py::arg("points"), py::arg("s_hint"), py::arg("window_m"),
            "Distance of each point (n, 2) to the segments overlapping [s_hint - window_m, s_hint + window_m]: "
            "never below distance_to, equal to it when the nearest point is in the window; "
            "O(points + segments) for hints in path order")
       .def("validate", &Locus::validate, "Raise InputError unless the locus has positive length")
       .def("__repr__", [](const Locus& l) {
-        return "<Locus " + std::to_string(l.segment_count()) + " segments, length " + std::to_string(l.length()) + " m>";
+        return "<Locus " + std::to_string(l.segment_count()) + " segments, length " + std::to_string(l.length()) +
+               " m>";
       });
 
   py::class_<BlendedLocus>(m, "BlendedLocus", "A blended locus with what was done at each interior joint of the input")
@@ -85,8 +87,8 @@ void bind_locus(py::module_& m) {
         py::arg("tolerance_m"),
         "Replace every corner by a tangent arc within tolerance_m (m) of the programmed path, a guaranteed "
         "bound; 0 keeps corners sharp. tolerance_m is one value for all joints or one per interior joint");
-  m.def("blend_corners", py::overload_cast<const Locus&, const std::vector<double>&>(&blend_corners),
-        py::arg("locus"), py::arg("tolerance_m"));
+  m.def("blend_corners", py::overload_cast<const Locus&, const std::vector<double>&>(&blend_corners), py::arg("locus"),
+        py::arg("tolerance_m"));
   m.def("blend_corners_detailed", &blend_corners_detailed, py::arg("locus"), py::arg("tolerance_m"),
         "blend_corners with the bound, radius and sharpness of each joint; tolerance_m is a list (one "
         "per interior joint, or one for all)");

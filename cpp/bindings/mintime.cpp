@@ -35,8 +35,9 @@ void bind_mintime(py::module_& m) {
                      "improved variant: guide steps and fold-backs by the exact braking curve")
       .def_readwrite("speed_cap", &MintimeInput::speed_cap,
                      "improved variant with the guide: hold each step within the curvature speed limit")
-      .def_readwrite("chord_tolerance_m", &MintimeInput::chord_tolerance_m,
-                     "improved variant with the guide: every step's chord within this distance of the path (m); 0: unbounded")
+      .def_readwrite(
+          "chord_tolerance_m", &MintimeInput::chord_tolerance_m,
+          "improved variant with the guide: every step's chord within this distance of the path (m); 0: unbounded")
       .def_readwrite("per_robot_limits", &MintimeInput::per_robot_limits,
                      "improved variant: robot_a and robot_b replace amax (per robot and per axis)")
       .def_readwrite("robot_a", &MintimeInput::robot_a, "robot A's limits (with per_robot_limits)")
@@ -78,8 +79,7 @@ void bind_mintime(py::module_& m) {
       .def_readonly("limit_grid_step_m", &MintimeResult::limit_grid_step_m, "finest grid step of the certificate (m)")
       .def_readonly("stats", &MintimeResult::stats, "planner work counters");
 
-  m.def("plan_mintime", &plan_mintime, py::arg("locus"), py::arg("input"),
-        py::call_guard<py::gil_scoped_release>(),
+  m.def("plan_mintime", &plan_mintime, py::arg("locus"), py::arg("input"), py::call_guard<py::gil_scoped_release>(),
         "Plan the minimum-time rest-to-rest motion of one or two Cartesian robots along `locus`");
 }
 

@@ -29,7 +29,8 @@ void bind_profile(py::module_& m) {
       .def_readonly("duration_s", &Profile::duration_s, "total move time, s")
       .def_readonly("peak_velocity_rad_s", &Profile::peak_velocity_rad_s, "largest |r'| reached, rad/s")
       .def_readonly("segments", &Profile::segments, "constant-jerk segments in time order")
-      .def("evaluate", &Profile::evaluate, py::arg("t_s"), "ProfileState at time t_s (at rest outside [0, duration_s]).")
+      .def("evaluate", &Profile::evaluate, py::arg("t_s"),
+           "ProfileState at time t_s (at rest outside [0, duration_s]).")
       .def(
           "positions", [](const Profile& p, const DoubleArray& t) { return to_array(p.positions(to_vector(t))); },
           py::arg("t_s"), "Positions r(t) at an array of times, rad.")
@@ -58,8 +59,8 @@ void bind_profile(py::module_& m) {
         py::arg("jmax"), "Minimum-time rest-to-rest 7-segment S-curve under vmax, amax and jerk jmax.");
   m.def("trapezoid_duration", &trapezoid_duration, py::arg("distance_rad"), py::arg("vmax"), py::arg("amax"),
         "Closed-form trapezoid/triangle duration, s.");
-  m.def("scurve_duration", &scurve_duration, py::arg("distance_rad"), py::arg("vmax"), py::arg("amax"),
-        py::arg("jmax"), "Closed-form S-curve duration, s.");
+  m.def("scurve_duration", &scurve_duration, py::arg("distance_rad"), py::arg("vmax"), py::arg("amax"), py::arg("jmax"),
+        "Closed-form S-curve duration, s.");
   m.def(
       "trapezoid_durations",
       [](const DoubleArray& d, const DoubleArray& v, const DoubleArray& a) {
@@ -68,9 +69,8 @@ void bind_profile(py::module_& m) {
       py::arg("distance_rad"), py::arg("vmax"), py::arg("amax"),
       "Durations of many trapezoid problems at once; vmax and amax broadcast from length 1.");
   m.def(
-      "sample_profile",
-      [](const Profile& p, double T, long extra) { return to_array(sample_profile(p, T, extra)); }, py::arg("profile"),
-      py::arg("sample_time_s"), py::arg("extra_samples") = 0,
+      "sample_profile", [](const Profile& p, double T, long extra) { return to_array(sample_profile(p, T, extra)); },
+      py::arg("profile"), py::arg("sample_time_s"), py::arg("extra_samples") = 0,
       "Samples r(iT), i = 0..ceil(duration/T) + extra_samples, for a zero-order-hold servo (2.5).");
   m.def("sample_count", &sample_count, py::arg("profile"), py::arg("sample_time_s"), py::arg("extra_samples") = 0,
         "Number of samples sample_profile returns.");

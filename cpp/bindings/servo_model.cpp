@@ -14,7 +14,12 @@ void bind_servo_model(py::module_& m) {
   py::class_<BeltParams>(m, "BeltParams", "Belt-drive parameters (Table 2.1; JM, JL chosen by servotraj).")
       .def(py::init([](double Kp, double Kv, double KL, double DL, double JM, double JL) {
              BeltParams p;
-             p.Kp = Kp; p.Kv = Kv; p.KL = KL; p.DL = DL; p.JM = JM; p.JL = JL;
+             p.Kp = Kp;
+             p.Kv = Kv;
+             p.KL = KL;
+             p.DL = DL;
+             p.JM = JM;
+             p.JL = JL;
              return p;
            }),
            py::arg("Kp") = 15.0, py::arg("Kv") = 0.0023, py::arg("KL") = 51.3, py::arg("DL") = 5.24e-4,
@@ -39,7 +44,9 @@ void bind_servo_model(py::module_& m) {
       .def("steady_state", &StateSpace::steady_state, py::arg("u"), "State at rest under constant input u.");
   py::class_<TransferFunction>(m, "TransferFunction", "num(s)/den(s), coefficients highest power first.")
       .def(py::init<>())
-      .def(py::init([](std::vector<double> num, std::vector<double> den) { return TransferFunction{num, den}; }),
+      .def(py::init([](std::vector<double> num, std::vector<double> den) {
+             return TransferFunction{num, den};
+           }),
            py::arg("num"), py::arg("den"))
       .def_readwrite("num", &TransferFunction::num, "numerator coefficients, highest power first")
       .def_readwrite("den", &TransferFunction::den, "denominator coefficients, highest power first")

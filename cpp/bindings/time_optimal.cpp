@@ -22,14 +22,16 @@ void bind_time_optimal(py::module_& m) {
       .def_readonly("grid_step_m", &TimeOptimalLimit::grid_step_m, "finest grid step (m)")
       .def_readonly("change_rel", &TimeOptimalLimit::change_rel, "relative change between the two finest grids")
       .def_readonly("refinements", &TimeOptimalLimit::refinements, "number of grids solved");
-  py::class_<PathLimits>(m, "PathLimits", "Bounds on a point moving along a path: per-axis acceleration and speed, per-segment speed")
+  py::class_<PathLimits>(m, "PathLimits",
+                         "Bounds on a point moving along a path: per-axis acceleration and speed, per-segment speed")
       .def(py::init<>(), "Defaults: amax (1, 1) m/s^2, no speed limits")
       .def_readwrite("amax_m_s2", &PathLimits::amax_m_s2, "per-axis acceleration limit (m/s^2)")
       .def_readwrite("vmax_m_s", &PathLimits::vmax_m_s, "per-axis speed limit (m/s), inf for none")
       .def_readwrite("segment_max_speed_m_s", &PathLimits::segment_max_speed_m_s,
                      "path speed cap per segment (m/s, inf: none); empty: none");
   m.def("solve_time_optimal",
-        static_cast<TimeOptimalProfile (*)(const Locus&, double, double, const std::vector<double>&)>(&solve_time_optimal),
+        static_cast<TimeOptimalProfile (*)(const Locus&, double, double, const std::vector<double>&)>(
+            &solve_time_optimal),
         py::arg("locus"), py::arg("amax_m_s2"), py::arg("grid_step_m"),
         py::arg("segment_max_speed_m_s") = std::vector<double>{},
         "Exact phase-plane time-optimal profile along `locus` under |x''|, |y''| <= amax, on one grid, "
@@ -38,8 +40,9 @@ void bind_time_optimal(py::module_& m) {
         static_cast<TimeOptimalProfile (*)(const Locus&, const PathLimits&, double)>(&solve_time_optimal),
         py::arg("locus"), py::arg("limits"), py::arg("grid_step_m"),
         "Exact phase-plane time-optimal profile along `locus` under `limits` (PathLimits), on one grid");
-  m.def("time_optimal_limit", static_cast<TimeOptimalLimit (*)(const Locus&, double, double, double)>(&time_optimal_limit),
-        py::arg("locus"), py::arg("amax_m_s2"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,
+  m.def("time_optimal_limit",
+        static_cast<TimeOptimalLimit (*)(const Locus&, double, double, double)>(&time_optimal_limit), py::arg("locus"),
+        py::arg("amax_m_s2"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,
         "The rest-to-rest time-optimal limit along `locus` under a per-axis box amax, refined until converged");
   m.def("time_optimal_limit",
         static_cast<TimeOptimalLimit (*)(const Locus&, const PathLimits&, double, double)>(&time_optimal_limit),

@@ -67,7 +67,7 @@ Arm::~Arm() = default;
 
 Eigen::Vector2d Arm::fk_local(const Eigen::Vector2d& q) const {
   const double a = q.x(), ab = q.x() + q.y();
-  return {params_.l2_m * std::sin(a) + params_.l3_m * std::sin(ab),   // (3.12)
+  return {params_.l2_m * std::sin(a) + params_.l3_m * std::sin(ab),  // (3.12)
           params_.l2_m * std::cos(a) + params_.l3_m * std::cos(ab)};
 }
 
@@ -151,8 +151,8 @@ void Arm::require_regular(const Eigen::Vector2d& p_common, double min_sin_beta, 
   const double m = manipulability(p_common);
   if (m < min_sin_beta) {
     std::ostringstream s;
-    s << what << ": point " << fmt_point(p_common) << " is at a singularity (|sin(beta)| = " << m
-      << " < " << min_sin_beta << ": the arm is stretched out or folded back)";
+    s << what << ": point " << fmt_point(p_common) << " is at a singularity (|sin(beta)| = " << m << " < "
+      << min_sin_beta << ": the arm is stretched out or folded back)";
     throw InvalidInput(s.str());
   }
 }

@@ -27,7 +27,9 @@ constexpr double kMargin = 1e-6;
 constexpr double kInnerShare = 0.999;
 
 // What rounding can add to the distance of a point computed on the arc (centre + r (cos, sin)).
-double rounding_m(const Eigen::Vector2d& centre, double radius) { return 1e-15 * (centre.lpNorm<Eigen::Infinity>() + radius); }
+double rounding_m(const Eigen::Vector2d& centre, double radius) {
+  return 1e-15 * (centre.lpNorm<Eigen::Infinity>() + radius);
+}
 
 using Eigen::Vector2d;
 
@@ -47,10 +49,10 @@ double turn_between(double a, double b, double dir) {
 struct Piece {
   const Segment* seg;
   bool line;
-  Vector2d t;     // line direction
-  Vector2d c;     // arc centre
-  double r = 0;   // arc radius
-  double dir = 0; // arc direction, +1 counter-clockwise
+  Vector2d t;      // line direction
+  Vector2d c;      // arc centre
+  double r = 0;    // arc radius
+  double dir = 0;  // arc direction, +1 counter-clockwise
   double room = 0;
 
   // The carrier offset by rho to side sigma (+1 left of travel): a line through `at` or a circle.
@@ -162,7 +164,10 @@ std::optional<Fillet> fillet_at(const Piece& a, const Piece& b, const Vector2d& 
     for (int it = 0; it < 60 && hi - lo > 1e-13 * f.sweep; ++it) {
       const double mid = 0.5 * (lo + hi);
       const Vector2d p = at(mid);
-      if (a.carrier_distance(p, v) < b.carrier_distance(p, v)) lo = mid; else hi = mid;
+      if (a.carrier_distance(p, v) < b.carrier_distance(p, v))
+        lo = mid;
+      else
+        hi = mid;
     }
     const Vector2d phi = at(hi), plo = at(lo);
     if (!a.foot_on_segment(phi) || !b.foot_on_segment(plo)) continue;
@@ -209,8 +214,12 @@ std::optional<Fillet> blend_joint(const Piece& a, const Piece& b, const Vector2d
   for (int it = 0; it < 8 && rho > 0; ++it) {
     const std::optional<Fillet> g = fillet_at(a, b, v, sigma, rho);
     if (!g) break;
-    if (fits(*g)) { f = g; break; }
-    const double scale = std::min({limit / g->deviation, a.room / std::max(g->trim1, 1e-300), b.room / std::max(g->trim2, 1e-300)});
+    if (fits(*g)) {
+      f = g;
+      break;
+    }
+    const double scale =
+        std::min({limit / g->deviation, a.room / std::max(g->trim1, 1e-300), b.room / std::max(g->trim2, 1e-300)});
     rho *= std::min(scale, 1.0) * (1 - 1e-4);
   }
   if (!f) {
@@ -218,7 +227,12 @@ std::optional<Fillet> blend_joint(const Piece& a, const Piece& b, const Vector2d
     for (int it = 0; it < 30; ++it) {
       const double mid = 0.5 * (lo + hi);
       std::optional<Fillet> g = fillet_at(a, b, v, sigma, mid);
-      if (g && fits(*g)) { lo = mid; f = g; } else { hi = mid; }
+      if (g && fits(*g)) {
+        lo = mid;
+        f = g;
+      } else {
+        hi = mid;
+      }
     }
   }
   if (!f || f->radius * f->sweep < kMinPiece_m) return std::nullopt;
@@ -226,7 +240,8 @@ std::optional<Fillet> blend_joint(const Piece& a, const Piece& b, const Vector2d
 }
 
 // Segment `seg` with trim_start cut from its start (ending at new_start) and trim_end from its end.
-Segment trimmed(const Segment& seg, double trim_start, const Vector2d& new_start, double trim_end, const Vector2d& new_end) {
+Segment trimmed(const Segment& seg, double trim_start, const Vector2d& new_start, double trim_end,
+                const Vector2d& new_end) {
   Segment out = seg;
   out.start = new_start;
   out.end = new_end;
@@ -255,8 +270,12 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
       throw InvalidInput("blend_corners: corner tolerance " + std::to_string(tolerance_m[j]) + " m at joint " +
                          std::to_string(j) + " must be finite and >= 0");
   }
-  BlendedLocus out{Locus(locus.start()), std::vector<double>(joints, 0.0), std::vector<double>(joints, 0.0),
-                   std::vector<bool>(joints, false), {}, {}};
+  BlendedLocus out{Locus(locus.start()),
+                   std::vector<double>(joints, 0.0),
+                   std::vector<double>(joints, 0.0),
+                   std::vector<bool>(joints, false),
+                   {},
+                   {}};
   // The working path, a linked list over the input's pieces so merging is O(1): each piece with a
   // bound on its distance from the programmed path (its drift) and the joint after it (tolerance,
   // input joint).
@@ -282,7 +301,11 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
   // piece's chord of both (a point t of the way along the new line is t x chord from the same
   // fraction of the neighbour) and, for a short line, within the height of the removed vertex.
   // The drift is spent from the tolerance of every joint it touches, at most half of each.
-  struct Option { bool ok = false; Segment line; double drift = 0; };
+  struct Option {
+    bool ok = false;
+    Segment line;
+    double drift = 0;
+  };
   const auto option = [&](std::size_t k, bool backward) {
     Option o;
     const std::size_t nb = backward ? prev[k] : next[k];
@@ -313,9 +336,15 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
     return o;
   };
   for (std::size_t k = n > 1 ? 0 : none; k != none;) {
-    if (piece[k].length_m >= kShortPiece_m) { k = next[k]; continue; }
+    if (piece[k].length_m >= kShortPiece_m) {
+      k = next[k];
+      continue;
+    }
     const Option back = option(k, true), fwd = option(k, false);
-    if (!back.ok && !fwd.ok) { k = next[k]; continue; }
+    if (!back.ok && !fwd.ok) {
+      k = next[k];
+      continue;
+    }
     const bool backward = back.ok && (!fwd.ok || back.drift <= fwd.drift);
     const Option& o = backward ? back : fwd;
     // Keep the left piece's slot; the joint after the right piece becomes the joint after it.
@@ -352,7 +381,8 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
   for (std::size_t j = 0; j + 1 < m; ++j) {
     if (!is_corner(j)) continue;
     const double spare = tol[j] - std::max(drift[j], drift[j + 1]);
-    if (tol[j] > 0 && spare > 0) fillets[j] = blend_joint(make_piece(work[j]), make_piece(work[j + 1]), work[j].end, spare);
+    if (tol[j] > 0 && spare > 0)
+      fillets[j] = blend_joint(make_piece(work[j]), make_piece(work[j + 1]), work[j].end, spare);
     const std::size_t ij = input_joint[j];
     if (fillets[j]) {
       out.deviation_m[ij] = fillets[j]->deviation + std::max(drift[j], drift[j + 1]);
@@ -403,8 +433,7 @@ double max_deviation(const Locus& path, const Locus& reference, double step_m) {
   double worst = 0.0;
   for (const Segment& seg : path.segments()) {
     const int k = std::max(1, static_cast<int>(std::ceil(seg.length_m / step_m)));
-    for (int q = 0; q <= k; ++q)
-      worst = std::max(worst, reference.distance_to(seg.position(seg.length_m * q / k)));
+    for (int q = 0; q <= k; ++q) worst = std::max(worst, reference.distance_to(seg.position(seg.length_m * q / k)));
   }
   return worst;
 }

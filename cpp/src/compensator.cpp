@@ -93,8 +93,7 @@ DiscreteFilter discretize_filter(const StateSpace& filter, double sample_time_s,
   M.block(n + 2, n, p, 1) = filter.D;
   const Eigen::MatrixXd E = matrix_exponential(M * T);
   const Eigen::MatrixXd Exx = E.topLeftCorner(n, n), Exr = E.block(0, n, n, 1), Exv = E.block(0, n + 1, n, 1);
-  const Eigen::MatrixXd Ezx = E.block(n + 2, 0, p, n), Ezr = E.block(n + 2, n, p, 1),
-                        Ezv = E.block(n + 2, n + 1, p, 1);
+  const Eigen::MatrixXd Ezx = E.block(n + 2, 0, p, n), Ezr = E.block(n + 2, n, p, 1), Ezv = E.block(n + 2, n + 1, p, 1);
   DiscreteFilter d;
   d.Ad = Exx;
   d.sample_time_s = T;

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 #include <string>
@@ -60,11 +60,11 @@ struct Side {
 
 // What does not depend on the split: the grid, the locus at each node, the basis functions.
 struct Geometry {
-  std::vector<double> s;                 // nodes (m)
-  std::vector<Eigen::Vector2d> d;        // d(s) at each node (m)
-  std::vector<Side> left, right;         // derivatives of d from the interval before / after the node
-  Eigen::MatrixXd phi, phi_s, phi_ss;    // basis and its s-derivatives, node x basis
-  std::vector<char> corner;              // passed at rest
+  std::vector<double> s;               // nodes (m)
+  std::vector<Eigen::Vector2d> d;      // d(s) at each node (m)
+  std::vector<Side> left, right;       // derivatives of d from the interval before / after the node
+  Eigen::MatrixXd phi, phi_s, phi_ss;  // basis and its s-derivatives, node x basis
+  std::vector<char> corner;            // passed at rest
 };
 
 Geometry make_geometry(const Locus& locus, int intervals, int basis) {
@@ -390,7 +390,8 @@ void CoopMinTimeInput::validate() const {
   require_positive("tolerance", tolerance_m);
   if (!(min_sin_beta >= 0 && min_sin_beta < 1)) throw InvalidInput("min_sin_beta must be in [0, 1)");
   if (basis < 1 || basis > 40) throw InvalidInput("basis must be in [1, 40], got " + std::to_string(basis));
-  if (search_intervals < 10 || search_intervals > 100000) throw InvalidInput("search_intervals must be in [10, 100000]");
+  if (search_intervals < 10 || search_intervals > 100000)
+    throw InvalidInput("search_intervals must be in [10, 100000]");
   if (final_intervals < 10 || final_intervals > 2000000) throw InvalidInput("final_intervals must be in [10, 2000000]");
   if (evaluation_budget < 1) throw InvalidInput("evaluation_budget must be >= 1");
 }
@@ -423,7 +424,9 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
   full.vel = limits4(in.limits_a, in.limits_b, false);
   full.x_rel = in.vmax_m_s > 0 ? in.vmax_m_s * in.vmax_m_s : kInf;
 
-  const char* who = movers == CoopMovers::OnlyA ? "robot A alone" : movers == CoopMovers::OnlyB ? "robot B alone" : "the pair";
+  const char* who = movers == CoopMovers::OnlyA   ? "robot A alone"
+                    : movers == CoopMovers::OnlyB ? "robot B alone"
+                                                  : "the pair";
   CoopMinTimePlan plan;
   plan.movers = movers;
   Eigen::VectorXd best = Eigen::VectorXd::Zero(1 + 2 * K);
@@ -449,8 +452,7 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
         why = w;
       }
     }
-    if (!std::isfinite(f_best))
-      throw NoSolution("min-time cooperation: no split tried is feasible (" + why + ")");
+    if (!std::isfinite(f_best)) throw NoSolution("min-time cooperation: no split tried is feasible (" + why + ")");
     Eigen::VectorXd step = Eigen::VectorXd::Constant(1 + 2 * K, 0.25 * std::max(extent, 1e-6));
     step(0) = 0.25;
     // phi_k's second derivative grows as k^2: equal steps in its effect on the accelerations.
@@ -464,7 +466,9 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
     best = evolution_search(f, best, fx, 0.05 * step, in.evaluation_budget, plan.evaluations);
     // Polish on a grid twice as fine, where the coarse grid's error no longer steers the split.
     const Geometry fine = make_geometry(locus, 2 * in.search_intervals, K);
-    const auto f2 = [&](const Eigen::VectorXd& p) { return split_time(fine, arm_a, arm_b, in, full, split_from(p, K)); };
+    const auto f2 = [&](const Eigen::VectorXd& p) {
+      return split_time(fine, arm_a, arm_b, in, full, split_from(p, K));
+    };
     double f2x = f2(best);
     ++plan.evaluations;
     best = bfgs_search(f2, best, f2x, 0.1 * step, plan.evaluations + in.evaluation_budget / 5, plan.evaluations);
@@ -526,7 +530,8 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
       const Eigen::Vector2d pb = in.start_m + D, pa = pb + (locus.position(s) - x0);
       Eigen::Vector2d qa, qb;
       if (!arm_a.ik(pa, qa) || !arm_b.ik(pb, qb))
-        throw NoSolution(std::string("min-time plan of ") + who + ": a sample leaves a workspace at s = " + std::to_string(s));
+        throw NoSolution(std::string("min-time plan of ") + who +
+                         ": a sample leaves a workspace at s = " + std::to_string(s));
       plan.q.row(k) << qa.x(), qa.y(), qb.x(), qb.y();
       plan.pa.row(k) = arm_a.fk(qa).transpose();
       plan.pb.row(k) = arm_b.fk(qb).transpose();
@@ -541,10 +546,14 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
           std::max(plan.max_locus_distance_m, (plan.pc.row(k).transpose() - locus.position(plan.s_m(k))).norm());
       for (int j = 0; j < 4; ++j) {
         const double prev = k > 0 ? plan.q(k - 1, j) : plan.q(0, j), next = k < ns ? plan.q(k + 1, j) : plan.q(ns, j);
-        plan.max_joint_accel(j) = std::max(plan.max_joint_accel(j), std::abs(next - 2 * plan.q(k, j) + prev) / (Ts * Ts));
-        if (k > 0) plan.max_joint_vel(j) = std::max(plan.max_joint_vel(j), std::abs(plan.q(k, j) - plan.q(k - 1, j)) / Ts);
+        plan.max_joint_accel(j) =
+            std::max(plan.max_joint_accel(j), std::abs(next - 2 * plan.q(k, j) + prev) / (Ts * Ts));
+        if (k > 0)
+          plan.max_joint_vel(j) = std::max(plan.max_joint_vel(j), std::abs(plan.q(k, j) - plan.q(k - 1, j)) / Ts);
       }
-      if (k > 0) plan.max_relative_speed_m_s = std::max(plan.max_relative_speed_m_s, (plan.pc.row(k) - plan.pc.row(k - 1)).norm() / Ts);
+      if (k > 0)
+        plan.max_relative_speed_m_s =
+            std::max(plan.max_relative_speed_m_s, (plan.pc.row(k) - plan.pc.row(k - 1)).norm() / Ts);
     }
     plan.duration_s = plan.t_s(ns);
     plan.limit_scale = scale_a;
@@ -555,8 +564,9 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
     }
     if (in.vmax_m_s > 0) rv = std::max(rv, plan.max_relative_speed_m_s / in.vmax_m_s);
     if (plan.max_locus_distance_m > in.tolerance_m)
-      throw NoSolution(std::string("min-time plan of ") + who + ": relative motion " + std::to_string(plan.max_locus_distance_m) +
-                       " m from the locus, tolerance " + std::to_string(in.tolerance_m) + " m");
+      throw NoSolution(std::string("min-time plan of ") + who + ": relative motion " +
+                       std::to_string(plan.max_locus_distance_m) + " m from the locus, tolerance " +
+                       std::to_string(in.tolerance_m) + " m");
     if (ra <= 1.0 && rv <= 1.0) {
       plan.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return plan;

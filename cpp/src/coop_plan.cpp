@@ -56,7 +56,8 @@ MonoComparison mono_comparison(const Locus& locus, const ArmParams& arm, double 
   knots.bottomRows(nk) = at_knots.q;
   Eigen::Vector2d ka(0, 0);
   for (Eigen::Index k = 1; k <= nk; ++k) {
-    const Eigen::RowVector2d v1 = k < nk ? Eigen::RowVector2d(knots.row(k + 1) - knots.row(k)) : Eigen::RowVector2d::Zero();
+    const Eigen::RowVector2d v1 =
+        k < nk ? Eigen::RowVector2d(knots.row(k + 1) - knots.row(k)) : Eigen::RowVector2d::Zero();
     const Eigen::RowVector2d v0 = knots.row(k) - knots.row(k - 1);
     ka = ka.cwiseMax(((v1 - v0) / (T * T)).cwiseAbs().transpose());
   }
@@ -70,7 +71,8 @@ MonoComparison mono_comparison(const Locus& locus, const ArmParams& arm, double 
   for (Eigen::Index k = 0; k < qs.q.rows(); ++k) kr.p.row(k) = a.fk(qs.q.row(k).transpose()).transpose();
   kr.duration_s = qs.t_s(qs.t_s.size() - 1);
   kr.max_joint_accel = sampled_accel_max(qs.q, Ts);
-  for (Eigen::Index k = 1; k < kr.p.rows(); ++k) kr.max_speed_m_s = std::max(kr.max_speed_m_s, (kr.p.row(k) - kr.p.row(k - 1)).norm() / Ts);
+  for (Eigen::Index k = 1; k < kr.p.rows(); ++k)
+    kr.max_speed_m_s = std::max(kr.max_speed_m_s, (kr.p.row(k) - kr.p.row(k - 1)).norm() / Ts);
   kr.limit_scale = at_knots.limit_scale;
   return out;
 }
@@ -136,8 +138,9 @@ CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& in_raw) {
     // whose chord error grows with the joint accelerations a fast law asks for, times T^2.
     std::ostringstream m;
     m.precision(3);
-    m << "[cooperative] the fine level strays " << 1e3 * plan.max_objective_err_m << " mm from the objective at t = "
-      << qs.t_s(worst) << " s, more than the " << 1e3 * in.objective_tolerance_m << " mm tolerance: the knots meet "
+    m << "[cooperative] the fine level strays " << 1e3 * plan.max_objective_err_m
+      << " mm from the objective at t = " << qs.t_s(worst) << " s, more than the " << 1e3 * in.objective_tolerance_m
+      << " mm tolerance: the knots meet "
       << "it, but between knots T = " << T << " s apart the joints' quartics (3.25) cut the locus's bends, and "
       << "more so the faster the time law; lower vmax (now " << in.vmax_m_s << " m/s)";
     throw NoSolution(m.str());

@@ -35,8 +35,9 @@ Eigen::MatrixXd single_robot_knot_accel(const Arm& arm, const std::vector<Eigen:
   const Eigen::Index n = static_cast<Eigen::Index>(points.size());
   Eigen::MatrixXd q(n, 2), a = Eigen::MatrixXd::Zero(n, 2);
   for (Eigen::Index k = 0; k < n; ++k) q.row(k) = arm.ik_checked(points[k], "single-robot path").transpose();
-  for (Eigen::Index k = 1; k + 1 < n; ++k) a.row(k) = (q.row(k + 1) - 2.0 * q.row(k) + q.row(k - 1)) / (T * T);  // (3.15)
-  if (n >= 2) a.row(n - 1) = -(q.row(n - 1) - q.row(n - 2)) / (T * T);  // the stop after the last knot
+  for (Eigen::Index k = 1; k + 1 < n; ++k)
+    a.row(k) = (q.row(k + 1) - 2.0 * q.row(k) + q.row(k - 1)) / (T * T);  // (3.15)
+  if (n >= 2) a.row(n - 1) = -(q.row(n - 1) - q.row(n - 2)) / (T * T);    // the stop after the last knot
   return a;
 }
 
@@ -95,8 +96,8 @@ std::string reach_message(const CoopReach& r, double T) {
   std::ostringstream m;
   m.precision(3);
   m << "cooperative search: no split exists: at knot " << r.knot << " (t = " << (r.knot - 1) * T
-    << " s of the cooperative trajectory) the relative motion needs " << r.demand_m_s2
-    << " m/s^2, more than the " << r.bound_m_s2 << " m/s^2 both arms can give there under their joint "
+    << " s of the cooperative trajectory) the relative motion needs " << r.demand_m_s2 << " m/s^2, more than the "
+    << r.bound_m_s2 << " m/s^2 both arms can give there under their joint "
     << "acceleration limits f (joint-speed terms included); lower vmax or amax, or raise joint_accel_limit";
   return m.str();
 }
@@ -123,8 +124,14 @@ CoopReach cooperative_reach(const CoopSearchInput& in) {
   in.validate();
   const Arm arm_a(in.robot_a), arm_b(in.robot_b);
   const int n_obj = static_cast<int>(in.objective.size());
-  const ReachFrom reach{arm_a, arm_b, in.accel_limit_a_rad_s2, in.accel_limit_b_rad_s2, in.segment_time_s,
-                        curvature_bound(in.robot_a), curvature_bound(in.robot_b), n_obj + in.hold_segments,
+  const ReachFrom reach{arm_a,
+                        arm_b,
+                        in.accel_limit_a_rad_s2,
+                        in.accel_limit_b_rad_s2,
+                        in.segment_time_s,
+                        curvature_bound(in.robot_a),
+                        curvature_bound(in.robot_b),
+                        n_obj + in.hold_segments,
                         in.objective};
   const Eigen::Vector2d qa = arm_a.ik_checked(in.start_m, "[cooperative] start, robot A");
   const Eigen::Vector2d qb = arm_b.ik_checked(in.start_m, "[cooperative] start, robot B");
@@ -140,8 +147,8 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   // Knots: 0 is the start at rest, 1 repeats it (the lead-in segment the quartic needs, 3.25), then
   // one knot per segment of the cooperative trajectory, then up to hold_segments holding the end.
   const int n_obj = static_cast<int>(in.objective.size());
-  const int k_min = n_obj;                      // first knot at which the trajectory is covered
-  const int k_max = n_obj + in.hold_segments;   // last knot allowed
+  const int k_min = n_obj;                     // first knot at which the trajectory is covered
+  const int k_max = n_obj + in.hold_segments;  // last knot allowed
   auto objective_at = [&](int k) -> const Eigen::Vector2d& {
     return in.objective[static_cast<std::size_t>(std::clamp(k - 1, 0, n_obj - 1))];
   };
@@ -183,8 +190,8 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
 
   // A necessary condition first: if the objective asks for more relative acceleration somewhere
   // than both arms can give, no split exists and the tree need not be searched.
-  const ReachFrom reach{arm_a, arm_b, fa, fb, T, curvature_bound(in.robot_a), curvature_bound(in.robot_b), k_max,
-                        in.objective};
+  const ReachFrom reach{arm_a, arm_b,       fa, fb, T, curvature_bound(in.robot_a), curvature_bound(in.robot_b),
+                        k_max, in.objective};
   const CoopReach root_reach = reach(1, root.qa, root.qb, 0.0, 0.0, k_max);
   if (!root_reach.feasible()) throw NoSolution(reach_message(root_reach, T));
   // Per node the same bound, from its own configuration and speeds, over a short window: further
@@ -198,8 +205,8 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   auto drop = [&](int k, Drop why) { ++drops[static_cast<std::size_t>(k)][why]; };
   auto why_closed = [&](int deepest) {
     const auto& d = drops[static_cast<std::size_t>(std::min(deepest + 1, k_max))];
-    static const char* names[kDrops] = {"robot A could not brake in time", "robot A at its singularity",
-                                        "outside robot B's workspace", "robot B at its singularity",
+    static const char* names[kDrops] = {"robot A could not brake in time",      "robot A at its singularity",
+                                        "outside robot B's workspace",          "robot B at its singularity",
                                         "robot B's joint acceleration above f", "robot B could not brake in time"};
     std::ostringstream m;
     m << "; the candidates for knot " << deepest + 2 << " were dropped for: ";
@@ -220,8 +227,10 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   auto expand = [&](const Node& node, int k, std::vector<Node>& out) {
     out.clear();
     if (k >= k_max) return;
-    const Eigen::Vector2d sa = res.single_accel_a.row(std::min<Eigen::Index>(k, res.single_accel_a.rows() - 1)).transpose();
-    const Eigen::Vector2d sb = res.single_accel_b.row(std::min<Eigen::Index>(k, res.single_accel_b.rows() - 1)).transpose();
+    const Eigen::Vector2d sa =
+        res.single_accel_a.row(std::min<Eigen::Index>(k, res.single_accel_a.rows() - 1)).transpose();
+    const Eigen::Vector2d sb =
+        res.single_accel_b.row(std::min<Eigen::Index>(k, res.single_accel_b.rows() - 1)).transpose();
     const double brake_a = fa * T * (k_max - k) * (1 + tol), brake_b = fb * T * (k_max - k) * (1 + tol);
     const Eigen::Vector2d dq_obj = objective_at(k + 1) - q0;
     for (double k1 : kgrid) {
@@ -229,18 +238,36 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
         ++st.candidates;
         Node c;
         c.va = node.va + Eigen::Vector2d(fa * k1, fa * k2) * T;  // (3.10)
-        if (in.braking_check && max_abs(c.va) > brake_a) { drop(k, kBrakeA); continue; }
+        if (in.braking_check && max_abs(c.va) > brake_a) {
+          drop(k, kBrakeA);
+          continue;
+        }
         c.qa = node.qa + c.va * T;  // (3.11)
-        if (elbow_a * std::sin(c.qa.y()) < in.min_sin_beta) { drop(k, kSingularA); continue; }  // A may not cross its singularity
+        if (elbow_a * std::sin(c.qa.y()) < in.min_sin_beta) {
+          drop(k, kSingularA);
+          continue;
+        }                                           // A may not cross its singularity
         const Eigen::Vector2d pa = arm_a.fk(c.qa);  // (3.12)
         // (3.13) with the sign the extraction lost: P_B moves with P_A minus the cooperative step.
         const Eigen::Vector2d pb = pb0 + (pa - pa0) - dq_obj;
-        if (!arm_b.ik(pb, c.qb)) { drop(k, kReachB); continue; }  // (3.14)
-        if (std::abs(std::sin(c.qb.y())) < in.min_sin_beta) { drop(k, kSingularB); continue; }
+        if (!arm_b.ik(pb, c.qb)) {
+          drop(k, kReachB);
+          continue;
+        }  // (3.14)
+        if (std::abs(std::sin(c.qb.y())) < in.min_sin_beta) {
+          drop(k, kSingularB);
+          continue;
+        }
         c.vb = (c.qb - node.qb) / T;
         const Eigen::Vector2d ab = (c.vb - node.vb) / T;  // (3.15)
-        if (max_abs(ab) > fb * (1 + tol)) { drop(k, kAccelB); continue; }
-        if (in.braking_check && max_abs(c.vb) > brake_b) { drop(k, kBrakeB); continue; }
+        if (max_abs(ab) > fb * (1 + tol)) {
+          drop(k, kAccelB);
+          continue;
+        }
+        if (in.braking_check && max_abs(c.vb) > brake_b) {
+          drop(k, kBrakeB);
+          continue;
+        }
         if (in.shortlist == Shortlist::Prune || in.shortlist == Shortlist::Order) {
           // (3.16): d_a <= m_a + allowance, m_a the single-robot joint acceleration at this knot.
           const Eigen::Vector2d aa(fa * k1, fa * k2);
@@ -319,9 +346,11 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
     while (true) {
       if (++cursor.back() < levels.back().size()) break;
       if (levels.size() == 1)
-        throw NoSolution("cooperative search: the state tree is exhausted (the limits admit no split at this "
-                         "grid); " + how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs) +
-                         why_closed(st.deepest_level));
+        throw NoSolution(
+            "cooperative search: the state tree is exhausted (the limits admit no split at this "
+            "grid); " +
+            how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs) +
+            why_closed(st.deepest_level));
       levels.pop_back();
       cursor.pop_back();
       ++st.fold_backs;
@@ -360,8 +389,8 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
     const bool b_fast = h.end_speed_b_rad_s > h.stop_speed_b_rad_s * (1 + tol);
     if (h.segments == 0) {
       m << "no hold: when the cooperative trajectory ends, both arms' joints are slow enough to stop within one "
-        << "segment (A " << h.end_speed_a_rad_s << " rad/s, B " << h.end_speed_b_rad_s << " rad/s; f T = "
-        << h.stop_speed_a_rad_s << " and " << h.stop_speed_b_rad_s << " rad/s)";
+        << "segment (A " << h.end_speed_a_rad_s << " rad/s, B " << h.end_speed_b_rad_s
+        << " rad/s; f T = " << h.stop_speed_a_rad_s << " and " << h.stop_speed_b_rad_s << " rad/s)";
     } else {
       m << "when the cooperative trajectory ends, ";
       if (a_fast) m << "robot A's joints still move at up to " << h.end_speed_a_rad_s << " rad/s";
@@ -369,8 +398,8 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
       if (b_fast) m << "robot B's at up to " << h.end_speed_b_rad_s << " rad/s";
       m << ", more than the f T = " << (a_fast ? h.stop_speed_a_rad_s : h.stop_speed_b_rad_s)
         << " rad/s one segment can stop (the time law ends at rest only for the relative motion, and "
-        << "the arms share a common drift): both arms hold the relative end point for " << h.segments
-        << " segment" << (h.segments == 1 ? "" : "s") << " (" << h.segments * T << " s) while they brake together";
+        << "the arms share a common drift): both arms hold the relative end point for " << h.segments << " segment"
+        << (h.segments == 1 ? "" : "s") << " (" << h.segments * T << " s) while they brake together";
     }
     h.reason = m.str();
   }
@@ -379,7 +408,8 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   auto knot_accel = [&](const Eigen::MatrixXd& q) {
     Eigen::Vector2d m(0, 0);
     for (int k = 1; k < n_knots; ++k) {
-      const Eigen::Vector2d prev = k >= 2 ? Eigen::Vector2d((q.row(k - 1) - q.row(k - 2)).transpose()) : Eigen::Vector2d::Zero();
+      const Eigen::Vector2d prev =
+          k >= 2 ? Eigen::Vector2d((q.row(k - 1) - q.row(k - 2)).transpose()) : Eigen::Vector2d::Zero();
       const Eigen::Vector2d cur = (q.row(k) - q.row(k - 1)).transpose();
       m = m.cwiseMax(((cur - prev) / (T * T)).cwiseAbs());
     }

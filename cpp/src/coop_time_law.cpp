@@ -17,10 +17,10 @@ double trapezoid_distance(double d, double vmax, double amax, double t) {
   // A piece too short to reach vmax peaks at sqrt(d amax): the triangle of (3.5, 3.6).
   const double v_peak = std::min(vmax, std::sqrt(d * amax));
   const double t_acc = v_peak / amax;
-  if (t <= t_acc) return 0.5 * amax * t * t;                                            // (3.6): s'' = amax
-  if (t <= total - t_acc) return 0.5 * amax * t_acc * t_acc + v_peak * (t - t_acc);    // (3.5): s' = vmax
+  if (t <= t_acc) return 0.5 * amax * t * t;                                         // (3.6): s'' = amax
+  if (t <= total - t_acc) return 0.5 * amax * t_acc * t_acc + v_peak * (t - t_acc);  // (3.5): s' = vmax
   const double r = total - t;
-  return d - 0.5 * amax * r * r;                                                        // (3.6): s'' = -amax
+  return d - 0.5 * amax * r * r;  // (3.6): s'' = -amax
 }
 
 void CoopTimeLaw::validate() const {

@@ -211,7 +211,8 @@ Locus& Locus::arc(const Eigen::Vector2d& center, double sweep_rad, int tag) {
   if (std::abs(sweep_rad) > kTwoPi * (1.0 + 1e-12)) throw InvalidInput("arc sweep must be at most one full turn");
   const Eigen::Vector2d programmed_from = cursor_;
   const double r = (programmed_from - center).norm();
-  if (r <= kSamePoint_m) throw InvalidInput("arc radius must be > 0: centre " + point_text(center) + " is the start point");
+  if (r <= kSamePoint_m)
+    throw InvalidInput("arc radius must be > 0: centre " + point_text(center) + " is the start point");
   // The programmed end, from the programmed start; the arc itself starts at the committed end.
   const Segment programmed = arc_piece(programmed_from, center, sweep_rad, tag);
   restore_tail();
@@ -240,7 +241,8 @@ Locus& Locus::arc_to(const Eigen::Vector2d& to, const Eigen::Vector2d& center, b
       << " m to " << point_text(to) << " about centre " << point_text(center);
     throw InvalidInput(s.str());
   }
-  if (r0 <= kSamePoint_m) throw InvalidInput("arc radius must be > 0: centre " + point_text(center) + " is the start point");
+  if (r0 <= kSamePoint_m)
+    throw InvalidInput("arc radius must be > 0: centre " + point_text(center) + " is the start point");
   // Start == end (to rounding, relative to the radius) means a full circle. Not the radius tolerance:
   // with it, any arc whose chord is below it (a 1.5 um arc of CAM output) became a full circle.
   const bool full_turn = (to - programmed_from).norm() <= std::max(kSamePoint_m, 1e-9 * r0);
@@ -349,7 +351,8 @@ double Locus::distance_to(const Eigen::Vector2d& p) const {
   return segments_.empty() ? (p - start_).norm() : best;
 }
 
-Eigen::VectorXd Locus::distances_to(const Eigen::MatrixX2d& points, const Eigen::VectorXd& s_hint, double window_m) const {
+Eigen::VectorXd Locus::distances_to(const Eigen::MatrixX2d& points, const Eigen::VectorXd& s_hint,
+                                    double window_m) const {
   if (points.rows() != s_hint.size())
     throw InvalidInput("distances_to: " + std::to_string(points.rows()) + " points but " +
                        std::to_string(s_hint.size()) + " arc lengths");
@@ -366,7 +369,9 @@ Eigen::VectorXd Locus::distances_to(const Eigen::MatrixX2d& points, const Eigen:
   for (Eigen::Index k = 0; k < points.rows(); ++k) {
     require_finite("distances_to arc length", s_hint[k]);
     const double lo = s_hint[k] - window_m, hi = s_hint[k] + window_m;
-    if (lo < last_lo) first = static_cast<std::size_t>(std::lower_bound(cumulative_.begin(), cumulative_.end(), lo) - cumulative_.begin());
+    if (lo < last_lo)
+      first =
+          static_cast<std::size_t>(std::lower_bound(cumulative_.begin(), cumulative_.end(), lo) - cumulative_.begin());
     while (first + 1 < n && cumulative_[first] < lo) ++first;
     last_lo = lo;
     const Eigen::Vector2d p = points.row(k).transpose();
@@ -379,7 +384,8 @@ Eigen::VectorXd Locus::distances_to(const Eigen::MatrixX2d& points, const Eigen:
 }
 
 void Locus::validate() const {
-  if (segments_.empty() || !(length() > 0.0)) throw InvalidInput("locus has zero length: it needs at least two distinct points");
+  if (segments_.empty() || !(length() > 0.0))
+    throw InvalidInput("locus has zero length: it needs at least two distinct points");
   if (!std::isfinite(length())) throw InvalidInput("locus length is not finite");
 }
 
@@ -429,7 +435,8 @@ Locus make_polyline(const std::vector<Eigen::Vector2d>& points, double fillet_m)
       pts.back() = points[i];
     }
   }
-  if (pts.size() < 2) throw InvalidInput("a polyline needs at least two distinct points, got " + std::to_string(pts.size()));
+  if (pts.size() < 2)
+    throw InvalidInput("a polyline needs at least two distinct points, got " + std::to_string(pts.size()));
   // Drop interior points that neither turn nor reverse the path.
   std::vector<Eigen::Vector2d> kept{pts.front()};
   for (std::size_t i = 1; i + 1 < pts.size(); ++i) {

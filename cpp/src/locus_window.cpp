@@ -75,7 +75,6 @@ Intervals axis_set(const Segment& seg, int axis, double lo, double hi, double ua
   return out;
 }
 
-
 }  // namespace
 
 // Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
@@ -155,7 +154,8 @@ bool LocusWindow::polish(const Interval& iv, const Vector2d& lo, const Vector2d&
 
 // A point of iv whose evaluated position is in the box: its low end, else its high end, else
 // the first of 15 interior points that is; false if none is.
-bool LocusWindow::inside_point(const Interval& iv, const Vector2d& lo, const Vector2d& hi, double& inside, bool& lo_ok) const {
+bool LocusWindow::inside_point(const Interval& iv, const Vector2d& lo, const Vector2d& hi, double& inside,
+                               bool& lo_ok) const {
   lo_ok = in_box(iv.lo, lo, hi);
   if (lo_ok) {
     inside = iv.lo;

@@ -41,7 +41,8 @@ void validate(const MintimeInput& in) {
     require_finite("start_b", in.start_b_m[j]);
   }
   require_finite("chord_tolerance", in.chord_tolerance_m);
-  if (in.chord_tolerance_m < 0.0) throw InvalidInput("chord_tolerance must be >= 0, got " + metres(in.chord_tolerance_m));
+  if (in.chord_tolerance_m < 0.0)
+    throw InvalidInput("chord_tolerance must be >= 0, got " + metres(in.chord_tolerance_m));
   if (in.step_budget == 0) throw InvalidInput("step_budget must be > 0");
   if (!(in.time_budget_s > 0.0) || !std::isfinite(in.time_budget_s))
     throw InvalidInput("time_budget must be finite and > 0, got " + metres(in.time_budget_s));
@@ -53,7 +54,8 @@ void validate(const MintimeInput& in) {
       for (int j = 0; j < 2; ++j) {
         const std::string axis = j == 0 ? " x" : " y";
         require_positive((who + " amax" + axis).c_str(), r->amax_m_s2[j]);
-        if (!(r->vmax_m_s[j] > 0.0)) throw InvalidInput(who + " vmax" + axis + " must be > 0 (inf for none), got " + metres(r->vmax_m_s[j]));
+        if (!(r->vmax_m_s[j] > 0.0))
+          throw InvalidInput(who + " vmax" + axis + " must be > 0 (inf for none), got " + metres(r->vmax_m_s[j]));
         if (!(r->travel_m(j, 0) <= r->travel_m(j, 1)))
           throw InvalidInput(who + " travel" + axis + ": min must be <= max, got [" + metres(r->travel_m(j, 0)) + ", " +
                              metres(r->travel_m(j, 1)) + "]");
@@ -94,7 +96,8 @@ Split choose_split(const MintimeInput& in) {
     double r = 1.0;
     if (in.robots == 2) {
       r = std::isnan(in.split_a[j]) ? a.amax_m_s2[j] / (a.amax_m_s2[j] + b.amax_m_s2[j]) : in.split_a[j];
-      if (in.contribution_bounds && std::isnan(in.split_a[j])) r = std::clamp(r, in.contribution_min, in.contribution_max);
+      if (in.contribution_bounds && std::isnan(in.split_a[j]))
+        r = std::clamp(r, in.contribution_min, in.contribution_max);
     }
     s.r_a[j] = r;
     const double rb = in.robots == 2 ? 1.0 - r : 0.0;
@@ -116,13 +119,12 @@ void check_travel(const MintimeInput& in, const MintimeResult& out) {
         const double v = p(i, j);
         if (v >= r->travel_m(j, 0) && v <= r->travel_m(j, 1)) continue;
         throw NoSolution(std::string(r == &in.robot_a ? "robot A" : "robot B") + " leaves its " + (j == 0 ? "x" : "y") +
-                         " travel [" + metres(r->travel_m(j, 0)) + ", " + metres(r->travel_m(j, 1)) + "] m at t = " +
-                         metres(out.t_s[i]) + " s (" + metres(v) + " m)");
+                         " travel [" + metres(r->travel_m(j, 0)) + ", " + metres(r->travel_m(j, 1)) +
+                         "] m at t = " + metres(out.t_s[i]) + " s (" + metres(v) + " m)");
       }
     }
   }
 }
-
 
 }  // namespace
 
@@ -173,7 +175,8 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   const bool feeds = !in.segment_max_speed_m_s.empty();
   if (feeds && in.segment_max_speed_m_s.size() != locus.segment_count())
     throw InvalidInput("segment_max_speed: one cap per locus segment needed, got " +
-                       std::to_string(in.segment_max_speed_m_s.size()) + " for " + std::to_string(locus.segment_count()));
+                       std::to_string(in.segment_max_speed_m_s.size()) + " for " +
+                       std::to_string(locus.segment_count()));
   std::vector<double> feed_step;  // F T per segment, less the margin: the sampled feed cap
   for (double v : in.segment_max_speed_m_s) feed_step.push_back(v * T * (1.0 - in.plan_margin));
   // The certificate's bounds: what the two robots together allow whatever their split.
@@ -199,7 +202,9 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     if (chord_tol > 0.0 || feeds) {
       for (std::size_t k = 0; k < locus.segment_count(); ++k) {
         const Segment& seg = locus.segment(k);
-        double v = seg.kind == SegmentKind::Arc && chord_tol > 0.0 ? detail::arc_step_for_chord(seg.radius_m, chord_tol) / T : kInf;
+        double v = seg.kind == SegmentKind::Arc && chord_tol > 0.0
+                       ? detail::arc_step_for_chord(seg.radius_m, chord_tol) / T
+                       : kInf;
         if (feeds) v = std::min(v, in.segment_max_speed_m_s[k]);
         box.segment_max_speed_m_s.push_back(v);
       }
@@ -297,16 +302,17 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
     for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
       if (in.variant == MintimeVariant::Improved) {
-        const auto piece = detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
-                                                       use_guide ? &guide : nullptr, T, use_guide && in.speed_cap,
-                                                       chord_tol);
+        const auto piece =
+            detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
+                                        use_guide ? &guide : nullptr, T, use_guide && in.speed_cap, chord_tol);
         for (double s : piece) {
           // Each axis split in the fixed shares r and 1 - r (1/2 each for equal robots): each
           // robot's differences are those shares of the relative ones.
           const Vector2d dq = path.at(s) - q0;
           s_all.push_back(s);
           pa_all.push_back(in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq);
-          pb_all.push_back(in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq)) : Vector2d::Zero());
+          pb_all.push_back(in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq))
+                                          : Vector2d::Zero());
         }
       } else {
         const auto piece = detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
@@ -321,8 +327,8 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     }
   } catch (const detail::BudgetExhausted&) {
     throw NoSolution("step budget of " + std::to_string(in.step_budget) + " path evaluations exhausted after " +
-                     std::to_string(out.stats.fold_backs) + " fold-backs; got to s = " + metres(furthest) +
-                     " m of " + metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
+                     std::to_string(out.stats.fold_backs) + " fold-backs; got to s = " + metres(furthest) + " m of " +
+                     metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
   } catch (const detail::TimeBudgetExhausted&) {
     throw NoSolution("time budget of " + metres(in.time_budget_s) + " s ran out after " +
                      std::to_string(out.stats.steps) + " path evaluations and " + std::to_string(out.stats.fold_backs) +

@@ -17,9 +17,19 @@ class ImprovedPiece {
  public:
   ImprovedPiece(LocusWindow& path, MintimeStats& stats, const StepLimits& lim, double p0, double p1, double& furthest,
                 const TimeOptimalProfile* guide, double T, bool speed_cap, double chord_tol)
-      : path_(path), stats_(stats), h_(lim.h), v_(lim.v), feed_(lim.feed_step), p0_(p0), p1_(p1), q_end_(path.at(p1)),
+      : path_(path),
+        stats_(stats),
+        h_(lim.h),
+        v_(lim.v),
+        feed_(lim.feed_step),
+        p0_(p0),
+        p1_(p1),
+        q_end_(path.at(p1)),
         furthest_(furthest),
-        guide_(guide), T_(T), speed_cap_(speed_cap), chord_tol_(chord_tol) {
+        guide_(guide),
+        T_(T),
+        speed_cap_(speed_cap),
+        chord_tol_(chord_tol) {
     s_.push_back(p0);
     q_.push_back(path.at(p0));
   }
@@ -94,7 +104,9 @@ class ImprovedPiece {
   }
 
   // Arc length searched ahead of the current sample: beyond it no point can be in the box.
-  double reach(const Vector2d& qp, const Vector2d& qc) const { return 1.25 * ((qc - qp).norm() + 2.0 * h_.maxCoeff()) + 1e-12; }
+  double reach(const Vector2d& qp, const Vector2d& qc) const {
+    return 1.25 * ((qc - qp).norm() + 2.0 * h_.maxCoeff()) + 1e-12;
+  }
 
   // window(qp, qc, sc, ...).front().lo when the end is out of reach; false if the window is empty.
   // Analytic (unconfirmed) when the samples are only a trial and are not kept.
@@ -195,7 +207,7 @@ class ImprovedPiece {
         if (rec && stop && record_hold_) rec->push_back(s);
         return Outcome::Stall;
       }
-      if (next >= p1_) return Outcome::Fail;   // only the end is left, too fast to stop there
+      if (next >= p1_) return Outcome::Fail;  // only the end is left, too fast to stop there
       if (rec) rec->push_back(next);
       if (!stop && next > s_fail) return Outcome::Pass;
       qp = qc;
@@ -241,8 +253,9 @@ class ImprovedPiece {
     // switch that would repeat the same fold-back forever, the search is redone with exact trials.
     for (int attempt = 0;; ++attempt) {
       exact_trials_ = attempt > 0;
-      const std::size_t k0 = guide_ ? std::clamp<std::size_t>(i - sample_before(braking_start(s_[i])), 1, i)
-                                    : (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_) : 1;
+      const std::size_t k0 = guide_          ? std::clamp<std::size_t>(i - sample_before(braking_start(s_[i])), 1, i)
+                             : (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_)
+                                             : 1;
       std::size_t good = 0, bad = 0;
       if (works(k0)) {
         good = k0;
@@ -284,7 +297,8 @@ class ImprovedPiece {
         a = b;
       } else {
         // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
-        const double tol = 1e-4 * h_.minCoeff();  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
+        const double tol =
+            1e-4 * h_.minCoeff();  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
         for (int it = 0; it < 60 && b - a > tol; ++it) {
           const double m = 0.5 * (a + b);
           (succeeds(j, m, s_fail, stop) ? a : b) = m;

@@ -21,8 +21,8 @@ class ThesisPiece {
 
   std::vector<Sample> plan() {
     double ptr_a = -kInf, ptr_b = -kInf;  // (o) one fold-back pointer per robot
-    std::size_t degree = 0, i_ref = 0;     // degree of fold-back; sample where the pointer was set
-    double last_release = -kInf;           // where a stall near the end last restarted progressive mode
+    std::size_t degree = 0, i_ref = 0;    // degree of fold-back; sample where the pointer was set
+    double last_release = -kInf;          // where a stall near the end last restarted progressive mode
     const bool two = in_.robots == 2;
     while (hist_.back().s < p1_) {
       const std::size_t i = hist_.size() - 1;

@@ -107,7 +107,8 @@ Grid build_grid(const Locus& locus, const Arm& arm, const MonoInput& in) {
     const double s = nodes[i];
     const Eigen::Vector2d p = locus.position(s) + shift;
     Eigen::Vector2d q = arm.ik_checked(p, "locus drawn by the single arm");
-    if (arm.manipulability(p) < in.min_sin_beta) arm.require_regular(p, in.min_sin_beta, "locus drawn by the single arm");
+    if (arm.manipulability(p) < in.min_sin_beta)
+      arm.require_regular(p, in.min_sin_beta, "locus drawn by the single arm");
     g.s.push_back(s);
     g.q.push_back(q);
     const double sl = std::max(0.0, s - eps), sr = std::min(L, s + eps);
@@ -154,7 +155,8 @@ MonoTrajectory sample_profile(const Locus& locus, const Arm& arm, const MonoInpu
   }
   out.duration_s = out.t_s(ns - 1);
   out.max_joint_accel = sampled_accel_max(out.q, Ts);
-  for (long k = 1; k < ns; ++k) out.max_speed_m_s = std::max(out.max_speed_m_s, (out.p.row(k) - out.p.row(k - 1)).norm() / Ts);
+  for (long k = 1; k < ns; ++k)
+    out.max_speed_m_s = std::max(out.max_speed_m_s, (out.p.row(k) - out.p.row(k - 1)).norm() / Ts);
   return out;
 }
 
@@ -195,8 +197,10 @@ MonoTrajectory mono_min_time(const Locus& locus, const MonoInput& in) {
     if (worst <= a_true && best.max_speed_m_s <= in.speed_limit_m_s * (1 + 1e-9)) return best;
     scale *= std::min(a_true / std::max(worst, 1e-300), 1.0) * (1 - 1e-3);
   }
-  throw NoSolution("single-arm baseline: the sampled trajectory still exceeds the joint acceleration limit after "
-                   "lowering the planning limit to " + std::to_string(scale) + " of it");
+  throw NoSolution(
+      "single-arm baseline: the sampled trajectory still exceeds the joint acceleration limit after "
+      "lowering the planning limit to " +
+      std::to_string(scale) + " of it");
 }
 
 ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, double delta, bool accelerating_side) {
@@ -236,15 +240,19 @@ ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, d
         for (int it = 0; it < 60; ++it) {
           d = 0.5 * (lo + hi);
           idx = index_of(d, q_new, w_new);
-          if (idx > 1 + delta) hi = d;
-          else if (idx < 1 - delta) lo = d;
-          else break;
+          if (idx > 1 + delta)
+            hi = d;
+          else if (idx < 1 - delta)
+            lo = d;
+          else
+            break;
         }
       } else if (idx < 1 - delta || idx > 1 + delta) {
         double lo = 0.0, hi = d_max;
         for (int it = 0; it < 80; ++it) {  // ternary search for the least index
           const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
-          (index_of(m1, q_new, w_new) < index_of(m2, q_new, w_new) ? hi : lo) = (index_of(m1, q_new, w_new) < index_of(m2, q_new, w_new) ? m2 : m1);
+          (index_of(m1, q_new, w_new) < index_of(m2, q_new, w_new) ? hi : lo) =
+              (index_of(m1, q_new, w_new) < index_of(m2, q_new, w_new) ? m2 : m1);
         }
         const double d_least = 0.5 * (lo + hi);
         if (index_of(d_least, q_new, w_new) > 1 + delta) {
@@ -256,9 +264,12 @@ ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, d
           for (int it = 0; it < 60; ++it) {
             d = 0.5 * (a_lo + a_hi);
             idx = index_of(d, q_new, w_new);
-            if (idx > 1 + delta) a_hi = d;
-            else if (idx < 1 - delta) a_lo = d;
-            else break;
+            if (idx > 1 + delta)
+              a_hi = d;
+            else if (idx < 1 - delta)
+              a_lo = d;
+            else
+              break;
           }
           if (idx > 1 + delta) d = a_lo;
         }
@@ -307,7 +318,8 @@ ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, d
       ++total;
     }
   }
-  for (Eigen::Index k = 1; k < n; ++k) tr.max_speed_m_s = std::max(tr.max_speed_m_s, (tr.p.row(k) - tr.p.row(k - 1)).norm() / Ts);
+  for (Eigen::Index k = 1; k < n; ++k)
+    tr.max_speed_m_s = std::max(tr.max_speed_m_s, (tr.p.row(k) - tr.p.row(k - 1)).norm() / Ts);
   out.fraction_above = static_cast<double>(above) / static_cast<double>(std::max<long>(total, 1));
   out.steps = static_cast<long>(n);
   return out;

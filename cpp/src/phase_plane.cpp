@@ -18,7 +18,8 @@ constexpr double kTinyA = 1e-14;
 }  // namespace
 
 void PhaseBounds::add(const PhaseRow& row) {
-  if (n >= kMaxRows) throw InvalidInput("phase-plane bounds: more than " + std::to_string(kMaxRows) + " rows at one point");
+  if (n >= kMaxRows)
+    throw InvalidInput("phase-plane bounds: more than " + std::to_string(kMaxRows) + " rows at one point");
   rows[n++] = row;
 }
 
@@ -98,12 +99,13 @@ void AxisAccelBound::add(const Locus& locus, std::size_t k, double u, PhaseBound
   const Segment& seg = locus.segment(k);
   const Eigen::Vector2d t = seg.tangent(u);
   const Eigen::Vector2d c = seg.curvature() * Eigen::Vector2d(-t.y(), t.x());  // kappa n, n the left normal
-  for (int j = 0; j < 2; ++j) out.add({t[j], c[j], -amax_[j], amax_[j]});  // (4.13) along the path
+  for (int j = 0; j < 2; ++j) out.add({t[j], c[j], -amax_[j], amax_[j]});      // (4.13) along the path
 }
 
 AxisSpeedBound::AxisSpeedBound(const Eigen::Vector2d& vmax_m_s) : vmax_(vmax_m_s) {
   for (int j = 0; j < 2; ++j)
-    if (!(vmax_m_s[j] > 0.0)) throw InvalidInput("vmax: must be > 0 (inf for none), got " + std::to_string(vmax_m_s[j]));
+    if (!(vmax_m_s[j] > 0.0))
+      throw InvalidInput("vmax: must be > 0 (inf for none), got " + std::to_string(vmax_m_s[j]));
 }
 
 void AxisSpeedBound::add(const Locus& locus, std::size_t k, double u, PhaseBounds& out) const {
@@ -195,7 +197,8 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
   std::vector<double>& h_of = out.grid.h;
   std::vector<double>& cap = out.grid.x_cap;
   const double n_est = locus.length() / grid_step_m +
-                       static_cast<double>(min_intervals_per_segment) * static_cast<double>(locus.segment_count()) + 1.0;
+                       static_cast<double>(min_intervals_per_segment) * static_cast<double>(locus.segment_count()) +
+                       1.0;
   if (!(n_est <= 5e7)) throw InvalidInput("grid step too fine for this locus: more than 5e7 intervals");
   const auto m_est = static_cast<std::size_t>(n_est);
   s.reserve(m_est + 1);

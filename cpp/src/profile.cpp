@@ -56,8 +56,7 @@ void trapezoid_phases(double d, double vmax, double amax, double& ta, double& tc
 
 // Phase times of the S-curve for a non-negative distance: jerk time tj, constant-acceleration time ta
 // (per half of the acceleration phase pair), cruise time tv.
-void scurve_phases(double d, double vmax, double amax, double jmax, double& tj, double& ta, double& tv,
-                   double& vpeak) {
+void scurve_phases(double d, double vmax, double amax, double jmax, double& tj, double& ta, double& tv, double& vpeak) {
   // Velocity reached while using the acceleration bound only if vmax >= amax^2/jmax.
   auto accel_phase = [&](double v, double& tj_, double& ta_) {
     if (v * jmax >= amax * amax) {
@@ -178,8 +177,7 @@ Profile plan_trapezoid(double start_rad, double distance_rad, double vmax_rad_s,
   return p;
 }
 
-Profile plan_scurve(double start_rad, double distance_rad, double vmax_rad_s, double amax_rad_s2,
-                    double jmax_rad_s3) {
+Profile plan_scurve(double start_rad, double distance_rad, double vmax_rad_s, double amax_rad_s2, double jmax_rad_s3) {
   check_move(start_rad, distance_rad);
   require_positive("vmax", vmax_rad_s);
   require_positive("amax", amax_rad_s2);
@@ -213,8 +211,7 @@ long sample_count(const Profile& profile, double sample_time_s, long extra_sampl
   const double n = std::ceil(profile.duration_s / sample_time_s);
   if (n + static_cast<double>(extra_samples) > 1e9) {
     std::ostringstream s;
-    s << "sample_time " << sample_time_s << " s gives more than 1e9 samples for a " << profile.duration_s
-      << " s move";
+    s << "sample_time " << sample_time_s << " s gives more than 1e9 samples for a " << profile.duration_s << " s move";
     throw InvalidInput(s.str());
   }
   return static_cast<long>(n) + 1 + extra_samples;
@@ -223,7 +220,8 @@ long sample_count(const Profile& profile, double sample_time_s, long extra_sampl
 std::vector<double> sample_profile(const Profile& profile, double sample_time_s, long extra_samples) {
   const long n = sample_count(profile, sample_time_s, extra_samples);
   std::vector<double> r(static_cast<size_t>(n));
-  for (long i = 0; i < n; ++i) r[static_cast<size_t>(i)] = profile.evaluate(static_cast<double>(i) * sample_time_s).position_rad;  // (2.5)
+  for (long i = 0; i < n; ++i)
+    r[static_cast<size_t>(i)] = profile.evaluate(static_cast<double>(i) * sample_time_s).position_rad;  // (2.5)
   return r;
 }
 

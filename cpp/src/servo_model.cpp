@@ -15,9 +15,8 @@ namespace {
 using cd = std::complex<double>;
 
 void sort_poles(std::vector<cd>& p) {
-  std::sort(p.begin(), p.end(), [](const cd& a, const cd& b) {
-    return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
-  });
+  std::sort(p.begin(), p.end(),
+            [](const cd& a, const cd& b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
 }
 
 cd polyval(const std::vector<double>& c, cd s) {
@@ -81,9 +80,7 @@ std::vector<cd> StateSpace::poles() const {
   return p;
 }
 
-Eigen::VectorXd StateSpace::steady_state(double u) const {
-  return -A.fullPivLu().solve(B.col(0) * u);
-}
+Eigen::VectorXd StateSpace::steady_state(double u) const { return -A.fullPivLu().solve(B.col(0) * u); }
 
 cd TransferFunction::evaluate(cd s) const { return polyval(num, s) / polyval(den, s); }
 
@@ -130,9 +127,9 @@ StateSpace belt_model(const BeltParams& p) {
   // Load pulley (2.10):        JL thl'' = KL (thm - thl) - DL thl'.
   StateSpace m;
   m.A.resize(4, 4);
-  m.A << 0.0, 1.0, 0.0, 0.0,                                          //
+  m.A << 0.0, 1.0, 0.0, 0.0,                                         //
       -(p.Kp * p.Kv + p.KL) / p.JM, -p.Kv / p.JM, p.KL / p.JM, 0.0,  //
-      0.0, 0.0, 0.0, 1.0,                                             //
+      0.0, 0.0, 0.0, 1.0,                                            //
       p.KL / p.JL, 0.0, -p.KL / p.JL, -p.DL / p.JL;
   m.B.resize(4, 1);
   m.B << 0.0, p.Kp * p.Kv / p.JM, 0.0, 0.0;
@@ -211,10 +208,14 @@ Eigen::MatrixXd simulate(const DiscreteStateSpace& m, const std::vector<double>&
   }
   for (double v : u) require_finite("u", v);
   switch (n) {
-    case 1: return simulate_fixed<1>(m, u, x0);
-    case 2: return simulate_fixed<2>(m, u, x0);
-    case 4: return simulate_fixed<4>(m, u, x0);
-    default: break;
+    case 1:
+      return simulate_fixed<1>(m, u, x0);
+    case 2:
+      return simulate_fixed<2>(m, u, x0);
+    case 4:
+      return simulate_fixed<4>(m, u, x0);
+    default:
+      break;
   }
   Eigen::VectorXd x = x0;
   Eigen::MatrixXd Y(static_cast<Eigen::Index>(u.size()), m.C.rows());

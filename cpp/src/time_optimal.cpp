@@ -63,7 +63,7 @@ double rest_to_rest_line_time(const Segment& line, const PathLimits& limits, dou
   }
   const double d = line.length_m;
   if (v * v >= a * d) return 2.0 * std::sqrt(d / a);  // triangle: top speed never reached
-  return d / v + v / a;                              // trapezoid: cruise at v
+  return d / v + v / a;                               // trapezoid: cruise at v
 }
 
 TimeOptimalProfile solve_time_optimal(const Locus& locus, const PathLimits& limits, double grid_step_m) {

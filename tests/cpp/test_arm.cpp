@@ -12,7 +12,8 @@ TEST_CASE("closed-form FK follows (3.12) and agrees with the KDL chain, mirrored
   for (const ArmParams& p : {performer_mk2(), performer_mk3()}) {
     const Arm arm(p);
     const Eigen::Vector2d q(0.3, 1.1);
-    const Eigen::Vector2d local(p.l2_m * std::sin(0.3) + p.l3_m * std::sin(1.4), p.l2_m * std::cos(0.3) + p.l3_m * std::cos(1.4));
+    const Eigen::Vector2d local(p.l2_m * std::sin(0.3) + p.l3_m * std::sin(1.4),
+                                p.l2_m * std::cos(0.3) + p.l3_m * std::cos(1.4));
     CHECK((arm.fk_local(q) - local).norm() < 1e-15);
     const double x = p.mirrored ? p.base_m.x() - local.x() : p.base_m.x() + local.x();  // (3.1)
     CHECK(arm.fk(q).x() == doctest::Approx(x).epsilon(1e-14));
@@ -60,11 +61,12 @@ TEST_CASE("closed-form IK (atan2) inverts the FK and agrees with KDL's LMA IK") 
 TEST_CASE("workspace and singularity checks name the point") {
   const Arm arm(performer_mk2());
   Eigen::Vector2d q;
-  CHECK_FALSE(arm.ik({0.0, 0.51}, q));                      // beyond l2 + l3 = 0.5 m
-  CHECK_FALSE(arm.ik({0.0, 0.03}, q));                      // inside |l2 - l3| = 0.04 m
+  CHECK_FALSE(arm.ik({0.0, 0.51}, q));  // beyond l2 + l3 = 0.5 m
+  CHECK_FALSE(arm.ik({0.0, 0.03}, q));  // inside |l2 - l3| = 0.04 m
   CHECK(arm.manipulability({0.0, 0.5}) == doctest::Approx(0.0).epsilon(1e-6));
   CHECK_THROWS_AS(arm.ik_checked({0.6, 0.0}, "start"), InvalidInput);
-  CHECK_THROWS_WITH_AS(arm.require_regular({0.0, 0.4999}, 0.05, "start"), doctest::Contains("singularity"), InvalidInput);
+  CHECK_THROWS_WITH_AS(arm.require_regular({0.0, 0.4999}, 0.05, "start"), doctest::Contains("singularity"),
+                       InvalidInput);
   CHECK_NOTHROW(arm.require_regular({0.25, 0.30}, 0.05, "start"));
   ArmParams bad = performer_mk2();
   bad.l3_m = -0.1;

@@ -1,7 +1,7 @@
 #include <doctest/doctest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -208,8 +208,8 @@ TEST_CASE("line-arc and arc-arc corners: a tangent arc trimmed exactly on both p
 
 TEST_CASE("a CAM turn-around with a 1.3 um flat is blended as one corner, not left as two stops") {
   // cncjs_tball-pocket.gcode lines 127-129 (mm): two corners 1.28 um apart, no room for a blend at either.
-  const Locus l = make_polyline({{82.5470e-3, -49.9036e-3}, {82.7035e-3, -49.8571e-3}, {82.7027e-3, -49.8581e-3},
-                                 {82.6458e-3, -49.9511e-3}});
+  const Locus l = make_polyline(
+      {{82.5470e-3, -49.9036e-3}, {82.7035e-3, -49.8571e-3}, {82.7027e-3, -49.8581e-3}, {82.6458e-3, -49.9511e-3}});
   REQUIRE(l.corners().size() == 2);
   const BlendedLocus b = blend_corners_detailed(l, {5e-5});
   CHECK(b.locus.corners().empty());

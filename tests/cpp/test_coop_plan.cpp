@@ -51,7 +51,7 @@ TEST_CASE("the default plan meets its limits on its samples, recomputed independ
   const double Ts = in.sample_time_s, T = in.search.segment_time_s;
   const Eigen::VectorXd acc = sampled_accel(p.q, Ts);
   CHECK(acc.maxCoeff() <= 3 * 0.3 * (1 + 1e-9));  // (3.24): the quartic keeps the samples within 3f
-  CHECK(acc.head(2).maxCoeff() > 0.89);            // and robot A uses it
+  CHECK(acc.head(2).maxCoeff() > 0.89);           // and robot A uses it
   CHECK((acc - p.max_joint_accel).cwiseAbs().maxCoeff() < 1e-9);
   // Rest at both ends: after one sample at most 3f Ts of speed.
   const double v_start = (p.q.row(1) - p.q.row(0)).cwiseAbs().maxCoeff() / Ts;
@@ -74,7 +74,9 @@ TEST_CASE("the default plan meets its limits on its samples, recomputed independ
   CHECK((p.pc.row(p.pc.rows() - 1).transpose() - s.end()).norm() < 1e-9);
 }
 
-TEST_CASE("Table 3.2 baselines on the default: single arm 3.6 s (A) and 4.1 s (B) by the knot rule, 2.352 s and 2.542 s on the samples") {
+TEST_CASE(
+    "Table 3.2 baselines on the default: single arm 3.6 s (A) and 4.1 s (B) by the knot rule, 2.352 s and 2.542 s on "
+    "the samples") {
   const CoopPlan& p = default_plan();
   CHECK(p.mono_a.knot_rule.duration_s == doctest::Approx(3.6).epsilon(1e-12));
   CHECK(p.mono_b.knot_rule.duration_s == doctest::Approx(4.1).epsilon(1e-12));
@@ -85,7 +87,9 @@ TEST_CASE("Table 3.2 baselines on the default: single arm 3.6 s (A) and 4.1 s (B
   CHECK(p.thesis_a.trajectory.duration_s == doctest::Approx(2.36).epsilon(1e-12));
 }
 
-TEST_CASE("tracking through (3.9): the pair's simulated error is about 1.2 mm in X and 1.9 mm in Y, the equal-time single arm's 33 mm and 29 mm") {
+TEST_CASE(
+    "tracking through (3.9): the pair's simulated error is about 1.2 mm in X and 1.9 mm in Y, the equal-time single "
+    "arm's 33 mm and 29 mm") {
   const CoopPlan& p = default_plan();
   CHECK(p.coop_err_x_m == doctest::Approx(1.166e-3).epsilon(1e-3));
   CHECK(p.coop_err_y_m == doctest::Approx(1.903e-3).epsilon(1e-3));
@@ -109,7 +113,8 @@ TEST_CASE("bad plan parameters are refused with the key's name") {
   const Locus s = make_s_locus(0.01);
   CoopPlanInput in;
   in.sample_time_s = 0.2;  // above T
-  CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("sample_time must not exceed segment_time"), InvalidInput);
+  CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("sample_time must not exceed segment_time"),
+                       InvalidInput);
   in = CoopPlanInput{};
   in.vmax_m_s = -1.0;
   CHECK_THROWS_WITH_AS(plan_cooperative(s, in), doctest::Contains("[cooperative] vmax"), InvalidInput);
@@ -126,7 +131,8 @@ TEST_CASE("default S case: knots meet the objective, limits hold at knot level a
   const Arm a(in.search.robot_a), b(in.search.robot_b);
   const Eigen::Vector2d pa0 = a.fk(r.knots_a.row(0).transpose()), pb0 = b.fk(r.knots_b.row(0).transpose());
   for (Eigen::Index k = 0; k < r.knots_a.rows(); ++k) {
-    const Eigen::Vector2d rel = s.start() + (a.fk(r.knots_a.row(k).transpose()) - pa0) - (b.fk(r.knots_b.row(k).transpose()) - pb0);
+    const Eigen::Vector2d rel =
+        s.start() + (a.fk(r.knots_a.row(k).transpose()) - pa0) - (b.fk(r.knots_b.row(k).transpose()) - pb0);
     CHECK((rel - r.objective.row(k).transpose()).norm() < 1e-9);
   }
   CHECK(r.max_knot_accel_a.maxCoeff() <= 0.3 * (1 + 1e-9));
@@ -139,7 +145,7 @@ TEST_CASE("default S case: knots meet the objective, limits hold at knot level a
   CHECK(p.mono_a.sampled_rule.max_joint_accel.maxCoeff() <= 0.9 * (1 + 1e-9));
   CHECK(p.mono_a.sampled_rule.max_speed_m_s <= 0.035 * (1 + 1e-9));
   CHECK(p.mono_a.knot_rule_max_knot_accel.maxCoeff() <= 0.3 * (1 + 1e-9));
-  CHECK(p.thesis_a.max_ratio > 1.0);  // Appendix E taken literally breaks its limit
+  CHECK(p.thesis_a.max_ratio > 1.0);             // Appendix E taken literally breaks its limit
   CHECK(p.thesis_a_plain.fraction_above > 0.2);  // the plain bisection brakes and bangs: a third of the samples
   CHECK(p.single_err_x_m > 3 * p.coop_err_x_m);
   CHECK(r.stats.nodes_generated > 0);

@@ -65,7 +65,9 @@ CoopSearchInput search_input(double vmax, double amax) {
 }
 }  // namespace
 
-TEST_CASE("the acceleration bound holds on the default and on a plan that needs hold segments, and fails where no split exists") {
+TEST_CASE(
+    "the acceleration bound holds on the default and on a plan that needs hold segments, and fails where no split "
+    "exists") {
   // Feasible cases (planned below and in test_coop_plan) must pass the necessary condition.
   for (auto [vmax, amax] : {std::pair{0.035, 0.08}, {0.045, 0.08}, {0.035, 0.16}}) {
     const CoopReach r = cooperative_reach(search_input(vmax, amax));

@@ -25,7 +25,8 @@ TEST_CASE("trapezoid_distance is continuous, clamped, and peaks at sqrt(d amax) 
   CHECK(trapezoid_distance(d, vmax, amax, total + 1.0) == d);
   CHECK(trapezoid_distance(d, vmax, amax, 0.5 * total) == doctest::Approx(0.5 * d));
   const double h = 1e-7, v_peak = (trapezoid_distance(d, vmax, amax, 0.5 * total + h) -
-                                   trapezoid_distance(d, vmax, amax, 0.5 * total - h)) / (2 * h);
+                                   trapezoid_distance(d, vmax, amax, 0.5 * total - h)) /
+                                  (2 * h);
   CHECK(v_peak == doctest::Approx(std::sqrt(d * amax)).epsilon(1e-6));
   // A long piece cruises at vmax between the ramps.
   const double L = 0.1, T2 = trapezoid_duration(L, vmax, amax);

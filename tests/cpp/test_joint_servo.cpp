@@ -36,7 +36,8 @@ TEST_CASE("a saturated servo accelerates at its limit: q = a t^2 / 2 on a large 
     CHECK(q(k, 0) == doctest::Approx(0.5 * a * t * t).epsilon(1e-4));
     CHECK(q(k, 1) == doctest::Approx(-0.5 * a * t * t).epsilon(1e-4));
   }
-  for (int k = 1; k + 1 < n; ++k) CHECK(std::abs(q(k + 1, 0) - 2 * q(k, 0) + q(k - 1, 0)) / (Ts * Ts) <= a * (1 + 1e-6));
+  for (int k = 1; k + 1 < n; ++k)
+    CHECK(std::abs(q(k + 1, 0) - 2 * q(k, 0) + q(k - 1, 0)) / (Ts * Ts) <= a * (1 + 1e-6));
 }
 
 TEST_CASE("the servo starts on the first reference sample and holds a constant reference") {
@@ -48,7 +49,8 @@ TEST_CASE("the servo starts on the first reference sample and holds a constant r
 
 TEST_CASE("non-positive gains, limit, sample time or substeps are bad input") {
   const Eigen::MatrixXd ref = Eigen::MatrixXd::Zero(3, 1);
-  CHECK_THROWS_WITH_AS(simulate_joint_servo(ref, 0.002, JointServoParams{-1.0, 120.0, 0.9}), doctest::Contains("kp"), InvalidInput);
+  CHECK_THROWS_WITH_AS(simulate_joint_servo(ref, 0.002, JointServoParams{-1.0, 120.0, 0.9}), doctest::Contains("kp"),
+                       InvalidInput);
   CHECK_THROWS_AS(simulate_joint_servo(ref, 0.002, JointServoParams{30.0, 0.0, 0.9}), InvalidInput);
   CHECK_THROWS_AS(simulate_joint_servo(ref, 0.002, JointServoParams{30.0, 120.0, std::nan("")}), InvalidInput);
   CHECK_THROWS_AS(simulate_joint_servo(ref, 0.0, JointServoParams{}), InvalidInput);

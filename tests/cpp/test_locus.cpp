@@ -14,7 +14,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2 * kPi;
 Vector2d left_normal_for_test(const Vector2d& t) { return {-t.y(), t.x()}; }
-}
+}  // namespace
 
 TEST_CASE("S locus follows (4.3): start at lambda = pi/4 on arc 1, smooth junction, length 2.5 pi r") {
   const double r = 0.01;
@@ -211,11 +211,11 @@ void check_well_formed(const Locus& l) {
 
 TEST_CASE("zero-length and sub-micrometre moves are not segments, the path stays continuous and ends exactly") {
   Locus l(Vector2d(0, 0));
-  l.line_to(Vector2d(0, 0));                 // zero length: nothing
-  l.line_to(Vector2d(3e-7, 0));              // first move below 1 um: joins the next piece
+  l.line_to(Vector2d(0, 0));     // zero length: nothing
+  l.line_to(Vector2d(3e-7, 0));  // first move below 1 um: joins the next piece
   l.line_to(Vector2d(0.01, 0));
-  l.line_to(Vector2d(0.01, 0));              // repeated point
-  l.line_to(Vector2d(0.01 + 2e-7, 4e-7));    // a 0.45 um jog
+  l.line_to(Vector2d(0.01, 0));            // repeated point
+  l.line_to(Vector2d(0.01 + 2e-7, 4e-7));  // a 0.45 um jog
   l.line_to(Vector2d(0.02, 0));
   REQUIRE(l.segment_count() == 2);
   check_well_formed(l);
@@ -385,7 +385,8 @@ TEST_CASE("a filleted polyline keeps nearly straight corners tangent: the arc is
     CHECK(l.segment_count() == 3);
     CHECK(l.segment(1).radius_m == doctest::Approx(std::max(0.01, kMinPiece_m / d)).epsilon(1e-6));
     // Its middle is R (1 - cos(d/2)) from the sharp path, below 1e-13 m for the slight ones.
-    const double off = make_polyline(pts, 0.0).distance_to(l.position(l.segment_start(1) + 0.5 * l.segment(1).length_m));
+    const double off =
+        make_polyline(pts, 0.0).distance_to(l.position(l.segment_start(1) + 0.5 * l.segment(1).length_m));
     const double expected = l.segment(1).radius_m * 2 * std::pow(std::sin(d / 4), 2);
     CHECK(std::abs(off - expected) < 1e-3 * expected + 1e-13);
   }

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <tuple>
 #include <string>
+#include <tuple>
 
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
@@ -223,8 +223,11 @@ double worst_curvature_speed_ratio(const Locus& l, const MintimeResult& r, doubl
 
 }  // namespace
 
-TEST_CASE("speed cap: every step within the continuous curvature speed limit, and the rounded rectangle within 0.5% of its limit") {
-  const Locus rrect = make_rounded_rectangle(0.10, 0.05, 0.01), s = make_s_locus(0.01), circle = make_circle({0.0, 0.0}, 0.02);
+TEST_CASE(
+    "speed cap: every step within the continuous curvature speed limit, and the rounded rectangle within 0.5% of its "
+    "limit") {
+  const Locus rrect = make_rounded_rectangle(0.10, 0.05, 0.01), s = make_s_locus(0.01),
+              circle = make_circle({0.0, 0.0}, 0.02);
   for (const Locus* l : {&rrect, &s, &circle}) {
     for (int robots = 1; robots <= 2; ++robots) {
       MintimeInput capped, free;
@@ -263,8 +266,8 @@ TEST_CASE("chord tolerance: at a coarse sample time every chord stays within it;
       double worst = 0.0;
       for (Eigen::Index i = 0; i + 1 < r.relative_m.rows(); ++i)
         for (int k = 1; k <= 9; ++k) {
-          const Eigen::Vector2d p = r.relative_m.row(i).transpose() +
-                                    0.1 * k * (r.relative_m.row(i + 1) - r.relative_m.row(i)).transpose();
+          const Eigen::Vector2d p =
+              r.relative_m.row(i).transpose() + 0.1 * k * (r.relative_m.row(i + 1) - r.relative_m.row(i)).transpose();
           worst = std::max(worst, l->distance_to(p));
         }
       return worst;
@@ -302,7 +305,8 @@ namespace {
 // Largest |first difference| / T per axis of one robot (m/s); computed here, not by the planner.
 Eigen::Vector2d max_axis_speed(const Eigen::MatrixX2d& p, double T) {
   Eigen::Vector2d worst(0, 0);
-  for (Eigen::Index i = 1; i < p.rows(); ++i) worst = worst.cwiseMax((p.row(i) - p.row(i - 1)).transpose().cwiseAbs() / T);
+  for (Eigen::Index i = 1; i < p.rows(); ++i)
+    worst = worst.cwiseMax((p.row(i) - p.row(i - 1)).transpose().cwiseAbs() / T);
   return worst;
 }
 
@@ -386,7 +390,8 @@ TEST_CASE("unequal robots: the per-axis split in proportion to amax beats every 
     best_fixed = std::min(best_fixed, fr.duration_s);
   }
   MESSAGE("unequal robots on the S: per-axis split " << best.duration_s << " s, best fixed chord split " << best_fixed
-                                                    << " s (" << 100.0 * (1.0 - best.duration_s / best_fixed) << "% faster)");
+                                                     << " s (" << 100.0 * (1.0 - best.duration_s / best_fixed)
+                                                     << "% faster)");
   // The relative box doubles: the time falls by about 1 - 1/sqrt(2).
   CHECK(best.duration_s < 0.75 * best_fixed);
 }

@@ -128,9 +128,11 @@ TEST_CASE("S-curve durations: pure-jerk, amax-reaching and cruising cases") {
   const double vp = 0.5 * A * (-A / J + std::sqrt(A * A / (J * J) + 4 * d / A));
   CHECK(scurve_duration(d, V, A, J) == doctest::Approx(2 * (vp / A + A / J)).epsilon(1e-14));
   // vmax below amax^2/J: the acceleration is a triangle reaching sqrt(V J).
-  CHECK(scurve_duration(10.0, 1.0, 10.0, 1.0) == doctest::Approx(10.0 / 1.0 + 2.0 * std::sqrt(1.0 / 1.0)).epsilon(1e-14));
+  CHECK(scurve_duration(10.0, 1.0, 10.0, 1.0) ==
+        doctest::Approx(10.0 / 1.0 + 2.0 * std::sqrt(1.0 / 1.0)).epsilon(1e-14));
   // Very large jerk tends to the trapezoid.
-  CHECK(scurve_duration(M_PI, kVmax, kAmax, 1e12) == doctest::Approx(trapezoid_duration(M_PI, kVmax, kAmax)).epsilon(1e-8));
+  CHECK(scurve_duration(M_PI, kVmax, kAmax, 1e12) ==
+        doctest::Approx(trapezoid_duration(M_PI, kVmax, kAmax)).epsilon(1e-8));
 }
 
 TEST_CASE("S-curve respects vmax, amax, jmax and ends at rest at the target") {

@@ -12,7 +12,8 @@ TEST_CASE("(3.25) meets the knot positions and velocities and its acceleration r
   CHECK(quartic_position(d0, v0, f, T, 0.0) == doctest::Approx(d0));
   CHECK(quartic_position(d0, v0, f, T, T) == doctest::Approx(d0 + v0 * T));
   const double h = 1e-6;  // end velocity is v0 + f T (3.20)
-  CHECK((quartic_position(d0, v0, f, T, T) - quartic_position(d0, v0, f, T, T - h)) / h == doctest::Approx(v0 + f * T).epsilon(1e-5));
+  CHECK((quartic_position(d0, v0, f, T, T) - quartic_position(d0, v0, f, T, T - h)) / h ==
+        doctest::Approx(v0 + f * T).epsilon(1e-5));
   CHECK(quartic_acceleration(f, T, 0) == doctest::Approx(-3 * f));
   CHECK(quartic_acceleration(f, T, T) == doctest::Approx(3 * f));
   CHECK(quartic_acceleration(f, T, T / 2) == doctest::Approx(1.5 * f));
@@ -27,7 +28,8 @@ TEST_CASE("interpolation from rest with a lead-in keeps every sampled second dif
   k.row(0) << q1, q2;
   for (int i = 1; i < n; ++i) {
     k.row(i) << q1, q2;
-    const double a1 = i < n - 4 ? 0.3 * std::sin(0.7 * i) : -v1 / T, a2 = i < n - 4 ? -0.25 * std::cos(0.4 * i) : -v2 / T;
+    const double a1 = i < n - 4 ? 0.3 * std::sin(0.7 * i) : -v1 / T,
+                 a2 = i < n - 4 ? -0.25 * std::cos(0.4 * i) : -v2 / T;
     v1 += a1 * T;
     v2 += a2 * T;
     q1 += v1 * T;

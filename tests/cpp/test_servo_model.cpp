@@ -131,5 +131,6 @@ TEST_CASE("invalid belt parameters are rejected by name") {
     CHECK(std::string(e.what()).find("DL") != std::string::npos);
   }
   CHECK_THROWS_AS(discretize_zoh(belt_model(BeltParams{}), -1.0), InvalidInput);
-  CHECK_THROWS_AS(simulate(discretize_zoh(belt_model(BeltParams{}), kT), {1.0}, Eigen::VectorXd::Zero(3)), InvalidInput);
+  CHECK_THROWS_AS(simulate(discretize_zoh(belt_model(BeltParams{}), kT), {1.0}, Eigen::VectorXd::Zero(3)),
+                  InvalidInput);
 }

@@ -17,11 +17,11 @@ enum class Elbow {
 //! Geometry of one arm. Angles are measured from the arm's own +y axis (3.12):
 //! x = l2 sin(alpha) + l3 sin(alpha + beta), y = l2 cos(alpha) + l3 cos(alpha + beta).
 struct ArmParams {
-  double l2_m = 0.27;                    //!< first link length (m)
-  double l3_m = 0.23;                    //!< second link length (m)
-  Eigen::Vector2d base_m{0.0, 0.0};      //!< base (joint 1) in the common frame (m)
-  bool mirrored = false;                 //!< the arm's x axis points along the common -X (robot B, 3.1)
-  Elbow elbow = Elbow::Positive;         //!< IK branch kept by ik()
+  double l2_m = 0.27;                //!< first link length (m)
+  double l3_m = 0.23;                //!< second link length (m)
+  Eigen::Vector2d base_m{0.0, 0.0};  //!< base (joint 1) in the common frame (m)
+  bool mirrored = false;             //!< the arm's x axis points along the common -X (robot B, 3.1)
+  Elbow elbow = Elbow::Positive;     //!< IK branch kept by ik()
   //! Throws InvalidInput unless the links are positive and the base is finite; `name` prefixes the message.
   void validate(const std::string& name = "arm") const;
 };

@@ -36,10 +36,11 @@ namespace servotraj {
 
 //! A blended locus with what was done at each interior joint of the input.
 struct BlendedLocus {
-  Locus locus;                      //!< the blended path (blend arcs have blend = true)
-  std::vector<double> deviation_m;  //!< per input joint: bound on the blend arc's distance from the programmed path (m), 0 if none
-  std::vector<double> radius_m;     //!< per input joint: the blend arc's radius (m), 0 if the joint was left as it is
-  std::vector<bool> sharp;          //!< per input joint: true where a tangent jump remains (tolerance 0 or no blend fits)
+  Locus locus;  //!< the blended path (blend arcs have blend = true)
+  std::vector<double>
+      deviation_m;  //!< per input joint: bound on the blend arc's distance from the programmed path (m), 0 if none
+  std::vector<double> radius_m;  //!< per input joint: the blend arc's radius (m), 0 if the joint was left as it is
+  std::vector<bool> sharp;       //!< per input joint: true where a tangent jump remains (tolerance 0 or no blend fits)
   std::vector<double> segment_deviation_m;  //!< per output segment: bound on its distance from the programmed path (m)
   //! per output segment: arc length on the input locus where it starts (m), so that a point at s on
   //! segment i maps to about source_s_m[i] + s - locus.segment_start(i) there (exact on kept pieces,

@@ -36,13 +36,13 @@ enum class CompensatorHold {
 //! An exact discrete realisation of a single-input state-space filter for sampled input r:
 //! x[k+1] = Ad x[k] + B0 r[k] + B1 r[k+1],  y[k] = Cd x[k] + D0 r[k] + D1 r[k+1].
 struct DiscreteFilter {
-  Eigen::MatrixXd Ad;  //!< state transition over one sample
-  Eigen::MatrixXd B0;  //!< input matrix for r[k]
-  Eigen::MatrixXd B1;  //!< input matrix for r[k+1] (zero for ZohSample)
-  Eigen::MatrixXd Cd;  //!< output matrix
-  Eigen::MatrixXd D0;  //!< feedthrough of r[k]
-  Eigen::MatrixXd D1;  //!< feedthrough of r[k+1] (zero for ZohSample)
-  double sample_time_s = 0.0;  //!< T, s
+  Eigen::MatrixXd Ad;                                  //!< state transition over one sample
+  Eigen::MatrixXd B0;                                  //!< input matrix for r[k]
+  Eigen::MatrixXd B1;                                  //!< input matrix for r[k+1] (zero for ZohSample)
+  Eigen::MatrixXd Cd;                                  //!< output matrix
+  Eigen::MatrixXd D0;                                  //!< feedthrough of r[k]
+  Eigen::MatrixXd D1;                                  //!< feedthrough of r[k+1] (zero for ZohSample)
+  double sample_time_s = 0.0;                          //!< T, s
   CompensatorHold hold = CompensatorHold::FohAverage;  //!< how it was discretised
 };
 
@@ -61,9 +61,9 @@ std::vector<double> compensate(const BeltParams& p, double gamma_per_s, const st
 
 //! An input shaper: impulses of amplitude A_i (summing to 1) at times t_i (t_0 = 0).
 struct InputShaper {
-  std::string name;                 //!< "zv", "zvd", "ei" or "none"
-  std::vector<double> amplitudes;   //!< A_i, dimensionless, sum 1
-  std::vector<double> times_s;      //!< t_i, s, increasing from 0
+  std::string name;                //!< "zv", "zvd", "ei" or "none"
+  std::vector<double> amplitudes;  //!< A_i, dimensionless, sum 1
+  std::vector<double> times_s;     //!< t_i, s, increasing from 0
   //! Time from the first to the last impulse, s (what the shaper adds to the move).
   double duration_s() const { return times_s.empty() ? 0.0 : times_s.back(); }
   //! Residual vibration ratio |sum A_i e^{zeta w t_i} e^{j w_d t_i}| for a mode (frequency_hz, damping):

@@ -9,8 +9,9 @@
 //! zero at s = 0. For a given D the joint paths
 //! q(s) of both arms follow by IK, and the joint bounds are linear rows in (s'', s'^2): the
 //! phase-plane core gives the exact minimum time (inner objective); a deterministic search over
-//! (lambda, c) (compass steps, BFGS on finite differences, a seeded evolution strategy) is the outer one. The single-arm optimum is the same inner problem with the
-//! other arm still (D = 0: A alone; D = -(locus - locus(0)): B alone).
+//! (lambda, c) (compass steps, BFGS on finite differences, a seeded evolution strategy) is the outer one. The
+//! single-arm optimum is the same inner problem with the other arm still (D = 0: A alone; D = -(locus - locus(0)): B
+//! alone).
 
 #include <Eigen/Core>
 #include <string>
@@ -38,42 +39,42 @@ enum class CoopMovers {
 
 //! Everything the minimum-time cooperative planner needs besides the locus.
 struct CoopMinTimeInput {
-  ArmParams robot_a = performer_mk2();   //!< robot A (tool)
-  ArmParams robot_b = performer_mk3();   //!< robot B (workpiece)
-  JointLimits limits_a;                  //!< robot A's joint bounds
-  JointLimits limits_b;                  //!< robot B's joint bounds
-  Eigen::Vector2d start_m{0.25, 0.30};   //!< common start of both end effectors, common frame (m)
-  double vmax_m_s = 0.0;                 //!< cap on the tool's speed relative to the workpiece (m/s), 0: none
-  double sample_time_s = 0.002;          //!< sampling time Ts (s)
-  double tolerance_m = 1e-6;             //!< largest distance of the sampled relative motion from the locus (m)
-  double min_sin_beta = 0.05;            //!< smallest |sin(beta)| allowed on either arm (singularity margin)
-  int basis = 24;                        //!< basis functions phi_k of the split (2-D coefficient each)
-  int search_intervals = 160;            //!< phase-plane intervals along the locus inside the search
-  int final_intervals = 20000;           //!< phase-plane intervals of the final plan
-  int evaluation_budget = 5000;          //!< most inner solves of the search
+  ArmParams robot_a = performer_mk2();  //!< robot A (tool)
+  ArmParams robot_b = performer_mk3();  //!< robot B (workpiece)
+  JointLimits limits_a;                 //!< robot A's joint bounds
+  JointLimits limits_b;                 //!< robot B's joint bounds
+  Eigen::Vector2d start_m{0.25, 0.30};  //!< common start of both end effectors, common frame (m)
+  double vmax_m_s = 0.0;                //!< cap on the tool's speed relative to the workpiece (m/s), 0: none
+  double sample_time_s = 0.002;         //!< sampling time Ts (s)
+  double tolerance_m = 1e-6;            //!< largest distance of the sampled relative motion from the locus (m)
+  double min_sin_beta = 0.05;           //!< smallest |sin(beta)| allowed on either arm (singularity margin)
+  int basis = 24;                       //!< basis functions phi_k of the split (2-D coefficient each)
+  int search_intervals = 160;           //!< phase-plane intervals along the locus inside the search
+  int final_intervals = 20000;          //!< phase-plane intervals of the final plan
+  int evaluation_budget = 5000;         //!< most inner solves of the search
   //! Throws InvalidInput for a non-positive or inconsistent parameter.
   void validate() const;
 };
 
 //! A sampled minimum-time plan of the pair (or of one arm, the other still).
 struct CoopMinTimePlan {
-  CoopMovers movers = CoopMovers::Both;  //!< which arms move
-  Eigen::VectorXd t_s;                   //!< sample times (s)
-  Eigen::VectorXd s_m;                   //!< arc length of the relative motion per sample (m)
-  Eigen::MatrixXd q;                     //!< alpha_a, beta_a, alpha_b, beta_b per sample (rad)
-  Eigen::MatrixXd pa, pb;                //!< end effectors per sample, common frame (m)
-  Eigen::MatrixXd pc;                    //!< relative motion x0 + (pa - pa(0)) - (pb - pb(0)) per sample (m)
-  double duration_s = 0.0;               //!< time of the last sample (s)
-  double inner_time_s = 0.0;             //!< phase-plane time of the final grid before sampling (s)
+  CoopMovers movers = CoopMovers::Both;         //!< which arms move
+  Eigen::VectorXd t_s;                          //!< sample times (s)
+  Eigen::VectorXd s_m;                          //!< arc length of the relative motion per sample (m)
+  Eigen::MatrixXd q;                            //!< alpha_a, beta_a, alpha_b, beta_b per sample (rad)
+  Eigen::MatrixXd pa, pb;                       //!< end effectors per sample, common frame (m)
+  Eigen::MatrixXd pc;                           //!< relative motion x0 + (pa - pa(0)) - (pb - pb(0)) per sample (m)
+  double duration_s = 0.0;                      //!< time of the last sample (s)
+  double inner_time_s = 0.0;                    //!< phase-plane time of the final grid before sampling (s)
   Eigen::Vector4d max_joint_accel{0, 0, 0, 0};  //!< largest |second difference| / Ts^2 per joint, rest padded (rad/s^2)
   Eigen::Vector4d max_joint_vel{0, 0, 0, 0};    //!< largest |first difference| / Ts per joint (rad/s)
-  double max_relative_speed_m_s = 0.0;   //!< largest |pc(k+1) - pc(k)| / Ts (m/s)
-  double max_locus_distance_m = 0.0;     //!< largest distance of pc from its locus point (m)
-  double lambda = 0.0;                   //!< share of the relative motion taken by B (D's -lambda term)
-  Eigen::MatrixXd coefficients;          //!< c_k of D, one row (x, y) per basis function (m)
-  double limit_scale = 1.0;              //!< fraction of the bounds the phase plane planned with so the samples meet them
-  long evaluations = 0;                  //!< inner solves of the search
-  double planning_time_s = 0.0;          //!< wall time of the call (s)
+  double max_relative_speed_m_s = 0.0;          //!< largest |pc(k+1) - pc(k)| / Ts (m/s)
+  double max_locus_distance_m = 0.0;            //!< largest distance of pc from its locus point (m)
+  double lambda = 0.0;                          //!< share of the relative motion taken by B (D's -lambda term)
+  Eigen::MatrixXd coefficients;                 //!< c_k of D, one row (x, y) per basis function (m)
+  double limit_scale = 1.0;      //!< fraction of the bounds the phase plane planned with so the samples meet them
+  long evaluations = 0;          //!< inner solves of the search
+  double planning_time_s = 0.0;  //!< wall time of the call (s)
 };
 
 //! Plans the minimum-time motion of `movers` along `locus`. Throws InvalidInput for bad parameters

@@ -14,9 +14,9 @@ class Locus;
 //! The cooperative time law: a rest-to-rest trapezoid (triangle if short) along the locus (3.5, 3.6),
 //! one per piece between the stops (sharp corners of the locus, which it passes at rest).
 struct CoopTimeLaw {
-  double length_m = 0.0;      //!< path length (m)
-  double vmax_m_s = 0.035;    //!< cooperative speed limit (m/s)
-  double amax_m_s2 = 0.08;    //!< cooperative acceleration limit (m/s^2)
+  double length_m = 0.0;        //!< path length (m)
+  double vmax_m_s = 0.035;      //!< cooperative speed limit (m/s)
+  double amax_m_s2 = 0.08;      //!< cooperative acceleration limit (m/s^2)
   std::vector<double> stops_m;  //!< interior arc lengths where the motion comes to rest (m), ascending
   //! Duration (s): per piece of length d, d / vmax + vmax / amax, or 2 sqrt(d / amax) for a triangle.
   double duration_s() const;

@@ -8,9 +8,9 @@ namespace servotraj {
 
 //! Gains and limit of one joint's servo: G(s) = Kp Kv / (s^2 + Kv s + Kp Kv) (3.9).
 struct JointServoParams {
-  double kp_per_s = 30.0;             //!< position loop gain Kp (1/s); the thesis gives no value (assumed)
-  double kv_per_s = 120.0;            //!< velocity loop gain Kv (1/s); Kv = 4 Kp is critically damped (assumed)
-  double accel_limit_rad_s2 = 0.9;    //!< saturation of the commanded joint acceleration (rad/s^2), the "limited torque"
+  double kp_per_s = 30.0;           //!< position loop gain Kp (1/s); the thesis gives no value (assumed)
+  double kv_per_s = 120.0;          //!< velocity loop gain Kv (1/s); Kv = 4 Kp is critically damped (assumed)
+  double accel_limit_rad_s2 = 0.9;  //!< saturation of the commanded joint acceleration (rad/s^2), the "limited torque"
   //! Throws InvalidInput unless all three are positive and finite.
   void validate() const;
 };

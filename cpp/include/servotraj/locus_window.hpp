@@ -29,12 +29,10 @@ struct Interval {
   double lo, hi;
 };
 
-
 //! Thrown when the step budget runs out (caught by the driver, which says how far it got).
 struct BudgetExhausted {};
 //! Thrown when the wall-time budget runs out.
 struct TimeBudgetExhausted {};
-
 
 // A fixed-capacity list of intervals: the path window is evaluated millions of times, so it
 // avoids the heap. A line or a short arc piece meets an axis-aligned box in at most a few pieces.
@@ -57,7 +55,9 @@ inline double inf_norm(const Vector2d& v) { return v.cwiseAbs().maxCoeff(); }
 
 // The longest step along an arc of radius r whose chord stays within tol of the arc: the sagitta
 // r (1 - cos(phi / 2)) <= tol. inf when tol >= 2 r, where every chord is within tol.
-inline double arc_step_for_chord(double r, double tol) { return tol < 2.0 * r ? 2.0 * r * std::acos(1.0 - tol / r) : kInf; }
+inline double arc_step_for_chord(double r, double tol) {
+  return tol < 2.0 * r ? 2.0 * r * std::acos(1.0 - tol / r) : kInf;
+}
 
 //! A number as the planners' messages print it (6 significant digits).
 inline std::string metres(double v) { return number_text(v); }
@@ -68,9 +68,11 @@ inline std::string metres(double v) { return number_text(v); }
 class LocusWindow {
  public:
   LocusWindow(const Locus& locus, MintimeStats& stats, std::size_t budget, double time_budget_s)
-      : locus_(locus), stats_(stats), budget_(budget),
+      : locus_(locus),
+        stats_(stats),
+        budget_(budget),
         deadline_(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                          std::chrono::duration<double>(time_budget_s))) {
+                                                         std::chrono::duration<double>(time_budget_s))) {
     for (std::size_t k = 0; k <= locus.segment_count(); ++k) starts_.push_back(locus.segment_start(k));
   }
 
@@ -119,7 +121,8 @@ class LocusWindow {
       if (chord_tol > 0.0 && chord_tol < 2.0 * r)
         cap = std::min(cap, k0 == k1 ? arc_step_for_chord(r, chord_tol) : std::sqrt(2.0 * r * chord_tol));
       if (!speed_cap) continue;
-      const double ua = std::clamp(sa - starts_[k], 0.0, seg.length_m), ub = std::clamp(sb - starts_[k], 0.0, seg.length_m);
+      const double ua = std::clamp(sa - starts_[k], 0.0, seg.length_m),
+                   ub = std::clamp(sb - starts_[k], 0.0, seg.length_m);
       const Vector2d pa = (k == k0 ? qa : seg.start) - seg.center, pb = (k == k1 ? qb : seg.end) - seg.center;
       const double sigma = seg.sweep_rad > 0 ? 1.0 : -1.0, quarter = 0.5 * kPi;
       const double ta = seg.start_angle_rad + sigma * ua / r, tb = seg.start_angle_rad + sigma * ub / r;
@@ -149,7 +152,8 @@ class LocusWindow {
       const Segment& seg = locus_.segment(k);
       if (seg.kind != SegmentKind::Arc) continue;
       if (speed_cap) lo = std::min(lo, std::sqrt(h * seg.radius_m));
-      if (chord_tol > 0.0 && chord_tol < 2.0 * seg.radius_m) lo = std::min(lo, std::sqrt(2.0 * seg.radius_m * chord_tol));
+      if (chord_tol > 0.0 && chord_tol < 2.0 * seg.radius_m)
+        lo = std::min(lo, std::sqrt(2.0 * seg.radius_m * chord_tol));
     }
     return lo;
   }

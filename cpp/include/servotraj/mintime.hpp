@@ -38,22 +38,22 @@ struct RobotAxisLimits {
   //! speed limit per axis (m/s), inf for none
   Eigen::Vector2d vmax_m_s{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   //! travel range of the end effector per axis, rows x and y, columns min and max (m)
-  Eigen::Matrix2d travel_m = (Eigen::Matrix2d() << -std::numeric_limits<double>::infinity(),
-                              std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                              std::numeric_limits<double>::infinity())
-                                 .finished();
+  Eigen::Matrix2d travel_m =
+      (Eigen::Matrix2d() << -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+       -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity())
+          .finished();
 };
 
 //! What to plan. Plain data, as in Ruckig.
 struct MintimeInput {
-  double amax_m_s2 = 1.0;         //!< per-axis acceleration limit of each robot (m/s^2), (4.13); unused with per_robot_limits
-  double sample_time_s = 0.002;   //!< segmentation time T = servo sampling time (s)
-  int robots = 2;                 //!< 2: cooperative; 1: robot B held still
+  double amax_m_s2 = 1.0;  //!< per-axis acceleration limit of each robot (m/s^2), (4.13); unused with per_robot_limits
+  double sample_time_s = 0.002;                       //!< segmentation time T = servo sampling time (s)
+  int robots = 2;                                     //!< 2: cooperative; 1: robot B held still
   MintimeVariant variant = MintimeVariant::Improved;  //!< rule set
-  double contribution_min = 0.35;  //!< lower bound of each robot's share of a step, (4.15)
-  double contribution_max = 0.65;  //!< upper bound of each robot's share of a step, (4.15)
-  Eigen::Vector2d start_a_m{0.15, 0.30};  //!< robot A's end-effector start in the common frame (m)
-  Eigen::Vector2d start_b_m{0.15, 0.30};  //!< robot B's end-effector start in the common frame (m)
+  double contribution_min = 0.35;                     //!< lower bound of each robot's share of a step, (4.15)
+  double contribution_max = 0.65;                     //!< upper bound of each robot's share of a step, (4.15)
+  Eigen::Vector2d start_a_m{0.15, 0.30};              //!< robot A's end-effector start in the common frame (m)
+  Eigen::Vector2d start_b_m{0.15, 0.30};              //!< robot B's end-effector start in the common frame (m)
   //! Safety factor on amax T^2 so that rounding cannot push a second difference over the limit.
   double plan_margin = 1e-10;
   //! Improved variant: cap progressive steps 2% above the continuous braking curve of the exact
@@ -102,30 +102,32 @@ struct MintimeInput {
 
 //! Counters of the planner's work.
 struct MintimeStats {
-  std::size_t fold_backs = 0;        //!< no-solution events resolved by stepping back
-  std::size_t steps = 0;             //!< path-window evaluations (the budget's unit)
-  std::size_t rollout_steps = 0;     //!< samples simulated in trial decelerations (improved variant)
-  std::size_t max_step_back = 0;     //!< largest number of samples stepped back at once
-  std::size_t total_step_back = 0;   //!< samples stepped back, summed over all fold-backs
-  std::size_t corner_stops = 0;      //!< unfilleted corners passed at rest
+  std::size_t fold_backs = 0;       //!< no-solution events resolved by stepping back
+  std::size_t steps = 0;            //!< path-window evaluations (the budget's unit)
+  std::size_t rollout_steps = 0;    //!< samples simulated in trial decelerations (improved variant)
+  std::size_t max_step_back = 0;    //!< largest number of samples stepped back at once
+  std::size_t total_step_back = 0;  //!< samples stepped back, summed over all fold-backs
+  std::size_t corner_stops = 0;     //!< unfilleted corners passed at rest
 };
 
 //! The sampled plan. Row i of every matrix is time i T.
 struct MintimeResult {
-  double duration_s = 0.0;        //!< time from the first sample to the first sample at the end (s)
-  double path_length_m = 0.0;     //!< locus length (m)
-  Eigen::VectorXd t_s;            //!< sample times (s)
-  Eigen::VectorXd s_m;            //!< arc length of the relative motion at each sample (m)
-  Eigen::MatrixX2d robot_a_m;     //!< robot A's end effector in the common frame (m)
-  Eigen::MatrixX2d robot_b_m;     //!< robot B's end effector in the common frame (m)
-  Eigen::MatrixX2d relative_m;    //!< relative motion in the locus frame: locus.start() + (A - A0) - (B - B0) (m)
-  Eigen::VectorXd contribution_a; //!< robot A's share |dA| / |d| of each step (NaN for steps within rounding of zero)
+  double duration_s = 0.0;         //!< time from the first sample to the first sample at the end (s)
+  double path_length_m = 0.0;      //!< locus length (m)
+  Eigen::VectorXd t_s;             //!< sample times (s)
+  Eigen::VectorXd s_m;             //!< arc length of the relative motion at each sample (m)
+  Eigen::MatrixX2d robot_a_m;      //!< robot A's end effector in the common frame (m)
+  Eigen::MatrixX2d robot_b_m;      //!< robot B's end effector in the common frame (m)
+  Eigen::MatrixX2d relative_m;     //!< relative motion in the locus frame: locus.start() + (A - A0) - (B - B0) (m)
+  Eigen::VectorXd contribution_a;  //!< robot A's share |dA| / |d| of each step (NaN for steps within rounding of zero)
   Eigen::Vector2d split_a{0.5, 0.5};  //!< improved variant: robot A's share of each axis of the relative motion
-  Eigen::Vector2d relative_amax_m_s2{0, 0};  //!< improved variant: the relative motion's acceleration limit per axis it planned with (m/s^2)
-  Eigen::Vector2d relative_vmax_m_s{0, 0};   //!< improved variant: the relative motion's speed limit per axis (m/s; inf: none)
+  Eigen::Vector2d relative_amax_m_s2{
+      0, 0};  //!< improved variant: the relative motion's acceleration limit per axis it planned with (m/s^2)
+  Eigen::Vector2d relative_vmax_m_s{
+      0, 0};  //!< improved variant: the relative motion's speed limit per axis (m/s; inf: none)
   double limit_s = std::numeric_limits<double>::quiet_NaN();  //!< the certificate (s); NaN when not asked for
-  double limit_grid_step_m = 0.0;  //!< finest grid step of the certificate (m)
-  MintimeStats stats;             //!< planner work counters
+  double limit_grid_step_m = 0.0;                             //!< finest grid step of the certificate (m)
+  MintimeStats stats;                                         //!< planner work counters
 };
 
 //! Plans the minimum-time rest-to-rest motion along `locus`. Throws InvalidInput for a bad

@@ -20,9 +20,9 @@ struct StepLimits {
   const std::vector<double>* feed_step = nullptr;
 };
 
-//! Arc lengths of the samples from rest at p0 to rest at p1 (m) under `lim`, `guide` the braking curve (nullptr: none), `T` the
-//! sample time (s), `speed_cap` and `chord_tol` (m, 0: none) cap each step as MintimeInput says.
-//! `furthest` is raised to the furthest arc length planned. Throws NoSolution.
+//! Arc lengths of the samples from rest at p0 to rest at p1 (m) under `lim`, `guide` the braking curve (nullptr: none),
+//! `T` the sample time (s), `speed_cap` and `chord_tol` (m, 0: none) cap each step as MintimeInput says. `furthest` is
+//! raised to the furthest arc length planned. Throws NoSolution.
 std::vector<double> plan_improved_piece(LocusWindow& path, MintimeStats& stats, const StepLimits& lim, double p0,
                                         double p1, double& furthest, const TimeOptimalProfile* guide, double T,
                                         bool speed_cap, double chord_tol);

@@ -14,27 +14,28 @@ class Locus;
 
 //! One arm drawing the locus alone from `start_m`.
 struct MonoInput {
-  ArmParams arm = performer_mk2();       //!< the arm
-  double accel_limit_rad_s2 = 0.9;       //!< joint acceleration limit on the samples (rad/s^2)
-  double speed_limit_m_s = 0.035;        //!< end-effector speed limit (m/s)
-  double sample_time_s = 0.002;          //!< sampling time of the output (s)
-  Eigen::Vector2d start_m{0.25, 0.30};   //!< where the end effector starts, the locus start maps here (m)
-  double min_sin_beta = 0.05;            //!< smallest |sin(beta)| allowed along the path
-  int grid_intervals = 4000;             //!< arc-length intervals of the forward/backward passes
+  ArmParams arm = performer_mk2();      //!< the arm
+  double accel_limit_rad_s2 = 0.9;      //!< joint acceleration limit on the samples (rad/s^2)
+  double speed_limit_m_s = 0.035;       //!< end-effector speed limit (m/s)
+  double sample_time_s = 0.002;         //!< sampling time of the output (s)
+  Eigen::Vector2d start_m{0.25, 0.30};  //!< where the end effector starts, the locus start maps here (m)
+  double min_sin_beta = 0.05;           //!< smallest |sin(beta)| allowed along the path
+  int grid_intervals = 4000;            //!< arc-length intervals of the forward/backward passes
   //! Throws InvalidInput for a non-positive parameter.
   void validate() const;
 };
 
 //! A sampled single-arm trajectory along the locus.
 struct MonoTrajectory {
-  Eigen::VectorXd t_s;                   //!< sample times (s)
-  Eigen::VectorXd s_m;                   //!< arc length along the locus per sample (m)
-  Eigen::MatrixXd q;                     //!< joint angles (alpha, beta) per sample (rad)
-  Eigen::MatrixXd p;                     //!< end effector per sample, common frame (m)
-  double duration_s = 0.0;               //!< time of the last sample (s)
-  Eigen::Vector2d max_joint_accel{0, 0}; //!< largest |second difference| / Ts^2 per joint on the samples, stop included
-  double max_speed_m_s = 0.0;            //!< largest |dp| / Ts on the samples
-  double limit_scale = 1.0;              //!< fraction of the limit the passes planned with so the samples meet it
+  Eigen::VectorXd t_s;      //!< sample times (s)
+  Eigen::VectorXd s_m;      //!< arc length along the locus per sample (m)
+  Eigen::MatrixXd q;        //!< joint angles (alpha, beta) per sample (rad)
+  Eigen::MatrixXd p;        //!< end effector per sample, common frame (m)
+  double duration_s = 0.0;  //!< time of the last sample (s)
+  Eigen::Vector2d max_joint_accel{0,
+                                  0};  //!< largest |second difference| / Ts^2 per joint on the samples, stop included
+  double max_speed_m_s = 0.0;          //!< largest |dp| / Ts on the samples
+  double limit_scale = 1.0;            //!< fraction of the limit the passes planned with so the samples meet it
 };
 
 //! Time-optimal trajectory by forward and backward passes over an arc-length grid (joint
@@ -45,10 +46,10 @@ MonoTrajectory mono_min_time(const Locus& locus, const MonoInput& input);
 
 //! Appendix E taken literally, kept to measure how it breaks its limits.
 struct ThesisBisection {
-  MonoTrajectory trajectory;             //!< the concatenated sections
-  double fraction_above = 0.0;           //!< share of sampled joint accelerations above the limit
-  double max_ratio = 0.0;                //!< largest sampled |joint acceleration| / limit
-  long steps = 0;                        //!< samples planned
+  MonoTrajectory trajectory;    //!< the concatenated sections
+  double fraction_above = 0.0;  //!< share of sampled joint accelerations above the limit
+  double max_ratio = 0.0;       //!< largest sampled |joint acceleration| / limit
+  long steps = 0;               //!< samples planned
 };
 
 //! Appendix E, steps 1-4: bisection on the parameter increment per sample, index within

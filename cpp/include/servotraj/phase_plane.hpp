@@ -28,9 +28,9 @@ struct PhaseRow {
 
 //! Everything that bounds (u, x) at one grid point: up to kMaxRows rows and a cap on x.
 struct PhaseBounds {
-  static constexpr int kMaxRows = 6;  //!< room for two axes' or joints' accelerations, and more
-  PhaseRow rows[kMaxRows];            //!< the acceleration-type rows
-  int n = 0;                          //!< rows in use
+  static constexpr int kMaxRows = 6;                       //!< room for two axes' or joints' accelerations, and more
+  PhaseRow rows[kMaxRows];                                 //!< the acceleration-type rows
+  int n = 0;                                               //!< rows in use
   double x_max = std::numeric_limits<double>::infinity();  //!< velocity-type bound x <= x_max
 
   //! Adds a row; throws InvalidInput when kMaxRows are already in use.
@@ -139,7 +139,8 @@ struct PathGrid {
   std::vector<double> u;             //!< start of interval i within its segment (m)
   double max_step_m = 0.0;           //!< largest interval (m)
   //! Adds the bounds at interval i's start.
-  void bounds_at(const Locus& locus, const std::vector<const PathBound*>& bounds, std::size_t i, PhaseBounds& out) const;
+  void bounds_at(const Locus& locus, const std::vector<const PathBound*>& bounds, std::size_t i,
+                 PhaseBounds& out) const;
 };
 
 //! Builds the PathGrid for `bounds`; corners are the tangent jumps above corner_tol_rad. Throws

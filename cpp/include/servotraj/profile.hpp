@@ -10,30 +10,30 @@ namespace servotraj {
 
 //! One piece of a profile with constant jerk: position, velocity and acceleration at its start.
 struct ProfileSegment {
-  double t0_s = 0.0;          //!< start time of the segment, s
-  double duration_s = 0.0;    //!< length of the segment, s
-  double p0_rad = 0.0;        //!< position at the segment start, rad
-  double v0_rad_s = 0.0;      //!< velocity at the segment start, rad/s
-  double a0_rad_s2 = 0.0;     //!< acceleration at the segment start, rad/s^2
-  double jerk_rad_s3 = 0.0;   //!< constant jerk over the segment, rad/s^3
+  double t0_s = 0.0;         //!< start time of the segment, s
+  double duration_s = 0.0;   //!< length of the segment, s
+  double p0_rad = 0.0;       //!< position at the segment start, rad
+  double v0_rad_s = 0.0;     //!< velocity at the segment start, rad/s
+  double a0_rad_s2 = 0.0;    //!< acceleration at the segment start, rad/s^2
+  double jerk_rad_s3 = 0.0;  //!< constant jerk over the segment, rad/s^3
 };
 
 //! Position, velocity and acceleration of a profile at one instant.
 struct ProfileState {
-  double position_rad = 0.0;      //!< r(t), rad
-  double velocity_rad_s = 0.0;    //!< r'(t), rad/s
+  double position_rad = 0.0;         //!< r(t), rad
+  double velocity_rad_s = 0.0;       //!< r'(t), rad/s
   double acceleration_rad_s2 = 0.0;  //!< r''(t), rad/s^2 (right-hand value at a switch)
 };
 
 //! A planned rest-to-rest move: piecewise-constant jerk segments from start to start + distance.
 struct Profile {
-  double start_rad = 0.0;        //!< position at rest before the move, rad
-  double distance_rad = 0.0;     //!< signed displacement, rad (zero: an empty move)
-  double vmax_rad_s = 0.0;       //!< velocity bound it was planned under, rad/s
-  double amax_rad_s2 = 0.0;      //!< acceleration bound it was planned under, rad/s^2
-  double jmax_rad_s3 = 0.0;      //!< jerk bound it was planned under, rad/s^3 (0: unlimited)
-  double duration_s = 0.0;       //!< total move time, s
-  double peak_velocity_rad_s = 0.0;  //!< largest |r'| reached, rad/s (< vmax for a triangle)
+  double start_rad = 0.0;                //!< position at rest before the move, rad
+  double distance_rad = 0.0;             //!< signed displacement, rad (zero: an empty move)
+  double vmax_rad_s = 0.0;               //!< velocity bound it was planned under, rad/s
+  double amax_rad_s2 = 0.0;              //!< acceleration bound it was planned under, rad/s^2
+  double jmax_rad_s3 = 0.0;              //!< jerk bound it was planned under, rad/s^3 (0: unlimited)
+  double duration_s = 0.0;               //!< total move time, s
+  double peak_velocity_rad_s = 0.0;      //!< largest |r'| reached, rad/s (< vmax for a triangle)
   std::vector<ProfileSegment> segments;  //!< in time order, covering [0, duration_s]
 
   //! Position, velocity, acceleration at time t_s; at rest before 0 and after duration_s.
@@ -49,8 +49,7 @@ struct Profile {
 Profile plan_trapezoid(double start_rad, double distance_rad, double vmax_rad_s, double amax_rad_s2);
 
 //! Minimum-time rest-to-rest 7-segment S-curve under |r'| <= vmax, |r''| <= amax, |r'''| <= jmax.
-Profile plan_scurve(double start_rad, double distance_rad, double vmax_rad_s, double amax_rad_s2,
-                    double jmax_rad_s3);
+Profile plan_scurve(double start_rad, double distance_rad, double vmax_rad_s, double amax_rad_s2, double jmax_rad_s3);
 
 //! Closed-form duration of the trapezoid/triangle for |distance_rad| (no segments built), s.
 double trapezoid_duration(double distance_rad, double vmax_rad_s, double amax_rad_s2);

@@ -8,9 +8,9 @@ namespace servotraj {
 
 //! Joint samples at the sampling time, interpolated from knots at the segment time.
 struct QuarticSamples {
-  Eigen::VectorXd t_s;                 //!< sample times from the first knot (s)
-  Eigen::MatrixXd q;                   //!< one row per sample, one column per joint (rad)
-  Eigen::VectorXd f_max;               //!< largest |f| (3.20) per joint over all segments (rad/s^2)
+  Eigen::VectorXd t_s;    //!< sample times from the first knot (s)
+  Eigen::MatrixXd q;      //!< one row per sample, one column per joint (rad)
+  Eigen::VectorXd f_max;  //!< largest |f| (3.20) per joint over all segments (rad/s^2)
 };
 
 //! Interpolates every column of `knots` (one row per knot, at segment_time_s apart) to samples at

@@ -13,12 +13,12 @@ namespace servotraj {
 
 //! Belt-drive parameters (Table 2.1; JM and JL are not in the thesis, see docs/assumptions.md).
 struct BeltParams {
-  double Kp = 15.0;       //!< position loop gain, 1/s
-  double Kv = 0.0023;     //!< servo amplifier velocity gain Kv^g, N m s/rad (= kg m^2/s)
-  double KL = 51.3;       //!< angular spring constant of the belt, N m/rad (0.0513 kN/rad)
-  double DL = 5.24e-4;    //!< viscous damping of the load, N m s/rad
-  double JM = 1.0e-5;     //!< motor rotor + pulley inertia, kg m^2 (servotraj's choice)
-  double JL = 2.0e-5;     //!< load + pulley inertia, kg m^2 (servotraj's choice)
+  double Kp = 15.0;     //!< position loop gain, 1/s
+  double Kv = 0.0023;   //!< servo amplifier velocity gain Kv^g, N m s/rad (= kg m^2/s)
+  double KL = 51.3;     //!< angular spring constant of the belt, N m/rad (0.0513 kN/rad)
+  double DL = 5.24e-4;  //!< viscous damping of the load, N m s/rad
+  double JM = 1.0e-5;   //!< motor rotor + pulley inertia, kg m^2 (servotraj's choice)
+  double JL = 2.0e-5;   //!< load + pulley inertia, kg m^2 (servotraj's choice)
   //! Throws InvalidInput naming the first parameter that is non-finite or <= 0 (DL may be 0).
   void validate() const;
 };
@@ -69,10 +69,10 @@ TransferFunction belt_load_transfer(const BeltParams& p);
 
 //! Exact zero-order-hold discretisation x[k+1] = Ad x[k] + Bd u[k], y[k] = C x[k] + D u[k].
 struct DiscreteStateSpace {
-  Eigen::MatrixXd Ad;  //!< e^{A T}
-  Eigen::MatrixXd Bd;  //!< int_0^T e^{A s} ds B
-  Eigen::MatrixXd C;   //!< output matrix (unchanged)
-  Eigen::MatrixXd D;   //!< feedthrough (unchanged)
+  Eigen::MatrixXd Ad;          //!< e^{A T}
+  Eigen::MatrixXd Bd;          //!< int_0^T e^{A s} ds B
+  Eigen::MatrixXd C;           //!< output matrix (unchanged)
+  Eigen::MatrixXd D;           //!< feedthrough (unchanged)
   double sample_time_s = 0.0;  //!< T, s
 };
 

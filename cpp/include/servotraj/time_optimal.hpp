@@ -53,11 +53,11 @@ double rest_to_rest_line_time(const Segment& line, const PathLimits& limits, dou
 
 //! A refined limit: the grid is halved until two successive times agree within rel_tol.
 struct TimeOptimalLimit {
-  double limit_s = 0.0;       //!< Richardson-extrapolated time from the two finest grids (s)
-  double finest_s = 0.0;      //!< time on the finest grid (s); approaches limit_s from above
-  double grid_step_m = 0.0;   //!< finest grid step (m)
-  double change_rel = 0.0;    //!< relative change between the two finest grids
-  int refinements = 0;        //!< number of grids solved
+  double limit_s = 0.0;      //!< Richardson-extrapolated time from the two finest grids (s)
+  double finest_s = 0.0;     //!< time on the finest grid (s); approaches limit_s from above
+  double grid_step_m = 0.0;  //!< finest grid step (m)
+  double change_rel = 0.0;   //!< relative change between the two finest grids
+  int refinements = 0;       //!< number of grids solved
 };
 
 //! The limit under `limits`: grids from length/4000 (at least two intervals per segment) halved
