@@ -1,10 +1,46 @@
 """servotraj: offline trajectory planning for servo-driven machines.
 
-The compiled core lives in :mod:`servotraj._core`; this package re-exports it and adds the
+The compiled core lives in :mod:`servotraj._core`; this package re-exports its public names (the
+explicit list below, which tests/python/test_stubs.py keeps equal to the extension's) and adds the
 Python API surface, the CLI, I/O, configs and plots.
 """
-from ._core import *  # noqa: F401,F403
+from . import _core  # noqa: F401  (servotraj._core stays reachable as an attribute)
+from ._core import (  # noqa: F401
+    Arm, ArmParams, BeltParams, BlendedLocus, CompensatorHold, CoopHold, CoopMinTimeInput,
+    CoopMinTimePlan, CoopMovers, CoopPlan, CoopPlanInput, CoopSearchInput, CoopSearchResult,
+    CoopSearchStats, DiscreteFilter, DiscreteStateSpace, Elbow, InputError, InputShaper, JointLimits,
+    JointServoParams, Locus, MintimeInput, MintimeResult, MintimeStats, MintimeVariant, MonoComparison,
+    MonoInput, MonoTrajectory, NoSolutionError, PathLimits, Profile, ProfileSegment, ProfileState,
+    QuarticSamples, RobotAxisLimits, Segment, SegmentKind, ServotrajError, Shortlist, StateSpace,
+    StepResponse, ThesisBisection, TimeOptimalLimit, TimeOptimalProfile, TransferFunction,
+    analytic_response, apply_filter, belt_load_transfer, belt_model, belt_motor_transfer, blend_corners,
+    blend_corners_detailed, compensate, compensator_state_space, compensator_transfer, desired_filter,
+    discretize_filter, discretize_zoh, first_order_model, interpolate_quartic, inverse_filter_state_space,
+    make_circle, make_polyline, make_rounded_rectangle, make_s_locus, make_shaper, make_v_locus,
+    matrix_exponential, max_deviation, mono_min_time, performer_mk2, performer_mk3, plan_coop,
+    plan_coop_min_time, plan_mintime, plan_scurve, plan_trapezoid, refine_time_optimal_limit,
+    rigid_belt_model, rigid_belt_transfer, sample_count, sample_profile, scurve_duration,
+    second_order_model, shape_profile, simulate, simulate_from_rest, simulate_joint_servo,
+    solve_time_optimal, step_response, time_optimal_limit, trapezoid_duration, trapezoid_durations
+)
 from ._core import __version__
-from . import _core
 
-__all__ = [name for name in dir(_core) if not name.startswith("_")] + ["__version__"]
+__all__ = [
+    "Arm", "ArmParams", "BeltParams", "BlendedLocus", "CompensatorHold", "CoopHold", "CoopMinTimeInput",
+    "CoopMinTimePlan", "CoopMovers", "CoopPlan", "CoopPlanInput", "CoopSearchInput", "CoopSearchResult",
+    "CoopSearchStats", "DiscreteFilter", "DiscreteStateSpace", "Elbow", "InputError", "InputShaper", "JointLimits",
+    "JointServoParams", "Locus", "MintimeInput", "MintimeResult", "MintimeStats", "MintimeVariant", "MonoComparison",
+    "MonoInput", "MonoTrajectory", "NoSolutionError", "PathLimits", "Profile", "ProfileSegment", "ProfileState",
+    "QuarticSamples", "RobotAxisLimits", "Segment", "SegmentKind", "ServotrajError", "Shortlist", "StateSpace",
+    "StepResponse", "ThesisBisection", "TimeOptimalLimit", "TimeOptimalProfile", "TransferFunction",
+    "analytic_response", "apply_filter", "belt_load_transfer", "belt_model", "belt_motor_transfer", "blend_corners",
+    "blend_corners_detailed", "compensate", "compensator_state_space", "compensator_transfer", "desired_filter",
+    "discretize_filter", "discretize_zoh", "first_order_model", "interpolate_quartic", "inverse_filter_state_space",
+    "make_circle", "make_polyline", "make_rounded_rectangle", "make_s_locus", "make_shaper", "make_v_locus",
+    "matrix_exponential", "max_deviation", "mono_min_time", "performer_mk2", "performer_mk3", "plan_coop",
+    "plan_coop_min_time", "plan_mintime", "plan_scurve", "plan_trapezoid", "refine_time_optimal_limit",
+    "rigid_belt_model", "rigid_belt_transfer", "sample_count", "sample_profile", "scurve_duration",
+    "second_order_model", "shape_profile", "simulate", "simulate_from_rest", "simulate_joint_servo",
+    "solve_time_optimal", "step_response", "time_optimal_limit", "trapezoid_duration", "trapezoid_durations",
+    "__version__",
+]

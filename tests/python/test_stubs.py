@@ -58,3 +58,10 @@ def test_package_reexports_core_with_all():
     assert set(_public(_core)) <= set(servotraj.__all__)
     for name in servotraj.__all__:
         assert hasattr(servotraj, name), name
+
+
+def test_package_re_exports_exactly_the_extension_names():
+    # The package's explicit list must follow the extension: a name bound in C++ and not listed
+    # would be missing from `servotraj.*`, a listed name no longer bound would fail the import.
+    assert set(servotraj.__all__) - {"__version__"} == _public(_core)
+    assert all(getattr(servotraj, n) is getattr(_core, n) for n in _public(_core))
