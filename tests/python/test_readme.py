@@ -52,3 +52,24 @@ def test_readme_tour_commands_parse(repo):
     for line in lines:
         args = parser.parse_args(shlex.split(line)[1:])  # exits 2 (SystemExit) on a wrong flag
         assert callable(args.func), line
+
+
+def test_readme_recipe_runs_as_written(repo, tmp_path):
+    """The "Plan your own part" recipe, run line by line in an empty folder, plans, verifies and exports."""
+    import shlex
+    import subprocess
+    import sys
+
+    readme = (repo / "README.md").read_text(encoding="utf-8")
+    recipe = readme[readme.index("## Plan your own part"):readme.index("A whole G-code program")]
+    lines = [line.strip() for line in recipe.splitlines() if line.startswith("    ")]
+    assert lines[0].startswith("printf ") and len(lines) == 4
+    subprocess.run(lines[0], shell=True, cwd=tmp_path, check=True)
+    for line in lines[1:]:
+        argv = shlex.split(line)
+        assert argv[0] == "servotraj"
+        r = subprocess.run([sys.executable, "-m", "servotraj", *argv[1:]], cwd=tmp_path, capture_output=True,
+                           text=True, timeout=300)
+        assert r.returncode == 0, (line, r.stderr)
+    assert (tmp_path / "plan" / "trajectory.csv").is_file()
+    assert any((tmp_path / "plan").glob("export_pulses/*"))
