@@ -71,9 +71,10 @@ lint: venv
 
 test: ctest lint pytest
 
-# C++ tests under AddressSanitizer and UndefinedBehaviorSanitizer.
+# C++ tests under AddressSanitizer and UndefinedBehaviorSanitizer, at -O1 (the sanitizers' usual level:
+# the randomized blend and cooperative min-time tests take minutes each at -O0).
 sanitize: venv
-	$(CMAKE) -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+	$(CMAKE) -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
 	  -DSERVOTRAJ_TESTS=ON -DSERVOTRAJ_PYTHON=OFF -DSERVOTRAJ_SANITIZE=ON
 	$(CMAKE) --build build/asan -j $(JOBS)
 	cd build/asan && $(abspath $(VENV))/bin/ctest --output-on-failure -j $(JOBS)
