@@ -21,10 +21,29 @@ POSITIVE_LIMITS = ("sample_time", "segment_time", "joint_accel_a", "joint_accel_
 
 
 def _fk(q: np.ndarray, links, base, mirrored) -> np.ndarray:
+    """(3.12) in the arm's own frame, then (3.1) into the common frame."""
     l2, l3 = links
     x = l2 * np.sin(q[:, 0]) + l3 * np.sin(q[:, 0] + q[:, 1])
     y = l2 * np.cos(q[:, 0]) + l3 * np.cos(q[:, 0] + q[:, 1])
     return np.column_stack([base[0] + (-x if mirrored else x), base[1] + y])
+
+
+def fk_checks(columns: Mapping[str, np.ndarray], lim: Mapping[str, Any], qa: np.ndarray, qb: np.ndarray,
+              out: List[Check]) -> tuple:
+    """Both arms' own FK against the written end effectors and relative motion (appended to ``out``);
+    returns the FK positions (pa, pb) and the relative motion pc they give."""
+    pa = _fk(qa, lim["links_a"], lim["base_a"], lim["mirrored_a"])
+    pb = _fk(qb, lim["links_b"], lim["base_b"], lim["mirrored_b"])
+    wa = np.column_stack([columns["xa"], columns["ya"]])
+    wb = np.column_stack([columns["xb"], columns["yb"]])
+    tol = float(lim["fk_tolerance_m"])
+    out.append(within("own FK of robot A vs written xa, ya (m)", np.abs(pa - wa).max(), tol))
+    out.append(within("own FK of robot B vs written xb, yb (m)", np.abs(pb - wb).max(), tol))
+    x0 = np.asarray(lim["locus_start"], float)
+    pc = x0 + (pa - pa[0]) - (pb - pb[0])
+    wc = np.column_stack([columns["xc"], columns["yc"]])
+    out.append(within("relative motion of own FK vs written xc, yc (m)", np.abs(pc - wc).max(), tol))
+    return pa, pb, pc
 
 
 def _accel(q: np.ndarray, ts: float) -> np.ndarray:
@@ -71,17 +90,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         acc = _accel(q, ts).max(axis=0)
         out.append(within(f"robot {name} max |alpha''| on the samples (rad/s^2)", acc[0], bound * (1 + 1e-9)))
         out.append(within(f"robot {name} max |beta''| on the samples (rad/s^2)", acc[1], bound * (1 + 1e-9)))
-    pa = _fk(qa, lim["links_a"], lim["base_a"], lim["mirrored_a"])
-    pb = _fk(qb, lim["links_b"], lim["base_b"], lim["mirrored_b"])
-    wa = np.column_stack([columns["xa"], columns["ya"]])
-    wb = np.column_stack([columns["xb"], columns["yb"]])
-    tol = float(lim["fk_tolerance_m"])
-    out.append(within("own FK of robot A vs written xa, ya (m)", np.abs(pa - wa).max(), tol))
-    out.append(within("own FK of robot B vs written xb, yb (m)", np.abs(pb - wb).max(), tol))
-    x0 = np.asarray(lim["locus_start"], float)
-    pc = x0 + (pa - pa[0]) - (pb - pb[0])
-    wc = np.column_stack([columns["xc"], columns["yc"]])
-    out.append(within("relative motion of own FK vs written xc, yc (m)", np.abs(pc - wc).max(), tol))
+    pa, pb, pc = fk_checks(columns, lim, qa, qb, out)
     knots = np.asarray(lim["objective_knots"], float)
     per = int(round(seg / ts))
     idx = np.arange(len(knots)) * per

@@ -16,6 +16,7 @@ from typing import Any, List, Mapping
 import numpy as np
 
 from . import Check, within
+from .coop import fk_checks
 from .mintime import distance_to_segments
 
 __all__ = ["checks", "COLUMNS", "POSITIVE_LIMITS"]
@@ -25,14 +26,6 @@ COLUMNS = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xa", "ya", "xb", "yb"
 POSITIVE_LIMITS = ("sample_time", "path_tolerance_m", "fk_tolerance_m")
 #: Relative rounding allowed on a bound.
 ROUNDING = 1e-9
-
-
-def _fk(q: np.ndarray, links, base, mirrored) -> np.ndarray:
-    """(3.12) in the arm's own frame, then (3.1) into the common frame."""
-    l2, l3 = links
-    x = l2 * np.sin(q[:, 0]) + l3 * np.sin(q[:, 0] + q[:, 1])
-    y = l2 * np.cos(q[:, 0]) + l3 * np.cos(q[:, 0] + q[:, 1])
-    return np.column_stack([base[0] + (-x if mirrored else x), base[1] + y])
 
 
 def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> List[Check]:
@@ -59,17 +52,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                           float(amax.max()) * ts * (1 + ROUNDING)))
         out.append(within(f"robot {r} speed at the end (rad/s)", np.abs(q[r][-1] - q[r][-2]).max() / ts,
                           float(amax.max()) * ts * (1 + ROUNDING)))
-    pa = _fk(q["a"], lim["links_a"], lim["base_a"], lim["mirrored_a"])
-    pb = _fk(q["b"], lim["links_b"], lim["base_b"], lim["mirrored_b"])
-    wa = np.column_stack([columns["xa"], columns["ya"]])
-    wb = np.column_stack([columns["xb"], columns["yb"]])
+    pa, pb, pc = fk_checks(columns, lim, q["a"], q["b"], out)
     tol = float(lim["fk_tolerance_m"])
-    out.append(within("own FK of robot A vs written xa, ya (m)", np.abs(pa - wa).max(), tol))
-    out.append(within("own FK of robot B vs written xb, yb (m)", np.abs(pb - wb).max(), tol))
-    x0 = np.asarray(lim["locus_start"], float)
-    pc = x0 + (pa - pa[0]) - (pb - pb[0])
-    wc = np.column_stack([columns["xc"], columns["yc"]])
-    out.append(within("relative motion of own FK vs written xc, yc (m)", np.abs(pc - wc).max(), tol))
     start = np.asarray(lim["start"], float)
     out.append(within("both end effectors at the common start (m)",
                       max(np.linalg.norm(pa[0] - start), np.linalg.norm(pb[0] - start)), tol))
