@@ -64,7 +64,7 @@ pytest: install
 	$(PY) -m pytest -q tests/python
 
 # ruff (configured in pyproject.toml) on the Python, clang-format (.clang-format) on the C++.
-CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'bench/cpp/*.cpp' 2>/dev/null)
+CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'bench/cpp/*.cpp' 'bench/cpp/*.hpp' 2>/dev/null)
 lint: venv
 	$(VENV)/bin/ruff check .
 	@clang-format --dry-run --Werror $(CXX_SOURCES) && echo "clang-format: $(words $(CXX_SOURCES)) C++ files formatted"

@@ -11,23 +11,14 @@
 
 #include "servotraj/blend.hpp"
 #include "servotraj/locus.hpp"
+#include "timing.hpp"
 
 using namespace servotraj;
 using Eigen::Vector2d;
 
 namespace {
 
-template <class F>
-double best_ms(int reps, F&& f) {
-  double best = 1e300;
-  for (int r = 0; r < reps; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    const auto t1 = std::chrono::steady_clock::now();
-    best = std::min(best, std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  return best;
-}
+using servotraj::bench::best_ms;
 
 double round_to(double x, double q) { return std::round(x / q) * q; }
 
