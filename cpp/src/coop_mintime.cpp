@@ -7,7 +7,6 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -36,7 +35,8 @@ double theta_of(double sg, double w, double& th_s, double& th_ss) {
 }
 
 // The split's basis at sigma = s / L and its derivatives in s: phi_0 = sigma carries the end
-// point, phi_k = sin(k pi theta(sigma)) (zero at both ends) shape the way there.
+// point, phi_k = sin(k pi theta(sigma)) (zero at both ends) shape the way there. Nested: the
+// first k functions of a larger basis are the basis of size k, so a search can grow it.
 void basis_at(double s, double L, int K, double* phi, double* phi_s, double* phi_ss) {
   const double sg = std::clamp(s / L, 0.0, 1.0);
   constexpr double warp = 0.5;
@@ -166,7 +166,9 @@ bool node_bounds(const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
   return true;
 }
 
-constexpr double kCapMargin = 0.97;
+// 0.999: a wider margin costs time wherever the profile rides the limit (0.97 cost 1 % of the
+// default pair's time); none at all stalls the passes on coarse grids.
+constexpr double kCapMargin = 0.999;
 PhaseBounds capped(PhaseBounds b) {
   for (int j = 0; j < b.n; ++j) {
     b.rows[j].lo *= kCapMargin;
@@ -235,45 +237,6 @@ double split_time(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const C
   }
 }
 
-// Deterministic compass search on (lambda, c) with step halving, within the evaluation budget.
-Eigen::VectorXd compass_search(const std::function<double(const Eigen::VectorXd&)>& f, Eigen::VectorXd x,
-                               const Eigen::VectorXd& step0, long budget, long& used, double& fx) {
-  Eigen::VectorXd step = step0;
-  fx = f(x);
-  ++used;
-  const double shrink_to = 1e-4;
-  double level = 1.0;
-  while (used < budget && level > shrink_to) {
-    bool improved = false;
-    for (Eigen::Index i = 0; i < x.size() && used < budget; ++i) {
-      for (double dir : {1.0, -1.0}) {
-        Eigen::VectorXd y = x;
-        y(i) += dir * step(i) * level;
-        const double fy = f(y);
-        ++used;
-        if (fy < fx) {
-          x = y;
-          fx = fy;
-          improved = true;
-          // Keep going while it pays: a longer stride along a direction that worked.
-          for (int k = 0; k < 8 && used < budget; ++k) {
-            Eigen::VectorXd z = x;
-            z(i) += dir * step(i) * level;
-            const double fz = f(z);
-            ++used;
-            if (!(fz < fx)) break;
-            x = z;
-            fx = fz;
-          }
-          break;
-        }
-      }
-    }
-    if (!improved) level *= 0.5;
-  }
-  return x;
-}
-
 // Quasi-Newton (BFGS) on forward-difference gradients with a backtracking line search: the time is
 // smooth between the kinks where the active joint changes, and BFGS crosses most of them.
 Eigen::VectorXd bfgs_search(const std::function<double(const Eigen::VectorXd&)>& f, Eigen::VectorXd x, double& fx,
@@ -333,29 +296,6 @@ Eigen::VectorXd bfgs_search(const std::function<double(const Eigen::VectorXd&)>&
     x = xn;
     fx = fn;
     g = gn;
-  }
-  return x;
-}
-
-// (1+1) evolution strategy with the 1/5 success rule and a fixed seed: it follows the ridges where
-// the minimum time has kinks (two joints both at their bound) and the compass directions stall.
-Eigen::VectorXd evolution_search(const std::function<double(const Eigen::VectorXd&)>& f, Eigen::VectorXd x, double fx,
-                                 Eigen::VectorXd sigma, long budget, long& used) {
-  std::mt19937_64 rng(20261216);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  double level = 1.0;
-  while (used < budget && level > 1e-4) {
-    Eigen::VectorXd y = x;
-    for (Eigen::Index i = 0; i < x.size(); ++i) y(i) += level * sigma(i) * normal(rng);
-    const double fy = f(y);
-    ++used;
-    if (fy < fx) {
-      x = y;
-      fx = fy;
-      level *= 1.5;
-    } else {
-      level *= std::pow(1.5, -0.25);
-    }
   }
   return x;
 }
@@ -453,25 +393,38 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
       }
     }
     if (!std::isfinite(f_best)) throw NoSolution("min-time cooperation: no split tried is feasible (" + why + ")");
-    Eigen::VectorXd step = Eigen::VectorXd::Constant(1 + 2 * K, 0.25 * std::max(extent, 1e-6));
-    step(0) = 0.25;
-    // phi_k's second derivative grows as k^2: equal steps in its effect on the accelerations.
-    for (int k = 1; k < K; ++k) step.segment<2>(1 + 2 * k) /= static_cast<double>(k * k);
-    double fx = 0.0;
-    // A short compass search settles the coarse shape, BFGS does most of the work, and a few
-    // random steps of an evolution strategy try to leave the kink where BFGS stopped.
-    const long compass_budget = std::min<long>(300, in.evaluation_budget / 4);
-    best = compass_search(f, best, step, compass_budget, plan.evaluations, fx);
-    best = bfgs_search(f, best, fx, step, in.evaluation_budget * 9 / 10, plan.evaluations);
-    best = evolution_search(f, best, fx, 0.05 * step, in.evaluation_budget, plan.evaluations);
-    // Polish on a grid twice as fine, where the coarse grid's error no longer steers the split.
-    const Geometry fine = make_geometry(locus, 2 * in.search_intervals, K);
-    const auto f2 = [&](const Eigen::VectorXd& p) {
-      return split_time(fine, arm_a, arm_b, in, full, split_from(p, K));
+    // Coarse to fine: BFGS on the first few basis functions of a coarser grid, then more of both,
+    // each stage warm-started from the one before (the sine basis is nested: new coefficients
+    // start at zero). The early stages are cheap and settle the split's large shape; the last
+    // works on the details that the earlier ones could not express.
+    const auto step_of = [&](int k_used) {
+      Eigen::VectorXd step = Eigen::VectorXd::Constant(1 + 2 * k_used, 0.25 * std::max(extent, 1e-6));
+      step(0) = 0.25;
+      // phi_k's second derivative grows as k^2: equal steps in its effect on the accelerations.
+      for (int k = 1; k < k_used; ++k) step.segment<2>(1 + 2 * k) /= static_cast<double>(k * k);
+      return step;
     };
-    double f2x = f2(best);
-    ++plan.evaluations;
-    best = bfgs_search(f2, best, f2x, 0.1 * step, plan.evaluations + in.evaluation_budget / 5, plan.evaluations);
+    constexpr double f1 = 0.25, f2 = 0.3, f3 = 0.3;  // budget shares of the stages (the last gets the rest)
+    struct Stage {
+      int basis, intervals;
+      double budget_share;
+    };
+    const Stage stages[] = {{std::min(K, 6), std::max(10, in.search_intervals / 2), f1},
+                            {std::min(K, 12), std::max(10, in.search_intervals * 3 / 4), f2},
+                            {K, in.search_intervals, f3},
+                            {K, 2 * in.search_intervals, 1.0 - f1 - f2 - f3}};
+    long stage_end = plan.evaluations;
+    for (const Stage& st : stages) {
+      stage_end += static_cast<long>(st.budget_share * in.evaluation_budget);
+      const Geometry gs = make_geometry(locus, st.intervals, K);
+      const int ks = st.basis;
+      const auto fs = [&](const Eigen::VectorXd& p) { return split_time(gs, arm_a, arm_b, in, full, split_from(p, ks)); };
+      Eigen::VectorXd x = best.head(1 + 2 * ks);
+      double fx = fs(x);
+      ++plan.evaluations;
+      x = bfgs_search(fs, x, fx, step_of(ks), stage_end, plan.evaluations);
+      best.head(1 + 2 * ks) = x;
+    }
   }
   const Split sp = split_from(best, K);
   plan.lambda = sp.lambda;

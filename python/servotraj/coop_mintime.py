@@ -18,15 +18,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
 from . import _core
 from .errors import InputError, NoSolutionError
 
-__all__ = ["PairPlan", "plan_pair", "DEFAULT_JOINT_ACCEL_MAX_RAD_S2", "DEFAULT_JOINT_VEL_MAX_RAD_S",
-           "TRAJECTORY_HEADER"]
+__all__ = ["PairPlan", "plan_pair", "plan_cell", "CELL_DEFAULTS", "DEFAULT_JOINT_ACCEL_MAX_RAD_S2",
+           "DEFAULT_JOINT_VEL_MAX_RAD_S", "TRAJECTORY_HEADER"]
 
 #: Default joint acceleration bound on the samples: 3 x the knot-level f = 0.3 rad/s^2 of Table 3.1.
 DEFAULT_JOINT_ACCEL_MAX_RAD_S2 = (0.9, 0.9)
@@ -112,8 +112,8 @@ class PairPlan:
             "max_relative_speed_m_s": float(p.max_relative_speed_m_s),
             "max_locus_distance_m": float(p.max_locus_distance_m),
             "split": {"lambda": float(p.lambda_), "basis": int(inp.basis), "evaluations": int(p.evaluations),
-                      "limit_scale": float(p.limit_scale), "method": "searched split (compass, BFGS, seeded "
-                      "evolution strategy) with an exact phase-plane time law inside"},
+                      "limit_scale": float(p.limit_scale), "method": "searched split (BFGS, coarse to fine in "
+                      "basis and grid) with an exact phase-plane time law inside"},
             "single_arms": singles,
             "limits": {
                 "sample_time": float(inp.sample_time_s),
@@ -179,11 +179,14 @@ def plan_pair(locus: "_core.Locus", robot_a: Optional["_core.ArmParams"] = None,
               joint_vel_max_a: Sequence[float] = DEFAULT_JOINT_VEL_MAX_RAD_S,
               joint_vel_max_b: Sequence[float] = DEFAULT_JOINT_VEL_MAX_RAD_S,
               vmax_m_s: float = 0.0, sample_time_s: float = 0.002, tolerance_m: float = 1e-6,
-              singles: bool = True, locus_name: str = "s") -> PairPlan:
+              singles: bool = True, locus_name: str = "s", evaluation_budget: Optional[int] = None,
+              final_intervals: Optional[int] = None) -> PairPlan:
     """The pair's minimum-time plan along ``locus`` and (``singles``) each arm's alone.
 
-    Robots default to Table 3.1's (``_core.performer_mk2()``, ``performer_mk3()``). InputError for a
-    bad bound or a pair that cannot start there; NoSolutionError when no split is feasible.
+    Robots default to Table 3.1's (``_core.performer_mk2()``, ``performer_mk3()``). ``evaluation_budget``
+    (inner solves of the split's search) and ``final_intervals`` (phase-plane intervals of the final
+    plans) trade accuracy for speed; None keeps CoopMinTimeInput's defaults. InputError for a bad
+    bound or a pair that cannot start there; NoSolutionError when no split is feasible.
     """
     inp = _core.CoopMinTimeInput()
     inp.robot_a = robot_a if robot_a is not None else _core.performer_mk2()
@@ -200,6 +203,10 @@ def plan_pair(locus: "_core.Locus", robot_a: Optional["_core.ArmParams"] = None,
     inp.vmax_m_s = float(vmax_m_s)
     inp.sample_time_s = float(sample_time_s)
     inp.tolerance_m = float(tolerance_m)
+    if evaluation_budget is not None:
+        inp.evaluation_budget = int(evaluation_budget)
+    if final_intervals is not None:
+        inp.final_intervals = int(final_intervals)
     inp.validate()
     pair = _core.plan_coop_min_time(locus, inp, _core.CoopMovers.Both)
     single: Dict[str, Optional[Any]] = {}
@@ -213,3 +220,91 @@ def plan_pair(locus: "_core.Locus", robot_a: Optional["_core.ArmParams"] = None,
                 refused[key] = str(e)
     return PairPlan(pair, single, refused, inp, locus, locus_name)
 
+
+
+#: What :func:`plan_cell` plans when a task leaves a key out: the default task of issue 14.
+CELL_DEFAULTS: Dict[str, Any] = {
+    "base_b_m": [0.50, 0.0],
+    "base_a_m": [0.0, 0.0],
+    "start_m": [0.25, 0.30],
+    "locus": "s",
+    "joint_accel_max_a": list(DEFAULT_JOINT_ACCEL_MAX_RAD_S2),
+    "joint_accel_max_b": list(DEFAULT_JOINT_ACCEL_MAX_RAD_S2),
+    "joint_vel_max_a": list(DEFAULT_JOINT_VEL_MAX_RAD_S),
+    "joint_vel_max_b": list(DEFAULT_JOINT_VEL_MAX_RAD_S),
+    "vmax_m_s": 0.0,
+    "sample_time_s": 0.002,
+    "singles": True,
+    "verify": True,
+    "robot_a": None,
+    "robot_b": None,
+    "evaluation_budget": None,
+    "final_intervals": None,
+}
+
+
+def _cell_arm(default: "_core.ArmParams", table: Optional[Mapping[str, Any]], base: Sequence[float]) -> "_core.ArmParams":
+    t = dict(_arm_table(default))
+    t.update(table or {})
+    unknown = set(t) - {"links", "base", "mirrored", "elbow"}
+    if unknown:
+        raise ValueError(f"plan_cell: unknown robot key(s) {sorted(unknown)}")
+    elbow = _core.Elbow.Positive if t["elbow"] == "positive" else _core.Elbow.Negative
+    l2, l3 = t["links"]
+    return _core.ArmParams(float(l2), float(l3), np.asarray(base, float), bool(t["mirrored"]), elbow)
+
+
+def plan_cell(task: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+    """One cell of a placement study: the pair's minimum time and each arm's alone for one task.
+
+    ``task`` is a plain dict (picklable, so any executor's ``map`` can run it) with keys of
+    :data:`CELL_DEFAULTS`; missing keys take those defaults. The result is a plain dict with
+    ``pair_s``, ``a_s``, ``b_s`` (None when refused or not planned), ``speedup`` (best single over
+    the pair), ``verified`` (the pair's plan passed :mod:`servotraj.verify`), ``reason`` ("" or one
+    line why not), ``reason_a``, ``reason_b``, ``planning_time_s`` and the cell's ``base_b_m`` and
+    ``start_m``. A cell without a plan is a result, not an exception; ValueError only for an
+    unknown key.
+    """
+    import time
+
+    task = dict(task or {})
+    unknown = set(task) - set(CELL_DEFAULTS)
+    if unknown:
+        raise ValueError(f"plan_cell: unknown task key(s) {sorted(unknown)}")
+    t = {**CELL_DEFAULTS, **task}
+    t0 = time.perf_counter()
+    out: Dict[str, Any] = {"pair_s": None, "a_s": None, "b_s": None, "speedup": None, "verified": False,
+                           "reason": "", "reason_a": "", "reason_b": "", "planning_time_s": 0.0,
+                           "base_b_m": [float(x) for x in t["base_b_m"]], "start_m": [float(x) for x in t["start_m"]]}
+    try:
+        from .loci import load_locus, locus_spec
+
+        locus = load_locus(str(t["locus"]))
+        robot_a = _cell_arm(_core.performer_mk2(), t["robot_a"], t["base_a_m"])
+        robot_b = _cell_arm(_core.performer_mk3(), t["robot_b"], t["base_b_m"])
+        plan = plan_pair(locus, robot_a, robot_b, start_m=t["start_m"], joint_accel_max_a=t["joint_accel_max_a"],
+                         joint_accel_max_b=t["joint_accel_max_b"], joint_vel_max_a=t["joint_vel_max_a"],
+                         joint_vel_max_b=t["joint_vel_max_b"], vmax_m_s=float(t["vmax_m_s"]),
+                         sample_time_s=float(t["sample_time_s"]), singles=bool(t["singles"]),
+                         locus_name=locus_spec(str(t["locus"]))["locus"],
+                         evaluation_budget=t["evaluation_budget"], final_intervals=t["final_intervals"])
+    except (InputError, NoSolutionError) as e:
+        out["reason"] = str(e)
+        out["planning_time_s"] = time.perf_counter() - t0
+        return out
+    out["pair_s"] = plan.duration_s
+    singles = plan.single_arm_min_s()
+    out["a_s"], out["b_s"] = singles.get("a"), singles.get("b")
+    out["reason_a"], out["reason_b"] = plan.single_refused.get("a", ""), plan.single_refused.get("b", "")
+    out["speedup"] = plan.speedup_vs_best_single()
+    if t["verify"]:
+        from .verify import verify_plan
+
+        report = verify_plan(plan.columns(), plan.summary())
+        out["verified"] = bool(report.ok)
+        if not report.ok:
+            out["reason"] = "verify: " + "; ".join(c.name for c in report.failures())
+    else:
+        out["reason"] = "not verified (verify False)"
+    out["planning_time_s"] = time.perf_counter() - t0
+    return out

@@ -9,7 +9,8 @@
 //! zero at s = 0. For a given D the joint paths
 //! q(s) of both arms follow by IK, and the joint bounds are linear rows in (s'', s'^2): the
 //! phase-plane core gives the exact minimum time (inner objective); a deterministic search over
-//! (lambda, c) (compass steps, BFGS on finite differences, a seeded evolution strategy) is the outer one. The
+//! (lambda, c) is the outer one: BFGS on finite differences, coarse to fine (6, 12, then all basis
+//! functions on grids of 1/2, 3/4, 1 and 2 x search_intervals), each stage warm-started. The
 //! single-arm optimum is the same inner problem with the other arm still (D = 0: A alone; D = -(locus - locus(0)): B
 //! alone).
 
@@ -51,7 +52,7 @@ struct CoopMinTimeInput {
   int basis = 24;                       //!< basis functions phi_k of the split (2-D coefficient each)
   int search_intervals = 160;           //!< phase-plane intervals along the locus inside the search
   int final_intervals = 20000;          //!< phase-plane intervals of the final plan
-  int evaluation_budget = 5000;         //!< most inner solves of the search
+  int evaluation_budget = 3000;         //!< most inner solves of the search (its stages share it)
   //! Throws InvalidInput for a non-positive or inconsistent parameter.
   void validate() const;
 };
