@@ -57,7 +57,9 @@ void bind_coop(py::module_& m) {
       .def_readonly("levels_needed", &CoopSearchStats::levels_needed, "levels of the shortest complete plan")
       .def_readonly("search_time_s", &CoopSearchStats::search_time_s, "wall time of the search (s)")
       .def_readonly("pruned_by_bound", &CoopSearchStats::pruned_by_bound,
-                    "nodes cut unexpanded because the acceleration bound proves they have no completion");
+                    "nodes cut unexpanded because the acceleration bound proves they have no completion")
+      .def_readonly("pruned_as_explored", &CoopSearchStats::pruned_as_explored,
+                    "children cut because an earlier path reached the same state and found no completion");
 
   py::class_<CoopHold>(m, "CoopHold", "The hold segments after the cooperative trajectory, and why they were needed")
       .def_readonly("segments", &CoopHold::segments, "hold segments used, each of T")

@@ -132,12 +132,74 @@ struct Bounds {
   double x_rel = kInf;         // relative speed cap squared
 };
 
+// Path derivatives of one arm's joints at the common-frame point pc, for an end-effector path with
+// derivatives p_s, p_ss: joint_path_derivatives with sin and cos of alpha and alpha + beta taken
+// from the IK triangle (3.14) algebraically instead of through atan2 and back, since the search
+// needs the rows only, not the angles. False when pc is out of reach; sin_beta is returned for
+// the singularity margin.
+bool node_kinematics(const ArmParams& p, const Eigen::Vector2d& pc, const Eigen::Vector2d& p_s,
+                     const Eigen::Vector2d& p_ss, Eigen::Vector2d& q_s, Eigen::Vector2d& q_ss, double& sin_beta) {
+  const double sgn = p.mirrored ? -1.0 : 1.0;  // the mirrored arm's x axis is the common -X (3.1)
+  const double x = sgn * (pc.x() - p.base_m.x()), y = pc.y() - p.base_m.y();
+  const double l2 = p.l2_m, l3 = p.l3_m, r2 = x * x + y * y;
+  const double c = (r2 - l2 * l2 - l3 * l3) / (2 * l2 * l3);  // (3.14), cos(beta)
+  if (!(c >= -1.0 && c <= 1.0) || !(r2 > 0)) return false;
+  const double s = (p.elbow == Elbow::Positive ? 1.0 : -1.0) * std::sqrt(1.0 - c * c);
+  sin_beta = s;
+  // alpha = phi - psi, phi = atan2(x, y), psi = atan2(l3 s, l2 + l3 c), both on the circle of radius r.
+  const double r = std::sqrt(r2), sphi = x / r, cphi = y / r, spsi = l3 * s / r, cpsi = (l2 + l3 * c) / r;
+  const double sa = sphi * cpsi - cphi * spsi, ca = cphi * cpsi + sphi * spsi;
+  const double sab = sa * c + ca * s, cab = ca * c - sa * s;
+  const Eigen::Vector2d ps_loc(sgn * p_s.x(), p_s.y()), pss_loc(sgn * p_ss.x(), p_ss.y());
+  // d(x, y)/d(alpha, beta) of (3.12) in the arm's own frame, inverted in closed form.
+  const double j11 = l2 * ca + l3 * cab, j12 = l3 * cab, j21 = -l2 * sa - l3 * sab, j22 = -l3 * sab;
+  const double det = j11 * j22 - j12 * j21;
+  if (!(std::abs(det) > 0)) return false;
+  auto solve = [&](const Eigen::Vector2d& b) {
+    return Eigen::Vector2d((j22 * b.x() - j12 * b.y()) / det, (-j21 * b.x() + j11 * b.y()) / det);
+  };
+  q_s = solve(ps_loc);
+  // p_ss = J q_ss + h(q, q_s): h is (3.12)'s second derivative at q_ss = 0.
+  const double wa = q_s.x(), wab = q_s.x() + q_s.y();
+  const Eigen::Vector2d h(-l2 * sa * wa * wa - l3 * sab * wab * wab, -l2 * ca * wa * wa - l3 * cab * wab * wab);
+  q_ss = solve(pss_loc - h);
+  return true;
+}
+
+// Largest x = s'^2 at which some u = s'' meets every row with its bounds scaled by `scale`, for
+// rows |a u + b x| <= c (c > 0, as node_bounds makes them): each row leaves u in [m x - r, m x + r]
+// (m = -b / a, r = c / |a|), intervals on a line meet when every pair does, and a pair stops
+// meeting at x = (r_j + r_k) / |m_j - m_k|. PhaseBounds::max_squared_speed's vertex enumeration
+// in closed form, for these rows.
+double symmetric_max_squared_speed(const PhaseBounds& b, double scale) {
+  double best = b.x_max;
+  double m[PhaseBounds::kMaxRows], r[PhaseBounds::kMaxRows];
+  int n = 0;
+  for (int j = 0; j < b.n; ++j) {
+    const PhaseRow& w = b.rows[j];
+    const double c = w.hi * scale;
+    if (std::abs(w.a) < 1e-14) {  // a row on x alone
+      if (std::abs(w.b) > 0) best = std::min(best, c / std::abs(w.b));
+      continue;
+    }
+    m[n] = -w.b / w.a;
+    r[n] = c / std::abs(w.a);
+    ++n;
+  }
+  for (int j = 0; j < n; ++j)
+    for (int k = j + 1; k < n; ++k) {
+      const double dm = std::abs(m[j] - m[k]);
+      if (dm > 0) best = std::min(best, (r[j] + r[k]) / dm);
+    }
+  return best;
+}
+
 // Joint rows and caps of both arms at one node and side; false when an arm cannot reach or is
 // too close to a singularity (`why` says which).
 bool node_bounds(const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
                  const Eigen::Vector2d& pa, const Eigen::Vector2d& pb, const Eigen::Vector2d& pa_s,
                  const Eigen::Vector2d& pa_ss, const Eigen::Vector2d& pb_s, const Eigen::Vector2d& pb_ss,
-                 PhaseBounds& out, Eigen::Vector4d* q_out, std::string* why) {
+                 PhaseBounds& out, std::string* why) {
   out = PhaseBounds{};
   out.cap(bd.x_rel);
   const Arm* arms[2] = {&arm_a, &arm_b};
@@ -145,37 +207,30 @@ bool node_bounds(const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
   const Eigen::Vector2d* ps[2] = {&pa_s, &pb_s};
   const Eigen::Vector2d* pss[2] = {&pa_ss, &pb_ss};
   for (int r = 0; r < 2; ++r) {
-    Eigen::Vector2d q;
-    if (!arms[r]->ik(*p[r], q)) {
+    Eigen::Vector2d qs, qss;
+    double sin_beta = 0.0;
+    if (!node_kinematics(arms[r]->params(), *p[r], *ps[r], *pss[r], qs, qss, sin_beta)) {
       if (why) *why = std::string(r == 0 ? "robot A" : "robot B") + " cannot reach it";
       return false;
     }
-    if (std::abs(std::sin(q.y())) < in.min_sin_beta) {
+    if (std::abs(sin_beta) < in.min_sin_beta) {
       if (why) *why = std::string(r == 0 ? "robot A" : "robot B") + " is within min_sin_beta of a singularity";
       return false;
     }
-    Eigen::Vector2d qs, qss;
-    joint_path_derivatives(arms[r]->params(), q, *ps[r], *pss[r], qs, qss);
     for (int j = 0; j < 2; ++j) {
       const double a = bd.accel(2 * r + j), v = bd.vel(2 * r + j);
       out.add({qs(j), qss(j), -a, a});  // |q_s s'' + q_ss s'^2| <= a: joint acceleration along the path
       if (std::abs(qs(j)) > 0 && std::isfinite(v)) out.cap((v / qs(j)) * (v / qs(j)));  // |q_s| s' <= v
     }
-    if (q_out) q_out->segment<2>(2 * r) = q;
   }
   return true;
 }
 
-// 0.999: a wider margin costs time wherever the profile rides the limit (0.97 cost 1 % of the
-// default pair's time); none at all stalls the passes on coarse grids.
+// The speed limit is taken with the accelerations at this fraction of their bounds, so that where
+// the profile runs along it some s'' remains admissible (on the exact limit only one is, and the
+// grid misses it). 0.999: a wider margin costs time wherever the profile rides the limit (0.97
+// cost 1 % of the default pair's time); none at all stalls the passes on coarse grids.
 constexpr double kCapMargin = 0.999;
-PhaseBounds capped(PhaseBounds b) {
-  for (int j = 0; j < b.n; ++j) {
-    b.rows[j].lo *= kCapMargin;
-    b.rows[j].hi *= kCapMargin;
-  }
-  return b;
-}
 
 // The phase-plane grid and bounds of one split; false (with `why`) when it leaves a workspace.
 bool build_phase(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
@@ -199,18 +254,18 @@ bool build_phase(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const Co
     const Side& R = g.right[i];
     const Side& Lf = g.left[i];
     const Eigen::Vector2d pb_s = Ds - sp.lambda * R.d_s, pb_ss = Dss - sp.lambda * R.d_ss;
-    if (!node_bounds(arm_a, arm_b, in, bd, pa, pb, pb_s + R.d_s, pb_ss + R.d_ss, pb_s, pb_ss, rows[i], nullptr, why)) {
+    if (!node_bounds(arm_a, arm_b, in, bd, pa, pb, pb_s + R.d_s, pb_ss + R.d_ss, pb_s, pb_ss, rows[i], why)) {
       if (why) *why += " at s = " + std::to_string(g.s[i]) + " m";
       return false;
     }
     // The speed limit is taken with a margin on the accelerations, so that where the profile runs
     // along it some s'' remains admissible (on the exact limit only one is, and the grid misses it).
-    double cap = capped(rows[i]).max_squared_speed();
+    double cap = symmetric_max_squared_speed(rows[i], kCapMargin);
     const bool joint = (Lf.d_s - R.d_s).squaredNorm() + (Lf.d_ss - R.d_ss).squaredNorm() > 0;
     if (joint) {  // a segment joint: the interval before sees the other segment's geometry
       const Eigen::Vector2d lb_s = Ds - sp.lambda * Lf.d_s, lb_ss = Dss - sp.lambda * Lf.d_ss;
-      node_bounds(arm_a, arm_b, in, bd, pa, pb, lb_s + Lf.d_s, lb_ss + Lf.d_ss, lb_s, lb_ss, left, nullptr, nullptr);
-      cap = std::min(cap, capped(left).max_squared_speed());
+      node_bounds(arm_a, arm_b, in, bd, pa, pb, lb_s + Lf.d_s, lb_ss + Lf.d_ss, lb_s, lb_ss, left, nullptr);
+      cap = std::min(cap, symmetric_max_squared_speed(left, kCapMargin));
     }
     grid.x_cap[i] = g.corner[i] ? 0.0 : cap;
   }
@@ -375,7 +430,6 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
     const Geometry g = make_geometry(locus, in.search_intervals, K);
     double extent = 0.0;
     for (const Eigen::Vector2d& d : g.d) extent = std::max(extent, d.norm());
-    const auto f = [&](const Eigen::VectorXd& p) { return split_time(g, arm_a, arm_b, in, full, split_from(p, K)); };
     // Starts: shares of the relative motion taken by B, no correction; the best one is refined.
     double f_best = kInf;
     std::string why;

@@ -4,8 +4,10 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
+#include <unordered_set>
 
 #include "servotraj/errors.hpp"
 
@@ -110,6 +112,28 @@ struct Node {
 };
 
 double max_abs(const Eigen::Vector2d& v) { return std::max(std::abs(v.x()), std::abs(v.y())); }
+
+// A node's state on the search's lattice: robot A's speeds move in steps of f_A T times the grid
+// step of k (3.10) and its angles in T times those (3.11), so (knot, angle steps, speed steps) is
+// exact; robot B's angles follow from A's by (3.13-3.14), and its speeds from the knot before.
+// The subtree of a node depends on that state only, so a state whose subtree ran empty is dead
+// on every path that reaches it.
+struct LatticeKey {
+  long long k, q1, q2, v1, v2;
+  bool operator==(const LatticeKey& o) const { return k == o.k && q1 == o.q1 && q2 == o.q2 && v1 == o.v1 && v2 == o.v2; }
+};
+struct LatticeHash {
+  static std::uint64_t mix(std::uint64_t z) {  // splitmix64's finaliser
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  std::size_t operator()(const LatticeKey& x) const {
+    std::uint64_t h = 0;
+    for (long long v : {x.k, x.q1, x.q2, x.v1, x.v2}) h = mix(h + static_cast<std::uint64_t>(v) + 0x9e3779b97f4a7c15ull);
+    return static_cast<std::size_t>(h);
+  }
+};
 
 std::string how_far(int deepest, int needed, double T, long nodes, long folds) {
   std::ostringstream s;
@@ -223,6 +247,14 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
     return m.str();
   };
 
+  // Dead states (see LatticeKey): a second path into a state whose subtree ran empty is cut at once.
+  const double dv = fa * T * 2.0 / (in.grid - 1), dq = dv * T;
+  std::unordered_set<LatticeKey, LatticeHash> dead;
+  auto key_of = [&](const Node& n, int k) {
+    return LatticeKey{k, std::llround((n.qa.x() - root.qa.x()) / dq), std::llround((n.qa.y() - root.qa.y()) / dq),
+                      std::llround(n.va.x() / dv), std::llround(n.va.y() / dv)};
+  };
+
   // Children of `node` at knot k: the feasible solution space of segment k (Fig. 3.6).
   auto expand = [&](const Node& node, int k, std::vector<Node>& out) {
     out.clear();
@@ -279,6 +311,10 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
             c.shortlisted = false;
           }
         }
+        if (!dead.empty() && dead.count(key_of(c, k + 1))) {
+          ++st.pruned_as_explored;
+          continue;
+        }
         const double sa_max = max_abs(c.va), sb_max = max_abs(c.vb);
         c.score = std::abs(sa_max - sb_max) + in.tie_break * (sa_max + sb_max);  // (3.8) plus the tie-break
         // Leaving B slack keeps later segments open: B absorbs whatever A's grid step cannot.
@@ -330,7 +366,11 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
       throw NoSolution("cooperative search: node budget of " + std::to_string(in.node_budget) + " ran out; " +
                        how_far(st.deepest_level, st.levels_needed, T, st.nodes_generated, st.fold_backs) +
                        why_closed(st.deepest_level));
-    if (L > 0 && !reach(k, node.qa, node.qb, max_abs(node.va), max_abs(node.vb), k + kReachWindow).feasible()) {
+    if (L > 0 && dead.count(key_of(node, k))) {
+      children.clear();  // a sibling generated before another path found this state dead
+      ++st.pruned_as_explored;
+    } else if (L > 0 &&
+               !reach(k, node.qa, node.qb, max_abs(node.va), max_abs(node.vb), k + kReachWindow).feasible()) {
       children.clear();  // no completion exists below this node
       ++st.pruned_by_bound;
     } else {
@@ -343,6 +383,7 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
       continue;
     }
     ++st.nodes_deleted;
+    dead.insert(key_of(levels.back()[cursor.back()], k));
     while (true) {
       if (++cursor.back() < levels.back().size()) break;
       if (levels.size() == 1)
@@ -355,6 +396,7 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
       cursor.pop_back();
       ++st.fold_backs;
       ++st.nodes_deleted;  // the parent that produced the empty level
+      dead.insert(key_of(levels.back()[cursor.back()], static_cast<int>(levels.size())));
     }
   }
 

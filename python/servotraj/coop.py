@@ -283,7 +283,7 @@ def _thesis_table_3_2() -> Dict[str, Any]:
 
 #: CoopSearchStats fields, in the order summary.json lists them.
 _STATS_FIELDS = ("nodes_generated", "nodes_deleted", "fold_backs", "expansions", "candidates", "shortlisted_out",
-                 "deepest_level", "levels_needed", "search_time_s", "pruned_by_bound")
+                 "deepest_level", "levels_needed", "search_time_s", "pruned_by_bound", "pruned_as_explored")
 
 
 def _search_stats(stats: "_core.CoopSearchStats") -> Dict[str, Any]:

@@ -106,6 +106,25 @@ TEST_CASE("nodes the bound cuts have no completion: the default search is unchan
   CHECK(r.knots_a.rows() == 29);
 }
 
+TEST_CASE("a state reached again after its subtree ran empty is cut: the same plan from fewer nodes") {
+  // vmax 0.045: before the cut the search generated 26210 nodes with 11104 fold-backs.
+  const CoopSearchResult r = search_cooperative(search_input(0.045, 0.08));
+  CHECK(r.knots_a.rows() == 26);
+  CHECK(r.stats.pruned_as_explored > 0);
+  CHECK(r.stats.nodes_generated < 20000);
+  // The default plan never revisits a dead state.
+  CHECK(search_cooperative(search_input(0.035, 0.08)).stats.pruned_as_explored == 0);
+}
+
+TEST_CASE("regression: vmax 0.06 amax 0.08 ends with an exhausted tree instead of a spent budget") {
+  // Issue 14: 1.4 million nodes and the whole 20 s budget; revisits of dead states made the tree
+  // thrash. With them cut it is exhausted after ~156 000 nodes.
+  CoopSearchInput in = search_input(0.06, 0.08);
+  in.time_budget_s = 1e6;  // the node budget, not the clock, decides (sanitizer builds are slow)
+  in.node_budget = 400000;
+  CHECK_THROWS_WITH_AS(search_cooperative(in), doctest::Contains("the state tree is exhausted"), NoSolution);
+}
+
 TEST_CASE("the hold segments are reported with why: the arms still drift together when the law ends") {
   const CoopSearchResult none = search_cooperative(search_input(0.035, 0.08));
   CHECK(none.hold.segments == 0);

@@ -86,6 +86,15 @@ def test_regression_split_that_does_not_exist_is_refused_at_once(cli, tmp_path, 
          "no split exists: at knot 6", "lower vmax or amax")
 
 
+@pytest.mark.parametrize("vmax", [0.06, 0.08])
+def test_regression_thrashing_search_ends_with_an_exhausted_tree_not_a_spent_budget(cli, tmp_path, vmax):
+    # Issue 14: vmax 0.06 or 0.08 at amax 0.08 spent the whole 20 s budget (1.4 million nodes); the
+    # tree now cuts states it has already found dead, and runs empty with the reason.
+    line = _bad(cli, tmp_path, f"[cooperative]\nvmax = {vmax}\namax = 0.08\n", 1, "state tree is exhausted",
+                "deepest level", "dropped for")
+    assert "budget" not in line
+
+
 def test_regression_fine_level_beyond_its_tolerance_says_why(cli, tmp_path):
     # Issue 14: vmax 0.045 failed its own check ("relative motion vs objective 0.258 mm, bound 0.2 mm").
     _bad(cli, tmp_path, "[cooperative]\nvmax = 0.045\n", 1, "strays 0.258 mm from the objective",

@@ -29,8 +29,9 @@ def test_the_pair_is_verified_and_faster_than_the_best_single_arm(default_plan):
     s = default_plan.summary()
     report = verify_plan(default_plan.columns(), s)
     assert report.ok, report.text()
-    # Reference 1.1097 s (direct transcription); the searched split is within 5 % of it, never below it.
-    assert 1.1097 * 0.99 <= s["duration_s"] <= 1.1097 * 1.05
+    # Reference 1.1097 s (direct transcription); the searched split is within 3.5 % of it (1.144 s; it
+    # was 1.154 s before the coarse-to-fine search), never below it beyond the NLP's own 1 %.
+    assert 1.1097 * 0.99 <= s["duration_s"] <= 1.1097 * 1.035
     assert s["speedup_vs_best_single"] == pytest.approx(min(s["single_arm_min_s"].values()) / s["duration_s"])
     assert s["speedup_vs_best_single"] > 1.65
     assert s["objective"] == "min-time"
@@ -124,3 +125,38 @@ def test_unset_joint_accel_max_is_three_times_f():
     assert lim["joint_accel_max_a"] == pytest.approx([0.6, 0.6])
     assert lim["joint_accel_max_b"] == [0.8, 0.7]
     assert p.pair.max_joint_accel[0] <= 0.6 and p.pair.max_joint_accel[3] <= 0.7
+
+
+def test_plan_cell_on_the_default_task_matches_plan_pair(default_plan):
+    import pickle
+
+    from servotraj.coop_mintime import CELL_DEFAULTS, plan_cell
+
+    r = plan_cell({})
+    assert set(r) == {"pair_s", "a_s", "b_s", "speedup", "verified", "reason", "reason_a", "reason_b",
+                      "planning_time_s", "base_b_m", "start_m"}
+    assert r["verified"] and r["reason"] == ""
+    assert r["pair_s"] == default_plan.duration_s
+    assert (r["a_s"], r["b_s"]) == (default_plan.single_arm_min_s()["a"], default_plan.single_arm_min_s()["b"])
+    assert r["speedup"] == pytest.approx(min(r["a_s"], r["b_s"]) / r["pair_s"])
+    assert r["base_b_m"] == CELL_DEFAULTS["base_b_m"]
+    assert pickle.loads(pickle.dumps(plan_cell)) is plan_cell and pickle.loads(pickle.dumps(r)) == r
+
+
+def test_plan_cell_with_a_cheaper_budget_stays_verified_and_close():
+    from servotraj.coop_mintime import plan_cell
+
+    r = plan_cell({"evaluation_budget": 1500, "final_intervals": 8000, "base_b_m": [0.5, 0.0]})
+    assert r["verified"], r["reason"]
+    assert 1.1097 * 0.99 <= r["pair_s"] <= 1.1097 * 1.06
+    assert r["a_s"] == pytest.approx(1.9946, rel=0.005) and r["b_s"] == pytest.approx(2.3713, rel=0.005)
+
+
+def test_plan_cell_without_a_plan_is_a_result_with_a_reason():
+    from servotraj.coop_mintime import plan_cell
+
+    r = plan_cell({"base_b_m": [0.9, 0.9], "singles": False})
+    assert r["pair_s"] is None and r["speedup"] is None and not r["verified"]
+    assert "robot B cannot reach it" in r["reason"]
+    with pytest.raises(ValueError, match="base_c_m"):
+        plan_cell({"base_c_m": [0, 0]})

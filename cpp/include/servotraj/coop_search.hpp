@@ -60,6 +60,8 @@ struct CoopSearchStats {
   int levels_needed = 0;     //!< levels of the shortest complete plan
   long pruned_by_bound =
       0;  //!< nodes cut without expansion because the acceleration bound proves they have no completion
+  //! children cut because a path explored before had reached the same state and found no completion
+  long pruned_as_explored = 0;
   double search_time_s = 0.0;  //!< wall time of the search (s)
 };
 
