@@ -472,7 +472,9 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
       stage_end += static_cast<long>(st.budget_share * in.evaluation_budget);
       const Geometry gs = make_geometry(locus, st.intervals, K);
       const int ks = st.basis;
-      const auto fs = [&](const Eigen::VectorXd& p) { return split_time(gs, arm_a, arm_b, in, full, split_from(p, ks)); };
+      const auto fs = [&](const Eigen::VectorXd& p) {
+        return split_time(gs, arm_a, arm_b, in, full, split_from(p, ks));
+      };
       Eigen::VectorXd x = best.head(1 + 2 * ks);
       double fx = fs(x);
       ++plan.evaluations;

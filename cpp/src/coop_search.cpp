@@ -120,7 +120,9 @@ double max_abs(const Eigen::Vector2d& v) { return std::max(std::abs(v.x()), std:
 // on every path that reaches it.
 struct LatticeKey {
   long long k, q1, q2, v1, v2;
-  bool operator==(const LatticeKey& o) const { return k == o.k && q1 == o.q1 && q2 == o.q2 && v1 == o.v1 && v2 == o.v2; }
+  bool operator==(const LatticeKey& o) const {
+    return k == o.k && q1 == o.q1 && q2 == o.q2 && v1 == o.v1 && v2 == o.v2;
+  }
 };
 struct LatticeHash {
   static std::uint64_t mix(std::uint64_t z) {  // splitmix64's finaliser
@@ -130,7 +132,8 @@ struct LatticeHash {
   }
   std::size_t operator()(const LatticeKey& x) const {
     std::uint64_t h = 0;
-    for (long long v : {x.k, x.q1, x.q2, x.v1, x.v2}) h = mix(h + static_cast<std::uint64_t>(v) + 0x9e3779b97f4a7c15ull);
+    for (long long v : {x.k, x.q1, x.q2, x.v1, x.v2})
+      h = mix(h + static_cast<std::uint64_t>(v) + 0x9e3779b97f4a7c15ull);
     return static_cast<std::size_t>(h);
   }
 };
@@ -369,8 +372,7 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
     if (L > 0 && dead.count(key_of(node, k))) {
       children.clear();  // a sibling generated before another path found this state dead
       ++st.pruned_as_explored;
-    } else if (L > 0 &&
-               !reach(k, node.qa, node.qb, max_abs(node.va), max_abs(node.vb), k + kReachWindow).feasible()) {
+    } else if (L > 0 && !reach(k, node.qa, node.qb, max_abs(node.va), max_abs(node.vb), k + kReachWindow).feasible()) {
       children.clear();  // no completion exists below this node
       ++st.pruned_by_bound;
     } else {

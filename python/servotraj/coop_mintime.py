@@ -243,7 +243,8 @@ CELL_DEFAULTS: Dict[str, Any] = {
 }
 
 
-def _cell_arm(default: "_core.ArmParams", table: Optional[Mapping[str, Any]], base: Sequence[float]) -> "_core.ArmParams":
+def _cell_arm(default: "_core.ArmParams", table: Optional[Mapping[str, Any]],
+              base: Sequence[float]) -> "_core.ArmParams":
     t = dict(_arm_table(default))
     t.update(table or {})
     unknown = set(t) - {"links", "base", "mirrored", "elbow"}

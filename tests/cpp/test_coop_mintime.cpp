@@ -76,7 +76,7 @@ TEST_CASE("the pair on the default task is verified and much faster than either 
   check_samples(p, in, l);
   // The direct-transcription reference is 1.1097 s; the searched split reaches within 3.5 % of it.
   CHECK(p.duration_s <= 1.1097 * 1.035);  // 1.142 s (1.154 s before the coarse-to-fine search)
-  CHECK(p.duration_s >= 1.1097 * 0.99);  // below the reference would mean a bound is not held
+  CHECK(p.duration_s >= 1.1097 * 0.99);   // below the reference would mean a bound is not held
   CHECK(p.duration_s < 0.6 * 1.9946);
   const CoopMinTimePlan again = plan_coop_min_time(l, in);
   CHECK(again.duration_s == p.duration_s);
