@@ -4,15 +4,27 @@ planning and verification time, one row per file.
     .venv/bin/python bench/program.py [--folder DIR] [--only NAME ...] [--json FILE] [key=value ...]
 
 ``key=value`` overrides a top-level program setting (``corner_tolerance=0``, ``amax=2``).
+
+:func:`run` is ``make bench``'s part (bench/run.py): issue 12 item 8's figures for the size test,
+``cncjs_tball-pocket.gcode`` (40 000 segments): planning time (goal <= 2 s), the end-to-end CLI time
+(``servotraj program FILE``: read, plan, verify, write, plots) and its peak memory (goal <= 500 MB),
+in a fresh child process, and planning time on the first 1/4, 1/2 and all of the program (linear
+growth: time per sample stays flat); then every program's cycle, gap and planning time.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any, Dict, List
+
+HERE = Path(__file__).resolve().parent
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))
 
 from servotraj import program
 from servotraj.errors import InputError, NoSolutionError
@@ -48,13 +60,113 @@ def measure(path: Path, overrides: Dict[str, Any]) -> Dict[str, Any]:
     return row
 
 
+SECTION = "whole G-code programs"
+#: The size test of issue 12 item 8.
+SIZE_TEST = "cncjs_tball-pocket.gcode"
+GOAL_PLANNING_S = 2.0
+GOAL_PEAK_MIB = 500.0
+PEAK_TAG = "peak-rss-kib:"
+#: Fractions of the size test's lines planned for the growth table.
+FRACTIONS = (0.25, 0.5, 1.0)
+
+
+def _head(path: Path, fraction: float, folder: Path) -> Path:
+    """The first ``fraction`` of the program's lines as a program of its own (ended by M2)."""
+    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    out = folder / f"{path.stem}-{int(100 * fraction)}pct{path.suffix}"
+    keep = lines[:max(1, int(len(lines) * fraction))]
+    if fraction < 1.0:
+        keep.append("M2")
+    out.write_text("\n".join(keep) + "\n", encoding="utf-8")
+    return out
+
+
+def _plan_timed(path: Path) -> Dict[str, Any]:
+    settings = program.SCHEMA.load(overrides={"": {"program": str(path)}})
+    start = time.perf_counter()
+    p = program.plan(settings)
+    return {"planning_s": time.perf_counter() - start, "samples": int(p.t.size), "gap": p.optimality_gap,
+            "lines": p.program.line_count}
+
+
+def _cli_child(path: Path) -> Dict[str, Any]:
+    """``servotraj program FILE`` end to end in a fresh interpreter: wall time and peak RSS (VmHWM)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--cli-child", str(path),
+                               str(Path(tmp) / "out")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        wall = time.perf_counter() - start
+    peak = None
+    for line in proc.stdout.splitlines():
+        if line.startswith(PEAK_TAG):
+            peak = int(line[len(PEAK_TAG):]) / 1024.0
+    return {"status": proc.returncode, "wall_s": wall, "peak_mib": peak, "output": proc.stdout[-300:]}
+
+
+def run(size: str = "full") -> List[Dict[str, Any]]:
+    """Rows for bench/run.py: the size test's figures, its growth, then (full) every program."""
+    from common import check_size, missing, row
+
+    check_size(size)
+    path = FOLDER / SIZE_TEST
+    if not path.is_file():
+        return [missing(SECTION, SIZE_TEST, "all", f"no programs at {FOLDER}")]
+    rows: List[Dict[str, Any]] = []
+    if size == "tiny":
+        path = FOLDER / "cncjs_circle-inch.gcode"
+    case = f"{path.name} (size test)" if path.name == SIZE_TEST else path.name
+    with tempfile.TemporaryDirectory() as tmp:
+        growth = []
+        for frac in (FRACTIONS if size != "tiny" else (1.0,)):
+            growth.append((frac, _plan_timed(_head(path, frac, Path(tmp)) if frac < 1.0 else path)))
+    whole = growth[-1][1]
+    rows.append(row(SECTION, case, "planning time (program.plan: read + plan + certificate)", unit="s",
+                    servotraj=whole["planning_s"], note=f"goal <= {GOAL_PLANNING_S:g} s; {whole['samples']} samples, "
+                    f"gap {100 * whole['gap']:+.3f}%"))
+    per = whole["planning_s"] / max(whole["samples"], 1)
+    for frac, r in growth[:-1]:
+        rows.append(row(SECTION, case, f"planning time, first {int(100 * frac)}% of the lines", unit="s",
+                        servotraj=r["planning_s"], ratio=(r["planning_s"] / max(r["samples"], 1)) / per,
+                        note=f"{r['samples']} samples; ratio column = time per sample / the whole program's "
+                        "(1: linear growth)"))
+    cli = _cli_child(path)
+    if cli["status"] != 0:
+        rows.append(missing(SECTION, case, "end-to-end CLI", f"exit {cli['status']}: {cli['output']}"))
+    else:
+        rows.append(row(SECTION, case, "end-to-end `servotraj program FILE` (fresh process: import, read, plan, "
+                        "verify, write, plots)", unit="s", servotraj=cli["wall_s"]))
+        rows.append(row(SECTION, case, "peak RSS of that process", unit="MiB", servotraj=cli["peak_mib"],
+                        note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
+    if size == "full":
+        for other in sorted(FOLDER.iterdir()):
+            r = measure(other, {})
+            gap = r.get("gap")
+            rows.append(row(SECTION, other.name, f"{r['result']}: planning time", unit="s",
+                            servotraj=r.get("planning_s"), ratio=gap,
+                            note=("ratio column = cycle / limit - 1" if gap is not None else r.get("message", ""))))
+    return rows
+
+
+def _cli_main(path: str, out: str) -> int:
+    from servotraj.cli import main as cli
+
+    status = cli(["program", path, "--out", out, "--quiet"])
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            print(f"{PEAK_TAG}{int(line.split()[1])}", flush=True)
+    return status
+
+
 def main(argv: List[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--folder", type=Path, default=FOLDER)
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("overrides", nargs="*", help="key=value program settings")
+    ap.add_argument("--cli-child", nargs=2, metavar=("FILE", "OUT"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.cli_child:
+        return _cli_main(*args.cli_child)
     if not args.folder.is_dir():
         print(f"bench program: no programs at {args.folder}: skipped")
         return 0

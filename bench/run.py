@@ -26,7 +26,7 @@ if str(HERE) not in sys.path:
 from common import ROW_KEYS, SIZES, missing  # noqa: E402
 
 #: The measurement modules, in the order of issue 5's parts 1-6.
-MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory")
+MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory", "program")
 
 
 def machine() -> Dict[str, object]:

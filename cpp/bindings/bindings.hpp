@@ -16,4 +16,5 @@ void bind_locus(pybind11::module_& m);
 void bind_time_optimal(pybind11::module_& m);
 void bind_mintime(pybind11::module_& m);
 void bind_coop_mintime(pybind11::module_& m);
+void bind_csv_text(pybind11::module_& m);
 }  // namespace servotraj::bindings

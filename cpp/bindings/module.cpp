@@ -21,4 +21,5 @@ PYBIND11_MODULE(_core, m) {
   b::bind_time_optimal(m);
   b::bind_mintime(m);
   b::bind_coop_mintime(m);
+  b::bind_csv_text(m);
 }

@@ -126,6 +126,37 @@ void check_travel(const MintimeInput& in, const MintimeResult& out) {
   }
 }
 
+// Rest-to-rest time of distance d at top speed v and acceleration a (the trapezoid, or the
+// triangle where v is never reached).
+double rest_to_rest(double d, double v, double a) { return v * v >= a * d ? 2.0 * std::sqrt(d / a) : d / v + v / a; }
+
+// The limit of a rest-to-rest piece (segments first..last, length d) that its feed caps bind
+// nearly everywhere, bracketed without a phase-plane solve, as the lower end of the bracket when
+// it is within 1e-4 of the upper: false otherwise (the caller solves the piece). Where the whole
+// piece is at one cap F, no plan is faster than the rest-to-rest trapezoid at F with the largest
+// path acceleration the box allows in any direction, |amax| (the lower bound). If F is within every
+// axis's speed limit and, on every arc of radius r, F^2 <= r m / sqrt(2) (m the smaller axis of the
+// box), then the centripetal acceleration never exceeds m / sqrt(2), so a tangential m / sqrt(2)
+// fits in the box's inscribed circle at every speed up to F: the trapezoid at F with that
+// acceleration is a feasible plan (the upper bound). A CAM pocket at its feed: the two differ by
+// F (sqrt(2) / m - 1 / |amax|), some 1e-4 s, against pieces of seconds, where a solve fine enough
+// to resolve its thousands of pieces costs seconds per piece.
+bool feed_bracket(const Locus& locus, std::size_t first, std::size_t last, double d, const std::vector<double>& feed,
+                  const PathLimits& cert, double& bound) {
+  const double f = feed[first];
+  const double m = cert.amax_m_s2.minCoeff(), a_hi = cert.amax_m_s2.norm(), a_lo = m / std::sqrt(2.0);
+  if (!std::isfinite(f) || !(f <= cert.vmax_m_s.minCoeff()) || !(d > 0.0)) return false;
+  for (std::size_t j = first; j <= last; ++j) {
+    if (feed[j] != f) return false;
+    const Segment& seg = locus.segment(j);
+    if (seg.kind == SegmentKind::Arc && !(f * f <= seg.radius_m * a_lo)) return false;
+  }
+  const double lower = rest_to_rest(d, f, a_hi), upper = rest_to_rest(d, f, a_lo);
+  if (!(upper - lower <= 1e-4 * lower)) return false;
+  bound = lower;
+  return true;
+}
+
 }  // namespace
 
 std::string to_string(MintimeVariant variant) { return variant == MintimeVariant::Thesis ? "thesis" : "improved"; }
@@ -209,11 +240,17 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
         box.segment_max_speed_m_s.push_back(v);
       }
     }
-    guide = solve_time_optimal(locus, box, L / 2000.0);
     // The guide must resolve the samples, not only the path: a plan of more samples than grid
     // points (the S chained 16 times: 4400 samples, 125 grid points per S, 1.7x the fold-backs)
-    // gets one grid point per sample, up to L / 50000.
-    const double samples = guide.duration_s / T;
+    // gets one grid point per sample, up to L / 50000. The feed caps alone bound the samples from
+    // below (each segment takes at least its length over its cap); at 50000 or more the fine grid
+    // is known without the coarse solve (a long program at its feed: half the guide's cost).
+    double at_feed_s = feeds ? 0.0 : kInf;
+    for (std::size_t k = 0; feeds && k < locus.segment_count(); ++k)
+      at_feed_s += locus.segment(k).length_m / in.segment_max_speed_m_s[k];
+    const bool fine_known = feeds && at_feed_s / T >= 50000.0;
+    if (!fine_known) guide = solve_time_optimal(locus, box, L / 2000.0);
+    const double samples = fine_known ? at_feed_s / T : guide.duration_s / T;
     double step = L / 2000.0;
     if (samples > 2000.0) {
       step = L / std::min(samples, 50000.0);
@@ -246,7 +283,8 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   }
   if (in.certificate && cuts.size() > 2) {
     // Corners stop the motion, so the limit is the sum over the rest-to-rest pieces. A piece that
-    // is one line (CAM polylines: nearly all) has the exact trapezoid time; the others are refined
+    // is one line (CAM polylines: nearly all) has the exact trapezoid time; a piece at one feed cap
+    // that binds it nearly everywhere is bracketed within 1e-4 (feed_bracket); the others are refined
     // on their own. A grid for the whole path would have to resolve every piece of 50 um, which
     // it does only some ten halvings below the guide's step.
     double total = 0.0, finest = 0.0;
@@ -256,6 +294,11 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       const double feed = feeds ? in.segment_max_speed_m_s[first] : kInf;
       if (first == last && locus.segment(first).kind == SegmentKind::Line) {
         total += rest_to_rest_line_time(locus.segment(first), cert, feed);
+        continue;
+      }
+      double bound = 0.0;
+      if (feeds && feed_bracket(locus, first, last, cuts[k + 1] - cuts[k], in.segment_max_speed_m_s, cert, bound)) {
+        total += bound;
         continue;
       }
       Locus piece(locus.segment(first).start);

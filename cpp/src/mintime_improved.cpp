@@ -37,6 +37,7 @@ class ImprovedPiece {
   std::vector<double> plan() {
     while (s_.back() < p1_) {
       const std::size_t i = s_.size() - 1;
+      if (cruise(i)) continue;
       const Vector2d qp = i == 0 ? q_[0] : q_[i - 1];
       bool clipped = false;
       const auto w = window(qp, q_[i], s_[i], clipped);
@@ -74,6 +75,30 @@ class ImprovedPiece {
   }
 
   bool steps_capped() const { return speed_cap_ || chord_tol_ > 0.0 || feed_ != nullptr; }
+
+  // A step at the feed along a line, taken without the window where the window could only give
+  // the same: the last step was the feed step F T of this line (to within the box's half-width),
+  // so the linear extrapolation lies on the line and the next position at F T is within h of it;
+  // the whole search range lies on this one line, so the feed is the only step cap; the guide
+  // allows F (so capped() would clamp to it); the end is out of reach. A long program at F is
+  // nearly all such steps (a 40 000-line pocket: 2.6 M of them), which need no rollout either.
+  bool cruise(std::size_t i) {
+    if (!feed_ || !guide_ || i == 0) return false;
+    const double sc = s_[i], d = sc - s_[i - 1];
+    const std::size_t k = path_.segment_at(s_[i - 1]);
+    const Segment& seg = path_.segment(k);
+    if (seg.kind != SegmentKind::Line) return false;
+    const double f = (*feed_)[k];
+    if (!(std::abs(d - f) <= 0.25 * h_.minCoeff())) return false;
+    const double reach_end = sc + 1.25 * (d + 2.0 * h_.maxCoeff()) + 1e-12;
+    if (!(reach_end < path_.segment_start(k + 1)) || !(reach_end < p1_)) return false;
+    const Vector2d dir = (seg.end - seg.start).cwiseAbs() / seg.length_m;
+    if (v_limited_ && !((f * dir).array() <= v_.array()).all()) return false;
+    if (!(guide_speed(sc + 0.5 * f) * 1.02 * T_ + 1e-12 >= f)) return false;
+    path_.count();
+    push(sc + f);
+    return true;
+  }
 
   // The box of next positions: within h of the linear extrapolation c (the sampled (4.13)) and
   // within v of the current position qc (the sampled speed limit per axis).

@@ -470,6 +470,9 @@ class QuarticSamples:
 
 def interpolate_quartic(knots: npt.ArrayLike, segment_time_s: float, sample_time_s: float) -> QuarticSamples: ...
 
+# ---- CSV text ------------------------------------------------------------------------------
+def csv_rows(data: npt.ArrayLike, significant_digits: int) -> bytes: ...
+
 # ---- joint servo (3.9) -----------------------------------------------------------------------
 class JointServoParams:
     """Gains and limit of one joint's servo: G(s) = Kp Kv / (s^2 + Kv s + Kp Kv) (3.9)."""

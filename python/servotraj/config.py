@@ -40,7 +40,7 @@ class Key:
     """One setting: its TOML name, kind, default, unit and bounds."""
 
     name: str  #: TOML key name
-    kind: str  #: one of float, int, bool, str, vec2, floats
+    kind: str  #: one of float, int, bool, str, vec2, floats, range2 ([[xmin, xmax], [ymin, ymax]])
     default: Any  #: value when neither the file nor a flag sets it (None: required or unset)
     unit: str = ""  #: physical unit, shown in help and in the README
     help: str = ""  #: one-line description
@@ -89,6 +89,14 @@ class Key:
             if len(value) == 0:
                 raise InputError(f"{where}: expected at least one number")
             out = [self._number(where, v, as_float=True, text=text) for v in value]
+        elif kind == "range2":
+            shape = "expected [[xmin, xmax], [ymin, ymax]]"
+            if not (isinstance(value, (list, tuple)) and len(value) == 2
+                    and all(isinstance(r, (list, tuple)) and len(r) == 2 for r in value)):
+                raise InputError(f"{where}: {shape}, got {value!r}")
+            out = [[self._number(where, v, as_float=True, text=text) for v in r] for r in value]
+            if any(lo > hi for lo, hi in out):
+                raise InputError(f"{where}: {shape} with min <= max, got {value!r}")
         else:  # pragma: no cover - a programming error in a schema
             raise ValueError(f"unknown kind {kind!r} for {where}")
         if self.choices is not None and out not in self.choices:

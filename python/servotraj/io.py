@@ -328,12 +328,24 @@ def keep_locus_source(folder: Path) -> None:
     write_json(summary_path, summary)
 
 
+#: Rows formatted per call of the core's CSV writer.
+_CSV_BLOCK_ROWS = 65536
+
+
 def write_csv(path: Path | str, header: Sequence[str], columns: Sequence[Any], precision: int = 12) -> None:
     """Write equal-length columns under ``header`` as CSV with ``precision`` significant digits."""
-    data = np.column_stack([np.asarray(c, dtype=float).reshape(-1) for c in columns])
+    data = np.ascontiguousarray(np.column_stack([np.asarray(c, dtype=float).reshape(-1) for c in columns]))
     if data.shape[1] != len(header):
         raise ValueError(f"{len(header)} header names for {data.shape[1]} columns")
-    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt=f"%.{precision}g")
+    # The same bytes as np.savetxt(fmt="%.{precision}g", delimiter=","), formatted in the core (a
+    # whole program's millions of rows took savetxt tens of seconds), a block of rows at a time so
+    # that the text never holds more than a few MB.
+    from . import _core
+
+    with open(path, "wb") as f:
+        f.write((",".join(header) + "\n").encode("utf-8"))
+        for first in range(0, data.shape[0], _CSV_BLOCK_ROWS):
+            f.write(_core.csv_rows(data[first:first + _CSV_BLOCK_ROWS], int(precision)))
 
 
 def read_csv(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> dict:

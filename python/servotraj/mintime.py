@@ -91,6 +91,8 @@ SCHEMA = Schema({"": [
         flag="--robots"),
     Key("amax", "float", _DEFAULT.amax_m_s2, "m/s^2", "per-axis acceleration limit of each robot", positive=True,
         flag="--amax"),
+    Key("vmax", "float", None, "m/s", "per-axis velocity limit of each robot (unset: none along a locus or CSV; "
+        "a G-code program: 0.5)", positive=True, flag="--vmax"),
     Key("sample_time", "float", _DEFAULT.sample_time_s, "s", "segmentation (sampling) time T", positive=True,
         flag="--sample-time"),
     Key("variant", "str", _DEFAULT_VARIANT, help="improved (default) or thesis (steps a-w literally)",
@@ -320,11 +322,15 @@ def plan(settings: Optional[Settings] = None) -> MintimePlan:
         raise InputError("contribution_min: must not exceed contribution_max")
     locus = load_locus(cfg["locus"], cfg["fillet"], units=cfg["units"], fmt=cfg.get("format", "auto"))
     check_sample_count(locus, cfg)
+    # --vmax: both axes of both robots (as --amax), which takes the per-robot limits' path.
+    speed: Dict[str, Any] = {}
+    if cfg.get("vmax") is not None:
+        speed["robot_a"] = speed["robot_b"] = RobotLimits((cfg["amax"],) * 2, (cfg["vmax"],) * 2)
     p = plan_along(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"],
                    variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),
                    start_a=cfg["start_a"], start_b=cfg["start_b"], step_budget=cfg["step_budget"],
                    braking_guide=cfg["braking_guide"], time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
-                   chord_tolerance=cfg["chord_tolerance"])
+                   chord_tolerance=cfg["chord_tolerance"], **speed)
     if p.planning_time_s > cfg["time_budget"]:
         raise NoSolutionError(f"the planner took {p.planning_time_s:.3g} s, more than time_budget "
                               f"(--time-budget) {cfg['time_budget']:g} s")

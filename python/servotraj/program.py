@@ -17,7 +17,9 @@ The program model (read by :mod:`servotraj.gcode`, the whole file first) is a se
   time is not the machine's), and ``end`` at M2/M30.
 
 Between two blocks both robots are at rest: the sample at the end of one block is repeated, one
-period later, as the first sample of the next (one period T per joint). The certificate
+period later, as the first sample of the next (one period T per joint, as at a corner). A stop or
+dwell lasts whole periods, at least its time, counting that repeated sample as its last period
+where a motion block follows (so no period is spent twice there). The certificate
 (``limit_s``) of the whole program is the sum of the blocks' limits: each motion block's exact
 time-optimal limit under the same bounds, plus the exact dwell and stop times; the gap reported
 is the whole cycle time's over it.
@@ -89,9 +91,13 @@ SCHEMA = Schema({
         Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
     ],
     "robot_a": [_vec2_or_none("amax", "m/s^2", "robot A's acceleration limits [ax, ay]"),
-                _vec2_or_none("vmax", "m/s", "robot A's velocity limits [vx, vy]")],
+                _vec2_or_none("vmax", "m/s", "robot A's velocity limits [vx, vy]"),
+                Key("travel", "range2", None, "m", "robot A's end-effector travel [[xmin, xmax], [ymin, ymax]] "
+                    "in the common frame (the point start_a places); unset: unbounded")],
     "robot_b": [_vec2_or_none("amax", "m/s^2", "robot B's acceleration limits [ax, ay]"),
-                _vec2_or_none("vmax", "m/s", "robot B's velocity limits [vx, vy]")],
+                _vec2_or_none("vmax", "m/s", "robot B's velocity limits [vx, vy]"),
+                Key("travel", "range2", None, "m", "robot B's end-effector travel [[xmin, xmax], [ymin, ymax]] "
+                    "in the common frame (the point start_b places); unset: unbounded")],
     "z": [Key("vmax", "float", DEFAULT_Z_VMAX_M_S, "m/s", "Z velocity limit (Z-only moves, Z coupled to XY)",
               positive=True),
           Key("amax", "float", DEFAULT_Z_AMAX_M_S2, "m/s^2", "Z acceleration limit (Z-only moves)", positive=True)],
@@ -113,9 +119,10 @@ def machine_speed_m_s(move: Move, vmax_a: Sequence[float], vmax_b: Sequence[floa
     per_axis = [vmax_a[k] + (vmax_b[k] if robots == 2 else 0.0) for k in range(2)]
     if move.center is not None:
         return min(per_axis)
-    d = np.array(move.end[:2]) - np.array(move.start[:2])
-    u = np.abs(d) / max(float(np.hypot(*d)), 1e-300)
-    return float(min(per_axis[k] / u[k] if u[k] > 0 else math.inf for k in range(2)))
+    # Plain floats: a CAM program has tens of thousands of moves.
+    d = (abs(move.end[0] - move.start[0]), abs(move.end[1] - move.start[1]))
+    n = max(math.hypot(*d), 1e-300)
+    return float(min(per_axis[k] * n / d[k] if d[k] > 0 else math.inf for k in range(2)))
 
 
 def feed_caps(move: Move, z_vmax: float) -> float:
@@ -149,6 +156,8 @@ class _Machine:
     start_a: Tuple[float, float]
     start_b: Tuple[float, float]
     time_budget_s: float
+    travel_a: Optional[Tuple[Tuple[float, float], Tuple[float, float]]] = None
+    travel_b: Optional[Tuple[Tuple[float, float], Tuple[float, float]]] = None
 
 
 def _machine(settings: Dict[str, Any]) -> _Machine:
@@ -160,13 +169,18 @@ def _machine(settings: Dict[str, Any]) -> _Machine:
         v = settings.get(table, {}).get(key)
         return (float(v[0]), float(v[1])) if v is not None else (float(cfg[key]),) * 2
 
+    def travel(table: str) -> Optional[Tuple[Tuple[float, float], Tuple[float, float]]]:
+        v = settings.get(table, {}).get("travel")
+        return None if v is None else ((float(v[0][0]), float(v[0][1])), (float(v[1][0]), float(v[1][1])))
+
     z = settings.get("z", {})
     return _Machine(int(cfg["robots"]), pick("robot_a", "amax"), pick("robot_b", "amax"), pick("robot_a", "vmax"),
                     pick("robot_b", "vmax"), float(z.get("vmax", DEFAULT_Z_VMAX_M_S)),
                     float(z.get("amax", DEFAULT_Z_AMAX_M_S2)), float(cfg["sample_time"]),
                     float(cfg["corner_tolerance"]), float(cfg["chord_tolerance"]),
                     (float(cfg["contribution_min"]), float(cfg["contribution_max"])),
-                    tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]))
+                    tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]),
+                    travel("robot_a"), travel("robot_b"))
 
 
 @dataclass
@@ -220,8 +234,14 @@ class ProgramPlan:
         ok = np.isfinite(cap) & (cap > 0)
         if not ok.any():
             return None
-        step = np.linalg.norm(np.diff(self.relative, axis=0), axis=1)
-        return float(step[ok].sum() / (cap[ok].sum() * self.machine.sample_time_s))
+        return float(self._steps()[ok].sum() / (cap[ok].sum() * self.machine.sample_time_s))
+
+    def _steps(self) -> np.ndarray:
+        """The length of every step of the relative motion (m), computed once."""
+        if getattr(self, "_step_cache", None) is None or self._step_cache.size != self.t.size - 1:
+            d = np.diff(self.relative, axis=0)
+            self._step_cache = np.hypot(d[:, 0], d[:, 1])
+        return self._step_cache
 
     def counts(self) -> Dict[str, int]:
         """How many of each thing the program holds."""
@@ -240,7 +260,7 @@ class ProgramPlan:
         """The summary.json content."""
         m = self.machine
         T = m.sample_time_s
-        speed = np.linalg.norm(np.diff(self.relative, axis=0), axis=1) / T if self.t.size > 1 else np.zeros(0)
+        speed = self._steps() / T if self.t.size > 1 else np.zeros(0)
         finite = np.isfinite(self.cap[1:]) & (speed > 0)
         ratio = float(np.max(speed[finite] / self.cap[1:][finite])) if finite.any() else None
         src = self.program.path.resolve()
@@ -271,8 +291,10 @@ class ProgramPlan:
             "limits": {
                 "sample_time_s": T,
                 "robots": m.robots,
-                "robot_a": {"amax_m_s2": list(m.amax_a), "vmax_m_s": list(m.vmax_a)},
-                "robot_b": {"amax_m_s2": list(m.amax_b), "vmax_m_s": list(m.vmax_b)},
+                "robot_a": {"amax_m_s2": list(m.amax_a), "vmax_m_s": list(m.vmax_a),
+                            "travel_m": None if m.travel_a is None else [list(r) for r in m.travel_a]},
+                "robot_b": {"amax_m_s2": list(m.amax_b), "vmax_m_s": list(m.vmax_b),
+                            "travel_m": None if m.travel_b is None else [list(r) for r in m.travel_b]},
                 "z": {"vmax_m_s": m.z_vmax, "amax_m_s2": m.z_amax},
                 "corner_tolerance_m": m.corner_tolerance_m,
                 "corner_blending": self.blending_applied,
@@ -370,9 +392,10 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         append(t, np.tile(a_pos, (n, 1)), np.tile(b_pos, (n, 1)), np.tile(c_pos, (n, 1)), np.full(n, line),
                np.full(n, math.inf))
 
-    for block in blocks:
+    for index, block in enumerate(blocks):
         started = time.perf_counter()
         before = t_end
+        last_rest = index + 1 < len(blocks) and blocks[index + 1].kind in ("contour", "rapid")
         if block.kind in ("contour", "rapid"):
             moves = block.moves
             locus = contour_locus(moves)
@@ -403,8 +426,8 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             if has_caps:
                 from .machine import RobotLimits
 
-                kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a)
-                kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b)
+                kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a, travel_m=m.travel_a)
+                kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b, travel_m=m.travel_b)
                 kwargs["segment_max_speed_m_s"] = seg_caps
             try:
                 p = _planner()(locus, **kwargs)
@@ -426,11 +449,16 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             vz = m.z_vmax if mv.rapid or mv.feed_m_s is None else min(m.z_vmax, mv.feed_m_s)
             block.rest_s = float(_core.trapezoid_duration(abs(mv.dz_m), vz, m.z_amax))
             block.limit_s = block.rest_s
-            rest(_rest_samples(block.rest_s, T, t_end is None), block.first_line)
+            rest(_rest_samples(block.rest_s, T, t_end is None, last_rest), block.first_line)
         else:
             block.limit_s = block.rest_s
-            rest(_rest_samples(block.rest_s, T, t_end is None), block.first_line)
+            rest(_rest_samples(block.rest_s, T, t_end is None, last_rest), block.first_line)
         block.duration_s = float(t_end - (before if before is not None else 0.0)) if t_end is not None else 0.0
+        if block.kind in ("contour", "rapid") and before is not None and index > 0 and \
+                blocks[index - 1].kind not in ("contour", "rapid"):
+            # The motion block's first period repeats the rest position: the stop's last period.
+            blocks[index - 1].duration_s += T
+            block.duration_s -= T
         block.planning_time_s = time.perf_counter() - started
     if not ts:
         raise InputError(f"{program.path}: nothing to plan")
@@ -450,10 +478,16 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     return out
 
 
-def _rest_samples(rest_s: float, T: float, first: bool) -> int:
-    """Samples at rest for a stop of ``rest_s`` (at least one, so that every stop has a sample):
-    the block then lasts a whole number of periods, at least ``rest_s``."""
-    return max(1, math.ceil(rest_s / T - 1e-9))
+def _rest_samples(rest_s: float, T: float, first: bool, last: bool) -> int:
+    """Samples at rest for a stop or dwell of ``rest_s`` (at least one, so that every stop has a
+    sample). XY is at rest from the sample before the stop's first (the previous block's landing,
+    or the program's start sample when it is ``first``) to its last; the ``last`` stop of a run of
+    stops and dwells (a motion block next) also has the next block's first
+    sample, which repeats the rest position one period later. So a stop whose next block moves
+    needs one period fewer of its own: a rest of whole periods, at least ``rest_s``, and no period
+    spent twice at a join."""
+    n = math.ceil(rest_s / T - 1e-9) + (1 if first else 0) - (1 if last else 0)
+    return max(1, n)
 
 
 def settings_from_mintime(mintime_settings: Dict[str, Any]) -> Dict[str, Any]:

@@ -118,3 +118,22 @@ def test_a_run_killed_before_its_swap_leaves_the_old_plan_whole(tmp_path):
     assert len(list(tmp_path.iterdir())) == 2  # and what the killed run staged
     _plan(tmp_path / "other", ["a.csv"])  # the next writer there sweeps it
     assert sorted(p.name for p in tmp_path.iterdir()) == ["other", "plan"]
+
+
+# ---- the core's CSV writer (issue 12 item 8: a whole program's millions of rows) ----------------
+
+def test_write_csv_is_byte_for_byte_numpy_savetxt(tmp_path, monkeypatch):
+    import servotraj.io as sio
+
+    rng = np.random.default_rng(20261216)
+    cols = [rng.normal(size=300) * 10.0 ** rng.integers(-12, 12, 300) for _ in range(3)]
+    cols[0][:6] = [0.0, -0.0, math.inf, -math.inf, math.nan, 1e22]
+    cols.append(np.arange(300.0))
+    monkeypatch.setattr(sio, "_CSV_BLOCK_ROWS", 7)  # rows across block boundaries too
+    for precision in (6, 12, 17):
+        write_csv(tmp_path / "fast.csv", ["a", "b", "c", "line"], cols, precision=precision)
+        np.savetxt(tmp_path / "np.csv", np.column_stack(cols), delimiter=",", header="a,b,c,line", comments="",
+                   fmt=f"%.{precision}g")
+        assert (tmp_path / "fast.csv").read_bytes() == (tmp_path / "np.csv").read_bytes()
+    write_csv(tmp_path / "empty.csv", ["t"], [np.zeros(0)])
+    assert (tmp_path / "empty.csv").read_bytes() == b"t\n"

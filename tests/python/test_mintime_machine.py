@@ -142,3 +142,39 @@ def test_summary_of_a_long_cam_polyline_is_linear_in_the_samples():
     assert p.duration_s >= p.limit_s
     speeds = np.linalg.norm(np.diff(p.relative, axis=0), axis=1) / p.sample_time_s
     assert speeds.max() <= 0.05 * (1 + 1e-9)
+
+
+# ---- --vmax and travel from the settings (issue 12 item 4) -------------------------------------
+
+def test_mintime_vmax_caps_both_axes_of_both_robots_and_unset_leaves_the_thesis_loci_alone():
+    from servotraj import mintime
+
+    free = mintime.plan(mintime.SCHEMA.defaults())
+    settings = mintime.SCHEMA.defaults()
+    assert settings[""]["vmax"] is None
+    settings[""]["vmax"] = 0.05
+    capped = mintime.plan(settings)
+    T = capped.sample_time_s
+    for robot in (capped.robot_a, capped.robot_b):
+        assert np.abs(np.diff(robot, axis=0)).max() / T <= 0.05 * (1 + 1e-9)
+    assert capped.duration_s > free.duration_s
+    assert verify_plan(capped.columns(), capped.summary()).ok
+    assert max(np.abs(np.diff(free.robot_a, axis=0)).max(), np.abs(np.diff(free.robot_b, axis=0)).max()) / T > 0.05
+
+
+def test_program_travel_keys_reach_the_planner_and_the_summary(tmp_path):
+    from servotraj import program
+
+    src = tmp_path / "p.ngc"
+    src.write_text("G21 G90\nG1 X20 F3000\nG1 Y10\nM2\n")
+
+    def settings(travel_a):
+        return program.SCHEMA.load(overrides={"": {"program": str(src)}, "robot_a": {"travel": travel_a}})
+
+    # Robot A starts at (0.15, 0.30) and takes half of the 20 mm: it needs x up to 0.16.
+    p = program.plan(settings([[0.10, 0.20], [0.25, 0.35]]))
+    assert p.summary()["limits"]["robot_a"]["travel_m"] == [[0.10, 0.20], [0.25, 0.35]]
+    with pytest.raises(NoSolutionError, match="robot A leaves its x travel"):
+        program.plan(settings([[0.10, 0.155], [0.25, 0.35]]))
+    with pytest.raises(InputError, match=r"\[robot_a\] travel"):
+        settings([[0.2, 0.1], [0.0, 1.0]])

@@ -92,6 +92,32 @@ def test_dwell_and_z_only_moves_take_their_time_at_rest(tmp_path):
     assert np.ptp(cols["xa"][at_dwell]) == 0 and np.ptp(cols["xb"][at_dwell]) == 0
 
 
+def _rest_after(cols, i0):
+    """Time from sample i0 (at rest) to the last sample before the position first changes (s)."""
+    pos = np.column_stack([cols["xa"], cols["ya"], cols["xb"], cols["yb"]])
+    moved = np.nonzero(np.any(pos[i0:] != pos[i0], axis=1))[0]
+    return float(cols["t"][i0 + moved[0] - 1] - cols["t"][i0])
+
+
+def test_a_stop_before_a_motion_block_rests_whole_periods_and_spends_none_twice(tmp_path):
+    # Regression (issue 12 item 3): the stop's own samples and the next block's repeated first
+    # sample each took a period, so every stop before a move cost one period more than its time.
+    p = plan(tmp_path)
+    T = p.machine.sample_time_s
+    cols = p.columns()
+    lines = cols["line"].astype(int)
+    plunge = next(b for b in p.blocks if b.first_line == 5)
+    landed = int(np.nonzero(lines == 4)[0][-1])  # the rapid's last sample, at rest
+    rest = _rest_after(cols, landed)
+    assert plunge.limit_s <= rest + 1e-12 < plunge.limit_s + T
+    assert plunge.duration_s == pytest.approx(rest, abs=1e-12)
+    # A run of stops (dwell, M1, retract) rests at least their sum, and each verifies on its own.
+    chain = [b for b in p.blocks if b.first_line in (10, 11, 12)]
+    rest = _rest_after(cols, int(np.nonzero(lines == 9)[0][-1]))
+    assert sum(b.limit_s for b in chain) <= rest + 1e-12 < sum(b.limit_s for b in chain) + len(chain) * T
+    assert verify_plan(cols, jsonable(p.summary())).ok
+
+
 def test_summary_program_section(tmp_path):
     s = jsonable(plan(tmp_path).summary())
     prog = s["program"]

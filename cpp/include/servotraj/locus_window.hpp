@@ -84,6 +84,11 @@ class LocusWindow {
     return seg.position(std::clamp(s - starts_[k], 0.0, seg.length_m));
   }
 
+  //! Arc length where segment k starts (k = the segment count: the locus's length) (m).
+  double segment_start(std::size_t k) const { return starts_[k]; }
+  //! Segment k of the locus.
+  const Segment& segment(std::size_t k) const { return locus_.segment(k); }
+
   //! Same value as locus.segment_at(s): the first segment whose end exceeds s, the last one past
   //! the end; the last segment found is tried first.
   std::size_t segment_at(double s) const {

@@ -130,6 +130,11 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             if lim.get("velocity_limits") and vel.size:
                 out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", np.max(np.abs(vel[:, k])),
                                   vmax[k] * (1 + 1e-9) + rounding * T))
+            travel = rl.get("travel_m")
+            if travel is not None and p.size:
+                lo, hi = (-np.inf if v is None else float(v) for v in travel[k])
+                out.append(within(f"robot {robot.upper()} outside its {axis} travel (m)",
+                                  max(0.0, lo - float(p[:, k].min()), float(p[:, k].max()) - hi), 0.0))
     if robots == 1:
         out.append(within("robot B held still (m)", np.max(np.abs(pos["b"] - pos["b"][0])), 0.0))
     rel = np.column_stack([columns["xc"], columns["yc"]]).astype(float)

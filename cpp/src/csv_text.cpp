@@ -1,0 +1,38 @@
+#include "servotraj/csv_text.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include "servotraj/errors.hpp"
+
+namespace servotraj {
+
+std::string csv_rows(const Eigen::Ref<const CsvRows>& data, int significant_digits) {
+  if (significant_digits < 1 || significant_digits > 17)
+    throw InvalidInput("significant_digits must be in [1, 17], got " + std::to_string(significant_digits));
+  std::string out;
+  // %.17g needs at most 24 characters ("-1.2345678901234567e-308"), plus the separator.
+  out.resize(static_cast<std::size_t>(data.rows() * data.cols()) * 25 + 1);
+  char* p = out.data();
+  char* const end = out.data() + out.size();
+  for (Eigen::Index i = 0; i < data.rows(); ++i) {
+    for (Eigen::Index j = 0; j < data.cols(); ++j) {
+      const double v = data(i, j);
+      if (j > 0) *p++ = ',';
+      // std::to_chars(general, precision) is specified as printf's %.*g; only NaN differs
+      // from Python's formatting, which never writes a sign on it.
+      if (std::isnan(v)) {
+        *p++ = 'n';
+        *p++ = 'a';
+        *p++ = 'n';
+        continue;
+      }
+      p = std::to_chars(p, end, v, std::chars_format::general, significant_digits).ptr;
+    }
+    *p++ = '\n';
+  }
+  out.resize(static_cast<std::size_t>(p - out.data()));
+  return out;
+}
+
+}  // namespace servotraj
