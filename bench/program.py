@@ -22,14 +22,14 @@ import time
 from pathlib import Path
 from typing import Any, Dict, List
 
-HERE = Path(__file__).resolve().parent
-if str(HERE) not in sys.path:
-    sys.path.insert(0, str(HERE))
-
 from servotraj import program
 from servotraj.errors import InputError, NoSolutionError
 from servotraj.io import jsonable
 from servotraj.verify import verify_plan
+
+HERE = Path(__file__).resolve().parent
+if str(HERE) not in sys.path:  # bench/common.py, for run()
+    sys.path.insert(0, str(HERE))
 
 FOLDER = Path(__file__).resolve().parents[1].parent / "shared" / "realworld" / "gcode"
 

@@ -138,20 +138,27 @@ double rest_to_rest(double d, double v, double a) { return v * v >= a * d ? 2.0 
 // axis's speed limit and, on every arc of radius r, F^2 <= r m / sqrt(2) (m the smaller axis of the
 // box), then the centripetal acceleration never exceeds m / sqrt(2), so a tangential m / sqrt(2)
 // fits in the box's inscribed circle at every speed up to F: the trapezoid at F with that
-// acceleration is a feasible plan (the upper bound). A CAM pocket at its feed: the two differ by
-// F (sqrt(2) / m - 1 / |amax|), some 1e-4 s, against pieces of seconds, where a solve fine enough
-// to resolve its thousands of pieces costs seconds per piece.
+// acceleration is a feasible plan (the upper bound; tighter arcs slow it, below). A CAM pocket at its feed: the two
+// differ by F (sqrt(2) / m - 1 / |amax|), some 1e-4 s, against pieces of seconds, where a solve fine enough to resolve
+// its thousands of pieces costs seconds per piece.
 bool feed_bracket(const Locus& locus, std::size_t first, std::size_t last, double d, const std::vector<double>& feed,
                   const PathLimits& cert, double& bound) {
   const double f = feed[first];
   const double m = cert.amax_m_s2.minCoeff(), a_hi = cert.amax_m_s2.norm(), a_lo = m / std::sqrt(2.0);
   if (!std::isfinite(f) || !(f <= cert.vmax_m_s.minCoeff()) || !(d > 0.0)) return false;
+  // An arc too tight for F (CAM's blend of a near reversal) is passed at v_r = sqrt(r m / sqrt(2))
+  // in the feasible plan: braking to v_r and back at m / sqrt(2) costs (F - v_r)^2 / (a F) more
+  // than cruising, and the arc len / v_r - len / F. The plan slowest at each point of all these
+  // is feasible too (each obeys |d(v^2)/ds| <= 2 a), and costs at most the sum of the extras.
+  double extra = 0.0;
   for (std::size_t j = first; j <= last; ++j) {
     if (feed[j] != f) return false;
     const Segment& seg = locus.segment(j);
-    if (seg.kind == SegmentKind::Arc && !(f * f <= seg.radius_m * a_lo)) return false;
+    if (seg.kind != SegmentKind::Arc || f * f <= seg.radius_m * a_lo) continue;
+    const double v = std::sqrt(seg.radius_m * a_lo);
+    extra += seg.length_m / v - seg.length_m / f + (f - v) * (f - v) / (a_lo * f);
   }
-  const double lower = rest_to_rest(d, f, a_hi), upper = rest_to_rest(d, f, a_lo);
+  const double lower = rest_to_rest(d, f, a_hi), upper = rest_to_rest(d, f, a_lo) + extra;
   if (!(upper - lower <= 1e-4 * lower)) return false;
   bound = lower;
   return true;
@@ -348,15 +355,9 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
         const auto piece =
             detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
                                         use_guide ? &guide : nullptr, T, use_guide && in.speed_cap, chord_tol);
-        for (double s : piece) {
-          // Each axis split in the fixed shares r and 1 - r (1/2 each for equal robots): each
-          // robot's differences are those shares of the relative ones.
-          const Vector2d dq = path.at(s) - q0;
-          s_all.push_back(s);
-          pa_all.push_back(in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq);
-          pb_all.push_back(in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq))
-                                          : Vector2d::Zero());
-        }
+        // The robots' positions follow from the arc lengths (robot_offsets below): a long
+        // program's millions of samples are not held twice.
+        s_all.insert(s_all.end(), piece.begin(), piece.end());
       } else {
         const auto piece = detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
         for (const detail::ThesisSample& smp : piece) {
@@ -379,6 +380,19 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
                      metres(100.0 * furthest / L) + "%)");
   }
 
+  // Improved variant: each axis split in the fixed shares r and 1 - r (1/2 each for equal
+  // robots), so each robot's differences are those shares of the relative ones.
+  const bool from_s = in.variant == MintimeVariant::Improved;
+  const auto robot_offsets = [&](std::size_t k, Vector2d& pa, Vector2d& pb) {
+    if (!from_s) {
+      pa = pa_all[k];
+      pb = pb_all[k];
+      return;
+    }
+    const Vector2d dq = path.at(s_all[k]) - q0;
+    pa = in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq;
+    pb = in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq)) : Vector2d::Zero();
+  };
   const auto n = static_cast<Eigen::Index>(s_all.size());
   out.path_length_m = L;
   out.duration_s = static_cast<double>(n - 1) * T;
@@ -388,22 +402,27 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   out.robot_b_m.resize(n, 2);
   out.relative_m.resize(n, 2);
   out.contribution_a.resize(std::max<Eigen::Index>(n - 1, 0));
+  Vector2d pa_prev, pb_prev;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
+    Vector2d pa, pb;
+    robot_offsets(k, pa, pb);
     out.t_s[i] = static_cast<double>(i) * T;
     out.s_m[i] = s_all[k];
-    out.robot_a_m.row(i) = (in.start_a_m + pa_all[k]).transpose();
-    out.robot_b_m.row(i) = (in.start_b_m + pb_all[k]).transpose();
-    out.relative_m.row(i) = (q0 + pa_all[k] - pb_all[k]).transpose();
+    out.robot_a_m.row(i) = (in.start_a_m + pa).transpose();
+    out.robot_b_m.row(i) = (in.start_b_m + pb).transpose();
+    out.relative_m.row(i) = (q0 + pa - pb).transpose();
     if (i > 0) {
-      const double da = (pa_all[k] - pa_all[k - 1]).norm();
-      const double d = ((pa_all[k] - pb_all[k]) - (pa_all[k - 1] - pb_all[k - 1])).norm();
+      const double da = (pa - pa_prev).norm();
+      const double d = ((pa - pb) - (pa_prev - pb_prev)).norm();
       // A step within rounding of zero (a hold whose arc length moved by an ulp) has no share to
       // speak of: da / d would be the ratio of two rounding errors. Below 1e-9 of the positions'
       // size the share's rounding exceeds 1e-6, so such steps are held (NaN) like exact holds.
-      const double scale = pa_all[k].norm() + pb_all[k].norm() + pa_all[k - 1].norm() + pb_all[k - 1].norm();
+      const double scale = pa.norm() + pb.norm() + pa_prev.norm() + pb_prev.norm();
       out.contribution_a[i - 1] = d > 1e-9 * scale ? da / d : std::numeric_limits<double>::quiet_NaN();  // (4.15)
     }
+    pa_prev = pa;
+    pb_prev = pb;
   }
   check_travel(in, out);
   return out;

@@ -441,9 +441,11 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             # A sample at a joint belongs to the move under way: the one it starts, except at the end.
             line = seg_lines[seg]
             cap = np.asarray(seg_caps, dtype=float)[seg]
-            append(np.asarray(p.t), np.asarray(p.robot_a), np.asarray(p.robot_b), rel, line, cap)
+            # Copies, so that the core's result (views of it would keep all its arrays) goes with p.
+            append(np.asarray(p.t), np.array(p.robot_a), np.array(p.robot_b), rel, line, cap)
             block.limit_s = float(p.limit_s) if p.limit_s is not None else 0.0
             block.gap = p.optimality_gap
+            del p
         elif block.kind == "stop" and block.moves:
             mv = block.moves[0]
             vz = m.z_vmax if mv.rapid or mv.feed_m_s is None else min(m.z_vmax, mv.feed_m_s)
@@ -468,9 +470,15 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     if coupled:
         warnings.append(f"Z changes during {coupled} XY move(s): Z's speed is held within [z] vmax through the XY "
                         f"speed cap, but its acceleration is not planned (Z coupling dropped)")
-    out = ProgramPlan(program, blocks, np.concatenate(ts), np.vstack(As), np.vstack(Bs), np.vstack(Cs),
-                      np.concatenate(Ls).astype(int), np.concatenate(Ks), m, warnings, time.perf_counter() - t0,
-                      has_caps, blending)
+    def joined(parts: List[np.ndarray]) -> np.ndarray:
+        # One column at a time, each block's part freed as soon as it is copied: a long program's
+        # samples are then held about once and a half, not twice.
+        whole = np.concatenate(parts)
+        parts.clear()
+        return whole
+
+    out = ProgramPlan(program, blocks, joined(ts), joined(As), joined(Bs), joined(Cs), joined(Ls).astype(int),
+                      joined(Ks), m, warnings, time.perf_counter() - t0, has_caps, blending)
     use = out.feed_utilisation()
     if use is not None and use < 0.5:
         warnings.append(f"the feed moves run at {100 * use:.0f}% of their F on average: the machine's acceleration "

@@ -464,46 +464,51 @@ TEST_CASE("the certificate comes with the plan: the guide's solve refined, or ex
 
 TEST_CASE("pieces at one binding feed: the certificate is bracketed within 1e-4 of the solve, from below") {
   // Two rest-to-rest pieces (line, tangent arc, line) meeting at a sharp corner, at a feed that
-  // binds everywhere but the ramps (F^2 well below r amax on the arcs): feed_bracket's case.
-  const double kPi = 3.14159265358979323846, F = 0.005;
-  Locus l;
-  l.line_to({0.03, 0.0}).arc({0.03, 0.005}, kPi / 2).line_to({0.035, 0.03});
-  l.line_to({0.005, 0.03}).arc({0.005, 0.025}, kPi / 2).line_to({0.0, 0.0});
-  REQUIRE(l.corners().size() == 1);
-  MintimeInput in;
-  in.certificate = true;
-  in.segment_max_speed_m_s.assign(l.segment_count(), F);
-  const MintimeResult r = plan_mintime(l, in);
-  // The pieces solved on their own (box 2 amax for two robots), for reference.
-  PathLimits cert;
-  cert.amax_m_s2 = Eigen::Vector2d::Constant(2.0);
-  double solved = 0.0;
-  for (int piece = 0; piece < 2; ++piece) {
-    Locus p(l.segment(3 * piece).start);
-    PathLimits sub = cert;
-    for (std::size_t k = 3 * piece; k < 3 * piece + 3; ++k) {
-      const Segment& seg = l.segment(k);
-      if (seg.kind == SegmentKind::Line)
-        p.line_to(seg.end);
-      else
-        p.arc(seg.center, seg.sweep_rad);
-      sub.segment_max_speed_m_s.push_back(F);
+  // binds everywhere but the ramps (F^2 well below r amax on the arcs): feed_bracket's case; and at
+  // a feed the arcs are too tight for (they slow the plan: bracketed, or solved where too loose).
+  for (const double F : {0.005, 0.1}) {
+    CAPTURE(F);
+    const double kPi = 3.14159265358979323846;
+    Locus l;
+    l.line_to({0.03, 0.0}).arc({0.03, 0.005}, kPi / 2).line_to({0.035, 0.03});
+    l.line_to({0.005, 0.03}).arc({0.005, 0.025}, kPi / 2).line_to({0.0, 0.0});
+    REQUIRE(l.corners().size() == 1);
+    MintimeInput in;
+    in.certificate = true;
+    in.segment_max_speed_m_s.assign(l.segment_count(), F);
+    const MintimeResult r = plan_mintime(l, in);
+    // The pieces solved on their own (box 2 amax for two robots), for reference.
+    PathLimits cert;
+    cert.amax_m_s2 = Eigen::Vector2d::Constant(2.0);
+    double solved = 0.0;
+    for (int piece = 0; piece < 2; ++piece) {
+      Locus p(l.segment(3 * piece).start);
+      PathLimits sub = cert;
+      for (std::size_t k = 3 * piece; k < 3 * piece + 3; ++k) {
+        const Segment& seg = l.segment(k);
+        if (seg.kind == SegmentKind::Line)
+          p.line_to(seg.end);
+        else
+          p.arc(seg.center, seg.sweep_rad);
+        sub.segment_max_speed_m_s.push_back(F);
+      }
+      solved += time_optimal_limit(p, sub, 1e-8).limit_s;
     }
-    solved += time_optimal_limit(p, sub, 1e-8).limit_s;
+    CHECK(r.limit_s <= solved * (1 + 1e-9));
+    CHECK(r.limit_s >= solved * (1 - 1e-4));
+    if (F < 0.01) CHECK(r.limit_s == doctest::Approx(l.length() / F).epsilon(1e-3));
+    // The plan: at the feed along the lines between the ramps (steps of F T), never above it.
+    const double T = in.sample_time_s;
+    int cruising = 0;
+    for (Eigen::Index i = 1; i < r.s_m.size(); ++i) {
+      const double step = r.s_m[i] - r.s_m[i - 1];
+      CHECK(step <= F * T * (1 + 1e-9));
+      if (std::abs(step - F * T) <= 1e-9 * F * T) ++cruising;
+    }
+    if (F < 0.01) CHECK(cruising > 0.95 * static_cast<double>(r.s_m.size()));
+    // The sampled problem may be shorter than the continuous limit by about one sample.
+    CHECK(r.duration_s >= r.limit_s - T);
+    CHECK(r.duration_s <= r.limit_s * 1.005);
+    check_constraints(l, in, r);
   }
-  CHECK(r.limit_s <= solved * (1 + 1e-9));
-  CHECK(r.limit_s >= solved * (1 - 1e-4));
-  CHECK(r.limit_s == doctest::Approx(l.length() / F).epsilon(1e-3));
-  // The plan: at the feed along the lines between the ramps (steps of F T), never above it.
-  const double T = in.sample_time_s;
-  int cruising = 0;
-  for (Eigen::Index i = 1; i < r.s_m.size(); ++i) {
-    const double step = r.s_m[i] - r.s_m[i - 1];
-    CHECK(step <= F * T * (1 + 1e-9));
-    if (std::abs(step - F * T) <= 1e-15) ++cruising;
-  }
-  CHECK(cruising > 0.95 * static_cast<double>(r.s_m.size()));
-  CHECK(r.duration_s >= r.limit_s);
-  CHECK(r.duration_s <= r.limit_s * 1.005);
-  check_constraints(l, in, r);
 }
