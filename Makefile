@@ -43,9 +43,9 @@ install: venv
 demo: install
 	$(VENV)/bin/servotraj demo --out $(OUT)/demo
 
-# Regenerate the reference sections of README.md from the parsers and config schemas.
+# Regenerate the reference sections of docs/ (reference.md, thesis.md) from the parsers and config schemas.
 readme: install
-	$(PY) -m servotraj.docs README.md
+	$(PY) -m servotraj.docs .
 
 # The demo's report, rendered in headless Chromium: every image must load.
 report-check: install

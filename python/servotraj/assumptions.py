@@ -1,5 +1,5 @@
 """What servotraj assumes where the thesis is silent or ambiguous, as data (docs/assumptions.md says
-the same at length, with the thesis's figures). The report and the README's generated section show it."""
+the same at length, with the thesis's figures). The report and the generated section of docs/thesis.md show it."""
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -42,7 +42,7 @@ class Key:
     name: str  #: TOML key name
     kind: str  #: one of float, int, bool, str, vec2, floats
     default: Any  #: value when neither the file nor a flag sets it (None: required or unset)
-    unit: str = ""  #: physical unit, shown in help and in the README
+    unit: str = ""  #: physical unit, shown in help and in docs/reference.md
     help: str = ""  #: one-line description
     positive: bool = False  #: numbers must be finite and > 0
     nonnegative: bool = False  #: numbers must be finite and >= 0

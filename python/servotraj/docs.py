@@ -1,14 +1,14 @@
-"""Reference sections of README.md, generated from the code so they cannot drift from it.
+"""Reference sections of the docs, generated from the code so they cannot drift from it.
 
-Three sections sit between marker comments in README.md:
+Three sections sit between marker comments, each in the page :data:`SECTION_FILES` names:
 
 - ``cli``: every subcommand with its usage and every option, from the argparse parsers;
 - ``config``: every config key with its unit, default and flag, from the commands' Schemas;
 - ``assumptions``: servotraj's decisions where the thesis is silent, from
   :data:`servotraj.report.ASSUMPTIONS` (the same list the HTML report shows).
 
-``python -m servotraj.docs`` rewrites them in README.md; ``python -m servotraj.docs --check``
-exits 1 if any is stale (a test runs the check).
+``python -m servotraj.docs`` rewrites them (``make readme``); ``python -m servotraj.docs --check``
+exits 1 if any is stale (a test runs the check). The README itself is one screen and links these pages.
 """
 from __future__ import annotations
 
@@ -22,10 +22,13 @@ from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 from .config import Schema
 
 __all__ = ["cli_reference", "config_reference", "assumptions_reference", "schemas", "subparsers",
-           "render_sections", "update_readme", "main", "SECTIONS"]
+           "render_sections", "update_readme", "update_docs", "main", "SECTIONS", "SECTION_FILES"]
 
-#: Generated sections of README.md, in order, by marker name.
+#: Generated sections, in order, by marker name.
 SECTIONS = ("cli", "config", "assumptions")
+
+#: The page (relative to the repository root) that holds each generated section.
+SECTION_FILES = {"cli": "docs/reference.md", "config": "docs/reference.md", "assumptions": "docs/thesis.md"}
 
 
 def _begin(name: str) -> str:
@@ -174,16 +177,19 @@ def render_sections() -> Dict[str, str]:
     return {"cli": cli_reference(), "config": config_reference(), "assumptions": assumptions_reference()}
 
 
-def update_readme(path: Path | str, check: bool = False) -> List[str]:
-    """Rewrite the generated sections of the README at ``path``; returns the names that changed.
+def update_readme(path: Path | str, check: bool = False, names: Optional[Iterable[str]] = None) -> List[str]:
+    """Rewrite the generated sections ``names`` (default: all) of the page at ``path``; returns the names that changed.
 
     With ``check``, nothing is written. A section whose markers are missing is an error
-    (ValueError), so a restructured README cannot silently lose its reference.
+    (ValueError), so a restructured page cannot silently lose its reference.
     """
     path = Path(path)
     text = path.read_text(encoding="utf-8")
+    wanted_names = list(SECTIONS if names is None else names)
     changed = []
     for name, body in render_sections().items():
+        if name not in wanted_names:
+            continue
         begin, end = _begin(name), _end(name)
         i, j = text.find(begin), text.find(end)
         if i < 0 or j < i:
@@ -198,23 +204,32 @@ def update_readme(path: Path | str, check: bool = False) -> List[str]:
     return changed
 
 
+def update_docs(root: Path | str = ".", check: bool = False) -> List[str]:
+    """Rewrite every generated section in its page under ``root``; returns "page: section" for each that changed."""
+    root = Path(root)
+    changed = []
+    for page in dict.fromkeys(SECTION_FILES.values()):
+        names = [n for n, f in SECTION_FILES.items() if f == page]
+        changed += [f"{page}: {n}" for n in update_readme(root / page, check=check, names=names)]
+    return changed
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """``python -m servotraj.docs [--check] [README.md]``: regenerate (or check) the README sections."""
+    """``python -m servotraj.docs [--check] [ROOT]``: regenerate (or check) the generated sections under ROOT."""
     p = argparse.ArgumentParser(prog="python -m servotraj.docs", description=__doc__.splitlines()[0])
-    p.add_argument("readme", nargs="?", default="README.md", help="the README to update (default README.md)")
+    p.add_argument("root", nargs="?", default=".", help="the repository root holding docs/ (default .)")
     p.add_argument("--check", action="store_true", help="exit 1 if a generated section is stale; write nothing")
     args = p.parse_args(argv)
     try:
-        changed = update_readme(args.readme, check=args.check)
+        changed = update_docs(args.root, check=args.check)
     except (OSError, ValueError) as e:
         print(f"servotraj.docs: error: {e}", file=sys.stderr)
         return 2
     if args.check and changed:
-        print(f"{args.readme}: stale generated sections: {', '.join(changed)} (run python -m servotraj.docs)",
-              file=sys.stderr)
+        print(f"stale generated sections: {', '.join(changed)} (run python -m servotraj.docs)", file=sys.stderr)
         return 1
     if not args.check:
-        print(f"{args.readme}: {'updated ' + ', '.join(changed) if changed else 'up to date'}")
+        print(f"updated {', '.join(changed)}" if changed else "generated sections up to date")
     return 0
 
 

@@ -1,16 +1,31 @@
-"""README's reference sections are generated from the parsers and schemas, and cover every option."""
+"""The reference sections of docs/ are generated from the parsers and schemas, and cover every option."""
 import re
 
 from servotraj.cli import build_parser
-from servotraj.docs import SECTIONS, schemas, subparsers, update_readme
+from servotraj.docs import SECTION_FILES, SECTIONS, main, schemas, subparsers, update_docs, update_readme
+
+
+def _reference(repo):
+    return (repo / "docs" / "reference.md").read_text(encoding="utf-8")
 
 
 def test_generated_sections_are_up_to_date(repo):
-    assert update_readme(repo / "README.md", check=True) == [], "run: python -m servotraj.docs README.md"
+    assert update_docs(repo, check=True) == [], "run: make readme (python -m servotraj.docs .)"
 
 
-def test_every_cli_option_of_every_command_is_in_the_readme(repo):
-    readme = (repo / "README.md").read_text(encoding="utf-8")
+def test_check_exits_1_on_a_stale_page(repo, tmp_path, capsys):
+    for page in set(SECTION_FILES.values()):
+        (tmp_path / page).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / page).write_text((repo / page).read_text(encoding="utf-8"), encoding="utf-8")
+    assert main(["--check", str(tmp_path)]) == 0
+    page = tmp_path / SECTION_FILES["assumptions"]
+    page.write_text(page.read_text(encoding="utf-8").replace("| 2 | Belt", "| 9 | Belt", 1), encoding="utf-8")
+    assert main(["--check", str(tmp_path)]) == 1
+    assert "docs/thesis.md: assumptions" in capsys.readouterr().err
+
+
+def test_every_cli_option_of_every_command_is_in_the_reference(repo):
+    readme = _reference(repo)
     missing = []
     subs = subparsers(build_parser())
     assert {"demo", "verify", "report", "animate"} <= set(subs)
@@ -25,7 +40,7 @@ def test_every_cli_option_of_every_command_is_in_the_readme(repo):
 
 
 def test_every_option_documented_matches_help_output(cli, repo):
-    readme = (repo / "README.md").read_text(encoding="utf-8")
+    readme = _reference(repo)
     for name in subparsers(build_parser()):
         r = cli(name, "--help")
         assert r.returncode == 0
@@ -34,22 +49,23 @@ def test_every_option_documented_matches_help_output(cli, repo):
         assert [f for f in sorted(flags) if f not in readme] == [], name
 
 
-def test_every_config_key_is_in_the_readme(repo):
-    readme = (repo / "README.md").read_text(encoding="utf-8")
+def test_every_config_key_is_in_the_reference(repo):
+    readme = _reference(repo)
     for command, schema in schemas():
         for table, key in schema.keys():
             assert f"`{key.name}`" in readme, f"{command} [{table}] {key.name}"
     for section in SECTIONS:
-        assert f"BEGIN GENERATED {section}" in readme
+        assert f"BEGIN GENERATED {section}" in (repo / SECTION_FILES[section]).read_text(encoding="utf-8")
 
 
 def test_check_reports_a_stale_section(tmp_path, repo):
-    stale = tmp_path / "README.md"
-    text = (repo / "README.md").read_text(encoding="utf-8")
+    stale = tmp_path / "reference.md"
+    text = _reference(repo)
     stale.write_text(text.replace("| `--quiet` |", "| `--quieter` |", 1), encoding="utf-8")
-    assert update_readme(stale, check=True) == ["cli"]
-    assert update_readme(stale) == ["cli"]
-    assert update_readme(stale, check=True) == []
+    names = ["cli", "config"]
+    assert update_readme(stale, check=True, names=names) == ["cli"]
+    assert update_readme(stale, names=names) == ["cli"]
+    assert update_readme(stale, check=True, names=names) == []
 
 
 def test_project_notes_live_in_the_repository(repo):
@@ -61,7 +77,8 @@ def test_project_notes_live_in_the_repository(repo):
     headings = {line.lstrip("#").strip() for line in text.splitlines() if line.startswith("#")}
     cited = 0
     for path in [*repo.glob("python/**/*.py"), *repo.glob("cpp/**/*.[ch]pp"), *repo.glob("tests/**/*.py"),
-                 *repo.glob("bench/**/*.py"), *repo.glob("configs/*"), repo / "README.md"]:
+                 *repo.glob("bench/**/*.py"), *repo.glob("configs/*"), repo / "README.md",
+                 *[p for p in repo.glob("docs/*.md") if p.name != "assumptions.md"]]:
         source = path.read_text(encoding="utf-8")
         assert "THESIS" + "-NOTES" not in source, f"{path} cites notes that are not in the repository"
         cited += source.count("docs/assumptions.md")
