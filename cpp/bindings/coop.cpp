@@ -159,7 +159,7 @@ void bind_coop(py::module_& m) {
       .def_readonly("planning_time_s", &CoopPlan::planning_time_s, "search plus fine level (s)")
       .def_readonly("total_time_s", &CoopPlan::total_time_s, "everything including simulations and baselines (s)");
 
-  m.def("plan_coop", &plan_cooperative, py::arg("locus"), py::arg("input"),
+  m.def("plan_coop", &plan_cooperative, py::arg("locus"), py::arg("input"), py::call_guard<py::gil_scoped_release>(),
         "Plan the cooperative trajectory of Chapter 3 along a locus (raises InputError or NoSolutionError)");
 }
 

@@ -33,23 +33,26 @@ void bind_time_optimal(py::module_& m) {
         static_cast<TimeOptimalProfile (*)(const Locus&, double, double, const std::vector<double>&)>(
             &solve_time_optimal),
         py::arg("locus"), py::arg("amax_m_s2"), py::arg("grid_step_m"),
-        py::arg("segment_max_speed_m_s") = std::vector<double>{},
+        py::arg("segment_max_speed_m_s") = std::vector<double>{}, py::call_guard<py::gil_scoped_release>(),
         "Exact phase-plane time-optimal profile along `locus` under |x''|, |y''| <= amax, on one grid, "
         "with an optional extra speed limit per segment (m/s)");
   m.def("solve_time_optimal",
         static_cast<TimeOptimalProfile (*)(const Locus&, const PathLimits&, double)>(&solve_time_optimal),
-        py::arg("locus"), py::arg("limits"), py::arg("grid_step_m"),
+        py::arg("locus"), py::arg("limits"), py::arg("grid_step_m"), py::call_guard<py::gil_scoped_release>(),
         "Exact phase-plane time-optimal profile along `locus` under `limits` (PathLimits), on one grid");
   m.def("time_optimal_limit",
         static_cast<TimeOptimalLimit (*)(const Locus&, double, double, double)>(&time_optimal_limit), py::arg("locus"),
         py::arg("amax_m_s2"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,
+        py::call_guard<py::gil_scoped_release>(),
         "The rest-to-rest time-optimal limit along `locus` under a per-axis box amax, refined until converged");
   m.def("time_optimal_limit",
         static_cast<TimeOptimalLimit (*)(const Locus&, const PathLimits&, double, double)>(&time_optimal_limit),
         py::arg("locus"), py::arg("limits"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,
+        py::call_guard<py::gil_scoped_release>(),
         "The rest-to-rest time-optimal limit along `locus` under `limits` (PathLimits), refined until converged");
   m.def("refine_time_optimal_limit", &refine_time_optimal_limit, py::arg("locus"), py::arg("limits"),
         py::arg("coarse_s"), py::arg("coarse_step_m"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,
+        py::call_guard<py::gil_scoped_release>(),
         "The limit under `limits` continued from a solve already made (coarse_s on a grid of coarse_step_m), "
         "halving until two successive Richardson-extrapolated times agree within rel_tol");
 }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/interrupt.hpp"
 #include "servotraj/locus.hpp"
 #include "servotraj/phase_plane.hpp"
 
@@ -220,6 +221,7 @@ bool build_phase(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const Co
 // Minimum time of one split on `g`, inf when it is not reachable or the passes stall.
 double split_time(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
                   const Split& sp, std::string* why = nullptr, PhaseProfile* profile = nullptr) {
+  check_interrupt();  // Ctrl-C (interrupt.hpp)
   PhaseGrid grid;
   std::vector<PhaseBounds> rows;
   if (!build_phase(g, arm_a, arm_b, in, bd, sp, grid, rows, why)) return kInf;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/interrupt.hpp"
 
 namespace servotraj {
 
@@ -316,6 +317,7 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
     }
     ++st.expansions;
     if ((st.expansions & 255) == 0) {
+      check_interrupt();  // Ctrl-C (interrupt.hpp)
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (in.progress) in.progress(st.deepest_level, st.levels_needed, st.nodes_generated);
       if (el > in.time_budget_s) {

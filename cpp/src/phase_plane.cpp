@@ -5,6 +5,7 @@
 #include <string>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/interrupt.hpp"
 
 namespace servotraj {
 
@@ -141,6 +142,7 @@ PhaseProfile solve_phase_plane(const PhaseGrid& grid, const BoundsAt& start, con
     std::vector<double> beta(n + 1);
     beta[n] = 0.0;
     for (std::size_t i = n; i-- > 0;) {
+      check_interrupt();  // Ctrl-C (interrupt.hpp)
       b = PhaseBounds{};
       start(i, b);
       beta[i] = std::min(grid.x_cap[i], b.backward_bound(grid.step(i), beta[i + 1], grid.x_cap[i]));
@@ -149,6 +151,7 @@ PhaseProfile solve_phase_plane(const PhaseGrid& grid, const BoundsAt& start, con
     x[0] = 0.0;
     double duration = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
+      check_interrupt();  // Ctrl-C (interrupt.hpp)
       b = PhaseBounds{};
       start(i, b);
       double lo, hi;
@@ -165,6 +168,7 @@ PhaseProfile solve_phase_plane(const PhaseGrid& grid, const BoundsAt& start, con
   // Explicit: accelerate as hard as each interval's start allows, under the caps; then from rest
   // at the end brake as hard as each interval's end allows.
   for (std::size_t i = 0; i < n; ++i) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
     b = PhaseBounds{};
     start(i, b);
     double lo, hi;
@@ -174,6 +178,7 @@ PhaseProfile solve_phase_plane(const PhaseGrid& grid, const BoundsAt& start, con
   }
   x[n] = 0.0;
   for (std::size_t i = n; i > 0; --i) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
     b = PhaseBounds{};
     end(i - 1, b);
     double lo, hi;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/interrupt.hpp"
 #include "servotraj/phase_plane.hpp"
 
 namespace servotraj {
@@ -101,6 +102,7 @@ TimeOptimalLimit time_optimal_limit(const Locus& locus, const PathLimits& limits
   double prev = solve_duration(locus, b, step);
   out.refinements = 1;
   while (true) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
     step /= 2.0;
     const double cur = solve_duration(locus, b, step);
     ++out.refinements;
@@ -126,6 +128,7 @@ TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits&
   TimeOptimalLimit out;
   double step = coarse_step_m, prev = coarse_s, prev_r = std::numeric_limits<double>::quiet_NaN();
   while (true) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
     step /= 2.0;
     const double cur = solve_duration(locus, b, step);
     ++out.refinements;

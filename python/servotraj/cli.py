@@ -124,7 +124,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 
 def run() -> None:  # pragma: no cover - console entry point
-    sys.exit(main())
+    # From the start, so that a signal while the commands are still being imported (seconds on a
+    # loaded machine) also ends with one line and 130 / 143, not a traceback.
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _on_terminate)
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt as e:
+        command = next((a for a in sys.argv[1:] if a in COMMANDS), "")
+        what = "terminated" if isinstance(e, Terminated) else "interrupted"
+        print(f"servotraj {command}: {what}" if command else f"servotraj: {what}", file=sys.stderr)
+        sys.exit(128 + int(e.args[0]) if isinstance(e, Terminated) and e.args else 130)
 
 
 if __name__ == "__main__":  # pragma: no cover

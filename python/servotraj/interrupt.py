@@ -4,7 +4,10 @@ Python runs signal handlers in the main thread between bytecodes, so while the m
 a core call nothing happens until the call returns. :func:`run_interruptible` makes the call from a
 worker thread instead (the core releases the GIL while it plans) and waits for it in short steps:
 the interrupt then reaches the main thread at once, the usual clean-ups run and the CLI exits
-(130, or 143 for SIGTERM) while the abandoned worker ends with the process.
+(130, or 143 for SIGTERM) once the worker has stopped. The core polls for interrupts in its long
+loops (cpp interrupt.hpp): the main thread asks it to stop (``_core.request_interrupt``) and the
+worker ends at the next poll. Called from the main thread without this wrapper, the core's poll
+runs the signal handlers itself, so Ctrl-C still stops it and raises KeyboardInterrupt there.
 """
 from __future__ import annotations
 
@@ -15,6 +18,9 @@ __all__ = ["run_interruptible"]
 
 #: How often the waiting main thread looks for a pending signal (s).
 POLL_S = 0.05
+#: How long an interrupted call waits for the core to stop (it polls every ~20 ms) before it goes
+#: on regardless (s).
+STOP_WAIT_S = 10.0
 
 
 def run_interruptible(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
@@ -24,18 +30,31 @@ def run_interruptible(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     from another thread than the main one, it simply runs there."""
     if threading.current_thread() is not threading.main_thread():
         return fn(*args, **kwargs)
+    from . import _core
+
     box: Dict[str, Any] = {}
+    done = threading.Event()
+    _core.clear_interrupt()
 
     def work() -> None:
         try:
             box["value"] = fn(*args, **kwargs)
         except BaseException as e:  # handed to the caller below, whatever it is
             box["error"] = e
+        finally:
+            done.set()
 
+    # Waited for on an Event, not by join(): a join that Ctrl-C interrupts can leave the thread
+    # marked as ended while it still runs, and the interpreter would then finalize under it.
     worker = threading.Thread(target=work, name="servotraj-core", daemon=True)
     worker.start()
-    while worker.is_alive():
-        worker.join(POLL_S)
+    try:
+        while not done.wait(POLL_S):
+            pass
+    except BaseException:
+        _core.request_interrupt()  # the core stops at its next poll; then the interrupt goes on
+        done.wait(STOP_WAIT_S)
+        raise
     if "error" in box:
         raise box["error"]
     return box["value"]

@@ -17,6 +17,11 @@ struct NoSolution : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+//! Thrown from check_interrupt() (interrupt.hpp) when the user asked to stop (Ctrl-C); nothing is returned.
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 //! Throws InvalidInput unless value is finite and strictly positive.
 void require_positive(const char* name, double value);
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "servotraj/interrupt.hpp"
 #include "servotraj/locus.hpp"
 #include "servotraj/mintime.hpp"
 #include "servotraj/text.hpp"
@@ -167,6 +168,7 @@ class LocusWindow {
     if (++stats_.steps > budget_) throw BudgetExhausted{};
     // The clock is read every 4096 evaluations only: it costs more than one evaluation.
     if ((stats_.steps & 4095u) == 0 && std::chrono::steady_clock::now() > deadline_) throw TimeBudgetExhausted{};
+    if ((stats_.steps & 255u) == 0) check_interrupt();  // Ctrl-C (interrupt.hpp)
   }
 
   //! Components of {s in [sa, sb] : position(s) in [lo, hi]}, from the exact line/arc geometry,
