@@ -171,12 +171,12 @@ def _figure():
 
 
 def _relative_axes(ax: Any, xc: np.ndarray, yc: np.ndarray, title: str):
-    ax.plot(xc * 1e3, yc * 1e3, color="0.82", lw=3, zorder=1, label="whole path")
+    ax.plot(xc, yc, color="0.82", lw=3, zorder=1, label="whole path")
     (traced,) = ax.plot([], [], color=_COLOR_PATH, lw=2, zorder=2, label="traced so far")
     (head,) = ax.plot([], [], "o", color=_COLOR_PATH, ms=6, zorder=3)
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("xc [mm]")
-    ax.set_ylabel("yc [mm]")
+    ax.set_xlabel("xc [m]")
+    ax.set_ylabel("yc [m]")
     ax.set_title(title, fontsize=10)
     ax.grid(True, lw=0.4, alpha=0.6)
     ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
@@ -229,8 +229,8 @@ def animate_coop(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any], 
         arm_b.set_data([rb["base"][0], eb[k, 0], xb[k]], [rb["base"][1], eb[k, 1], yb[k]])
         trail_a.set_data(xa[:k + 1], ya[:k + 1])
         trail_b.set_data(xb[:k + 1], yb[:k + 1])
-        traced.set_data(xc[:k + 1] * 1e3, yc[:k + 1] * 1e3)
-        head.set_data([xc[k] * 1e3], [yc[k] * 1e3])
+        traced.set_data(xc[:k + 1], yc[:k + 1])
+        head.set_data([xc[k]], [yc[k]])
         title.set_text(f"two arms (thesis Ch. 3): t = {t[k]:.2f} s of {t[-1]:.2f} s, played at {speed:.2g}x")
         return arm_a, arm_b, trail_a, trail_b, traced, head, title
 
@@ -246,21 +246,20 @@ def animate_mintime(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any
     t = np.asarray(columns["t"], dtype=float)
     idx = frame_indices(t, fps, max_frames)
     xa, ya, xb, yb, xc, yc = (np.asarray(columns[k], dtype=float) for k in _MINTIME_COLUMNS[1:])
-    xa, ya, xb, yb = xa * 1e3, ya * 1e3, xb * 1e3, yb * 1e3  # the work space is drawn in mm
     # The point of the workpiece under the tool, in the frame of the workpiece at its start.
     ux, uy = xa - (xb - xb[0]), ya - (yb - yb[0])
     fig, ax, ax_rel = _figure()
-    span = max(np.ptp(ux), np.ptp(uy), 1.0)
+    span = max(np.ptp(ux), np.ptp(uy), 1e-3)  # m, like every plot
     pad = 0.15 * span
     plate0 = (ux.min() - pad, uy.min() - pad, np.ptp(ux) + 2 * pad, np.ptp(uy) + 2 * pad)
     all_x = np.concatenate([xa, plate0[0] + (xb - xb[0]), plate0[0] + plate0[2] + (xb - xb[0])])
     all_y = np.concatenate([ya, plate0[1] + (yb - yb[0]), plate0[1] + plate0[3] + (yb - yb[0])])
-    margin = 0.08 * max(np.ptp(all_x), np.ptp(all_y), 1.0)
+    margin = 0.08 * max(np.ptp(all_x), np.ptp(all_y), 1e-3)
     ax.set_xlim(all_x.min() - margin, all_x.max() + margin)
     ax.set_ylim(all_y.min() - margin, all_y.max() + margin)
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("x [mm] (common frame)")
-    ax.set_ylabel("y [mm]")
+    ax.set_xlabel("x [m] (common frame)")
+    ax.set_ylabel("y [m]")
     ax.grid(True, lw=0.4, alpha=0.6)
     plate = patches.Rectangle(plate0[:2], plate0[2], plate0[3], facecolor="#f3e6c8", edgecolor=_COLOR_B, lw=1.5,
                               zorder=1, label="workpiece (robot B)")
@@ -290,8 +289,8 @@ def animate_mintime(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any
         tool.set_data([xa[k]], [ya[k]])
         rail_x.set_data([x_lo, x_hi], [ya[k], ya[k]])
         rail_y.set_data([xa[k], xa[k]], [y_lo, y_hi])
-        traced.set_data(xc[:k + 1] * 1e3, yc[:k + 1] * 1e3)
-        head.set_data([xc[k] * 1e3], [yc[k] * 1e3])
+        traced.set_data(xc[:k + 1], yc[:k + 1])
+        head.set_data([xc[k]], [yc[k]])
         title.set_text(f"{robots} Cartesian robot{'s' if robots != 1 else ''} (thesis Ch. 4) {locus}: "
                        f"t = {t[k]:.3f} s of {t[-1]:.3f} s, played at {speed:.2g}x")
         return plate, ink, tool, rail_x, rail_y, traced, head, title

@@ -2,11 +2,52 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import List
+from typing import Dict, List, Optional
 
 import numpy as np
 
-__all__ = ["write_plots"]
+__all__ = ["write_plots", "split_varies", "limit_curves", "DPI"]
+
+#: Resolution of the PNG figures (dots per inch).
+DPI = 110
+#: A cumulative contribution that moves less than this is a flat line, and is not plotted.
+FLAT_SPLIT = 1e-6
+
+
+def split_varies(cumulative: np.ndarray) -> bool:
+    """Whether robot A's cumulative contribution moves (the default planner's 50/50 split does not)."""
+    c = np.asarray(cumulative, float)
+    c = c[np.isfinite(c)]
+    return c.size > 1 and float(np.ptp(c)) > FLAT_SPLIT
+
+
+def limit_curves(plan) -> Optional[Dict[str, np.ndarray]]:
+    """The relative motion's speed limit along the path and the exact time-optimal profile.
+
+    Under the bounds the plan's relative motion was planned with (per-axis relative acceleration,
+    the robots' summed vmax, the feed caps): ``s_m`` and ``max_speed_m_s`` (the limit curve),
+    ``t_s`` and ``speed_m_s`` (the time-optimal profile against its own time). None when the solver
+    refuses the path (the plot then shows the plan alone)."""
+    from . import _core
+    from .errors import ServotrajError
+
+    lim = _core.PathLimits()
+    rel = [float(a) for a in plan.relative_amax_m_s2]
+    lim.amax_m_s2 = rel if all(a > 0 for a in rel) else [plan.amax * plan.robots] * 2
+    given = [r for r in (plan.robot_a_limits, plan.robot_b_limits if plan.robots == 2 else None) if r is not None]
+    if given:
+        lim.vmax_m_s = [sum(float(r.vmax_m_s[k]) for r in given) for k in range(2)]
+    if plan.segment_max_speed_m_s is not None:
+        lim.segment_max_speed_m_s = [float(v) for v in plan.segment_max_speed_m_s]
+    try:
+        prof = _core.solve_time_optimal(plan.locus, lim, float(plan.locus.length) / 4000.0)
+    except ServotrajError:
+        return None
+    s_m, v = np.asarray(prof.s_m, float), np.asarray(prof.speed_m_s, float)
+    vsum = v[1:] + v[:-1]
+    dt = np.divide(2.0 * np.diff(s_m), vsum, out=np.zeros_like(vsum), where=vsum > 0)
+    return {"s_m": s_m, "max_speed_m_s": np.asarray(prof.max_speed_m_s, float),
+            "t_s": np.concatenate([[0.0], np.cumsum(dt)]), "speed_m_s": v}
 
 
 def write_plots(plan, out_dir: Path, title: str = "") -> List[Path]:
@@ -39,35 +80,54 @@ def write_plots(plan, out_dir: Path, title: str = "") -> List[Path]:
     axes[0, 0].set_ylabel("Position [m]")
     axes[1, 0].set_ylabel("Velocity [m/s]")
     axes[2, 0].set_ylabel("Acceleration [m/s$^2$]")
-    fig.suptitle(f"{title}: {plan.robots} robot(s), {plan.variant}, {plan.duration_s:.4f} s")
+    robots_text = f"{plan.robots} robot{'s' if plan.robots != 1 else ''}"
+    fig.suptitle(f"{title}: {robots_text}, {plan.variant}, {plan.duration_s:.4f} s")
     fig.tight_layout()
     files.append(out_dir / "trajectories.png")
-    fig.savefig(files[-1], dpi=110)
+    fig.savefig(files[-1], dpi=DPI)
     plt.close(fig)
 
-    # Fig. 4.11: cumulative contribution of robot A.
-    fig, ax = plt.subplots(figsize=(6, 3.5))
+    # Fig. 4.11: cumulative contribution of robot A, only where the split varies: a flat line (the
+    # default's 50/50 split, or robot B held still) says nothing the summary does not.
     da = np.linalg.norm(np.diff(plan.robot_a, axis=0), axis=1)
     dc = np.linalg.norm(np.diff(plan.relative, axis=0), axis=1)
     cum = np.cumsum(da) / np.maximum(np.cumsum(dc), 1e-300)
-    ax.plot(t[1:], cum)
-    ax.set_ylim(0, 1.05)
-    ax.set_xlabel("Time [s]")
-    ax.set_ylabel("Cumulative contribution of robot A")
-    fig.tight_layout()
-    files.append(out_dir / "contribution.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    if split_varies(cum):
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        ax.plot(t[1:], cum)
+        lo, hi = plan.contribution_bounds
+        ax.axhline(lo, color="r", lw=0.6, ls="--", label="contribution bounds (4.15)")
+        ax.axhline(hi, color="r", lw=0.6, ls="--")
+        ax.set_ylim(0, 1.05)
+        ax.set_xlabel("Time [s]")
+        ax.set_ylabel("Cumulative contribution of robot A")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        files.append(out_dir / "contribution.png")
+        fig.savefig(files[-1], dpi=DPI)
+        plt.close(fig)
 
-    # Fig. 4.12-4.13: tangential cooperative velocity, with the time-optimal reference.
+    # Fig. 4.12-4.13: tangential cooperative velocity, with the limit curves at each sample's arc
+    # length and the exact time-optimal profile under the same relative bounds.
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.plot(t[1:] - T / 2, dc / T, label="plan (chord / T)")
+    t_mid = t[1:] - T / 2
+    ax.plot(t_mid, dc / T, label="plan (chord / T)")
+    curves = limit_curves(plan)
+    if curves is not None:
+        s_mid = 0.5 * (plan.s[1:] + plan.s[:-1])
+        limit = np.interp(s_mid, curves["s_m"], curves["max_speed_m_s"])
+        ax.plot(t_mid, np.where(np.isfinite(limit), limit, np.nan), "r:", lw=1.0,
+                label="speed limit (curvature, axis vmax, feed)")
+        ax.plot(curves["t_s"], curves["speed_m_s"], "k--", lw=0.7, label="exact time-optimal profile")
+        top = float(np.nanmax(np.concatenate([dc / T, curves["speed_m_s"]]))) if len(dc) else 0.0
+        if top > 0:
+            ax.set_ylim(0, 1.25 * top)
     ax.set_xlabel("Time [s]")
     ax.set_ylabel("Tangential cooperative velocity [m/s]")
-    ax.legend()
+    ax.legend(fontsize=8)
     fig.tight_layout()
     files.append(out_dir / "tangential_velocity.png")
-    fig.savefig(files[-1], dpi=110)
+    fig.savefig(files[-1], dpi=DPI)
     plt.close(fig)
 
     # Fig. 4.14: the locus in the work space, and both robots' paths.
@@ -83,6 +143,6 @@ def write_plots(plan, out_dir: Path, title: str = "") -> List[Path]:
     ax.legend(fontsize=8)
     fig.tight_layout()
     files.append(out_dir / "workspace.png")
-    fig.savefig(files[-1], dpi=110)
+    fig.savefig(files[-1], dpi=DPI)
     plt.close(fig)
     return files

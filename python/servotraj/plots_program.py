@@ -27,7 +27,7 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     files: List[Path] = []
     name = plan.program.path.name
     T = plan.machine.sample_time_s
-    c = plan.relative * 1e3
+    c = plan.relative  # m, like every plot and animation
     speed = np.linalg.norm(np.diff(plan.relative, axis=0), axis=1) / T
     stride = max(1, int(np.ceil(len(speed) / _MAX_DRAWN)))
 
@@ -35,15 +35,15 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     pts = c[::stride]
     if len(pts) > 1:
         segs = np.stack([pts[:-1], pts[1:]], axis=1)
-        sp = speed[::stride][: len(segs)] * 1e3
+        sp = speed[::stride][: len(segs)]
         lc = LineCollection(segs, cmap="viridis", linewidths=1.0)
         lc.set_array(sp)
         ax.add_collection(lc)
-        fig.colorbar(lc, ax=ax, label="tool speed relative to the workpiece [mm/s]")
+        fig.colorbar(lc, ax=ax, label="tool speed relative to the workpiece [m/s]")
     ax.autoscale()
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("X [mm]")
-    ax.set_ylabel("Y [mm]")
+    ax.set_xlabel("X [m]")
+    ax.set_ylabel("Y [m]")
     ax.set_title(f"{name}: path coloured by speed")
     fig.tight_layout()
     files.append(out_dir / "program_path.png")
@@ -52,12 +52,12 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
 
     fig, ax = plt.subplots(figsize=(10, 4.5))
     tt = plan.t[1:][::stride]
-    ax.plot(tt, speed[::stride] * 1e3, lw=0.7, label="speed (chord / T)")
-    cap = plan.cap[1:][::stride] * 1e3
+    ax.plot(tt, speed[::stride], lw=0.7, label="speed (chord / T)")
+    cap = plan.cap[1:][::stride]
     finite = np.isfinite(cap)
     ax.plot(tt, np.where(finite, cap, np.nan), lw=0.9, color="r", ls="--", label="feed cap F (XY)")
     ax.set_xlabel("Time [s]")
-    ax.set_ylabel("Speed [mm/s]")
+    ax.set_ylabel("Speed [m/s]")
     ax.set_title(f"{name}: speed against the feed caps")
     ax.legend(loc="upper right")
     fig.tight_layout()

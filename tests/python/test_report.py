@@ -137,10 +137,12 @@ def test_report_holds_every_table_and_figure(tmp_path, demo):
     # Every plot is shown once: those of other cases (single-robot views, the literal variant) folded.
     assert {p.path.name for p, _ in leftover} <= {"s1", "v1", "s2", "v2", "s2_thesis"}
     assert check_references(data.page) == []
-    # Self-contained: the images are data URIs, as many as there are plots.
+    # The folder stands alone: every plot copied beside the page and linked, none inlined.
     n_png = sum(len(p.images) for ps in data.plans.values() for p in ps)
-    assert n_png == 3 + 5 + 5 * 4
-    assert len(re.findall(r'<img src="data:image/png;base64,', page)) == n_png
+    assert n_png == 3 + 5 + 4 * 3 + 4  # the contribution plot only where the split varies (s2_thesis)
+    linked = re.findall(r'<img src="(plots/[^"]+\.png)"', page)
+    assert len(linked) == n_png and all((data.page.parent / src).is_file() for src in linked)
+    assert "base64," not in page
 
 
 def test_missing_planners_are_reported_not_fatal(tmp_path, cli, demo):
@@ -190,7 +192,7 @@ def test_report_loads_in_headless_chromium_with_every_image(tmp_path, demo):
     data = write_report(demo, tmp_path / "report", animations=True, max_frames=4)
     page = data.page.read_text(encoding="utf-8")
     n_img = page.count("<img ")
-    assert n_img == 28 + 3  # 28 plots and 3 animations (coop, S and V with two robots)
+    assert n_img == 24 + 3  # 24 plots and 3 animations (coop, S and V with two robots)
     seen = render(data.page, screenshot=tmp_path / "shot.png")
     assert seen.images == n_img
     assert seen.broken == []
@@ -236,3 +238,97 @@ def test_unreadable_and_unverifiable_folders_are_reported(tmp_path, demo):
     assert coop.verified is not True
     assert "VIOLATES ITS LIMITS" in page or "not verified" in page
     assert data.first("belt").verified is True
+
+
+def test_report_of_the_demo_is_small_with_its_images_beside_it(tmp_path, demo):
+    """Issue 15: the page weighed 4.6 MB with every image inlined; now at most 3 MB, animations as files."""
+    data = write_report(demo, tmp_path / "report", animations=True, max_frames=4)
+    page = data.page.read_text(encoding="utf-8")
+    assert data.page.stat().st_size <= 3_000_000
+    assert "data:image" not in page
+    gifs = re.findall(r'<img src="(animation_[^"]+\.gif)"', page)
+    assert sorted(gifs) == ["animation_coop_coop.gif", "animation_mintime_s2.gif", "animation_mintime_v2.gif"]
+    assert all((data.page.parent / g).is_file() for g in gifs)
+    assert check_references(data.page) == []
+
+
+def test_report_over_many_folders_animates_each_case_once(tmp_path, demo):
+    """Twenty folders of the same few cases: one GIF per case, not one per folder (issue 15: 2 minutes)."""
+    import shutil
+
+    from servotraj.report import animation_targets, collect
+
+    root = tmp_path / "many"
+    for i in range(4):
+        shutil.copytree(demo / "mintime" / "s2", root / f"run{i}" / "s2")
+        shutil.copytree(demo / "mintime" / "v2", root / f"run{i}" / "v2")
+    data = collect(root, verify=False)
+    assert len(data.plans["mintime"]) == 8
+    assert [p.path.name for p in animation_targets(data)] == ["s2", "v2"]
+
+
+def test_every_summary_card_names_its_source_folder(tmp_path, demo):
+    data = write_report(demo, tmp_path / "report", animations=False)
+    page = data.page.read_text(encoding="utf-8")
+    glance = page[page.index('id="glance"'):page.index('id="tables"')]
+    for folder in ("belt/", "coop/", "mintime/s1/", "mintime/s2/", "mintime/v1/", "mintime/v2/"):
+        assert f'class="file">from {folder}<' in glance, folder
+
+
+def test_contribution_plot_only_where_the_split_varies(demo):
+    """Issue 15: Fig. 4.11 was a flat line at 0.5 (the default's 50/50 split); it now comes from the
+    thesis's literal split, and no plan draws a flat contribution line."""
+    from servotraj.report import collect
+
+    data = collect(demo, verify=False)
+    for name in ("s1", "s2", "v1", "v2"):
+        assert not (demo / "mintime" / name / "contribution.png").exists(), name
+    assert (demo / "mintime" / "s2_thesis" / "contribution.png").is_file()
+    matched, _ = match_figures(data)
+    fig_4_11 = [(plan, img) for spec, plan, img in matched if spec.number == "4.11"]
+    assert [(plan.path.name, img.name) for plan, img in fig_4_11] == [("s2_thesis", "contribution.png")]
+
+
+def test_tangential_velocity_plot_shows_the_limit_curves(demo, monkeypatch, tmp_path):
+    """Issue 15: the speed plots showed the plan alone; now the speed limit and the time-optimal profile too."""
+    import numpy as np
+    from matplotlib.axes import Axes
+
+    from servotraj import mintime, plots_mintime
+
+    plan = mintime.plan(mintime.SCHEMA.load(overrides={"": {"locus": "s", "amax": 1.0, "robots": 2}}))
+    curves = plots_mintime.limit_curves(plan)
+    s_mid = 0.5 * (plan.s[1:] + plan.s[:-1])
+    speed = np.linalg.norm(np.diff(plan.relative, axis=0), axis=1) / plan.sample_time_s
+    limit = np.interp(s_mid, curves["s_m"], curves["max_speed_m_s"])
+    assert np.isfinite(limit).any()  # the S's arcs bound the speed
+    assert np.all(speed <= limit * 1.01)  # the plan stays under its limit curve (grid interpolation aside)
+    assert abs(curves["t_s"][-1] / plan.limit_s - 1) < 0.01  # the profile is the certificate's problem
+    labels = []
+    original = Axes.plot
+
+    def plot(self, *args, **kwargs):
+        labels.append(kwargs.get("label"))
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(Axes, "plot", plot)
+    plots_mintime.write_plots(plan, tmp_path, "S")
+    assert "speed limit (curvature, axis vmax, feed)" in labels and "exact time-optimal profile" in labels
+
+
+def test_positions_are_in_metres_in_every_plot_and_animation(demo, monkeypatch, tmp_path):
+    """Issue 15: the plots said m, the animations mm; every position axis now says m."""
+    from matplotlib.axes import Axes
+
+    from servotraj.animate import animate_dir
+
+    labels = []
+    for name in ("set_xlabel", "set_ylabel"):
+        original = getattr(Axes, name)
+        monkeypatch.setattr(Axes, name, lambda self, text, *a, _o=original, **k: (labels.append(text),
+                                                                                    _o(self, text, *a, **k))[1])
+    animate_dir(demo / "mintime" / "s2", tmp_path / "s2.gif", max_frames=2)
+    animate_dir(demo / "coop", tmp_path / "coop.gif", max_frames=2)
+    position = [t for t in labels if t.lower().startswith(("x", "y"))]
+    assert position and all("[m]" in t for t in position), labels
+    assert not any(re.search(r"\bmm\b", t) for t in labels), labels

@@ -2,9 +2,10 @@
 
 :func:`write_report` reads the plan folders that ``servotraj demo`` writes (``DIR/belt``,
 ``DIR/mintime/...``, ``DIR/coop``; any folder below DIR holding a summary.json with a known
-``planner`` is found) and writes one self-contained page, ``OUT/report.html``: every image is
-embedded as a data URI, so the page can be mailed or archived alone. The animations are also
-written beside it as GIF files.
+``planner`` is found) and writes a folder that stands alone: the page ``OUT/report.html``, the
+plots it shows (copied under ``OUT/plots/``) and the animations (``OUT/animation_*.gif``), linked
+from the page rather than inlined, so the HTML stays small (the demo's page weighs well under
+3 MB) however many folders it covers. Positions are in metres in every plot and animation.
 
 The page holds the thesis tables that servotraj reproduces (2.1, 3.1, 3.2, 4.1-4.3, transcribed
 in :mod:`servotraj.thesis_tables`) with servotraj's figures beside them, the physical limits and
@@ -20,8 +21,8 @@ together and writes the folder.
 from .collect import REPORT_FILE, Plan, ReportData, collect, find_key, mintime_case
 from .figures import FIGURES, UNREPRODUCED_FIGURES, FigureSpec, figure_facts, match_figures
 from .numbers import belt_limit_s, fmt
-from .page import render_html, write_report
+from .page import PLOTS_DIR, animation_targets, render_html, write_report
 
 __all__ = ["Plan", "ReportData", "FigureSpec", "FIGURES", "UNREPRODUCED_FIGURES", "collect", "find_key",
            "match_figures", "figure_facts", "fmt", "render_html", "write_report", "REPORT_FILE", "belt_limit_s",
-           "mintime_case"]
+           "mintime_case", "animation_targets", "PLOTS_DIR"]

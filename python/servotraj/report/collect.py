@@ -115,6 +115,8 @@ class ReportData:
     plans: Dict[str, List[Plan]]  #: planner -> its plans, in path order
     problems: List[str] = field(default_factory=list)  #: folders that could not be read, and why
     animations: Dict[str, Path] = field(default_factory=dict)  #: plan folder -> GIF written for it
+    #: image file -> its path inside the report folder (relative), once :func:`write_report` copied it there
+    files: Dict[Path, str] = field(default_factory=dict)
     page: Optional[Path] = None  #: the written page, once :func:`write_report` wrote it
 
     def first(self, planner: str) -> Optional[Plan]:

@@ -100,9 +100,9 @@ FIGURES: Tuple[FigureSpec, ...] = (
                "at the end (rest to rest)."),
     FigureSpec("4.11", "mintime", "s2", ("contribution",), "Cumulative contribution of robot A in cooperative "
                "control of two Cartesian robots for S-shaped locus",
-               "Robot A's share of the relative motion so far, against the contribution bound 0.35-0.65 (4.15). "
-               "Look at the line: the default variant splits every step 50/50 along the chord, so it is flat at "
-               "0.5; the thesis's literal split (under 'Every other plot') moves within the bound."),
+               "Robot A's share of the relative motion so far, against the contribution bounds 0.35-0.65 (4.15), "
+               "from the thesis's literal split, which moves within them. The default variant splits every step "
+               "50/50 along the chord, so its share is 0.5 throughout and it draws no such plot."),
     FigureSpec("4.12", "mintime", "s2", ("tangential", "velocity", "speed"), "Tangential cooperative velocity "
                "profile for S-shaped locus",
                "Speed along the S (chord per sample). Look at the plateau: along the arcs the speed is held at "
@@ -254,5 +254,7 @@ def plans_for(data: ReportData, spec: FigureSpec) -> List[Plan]:
     if spec.planner != "mintime":
         return list(data.plans.get(spec.planner, []))
     locus, robots = spec.case[0], int(spec.case[1])
-    plan = data.mintime(locus, robots)
-    return [plan] if plan else []
+    # The default variant first; the literal one where the default draws no such plot (Fig. 4.11:
+    # the default's split is a constant 0.5, not plotted).
+    plans = [data.mintime(locus, robots), data.mintime(locus, robots, thesis_variant=True)]
+    return [p for p in plans if p is not None]

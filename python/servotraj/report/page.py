@@ -3,11 +3,11 @@ from __future__ import annotations
 
 import datetime as _dt
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 from ..errors import ServotrajError
 from ..io import atomic_output
-from .collect import REPORT_FILE, ReportData, collect, mintime_case
+from .collect import REPORT_FILE, Plan, ReportData, collect, mintime_case
 from .html import CSS, esc
 from .sections import (
     section_assumptions,
@@ -19,7 +19,10 @@ from .sections import (
     section_verification,
 )
 
-__all__ = ["render_html", "write_report"]
+__all__ = ["render_html", "write_report", "animation_targets", "PLOTS_DIR"]
+
+#: Folder of the report that holds the copies of the plots.
+PLOTS_DIR = "plots"
 
 
 def render_html(data: ReportData, embed: bool = True, rel_to: Optional[Path] = None) -> str:
@@ -43,26 +46,47 @@ def render_html(data: ReportData, embed: bool = True, rel_to: Optional[Path] = N
             f"</main></body></html>\n")
 
 
+def _copy_name(data: ReportData, plan_path: Path, image: Path) -> str:
+    """Where a plot goes inside the report folder: plots/<plan folder below the source>/<file>."""
+    try:
+        rel = plan_path.resolve().relative_to(data.source.resolve())
+    except ValueError:
+        rel = Path(plan_path.name)
+    slug = "_".join(rel.parts) or "plan"
+    return f"{PLOTS_DIR}/{slug}/{image.name}"
+
+
 def write_report(source: Path | str, out_dir: Path | str, animations: bool = True, quiet: bool = True,
                  fps: Optional[int] = None, max_frames: Optional[int] = None) -> ReportData:
-    """Read the plans below ``source`` and write ``out_dir/report.html`` (and its GIFs).
+    """Read the plans below ``source`` and write ``out_dir/report.html``, its plots and its GIFs.
 
     Returns what was read, with ``page`` set to the written page and ``animations`` to the GIFs.
 
-    Animations are made for the coop plan and the two-robot mintime plans (default variant) when
-    ``animations`` is True. The folder is written atomically: a failure leaves the old report in place.
+    The page links its images, which sit beside it: the plots (copied) under ``plots/``, the
+    animations as ``animation_*.gif``; the folder stands alone and the HTML stays small (the page
+    of the demo's folders weighs well under 3 MB). Animations are made for the coop plan and the
+    two-robot mintime plans (default variant) when ``animations`` is True, one per case. The folder
+    is written atomically: a failure leaves the old report in place.
     """
+    import shutil
+
     from ..animate import DEFAULT_FPS, DEFAULT_MAX_FRAMES, animate_dir
 
     data = collect(source)
     out_dir = Path(out_dir)
     with atomic_output(out_dir) as stage:
+        for plans in data.plans.values():
+            for plan in plans:
+                for img in plan.images:
+                    name = _copy_name(data, plan.path, img)
+                    (stage / name).parent.mkdir(parents=True, exist_ok=True)
+                    shutil.copyfile(img, stage / name)
+                    data.files[img] = name
         if animations:
-            targets = list(data.plans.get("coop", []))
-            targets += [p for p in data.plans.get("mintime", [])
-                        if mintime_case(p)[1] == 2 and mintime_case(p)[2] != "thesis"]
-            for plan in targets:
+            for plan in animation_targets(data):
                 name = f"animation_{plan.planner}_{plan.path.name}.gif"
+                if (stage / name).exists():  # two folders of the same name: keep both
+                    name = f"animation_{plan.planner}_{_copy_name(data, plan.path, Path('x')).split('/')[1]}.gif"
                 try:
                     gif = animate_dir(plan.path, stage / name, fps=fps or DEFAULT_FPS,
                                       max_frames=max_frames or DEFAULT_MAX_FRAMES, quiet=quiet)
@@ -70,9 +94,23 @@ def write_report(source: Path | str, out_dir: Path | str, animations: bool = Tru
                     data.problems.append(f"animation of {plan.path}: {e}")
                     continue
                 data.animations[str(plan.path)] = gif
-        page = render_html(data, embed=True)
+                data.files[gif] = gif.name
+        page = render_html(data, embed=False, rel_to=stage)
         (stage / REPORT_FILE).write_text(page, encoding="utf-8")
-        # The page embeds the GIFs; keep the files too, under their final names.
         data.animations = {k: out_dir / v.name for k, v in data.animations.items()}
     data.page = out_dir / REPORT_FILE
     return data
+
+
+def animation_targets(data: ReportData) -> List[Plan]:
+    """The plans the report animates: the first coop plan, and the first two-robot mintime plan
+    (default variant) of each locus. Over many folders the report then makes a few GIFs, not one a
+    folder: each takes seconds, and the same case drawn twice tells nothing new."""
+    targets: List[Plan] = list(data.plans.get("coop", []))[:1]
+    seen = set()
+    for p in data.plans.get("mintime", []):
+        locus, robots, variant = mintime_case(p)
+        if robots == 2 and variant != "thesis" and locus not in seen:
+            seen.add(locus)
+            targets.append(p)
+    return targets

@@ -315,6 +315,15 @@ def section_limits(data: ReportData) -> str:
     return "\n".join(out)
 
 
+def _from(data: ReportData, plan: Plan, tag: str = "p") -> str:
+    """The folder a card's figures come from, below the report's source folder."""
+    try:
+        rel = plan.path.resolve().relative_to(data.source.resolve()).as_posix()
+    except ValueError:
+        rel = str(plan.path)
+    return f'<{tag} class="file">from {esc(rel or ".")}/</{tag}>'
+
+
 def section_glance(data: ReportData) -> str:
     """The page's summary: what was planned and how it compares, in a few lines."""
     out = ["<h2 id=\"glance\">At a glance</h2>", '<div class="cards">']
@@ -335,7 +344,8 @@ def section_glance(data: ReportData) -> str:
             ms = lambda v: "not settled" if num(v) is None else fmt(num(v) * 1e3, "ms")  # noqa: E731
             lines.append(f"<p>settling after the reference ends: {esc(ms(comp.get(settle_key)))} compensated, "
                          f"{esc(ms(unc.get(settle_key)))} without</p>")
-        out.append(f'<div class="card"><h3>Belt drive (Ch. 2)</h3>{"".join(lines)}<p>{status_cell(belt)}</p></div>')
+        out.append(f'<div class="card"><h3>Belt drive (Ch. 2)</h3>{"".join(lines)}<p>{status_cell(belt)}</p>'
+                   f'{_from(data, belt)}</div>')
     coop = data.first("coop")
     if coop is None:
         out.append('<div class="card"><h3>Two arms (Ch. 3)</h3><p class="na">no plan found</p></div>')
@@ -351,7 +361,7 @@ def section_glance(data: ReportData) -> str:
                f"{esc(fmt(ex[0] * 1e3, 'mm'))} with one.</p>") if None not in ex else ""
         out.append(f'<div class="card"><h3>Two arms (Ch. 3)</h3><div class="big">{esc(fmt(dur, "s"))}</div>'
                    f"<p>cooperative, against {esc(fmt(mono, 's'))} for one arm alone at the same knot-level bound"
-                   f"{esc(gain)}.</p>{rule2}{err}<p>{status_cell(coop)}</p></div>")
+                   f"{esc(gain)}.</p>{rule2}{err}<p>{status_cell(coop)}</p>{_from(data, coop)}</div>")
     mt = data.plans.get("mintime", [])
     if not mt:
         out.append('<div class="card"><h3>Two Cartesian robots (Ch. 4)</h3><p class="na">no plan found</p></div>')
@@ -365,7 +375,7 @@ def section_glance(data: ReportData) -> str:
             lim = num(p.get("limit_s")) or (tt.limit_for(locus, robots, num(p.get("amax")) or -1))
             ratio = f", {dur / lim:.4f} of the limit" if (dur and lim) else ""
             lines.append(f"<p>{esc(locus.upper())}, {robots} robot{'s' if robots != 1 else ''}: "
-                         f"<b>{esc(seconds(dur))}</b>{esc(ratio)} {status_cell(p)}</p>")
+                         f"<b>{esc(seconds(dur))}</b>{esc(ratio)} {status_cell(p)}<br>{_from(data, p, 'span')}</p>")
         out.append(f'<div class="card"><h3>Cartesian robots (Ch. 4)</h3>{"".join(lines)}</div>')
     out.append("</div>")
     if data.problems:
@@ -374,9 +384,14 @@ def section_glance(data: ReportData) -> str:
     return "\n".join(out)
 
 
-def _img(path: Path, alt: str, embed: bool, rel_to: Optional[Path]) -> str:
-    src = data_uri(path) if embed else (Path(path).resolve().relative_to(rel_to.resolve()).as_posix()
-                                         if rel_to else path.as_posix())
+def _img(path: Path, alt: str, embed: bool, rel_to: Optional[Path], files: Optional[Dict[Path, str]] = None) -> str:
+    """An image: the copy beside the page when there is one, else a data URI (``embed``) or a relative path."""
+    if files and Path(path) in files:
+        src = esc(files[Path(path)])
+    elif embed:
+        src = data_uri(path)
+    else:
+        src = esc(Path(path).resolve().relative_to(rel_to.resolve()).as_posix() if rel_to else Path(path).as_posix())
     return f'<img src="{src}" alt="{esc(alt)}" loading="eager">'
 
 
@@ -387,7 +402,7 @@ def section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> st
     for spec, plan, img in matched:
         figs = "Figs." if len(spec.numbers) > 1 else "Fig."
         by_chapter[spec.chapter].append(
-            f"<figure>{_img(img, f'{figs} {spec.number}', embed, rel_to)}<figcaption><b>Like thesis {figs} "
+            f"<figure>{_img(img, f'{figs} {spec.number}', embed, rel_to, data.files)}<figcaption><b>Like thesis {figs} "
             f"{esc(spec.number)}: {esc(spec.title)}.</b> {esc(spec.look_at)} {esc(figure_facts(spec, plan))} "
             f'<span class="file">{esc(plan.path.name)}/{esc(img.name)}</span></figcaption></figure>')
     anims: Dict[str, List[str]] = {"3": [], "4": []}
@@ -407,7 +422,7 @@ def section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> st
                    "the ink on the plate is the relative path (right, in the locus frame). Look at the plate moving "
                    "against the tool: each robot covers about half of the path.")
             ch = "4"
-        anims[ch].append(f"<figure>{_img(gif, 'animation', embed, rel_to)}<figcaption>{cap} "
+        anims[ch].append(f"<figure>{_img(gif, 'animation', embed, rel_to, data.files)}<figcaption>{cap} "
                          f'<span class="file">{esc(gif.name)}</span></figcaption></figure>')
     out = ["<h2 id=\"figures\">Figures</h2>",
            "<p>Each plot is servotraj's counterpart of a thesis figure, with a caption saying what to look at. "
@@ -442,7 +457,7 @@ def section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> st
             out.append(f"<details><summary>{esc(plan.planner)}: {esc(case_label(plan))} ({len(items)} plot"
                        f"{'s' if len(items) != 1 else ''})</summary>")
             for _, img in items:
-                out.append(f"<figure>{_img(img, img.stem, embed, rel_to)}<figcaption><b>"
+                out.append(f"<figure>{_img(img, img.stem, embed, rel_to, data.files)}<figcaption><b>"
                            f"{esc(img.stem.replace('_', ' '))}</b> {esc(figure_facts(GENERIC[plan.planner], plan))} "
                            f"<span class=\"file\">{esc(plan.path.name)}/{esc(img.name)}</span></figcaption></figure>")
             out.append("</details>")
