@@ -126,6 +126,23 @@ def test_ctrl_c_during_the_core_acts_at_once_with_one_line_and_exit_130(tmp_path
     assert _names(tmp_path) == []
 
 
+def test_ctrl_c_while_the_core_plans_coop_in_the_main_thread_exits_130_at_once(tmp_path):
+    """D4 for a core call made from the main thread: the core's own interrupt poll runs the handler."""
+    cfg = tmp_path / "long.toml"
+    cfg.write_text("[search]\ngrid = 101\nnode_budget = 100000000\ntime_budget = 600.0\n")
+    p = subprocess.Popen([sys.executable, "-m", "servotraj", "coop", "--no-plots", "--config", str(cfg),
+                          "--out", str(tmp_path / "plan")], stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    time.sleep(2.0)
+    assert p.poll() is None, "the plan ended before the interrupt: make it longer"
+    p.send_signal(signal.SIGINT)
+    t0 = time.monotonic()
+    _, err = p.communicate(timeout=300)
+    waited = time.monotonic() - t0
+    assert p.returncode == 130 and err.strip() == "servotraj coop: interrupted", err
+    assert waited < 3.0, waited
+    assert _names(tmp_path) == ["long.toml"]
+
+
 # ---- D3, D16: budgets before planning --------------------------------------------------------
 
 def test_chord_tolerance_1e_15_is_refused_before_planning(cli, tmp_path):
@@ -381,6 +398,21 @@ def test_verify_names_the_rest_check_as_the_first_step(cli, tmp_path):
     assert "speed at start" not in out and "speed over the first step, from rest" in out
 
 
+def test_verify_names_every_rest_check_as_the_first_or_last_step(cli, tmp_path):
+    """Issue 15 item 9: with per-robot limits (a machine file) and for the arms, verify still said
+    "speed at start 0.004 (bound 0.004)" for what is a check of the first step from rest."""
+    part = tmp_path / "part.nc"
+    part.write_text("G21 G90 G17\nG0 X0 Y0\nG1 X20 Y0 F600\nG1 X20 Y10\nM2\n")
+    r = cli("program", part, "--vmax", "0.5", "--amax", "1", "--no-plots", "--quiet", "--out", tmp_path / "m")
+    assert r.returncode == 0, r.stderr
+    assert cli("coop", "--no-plots", "--quiet", "--out", tmp_path / "c").returncode == 0
+    for plan in ("m", "c"):
+        out = cli("verify", tmp_path / plan).stdout
+        assert "speed at start" not in out and "speed at the start" not in out, out
+        assert "speed at end" not in out and "speed at the end" not in out, out
+        assert "over the first step, from rest" in out and "over the last step, to rest" in out, out
+
+
 # ---- D2: verify does not trust the summary's own bounds ----------------------------------------
 
 def _edit_summary(plan: Path, **changes):
@@ -452,6 +484,33 @@ def test_verify_of_a_1500_point_zigzag_takes_seconds_not_minutes(cli, tmp_path):
     r = cli("verify", plan, timeout=120)  # was 91 s: samples x segments
     assert r.returncode == 0
     assert time.monotonic() - t0 < 120
+
+
+def test_verify_of_a_path_retracing_the_same_segments_1500_times_takes_seconds_not_minutes(tmp_path):
+    """D6 on a path that goes back and forth over the same two segments: every grid cell then held
+    every pass (last measured 42 s); each distinct geometry is now measured once."""
+    import numpy as np
+
+    from servotraj.verify.mintime import distance_to_segments, nearest_segment, unique_segments
+
+    from servotraj.loci import load_locus
+
+    path = tmp_path / "retrace.csv"
+    path.write_text("".join(f"{0.002 * (i % 2):.6f},{0.001 * ((i // 2) % 2):.6f}\n" for i in range(1500)))
+    locus = load_locus(str(path))
+    segments = list(locus.segments)
+    assert len(segments) > 1000 and len(unique_segments(segments)) <= 4
+    s = np.linspace(0.0, locus.length, 200_000)
+    points = np.asarray(locus.positions(s)) + 1e-7
+    t0 = time.monotonic()
+    d = distance_to_segments(points, segments)
+    k = nearest_segment(points, segments)
+    assert time.monotonic() - t0 < 10.0
+    assert d.max() < 2e-7
+    # The nearest segment is the first pass of its geometry, as the plain scan over all segments says.
+    some = points[::997]
+    plain = np.argmin(np.stack([distance_to_segments(some, [seg]) for seg in segments]), axis=0)
+    assert np.array_equal(k[::997], plain)
 
 
 def test_a_2000_point_grid_polyline_is_planned_not_refused_as_no_solution(cli, tmp_path):

@@ -109,6 +109,6 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         v0 = np.abs(q[1] - q[0]).max() / ts
         v1 = np.abs(q[-1] - q[-2]).max() / ts
         # From rest, one sample at the bound moves at most bound * Ts / 2 per sample.
-        out.append(within(f"robot {name} speed at the start (rad/s)", v0, bound * ts))
-        out.append(within(f"robot {name} speed at the end (rad/s)", v1, bound * ts))
+        out.append(within(f"robot {name} joint speed over the first step, from rest (rad/s)", v0, bound * ts))
+        out.append(within(f"robot {name} joint speed over the last step, to rest (rad/s)", v1, bound * ts))
     return out

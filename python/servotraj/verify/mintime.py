@@ -9,7 +9,8 @@ import numpy as np
 from ..errors import InputError
 from . import Check, within
 
-__all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "COLUMNS", "POSITIVE_LIMITS"]
+__all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "nearest_segment", "unique_segments",
+           "COLUMNS", "POSITIVE_LIMITS"]
 
 #: Trajectory columns the checks read, and the numbers of summary["limits"] that must be > 0.
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc")
@@ -50,25 +51,33 @@ def _bbox(seg: Any) -> np.ndarray:
 _CHUNK = 8192
 
 
-def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
-    """Distance of every point (n, 2) to the nearest line or arc segment, by plain geometry.
+def _geometry_key(seg: Any) -> tuple:
+    """What a segment covers, whatever its direction: a path that retraces itself repeats it."""
+    a = tuple(round(float(v), 12) for v in seg.start)
+    b = tuple(round(float(v), 12) for v in seg.end)
+    a, b = min(a, b), max(a, b)
+    if seg.radius_m == 0.0:
+        return ("line", a, b)
+    c = tuple(round(float(v), 12) for v in seg.center)
+    return ("arc", a, b, c, round(float(seg.radius_m), 12), round(abs(float(seg.sweep_rad)), 12))
 
-    O(points + segments) for points near the path: the segments are binned on a grid of cells of
-    size h, each registered in every cell its box grown by h touches, so every segment within h of a
-    point is among the candidates of the point's cell and the nearest candidate, when within h, is
-    the nearest segment. Points with none within h (far from the path) are measured against all."""
-    points = np.asarray(points, float).reshape(-1, 2)
-    if len(points) > _CHUNK and len(segments) > 16:
-        # In chunks: where the path retraces itself a cell holds many segments, and memory stays bounded.
-        return np.concatenate([distance_to_segments(points[i:i + _CHUNK], segments)
-                               for i in range(0, len(points), _CHUNK)])
-    best = np.full(len(points), np.inf)
-    if len(points) == 0 or not segments:
-        return best
-    if len(segments) <= 16:
-        for seg in segments:
-            best = np.minimum(best, _segment_distances(points, seg))
-        return best
+
+def unique_segments(segments: List[Any]) -> List[int]:
+    """Indices of the first segment of each distinct geometry, in path order.
+
+    A zigzag back and forth over the same lines (or a program that retraces its contour) repeats
+    segments; measured once each, a point near them costs one segment, not one per pass."""
+    seen: dict = {}
+    for k, seg in enumerate(segments):
+        seen.setdefault(_geometry_key(seg), k)
+    return sorted(seen.values())
+
+
+def _candidates(points: np.ndarray, segments: List[Any]) -> tuple:
+    """Grid candidates: (pairs of point and segment index, grouped by segment: ``bounds``, cell size h).
+
+    The segments are binned on a grid of cells of size h, each registered in every cell its box
+    grown by h touches: every segment within h of a point is among the candidates of its cell."""
     boxes = np.array([_bbox(seg) for seg in segments])
     lo = np.minimum(boxes[:, :2].min(axis=0), points.min(axis=0))
     hi = np.maximum(boxes[:, 2:].max(axis=0), points.max(axis=0))
@@ -95,6 +104,30 @@ def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
     order = np.argsort(pair_seg, kind="stable")
     pair_point, pair_seg = pair_point[order], pair_seg[order]
     bounds = np.searchsorted(pair_seg, np.arange(len(segments) + 1))
+    return pair_point, bounds, h
+
+
+def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
+    """Distance of every point (n, 2) to the nearest line or arc segment, by plain geometry.
+
+    O(points + segments) for points near the path, also where the path retraces itself: each
+    distinct geometry is measured once (:func:`unique_segments`), against the points of the grid
+    cells it touches (:func:`_candidates`); the nearest candidate, when within the cell size h, is
+    the nearest segment. Points with none within h (far from the path) are measured against all."""
+    points = np.asarray(points, float).reshape(-1, 2)
+    segments = [segments[k] for k in unique_segments(list(segments))] if len(segments) > 16 else list(segments)
+    if len(points) > _CHUNK and len(segments) > 16:
+        # In chunks, so that memory stays bounded.
+        return np.concatenate([distance_to_segments(points[i:i + _CHUNK], segments)
+                               for i in range(0, len(points), _CHUNK)])
+    best = np.full(len(points), np.inf)
+    if len(points) == 0 or not segments:
+        return best
+    if len(segments) <= 16:
+        for seg in segments:
+            best = np.minimum(best, _segment_distances(points, seg))
+        return best
+    pair_point, bounds, h = _candidates(points, segments)
     for k, seg in enumerate(segments):
         a, b = bounds[k], bounds[k + 1]
         if a < b:
@@ -109,6 +142,38 @@ def distance_to_segments(points: np.ndarray, segments: List[Any]) -> np.ndarray:
     return best
 
 
+def nearest_segment(points: np.ndarray, segments: List[Any]) -> np.ndarray:
+    """Index of the segment nearest each point (ties: the first in path order; a retraced geometry:
+    its first pass), in O(points + segments) as :func:`distance_to_segments`."""
+    points = np.asarray(points, float).reshape(-1, 2)
+    firsts = unique_segments(list(segments))
+    uniq = [segments[k] for k in firsts]
+    best = np.full(len(points), np.inf)
+    which = np.zeros(len(points), dtype=int)
+    if len(points) == 0 or not uniq:
+        return which
+    if len(uniq) <= 16:
+        for j, seg in enumerate(uniq):
+            d = _segment_distances(points, seg)
+            closer = d < best
+            best, which = np.where(closer, d, best), np.where(closer, j, which)
+        return np.asarray(firsts)[which]
+    pair_point, bounds, h = _candidates(points, uniq)
+    for j, seg in enumerate(uniq):
+        a, b = bounds[j], bounds[j + 1]
+        if a < b:
+            idx = pair_point[a:b]
+            d = _segment_distances(points[idx], seg)
+            closer = d < best[idx]  # indices within one segment's candidates are distinct
+            best[idx[closer]], which[idx[closer]] = d[closer], j
+    far = np.nonzero(~(best <= h))[0]
+    for j, seg in enumerate(uniq) if far.size else ():
+        d = _segment_distances(points[far], seg)
+        closer = d < best[far]
+        best[far[closer]], which[far[closer]] = d[closer], j
+    return np.asarray(firsts)[which]
+
+
 def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: Any, T: float) -> float:
     """Largest (chord / T)^2 over the continuous curvature speed limit r (bx |cos| + by |sin|) of the
     arc normal's angle (``box`` one number or per axis (bx, by)), over every step of ``points``
@@ -120,19 +185,27 @@ def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: Any, T: 
     if len(points) < 2:
         return worst
     speed2 = np.sum(np.diff(points, axis=0) ** 2, axis=1) / T ** 2
-    mid = 0.5 * (points[1:] + points[:-1])
-    for seg in segments:
-        if seg.radius_m == 0.0:
+    arcs = [seg for seg in (segments[k] for k in unique_segments(list(segments))) if seg.radius_m != 0.0]
+    if not arcs:
+        return worst
+    # Only the steps whose start lies in a grid cell an arc touches can lie on it: O(steps + arcs).
+    pair_point, bounds, _ = _candidates(points[:-1], arcs)
+    for j, seg in enumerate(arcs):
+        i = np.unique(pair_point[bounds[j]:bounds[j + 1]])
+        if i.size == 0:
             continue
         c, r = np.asarray(seg.center, float), float(seg.radius_m)
         sign = 1.0 if seg.sweep_rad > 0 else -1.0
-        rel = points - c
-        swept = np.mod((np.arctan2(rel[:, 1], rel[:, 0]) - seg.start_angle_rad) * sign + 1e-9, 2 * np.pi) - 1e-9
-        on_arc = (np.abs(np.linalg.norm(rel, axis=1) - r) < 1e-9) & (swept <= abs(seg.sweep_rad) + 1e-9)
-        steps = on_arc[1:] & on_arc[:-1] & (np.linalg.norm(mid - c, axis=1) < r)
-        if not steps.any():
+        ends = np.stack([points[i], points[i + 1]])  # (2, steps, 2): both ends of each candidate step
+        rel = ends - c
+        swept = np.mod((np.arctan2(rel[..., 1], rel[..., 0]) - seg.start_angle_rad) * sign + 1e-9, 2 * np.pi) - 1e-9
+        on_arc = (np.abs(np.linalg.norm(rel, axis=-1) - r) < 1e-9) & (swept <= abs(seg.sweep_rad) + 1e-9)
+        mid = 0.5 * (ends[0] + ends[1])
+        on = on_arc[0] & on_arc[1] & (np.linalg.norm(mid - c, axis=1) < r)
+        if not on.any():
             continue
-        a0, a1 = swept[:-1][steps], swept[1:][steps]
+        steps = i[on]
+        a0, a1 = swept[0][on], swept[1][on]
         a1 = a1 - 2 * np.pi * np.round((a1 - a0) / (2 * np.pi))  # a full circle's joint is at 0 and 2 pi
         th0 = seg.start_angle_rad + sign * a0
         th1 = seg.start_angle_rad + sign * a1
@@ -184,9 +257,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                     hi = np.inf if travel[k][1] is None else float(travel[k][1])
                     out.append(within(f"robot {robot.upper()} outside its {axis} travel (m)",
                                       float(np.max(np.maximum(lo - p[:, k], p[:, k] - hi))), 0.0))
-                out.append(within(f"robot {robot.upper()} {axis} speed at start (m/s)",
+                out.append(within(f"robot {robot.upper()} {axis} speed over the first step, from rest (m/s)",
                                   abs(p[1, k] - p[0, k]) / T if len(p) > 1 else 0.0, a_axis[k] * T + rounding * T))
-                out.append(within(f"robot {robot.upper()} {axis} speed at end (m/s)",
+                out.append(within(f"robot {robot.upper()} {axis} speed over the last step, to rest (m/s)",
                                   abs(p[-1, k] - p[-2, k]) / T if len(p) > 1 else 0.0, a_axis[k] * T + rounding * T))
             continue
         for k, axis in enumerate("xy"):
@@ -233,13 +306,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         if len(caps) != len(segs):
             raise InputError(f"summary.json: {len(caps)} feed caps for a locus of {len(segs)} segments")
         mid = 0.5 * (rel[1:] + rel[:-1])
-        best = np.full(len(mid), np.inf)
-        cap_of = np.full(len(mid), np.inf)
-        for k, seg in enumerate(segs):
-            d = distance_to_segments(mid, [seg])
-            closer = d < best
-            best = np.where(closer, d, best)
-            cap_of = np.where(closer, caps[k], cap_of)
+        cap_of = caps[nearest_segment(mid, segs)]
         speed = np.linalg.norm(np.diff(rel, axis=0), axis=1) / T
         out.append(within("step speed over its segment's feed cap (m/s)", float(np.max(speed - cap_of)),
                           1e-9 * float(np.max(speed, initial=0.0)) + 1e-12))

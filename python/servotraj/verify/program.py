@@ -261,10 +261,11 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         present, counts = np.unique(line_int[is_stop], return_counts=True)
         short = max((rest_need[int(ln)] - (n + 1) * T for ln, n in zip(present, counts)), default=0.0)
         out.append(within("stop or dwell shorter than the program asks (s)", short, 1e-9))
-    out.append(within("robot speed at the start (m/s)", max(np.max(np.abs(pos[r][1] - pos[r][0])) for r in "ab") / T
-                      if t.size > 1 else 0.0, max(max(lim[f"robot_{r}"]["amax_m_s2"]) for r in "ab") * T * (1 + 1e-9)))
-    out.append(within("robot speed at the end (m/s)", max(np.max(np.abs(pos[r][-1] - pos[r][-2])) for r in "ab") / T
-                      if t.size > 1 else 0.0, max(max(lim[f"robot_{r}"]["amax_m_s2"]) for r in "ab") * T * (1 + 1e-9)))
+    rest_bound = max(max(lim[f"robot_{r}"]["amax_m_s2"]) for r in "ab") * T * (1 + 1e-9)
+    first = max(np.max(np.abs(pos[r][1] - pos[r][0])) for r in "ab") / T if t.size > 1 else 0.0
+    last = max(np.max(np.abs(pos[r][-1] - pos[r][-2])) for r in "ab") / T if t.size > 1 else 0.0
+    out.append(within("robot speed over the first step, from rest (m/s)", first, rest_bound))
+    out.append(within("robot speed over the last step, to rest (m/s)", last, rest_bound))
     return out
 
 
