@@ -245,6 +245,7 @@ def test_report_of_the_demo_is_small_with_its_images_beside_it(tmp_path, demo):
     data = write_report(demo, tmp_path / "report", animations=True, max_frames=4)
     page = data.page.read_text(encoding="utf-8")
     assert data.page.stat().st_size <= 3_000_000
+    assert "Positions are in metres in every plot and animation" in page
     assert "data:image" not in page
     gifs = re.findall(r'<img src="(animation_[^"]+\.gif)"', page)
     assert sorted(gifs) == ["animation_coop_coop.gif", "animation_mintime_s2.gif", "animation_mintime_v2.gif"]

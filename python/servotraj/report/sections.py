@@ -426,7 +426,8 @@ def section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> st
                          f'<span class="file">{esc(gif.name)}</span></figcaption></figure>')
     out = ["<h2 id=\"figures\">Figures</h2>",
            "<p>Each plot is servotraj's counterpart of a thesis figure, with a caption saying what to look at. "
-           "servotraj has no hardware: where the thesis shows an experiment, servotraj shows its simulation.</p>"]
+           "servotraj has no hardware: where the thesis shows an experiment, servotraj shows its simulation. "
+           "Positions are in metres in every plot and animation (path errors in mm).</p>"]
     titles = {"2": ("belt", "Belt drive (Ch. 2): Figs. 2.10-2.12", "belt-drive"),
               "3": ("coop", "Two articulated arms (Ch. 3): Figs. 3.9-3.15", "two-arm (coop)"),
               "4": ("mintime", "Two Cartesian robots (Ch. 4): Figs. 4.7-4.14", "Cartesian (mintime)")}
