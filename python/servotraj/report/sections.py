@@ -22,7 +22,7 @@ from .html import Raw, data_uri, esc, missing_notice, same_mark, status_cell, ta
 from .numbers import belt_limit_s, fmt, num, percent, seconds
 
 __all__ = ["section_glance", "section_tables", "section_limits", "section_figures", "section_verification",
-           "section_assumptions", "section_plans"]
+           "section_assumptions", "section_plans", "card_source"]
 
 
 def section_tables(data: ReportData) -> str:
@@ -315,8 +315,9 @@ def section_limits(data: ReportData) -> str:
     return "\n".join(out)
 
 
-def _from(data: ReportData, plan: Plan, tag: str = "p") -> str:
-    """The folder a card's figures come from, below the report's source folder."""
+def card_source(data: ReportData, plan: Plan, tag: str = "p") -> str:
+    """The line naming the folder a summary card's figures come from, below the report's source folder
+    (every card has one: a card of a new planner should too)."""
     try:
         rel = plan.path.resolve().relative_to(data.source.resolve()).as_posix()
     except ValueError:
@@ -345,7 +346,7 @@ def section_glance(data: ReportData) -> str:
             lines.append(f"<p>settling after the reference ends: {esc(ms(comp.get(settle_key)))} compensated, "
                          f"{esc(ms(unc.get(settle_key)))} without</p>")
         out.append(f'<div class="card"><h3>Belt drive (Ch. 2)</h3>{"".join(lines)}<p>{status_cell(belt)}</p>'
-                   f'{_from(data, belt)}</div>')
+                   f'{card_source(data, belt)}</div>')
     coop = data.first("coop")
     if coop is None:
         out.append('<div class="card"><h3>Two arms (Ch. 3)</h3><p class="na">no plan found</p></div>')
@@ -361,7 +362,7 @@ def section_glance(data: ReportData) -> str:
                f"{esc(fmt(ex[0] * 1e3, 'mm'))} with one.</p>") if None not in ex else ""
         out.append(f'<div class="card"><h3>Two arms (Ch. 3)</h3><div class="big">{esc(fmt(dur, "s"))}</div>'
                    f"<p>cooperative, against {esc(fmt(mono, 's'))} for one arm alone at the same knot-level bound"
-                   f"{esc(gain)}.</p>{rule2}{err}<p>{status_cell(coop)}</p>{_from(data, coop)}</div>")
+                   f"{esc(gain)}.</p>{rule2}{err}<p>{status_cell(coop)}</p>{card_source(data, coop)}</div>")
     mt = data.plans.get("mintime", [])
     if not mt:
         out.append('<div class="card"><h3>Two Cartesian robots (Ch. 4)</h3><p class="na">no plan found</p></div>')
@@ -375,7 +376,8 @@ def section_glance(data: ReportData) -> str:
             lim = num(p.get("limit_s")) or (tt.limit_for(locus, robots, num(p.get("amax")) or -1))
             ratio = f", {dur / lim:.4f} of the limit" if (dur and lim) else ""
             lines.append(f"<p>{esc(locus.upper())}, {robots} robot{'s' if robots != 1 else ''}: "
-                         f"<b>{esc(seconds(dur))}</b>{esc(ratio)} {status_cell(p)}<br>{_from(data, p, 'span')}</p>")
+                         f"<b>{esc(seconds(dur))}</b>{esc(ratio)} {status_cell(p)}<br>"
+                         f"{card_source(data, p, 'span')}</p>")
         out.append(f'<div class="card"><h3>Cartesian robots (Ch. 4)</h3>{"".join(lines)}</div>')
     out.append("</div>")
     if data.problems:
