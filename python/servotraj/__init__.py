@@ -18,8 +18,8 @@ from ._core import (  # noqa: F401
     discretize_filter, discretize_zoh, first_order_model, interpolate_quartic, inverse_filter_state_space,
     make_circle, make_polyline, make_rounded_rectangle, make_s_locus, make_shaper, make_v_locus,
     matrix_exponential, max_deviation, mono_min_time, performer_mk2, performer_mk3, plan_coop,
-    plan_coop_min_time, plan_mintime, plan_scurve, plan_trapezoid, refine_time_optimal_limit,
-    rigid_belt_model, rigid_belt_transfer, sample_count, sample_profile, scurve_duration,
+    clear_interrupt, plan_coop_min_time, plan_mintime, plan_scurve, plan_trapezoid, refine_time_optimal_limit,
+    request_interrupt, rigid_belt_model, rigid_belt_transfer, sample_count, sample_profile, scurve_duration,
     second_order_model, shape_profile, simulate, simulate_from_rest, simulate_joint_servo,
     solve_time_optimal, step_response, time_optimal_limit, trapezoid_duration, trapezoid_durations
 )
@@ -38,8 +38,9 @@ __all__ = [
     "discretize_filter", "discretize_zoh", "first_order_model", "interpolate_quartic", "inverse_filter_state_space",
     "make_circle", "make_polyline", "make_rounded_rectangle", "make_s_locus", "make_shaper", "make_v_locus",
     "matrix_exponential", "max_deviation", "mono_min_time", "performer_mk2", "performer_mk3", "plan_coop",
-    "plan_coop_min_time", "plan_mintime", "plan_scurve", "plan_trapezoid", "refine_time_optimal_limit",
-    "rigid_belt_model", "rigid_belt_transfer", "sample_count", "sample_profile", "scurve_duration",
+    "clear_interrupt", "plan_coop_min_time", "plan_mintime", "plan_scurve", "plan_trapezoid",
+    "refine_time_optimal_limit", "request_interrupt", "rigid_belt_model", "rigid_belt_transfer", "sample_count",
+    "sample_profile", "scurve_duration",
     "second_order_model", "shape_profile", "simulate", "simulate_from_rest", "simulate_joint_servo",
     "solve_time_optimal", "step_response", "time_optimal_limit", "trapezoid_duration", "trapezoid_durations",
     "__version__",

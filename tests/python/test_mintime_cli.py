@@ -11,7 +11,9 @@ def test_writes_verified_plan_with_summary_and_plots(cli, tmp_path):
     r = cli("mintime", "--locus", "s", "--robots", "2", "--amax", "1", "--sample-time", "0.002", "--out", out)
     assert r.returncode == 0, r.stderr
     assert (out / "trajectory.csv").read_text().splitlines()[0] == "t,xa,ya,xb,yb,xc,yc"
-    for png in ("trajectories.png", "contribution.png", "tangential_velocity.png", "workspace.png"):
+    # No contribution.png: the default's 50/50 split is a flat line (issue 15), plotted only where it varies.
+    assert not (tmp_path / "s2" / "contribution.png").exists()
+    for png in ("trajectories.png", "tangential_velocity.png", "workspace.png"):
         assert (out / png).stat().st_size > 1000
     s = json.loads((out / "summary.json").read_text())
     for key in ("duration_s", "planning_time_s", "robots", "amax", "sample_time_s", "max_abs_accel",
