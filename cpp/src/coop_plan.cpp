@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/interrupt.hpp"
 #include "servotraj/locus.hpp"
 #include "servotraj/quartic.hpp"
 
@@ -56,6 +57,7 @@ MonoComparison mono_comparison(const Locus& locus, const ArmParams& arm, double 
   knots.bottomRows(nk) = at_knots.q;
   Eigen::Vector2d ka(0, 0);
   for (Eigen::Index k = 1; k <= nk; ++k) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
     const Eigen::RowVector2d v1 =
         k < nk ? Eigen::RowVector2d(knots.row(k + 1) - knots.row(k)) : Eigen::RowVector2d::Zero();
     const Eigen::RowVector2d v0 = knots.row(k) - knots.row(k - 1);
@@ -114,10 +116,12 @@ CoopPlan plan_cooperative(const Locus& locus, const CoopPlanInput& in_raw) {
   plan.objective.resize(n, 2);
   const Eigen::Vector2d x0 = locus.start();
   for (Eigen::Index k = 0; k < n; ++k) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
     plan.pa.row(k) = arm_a.fk(qs.q.block<1, 2>(k, 0).transpose()).transpose();
     plan.pb.row(k) = arm_b.fk(qs.q.block<1, 2>(k, 2).transpose()).transpose();
   }
   for (Eigen::Index k = 0; k < n; ++k) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
     plan.pc.row(k) = x0.transpose() + (plan.pa.row(k) - plan.pa.row(0)) - (plan.pb.row(k) - plan.pb.row(0));
     plan.objective.row(k) = locus.position(law.s_at(qs.t_s(k) - T)).transpose();  // after the lead-in
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/interrupt.hpp"
 
 namespace servotraj {
 
@@ -25,6 +26,7 @@ Eigen::MatrixXd simulate_joint_servo(const Eigen::MatrixXd& reference, double Ts
     double q = reference(0, j), w = 0.0;
     out(0, j) = q;
     for (Eigen::Index k = 1; k < n; ++k) {
+      check_interrupt();  // Ctrl-C (interrupt.hpp)
       const double r0 = reference(k - 1, j), dr = reference(k, j) - r0;
       // (3.9) as q'' = Kv (Kp (r - q) - q'); the clamp models the torque limit of the amplifier.
       // The reference is interpolated linearly between samples so the hold adds no lag of its own.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/interrupt.hpp"
 #include "servotraj/locus.hpp"
 #include "servotraj/phase_plane.hpp"
 
@@ -141,6 +142,7 @@ MonoTrajectory sample_profile(const Locus& locus, const Arm& arm, const MonoInpu
   const Eigen::Vector2d shift = in.start_m - locus.start();
   std::size_t i = 0;
   for (long k = 0; k < ns; ++k) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
     const double tk = static_cast<double>(k) * Ts;
     while (i + 2 < n && t[i + 1] <= tk) ++i;
     const double tau = std::max(0.0, tk - t[i]);
@@ -228,6 +230,7 @@ ThesisBisection mono_thesis_bisection(const Locus& locus, const MonoInput& in, d
       return std::max({std::abs(acc.x()) / a, std::abs(acc.y()) / a, v / vmax});
     };
     while (true) {
+      check_interrupt();  // Ctrl-C (interrupt.hpp)
       Eigen::Vector2d q_new, w_new;
       // Steps a, h: the trial increment, then bisection. The index is unimodal in the increment
       // (decelerating below its minimum, accelerating above), so the bisection runs on the
