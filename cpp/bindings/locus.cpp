@@ -12,10 +12,11 @@ namespace servotraj::bindings {
 void bind_locus(py::module_& m) {
   py::enum_<SegmentKind>(m, "SegmentKind", "Kind of a locus segment")
       .value("Line", SegmentKind::Line, "a straight line")
-      .value("Arc", SegmentKind::Arc, "a circular arc");
+      .value("Arc", SegmentKind::Arc, "a circular arc")
+      .value("Clothoid", SegmentKind::Clothoid, "an Euler spiral: curvature linear in arc length");
 
-  py::class_<Segment>(m, "Segment", "One line or circular arc of a locus (m, rad)")
-      .def_readonly("kind", &Segment::kind, "line or arc")
+  py::class_<Segment>(m, "Segment", "One line, circular arc or clothoid of a locus (m, rad)")
+      .def_readonly("kind", &Segment::kind, "line, arc or clothoid")
       .def_readonly("start", &Segment::start, "first point (m)")
       .def_readonly("end", &Segment::end, "last point (m)")
       .def_readonly("center", &Segment::center, "arc centre (m); unused for lines")
@@ -24,12 +25,21 @@ void bind_locus(py::module_& m) {
       .def_readonly("sweep_rad", &Segment::sweep_rad, "signed swept angle, > 0 counter-clockwise (rad)")
       .def_readonly("length_m", &Segment::length_m, "arc length (m)")
       .def_readonly("tag", &Segment::tag, "the caller's id (e.g. the G-code source line); -1 for none")
-      .def_readonly("blend", &Segment::blend, "True for an arc inserted by blend_corners")
+      .def_readonly("blend", &Segment::blend, "True for a piece inserted by blend_corners or smooth_curvature")
+      .def_readonly("heading_rad", &Segment::heading_rad, "tangent direction at the start (rad); clothoids only")
+      .def_readonly("curvature_start_per_m", &Segment::curvature_start_per_m,
+                    "signed curvature at the start (1/m); clothoids only")
+      .def_readonly("curvature_rate_per_m2", &Segment::curvature_rate_per_m2, "dkappa/du (1/m^2); clothoids only")
       .def("position", &Segment::position, py::arg("u"), "Position at arc length u from the segment start")
       .def("tangent", &Segment::tangent, py::arg("u"), "Unit tangent at arc length u")
-      .def("curvature", &Segment::curvature, "Signed curvature (1/m), > 0 turning left")
+      .def("curvature", &Segment::curvature, "Signed curvature (1/m), > 0 turning left; a clothoid's at its start")
+      .def("curvature_at", &Segment::curvature_at, py::arg("u"), "Signed curvature (1/m) at arc length u")
+      .def("curvature_rate", &Segment::curvature_rate, "dkappa/du (1/m^2); 0 for lines and arcs")
+      .def("distance_to", &segment_distance, py::arg("p"),
+           "Distance from p to this segment (m): closed form for lines and arcs, numeric (~1e-12 m) for clothoids")
       .def("__repr__", [](const Segment& s) {
-        return std::string("<Segment ") + (s.kind == SegmentKind::Line ? "line" : "arc") +
+        const char* kind = s.kind == SegmentKind::Line ? "line" : s.kind == SegmentKind::Arc ? "arc" : "clothoid";
+        return std::string("<Segment ") + kind +
                " length_m=" + std::to_string(s.length_m) + ">";
       });
 
@@ -56,6 +66,11 @@ void bind_locus(py::module_& m) {
       .def("position", &Locus::position, py::arg("s"), "Position at arc length s (clamped)")
       .def("tangent", &Locus::tangent, py::arg("s"), "Unit tangent at arc length s")
       .def("curvature", &Locus::curvature, py::arg("s"), "Signed curvature at s (1/m)")
+      .def("curvature_rate", &Locus::curvature_rate, py::arg("s"), "dkappa/ds at s (1/m^2), non-zero on clothoids")
+      .def("curvature_jumps", &Locus::curvature_jumps, py::arg("tol_per_m") = 1e-9,
+           "Arc lengths of interior joints where the curvature jumps by more than tol_per_m (corners included)")
+      .def("append_segment", &Locus::append_segment, py::arg("segment"), py::return_value_policy::reference_internal,
+           "Append a segment exactly as given; it must start at the locus end")
       .def("positions", &Locus::positions, py::arg("s"), "Positions at every arc length in s, shape (n, 2)")
       .def("corners", &Locus::corners, py::arg("angle_tol_rad") = 1e-9,
            "Arc lengths of interior joints where the tangent jumps: points passed at zero speed")
@@ -95,6 +110,11 @@ void bind_locus(py::module_& m) {
   m.def("max_deviation", &max_deviation, py::arg("path"), py::arg("reference"), py::arg("step_m"),
         "Largest distance from path to reference (m) over samples of path at most step_m apart (slow: for checks)");
 
+  m.def("make_clothoid", &make_clothoid, py::arg("start"), py::arg("heading_rad"), py::arg("curvature_start_per_m"),
+        py::arg("curvature_rate_per_m2"), py::arg("length_m"), py::kw_only(), py::arg("tag") = -1,
+        "A clothoid segment: curvature curvature_start_per_m + curvature_rate_per_m2 u over u in [0, length_m]");
+  m.def("segment_piece", &segment_piece, py::arg("segment"), py::arg("u0"), py::arg("u1"),
+        "The part of a segment between arc lengths u0 < u1");
   m.def("make_s_locus", &make_s_locus, py::arg("radius_m") = 0.01,
         "The thesis's S locus (4.3): two arcs of radius r about (r, 3r) and (r, r)");
   m.def("make_v_locus", &make_v_locus, py::arg("leg_m") = 0.05, py::arg("fillet_m") = 0.005,

@@ -313,7 +313,9 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
   for (std::size_t j = 0; j + 1 < m; ++j) {
     if (!is_corner(j)) continue;
     const double spare = tol[j] - std::max(drift[j], drift[j + 1]);
-    if (tol[j] > 0 && spare > 0)
+    // The fillet geometry knows lines and arcs: a corner at a clothoid stays sharp.
+    const bool clothoid = work[j].kind == SegmentKind::Clothoid || work[j + 1].kind == SegmentKind::Clothoid;
+    if (tol[j] > 0 && spare > 0 && !clothoid)
       fillets[j] = blend_joint(make_piece(work[j]), make_piece(work[j + 1]), work[j].end, spare);
     const std::size_t ij = input_joint[j];
     if (fillets[j]) {

@@ -21,25 +21,114 @@ double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() 
 
 }  // namespace
 
+namespace {
+
+// 8-point Gauss-Legendre nodes and weights on [-1, 1].
+constexpr double kGaussNode[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                  -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                  0.7966664774136267,  0.9602898564975363};
+constexpr double kGaussWeight[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                    0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                    0.2223810344533745, 0.1012285362903763};
+// Sub-intervals over which the tangent turns by at most this (rad): the 8-point rule's error on
+// cos/sin of a phase varying that much is below (0.25)^16 / 16! relative, far below rounding.
+constexpr double kQuadTurn_rad = 0.25;
+
+// Integral of the unit tangent (cos theta, sin theta), theta(u) = h + k u + c u^2 / 2, over [u0, u1]
+// (the clothoid's Fresnel-type integral).
+Eigen::Vector2d tangent_integral(double h, double k, double c, double u0, double u1) {
+  const double len = u1 - u0;
+  if (len == 0.0) return Eigen::Vector2d::Zero();
+  const double kmax = std::max(std::abs(k + c * u0), std::abs(k + c * u1));
+  const int n = std::max(1, static_cast<int>(std::ceil(kmax * std::abs(len) / kQuadTurn_rad)));
+  const double step = len / n;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const double mid = u0 + (i + 0.5) * step;
+    Eigen::Vector2d part = Eigen::Vector2d::Zero();
+    for (int j = 0; j < 8; ++j) {
+      const double u = mid + 0.5 * step * kGaussNode[j];
+      const double th = h + u * (k + 0.5 * c * u);
+      part += kGaussWeight[j] * Eigen::Vector2d(std::cos(th), std::sin(th));
+    }
+    sum += 0.5 * step * part;
+  }
+  return sum;
+}
+
+}  // namespace
+
 Eigen::Vector2d Segment::position(double u) const {
   if (kind == SegmentKind::Line) {
     if (length_m <= 0.0) return start;
     return start + (end - start) * (u / length_m);
   }
+  if (kind == SegmentKind::Clothoid) {
+    if (u >= length_m) return end;
+    return start + tangent_integral(heading_rad, curvature_start_per_m, curvature_rate_per_m2, 0.0, u);
+  }
   const double a = start_angle_rad + std::copysign(u / radius_m, sweep_rad);
   return center + radius_m * Eigen::Vector2d(std::cos(a), std::sin(a));
 }
 
+Eigen::Vector2d Segment::displacement(double u0, double u1) const {
+  if (kind == SegmentKind::Clothoid)
+    return tangent_integral(heading_rad, curvature_start_per_m, curvature_rate_per_m2, u0, u1);
+  return position(u1) - position(u0);
+}
+
 Eigen::Vector2d Segment::tangent(double u) const {
   if (kind == SegmentKind::Line) return (end - start) / length_m;
+  if (kind == SegmentKind::Clothoid) {
+    const double th = heading_at(u);
+    return Eigen::Vector2d(std::cos(th), std::sin(th));
+  }
   const double a = start_angle_rad + std::copysign(u / radius_m, sweep_rad);
   const double dir = sweep_rad > 0 ? 1.0 : -1.0;
   return dir * Eigen::Vector2d(-std::sin(a), std::cos(a));
 }
 
+double Segment::heading_at(double u) const {
+  if (kind == SegmentKind::Clothoid) return heading_rad + u * (curvature_start_per_m + 0.5 * curvature_rate_per_m2 * u);
+  const Eigen::Vector2d t = tangent(u);
+  return std::atan2(t.y(), t.x());
+}
+
 double Segment::curvature() const {
   if (kind == SegmentKind::Line) return 0.0;
+  if (kind == SegmentKind::Clothoid) return curvature_start_per_m;
   return (sweep_rad > 0 ? 1.0 : -1.0) / radius_m;
+}
+
+double Segment::curvature_at(double u) const {
+  if (kind == SegmentKind::Clothoid) return curvature_start_per_m + curvature_rate_per_m2 * u;
+  return curvature();
+}
+
+double Segment::curvature_rate() const { return kind == SegmentKind::Clothoid ? curvature_rate_per_m2 : 0.0; }
+
+double Segment::max_abs_curvature() const {
+  return std::max(std::abs(curvature_at(0.0)), std::abs(curvature_at(length_m)));
+}
+
+Segment make_clothoid(const Eigen::Vector2d& start, double heading_rad, double curvature_start_per_m,
+                      double curvature_rate_per_m2, double length_m, int tag) {
+  require_finite("clothoid start x", start.x());
+  require_finite("clothoid start y", start.y());
+  require_finite("clothoid heading", heading_rad);
+  require_finite("clothoid start curvature", curvature_start_per_m);
+  require_finite("clothoid curvature rate", curvature_rate_per_m2);
+  require_positive("clothoid length", length_m);
+  Segment seg;
+  seg.kind = SegmentKind::Clothoid;
+  seg.start = start;
+  seg.heading_rad = heading_rad;
+  seg.curvature_start_per_m = curvature_start_per_m;
+  seg.curvature_rate_per_m2 = curvature_rate_per_m2;
+  seg.length_m = length_m;
+  seg.tag = tag;
+  seg.end = start + tangent_integral(heading_rad, curvature_start_per_m, curvature_rate_per_m2, 0.0, length_m);
+  return seg;
 }
 
 Locus::Locus(const Eigen::Vector2d& start) : start_(start), cursor_(start) {
@@ -76,6 +165,29 @@ Segment arc_piece(const Eigen::Vector2d& from, const Eigen::Vector2d& center, do
   return seg;
 }
 
+}  // namespace
+
+Segment segment_piece(const Segment& seg, double u0, double u1) {
+  u0 = std::clamp(u0, 0.0, seg.length_m);
+  u1 = std::clamp(u1, 0.0, seg.length_m);
+  if (!(u1 > u0)) throw InvalidInput("segment_piece: empty range");
+  Segment out;
+  if (seg.kind == SegmentKind::Line) {
+    out = line_piece(seg.position(u0), seg.position(u1), seg.tag);
+  } else if (seg.kind == SegmentKind::Arc) {
+    const double dir = seg.sweep_rad > 0 ? 1.0 : -1.0;
+    out = arc_piece(seg.position(u0), seg.center, dir * (u1 - u0) / seg.radius_m, seg.tag);
+    out.end = seg.position(u1);
+  } else {
+    out = make_clothoid(seg.position(u0), seg.heading_at(u0), seg.curvature_at(u0), seg.curvature_rate_per_m2,
+                        u1 - u0, seg.tag);
+  }
+  out.blend = seg.blend;
+  return out;
+}
+
+namespace {
+
 // Angle from a to b turning in direction dir (+1 counter-clockwise), in [0, 2 pi).
 double turn_between(double a, double b, double dir) {
   double d = std::fmod(dir * (b - a), kTwoPi);
@@ -99,6 +211,20 @@ bool reaim(const Segment& seg, const Eigen::Vector2d& q, std::vector<Segment>& o
     Segment s = line_piece(seg.start, q, seg.tag);
     s.blend = seg.blend;
     out.push_back(s);
+    return true;
+  }
+  if (seg.kind == SegmentKind::Clothoid) {
+    // The clothoid shortened by a few kMinPiece_m, then a line to q; else its chord.
+    for (double cut : {2 * kMinPiece_m, 4 * kMinPiece_m, 8 * kMinPiece_m}) {
+      if (seg.length_m - cut < kMinPiece_m) break;
+      Segment s = segment_piece(seg, 0.0, seg.length_m - cut);
+      if ((q - s.end).norm() < kMinPiece_m) continue;
+      out.push_back(s);
+      out.push_back(line_piece(s.end, q, seg.tag));
+      return true;
+    }
+    if ((q - seg.start).norm() < kMinPiece_m) return false;
+    out.push_back(line_piece(seg.start, q, seg.tag));
     return true;
   }
   const double dir = seg.sweep_rad > 0 ? 1.0 : -1.0;
@@ -312,7 +438,12 @@ Eigen::Vector2d Locus::tangent(double s) const {
   return segments_[i].tangent(u);
 }
 
-double Locus::curvature(double s) const { return segments_[segment_at(s)].curvature(); }
+double Locus::curvature(double s) const {
+  const std::size_t i = segment_at(s);
+  return segments_[i].curvature_at(std::clamp(s - segment_start(i), 0.0, segments_[i].length_m));
+}
+
+double Locus::curvature_rate(double s) const { return segments_[segment_at(s)].curvature_rate(); }
 
 Eigen::MatrixX2d Locus::positions(const Eigen::VectorXd& s) const {
   Eigen::MatrixX2d out(s.size(), 2);
@@ -331,7 +462,64 @@ std::vector<double> Locus::corners(double angle_tol_rad) const {
   return out;
 }
 
+std::vector<double> Locus::curvature_jumps(double tol_per_m) const {
+  std::vector<double> out;
+  const std::vector<double> sharp = corners();
+  for (std::size_t i = 1; i < segments_.size(); ++i) {
+    const double k0 = segments_[i - 1].curvature_at(segments_[i - 1].length_m), k1 = segments_[i].curvature_at(0.0);
+    const bool corner = std::binary_search(sharp.begin(), sharp.end(), cumulative_[i - 1]);
+    if (corner || std::abs(k1 - k0) > tol_per_m) out.push_back(cumulative_[i - 1]);
+  }
+  return out;
+}
+
+namespace {
+
+// The clothoid's distance (segment_distance): stationary points of |p - P(u)|^2 are roots of
+// g(u) = (P(u) - p).T(u), g' = 1 + (P(u) - p).N(u) kappa(u). On sub-intervals over which the tangent
+// turns by at most kDistTurn_rad, g changes sign at a minimum from - to +; a bisection-safeguarded
+// Newton iteration finds it. (Three roots inside one such sub-interval need p near the centre of
+// curvature, where |p - P| is flat to second order, so missing the middle one costs no accuracy.)
+constexpr double kDistTurn_rad = 0.1;
+
+double clothoid_distance(const Segment& seg, const Eigen::Vector2d& p) {
+  const double L = seg.length_m;
+  const int n = std::max(2, static_cast<int>(std::ceil(seg.max_abs_curvature() * L / kDistTurn_rad)));
+  const double h = L / n;
+  auto g = [&](const Eigen::Vector2d& q, double u) { return (q - p).dot(seg.tangent(u)); };
+  double best = std::min((seg.start - p).norm(), (seg.end - p).norm());
+  Eigen::Vector2d qa = seg.start;
+  double ga = g(qa, 0.0);
+  for (int i = 0; i < n; ++i) {
+    const double ua = i * h, ub = i + 1 == n ? L : (i + 1) * h;
+    const Eigen::Vector2d qb = i + 1 == n ? seg.end : Eigen::Vector2d(qa + seg.displacement(ua, ub));
+    const double gb = g(qb, ub);
+    best = std::min(best, (qb - p).norm());
+    if (ga < 0.0 && gb > 0.0) {
+      double lo = ua, hi = ub, u = ua - ga * (ub - ua) / (gb - ga);
+      for (int it = 0; it < 60 && hi - lo > 1e-15 * std::max(1.0, L); ++it) {
+        const Eigen::Vector2d q = qa + seg.displacement(ua, u);
+        best = std::min(best, (q - p).norm());
+        const Eigen::Vector2d t = seg.tangent(u), nrm(-t.y(), t.x());
+        const double gu = (q - p).dot(t), dg = 1.0 + (q - p).dot(nrm) * seg.curvature_at(u);
+        (gu < 0.0 ? lo : hi) = u;
+        if (gu == 0.0) break;
+        double next = dg > 0.0 ? u - gu / dg : 0.5 * (lo + hi);
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        if (std::abs(next - u) < 1e-16 * std::max(1.0, L)) break;
+        u = next;
+      }
+    }
+    qa = qb;
+    ga = gb;
+  }
+  return best;
+}
+
+}  // namespace
+
 double segment_distance(const Segment& seg, const Eigen::Vector2d& p) {
+  if (seg.kind == SegmentKind::Clothoid) return clothoid_distance(seg, p);
   if (seg.kind == SegmentKind::Line) {
     const Eigen::Vector2d v = seg.end - seg.start;
     const double vv = v.squaredNorm();

@@ -1,6 +1,8 @@
 #include "servotraj/locus_window.hpp"
 
+#include <algorithm>
 #include <sstream>
+#include <vector>
 
 namespace servotraj::detail {
 
@@ -17,9 +19,89 @@ Intervals intersect(const Intervals& a, const Intervals& b) {
   return out;
 }
 
+// A root of the monotone f on [a, b] (f(a), f(b) of opposite signs or zero), by bisection.
+template <class F>
+double monotone_root(F f, double a, double b, double fa) {
+  for (int it = 0; it < 200; ++it) {
+    const double m = 0.5 * (a + b);
+    if (m == a || m == b) break;
+    const double fm = f(m);
+    if ((fm < 0) == (fa < 0)) {
+      a = m;
+      fa = fm;
+    } else {
+      b = m;
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+// The clothoid's axis set: the coordinate is monotone between the points where the heading
+// theta(u) = h + k u + c u^2 / 2 is a multiple of pi (y) or pi/2 off one (x), and theta itself is
+// monotone on each side of u = -k / c. So the breakpoints come from theta alone, and on each
+// monotone piece the crossings of lo and hi are bracketed and bisected on the integrated coordinate.
+// Numeric to adjacent doubles of u; LocusWindow::polish confirms the ends on evaluated positions.
+Intervals clothoid_axis_set(const Segment& seg, int axis, double lo, double hi, double ua, double ub) {
+  Intervals out;
+  std::vector<double> cuts{ua};
+  const double c = seg.curvature_rate_per_m2, k = seg.curvature_start_per_m;
+  std::vector<double> mono{ua};
+  if (c != 0.0) {
+    const double um = -k / c;
+    if (um > ua && um < ub) mono.push_back(um);
+  }
+  mono.push_back(ub);
+  const double offset = axis == 0 ? 0.5 * kPi : 0.0;  // x' = cos theta vanishes at pi/2 + j pi
+  for (std::size_t i = 0; i + 1 < mono.size(); ++i) {
+    const double a = mono[i], b = mono[i + 1];
+    const double ta = seg.heading_at(a), tb = seg.heading_at(b);
+    const double tlo = std::min(ta, tb), thi = std::max(ta, tb);
+    const int j0 = static_cast<int>(std::ceil((tlo - offset) / kPi)), j1 = static_cast<int>(std::floor((thi - offset) / kPi));
+    std::vector<double> here;
+    for (int j = j0; j <= j1; ++j) {
+      const double target = offset + j * kPi;
+      const auto f = [&](double u) { return seg.heading_at(u) - target; };
+      const double fa = f(a);
+      if (fa == 0.0) continue;
+      here.push_back(monotone_root(f, a, b, fa));
+    }
+    if (ta > tb) std::reverse(here.begin(), here.end());
+    for (double u : here)
+      if (u > cuts.back()) cuts.push_back(u);
+    if (b > cuts.back()) cuts.push_back(b);
+  }
+  // On each monotone piece of the coordinate: the sub-interval where it lies in [lo, hi].
+  Eigen::Vector2d q = seg.position(ua);
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double a = cuts[i], b = cuts[i + 1];
+    const Eigen::Vector2d qa = q, qb = qa + seg.displacement(a, b);
+    q = qb;
+    const double xa = qa[axis], xb = qb[axis];
+    const double xmin = std::min(xa, xb), xmax = std::max(xa, xb);
+    if (xmax < lo || xmin > hi) continue;
+    const auto coord = [&](double u) { return qa[axis] + seg.displacement(a, u)[axis]; };
+    // The u where the coordinate crosses `level`, the piece being monotone from xa to xb.
+    const auto cross_at = [&](double level) {
+      const double fa = xa - level;
+      return monotone_root([&](double u) { return coord(u) - level; }, a, b, fa);
+    };
+    double u1 = a, u2 = b;
+    if (xa <= xb) {
+      if (xa < lo) u1 = cross_at(lo);
+      if (xb > hi) u2 = cross_at(hi);
+    } else {
+      if (xa > hi) u1 = cross_at(hi);
+      if (xb < lo) u2 = cross_at(lo);
+    }
+    if (u1 <= u2) out.push(u1, u2);
+  }
+  return out;
+}
+
 // Arc-length parameters u in [ua, ub] of a segment where one coordinate lies in [lo, hi].
 Intervals axis_set(const Segment& seg, int axis, double lo, double hi, double ua, double ub) {
   Intervals out;
+  if (seg.kind == SegmentKind::Clothoid) return clothoid_axis_set(seg, axis, lo, hi, ua, ub);
   if (seg.kind == SegmentKind::Line) {
     const double p = seg.start[axis];
     const double dir = (seg.end[axis] - seg.start[axis]) / seg.length_m;

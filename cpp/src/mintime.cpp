@@ -202,9 +202,12 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     if (chord_tol > 0.0 || feeds) {
       for (std::size_t k = 0; k < locus.segment_count(); ++k) {
         const Segment& seg = locus.segment(k);
-        double v = seg.kind == SegmentKind::Arc && chord_tol > 0.0
-                       ? detail::arc_step_for_chord(seg.radius_m, chord_tol) / T
-                       : kInf;
+        // A clothoid is capped as the circle of its tightest curvature.
+        const double r = seg.kind == SegmentKind::Arc        ? seg.radius_m
+                         : seg.kind == SegmentKind::Clothoid && seg.max_abs_curvature() > 0.0
+                             ? 1.0 / seg.max_abs_curvature()
+                             : 0.0;
+        double v = r > 0.0 && chord_tol > 0.0 ? detail::arc_step_for_chord(r, chord_tol) / T : kInf;
         if (feeds) v = std::min(v, in.segment_max_speed_m_s[k]);
         box.segment_max_speed_m_s.push_back(v);
       }
@@ -264,8 +267,10 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
         const Segment& seg = locus.segment(j);
         if (seg.kind == SegmentKind::Line)
           piece.line_to(seg.end);
-        else
+        else if (seg.kind == SegmentKind::Arc)
           piece.arc(seg.center, seg.sweep_rad);
+        else
+          piece.append_segment(seg);
         feed_max = std::max(feed_max, feeds ? in.segment_max_speed_m_s[j] : kInf);
       }
       PathLimits sub = cert;

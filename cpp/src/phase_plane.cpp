@@ -98,7 +98,7 @@ AxisAccelBound::AxisAccelBound(const Eigen::Vector2d& amax_m_s2) : amax_(amax_m_
 void AxisAccelBound::add(const Locus& locus, std::size_t k, double u, PhaseBounds& out) const {
   const Segment& seg = locus.segment(k);
   const Eigen::Vector2d t = seg.tangent(u);
-  const Eigen::Vector2d c = seg.curvature() * Eigen::Vector2d(-t.y(), t.x());  // kappa n, n the left normal
+  const Eigen::Vector2d c = seg.curvature_at(u) * Eigen::Vector2d(-t.y(), t.x());  // kappa n, n the left normal
   for (int j = 0; j < 2; ++j) out.add({t[j], c[j], -amax_[j], amax_[j]});      // (4.13) along the path
 }
 

@@ -44,3 +44,8 @@ __all__ = [
     "solve_time_optimal", "step_response", "time_optimal_limit", "trapezoid_duration", "trapezoid_durations",
     "__version__",
 ]
+
+# Curvature-continuous geometry (issue 13): kept apart from the list above so branches adding names merge cleanly.
+from ._core import make_clothoid, segment_piece  # noqa: E402,F401
+
+__all__ += ["make_clothoid", "segment_piece"]

@@ -391,3 +391,126 @@ TEST_CASE("a filleted polyline keeps nearly straight corners tangent: the arc is
     CHECK(std::abs(off - expected) < 1e-3 * expected + 1e-13);
   }
 }
+
+TEST_CASE("clothoid: the Fresnel integrals at its end, curvature linear in arc length") {
+  // theta = pi u^2 / 2: the end is (C(L), S(L)) of the normalised Fresnel integrals.
+  const Segment c1 = make_clothoid(Vector2d::Zero(), 0.0, 0.0, kPi, 1.0);
+  CHECK(c1.kind == SegmentKind::Clothoid);
+  CHECK(std::abs(c1.end.x() - 0.779893400376822829474) < 1e-14);
+  CHECK(std::abs(c1.end.y() - 0.438259147390354766077) < 1e-14);
+  const Segment c3 = make_clothoid(Vector2d::Zero(), 0.0, 0.0, kPi, 3.0);
+  CHECK(std::abs(c3.end.x() - 0.605720789297685629556) < 1e-13);
+  CHECK(std::abs(c3.end.y() - 0.496312998967375036098) < 1e-13);
+  CHECK(std::abs(c3.position(1.0).x() - 0.779893400376822829474) < 1e-14);
+  CHECK((c3.position(3.0) - c3.end).norm() == 0.0);
+  CHECK(c3.curvature_at(0.0) == 0.0);
+  CHECK(c3.curvature_at(2.0) == doctest::Approx(2 * kPi));
+  CHECK(c3.curvature_rate() == kPi);
+  CHECK(c3.max_abs_curvature() == doctest::Approx(3 * kPi));
+  // Lines and arcs: constant curvature, no rate.
+  const Locus s = make_s_locus(0.01);
+  CHECK(s.segment(0).curvature_at(0.005) == doctest::Approx(100.0));
+  CHECK(s.segment(1).curvature_at(0.005) == doctest::Approx(-100.0));
+  CHECK(s.segment(0).curvature_rate() == 0.0);
+  CHECK_THROWS_AS(make_clothoid(Vector2d::Zero(), 0.0, 0.0, 1.0, 0.0), InvalidInput);
+  CHECK_THROWS_AS(make_clothoid(Vector2d::Zero(), 0.0, NAN, 1.0, 1.0), InvalidInput);
+}
+
+TEST_CASE("clothoid of zero rate is the arc of its curvature; on a 1 cm radius to 1e-15 m") {
+  const double r = 0.01, sweep = 1.3;
+  Locus arc(Vector2d(r, 0));
+  arc.arc(Vector2d::Zero(), sweep);
+  const Segment c = make_clothoid(Vector2d(r, 0), kPi / 2, 1 / r, 0.0, r * sweep);
+  for (int k = 0; k <= 10; ++k) {
+    const double u = r * sweep * k / 10;
+    CHECK((c.position(u) - arc.position(u)).norm() < 1e-15);
+    CHECK((c.tangent(u) - arc.tangent(u)).norm() < 1e-14);
+  }
+}
+
+TEST_CASE("clothoid: tangent is the derivative of position, length is the arc length, pieces agree") {
+  // A transition like smooth_curvature's: from curvature -50/m to +120/m over 3 cm.
+  const Segment c = make_clothoid(Vector2d(0.1, -0.2), 0.7, -50.0, 170.0 / 0.03, 0.03);
+  const double h = 1e-6;
+  for (double u : {0.001, 0.01, 0.02, 0.029}) {
+    const Vector2d d = (c.position(u + h) - c.position(u - h)) / (2 * h);
+    CHECK((d - c.tangent(u)).norm() < 1e-8);
+    CHECK(std::abs(c.tangent(u).norm() - 1.0) < 1e-15);
+    // The curvature is the turning rate of the tangent.
+    CHECK((c.heading_at(u + h) - c.heading_at(u - h)) / (2 * h) == doctest::Approx(c.curvature_at(u)).epsilon(1e-9));
+  }
+  double chords = 0.0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) chords += (c.position(0.03 * (k + 1) / n) - c.position(0.03 * k / n)).norm();
+  CHECK(chords == doctest::Approx(0.03).epsilon(1e-9));
+  CHECK(chords <= 0.03 * (1 + 1e-12));
+  const Segment p = segment_piece(c, 0.004, 0.021);
+  CHECK(p.kind == SegmentKind::Clothoid);
+  CHECK(p.length_m == doctest::Approx(0.017));
+  CHECK((p.start - c.position(0.004)).norm() < 1e-15);
+  CHECK((p.end - c.position(0.021)).norm() < 1e-14);
+  CHECK(p.curvature_at(0.0) == doctest::Approx(c.curvature_at(0.004)));
+  CHECK((p.position(0.01) - c.position(0.014)).norm() < 1e-14);
+  CHECK((c.displacement(0.004, 0.021) - (p.end - p.start)).norm() < 1e-16);
+}
+
+TEST_CASE("clothoid distance: along the normal it is the offset, beyond the ends the end's, never below sampling") {
+  const Segment c = make_clothoid(Vector2d::Zero(), 0.2, -40.0, 4000.0, 0.03);  // curvature -40 .. 80 /m
+  for (double u : {0.0015, 0.008, 0.01, 0.02, 0.028}) {
+    const Vector2d t = c.tangent(u), nrm = left_normal_for_test(t);
+    for (double d : {-2e-3, -1e-5, 0.0, 1e-5, 2e-3}) {
+      const Vector2d p = c.position(u) + d * nrm;
+      CHECK(std::abs(segment_distance(c, p) - std::abs(d)) < 1e-12);
+    }
+  }
+  // Beyond the start, against the direction of travel: the start point is nearest.
+  const Vector2d before = c.start - 0.01 * c.tangent(0.0);
+  CHECK(std::abs(segment_distance(c, before) - 0.01) < 1e-13);
+  // Arbitrary points: the numeric distance matches a dense sampling from below, within its sagitta.
+  for (const Vector2d& p : {Vector2d(0.01, 0.02), Vector2d(-0.01, 0.0), Vector2d(0.03, -0.01), Vector2d(0.015, 0.004)}) {
+    double sampled = 1e300;
+    for (int k = 0; k <= 30000; ++k) sampled = std::min(sampled, (c.position(0.03 * k / 30000) - p).norm());
+    const double d = segment_distance(c, p);
+    CHECK(d <= sampled + 1e-15);
+    CHECK(d >= sampled - 1e-10);
+  }
+}
+
+TEST_CASE("curvature jumps: line-arc joints, the S's inflection and corners; none across a clothoid") {
+  const double r = 0.01;
+  const Locus s = make_s_locus(r);
+  const std::vector<double> js = s.curvature_jumps();
+  REQUIRE(js.size() == 1);
+  CHECK(js[0] == doctest::Approx(1.25 * kPi * r));
+  const Locus v = make_v_locus(0.05, 0.005);
+  CHECK(v.curvature_jumps().size() == 2);  // line-arc and arc-line, though tangent-continuous
+  CHECK(v.corners().empty());
+  const Locus poly = make_polyline({Vector2d(0, 0), Vector2d(0.01, 0), Vector2d(0.01, 0.01)});
+  CHECK(poly.curvature_jumps() == poly.corners());
+  CHECK(poly.curvature_jumps().size() == 1);
+  // Line, clothoid from 0 to 1/r over 5 mm, then the arc of radius r: curvature-continuous.
+  Locus g2(Vector2d::Zero());
+  g2.line_to(Vector2d(0.02, 0));
+  g2.append_segment(make_clothoid(g2.end(), 0.0, 0.0, (1 / r) / 0.005, 0.005, 7));
+  const Segment& cl = g2.segment(1);
+  const Vector2d centre = cl.end + r * left_normal_for_test(cl.tangent(cl.length_m));
+  g2.arc(centre, 1.0);
+  REQUIRE(g2.segment_count() == 3);
+  CHECK(g2.curvature_jumps().empty());
+  CHECK(g2.corners().empty());
+  CHECK(g2.segment(1).tag == 7);
+  CHECK(g2.curvature(0.0225) == doctest::Approx(0.5 / r));
+  CHECK(g2.curvature_rate(0.0225) == doctest::Approx(100.0 / 0.005));
+  CHECK(g2.curvature_rate(0.01) == 0.0);
+  // The locus's distance sees the clothoid.
+  const Vector2d on = cl.position(0.0025) + 1e-4 * left_normal_for_test(cl.tangent(0.0025));
+  CHECK(std::abs(g2.distance_to(on) - 1e-4) < 1e-12);
+  // A tiny move after a clothoid re-aims it, keeping the end exact.
+  Locus tail(Vector2d::Zero());
+  tail.append_segment(make_clothoid(Vector2d::Zero(), 0.0, 0.0, 1000.0, 0.01));
+  const Vector2d q = tail.end() + Vector2d(3e-7, 2e-7);
+  tail.line_to(q);
+  CHECK((tail.end() - q).norm() < 1e-15);
+  for (std::size_t i = 1; i < tail.segment_count(); ++i)
+    CHECK((tail.segment(i).start - tail.segment(i - 1).end).norm() < 1e-12);
+}

@@ -10,7 +10,8 @@
 //! shortest piece, so consecutive blends never overlap and no piece falls below kMinPiece_m).
 //! For two lines that is rho = min(tol / (1 - cos(phi/2)), room / tan(phi/2)); for arcs it is found
 //! by bisection on rho, each candidate's deviation bounded exactly (below). Where no tangent circle
-//! exists in that room, the corner stays sharp and is passed at rest: a reversal; a blend arc that
+//! exists in that room, the corner stays sharp and is passed at rest: a corner at a clothoid (whose
+//! pieces come from smooth_curvature, itself blending); a reversal; a blend arc that
 //! would be below kMinPiece_m (a tolerance too small for the angle); an inner blend that would need
 //! 99.9% or more of an arc's radius; and a small kink into an arc that curves the same way more
 //! tightly than the piece before it (a single circle would then have to turn tighter than both, so

@@ -1,6 +1,7 @@
 #pragma once
 //! \file locus.hpp
-//! Planar paths made of straight lines and circular arcs, parameterised by arc length s (m).
+//! Planar paths made of straight lines, circular arcs and clothoids (Euler spirals), parameterised
+//! by arc length s (m).
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -8,12 +9,16 @@
 
 namespace servotraj {
 
-//! The two kinds of path piece.
-enum class SegmentKind { Line, Arc };
+//! The kinds of path piece.
+enum class SegmentKind {
+  Line,     //!< a straight line
+  Arc,      //!< a circular arc
+  Clothoid  //!< an Euler spiral: curvature linear in arc length
+};
 
-//! One line or circular arc of a locus, in the locus's own frame (m, rad).
+//! One line, circular arc or clothoid of a locus, in the locus's own frame (m, rad).
 struct Segment {
-  SegmentKind kind = SegmentKind::Line;  //!< line or arc
+  SegmentKind kind = SegmentKind::Line;  //!< line, arc or clothoid
   Eigen::Vector2d start{0, 0};           //!< first point (m)
   Eigen::Vector2d end{0, 0};             //!< last point (m)
   Eigen::Vector2d center{0, 0};          //!< arc centre (m); unused for lines
@@ -22,15 +27,37 @@ struct Segment {
   double sweep_rad = 0.0;                //!< signed swept angle, > 0 counter-clockwise (rad); arcs only
   double length_m = 0.0;                 //!< arc length (m)
   int tag = -1;                          //!< the caller's id (e.g. the G-code source line); -1 for none
-  bool blend = false;                    //!< true for an arc inserted by blend_corners
+  bool blend = false;                    //!< true for a piece inserted by blend_corners or smooth_curvature
+  double heading_rad = 0.0;              //!< tangent direction at the start (rad); clothoids only
+  double curvature_start_per_m = 0.0;    //!< signed curvature at the start (1/m); clothoids only
+  double curvature_rate_per_m2 = 0.0;    //!< dkappa/du (1/m^2); clothoids only
 
   //! Position at arc length u in [0, length_m] from the segment start.
   Eigen::Vector2d position(double u) const;
   //! Unit tangent in the direction of travel at u.
   Eigen::Vector2d tangent(double u) const;
-  //! Signed curvature (1/m), > 0 when turning left; 0 for lines.
+  //! position(u1) - position(u0), for a clothoid integrated over [u0, u1] only (cheaper near u0).
+  Eigen::Vector2d displacement(double u0, double u1) const;
+  //! Tangent direction (rad) at u; for lines and arcs the angle of tangent(u).
+  double heading_at(double u) const;
+  //! Signed curvature (1/m), > 0 when turning left; 0 for lines; a clothoid's at its start.
   double curvature() const;
+  //! Signed curvature (1/m) at arc length u: 0 on lines, +-1/r on arcs, linear in u on clothoids.
+  double curvature_at(double u) const;
+  //! dkappa/du (1/m^2): 0 for lines and arcs.
+  double curvature_rate() const;
+  //! Largest |curvature| (1/m) over the segment.
+  double max_abs_curvature() const;
 };
+
+//! A clothoid from `start` with tangent direction heading_rad, curvature curvature_start_per_m there,
+//! changing at curvature_rate_per_m2 per metre, length_m long; its end is the exact integral.
+//! Throws InvalidInput for a non-finite parameter or a length that is not > 0.
+Segment make_clothoid(const Eigen::Vector2d& start, double heading_rad, double curvature_start_per_m,
+                      double curvature_rate_per_m2, double length_m, int tag = -1);
+
+//! The part of `seg` between arc lengths u0 < u1 (clamped to the segment), same kind, tag and blend flag.
+Segment segment_piece(const Segment& seg, double u0, double u1);
 
 //! Shortest piece a locus holds (m): a move below it never gives a direction and is never divided by.
 constexpr double kMinPiece_m = 1e-6;
@@ -83,15 +110,21 @@ class Locus {
   Eigen::Vector2d position(double s) const;
   //! Unit tangent at s (the incoming segment's at a joint).
   Eigen::Vector2d tangent(double s) const;
-  //! Signed curvature at s (1/m).
+  //! Signed curvature at s (1/m) (the incoming segment's at a joint).
   double curvature(double s) const;
+  //! dkappa/ds at s (1/m^2): non-zero on clothoids only.
+  double curvature_rate(double s) const;
   //! Positions at every arc length in s, one row per entry.
   Eigen::MatrixX2d positions(const Eigen::VectorXd& s) const;
 
   //! Arc lengths of the interior joints where the tangent jumps by more than `angle_tol_rad`:
   //! points the path must pass at zero speed.
   std::vector<double> corners(double angle_tol_rad = 1e-9) const;
-  //! Distance from p to the nearest point of the path (m); exact, O(segments).
+  //! Arc lengths of the interior joints where the curvature (end of one piece vs start of the next)
+  //! jumps by more than tol_per_m, tangent corners included: where a jerk limit forces a stop.
+  std::vector<double> curvature_jumps(double tol_per_m = 1e-9) const;
+  //! Distance from p to the nearest point of the path (m); exact for lines and arcs, numeric for
+  //! clothoids (segment_distance), O(segments).
   double distance_to(const Eigen::Vector2d& p) const;
   //! Distance of each point (one row each) to the segments overlapping arc lengths
   //! [s_hint - window_m, s_hint + window_m], its row's s_hint: never below distance_to, and equal to it
@@ -117,7 +150,11 @@ class Locus {
   void append(const Segment& seg, const Eigen::Vector2d& programmed_end, int tag);
 };
 
-//! Distance from p to one segment (m).
+//! Distance from p to one segment (m). Lines and arcs: closed form. Clothoids: the nearest of the
+//! ends and of the stationary points of |p - P(u)|, each found by a safeguarded Newton iteration
+//! on (P(u) - p).T(u) inside sub-intervals over which the tangent turns by at most 0.1 rad; within
+//! about 1e-12 m of the exact distance (and never below it by more: every candidate is a point of
+//! the curve).
 double segment_distance(const Segment& seg, const Eigen::Vector2d& p);
 
 //! The thesis's S locus (4.3): two arcs of radius r about (r, 3r) and (r, r), lambda from pi/4 to

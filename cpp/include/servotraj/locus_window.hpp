@@ -116,6 +116,16 @@ class LocusWindow {
     for (std::size_t k = k0; k <= k1; ++k) {
       if (feed_step) cap = std::min(cap, (*feed_step)[k]);
       const Segment& seg = locus_.segment(k);
+      if (seg.kind == SegmentKind::Clothoid) {
+        // Bounded by the circle of its tightest curvature, with f = 1 (the least of |cos| + |sin|).
+        const double kmax = seg.max_abs_curvature();
+        if (!(kmax > 0.0)) continue;
+        const double r = 1.0 / kmax;
+        if (chord_tol > 0.0 && chord_tol < 2.0 * r)
+          cap = std::min(cap, k0 == k1 ? arc_step_for_chord(r, chord_tol) : std::sqrt(2.0 * r * chord_tol));
+        if (speed_cap) cap = std::min(cap, std::sqrt(hv.minCoeff() * r));
+        continue;
+      }
       if (seg.kind != SegmentKind::Arc) continue;
       const double r = seg.radius_m;
       if (chord_tol > 0.0 && chord_tol < 2.0 * r)
@@ -150,10 +160,13 @@ class LocusWindow {
     for (std::size_t k = k0; k <= k1; ++k) {
       if (feed_step) lo = std::min(lo, (*feed_step)[k]);
       const Segment& seg = locus_.segment(k);
-      if (seg.kind != SegmentKind::Arc) continue;
-      if (speed_cap) lo = std::min(lo, std::sqrt(h * seg.radius_m));
-      if (chord_tol > 0.0 && chord_tol < 2.0 * seg.radius_m)
-        lo = std::min(lo, std::sqrt(2.0 * seg.radius_m * chord_tol));
+      if (seg.kind == SegmentKind::Line) continue;
+      // A clothoid counts as the circle of its tightest curvature, as in step_cap.
+      const double kmax = seg.max_abs_curvature();
+      if (!(kmax > 0.0)) continue;
+      const double r = seg.kind == SegmentKind::Arc ? seg.radius_m : 1.0 / kmax;
+      if (speed_cap) lo = std::min(lo, std::sqrt(h * r));
+      if (chord_tol > 0.0 && chord_tol < 2.0 * r) lo = std::min(lo, std::sqrt(2.0 * r * chord_tol));
     }
     return lo;
   }

@@ -18,8 +18,50 @@ POSITIVE_LIMITS = ("amax", "sample_time_s", "path_tolerance_m")
 ROUNDING_ULPS = 64.0
 
 
+#: Largest sagitta (m) of the chords that stand in for a clothoid in the distance checks.
+CLOTHOID_SAGITTA_M = 1e-10
+
+
+def _is_clothoid(seg: Any) -> bool:
+    return getattr(seg.kind, "name", "") == "Clothoid"
+
+
+def _clothoid_points(seg: Any) -> np.ndarray:
+    """Points of a clothoid (heading h + k u + c u^2 / 2) from its own parameters, integrated here by
+    3-point Gauss-Legendre per chord, chords short enough that each stays within CLOTHOID_SAGITTA_M
+    of the curve (sagitta kappa_max d^2 / 8)."""
+    length = float(seg.length_m)
+    h0, k0, c = float(seg.heading_rad), float(seg.curvature_start_per_m), float(seg.curvature_rate_per_m2)
+    kmax = max(abs(k0), abs(k0 + c * length), 1e-300)
+    n = max(2, int(np.ceil(length / np.sqrt(8.0 * CLOTHOID_SAGITTA_M / kmax))))
+    u = np.linspace(0.0, length, n + 1)
+    du = np.diff(u)
+    node = np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
+    weight = np.array([5.0, 8.0, 5.0]) / 9.0
+    q = 0.5 * (u[:-1] + u[1:])[:, None] + 0.5 * du[:, None] * node[None, :]
+    theta = h0 + q * (k0 + 0.5 * c * q)
+    step = 0.5 * du[:, None] * np.stack([np.cos(theta) @ weight, np.sin(theta) @ weight], axis=1)
+    return np.asarray(seg.start, float) + np.vstack([np.zeros((1, 2)), np.cumsum(step, axis=0)])
+
+
+def _polyline_distances(points: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Distance of every point (n, 2) to the polyline through pts (m, 2)."""
+    a, v = pts[:-1], np.diff(pts, axis=0)
+    vv = np.maximum(np.sum(v * v, axis=1), 1e-300)
+    best = np.full(len(points), np.inf)
+    for i in range(0, len(points), 512):
+        p = points[i:i + 512]
+        w = p[:, None, :] - a[None, :, :]
+        t = np.clip(np.sum(w * v[None], axis=2) / vv[None], 0.0, 1.0)
+        best[i:i + 512] = np.min(np.linalg.norm(w - t[:, :, None] * v[None], axis=2), axis=1)
+    return best
+
+
 def _segment_distances(points: np.ndarray, seg: Any) -> np.ndarray:
-    """Distance of every point (n, 2) to one line or arc segment, by plain geometry."""
+    """Distance of every point (n, 2) to one line, arc or clothoid segment, by plain geometry (a
+    clothoid: to its chords, within CLOTHOID_SAGITTA_M)."""
+    if _is_clothoid(seg):
+        return _polyline_distances(np.asarray(points, float).reshape(-1, 2), _clothoid_points(seg))
     start, end = np.asarray(seg.start, float), np.asarray(seg.end, float)
     if seg.radius_m == 0.0:
         v = end - start
@@ -39,6 +81,9 @@ def _segment_distances(points: np.ndarray, seg: Any) -> np.ndarray:
 
 def _bbox(seg: Any) -> np.ndarray:
     """(xmin, ymin, xmax, ymax) of a segment (an arc: of its whole circle, which holds it)."""
+    if _is_clothoid(seg):
+        pts = _clothoid_points(seg)
+        return np.concatenate([pts.min(axis=0) - CLOTHOID_SAGITTA_M, pts.max(axis=0) + CLOTHOID_SAGITTA_M])
     if seg.radius_m == 0.0:
         a, b = np.asarray(seg.start, float), np.asarray(seg.end, float)
         return np.concatenate([np.minimum(a, b), np.maximum(a, b)])
@@ -115,14 +160,15 @@ def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: Any, T: 
     that lies on an arc: both ends on it and the
     chord's midpoint inside its circle (so a step on a tangent neighbour through a shared joint is
     not counted). The least value of the limit over the angles the step covers (1 at an axis
-    direction inside). Steps that straddle a line-arc joint are not counted. 0 with no such step."""
+    direction inside). Steps that straddle a line-arc joint, and steps on clothoids, are not counted.
+    0 with no such step."""
     worst = 0.0
     if len(points) < 2:
         return worst
     speed2 = np.sum(np.diff(points, axis=0) ** 2, axis=1) / T ** 2
     mid = 0.5 * (points[1:] + points[:-1])
     for seg in segments:
-        if seg.radius_m == 0.0:
+        if seg.radius_m == 0.0 or _is_clothoid(seg):
             continue
         c, r = np.asarray(seg.center, float), float(seg.radius_m)
         sign = 1.0 if seg.sweep_rad > 0 else -1.0

@@ -1,0 +1,59 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include "servotraj/locus_window.hpp"
+
+using namespace servotraj;
+using Eigen::Vector2d;
+
+TEST_CASE("locus window on a clothoid: every sampled point in the box is covered, every end is in the box") {
+  // Line, a clothoid turning through more than a half turn (x and y each change direction), an arc.
+  Locus locus(Vector2d::Zero());
+  locus.line_to(Vector2d(0.01, 0));
+  locus.append_segment(make_clothoid(locus.end(), 0.0, 0.0, 2e4, 0.02));  // kappa 0 .. 400 /m, turns 4 rad
+  const Segment& c = locus.segment(1);
+  const Vector2d centre = c.end + Vector2d(-c.tangent(c.length_m).y(), c.tangent(c.length_m).x()) / 400.0;
+  locus.arc(centre, 1.0);
+  MintimeStats stats;
+  detail::LocusWindow win(locus, stats, 100000000, 60.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(-0.005, 0.03), uy(-0.005, 0.02), half(1e-4, 4e-3);
+  const double L = locus.length();
+  int covered_checks = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector2d mid(ux(rng), uy(rng)), h(half(rng), half(rng));
+    const Vector2d lo = mid - h, hi = mid + h;
+    const detail::Intervals iv = win.window(lo, hi, 0.0, L);
+    for (const detail::Interval& i : iv) {
+      for (double s : {i.lo, i.hi}) {
+        const Vector2d q = locus.position(s);
+        CHECK((q.x() >= lo.x() && q.x() <= hi.x() && q.y() >= lo.y() && q.y() <= hi.y()));
+      }
+    }
+    for (int k = 0; k <= 2000; ++k) {
+      const double s = L * k / 2000;
+      const Vector2d q = locus.position(s);
+      if (!(q.x() > lo.x() && q.x() < hi.x() && q.y() > lo.y() && q.y() < hi.y())) continue;
+      bool in = false;
+      for (const detail::Interval& i : iv) in = in || (s >= i.lo - 1e-12 && s <= i.hi + 1e-12);
+      CHECK(in);
+      ++covered_checks;
+    }
+  }
+  CHECK(covered_checks > 1000);
+}
+
+TEST_CASE("locus window step caps: a clothoid counts as the circle of its tightest curvature") {
+  Locus locus(Vector2d::Zero());
+  locus.append_segment(make_clothoid(Vector2d::Zero(), 0.0, 0.0, 1e4, 0.01));  // kappa up to 100 /m
+  MintimeStats stats;
+  detail::LocusWindow win(locus, stats, 1000, 60.0);
+  const Vector2d hv(1e-6, 1e-6);
+  const double cap = win.step_cap(0.0, locus.position(0.0), 0.002, locus.position(0.002), hv, true, 0.0, nullptr);
+  CHECK(cap == doctest::Approx(std::sqrt(1e-6 * 0.01)));
+  const double chord = win.step_cap(0.0, locus.position(0.0), 0.002, locus.position(0.002), hv, false, 1e-7, nullptr);
+  CHECK(chord == doctest::Approx(detail::arc_step_for_chord(0.01, 1e-7)));
+  CHECK(win.step_floor(0.0, 0.002, hv, true, 1e-7, nullptr) <= cap);
+}
