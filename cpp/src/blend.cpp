@@ -241,6 +241,8 @@ std::optional<Fillet> blend_joint(const Piece& a, const Piece& b, const Vector2d
 // Segment `seg` with trim_start cut from its start (ending at new_start) and trim_end from its end.
 Segment trimmed(const Segment& seg, double trim_start, const Vector2d& new_start, double trim_end,
                 const Vector2d& new_end) {
+  if (trim_start == 0.0 && trim_end == 0.0) return seg;
+  // Only lines and arcs are trimmed: a corner at a clothoid gets no fillet.
   Segment out = seg;
   out.start = new_start;
   out.end = new_end;

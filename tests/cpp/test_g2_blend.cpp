@@ -143,3 +143,21 @@ TEST_CASE("joints whose transition cannot fit stay jumps and are reported as sto
   CHECK(gb.stops_s.size() == 1);
   CHECK(gb.smoothed == 0);
 }
+
+TEST_CASE("blend_corners keeps a smoothed path's clothoids as they are and leaves their corners sharp") {
+  const Locus s = smooth_curvature(make_s_locus(0.01), 50e-6);
+  const BlendedLocus b = blend_corners_detailed(s, std::vector<double>{1e-4});
+  REQUIRE(b.locus.segment_count() == s.segment_count());
+  for (std::size_t i = 0; i < s.segment_count(); ++i) {
+    CHECK(b.locus.segment(i).kind == s.segment(i).kind);
+    CHECK(b.locus.segment(i).length_m == s.segment(i).length_m);
+  }
+  // A corner right after a clothoid: no fillet there (the geometry knows lines and arcs only).
+  Locus c(Vector2d::Zero());
+  c.append_segment(make_clothoid(Vector2d::Zero(), 0.0, 0.0, 1e3, 0.01));
+  c.line_to(c.end() + Vector2d(0.0, 0.01));
+  const BlendedLocus bc = blend_corners_detailed(c, std::vector<double>{1e-4});
+  REQUIRE(bc.sharp.size() == 1);
+  CHECK(bc.sharp[0]);
+  CHECK(bc.locus.segment_count() == 2);
+}
