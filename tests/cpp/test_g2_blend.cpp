@@ -8,6 +8,7 @@
 #include "servotraj/errors.hpp"
 #include "servotraj/g2_blend.hpp"
 #include "servotraj/locus.hpp"
+#include "servotraj/mintime.hpp"
 
 using namespace servotraj;
 using Eigen::Vector2d;
@@ -160,4 +161,28 @@ TEST_CASE("blend_corners keeps a smoothed path's clothoids as they are and leave
   REQUIRE(bc.sharp.size() == 1);
   CHECK(bc.sharp[0]);
   CHECK(bc.locus.segment_count() == 2);
+}
+
+TEST_CASE("the minimum-time planner plans along a smoothed path: clothoid windows, limits met, on the path") {
+  const Locus s = make_s_locus(0.01);
+  const Locus g = smooth_curvature(s, 50e-6);
+  MintimeInput in;
+  in.amax_m_s2 = 1.0;
+  const MintimeResult exact = plan_mintime(s, in), smooth = plan_mintime(g, in);
+  CAPTURE(exact.duration_s);
+  CAPTURE(smooth.duration_s);
+  // Acceleration-only, the smoothing barely changes the time (a few percent overshoot on a few mm).
+  CHECK(std::abs(smooth.duration_s - exact.duration_s) < 0.02 * exact.duration_s);
+  const double T = in.sample_time_s;
+  double worst = 0.0, off = 0.0;
+  for (Eigen::Index i = 0; i < smooth.robot_a_m.rows(); ++i) {
+    const Eigen::Index n = smooth.robot_a_m.rows();
+    const Eigen::RowVector2d prev = smooth.robot_a_m.row(i == 0 ? 0 : i - 1),
+                             next = smooth.robot_a_m.row(i + 1 == n ? n - 1 : i + 1);
+    worst = std::max(worst, (next - 2.0 * smooth.robot_a_m.row(i) + prev).cwiseAbs().maxCoeff() / (T * T));
+    off = std::max(off, g.distance_to(smooth.relative_m.row(i).transpose()));
+  }
+  CHECK(worst <= 1.0 + 1e-9);
+  CHECK(off < 1e-11);
+  CHECK(max_deviation(g, s, 1e-6) <= 50e-6);
 }
