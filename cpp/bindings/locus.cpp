@@ -3,6 +3,7 @@
 
 #include "bindings.hpp"
 #include "servotraj/blend.hpp"
+#include "servotraj/g2_blend.hpp"
 #include "servotraj/locus.hpp"
 
 namespace py = pybind11;
@@ -39,8 +40,7 @@ void bind_locus(py::module_& m) {
            "Distance from p to this segment (m): closed form for lines and arcs, numeric (~1e-12 m) for clothoids")
       .def("__repr__", [](const Segment& s) {
         const char* kind = s.kind == SegmentKind::Line ? "line" : s.kind == SegmentKind::Arc ? "arc" : "clothoid";
-        return std::string("<Segment ") + kind +
-               " length_m=" + std::to_string(s.length_m) + ">";
+        return std::string("<Segment ") + kind + " length_m=" + std::to_string(s.length_m) + ">";
       });
 
   py::class_<Locus>(m, "Locus", "A continuous planar path of lines and arcs, parameterised by arc length s (m)")
@@ -107,6 +107,20 @@ void bind_locus(py::module_& m) {
   m.def("blend_corners_detailed", &blend_corners_detailed, py::arg("locus"), py::arg("tolerance_m"),
         "blend_corners with the bound, radius and sharpness of each joint; tolerance_m is a list (one "
         "per interior joint, or one for all)");
+  py::class_<G2Smoothed>(m, "G2Smoothed", "A curvature-smoothed locus and what was done")
+      .def_readonly("path", &G2Smoothed::path, "the smoothed path (transitions have blend = True)")
+      .def_readonly("stops_s", &G2Smoothed::stops_s,
+                    "arc lengths on path of the joints where the curvature still jumps (the planner stops there)")
+      .def_readonly("smoothed", &G2Smoothed::smoothed, "joints replaced by a curvature-continuous transition")
+      .def_readonly("segment_deviation_m", &G2Smoothed::segment_deviation_m,
+                    "per output segment: bound on its distance from the input (m)")
+      .def_readonly("source_s_m", &G2Smoothed::source_s_m,
+                    "per output segment: arc length on the input near its start (m), a hint for distances_to");
+  m.def("smooth_curvature", &smooth_curvature, py::arg("locus"), py::arg("tolerance_m"),
+        "Replace every curvature jump by a clothoid transition within tolerance_m (m) of the path, a "
+        "guaranteed bound (corners are first rounded by blend_corners with half of it); 0 returns it unchanged");
+  m.def("smooth_curvature_detailed", &smooth_curvature_detailed, py::arg("locus"), py::arg("tolerance_m"),
+        "smooth_curvature with the remaining stops, the count of smoothed joints and per-segment bounds");
   m.def("max_deviation", &max_deviation, py::arg("path"), py::arg("reference"), py::arg("step_m"),
         "Largest distance from path to reference (m) over samples of path at most step_m apart (slow: for checks)");
 

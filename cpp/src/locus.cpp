@@ -24,12 +24,10 @@ double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() 
 namespace {
 
 // 8-point Gauss-Legendre nodes and weights on [-1, 1].
-constexpr double kGaussNode[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
-                                  -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
-                                  0.7966664774136267,  0.9602898564975363};
-constexpr double kGaussWeight[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
-                                    0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
-                                    0.2223810344533745, 0.1012285362903763};
+constexpr double kGaussNode[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+                                  0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
+constexpr double kGaussWeight[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
+                                    0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
 // Sub-intervals over which the tangent turns by at most this (rad): the 8-point rule's error on
 // cos/sin of a phase varying that much is below (0.25)^16 / 16! relative, far below rounding.
 constexpr double kQuadTurn_rad = 0.25;
@@ -179,8 +177,8 @@ Segment segment_piece(const Segment& seg, double u0, double u1) {
     out = arc_piece(seg.position(u0), seg.center, dir * (u1 - u0) / seg.radius_m, seg.tag);
     out.end = seg.position(u1);
   } else {
-    out = make_clothoid(seg.position(u0), seg.heading_at(u0), seg.curvature_at(u0), seg.curvature_rate_per_m2,
-                        u1 - u0, seg.tag);
+    out = make_clothoid(seg.position(u0), seg.heading_at(u0), seg.curvature_at(u0), seg.curvature_rate_per_m2, u1 - u0,
+                        seg.tag);
   }
   out.blend = seg.blend;
   return out;

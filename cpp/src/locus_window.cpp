@@ -56,7 +56,8 @@ Intervals clothoid_axis_set(const Segment& seg, int axis, double lo, double hi, 
     const double a = mono[i], b = mono[i + 1];
     const double ta = seg.heading_at(a), tb = seg.heading_at(b);
     const double tlo = std::min(ta, tb), thi = std::max(ta, tb);
-    const int j0 = static_cast<int>(std::ceil((tlo - offset) / kPi)), j1 = static_cast<int>(std::floor((thi - offset) / kPi));
+    const int j0 = static_cast<int>(std::ceil((tlo - offset) / kPi)),
+              j1 = static_cast<int>(std::floor((thi - offset) / kPi));
     std::vector<double> here;
     for (int j = j0; j <= j1; ++j) {
       const double target = offset + j * kPi;

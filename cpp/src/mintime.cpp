@@ -203,7 +203,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       for (std::size_t k = 0; k < locus.segment_count(); ++k) {
         const Segment& seg = locus.segment(k);
         // A clothoid is capped as the circle of its tightest curvature.
-        const double r = seg.kind == SegmentKind::Arc        ? seg.radius_m
+        const double r = seg.kind == SegmentKind::Arc ? seg.radius_m
                          : seg.kind == SegmentKind::Clothoid && seg.max_abs_curvature() > 0.0
                              ? 1.0 / seg.max_abs_curvature()
                              : 0.0;

@@ -99,7 +99,7 @@ void AxisAccelBound::add(const Locus& locus, std::size_t k, double u, PhaseBound
   const Segment& seg = locus.segment(k);
   const Eigen::Vector2d t = seg.tangent(u);
   const Eigen::Vector2d c = seg.curvature_at(u) * Eigen::Vector2d(-t.y(), t.x());  // kappa n, n the left normal
-  for (int j = 0; j < 2; ++j) out.add({t[j], c[j], -amax_[j], amax_[j]});      // (4.13) along the path
+  for (int j = 0; j < 2; ++j) out.add({t[j], c[j], -amax_[j], amax_[j]});          // (4.13) along the path
 }
 
 AxisSpeedBound::AxisSpeedBound(const Eigen::Vector2d& vmax_m_s) : vmax_(vmax_m_s) {

@@ -46,6 +46,6 @@ __all__ = [
 ]
 
 # Curvature-continuous geometry (issue 13): kept apart from the list above so branches adding names merge cleanly.
-from ._core import make_clothoid, segment_piece  # noqa: E402,F401
+from ._core import G2Smoothed, make_clothoid, segment_piece, smooth_curvature, smooth_curvature_detailed  # noqa: E402,F401,I001
 
-__all__ += ["make_clothoid", "segment_piece"]
+__all__ += ["G2Smoothed", "make_clothoid", "segment_piece", "smooth_curvature", "smooth_curvature_detailed"]

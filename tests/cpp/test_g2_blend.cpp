@@ -31,8 +31,7 @@ void check_smoothed(const Locus& programmed, const G2Smoothed& g, double tol, do
   const std::vector<double> jumps = p.curvature_jumps(1e-6);
   REQUIRE(jumps.size() == g.stops_s.size());
   for (std::size_t i = 0; i < jumps.size(); ++i) CHECK(jumps[i] == doctest::Approx(g.stops_s[i]).epsilon(1e-12));
-  for (std::size_t i = 1; i < p.segment_count(); ++i)
-    CHECK((p.segment(i).start - p.segment(i - 1).end).norm() < 1e-12);
+  for (std::size_t i = 1; i < p.segment_count(); ++i) CHECK((p.segment(i).start - p.segment(i - 1).end).norm() < 1e-12);
 }
 
 double steepest_rate(const Locus& p) {
@@ -79,8 +78,8 @@ TEST_CASE("V, a filleted polyline and a rounded rectangle: every line-arc joint 
   }
   SUBCASE("arc-arc joint of different curvature turning the same way") {
     Locus l(Vector2d(0.01, 0));
-    l.arc(Vector2d::Zero(), kPi / 2);        // r = 10 mm
-    l.arc(Vector2d(0, 0.005), kPi / 2);     // r = 5 mm, tangent at (0, 0.01)
+    l.arc(Vector2d::Zero(), kPi / 2);    // r = 10 mm
+    l.arc(Vector2d(0, 0.005), kPi / 2);  // r = 5 mm, tangent at (0, 0.01)
     REQUIRE(l.corners().empty());
     const G2Smoothed g = smooth_curvature_detailed(l, 10e-6);
     CHECK(g.smoothed == 1);
@@ -90,8 +89,7 @@ TEST_CASE("V, a filleted polyline and a rounded rectangle: every line-arc joint 
 
 TEST_CASE("sharp corners: rounded within part of the tolerance, then both of their joints smoothed") {
   const double tol = 100e-6;
-  const Locus poly =
-      make_polyline({Vector2d(0, 0), Vector2d(0.02, 0), Vector2d(0.02, 0.015), Vector2d(0.035, 0.03)});
+  const Locus poly = make_polyline({Vector2d(0, 0), Vector2d(0.02, 0), Vector2d(0.02, 0.015), Vector2d(0.035, 0.03)});
   const G2Smoothed g = smooth_curvature_detailed(poly, tol);
   CHECK(g.smoothed == 4);  // two corners, each a blend arc with a joint at either end
   CHECK(g.path.corners().empty());

@@ -467,7 +467,8 @@ TEST_CASE("clothoid distance: along the normal it is the offset, beyond the ends
   const Vector2d before = c.start - 0.01 * c.tangent(0.0);
   CHECK(std::abs(segment_distance(c, before) - 0.01) < 1e-13);
   // Arbitrary points: the numeric distance matches a dense sampling from below, within its sagitta.
-  for (const Vector2d& p : {Vector2d(0.01, 0.02), Vector2d(-0.01, 0.0), Vector2d(0.03, -0.01), Vector2d(0.015, 0.004)}) {
+  for (const Vector2d& p :
+       {Vector2d(0.01, 0.02), Vector2d(-0.01, 0.0), Vector2d(0.03, -0.01), Vector2d(0.015, 0.004)}) {
     double sampled = 1e300;
     for (int k = 0; k <= 30000; ++k) sampled = std::min(sampled, (c.position(0.03 * k / 30000) - p).norm());
     const double d = segment_distance(c, p);

@@ -40,9 +40,9 @@ constexpr double kCurvatureJump_per_m = 1e-9;
 
 //! A curvature-smoothed locus and what was done.
 struct G2Smoothed {
-  Locus path;                    //!< the smoothed path (transition clothoids and blend arcs have blend = true)
-  std::vector<double> stops_s;   //!< arc lengths on path of the joints where the curvature still jumps
-  std::size_t smoothed = 0;      //!< joints replaced by a curvature-continuous transition
+  Locus path;                   //!< the smoothed path (transition clothoids and blend arcs have blend = true)
+  std::vector<double> stops_s;  //!< arc lengths on path of the joints where the curvature still jumps
+  std::size_t smoothed = 0;     //!< joints replaced by a curvature-continuous transition
   std::vector<double> segment_deviation_m;  //!< per output segment: bound on its distance from the input (m)
   //! per output segment: arc length on the input locus near its start (m), a hint for Locus::distances_to
   std::vector<double> source_s_m;

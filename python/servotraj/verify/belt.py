@@ -12,6 +12,7 @@ from typing import Any, List, Mapping
 import numpy as np
 
 from . import Check, within
+from .limits import difference_checks
 
 __all__ = ["checks", "closed_form_duration", "COLUMNS", "POSITIVE_LIMITS", "FINITE_LIMITS"]
 
@@ -42,17 +43,7 @@ def closed_form_duration(distance: float, vmax: float, amax: float, jerk: float 
 
 
 def _limit_checks(name: str, x: np.ndarray, T: float, vmax: float, amax: float, jerk, rnd: float) -> List[Check]:
-    out = []
-    if x.size >= 2:
-        out.append(within(f"max |first difference|/T of {name} (rad/s)", np.max(np.abs(np.diff(x))) / T,
-                          vmax * (1 + 1e-9) + 2 * rnd / T))
-    if x.size >= 3:
-        out.append(within(f"max |second difference|/T^2 of {name} (rad/s^2)", np.max(np.abs(np.diff(x, 2))) / T ** 2,
-                          amax * (1 + 1e-9) + 4 * rnd / T ** 2))
-    if jerk and x.size >= 4:
-        out.append(within(f"max |third difference|/T^3 of {name} (rad/s^3)", np.max(np.abs(np.diff(x, 3))) / T ** 3,
-                          jerk * (1 + 1e-9) + 8 * rnd / T ** 3))
-    return out
+    return difference_checks(name, x, T, vmax, amax, jerk, rnd, unit="rad")
 
 
 def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> List[Check]:

@@ -1,0 +1,47 @@
+"""One definition of velocity, acceleration and jerk on sampled positions, shared by every checker.
+
+A servo sees its samples x[k] only: its velocity is the first difference over T, its acceleration
+the second difference over T^2 and its jerk the third difference over T^3. A plan respects vmax,
+amax and jerk when those differences stay within vmax T, amax T^2 and jerk T^3, up to the rounding
+of the written samples (each sample off by at most ``rounding``, so a k-th difference by at most
+2^k rounding). The belt's S-curve (``servotraj belt --jerk``) and mintime's jerk-limited plans are
+checked by this same function, so "jerk" means the same in both.
+"""
+from __future__ import annotations
+
+from typing import List, Optional
+
+import numpy as np
+
+from . import Check, within
+
+__all__ = ["difference_checks", "RELATIVE_SLACK"]
+
+#: Relative slack on every bound: the planners' own floating-point arithmetic on the limits.
+RELATIVE_SLACK = 1e-9
+
+_ORDINALS = ("first", "second", "third")
+
+
+def difference_checks(name: str, x: np.ndarray, T: float, vmax: Optional[float] = None,
+                      amax: Optional[float] = None, jerk: Optional[float] = None, rounding: float = 0.0,
+                      unit: str = "m", rest_ends: bool = False) -> List[Check]:
+    """Checks that the first, second and third differences of the samples ``x`` (one axis) stay
+    within vmax T, amax T^2 and jerk T^3 (each bound times 1 + RELATIVE_SLACK, plus 2^k ``rounding``
+    for the k-th difference). A limit that is None, 0 or infinite is not checked (0 means unlimited,
+    as ``--jerk 0`` does). With ``rest_ends`` the samples are padded by two copies of the first and
+    of the last, so the differences also cover leaving rest and arriving at rest (zero velocity and
+    acceleration outside the plan). Check names read "max |first difference|/T of NAME (UNIT/s)"."""
+    x = np.asarray(x, dtype=float).ravel()
+    if rest_ends and x.size:
+        x = np.concatenate([np.repeat(x[:1], 2), x, np.repeat(x[-1:], 2)])
+    out: List[Check] = []
+    for order, limit in enumerate((vmax, amax, jerk), start=1):
+        if limit is None or not np.isfinite(limit) or limit == 0 or x.size <= order:
+            continue
+        diff = np.max(np.abs(np.diff(x, order))) / T ** order
+        power = "" if order == 1 else f"^{order}"
+        bound = float(limit) * (1 + RELATIVE_SLACK) + 2 ** order * rounding / T ** order
+        out.append(within(f"max |{_ORDINALS[order - 1]} difference|/T{power} of {name} ({unit}/s{power})", diff,
+                          bound))
+    return out
