@@ -18,50 +18,73 @@ POSITIVE_LIMITS = ("amax", "sample_time_s", "path_tolerance_m")
 ROUNDING_ULPS = 64.0
 
 
-#: Largest sagitta (m) of the chords that stand in for a clothoid in the distance checks.
-CLOTHOID_SAGITTA_M = 1e-10
+#: Largest turn of the tangent (rad) between the nodes from which clothoid distances start.
+CLOTHOID_NODE_TURN_RAD = 0.05
+_GL5_NODE = np.array([-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640])
+_GL5_WEIGHT = np.array([0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                        0.2369268850561891])
 
 
 def _is_clothoid(seg: Any) -> bool:
     return getattr(seg.kind, "name", "") == "Clothoid"
 
 
-def _clothoid_points(seg: Any) -> np.ndarray:
-    """Points of a clothoid (heading h + k u + c u^2 / 2) from its own parameters, integrated here by
-    3-point Gauss-Legendre per chord, chords short enough that each stays within CLOTHOID_SAGITTA_M
-    of the curve (sagitta kappa_max d^2 / 8)."""
-    length = float(seg.length_m)
-    h0, k0, c = float(seg.heading_rad), float(seg.curvature_start_per_m), float(seg.curvature_rate_per_m2)
-    kmax = max(abs(k0), abs(k0 + c * length), 1e-300)
-    n = max(2, int(np.ceil(length / np.sqrt(8.0 * CLOTHOID_SAGITTA_M / kmax))))
-    u = np.linspace(0.0, length, n + 1)
-    du = np.diff(u)
-    node = np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
-    weight = np.array([5.0, 8.0, 5.0]) / 9.0
-    q = 0.5 * (u[:-1] + u[1:])[:, None] + 0.5 * du[:, None] * node[None, :]
-    theta = h0 + q * (k0 + 0.5 * c * q)
-    step = 0.5 * du[:, None] * np.stack([np.cos(theta) @ weight, np.sin(theta) @ weight], axis=1)
-    return np.asarray(seg.start, float) + np.vstack([np.zeros((1, 2)), np.cumsum(step, axis=0)])
+class _Clothoid:
+    """A clothoid (heading h + k u + c u^2 / 2) from its own parameters: nodes at most
+    CLOTHOID_NODE_TURN_RAD of turn apart, positions between them by 5-point Gauss-Legendre."""
 
+    def __init__(self, seg: Any):
+        self.length = float(seg.length_m)
+        self.h, self.k, self.c = float(seg.heading_rad), float(seg.curvature_start_per_m), float(
+            seg.curvature_rate_per_m2)
+        self.kmax = max(abs(self.k), abs(self.k + self.c * self.length))
+        n = max(2, int(np.ceil(self.kmax * self.length / CLOTHOID_NODE_TURN_RAD)))
+        self.u = np.linspace(0.0, self.length, n + 1)
+        steps = self._integral(self.u[:-1], self.u[1:])
+        self.p = np.asarray(seg.start, float) + np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+        # Between nodes the curve stays within kappa_max h^2 / 8 of its chord.
+        self.sagitta = self.kmax * (self.length / n) ** 2 / 8
 
-def _polyline_distances(points: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Distance of every point (n, 2) to the polyline through pts (m, 2)."""
-    a, v = pts[:-1], np.diff(pts, axis=0)
-    vv = np.maximum(np.sum(v * v, axis=1), 1e-300)
-    best = np.full(len(points), np.inf)
-    for i in range(0, len(points), 512):
-        p = points[i:i + 512]
-        w = p[:, None, :] - a[None, :, :]
-        t = np.clip(np.sum(w * v[None], axis=2) / vv[None], 0.0, 1.0)
-        best[i:i + 512] = np.min(np.linalg.norm(w - t[:, :, None] * v[None], axis=2), axis=1)
-    return best
+    def heading(self, u: np.ndarray) -> np.ndarray:
+        return self.h + u * (self.k + 0.5 * self.c * u)
+
+    def _integral(self, u0: np.ndarray, u1: np.ndarray) -> np.ndarray:
+        half = 0.5 * (u1 - u0)
+        q = (0.5 * (u0 + u1))[:, None] + half[:, None] * _GL5_NODE[None, :]
+        th = self.heading(q)
+        return half[:, None] * np.stack([np.cos(th) @ _GL5_WEIGHT, np.sin(th) @ _GL5_WEIGHT], axis=1)
+
+    def position(self, u: np.ndarray) -> np.ndarray:
+        i = np.clip(np.searchsorted(self.u, u) - 1, 0, len(self.u) - 2)
+        i = np.where(u - self.u[i] > self.u[i + 1] - u, i + 1, i)  # integrate from the nearer node
+        return self.p[i] + self._integral(self.u[i], u)
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """Distance of every point to the curve: Newton on (P(u) - p).T(u) from the nearest node,
+        u kept in [0, L]. Every value is |p - P(u)| for a point P(u) of the curve (or an end), so
+        it is never below the true distance: exact where Newton finds the nearest point, which it
+        does for points near the curve (within its radius of curvature), as a plan's samples are."""
+        d2 = np.sum((points[:, None, :] - self.p[None, :, :]) ** 2, axis=2)
+        u = self.u[np.argmin(d2, axis=1)]
+        for _ in range(12):
+            q = self.position(u)
+            th = self.heading(u)
+            t = np.stack([np.cos(th), np.sin(th)], axis=1)
+            w = q - points
+            g = np.sum(w * t, axis=1)
+            dg = 1.0 + (w[:, 1] * t[:, 0] - w[:, 0] * t[:, 1]) * (self.k + self.c * u)
+            step = np.where(dg > 0.1, g / np.maximum(dg, 0.1), g)
+            u = np.clip(u - step, 0.0, self.length)
+        best = np.linalg.norm(self.position(u) - points, axis=1)
+        ends = np.minimum(np.linalg.norm(points - self.p[0], axis=1), np.linalg.norm(points - self.p[-1], axis=1))
+        return np.minimum(best, ends)
 
 
 def _segment_distances(points: np.ndarray, seg: Any) -> np.ndarray:
     """Distance of every point (n, 2) to one line, arc or clothoid segment, by plain geometry (a
-    clothoid: to its chords, within CLOTHOID_SAGITTA_M)."""
+    clothoid: numerically, see _Clothoid.distances)."""
     if _is_clothoid(seg):
-        return _polyline_distances(np.asarray(points, float).reshape(-1, 2), _clothoid_points(seg))
+        return _Clothoid(seg).distances(np.asarray(points, float).reshape(-1, 2))
     start, end = np.asarray(seg.start, float), np.asarray(seg.end, float)
     if seg.radius_m == 0.0:
         v = end - start
@@ -82,8 +105,8 @@ def _segment_distances(points: np.ndarray, seg: Any) -> np.ndarray:
 def _bbox(seg: Any) -> np.ndarray:
     """(xmin, ymin, xmax, ymax) of a segment (an arc: of its whole circle, which holds it)."""
     if _is_clothoid(seg):
-        pts = _clothoid_points(seg)
-        return np.concatenate([pts.min(axis=0) - CLOTHOID_SAGITTA_M, pts.max(axis=0) + CLOTHOID_SAGITTA_M])
+        c = _Clothoid(seg)
+        return np.concatenate([c.p.min(axis=0) - c.sagitta, c.p.max(axis=0) + c.sagitta])
     if seg.radius_m == 0.0:
         a, b = np.asarray(seg.start, float), np.asarray(seg.end, float)
         return np.concatenate([np.minimum(a, b), np.maximum(a, b)])
