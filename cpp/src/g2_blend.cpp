@@ -16,7 +16,7 @@ namespace {
 
 using Eigen::Vector2d;
 
-// Transition samples per deviation budget: the bound is the largest sample plus h / 2.
+// The deviation sampling keeps 1/kSamplesPerBudget of the budget in reserve (see transition_deviation).
 constexpr int kSamplesPerBudget = 16;
 // A transition may curve at most this much tighter than the tighter of its two pieces.
 constexpr double kMaxOvershoot = 1.5;
@@ -155,23 +155,32 @@ double transition_slope(const Joint& j, const Transition& t) {
   return std::max(std::abs(t.km - j.ka) / t.L1, std::abs(j.kb - t.km) / t.L2);
 }
 
-// Bound on the transition's distance from A and B, or a value above `budget` as soon as it is exceeded.
+// Bound on the transition's distance from A and B, or a value above `budget` as soon as it may
+// exceed it. The distance d(u) is 1-Lipschitz in arc length, so between samples d_i and d_i+1 a
+// step h apart it is at most (d_i + d_i+1 + h) / 2. Steps adapt: h = target - d_i (at least a
+// floor), so far from the budget (the long tail, at a fraction of it) few samples are needed and
+// near it the steps shrink; every interval's bound is taken, not only the samples.
 double transition_deviation(const Joint& j, const Transition& t, double budget) {
-  const double h = budget / kSamplesPerBudget;
+  const double target = budget * (1.0 - 1.0 / kSamplesPerBudget), floor = budget / (4.0 * kSamplesPerBudget);
   const Segment c1 = make_clothoid(t.p0, t.theta0, j.ka, (t.km - j.ka) / t.L1, t.L1);
   const Segment c2 = make_clothoid(c1.end, c1.heading_at(t.L1), t.km, (j.kb - t.km) / t.L2, t.L2);
+  const auto dist = [&](const Vector2d& q) { return std::min(segment_distance(*j.A, q), segment_distance(*j.B, q)); };
   double worst = 0.0;
   for (const Segment* c : {&c1, &c2}) {
-    const int n = std::max(1, static_cast<int>(std::ceil(c->length_m / h)));
+    double u = 0.0, d = dist(c->start);
     Vector2d q = c->start;
-    for (int i = 0; i <= n; ++i) {
-      if (i > 0) q += c->displacement(c->length_m * (i - 1) / n, c->length_m * i / n);
-      const double d = std::min(segment_distance(*j.A, q), segment_distance(*j.B, q));
-      worst = std::max(worst, d);
-      if (worst + 0.5 * h > budget) return worst + 0.5 * h;
+    while (u < c->length_m) {
+      const double h = std::min(std::max(target - d, floor), c->length_m - u);
+      const double next = u + h == u ? c->length_m : u + h;
+      q += c->displacement(u, next);
+      const double dn = dist(next >= c->length_m ? c->end : q);
+      worst = std::max(worst, 0.5 * (d + dn + (next - u)));
+      if (worst > budget) return worst;
+      u = next;
+      d = dn;
     }
   }
-  return worst + 0.5 * h;
+  return worst;
 }
 
 // The gentlest transition at joint j within `budget` using at most room_a of A and room_b of B:
@@ -201,7 +210,7 @@ std::optional<Transition> fit_transition(const Joint& j, double room_a, double r
         if (lo == kMinPiece_m) break;
       }
       if (!good) continue;
-      for (int it = 0; it < 24 && hi - lo > 1e-3 * lo; ++it) {
+      for (int it = 0; it < 24 && hi > 1.01 * lo; ++it) {  // the longest span to 1%
         const double mid = std::sqrt(lo * hi);
         std::optional<Transition> t = at(mid);
         if (t) {

@@ -19,8 +19,9 @@
 //!
 //! Tangent corners are first rounded by blend_corners with kCornerShare of the tolerance; the arcs
 //! it inserts are then smoothed like any other joint with what is left. Deviation is a hard bound:
-//! each transition is sampled at most h apart and its distance to the two pieces it replaces (a
-//! 1-Lipschitz function of arc length) is bounded by the largest sample plus h/2, to which the
+//! the distance of a transition to the two pieces it replaces is a 1-Lipschitz function of arc
+//! length, so between samples d_i, d_i+1 a step h apart it is at most (d_i + d_i+1 + h) / 2; the
+//! largest such interval bound is taken (steps adapt to the room left below the budget), and the
 //! pieces' own bound from blend_corners is added. A joint whose transition cannot fit (neighbours
 //! too short, no budget left, a clothoid neighbour) stays a curvature jump and is reported in
 //! stops_s: the planner stops there.
