@@ -20,6 +20,8 @@ using Eigen::Vector2d;
 constexpr int kSamplesPerBudget = 16;
 // A transition may curve at most this much tighter than the tighter of its two pieces.
 constexpr double kMaxOvershoot = 1.5;
+// Longest tail of a transition, in spans of its ramp side (fit_transition).
+constexpr double kTailRatio = 16.0;
 
 // A fitted transition at one joint: it leaves A at arc length a before the joint and lands on B
 // at b after it; clothoid 1 runs from A's curvature to km over L1, clothoid 2 from km to B's over L2.
@@ -125,15 +127,17 @@ std::optional<Transition> solve_pair(const Joint& j, double a, double b) {
       const double step[3] = {1e-7 * scale, 1e-7 * scale, 1e-7 * kscale};
       for (int c = 0; c < 3; ++c) {
         double y[3] = {x[0], x[1], x[2]}, rc[3];
-        y[c] += step[c];
+        y[c] += c < 2 && x[c] <= step[c] ? -0.5 * x[c] : step[c];  // lengths stay > 0
+        const double dy = y[c] - x[c];
         residual(y, rc);
-        for (int k = 0; k < 3; ++k) J(k, c) = (rc[k] - r[k]) / step[c];
+        for (int k = 0; k < 3; ++k) J(k, c) = (rc[k] - r[k]) / dy;
       }
       const Eigen::Vector3d dx = J.fullPivLu().solve(-Eigen::Vector3d(r[0], r[1], r[2]));
       if (!dx.allFinite()) break;
       // Damped so that both lengths stay positive.
       double lambda = 1.0;
       while (lambda > 1e-6 && !(x[0] + lambda * dx[0] > 0 && x[1] + lambda * dx[1] > 0)) lambda *= 0.5;
+      if (!(x[0] + lambda * dx[0] > 0 && x[1] + lambda * dx[1] > 0)) break;
       for (int c = 0; c < 3; ++c) x[c] += lambda * dx[c];
     }
     if (!ok || !(x[0] >= kMinPiece_m && x[1] >= kMinPiece_m)) continue;
@@ -184,8 +188,8 @@ double transition_deviation(const Joint& j, const Transition& t, double budget) 
 }
 
 // The gentlest transition at joint j within `budget` using at most room_a of A and room_b of B:
-// for each shape (tail on B: b = room_b; tail on A: a = room_a) the longest other span that fits,
-// found by bisection; the shape with the smaller largest dkappa/ds wins.
+// for each shape (tail on B: b = min(room_b, kTailRatio a); tail on A likewise) the longest
+// ramp-side span that fits, found by bisection; the shape with the smaller largest dkappa/ds wins.
 std::optional<Transition> fit_transition(const Joint& j, double room_a, double room_b, double budget) {
   std::optional<Transition> best;
   if (!(room_a >= kMinPiece_m && room_b >= kMinPiece_m && budget > 0)) return best;
@@ -198,7 +202,11 @@ std::optional<Transition> fit_transition(const Joint& j, double room_a, double r
   };
   for (int shape = 0; shape < 2; ++shape) {
     const double room = shape == 0 ? room_a : room_b;
-    const auto at = [&](double x) { return shape == 0 ? feasible(x, room_b) : feasible(room_a, x); };
+    // The tail spans at most kTailRatio times the ramp side: longer tails barely lower the overshoot
+    // (about 1% at 16 on the S) and cost samples.
+    const auto at = [&](double x) {
+      return shape == 0 ? feasible(x, std::min(room_b, kTailRatio * x)) : feasible(std::min(room_a, kTailRatio * x), x);
+    };
     std::optional<Transition> found = at(room);
     if (!found) {
       // Bisect on the span between a feasible small one and the infeasible full one.

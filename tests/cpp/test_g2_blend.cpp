@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <random>
 #include <set>
 #include <vector>
 
@@ -32,6 +33,18 @@ void check_smoothed(const Locus& programmed, const G2Smoothed& g, double tol, do
   REQUIRE(jumps.size() == g.stops_s.size());
   for (std::size_t i = 0; i < jumps.size(); ++i) CHECK(jumps[i] == doctest::Approx(g.stops_s[i]).epsilon(1e-12));
   for (std::size_t i = 1; i < p.segment_count(); ++i) CHECK((p.segment(i).start - p.segment(i - 1).end).norm() < 1e-12);
+}
+
+// Largest distance to `programmed` over samples at most step_m apart on the inserted pieces only
+// (the others are the programmed pieces themselves).
+double inserted_deviation(const Locus& p, const Locus& programmed, double step_m) {
+  double worst = 0;
+  for (const Segment& seg : p.segments()) {
+    if (!seg.blend) continue;
+    const int k = std::max(1, static_cast<int>(std::ceil(seg.length_m / step_m)));
+    for (int q = 0; q <= k; ++q) worst = std::max(worst, programmed.distance_to(seg.position(seg.length_m * q / k)));
+  }
+  return worst;
 }
 
 double steepest_rate(const Locus& p) {
@@ -183,4 +196,29 @@ TEST_CASE("the minimum-time planner plans along a smoothed path: clothoid window
   CHECK(worst <= 1.0 + 1e-9);
   CHECK(off < 1e-11);
   CHECK(max_deviation(g, s, 1e-6) <= 50e-6);
+}
+
+TEST_CASE("random filleted polylines: smoothing never throws, stays within the tolerance, reports every jump") {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> coord(0.0, 0.05), frac(0.0, 1.0);
+  int smoothed = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<Vector2d> pts;
+    const int n = 3 + trial % 5;
+    for (int k = 0; k < n; ++k) pts.emplace_back(coord(rng), coord(rng));
+    Locus l(pts[0]);
+    try {
+      l = make_polyline(pts, trial % 3 == 0 ? 0.0 : 1e-3 * (0.2 + frac(rng)));
+    } catch (const InvalidInput&) {
+      continue;  // a fillet that does not fit: not this test's subject
+    }
+    const double tol = std::pow(10.0, -7.0 + 3.0 * frac(rng));  // 0.1 um .. 100 um
+    CAPTURE(trial);
+    CAPTURE(tol);
+    const G2Smoothed g = smooth_curvature_detailed(l, tol);
+    check_smoothed(l, g, tol, 1e-4);
+    CHECK(inserted_deviation(g.path, l, tol / 4) <= tol);
+    smoothed += static_cast<int>(g.smoothed);
+  }
+  CHECK(smoothed > 40);
 }

@@ -13,8 +13,8 @@
 //! integral(e) = 0 (heading) and integral(u e) = 0 (lateral offset). A monotone curvature profile
 //! makes e change sign once, at the joint, so its first moment cannot vanish: the transition must
 //! overshoot B's curvature (or undershoot A's) somewhere. The pair "ramp, then a long gentle tail"
-//! puts that overshoot in the tail, where it is small (about 1% on the S when the tail spans half an
-//! arc) while the ramp is as long as the tolerance allows. The shape with the tail on B and the one
+//! puts that overshoot in the tail, where it is small (about 1% on the S, the tail up to 16 times
+//! the ramp side's span) while the ramp is as long as the tolerance allows. The shape with the tail on B and the one
 //! with the tail on A are both fitted; the one with the smaller largest dkappa/ds is kept.
 //!
 //! Tangent corners are first rounded by blend_corners with kCornerShare of the tolerance; the arcs
