@@ -110,7 +110,7 @@ class Locus {
   Eigen::Vector2d position(double s) const;
   //! Unit tangent at s (the incoming segment's at a joint).
   Eigen::Vector2d tangent(double s) const;
-  //! Signed curvature at s (1/m) (the incoming segment's at a joint).
+  //! Signed curvature at s (1/m); at a joint, the segment starting there (as segment_at(s)).
   double curvature(double s) const;
   //! dkappa/ds at s (1/m^2): non-zero on clothoids only.
   double curvature_rate(double s) const;
