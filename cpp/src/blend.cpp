@@ -241,6 +241,8 @@ std::optional<Fillet> blend_joint(const Piece& a, const Piece& b, const Vector2d
 // Segment `seg` with trim_start cut from its start (ending at new_start) and trim_end from its end.
 Segment trimmed(const Segment& seg, double trim_start, const Vector2d& new_start, double trim_end,
                 const Vector2d& new_end) {
+  if (trim_start == 0.0 && trim_end == 0.0) return seg;
+  // Only lines and arcs are trimmed: a corner at a clothoid gets no fillet.
   Segment out = seg;
   out.start = new_start;
   out.end = new_end;
@@ -313,7 +315,9 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
   for (std::size_t j = 0; j + 1 < m; ++j) {
     if (!is_corner(j)) continue;
     const double spare = tol[j] - std::max(drift[j], drift[j + 1]);
-    if (tol[j] > 0 && spare > 0)
+    // The fillet geometry knows lines and arcs: a corner at a clothoid stays sharp.
+    const bool clothoid = work[j].kind == SegmentKind::Clothoid || work[j + 1].kind == SegmentKind::Clothoid;
+    if (tol[j] > 0 && spare > 0 && !clothoid)
       fillets[j] = blend_joint(make_piece(work[j]), make_piece(work[j + 1]), work[j].end, spare);
     const std::size_t ij = input_joint[j];
     if (fillets[j]) {

@@ -46,3 +46,8 @@ __all__ = [
     "solve_time_optimal", "step_response", "time_optimal_limit", "trapezoid_duration", "trapezoid_durations",
     "__version__",
 ]
+
+# Curvature-continuous geometry (issue 13): kept apart from the list above so branches adding names merge cleanly.
+from ._core import G2Smoothed, make_clothoid, segment_piece, smooth_curvature, smooth_curvature_detailed  # noqa: E402,F401,I001
+
+__all__ += ["G2Smoothed", "make_clothoid", "segment_piece", "smooth_curvature", "smooth_curvature_detailed"]

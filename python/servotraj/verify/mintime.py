@@ -19,8 +19,73 @@ POSITIVE_LIMITS = ("amax", "sample_time_s", "path_tolerance_m")
 ROUNDING_ULPS = 64.0
 
 
+#: Largest turn of the tangent (rad) between the nodes from which clothoid distances start.
+CLOTHOID_NODE_TURN_RAD = 0.05
+_GL5_NODE = np.array([-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640])
+_GL5_WEIGHT = np.array([0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                        0.2369268850561891])
+
+
+def _is_clothoid(seg: Any) -> bool:
+    return getattr(seg.kind, "name", "") == "Clothoid"
+
+
+class _Clothoid:
+    """A clothoid (heading h + k u + c u^2 / 2) from its own parameters: nodes at most
+    CLOTHOID_NODE_TURN_RAD of turn apart, positions between them by 5-point Gauss-Legendre."""
+
+    def __init__(self, seg: Any):
+        self.length = float(seg.length_m)
+        self.h, self.k, self.c = float(seg.heading_rad), float(seg.curvature_start_per_m), float(
+            seg.curvature_rate_per_m2)
+        self.kmax = max(abs(self.k), abs(self.k + self.c * self.length))
+        n = max(2, int(np.ceil(self.kmax * self.length / CLOTHOID_NODE_TURN_RAD)))
+        self.u = np.linspace(0.0, self.length, n + 1)
+        steps = self._integral(self.u[:-1], self.u[1:])
+        self.p = np.asarray(seg.start, float) + np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+        # Between nodes the curve stays within kappa_max h^2 / 8 of its chord.
+        self.sagitta = self.kmax * (self.length / n) ** 2 / 8
+
+    def heading(self, u: np.ndarray) -> np.ndarray:
+        return self.h + u * (self.k + 0.5 * self.c * u)
+
+    def _integral(self, u0: np.ndarray, u1: np.ndarray) -> np.ndarray:
+        half = 0.5 * (u1 - u0)
+        q = (0.5 * (u0 + u1))[:, None] + half[:, None] * _GL5_NODE[None, :]
+        th = self.heading(q)
+        return half[:, None] * np.stack([np.cos(th) @ _GL5_WEIGHT, np.sin(th) @ _GL5_WEIGHT], axis=1)
+
+    def position(self, u: np.ndarray) -> np.ndarray:
+        i = np.clip(np.searchsorted(self.u, u) - 1, 0, len(self.u) - 2)
+        i = np.where(u - self.u[i] > self.u[i + 1] - u, i + 1, i)  # integrate from the nearer node
+        return self.p[i] + self._integral(self.u[i], u)
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """Distance of every point to the curve: Newton on (P(u) - p).T(u) from the nearest node,
+        u kept in [0, L]. Every value is |p - P(u)| for a point P(u) of the curve (or an end), so
+        it is never below the true distance: exact where Newton finds the nearest point, which it
+        does for points near the curve (within its radius of curvature), as a plan's samples are."""
+        d2 = np.sum((points[:, None, :] - self.p[None, :, :]) ** 2, axis=2)
+        u = self.u[np.argmin(d2, axis=1)]
+        for _ in range(12):
+            q = self.position(u)
+            th = self.heading(u)
+            t = np.stack([np.cos(th), np.sin(th)], axis=1)
+            w = q - points
+            g = np.sum(w * t, axis=1)
+            dg = 1.0 + (w[:, 1] * t[:, 0] - w[:, 0] * t[:, 1]) * (self.k + self.c * u)
+            step = np.where(dg > 0.1, g / np.maximum(dg, 0.1), g)
+            u = np.clip(u - step, 0.0, self.length)
+        best = np.linalg.norm(self.position(u) - points, axis=1)
+        ends = np.minimum(np.linalg.norm(points - self.p[0], axis=1), np.linalg.norm(points - self.p[-1], axis=1))
+        return np.minimum(best, ends)
+
+
 def _segment_distances(points: np.ndarray, seg: Any) -> np.ndarray:
-    """Distance of every point (n, 2) to one line or arc segment, by plain geometry."""
+    """Distance of every point (n, 2) to one line, arc or clothoid segment, by plain geometry (a
+    clothoid: numerically, see _Clothoid.distances)."""
+    if _is_clothoid(seg):
+        return _Clothoid(seg).distances(np.asarray(points, float).reshape(-1, 2))
     start, end = np.asarray(seg.start, float), np.asarray(seg.end, float)
     if seg.radius_m == 0.0:
         v = end - start
@@ -40,6 +105,9 @@ def _segment_distances(points: np.ndarray, seg: Any) -> np.ndarray:
 
 def _bbox(seg: Any) -> np.ndarray:
     """(xmin, ymin, xmax, ymax) of a segment (an arc: of its whole circle, which holds it)."""
+    if _is_clothoid(seg):
+        c = _Clothoid(seg)
+        return np.concatenate([c.p.min(axis=0) - c.sagitta, c.p.max(axis=0) + c.sagitta])
     if seg.radius_m == 0.0:
         a, b = np.asarray(seg.start, float), np.asarray(seg.end, float)
         return np.concatenate([np.minimum(a, b), np.maximum(a, b)])
@@ -55,6 +123,9 @@ def _geometry_key(seg: Any) -> tuple:
     """What a segment covers, whatever its direction: a path that retraces itself repeats it."""
     a = tuple(round(float(v), 12) for v in seg.start)
     b = tuple(round(float(v), 12) for v in seg.end)
+    if _is_clothoid(seg):  # its shape is not fixed by its ends: key it by its own parameters
+        return ("clothoid", a, b, round(float(seg.heading_rad), 12), round(float(seg.curvature_start_per_m), 9),
+                round(float(seg.curvature_rate_per_m2), 6), round(float(seg.length_m), 12))
     a, b = min(a, b), max(a, b)
     if seg.radius_m == 0.0:
         return ("line", a, b)
@@ -180,12 +251,14 @@ def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: Any, T: 
     that lies on an arc: both ends on it and the
     chord's midpoint inside its circle (so a step on a tangent neighbour through a shared joint is
     not counted). The least value of the limit over the angles the step covers (1 at an axis
-    direction inside). Steps that straddle a line-arc joint are not counted. 0 with no such step."""
+    direction inside). Steps that straddle a line-arc joint, and steps on clothoids, are not counted.
+    0 with no such step."""
     worst = 0.0
     if len(points) < 2:
         return worst
     speed2 = np.sum(np.diff(points, axis=0) ** 2, axis=1) / T ** 2
-    arcs = [seg for seg in (segments[k] for k in unique_segments(list(segments))) if seg.radius_m != 0.0]
+    arcs = [seg for seg in (segments[k] for k in unique_segments(list(segments)))
+            if seg.radius_m != 0.0 and not _is_clothoid(seg)]
     if not arcs:
         return worst
     # Only the steps whose start lies in a grid cell an arc touches can lie on it: O(steps + arcs).
