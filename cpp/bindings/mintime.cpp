@@ -18,11 +18,15 @@ void bind_mintime(py::module_& m) {
       .def_readwrite("amax_m_s2", &RobotAxisLimits::amax_m_s2, "acceleration limit per axis (m/s^2)")
       .def_readwrite("vmax_m_s", &RobotAxisLimits::vmax_m_s, "speed limit per axis (m/s), inf for none")
       .def_readwrite("travel_m", &RobotAxisLimits::travel_m,
-                     "travel range of the end effector, rows x and y, columns min and max (m)");
+                     "travel range of the end effector, rows x and y, columns min and max (m)")
+      .def_readwrite("jerk_m_s3", &RobotAxisLimits::jerk_m_s3,
+                     "jerk limit per axis (m/s^3), inf for none; finite: the jerk-limited planner");
 
   py::class_<MintimeInput>(m, "MintimeInput", "What the minimum-time planner plans (plain data)")
       .def(py::init<>(), "Defaults: amax 1 m/s^2, T 2 ms, two robots, improved variant")
       .def_readwrite("amax_m_s2", &MintimeInput::amax_m_s2, "per-axis acceleration limit of each robot (m/s^2)")
+      .def_readwrite("jerk_m_s3", &MintimeInput::jerk_m_s3,
+                     "per-axis jerk limit of each robot (m/s^3), 0 for none; set: the jerk-limited planner")
       .def_readwrite("sample_time_s", &MintimeInput::sample_time_s, "segmentation time T (s)")
       .def_readwrite("robots", &MintimeInput::robots, "2: cooperative; 1: robot B held still")
       .def_readwrite("variant", &MintimeInput::variant, "rule set")
@@ -77,6 +81,10 @@ void bind_mintime(py::module_& m) {
                     "the relative motion's speed limit per axis (m/s; inf: none)")
       .def_readonly("limit_s", &MintimeResult::limit_s, "the certificate (s); NaN when not asked for")
       .def_readonly("limit_grid_step_m", &MintimeResult::limit_grid_step_m, "finest grid step of the certificate (m)")
+      .def_readonly("relative_jerk_m_s3", &MintimeResult::relative_jerk_m_s3,
+                    "jerk-limited plans: the relative motion's jerk limit per axis (m/s^3); 0 otherwise")
+      .def_readonly("jerk_limit_s", &MintimeResult::jerk_limit_s,
+                    "jerk-limited plans: the certificate's lower bound (s), tighter than limit_s; NaN otherwise")
       .def_readonly("stats", &MintimeResult::stats, "planner work counters");
 
   m.def("plan_mintime", &plan_mintime, py::arg("locus"), py::arg("input"), py::call_guard<py::gil_scoped_release>(),

@@ -8,6 +8,7 @@
 #include "servotraj/errors.hpp"
 #include "servotraj/locus_window.hpp"
 #include "servotraj/mintime_improved.hpp"
+#include "servotraj/mintime_jerk.hpp"
 #include "servotraj/mintime_thesis.hpp"
 #include "servotraj/time_optimal.hpp"
 
@@ -47,6 +48,8 @@ void validate(const MintimeInput& in) {
   if (!(in.time_budget_s > 0.0) || !std::isfinite(in.time_budget_s))
     throw InvalidInput("time_budget must be finite and > 0, got " + metres(in.time_budget_s));
   const bool improved = in.variant == MintimeVariant::Improved;
+  if (!(in.jerk_m_s3 >= 0.0) || !std::isfinite(in.jerk_m_s3))
+    throw InvalidInput("jerk must be finite and >= 0 (0 for none), got " + metres(in.jerk_m_s3));
   if (in.per_robot_limits) {
     if (!improved) throw InvalidInput("per-robot limits: the thesis variant takes the scalar amax only");
     for (const auto* r : {&in.robot_a, &in.robot_b}) {
@@ -54,6 +57,8 @@ void validate(const MintimeInput& in) {
       for (int j = 0; j < 2; ++j) {
         const std::string axis = j == 0 ? " x" : " y";
         require_positive((who + " amax" + axis).c_str(), r->amax_m_s2[j]);
+        if (!(r->jerk_m_s3[j] > 0.0))
+          throw InvalidInput(who + " jerk" + axis + " must be > 0 (inf for none), got " + metres(r->jerk_m_s3[j]));
         if (!(r->vmax_m_s[j] > 0.0))
           throw InvalidInput(who + " vmax" + axis + " must be > 0 (inf for none), got " + metres(r->vmax_m_s[j]));
         if (!(r->travel_m(j, 0) <= r->travel_m(j, 1)))
@@ -82,6 +87,19 @@ void validate(const MintimeInput& in) {
 struct Split {
   Vector2d r_a, amax_rel, vmax_rel;
 };
+
+// Any jerk limit given: the jerk-limited planner (mintime_jerk.hpp) plans.
+bool jerk_limited(const MintimeInput& in) {
+  if (!in.per_robot_limits) return in.jerk_m_s3 > 0.0;
+  return in.robot_a.jerk_m_s3.array().isFinite().any() ||
+         (in.robots == 2 && in.robot_b.jerk_m_s3.array().isFinite().any());
+}
+
+// Robot r's jerk limit per axis (inf: none).
+Vector2d robot_jerk(const MintimeInput& in, const RobotAxisLimits& r) {
+  if (in.per_robot_limits) return r.jerk_m_s3;
+  return Vector2d::Constant(in.jerk_m_s3 > 0.0 ? in.jerk_m_s3 : kInf);
+}
 
 Split choose_split(const MintimeInput& in) {
   RobotAxisLimits a, b;
@@ -123,6 +141,59 @@ void check_travel(const MintimeInput& in, const MintimeResult& out) {
                          "] m at t = " + metres(out.t_s[i]) + " s (" + metres(v) + " m)");
       }
     }
+  }
+}
+
+bool improved_variant(const MintimeInput& in) { return in.variant == MintimeVariant::Improved; }
+
+// The jerk-limited plan's arc lengths into s_all, its limits and certificate into out. The relative
+// motion's jerk limit per axis is split as the acceleration is: min(j_A / r, j_B / (1 - r)).
+void plan_jerk_limited(const Locus& locus, const MintimeInput& in, const Split& split, const PathLimits& cert,
+                       double chord_tol, MintimeResult& out, std::vector<double>& s_all) {
+  const Vector2d ja = robot_jerk(in, in.robot_a), jb = robot_jerk(in, in.robot_b);
+  JerkPlanInput jp;
+  jp.sample_time_s = in.sample_time_s;
+  jp.time_budget_s = in.time_budget_s;
+  jp.limits.amax_m_s2 = split.amax_rel;
+  jp.limits.vmax_m_s = split.vmax_rel;
+  for (int j = 0; j < 2; ++j) {
+    const double ra = split.r_a[j], rb = in.robots == 2 ? 1.0 - ra : 0.0;
+    jp.limits.jerk_m_s3[j] = std::min(ra > 0 ? ja[j] / ra : kInf, rb > 0 ? jb[j] / rb : kInf);
+  }
+  out.relative_jerk_m_s3 = jp.limits.jerk_m_s3;
+  if (!jp.limits.jerk_m_s3.allFinite())
+    throw InvalidInput("jerk: every axis of the relative motion needs a jerk limit once one is given");
+  // The chord tolerance and the feeds as path speed caps per segment (the jerk plan's speed on an
+  // arc is smooth, so the step within the arc's cap is the whole condition).
+  const bool feeds = !in.segment_max_speed_m_s.empty();
+  if (feeds && in.segment_max_speed_m_s.size() != locus.segment_count())
+    throw InvalidInput("segment_max_speed: one cap per locus segment needed, got " +
+                       std::to_string(in.segment_max_speed_m_s.size()) + " for " +
+                       std::to_string(locus.segment_count()));
+  if (chord_tol > 0.0 || feeds) {
+    for (std::size_t k = 0; k < locus.segment_count(); ++k) {
+      const Segment& seg = locus.segment(k);
+      double v = seg.kind == SegmentKind::Arc && chord_tol > 0.0
+                     ? detail::arc_step_for_chord(seg.radius_m, chord_tol) / in.sample_time_s
+                     : kInf;
+      if (feeds) v = std::min(v, in.segment_max_speed_m_s[k]);
+      jp.segment_max_speed_m_s.push_back(v);
+    }
+  }
+  jp.stops = jerk_stop_points(locus);
+  const JerkProfile prof = plan_jerk_profile(locus, jp);
+  s_all = prof.s_m;
+  out.stats.corner_stops = prof.stats.stops;
+  out.stats.rollout_steps = prof.stats.rollout_steps;
+  out.stats.steps = prof.stats.rollouts;
+  out.stats.fold_backs = prof.stats.bisections;
+  if (in.certificate) {
+    // What the robots together allow whatever their split: the sums, as for limit_s.
+    JerkAxisLimits both;
+    both.amax_m_s2 = cert.amax_m_s2;
+    both.vmax_m_s = cert.vmax_m_s;
+    both.jerk_m_s3 = in.robots == 2 ? Vector2d(ja + jb) : ja;
+    if (both.jerk_m_s3.allFinite()) out.jerk_limit_s = std::max(jerk_limit(locus, both, jp.stops), out.limit_s);
   }
 }
 
@@ -194,7 +265,9 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     cert.segment_max_speed_m_s = in.segment_max_speed_m_s;
   }
   bool guide_is_cert = false;
-  if (use_guide) {
+  const bool jerk = jerk_limited(in);
+  if (jerk && !improved_variant(in)) throw InvalidInput("jerk: the thesis variant has no jerk limit");
+  if (use_guide && !jerk) {
     // The relative motion's box: 2 amax per axis for two equal robots, the split's limits otherwise.
     PathLimits box;
     box.amax_m_s2 = split.amax_rel;
@@ -298,7 +371,14 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     lim.v[j] = split.vmax_rel[j] * T * (1.0 - in.plan_margin);
   }
   lim.feed_step = feeds ? &feed_step : nullptr;
-  try {
+  if (jerk) {
+    plan_jerk_limited(locus, in, split, cert, chord_tol, out, s_all);
+    for (double s : s_all) {
+      const Vector2d dq = locus.position(s) - q0;
+      pa_all.push_back(in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq);
+      pb_all.push_back(in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq)) : Vector2d::Zero());
+    }
+  } else try {
     Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
     for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
       if (in.variant == MintimeVariant::Improved) {

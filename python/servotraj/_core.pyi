@@ -310,10 +310,12 @@ class RobotAxisLimits:
     amax_m_s2: npt.NDArray[np.float64]
     vmax_m_s: npt.NDArray[np.float64]
     travel_m: npt.NDArray[np.float64]
+    jerk_m_s3: npt.NDArray[np.float64]
     def __init__(self) -> None: ...
 
 class MintimeInput:
     amax_m_s2: float
+    jerk_m_s3: float
     sample_time_s: float
     robots: int
     variant: MintimeVariant
@@ -377,6 +379,10 @@ class MintimeResult:
     def limit_s(self) -> float: ...
     @property
     def limit_grid_step_m(self) -> float: ...
+    @property
+    def relative_jerk_m_s3(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def jerk_limit_s(self) -> float: ...
     @property
     def stats(self) -> MintimeStats: ...
 

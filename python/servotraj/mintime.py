@@ -91,6 +91,9 @@ SCHEMA = Schema({"": [
         flag="--robots"),
     Key("amax", "float", _DEFAULT.amax_m_s2, "m/s^2", "per-axis acceleration limit of each robot", positive=True,
         flag="--amax"),
+    Key("jerk", "float", _DEFAULT.jerk_m_s3, "m/s^3", "per-axis jerk limit of each robot (both robots, unless "
+        "[robot_a]/[robot_b] jerk); 0: none. Set: exact stops at every curvature jump, see docs/jerk.md",
+        nonnegative=True, flag="--jerk"),
     Key("sample_time", "float", _DEFAULT.sample_time_s, "s", "segmentation (sampling) time T", positive=True,
         flag="--sample-time"),
     Key("variant", "str", _DEFAULT_VARIANT, help="improved (default) or thesis (steps a-w literally)",
@@ -116,7 +119,9 @@ SCHEMA = Schema({"": [
         "every step's chord (the motion between two samples) within this distance of the path; 0: unbounded",
         minimum=0.0, flag="--chord-tolerance"),
     Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
-], "z": [Key("vmax", "float", 0.1, "m/s", "G-code programs: Z velocity limit", positive=True),
+], "robot_a": [Key("jerk", "vec2", None, "m/s^3", "robot A's jerk limits [jx, jy] (overrides jerk)", positive=True)],
+   "robot_b": [Key("jerk", "vec2", None, "m/s^3", "robot B's jerk limits [jx, jy] (overrides jerk)", positive=True)],
+   "z": [Key("vmax", "float", 0.1, "m/s", "G-code programs: Z velocity limit", positive=True),
          Key("amax", "float", 1.0, "m/s^2", "G-code programs: Z acceleration limit", positive=True)]})
 
 
@@ -128,6 +133,16 @@ def _positive(name: str, value: Any) -> float:
         raise InputError(f"{name}: expected a number, got {value!r}") from None
     if not (math.isfinite(v) and v > 0):
         raise InputError(f"{name}: must be finite and > 0, got {value!r}")
+    return v
+
+
+def _nonnegative(name: str, value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected a number, got {value!r}") from None
+    if not (math.isfinite(v) and v >= 0):
+        raise InputError(f"{name}: must be finite and >= 0 (0 for none), got {value!r}")
     return v
 
 
@@ -169,14 +184,29 @@ class MintimePlan:
     relative_amax_m_s2: Tuple[float, float] = (0.0, 0.0)  #: relative acceleration limit per axis planned with
     segment_max_speed_m_s: Optional[List[float]] = None  #: feed cap of the relative motion per segment (m/s)
     contribution_applied: bool = True  #: the (4.15) bounds hold (False: per-robot limits split freely)
+    jerk: float = 0.0  #: per-axis jerk limit of each robot (m/s^3); 0: none (or per robot, see the limits)
+    relative_jerk_m_s3: Optional[Tuple[float, float]] = None  #: relative jerk limit per axis; None: no jerk limit
+    jerk_limit_s: Optional[float] = None  #: jerk-limited plans: the tighter lower bound (docs/jerk.md)
 
     #: trajectory.csv keeps every digit: the acceleration check takes second differences of it.
     csv_precision = 17
 
     @property
     def optimality_gap(self) -> Optional[float]:
-        """duration / limit - 1 (negative by up to about one sample: the sampled problem is shorter)."""
+        """duration / limit - 1 (negative by up to about one sample: the sampled problem is shorter);
+        against ``jerk_limit_s`` for a jerk-limited plan."""
+        if self.relative_jerk_m_s3 is not None:
+            return None if self.jerk_limit_s is None else self.duration_s / self.jerk_limit_s - 1.0
         return None if self.limit_s is None else self.duration_s / self.limit_s - 1.0
+
+    def jerks(self) -> Dict[str, np.ndarray]:
+        """Third differences / T^3 of every axis, the plan padded with two rest samples before and
+        after (at rest with zero acceleration) (m/s^3)."""
+        out = {}
+        for name, p in (("a", self.robot_a), ("b", self.robot_b)):
+            padded = np.vstack([p[:1], p[:1], p, p[-1:], p[-1:]])
+            out[name] = np.diff(padded, n=3, axis=0) / self.sample_time_s ** 3
+        return out
 
     def columns(self) -> Dict[str, np.ndarray]:
         """The trajectory.csv columns: t, xa, ya, xb, yb, xc, yc (s, m)."""
@@ -273,6 +303,13 @@ class MintimePlan:
             lim["robot_b"] = self.robot_b_limits.summary() if self.robot_b_limits is not None else None
             lim["split_a"] = [float(r) for r in self.split_a]
             lim["relative_amax_m_s2"] = [float(a) for a in self.relative_amax_m_s2]
+        if self.relative_jerk_m_s3 is not None:
+            jerk = self.jerks()
+            out["jerk_limit_s"] = self.jerk_limit_s
+            out["max_abs_jerk"] = {r: {"x": float(np.abs(jerk[r][:, 0]).max()), "y": float(np.abs(jerk[r][:, 1]).max())}
+                                   for r in ("a", "b")}
+            out["limits"]["jerk"] = self.jerk if self.jerk > 0 else None
+            out["limits"]["relative_jerk_m_s3"] = [float(j) for j in self.relative_jerk_m_s3]
         if self.segment_max_speed_m_s is not None:
             out["limits"]["segment_max_speed_m_s"] = [None if math.isinf(v) else float(v)
                                                      for v in self.segment_max_speed_m_s]
@@ -320,17 +357,30 @@ def plan(settings: Optional[Settings] = None) -> MintimePlan:
         raise InputError("contribution_min: must not exceed contribution_max")
     locus = load_locus(cfg["locus"], cfg["fillet"], units=cfg["units"], fmt=cfg.get("format", "auto"))
     check_sample_count(locus, cfg)
+    robots = _jerk_robots(settings, cfg["amax"])
     p = plan_along(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"],
                    variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),
                    start_a=cfg["start_a"], start_b=cfg["start_b"], step_budget=cfg["step_budget"],
                    braking_guide=cfg["braking_guide"], time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
-                   chord_tolerance=cfg["chord_tolerance"])
+                   chord_tolerance=cfg["chord_tolerance"], jerk=cfg["jerk"], **robots)
     if p.planning_time_s > cfg["time_budget"]:
         raise NoSolutionError(f"the planner took {p.planning_time_s:.3g} s, more than time_budget "
                               f"(--time-budget) {cfg['time_budget']:g} s")
     p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"], cfg["units"], cfg.get("format", "auto"))
     p.title = cfg["locus"]
     return p
+
+
+def _jerk_robots(settings: Settings, amax: float) -> Dict[str, RobotLimits]:
+    """robot_a/robot_b for plan_along when a [robot_a]/[robot_b] jerk is given (the other robot
+    takes the scalar jerk, or none), else nothing: the scalar limits."""
+    cfg = settings[""]
+    given = {r: settings.get(r, {}).get("jerk") for r in ("robot_a", "robot_b")}
+    if all(v is None for v in given.values()):
+        return {}
+    scalar = float(cfg["jerk"]) if cfg["jerk"] > 0 else math.inf
+    return {r: RobotLimits((amax, amax), jerk_m_s3=tuple(v) if v is not None else (scalar, scalar))
+            for r, v in given.items()}
 
 
 def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_time: float = _DEFAULT.sample_time_s,
@@ -343,7 +393,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                speed_cap: bool = bool(_DEFAULT.speed_cap),
                chord_tolerance: float = _DEFAULT.chord_tolerance_m, robot_a: Optional[RobotLimits] = None,
                robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
-               split_within_contribution: bool = False) -> MintimePlan:
+               split_within_contribution: bool = False, jerk: float = 0.0) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -362,7 +412,10 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     the robots may differ (improved variant). ``segment_max_speed_m_s[i]`` caps the speed of the
     relative motion along locus segment i (m/s, inf: none), e.g. a feed F. With
     ``split_within_contribution`` the planner's split stays within the ``contribution`` bounds
-    (4.15). See the module docstring for the split and the certificate. Raises InputError for bad
+    (4.15). ``jerk`` (m/s^3, 0: none) is each robot's per-axis jerk limit (or ``RobotLimits.jerk_m_s3``):
+    the jerk-limited planner then plans (third differences within jerk T^3, exact stops at every
+    curvature jump, certificate ``jerk_limit_s``; docs/jerk.md).
+    See the module docstring for the split and the certificate. Raises InputError for bad
     values and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out,
     saying how far it got, or a robot leaves its travel.
     """
@@ -372,6 +425,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
         raise InputError(f"robots: must be 1 or 2, got {robots!r}")
     inp = _core.MintimeInput()
     inp.amax_m_s2 = _positive("amax", amax)
+    inp.jerk_m_s3 = _nonnegative("jerk", jerk)
     inp.sample_time_s = _positive("sample_time", sample_time)
     inp.robots = int(robots)
     inp.variant = _VARIANT[variant]
@@ -407,6 +461,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
              "max_step_back": st.max_step_back, "total_step_back": st.total_step_back,
              "corner_stops": st.corner_stops}
     lim = float(res.limit_s) if certificate else None
+    jerk_limited = bool(np.any(np.asarray(res.relative_jerk_m_s3) > 0))
     return MintimePlan(t=np.asarray(res.t_s), s=np.asarray(res.s_m), robot_a=np.asarray(res.robot_a_m),
                        robot_b=np.asarray(res.robot_b_m), relative=np.asarray(res.relative_m),
                        contribution_a=np.asarray(res.contribution_a), duration_s=float(res.duration_s),
@@ -420,7 +475,10 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                        split_a=tuple(float(r) for r in res.split_a),
                        relative_amax_m_s2=tuple(float(a) for a in res.relative_amax_m_s2),
                        segment_max_speed_m_s=caps,
-                       contribution_applied=not per_robot or bool(split_within_contribution))
+                       contribution_applied=not per_robot or bool(split_within_contribution),
+                       jerk=float(inp.jerk_m_s3),
+                       relative_jerk_m_s3=tuple(float(j) for j in res.relative_jerk_m_s3) if jerk_limited else None,
+                       jerk_limit_s=float(res.jerk_limit_s) if jerk_limited and certificate else None)
 
 
 def _robot(name: str, given: Optional[RobotLimits], amax: float) -> RobotLimits:

@@ -42,11 +42,17 @@ struct RobotAxisLimits {
       (Eigen::Matrix2d() << -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
        -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity())
           .finished();
+  //! jerk limit per axis (m/s^3), inf for none; any finite value selects the jerk-limited planner
+  Eigen::Vector2d jerk_m_s3{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
 };
 
 //! What to plan. Plain data, as in Ruckig.
 struct MintimeInput {
   double amax_m_s2 = 1.0;  //!< per-axis acceleration limit of each robot (m/s^2), (4.13); unused with per_robot_limits
+  //! per-axis jerk limit of each robot (m/s^3), 0 for none; unused with per_robot_limits (their
+  //! jerk_m_s3 then). Set: the jerk-limited planner of mintime_jerk.hpp, with an exact stop at every
+  //! curvature jump, and the certificate jerk_limit_s.
+  double jerk_m_s3 = 0.0;
   double sample_time_s = 0.002;                       //!< segmentation time T = servo sampling time (s)
   int robots = 2;                                     //!< 2: cooperative; 1: robot B held still
   MintimeVariant variant = MintimeVariant::Improved;  //!< rule set
@@ -127,6 +133,11 @@ struct MintimeResult {
       0, 0};  //!< improved variant: the relative motion's speed limit per axis (m/s; inf: none)
   double limit_s = std::numeric_limits<double>::quiet_NaN();  //!< the certificate (s); NaN when not asked for
   double limit_grid_step_m = 0.0;                             //!< finest grid step of the certificate (m)
+  //! jerk-limited plans: the relative motion's jerk limit per axis planned with (m/s^3); 0 otherwise
+  Eigen::Vector2d relative_jerk_m_s3{0, 0};
+  //! jerk-limited plans with the certificate: the lower bound jerk_limit (mintime_jerk.hpp), tighter
+  //! than limit_s (which stays the acceleration-only limit); NaN otherwise
+  double jerk_limit_s = std::numeric_limits<double>::quiet_NaN();
   MintimeStats stats;                                         //!< planner work counters
 };
 

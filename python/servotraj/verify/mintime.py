@@ -9,13 +9,33 @@ import numpy as np
 from ..errors import InputError
 from . import Check, within
 
-__all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "COLUMNS", "POSITIVE_LIMITS"]
+__all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "third_differences", "COLUMNS",
+           "POSITIVE_LIMITS"]
 
 #: Trajectory columns the checks read, and the numbers of summary["limits"] that must be > 0.
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc")
 POSITIVE_LIMITS = ("amax", "sample_time_s", "path_tolerance_m")
 #: Rounding allowance of the acceleration check, in units in the last place of the largest coordinate.
 ROUNDING_ULPS = 64.0
+
+
+def third_differences(p: np.ndarray, T: float) -> np.ndarray:
+    """Third differences / T^3 of the samples (n, 2), padded with two copies of the first and the
+    last sample: at rest with zero acceleration before and after (m/s^3)."""
+    p = np.asarray(p, float).reshape(-1, 2)
+    padded = np.vstack([p[:1], p[:1], p, p[-1:], p[-1:]])
+    return np.diff(padded, n=3, axis=0) / T ** 3
+
+
+def _jerk_checks(robot: str, p: np.ndarray, jerk: List[float], T: float, ulps: float) -> List[Check]:
+    """Every axis's third differences within jerk T^3 (to rounding), the plan at rest with zero
+    acceleration before and after."""
+    scale = float(np.max(np.abs(p))) if p.size else 0.0
+    rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / T ** 3
+    d3 = third_differences(p, T)
+    return [within("max |" + axis + "'''| of robot " + robot.upper() + " (m/s^3)", float(np.max(np.abs(d3[:, k]))),
+                   jerk[k] + rounding)
+            for k, axis in enumerate("xy") if np.isfinite(jerk[k])]
 
 
 def _segment_distances(points: np.ndarray, seg: Any) -> np.ndarray:
@@ -170,6 +190,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             # Per-robot, per-axis limits: second differences within amax_j T^2, first differences
             # within vmax_j T (null: none), every sample within the travel, rest at both ends.
             a_axis = [float(a) for a in per_robot["amax_m_s2"]]
+            if per_robot.get("jerk_m_s3") is not None:
+                j_axis = [np.inf if j is None else float(j) for j in per_robot["jerk_m_s3"]]
+                out.extend(_jerk_checks(robot, p, j_axis, T, ulps))
             v_axis = [np.inf if v is None else float(v) for v in per_robot["vmax_m_s"]]
             vel = np.diff(p, axis=0) / T if len(p) > 1 else np.zeros((0, 2))
             for k, axis in enumerate("xy"):
@@ -192,6 +215,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         for k, axis in enumerate("xy"):
             out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
                               amax + rounding))
+        if lim.get("jerk") is not None and (robots == 2 or robot == "a"):
+            out.extend(_jerk_checks(robot, p, [float(lim["jerk"])] * 2, T, ulps))
         out.append(within(f"robot {robot.upper()} speed over the first step, from rest (m/s)",
                           np.max(np.abs(p[1] - p[0])) / T if len(p) > 1 else 0.0, amax * T + rounding * T))
         out.append(within(f"robot {robot.upper()} speed over the last step, to rest (m/s)",

@@ -1,0 +1,515 @@
+#include "servotraj/mintime_jerk.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "servotraj/errors.hpp"
+#include "servotraj/time_optimal.hpp"
+
+// Greedy in time, in the spirit of the thesis's progressive mode (4.3.2): each period takes the
+// largest path jerk from which the braking law below still reaches rest by the next stop. The
+// braking law is Markov in the state (s, s', s''), so the first period of a successful rollout is
+// itself admissible: the plan never has to step back. The law's release instant is solved inside
+// a period, which makes the rollout's stopping point continuous in the state, so the bisection on
+// the path jerk lands the plan on the stop point exactly.
+
+namespace servotraj {
+
+namespace {
+
+using Eigen::Vector2d;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct State {
+  double s = 0.0;  // arc length (m)
+  double v = 0.0;  // path speed s' (m/s)
+  double a = 0.0;  // path acceleration s'' (m/s^2)
+};
+
+// Constant path jerk z over time dt: s(t) is a cubic.
+State advance(const State& x, double z, double dt) {
+  return {x.s + dt * (x.v + dt * (0.5 * x.a + dt * z / 6.0)), x.v + dt * (x.a + 0.5 * dt * z), x.a + dt * z};
+}
+
+struct Geometry {
+  Vector2d t, n;  // unit tangent, left normal
+  double k = 0.0;  // curvature (1/m)
+  double cap = std::numeric_limits<double>::infinity();  // the segment's path speed cap (m/s)
+};
+
+class JerkPiece {
+ public:
+  JerkPiece(const Locus& locus, const JerkAxisLimits& lim, const std::vector<double>* caps, double T, double p0,
+            double p1, JerkPlanStats& stats, std::chrono::steady_clock::time_point deadline, double budget_s)
+      : locus_(locus),
+        caps_(caps),
+        V_(lim.vmax_m_s),
+        A_(lim.amax_m_s2),
+        J_(lim.jerk_m_s3),
+        T_(T),
+        p0_(p0),
+        p1_(p1),
+        stats_(stats),
+        deadline_(deadline),
+        budget_s_(budget_s) {
+    // Landing: a stop within this of p1 is snapped onto it (far below j T^3, the room of one period).
+    land_tol_ = 1e-4 * J_.minCoeff() * T * T * T;
+  }
+
+  std::vector<double> plan() {
+    std::vector<double> out{p0_};
+    State x{p0_, 0.0, 0.0};
+    std::vector<State> rec;
+    double stop = p0_;  // where the braking law from x comes to rest (the step's own rollout)
+    for (std::size_t guard = 0;; ++guard) {
+      if (guard > 50000000) throw NoSolution("jerk planner: no progress at s = " + std::to_string(x.s) + " m");
+      if (p1_ - x.s <= land_tol_ && x.v == 0.0) break;
+      rec.clear();
+      Roll here{true, stop};
+      // The recorded rollout only where it is followed: landing, or no step beats the law.
+      if (p1_ - stop <= land_tol_) here = rollout(x, &rec);
+      if (here.ok && p1_ - here.stop <= land_tol_ && (x.v > 0.0 || here.stop > x.s)) {
+        for (const State& r : rec) out.push_back(std::min(r.s, p1_));
+        out.back() = p1_;
+        return out;
+      }
+      State next;
+      if (!best_step(x, next, stop)) {
+        // Nothing beats the braking law: follow its first period (admissible by construction).
+        rec.clear();
+        here = rollout(x, &rec);
+        stop = here.stop;
+        if (rec.empty()) throw NoSolution("jerk planner: stalled at rest at s = " + std::to_string(x.s) + " m");
+        next = rec.front();
+        if (rec.size() == 1) next = {rec.front().s, 0.0, 0.0};  // that period ends at rest
+      }
+      out.push_back(next.s);
+      x = next;
+    }
+    out.back() = p1_;
+    return out;
+  }
+
+ private:
+  struct Roll {
+    bool ok = false;
+    double stop = 0.0;  // where the motion comes to rest (m)
+  };
+
+  Geometry geo(double s) const {
+    const std::size_t k = locus_.segment_at(s);
+    const Segment& seg = locus_.segment(k);
+    Geometry g;
+    g.t = seg.tangent(std::clamp(s - locus_.segment_start(k), 0.0, seg.length_m));
+    g.n = Vector2d(-g.t.y(), g.t.x());
+    g.k = seg.curvature();
+    if (caps_ && !caps_->empty()) g.cap = (*caps_)[k];
+    return g;
+  }
+
+  // Path jerk range at state x: per axis |t z + 3 kappa n s' s'' - kappa^2 t s'^3| <= J, the
+  // third derivative of q(s(t)) on a line or arc (no curvature rate inside a rest-to-rest piece).
+  bool jerk_range(const State& x, const Geometry& g, double& lo, double& hi) const {
+    lo = -kInf;
+    hi = kInf;
+    for (int j = 0; j < 2; ++j) {
+      const double b = 3.0 * g.k * g.n[j] * x.v * x.a - g.k * g.k * g.t[j] * x.v * x.v * x.v;
+      const double tj = g.t[j];
+      if (std::abs(tj) < 1e-12) {
+        if (std::abs(b) > J_[j]) return false;
+        continue;
+      }
+      const double e1 = (-J_[j] - b) / tj, e2 = (J_[j] - b) / tj;
+      lo = std::max(lo, std::min(e1, e2));
+      hi = std::min(hi, std::max(e1, e2));
+    }
+    return lo <= hi;
+  }
+
+  // Path acceleration range at (s, s'): per axis |t s'' + kappa n s'^2| <= A.
+  bool accel_range(const State& x, const Geometry& g, double& lo, double& hi) const {
+    lo = -kInf;
+    hi = kInf;
+    for (int j = 0; j < 2; ++j) {
+      const double b = g.k * g.n[j] * x.v * x.v;
+      const double tj = g.t[j];
+      if (std::abs(tj) < 1e-12) {
+        if (std::abs(b) > A_[j]) return false;
+        continue;
+      }
+      const double e1 = (-A_[j] - b) / tj, e2 = (A_[j] - b) / tj;
+      lo = std::max(lo, std::min(e1, e2));
+      hi = std::min(hi, std::max(e1, e2));
+    }
+    return lo <= hi;
+  }
+
+  bool speed_ok(const State& x, const Geometry& g) const {
+    if (x.v > g.cap) return false;
+    for (int j = 0; j < 2; ++j)
+      if (std::abs(g.t[j] * x.v) > V_[j]) return false;
+    return true;
+  }
+
+  // Every bound at x, with path jerk z applied over the period that ends (or starts) there.
+  bool admissible(const State& x, double z) const {
+    if (x.v < 0.0 || x.s > p1_ + land_tol_) return false;
+    const Geometry g = geo(x.s);
+    double lo, hi;
+    if (!speed_ok(x, g)) return false;
+    // Rounding room far below the margin the bounds were planned with.
+    const double ta = 1e-7 * A_.maxCoeff(), tj = 1e-7 * J_.maxCoeff();
+    if (!accel_range(x, g, lo, hi) || x.a < lo - ta || x.a > hi + ta) return false;
+    if (!jerk_range(x, g, lo, hi)) return false;
+    if (z < lo - tj) return false;
+    if (z > hi + tj) return false;
+    return true;
+  }
+
+  void tick() {
+    ++stats_.rollouts;
+    if ((stats_.rollouts & 1023u) == 0 && std::chrono::steady_clock::now() > deadline_)
+      throw NoSolution("jerk planner: time budget of " + std::to_string(budget_s_) + " s ran out at s = " +
+                       std::to_string(furthest_) + " m of " + std::to_string(locus_.length()) + " m");
+  }
+
+  // The braking law from x: the strongest deceleration the bounds allow, released (jerk up to
+  // the bound, scaled by kRelease for the bound's change along the release) at the instant from
+  // which a constant jerk brings s' and s'' to zero together (s' = s''^2 / (2 z)). Records the
+  // state at the end of every period when rec is given; the last record is where it rests.
+  Roll rollout(State x, std::vector<State>* rec) {
+    tick();
+    bool release = false;
+    for (int it = 0; it < 1000000; ++it) {
+      ++stats_.rollout_steps;
+      if (x.v <= 0.0) {
+        if (x.v == 0.0 && x.a == 0.0) return {true, x.s};
+        return {};
+      }
+      const Geometry g = geo(x.s);
+      double zl, zh;
+      if (!jerk_range(x, g, zl, zh) || zh <= 0.0) return {};
+      const double zr = release_jerk(x, zh);
+      State y;
+      double z;
+      if (x.a < 0.0 && (release || x.a * x.a >= 2.0 * zr * x.v)) {
+        release = true;
+        z = x.a * x.a / (2.0 * x.v);
+        if (z > zh) return {};
+        const double tau = -x.a / z;
+        if (tau <= T_) return land(advance(x, z, tau), rec);
+        y = advance(x, z, T_);
+      } else {
+        // The hardest deceleration, held on the acceleration bound once it reaches it.
+        if (!brake_jerk(x, g, zl, zh, z)) return {};
+        y = advance(x, z, T_);
+        if (y.a < 0.0 && (y.v <= 0.0 || y.a * y.a >= 2.0 * zr * y.v)) {
+          // The release begins inside this period: at the root of s''^2 - 2 zr s' (bisection).
+          double lo = x.a < 0.0 ? 0.0 : -x.a / z, hi = T_;
+          for (int b = 0; b < 60; ++b) {
+            const double m = 0.5 * (lo + hi);
+            const State w = advance(x, z, m);
+            (w.a * w.a - 2.0 * zr * w.v < 0.0 && w.v > 0.0 ? lo : hi) = m;
+          }
+          const State w = advance(x, z, lo);
+          if (!(w.v > 0.0) || !(w.a < 0.0)) return {};
+          const double z2 = w.a * w.a / (2.0 * w.v);
+          const double tau = -w.a / z2;
+          release = true;
+          if (tau <= T_ - lo) return land(advance(w, z2, tau), rec);
+          y = advance(w, z2, T_ - lo);
+          z = z2;
+        }
+      }
+      if (!admissible(y, z)) return {};
+      if (y.s > p1_) return {};
+      if (rec) rec->push_back(y);
+      x = y;
+    }
+    return {};
+  }
+
+  // The hardest path jerk over the next period whose end keeps the jerk and acceleration bounds
+  // there too (the bounds move with s and s'; two corrections settle it).
+  bool brake_jerk(const State& x, const Geometry& g, double zl, double zh, double& z) const {
+    double al, ah;
+    if (!accel_range(x, g, al, ah)) return false;
+    z = std::min(std::max(zl, (al - x.a) / T_), zh);
+    double ahead = -kInf;
+    for (int it = 0; it < 3; ++it) {
+      const State y = advance(x, z, T_);
+      const Geometry gy = geo(y.s);
+      double lo, hi;
+      if (it == 0) ahead = floor_ahead(y);
+      if (jerk_range(y, gy, lo, hi)) z = std::max(z, lo + 1e-9 * J_.maxCoeff());
+      if (accel_range(y, gy, lo, hi)) z = std::max(z, (std::max(lo * (1.0 - 1e-12), ahead) - x.a) / T_);
+      z = std::min(z, zh);
+    }
+    return true;
+  }
+
+  // The least path acceleration from which the bounds ahead stay reachable: s'' may rise at most
+  // at the path jerk min_j J_j, so at y it must be at least max over tau of al(s + s' tau) - J tau
+  // (s' frozen: braking only lowers the normal acceleration). Where the bound closes in on the
+  // path (an arc's axis direction at its curvature speed) this lifts the braking in time.
+  double floor_ahead(const State& y) const {
+    const double jp = J_.minCoeff();
+    const double horizon = 2.0 * A_.maxCoeff() / jp;
+    double f = -kInf;
+    for (int k = 1; k <= kAhead; ++k) {
+      const double tau = horizon * k / kAhead;
+      const double s = y.s + y.v * tau;
+      if (s >= p1_) break;
+      const State w{s, y.v, 0.0};
+      double lo, hi;
+      if (!accel_range(w, geo(s), lo, hi)) continue;
+      f = std::max(f, lo - jp * tau);
+    }
+    return f;
+  }
+  static constexpr int kAhead = 8;
+
+  // The largest path jerk over the next period within the bounds at both of its ends.
+  double push_jerk(const State& x, const Geometry& g, double zl, double zh) const {
+    double z = zh, al, ah;
+    if (accel_range(x, g, al, ah)) z = std::min(z, std::max(zl, (ah - x.a) / T_));
+    for (int it = 0; it < 3; ++it) {
+      const State y = advance(x, z, T_);
+      const Geometry gy = geo(y.s);
+      double lo, hi;
+      if (jerk_range(y, gy, lo, hi)) z = std::min(z, hi - 1e-9 * J_.maxCoeff());
+      if (accel_range(y, gy, lo, hi)) z = std::min(z, (hi * (1.0 - 1e-12) - x.a) / T_);
+      z = std::max(z, zl);
+    }
+    return z;
+  }
+
+  // The jerk the release may count on: a share of the least upper bound over the distance it
+  // takes (the bound there at rest, min_j J_j / |t_j|, as the tangent turns), and of the bound now.
+  double release_jerk(const State& x, double zh) const {
+    double z = zh;
+    if (x.a < 0.0) {
+      const double tau = -x.a / zh;
+      const double d = std::max(0.0, tau * (x.v + tau * (0.5 * x.a + tau * zh / 6.0)));
+      for (int i = 1; i <= 4; ++i) {
+        const Geometry g = geo(std::min(x.s + 0.25 * i * d, p1_));
+        for (int j = 0; j < 2; ++j)
+          if (std::abs(g.t[j]) > 1e-12) z = std::min(z, J_[j] / std::abs(g.t[j]));
+      }
+    }
+    return kRelease * z;
+  }
+
+  Roll land(const State& end, std::vector<State>* rec) {
+    if (end.s > p1_ + land_tol_) return {};
+    if (rec) rec->push_back({end.s, 0.0, 0.0});
+    return {true, end.s};
+  }
+
+  bool candidate(const State& x, double z, State& y, double& stop) {
+    y = advance(x, z, T_);
+    if (!admissible(y, z)) return false;
+    const Roll r = rollout(y, nullptr);
+    stop = r.stop;
+    return r.ok;
+  }
+
+  // The largest path jerk for the next period whose end state the braking law still brings to
+  // rest by p1; false when none above the law's own does.
+  bool best_step(const State& x, State& next, double& stop) {
+    const Geometry g = geo(x.s);
+    double zl, zh;
+    if (!jerk_range(x, g, zl, zh)) return false;
+    // Hold the acceleration on its upper bound once it gets there.
+    const double zu = push_jerk(x, g, zl, zh);
+    State y;
+    if (candidate(x, zu, y, stop)) {
+      next = y;
+      furthest_ = std::max(furthest_, y.s);
+      return true;
+    }
+    ++stats_.bisections;
+    // The lower end: the braking law's own jerk over the period (from rest: staying at rest).
+    double lo = 0.0;
+    if (x.v > 0.0) {
+      if (x.a < 0.0 && x.a * x.a >= 2.0 * release_jerk(x, zh) * x.v) {
+        lo = x.a * x.a / (2.0 * x.v);
+      } else if (!brake_jerk(x, g, zl, zh, lo)) {
+        return false;
+      }
+    }
+    double hi = zu;
+    if (hi <= lo) return false;
+    State best;
+    double best_stop;
+    if (!candidate(x, lo, best, best_stop)) return false;
+    // Coarse where the boundary is a bound ahead, fine where it is the landing on p1.
+    const double coarse = 1e-6 * J_.maxCoeff(), fine = 1e-12 * J_.maxCoeff();
+    for (int b = 0; b < 80 && hi - lo > (p1_ - best_stop < 1e-6 ? fine : coarse); ++b) {
+      const double m = 0.5 * (lo + hi);
+      double st;
+      if (candidate(x, m, y, st)) {
+        lo = m;
+        best = y;
+        best_stop = st;
+      } else {
+        hi = m;
+      }
+    }
+    next = best;
+    stop = best_stop;
+    furthest_ = std::max(furthest_, best.s);
+    return true;
+  }
+
+  // The release begins where a constant jerk of this share of the bound brings s' and s'' to zero
+  // together: the room for the bound to shrink along the release.
+  static constexpr double kRelease = 0.98;
+  const Locus& locus_;
+  const std::vector<double>* caps_;
+  Vector2d V_, A_, J_;
+  double T_, p0_, p1_;
+  double land_tol_ = 0.0;
+  double furthest_ = 0.0;
+  JerkPlanStats& stats_;
+  std::chrono::steady_clock::time_point deadline_;
+  double budget_s_;
+};
+
+void validate(const JerkPlanInput& in) {
+  require_positive("sample_time", in.sample_time_s);
+  for (int j = 0; j < 2; ++j) {
+    const char* axis = j == 0 ? " x" : " y";
+    require_positive((std::string("jerk") + axis).c_str(), in.limits.jerk_m_s3[j]);
+    require_positive((std::string("amax") + axis).c_str(), in.limits.amax_m_s2[j]);
+    if (!(in.limits.vmax_m_s[j] > 0.0))
+      throw InvalidInput(std::string("vmax") + axis + " must be > 0 (inf for none)");
+  }
+  if (!(in.margin >= 0.0 && in.margin < 0.1)) throw InvalidInput("jerk planner margin must be in [0, 0.1)");
+  if (!(in.time_budget_s > 0.0)) throw InvalidInput("time_budget must be > 0");
+}
+
+}  // namespace
+
+std::vector<double> jerk_stop_points(const Locus& locus, double angle_tol_rad, double curvature_tol_1_m) {
+  std::vector<double> out;
+  const std::vector<double> corners = locus.corners(angle_tol_rad);
+  std::size_t c = 0;
+  for (std::size_t k = 1; k < locus.segment_count(); ++k) {
+    const double s = locus.segment_start(k);
+    while (c < corners.size() && corners[c] < s - 1e-15) out.push_back(corners[c++]);
+    const bool corner = c < corners.size() && std::abs(corners[c] - s) <= 1e-12;
+    const double jump = std::abs(locus.segment(k).curvature() - locus.segment(k - 1).curvature());
+    if (corner) {
+      out.push_back(corners[c++]);
+    } else if (jump > curvature_tol_1_m) {
+      out.push_back(s);  // the normal acceleration kappa n s'^2 jumps unless s' = 0
+    }
+  }
+  while (c < corners.size()) out.push_back(corners[c++]);
+  return out;
+}
+
+JerkProfile plan_jerk_profile(const Locus& locus, const JerkPlanInput& in) {
+  validate(in);
+  locus.validate();
+  JerkAxisLimits lim = in.limits;
+  lim.jerk_m_s3 *= 1.0 - in.margin;
+  lim.amax_m_s2 *= 1.0 - in.margin;
+  lim.vmax_m_s *= 1.0 - 1e-3 * in.margin;
+  const double L = locus.length();
+  std::vector<double> cuts{0.0};
+  for (double s : in.stops)
+    if (s > cuts.back() && s < L) cuts.push_back(s);
+  cuts.push_back(L);
+  if (!in.segment_max_speed_m_s.empty() && in.segment_max_speed_m_s.size() != locus.segment_count())
+    throw InvalidInput("segment_max_speed: one cap per locus segment needed, got " +
+                       std::to_string(in.segment_max_speed_m_s.size()) + " for " +
+                       std::to_string(locus.segment_count()));
+  std::vector<double> caps;
+  for (double v : in.segment_max_speed_m_s) {
+    if (!(v > 0.0)) throw InvalidInput("segment_max_speed: caps must be > 0 (inf for none)");
+    caps.push_back(v * (1.0 - 1e-3 * in.margin));
+  }
+  JerkProfile out;
+  out.stats.stops = cuts.size() - 2;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(in.time_budget_s));
+  out.s_m.push_back(0.0);
+  for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+    JerkPiece piece(locus, lim, &caps, in.sample_time_s, cuts[k], cuts[k + 1], out.stats, deadline, in.time_budget_s);
+    const std::vector<double> s = piece.plan();
+    out.s_m.insert(out.s_m.end(), s.begin() + 1, s.end());
+  }
+  return out;
+}
+
+double rest_to_rest_jerk_time(double d, double v, double a, double j) {
+  if (!(d > 0.0)) return 0.0;
+  // From rest to speed w at zero acceleration: time and distance (the profile is symmetric in time).
+  auto ramp = [&](double w, double& t, double& dist) {
+    t = w >= a * a / j ? w / a + a / j : 2.0 * std::sqrt(w / j);
+    dist = 0.5 * w * t;
+  };
+  double t, dist;
+  if (std::isfinite(v)) {
+    ramp(v, t, dist);
+    if (2.0 * dist <= d) return 2.0 * t + (d - 2.0 * dist) / v;
+  }
+  // The peak speed w with 2 dist(w) = d: dist grows with w, so bisect.
+  double lo = 0.0, hi = std::isfinite(v) ? v : 1.0;
+  while (!std::isfinite(v)) {
+    ramp(hi, t, dist);
+    if (2.0 * dist >= d) break;
+    hi *= 2.0;
+  }
+  for (int b = 0; b < 200; ++b) {
+    const double m = 0.5 * (lo + hi);
+    ramp(m, t, dist);
+    (2.0 * dist < d ? lo : hi) = m;
+  }
+  ramp(lo, t, dist);
+  return 2.0 * t;
+}
+
+double jerk_limit(const Locus& locus, const JerkAxisLimits& limits, const std::vector<double>& stops) {
+  const double L = locus.length();
+  std::vector<double> cuts{0.0};
+  for (double s : stops)
+    if (s > cuts.back() && s < L) cuts.push_back(s);
+  cuts.push_back(L);
+  PathLimits acc;
+  acc.amax_m_s2 = limits.amax_m_s2;
+  acc.vmax_m_s = limits.vmax_m_s;
+  const double vn = limits.vmax_m_s.norm(), an = limits.amax_m_s2.norm(), jn = limits.jerk_m_s3.norm();
+  double total = 0.0;
+  for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+    // The piece as its own locus (segments cut at the stops, which are joints).
+    Locus piece(locus.position(cuts[c]));
+    double kmax = 0.0;
+    for (std::size_t k = locus.segment_at(cuts[c]); k < locus.segment_count(); ++k) {
+      const Segment& seg = locus.segment(k);
+      if (locus.segment_start(k) >= cuts[c + 1] - 1e-12) break;
+      if (locus.segment_start(k) + seg.length_m <= cuts[c] + 1e-12) continue;
+      if (seg.kind == SegmentKind::Line)
+        piece.line_to(seg.end);
+      else
+        piece.arc(seg.center, seg.sweep_rad);
+      kmax = std::max(kmax, std::abs(seg.curvature()));
+    }
+    const double d = cuts[c + 1] - cuts[c];
+    // s'^2 kappa = n . x'' <= |x''|: the speed bound on the piece's sharpest arc.
+    double vcap = vn;
+    if (kmax > 0.0) vcap = std::min(vcap, std::sqrt(an / kmax));
+    const double js = jn + kmax * kmax * vcap * vcap * vcap;  // s''' = t . x''' + kappa^2 s'^3
+    const double t_jerk = rest_to_rest_jerk_time(d, vcap, an, js);
+    const double t_acc = time_optimal_limit(piece, acc).limit_s;
+    total += std::max(t_jerk, t_acc);
+  }
+  return total;
+}
+
+}  // namespace servotraj
