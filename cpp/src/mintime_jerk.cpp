@@ -42,8 +42,10 @@ struct Geometry {
 class JerkPiece {
  public:
   JerkPiece(const Locus& locus, const JerkAxisLimits& lim, const std::vector<double>* caps, double T, double p0,
-            double p1, JerkPlanStats& stats, std::chrono::steady_clock::time_point deadline, double budget_s)
-      : locus_(locus),
+            double p1, double release, JerkPlanStats& stats, std::chrono::steady_clock::time_point deadline,
+            double budget_s)
+      : release_(release),
+        locus_(locus),
         caps_(caps),
         V_(lim.vmax_m_s),
         A_(lim.amax_m_s2),
@@ -77,13 +79,17 @@ class JerkPiece {
       }
       State next;
       if (!best_step(x, next, stop)) {
-        // Nothing beats the braking law: follow its first period (admissible by construction).
+        // Nothing beats the braking law: follow its first period (admissible by construction,
+        // unless the bounds moved under the law's release: then any jerk whose rollout succeeds).
         rec.clear();
         here = rollout(x, &rec);
-        stop = here.stop;
-        if (rec.empty()) throw NoSolution("jerk planner: stalled at rest at s = " + std::to_string(x.s) + " m");
-        next = rec.front();
-        if (rec.size() == 1) next = {rec.front().s, 0.0, 0.0};  // that period ends at rest
+        if (here.ok && !rec.empty()) {
+          stop = here.stop;
+          next = rec.front();
+          if (rec.size() == 1) next = {rec.front().s, 0.0, 0.0};  // that period ends at rest
+        } else if (!rescue(x, next, stop)) {
+          throw NoSolution("jerk planner: no admissible step at s = " + std::to_string(x.s) + " m");
+        }
       }
       out.push_back(next.s);
       x = next;
@@ -176,7 +182,7 @@ class JerkPiece {
   }
 
   // The braking law from x: the strongest deceleration the bounds allow, released (jerk up to
-  // the bound, scaled by kRelease for the bound's change along the release) at the instant from
+  // the bound, scaled by release_ for the bound's change along the release) at the instant from
   // which a constant jerk brings s' and s'' to zero together (s' = s''^2 / (2 z)). Records the
   // state at the end of every period when rec is given; the last record is where it rests.
   Roll rollout(State x, std::vector<State>* rec) {
@@ -216,6 +222,7 @@ class JerkPiece {
           const State w = advance(x, z, lo);
           if (!(w.v > 0.0) || !(w.a < 0.0)) return {};
           const double z2 = w.a * w.a / (2.0 * w.v);
+          if (z2 > zh) return {};  // s' reaches zero first: too fast to release in time
           const double tau = -w.a / z2;
           release = true;
           if (tau <= T_ - lo) return land(advance(w, z2, tau), rec);
@@ -299,7 +306,19 @@ class JerkPiece {
           if (std::abs(g.t[j]) > 1e-12) z = std::min(z, J_[j] / std::abs(g.t[j]));
       }
     }
-    return kRelease * z;
+    return release_ * z;
+  }
+
+  // Any path jerk over the next period (a scan of the admissible range) whose rollout succeeds.
+  bool rescue(const State& x, State& next, double& stop) {
+    double zl, zh;
+    if (!jerk_range(x, geo(x.s), zl, zh)) return false;
+    for (int i = 0; i <= 32; ++i) {
+      const double z = zl + (zh - zl) * i / 32.0;
+      if (x.v == 0.0 && x.a == 0.0 && z < 0.0) continue;
+      if (candidate(x, z, next, stop)) return true;
+    }
+    return false;
   }
 
   Roll land(const State& end, std::vector<State>* rec) {
@@ -366,7 +385,7 @@ class JerkPiece {
 
   // The release begins where a constant jerk of this share of the bound brings s' and s'' to zero
   // together: the room for the bound to shrink along the release.
-  static constexpr double kRelease = 0.98;
+  double release_ = 0.98;
   const Locus& locus_;
   const std::vector<double>* caps_;
   Vector2d V_, A_, J_;
@@ -393,6 +412,8 @@ void validate(const JerkPlanInput& in) {
 
 }  // namespace
 
+static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in, double margin, double release);
+
 std::vector<double> jerk_stop_points(const Locus& locus, double angle_tol_rad, double curvature_tol_1_m) {
   std::vector<double> out;
   const std::vector<double> corners = locus.corners(angle_tol_rad);
@@ -412,13 +433,53 @@ std::vector<double> jerk_stop_points(const Locus& locus, double angle_tol_rad, d
   return out;
 }
 
+namespace {
+
+// Largest k-th difference of the samples' positions per axis over its bound b T^k, the samples
+// padded with two rest samples at both ends: the planner's own check of what verify checks.
+double worst_ratio(const Locus& locus, const std::vector<double>& s, const JerkAxisLimits& lim, double T) {
+  std::vector<Vector2d> q(s.size() + 4);
+  for (std::size_t i = 0; i < s.size(); ++i) q[i + 2] = locus.position(s[i]);
+  q[0] = q[1] = q[2];
+  q[q.size() - 1] = q[q.size() - 2] = q[q.size() - 3];
+  double worst = 0.0;
+  for (std::size_t i = 3; i < q.size(); ++i) {
+    const Vector2d d1 = q[i] - q[i - 1], d2 = d1 - (q[i - 1] - q[i - 2]);
+    const Vector2d d3 = d2 - (q[i - 1] - 2.0 * q[i - 2] + q[i - 3]);
+    for (int j = 0; j < 2; ++j) {
+      worst = std::max(worst, std::abs(d3[j]) / (lim.jerk_m_s3[j] * T * T * T));
+      worst = std::max(worst, std::abs(d2[j]) / (lim.amax_m_s2[j] * T * T));
+      if (std::isfinite(lim.vmax_m_s[j])) worst = std::max(worst, std::abs(d1[j]) / (lim.vmax_m_s[j] * T));
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
 JerkProfile plan_jerk_profile(const Locus& locus, const JerkPlanInput& in) {
   validate(in);
   locus.validate();
+  // The samples are checked here as verify checks them; should the continuous checks between
+  // samples have let one through, plan again with four times the margin and an earlier release.
+  double margin = in.margin, release = 0.98;
+  for (int attempt = 0;; ++attempt) {
+    JerkProfile p = plan_jerk_attempt(locus, in, margin, release);
+    const double worst = worst_ratio(locus, p.s_m, in.limits, in.sample_time_s);
+    if (worst <= 1.0 + 1e-9) return p;
+    if (attempt == 3)
+      throw NoSolution("jerk planner: the samples exceed a limit by " + std::to_string(100.0 * (worst - 1.0)) +
+                       "% even with a margin of " + std::to_string(margin));
+    margin = std::min(4.0 * margin, 0.05);
+    release *= 0.95;
+  }
+}
+
+static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in, double margin, double release) {
   JerkAxisLimits lim = in.limits;
-  lim.jerk_m_s3 *= 1.0 - in.margin;
-  lim.amax_m_s2 *= 1.0 - in.margin;
-  lim.vmax_m_s *= 1.0 - 1e-3 * in.margin;
+  lim.jerk_m_s3 *= 1.0 - margin;
+  lim.amax_m_s2 *= 1.0 - margin;
+  lim.vmax_m_s *= 1.0 - 1e-3 * margin;
   const double L = locus.length();
   std::vector<double> cuts{0.0};
   for (double s : in.stops)
@@ -431,7 +492,7 @@ JerkProfile plan_jerk_profile(const Locus& locus, const JerkPlanInput& in) {
   std::vector<double> caps;
   for (double v : in.segment_max_speed_m_s) {
     if (!(v > 0.0)) throw InvalidInput("segment_max_speed: caps must be > 0 (inf for none)");
-    caps.push_back(v * (1.0 - 1e-3 * in.margin));
+    caps.push_back(v * (1.0 - 1e-3 * margin));
   }
   JerkProfile out;
   out.stats.stops = cuts.size() - 2;
@@ -440,7 +501,7 @@ JerkProfile plan_jerk_profile(const Locus& locus, const JerkPlanInput& in) {
                                              std::chrono::duration<double>(in.time_budget_s));
   out.s_m.push_back(0.0);
   for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
-    JerkPiece piece(locus, lim, &caps, in.sample_time_s, cuts[k], cuts[k + 1], out.stats, deadline, in.time_budget_s);
+    JerkPiece piece(locus, lim, &caps, in.sample_time_s, cuts[k], cuts[k + 1], release, out.stats, deadline, in.time_budget_s);
     const std::vector<double> s = piece.plan();
     out.s_m.insert(out.s_m.end(), s.begin() + 1, s.end());
   }
