@@ -72,6 +72,9 @@ SCHEMA = Schema({
             positive=True, flag="--amax"),
         Key("vmax", "float", DEFAULT_VMAX_M_S, "m/s", "per-axis velocity limit of both robots (unless "
             "[robot_a]/[robot_b])", positive=True, flag="--vmax"),
+        Key("jerk", "float", 0.0, "m/s^3", "per-axis jerk limit of both robots (unless [robot_a]/[robot_b] jerk); 0: "
+            "none. Set: the jerk-limited planner, exact stops at every curvature jump (docs/jerk.md)",
+            nonnegative=True, flag="--jerk"),
         Key("sample_time", "float", 0.002, "s", "segmentation (sampling) time T", positive=True, flag="--sample-time"),
         Key("corner_tolerance", "float", DEFAULT_CORNER_TOLERANCE_M, "m", "corners of a contour blended within this "
             "distance of the programmed path (G64 P / G61 override it); 0: exact stop at every corner",
@@ -89,9 +92,11 @@ SCHEMA = Schema({
         Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
     ],
     "robot_a": [_vec2_or_none("amax", "m/s^2", "robot A's acceleration limits [ax, ay]"),
-                _vec2_or_none("vmax", "m/s", "robot A's velocity limits [vx, vy]")],
+                _vec2_or_none("vmax", "m/s", "robot A's velocity limits [vx, vy]"),
+                _vec2_or_none("jerk", "m/s^3", "robot A's jerk limits [jx, jy]")],
     "robot_b": [_vec2_or_none("amax", "m/s^2", "robot B's acceleration limits [ax, ay]"),
-                _vec2_or_none("vmax", "m/s", "robot B's velocity limits [vx, vy]")],
+                _vec2_or_none("vmax", "m/s", "robot B's velocity limits [vx, vy]"),
+                _vec2_or_none("jerk", "m/s^3", "robot B's jerk limits [jx, jy]")],
     "z": [Key("vmax", "float", DEFAULT_Z_VMAX_M_S, "m/s", "Z velocity limit (Z-only moves, Z coupled to XY)",
               positive=True),
           Key("amax", "float", DEFAULT_Z_AMAX_M_S2, "m/s^2", "Z acceleration limit (Z-only moves)", positive=True)],
@@ -149,6 +154,8 @@ class _Machine:
     start_a: Tuple[float, float]
     start_b: Tuple[float, float]
     time_budget_s: float
+    jerk_a: Tuple[float, float] = (math.inf, math.inf)  #: robot A's jerk limits (m/s^3), inf: none
+    jerk_b: Tuple[float, float] = (math.inf, math.inf)  #: robot B's jerk limits (m/s^3), inf: none
 
 
 def _machine(settings: Dict[str, Any]) -> _Machine:
@@ -160,13 +167,19 @@ def _machine(settings: Dict[str, Any]) -> _Machine:
         v = settings.get(table, {}).get(key)
         return (float(v[0]), float(v[1])) if v is not None else (float(cfg[key]),) * 2
 
+    def jerk(table: str) -> Tuple[float, float]:
+        v = settings.get(table, {}).get("jerk")
+        scalar = float(cfg.get("jerk", 0.0) or 0.0)
+        return (float(v[0]), float(v[1])) if v is not None else (scalar if scalar > 0 else math.inf,) * 2
+
     z = settings.get("z", {})
     return _Machine(int(cfg["robots"]), pick("robot_a", "amax"), pick("robot_b", "amax"), pick("robot_a", "vmax"),
                     pick("robot_b", "vmax"), float(z.get("vmax", DEFAULT_Z_VMAX_M_S)),
                     float(z.get("amax", DEFAULT_Z_AMAX_M_S2)), float(cfg["sample_time"]),
                     float(cfg["corner_tolerance"]), float(cfg["chord_tolerance"]),
                     (float(cfg["contribution_min"]), float(cfg["contribution_max"])),
-                    tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]))
+                    tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]),
+                    jerk("robot_a"), jerk("robot_b"))
 
 
 @dataclass
@@ -403,8 +416,8 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             if has_caps:
                 from .machine import RobotLimits
 
-                kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a)
-                kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b)
+                kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a, jerk_m_s3=m.jerk_a)
+                kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b, jerk_m_s3=m.jerk_b)
                 kwargs["segment_max_speed_m_s"] = seg_caps
             try:
                 p = _planner()(locus, **kwargs)

@@ -37,6 +37,13 @@ def _text(summary: Dict[str, Any], out: Path) -> str:
     acc = summary["max_abs_accel"]
     worst = max(v for r in acc.values() for v in r.values())
     robots = f"{summary['robots']} robot{'s' if summary['robots'] != 1 else ''}"
+    if summary.get("jerk_limit_s") is not None:
+        jerk = summary["max_abs_jerk"]
+        worst_j = max(v for r in jerk.values() for v in r.values())
+        return (f"mintime {summary['variant']}, {robots}, jerk-limited: {summary['duration_s']:.4f} s "
+                f"(jerk limit {summary['jerk_limit_s']:.5f} s, gap {100 * summary['optimality_gap']:+.3f}%; "
+                f"acceleration-only limit {summary['limit_s']:.5f} s), max |accel| {worst:.6g} m/s^2, "
+                f"max |jerk| {worst_j:.6g} m/s^3, planned in {1e3 * summary['planning_time_s']:.1f} ms -> {out}")
     return (f"mintime {summary['variant']}, {robots}: {summary['duration_s']:.4f} s "
             f"(limit {summary['limit_s']:.5f} s, gap {100 * summary['optimality_gap']:+.3f}%), "
             f"max |accel| {worst:.6g} of {summary['amax']:g} m/s^2, {summary['fold_backs']} fold-backs, "

@@ -1,0 +1,108 @@
+"""Jerk limits in ``servotraj mintime`` (issue 13): the --jerk flag, the [robot_a]/[robot_b] jerk
+keys, the certificate jerk_limit_s, verify's third-difference checks and the refusals."""
+import json
+
+import numpy as np
+import pytest
+
+from servotraj import mintime
+from servotraj.errors import InputError
+from servotraj.io import read_csv
+from servotraj.loci import load_locus, locus_spec
+from servotraj.machine import RobotLimits
+from servotraj.verify import verify_plan
+from servotraj.verify.mintime import third_differences
+
+
+def _max_third_difference(cols, robot, T):
+    p = np.column_stack([cols[f"x{robot}"], cols[f"y{robot}"]])
+    return float(np.max(np.abs(third_differences(p, T))))
+
+
+def test_cli_jerk_flag_plans_verifies_and_certifies(cli, tmp_path):
+    out = tmp_path / "s1"
+    r = cli("mintime", "--locus", "s", "--robots", "1", "--jerk", "50", "--no-plots", "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert "jerk-limited" in r.stdout
+    s = json.loads((out / "summary.json").read_text())
+    assert s["limits"]["jerk"] == 50.0 and s["limits"]["relative_jerk_m_s3"] == [50.0, 50.0]
+    # limit_s stays the acceleration-only bound; jerk_limit_s is tighter and the gap is against it.
+    assert s["limit_s"] < s["jerk_limit_s"] <= s["duration_s"]
+    assert s["optimality_gap"] == pytest.approx(s["duration_s"] / s["jerk_limit_s"] - 1)
+    cols = read_csv(out / "trajectory.csv")
+    assert _max_third_difference(cols, "a", 0.002) <= 50.0 * (1 + 1e-9)
+    assert max(v for r in s["max_abs_jerk"].values() for v in r.values()) <= 50.0 * (1 + 1e-9)
+    v = cli("verify", out)
+    assert v.returncode == 0, v.stdout + v.stderr
+    assert "x'''| of robot A" in v.stdout
+
+
+def test_two_robots_from_toml_keys_give_twice_the_jerk(cli, tmp_path):
+    cfg = tmp_path / "j.toml"
+    cfg.write_text('locus = "s"\nplots = false\n[robot_a]\njerk = [50.0, 50.0]\n[robot_b]\njerk = [50.0, 50.0]\n')
+    out = tmp_path / "s2"
+    r = cli("mintime", "--config", cfg, "--out", out, "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    assert s["limits"]["relative_jerk_m_s3"] == [100.0, 100.0]
+    assert s["limits"]["robot_a"]["jerk_m_s3"] == [50.0, 50.0]
+    cols = read_csv(out / "trajectory.csv")
+    for robot in "ab":
+        assert _max_third_difference(cols, robot, 0.002) <= 50.0 * (1 + 1e-9)
+    assert cli("verify", out).returncode == 0
+
+
+def test_no_jerk_keeps_the_summary_as_before():
+    locus = load_locus("s", 0.0)
+    plain = mintime.plan_along(locus, robots=1)
+    zero = mintime.plan_along(locus, robots=1, jerk=0.0)
+    assert np.array_equal(plain.s, zero.s)
+    a, b = plain.summary(), zero.summary()
+    a.pop("planning_time_s"), b.pop("planning_time_s")
+    assert a == b
+    assert "jerk_limit_s" not in zero.summary() and "jerk" not in zero.summary()["limits"]
+
+
+def test_verify_refuses_a_plan_over_its_jerk_limit():
+    locus = load_locus("s", 0.0)
+    p = mintime.plan_along(locus, robots=1, jerk=50.0)
+    summary = p.summary(locus_spec("s", 0.0))
+    assert verify_plan(p.columns(), summary).ok
+    summary["limits"]["jerk"] = 10.0  # the same samples against a lower limit
+    report = verify_plan(p.columns(), summary)
+    assert not report.ok
+    assert any("'''" in f.line() for f in report.failures())
+
+
+def test_acceleration_only_plan_breaks_the_jerk_limit():
+    """What the issue is about: the bang-bang plan's third differences are about 2 amax / T."""
+    locus = load_locus("s", 0.0)
+    p = mintime.plan_along(locus, robots=1)
+    assert float(np.max(np.abs(third_differences(p.robot_a, p.sample_time_s)))) > 200.0
+
+
+@pytest.mark.parametrize("args, key", [
+    (["--jerk", "-1"], "jerk"),
+    (["--jerk", "nan"], "jerk"),
+    (["--jerk", "abc"], "jerk"),
+    (["--jerk", "50", "--variant", "thesis"], "jerk"),
+])
+def test_bad_jerk_values_exit_2_naming_the_key(cli, tmp_path, args, key):
+    r = cli("mintime", "--locus", "s", "--no-plots", "--out", tmp_path / "x", *args)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert key in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_bad_robot_jerk_key_exits_2(cli, tmp_path):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text('locus = "s"\n[robot_a]\njerk = [50.0, 0.0]\n')
+    r = cli("mintime", "--config", cfg, "--out", tmp_path / "x")
+    assert r.returncode == 2 and "[robot_a] jerk" in r.stderr, r.stderr
+
+
+def test_robot_limits_jerk_validation():
+    with pytest.raises(InputError, match="jerk_m_s3"):
+        RobotLimits((1.0, 1.0), jerk_m_s3=(0.0, 1.0))
+    assert "jerk_m_s3" not in RobotLimits((1.0, 1.0)).summary()
+    assert RobotLimits((1.0, 1.0), jerk_m_s3=(5.0, float("inf"))).summary()["jerk_m_s3"] == [5.0, None]
