@@ -27,6 +27,8 @@ void bind_mintime(py::module_& m) {
       .def_readwrite("amax_m_s2", &MintimeInput::amax_m_s2, "per-axis acceleration limit of each robot (m/s^2)")
       .def_readwrite("jerk_m_s3", &MintimeInput::jerk_m_s3,
                      "per-axis jerk limit of each robot (m/s^3), 0 for none; set: the jerk-limited planner")
+      .def_readwrite("jerk_curvature_tolerance_m", &MintimeInput::jerk_curvature_tolerance_m,
+                     "jerk-limited plans: 0 stops at every curvature jump; > 0 smooths them within it (m)")
       .def_readwrite("sample_time_s", &MintimeInput::sample_time_s, "segmentation time T (s)")
       .def_readwrite("robots", &MintimeInput::robots, "2: cooperative; 1: robot B held still")
       .def_readwrite("variant", &MintimeInput::variant, "rule set")

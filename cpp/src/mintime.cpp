@@ -8,6 +8,7 @@
 #include "servotraj/errors.hpp"
 #include "servotraj/locus_window.hpp"
 #include "servotraj/mintime_improved.hpp"
+#include "servotraj/g2_blend.hpp"
 #include "servotraj/mintime_jerk.hpp"
 #include "servotraj/mintime_thesis.hpp"
 #include "servotraj/time_optimal.hpp"
@@ -48,6 +49,8 @@ void validate(const MintimeInput& in) {
   if (!(in.time_budget_s > 0.0) || !std::isfinite(in.time_budget_s))
     throw InvalidInput("time_budget must be finite and > 0, got " + metres(in.time_budget_s));
   const bool improved = in.variant == MintimeVariant::Improved;
+  if (!(in.jerk_curvature_tolerance_m >= 0.0) || !std::isfinite(in.jerk_curvature_tolerance_m))
+    throw InvalidInput("curvature tolerance must be finite and >= 0, got " + metres(in.jerk_curvature_tolerance_m));
   if (!(in.jerk_m_s3 >= 0.0) || !std::isfinite(in.jerk_m_s3))
     throw InvalidInput("jerk must be finite and >= 0 (0 for none), got " + metres(in.jerk_m_s3));
   if (in.per_robot_limits) {
@@ -149,7 +152,13 @@ bool improved_variant(const MintimeInput& in) { return in.variant == MintimeVari
 // The jerk-limited plan's arc lengths into s_all, its limits and certificate into out. The relative
 // motion's jerk limit per axis is split as the acceleration is: min(j_A / r, j_B / (1 - r)).
 void plan_jerk_limited(const Locus& locus, const MintimeInput& in, const Split& split, const PathLimits& cert,
-                       double chord_tol, MintimeResult& out, std::vector<double>& s_all) {
+                       double chord_tol, MintimeResult& out, std::vector<double>& s_all, std::vector<Vector2d>& q) {
+  // A curvature tolerance replaces every curvature jump by clothoids within it (g2_blend.hpp), and
+  // the plan follows that path, stopping only where jumps remain (sharp corners); none: exact stops.
+  G2Smoothed smoothed;
+  const bool smooth = in.jerk_curvature_tolerance_m > 0.0;
+  if (smooth) smoothed = smooth_curvature_detailed(locus, in.jerk_curvature_tolerance_m);
+  const Locus& path = smooth ? smoothed.path : locus;
   const Vector2d ja = robot_jerk(in, in.robot_a), jb = robot_jerk(in, in.robot_b);
   JerkPlanInput jp;
   jp.sample_time_s = in.sample_time_s;
@@ -170,19 +179,24 @@ void plan_jerk_limited(const Locus& locus, const MintimeInput& in, const Split& 
     throw InvalidInput("segment_max_speed: one cap per locus segment needed, got " +
                        std::to_string(in.segment_max_speed_m_s.size()) + " for " +
                        std::to_string(locus.segment_count()));
+  if (feeds && smooth) throw InvalidInput("segment_max_speed: not with a curvature tolerance (the segments change)");
   if (chord_tol > 0.0 || feeds) {
-    for (std::size_t k = 0; k < locus.segment_count(); ++k) {
-      const Segment& seg = locus.segment(k);
-      double v = seg.kind == SegmentKind::Arc && chord_tol > 0.0
-                     ? detail::arc_step_for_chord(seg.radius_m, chord_tol) / in.sample_time_s
+    for (std::size_t k = 0; k < path.segment_count(); ++k) {
+      const Segment& seg = path.segment(k);
+      // A clothoid's chord cap is its sharpest end's arc's.
+      const double kmax = seg.max_abs_curvature();
+      double v = kmax > 0.0 && chord_tol > 0.0
+                     ? detail::arc_step_for_chord(1.0 / kmax, chord_tol) / in.sample_time_s
                      : kInf;
       if (feeds) v = std::min(v, in.segment_max_speed_m_s[k]);
       jp.segment_max_speed_m_s.push_back(v);
     }
   }
-  jp.stops = jerk_stop_points(locus);
-  const JerkProfile prof = plan_jerk_profile(locus, jp);
+  jp.stops = smooth ? smoothed.stops_s : jerk_stop_points(path);
+  const JerkProfile prof = plan_jerk_profile(path, jp);
   s_all = prof.s_m;
+  q.clear();
+  for (double s : s_all) q.push_back(path.position(s));
   out.stats.corner_stops = prof.stats.stops;
   out.stats.rollout_steps = prof.stats.rollout_steps;
   out.stats.steps = prof.stats.rollouts;
@@ -193,7 +207,11 @@ void plan_jerk_limited(const Locus& locus, const MintimeInput& in, const Split& 
     both.amax_m_s2 = cert.amax_m_s2;
     both.vmax_m_s = cert.vmax_m_s;
     both.jerk_m_s3 = in.robots == 2 ? Vector2d(ja + jb) : ja;
-    if (both.jerk_m_s3.allFinite()) out.jerk_limit_s = std::max(jerk_limit(locus, both, jp.stops), out.limit_s);
+    if (both.jerk_m_s3.allFinite()) {
+      const double bound = jerk_limit(path, both, jp.stops);
+      // Along the programmed path limit_s bounds it too; a smoothed path is another path.
+      out.jerk_limit_s = smooth ? bound : std::max(bound, out.limit_s);
+    }
   }
 }
 
@@ -377,9 +395,10 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   }
   lim.feed_step = feeds ? &feed_step : nullptr;
   if (jerk) {
-    plan_jerk_limited(locus, in, split, cert, chord_tol, out, s_all);
-    for (double s : s_all) {
-      const Vector2d dq = locus.position(s) - q0;
+    std::vector<Vector2d> q;
+    plan_jerk_limited(locus, in, split, cert, chord_tol, out, s_all, q);
+    for (const Vector2d& qi : q) {
+      const Vector2d dq = qi - q0;
       pa_all.push_back(in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq);
       pb_all.push_back(in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq)) : Vector2d::Zero());
     }

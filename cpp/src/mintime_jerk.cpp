@@ -35,7 +35,8 @@ State advance(const State& x, double z, double dt) {
 
 struct Geometry {
   Vector2d t, n;  // unit tangent, left normal
-  double k = 0.0;  // curvature (1/m)
+  double k = 0.0;   // curvature (1/m)
+  double dk = 0.0;  // curvature rate dkappa/ds (1/m^2): clothoids
   double cap = std::numeric_limits<double>::infinity();  // the segment's path speed cap (m/s)
 };
 
@@ -110,18 +111,19 @@ class JerkPiece {
     Geometry g;
     g.t = seg.tangent(std::clamp(s - locus_.segment_start(k), 0.0, seg.length_m));
     g.n = Vector2d(-g.t.y(), g.t.x());
-    g.k = seg.curvature();
+    g.k = seg.curvature_at(std::clamp(s - locus_.segment_start(k), 0.0, seg.length_m));
+    g.dk = seg.curvature_rate();
     if (caps_ && !caps_->empty()) g.cap = (*caps_)[k];
     return g;
   }
 
-  // Path jerk range at state x: per axis |t z + 3 kappa n s' s'' - kappa^2 t s'^3| <= J, the
-  // third derivative of q(s(t)) on a line or arc (no curvature rate inside a rest-to-rest piece).
+  // Path jerk range at state x: per axis |t z + 3 kappa n s' s'' + (kappa' n - kappa^2 t) s'^3| <= J,
+  // the third derivative of q(s(t)) (t' = kappa n, n' = -kappa t along s).
   bool jerk_range(const State& x, const Geometry& g, double& lo, double& hi) const {
     lo = -kInf;
     hi = kInf;
     for (int j = 0; j < 2; ++j) {
-      const double b = 3.0 * g.k * g.n[j] * x.v * x.a - g.k * g.k * g.t[j] * x.v * x.v * x.v;
+      const double b = 3.0 * g.k * g.n[j] * x.v * x.a + (g.dk * g.n[j] - g.k * g.k * g.t[j]) * x.v * x.v * x.v;
       const double tj = g.t[j];
       if (std::abs(tj) < 1e-12) {
         if (std::abs(b) > J_[j]) return false;
@@ -414,23 +416,8 @@ void validate(const JerkPlanInput& in) {
 
 static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in, double margin, double release);
 
-std::vector<double> jerk_stop_points(const Locus& locus, double angle_tol_rad, double curvature_tol_1_m) {
-  std::vector<double> out;
-  const std::vector<double> corners = locus.corners(angle_tol_rad);
-  std::size_t c = 0;
-  for (std::size_t k = 1; k < locus.segment_count(); ++k) {
-    const double s = locus.segment_start(k);
-    while (c < corners.size() && corners[c] < s - 1e-15) out.push_back(corners[c++]);
-    const bool corner = c < corners.size() && std::abs(corners[c] - s) <= 1e-12;
-    const double jump = std::abs(locus.segment(k).curvature() - locus.segment(k - 1).curvature());
-    if (corner) {
-      out.push_back(corners[c++]);
-    } else if (jump > curvature_tol_1_m) {
-      out.push_back(s);  // the normal acceleration kappa n s'^2 jumps unless s' = 0
-    }
-  }
-  while (c < corners.size()) out.push_back(corners[c++]);
-  return out;
+std::vector<double> jerk_stop_points(const Locus& locus, double curvature_tol_1_m) {
+  return locus.curvature_jumps(curvature_tol_1_m);  // corners included
 }
 
 namespace {
@@ -549,17 +536,15 @@ double jerk_limit(const Locus& locus, const JerkAxisLimits& limits, const std::v
   double total = 0.0;
   for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
     // The piece as its own locus (segments cut at the stops, which are joints).
-    Locus piece(locus.position(cuts[c]));
+    std::size_t first = locus.segment_at(cuts[c]);
+    while (first + 1 < locus.segment_count() && locus.segment_start(first + 1) <= cuts[c] + 1e-12) ++first;
+    Locus piece(locus.segment(first).start);
     double kmax = 0.0;
-    for (std::size_t k = locus.segment_at(cuts[c]); k < locus.segment_count(); ++k) {
+    for (std::size_t k = first; k < locus.segment_count(); ++k) {
       const Segment& seg = locus.segment(k);
       if (locus.segment_start(k) >= cuts[c + 1] - 1e-12) break;
-      if (locus.segment_start(k) + seg.length_m <= cuts[c] + 1e-12) continue;
-      if (seg.kind == SegmentKind::Line)
-        piece.line_to(seg.end);
-      else
-        piece.arc(seg.center, seg.sweep_rad);
-      kmax = std::max(kmax, std::abs(seg.curvature()));
+      piece.append_segment(seg);
+      kmax = std::max(kmax, seg.max_abs_curvature());
     }
     const double d = cuts[c + 1] - cuts[c];
     // s'^2 kappa = n . x'' <= |x''|: the speed bound on the piece's sharpest arc.

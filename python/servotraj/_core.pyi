@@ -332,6 +332,7 @@ class RobotAxisLimits:
 class MintimeInput:
     amax_m_s2: float
     jerk_m_s3: float
+    jerk_curvature_tolerance_m: float
     sample_time_s: float
     robots: int
     variant: MintimeVariant

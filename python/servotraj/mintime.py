@@ -84,7 +84,8 @@ SCHEMA = Schema({"": [
     Key("format", "str", "auto", help="reader of the locus file: auto (by suffix), gcode or csv",
         choices=("auto", "gcode", "csv"), flag="--format"),
     Key("corner_tolerance", "float", 1e-5, "m", "G-code programs: corners blended within this distance of the "
-        "programmed path (G64 P / G61 override it); 0: exact stop at every corner", nonnegative=True,
+        "programmed path (G64 P / G61 override it); 0: exact stop at every corner. With a jerk limit: every "
+        "curvature jump smoothed by clothoids within it; 0: exact stop at every curvature jump", nonnegative=True,
         flag="--corner-tolerance"),
     Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
     Key("robots", "int", int(_DEFAULT.robots), help="2: cooperative; 1: robot B held still", choices=(1, 2),
@@ -187,6 +188,7 @@ class MintimePlan:
     jerk: float = 0.0  #: per-axis jerk limit of each robot (m/s^3); 0: none (or per robot, see the limits)
     relative_jerk_m_s3: Optional[Tuple[float, float]] = None  #: relative jerk limit per axis; None: no jerk limit
     jerk_limit_s: Optional[float] = None  #: jerk-limited plans: the tighter lower bound (docs/jerk.md)
+    curvature_tolerance_m: float = 0.0  #: jerk-limited plans: curvature jumps smoothed within it (m); 0: exact stops
 
     #: trajectory.csv keeps every digit: the acceleration check takes second differences of it.
     csv_precision = 17
@@ -310,6 +312,8 @@ class MintimePlan:
                                    for r in ("a", "b")}
             out["limits"]["jerk"] = self.jerk if self.jerk > 0 else None
             out["limits"]["relative_jerk_m_s3"] = [float(j) for j in self.relative_jerk_m_s3]
+            # The smoothed path lies within this of the locus: verify checks the samples against it.
+            out["limits"]["curvature_tolerance_m"] = self.curvature_tolerance_m
         if self.segment_max_speed_m_s is not None:
             out["limits"]["segment_max_speed_m_s"] = [None if math.isinf(v) else float(v)
                                                      for v in self.segment_max_speed_m_s]
@@ -362,7 +366,8 @@ def plan(settings: Optional[Settings] = None) -> MintimePlan:
                    variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),
                    start_a=cfg["start_a"], start_b=cfg["start_b"], step_budget=cfg["step_budget"],
                    braking_guide=cfg["braking_guide"], time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
-                   chord_tolerance=cfg["chord_tolerance"], jerk=cfg["jerk"], **robots)
+                   chord_tolerance=cfg["chord_tolerance"], jerk=cfg["jerk"], **robots,
+                   curvature_tolerance=cfg["corner_tolerance"] if cfg["jerk"] > 0 or robots else 0.0)
     if p.planning_time_s > cfg["time_budget"]:
         raise NoSolutionError(f"the planner took {p.planning_time_s:.3g} s, more than time_budget "
                               f"(--time-budget) {cfg['time_budget']:g} s")
@@ -393,7 +398,8 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                speed_cap: bool = bool(_DEFAULT.speed_cap),
                chord_tolerance: float = _DEFAULT.chord_tolerance_m, robot_a: Optional[RobotLimits] = None,
                robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
-               split_within_contribution: bool = False, jerk: float = 0.0) -> MintimePlan:
+               split_within_contribution: bool = False, jerk: float = 0.0,
+               curvature_tolerance: float = 0.0) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -414,7 +420,9 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     ``split_within_contribution`` the planner's split stays within the ``contribution`` bounds
     (4.15). ``jerk`` (m/s^3, 0: none) is each robot's per-axis jerk limit (or ``RobotLimits.jerk_m_s3``):
     the jerk-limited planner then plans (third differences within jerk T^3, exact stops at every
-    curvature jump, certificate ``jerk_limit_s``; docs/jerk.md).
+    curvature jump, certificate ``jerk_limit_s``; docs/jerk.md). ``curvature_tolerance`` (m, jerk-limited
+    plans): 0 stops at every curvature jump; above 0 the plan follows the locus with every jump replaced
+    by clothoids within that distance (the samples then lie within it of ``locus``).
     See the module docstring for the split and the certificate. Raises InputError for bad
     values and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out,
     saying how far it got, or a robot leaves its travel.
@@ -426,6 +434,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     inp = _core.MintimeInput()
     inp.amax_m_s2 = _positive("amax", amax)
     inp.jerk_m_s3 = _nonnegative("jerk", jerk)
+    inp.jerk_curvature_tolerance_m = _nonnegative("curvature_tolerance", curvature_tolerance)
     inp.sample_time_s = _positive("sample_time", sample_time)
     inp.robots = int(robots)
     inp.variant = _VARIANT[variant]
@@ -478,7 +487,8 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                        contribution_applied=not per_robot or bool(split_within_contribution),
                        jerk=float(inp.jerk_m_s3),
                        relative_jerk_m_s3=tuple(float(j) for j in res.relative_jerk_m_s3) if jerk_limited else None,
-                       jerk_limit_s=float(res.jerk_limit_s) if jerk_limited and certificate else None)
+                       jerk_limit_s=float(res.jerk_limit_s) if jerk_limited and certificate else None,
+                       curvature_tolerance_m=inp.jerk_curvature_tolerance_m if jerk_limited else 0.0)
 
 
 def _robot(name: str, given: Optional[RobotLimits], amax: float) -> RobotLimits:

@@ -21,7 +21,8 @@ def _max_third_difference(cols, robot, T):
 
 def test_cli_jerk_flag_plans_verifies_and_certifies(cli, tmp_path):
     out = tmp_path / "s1"
-    r = cli("mintime", "--locus", "s", "--robots", "1", "--jerk", "50", "--no-plots", "--out", out)
+    r = cli("mintime", "--locus", "s", "--robots", "1", "--jerk", "50", "--corner-tolerance", "0", "--no-plots",
+            "--out", out)
     assert r.returncode == 0, r.stderr
     assert "jerk-limited" in r.stdout
     s = json.loads((out / "summary.json").read_text())
@@ -39,7 +40,8 @@ def test_cli_jerk_flag_plans_verifies_and_certifies(cli, tmp_path):
 
 def test_two_robots_from_toml_keys_give_twice_the_jerk(cli, tmp_path):
     cfg = tmp_path / "j.toml"
-    cfg.write_text('locus = "s"\nplots = false\n[robot_a]\njerk = [50.0, 50.0]\n[robot_b]\njerk = [50.0, 50.0]\n')
+    cfg.write_text('locus = "s"\nplots = false\ncorner_tolerance = 0.0\n'
+                   '[robot_a]\njerk = [50.0, 50.0]\n[robot_b]\njerk = [50.0, 50.0]\n')
     out = tmp_path / "s2"
     r = cli("mintime", "--config", cfg, "--out", out, "--json")
     assert r.returncode == 0, r.stderr
@@ -50,6 +52,22 @@ def test_two_robots_from_toml_keys_give_twice_the_jerk(cli, tmp_path):
     for robot in "ab":
         assert _max_third_difference(cols, robot, 0.002) <= 50.0 * (1 + 1e-9)
     assert cli("verify", out).returncode == 0
+
+
+def test_corner_tolerance_smooths_the_curvature_jump_within_it(cli, tmp_path):
+    """Issue 13's goal: the S at jerk 200 with 50 um of tolerance at least 5% faster than exact stops."""
+    runs = {}
+    for tol in ("0", "5e-5"):
+        out = tmp_path / f"s{tol}"
+        r = cli("mintime", "--locus", "s", "--robots", "1", "--jerk", "200", "--corner-tolerance", tol,
+                "--no-plots", "--out", out, "--json")
+        assert r.returncode == 0, r.stderr
+        runs[tol] = json.loads(r.stdout)
+        v = cli("verify", out)
+        assert v.returncode == 0, v.stdout + v.stderr
+    assert runs["5e-5"]["limits"]["curvature_tolerance_m"] == 5e-5
+    assert runs["5e-5"]["max_path_deviation_m"] <= 5e-5
+    assert runs["5e-5"]["duration_s"] <= 0.95 * runs["0"]["duration_s"]
 
 
 def test_no_jerk_keeps_the_summary_as_before():

@@ -53,6 +53,9 @@ struct MintimeInput {
   //! jerk_m_s3 then). Set: the jerk-limited planner of mintime_jerk.hpp, with an exact stop at every
   //! curvature jump, and the certificate jerk_limit_s.
   double jerk_m_s3 = 0.0;
+  //! Jerk-limited plans: 0 (default) stops exactly at every curvature jump; > 0 plans along
+  //! smooth_curvature(locus, this) (g2_blend.hpp), the jumps replaced by clothoids within it (m).
+  double jerk_curvature_tolerance_m = 0.0;
   double sample_time_s = 0.002;                       //!< segmentation time T = servo sampling time (s)
   int robots = 2;                                     //!< 2: cooperative; 1: robot B held still
   MintimeVariant variant = MintimeVariant::Improved;  //!< rule set

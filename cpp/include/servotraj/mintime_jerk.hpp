@@ -58,9 +58,9 @@ struct JerkProfile {
   JerkPlanStats stats;      //!< work counters
 };
 
-//! Interior arc lengths where a jerk-limited motion must stop: the corners (tangent jumps above
-//! angle_tol_rad) and the joints where the curvature jumps by more than curvature_tol_1_m (1/m).
-std::vector<double> jerk_stop_points(const Locus& locus, double angle_tol_rad = 1e-9, double curvature_tol_1_m = 1e-9);
+//! Interior arc lengths where a jerk-limited motion must stop: Locus::curvature_jumps, the joints
+//! where the curvature jumps by more than curvature_tol_1_m (1/m), corners included.
+std::vector<double> jerk_stop_points(const Locus& locus, double curvature_tol_1_m = 1e-9);
 
 //! Plans s(t) from rest at 0 to rest at locus.length(), at rest at every input.stops. Throws
 //! InvalidInput for a bad limit (naming it) and NoSolution when the time budget runs out.

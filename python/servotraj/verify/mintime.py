@@ -283,8 +283,10 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     x0 = np.asarray(locus.start, float)
     expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
     out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)), 1e-12))
+    # A jerk-limited plan along the locus with its curvature jumps smoothed lies within that tolerance.
+    smoothing = float(lim.get("curvature_tolerance_m") or 0.0)
     dev = distance_to_segments(rel, list(locus.segments))
-    out.append(within("relative motion distance from the locus (m)", np.max(dev), tol))
+    out.append(within("relative motion distance from the locus (m)", np.max(dev), tol + smoothing))
     out.append(within("starts at the locus start (m)", np.linalg.norm(rel[0] - x0), tol))
     out.append(within("ends at the locus end (m)", np.linalg.norm(rel[-1] - np.asarray(locus.end, float)), tol))
     chord_tol = lim.get("chord_tolerance_m")
@@ -295,7 +297,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         inner = (rel[:-1, None, :] + frac[None, :, None] * (rel[1:] - rel[:-1])[:, None, :]).reshape(-1, 2)
         chord_dev = float(np.max(distance_to_segments(inner, list(locus.segments)))) if len(inner) else 0.0
         out.append(within("chord distance from the locus between samples (m)", chord_dev,
-                          float(chord_tol) * (1 + 1e-9) + 1e-15))
+                          float(chord_tol) * (1 + 1e-9) + smoothing + 1e-15))
     feeds = lim.get("segment_max_speed_m_s")
     if feeds is not None and len(rel) > 1:
         # The feed cap of the segment nearest each step's midpoint bounds the step's chord speed.
