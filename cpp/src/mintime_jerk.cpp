@@ -178,7 +178,7 @@ class JerkPiece {
 
   void tick() {
     ++stats_.rollouts;
-    if ((stats_.rollouts & 1023u) == 0 && std::chrono::steady_clock::now() > deadline_)
+    if ((stats_.rollouts & 63u) == 0 && std::chrono::steady_clock::now() > deadline_)
       throw NoSolution("jerk planner: time budget of " + std::to_string(budget_s_) + " s ran out at s = " +
                        std::to_string(furthest_) + " m of " + std::to_string(locus_.length()) + " m");
   }
@@ -208,6 +208,12 @@ class JerkPiece {
         if (z > zh) return {};
         const double tau = -x.a / z;
         if (tau <= T_) return land(advance(x, z, tau), rec);
+        if (!rec && tau > kLongRelease * T_) {
+          // A long, gentle release (near rest): checked at kLongRelease points, not every period.
+          for (int k = 1; k < kLongRelease; ++k)
+            if (!admissible(advance(x, z, tau * k / kLongRelease), z)) return {};
+          return land(advance(x, z, tau), rec);
+        }
         y = advance(x, z, T_);
       } else {
         // The hardest deceleration, held on the acceleration bound once it reaches it.
@@ -279,6 +285,7 @@ class JerkPiece {
     return f;
   }
   static constexpr int kAhead = 8;
+  static constexpr int kLongRelease = 16;
 
   // The largest path jerk over the next period within the bounds at both of its ends.
   double push_jerk(const State& x, const Geometry& g, double zl, double zh) const {
@@ -414,7 +421,8 @@ void validate(const JerkPlanInput& in) {
 
 }  // namespace
 
-static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in, double margin, double release);
+static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in, double margin, double release,
+                                     std::chrono::steady_clock::time_point deadline);
 
 std::vector<double> jerk_stop_points(const Locus& locus, double curvature_tol_1_m) {
   return locus.curvature_jumps(curvature_tol_1_m);  // corners included
@@ -450,8 +458,11 @@ JerkProfile plan_jerk_profile(const Locus& locus, const JerkPlanInput& in) {
   // The samples are checked here as verify checks them; should the continuous checks between
   // samples have let one through, plan again with four times the margin and an earlier release.
   double margin = in.margin, release = 0.98;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(in.time_budget_s));
   for (int attempt = 0;; ++attempt) {
-    JerkProfile p = plan_jerk_attempt(locus, in, margin, release);
+    JerkProfile p = plan_jerk_attempt(locus, in, margin, release, deadline);
     const double worst = worst_ratio(locus, p.s_m, in.limits, in.sample_time_s);
     if (worst <= 1.0 + 1e-9) return p;
     if (attempt == 3)
@@ -462,7 +473,8 @@ JerkProfile plan_jerk_profile(const Locus& locus, const JerkPlanInput& in) {
   }
 }
 
-static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in, double margin, double release) {
+static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in, double margin, double release,
+                                     std::chrono::steady_clock::time_point deadline) {
   JerkAxisLimits lim = in.limits;
   lim.jerk_m_s3 *= 1.0 - margin;
   lim.amax_m_s2 *= 1.0 - margin;
@@ -483,9 +495,6 @@ static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in
   }
   JerkProfile out;
   out.stats.stops = cuts.size() - 2;
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                             std::chrono::duration<double>(in.time_budget_s));
   out.s_m.push_back(0.0);
   for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
     JerkPiece piece(locus, lim, &caps, in.sample_time_s, cuts[k], cuts[k + 1], release, out.stats, deadline, in.time_budget_s);
