@@ -506,6 +506,7 @@ static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in
 
 double rest_to_rest_jerk_time(double d, double v, double a, double j) {
   if (!(d > 0.0)) return 0.0;
+  if (!(a > 0.0) || !(j > 0.0) || !(v > 0.0) || std::isnan(a + j + v)) return 0.0;  // no bound to speak of
   // From rest to speed w at zero acceleration: time and distance (the profile is symmetric in time).
   auto ramp = [&](double w, double& t, double& dist) {
     t = w >= a * a / j ? w / a + a / j : 2.0 * std::sqrt(w / j);
@@ -518,7 +519,7 @@ double rest_to_rest_jerk_time(double d, double v, double a, double j) {
   }
   // The peak speed w with 2 dist(w) = d: dist grows with w, so bisect.
   double lo = 0.0, hi = std::isfinite(v) ? v : 1.0;
-  while (!std::isfinite(v)) {
+  for (int grow = 0; !std::isfinite(v) && grow < 2000; ++grow) {
     ramp(hi, t, dist);
     if (2.0 * dist >= d) break;
     hi *= 2.0;
@@ -559,7 +560,8 @@ double jerk_limit(const Locus& locus, const JerkAxisLimits& limits, const std::v
     // s'^2 kappa = n . x'' <= |x''|: the speed bound on the piece's sharpest arc.
     double vcap = vn;
     if (kmax > 0.0) vcap = std::min(vcap, std::sqrt(an / kmax));
-    const double js = jn + kmax * kmax * vcap * vcap * vcap;  // s''' = t . x''' + kappa^2 s'^3
+    // s''' = t . x''' + kappa^2 s'^3 (a line: kappa = 0, whatever the speed bound)
+    const double js = kmax > 0.0 ? jn + kmax * kmax * vcap * vcap * vcap : jn;
     const double t_jerk = rest_to_rest_jerk_time(d, vcap, an, js);
     const double t_acc = time_optimal_limit(piece, acc).limit_s;
     total += std::max(t_jerk, t_acc);

@@ -129,3 +129,12 @@ TEST_CASE("rest-to-rest jerk time: the seven-phase profile's closed forms") {
   const double t = rest_to_rest_jerk_time(10.0, 1.0, 1.0, 10.0);
   CHECK(t == doctest::Approx(10.0 / 1.0 + 1.0 / 1.0 + 1.0 / 10.0));
 }
+
+TEST_CASE("certificate on a line without a speed limit is finite (regression: 0 * inf hung the bound)") {
+  const Locus line = make_polyline({{0.0, 0.0}, {0.01, 0.0}});
+  JerkAxisLimits lim;
+  lim.jerk_m_s3 = {50.0, 50.0};
+  const double t = jerk_limit(line, lim, {});
+  CHECK(std::isfinite(t));
+  CHECK(t >= rest_to_rest_jerk_time(0.01, 1e300, lim.amax_m_s2.norm(), lim.jerk_m_s3.norm()) * (1 - 1e-9));
+}
