@@ -84,7 +84,8 @@ SCHEMA = Schema({"": [
     Key("format", "str", "auto", help="reader of the locus file: auto (by suffix), gcode or csv",
         choices=("auto", "gcode", "csv"), flag="--format"),
     Key("corner_tolerance", "float", 1e-5, "m", "G-code programs: corners blended within this distance of the "
-        "programmed path (G64 P / G61 override it); 0: exact stop at every corner", nonnegative=True,
+        "programmed path (G64 P / G61 override it); 0: exact stop at every corner. With a jerk limit: every "
+        "curvature jump smoothed by clothoids within it; 0: exact stop at every curvature jump", nonnegative=True,
         flag="--corner-tolerance"),
     Key("fillet", "float", 0.0, "m", "corner fillet radius for CSV polylines", nonnegative=True, flag="--fillet"),
     Key("robots", "int", int(_DEFAULT.robots), help="2: cooperative; 1: robot B held still", choices=(1, 2),
@@ -93,6 +94,9 @@ SCHEMA = Schema({"": [
         flag="--amax"),
     Key("vmax", "float", None, "m/s", "per-axis velocity limit of each robot (unset: none along a locus or CSV; "
         "a G-code program: 0.5)", positive=True, flag="--vmax"),
+    Key("jerk", "float", _DEFAULT.jerk_m_s3, "m/s^3", "per-axis jerk limit of each robot (both robots, unless "
+        "[robot_a]/[robot_b] jerk); 0: none. set: curvature jumps become clothoids within corner_tolerance (0: exact stops), docs/jerk.md",
+        nonnegative=True, flag="--jerk"),
     Key("sample_time", "float", _DEFAULT.sample_time_s, "s", "segmentation (sampling) time T", positive=True,
         flag="--sample-time"),
     Key("variant", "str", _DEFAULT_VARIANT, help="improved (default) or thesis (steps a-w literally)",
@@ -118,7 +122,9 @@ SCHEMA = Schema({"": [
         "every step's chord (the motion between two samples) within this distance of the path; 0: unbounded",
         minimum=0.0, flag="--chord-tolerance"),
     Key("plots", "bool", True, help="write the PNG figures", flag="--plots"),
-], "z": [Key("vmax", "float", 0.1, "m/s", "G-code programs: Z velocity limit", positive=True),
+], "robot_a": [Key("jerk", "vec2", None, "m/s^3", "robot A's jerk limits [jx, jy] (overrides jerk)", positive=True)],
+   "robot_b": [Key("jerk", "vec2", None, "m/s^3", "robot B's jerk limits [jx, jy] (overrides jerk)", positive=True)],
+   "z": [Key("vmax", "float", 0.1, "m/s", "G-code programs: Z velocity limit", positive=True),
          Key("amax", "float", 1.0, "m/s^2", "G-code programs: Z acceleration limit", positive=True)]})
 
 
@@ -130,6 +136,16 @@ def _positive(name: str, value: Any) -> float:
         raise InputError(f"{name}: expected a number, got {value!r}") from None
     if not (math.isfinite(v) and v > 0):
         raise InputError(f"{name}: must be finite and > 0, got {value!r}")
+    return v
+
+
+def _nonnegative(name: str, value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected a number, got {value!r}") from None
+    if not (math.isfinite(v) and v >= 0):
+        raise InputError(f"{name}: must be finite and >= 0 (0 for none), got {value!r}")
     return v
 
 
@@ -171,14 +187,30 @@ class MintimePlan:
     relative_amax_m_s2: Tuple[float, float] = (0.0, 0.0)  #: relative acceleration limit per axis planned with
     segment_max_speed_m_s: Optional[List[float]] = None  #: feed cap of the relative motion per segment (m/s)
     contribution_applied: bool = True  #: the (4.15) bounds hold (False: per-robot limits split freely)
+    jerk: float = 0.0  #: per-axis jerk limit of each robot (m/s^3); 0: none (or per robot, see the limits)
+    relative_jerk_m_s3: Optional[Tuple[float, float]] = None  #: relative jerk limit per axis; None: no jerk limit
+    jerk_limit_s: Optional[float] = None  #: jerk-limited plans: the tighter lower bound (docs/jerk.md)
+    curvature_tolerance_m: float = 0.0  #: jerk-limited plans: curvature jumps smoothed within it (m); 0: exact stops
 
     #: trajectory.csv keeps every digit: the acceleration check takes second differences of it.
     csv_precision = 17
 
     @property
     def optimality_gap(self) -> Optional[float]:
-        """duration / limit - 1 (negative by up to about one sample: the sampled problem is shorter)."""
+        """duration / limit - 1 (negative by up to about one sample: the sampled problem is shorter);
+        against ``jerk_limit_s`` for a jerk-limited plan."""
+        if self.relative_jerk_m_s3 is not None:
+            return None if self.jerk_limit_s is None else self.duration_s / self.jerk_limit_s - 1.0
         return None if self.limit_s is None else self.duration_s / self.limit_s - 1.0
+
+    def jerks(self) -> Dict[str, np.ndarray]:
+        """Third differences / T^3 of every axis, the plan padded with two rest samples before and
+        after (at rest with zero acceleration) (m/s^3)."""
+        out = {}
+        for name, p in (("a", self.robot_a), ("b", self.robot_b)):
+            padded = np.vstack([p[:1], p[:1], p, p[-1:], p[-1:]])
+            out[name] = np.diff(padded, n=3, axis=0) / self.sample_time_s ** 3
+        return out
 
     def columns(self) -> Dict[str, np.ndarray]:
         """The trajectory.csv columns: t, xa, ya, xb, yb, xc, yc (s, m)."""
@@ -275,6 +307,15 @@ class MintimePlan:
             lim["robot_b"] = self.robot_b_limits.summary() if self.robot_b_limits is not None else None
             lim["split_a"] = [float(r) for r in self.split_a]
             lim["relative_amax_m_s2"] = [float(a) for a in self.relative_amax_m_s2]
+        if self.relative_jerk_m_s3 is not None:
+            jerk = self.jerks()
+            out["jerk_limit_s"] = self.jerk_limit_s
+            out["max_abs_jerk"] = {r: {"x": float(np.abs(jerk[r][:, 0]).max()), "y": float(np.abs(jerk[r][:, 1]).max())}
+                                   for r in ("a", "b")}
+            out["limits"]["jerk"] = self.jerk if self.jerk > 0 else None
+            out["limits"]["relative_jerk_m_s3"] = [float(j) for j in self.relative_jerk_m_s3]
+            # The smoothed path lies within this of the locus: verify checks the samples against it.
+            out["limits"]["curvature_tolerance_m"] = self.curvature_tolerance_m
         if self.segment_max_speed_m_s is not None:
             out["limits"]["segment_max_speed_m_s"] = [None if math.isinf(v) else float(v)
                                                      for v in self.segment_max_speed_m_s]
@@ -322,21 +363,37 @@ def plan(settings: Optional[Settings] = None) -> MintimePlan:
         raise InputError("contribution_min: must not exceed contribution_max")
     locus = load_locus(cfg["locus"], cfg["fillet"], units=cfg["units"], fmt=cfg.get("format", "auto"))
     check_sample_count(locus, cfg)
-    # --vmax: both axes of both robots (as --amax), which takes the per-robot limits' path.
-    speed: Dict[str, Any] = {}
-    if cfg.get("vmax") is not None:
-        speed["robot_a"] = speed["robot_b"] = RobotLimits((cfg["amax"],) * 2, (cfg["vmax"],) * 2)
+    # --vmax (both axes of both robots, as --amax) and [robot_a]/[robot_b] jerk take the per-robot path.
+    robots = _robot_limits(settings, cfg["amax"], cfg.get("vmax"))
     p = plan_along(locus, amax=cfg["amax"], sample_time=cfg["sample_time"], robots=cfg["robots"],
                    variant=cfg["variant"], contribution=(cfg["contribution_min"], cfg["contribution_max"]),
                    start_a=cfg["start_a"], start_b=cfg["start_b"], step_budget=cfg["step_budget"],
                    braking_guide=cfg["braking_guide"], time_budget=cfg["time_budget"], speed_cap=cfg["speed_cap"],
-                   chord_tolerance=cfg["chord_tolerance"], **speed)
+                   chord_tolerance=cfg["chord_tolerance"], jerk=cfg["jerk"], **robots,
+                   curvature_tolerance=cfg["corner_tolerance"] if _jerk_limited(cfg, robots) else 0.0)
     if p.planning_time_s > cfg["time_budget"]:
         raise NoSolutionError(f"the planner took {p.planning_time_s:.3g} s, more than time_budget "
                               f"(--time-budget) {cfg['time_budget']:g} s")
     p.locus_spec = locus_spec(cfg["locus"], cfg["fillet"], cfg["units"], cfg.get("format", "auto"))
     p.title = cfg["locus"]
     return p
+
+
+def _jerk_limited(cfg: Mapping[str, Any], robots: Mapping[str, RobotLimits]) -> bool:
+    return cfg["jerk"] > 0 or any(math.isfinite(j) for r in robots.values() for j in r.jerk_m_s3)
+
+
+def _robot_limits(settings: Settings, amax: float, vmax: Optional[float]) -> Dict[str, RobotLimits]:
+    """robot_a/robot_b for plan_along when --vmax or a [robot_a]/[robot_b] jerk is given (a robot
+    without its own jerk takes the scalar one, or none), else nothing: the scalar limits."""
+    cfg = settings[""]
+    given = {r: settings.get(r, {}).get("jerk") for r in ("robot_a", "robot_b")}
+    if vmax is None and all(v is None for v in given.values()):
+        return {}
+    scalar = float(cfg["jerk"]) if cfg["jerk"] > 0 else math.inf
+    speed = (float(vmax),) * 2 if vmax is not None else (math.inf, math.inf)
+    return {r: RobotLimits((amax, amax), speed, jerk_m_s3=tuple(v) if v is not None else (scalar, scalar))
+            for r, v in given.items()}
 
 
 def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_time: float = _DEFAULT.sample_time_s,
@@ -349,7 +406,8 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                speed_cap: bool = bool(_DEFAULT.speed_cap),
                chord_tolerance: float = _DEFAULT.chord_tolerance_m, robot_a: Optional[RobotLimits] = None,
                robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
-               split_within_contribution: bool = False) -> MintimePlan:
+               split_within_contribution: bool = False, jerk: float = 0.0,
+               curvature_tolerance: float = 0.0) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -368,7 +426,12 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     the robots may differ (improved variant). ``segment_max_speed_m_s[i]`` caps the speed of the
     relative motion along locus segment i (m/s, inf: none), e.g. a feed F. With
     ``split_within_contribution`` the planner's split stays within the ``contribution`` bounds
-    (4.15). See the module docstring for the split and the certificate. Raises InputError for bad
+    (4.15). ``jerk`` (m/s^3, 0: none) is each robot's per-axis jerk limit (or ``RobotLimits.jerk_m_s3``):
+    the jerk-limited planner then plans (third differences within jerk T^3, exact stops at every
+    curvature jump, certificate ``jerk_limit_s``; docs/jerk.md). ``curvature_tolerance`` (m, jerk-limited
+    plans): 0 stops at every curvature jump; above 0 the plan follows the locus with every jump replaced
+    by clothoids within that distance (the samples then lie within it of ``locus``).
+    See the module docstring for the split and the certificate. Raises InputError for bad
     values and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out,
     saying how far it got, or a robot leaves its travel.
     """
@@ -378,6 +441,8 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
         raise InputError(f"robots: must be 1 or 2, got {robots!r}")
     inp = _core.MintimeInput()
     inp.amax_m_s2 = _positive("amax", amax)
+    inp.jerk_m_s3 = _nonnegative("jerk", jerk)
+    inp.jerk_curvature_tolerance_m = _nonnegative("curvature_tolerance", curvature_tolerance)
     inp.sample_time_s = _positive("sample_time", sample_time)
     inp.robots = int(robots)
     inp.variant = _VARIANT[variant]
@@ -413,6 +478,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
              "max_step_back": st.max_step_back, "total_step_back": st.total_step_back,
              "corner_stops": st.corner_stops}
     lim = float(res.limit_s) if certificate else None
+    jerk_limited = bool(np.any(np.asarray(res.relative_jerk_m_s3) > 0))
     return MintimePlan(t=np.asarray(res.t_s), s=np.asarray(res.s_m), robot_a=np.asarray(res.robot_a_m),
                        robot_b=np.asarray(res.robot_b_m), relative=np.asarray(res.relative_m),
                        contribution_a=np.asarray(res.contribution_a), duration_s=float(res.duration_s),
@@ -426,7 +492,11 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                        split_a=tuple(float(r) for r in res.split_a),
                        relative_amax_m_s2=tuple(float(a) for a in res.relative_amax_m_s2),
                        segment_max_speed_m_s=caps,
-                       contribution_applied=not per_robot or bool(split_within_contribution))
+                       contribution_applied=not per_robot or bool(split_within_contribution),
+                       jerk=float(inp.jerk_m_s3),
+                       relative_jerk_m_s3=tuple(float(j) for j in res.relative_jerk_m_s3) if jerk_limited else None,
+                       jerk_limit_s=float(res.jerk_limit_s) if jerk_limited and certificate else None,
+                       curvature_tolerance_m=inp.jerk_curvature_tolerance_m if jerk_limited else 0.0)
 
 
 def _robot(name: str, given: Optional[RobotLimits], amax: float) -> RobotLimits:

@@ -74,6 +74,9 @@ SCHEMA = Schema({
             positive=True, flag="--amax"),
         Key("vmax", "float", DEFAULT_VMAX_M_S, "m/s", "per-axis velocity limit of both robots (unless "
             "[robot_a]/[robot_b])", positive=True, flag="--vmax"),
+        Key("jerk", "float", 0.0, "m/s^3", "per-axis jerk limit of both robots (unless [robot_a]/[robot_b] jerk); 0: "
+            "none. Set: the jerk-limited planner, exact stops at every curvature jump (docs/jerk.md)",
+            nonnegative=True, flag="--jerk"),
         Key("sample_time", "float", 0.002, "s", "segmentation (sampling) time T", positive=True, flag="--sample-time"),
         Key("corner_tolerance", "float", DEFAULT_CORNER_TOLERANCE_M, "m", "corners of a contour blended within this "
             "distance of the programmed path (G64 P / G61 override it); 0: exact stop at every corner",
@@ -92,10 +95,12 @@ SCHEMA = Schema({
     ],
     "robot_a": [_vec2_or_none("amax", "m/s^2", "robot A's acceleration limits [ax, ay]"),
                 _vec2_or_none("vmax", "m/s", "robot A's velocity limits [vx, vy]"),
+                _vec2_or_none("jerk", "m/s^3", "robot A's jerk limits [jx, jy]"),
                 Key("travel", "range2", None, "m", "robot A's end-effector travel [[xmin, xmax], [ymin, ymax]] "
                     "in the common frame (the point start_a places); unset: unbounded")],
     "robot_b": [_vec2_or_none("amax", "m/s^2", "robot B's acceleration limits [ax, ay]"),
                 _vec2_or_none("vmax", "m/s", "robot B's velocity limits [vx, vy]"),
+                _vec2_or_none("jerk", "m/s^3", "robot B's jerk limits [jx, jy]"),
                 Key("travel", "range2", None, "m", "robot B's end-effector travel [[xmin, xmax], [ymin, ymax]] "
                     "in the common frame (the point start_b places); unset: unbounded")],
     "z": [Key("vmax", "float", DEFAULT_Z_VMAX_M_S, "m/s", "Z velocity limit (Z-only moves, Z coupled to XY)",
@@ -158,6 +163,8 @@ class _Machine:
     time_budget_s: float
     travel_a: Optional[Tuple[Tuple[float, float], Tuple[float, float]]] = None
     travel_b: Optional[Tuple[Tuple[float, float], Tuple[float, float]]] = None
+    jerk_a: Tuple[float, float] = (math.inf, math.inf)  #: robot A's jerk limits (m/s^3), inf: none
+    jerk_b: Tuple[float, float] = (math.inf, math.inf)  #: robot B's jerk limits (m/s^3), inf: none
 
 
 def _machine(settings: Dict[str, Any]) -> _Machine:
@@ -173,6 +180,11 @@ def _machine(settings: Dict[str, Any]) -> _Machine:
         v = settings.get(table, {}).get("travel")
         return None if v is None else ((float(v[0][0]), float(v[0][1])), (float(v[1][0]), float(v[1][1])))
 
+    def jerk(table: str) -> Tuple[float, float]:
+        v = settings.get(table, {}).get("jerk")
+        scalar = float(cfg.get("jerk", 0.0) or 0.0)
+        return (float(v[0]), float(v[1])) if v is not None else (scalar if scalar > 0 else math.inf,) * 2
+
     z = settings.get("z", {})
     return _Machine(int(cfg["robots"]), pick("robot_a", "amax"), pick("robot_b", "amax"), pick("robot_a", "vmax"),
                     pick("robot_b", "vmax"), float(z.get("vmax", DEFAULT_Z_VMAX_M_S)),
@@ -180,7 +192,7 @@ def _machine(settings: Dict[str, Any]) -> _Machine:
                     float(cfg["corner_tolerance"]), float(cfg["chord_tolerance"]),
                     (float(cfg["contribution_min"]), float(cfg["contribution_max"])),
                     tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]),
-                    travel("robot_a"), travel("robot_b"))
+                    travel("robot_a"), travel("robot_b"), jerk("robot_a"), jerk("robot_b"))
 
 
 @dataclass
@@ -426,8 +438,10 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             if has_caps:
                 from .machine import RobotLimits
 
-                kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a, travel_m=m.travel_a)
-                kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b, travel_m=m.travel_b)
+                kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a, travel_m=m.travel_a,
+                                                jerk_m_s3=m.jerk_a)
+                kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b, travel_m=m.travel_b,
+                                                jerk_m_s3=m.jerk_b)
                 kwargs["segment_max_speed_m_s"] = seg_caps
             try:
                 p = _planner()(locus, **kwargs)

@@ -8,9 +8,10 @@ import numpy as np
 
 from ..errors import InputError
 from . import Check, within
+from .limits import difference_checks
 
-__all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "nearest_segment", "unique_segments",
-           "COLUMNS", "POSITIVE_LIMITS"]
+__all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "nearest_segment", "third_differences",
+           "unique_segments", "COLUMNS", "POSITIVE_LIMITS"]
 
 #: Trajectory columns the checks read, and the numbers of summary["limits"] that must be > 0.
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc")
@@ -24,6 +25,25 @@ CLOTHOID_NODE_TURN_RAD = 0.05
 _GL5_NODE = np.array([-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640])
 _GL5_WEIGHT = np.array([0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
                         0.2369268850561891])
+
+
+def third_differences(p: np.ndarray, T: float) -> np.ndarray:
+    """Third differences / T^3 of the samples (n, 2), padded with two copies of the first and the
+    last sample: at rest with zero acceleration before and after (m/s^3)."""
+    p = np.asarray(p, float).reshape(-1, 2)
+    padded = np.vstack([p[:1], p[:1], p, p[-1:], p[-1:]])
+    return np.diff(padded, n=3, axis=0) / T ** 3
+
+
+def _jerk_checks(robot: str, p: np.ndarray, jerk: List[float], T: float, ulps: float) -> List[Check]:
+    """Every axis's third differences within jerk T^3 (to rounding), the plan at rest with zero
+    acceleration before and after: the one jerk definition the belt shares (verify/limits.py)."""
+    scale = float(np.max(np.abs(p))) if p.size else 0.0
+    rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / 8.0  # 2^3 of it per third difference
+    p = np.asarray(p, float).reshape(-1, 2)
+    return [c for k, axis in enumerate("xy") if np.isfinite(jerk[k])
+            for c in difference_checks(f"{axis} of robot {robot.upper()}", p[:, k], T, jerk=jerk[k],
+                                       rounding=rounding, rest_ends=True)]
 
 
 def _is_clothoid(seg: Any) -> bool:
@@ -316,6 +336,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             # Per-robot, per-axis limits: second differences within amax_j T^2, first differences
             # within vmax_j T (null: none), every sample within the travel, rest at both ends.
             a_axis = [float(a) for a in per_robot["amax_m_s2"]]
+            if per_robot.get("jerk_m_s3") is not None:
+                j_axis = [np.inf if j is None else float(j) for j in per_robot["jerk_m_s3"]]
+                out.extend(_jerk_checks(robot, p, j_axis, T, ulps))
             v_axis = [np.inf if v is None else float(v) for v in per_robot["vmax_m_s"]]
             vel = np.diff(p, axis=0) / T if len(p) > 1 else np.zeros((0, 2))
             for k, axis in enumerate("xy"):
@@ -338,6 +361,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         for k, axis in enumerate("xy"):
             out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
                               amax + rounding))
+        if lim.get("jerk") is not None and (robots == 2 or robot == "a"):
+            out.extend(_jerk_checks(robot, p, [float(lim["jerk"])] * 2, T, ulps))
         out.append(within(f"robot {robot.upper()} speed over the first step, from rest (m/s)",
                           np.max(np.abs(p[1] - p[0])) / T if len(p) > 1 else 0.0, amax * T + rounding * T))
         out.append(within(f"robot {robot.upper()} speed over the last step, to rest (m/s)",
@@ -358,8 +383,10 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     x0 = np.asarray(locus.start, float)
     expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
     out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)), 1e-12))
+    # A jerk-limited plan along the locus with its curvature jumps smoothed lies within that tolerance.
+    smoothing = float(lim.get("curvature_tolerance_m") or 0.0)
     dev = distance_to_segments(rel, list(locus.segments))
-    out.append(within("relative motion distance from the locus (m)", np.max(dev), tol))
+    out.append(within("relative motion distance from the locus (m)", np.max(dev), tol + smoothing))
     out.append(within("starts at the locus start (m)", np.linalg.norm(rel[0] - x0), tol))
     out.append(within("ends at the locus end (m)", np.linalg.norm(rel[-1] - np.asarray(locus.end, float)), tol))
     chord_tol = lim.get("chord_tolerance_m")
@@ -370,7 +397,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         inner = (rel[:-1, None, :] + frac[None, :, None] * (rel[1:] - rel[:-1])[:, None, :]).reshape(-1, 2)
         chord_dev = float(np.max(distance_to_segments(inner, list(locus.segments)))) if len(inner) else 0.0
         out.append(within("chord distance from the locus between samples (m)", chord_dev,
-                          float(chord_tol) * (1 + 1e-9) + 1e-15))
+                          float(chord_tol) * (1 + 1e-9) + smoothing + 1e-15))
     feeds = lim.get("segment_max_speed_m_s")
     if feeds is not None and len(rel) > 1:
         # The feed cap of the segment nearest each step's midpoint bounds the step's chord speed.
