@@ -92,9 +92,9 @@ property: install
 	HYPOTHESIS_PROFILE=long $(PY) -m pytest -q --hypothesis-show-statistics tests/python/test_properties_*.py \
 	  tests/python/test_bad_inputs.py
 
-# Anchors of the benchmarks (issue 5), installed into the venv by the bench targets only. A package
+# Anchors of the benchmarks (issue 5; casadi: the NLP references of issues 13, 14), installed into the venv by the bench targets only. A package
 # that cannot be installed here is left out; its rows then say "unavailable".
-BENCH_PKGS ?= ruckig toppra scipy control
+BENCH_PKGS ?= ruckig toppra scipy control casadi
 bench-deps: venv
 	@for p in $(BENCH_PKGS); do \
 	  $(PY) -m pip install -q --disable-pip-version-check $$p 2> >(grep -v "^WARNING: Location" >&2) \

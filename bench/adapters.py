@@ -134,3 +134,20 @@ def finite(x) -> bool:
         return math.isfinite(float(x))
     except (TypeError, ValueError):
         return False
+
+
+# ---- jerk-limited minimum time (issue 13) --------------------------------------------------------
+
+def mintime_jerk_plan(locus, amax: float, jerk: float, robots: int, sample_time_s: float = 0.002):
+    """servotraj's jerk-limited plan through the call users make (``mintime.plan_along`` with its
+    certificate and a per-robot, per-axis jerk limit): returns (duration_s, plan). Unavailable while
+    this build's planner takes no jerk limit."""
+    import inspect
+    try:
+        from servotraj import mintime
+    except ImportError as e:
+        raise Unavailable(f"the mintime planner (servotraj.mintime) is not in this servotraj build ({e})") from None
+    if "jerk" not in inspect.signature(mintime.plan_along).parameters:
+        raise Unavailable("servotraj's jerk-limited planner is not in this build (mintime.plan_along takes no jerk)")
+    p = mintime.plan_along(locus, amax=amax, sample_time=sample_time_s, robots=robots, jerk=jerk, certificate=True)
+    return float(p.duration_s), p

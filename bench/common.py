@@ -120,3 +120,15 @@ def fit_exponent(sizes: Sequence[float], times: Sequence[float]) -> float:
     x = np.log(np.asarray(sizes, dtype=float))
     y = np.log(np.asarray(times, dtype=float))
     return float(np.polyfit(x, y, 1)[0])
+
+
+def best_wall_and_cpu(fn: Callable[[], object], repeats: int = 3) -> "tuple[float, float]":
+    """Best wall time and best CPU time (this process) of ``repeats`` calls of fn (s). On a shared
+    machine the CPU time is the figure to compare with another solver's CPU time."""
+    best_wall = best_cpu = math.inf
+    for _ in range(max(repeats, 1)):
+        w0, c0 = time.perf_counter(), time.process_time()
+        fn()
+        best_wall = min(best_wall, time.perf_counter() - w0)
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    return best_wall, best_cpu

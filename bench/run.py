@@ -25,8 +25,8 @@ if str(HERE) not in sys.path:
 
 from common import ROW_KEYS, SIZES, missing  # noqa: E402
 
-#: The measurement modules, in the order of issue 5's parts 1-6.
-MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory")
+#: The measurement modules, in the order of issue 5's parts 1-6, then the NLP references of issues 13 and 14.
+MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory", "jerk_vs_nlp", "coop_vs_nlp")
 
 
 def machine() -> Dict[str, object]:
@@ -41,7 +41,7 @@ def machine() -> Dict[str, object]:
         pass
     versions = {}
     from importlib import metadata
-    for dist in ("servotraj", "ruckig", "toppra", "scipy", "control", "numpy"):
+    for dist in ("servotraj", "ruckig", "toppra", "scipy", "control", "casadi", "numpy"):
         try:
             versions[dist] = metadata.version(dist)
         except metadata.PackageNotFoundError:

@@ -28,6 +28,8 @@ MODULES = {
     "vibration": (),
     "scaling": (),
     "memory": (),
+    "jerk_vs_nlp": ("casadi",),
+    "coop_vs_nlp": ("casadi",),
 }
 
 
