@@ -52,8 +52,11 @@ class Arc:
 
     def derivatives(self, s):
         """(x, x_s, x_ss, x_sss) at arc length s, each a pair (x, y) of expressions or arrays."""
-        import casadi as ca
-        cos, sin = (ca.cos, ca.sin) if isinstance(s, (ca.MX, ca.SX)) else (np.cos, np.sin)
+        if type(s).__module__.startswith("casadi"):
+            import casadi as ca
+            cos, sin = ca.cos, ca.sin
+        else:
+            cos, sin = np.cos, np.sin
         R, g = self.radius_m, self.sigma
         phi = self.phi0_rad + g * s / R
         c, sn = cos(phi), sin(phi)
@@ -137,9 +140,13 @@ class Reference:
         return all(s.ok for s in self.solves)
 
 
+#: Observed orders outside this range make the extrapolation untrustworthy: the finest grid is quoted.
+MIN_ORDER, MAX_ORDER = 0.5, 4.0
+
+
 def richardson(ns: Sequence[int], ts: Sequence[float]) -> Tuple[Optional[float], Optional[float]]:
     """(extrapolated value, order) from the last three of grids that double; None when the differences
-    do not shrink monotonically (then the finest grid is the figure to quote)."""
+    do not shrink monotonically at an order in [MIN_ORDER, MAX_ORDER] (then quote the finest grid)."""
     if len(ts) < 3:
         return None, None
     (n1, n2, n3), (t1, t2, t3) = ns[-3:], ts[-3:]
@@ -149,6 +156,8 @@ def richardson(ns: Sequence[int], ts: Sequence[float]) -> Tuple[Optional[float],
     if d1 == 0 or d2 == 0 or d1 * d2 < 0 or abs(d2) >= abs(d1):
         return None, None
     p = math.log2(d1 / d2)
+    if not MIN_ORDER <= p <= MAX_ORDER:  # differences that barely shrink (or collapse) are noise, not a rate
+        return None, None
     return t3 - d2 / (2 ** p - 1), p
 
 

@@ -97,3 +97,45 @@ def test_run_writes_json_and_markdown(tmp_path):
     _check_rows(data["rows"])
     md = (tmp_path / "bench.md").read_text()
     assert md.startswith("# servotraj benchmarks") and "| section |" in md
+
+
+def test_nlp_paths_are_servotraj_loci():
+    """The NLP references build the circle and the S themselves; they must be servotraj's paths."""
+    import numpy as np
+    import servotraj as st
+    from nlp_jerk import circle, s_locus
+
+    for arcs, locus in ((s_locus(0.01), st.make_s_locus(0.01)), (circle(0.02), st.make_circle([0.0, 0.0], 0.02))):
+        assert sum(a.length_m for a in arcs) == pytest.approx(locus.length, rel=1e-12)
+        s0 = 0.0
+        for a in arcs:
+            u = np.linspace(0.0, a.length_m, 37)
+            x, xs, xss, _ = a.derivatives(u)
+            assert np.abs(np.column_stack(x) - locus.positions(s0 + u)).max() < 1e-12
+            mid = s0 + a.length_m / 2
+            assert np.hypot(*[v[18] for v in xs]) == pytest.approx(1.0)
+            assert np.hypot(*[v[18] for v in xss]) == pytest.approx(abs(locus.curvature(mid)))
+            s0 += a.length_m
+
+
+def test_nlp_arms_are_servotraj_arms():
+    """bench/nlp_coop.py writes (3.1, 3.12) out; its FK and IK must be servotraj's default arms'."""
+    import numpy as np
+    from nlp_coop import ROBOT_A, ROBOT_B, START_M
+
+    from servotraj import _core
+
+    for mine, arm in ((ROBOT_A, _core.Arm(_core.performer_mk2())), (ROBOT_B, _core.Arm(_core.performer_mk3()))):
+        for q in ([0.3, 1.2], [-0.4, 2.0], [1.1, 0.5]):
+            assert np.allclose(mine.fk(q[0], q[1]), arm.fk(q), atol=1e-15)
+        assert np.allclose(mine.ik(np.asarray(START_M))[0], arm.ik(START_M), atol=1e-12)
+
+
+def test_richardson_recovers_a_power_law_and_refuses_a_non_monotone_ladder():
+    from nlp_jerk import richardson
+
+    t, p = richardson([100, 200, 400], [1.0 + 0.3 / 100 ** 2, 1.0 + 0.3 / 200 ** 2, 1.0 + 0.3 / 400 ** 2])
+    assert t == pytest.approx(1.0, abs=1e-12) and p == pytest.approx(2.0)
+    assert richardson([100, 200, 400], [1.01, 1.00, 1.005]) == (None, None)
+    assert richardson([100, 300, 900], [1.01, 1.005, 1.001]) == (None, None)
+    assert richardson([100, 200, 400], [1.0001, 1.00006, 1.00002]) == (None, None)  # order 0: no rate
