@@ -15,8 +15,12 @@ from typing import Dict, List
 from common import UNAVAILABLE, Unavailable, anchor_label, best_wall_and_cpu, check_size, import_anchor, missing, row
 
 SECTION = "minimum-time cooperation (issue 14) vs NLP"
-#: Intervals per phase of the NLP ladder (two phases: the S's arcs).
-GRIDS = {"full": (100, 200, 400), "quick": (100,), "tiny": (20,)}
+#: Intervals per phase of the NLP ladder (two phases: the S's arcs). A single arm converges at about
+#: first order from below (B alone: 2.3575, 2.3633, 2.3670, 2.3691 s on 100-800), so it needs the
+#: finer ladder; the pair is converged to 1e-5 s by 200.
+GRIDS = {"full": {"pair": (100, 200, 400), "A alone": (200, 400, 800), "B alone": (200, 400, 800)},
+         "quick": {m: (100,) for m in ("pair", "A alone", "B alone")},
+         "tiny": {m: (20,) for m in ("pair", "A alone", "B alone")}}
 REPEATS = {"full": 3, "quick": 2, "tiny": 1}
 GOAL = {"pair": 0.01, "A alone": 0.005, "B alone": 0.005}
 GOAL_SPEEDUP = 100.0
@@ -57,7 +61,7 @@ def run(size: str = "full") -> List[Dict[str, object]]:
     for movers, cap in chosen:
         case = f"{movers}, " + (f"relative speed cap {cap:g} m/s" if cap else "no speed cap")
         issue = nlp_coop.ISSUE.get((movers, cap))
-        ref = nlp_coop.reference(movers, cap, grids)
+        ref = nlp_coop.reference(movers, cap, grids[movers])
         grids_txt = ", ".join(f"N={s.n}: {s.time_s:.5f}" for s in ref.solves)
         ex = "" if ref.extrapolated_s is None else f"; extrapolated {ref.extrapolated_s:.5f} (order {ref.order:.2f})"
         bad = [s for s in ref.solves if not s.ok]
@@ -76,8 +80,9 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             rows.append(row(SECTION, case, "planning time (CPU)", unit="ms", servotraj=cpu * 1e3, anchor=label,
                             anchor_value=ref.cpu_s * 1e3, ratio=sp,
                             note=f"speed-up = NLP / servotraj ({'met' if sp >= GOAL_SPEEDUP else 'NOT met'}: goal >= "
-                            f"{GOAL_SPEEDUP:g}x); NLP: the N={grids[-1]} solve, {ref.solves[-1].iterations} IPOPT "
-                            f"iterations; wall {wall * 1e3:.1f} ms vs {ref.solve_s * 1e3:.0f} ms"))
+                            f"{GOAL_SPEEDUP:g}x); NLP: the N={ref.finest_n} solve, "
+                            f"{ref.converged[-1].iterations} IPOPT iterations; wall {wall * 1e3:.1f} ms vs "
+                            f"{ref.solve_s * 1e3:.0f} ms"))
         except Unavailable as e:
             rows.append(row(SECTION, case, "minimum time", unit="s", anchor=label, anchor_value=ref.best_s,
                             note=f"servotraj unavailable: {e}; {nlp_note}"))

@@ -76,8 +76,8 @@ def run(size: str = "full") -> List[Dict[str, object]]:
         per_robot_amax = c.limits.amax / c.robots
         ref = nlp_jerk.reference(c.name, c.arcs, c.limits, grids)
         rows.append(row(SECTION, c.name, "NLP solve (CPU)", unit="ms", anchor=label, anchor_value=ref.cpu_s * 1e3,
-                        note=f"CPU of the N={grids[-1]} solve (wall {ref.solve_s:.2f} s; all grids "
-                        f"{ref.total_solve_s:.2f} s wall); {ref.solves[-1].iterations} IPOPT iterations"))
+                        note=f"CPU of the N={ref.finest_n} solve (wall {ref.solve_s:.2f} s; all grids "
+                        f"{ref.total_solve_s:.2f} s wall); {ref.converged[-1].iterations} IPOPT iterations"))
         if c.limits.jerk is not None:
             # servotraj's jerk-limited plan
             st_dur = st_cpu = st_wall = None

@@ -32,7 +32,7 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from nlp_jerk import Arc, Reference, Solve, richardson, s_locus, timed_solve
+from nlp_jerk import Arc, Reference, Solve, s_locus, timed_solve
 
 
 @dataclass(frozen=True)
@@ -239,7 +239,7 @@ def reference(movers: str, cap_m_s: float, grids: Sequence[int], verbose: bool =
         total, (wall, cpu), it, ok, status, prev, vmax = solve(arcs, movers, n, cap_m_s, prev, verbose)
         ref.solves.append(Solve(n, total, wall, it, ok, status, cpu))
         ref.max_joint_vel_rad_s = vmax
-    ref.extrapolated_s, ref.order = richardson([s.n for s in ref.solves], [s.time_s for s in ref.solves])
+    ref.extrapolate()
     return ref
 
 

@@ -110,9 +110,14 @@ class Reference:
     order: Optional[float] = None  #: observed convergence order
 
     @property
+    def converged(self) -> List[Solve]:
+        """The grids IPOPT solved to its tolerance (all grids when none did, so that a figure prints)."""
+        return [s for s in self.solves if s.ok] or self.solves
+
+    @property
     def finest_s(self) -> float:
-        """Time on the finest grid (s)."""
-        return self.solves[-1].time_s
+        """Time on the finest grid that IPOPT solved (s)."""
+        return self.converged[-1].time_s
 
     @property
     def best_s(self) -> float:
@@ -121,13 +126,23 @@ class Reference:
 
     @property
     def solve_s(self) -> float:
-        """IPOPT wall time on the finest grid (s)."""
-        return self.solves[-1].solve_s
+        """IPOPT wall time on the finest solved grid (s)."""
+        return self.converged[-1].solve_s
 
     @property
     def cpu_s(self) -> float:
-        """IPOPT CPU time on the finest grid (s)."""
-        return self.solves[-1].cpu_s
+        """IPOPT CPU time on the finest solved grid (s)."""
+        return self.converged[-1].cpu_s
+
+    @property
+    def finest_n(self) -> int:
+        """Intervals per phase of the finest solved grid."""
+        return self.converged[-1].n
+
+    def extrapolate(self) -> None:
+        """Set extrapolated_s and order from the solved grids (see :func:`richardson`)."""
+        ok = self.converged
+        self.extrapolated_s, self.order = richardson([s.n for s in ok], [s.time_s for s in ok])
 
     @property
     def total_solve_s(self) -> float:
@@ -354,7 +369,7 @@ def reference(name: str, arcs: Sequence[Arc], lim: Limits, grids: Sequence[int],
                 all_ok &= ok
                 statuses.append(status)
             ref.solves.append(Solve(n, total, wall_all, iters, all_ok, "/".join(sorted(set(statuses))), cpu_all))
-    ref.extrapolated_s, ref.order = richardson([s.n for s in ref.solves], [s.time_s for s in ref.solves])
+    ref.extrapolate()
     return ref
 
 
