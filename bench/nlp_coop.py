@@ -145,7 +145,9 @@ def solve(arcs: Sequence[Arc], movers: str, n: int, cap_m_s: float = 0.0, previo
     opti = ca.Opti()
     q_start = np.concatenate([ROBOT_A.ik(np.asarray(START_M))[0], ROBOT_B.ik(np.asarray(START_M))[0]])
     moving = {"pair": [0, 1, 2, 3], "A alone": [0, 1], "B alone": [2, 3]}[movers]
-    guess = _interp_previous(previous, n) if previous is not None else _guess(arcs, movers, n, 2.0)
+    # a cold start: 2 s, or slow enough that the guess's peak speed (2.19 L / T) keeps within the cap
+    cold_s = max(2.0, 2.2 * sum(a.length_m for a in arcs) / cap_m_s) if cap_m_s > 0 else 2.0
+    guess = _interp_previous(previous, n) if previous is not None else _guess(arcs, movers, n, cold_s)
     phases = []
     last_q = last_v = None
     for k, arc in enumerate(arcs):
