@@ -175,6 +175,7 @@ bool feed_bracket(const Locus& locus, std::size_t first, std::size_t last, doubl
   for (std::size_t j = first; j <= last; ++j) {
     if (feed[j] != f) return false;
     const Segment& seg = locus.segment(j);
+    if (seg.kind == SegmentKind::Clothoid) return false;  // its curvature varies: solve the piece
     if (seg.kind != SegmentKind::Arc || f * f <= seg.radius_m * a_lo) continue;
     const double v = std::sqrt(seg.radius_m * a_lo);
     extra += seg.length_m / v - seg.length_m / f + (f - v) * (f - v) / (a_lo * f);
@@ -183,6 +184,8 @@ bool feed_bracket(const Locus& locus, std::size_t first, std::size_t last, doubl
   if (!(upper - lower <= 1e-4 * lower)) return false;
   bound = lower;
   return true;
+}
+
 bool improved_variant(const MintimeInput& in) { return in.variant == MintimeVariant::Improved; }
 
 // The jerk-limited plan's arc lengths into s_all, its limits and certificate into out. The relative
