@@ -18,7 +18,7 @@ from .errors import InputError, ServotrajError, exit_code
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Subcommands, in the order ``--help`` lists them.
-COMMANDS = ("belt", "mintime", "program", "coop", "demo", "verify", "export", "report", "animate")
+COMMANDS = ("belt", "mintime", "program", "coop", "coop_sweep", "demo", "verify", "export", "report", "animate")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,97 @@
+"""heatmap.png of ``servotraj coop-sweep``: the speed-up and the pair's time over robot B's base."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Dict, List, Tuple
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .coop_sweep import SweepResult
+
+__all__ = ["write_heatmap", "grid_arrays"]
+
+
+def _edges(centres: List[float]) -> np.ndarray:
+    c = np.asarray(centres, float)
+    if len(c) == 1:
+        return np.array([c[0] - 0.005, c[0] + 0.005])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+
+
+def grid_arrays(result: "SweepResult") -> Dict[str, np.ndarray]:
+    """Per base cell (rows: base Y, columns: base X): the best speed-up over the start points, the
+    pair's time there, and whether any start point has a plan / every plan verified."""
+    sw = result.settings["sweep"]
+    xs, ys = sw["base_x"].values(), sw["base_y"].values()
+    speed = np.full((len(ys), len(xs)), np.nan)
+    pair = np.full_like(speed, np.nan)
+    planned = np.zeros(speed.shape, bool)
+    unverified = np.zeros(speed.shape, bool)
+    per_start = len(xs) * len(ys)
+    for c in result.cells:
+        k = c["index"] % per_start
+        i, j = divmod(k, len(xs))
+        if c["pair_s"] is not None:
+            planned[i, j] = True
+            su = c["speedup_vs_best_single"]
+            if su is not None and not (su <= speed[i, j]):
+                speed[i, j], pair[i, j] = su, c["pair_s"]
+            elif np.isnan(pair[i, j]):
+                pair[i, j] = c["pair_s"]
+        if not c["verified"]:
+            unverified[i, j] = True
+    return {"x": np.asarray(xs), "y": np.asarray(ys), "speedup": speed, "pair_s": pair, "planned": planned,
+            "unverified": unverified & planned}
+
+
+def write_heatmap(path: Path, result: "SweepResult") -> Path:
+    """Two maps over B's base: speed-up (best single arm / pair) and the pair's minimum time; cells
+    without a pair plan are grey with an x, cells with a plan that not every check passed get a dot,
+    and the reference placement ([robot_b] base) a star."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    g = grid_arrays(result)
+    ex, ey = _edges(list(g["x"])), _edges(list(g["y"]))
+    starts = len(result.start_points())
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    panels: Tuple[Tuple[str, str, str], ...] = (
+        ("speedup", "speed-up: best single arm / pair" + (f" (best of {starts} starts)" if starts > 1 else ""),
+         "RdYlGn"),
+        ("pair_s", "the pair's minimum time (s)", "viridis_r"))
+    base = result.settings["robot_b"]["base"]
+    for ax, (key, title, cmap) in zip(axes, panels):
+        ax.set_facecolor("0.85")
+        values = np.ma.masked_invalid(g[key])
+        kwargs = {}
+        if key == "speedup" and values.count():
+            lo, hi = float(values.min()), float(values.max())
+            span = max(abs(lo - 1), abs(hi - 1), 1e-3)
+            kwargs = {"vmin": 1 - span, "vmax": 1 + span}  # 1 (no gain) at the middle of the colour map
+        mesh = ax.pcolormesh(ex, ey, values, cmap=cmap, shading="flat", **kwargs)
+        fig.colorbar(mesh, ax=ax, shrink=0.85)
+        yy, xx = np.nonzero(~g["planned"])
+        if len(xx):
+            ax.plot(g["x"][xx], g["y"][yy], "x", color="0.35", ms=6, label="no pair plan")
+        yy, xx = np.nonzero(g["unverified"])
+        if len(xx):
+            ax.plot(g["x"][xx], g["y"][yy], ".", color="k", ms=5, label="a plan failed its check")
+        ax.plot([base[0]], [base[1]], "*", color="w", mec="k", ms=14, label="reference placement")
+        ax.set_xlim(ex[0], ex[-1])
+        ax.set_ylim(ey[0], ey[-1])
+        ax.set_aspect("equal")
+        ax.set_xlabel("robot B base X (m)")
+        ax.set_ylabel("robot B base Y (m)")
+        ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=7, loc="upper right")
+    s = result.summary()
+    fig.suptitle(f"coop-sweep: {s['planned']} of {s['cells']} cells planned, {s['pair_faster']} with the pair "
+                 f"faster than the best single arm", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return Path(path)
