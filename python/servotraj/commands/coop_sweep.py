@@ -52,10 +52,12 @@ def run_settings(settings: Settings, out: Path, quiet: bool, as_json: bool, plot
     from ..progress import Progress
 
     bar = Progress(None, "coop-sweep", quiet=quiet, unit="cell")
+    swept = False
     try:
         result = coop_sweep.sweep(settings, progress=bar)
+        swept = True
     finally:
-        bar.quiet = bar.quiet or bar.done < (bar.total or 0)  # a failed or interrupted sweep: its error alone
+        bar.quiet = bar.quiet or not swept  # a failed or interrupted sweep: its error is the only line
         bar.close()
     summary = result.write(out, plots=plots)
     if as_json:
