@@ -25,8 +25,8 @@ if str(HERE) not in sys.path:
 
 from common import ROW_KEYS, SIZES, missing  # noqa: E402
 
-#: The measurement modules, in the order of issue 5's parts 1-6.
-MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory")
+#: The measurement modules, in the order of issue 5's parts 1-6, then issue 14's placement sweep.
+MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory", "coop_sweep")
 
 
 def machine() -> Dict[str, object]:

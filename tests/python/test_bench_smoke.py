@@ -28,6 +28,7 @@ MODULES = {
     "vibration": (),
     "scaling": (),
     "memory": (),
+    "coop_sweep": (),
 }
 
 
