@@ -176,3 +176,43 @@ def test_ctrl_c_stops_the_pool_cleanly(tmp_path):
     time.sleep(0.5)
     with pytest.raises(ProcessLookupError):  # no worker left behind
         os.killpg(p.pid, 0)
+
+
+def test_demo_plans_the_min_time_answer_before_the_thesis_reading():
+    from servotraj.commands import coop as coop_cmd
+    from servotraj.commands import demo as demo_cmd
+
+    names = [name for name, _ in demo_cmd.CASES]
+    assert names.index("coop_mintime") < names.index("coop")
+    module, _, function = dict(demo_cmd.CASES)["coop_mintime"].partition(":")
+    assert (module, function) == ("servotraj.commands.coop", "demo_min_time")
+    assert coop_cmd.THESIS_READING == "the thesis's reading: 2.80 s against 3.60 s at knot level"
+    assert [vmax for _, vmax in coop_cmd.MIN_TIME_CASES] == [0.0, 0.035]
+
+
+def test_report_leads_the_coop_card_with_the_answer_and_shows_the_heat_map(swept, tmp_path, capsys):
+    import shutil
+
+    from servotraj.commands import coop as coop_cmd
+    from servotraj.report import write_report
+
+    root = tmp_path / "demo"
+    coop_cmd.demo_min_time(root / "coop_mintime", quiet=False)
+    coop_cmd.demo(root / "coop", quiet=True)
+    printed = capsys.readouterr().out
+    assert "coop min-time, no speed cap:" in printed and "coop min-time, vmax 0.035 m/s:" in printed
+    shutil.copytree(swept[0], root / "sweep")
+    data = write_report(root, tmp_path / "report", animations=False)
+    page = data.page.read_text(encoding="utf-8")
+    free = json.loads((root / "coop_mintime" / "summary.json").read_text())
+    capped = json.loads((root / "coop_mintime_vmax0.035" / "summary.json").read_text())
+    assert free["limits"]["vmax"] == 0 and capped["limits"]["vmax"] == 0.035
+    assert [p.verified for p in data.plans["coop_mintime"]] == [True, True]
+    card = page[page.index("do two arms beat one?"):]
+    # The pair's minimum time is the card's big number; the thesis's time-law reading comes after it.
+    assert card.index(f"{free['duration_s']:.4g} s") < card.index("the thesis&#x27;s reading")
+    assert f"A alone {free['single_arm_min_s']['a']:.4g} s" in card
+    answer = page[page.index('id="coop-answer"'):]
+    assert "(ref. 1.1097)" in answer and "(ref. 2.293)" in answer
+    assert 'alt="coop-sweep heat map"' in answer and "Placement study" in answer
+    assert page.index('id="coop-answer"') < page.index('id="tables"')

@@ -12,7 +12,7 @@ from ..cli import add_common_output_flags
 from ..config import Settings
 from ..planner import write_verified
 
-__all__ = ["register", "run", "run_settings", "demo"]
+__all__ = ["register", "run", "run_settings", "demo", "demo_min_time", "THESIS_READING"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -89,6 +89,26 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The thesis's own comparison, as the demo labels the time-law case (Table 3.2, knot level).
+THESIS_READING = "the thesis's reading: 2.80 s against 3.60 s at knot level"
+#: The demo's min-time cases: folder suffix and [cooperative] vmax (0: no cap; 0.035: Table 3.1's speed).
+MIN_TIME_CASES = (("", 0.0), ("_vmax0.035", 0.035))
+
+
 def demo(out_dir: Path, quiet: bool) -> None:
-    """``servotraj demo`` case: the default S case, written like ``servotraj coop --out out_dir``."""
+    """``servotraj demo`` case: the thesis's time-law S case (its reading, labelled so), written like
+    ``servotraj coop --out out_dir``."""
+    if not quiet:
+        print(f"coop (time law, {THESIS_READING}):")
     run_settings(coop.SCHEMA.defaults(), Path(out_dir), quiet=quiet, as_json=False)
+
+
+def demo_min_time(out_dir: Path, quiet: bool) -> None:
+    """``servotraj demo`` case, the answer first: the pair's minimum time against each arm alone under
+    the same bounds, without a speed cap (``out_dir``) and with Table 3.1's 0.035 m/s (``out_dir``_vmax0.035)."""
+    for suffix, vmax in MIN_TIME_CASES:
+        settings = coop.SCHEMA.load(overrides={"cooperative": {"objective": "min-time", "vmax": vmax}})
+        folder = Path(out_dir).with_name(Path(out_dir).name + suffix)
+        if not quiet:
+            print(f"coop min-time, {'no speed cap' if vmax == 0 else f'vmax {vmax:g} m/s'}:")
+        run_settings(settings, folder, quiet=quiet, as_json=False)

@@ -7,10 +7,13 @@ import json
 from pathlib import Path
 from typing import Callable, Tuple
 
-#: Demo cases in order: (name, module providing ``demo(out_dir: Path, quiet: bool) -> None``).
+#: Demo cases in order: (name, "module" providing ``demo(out_dir: Path, quiet: bool) -> None``, or
+#: "module:function" naming another such function). The two arms' fair answer (min-time, issue 14)
+#: comes before the thesis's time-law case.
 CASES: Tuple[Tuple[str, str], ...] = (
     ("belt", "servotraj.commands.belt"),
     ("mintime", "servotraj.commands.mintime"),
+    ("coop_mintime", "servotraj.commands.coop:demo_min_time"),
     ("coop", "servotraj.commands.coop"),
 )
 
@@ -35,7 +38,8 @@ def run(args: argparse.Namespace) -> int:
     for name, module in CASES:
         if not quiet:
             print(f"== demo: {name} -> {out / name}")
-        demo: Callable[[Path, bool], None] = importlib.import_module(module).demo
+        module_name, _, function = module.partition(":")
+        demo: Callable[[Path, bool], None] = getattr(importlib.import_module(module_name), function or "demo")
         demo(out / name, quiet)
         cases[name] = str(out / name)
     page = None

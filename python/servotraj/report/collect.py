@@ -16,7 +16,7 @@ __all__ = ["Plan", "ReportData", "collect", "find_key", "mintime_case", "REPORT_
 #: File name of the page inside the report folder.
 REPORT_FILE = "report.html"
 
-PLANNERS = ("belt", "coop", "mintime")
+PLANNERS = ("belt", "coop", "mintime", "coop_mintime")
 _MAX_DEPTH = 3
 
 

@@ -9,6 +9,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 from .. import thesis_tables as tt
 from ..assumptions import ASSUMPTIONS
+from . import coop_answer
 from .collect import Plan, ReportData, coop_pair, mintime_case
 from .figures import (
     FIGURES,
@@ -337,7 +338,10 @@ def section_glance(data: ReportData) -> str:
                          f"{esc(ms(unc.get(settle_key)))} without</p>")
         out.append(f'<div class="card"><h3>Belt drive (Ch. 2)</h3>{"".join(lines)}<p>{status_cell(belt)}</p></div>')
     coop = data.first("coop")
-    if coop is None:
+    answer = coop_answer.glance_card(data, coop)
+    if answer is not None:  # the min-time answer first, the thesis's time-law reading inside it
+        out.append(answer)
+    elif coop is None:
         out.append('<div class="card"><h3>Two arms (Ch. 3)</h3><p class="na">no plan found</p></div>')
     else:
         dur, mono = num(coop.get("duration_s")), num(coop.get("mono_duration_s"))
@@ -368,6 +372,7 @@ def section_glance(data: ReportData) -> str:
                          f"<b>{esc(seconds(dur))}</b>{esc(ratio)} {status_cell(p)}</p>")
         out.append(f'<div class="card"><h3>Cartesian robots (Ch. 4)</h3>{"".join(lines)}</div>')
     out.append("</div>")
+    out.append(coop_answer.section(data))
     if data.problems:
         out.append('<div class="notice">Some folders could not be read: ' + "; ".join(esc(p) for p in data.problems)
                    + "</div>")
