@@ -58,8 +58,11 @@ class GridRange:
         return [float(v) for v in np.linspace(self.lo, self.hi, self.count)]
 
     def text(self) -> str:
-        """As written on the command line: LO:HI:N."""
-        return f"{self.lo:g}:{self.hi:g}:{self.count}"
+        """As written on the command line: LO:HI:N (X for one value)."""
+        return f"{self.lo:g}" if self.count == 1 else f"{self.lo:g}:{self.hi:g}:{self.count}"
+
+    def __str__(self) -> str:
+        return self.text()
 
 
 def parse_range(where: str, value: Any) -> GridRange:

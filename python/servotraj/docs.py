@@ -124,7 +124,7 @@ def schemas() -> List[Tuple[str, Schema]]:
                 found[id(value)] = (name if ".commands." in name else label, value)
     out = []
     for name, schema in found.values():
-        out.append((name.rsplit(".", 1)[-1], schema))
+        out.append((name.rsplit(".", 1)[-1].replace("_", "-"), schema))  # commands/coop_sweep.py: coop-sweep
     return sorted(out, key=lambda item: item[0])
 
 

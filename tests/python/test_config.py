@@ -132,7 +132,7 @@ def test_deeply_nested_toml_is_an_input_error(tmp_path):
         SCHEMA.load(f)
 
 
-@pytest.mark.parametrize("planner", ["belt", "mintime", "coop"])
+@pytest.mark.parametrize("planner", ["belt", "mintime", "coop", "coop_sweep"])
 def test_every_planner_has_a_commented_template_naming_every_key(repo, planner):
     import importlib
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, Dict
 
 from .. import coop_sweep
+from ..coop_sweep import SCHEMA  # noqa: F401 - the README's config reference labels it by this command
 from ..cli import add_common_output_flags
 from ..config import Settings
 
