@@ -165,7 +165,7 @@ def test_report_of_an_empty_folder_and_of_no_folder(tmp_path, cli):
     import json
 
     out = json.loads(r.stdout)
-    assert out["missing"] == ["belt", "coop", "mintime"] and out["report"].endswith("report.html")
+    assert out["missing"] == ["belt", "coop", "mintime", "coop_mintime"] and out["report"].endswith("report.html")
     r = cli("report", "--from", tmp_path / "nowhere", "--out", tmp_path / "rep2")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert "--from" in r.stderr and "Traceback" not in r.stderr
