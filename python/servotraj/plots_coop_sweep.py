@@ -48,8 +48,8 @@ def grid_arrays(result: "SweepResult") -> Dict[str, np.ndarray]:
 
 def write_heatmap(path: Path, result: "SweepResult") -> Path:
     """Two maps over B's base: speed-up (best single arm / pair) and the pair's minimum time; cells
-    without a pair plan are grey with an x, cells with a plan that not every check passed get a dot,
-    and the reference placement ([robot_b] base) a star."""
+    without a pair plan are grey with an x, cells with a plan that not every check passed a red square,
+    and the reference placement ([robot_b] base) a star; on grids up to 12 x 12 each cell's value too."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -58,7 +58,7 @@ def write_heatmap(path: Path, result: "SweepResult") -> Path:
     g = grid_arrays(result)
     ex, ey = _edges(list(g["x"])), _edges(list(g["y"]))
     starts = len(result.start_points())
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.5))
     panels: Tuple[Tuple[str, str, str], ...] = (
         ("speedup", "speed-up: best single arm / pair" + (f" (best of {starts} starts)" if starts > 1 else ""),
          "RdYlGn"),
@@ -74,12 +74,19 @@ def write_heatmap(path: Path, result: "SweepResult") -> Path:
             kwargs = {"vmin": 1 - span, "vmax": 1 + span}  # 1 (no gain) at the middle of the colour map
         mesh = ax.pcolormesh(ex, ey, values, cmap=cmap, shading="flat", **kwargs)
         fig.colorbar(mesh, ax=ax, shrink=0.85)
+        if len(g["x"]) <= 12 and len(g["y"]) <= 12:  # few cells: their values too
+            fmt = "{:.2f}" if key == "speedup" else "{:.3f}"
+            for i, y in enumerate(g["y"]):
+                for j, x in enumerate(g["x"]):
+                    if np.isfinite(g[key][i, j]):
+                        ax.text(x, y, fmt.format(g[key][i, j]), ha="center", va="center", fontsize=7,
+                                bbox={"facecolor": "white", "alpha": 0.6, "lw": 0, "pad": 1})
         yy, xx = np.nonzero(~g["planned"])
         if len(xx):
             ax.plot(g["x"][xx], g["y"][yy], "x", color="0.35", ms=6, label="no pair plan")
         yy, xx = np.nonzero(g["unverified"])
         if len(xx):
-            ax.plot(g["x"][xx], g["y"][yy], ".", color="k", ms=5, label="a plan failed its check")
+            ax.plot(g["x"][xx], g["y"][yy], "s", mfc="none", mec="r", mew=1.5, ms=16, label="a plan failed its check")
         ax.plot([base[0]], [base[1]], "*", color="w", mec="k", ms=14, label="reference placement")
         ax.set_xlim(ex[0], ex[-1])
         ax.set_ylim(ey[0], ey[-1])
@@ -87,7 +94,7 @@ def write_heatmap(path: Path, result: "SweepResult") -> Path:
         ax.set_xlabel("robot B base X (m)")
         ax.set_ylabel("robot B base Y (m)")
         ax.set_title(title, fontsize=10)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False)
     s = result.summary()
     fig.suptitle(f"coop-sweep: {s['planned']} of {s['cells']} cells planned, {s['pair_faster']} with the pair "
                  f"faster than the best single arm", fontsize=11)

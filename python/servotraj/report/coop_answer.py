@@ -172,6 +172,7 @@ def _sweep_block(folder: Path) -> str:
         text += (f'<figure><img src="{data_uri(png)}" alt="coop-sweep heat map" loading="eager"><figcaption><b>Where '
                  "two arms beat one.</b> Left: the speed-up (best single arm / pair; green: the pair faster) over "
                  "robot B's base; right: the pair's minimum time. Grey cells with an x have no pair plan (the "
-                 "reason is in sweep.csv); the star is the reference placement. "
+                 "reason is in sweep.csv), a red square marks a plan that failed its check; the star is the "
+                 "reference placement. "
                  f'<span class="file">{esc(folder.name)}/heatmap.png</span></figcaption></figure>')
     return text
