@@ -395,17 +395,22 @@ class SweepResult:
 
         return [write_heatmap(Path(out_dir) / "heatmap.png", self)]
 
-    def write(self, out_dir: Path | str, plots: bool = True) -> Dict[str, Any]:
-        """Write sweep.csv, summary.json and (``plots``) heatmap.png into ``out_dir`` in one atomic step."""
+    def write_files(self, folder: Path, plots: bool = True) -> Dict[str, Any]:
+        """Write sweep.csv, summary.json and (``plots``) heatmap.png into ``folder`` (a staging folder of
+        :func:`servotraj.io.atomic_output`); returns the summary written."""
         summary = self.summary()
         if not plots:
             summary["files"] = [f for f in summary["files"] if not f.endswith(".png")]
-        with atomic_output(out_dir) as stage:
-            self.write_csv(stage / "sweep.csv")
-            write_json(stage / "summary.json", summary)
-            if plots:
-                self.write_plots(stage)
+        self.write_csv(Path(folder) / "sweep.csv")
+        write_json(Path(folder) / "summary.json", summary)
+        if plots:
+            self.write_plots(Path(folder))
         return summary
+
+    def write(self, out_dir: Path | str, plots: bool = True) -> Dict[str, Any]:
+        """Write the sweep's files into ``out_dir`` in one atomic step (the plan-folder rules); returns the summary."""
+        with atomic_output(out_dir) as stage:
+            return self.write_files(stage, plots)
 
 
 def _csv_value(key: str, value: Any) -> str:

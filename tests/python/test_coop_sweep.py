@@ -108,6 +108,16 @@ def test_bad_range_in_a_config_file_names_the_key_and_file(cli, tmp_path):
     assert r.stderr.count("\n") == 1 and str(cfg) in r.stderr and "[sweep] base_x" in r.stderr
 
 
+def test_a_foreign_out_folder_is_refused_before_any_cell_is_planned(cli, tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep\n")
+    r = cli("coop-sweep", "--base-x", "0.4:0.6:20", "--out", out)
+    # One line: refused before the sweep, which would have printed its progress first.
+    assert r.returncode == 2 and "servotraj did not write" in r.stderr and r.stderr.count("\n") == 1
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+
+
 def test_too_many_cells_are_refused_before_planning(cli, tmp_path):
     r = cli("coop-sweep", "--base-x", "0.3:0.7:200", "--base-y", "-0.1:0.1:200", "--out", tmp_path / "never")
     assert r.returncode == 2 and "cells" in r.stderr and r.stderr.count("\n") == 1

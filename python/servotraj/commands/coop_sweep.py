@@ -12,6 +12,7 @@ from .. import coop_sweep
 from ..coop_sweep import SCHEMA  # noqa: F401 - the README's config reference labels it by this command
 from ..cli import add_common_output_flags
 from ..config import Settings
+from ..io import atomic_output
 
 __all__ = ["register", "run", "run_settings"]
 
@@ -52,15 +53,17 @@ def run_settings(settings: Settings, out: Path, quiet: bool, as_json: bool, plot
     """Sweep (progress on stderr unless ``quiet``), write DIR, print the one-line result (or the summary as JSON)."""
     from ..progress import Progress
 
-    bar = Progress(None, "coop-sweep", quiet=quiet, unit="cell")
-    swept = False
-    try:
-        result = coop_sweep.sweep(settings, progress=bar)
-        swept = True
-    finally:
-        bar.quiet = bar.quiet or not swept  # a failed or interrupted sweep: its error is the only line
-        bar.close()
-    summary = result.write(out, plots=plots)
+    # The output folder is checked (and staged) before the sweep, so a refused --out costs no planning time.
+    with atomic_output(out) as stage:
+        bar = Progress(None, "coop-sweep", quiet=quiet, unit="cell")
+        swept = False
+        try:
+            result = coop_sweep.sweep(settings, progress=bar)
+            swept = True
+        finally:
+            bar.quiet = bar.quiet or not swept  # a failed or interrupted sweep: its error is the only line
+            bar.close()
+        summary = result.write_files(stage, plots=plots)
     if as_json:
         print(json.dumps(summary, indent=2))
     elif not quiet:
