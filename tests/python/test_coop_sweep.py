@@ -198,6 +198,12 @@ def test_demo_plans_the_min_time_answer_before_the_thesis_reading():
     assert (module, function) == ("servotraj.commands.coop", "demo_min_time")
     assert coop_cmd.THESIS_READING == "the thesis's reading: 2.80 s against 3.60 s at knot level"
     assert [vmax for _, vmax in coop_cmd.MIN_TIME_CASES] == [0.0, 0.035]
+    # A small placement study too, around the default placement (so the report has its heat map).
+    from servotraj.commands import coop_sweep as sweep_cmd
+
+    assert dict(demo_cmd.CASES)["coop_sweep"] == "servotraj.commands.coop_sweep"
+    tasks = coop_sweep.tasks(coop_sweep.SCHEMA.load(overrides={"sweep": sweep_cmd.DEMO_GRID}))
+    assert len(tasks) == 9 and [0.5, 0.0] in [t["robot_b"]["base"] for t in tasks]
 
 
 def test_report_leads_the_coop_card_with_the_answer_and_shows_the_heat_map(swept, tmp_path, capsys):

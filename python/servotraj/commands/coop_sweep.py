@@ -14,7 +14,7 @@ from ..cli import add_common_output_flags
 from ..config import Settings
 from ..io import atomic_output
 
-__all__ = ["register", "run", "run_settings"]
+__all__ = ["register", "run", "run_settings", "demo", "DEMO_GRID"]
 
 _NEGATIVE_VALUE = re.compile(r"^-\d+$|^-\d*\.\d+$|^-(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?:")
 
@@ -76,3 +76,13 @@ def run(args: argparse.Namespace) -> int:
     settings = coop_sweep.SCHEMA.load(args.config, args)
     run_settings(settings, Path(args.out), quiet=args.quiet, as_json=args.json, plots=args.plots)
     return 0
+
+
+#: The demo's small placement study: 3 x 3 positions of B's base around the reference placement.
+DEMO_GRID = {"base_x": "0.45:0.55:3", "base_y": "-0.05:0.05:3"}
+
+
+def demo(out_dir: Path, quiet: bool) -> None:
+    """``servotraj demo`` case: a 3 x 3 placement study around the default placement (the report shows
+    its heat map), written like ``servotraj coop-sweep --out out_dir``."""
+    run_settings(coop_sweep.SCHEMA.load(overrides={"sweep": DEMO_GRID}), Path(out_dir), quiet=quiet, as_json=False)

@@ -15,6 +15,7 @@ CASES: Tuple[Tuple[str, str], ...] = (
     ("mintime", "servotraj.commands.mintime"),
     ("coop_mintime", "servotraj.commands.coop:demo_min_time"),
     ("coop", "servotraj.commands.coop"),
+    ("coop_sweep", "servotraj.commands.coop_sweep"),
 )
 
 
