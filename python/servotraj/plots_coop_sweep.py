@@ -70,16 +70,22 @@ def write_heatmap(path: Path, result: "SweepResult") -> Path:
         kwargs = {}
         if key == "speedup" and values.count():
             lo, hi = float(values.min()), float(values.max())
-            span = max(abs(lo - 1), abs(hi - 1), 1e-3)
-            kwargs = {"vmin": 1 - span, "vmax": 1 + span}  # 1 (no gain) at the middle of the colour map
+            if lo < 1 < hi:  # some cells each way: 1 (no gain) at the middle of a diverging map
+                span = max(1 - lo, hi - 1)
+                kwargs = {"vmin": 1 - span, "vmax": 1 + span}
+            else:  # one side only: its own range, so that the differences show
+                cmap = "Greens" if lo >= 1 else "Reds_r"
         mesh = ax.pcolormesh(ex, ey, values, cmap=cmap, shading="flat", **kwargs)
         fig.colorbar(mesh, ax=ax, shrink=0.85)
         if len(g["x"]) <= 12 and len(g["y"]) <= 12:  # few cells: their values too
             fmt = "{:.2f}" if key == "speedup" else "{:.3f}"
+            dy = 0.3 * (ey[1] - ey[0])
             for i, y in enumerate(g["y"]):
                 for j, x in enumerate(g["x"]):
                     if np.isfinite(g[key][i, j]):
-                        ax.text(x, y, fmt.format(g[key][i, j]), ha="center", va="center", fontsize=7,
+                        under_star = abs(x - base[0]) < 1e-9 and abs(y - base[1]) < 1e-9
+                        ax.text(x, y - (dy if under_star else 0.0), fmt.format(g[key][i, j]), ha="center",
+                                va="center", fontsize=7,
                                 bbox={"facecolor": "white", "alpha": 0.6, "lw": 0, "pad": 1})
         yy, xx = np.nonzero(~g["planned"])
         if len(xx):
@@ -99,6 +105,6 @@ def write_heatmap(path: Path, result: "SweepResult") -> Path:
     fig.suptitle(f"coop-sweep: {s['planned']} of {s['cells']} cells planned, {s['pair_faster']} with the pair "
                  f"faster than the best single arm", fontsize=11)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, bbox_inches="tight")  # "tight": the legends below the maps too
     plt.close(fig)
     return Path(path)
