@@ -195,9 +195,12 @@ def _checked(settings: Optional[Settings]) -> Settings:
     cells = sw["base_x"].count * sw["base_y"].count * len(_starts(s))
     if cells > MAX_CELLS:
         raise InputError(f"[sweep]: {cells} cells, more than the {MAX_CELLS} a sweep plans; ask for fewer points")
-    from .loci import load_locus
+    from .loci import load_locus, locus_spec
 
-    load_locus(s["cooperative"]["locus"], s["cooperative"]["fillet"], units=s["cooperative"]["units"])  # early check
+    c = s["cooperative"]
+    load_locus(c["locus"], c["fillet"], units=c["units"])  # early check, naming the file
+    # A file locus by its absolute path: workers elsewhere find it, and the folder keeps a copy (keep_locus_source).
+    c["locus"] = locus_spec(c["locus"])["locus"]
     return s
 
 

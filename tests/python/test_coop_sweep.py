@@ -232,3 +232,13 @@ def test_report_leads_the_coop_card_with_the_answer_and_shows_the_heat_map(swept
     assert "(ref. 1.1097)" in answer and "(ref. 2.293)" in answer
     assert 'alt="coop-sweep heat map"' in answer and "Placement study" in answer
     assert page.index('id="coop-answer"') < page.index('id="tables"')
+
+
+def test_a_file_locus_reaches_the_tasks_by_its_absolute_path(tmp_path, monkeypatch):
+    (tmp_path / "l.csv").write_text("x,y\n0,0\n0.01,0\n")
+    monkeypatch.chdir(tmp_path)
+    s = coop_sweep.SCHEMA.load(overrides={"cooperative": {"locus": "l.csv"}, "sweep": {"base_x": "0.5", "base_y": "0"}})
+    assert [t["locus"] for t in coop_sweep.tasks(s)] == [str(tmp_path / "l.csv")]  # a remote worker finds it too
+    s["cooperative"]["locus"] = "missing.csv"
+    with pytest.raises(InputError, match="missing.csv"):
+        coop_sweep.tasks(s)
