@@ -160,6 +160,10 @@ SCHEMA = Schema({
                  flag="--start-y"),
         Key("jobs", "int", None, "", "local worker processes (unset: the CPU count)", positive=True, flag="--jobs",
             maximum=256),
+        Key("evaluation_budget", "int", None, "", "most inner solves of each cell's split search (unset: the "
+            "planner's default); fewer: a faster, coarser map", positive=True, maximum=10 ** 6),
+        Key("final_intervals", "int", None, "", "phase-plane intervals of each cell's final plans (unset: the "
+            "planner's default)", minimum=100, maximum=10 ** 6),
     ],
 })
 
@@ -183,7 +187,9 @@ def _task(index: int, settings: Settings, base_b: Sequence[float], start: Sequen
     return {"index": int(index), "robot_a": dict(settings["robot_a"]), "robot_b": robot_b,
             "start_m": [float(start[0]), float(start[1])], "locus": c["locus"], "fillet_m": float(c["fillet"]),
             "units": c["units"], "vmax_m_s": float(c["vmax"]), "sample_time_s": float(c["sample_time"]),
-            "bounds_a": _joint_bounds(settings["robot_a"]), "bounds_b": _joint_bounds(settings["robot_b"])}
+            "bounds_a": _joint_bounds(settings["robot_a"]), "bounds_b": _joint_bounds(settings["robot_b"]),
+            "evaluation_budget": settings["sweep"].get("evaluation_budget"),
+            "final_intervals": settings["sweep"].get("final_intervals")}
 
 
 def _checked(settings: Optional[Settings]) -> Settings:
@@ -258,7 +264,8 @@ def run_cell(task: Dict[str, Any]) -> Dict[str, Any]:
                          start_m=task["start_m"], vmax_m_s=task["vmax_m_s"], sample_time_s=task["sample_time_s"],
                          joint_accel_max_a=task["bounds_a"]["accel"], joint_accel_max_b=task["bounds_b"]["accel"],
                          joint_vel_max_a=task["bounds_a"]["vel"], joint_vel_max_b=task["bounds_b"]["vel"],
-                         locus_name=task["locus"])
+                         locus_name=task["locus"], evaluation_budget=task.get("evaluation_budget"),
+                         final_intervals=task.get("final_intervals"))
     except ServotrajError as e:
         out["reason"] = f"pair: {e}"
         out["cell_time_s"] = time.perf_counter() - t0

@@ -144,6 +144,10 @@ def test_tasks_are_plain_dicts_in_grid_order():
     # base X fastest, then base Y, start points outermost; an unset start_y is [cooperative] start's.
     assert [t["robot_b"]["base"] for t in tasks[:4]] == [[0.45, -0.1], [0.5, -0.1], [0.55, -0.1], [0.45, 0.1]]
     assert tasks[0]["start_m"] == [0.24, 0.3] and tasks[6]["start_m"] == [0.26, 0.3]
+    # The planner's effort: its defaults unless [sweep] sets them.
+    assert (tasks[0]["evaluation_budget"], tasks[0]["final_intervals"]) == (None, None)
+    s["sweep"].update(evaluation_budget=300, final_intervals=2000)
+    assert {(t["evaluation_budget"], t["final_intervals"]) for t in coop_sweep.tasks(s)} == {(300, 2000)}
 
 
 class _ReversingExecutor:
