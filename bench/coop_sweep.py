@@ -22,21 +22,36 @@ GRIDS = {"full": ("0.40:0.60:20", "-0.10:0.10:20"), "quick": ("0.40:0.60:5", "-0
 GOAL_S = 60.0
 
 
+#: [sweep] evaluation_budget of each run for each size (None: the planner's default).
+EFFORTS = {"full": (None, 1000), "quick": (None, 1000), "tiny": (None,)}
+
+
 def run(size: str) -> List[Dict[str, object]]:
-    """Sweep the grid of ``size`` once with every core; rows: wall time against the goal, time per cell."""
+    """Sweep the grid of ``size`` with every core, at the planner's default effort and (full, quick) at
+    evaluation_budget 1000; rows: wall time against the goal, time per cell, the reference cell's pair."""
+    check_size(size)
+    rows: List[Dict[str, object]] = []
+    for budget in EFFORTS[size]:
+        rows += _run(size, budget)
+    return rows
+
+
+def _run(size: str, budget) -> List[Dict[str, object]]:
     from servotraj import coop_sweep
 
-    check_size(size)
     settings = coop_sweep.SCHEMA.load(overrides={"sweep": dict(zip(("base_x", "base_y"), GRIDS[size]))})
+    settings["sweep"]["evaluation_budget"] = budget
     nx, ny = settings["sweep"]["base_x"].count, settings["sweep"]["base_y"].count
     jobs = os.cpu_count() or 1
     result = coop_sweep.sweep(settings, jobs=jobs)
     s = result.summary()
     cells = s["cells"]
-    case = f"{nx} x {ny} grid of B's base, {jobs} local processes"
+    case = (f"{nx} x {ny} grid of B's base, {jobs} local processes, evaluation_budget "
+            f"{'default' if budget is None else budget}")
     goal = GOAL_S * cells / 400  # the goal scaled to this grid's size
     note = (f"{s['planned']} of {cells} cells planned, {s['verified']} verified, pair faster in {s['pair_faster']}; "
             f"goal scaled from 60 s for 400 cells")
+    ref = s["reference"] or {}
     return [
         row(SECTION, case, "wall time of the sweep", unit="s", servotraj=result.wall_time_s, anchor="issue 14 goal",
             anchor_value=goal, ratio=goal / result.wall_time_s if result.wall_time_s > 0 else None, note=note),
@@ -44,6 +59,9 @@ def run(size: str) -> List[Dict[str, object]]:
             servotraj=s["cell_time_s"]["mean"], anchor="issue 14 goal per cell on all cores",
             anchor_value=GOAL_S * jobs / 400,
             note="wall time of one cell in its worker; goal: 60 s x cores / 400 cells"),
+        row(SECTION, case, "the pair at the reference placement (B at 0.50 m)", unit="s", servotraj=ref.get("pair_s"),
+            anchor="direct transcription (issue 14)", anchor_value=1.1097,
+            ratio=(ref["pair_s"] / 1.1097) if ref.get("pair_s") else None, note="ratio: servotraj / reference"),
     ]
 
 
