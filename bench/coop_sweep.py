@@ -71,8 +71,8 @@ def main() -> None:
     ap.add_argument("--size", default="full", choices=("full", "quick", "tiny"))
     args = ap.parse_args()
     for r in run(args.size):
-        print(f"{r['case']}: {r['quantity']} {r['servotraj']:.3f} {r['unit']} (goal {r['anchor_value']:.3f}); "
-              f"{r['note']}")
+        print(f"{r['case']}: {r['quantity']} {r['servotraj']:.3f} {r['unit']} ({r['anchor']}: "
+              f"{r['anchor_value']:.4g}); {r['note']}")
 
 
 if __name__ == "__main__":
