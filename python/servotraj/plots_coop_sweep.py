@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Dict, List, Tuple
+from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from .coop_sweep import SweepResult
+# The result is servotraj.coop_sweep.SweepResult; not imported here, so that the two modules do not
+# import each other (coop_sweep imports this one to draw).
+SweepResult = Any
 
 __all__ = ["write_heatmap", "grid_arrays"]
 
@@ -20,7 +21,7 @@ def _edges(centres: List[float]) -> np.ndarray:
     return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
 
 
-def grid_arrays(result: "SweepResult") -> Dict[str, np.ndarray]:
+def grid_arrays(result: SweepResult) -> Dict[str, np.ndarray]:
     """Per base cell (rows: base Y, columns: base X): the best speed-up over the start points, the
     pair's time there, and whether any start point has a plan / every plan verified."""
     sw = result.settings["sweep"]
@@ -46,7 +47,7 @@ def grid_arrays(result: "SweepResult") -> Dict[str, np.ndarray]:
             "unverified": unverified & planned}
 
 
-def write_heatmap(path: Path, result: "SweepResult") -> Path:
+def write_heatmap(path: Path, result: SweepResult) -> Path:
     """Two maps over B's base: speed-up (best single arm / pair) and the pair's minimum time; cells
     without a pair plan are grey with an x, cells with a plan that not every check passed a red square,
     and the reference placement ([robot_b] base) a star; on grids up to 12 x 12 each cell's value too."""

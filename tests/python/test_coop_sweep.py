@@ -171,7 +171,9 @@ def test_any_executor_with_map_runs_the_same_tasks_and_order_is_kept(swept):
     assert [c["index"] for c in result.cells] == [0, 1]
     assert result.executor == "_ReversingExecutor" and result.jobs is None
     written = _rows(out / "sweep.csv")
-    assert [float(c["pair_s"]) if c["pair_s"] else None for c in written] == [c["pair_s"] for c in result.cells]
+    # sweep.csv holds 12 significant digits.
+    assert [float(c["pair_s"]) if c["pair_s"] else None for c in written] == [
+        None if c["pair_s"] is None else pytest.approx(c["pair_s"], rel=1e-11) for c in result.cells]
 
 
 def test_ctrl_c_stops_the_pool_cleanly(tmp_path):
