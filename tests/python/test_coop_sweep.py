@@ -179,10 +179,10 @@ def test_any_executor_with_map_runs_the_same_tasks_and_order_is_kept(swept):
 def test_ctrl_c_stops_the_pool_cleanly(tmp_path):
     out = tmp_path / "never"
     env = dict(os.environ)
-    p = subprocess.Popen([sys.executable, "-m", "servotraj", "coop-sweep", "--base-x", "0.45:0.55:4", "--base-y",
+    p = subprocess.Popen([sys.executable, "-m", "servotraj", "coop-sweep", "--base-x", "0.40:0.60:40", "--base-y",
                           "0", "--jobs", "2", "--quiet", "--out", str(out)], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)
-    time.sleep(3.0)  # the workers are planning by now
+    time.sleep(2.0)  # the workers are planning by now (40 cells take well over 2 s)
     os.killpg(p.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
     stdout, stderr = p.communicate(timeout=60)
     assert p.returncode == 130, stderr
