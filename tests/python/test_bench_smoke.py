@@ -31,6 +31,7 @@ MODULES = {
     "program": (),
     "jerk_vs_nlp": ("casadi",),
     "coop_vs_nlp": ("casadi",),
+    "coop_sweep": (),
 }
 
 
