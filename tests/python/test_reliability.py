@@ -126,8 +126,6 @@ def test_ctrl_c_during_the_core_acts_at_once_with_one_line_and_exit_130(tmp_path
     assert _names(tmp_path) == []
 
 
-@pytest.mark.xfail(strict=True, reason="the coop core's sampling, servo simulation and single-arm baselines "
-                   "(coop_plan.cpp, mono_baseline.cpp, joint_servo.cpp) have no check_interrupt(): 20 s here")
 def test_ctrl_c_while_the_core_plans_coop_in_the_main_thread_exits_130_at_once(tmp_path):
     """D4 for a core call made from the main thread: the core's own interrupt poll runs the handler."""
     cfg = tmp_path / "long.toml"
