@@ -167,6 +167,13 @@ class JerkPiece {
     const Geometry g = geo(x.s);
     double lo, hi;
     if (!speed_ok(x, g)) return false;
+    // Where s'' changes sign inside the period (z < 0), s' peaks between its ends; the step, so its
+    // chord and its sampled speed, follows that peak, not the ends. Checked on either side of x.
+    if (z < 0.0 && x.a != 0.0 && std::abs(x.a / z) <= T_) {
+      State peak = x;
+      peak.v = x.v - x.a * x.a / (2.0 * z);
+      if (!speed_ok(peak, g)) return false;
+    }
     // Rounding room far below the margin the bounds were planned with.
     const double ta = 1e-7 * A_.maxCoeff(), tj = 1e-7 * J_.maxCoeff();
     if (!accel_range(x, g, lo, hi) || x.a < lo - ta || x.a > hi + ta) return false;
