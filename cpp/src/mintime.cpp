@@ -486,8 +486,9 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   }
 
   // Improved variant: each axis split in the fixed shares r and 1 - r (1/2 each for equal
-  // robots), so each robot's differences are those shares of the relative ones.
-  const bool from_s = in.variant == MintimeVariant::Improved;
+  // robots), so each robot's differences are those shares of the relative ones. A jerk-limited
+  // plan's arc lengths may be along the smoothed path, not this one: its positions are kept.
+  const bool from_s = in.variant == MintimeVariant::Improved && !jerk;
   const auto robot_offsets = [&](std::size_t k, Vector2d& pa, Vector2d& pb) {
     if (!from_s) {
       pa = pa_all[k];

@@ -236,6 +236,7 @@ class JerkPiece {
           }
           const State w = advance(x, z, lo);
           if (!(w.v > 0.0) || !(w.a < 0.0)) return {};
+          if (!admissible(w, z)) return {};  // the speed may peak before the switch
           const double z2 = w.a * w.a / (2.0 * w.v);
           if (z2 > zh) return {};  // s' reaches zero first: too fast to release in time
           const double tau = -w.a / z2;

@@ -485,7 +485,9 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                        planning_time_s=planning, limit_s=lim, robots=int(robots), amax=float(amax),
                        sample_time_s=float(sample_time), variant=variant,
                        contribution_bounds=(inp.contribution_min, inp.contribution_max), stats=stats,
-                       speed_cap=guided and bool(speed_cap),
+                       # A smoothed jerk plan follows clothoids, not the programmed arcs, near each joint:
+                       # the arcs' continuous speed limit is not its bound there (its samples' are).
+                       speed_cap=guided and bool(speed_cap) and not (jerk_limited and curvature_tolerance > 0),
                        chord_tolerance_m=inp.chord_tolerance_m if guided and inp.chord_tolerance_m > 0 else None,
                        locus=locus, robot_a_limits=robot_a if per_robot else None,
                        robot_b_limits=robot_b if per_robot else None,

@@ -89,7 +89,7 @@ def test_verify_refuses_a_plan_over_its_jerk_limit():
     summary["limits"]["jerk"] = 10.0  # the same samples against a lower limit
     report = verify_plan(p.columns(), summary)
     assert not report.ok
-    assert any("'''" in f.line() for f in report.failures())
+    assert any("third difference" in f.line() for f in report.failures())
 
 
 def test_acceleration_only_plan_breaks_the_jerk_limit():
@@ -124,3 +124,16 @@ def test_robot_limits_jerk_validation():
         RobotLimits((1.0, 1.0), jerk_m_s3=(0.0, 1.0))
     assert "jerk_m_s3" not in RobotLimits((1.0, 1.0)).summary()
     assert RobotLimits((1.0, 1.0), jerk_m_s3=(5.0, float("inf"))).summary()["jerk_m_s3"] == [5.0, None]
+
+
+@pytest.mark.parametrize("spec, amax, jerk, T, robots", [("s", 2.00001, 447.8762708613779, 0.02, 1),
+                                                        ("v", 1.5, 271.50612832336054, 0.01, 2)])
+def test_chord_between_coarse_samples_stays_within_tolerance_where_the_speed_peaks_inside_a_period(
+        spec, amax, jerk, T, robots):
+    """Regression: the speed caps (chord tolerance, feeds) were held at the periods' ends only; where
+    s'' changes sign inside a period the speed peaks between them, and the chord reached 1.35e-5 m
+    against the 1e-5 m bound (found by the property test)."""
+    locus = load_locus(spec)
+    p = mintime.plan_along(locus, amax=amax, jerk=jerk, sample_time=T, robots=robots, time_budget=5.0)
+    report = verify_plan(p.columns(), p.summary(locus_spec(spec)))
+    assert report.ok, [f.line() for f in report.failures()]
