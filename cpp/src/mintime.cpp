@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "servotraj/errors.hpp"
+#include "servotraj/g2_blend.hpp"
 #include "servotraj/locus_window.hpp"
 #include "servotraj/mintime_improved.hpp"
-#include "servotraj/g2_blend.hpp"
 #include "servotraj/mintime_jerk.hpp"
 #include "servotraj/mintime_thesis.hpp"
 #include "servotraj/time_optimal.hpp"
@@ -224,9 +224,8 @@ void plan_jerk_limited(const Locus& locus, const MintimeInput& in, const Split& 
       const Segment& seg = path.segment(k);
       // A clothoid's chord cap is its sharpest end's arc's.
       const double kmax = seg.max_abs_curvature();
-      double v = kmax > 0.0 && chord_tol > 0.0
-                     ? detail::arc_step_for_chord(1.0 / kmax, chord_tol) / in.sample_time_s
-                     : kInf;
+      double v =
+          kmax > 0.0 && chord_tol > 0.0 ? detail::arc_step_for_chord(1.0 / kmax, chord_tol) / in.sample_time_s : kInf;
       if (feeds) v = std::min(v, in.segment_max_speed_m_s[k]);
       jp.segment_max_speed_m_s.push_back(v);
     }
@@ -453,37 +452,38 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       pa_all.push_back(in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq);
       pb_all.push_back(in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq)) : Vector2d::Zero());
     }
-  } else try {
-    Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
-    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
-      if (in.variant == MintimeVariant::Improved) {
-        const auto piece =
-            detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
-                                        use_guide ? &guide : nullptr, T, use_guide && in.speed_cap, chord_tol);
-        // The robots' positions follow from the arc lengths (robot_offsets below): a long
-        // program's millions of samples are not held twice.
-        s_all.insert(s_all.end(), piece.begin(), piece.end());
-      } else {
-        const auto piece = detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
-        for (const detail::ThesisSample& smp : piece) {
-          s_all.push_back(smp.s);
-          pa_all.push_back(smp.pa);
-          pb_all.push_back(smp.pb);
+  } else
+    try {
+      Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
+      for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+        if (in.variant == MintimeVariant::Improved) {
+          const auto piece =
+              detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
+                                          use_guide ? &guide : nullptr, T, use_guide && in.speed_cap, chord_tol);
+          // The robots' positions follow from the arc lengths (robot_offsets below): a long
+          // program's millions of samples are not held twice.
+          s_all.insert(s_all.end(), piece.begin(), piece.end());
+        } else {
+          const auto piece = detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
+          for (const detail::ThesisSample& smp : piece) {
+            s_all.push_back(smp.s);
+            pa_all.push_back(smp.pa);
+            pb_all.push_back(smp.pb);
+          }
+          pa = pa_all.back();
+          pb = pb_all.back();
         }
-        pa = pa_all.back();
-        pb = pb_all.back();
       }
+    } catch (const detail::BudgetExhausted&) {
+      throw NoSolution("step budget of " + std::to_string(in.step_budget) + " path evaluations exhausted after " +
+                       std::to_string(out.stats.fold_backs) + " fold-backs; got to s = " + metres(furthest) + " m of " +
+                       metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
+    } catch (const detail::TimeBudgetExhausted&) {
+      throw NoSolution("time budget of " + metres(in.time_budget_s) + " s ran out after " +
+                       std::to_string(out.stats.steps) + " path evaluations and " +
+                       std::to_string(out.stats.fold_backs) + " fold-backs; got to s = " + metres(furthest) + " m of " +
+                       metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
     }
-  } catch (const detail::BudgetExhausted&) {
-    throw NoSolution("step budget of " + std::to_string(in.step_budget) + " path evaluations exhausted after " +
-                     std::to_string(out.stats.fold_backs) + " fold-backs; got to s = " + metres(furthest) + " m of " +
-                     metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
-  } catch (const detail::TimeBudgetExhausted&) {
-    throw NoSolution("time budget of " + metres(in.time_budget_s) + " s ran out after " +
-                     std::to_string(out.stats.steps) + " path evaluations and " + std::to_string(out.stats.fold_backs) +
-                     " fold-backs; got to s = " + metres(furthest) + " m of " + metres(L) + " m (" +
-                     metres(100.0 * furthest / L) + "%)");
-  }
 
   // Improved variant: each axis split in the fixed shares r and 1 - r (1/2 each for equal
   // robots), so each robot's differences are those shares of the relative ones. A jerk-limited

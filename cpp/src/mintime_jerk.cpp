@@ -34,9 +34,9 @@ State advance(const State& x, double z, double dt) {
 }
 
 struct Geometry {
-  Vector2d t, n;  // unit tangent, left normal
-  double k = 0.0;   // curvature (1/m)
-  double dk = 0.0;  // curvature rate dkappa/ds (1/m^2): clothoids
+  Vector2d t, n;                                         // unit tangent, left normal
+  double k = 0.0;                                        // curvature (1/m)
+  double dk = 0.0;                                       // curvature rate dkappa/ds (1/m^2): clothoids
   double cap = std::numeric_limits<double>::infinity();  // the segment's path speed cap (m/s)
 };
 
@@ -420,8 +420,7 @@ void validate(const JerkPlanInput& in) {
     const char* axis = j == 0 ? " x" : " y";
     require_positive((std::string("jerk") + axis).c_str(), in.limits.jerk_m_s3[j]);
     require_positive((std::string("amax") + axis).c_str(), in.limits.amax_m_s2[j]);
-    if (!(in.limits.vmax_m_s[j] > 0.0))
-      throw InvalidInput(std::string("vmax") + axis + " must be > 0 (inf for none)");
+    if (!(in.limits.vmax_m_s[j] > 0.0)) throw InvalidInput(std::string("vmax") + axis + " must be > 0 (inf for none)");
   }
   if (!(in.margin >= 0.0 && in.margin < 0.1)) throw InvalidInput("jerk planner margin must be in [0, 0.1)");
   if (!(in.time_budget_s > 0.0)) throw InvalidInput("time_budget must be > 0");
@@ -467,8 +466,8 @@ JerkProfile plan_jerk_profile(const Locus& locus, const JerkPlanInput& in) {
   // samples have let one through, plan again with four times the margin and an earlier release.
   double margin = in.margin, release = 0.98;
   const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                             std::chrono::duration<double>(in.time_budget_s));
+      std::chrono::steady_clock::now() +
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(in.time_budget_s));
   for (int attempt = 0;; ++attempt) {
     JerkProfile p = plan_jerk_attempt(locus, in, margin, release, deadline);
     const double worst = worst_ratio(locus, p.s_m, in.limits, in.sample_time_s);
@@ -505,7 +504,8 @@ static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in
   out.stats.stops = cuts.size() - 2;
   out.s_m.push_back(0.0);
   for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
-    JerkPiece piece(locus, lim, &caps, in.sample_time_s, cuts[k], cuts[k + 1], release, out.stats, deadline, in.time_budget_s);
+    JerkPiece piece(locus, lim, &caps, in.sample_time_s, cuts[k], cuts[k + 1], release, out.stats, deadline,
+                    in.time_budget_s);
     const std::vector<double> s = piece.plan();
     out.s_m.insert(out.s_m.end(), s.begin() + 1, s.end());
   }

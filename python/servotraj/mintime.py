@@ -95,7 +95,8 @@ SCHEMA = Schema({"": [
     Key("vmax", "float", None, "m/s", "per-axis velocity limit of each robot (unset: none along a locus or CSV; "
         "a G-code program: 0.5)", positive=True, flag="--vmax"),
     Key("jerk", "float", _DEFAULT.jerk_m_s3, "m/s^3", "per-axis jerk limit of each robot (both robots, unless "
-        "[robot_a]/[robot_b] jerk); 0: none. set: curvature jumps become clothoids within corner_tolerance (0: exact stops), docs/jerk.md",
+        "[robot_a]/[robot_b] jerk); 0: none. Set: curvature jumps become clothoids within corner_tolerance "
+        "(0: exact stops), docs/jerk.md",
         nonnegative=True, flag="--jerk"),
     Key("sample_time", "float", _DEFAULT.sample_time_s, "s", "segmentation (sampling) time T", positive=True,
         flag="--sample-time"),

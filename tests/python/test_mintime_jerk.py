@@ -127,7 +127,8 @@ def test_robot_limits_jerk_validation():
 
 
 @pytest.mark.parametrize("spec, amax, jerk, T, robots", [("s", 2.00001, 447.8762708613779, 0.02, 1),
-                                                        ("v", 1.5, 271.50612832336054, 0.01, 2)])
+                                                        ("v", 1.5, 271.50612832336054, 0.01, 2),
+                                                        ("s", 5.0, 373.45655558644364, 0.02, 1)])
 def test_chord_between_coarse_samples_stays_within_tolerance_where_the_speed_peaks_inside_a_period(
         spec, amax, jerk, T, robots):
     """Regression: the speed caps (chord tolerance, feeds) were held at the periods' ends only; where

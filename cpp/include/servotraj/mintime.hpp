@@ -141,7 +141,7 @@ struct MintimeResult {
   //! jerk-limited plans with the certificate: the lower bound jerk_limit (mintime_jerk.hpp), tighter
   //! than limit_s (which stays the acceleration-only limit); NaN otherwise
   double jerk_limit_s = std::numeric_limits<double>::quiet_NaN();
-  MintimeStats stats;                                         //!< planner work counters
+  MintimeStats stats;  //!< planner work counters
 };
 
 //! Plans the minimum-time rest-to-rest motion along `locus`. Throws InvalidInput for a bad

@@ -116,6 +116,11 @@ def _reference(cap: float, i: int) -> Optional[float]:
     return None
 
 
+def _shown(value, reference, default_task: bool) -> str:
+    """A time, with the NLP reference beside it on the default task."""
+    return f"{fmt(value, 's')}" + (f" (ref. {reference:g})" if (reference and default_task) else "")
+
+
 def section(data: ReportData) -> str:
     """The answer as a table (each min-time plan beside issue 14's independent references) and the
     sweep's heat map for every coop-sweep folder found; empty when there is neither."""
@@ -134,10 +139,9 @@ def section(data: ReportData) -> str:
         ref = [_reference(cap, i) for i in range(3)]
         default_task = ((p.summary.get("limits") or {}).get("base_b") == [0.5, 0.0]
                         and (p.summary.get("limits") or {}).get("locus") == "s")
-        shown = (lambda v, r: f"{fmt(v, 's')}" + (f" (ref. {r:g})" if (r and default_task) else ""))
-        rows.append([p.path.name, "none" if cap == 0 else f"{cap:g} m/s", shown(num(p.get("duration_s")), ref[0]),
-                     shown(a["a"], ref[1]), shown(a["b"], ref[2]), "-" if su is None else f"{su:.3f}",
-                     status_cell(p)])
+        rows.append([p.path.name, "none" if cap == 0 else f"{cap:g} m/s",
+                     _shown(num(p.get("duration_s")), ref[0], default_task), _shown(a["a"], ref[1], default_task),
+                     _shown(a["b"], ref[2], default_task), "-" if su is None else f"{su:.3f}", status_cell(p)])
     if rows:
         out.append(table(["Plan", "Speed cap", "Pair", "A alone", "B alone", "Speed-up (best single / pair)",
                           "Verification"], rows))
