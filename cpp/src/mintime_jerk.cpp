@@ -166,14 +166,7 @@ class JerkPiece {
     if (x.v < 0.0 || x.s > p1_ + land_tol_) return false;
     const Geometry g = geo(x.s);
     double lo, hi;
-    if (!speed_ok(x, g)) return false;
-    // Where s'' changes sign inside the period (z < 0), s' peaks between its ends; the step, so its
-    // chord and its sampled speed, follows that peak, not the ends. Checked on either side of x.
-    if (z < 0.0 && x.a != 0.0 && std::abs(x.a / z) <= T_) {
-      State peak = x;
-      peak.v = x.v - x.a * x.a / (2.0 * z);
-      if (!speed_ok(peak, g)) return false;
-    }
+    if (!speed_ok(x, g) || !peak_ok(x, z, g)) return false;
     // Rounding room far below the margin the bounds were planned with.
     const double ta = 1e-7 * A_.maxCoeff(), tj = 1e-7 * J_.maxCoeff();
     if (!accel_range(x, g, lo, hi) || x.a < lo - ta || x.a > hi + ta) return false;
@@ -181,6 +174,15 @@ class JerkPiece {
     if (z < lo - tj) return false;
     if (z > hi + tj) return false;
     return true;
+  }
+
+  // Where s'' changes sign inside a period (z < 0), s' peaks between the period's ends; the step,
+  // so its chord and its sampled speed, follows that peak, not the ends. Checked on either side of x.
+  bool peak_ok(const State& x, double z, const Geometry& g) const {
+    if (!(z < 0.0) || x.a == 0.0 || std::abs(x.a / z) > T_) return true;
+    State peak = x;
+    peak.v = x.v - x.a * x.a / (2.0 * z);
+    return speed_ok(peak, g);
   }
 
   void tick() {
@@ -236,7 +238,7 @@ class JerkPiece {
           }
           const State w = advance(x, z, lo);
           if (!(w.v > 0.0) || !(w.a < 0.0)) return {};
-          if (!admissible(w, z)) return {};  // the speed may peak before the switch
+          if (!peak_ok(w, z, geo(w.s))) return {};  // the speed may peak before the switch
           const double z2 = w.a * w.a / (2.0 * w.v);
           if (z2 > zh) return {};  // s' reaches zero first: too fast to release in time
           const double tau = -w.a / z2;

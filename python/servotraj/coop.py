@@ -365,6 +365,8 @@ def plan_min_time(settings: Settings) -> "PairPlan":
                      start_m=c["start"], vmax_m_s=c["vmax"], sample_time_s=c["sample_time"],
                      locus_name=locus_spec(c["locus"])["locus"], **bounds)
     plan.extra["cooperative"] = dict(c)
+    # How to rebuild this very locus (fillet and units included): verify checks the path against it.
+    plan.extra["locus_spec"] = locus_spec(c["locus"], c.get("fillet", 0.0), units=c.get("units"))
     plan.extra["thesis_reading"] = ("the thesis compares knot-level plans (its Table 3.2: 2.80 s for the pair on "
                                     "the fixed time law against 3.60 s for one arm); objective time-law reproduces "
                                     "that reading")

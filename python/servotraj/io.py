@@ -298,7 +298,7 @@ def atomic_output(out_dir: Path | str, merge: bool = False) -> Iterator[Path]:
 
 
 #: Where a summary.json may name a locus file: (table, key) pairs, "" for the top level.
-_LOCUS_FIELDS = (("locus", "locus"), ("limits", "locus"), ("cooperative", "locus"))
+_LOCUS_FIELDS = (("locus", "locus"), ("limits", "locus"), ("cooperative", "locus"), ("locus_spec", "locus"))
 
 
 def keep_locus_source(folder: Path) -> None:

@@ -160,3 +160,17 @@ def test_plan_cell_without_a_plan_is_a_result_with_a_reason():
     assert "robot B cannot reach it" in r["reason"]
     with pytest.raises(ValueError, match="base_c_m"):
         plan_cell({"base_c_m": [0, 0]})
+
+
+def test_min_time_coop_on_a_filleted_csv_in_mm_verifies_against_that_locus(cli, tmp_path):
+    """Regression: the summary recorded the CSV's name only, so verify rebuilt it without its fillet
+    and units and a good plan failed its own check (0.57 mm off "the locus")."""
+    (tmp_path / "sq.csv").write_text("0,0\n20,0\n20,20\n0,20\n0,0\n")
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[cooperative]\nobjective = "min-time"\nlocus = "sq.csv"\nunits = "mm"\nfillet = 0.002\n')
+    out = tmp_path / "sq"
+    r = cli("coop", "--config", cfg, "--no-plots", "--out", out)
+    assert r.returncode == 0, r.stderr
+    (tmp_path / "sq.csv").unlink()  # the folder stands alone: verify uses its own copy
+    v = cli("verify", out)
+    assert v.returncode == 0, v.stdout + v.stderr

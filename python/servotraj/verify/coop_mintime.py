@@ -59,7 +59,11 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                       max(np.linalg.norm(pa[0] - start), np.linalg.norm(pb[0] - start)), tol))
     from ..loci import load_locus
 
-    locus = load_locus(str(lim["locus"]))
+    spec = summary.get("locus_spec")
+    if isinstance(spec, Mapping):  # the locus as planned: a CSV's fillet and units too
+        locus = load_locus(str(spec["locus"]), float(spec.get("fillet_m", 0.0)), units=spec.get("units"))
+    else:
+        locus = load_locus(str(lim["locus"]))
     path_tol = float(lim["path_tolerance_m"])
     out.append(within("relative motion vs the locus, all samples (m)",
                       distance_to_segments(pc, list(locus.segments)).max(), path_tol))
