@@ -306,3 +306,24 @@ def test_corner_tolerance_blends_corners_and_g61_g64_override_it(tmp_path):
     s = jsonable(blended.summary())
     s["limits"]["corner_tolerance_m"] = 1e-7
     assert not verify_plan(blended.columns(), s).ok
+
+
+def test_program_with_a_jerk_limit_is_verified_on_its_third_differences(cli, tmp_path):
+    """`servotraj program --jerk` planned jerk-limited blocks, but verify did not check the jerk: a
+    limit the plan claimed went unverified. Now every robot's axes are checked, rapids included."""
+    nc = tmp_path / "part.nc"
+    nc.write_text("G21 G90 G17\nG0 X0 Y0\nG1 X10 Y0 F3000\nG2 X20 Y0 I5 J0\nG1 X20 Y10\nG0 X0 Y0\nM2\n")
+    out = tmp_path / "p"
+    r = cli("program", nc, "--jerk", "50", "--no-plots", "--out", out)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["limits"]["robot_a"]["jerk_m_s3"] == [50.0, 50.0]
+    v = cli("verify", out)
+    assert v.returncode == 0, v.stdout + v.stderr
+    assert v.stdout.count("third difference|/T^3") == 4
+    cols = read_csv(out / "trajectory.csv")
+    x = np.concatenate([[cols["xa"][0]] * 2, cols["xa"], [cols["xa"][-1]] * 2])
+    assert np.max(np.abs(np.diff(x, 3))) / 0.002 ** 3 <= 50.0 * (1 + 1e-6)
+    s["limits"]["robot_a"]["jerk_m_s3"] = [10.0, 10.0]  # the same samples against a lower limit
+    (out / "summary.json").write_text(json.dumps(s))
+    assert cli("verify", out).returncode == 1

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import Check, within
+from .limits import difference_checks
 
 __all__ = ["checks", "COLUMNS", "POSITIVE_LIMITS", "rest_to_rest_s"]
 
@@ -127,6 +128,10 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         for k, axis in enumerate("xy"):
             out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
                               amax[k] + rounding))
+            jerk = (rl.get("jerk_m_s3") or [None, None])[k]
+            if jerk is not None:  # the one jerk definition (verify/limits.py), at rest before and after
+                out.extend(difference_checks(f"{axis} of robot {robot.upper()}", p[:, k], T, jerk=float(jerk),
+                                             rounding=rounding * T ** 2 / 8.0, rest_ends=True))
             if lim.get("velocity_limits") and vel.size:
                 out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", np.max(np.abs(vel[:, k])),
                                   vmax[k] * (1 + 1e-9) + rounding * T))
