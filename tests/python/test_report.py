@@ -333,3 +333,24 @@ def test_positions_are_in_metres_in_every_plot_and_animation(demo, monkeypatch, 
     position = [t for t in labels if t.lower().startswith(("x", "y"))]
     assert position and all("[m]" in t for t in position), labels
     assert not any(re.search(r"\bmm\b", t) for t in labels), labels
+
+
+def test_report_shows_acceleration_and_jerk_with_and_without_the_jerk_limit(tmp_path, demo):
+    """Issue 13: the report's figure of acceleration and jerk against time, beside Figs. 4.7-4.14, for a
+    jerk-limited plan and the plan of the same case without the limit."""
+    import shutil
+
+    from servotraj import mintime
+    from servotraj.planner import write_verified
+
+    root = tmp_path / "plans"
+    shutil.copytree(demo / "mintime" / "s1", root / "s1")
+    settings = mintime.SCHEMA.load(overrides={"": {"locus": "s", "robots": 1, "jerk": 200.0,
+                                                   "corner_tolerance": 0.0, "plots": False}})
+    write_verified(root / "s1_jerk200", mintime.plan(settings), plots=False)
+    data = write_report(root, tmp_path / "report", animations=False)
+    page = data.page.read_text(encoding="utf-8")
+    assert "Acceleration and jerk against time, without and with a jerk limit" in page
+    assert [(u.path.name, lim.path.name) for _, u, lim in data.jerk_figures] == [("s1", "s1_jerk200")]
+    assert (data.page.parent / "plots" / "jerk" / "s1_jerk200.png").is_file()
+    assert check_references(data.page) == []

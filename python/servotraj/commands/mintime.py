@@ -93,6 +93,14 @@ def demo(out_dir: Path, quiet: bool) -> None:
                              "fold_backs": summary["fold_backs"], "planning_time_s": summary["planning_time_s"]})
                 if not quiet:
                     print(_text(summary, out_dir / name))
+    # Issue 13: the S for one robot again under a jerk limit (exact stops at its inflection), for the
+    # report's acceleration-and-jerk figure beside s_1robot_improved.
+    settings = mintime.SCHEMA.load(overrides={"": {"locus": "s", "robots": 1, "jerk": 200.0, "corner_tolerance": 0.0}})
+    p = mintime.plan(settings)
+    p.title = "S locus, jerk 200 m/s^3"
+    summary = write_verified(out_dir / "s_1robot_jerk200", p, plots=settings[""]["plots"])
+    if not quiet:
+        print(_text(summary, out_dir / "s_1robot_jerk200"))
     lines = ["| locus | robots | variant | duration (s) | limit (s) | gap | Table 4.3 (s) | Table 4.3 vs limit "
              "| fold-backs |",
              "|---|---|---|---|---|---|---|---|---|"]

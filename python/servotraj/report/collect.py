@@ -118,6 +118,8 @@ class ReportData:
     #: image file -> its path inside the report folder (relative), once :func:`write_report` copied it there
     files: Dict[Path, str] = field(default_factory=dict)
     page: Optional[Path] = None  #: the written page, once :func:`write_report` wrote it
+    #: acceleration-and-jerk figures written beside the page: (PNG, plan without, plan with a jerk limit)
+    jerk_figures: List[Tuple[Path, "Plan", "Plan"]] = field(default_factory=list)
 
     def first(self, planner: str) -> Optional[Plan]:
         """The first plan of ``planner``, or None."""
@@ -163,3 +165,23 @@ def coop_pair(plan: Plan, key: str) -> Tuple[Optional[float], Optional[float]]:
         mono = num(find_key(v, ("mono", "single", "single_arm")))
         return mono, coop
     return num(plan.get(f"mono_{key}")), num(v)
+
+
+def jerk_limited(plan: Plan) -> bool:
+    """True for a mintime plan planned under a jerk limit."""
+    lim = plan.summary.get("limits")
+    return plan.planner == "mintime" and isinstance(lim, Mapping) and lim.get("relative_jerk_m_s3") is not None
+
+
+def jerk_pairs(data: ReportData) -> List[Tuple[Plan, Plan]]:
+    """(without, with a jerk limit) for every jerk-limited mintime plan that has a plan of the same
+    locus and robots without one (the improved variant), for the acceleration-and-jerk figure."""
+    plans = data.plans.get("mintime") or []
+    out = []
+    for limited in (p for p in plans if jerk_limited(p)):
+        locus, robots, _ = mintime_case(limited)
+        base = next((p for p in plans if not jerk_limited(p) and mintime_case(p)[:2] == (locus, robots)
+                     and str(p.summary.get("variant", "improved")) == "improved"), None)
+        if base is not None:
+            out.append((base, limited))
+    return out

@@ -7,7 +7,7 @@ from typing import List, Optional
 
 from ..errors import ServotrajError
 from ..io import atomic_output
-from .collect import REPORT_FILE, Plan, ReportData, collect, mintime_case
+from .collect import REPORT_FILE, Plan, ReportData, collect, jerk_pairs, mintime_case
 from .html import CSS, esc
 from .sections import (
     section_assumptions,
@@ -82,6 +82,19 @@ def write_report(source: Path | str, out_dir: Path | str, animations: bool = Tru
                     (stage / name).parent.mkdir(parents=True, exist_ok=True)
                     shutil.copyfile(img, stage / name)
                     data.files[img] = name
+        for unlimited, limited in jerk_pairs(data):
+            from ..io import read_plan
+            from .jerk_figure import jerk_figure
+
+            name = f"{PLOTS_DIR}/jerk/{limited.path.name}.png"
+            (stage / name).parent.mkdir(parents=True, exist_ok=True)
+            try:
+                png = jerk_figure(read_plan(unlimited.path), read_plan(limited.path), stage / name)
+            except ServotrajError as e:
+                data.problems.append(f"acceleration and jerk figure of {limited.path}: {e}")
+                continue
+            data.jerk_figures.append((png, unlimited, limited))
+            data.files[png] = name
         if animations:
             for plan in animation_targets(data):
                 name = f"animation_{plan.planner}_{plan.path.name}.gif"

@@ -449,6 +449,8 @@ def section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> st
         absent = [n for n in wanted if n not in found]
         out.extend(anims.get(ch, []))
         out.extend(by_chapter[ch])
+        if ch == "4":
+            out.extend(_jerk_figures(data, embed, rel_to))
         notes = [f"Fig. {n}: {esc(why)}" for n, why in UNREPRODUCED_FIGURES if n.startswith(ch + ".")]
         if absent:
             notes.append("No plot was found for Fig. " + ", ".join(absent) + " in the plan folders.")
@@ -470,6 +472,22 @@ def section_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> st
                            f"<span class=\"file\">{esc(plan.path.name)}/{esc(img.name)}</span></figcaption></figure>")
             out.append("</details>")
     return "\n".join(out)
+
+
+def _jerk_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> List[str]:
+    """The acceleration-and-jerk figures (issue 13, the thesis's future work 5.3.3 (1)), beside Figs. 4.7-4.14."""
+    out = []
+    for png, unlimited, limited in data.jerk_figures:
+        lim = limited.summary.get("limits", {})
+        out.append(
+            f"<figure>{_img(png, 'acceleration and jerk', embed, rel_to, data.files)}<figcaption><b>Acceleration and "
+            f"jerk against time, without and with a jerk limit</b> (the thesis's future work 5.3.3 (1)). Without "
+            f"the limit ({esc(unlimited.path.name)}) the bang-bang acceleration flips within one sample, so the "
+            f"jerk shows as needles of about 2 amax / T; with {esc(str(lim.get('jerk')))} m/s^3 per axis "
+            f"({esc(limited.path.name)}) it ramps, and the plan takes {fmt(num(limited.summary.get('duration_s')), 's')} "
+            f"against {fmt(num(unlimited.summary.get('duration_s')), 's')}. Acceleration and jerk are the samples' "
+            f"second and third differences, as verify checks them.</figcaption></figure>")
+    return out
 
 
 def section_verification(data: ReportData) -> str:
