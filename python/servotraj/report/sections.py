@@ -485,7 +485,8 @@ def _jerk_figures(data: ReportData, embed: bool, rel_to: Optional[Path]) -> List
             f"the limit ({esc(unlimited.path.name)}) the bang-bang acceleration flips within one sample, so the "
             f"jerk shows as needles of about 2 amax / T; with {esc(str(lim.get('jerk')))} m/s^3 per axis "
             f"({esc(limited.path.name)}) it ramps, and the plan takes "
-            f"{fmt(num(limited.summary.get('duration_s')), 's')} against {fmt(num(unlimited.summary.get('duration_s')), 's')}. Acceleration and jerk are the samples' "
+            f"{fmt(num(limited.summary.get('duration_s')), 's')} against "
+            f"{fmt(num(unlimited.summary.get('duration_s')), 's')}. Acceleration and jerk are the samples' "
             f"second and third differences, as verify checks them.</figcaption></figure>")
     return out
 
