@@ -493,7 +493,7 @@ TEST_CASE("curvature jumps: line-arc joints, the S's inflection and corners; non
   Locus g2(Vector2d::Zero());
   g2.line_to(Vector2d(0.02, 0));
   g2.append_segment(make_clothoid(g2.end(), 0.0, 0.0, (1 / r) / 0.005, 0.005, 7));
-  const Segment& cl = g2.segment(1);
+  const Segment cl = g2.segment(1);  // a copy: arc() below may reallocate the segments
   const Vector2d centre = cl.end + r * left_normal_for_test(cl.tangent(cl.length_m));
   g2.arc(centre, 1.0);
   REQUIRE(g2.segment_count() == 3);
