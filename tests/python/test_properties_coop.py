@@ -16,11 +16,11 @@ from hypothesis import strategies as st
 
 from property_budget import budget
 from property_loci import csv_polyline, gcode_path
+from property_outcomes import raise_unless_verified, tally_refusal
 
 from servotraj import coop
-from servotraj.errors import InputError, NoSolutionError, ServotrajError
+from servotraj.errors import ServotrajError
 from servotraj.io import jsonable
-from servotraj.verify import verify_plan
 
 _DIR = Path(tempfile.mkdtemp(prefix="servotraj-coop-props-"))
 
@@ -66,10 +66,8 @@ def plan_or_refuse(s):
     """What ``servotraj coop`` does before writing: plan, verify, refuse if verification fails."""
     _log_case(s)
     result = coop.plan(s)
-    report = verify_plan(result.columns(), jsonable(result.summary()))
-    if not report.ok:
-        raise NoSolutionError("verification: " + "; ".join(c.name for c in report.failures()))
-    return result, report
+    raise_unless_verified(result.columns(), jsonable(result.summary()))
+    return result
 
 
 def test_coop_plan_verifies_or_is_refused():
@@ -80,14 +78,9 @@ def test_coop_plan_verifies_or_is_refused():
     @given(coop_settings())
     def case(s):
         try:
-            result, report = plan_or_refuse(s)
+            result = plan_or_refuse(s)
         except ServotrajError as e:
-            message = str(e)
-            assert message and "\n" not in message, message
-            kind = "input" if isinstance(e, InputError) else (
-                "no solution: verification" if message.startswith("verification") else "no solution: search")
-            outcomes[kind] = outcomes.get(kind, 0) + 1
-            event(kind)
+            tally_refusal(outcomes, e, planner_may_fail_verification=True)
             return
         outcomes["verified"] = outcomes.get("verified", 0) + 1
         event("verified")

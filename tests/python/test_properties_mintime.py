@@ -11,11 +11,11 @@ from hypothesis import strategies as st
 
 from property_budget import budget
 from property_loci import csv_polyline, gcode_path
+from property_outcomes import raise_unless_verified, tally_refusal
 
 from servotraj import mintime
-from servotraj.errors import InputError, NoSolutionError, ServotrajError
+from servotraj.errors import ServotrajError
 from servotraj.loci import load_locus, locus_spec
-from servotraj.verify import verify_plan
 
 _DIR = Path(tempfile.mkdtemp(prefix="servotraj-mintime-props-"))
 
@@ -58,9 +58,7 @@ def plan_or_refuse(c):
                            variant=c["variant"], contribution=c["contribution"], start_a=c["start_a"],
                            start_b=c["start_b"], step_budget=200_000, certificate=False)
     summary = p.summary(locus_spec(c["spec"], c["fillet"]))
-    report = verify_plan(p.columns(), summary)
-    if not report.ok:
-        raise NoSolutionError("verification: " + "; ".join(x.line() for x in report.failures()))
+    raise_unless_verified(p.columns(), summary)
     return p, summary
 
 
@@ -74,13 +72,7 @@ def test_mintime_plan_verifies_or_is_refused():
         try:
             p, summary = plan_or_refuse(c)
         except ServotrajError as e:
-            message = str(e)
-            assert message and "\n" not in message, message
-            # A plan the planner made but the independent check refused is a planner defect: fail on it.
-            assert not message.startswith("verification"), (c, message)
-            kind = "input" if isinstance(e, InputError) else "no solution"
-            outcomes[kind] = outcomes.get(kind, 0) + 1
-            event(kind)
+            tally_refusal(outcomes, e)
             return
         outcomes["verified"] = outcomes.get("verified", 0) + 1
         event(f"verified, {c['robots']} robot(s), {c['variant']}")

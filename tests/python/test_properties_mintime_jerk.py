@@ -10,11 +10,11 @@ from hypothesis import strategies as st
 
 from property_budget import budget
 from property_loci import csv_polyline, gcode_path
+from property_outcomes import raise_unless_verified, tally_refusal
 
 from servotraj import mintime
-from servotraj.errors import InputError, NoSolutionError, ServotrajError
+from servotraj.errors import ServotrajError
 from servotraj.loci import load_locus, locus_spec
-from servotraj.verify import verify_plan
 
 _DIR = Path(tempfile.mkdtemp(prefix="servotraj-jerk-props-"))
 
@@ -40,9 +40,7 @@ def plan_or_refuse(c):
     p = mintime.plan_along(locus, amax=c["amax"], jerk=c["jerk"], sample_time=c["sample_time"], robots=c["robots"],
                            time_budget=5.0)
     summary = p.summary(locus_spec(c["spec"], c["fillet"]))
-    report = verify_plan(p.columns(), summary)
-    if not report.ok:
-        raise NoSolutionError("verification: " + "; ".join(x.line() for x in report.failures()))
+    raise_unless_verified(p.columns(), summary)
     return p, summary
 
 
@@ -55,12 +53,7 @@ def test_jerk_plan_verifies_or_is_refused():
         try:
             p, summary = plan_or_refuse(c)
         except ServotrajError as e:
-            message = str(e)
-            assert message and "\n" not in message, message
-            assert not message.startswith("verification"), (c, message)
-            kind = "input" if isinstance(e, InputError) else "no solution"
-            outcomes[kind] = outcomes.get(kind, 0) + 1
-            event(kind)
+            tally_refusal(outcomes, e)
             return
         outcomes["verified"] = outcomes.get("verified", 0) + 1
         event(f"verified, {c['robots']} robot(s)")
