@@ -83,6 +83,9 @@ void bind_mintime(py::module_& m) {
                     "the relative motion's speed limit per axis (m/s; inf: none)")
       .def_readonly("limit_s", &MintimeResult::limit_s, "the certificate (s); NaN when not asked for")
       .def_readonly("limit_grid_step_m", &MintimeResult::limit_grid_step_m, "finest grid step of the certificate (m)")
+      .def_readonly("sampled_limit_s", &MintimeResult::sampled_limit_s,
+                    "the certificate for the sampled plan (s), a lower bound on duration_s; NaN when not asked for "
+                    "and for jerk-limited plans")
       .def_readonly("relative_jerk_m_s3", &MintimeResult::relative_jerk_m_s3,
                     "jerk-limited plans: the relative motion's jerk limit per axis (m/s^3); 0 otherwise")
       .def_readonly("jerk_limit_s", &MintimeResult::jerk_limit_s,

@@ -7,6 +7,7 @@
 
 #include "servotraj/errors.hpp"
 #include "servotraj/g2_blend.hpp"
+#include "servotraj/interrupt.hpp"
 #include "servotraj/locus_window.hpp"
 #include "servotraj/mintime_improved.hpp"
 #include "servotraj/mintime_jerk.hpp"
@@ -151,6 +152,117 @@ void check_travel(const MintimeInput& in, const MintimeResult& out) {
 // triangle where v is never reached).
 double rest_to_rest(double d, double v, double a) { return v * v >= a * d ? 2.0 * std::sqrt(d / a) : d / v + v / a; }
 
+// The sampled certificate (docs/verify.md, "The certificate of a sampled plan"). A sampled
+// rest-to-rest move has samples at t = kT, rest as verify pads it (a zero step before the first
+// and after the last), second differences within h and steps within v. Along one direction its
+// n steps d_k obey d_k <= min(k h, (n + 1 - k) h, v), so they cover at most
+//   R(n) = sum_k min(k, n + 1 - k, v / h) h,
+// which exceeds the continuous trapezoid's distance in the same time n T (a sampled move can end
+// up to one period before the continuous optimum). The least n with R(n) >= d is a lower bound.
+double sampled_reach(double n, double h, double v) {
+  if (!(n > 0.0)) return 0.0;
+  const double m = std::floor(n / 2.0), p = std::isfinite(v) ? std::floor(v / h) : kInf;
+  // sum_{j=1..k} min(j h, v)
+  const auto ramp = [&](double k) { return k <= p ? h * k * (k + 1.0) / 2.0 : h * p * (p + 1.0) / 2.0 + (k - p) * v; };
+  double r = 2.0 * ramp(m);
+  if (n - 2.0 * m > 0.5) r += std::min((m + 1.0) * h, v);
+  return r;
+}
+
+// The least number of steps n whose R(n) covers d (1e-9 below d: verify's rounding allowance).
+double sampled_steps(double d, double h, double v) {
+  const double target = d * (1.0 - 1e-9);
+  if (!(target > 0.0)) return 0.0;
+  double lo = 0.0, hi = 1.0;  // R(lo) < target <= R(hi)
+  while (sampled_reach(hi, h, v) < target) {
+    lo = hi;
+    hi *= 2.0;
+  }
+  while (hi - lo > 1.0) {
+    const double mid = std::floor((lo + hi) / 2.0);
+    (sampled_reach(mid, h, v) < target ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+// The sampled certificate of one line from rest to rest: along its direction u the box allows
+// h = min_j amax_j T^2 / |u_j| and steps up to min(min_j vmax_j / |u_j|, F) T, exactly (the
+// samples stay on the line).
+// The first and last step may be capped by a neighbouring piece's F instead (verify takes the
+// larger cap of a step's two samples), so R(n) gains at most min(h, axes' cap) - F T at each.
+double sampled_line_time(const Segment& line, const PathLimits& limits, double max_speed_m_s, double T) {
+  const Eigen::Vector2d t = line.tangent(0.0);
+  double a = kInf, v_axes = kInf;
+  for (int j = 0; j < 2; ++j) {
+    if (std::abs(t[j]) < 1e-14) continue;
+    a = std::min(a, limits.amax_m_s2[j] / std::abs(t[j]));
+    v_axes = std::min(v_axes, limits.vmax_m_s[j] / std::abs(t[j]));
+  }
+  const double h = a * T * T, v = std::min(v_axes, max_speed_m_s) * T;
+  const double ends = 2.0 * std::max(0.0, std::min(h, v_axes * T) - v);
+  return sampled_steps(std::max(0.0, line.length_m - ends), h, v) * T;
+}
+
+// The sampled certificate of a piece the phase plane solves, from its continuous profile v(s):
+// the least number of steps when every step from s to s + l is held to
+//   l <= T v(s + l / 2)                    (a step within a line), or
+//   l <= T max(v(s), v(s + l / 2))          (a step across a joint next to an arc),
+// taken greedily (each as long as allowed), times T, scaled down where the refined limit is below the
+// profile's own time (the grid's error). On a line this is proven: the steps' speeds l_k / T at
+// the step midpoints m_k obey l_k^2 - l_j^2 <= 2 h (m_k - m_j) (each step grows by at most h and
+// the midpoints advance by (l_{k-1} + l_k) / 2), the continuous braking and acceleration curves,
+// with rest (a zero step) at both ends' samples. On arcs it is a model, not a derivation: sampled
+// plans brake up to half a step later than the continuous profile there (grbl_braid_cut2d.nc's
+// contour: by 3.5% of the speed on chains of 0.2 mm arcs), which the second rule allows.
+double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, double continuous_s, double T) {
+  const Eigen::VectorXd& g = prof.s_m;
+  const Eigen::VectorXd& v = prof.speed_m_s;
+  const Eigen::Index n = g.size();
+  const double L = g[n - 1];
+  if (n < 2 || !(L > 0.0) || !(prof.duration_s > 0.0)) return continuous_s;
+  const auto speed = [&](double x) {  // v^2 is linear in s between grid points
+    const double* b = g.data();
+    const Eigen::Index k =
+        std::clamp<Eigen::Index>(static_cast<Eigen::Index>(std::upper_bound(b, b + n, x) - b), 1, n - 1);
+    const double u = std::clamp((x - g[k - 1]) / std::max(g[k] - g[k - 1], 1e-300), 0.0, 1.0);
+    return std::sqrt(std::max(0.0, v[k - 1] * v[k - 1] + u * (v[k] * v[k] - v[k - 1] * v[k - 1])));
+  };
+  // A step across a joint next to an arc sees only part of the curvature change (first order);
+  // within one arc the sampled problem differs from the continuous one to second order only.
+  const auto touches_arc = [&](double a, double b) {
+    const std::size_t k0 = piece.segment_at(a), k1 = piece.segment_at(b);
+    for (std::size_t k = k0; k1 > k0 && k <= k1; ++k)
+      if (piece.segment(k).kind != SegmentKind::Line) return true;
+    return false;
+  };
+  const double l_max = T * v.maxCoeff();
+  double x = 0.0, steps = 0.0;
+  while (steps < 1e8) {
+    check_interrupt();
+    double lo = 0.0, hi = l_max;
+    for (int it = 0; it < 50 && hi - lo > 1e-12 * l_max; ++it) {
+      const double l = 0.5 * (lo + hi);
+      const double vm = speed(x + 0.5 * l);
+      const double cap = T * (touches_arc(x, std::min(L, x + l)) ? std::max(speed(x), vm) : vm);
+      (l <= cap ? lo : hi) = l;
+    }
+    steps += 1.0;
+    if (lo >= (L - x) * (1.0 - 1e-9) || !(lo > 0.0)) break;
+    x += lo;
+  }
+  // The grid's error corrects the count downwards only: a coarse profile may be the faster.
+  return steps * T * std::min(1.0, continuous_s / prof.duration_s);
+}
+
+// The same from a solve of its own, on a grid of about four points per step T v.
+double sampled_piece_time(const Locus& piece, const PathLimits& limits, double continuous_s, double T) {
+  const double L = piece.length();
+  TimeOptimalProfile prof = solve_time_optimal(piece, limits, L / 2000.0);
+  const double need = T * prof.speed_m_s.maxCoeff() / 4.0;
+  if (need < prof.grid_step_m) prof = solve_time_optimal(piece, limits, std::max(need, L / 50000.0));
+  return sampled_piece_time(piece, prof, continuous_s, T);
+}
+
 // The limit of a rest-to-rest piece (segments first..last, length d) that its feed caps bind
 // nearly everywhere, bracketed without a phase-plane solve, as the lower end of the bracket when
 // it is within 1e-4 of the upper: false otherwise (the caller solves the piece). Where the whole
@@ -162,8 +274,13 @@ double rest_to_rest(double d, double v, double a) { return v * v >= a * d ? 2.0 
 // acceleration is a feasible plan (the upper bound; tighter arcs slow it, below). A CAM pocket at its feed: the two
 // differ by F (sqrt(2) / m - 1 / |amax|), some 1e-4 s, against pieces of seconds, where a solve fine enough to resolve
 // its thousands of pieces costs seconds per piece.
+// `sampled` is the same lower bound for the sampled plan: its chords c_k are within F T and change
+// by at most |amax| T^2 a step (the box's diagonal), so they cover at most R(n) with h = |amax| T^2,
+// v = F T; they cover the piece less what chords cut off arcs. A step of arc l <= lam = 1.05 F T
+// on curvature <= k cuts at most l min(1, (k l)^2 / 24) (Schur: its chord is at least the
+// circle's), so over the piece at most sum over arcs (len + 2 lam) min(1, (k lam)^2 / 24).
 bool feed_bracket(const Locus& locus, std::size_t first, std::size_t last, double d, const std::vector<double>& feed,
-                  const PathLimits& cert, double& bound) {
+                  const PathLimits& cert, double T, double& bound, double& sampled) {
   const double f = feed[first];
   const double m = cert.amax_m_s2.minCoeff(), a_hi = cert.amax_m_s2.norm(), a_lo = m / std::sqrt(2.0);
   if (!std::isfinite(f) || !(f <= cert.vmax_m_s.minCoeff()) || !(d > 0.0)) return false;
@@ -171,18 +288,26 @@ bool feed_bracket(const Locus& locus, std::size_t first, std::size_t last, doubl
   // in the feasible plan: braking to v_r and back at m / sqrt(2) costs (F - v_r)^2 / (a F) more
   // than cruising, and the arc len / v_r - len / F. The plan slowest at each point of all these
   // is feasible too (each obeys |d(v^2)/ds| <= 2 a), and costs at most the sum of the extras.
-  double extra = 0.0;
+  double extra = 0.0, cut = 0.0;
+  const double lam = 1.05 * f * T;
   for (std::size_t j = first; j <= last; ++j) {
     if (feed[j] != f) return false;
     const Segment& seg = locus.segment(j);
     if (seg.kind == SegmentKind::Clothoid) return false;  // its curvature varies: solve the piece
-    if (seg.kind != SegmentKind::Arc || f * f <= seg.radius_m * a_lo) continue;
+    if (seg.kind != SegmentKind::Arc) continue;
+    const double kl = lam / seg.radius_m;
+    cut += (seg.length_m + 2.0 * lam) * std::min(1.0, kl * kl / 24.0);
+    if (f * f <= seg.radius_m * a_lo) continue;
     const double v = std::sqrt(seg.radius_m * a_lo);
     extra += seg.length_m / v - seg.length_m / f + (f - v) * (f - v) / (a_lo * f);
   }
   const double lower = rest_to_rest(d, f, a_hi), upper = rest_to_rest(d, f, a_lo) + extra;
   if (!(upper - lower <= 1e-4 * lower)) return false;
   bound = lower;
+  // The first and last step may be capped by a neighbouring piece's F (verify takes the larger
+  // cap of a step's two samples): R(n) gains at most h - v at each.
+  const double h = a_hi * T * T, v = f * T;
+  sampled = sampled_steps(std::max(0.0, d - cut - 2.0 * std::max(0.0, h - v)), h, v) * T;
   return true;
 }
 
@@ -380,6 +505,11 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       const TimeOptimalLimit l = refine_time_optimal_limit(locus, cert, guide.duration_s, step, 1e-4);
       out.limit_s = l.limit_s;
       out.limit_grid_step_m = l.grid_step_m;
+      // The guide resolves a step where its grid has about four points per T v.
+      if (locus.segment_count() > 1 || locus.segment(0).kind != SegmentKind::Line)
+        out.sampled_limit_s = guide.grid_step_m <= T * guide.speed_m_s.maxCoeff() / 4.0
+                                  ? sampled_piece_time(locus, guide, l.limit_s, T)
+                                  : sampled_piece_time(locus, cert, l.limit_s, T);
     }
   }
   if (in.certificate && cuts.size() > 2) {
@@ -387,19 +517,23 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     // is one line (CAM polylines: nearly all) has the exact trapezoid time; a piece at one feed cap
     // that binds it nearly everywhere is bracketed within 1e-4 (feed_bracket); the others are refined
     // on their own. A grid for the whole path would have to resolve every piece of 50 um, which
-    // it does only some ten halvings below the guide's step.
-    double total = 0.0, finest = 0.0;
+    // it does only some ten halvings below the guide's step. The sampled certificate is the sum
+    // of the pieces' sampled ones and of the period each corner's sample is held (rest: a zero step).
+    double total = 0.0, finest = 0.0, sampled = static_cast<double>(cuts.size() - 2) * T;
     for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
       std::size_t first = locus.segment_at(cuts[k]), last = first;
       while (last + 1 < locus.segment_count() && locus.segment_start(last + 1) < cuts[k + 1]) ++last;
       const double feed = feeds ? in.segment_max_speed_m_s[first] : kInf;
       if (first == last && locus.segment(first).kind == SegmentKind::Line) {
         total += rest_to_rest_line_time(locus.segment(first), cert, feed);
+        sampled += sampled_line_time(locus.segment(first), cert, feed, T);
         continue;
       }
-      double bound = 0.0;
-      if (feeds && feed_bracket(locus, first, last, cuts[k + 1] - cuts[k], in.segment_max_speed_m_s, cert, bound)) {
+      double bound = 0.0, bound_sampled = 0.0;
+      if (feeds && feed_bracket(locus, first, last, cuts[k + 1] - cuts[k], in.segment_max_speed_m_s, cert, T, bound,
+                                bound_sampled)) {
         total += bound;
+        sampled += bound_sampled;
         continue;
       }
       Locus piece(locus.segment(first).start);
@@ -424,15 +558,21 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       }
       const TimeOptimalLimit l = time_optimal_limit(piece, sub);
       total += l.limit_s;
+      sampled += sampled_piece_time(piece, sub, l.limit_s, T);
       finest = std::max(finest, l.grid_step_m);
     }
     out.limit_s = total;
+    out.sampled_limit_s = sampled;
     out.limit_grid_step_m = finest;
   } else if (in.certificate && !guide_is_cert) {
     const TimeOptimalLimit l = time_optimal_limit(locus, cert);
     out.limit_s = l.limit_s;
     out.limit_grid_step_m = l.grid_step_m;
+    if (locus.segment_count() > 1 || locus.segment(0).kind != SegmentKind::Line)
+      out.sampled_limit_s = sampled_piece_time(locus, cert, l.limit_s, T);
   }
+  if (in.certificate && cuts.size() == 2 && locus.segment_count() == 1 && locus.segment(0).kind == SegmentKind::Line)
+    out.sampled_limit_s = sampled_line_time(locus.segment(0), cert, feeds ? in.segment_max_speed_m_s[0] : kInf, T);
   // The sampled bounds of the relative motion per axis: (4.13) and the speed limit. h / r is
   // exact for the equal robots' r = 1/2, so their box is 2 h as before to the last bit.
   detail::StepLimits lim;
@@ -447,6 +587,8 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   if (jerk) {
     std::vector<Vector2d> q;
     plan_jerk_limited(locus, in, split, cert, chord_tol, out, s_all, q);
+    // Its stops are at curvature jumps, not only at the corners the sum above holds a period at.
+    out.sampled_limit_s = std::numeric_limits<double>::quiet_NaN();
     for (const Vector2d& qi : q) {
       const Vector2d dq = qi - q0;
       pa_all.push_back(in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq);

@@ -192,6 +192,9 @@ class MintimePlan:
     relative_jerk_m_s3: Optional[Tuple[float, float]] = None  #: relative jerk limit per axis; None: no jerk limit
     jerk_limit_s: Optional[float] = None  #: jerk-limited plans: the tighter lower bound (docs/jerk.md)
     curvature_tolerance_m: float = 0.0  #: jerk-limited plans: curvature jumps smoothed within it (m); 0: exact stops
+    #: the certificate for the sampled plan (s), a lower bound on duration_s below limit_s by up to about
+    #: a period per dip of the speed profile (docs/verify.md); None when not computed or jerk-limited
+    sampled_limit_s: Optional[float] = None
 
     #: trajectory.csv keeps every digit: the acceleration check takes second differences of it.
     csv_precision = 17
@@ -286,6 +289,7 @@ class MintimePlan:
             "speed_cap": self.speed_cap,
             "chord_tolerance_m": self.chord_tolerance_m,
             "limit_s": self.limit_s,
+            "sampled_limit_s": self.sampled_limit_s,
             "optimality_gap": self.optimality_gap,
             "stats": dict(self.stats),
             "limits": {
@@ -499,7 +503,9 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                        jerk=float(inp.jerk_m_s3),
                        relative_jerk_m_s3=tuple(float(j) for j in res.relative_jerk_m_s3) if jerk_limited else None,
                        jerk_limit_s=float(res.jerk_limit_s) if jerk_limited and certificate else None,
-                       curvature_tolerance_m=inp.jerk_curvature_tolerance_m if jerk_limited else 0.0)
+                       curvature_tolerance_m=inp.jerk_curvature_tolerance_m if jerk_limited else 0.0,
+                       sampled_limit_s=float(res.sampled_limit_s)
+                       if certificate and math.isfinite(res.sampled_limit_s) else None)
 
 
 def _robot(name: str, given: Optional[RobotLimits], amax: float) -> RobotLimits:

@@ -20,9 +20,11 @@ Between two blocks both robots are at rest: the sample at the end of one block i
 period later, as the first sample of the next (one period T per joint, as at a corner). A stop or
 dwell lasts whole periods, at least its time, counting that repeated sample as its last period
 where a motion block follows (so no period is spent twice there). The certificate
-(``limit_s``) of the whole program is the sum of the blocks' limits: each motion block's exact
-time-optimal limit under the same bounds, plus the exact dwell and stop times; the gap reported
-is the whole cycle time's over it.
+(``limit_s``) of the whole program is the sum of the blocks' limits: each motion block's sampled
+certificate (``sampled_limit_s`` of :func:`servotraj.mintime.plan_along`: a lower bound for a sampled
+rest-to-rest plan, which can end up to a period before the continuous optimum; docs/verify.md), the
+period at rest between two motion blocks, and the exact dwell and stop times; the gap reported is
+the whole cycle time's over it.
 
 Z is not planned: a feed move that changes Z and XY together is planned in XY, its XY speed
 capped so that Z stays within its vmax; Z's acceleration along such a move is not planned (a
@@ -459,17 +461,23 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             cap = np.asarray(seg_caps, dtype=float)[seg]
             # Copies, so that the core's result (views of it would keep all its arrays) goes with p.
             append(np.asarray(p.t), np.array(p.robot_a), np.array(p.robot_b), rel, line, cap)
-            block.limit_s = float(p.limit_s) if p.limit_s is not None else 0.0
+            # The sampled certificate (docs/verify.md): the continuous limit is no lower bound for samples.
+            cert = getattr(p, "sampled_limit_s", None)
+            cert = cert if cert is not None else p.limit_s
+            block.limit_s = float(cert) if cert is not None else 0.0
+            if index > 0 and blocks[index - 1].kind in ("contour", "rapid"):
+                # Rest between two motion blocks is a zero step, which this block's duration counts.
+                block.limit_s += T
             block.gap = p.optimality_gap
             del p
         elif block.kind == "stop" and block.moves:
             mv = block.moves[0]
             vz = m.z_vmax if mv.rapid or mv.feed_m_s is None else min(m.z_vmax, mv.feed_m_s)
             block.rest_s = float(_core.trapezoid_duration(abs(mv.dz_m), vz, m.z_amax))
-            block.limit_s = block.rest_s
+            block.limit_s = _rest_limit_s(block.rest_s, T, t_end is None, last_rest)
             rest(_rest_samples(block.rest_s, T, t_end is None, last_rest), block.first_line)
         else:
-            block.limit_s = block.rest_s
+            block.limit_s = _rest_limit_s(block.rest_s, T, t_end is None, last_rest)
             rest(_rest_samples(block.rest_s, T, t_end is None, last_rest), block.first_line)
         block.duration_s = float(t_end - (before if before is not None else 0.0)) if t_end is not None else 0.0
         if block.kind in ("contour", "rapid") and before is not None and index > 0 and \
@@ -512,6 +520,19 @@ def _rest_samples(rest_s: float, T: float, first: bool, last: bool) -> int:
     spent twice at a join."""
     n = math.ceil(rest_s / T - 1e-9) + (1 if first else 0) - (1 if last else 0)
     return max(1, n)
+
+
+def _rest_limit_s(rest_s: float, T: float, first: bool, last: bool) -> float:
+    """A stop's or dwell's certificate: its time ``rest_s``, or more where the samples force it. Each
+    has a sample of its own (one period); the last of a run of stops (``last``: a motion block next)
+    spans its n >= 1 samples and the next block's repeated first sample, (n + 1) T >= rest_s
+    (verify's rest check): whole periods, at least two. The program's first block also holds the
+    start sample, which spans no period."""
+    if first:
+        return rest_s
+    if not last:
+        return max(rest_s, T)  # a sample of its own
+    return max(rest_s, max(2, math.ceil(rest_s / T - 1e-9)) * T)
 
 
 def settings_from_mintime(mintime_settings: Dict[str, Any]) -> Dict[str, Any]:

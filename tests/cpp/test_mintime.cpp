@@ -512,3 +512,40 @@ TEST_CASE("pieces at one binding feed: the certificate is bracketed within 1e-4 
     check_constraints(l, in, r);
   }
 }
+
+TEST_CASE("regression: the sampled certificate bounds the plan where the continuous limit does not") {
+  // Rest-to-rest pieces a few periods long: samples at k T need only their differences within the
+  // limits, so a sampled plan can end up to a period before the continuous optimum (limit_s).
+  // sampled_limit_s must stay below every plan, and on a line be the least whole number of steps.
+  const double T = 0.002;
+  MintimeInput in;
+  in.certificate = true;
+  in.sample_time_s = T;
+  bool continuous_beaten = false;
+  for (const double d : {1e-5, 3e-5, 7e-5, 2e-4, 1e-3}) {
+    CAPTURE(d);
+    const MintimeResult r = plan_mintime(make_polyline({{0.0, 0.0}, {d, 0.3 * d}}), in);
+    REQUIRE(std::isfinite(r.sampled_limit_s));
+    CHECK(r.duration_s >= r.sampled_limit_s - 1e-12);
+    CHECK(r.sampled_limit_s <= r.limit_s);
+    CHECK(r.sampled_limit_s >= r.limit_s - T * (1 + 1e-9));
+    continuous_beaten = continuous_beaten || r.duration_s < r.limit_s;
+    // The box along the line, 2 amax / |u_x| for two robots: the reach of n - 1 steps falls short.
+    const double h = 2.0 * std::hypot(1.0, 0.3) * T * T;
+    const int n = static_cast<int>(std::lround(r.sampled_limit_s / T));
+    double reach = 0.0;
+    for (int k = 1; k < n; ++k) reach += std::min(k, n - k) * h;
+    CHECK(reach < d * std::hypot(1.0, 0.3));
+  }
+  CHECK(continuous_beaten);
+  // Two short pieces at a corner, one of them an arc, at a feed: the sum holds the corner's period.
+  const double kPi = 3.14159265358979323846;
+  Locus l;
+  l.line_to({2e-4, 0.0}).line_to({2e-4, 1e-4}).arc({2.5e-4, 1e-4}, -kPi / 2);
+  REQUIRE(l.corners().size() == 1);
+  in.segment_max_speed_m_s.assign(l.segment_count(), 0.05);
+  const MintimeResult r = plan_mintime(l, in);
+  CHECK(r.duration_s >= r.sampled_limit_s - 1e-12);
+  CHECK(r.sampled_limit_s <= r.limit_s + T);
+  check_constraints(l, in, r);
+}

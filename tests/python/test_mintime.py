@@ -40,6 +40,8 @@ def test_improved_within_half_percent_of_the_limit(name, amax, robots):
     assert p.limit_s == pytest.approx(reference, rel=5e-4)
     assert p.optimality_gap <= 0.005
     assert p.duration_s >= p.limit_s - 1.5 * p.sample_time_s
+    # The sampled certificate is a lower bound (the continuous limit is not: S with two robots beats it).
+    assert p.sampled_limit_s <= p.duration_s <= p.sampled_limit_s * 1.005
     _check_samples(p)
     report = verify_plan(p.columns(), p.summary(locus_spec(name)))
     assert report.ok, report.text()

@@ -84,8 +84,11 @@ def test_dwell_and_z_only_moves_take_their_time_at_rest(tmp_path):
     plunge = next(b for b in p.blocks if b.first_line == 5)
     # 6 mm at [z] vmax 0.1 m/s capped by F300 = 5 mm/s, amax 1 m/s^2: a trapezoid.
     expected = rest_to_rest_s(6e-3, 5e-3, program.DEFAULT_Z_AMAX_M_S2)
-    assert plunge.limit_s == pytest.approx(expected, rel=1e-12)
-    assert plunge.limit_s == pytest.approx(float(_core.trapezoid_duration(6e-3, 5e-3, 1.0)), rel=1e-12)
+    assert expected == pytest.approx(float(_core.trapezoid_duration(6e-3, 5e-3, 1.0)), rel=1e-12)
+    # Its certificate: the last stop before a move rests whole periods (docs/verify.md), so its time
+    # rounded up to one.
+    assert plunge.limit_s == pytest.approx(math.ceil(expected / T - 1e-9) * T, abs=1e-12)
+    assert plunge.limit_s >= expected
     assert plunge.duration_s == pytest.approx(math.ceil(expected / T - 1e-9) * T, abs=1e-12)
     cols = p.columns()
     at_dwell = cols["line"] == 10

@@ -89,7 +89,17 @@ def test_planned_whole_and_verified(name):
     assert blocks[0]["first_line"] <= blocks[-1]["last_line"]
     # The plan covers the whole program: every feed move's line has its samples or lies within a step.
     assert summary["program"]["feed_length_m"] == pytest.approx(TO_PLAN[name][0], rel=1e-4)
-    assert summary["optimality_gap"] is not None and summary["optimality_gap"] > -0.01
+    _check_certificate(summary)
+
+
+def _check_certificate(summary):
+    # The certificate is a lower bound for the sampled plan (docs/verify.md), block by block and for
+    # the whole program, and the plan stays within the 0.5% of it.
+    assert 0.0 <= summary["optimality_gap"] <= 0.005, summary["optimality_gap"]
+    assert summary["duration_s"] >= summary["limit_s"]
+    below = [(b["kind"], b["first_line"], b["duration_s"], b["limit_s"]) for b in summary["program"]["blocks"]
+             if b["duration_s"] < b["limit_s"] - 1e-9]
+    assert not below, below
 
 
 def test_meander_plans_to_line_900_and_says_why_it_stops():
@@ -110,4 +120,5 @@ def test_size_test_tball_pocket(tmp_path):
     report = verify_plan(p.columns(), summary)
     assert report.ok, report.text()
     assert summary["program"]["counts"]["feed_moves"] > 40_000
+    _check_certificate(summary)
     (tmp_path / "tball.json").write_text(json.dumps({"planning_s": elapsed, "cycle_s": p.duration_s}))

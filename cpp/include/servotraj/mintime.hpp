@@ -136,6 +136,10 @@ struct MintimeResult {
       0, 0};  //!< improved variant: the relative motion's speed limit per axis (m/s; inf: none)
   double limit_s = std::numeric_limits<double>::quiet_NaN();  //!< the certificate (s); NaN when not asked for
   double limit_grid_step_m = 0.0;                             //!< finest grid step of the certificate (m)
+  //! the certificate for the sampled plan (s): a lower bound on duration_s (docs/verify.md, "The
+  //! certificate of a sampled plan"), below limit_s by up to about a period per dip of the profile;
+  //! NaN when not asked for and for jerk-limited plans
+  double sampled_limit_s = std::numeric_limits<double>::quiet_NaN();
   //! jerk-limited plans: the relative motion's jerk limit per axis planned with (m/s^3); 0 otherwise
   Eigen::Vector2d relative_jerk_m_s3{0, 0};
   //! jerk-limited plans with the certificate: the lower bound jerk_limit (mintime_jerk.hpp), tighter
