@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <sstream>
-#include <unordered_set>
+#include <vector>
 
 #include "servotraj/errors.hpp"
 #include "servotraj/interrupt.hpp"
@@ -139,6 +139,53 @@ struct LatticeHash {
   }
 };
 
+// The dead states as an open-addressing set (linear probing, power-of-two capacity, at most half
+// full) that probes a dense array of 64-bit hashes and reads a key only on a hash match: the search
+// asks it once per candidate, and a node-based std::unordered_set spent about half the search's
+// time there on cache misses.
+class DeadStates {
+ public:
+  bool empty() const { return size_ == 0; }
+  bool count(const LatticeKey& key) const {
+    if (size_ == 0) return false;
+    const std::uint64_t h = hash(key);
+    for (std::size_t i = h & mask_;; i = (i + 1) & mask_) {
+      if (hashes_[i] == 0) return false;
+      if (hashes_[i] == h && keys_[i] == key) return true;
+    }
+  }
+  void insert(const LatticeKey& key) {
+    if (2 * (size_ + 1) > hashes_.size()) grow();
+    if (place(hash(key), key)) ++size_;
+  }
+
+ private:
+  static std::uint64_t hash(const LatticeKey& key) { return LatticeHash{}(key) | 1u; }  // 0 marks an empty slot
+  bool place(std::uint64_t h, const LatticeKey& key) {
+    for (std::size_t i = h & mask_;; i = (i + 1) & mask_) {
+      if (hashes_[i] == 0) {
+        hashes_[i] = h;
+        keys_[i] = key;
+        return true;
+      }
+      if (hashes_[i] == h && keys_[i] == key) return false;
+    }
+  }
+  void grow() {
+    std::vector<std::uint64_t> old_hashes = std::move(hashes_);
+    std::vector<LatticeKey> old_keys = std::move(keys_);
+    const std::size_t cap = old_hashes.empty() ? 1024 : 2 * old_hashes.size();
+    hashes_.assign(cap, 0);
+    keys_.assign(cap, LatticeKey{0, 0, 0, 0, 0});
+    mask_ = cap - 1;
+    for (std::size_t i = 0; i < old_hashes.size(); ++i)
+      if (old_hashes[i] != 0) place(old_hashes[i], old_keys[i]);
+  }
+  std::vector<std::uint64_t> hashes_;
+  std::vector<LatticeKey> keys_;
+  std::size_t mask_ = 0, size_ = 0;
+};
+
 std::string how_far(int deepest, int needed, double T, long nodes, long folds) {
   std::ostringstream s;
   s << "deepest level " << deepest << " of " << needed << " (t = " << deepest * T << " s of the cooperative "
@@ -171,6 +218,7 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
   const auto t0 = std::chrono::steady_clock::now();
   const Arm arm_a(in.robot_a), arm_b(in.robot_b);
   const double T = in.segment_time_s, fa = in.accel_limit_a_rad_s2, fb = in.accel_limit_b_rad_s2;
+  const double ca = curvature_bound(in.robot_a);
 
   // Knots: 0 is the start at rest, 1 repeats it (the lead-in segment the quartic needs, 3.25), then
   // one knot per segment of the cooperative trajectory, then up to hold_segments holding the end.
@@ -253,7 +301,7 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
 
   // Dead states (see LatticeKey): a second path into a state whose subtree ran empty is cut at once.
   const double dv = fa * T * 2.0 / (in.grid - 1), dq = dv * T;
-  std::unordered_set<LatticeKey, LatticeHash> dead;
+  DeadStates dead;
   auto key_of = [&](const Node& n, int k) {
     return LatticeKey{k, std::llround((n.qa.x() - root.qa.x()) / dq), std::llround((n.qa.y() - root.qa.y()) / dq),
                       std::llround(n.va.x() / dv), std::llround(n.va.y() / dv)};
@@ -269,6 +317,22 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
         res.single_accel_b.row(std::min<Eigen::Index>(k, res.single_accel_b.rows() - 1)).transpose();
     const double brake_a = fa * T * (k_max - k) * (1 + tol), brake_b = fb * T * (k_max - k) * (1 + tol);
     const Eigen::Vector2d dq_obj = objective_at(k + 1) - q0;
+    // A cheap exact screen before FK and IK: with both arms' next knots written as their Euler
+    // predictions plus d (qa + va T + da, qb + vb T + db), (3.15) passes only with |db| <= f_B T^2,
+    // and (3.12-3.13) linearised about the predictions give db = Jb^-1 (g + Ja da) up to Taylor
+    // remainders of at most C |d|^2 / 2 (curvature_bound). A candidate whose linear db lies beyond the
+    // box by more than those remainders cannot pass, and is dropped without its trigonometry.
+    const Eigen::Vector2d qa_pred = node.qa + node.va * T, qb_pred = node.qb + node.vb * T;
+    const Eigen::Matrix2d ja = arm_a.jacobian(qa_pred), jb = arm_b.jacobian(qb_pred);
+    const double det_b = jb(0, 0) * jb(1, 1) - jb(0, 1) * jb(1, 0);
+    const bool screen = std::abs(det_b) > 1e-9;
+    Eigen::Matrix2d jb_inv = Eigen::Matrix2d::Zero();
+    if (screen) jb_inv << jb(1, 1) / det_b, -jb(0, 1) / det_b, -jb(1, 0) / det_b, jb(0, 0) / det_b;
+    const Eigen::Matrix2d m_screen = jb_inv * ja;
+    const Eigen::Vector2d c_screen = jb_inv * (pb0 + (arm_a.fk(qa_pred) - pa0) - dq_obj - arm_b.fk(qb_pred));
+    const double inv_row = std::max(jb_inv.row(0).norm(), jb_inv.row(1).norm());  // |Jb^-1 r|_inf <= inv_row |r|
+    const double box_b = fb * T * T * (1 + tol);
+    const double rem_b = 0.5 * curvature_bound(in.robot_b) * box_b * box_b;
     for (double k1 : kgrid) {
       for (double k2 : kgrid) {
         ++st.candidates;
@@ -282,7 +346,15 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
         if (elbow_a * std::sin(c.qa.y()) < in.min_sin_beta) {
           drop(k, kSingularA);
           continue;
-        }                                           // A may not cross its singularity
+        }  // A may not cross its singularity
+        if (screen) {
+          const Eigen::Vector2d da = Eigen::Vector2d(fa * k1, fa * k2) * T * T;
+          const double rem_a = 0.5 * ca * max_abs(da) * max_abs(da);
+          if (max_abs(c_screen + m_screen * da) > (box_b + inv_row * (rem_a + rem_b)) * (1 + 1e-7)) {
+            drop(k, kAccelB);
+            continue;
+          }
+        }
         const Eigen::Vector2d pa = arm_a.fk(c.qa);  // (3.12)
         // (3.13) with the sign the extraction lost: P_B moves with P_A minus the cooperative step.
         const Eigen::Vector2d pb = pb0 + (pa - pa0) - dq_obj;
