@@ -441,6 +441,9 @@ def sweep(settings: Optional[Settings] = None, *, jobs: Optional[int] = None, ex
     ``Pool``...); without it, ``jobs`` local processes (default ``[sweep] jobs``, else the CPU count;
     1: in this process). ``progress(done, total)`` is called after each cell. Raises InputError for a
     bad setting and NoSolutionError when no cell has a plan."""
+    if executor is not None and not callable(getattr(executor, "map", None)):
+        raise InputError(f"executor: {type(executor).__name__} has no map(fn, iterable) method (a Dask "
+                         f"client.get_executor(), a Ray Pool or a concurrent.futures executor has)")
     s = _checked(settings)
     task_list = _tasks(s)
     c = s["cooperative"]

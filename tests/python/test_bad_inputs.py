@@ -79,6 +79,9 @@ def edit_csv_cell(row: int, col: int, value: str) -> Callable[[bytes], str]:
 BELT = ["belt", "--no-plots"]
 BELT_CFG = BELT + ["--config", "{c.toml}"]
 COOP_CFG = ["coop", "--config", "{c.toml}"]
+SWEEP_CFG = ["coop-sweep", "--config", "{c.toml}"]
+#: The small sweep a good coop-sweep folder comes from: the default placement and one B cannot reach.
+SWEEP_GRID = ["--base-x", "0.5:0.7:2", "--base-y", "0", "--jobs", "1", "--no-plots"]
 MINTIME = ["mintime", "--no-plots"]
 CORNER = "x,y\n0,0\n0.01,0\n0.01,0.01\n"  # two 1 cm legs at a right angle
 
@@ -296,6 +299,43 @@ ROWS += [
         plan="belt"),
     Row("verify-limit-raised-alone", ["verify", "{plan}"], 1, "FAIL summary's limits agree with its inputs (amax)",
         {"plan/summary.json": edit_json(limits__amax=2.0)}, plan="mintime"),
+    # ---- coop-sweep: grid, keys, ranges, executor ---------------------------------------------
+    Row("coop-sweep-grid-count-zero", ["coop-sweep", "--base-y", "-0.1:0.1:0"], 2, "--base-y: the count N of LO:HI:N"),
+    Row("coop-sweep-grid-count-fraction", SWEEP_CFG, 2, "[sweep] base_x: the count N",
+        toml("[sweep]\nbase_x = [0.4, 0.6, 2.5]\n")),
+    Row("coop-sweep-grid-too-many-cells", ["coop-sweep", "--base-x", "0.3:0.7:200", "--base-y", "-0.1:0.1:200"], 2,
+        "40000 cells, more than the 10000"),
+    Row("coop-sweep-grid-count-huge", ["coop-sweep", "--base-x", "0.3:0.7:100000"], 2, "from 1 to 200"),
+    Row("coop-sweep-unknown-key", SWEEP_CFG, 2, "unknown key [sweep] base_z", toml("[sweep]\nbase_z = 0.1\n")),
+    Row("coop-sweep-unknown-table", SWEEP_CFG, 2, "unknown table search", toml("[search]\ngrid = 5\n")),
+    Row("coop-sweep-range-reversed", ["coop-sweep", "--base-x", "0.6:0.4:5"], 2, "--base-x: HI 0.4 is below LO 0.6"),
+    Row("coop-sweep-range-nan", ["coop-sweep", "--base-x", "nan:0.6:3"], 2, "'nan' is not a finite number"),
+    Row("coop-sweep-range-word", SWEEP_CFG, 2, "[sweep] start_y: 'up' is not a number",
+        toml('[sweep]\nstart_y = "up"\n')),
+    Row("coop-sweep-range-two-parts", ["coop-sweep", "--start-x", "0.2:0.3"], 2, "expected LO:HI:N"),
+    Row("coop-sweep-executor-jobs-zero", ["coop-sweep", "--jobs", "0"], 2, "--jobs: must be > 0"),
+    Row("coop-sweep-executor-jobs-huge", SWEEP_CFG, 2, "[sweep] jobs", toml("[sweep]\njobs = 100000\n")),
+    Row("coop-sweep-executor-jobs-word", SWEEP_CFG, 2, "[sweep] jobs: expected a number, got 'all'",
+        toml('[sweep]\njobs = "all"\n')),
+    Row("coop-sweep-vmax-negative", SWEEP_CFG, 2, "[cooperative] vmax", toml("[cooperative]\nvmax = -0.01\n")),
+    Row("coop-sweep-locus-missing", SWEEP_CFG, 2, "nowhere.csv",
+        {"c.toml": '[cooperative]\nlocus = "{nowhere.csv}"\n'}),
+    # ---- verify on a coop-sweep folder ----------------------------------------------------------
+    Row("verify-sweep-speedup-tampered", ["verify", "{plan}"], 1, "FAIL rows whose speedup_vs_best_single",
+        {"plan/sweep.csv": edit_csv_cell(1, 9, "9.5")}, plan="coop-sweep"),
+    Row("verify-sweep-count-tampered", ["verify", "{plan}"], 1, "FAIL summary's counts vs the rows (pair_faster)",
+        {"plan/summary.json": edit_json(pair_faster=2)}, plan="coop-sweep"),
+    Row("verify-sweep-no-plan", ["verify", "{plan}"], 2, "no cell of the sweep has a pair plan: nothing to verify",
+        {"plan/sweep.csv": edit_csv_cell(1, 5, "")}, plan="coop-sweep"),
+    Row("verify-sweep-cell-not-a-number", ["verify", "{plan}"], 2, "sweep.csv:2: pair_s 'fast' is not a number",
+        {"plan/sweep.csv": edit_csv_cell(1, 5, "fast")}, plan="coop-sweep"),
+    Row("verify-sweep-with-machine", ["verify", "{plan}", "--config", "{c.toml}"], 2, "leave out --config",
+        toml("[robot_a]\njoint_accel_limit = 0.3\n"), plan="coop-sweep"),
+    Row("verify-sweep-csv-other-columns", ["verify", "{plan}"], 2, "sweep.csv:1: expected the columns index,",
+        {"plan/sweep.csv": "index,pair_s\n0,1.1\n"}, plan="coop-sweep"),
+    Row("verify-sweep-csv-short-row", ["verify", "{plan}"], 2, "sweep.csv:3: 3 fields, expected 12",
+        {"plan/sweep.csv": lambda old: old.decode().splitlines()[0] + "\n" + old.decode().splitlines()[1]
+         + "\n1,0.7,0\n"}, plan="coop-sweep"),
 ]
 
 
@@ -335,7 +375,7 @@ def good_plans(tmp_path_factory):
     def get(planner: str) -> Path:
         if planner not in made:
             out = tmp_path_factory.mktemp("good") / planner
-            extra = ["--no-plots"] if planner in ("belt", "mintime") else []
+            extra = ["--no-plots"] if planner in ("belt", "mintime") else SWEEP_GRID if planner == "coop-sweep" else []
             r = run_cli(planner, *extra, "--quiet", "--out", out)
             assert r.returncode == 0, r.stderr
             made[planner] = out
@@ -347,7 +387,7 @@ def good_plans(tmp_path_factory):
 @pytest.mark.parametrize("row", ROWS, ids=[r.id for r in ROWS])
 def test_bad_input(row, cli, tmp_path, good_plans):
     for needed in (row.command, row.plan or row.command):
-        assert needed in COMMANDS, f"the table names a command servotraj does not have: {needed}"
+        assert needed.replace("-", "_") in COMMANDS, f"the table names a command servotraj does not have: {needed}"
     index = ROWS.index(row)
     args = _materialise(row, tmp_path, good_plans)
     out = tmp_path / "out"

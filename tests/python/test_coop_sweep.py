@@ -248,3 +248,31 @@ def test_a_file_locus_reaches_the_tasks_by_its_absolute_path(tmp_path, monkeypat
     s["cooperative"]["locus"] = "missing.csv"
     with pytest.raises(InputError, match="missing.csv"):
         coop_sweep.tasks(s)
+
+
+def test_verify_rechecks_a_sweep_folder(swept, cli):
+    out, _ = swept
+    r = cli("verify", out)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.stdout.startswith("coop_sweep: verified") and "speedup_vs_best_single is not best_single_s / pair_s" \
+        in r.stdout
+
+
+def test_verify_finds_a_speedup_that_is_not_the_rows_ratio(swept, cli, tmp_path):
+    import shutil
+
+    out, _ = swept
+    copy = tmp_path / "s"
+    shutil.copytree(out, copy)
+    rows = (copy / "sweep.csv").read_text().splitlines()
+    cells = rows[1].split(",")
+    cells[9] = str(float(cells[9]) * 1.001)  # a speed-up 0.1% above best_single_s / pair_s
+    rows[1] = ",".join(cells)
+    (copy / "sweep.csv").write_text("\n".join(rows) + "\n")
+    r = cli("verify", copy)
+    assert r.returncode == 1 and "FAIL rows whose speedup_vs_best_single" in r.stdout, r.stdout
+
+
+def test_an_executor_without_map_is_refused_naming_it():
+    with pytest.raises(InputError, match="executor: object has no map"):
+        coop_sweep.sweep(executor=object())

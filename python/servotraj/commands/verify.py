@@ -12,7 +12,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("verify", help="re-check a written plan against its recorded limits",
                        description="Re-check DIR/trajectory.csv against the limits in DIR/summary.json, "
                                    "with code independent of the planners. Exit 0 verified, 1 violated.")
-    p.add_argument("dir", metavar="DIR", help="a folder written by belt, mintime or coop")
+    p.add_argument("dir", metavar="DIR", help="a folder written by belt, mintime, program, coop or coop-sweep")
     p.add_argument("--config", metavar="MACHINE.toml", default=None,
                    help="check against the limits in this file (the planner's own settings format) instead of "
                         "those the plan states: belt [move] vmax/amax bound the command u; mintime amax; coop "

@@ -113,12 +113,20 @@ def _require_fields(planner: str, module: Any, columns: Mapping[str, np.ndarray]
 
 
 def verify_dir(path: Path | str, machine: Optional[Path | str] = None) -> Report:
-    """Re-check the plan written in folder ``path`` (trajectory.csv and summary.json).
+    """Re-check the plan written in folder ``path`` (trajectory.csv and summary.json), or the
+    coop-sweep folder ``path`` (sweep.csv and summary.json: :mod:`servotraj.verify.coop_sweep`).
 
     A plan folder stands alone: its locus is read from the copy kept beside it (``source`` in
     summary.json), after checking that copy's SHA-256, not from where the locus was when planned.
     ``machine``: a TOML file in the planner's own settings format whose limits are checked instead
     of those the summary states (:func:`machine_limits`)."""
+    sweep = _sweep_summary(Path(path))
+    if sweep is not None:
+        if machine is not None:
+            raise InputError(f"{path}: a coop-sweep folder states no limits of its own to replace; leave out --config")
+        from .coop_sweep import verify_folder
+
+        return verify_folder(path, sweep)
     summary, columns = read_plan(path)
     summary = standalone_summary(Path(path), summary)
     if machine is None:
@@ -127,6 +135,20 @@ def verify_dir(path: Path | str, machine: Optional[Path | str] = None) -> Report
     report = verify_plan(columns, summary)
     report.limits_from = str(machine)
     return report
+
+
+def _sweep_summary(folder: Path) -> Optional[Mapping[str, Any]]:
+    """The summary of a ``servotraj coop-sweep`` folder (planner "coop_sweep"), None for any other folder."""
+    from ..io import read_json
+
+    path = folder / "summary.json"
+    if not path.is_file() or (folder / "trajectory.csv").is_file():
+        return None
+    try:
+        summary = read_json(path)
+    except (ValueError, UnicodeDecodeError) as e:
+        raise InputError(f"{path}: not valid JSON: {e}") from None
+    return summary if isinstance(summary, Mapping) and summary.get("planner") == "coop_sweep" else None
 
 
 def _same(a: Any, b: Any) -> bool:
