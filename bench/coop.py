@@ -91,6 +91,21 @@ def main() -> None:
                    f"{res['search_ms']:.1f} ms") if res["ok"] else res["why"].split(";", 1)[-1].strip()
             print(f"  grid {grid:>2} {name:<6} f {f:.3f}: {tag}")
 
+    print("\nissue 14's fixed-law cases (planning call, best of 3; the CLI adds ~0.3 s of start-up):")
+    out["issue_14"] = {}
+    for vmax, amax in ((0.045, 0.08), (0.05, 0.08), (0.06, 0.08), (0.08, 0.08), (0.06, 0.16), (0.08, 0.16),
+                       (0.035, 0.16)):
+        s = SCHEMA.defaults()
+        s["cooperative"]["vmax"], s["cooperative"]["amax"] = vmax, amax
+        results = [run(s) for _ in range(3)]
+        res = min(results, key=lambda r: r["wall_ms"])
+        out["issue_14"][f"vmax {vmax} amax {amax}"] = res
+        if res["ok"]:
+            tag = f"plan {res['duration_s']:.2f} s, {res['nodes']} nodes"
+        else:
+            tag = "refused: " + res["why"].split(" (")[0].split(";")[0][:110]
+        print(f"  vmax {vmax:.3f} amax {amax:.2f}: {res['wall_ms']:7.1f} ms  {tag}")
+
     print("\nanti-drift measures (default f):")
     for tie, brake in ((0.05, True), (0.0, True), (0.05, False), (0.0, False)):
         res = run(settings(), tie_break=tie, braking_check=brake)

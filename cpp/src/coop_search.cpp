@@ -50,6 +50,16 @@ namespace {
 // and the change of the Jacobian's columns (sum |dJ_i| <= (l2 + 4 l3) |dq|_inf) of a two-link arm.
 double curvature_bound(const ArmParams& p) { return p.l2_m + 4.0 * p.l3_m; }
 
+// d(X, Y)/d(alpha, beta) of (3.12) in the common frame (3.1), in closed form: the same as
+// Arm::jacobian's KDL chain to rounding, at a fraction of its cost on the search's hot path.
+Eigen::Matrix2d planar_jacobian(const ArmParams& p, const Eigen::Vector2d& q) {
+  const double c1 = std::cos(q.x()), s1 = std::sin(q.x()), c12 = std::cos(q.x() + q.y()), s12 = std::sin(q.x() + q.y());
+  const double sx = p.mirrored ? -1.0 : 1.0;  // the mirrored arm's x axis runs along the common -X
+  Eigen::Matrix2d j;
+  j << sx * (p.l2_m * c1 + p.l3_m * c12), sx * p.l3_m * c12, -p.l2_m * s1 - p.l3_m * s12, -p.l3_m * s12;
+  return j;
+}
+
 // The acceleration bound of cooperative_reach from a node at knot k: configuration (qa, qb) and the
 // largest joint speeds (speed_a, speed_b) of the segment ending there, over the knots k .. last.
 struct ReachFrom {
@@ -68,7 +78,7 @@ struct ReachFrom {
                        int last) const {
     CoopReach worst;
     double worst_ratio = -1.0, travel_a = 0.0, travel_b = 0.0;
-    const Eigen::Matrix2d ja = arm_a.jacobian(qa), jb = arm_b.jacobian(qb);
+    const Eigen::Matrix2d ja = planar_jacobian(arm_a.params(), qa), jb = planar_jacobian(arm_b.params(), qb);
     // Most joint speed at knot j: from this node's speeds at f per segment, and low enough to stop by k_max.
     auto vmax_a = [&](int j) { return std::min(speed_a + fa * T * (j - k), fa * T * (k_max - j + 1)); };
     auto vmax_b = [&](int j) { return std::min(speed_b + fb * T * (j - k), fb * T * (k_max - j + 1)); };
@@ -323,7 +333,7 @@ CoopSearchResult search_cooperative(const CoopSearchInput& in) {
     // remainders of at most C |d|^2 / 2 (curvature_bound). A candidate whose linear db lies beyond the
     // box by more than those remainders cannot pass, and is dropped without its trigonometry.
     const Eigen::Vector2d qa_pred = node.qa + node.va * T, qb_pred = node.qb + node.vb * T;
-    const Eigen::Matrix2d ja = arm_a.jacobian(qa_pred), jb = arm_b.jacobian(qb_pred);
+    const Eigen::Matrix2d ja = planar_jacobian(in.robot_a, qa_pred), jb = planar_jacobian(in.robot_b, qb_pred);
     const double det_b = jb(0, 0) * jb(1, 1) - jb(0, 1) * jb(1, 0);
     const bool screen = std::abs(det_b) > 1e-9;
     Eigen::Matrix2d jb_inv = Eigen::Matrix2d::Zero();
