@@ -11,7 +11,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``verify`` subcommand to ``sub``."""
     p = sub.add_parser("verify", help="re-check a written plan against its recorded limits",
                        description="Re-check DIR/trajectory.csv against the limits in DIR/summary.json, "
-                                   "with code independent of the planners. Exit 0 verified, 1 violated.")
+                                   "with code independent of the planners; a coop-sweep folder's sweep.csv "
+                                   "against itself and its summary. Exit 0 verified, 1 violated.")
     p.add_argument("dir", metavar="DIR", help="a folder written by belt, mintime, program, coop or coop-sweep")
     p.add_argument("--config", metavar="MACHINE.toml", default=None,
                    help="check against the limits in this file (the planner's own settings format) instead of "
