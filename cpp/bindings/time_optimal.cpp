@@ -50,9 +50,11 @@ void bind_time_optimal(py::module_& m) {
         py::arg("locus"), py::arg("limits"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,
         py::call_guard<py::gil_scoped_release>(),
         "The rest-to-rest time-optimal limit along `locus` under `limits` (PathLimits), refined until converged");
-  m.def("refine_time_optimal_limit", &refine_time_optimal_limit, py::arg("locus"), py::arg("limits"),
-        py::arg("coarse_s"), py::arg("coarse_step_m"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,
-        py::call_guard<py::gil_scoped_release>(),
+  m.def("refine_time_optimal_limit",
+        static_cast<TimeOptimalLimit (*)(const Locus&, const PathLimits&, double, double, double, double)>(
+            &refine_time_optimal_limit),
+        py::arg("locus"), py::arg("limits"), py::arg("coarse_s"), py::arg("coarse_step_m"), py::arg("rel_tol") = 2e-6,
+        py::arg("min_step_m") = 2e-8, py::call_guard<py::gil_scoped_release>(),
         "The limit under `limits` continued from a solve already made (coarse_s on a grid of coarse_step_m), "
         "halving until two successive Richardson-extrapolated times agree within rel_tol");
 }

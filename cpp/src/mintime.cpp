@@ -295,7 +295,9 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   const Vector2d q0 = locus.start();
   // The braking-curve guide: the time-optimal profile for the relative motion's box, a backward
   // pass computed once, so that the step-back does not have to rediscover it sample by sample.
-  TimeOptimalProfile guide;
+  // Kept with its grid: the certificate's refinement reuses the bounds at the nodes they share.
+  TimeOptimalSolve guide_solve;
+  const TimeOptimalProfile& guide = guide_solve.profile;
   const bool use_guide = in.variant == MintimeVariant::Improved && in.braking_guide;
   // The chord tolerance is a speed limit on every arc, which the guide must know too.
   const double chord_tol = use_guide ? in.chord_tolerance_m : 0.0;
@@ -350,12 +352,12 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     for (std::size_t k = 0; feeds && k < locus.segment_count(); ++k)
       at_feed_s += locus.segment(k).length_m / in.segment_max_speed_m_s[k];
     const bool fine_known = feeds && at_feed_s / T >= 50000.0;
-    if (!fine_known) guide = solve_time_optimal(locus, box, L / 2000.0);
+    if (!fine_known) guide_solve = solve_time_optimal_kept(locus, box, L / 2000.0);
     const double samples = fine_known ? at_feed_s / T : guide.duration_s / T;
     double step = L / 2000.0;
     if (samples > 2000.0) {
       step = L / std::min(samples, 50000.0);
-      guide = solve_time_optimal(locus, box, step);
+      guide_solve = solve_time_optimal_kept(locus, box, step);
     }
     // The guide solved the certificate's problem when the split's limits are the sums and no
     // chord-tolerance cap can bind: on an arc the box allows at most v^2 = r (ax + ay).
@@ -377,7 +379,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       // a few 1e-6 (second order in the grid step); on CAM polylines of thousands of pieces shorter
       // than the grid step, whose times converge only once the grid resolves every piece, about
       // 2e-4, below the sampled plan's one-sample head start and 25x within the 0.5% goal.
-      const TimeOptimalLimit l = refine_time_optimal_limit(locus, cert, guide.duration_s, step, 1e-4);
+      const TimeOptimalLimit l = refine_time_optimal_limit(locus, cert, guide_solve, 1e-4);
       out.limit_s = l.limit_s;
       out.limit_grid_step_m = l.grid_step_m;
     }

@@ -16,15 +16,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // that does not move with the path): they enter the speed limit, not the range of u.
 constexpr double kTinyA = 1e-14;
 
-}  // namespace
-
-void PhaseBounds::add(const PhaseRow& row) {
-  if (n >= kMaxRows)
-    throw InvalidInput("phase-plane bounds: more than " + std::to_string(kMaxRows) + " rows at one point");
-  rows[n++] = row;
-}
-
-bool PhaseBounds::accel_range(double x, double& lo, double& hi) const {
+// PhaseBounds::accel_range on n rows.
+bool accel_range_of(const PhaseRow* rows, int n, double x, double& lo, double& hi) {
   lo = -kInf;
   hi = kInf;
   bool ok = true;
@@ -41,6 +34,65 @@ bool PhaseBounds::accel_range(double x, double& lo, double& hi) const {
   }
   return ok && lo <= hi;
 }
+
+// PhaseBounds::backward_bound on n rows.
+double backward_bound_of(const PhaseRow* rows, int n, double h, double x_next, double cap) {
+  double best = cap;
+  for (int j = 0; j < n; ++j) {
+    const PhaseRow& r = rows[j];
+    if (std::abs(r.a) < kTinyA) continue;
+    // u >= m x + c on this row: the bound a u + b x >= lo (a > 0) or <= hi (a < 0).
+    const double m = -r.b / r.a, c = (r.a > 0 ? r.lo : r.hi) / r.a;
+    const double slope = 1.0 + 2.0 * h * m;
+    if (slope > 0) best = std::min(best, (x_next - 2.0 * h * c) / slope);
+  }
+  return std::max(best, 0.0);
+}
+
+// The PassRule::Exact passes. rows_at(i, count) points at interval i's rows (seen from its start)
+// and sets their count: evaluated by a BoundsAt or read from a PathGrid's rows, the same numbers.
+template <class RowsAt>
+PhaseProfile exact_passes(const PhaseGrid& grid, RowsAt&& rows_at) {
+  const std::size_t n = grid.s.size() - 1;  // intervals
+  PhaseProfile out;
+  std::vector<double>& x = out.x;
+  x.assign(n + 1, 0.0);
+  // Backward pass: the largest squared speed from which the path can still be stopped in time.
+  std::vector<double> beta(n + 1);
+  beta[n] = 0.0;
+  int count = 0;
+  for (std::size_t i = n; i-- > 0;) {
+    if ((i & 63) == 0) check_interrupt();  // Ctrl-C (interrupt.hpp); the poll itself is rationed too
+    const PhaseRow* r = rows_at(i, count);
+    beta[i] = std::min(grid.x_cap[i], backward_bound_of(r, count, grid.step(i), beta[i + 1], grid.x_cap[i]));
+  }
+  // Forward pass: maximum acceleration, clipped by what can still stop.
+  x[0] = 0.0;
+  double duration = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((i & 63) == 0) check_interrupt();  // Ctrl-C (interrupt.hpp)
+    const PhaseRow* r = rows_at(i, count);
+    double lo, hi;
+    accel_range_of(r, count, x[i], lo, hi);
+    const double h = grid.step(i);
+    x[i + 1] = std::clamp(x[i] + 2.0 * h * hi, 0.0, beta[i + 1]);
+    const double vsum = std::sqrt(x[i]) + std::sqrt(x[i + 1]);
+    if (vsum <= 0) throw NoSolution("time-optimal solver stalled at s = " + std::to_string(grid.s[i]) + " m");
+    duration += 2.0 * h / vsum;  // constant s'' on the interval: x linear in s
+  }
+  out.duration_s = duration;
+  return out;
+}
+
+}  // namespace
+
+void PhaseBounds::add(const PhaseRow& row) {
+  if (n >= kMaxRows)
+    throw InvalidInput("phase-plane bounds: more than " + std::to_string(kMaxRows) + " rows at one point");
+  rows[n++] = row;
+}
+
+bool PhaseBounds::accel_range(double x, double& lo, double& hi) const { return accel_range_of(rows, n, x, lo, hi); }
 
 double PhaseBounds::max_squared_speed() const {
   bool coupled = false;
@@ -79,16 +131,7 @@ double PhaseBounds::max_squared_speed() const {
 }
 
 double PhaseBounds::backward_bound(double h, double x_next, double cap) const {
-  double best = cap;
-  for (int j = 0; j < n; ++j) {
-    const PhaseRow& r = rows[j];
-    if (std::abs(r.a) < kTinyA) continue;
-    // u >= m x + c on this row: the bound a u + b x >= lo (a > 0) or <= hi (a < 0).
-    const double m = -r.b / r.a, c = (r.a > 0 ? r.lo : r.hi) / r.a;
-    const double slope = 1.0 + 2.0 * h * m;
-    if (slope > 0) best = std::min(best, (x_next - 2.0 * h * c) / slope);
-  }
-  return std::max(best, 0.0);
+  return backward_bound_of(rows, n, h, x_next, cap);
 }
 
 AxisAccelBound::AxisAccelBound(const Eigen::Vector2d& amax_m_s2) : amax_(amax_m_s2) {
@@ -133,38 +176,18 @@ void SegmentSpeedBound::add(const Locus&, std::size_t k, double, PhaseBounds& ou
 
 PhaseProfile solve_phase_plane(const PhaseGrid& grid, const BoundsAt& start, const BoundsAt& end, PassRule rule) {
   const std::size_t n = grid.s.size() - 1;  // intervals
+  PhaseBounds b;
+  if (rule == PassRule::Exact) {
+    return exact_passes(grid, [&](std::size_t i, int& count) {
+      b = PhaseBounds{};
+      start(i, b);
+      count = b.n;
+      return static_cast<const PhaseRow*>(b.rows);
+    });
+  }
   PhaseProfile out;
   std::vector<double>& x = out.x;
   x.assign(n + 1, 0.0);
-  PhaseBounds b;
-  if (rule == PassRule::Exact) {
-    // Backward pass: the largest squared speed from which the path can still be stopped in time.
-    std::vector<double> beta(n + 1);
-    beta[n] = 0.0;
-    for (std::size_t i = n; i-- > 0;) {
-      check_interrupt();  // Ctrl-C (interrupt.hpp)
-      b = PhaseBounds{};
-      start(i, b);
-      beta[i] = std::min(grid.x_cap[i], b.backward_bound(grid.step(i), beta[i + 1], grid.x_cap[i]));
-    }
-    // Forward pass: maximum acceleration, clipped by what can still stop.
-    x[0] = 0.0;
-    double duration = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      check_interrupt();  // Ctrl-C (interrupt.hpp)
-      b = PhaseBounds{};
-      start(i, b);
-      double lo, hi;
-      b.accel_range(x[i], lo, hi);
-      const double h = grid.step(i);
-      x[i + 1] = std::clamp(x[i] + 2.0 * h * hi, 0.0, beta[i + 1]);
-      const double vsum = std::sqrt(x[i]) + std::sqrt(x[i + 1]);
-      if (vsum <= 0) throw NoSolution("time-optimal solver stalled at s = " + std::to_string(grid.s[i]) + " m");
-      duration += 2.0 * h / vsum;  // constant s'' on the interval: x linear in s
-    }
-    out.duration_s = duration;
-    return out;
-  }
   // Explicit: accelerate as hard as each interval's start allows, under the caps; then from rest
   // at the end brake as hard as each interval's end allows.
   for (std::size_t i = 0; i < n; ++i) {
@@ -194,7 +217,7 @@ void PathGrid::bounds_at(const Locus& locus, const std::vector<const PathBound*>
 }
 
 PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vector<const PathBound*>& bounds,
-                        int min_intervals_per_segment, double corner_tol_rad) {
+                        int min_intervals_per_segment, double corner_tol_rad, const PathGrid* coarser) {
   require_positive("grid step", grid_step_m);
   locus.validate();
   PathGrid out;
@@ -213,11 +236,32 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
   out.u.reserve(m_est);
   s.push_back(0.0);
   cap.push_back(kInf);
-  auto at = [&](std::size_t k, double u) {
+  // The rows at each interval's start are kept for the passes while every interval has as many.
+  bool keep = m_est <= kMaxCachedIntervals;
+  auto at = [&](std::size_t k, double u, bool interval_start) {
     PhaseBounds b;
     for (const PathBound* p : bounds) p->add(locus, k, u, b);
+    if (interval_start && keep) {
+      if (out.rows.empty()) {
+        out.rows_per_interval = b.n;
+        out.rows.reserve(m_est * static_cast<std::size_t>(b.n));
+      }
+      keep = b.n == out.rows_per_interval && b.n > 0;
+      out.rows.insert(out.rows.end(), b.rows, b.rows + b.n);
+    }
     return b.max_squared_speed();
   };
+  // A coarser grid of the same bounds whose segment k has half as many intervals has this grid's
+  // even interior nodes of k, to the bit: len / (2 m) is (len / m) / 2 and (2 j) (h / 2) is j h. Their
+  // rows and caps are copied; a segment's first node (its cap is shared with the joint) is evaluated.
+  const bool reuse = keep && coarser != nullptr && !coarser->rows.empty() && !coarser->segment.empty() &&
+                     coarser->segment.back() + 1 == locus.segment_count();
+  std::vector<std::size_t> first_c;  // first interval of each segment in the coarser grid
+  if (reuse) {
+    first_c.assign(locus.segment_count() + 1, coarser->segment.size());
+    for (std::size_t j = coarser->segment.size(); j-- > 0;) first_c[coarser->segment[j]] = j;
+  }
+  const auto per_c = reuse ? static_cast<std::size_t>(coarser->rows_per_interval) : 0;
   // Every segment split evenly, so joints (and corners) are nodes. The speed limit at a node is
   // the tighter of the segments meeting there.
   for (std::size_t k = 0; k < locus.segment_count(); ++k) {
@@ -226,16 +270,30 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
     const std::size_t m = std::max<std::size_t>(1, static_cast<std::size_t>(n_d));
     const double h = seg.length_m / static_cast<double>(m);
     const double s0 = locus.segment_start(k);
+    const bool halved = reuse && first_c[k + 1] - first_c[k] == m / 2 && m % 2 == 0;
     for (std::size_t i = 0; i < m; ++i) {
       const double u = static_cast<double>(i) * h;
       out.segment.push_back(k);
       out.u.push_back(u);
       h_of.push_back(h);
-      cap.back() = std::min(cap.back(), at(k, u));
+      const std::size_t jc = first_c.empty() ? 0 : first_c[k] + i / 2;
+      if (halved && i > 0 && i % 2 == 0 && keep && coarser->grid.x_cap[jc] > 0.0 &&
+          out.rows_per_interval == coarser->rows_per_interval) {
+        const PhaseRow* r = coarser->rows.data() + jc * per_c;
+        out.rows.insert(out.rows.end(), r, r + per_c);
+        cap.back() = std::min(cap.back(), coarser->grid.x_cap[jc]);
+      } else {
+        cap.back() = std::min(cap.back(), at(k, u, true));
+      }
       s.push_back(i + 1 == m ? locus.segment_start(k + 1) : s0 + static_cast<double>(i + 1) * h);
-      cap.push_back(i + 1 == m ? at(k, u + h) : kInf);
+      cap.push_back(i + 1 == m ? at(k, u + h, false) : kInf);
     }
     out.max_step_m = std::max(out.max_step_m, h);
+  }
+  if (!keep || out.rows.size() != out.u.size() * static_cast<std::size_t>(out.rows_per_interval)) {
+    out.rows.clear();
+    out.rows.shrink_to_fit();
+    out.rows_per_interval = 0;
   }
   for (double sc : locus.corners(corner_tol_rad)) {
     const auto it = std::lower_bound(s.begin(), s.end(), sc - 1e-12);
@@ -247,6 +305,13 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
 }
 
 PhaseProfile solve_on_path(const Locus& locus, const PathGrid& grid, const std::vector<const PathBound*>& bounds) {
+  if (!grid.rows.empty()) {
+    const auto per = static_cast<std::size_t>(grid.rows_per_interval);
+    return exact_passes(grid.grid, [&](std::size_t i, int& count) {
+      count = grid.rows_per_interval;
+      return grid.rows.data() + i * per;
+    });
+  }
   const BoundsAt start = [&](std::size_t i, PhaseBounds& b) { grid.bounds_at(locus, bounds, i, b); };
   return solve_phase_plane(grid.grid, start, start, PassRule::Exact);
 }

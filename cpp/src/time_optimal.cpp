@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "servotraj/errors.hpp"
@@ -46,9 +47,58 @@ PathLimits scalar_limits(double amax_m_s2, const std::vector<double>& segment_ma
   return l;
 }
 
-double solve_duration(const Locus& locus, const CartesianBounds& b, double step) {
-  const PathGrid grid = make_path_grid(locus, step, b.list);
+// The time on a grid of `step`; `grid` holds the previous (coarser) grid of the same bounds, if
+// any, whose shared nodes the new one reuses, and is replaced by the new one.
+double solve_duration(const Locus& locus, const CartesianBounds& b, double step, PathGrid& grid) {
+  PathGrid next = make_path_grid(locus, step, b.list, 2, 1e-9, grid.segment.empty() ? nullptr : &grid);
+  grid = std::move(next);
   return solve_on_path(locus, grid, b.list).duration_s;
+}
+
+bool same_limits(const PathLimits& x, const PathLimits& y) {
+  return x.amax_m_s2 == y.amax_m_s2 && x.vmax_m_s == y.vmax_m_s && x.segment_max_speed_m_s == y.segment_max_speed_m_s;
+}
+
+TimeOptimalProfile profile_of(const PathGrid& grid, const PhaseProfile& prof) {
+  TimeOptimalProfile out;
+  out.duration_s = prof.duration_s;
+  out.grid_step_m = grid.max_step_m;
+  const auto n = static_cast<Eigen::Index>(grid.grid.s.size());
+  out.s_m = Eigen::Map<const Eigen::VectorXd>(grid.grid.s.data(), n);
+  out.speed_m_s.resize(n);
+  out.max_speed_m_s.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    out.speed_m_s[i] = std::sqrt(prof.x[static_cast<std::size_t>(i)]);
+    out.max_speed_m_s[i] = std::sqrt(grid.grid.x_cap[static_cast<std::size_t>(i)]);
+  }
+  return out;
+}
+
+TimeOptimalLimit refine_from(const Locus& locus, const PathLimits& limits, double coarse_s, double coarse_step_m,
+                             double rel_tol, double min_step_m, PathGrid grid) {
+  require_positive("rel_tol", rel_tol);
+  require_positive("min_step_m", min_step_m);
+  require_positive("coarse_step_m", coarse_step_m);
+  require_positive("coarse_s", coarse_s);
+  locus.validate();
+  const CartesianBounds b(locus, limits);
+  TimeOptimalLimit out;
+  double step = coarse_step_m, prev = coarse_s, prev_r = std::numeric_limits<double>::quiet_NaN();
+  while (true) {
+    check_interrupt();  // Ctrl-C (interrupt.hpp)
+    step /= 2.0;
+    const double cur = solve_duration(locus, b, step, grid);
+    ++out.refinements;
+    out.finest_s = cur;
+    out.grid_step_m = step;
+    out.limit_s = 2.0 * cur - prev;  // first-order error: Richardson from the two finest grids
+    out.change_rel = std::abs(out.limit_s - prev_r) / out.limit_s;
+    const bool too_fine = step / 2.0 < min_step_m || 2.0 * locus.length() / step > 2e7;
+    if (out.change_rel < rel_tol || too_fine) break;
+    prev = cur;
+    prev_r = out.limit_s;
+  }
+  return out;
 }
 
 }  // namespace
@@ -72,18 +122,18 @@ TimeOptimalProfile solve_time_optimal(const Locus& locus, const PathLimits& limi
   locus.validate();
   const CartesianBounds b(locus, limits);
   const PathGrid grid = make_path_grid(locus, grid_step_m, b.list);
-  const PhaseProfile prof = solve_on_path(locus, grid, b.list);
-  TimeOptimalProfile out;
-  out.duration_s = prof.duration_s;
-  out.grid_step_m = grid.max_step_m;
-  const auto n = static_cast<Eigen::Index>(grid.grid.s.size());
-  out.s_m = Eigen::Map<const Eigen::VectorXd>(grid.grid.s.data(), n);
-  out.speed_m_s.resize(n);
-  out.max_speed_m_s.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    out.speed_m_s[i] = std::sqrt(prof.x[static_cast<std::size_t>(i)]);
-    out.max_speed_m_s[i] = std::sqrt(grid.grid.x_cap[static_cast<std::size_t>(i)]);
-  }
+  return profile_of(grid, solve_on_path(locus, grid, b.list));
+}
+
+TimeOptimalSolve solve_time_optimal_kept(const Locus& locus, const PathLimits& limits, double grid_step_m) {
+  require_positive("grid step", grid_step_m);
+  locus.validate();
+  const CartesianBounds b(locus, limits);
+  TimeOptimalSolve out;
+  out.limits = limits;
+  out.grid_step_m = grid_step_m;
+  out.grid = make_path_grid(locus, grid_step_m, b.list);
+  out.profile = profile_of(out.grid, solve_on_path(locus, out.grid, b.list));
   return out;
 }
 
@@ -99,12 +149,13 @@ TimeOptimalLimit time_optimal_limit(const Locus& locus, const PathLimits& limits
   const CartesianBounds b(locus, limits);
   TimeOptimalLimit out;
   double step = locus.length() / 4000.0;
-  double prev = solve_duration(locus, b, step);
+  PathGrid grid;  // the last grid solved: the next one reuses the bounds at the nodes they share
+  double prev = solve_duration(locus, b, step, grid);
   out.refinements = 1;
   while (true) {
     check_interrupt();  // Ctrl-C (interrupt.hpp)
     step /= 2.0;
-    const double cur = solve_duration(locus, b, step);
+    const double cur = solve_duration(locus, b, step, grid);
     ++out.refinements;
     out.finest_s = cur;
     out.grid_step_m = step;
@@ -119,29 +170,14 @@ TimeOptimalLimit time_optimal_limit(const Locus& locus, const PathLimits& limits
 
 TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits& limits, double coarse_s,
                                            double coarse_step_m, double rel_tol, double min_step_m) {
-  require_positive("rel_tol", rel_tol);
-  require_positive("min_step_m", min_step_m);
-  require_positive("coarse_step_m", coarse_step_m);
-  require_positive("coarse_s", coarse_s);
-  locus.validate();
-  const CartesianBounds b(locus, limits);
-  TimeOptimalLimit out;
-  double step = coarse_step_m, prev = coarse_s, prev_r = std::numeric_limits<double>::quiet_NaN();
-  while (true) {
-    check_interrupt();  // Ctrl-C (interrupt.hpp)
-    step /= 2.0;
-    const double cur = solve_duration(locus, b, step);
-    ++out.refinements;
-    out.finest_s = cur;
-    out.grid_step_m = step;
-    out.limit_s = 2.0 * cur - prev;  // first-order error: Richardson from the two finest grids
-    out.change_rel = std::abs(out.limit_s - prev_r) / out.limit_s;
-    const bool too_fine = step / 2.0 < min_step_m || 2.0 * locus.length() / step > 2e7;
-    if (out.change_rel < rel_tol || too_fine) break;
-    prev = cur;
-    prev_r = out.limit_s;
-  }
-  return out;
+  return refine_from(locus, limits, coarse_s, coarse_step_m, rel_tol, min_step_m, PathGrid{});
+}
+
+TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits& limits, const TimeOptimalSolve& coarse,
+                                           double rel_tol, double min_step_m) {
+  // Another problem's grid (other limits) would put its bounds in this one's: evaluated afresh then.
+  return refine_from(locus, limits, coarse.profile.duration_s, coarse.grid_step_m, rel_tol, min_step_m,
+                     same_limits(limits, coarse.limits) ? coarse.grid : PathGrid{});
 }
 
 TimeOptimalLimit time_optimal_limit(const Locus& locus, double amax_m_s2, double rel_tol, double min_step_m) {

@@ -329,11 +329,25 @@ class MintimePlan:
 MAX_SAMPLES = 2_000_000
 
 
-def implied_samples(locus: "_core.Locus", cfg: Mapping[str, Any]) -> float:
+#: The sample-count guard refines the limit only when one coarse solve puts the samples above this
+#: share of :data:`MAX_SAMPLES`: the coarse time is within a few 1e-3 of the limit on any locus its
+#: grid resolves (two intervals per segment at least), so far from the bound it cannot decide wrongly.
+_GUARD_COARSE_SHARE = 0.5
+#: Intervals of the guard's coarse solve over the locus length (the braking guide's grid).
+_GUARD_COARSE_INTERVALS = 2000
+
+
+def implied_samples(locus: "_core.Locus", cfg: Mapping[str, Any], exact: bool = True) -> float:
     """A lower bound on the number of samples the settings imply: the time-optimal limit over T, and,
-    with a chord tolerance, every arc's length over the longest chord it allows, sqrt(8 r tol)."""
+    with a chord tolerance, every arc's length over the longest chord it allows, sqrt(8 r tol).
+    ``exact=False`` takes the time of one coarse solve (L / 2000) instead of the refined limit: an
+    estimate, a few 1e-3 above it, for deciding far from a bound."""
     T = float(cfg["sample_time"])
-    n = limit(locus, cfg["amax"], cfg["robots"]) / T
+    if exact:
+        n = limit(locus, cfg["amax"], cfg["robots"]) / T
+    else:
+        box = _positive("amax", cfg["amax"]) * int(cfg["robots"])
+        n = float(_core.solve_time_optimal(locus, box, locus.length / _GUARD_COARSE_INTERVALS).duration_s) / T
     tol = float(cfg["chord_tolerance"])
     if tol > 0 and cfg["variant"] == "improved" and cfg["braking_guide"]:
         for seg in locus.segments:
@@ -344,7 +358,10 @@ def implied_samples(locus: "_core.Locus", cfg: Mapping[str, Any]) -> float:
 
 def check_sample_count(locus: "_core.Locus", cfg: Mapping[str, Any]) -> None:
     """InputError naming the settings when they imply more than :data:`MAX_SAMPLES` samples."""
-    n = implied_samples(locus, cfg)
+    # The refined limit (the certificate's own problem, several finer grids) only near the bound.
+    n = implied_samples(locus, cfg, exact=False)
+    if not n <= _GUARD_COARSE_SHARE * MAX_SAMPLES:
+        n = implied_samples(locus, cfg)
     if not n <= MAX_SAMPLES:
         raise InputError(f"sample_time {cfg['sample_time']:g} s with chord_tolerance {cfg['chord_tolerance']:g} m "
                          f"imply at least {n:.3g} samples, more than {MAX_SAMPLES}; use a longer sample time or a "

@@ -134,3 +134,70 @@ TEST_CASE("a micrometre arc between two lines is solved") {
   // Through the arc at its curvature limit sqrt(sqrt2 a r): almost a stop, so close to two stops.
   CHECK(lim.limit_s == doctest::Approx(2.0 * std::sqrt(0.01) + 2.0 * std::sqrt(0.02 - 2e-6)).epsilon(2e-3));
 }
+
+namespace {
+// The Cartesian bounds of an axis box with a speed cap on every segment, as time_optimal builds them.
+struct BoxBounds {
+  AxisAccelBound accel;
+  SegmentSpeedBound caps;
+  std::vector<const PathBound*> list;
+  BoxBounds(const Locus& locus, double a, double v)
+      : accel(Eigen::Vector2d(a, 1.5 * a)), caps(locus, std::vector<double>(locus.segment_count(), v)) {
+    list = {&accel, &caps};
+  }
+};
+
+bool same_rows(const std::vector<PhaseRow>& x, const std::vector<PhaseRow>& y) {
+  if (x.size() != y.size()) return false;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (x[i].a != y[i].a || x[i].b != y[i].b || x[i].lo != y[i].lo || x[i].hi != y[i].hi) return false;
+  return true;
+}
+}  // namespace
+
+TEST_CASE("a grid built on a coarser grid's nodes is the grid built afresh, to the bit") {
+  Locus rect = make_rounded_rectangle(0.10, 0.05, 0.01);
+  for (const Locus& locus : {make_s_locus(), make_v_locus(), rect}) {
+    const BoxBounds b(locus, 1.0, 0.3);
+    const double step = locus.length() / 2000.0;
+    const PathGrid coarse = make_path_grid(locus, step, b.list);
+    const PathGrid fresh = make_path_grid(locus, step / 2.0, b.list);
+    const PathGrid reused = make_path_grid(locus, step / 2.0, b.list, 2, 1e-9, &coarse);
+    REQUIRE(fresh.rows.size() == 2 * fresh.u.size());  // the rows are kept
+    CHECK(reused.grid.s == fresh.grid.s);
+    CHECK(reused.grid.h == fresh.grid.h);
+    CHECK(reused.grid.x_cap == fresh.grid.x_cap);
+    CHECK(reused.u == fresh.u);
+    CHECK(same_rows(reused.rows, fresh.rows));
+    // A grid not twice as fine shares no segment's nodes that way and is evaluated afresh.
+    const PathGrid other = make_path_grid(locus, step / 3.0, b.list, 2, 1e-9, &coarse);
+    CHECK(other.grid.x_cap == make_path_grid(locus, step / 3.0, b.list).grid.x_cap);
+  }
+}
+
+TEST_CASE("the passes on a grid's kept rows give what the bounds evaluated at every interval give") {
+  const Locus s = make_s_locus();
+  const BoxBounds b(s, 1.0, 0.3);
+  const PathGrid grid = make_path_grid(s, s.length() / 3000.0, b.list);
+  REQUIRE(!grid.rows.empty());
+  const PhaseProfile kept = solve_on_path(s, grid, b.list);
+  const BoundsAt start = [&](std::size_t i, PhaseBounds& out) { grid.bounds_at(s, b.list, i, out); };
+  const PhaseProfile evaluated = solve_phase_plane(grid.grid, start, start, PassRule::Exact);
+  CHECK(kept.duration_s == evaluated.duration_s);
+  CHECK(kept.x == evaluated.x);
+}
+
+TEST_CASE("the certificate refined from a kept braking-guide solve is the one refined from its time alone") {
+  const Locus s = make_s_locus();
+  const PathLimits lim = box(2.0, 2.0);
+  const TimeOptimalSolve kept = solve_time_optimal_kept(s, lim, s.length() / 2000.0);
+  const TimeOptimalLimit a = refine_time_optimal_limit(s, lim, kept, 1e-4);
+  const TimeOptimalLimit b = refine_time_optimal_limit(s, lim, kept.profile.duration_s, s.length() / 2000.0, 1e-4);
+  CHECK(a.limit_s == b.limit_s);
+  CHECK(a.refinements == b.refinements);
+  // Other limits than the kept solve's: its grid is not reused, and the answer is theirs.
+  const PathLimits other = box(2.0, 1.0);
+  const TimeOptimalLimit c = refine_time_optimal_limit(s, other, kept, 1e-4);
+  const TimeOptimalLimit d = refine_time_optimal_limit(s, other, kept.profile.duration_s, s.length() / 2000.0, 1e-4);
+  CHECK(c.limit_s == d.limit_s);
+}

@@ -191,3 +191,27 @@ def test_regression_long_paths_stay_near_the_limit():
         chained.arc(seg2.center + k * offset, seg2.sweep_rad)
     p = plan(chained, amax=1.0, robots=2)
     assert abs(p.optimality_gap) < 0.001, p.optimality_gap
+
+
+@pytest.mark.parametrize("name, amax, robots", CASES)
+def test_sample_count_guard_coarse_estimate_is_within_a_percent_of_the_limit(name, amax, robots):
+    # The guard decides on one coarse solve far from MAX_SAMPLES: it must be close to the refined limit.
+    from servotraj.mintime import SCHEMA, implied_samples
+    cfg = dict(SCHEMA.defaults()[""], amax=amax, robots=robots, chord_tolerance=0.0)
+    coarse, exact = implied_samples(LOCI[name](), cfg, exact=False), implied_samples(LOCI[name](), cfg)
+    assert exact == pytest.approx(limit(LOCI[name](), amax, robots) / cfg["sample_time"], rel=1e-12)
+    assert abs(coarse / exact - 1) < 1e-2
+
+
+@pytest.mark.parametrize("share, refused", [(0.9, False), (1.1, True), (20.0, True)])
+def test_sample_count_guard_refuses_above_max_samples_only(share, refused):
+    # Between half of MAX_SAMPLES and MAX_SAMPLES the refined limit decides; far above, the coarse one.
+    from servotraj.mintime import MAX_SAMPLES, SCHEMA, check_sample_count
+    s = make_s_locus()
+    T = limit(s, 1.0, 1) / (share * MAX_SAMPLES)
+    cfg = dict(SCHEMA.defaults()[""], robots=1, amax=1.0, sample_time=T, chord_tolerance=0.0)
+    if refused:
+        with pytest.raises(InputError, match="sample_time .* imply at least"):
+            check_sample_count(s, cfg)
+    else:
+        check_sample_count(s, cfg)

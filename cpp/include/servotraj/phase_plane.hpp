@@ -138,15 +138,27 @@ struct PathGrid {
   std::vector<std::size_t> segment;  //!< segment of interval i
   std::vector<double> u;             //!< start of interval i within its segment (m)
   double max_step_m = 0.0;           //!< largest interval (m)
+  //! The bounds' rows at each interval's start, rows_per_interval per interval, evaluated once
+  //! while the grid is built (the passes read them twice more); empty: bounds_at evaluates them.
+  std::vector<PhaseRow> rows;
+  int rows_per_interval = 0;  //!< rows of each interval in `rows`
   //! Adds the bounds at interval i's start.
   void bounds_at(const Locus& locus, const std::vector<const PathBound*>& bounds, std::size_t i,
                  PhaseBounds& out) const;
 };
 
-//! Builds the PathGrid for `bounds`; corners are the tangent jumps above corner_tol_rad. Throws
-//! InvalidInput for a non-positive step or more than 5e7 intervals.
+//! Largest grid whose rows make_path_grid keeps: 64 bytes an interval for two rows, 64 MB at most.
+constexpr std::size_t kMaxCachedIntervals = 1000000;
+
+//! Builds the PathGrid for `bounds`; corners are the tangent jumps above corner_tol_rad. Keeps the
+//! rows of every interval (PathGrid::rows) when each has the same number of them and the grid has
+//! at most kMaxCachedIntervals intervals. `coarser`, when given, is a grid of the same locus and the
+//! same bounds (a grid step twice this one, say): where a segment has twice its intervals, the
+//! nodes the two share take its rows and caps instead of evaluating the bounds again (the same
+//! doubles). Throws InvalidInput for a non-positive step or more than 5e7 intervals.
 PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vector<const PathBound*>& bounds,
-                        int min_intervals_per_segment = 2, double corner_tol_rad = 1e-9);
+                        int min_intervals_per_segment = 2, double corner_tol_rad = 1e-9,
+                        const PathGrid* coarser = nullptr);
 
 //! The PassRule::Exact profile along a PathGrid made for the same bounds.
 PhaseProfile solve_on_path(const Locus& locus, const PathGrid& grid, const std::vector<const PathBound*>& bounds);

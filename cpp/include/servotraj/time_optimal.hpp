@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "servotraj/locus.hpp"
+#include "servotraj/phase_plane.hpp"
 
 namespace servotraj {
 
@@ -72,6 +73,23 @@ TimeOptimalLimit time_optimal_limit(const Locus& locus, const PathLimits& limits
 //! below it), or the step reaches min_step_m, or the grid would exceed 2e7 intervals.
 TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits& limits, double coarse_s,
                                            double coarse_step_m, double rel_tol = 2e-6, double min_step_m = 2e-8);
+
+//! A solve on one grid that keeps its grid, the bounds' rows included, for a refinement to reuse.
+struct TimeOptimalSolve {
+  TimeOptimalProfile profile;  //!< the profile, as solve_time_optimal gives it
+  PathLimits limits;           //!< the limits it was solved under
+  double grid_step_m = 0.0;    //!< the grid step asked for (m)
+  PathGrid grid;               //!< its grid (phase_plane.hpp)
+};
+
+//! solve_time_optimal(locus, limits, grid_step_m), keeping the grid.
+TimeOptimalSolve solve_time_optimal_kept(const Locus& locus, const PathLimits& limits, double grid_step_m);
+
+//! refine_time_optimal_limit from `coarse` (coarse_s its duration, coarse_step_m its step asked
+//! for): the same numbers, but where `limits` are coarse's to the bit, the first finer grid takes
+//! the bounds at the nodes it shares with coarse's grid from it instead of evaluating them again.
+TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits& limits, const TimeOptimalSolve& coarse,
+                                           double rel_tol = 2e-6, double min_step_m = 2e-8);
 
 //! Refines the grid from length/4000 by halving until the time changes by less than rel_tol
 //! (relative), or the step reaches min_step_m. Throws InvalidInput for bad arguments.
