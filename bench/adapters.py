@@ -91,6 +91,19 @@ def mintime_plan(locus, amax: float, robots: int, sample_time_s: float = 0.002, 
     return float(p.duration_s), p
 
 
+def mintime_plan_settings(locus_name: str, amax: float, robots: int, sample_time_s: float = 0.002):
+    """``servotraj mintime``'s own call, ``mintime.plan`` on settings naming the locus (load, sample-count
+    guard, plan and certificate): returns (duration_s, plan)."""
+    try:
+        from servotraj import mintime
+    except ImportError as e:
+        raise Unavailable(f"the mintime planner (servotraj.mintime) is not in this servotraj build ({e})") from None
+    settings = mintime.SCHEMA.defaults()
+    settings[""].update(locus=locus_name, amax=amax, robots=robots, sample_time=sample_time_s)
+    p = mintime.plan(settings)
+    return float(p.duration_s), p
+
+
 def time_optimal_limit(locus, box_amax: float) -> Dict[str, float]:
     """servotraj's exact reference: the minimum time along locus in a per-axis box (s)."""
     fn = _need("time_optimal_limit", what="the time-optimal reference solver (time_optimal_limit)")

@@ -43,6 +43,10 @@ GOAL_GAP = 0.005
 NOTES_LIMITS = {("S", 1.0): 0.85397, ("S", 2.0): 0.60385, ("V", 0.5): 1.2106, ("V", 1.0): 0.85605}
 
 
+#: The name ``servotraj mintime --locus`` takes for each benchmarked locus (the same path).
+CLI_LOCUS = {"S": "s", "V": "v", "circle r=2cm": "circle", "rounded rectangle 10x5cm r=1cm": "rectangle"}
+
+
 def loci():
     """(name, locus, per-robot amax m/s^2) of the benchmarked paths."""
     import servotraj as st
@@ -125,6 +129,14 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 dur = t_st = None
                 rows.append(missing(SECTION, case, "servotraj mintime", str(e), anchor=t_label))
 
+            # The CLI's call: mintime.plan on settings naming the locus (adds loading and the sample-count guard).
+            t_cli = None
+            if dur is not None and name in CLI_LOCUS:
+                d_cli, _ = adapters.mintime_plan_settings(CLI_LOCUS[name], amax, robots, SAMPLE_TIME_S)
+                assert d_cli == dur, f"mintime.plan and plan_along disagree on {case}: {d_cli} s, {dur} s"
+                t_cli = best_of(lambda name=name, amax=amax, robots=robots: adapters.mintime_plan_settings(
+                    CLI_LOCUS[name], amax, robots, SAMPLE_TIME_S), reps, min_time_s=MIN_TIME_S[size])
+
             # the thesis's literal rules, for reference (same planner, --variant thesis)
             try:
                 d_th, _ = adapters.mintime_plan(locus, amax, robots, SAMPLE_TIME_S, variant="thesis")
@@ -170,6 +182,13 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                                 status=MEASURED if sp is not None else NOT_MEASURED,
                                 note="speed-up = toppra / servotraj; best of >= %d runs and >= %g s; servotraj: "
                                 "the whole mintime.plan_along call with its certificate" % (reps, MIN_TIME_S[size])))
+                if t_cli is not None:
+                    rows.append(row(SECTION, case, "planning time, mintime.plan (the CLI's call)", unit="ms",
+                                    servotraj=t_cli * 1e3, anchor=t_label,
+                                    anchor_value=None if t_tp is None else t_tp * 1e3, ratio=speedup(t_tp, t_cli),
+                                    status=MEASURED if t_tp is not None else NOT_MEASURED,
+                                    note=f"settings locus = {CLI_LOCUS[name]!r}: load, sample-count guard, plan and "
+                                    "certificate; same run as the row above"))
                 if sp is not None and limit is not None and dur is not None:
                     met = sp >= GOAL_SPEEDUP and abs(_gap(dur, limit)) <= GOAL_GAP
                     rows.append(row(SECTION, case, "goal: >= 10x faster than toppra and within 0.5% of the limit",
