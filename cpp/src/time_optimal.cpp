@@ -50,6 +50,9 @@ PathLimits scalar_limits(double amax_m_s2, const std::vector<double>& segment_ma
 // The time on a grid of `step`; `grid` holds the previous (coarser) grid of the same bounds, if
 // any, whose shared nodes the new one reuses, and is replaced by the new one.
 double solve_duration(const Locus& locus, const CartesianBounds& b, double step, PathGrid& grid) {
+  // Without kept rows (a grid too large for them) there is nothing to reuse: freed first, so that a
+  // refinement of a long program holds one grid at a time.
+  if (grid.rows.empty()) grid = PathGrid{};
   PathGrid next = make_path_grid(locus, step, b.list, 2, 1e-9, grid.segment.empty() ? nullptr : &grid);
   grid = std::move(next);
   return solve_on_path(locus, grid, b.list).duration_s;
