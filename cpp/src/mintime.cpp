@@ -429,7 +429,8 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     out.limit_s = total;
     out.limit_grid_step_m = finest;
   } else if (in.certificate && !guide_is_cert) {
-    const TimeOptimalLimit l = time_optimal_limit(locus, cert);
+    // Jerk-limited plans (no guide): to 1e-4, as the guide's refinement (2e-6 costs 20 ms on the S).
+    const TimeOptimalLimit l = time_optimal_limit(locus, cert, jerk ? 1e-4 : 2e-6);
     out.limit_s = l.limit_s;
     out.limit_grid_step_m = l.grid_step_m;
   }

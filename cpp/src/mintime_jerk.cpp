@@ -1,6 +1,7 @@
 #include "servotraj/mintime_jerk.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -21,6 +22,9 @@ namespace {
 
 using Eigen::Vector2d;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The certificate's acceleration-only solves: relative tolerance of their grid refinement.
+constexpr double kLimitRelTol = 1e-4;
+constexpr double kPi = 3.14159265358979323846;
 
 struct State {
   double s = 0.0;  // arc length (m)
@@ -64,7 +68,7 @@ class JerkPiece {
   std::vector<double> plan() {
     std::vector<double> out{p0_};
     State x{p0_, 0.0, 0.0};
-    std::vector<State> rec;
+    std::vector<State> rec, run;
     double stop = p0_;  // where the braking law from x comes to rest (the step's own rollout)
     for (std::size_t guard = 0;; ++guard) {
       if (guard > 50000000) throw NoSolution("jerk planner: no progress at s = " + std::to_string(x.s) + " m");
@@ -78,8 +82,25 @@ class JerkPiece {
         out.back() = p1_;
         return out;
       }
+      if (pushes_ >= 2) {
+        // Pushing freely (accelerating, far from any brake point): take a run of pushes as long as
+        // the pushes so far and check only its last state's rollout. A plan is admissible wherever
+        // each period is and its last state can still brake, so the run's inner states need none.
+        const std::size_t n = push_run(x, std::min<std::size_t>(pushes_, kMaxRun), run, stop);
+        for (std::size_t i = 0; i < n; ++i) out.push_back(run[i].s);
+        if (n > 0) x = run[n - 1];
+        if (n == std::min<std::size_t>(pushes_, kMaxRun)) {
+          pushes_ += n;
+          continue;
+        }
+        pushes_ = 0;  // the push from x fails: best_step bisects
+        push_fails_ = true;
+        continue;
+      }
       State next;
       if (!best_step(x, next, stop)) {
+        warm_ = false;
+        pushes_ = 0;
         // Nothing beats the braking law: follow its first period (admissible by construction,
         // unless the bounds moved under the law's release: then any jerk whose rollout succeeds).
         rec.clear();
@@ -105,7 +126,18 @@ class JerkPiece {
     double stop = 0.0;  // where the motion comes to rest (m)
   };
 
+  // The rollouts ask for the same few arc lengths again and again (a period's end is the next
+  // period's start, the braking jerk's corrections settle): a small cache saves their sin/cos.
   Geometry geo(double s) const {
+    for (const CachedGeometry& c : cache_)
+      if (c.s == s) return c.g;
+    CachedGeometry& c = cache_[cache_next_++ % cache_.size()];
+    c.s = s;
+    c.g = geo_uncached(s);
+    return c.g;
+  }
+
+  Geometry geo_uncached(double s) const {
     const std::size_t k = locus_.segment_at(s);
     const Segment& seg = locus_.segment(k);
     Geometry g;
@@ -158,7 +190,27 @@ class JerkPiece {
     if (x.v > g.cap) return false;
     for (int j = 0; j < 2; ++j)
       if (std::abs(g.t[j] * x.v) > V_[j]) return false;
-    return true;
+    return arc_speed_ok(x, g);
+  }
+
+  // On an arc the acceleration box admits a path acceleration only while kappa s'^2 <= |kappa| r
+  // (Ax |cos| + Ay |sin|) of the normal's angle, which dips to min(Ax, Ay) at an axis direction. The
+  // sample states alone miss a dip between two of them, where coarse periods turn far (regression:
+  // a 1 mm circle at T = 5 ms, 0.4 rad a period, whose chords ran 0.27% over). So the speed at a
+  // sample holds that limit over the angle one period at this speed turns, either way: whichever
+  // end of a period is the faster covers the whole period.
+  bool arc_speed_ok(const State& x, const Geometry& g) const {
+    if (g.k == 0.0 || g.dk != 0.0 || x.v == 0.0) return true;
+    const double h = x.v * T_ * std::abs(g.k);
+    double f = std::min(A_.x(), A_.y());  // turning a quarter or more: some axis direction inside
+    if (h < 0.25 * kPi) {
+      const double c = g.n.x(), sn = g.n.y(), ch = std::cos(h), sh = std::sin(h);
+      const double c1 = c * ch - sn * sh, s1 = sn * ch + c * sh, c2 = c * ch + sn * sh, s2 = sn * ch - c * sh;
+      f = std::min(A_.x() * std::abs(c1) + A_.y() * std::abs(s1), A_.x() * std::abs(c2) + A_.y() * std::abs(s2));
+      if (c1 * c2 <= 0.0) f = std::min(f, A_.y());  // the normal passes the y axis
+      if (s1 * s2 <= 0.0) f = std::min(f, A_.x());  // the normal passes the x axis
+    }
+    return x.v * x.v * std::abs(g.k) <= f * (1.0 + 1e-9);
   }
 
   // Every bound at x, with path jerk z applied over the period that ends (or starts) there.
@@ -196,7 +248,27 @@ class JerkPiece {
   // the bound, scaled by release_ for the bound's change along the release) at the instant from
   // which a constant jerk brings s' and s'' to zero together (s' = s''^2 / (2 z)). Records the
   // state at the end of every period when rec is given; the last record is where it rests.
-  Roll rollout(State x, std::vector<State>* rec) {
+  Roll rollout(const State& x, std::vector<State>* rec) {
+    if (!rec)
+      for (const Memo& m : memo_)
+        if (m.from.s == x.s && m.from.v == x.v && m.from.a == x.a) return m.roll;
+    State first;
+    bool has_first = false;
+    const Roll r = rollout_law(x, rec, first, has_first);
+    if (!rec && has_first) memo_[memo_next_++ % memo_.size()] = {first, r};
+    return r;
+  }
+
+  // A rollout whose first period is the plain hardest deceleration (no release in it) is, from
+  // that period's end on, the rollout from there: the law is Markov in (s, s', s'') once the
+  // release has not begun. So its outcome is kept for that state (has_first, first): the next
+  // step's braking-law candidate is just that state, and its rollout is this one's tail.
+  struct Memo {
+    State from{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
+    Roll roll;
+  };
+
+  Roll rollout_law(State x, std::vector<State>* rec, State& first, bool& has_first) {
     tick();
     bool release = false;
     for (int it = 0; it < 1000000; ++it) {
@@ -211,6 +283,7 @@ class JerkPiece {
       const double zr = release_jerk(x, zh);
       State y;
       double z;
+      bool plain = false;
       if (x.a < 0.0 && (release || x.a * x.a >= 2.0 * zr * x.v)) {
         release = true;
         z = x.a * x.a / (2.0 * x.v);
@@ -228,7 +301,9 @@ class JerkPiece {
         // The hardest deceleration, held on the acceleration bound once it reaches it.
         if (!brake_jerk(x, g, zl, zh, z)) return {};
         y = advance(x, z, T_);
+        plain = true;
         if (y.a < 0.0 && (y.v <= 0.0 || y.a * y.a >= 2.0 * zr * y.v)) {
+          plain = false;
           // The release begins inside this period: at the root of s''^2 - 2 zr s' (bisection).
           double lo = x.a < 0.0 ? 0.0 : -x.a / z, hi = T_;
           for (int b = 0; b < 60; ++b) {
@@ -251,6 +326,10 @@ class JerkPiece {
       if (!admissible(y, z)) return {};
       if (y.s > p1_) return {};
       if (rec) rec->push_back(y);
+      if (it == 0 && plain) {
+        first = y;
+        has_first = true;
+      }
       x = y;
     }
     return {};
@@ -346,6 +425,45 @@ class JerkPiece {
     return {true, end.s};
   }
 
+  // Up to m periods of push_jerk from x into run, each admissible, as best_step would take them
+  // while their rollouts succeed: checks the rollout of the last one and, should it fail, bisects
+  // for the last one whose rollout succeeds. Returns how many to take (stop: where the last one's
+  // rollout rests); fewer than m: the push from the last one taken fails.
+  std::size_t push_run(const State& x0, std::size_t m, std::vector<State>& run, double& stop) {
+    run.clear();
+    State x = x0;
+    while (run.size() < m) {
+      const Geometry g = geo(x.s);
+      double zl, zh;
+      if (!jerk_range(x, g, zl, zh)) break;
+      const double zu = push_jerk(x, g, zl, zh);
+      const State y = advance(x, zu, T_);
+      if (!admissible(y, zu)) break;
+      run.push_back(y);
+      x = y;
+    }
+    if (run.empty()) return 0;
+    Roll r = rollout(run.back(), nullptr);
+    std::size_t good = 0, bad = run.size();
+    if (r.ok) {
+      good = bad;
+      stop = r.stop;
+    }
+    while (bad - good > 1) {
+      const std::size_t mid = (good + bad) / 2;
+      r = rollout(run[mid - 1], nullptr);
+      if (r.ok) {
+        good = mid;
+        stop = r.stop;
+      } else {
+        bad = mid;
+      }
+    }
+    if (good > 0) furthest_ = std::max(furthest_, run[good - 1].s);
+    return good;
+  }
+  static constexpr std::size_t kMaxRun = 64;
+
   bool candidate(const State& x, double z, State& y, double& stop) {
     y = advance(x, z, T_);
     if (!admissible(y, z)) return false;
@@ -363,12 +481,16 @@ class JerkPiece {
     // Hold the acceleration on its upper bound once it gets there.
     const double zu = push_jerk(x, g, zl, zh);
     State y;
-    if (candidate(x, zu, y, stop)) {
+    const bool known_bad = push_fails_;
+    push_fails_ = false;
+    if (!known_bad && candidate(x, zu, y, stop)) {
       next = y;
       furthest_ = std::max(furthest_, y.s);
+      ++pushes_;
       return true;
     }
     ++stats_.bisections;
+    pushes_ = 0;
     // The lower end: the braking law's own jerk over the period (from rest: staying at rest).
     double lo = 0.0;
     if (x.v > 0.0) {
@@ -382,20 +504,57 @@ class JerkPiece {
     if (hi <= lo) return false;
     State best;
     double best_stop;
-    if (!candidate(x, lo, best, best_stop)) return false;
+    const double lo0 = lo;
+    if (!candidate(x, lo, best, best_stop)) {
+      warm_ = false;
+      return false;
+    }
     // Coarse where the boundary is a bound ahead, fine where it is the landing on p1.
-    const double coarse = 1e-6 * J_.maxCoeff(), fine = 1e-12 * J_.maxCoeff();
-    for (int b = 0; b < 80 && hi - lo > (p1_ - best_stop < 1e-6 ? fine : coarse); ++b) {
-      const double m = 0.5 * (lo + hi);
+    const bool landing = p1_ - best_stop < 1e-6;
+    const double tol = (landing ? 1e-12 : 1e-6) * J_.maxCoeff();
+    auto accept = [&](double m) {
       double st;
-      if (candidate(x, m, y, st)) {
-        lo = m;
-        best = y;
-        best_stop = st;
+      if (!candidate(x, m, y, st)) return false;
+      lo = m;
+      best = y;
+      best_stop = st;
+      return true;
+    };
+    if (warm_ && !landing && warm_at_law_) {
+      // The last bisection ended on its braking law (on the circle: 4 in 5 of them, where the
+      // acceleration bound closes in ahead): the boundary is most likely the law again, so
+      // gallop up from it, one tolerance first.
+      for (double d = tol, m = lo + d; m < hi; d *= 4.0, m = lo + d)
+        if (!accept(m)) {
+          hi = m;
+          break;
+        }
+    } else if (warm_ && !landing && warm_z_ > lo && warm_z_ < hi) {
+      // Riding a bound ahead, the boundary jerk moves little from one period to the next: gallop
+      // out from the last step's to bracket it, instead of halving the whole range.
+      double d = std::max(warm_dz_, 4.0 * tol);
+      if (accept(warm_z_)) {
+        for (double m = lo + d; m < hi; m = lo + d, d *= 2.0)
+          if (!accept(m)) {
+            hi = m;
+            break;
+          }
       } else {
-        hi = m;
+        hi = warm_z_;
+        for (double m = hi - d; m > lo; m = hi - d, d *= 2.0) {
+          if (accept(m)) break;
+          hi = m;
+        }
       }
     }
+    for (int b = 0; b < 80 && hi - lo > tol; ++b) {
+      const double m = 0.5 * (lo + hi);
+      if (!accept(m)) hi = m;
+    }
+    warm_dz_ = warm_ ? std::abs(lo - warm_z_) : 0.0;
+    warm_at_law_ = lo == lo0;
+    warm_ = !landing;
+    warm_z_ = lo;
     next = best;
     stop = best_stop;
     furthest_ = std::max(furthest_, best.s);
@@ -405,6 +564,19 @@ class JerkPiece {
   // The release begins where a constant jerk of this share of the bound brings s' and s'' to zero
   // together: the room for the bound to shrink along the release.
   double release_ = 0.98;
+  // The last step's bisected jerk (warm_: that step bisected against a bound ahead) and its change.
+  bool warm_ = false, warm_at_law_ = false;
+  std::size_t pushes_ = 0;   // periods of push_jerk in a row so far
+  bool push_fails_ = false;  // the push from the current state is known to fail (push_run said)
+  double warm_z_ = 0.0, warm_dz_ = 0.0;
+  struct CachedGeometry {
+    double s = std::numeric_limits<double>::quiet_NaN();  // NaN: empty (never equal)
+    Geometry g;
+  };
+  mutable std::array<CachedGeometry, 4> cache_{};
+  std::array<Memo, 8> memo_{};  // the last rollouts' outcomes by the end of their first period
+  std::size_t memo_next_ = 0;
+  mutable std::size_t cache_next_ = 0;
   const Locus& locus_;
   const std::vector<double>* caps_;
   Vector2d V_, A_, J_;
@@ -573,7 +745,8 @@ double jerk_limit(const Locus& locus, const JerkAxisLimits& limits, const std::v
     // s''' = t . x''' + kappa^2 s'^3 (a line: kappa = 0, whatever the speed bound)
     const double js = kmax > 0.0 ? jn + kmax * kmax * vcap * vcap * vcap : jn;
     const double t_jerk = rest_to_rest_jerk_time(d, vcap, an, js);
-    const double t_acc = time_optimal_limit(piece, acc).limit_s;
+    // To 1e-4, as plan_mintime refines limit_s (tighter costs some 0.2 s per piece of the S).
+    const double t_acc = time_optimal_limit(piece, acc, kLimitRelTol).limit_s;
     total += std::max(t_jerk, t_acc);
   }
   return total;

@@ -138,3 +138,15 @@ def test_chord_between_coarse_samples_stays_within_tolerance_where_the_speed_pea
     p = mintime.plan_along(locus, amax=amax, jerk=jerk, sample_time=T, robots=robots, time_budget=5.0)
     report = verify_plan(p.columns(), p.summary(locus_spec(spec)))
     assert report.ok, [f.line() for f in report.failures()]
+
+
+def test_speed_between_coarse_samples_stays_within_the_arcs_curvature_speed_limit(tmp_path):
+    """Regression: on a 1 mm circle at T = 5 ms a period turns some 0.4 rad, and the planner held
+    the acceleration box's curvature speed limit at the samples only; between them the normal passed
+    an axis direction, where the limit dips, and the chords ran 0.27% over it (property test)."""
+    program = tmp_path / "circle.nc"
+    program.write_text("G21 G90 G17\nG0 X0 Y0\nG2 X0.0000 Y0.0000 I0.000 J1.000\n")
+    locus = load_locus(str(program), 0.0)
+    p = mintime.plan_along(locus, amax=3.0, jerk=325.0, sample_time=0.005, robots=1, time_budget=5.0)
+    report = verify_plan(p.columns(), p.summary(locus_spec(str(program), 0.0)))
+    assert report.ok, [f.line() for f in report.failures()]
