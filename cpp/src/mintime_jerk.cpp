@@ -509,9 +509,11 @@ class JerkPiece {
       warm_ = false;
       return false;
     }
-    // Coarse where the boundary is a bound ahead, fine where it is the landing on p1.
+    // Coarse where the boundary is a bound ahead, fine where it is the landing on p1. Against a
+    // bound ahead 1e-3 J (some 1e-3 J T^3 of distance a period) leaves the durations of the bench
+    // cases as 1e-6 J did, with half the rollouts.
     const bool landing = p1_ - best_stop < 1e-6;
-    const double tol = (landing ? 1e-12 : 1e-6) * J_.maxCoeff();
+    const double tol = (landing ? 1e-12 : 1e-3) * J_.maxCoeff();
     auto accept = [&](double m) {
       double st;
       if (!candidate(x, m, y, st)) return false;
