@@ -334,18 +334,23 @@ _CSV_BLOCK_ROWS = 65536
 
 def write_csv(path: Path | str, header: Sequence[str], columns: Sequence[Any], precision: int = 12) -> None:
     """Write equal-length columns under ``header`` as CSV with ``precision`` significant digits."""
-    data = np.ascontiguousarray(np.column_stack([np.asarray(c, dtype=float).reshape(-1) for c in columns]))
-    if data.shape[1] != len(header):
-        raise ValueError(f"{len(header)} header names for {data.shape[1]} columns")
+    cols = [np.asarray(c, dtype=float).reshape(-1) for c in columns]
+    if len(cols) != len(header):
+        raise ValueError(f"{len(header)} header names for {len(cols)} columns")
+    rows = cols[0].size if cols else 0
+    if any(c.size != rows for c in cols):
+        raise ValueError("columns of different lengths")
     # The same bytes as np.savetxt(fmt="%.{precision}g", delimiter=","), formatted in the core (a
     # whole program's millions of rows took savetxt tens of seconds), a block of rows at a time so
-    # that the text never holds more than a few MB.
+    # that neither the text nor the stacked rows are ever held whole (a 2.6 M-row program's
+    # columns stacked at once were 166 MB more).
     from . import _core
 
     with open(path, "wb") as f:
         f.write((",".join(header) + "\n").encode("utf-8"))
-        for first in range(0, data.shape[0], _CSV_BLOCK_ROWS):
-            f.write(_core.csv_rows(data[first:first + _CSV_BLOCK_ROWS], int(precision)))
+        for first in range(0, rows, _CSV_BLOCK_ROWS):
+            block = np.column_stack([c[first:first + _CSV_BLOCK_ROWS] for c in cols])
+            f.write(_core.csv_rows(block, int(precision)))
 
 
 def read_csv(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> dict:

@@ -3,16 +3,29 @@ caps, and where the time goes block by block (matplotlib, Agg backend)."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import List
+from typing import List, Tuple
 
 import numpy as np
 
-__all__ = ["write_plots"]
+__all__ = ["write_plots", "speed_envelope"]
 
 _KIND_COLOUR = {"contour": "tab:blue", "rapid": "tab:orange", "dwell": "tab:green", "stop": "tab:red",
                 "end": "tab:gray"}
 # More segments than this are thinned for drawing only (the files keep every sample).
 _MAX_DRAWN = 60_000
+#: Shades of the speed colour map (matplotlib's viridis has 256).
+_SHADES = 256
+
+
+def speed_envelope(speed: np.ndarray, max_drawn: int = _MAX_DRAWN) -> Tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """Steps' speeds thinned for drawing only, honestly: (stride, first step of each piece, the
+    fastest and the slowest step of each piece), each piece standing for ``stride`` steps so that
+    at most ``max_drawn`` are drawn and no peak is drawn away (sampling every stride-th step did)."""
+    stride = max(1, int(np.ceil(len(speed) / max_drawn)))
+    starts = np.arange(0, len(speed), stride)
+    if not speed.size:
+        return stride, starts, speed, speed
+    return stride, starts, np.maximum.reduceat(speed, starts), np.minimum.reduceat(speed, starts)
 
 
 def write_plots(plan, out_dir: Path) -> List[Path]:
@@ -28,16 +41,23 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     name = plan.program.path.name
     T = plan.machine.sample_time_s
     c = plan.relative  # m, like every plot and animation
-    speed = np.linalg.norm(np.diff(plan.relative, axis=0), axis=1) / T
-    stride = max(1, int(np.ceil(len(speed) / _MAX_DRAWN)))
+    speed = plan.step_lengths_m() / T
+    stride, starts, fastest, slowest = speed_envelope(speed)
 
     fig, ax = plt.subplots(figsize=(8, 6.5))
-    pts = c[::stride]
+    pts = c[np.append(starts, len(c) - 1)] if speed.size else c[:1]
     if len(pts) > 1:
-        segs = np.stack([pts[:-1], pts[1:]], axis=1)
-        sp = speed[::stride][: len(segs)]
-        lc = LineCollection(segs, cmap="viridis", linewidths=1.0)
-        lc.set_array(sp)
+        # One polyline per run of pieces in the same one of the colour map's 256 colours: the picture
+        # of one LineCollection segment per piece (the colour map has no finer shades), drawn as tens
+        # of paths instead of tens of thousands.
+        lo, hi = float(fastest.min()), float(fastest.max())
+        width = (hi - lo) / _SHADES if hi > lo else 1.0
+        shade = np.clip(((fastest - lo) / width).astype(int), 0, _SHADES - 1)
+        cuts = np.concatenate([[0], np.nonzero(np.diff(shade))[0] + 1, [len(shade)]])
+        runs = [pts[a:b + 1] for a, b in zip(cuts[:-1], cuts[1:])]
+        lc = LineCollection(runs, cmap="viridis", linewidths=1.0)
+        lc.set_array(lo + (shade[cuts[:-1]] + 0.5) * width)
+        lc.set_clim(lo, hi if hi > lo else lo + 1e-12)
         ax.add_collection(lc)
         fig.colorbar(lc, ax=ax, label="tool speed relative to the workpiece [m/s]")
     ax.autoscale()
@@ -51,9 +71,13 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(10, 4.5))
-    tt = plan.t[1:][::stride]
-    ax.plot(tt, speed[::stride], lw=0.7, label="speed (chord / T)")
-    cap = plan.cap[1:][::stride]
+    tt = plan.t[1:][starts] if speed.size else plan.t[:0]
+    if stride > 1:
+        line, = ax.plot(tt, fastest, lw=0.7, label=f"speed (chord / T): fastest and slowest of each {stride} steps")
+        ax.plot(tt, slowest, lw=0.7, color=line.get_color())
+    else:
+        ax.plot(tt, speed, lw=0.7, label="speed (chord / T)")
+    cap = plan.cap[1:][starts] if speed.size else plan.cap[:0]
     finite = np.isfinite(cap)
     ax.plot(tt, np.where(finite, cap, np.nan), lw=0.9, color="r", ls="--", label="feed cap F (XY)")
     ax.set_xlabel("Time [s]")

@@ -248,11 +248,14 @@ class ProgramPlan:
             return None
         return float(self._steps()[ok].sum() / (cap[ok].sum() * self.machine.sample_time_s))
 
+    def step_lengths_m(self) -> np.ndarray:
+        """The length of every step of the relative motion (m), computed once (summary and plots)."""
+        return self._steps()
+
     def _steps(self) -> np.ndarray:
         """The length of every step of the relative motion (m), computed once."""
         if getattr(self, "_step_cache", None) is None or self._step_cache.size != self.t.size - 1:
-            d = np.diff(self.relative, axis=0)
-            self._step_cache = np.hypot(d[:, 0], d[:, 1])
+            self._step_cache = np.hypot(np.diff(self.relative[:, 0]), np.diff(self.relative[:, 1]))
         return self._step_cache
 
     def counts(self) -> Dict[str, int]:
@@ -391,7 +394,9 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     def append(t: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, line: np.ndarray, cap: np.ndarray) -> None:
         nonlocal t_end, a_pos, b_pos, c_pos
         offset = 0.0 if t_end is None else t_end + T
-        ts.append(t - t[0] + offset)
+        shifted = t - t[0]
+        shifted += offset
+        ts.append(shifted)
         As.append(a)
         Bs.append(b)
         Cs.append(c)
@@ -450,10 +455,10 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             except NoSolutionError as e:
                 where = f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})"
                 raise NoSolutionError(f"{where}: {e}") from None
-            rel = np.asarray(p.robot_a) - np.asarray(p.robot_a)[0] - (np.asarray(p.robot_b) - np.asarray(p.robot_b)[0])
-            rel = rel + np.asarray(locus.start)
+            # The core's relative motion: locus.start + (A - A0) - (B - B0), from the offsets it split.
+            rel = np.array(p.relative)
             starts = np.asarray([locus.segment_start(i) for i in range(locus.segment_count)])
-            seg = np.clip(np.searchsorted(starts, np.asarray(p.s), side="right") - 1, 0, locus.segment_count - 1)
+            seg = _segment_of_samples(starts, np.asarray(p.s))
             # A sample at a joint belongs to the move under way: the one it starts, except at the end.
             line = seg_lines[seg]
             cap = np.asarray(seg_caps, dtype=float)[seg]
@@ -500,6 +505,20 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         warnings.append(f"the feed moves run at {100 * use:.0f}% of their F on average: the machine's acceleration "
                         f"and the path's curvature limit them, not F")
     return out
+
+
+def _segment_of_samples(starts: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The segment under way at each sample: the last whose start is at or before its arc length,
+    as ``searchsorted(starts, s, side="right") - 1`` clipped to the segments, in linear time where
+    ``s`` never decreases (a plan's arc lengths; else by search)."""
+    last = max(starts.size - 1, 0)
+    if s.size < 2 or not bool(np.all(s[1:] >= s[:-1])):
+        return np.clip(np.searchsorted(starts, s, side="right") - 1, 0, last)
+    # Segment j is under way from the first sample at or beyond its start: count the starts passed.
+    passed = np.bincount(np.searchsorted(s, starts, side="left"), minlength=s.size + 1)[:s.size]
+    seg = np.cumsum(passed) - 1
+    np.clip(seg, 0, last, out=seg)
+    return seg
 
 
 def _rest_samples(rest_s: float, T: float, first: bool, last: bool) -> int:

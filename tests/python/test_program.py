@@ -327,3 +327,45 @@ def test_program_with_a_jerk_limit_is_verified_on_its_third_differences(cli, tmp
     s["limits"]["robot_a"]["jerk_m_s3"] = [10.0, 10.0]  # the same samples against a lower limit
     (out / "summary.json").write_text(json.dumps(s))
     assert cli("verify", out).returncode == 1
+
+
+def test_verify_figures_do_not_depend_on_the_chunk_size(tmp_path, monkeypatch):
+    # The checks reduce the samples a chunk at a time (a long program's temporaries stay small):
+    # chunks of a few samples must give every figure of whole-array checks, on a plan and on a
+    # tampered one whose fault sits on a chunk boundary.
+    import servotraj.verify.program as vp
+
+    p = plan(tmp_path)
+    s = jsonable(p.summary())
+    clean = p.columns()
+    bad = {k: v.copy() for k, v in clean.items()}
+    k = np.nonzero(bad["line"] == 7)[0]
+    k = k[len(k) // 2] // 7 * 7  # first sample of a 7-sample chunk
+    for c in ("xa", "xc"):
+        bad[c][k] += 1e-4
+    whole = [[(c.name, c.value, c.ok) for c in verify_plan(cols, s).checks] for cols in (clean, bad)]
+    assert all(ok for _, _, ok in whole[0]) and not all(ok for _, _, ok in whole[1])
+    for size in (7, 64):
+        monkeypatch.setattr(vp, "CHUNK_SAMPLES", size)
+        assert [[(c.name, c.value, c.ok) for c in verify_plan(cols, s).checks] for cols in (clean, bad)] == whole
+
+
+def test_segment_of_samples_is_the_search_it_replaces():
+    from servotraj.program import _segment_of_samples
+
+    rng = np.random.default_rng(5)
+    for trial in range(200):
+        m = int(rng.integers(1, 12))
+        starts = np.concatenate([[0.0], np.sort(rng.random(m - 1))])
+        if m > 2 and trial % 3 == 0:
+            starts[2] = starts[1]  # a zero-length segment
+        s = np.sort(rng.random(int(rng.integers(1, 40))))
+        if trial % 4 == 0:
+            s[0] = starts[-1]  # a sample exactly at a joint
+            s.sort()
+        if trial % 5 == 0:
+            s = np.concatenate([s, s[-1:]])  # a hold
+        if trial % 7 == 0 and s.size > 2:
+            s[1] = s[0] - 0.1  # arc lengths that go back: the search itself
+        expected = np.clip(np.searchsorted(starts, s, side="right") - 1, 0, m - 1)
+        assert np.array_equal(_segment_of_samples(starts, s), expected)

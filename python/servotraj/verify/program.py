@@ -39,6 +39,31 @@ def rest_to_rest_s(distance: float, vmax: float, amax: float) -> float:
     return 2.0 * math.sqrt(d / amax)
 
 
+#: Samples per chunk of the vectorised checks: the temporaries stay a few MB whatever the program's
+#: length (a 2.6 M-sample program once took 2 GB here); every check is a max or a count, so
+#: chunking changes no figure.
+CHUNK_SAMPLES = 1 << 16
+
+
+def _ranges(n: int):
+    for lo in range(0, n, CHUNK_SAMPLES):
+        yield lo, min(n, lo + CHUNK_SAMPLES)
+
+
+def _norm2(v: np.ndarray) -> np.ndarray:
+    """Row lengths of an (n, 2) array, as np.linalg.norm(v, axis=1) computes them."""
+    return np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
+
+
+def _unique(arrays: List[np.ndarray]) -> List[np.ndarray]:
+    """The arrays with exact repeats dropped (a min or max over them is unchanged)."""
+    out: List[np.ndarray] = []
+    for a in arrays:
+        if not any(np.array_equal(a, b) for b in out):
+            out.append(a)
+    return out
+
+
 class _Geometry:
     """The program's moves as arrays, for vectorised distances."""
 
@@ -52,15 +77,13 @@ class _Geometry:
         self.radius = np.zeros(n)
         self.a0 = np.zeros(n)
         self.sweep = np.zeros(n)
-        self.length = np.zeros(n)
+        self.length = np.hypot(*(self.end - self.start).T) if n else np.zeros(0)
         self.rapid = np.array([m.rapid for m in moves], dtype=bool)
         self.tol = np.array([(default_tol if m.corner_tolerance_m is None else m.corner_tolerance_m) if blended else 0.0
                              for m in moves], dtype=float)
-        for k, m in enumerate(moves):
+        for k in np.nonzero(self.arc)[0]:
+            m = moves[k]
             s, e = self.start[k], self.end[k]
-            if m.center is None:
-                self.length[k] = float(np.hypot(*(e - s)))
-                continue
             c = np.asarray(m.center, float)
             r0 = float(np.hypot(*(s - c)))
             chord = e - s
@@ -87,17 +110,23 @@ class _Geometry:
         v = e - s
         vv = np.einsum("ij,ij->i", v, v)
         u = np.clip(np.einsum("ij,ij->i", p - s, v) / np.where(vv > 0, vv, 1.0), 0.0, 1.0)
-        d_line = np.linalg.norm(p - (s + u[:, None] * v), axis=1)
-        c = self.center[k]
-        rel = p - c
-        ang = np.arctan2(rel[:, 1], rel[:, 0])
-        sign = np.where(self.sweep[k] >= 0, 1.0, -1.0)
-        swept = np.mod((ang - self.a0[k]) * sign, 2 * np.pi)
-        inside = swept <= np.abs(self.sweep[k]) + 1e-12
-        radial = np.abs(np.linalg.norm(rel, axis=1) - self.radius[k])
-        ends = np.minimum(np.linalg.norm(p - s, axis=1), np.linalg.norm(p - e, axis=1))
-        d_arc = np.where(inside, radial, ends)
-        return np.where(self.arc[k], d_arc, d_line)
+        d = _norm2(p - (s + u[:, None] * v))
+        on_arc = np.nonzero(self.arc[k])[0]
+        if on_arc.size:  # the arc distance only where the move is an arc
+            ka, pa, sa, ea = k[on_arc], p[on_arc], s[on_arc], e[on_arc]
+            rel = pa - self.center[ka]
+            ang = np.arctan2(rel[:, 1], rel[:, 0])
+            sign = np.where(self.sweep[ka] >= 0, 1.0, -1.0)
+            swept = np.mod((ang - self.a0[ka]) * sign, 2 * np.pi)
+            inside = swept <= np.abs(self.sweep[ka]) + 1e-12
+            radial = np.abs(_norm2(rel) - self.radius[ka])
+            ends = np.minimum(_norm2(pa - sa), _norm2(pa - ea))
+            d[on_arc] = np.where(inside, radial, ends)
+        return d
+
+
+def _max(values: np.ndarray, initial: float = -math.inf) -> float:
+    return float(np.max(values, initial=initial)) if values.size else initial
 
 
 def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> List[Check]:
@@ -110,43 +139,57 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     ulps = float(lim.get("rounding_ulps", 64))
     t = np.asarray(columns["t"], float)
     line = np.asarray(columns["line"], float)
+    n = t.size
+    # The columns as they are (views, no copies): every figure below is reduced a chunk at a time.
+    col = {name: np.asarray(columns[name], float) for name in ("xa", "ya", "xb", "yb", "xc", "yc")}
     out: List[Check] = []
-    out.append(within("sample period deviation (s)", np.max(np.abs(np.diff(t) - T)) if t.size > 1 else 0.0, 1e-9 * T))
+    dev = max((_max(np.abs(np.diff(t[lo:min(hi + 1, n)]) - T)) for lo, hi in _ranges(n)), default=-math.inf)
+    out.append(within("sample period deviation (s)", dev if n > 1 else 0.0, 1e-9 * T))
     out.append(within("duration matches the last sample (s)", abs(t[-1] - t[0] - float(summary["duration_s"])), 1e-9))
-    pos: Dict[str, np.ndarray] = {}
     for robot in ("a", "b"):
-        p = np.column_stack([columns[f"x{robot}"], columns[f"y{robot}"]]).astype(float)
-        pos[robot] = p
+        p = (col[f"x{robot}"], col[f"y{robot}"])
         rl = lim[f"robot_{robot}"]
         amax = [float(v) for v in rl["amax_m_s2"]]
         vmax = [float(v) for v in rl["vmax_m_s"]]
-        scale = float(np.max(np.abs(p))) if p.size else 0.0
+        scale = max(max(float(x.max()), -float(x.min())) for x in p) if n else 0.0
         rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / T ** 2
-        padded = np.vstack([p[:1], p, p[-1:]])
-        acc = np.diff(padded, n=2, axis=0) / T ** 2
-        vel = np.diff(p, axis=0) / T
         for k, axis in enumerate("xy"):
-            out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
-                              amax[k] + rounding))
+            x = p[k]
+            # Second differences with the samples padded by their first and last (rest outside the plan).
+            acc = -math.inf
+            vel = -math.inf
+            for lo, hi in _ranges(n):
+                seg = x[max(lo - 1, 0):min(hi, n - 1) + 1]
+                seg = np.concatenate([x[:1] if lo == 0 else x[:0], seg, x[-1:] if hi == n else x[:0]])
+                acc = max(acc, float(np.max(np.abs(np.diff(seg, n=2) / T ** 2))))
+                if hi - lo > 1 or hi < n:
+                    vel = max(vel, float(np.max(np.abs(np.diff(x[lo:min(hi + 1, n)]) / T))))
+            out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", acc, amax[k] + rounding))
             jerk = (rl.get("jerk_m_s3") or [None, None])[k]
             if jerk is not None:  # the one jerk definition (verify/limits.py), at rest before and after
-                out.extend(difference_checks(f"{axis} of robot {robot.upper()}", p[:, k], T, jerk=float(jerk),
+                out.extend(difference_checks(f"{axis} of robot {robot.upper()}", x, T, jerk=float(jerk),
                                              rounding=rounding * T ** 2 / 8.0, rest_ends=True))
-            if lim.get("velocity_limits") and vel.size:
-                out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", np.max(np.abs(vel[:, k])),
+            if lim.get("velocity_limits") and n > 1:
+                out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", vel,
                                   vmax[k] * (1 + 1e-9) + rounding * T))
             travel = rl.get("travel_m")
-            if travel is not None and p.size:
-                lo, hi = (-np.inf if v is None else float(v) for v in travel[k])
+            if travel is not None and n:
+                lo_t, hi_t = (-np.inf if v is None else float(v) for v in travel[k])
                 out.append(within(f"robot {robot.upper()} outside its {axis} travel (m)",
-                                  max(0.0, lo - float(p[:, k].min()), float(p[:, k].max()) - hi), 0.0))
+                                  max(0.0, lo_t - float(x.min()), float(x.max()) - hi_t), 0.0))
     if robots == 1:
-        out.append(within("robot B held still (m)", np.max(np.abs(pos["b"] - pos["b"][0])), 0.0))
-    rel = np.column_stack([columns["xc"], columns["yc"]]).astype(float)
+        out.append(within("robot B held still (m)", max(max(float(x.max()) - x[0], x[0] - float(x.min()))
+                                                         for x in (col["xb"], col["yb"])), 0.0))
     x0 = np.asarray(lim.get("start_m", [0.0, 0.0]), float)
-    expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
-    out.append(within("xc, yc = start + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)),
-                      1e-12 + ulps * np.finfo(float).eps * max(1.0, float(np.max(np.abs(rel))))))
+    mismatch, rel_scale = 0.0, 0.0
+    for k, axis in enumerate("xy"):
+        a, b, c = col[f"{axis}a"], col[f"{axis}b"], col[f"{axis}c"]
+        for lo, hi in _ranges(n):
+            expected = x0[k] + (a[lo:hi] - a[0]) - (b[lo:hi] - b[0])
+            mismatch = max(mismatch, float(np.max(np.abs(c[lo:hi] - expected))))
+        rel_scale = max(rel_scale, float(c.max()), -float(c.min()))
+    out.append(within("xc, yc = start + (A - A0) - (B - B0) (m)", mismatch,
+                      1e-12 + ulps * np.finfo(float).eps * max(1.0, rel_scale)))
 
     info = summary.get("program")
     if not isinstance(info, Mapping) or not isinstance(info.get("source"), str):
@@ -183,14 +226,20 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     line_int = np.rint(line).astype(int)
     out.append(within("line column holds whole source line numbers", float(np.max(np.abs(line - line_int))), 0.0))
     # Lines in order, every feed line present: jumps skip only what the step itself covers.
-    out.append(within("source lines go backwards (count)", int(np.sum(np.diff(line_int) < 0)), 0))
+    line_step = np.diff(line_int)
+    out.append(within("source lines go backwards (count)", int(np.count_nonzero(line_step < 0)), 0))
     order = np.argsort(geo.line, kind="stable")
     lines_sorted = geo.line[order]
     cum = np.concatenate([[0.0], np.cumsum(geo.length[order])])
     stop_lines = np.array(sorted(rest_need), dtype=int)
-    step = np.linalg.norm(np.diff(rel, axis=0), axis=1)
+    xc, yc = col["xc"], col["yc"]
+    step = np.empty(max(n - 1, 0))
+    for lo, hi in _ranges(n - 1):
+        dx, dy = xc[lo + 1:hi + 1] - xc[lo:hi], yc[lo + 1:hi + 1] - yc[lo:hi]
+        step[lo:hi] = np.sqrt(dx * dx + dy * dy)
     tol_max = float(np.max(geo.tol)) if geo.tol.size else 0.0
-    jumps = np.nonzero(np.diff(line_int) > 0)[0]
+    jumps = np.nonzero(line_step > 0)[0]
+    del line_step
     if jumps.size:
         l1, l2 = line_int[jumps], line_int[jumps + 1]
         lo = np.searchsorted(lines_sorted, l1, side="right")
@@ -206,74 +255,100 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     out.append(within("programmed XY length before the first or after the last sample's line (m)",
                       float(max(before, after)), tol_max + 1e-9))
     # Path: each sample on its line's move or a neighbour in program order.
-    is_stop = np.isin(line_int, stop_lines) & ~np.isin(line_int, geo.line)
     on_move = np.isin(line_int, geo.line)
-    out.append(within("samples whose line is neither a move nor a stop (count)", int(np.sum(~(is_stop | on_move))), 0))
+    is_stop = np.isin(line_int, stop_lines) & ~on_move
+    out.append(within("samples whose line is neither a move nor a stop (count)",
+                      int(n - np.count_nonzero(is_stop | on_move)), 0))
     if geo.line.size:
-        # Moves are in program order, so their lines never decrease: first and last move of a line by search.
-        lo_i = np.searchsorted(geo.line, line_int, side="left")
-        hi_i = np.searchsorted(geo.line, line_int, side="right") - 1
-        has = (lo_i <= hi_i)
-        k = np.where(has, lo_i, -1)
-        kl = np.where(has, hi_i, -1)
-        nxt = np.searchsorted(geo.line, line_int, side="right")
-        prev = np.clip(np.where(k >= 0, k - 1, nxt - 1), 0, len(xy) - 1)
-        nxt = np.clip(np.where(kl >= 0, kl + 1, nxt), 0, len(xy) - 1)
-        k = np.where(k >= 0, k, prev)
-        kl = np.where(kl >= 0, kl, prev)
-        # Moves below a micrometre are no segments of a Locus: a blend may join the moves on either
-        # side of them, so the neighbours beyond any run of such moves are candidates too.
-        big = np.nonzero(geo.length >= 1e-6)[0]
-        if big.size:
-            pb = big[np.clip(np.searchsorted(big, k, side="left") - 1, 0, big.size - 1)]
-            nb = big[np.clip(np.searchsorted(big, kl, side="right"), 0, big.size - 1)]
-        else:
-            pb, nb = prev, nxt
-        cand = [k, kl, prev, nxt, pb, nb]
-        # Folding a sub-micrometre move into its neighbour moves that neighbour's start by its length.
-        folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
-        d = np.min(np.stack([geo.distance(rel, c) for c in cand]), axis=0)
-        bound = np.max(np.stack([geo.tol[c] for c in cand]), axis=0) + path_tol + folded
-        moving = on_move
-        if moving.any():
-            out.append(within("sample distance from its programmed move, beyond the corner tolerance (m)",
-                              float(np.max((d - bound)[moving])), 0.0))
-        if rel.shape[0] > 1:
-            mid = 0.5 * (rel[1:] + rel[:-1])
-            cm = [np.minimum(c[1:], c[:-1]) for c in cand] + [np.maximum(c[1:], c[:-1]) for c in cand]
-            dm = np.min(np.stack([geo.distance(mid, c) for c in cm]), axis=0)
-            bm = (np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
-                  + np.maximum(folded[1:], folded[:-1]))
-            mv = (on_move[1:] | on_move[:-1]) & (step > 0)
-            if mv.any():
-                out.append(within("step midpoint distance from the program, beyond corner + chord tolerance (m)",
-                                  float(np.max((dm - bm)[mv])), 0.0))
-        if lim.get("feed_caps"):
+        sample_d, mid_d = -math.inf, -math.inf  # worst distance beyond its bound, of samples and of step midpoints
+        speed_ratio = -math.inf  # worst step speed over its feed cap
+        any_moving = any_mid = any_capped = False
+        caps_wanted = bool(lim.get("feed_caps"))
+        if caps_wanted:
             cap_of_move = np.array([_cap(m, float(zlim.get("vmax_m_s", math.inf))) for m in xy])
             # A line's cap: the least of its moves' (a line holds one move in practice).
-            first = np.searchsorted(geo.line, geo.line, side="left")
+            first_of_line = np.searchsorted(geo.line, geo.line, side="left")
             per_line = cap_of_move.copy()
-            np.minimum.at(per_line, first, cap_of_move)
-            caps = np.where(has, per_line[np.clip(lo_i, 0, len(xy) - 1)], 0.0)
-            step_cap = np.maximum(caps[1:], caps[:-1])
-            finite = np.isfinite(step_cap)
-            if finite.any():
-                speed = step / T
-                out.append(within("step speed over its feed cap - 1", float(np.max(speed[finite] / np.maximum(
-                    step_cap[finite], 1e-300))) - 1.0, 1e-6))
+            np.minimum.at(per_line, first_of_line, cap_of_move)
+        last_move = len(xy) - 1
+        big = np.nonzero(geo.length >= 1e-6)[0]
+        for lo, hi in _ranges(n):
+            e = min(hi + 1, n)  # one sample beyond the chunk: the chunk's last step needs it
+            li = line_int[lo:e]
+            # Moves are in program order, so their lines never decrease: first and last move of a line by search.
+            lo_i = np.searchsorted(geo.line, li, side="left")
+            hi_i = np.searchsorted(geo.line, li, side="right") - 1
+            has = lo_i <= hi_i
+            k = np.where(has, lo_i, -1)
+            kl = np.where(has, hi_i, -1)
+            nxt = np.searchsorted(geo.line, li, side="right")
+            prev = np.clip(np.where(k >= 0, k - 1, nxt - 1), 0, last_move)
+            nxt = np.clip(np.where(kl >= 0, kl + 1, nxt), 0, last_move)
+            k = np.where(k >= 0, k, prev)
+            kl = np.where(kl >= 0, kl, prev)
+            # Moves below a micrometre are no segments of a Locus: a blend may join the moves on either
+            # side of them, so the neighbours beyond any run of such moves are candidates too.
+            if big.size:
+                pb = big[np.clip(np.searchsorted(big, k, side="left") - 1, 0, big.size - 1)]
+                nb = big[np.clip(np.searchsorted(big, kl, side="right"), 0, big.size - 1)]
+            else:
+                pb, nb = prev, nxt
+            cand = [k, kl, prev, nxt, pb, nb]
+            # Folding a sub-micrometre move into its neighbour moves that neighbour's start by its length.
+            folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
+            m_ = hi - lo
+            pts = np.column_stack([xc[lo:hi], yc[lo:hi]])
+            own = _unique([c[:m_] for c in cand])
+            d = np.min(np.stack([geo.distance(pts, c) for c in own]), axis=0)
+            bound = np.max(np.stack([geo.tol[c] for c in own]), axis=0) + path_tol + folded[:m_]
+            moving = on_move[lo:hi]
+            if moving.any():
+                any_moving = True
+                sample_d = max(sample_d, float(np.max((d - bound)[moving])))
+            ns = e - lo - 1  # steps lo .. e - 2
+            if ns > 0:
+                mid = 0.5 * (np.column_stack([xc[lo + 1:e], yc[lo + 1:e]]) + np.column_stack([xc[lo:e - 1],
+                                                                                               yc[lo:e - 1]]))
+                cm = _unique([np.minimum(c[1:], c[:-1]) for c in cand] + [np.maximum(c[1:], c[:-1]) for c in cand])
+                dm = np.min(np.stack([geo.distance(mid, c) for c in cm]), axis=0)
+                bm = (np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
+                      + np.maximum(folded[1:], folded[:-1]))
+                st = step[lo:e - 1]
+                mv = (on_move[lo + 1:e] | on_move[lo:e - 1]) & (st > 0)
+                if mv.any():
+                    any_mid = True
+                    mid_d = max(mid_d, float(np.max((dm - bm)[mv])))
+                if caps_wanted:
+                    caps = np.where(has, per_line[np.clip(lo_i, 0, last_move)], 0.0)
+                    step_cap = np.maximum(caps[1:], caps[:-1])
+                    finite = np.isfinite(step_cap)
+                    if finite.any():
+                        any_capped = True
+                        speed = st / T
+                        speed_ratio = max(speed_ratio, float(np.max(speed[finite] / np.maximum(step_cap[finite],
+                                                                                               1e-300))))
+        if any_moving:
+            out.append(within("sample distance from its programmed move, beyond the corner tolerance (m)",
+                              sample_d, 0.0))
+        if any_mid:
+            out.append(within("step midpoint distance from the program, beyond corner + chord tolerance (m)",
+                              mid_d, 0.0))
+        if any_capped:
+            out.append(within("step speed over its feed cap - 1", speed_ratio - 1.0, 1e-6))
     # At rest during stops and dwells, for long enough.
     if is_stop.any():
         idx = np.nonzero(is_stop)[0]
         idx = idx[idx > 0]
-        moved = max(float(np.max(np.abs(pos["a"][idx] - pos["a"][idx - 1]), initial=0.0)),
-                    float(np.max(np.abs(pos["b"][idx] - pos["b"][idx - 1]), initial=0.0)))
+        moved = max(float(np.max(np.abs(col[name][idx] - col[name][idx - 1]), initial=0.0))
+                    for name in ("xa", "ya", "xb", "yb"))
         out.append(within("motion during a stop or dwell (m)", moved, 0.0))
         present, counts = np.unique(line_int[is_stop], return_counts=True)
-        short = max((rest_need[int(ln)] - (n + 1) * T for ln, n in zip(present, counts)), default=0.0)
+        short = max((rest_need[int(ln)] - (c + 1) * T for ln, c in zip(present, counts)), default=0.0)
         out.append(within("stop or dwell shorter than the program asks (s)", short, 1e-9))
     rest_bound = max(max(lim[f"robot_{r}"]["amax_m_s2"]) for r in "ab") * T * (1 + 1e-9)
-    first = max(np.max(np.abs(pos[r][1] - pos[r][0])) for r in "ab") / T if t.size > 1 else 0.0
-    last = max(np.max(np.abs(pos[r][-1] - pos[r][-2])) for r in "ab") / T if t.size > 1 else 0.0
+    ends = ("xa", "ya", "xb", "yb")
+    first = max(abs(col[c][1] - col[c][0]) for c in ends) / T if n > 1 else 0.0
+    last = max(abs(col[c][-1] - col[c][-2]) for c in ends) / T if n > 1 else 0.0
     out.append(within("robot speed over the first step, from rest (m/s)", first, rest_bound))
     out.append(within("robot speed over the last step, to rest (m/s)", last, rest_bound))
     return out
