@@ -102,12 +102,28 @@ def _control(size: str) -> None:
     ct.forced_response(sysd, T=np.arange(u.size) * SAMPLE_TIME_S, U=u, X0=np.zeros(4))
 
 
+def _program(size: str) -> None:
+    """``servotraj program`` end to end (read, plan, verify, write, plots) on the size test of
+    issue 12 (tiny: a small program), as bench/program.py times it."""
+    import tempfile
+    from program import FOLDER, SIZE_TEST
+    from servotraj.cli import main as cli
+    path = FOLDER / (SIZE_TEST if size != "tiny" else "cncjs_circle-inch.gcode")
+    if not path.is_file():
+        raise Unavailable(f"no program at {path}")
+    with tempfile.TemporaryDirectory() as tmp:
+        if cli(["program", str(path), "--out", str(Path(tmp) / "out"), "--quiet"]) != 0:
+            raise SystemExit(1)
+
+
 #: case -> (what it runs, is it servotraj's, the anchor it stands beside, description)
 CASES: Dict[str, Tuple[Callable[[str], None], str]] = {
     "baseline": (_baseline, "python + numpy + servotraj imported, nothing run"),
     "mintime": (_mintime, "mintime, S chained x16, 2 robots, T = 2 ms"),
     "time_optimal": (_time_optimal, "time-optimal reference, S chained x16, box 2 m/s^2"),
     "coop": (_coop, "coop, circle r=1cm traced x16, default arms"),
+    "program": (_program, "servotraj program, cncjs_tball-pocket.gcode (40 000 segments, 2.6 M samples) end to "
+                "end; goal <= 500 MB"),
     "belt_simulation": (_belt_sim, "belt model C++ simulation, 10^6 samples"),
     "belt_planner": (_belt_planner, "belt planner, default move (pi rad, 1 s settle window)"),
     "profiles": (_profiles, "vectorised profiles, 10^4 problems"),

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import subprocess
 import sys
 import tempfile
@@ -81,26 +82,37 @@ def _head(path: Path, fraction: float, folder: Path) -> Path:
     return out
 
 
-def _plan_timed(path: Path) -> Dict[str, Any]:
+def _plan_timed(path: Path, verify: bool = False) -> Dict[str, Any]:
+    """program.plan on ``path``: wall and CPU time (the process's, the core's thread included: on a
+    shared machine the CPU time is the figure that compares), and with ``verify`` the independent
+    verification's."""
     settings = program.SCHEMA.load(overrides={"": {"program": str(path)}})
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     p = program.plan(settings)
-    return {"planning_s": time.perf_counter() - start, "samples": int(p.t.size), "gap": p.optimality_gap,
-            "lines": p.program.line_count}
+    out = {"planning_s": time.perf_counter() - start, "planning_cpu_s": time.process_time() - cpu,
+           "samples": int(p.t.size), "gap": p.optimality_gap, "lines": p.program.line_count}
+    if verify:
+        start, cpu = time.perf_counter(), time.process_time()
+        report = verify_plan(p.columns(), jsonable(p.summary()))
+        out.update(verify_s=time.perf_counter() - start, verify_cpu_s=time.process_time() - cpu, verified=report.ok)
+    return out
 
 
 def _cli_child(path: Path) -> Dict[str, Any]:
     """``servotraj program FILE`` end to end in a fresh interpreter: wall time and peak RSS (VmHWM)."""
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--cli-child", str(path),
                                str(Path(tmp) / "out")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     peak = None
     for line in proc.stdout.splitlines():
         if line.startswith(PEAK_TAG):
             peak = int(line[len(PEAK_TAG):]) / 1024.0
-    return {"status": proc.returncode, "wall_s": wall, "peak_mib": peak, "output": proc.stdout[-300:]}
+    return {"status": proc.returncode, "wall_s": wall, "cpu_s": cpu, "peak_mib": peak, "output": proc.stdout[-300:]}
 
 
 def run(size: str = "full") -> List[Dict[str, Any]]:
@@ -118,23 +130,28 @@ def run(size: str = "full") -> List[Dict[str, Any]]:
     with tempfile.TemporaryDirectory() as tmp:
         growth = []
         for frac in (FRACTIONS if size != "tiny" else (1.0,)):
-            growth.append((frac, _plan_timed(_head(path, frac, Path(tmp)) if frac < 1.0 else path)))
+            growth.append((frac, _plan_timed(_head(path, frac, Path(tmp)) if frac < 1.0 else path,
+                                             verify=frac == 1.0)))
     whole = growth[-1][1]
-    rows.append(row(SECTION, case, "planning time (program.plan: read + plan + certificate)", unit="s",
-                    servotraj=whole["planning_s"], note=f"goal <= {GOAL_PLANNING_S:g} s; {whole['samples']} samples, "
-                    f"gap {100 * whole['gap']:+.3f}%"))
-    per = whole["planning_s"] / max(whole["samples"], 1)
+    rows.append(row(SECTION, case, "planning time (program.plan: read + plan + certificate), CPU", unit="s",
+                    servotraj=whole["planning_cpu_s"], note=f"goal <= {GOAL_PLANNING_S:g} s; wall "
+                    f"{whole['planning_s']:.2f} s; {whole['samples']} samples, gap {100 * whole['gap']:+.3f}%"))
+    per = whole["planning_cpu_s"] / max(whole["samples"], 1)
     for frac, r in growth[:-1]:
-        rows.append(row(SECTION, case, f"planning time, first {int(100 * frac)}% of the lines", unit="s",
-                        servotraj=r["planning_s"], ratio=(r["planning_s"] / max(r["samples"], 1)) / per,
-                        note=f"{r['samples']} samples; ratio column = time per sample / the whole program's "
+        rows.append(row(SECTION, case, f"planning time, first {int(100 * frac)}% of the lines, CPU", unit="s",
+                        servotraj=r["planning_cpu_s"], ratio=(r["planning_cpu_s"] / max(r["samples"], 1)) / per,
+                        note=f"{r['samples']} samples; ratio column = CPU time per sample / the whole program's "
                         "(1: linear growth)"))
+    rows.append(row(SECTION, case, "independent verification (verify_plan), CPU", unit="s",
+                    servotraj=whole["verify_cpu_s"], note=f"wall {whole['verify_s']:.2f} s; "
+                    f"{'verified' if whole['verified'] else 'FAILS its verification'}"))
     cli = _cli_child(path)
     if cli["status"] != 0:
         rows.append(missing(SECTION, case, "end-to-end CLI", f"exit {cli['status']}: {cli['output']}"))
     else:
         rows.append(row(SECTION, case, "end-to-end `servotraj program FILE` (fresh process: import, read, plan, "
-                        "verify, write, plots)", unit="s", servotraj=cli["wall_s"]))
+                        "verify, write, plots), CPU", unit="s", servotraj=cli["cpu_s"],
+                        note=f"wall {cli['wall_s']:.2f} s"))
         rows.append(row(SECTION, case, "peak RSS of that process", unit="MiB", servotraj=cli["peak_mib"],
                         note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
     if size == "full":
