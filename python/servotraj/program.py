@@ -498,8 +498,9 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         parts.clear()
         return whole
 
-    out = ProgramPlan(program, blocks, joined(ts), joined(As), joined(Bs), joined(Cs), joined(Ls).astype(int),
-                      joined(Ks), m, warnings, time.perf_counter() - t0, has_caps, blending)
+    out = ProgramPlan(program, blocks, joined(ts), joined(As), joined(Bs), joined(Cs),
+                      joined(Ls).astype(int, copy=False), joined(Ks), m, warnings, time.perf_counter() - t0, has_caps,
+                      blending)
     use = out.feed_utilisation()
     if use is not None and use < 0.5:
         warnings.append(f"the feed moves run at {100 * use:.0f}% of their F on average: the machine's acceleration "

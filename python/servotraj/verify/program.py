@@ -104,16 +104,19 @@ class _Geometry:
             self.sweep[k] = sw if m.ccw else -sw
             self.length[k] = r * sw
 
-    def distance(self, p: np.ndarray, k: np.ndarray) -> np.ndarray:
-        """Distance of each point p[i] to move k[i]."""
-        s, e = self.start[k], self.end[k]
-        v = e - s
-        vv = np.einsum("ij,ij->i", v, v)
-        u = np.clip(np.einsum("ij,ij->i", p - s, v) / np.where(vv > 0, vv, 1.0), 0.0, 1.0)
-        d = _norm2(p - (s + u[:, None] * v))
+    def distance(self, px: np.ndarray, py: np.ndarray, k: np.ndarray) -> np.ndarray:
+        """Distance of each point (px[i], py[i]) to move k[i]."""
+        sx, sy = self.start[k, 0], self.start[k, 1]
+        vx, vy = self.end[k, 0] - sx, self.end[k, 1] - sy
+        vv = vx * vx + vy * vy
+        wx, wy = px - sx, py - sy
+        u = np.clip((wx * vx + wy * vy) / np.where(vv > 0, vv, 1.0), 0.0, 1.0)
+        dx, dy = wx - u * vx, wy - u * vy
+        d = np.sqrt(dx * dx + dy * dy)
         on_arc = np.nonzero(self.arc[k])[0]
         if on_arc.size:  # the arc distance only where the move is an arc
-            ka, pa, sa, ea = k[on_arc], p[on_arc], s[on_arc], e[on_arc]
+            ka, pa = k[on_arc], np.column_stack([px[on_arc], py[on_arc]])
+            sa, ea = self.start[ka], self.end[ka]
             rel = pa - self.center[ka]
             ang = np.arctan2(rel[:, 1], rel[:, 0])
             sign = np.where(self.sweep[ka] >= 0, 1.0, -1.0)
@@ -123,6 +126,14 @@ class _Geometry:
             ends = np.minimum(_norm2(pa - sa), _norm2(pa - ea))
             d[on_arc] = np.where(inside, radial, ends)
         return d
+
+
+def _least(arrays: List[np.ndarray]) -> np.ndarray:
+    """The element-wise least of equal-length arrays."""
+    out = arrays[0]
+    for a in arrays[1:]:
+        np.minimum(out, a, out=out)
+    return out
 
 
 def _max(values: np.ndarray, initial: float = -math.inf) -> float:
@@ -297,9 +308,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             # Folding a sub-micrometre move into its neighbour moves that neighbour's start by its length.
             folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
             m_ = hi - lo
-            pts = np.column_stack([xc[lo:hi], yc[lo:hi]])
             own = _unique([c[:m_] for c in cand])
-            d = np.min(np.stack([geo.distance(pts, c) for c in own]), axis=0)
+            d = _least([geo.distance(xc[lo:hi], yc[lo:hi], c) for c in own])
             bound = np.max(np.stack([geo.tol[c] for c in own]), axis=0) + path_tol + folded[:m_]
             moving = on_move[lo:hi]
             if moving.any():
@@ -307,10 +317,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                 sample_d = max(sample_d, float(np.max((d - bound)[moving])))
             ns = e - lo - 1  # steps lo .. e - 2
             if ns > 0:
-                mid = 0.5 * (np.column_stack([xc[lo + 1:e], yc[lo + 1:e]]) + np.column_stack([xc[lo:e - 1],
-                                                                                               yc[lo:e - 1]]))
+                mx, my = 0.5 * (xc[lo + 1:e] + xc[lo:e - 1]), 0.5 * (yc[lo + 1:e] + yc[lo:e - 1])
                 cm = _unique([np.minimum(c[1:], c[:-1]) for c in cand] + [np.maximum(c[1:], c[:-1]) for c in cand])
-                dm = np.min(np.stack([geo.distance(mid, c) for c in cm]), axis=0)
+                dm = _least([geo.distance(mx, my, c) for c in cm])
                 bm = (np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
                       + np.maximum(folded[1:], folded[:-1]))
                 st = step[lo:e - 1]
