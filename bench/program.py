@@ -8,8 +8,10 @@ planning and verification time, one row per file.
 :func:`run` is ``make bench``'s part (bench/run.py): issue 12 item 8's figures for the size test,
 ``cncjs_tball-pocket.gcode`` (40 000 segments): planning time (goal <= 2 s), the end-to-end CLI time
 (``servotraj program FILE``: read, plan, verify, write, plots) and its peak memory (goal <= 500 MB),
-in a fresh child process, and planning time on the first 1/4, 1/2 and all of the program (linear
-growth: time per sample stays flat); then every program's cycle, gap and planning time.
+in a fresh child process, the independent verification's time, and planning time on the first
+1/4, 1/2 and all of the program (linear growth: time per sample stays flat); then every program's
+cycle, gap and planning time. Times are CPU times (the process's, the core's thread included; the
+child's from getrusage), with the wall time in the note: on a shared machine only CPU compares.
 """
 from __future__ import annotations
 
