@@ -128,12 +128,27 @@ class _Geometry:
         return d
 
 
-def _least(arrays: List[np.ndarray]) -> np.ndarray:
-    """The element-wise least of equal-length arrays."""
-    out = arrays[0]
-    for a in arrays[1:]:
-        np.minimum(out, a, out=out)
-    return out
+def _least_distance(geo: _Geometry, px: np.ndarray, py: np.ndarray, cands: List[np.ndarray]) -> np.ndarray:
+    """The least distance of each point (px[i], py[i]) to the moves cands[j][i]: each distance
+    computed once per point and move (where a candidate repeats an earlier one at a point, the
+    least is unchanged without it)."""
+    d = geo.distance(px, py, cands[0])
+    for j in range(1, len(cands)):
+        c = cands[j]
+        fresh = c != cands[0]
+        for earlier in cands[1:j]:
+            fresh &= c != earlier
+        idx = np.nonzero(fresh)[0]
+        if idx.size:
+            d[idx] = np.minimum(d[idx], geo.distance(px[idx], py[idx], c[idx]))
+    return d
+
+
+def _member(values: np.ndarray, ascending: np.ndarray) -> np.ndarray:
+    """np.isin(values, ascending) for a non-decreasing ``ascending``, by search."""
+    if not ascending.size:
+        return np.zeros(values.shape, dtype=bool)
+    return ascending[np.minimum(np.searchsorted(ascending, values), ascending.size - 1)] == values
 
 
 def _max(values: np.ndarray, initial: float = -math.inf) -> float:
@@ -266,8 +281,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     out.append(within("programmed XY length before the first or after the last sample's line (m)",
                       float(max(before, after)), tol_max + 1e-9))
     # Path: each sample on its line's move or a neighbour in program order.
-    on_move = np.isin(line_int, geo.line)
-    is_stop = np.isin(line_int, stop_lines) & ~on_move
+    on_move = _member(line_int, geo.line)
+    is_stop = _member(line_int, stop_lines) & ~on_move
     out.append(within("samples whose line is neither a move nor a stop (count)",
                       int(n - np.count_nonzero(is_stop | on_move)), 0))
     if geo.line.size:
@@ -309,7 +324,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
             m_ = hi - lo
             own = _unique([c[:m_] for c in cand])
-            d = _least([geo.distance(xc[lo:hi], yc[lo:hi], c) for c in own])
+            d = _least_distance(geo, xc[lo:hi], yc[lo:hi], own)
             bound = np.max(np.stack([geo.tol[c] for c in own]), axis=0) + path_tol + folded[:m_]
             moving = on_move[lo:hi]
             if moving.any():
@@ -319,7 +334,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             if ns > 0:
                 mx, my = 0.5 * (xc[lo + 1:e] + xc[lo:e - 1]), 0.5 * (yc[lo + 1:e] + yc[lo:e - 1])
                 cm = _unique([np.minimum(c[1:], c[:-1]) for c in cand] + [np.maximum(c[1:], c[:-1]) for c in cand])
-                dm = _least([geo.distance(mx, my, c) for c in cm])
+                dm = _least_distance(geo, mx, my, cm)
                 bm = (np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
                       + np.maximum(folded[1:], folded[:-1]))
                 st = step[lo:e - 1]
