@@ -90,3 +90,23 @@ def run(size: str = "full") -> List[Dict[str, object]]:
             rows.append(row(SECTION, case, "minimum time", unit="s", anchor=label, anchor_value=ref.best_s,
                             note=f"servotraj refused: {type(e).__name__}: {e}; {nlp_note}"))
     return rows
+
+
+def main(argv=None) -> int:
+    """Print issue 14's table: servotraj beside the NLP, one line per case and quantity."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", default="quick", choices=("full", "quick", "tiny"))
+    args = ap.parse_args(argv)
+    print(f"{'case':<44}{'quantity':<22}{'servotraj':>11}{'NLP':>11}{'ratio':>8}  note")
+    for r in run(args.size):
+        def fmt(v):
+            return f"{v:.4f}" if isinstance(v, float) else ("" if v is None else str(v))
+        print(f"{r.get('case', ''):<44}{r.get('quantity', ''):<22}{fmt(r.get('servotraj')):>11}"
+              f"{fmt(r.get('anchor_value')):>11}{fmt(r.get('ratio')):>8}  {r.get('note', '')}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

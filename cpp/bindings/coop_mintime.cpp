@@ -32,6 +32,8 @@ void bind_coop_mintime(py::module_& m) {
                      "largest distance of the relative motion from the locus (m)")
       .def_readwrite("min_sin_beta", &CoopMinTimeInput::min_sin_beta, "smallest |sin(beta)| allowed")
       .def_readwrite("basis", &CoopMinTimeInput::basis, "basis functions of the split")
+      .def_readwrite("local_basis", &CoopMinTimeInput::local_basis,
+                     "local (quadratic B-spline) functions of the split after the sines, searched last")
       .def_readwrite("search_intervals", &CoopMinTimeInput::search_intervals, "phase-plane intervals inside the search")
       .def_readwrite("final_intervals", &CoopMinTimeInput::final_intervals, "phase-plane intervals of the final plan")
       .def_readwrite("evaluation_budget", &CoopMinTimeInput::evaluation_budget, "most inner solves of the search")
@@ -56,6 +58,21 @@ void bind_coop_mintime(py::module_& m) {
       .def_readonly("limit_scale", &CoopMinTimePlan::limit_scale, "fraction of the bounds planned with")
       .def_readonly("evaluations", &CoopMinTimePlan::evaluations, "inner solves of the search")
       .def_readonly("planning_time_s", &CoopMinTimePlan::planning_time_s, "wall time of the call (s)");
+  m.def(
+      "coop_split_time",
+      [](const Locus& locus, const CoopMinTimeInput& input, double lambda, const Eigen::MatrixXd& coefficients,
+         int intervals) {
+        Eigen::VectorXd g;
+        double t = 0.0;
+        {
+          py::gil_scoped_release release;
+          t = coop_split_time(locus, input, lambda, coefficients, intervals, &g);
+        }
+        return py::make_tuple(t, g);
+      },
+      py::arg("locus"), py::arg("input"), py::arg("lambda_"), py::arg("coefficients"), py::arg("intervals"),
+      "(time s, gradient) of the search's inner objective for one split: lambda and basis x 2 "
+      "coefficients on `intervals` phase-plane intervals; time inf when the split is not reachable");
   m.def("plan_coop_min_time", &plan_coop_min_time, py::arg("locus"), py::arg("input"),
         py::arg("movers") = CoopMovers::Both, py::call_guard<py::gil_scoped_release>(),
         "Minimum-time rest-to-rest motion along `locus`: the pair with its split searched, or one arm "

@@ -38,7 +38,12 @@ double theta_of(double sg, double w, double& th_s, double& th_ss) {
 // The split's basis at sigma = s / L and its derivatives in s: phi_0 = sigma carries the end
 // point, phi_k = sin(k pi theta(sigma)) (zero at both ends) shape the way there. Nested: the
 // first k functions of a larger basis are the basis of size k, so a search can grow it.
-void basis_at(double s, double L, int K, double* phi, double* phi_s, double* phi_ss) {
+//
+// After the K sines come M local functions: uniform quadratic B-splines in theta on M + 2 intervals,
+// each zero with its slope at both ends. Their second derivative is piecewise constant, as the
+// minimum-time split's is where the joints' accelerations switch between their bounds; the sines
+// alone reach it only with Gibbs ripples (about 2 % of the default pair's time).
+void basis_at(double s, double L, int K, int M, double* phi, double* phi_s, double* phi_ss) {
   const double sg = std::clamp(s / L, 0.0, 1.0);
   constexpr double warp = 0.5;
   phi[0] = sg;
@@ -51,6 +56,21 @@ void basis_at(double s, double L, int K, double* phi, double* phi_s, double* phi
     phi[k] = std::sin(w * th);
     phi_s[k] = w * std::cos(w * th) * th_s / L;
     phi_ss[k] = (-w * w * std::sin(w * th) * th_s * th_s + w * std::cos(w * th) * th_ss) / (L * L);
+  }
+  const double dl = 1.0 / (M + 2);
+  for (int j = 0; j < M; ++j) {
+    const double t = th / dl - j;  // the B-spline's own coordinate, support [0, 3)
+    double b = 0, b1 = 0, b2 = 0;
+    if (t >= 0 && t < 1) {
+      b = 0.5 * t * t, b1 = t, b2 = 1;
+    } else if (t >= 1 && t < 2) {
+      b = 0.5 * (-2 * t * t + 6 * t - 3), b1 = -2 * t + 3, b2 = -2;
+    } else if (t >= 2 && t < 3) {
+      b = 0.5 * (3 - t) * (3 - t), b1 = t - 3, b2 = 1;
+    }
+    phi[K + j] = b;
+    phi_s[K + j] = b1 / dl * th_s / L;
+    phi_ss[K + j] = (b2 / (dl * dl) * th_s * th_s + b1 / dl * th_ss) / (L * L);
   }
 }
 
@@ -68,7 +88,8 @@ struct Geometry {
   std::vector<char> corner;            // passed at rest
 };
 
-Geometry make_geometry(const Locus& locus, int intervals, int basis) {
+Geometry make_geometry(const Locus& locus, int intervals, int sines, int local) {
+  const int basis = sines + local;
   Geometry g;
   const double L = locus.length();
   for (std::size_t i = 0; i < locus.segment_count(); ++i) {
@@ -98,7 +119,7 @@ Geometry make_geometry(const Locus& locus, int intervals, int basis) {
     g.left.push_back(side(std::max(0.0, s - eps)));
     g.right.push_back(side(std::min(L, s + eps)));
     std::vector<double> f(basis), fs(basis), fss(basis);
-    basis_at(s, L, basis, f.data(), fs.data(), fss.data());
+    basis_at(s, L, sines, local, f.data(), fs.data(), fss.data());
     for (int k = 0; k < basis; ++k) {
       const Eigen::Index r = static_cast<Eigen::Index>(i);
       g.phi(r, k) = f[k];
@@ -173,14 +194,16 @@ bool node_kinematics(const ArmParams& p, const Eigen::Vector2d& pc, const Eigen:
 // meeting at x = (r_j + r_k) / |m_j - m_k|. PhaseBounds::max_squared_speed's vertex enumeration
 // in closed form, for these rows.
 double symmetric_max_squared_speed(const PhaseBounds& b, double scale) {
-  double best = b.x_max;
+  double v[1 + PhaseBounds::kMaxRows * (PhaseBounds::kMaxRows + 1) / 2];
+  int nv = 0;
+  v[nv++] = b.x_max;
   double m[PhaseBounds::kMaxRows], r[PhaseBounds::kMaxRows];
   int n = 0;
   for (int j = 0; j < b.n; ++j) {
     const PhaseRow& w = b.rows[j];
     const double c = w.hi * scale;
     if (std::abs(w.a) < 1e-14) {  // a row on x alone
-      if (std::abs(w.b) > 0) best = std::min(best, c / std::abs(w.b));
+      if (std::abs(w.b) > 0) v[nv++] = c / std::abs(w.b);
       continue;
     }
     m[n] = -w.b / w.a;
@@ -190,8 +213,10 @@ double symmetric_max_squared_speed(const PhaseBounds& b, double scale) {
   for (int j = 0; j < n; ++j)
     for (int k = j + 1; k < n; ++k) {
       const double dm = std::abs(m[j] - m[k]);
-      if (dm > 0) best = std::min(best, (r[j] + r[k]) / dm);
+      if (dm > 0) v[nv++] = (r[j] + r[k]) / dm;
     }
+  double best = v[0];
+  for (int i = 1; i < nv; ++i) best = std::min(best, v[i]);
   return best;
 }
 
@@ -233,6 +258,53 @@ bool node_bounds(const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
 // cost 1 % of the default pair's time); none at all stalls the passes on coarse grids.
 constexpr double kCapMargin = 0.999;
 
+// The split's own part at node i: Dc = sum_k c_k phi_k and its s-derivatives (the -lambda d term
+// is added by node_rows, from the side of the node it looks at).
+struct NodeSplit {
+  Eigen::Vector2d D{0, 0}, Ds{0, 0}, Dss{0, 0};
+  double lambda = 0.0;
+};
+
+NodeSplit node_split(const Geometry& g, std::size_t i, const Split& sp) {
+  NodeSplit z;
+  z.lambda = sp.lambda;
+  const Eigen::Index r = static_cast<Eigen::Index>(i);
+  for (Eigen::Index k = 0; k < sp.c.rows(); ++k) {
+    const Eigen::Vector2d ck(sp.c(k, 0), sp.c(k, 1));
+    z.D += g.phi(r, k) * ck;
+    z.Ds += g.phi_s(r, k) * ck;
+    z.Dss += g.phi_ss(r, k) * ck;
+  }
+  return z;
+}
+
+// Rows (seen from the interval after node i) and speed cap of node i for the split part z; false
+// (with `why`) when an arm cannot reach it or is too close to a singularity.
+bool node_rows(const Geometry& g, std::size_t i, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
+               const Bounds& bd, const NodeSplit& z, PhaseBounds& rows, double& cap, std::string* why) {
+  const Eigen::Vector2d D = z.D - z.lambda * g.d[i];
+  const Eigen::Vector2d pb = in.start_m + D, pa = pb + g.d[i];
+  const Side& R = g.right[i];
+  const Side& Lf = g.left[i];
+  const Eigen::Vector2d pb_s = z.Ds - z.lambda * R.d_s, pb_ss = z.Dss - z.lambda * R.d_ss;
+  if (!node_bounds(arm_a, arm_b, in, bd, pa, pb, pb_s + R.d_s, pb_ss + R.d_ss, pb_s, pb_ss, rows, why)) {
+    if (why) *why += " at s = " + std::to_string(g.s[i]) + " m";
+    return false;
+  }
+  // The speed limit is taken with a margin on the accelerations, so that where the profile runs
+  // along it some s'' remains admissible (on the exact limit only one is, and the grid misses it).
+  cap = symmetric_max_squared_speed(rows, kCapMargin);
+  const bool joint = (Lf.d_s - R.d_s).squaredNorm() + (Lf.d_ss - R.d_ss).squaredNorm() > 0;
+  if (joint) {  // a segment joint: the interval before sees the other segment's geometry
+    PhaseBounds left;
+    const Eigen::Vector2d lb_s = z.Ds - z.lambda * Lf.d_s, lb_ss = z.Dss - z.lambda * Lf.d_ss;
+    if (node_bounds(arm_a, arm_b, in, bd, pa, pb, lb_s + Lf.d_s, lb_ss + Lf.d_ss, lb_s, lb_ss, left, nullptr))
+      cap = std::min(cap, symmetric_max_squared_speed(left, kCapMargin));
+  }
+  if (g.corner[i] || i == 0 || i + 1 == g.s.size()) cap = 0.0;
+  return true;
+}
+
 // The phase-plane grid and bounds of one split; false (with `why`) when it leaves a workspace.
 bool build_phase(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
                  const Split& sp, PhaseGrid& grid, std::vector<PhaseBounds>& rows, std::string* why) {
@@ -241,38 +313,180 @@ bool build_phase(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const Co
   grid.h.clear();
   grid.x_cap.assign(n, 0.0);
   rows.resize(n);
-  PhaseBounds left;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Index r = static_cast<Eigen::Index>(i);
-    Eigen::Vector2d D = -sp.lambda * g.d[i], Ds(0, 0), Dss(0, 0);
-    for (Eigen::Index k = 0; k < sp.c.rows(); ++k) {
-      const Eigen::Vector2d ck(sp.c(k, 0), sp.c(k, 1));
-      D += g.phi(r, k) * ck;
-      Ds += g.phi_s(r, k) * ck;
-      Dss += g.phi_ss(r, k) * ck;
-    }
-    const Eigen::Vector2d pb = in.start_m + D, pa = pb + g.d[i];
-    const Side& R = g.right[i];
-    const Side& Lf = g.left[i];
-    const Eigen::Vector2d pb_s = Ds - sp.lambda * R.d_s, pb_ss = Dss - sp.lambda * R.d_ss;
-    if (!node_bounds(arm_a, arm_b, in, bd, pa, pb, pb_s + R.d_s, pb_ss + R.d_ss, pb_s, pb_ss, rows[i], why)) {
-      if (why) *why += " at s = " + std::to_string(g.s[i]) + " m";
-      return false;
-    }
-    // The speed limit is taken with a margin on the accelerations, so that where the profile runs
-    // along it some s'' remains admissible (on the exact limit only one is, and the grid misses it).
-    double cap = symmetric_max_squared_speed(rows[i], kCapMargin);
-    const bool joint = (Lf.d_s - R.d_s).squaredNorm() + (Lf.d_ss - R.d_ss).squaredNorm() > 0;
-    if (joint) {  // a segment joint: the interval before sees the other segment's geometry
-      const Eigen::Vector2d lb_s = Ds - sp.lambda * Lf.d_s, lb_ss = Dss - sp.lambda * Lf.d_ss;
-      node_bounds(arm_a, arm_b, in, bd, pa, pb, lb_s + Lf.d_s, lb_ss + Lf.d_ss, lb_s, lb_ss, left, nullptr);
-      cap = std::min(cap, symmetric_max_squared_speed(left, kCapMargin));
-    }
-    grid.x_cap[i] = g.corner[i] ? 0.0 : cap;
-  }
-  grid.x_cap.front() = 0.0;
-  grid.x_cap.back() = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!node_rows(g, i, arm_a, arm_b, in, bd, node_split(g, i, sp), rows[i], grid.x_cap[i], why)) return false;
   return true;
+}
+
+// PhaseBounds::accel_range's upper end at x, and its slope in x (the row that sets it).
+double accel_hi(const PhaseBounds& b, double x, double& slope) {
+  double hi = kInf;
+  slope = 0.0;
+  for (int j = 0; j < b.n; ++j) {
+    const PhaseRow& r = b.rows[j];
+    if (std::abs(r.a) < 1e-14) continue;
+    const double v = ((r.a > 0 ? r.hi : r.lo) - r.b * x) / r.a;
+    if (v < hi) {
+      hi = v;
+      slope = -r.b / r.a;
+    }
+  }
+  return hi;
+}
+
+// PhaseBounds::backward_bound clipped by the cap, as the Exact backward pass takes it, and its
+// slope in x_next.
+double backward_step(const PhaseBounds& b, double h, double x_next, double cap, double& slope_next) {
+  double best = cap;
+  slope_next = 0.0;
+  for (int j = 0; j < b.n; ++j) {
+    const PhaseRow& r = b.rows[j];
+    if (std::abs(r.a) < 1e-14) continue;
+    const double m = -r.b / r.a, c = (r.a > 0 ? r.lo : r.hi) / r.a;
+    const double slope = 1.0 + 2.0 * h * m;
+    if (slope > 0) {
+      const double v = (x_next - 2.0 * h * c) / slope;
+      if (v < best) {
+        best = v;
+        slope_next = 1.0 / slope;
+      }
+    }
+  }
+  if (best <= 0.0) {
+    slope_next = 0.0;
+    return 0.0;
+  }
+  return best;
+}
+
+// The final plan's passes also hold the rows at each interval's end (node i + 1), with x linear in s
+// on the interval: where a joint turns (q_s = 0) the rows at the start barely bound s'', and an
+// interval's s'' taken from them alone can exceed the bound a node later, which the samples show.
+// Largest u on interval i from the rows at its end: lo <= a u + b (x_i + 2 h u) <= hi.
+double end_accel_hi(const PhaseBounds& b, double h, double x_i) {
+  double hi = kInf;
+  for (int j = 0; j < b.n; ++j) {
+    const PhaseRow& r = b.rows[j];
+    const double a = r.a + 2.0 * h * r.b;
+    if (std::abs(a) < 1e-14) continue;
+    hi = std::min(hi, ((a > 0 ? r.hi : r.lo) - r.b * x_i) / a);
+  }
+  return hi;
+}
+
+// Largest x_i from which the interval can reach x_next with an s'' the rows at its end admit at x_next.
+double end_backward(const PhaseBounds& b, double h, double x_next) {
+  double lo = -kInf;
+  for (int j = 0; j < b.n; ++j) {
+    const PhaseRow& r = b.rows[j];
+    if (std::abs(r.a) < 1e-14) continue;
+    lo = std::max(lo, std::min((r.lo - r.b * x_next) / r.a, (r.hi - r.b * x_next) / r.a));
+  }
+  return std::isfinite(lo) ? x_next - 2.0 * h * lo : kInf;
+}
+
+// Minimum time of one split on `g` and its gradient in (lambda, c): solve_phase_plane's Exact
+// passes written out, then reverse mode through them. The rows' dependence on the split is local
+// (node i's rows see D, D_s, D_ss at node i only), so it is differentiated node by node with
+// forward differences of node_rows; a gradient costs about 8 solves instead of 1 + 2 K. inf
+// (gradient untouched) when the split is not reachable or the passes stall.
+double split_time_gradient(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
+                           const Bounds& bd, const Split& sp, Eigen::VectorXd* grad,
+                           std::vector<double>* profile = nullptr, bool both_ends = false) {
+  check_interrupt();                     // Ctrl-C (interrupt.hpp)
+  const std::size_t n = g.s.size() - 1;  // intervals
+  std::vector<PhaseBounds> rows(n + 1);
+  std::vector<double> cap(n + 1), beta(n + 1, 0.0), x(n + 1, 0.0), dbeta(n + 1, 0.0), dx_prev(n + 1, 0.0);
+  std::vector<char> clamped_beta(n + 1, 0);
+  std::vector<NodeSplit> z(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) {
+    z[i] = node_split(g, i, sp);
+    if (!node_rows(g, i, arm_a, arm_b, in, bd, z[i], rows[i], cap[i], nullptr)) return kInf;
+  }
+  for (std::size_t i = n; i-- > 0;) {
+    beta[i] = std::min(cap[i], backward_step(rows[i], g.s[i + 1] - g.s[i], beta[i + 1], cap[i], dbeta[i]));
+    if (both_ends)
+      beta[i] = std::min(beta[i], std::max(0.0, end_backward(rows[i + 1], g.s[i + 1] - g.s[i], beta[i + 1])));
+  }
+  double T = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = g.s[i + 1] - g.s[i];
+    double slope = 0.0;
+    double hi = accel_hi(rows[i], x[i], slope);
+    if (both_ends) hi = std::min(hi, end_accel_hi(rows[i + 1], h, x[i]));
+    const double up = x[i] + 2.0 * h * hi;
+    if (up >= beta[i + 1]) {
+      x[i + 1] = beta[i + 1];
+      clamped_beta[i + 1] = 1;
+    } else if (up <= 0.0) {
+      x[i + 1] = 0.0;
+    } else {
+      x[i + 1] = up;
+      dx_prev[i + 1] = 1.0 + 2.0 * h * slope;
+    }
+    const double vsum = std::sqrt(x[i]) + std::sqrt(x[i + 1]);
+    if (!(vsum > 0)) return kInf;
+    T += 2.0 * h / vsum;
+  }
+  if (profile) *profile = x;
+  if (!grad) return T;
+  // Reverse mode: adjoints of x (forward pass, reversed) and beta (backward pass, reversed).
+  std::vector<double> ax(n + 1, 0.0), ab(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = g.s[i + 1] - g.s[i], vi = std::sqrt(x[i]), vj = std::sqrt(x[i + 1]);
+    const double w = -2.0 * h / ((vi + vj) * (vi + vj));  // dT/d(v_i + v_j); dv/dx = 1 / (2 v)
+    if (vi > 0) ax[i] += w / (2 * vi);
+    if (vj > 0) ax[i + 1] += w / (2 * vj);
+  }
+  for (std::size_t i = n; i-- > 0;) {
+    if (clamped_beta[i + 1]) {
+      ab[i + 1] += ax[i + 1];
+    } else {
+      ax[i] += ax[i + 1] * dx_prev[i + 1];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) ab[i + 1] += ab[i] * dbeta[i];
+  // Node by node: node i's rows set beta[i] (from beta[i + 1]) and x[i + 1] (from x[i]).
+  const int K = static_cast<int>(sp.c.rows());
+  grad->setZero(1 + 2 * K);
+  PhaseBounds rp;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool unclamped = !clamped_beta[i + 1] && x[i + 1] > 0;
+    if (ab[i] == 0.0 && !(unclamped && ax[i + 1] != 0.0)) continue;
+    const double h = g.s[i + 1] - g.s[i];
+    auto local = [&](const NodeSplit& zz) {  // d(T) to first order for node i's rows at zz
+      double c = 0.0, dummy = 0.0;
+      if (!node_rows(g, i, arm_a, arm_b, in, bd, zz, rp, c, nullptr)) return 0.0;
+      double out = 0.0;
+      if (ab[i] != 0.0) out += ab[i] * (std::min(c, backward_step(rp, h, beta[i + 1], c, dummy)) - beta[i]);
+      if (unclamped && ax[i + 1] != 0.0) {
+        const double up = std::clamp(x[i] + 2.0 * h * accel_hi(rp, x[i], dummy), 0.0, beta[i + 1]);
+        out += ax[i + 1] * (up - x[i + 1]);
+      }
+      return out;
+    };
+    double gz[7];
+    const double eD = 1e-8, eDs = 1e-7, eDss = 1e-7 / (g.s.back() > 0 ? g.s.back() : 1.0), eL = 1e-7;
+    for (int m = 0; m < 7; ++m) {
+      NodeSplit zz = z[i];
+      double e = 0.0;
+      if (m < 2)
+        zz.D(m) += (e = eD);
+      else if (m < 4)
+        zz.Ds(m - 2) += (e = eDs);
+      else if (m < 6)
+        zz.Dss(m - 4) += (e = eDss);
+      else
+        zz.lambda += (e = eL);
+      gz[m] = local(zz) / e;
+    }
+    const Eigen::Index r = static_cast<Eigen::Index>(i);
+    (*grad)(0) += gz[6];
+    for (int k = 0; k < K; ++k)
+      for (int c = 0; c < 2; ++c)
+        (*grad)(1 + 2 * k + c) += gz[c] * g.phi(r, k) + gz[2 + c] * g.phi_s(r, k) + gz[4 + c] * g.phi_ss(r, k);
+  }
+  return T;
 }
 
 // Minimum time of one split on `g`, inf when it is not reachable or the passes stall.
@@ -294,28 +508,27 @@ double split_time(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const C
   }
 }
 
-// Quasi-Newton (BFGS) on forward-difference gradients with a backtracking line search: the time is
-// smooth between the kinks where the active joint changes, and BFGS crosses most of them.
-Eigen::VectorXd bfgs_search(const std::function<double(const Eigen::VectorXd&)>& f, Eigen::VectorXd x, double& fx,
-                            const Eigen::VectorXd& scale, long budget, long& used) {
+// The search's objective: the time of a parameter vector and, when `grad` is given, its gradient.
+using Objective = std::function<double(const Eigen::VectorXd&, Eigen::VectorXd*)>;
+
+// Quasi-Newton (BFGS) with a backtracking line search on the adjoint gradients of
+// split_time_gradient: the time is smooth between the kinks where the active joint changes, and
+// BFGS crosses most of them. A value costs one evaluation of the budget, a value with its gradient two.
+Eigen::VectorXd bfgs_search(const Objective& f, Eigen::VectorXd x, double& fx, const Eigen::VectorXd& scale,
+                            long budget, long& used) {
   const Eigen::Index n = x.size();
   // Work in scaled coordinates y = x / scale so that one unit is a comparable change everywhere.
-  auto grad = [&](const Eigen::VectorXd& xx, double fxx) {
-    Eigen::VectorXd g(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::VectorXd z = xx;
-      const double hstep = 1e-4 * scale(i);
-      z(i) += hstep;
-      const double fz = f(z);
-      ++used;
-      g(i) = std::isfinite(fz) ? (fz - fxx) / 1e-4 : 0.0;  // per scaled unit
-    }
-    return g;
+  auto grad = [&](const Eigen::VectorXd& xx, double& fxx) {
+    Eigen::VectorXd g;
+    fxx = f(xx, &g);
+    used += 2;
+    if (!std::isfinite(fxx) || g.size() != n) return Eigen::VectorXd::Zero(n).eval();
+    return g.cwiseProduct(scale).eval();  // per scaled unit
   };
   Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n);
   Eigen::VectorXd g = grad(x, fx);
   double t0 = 0.1;
-  while (used + n + 20 < budget) {
+  while (used + 24 < budget) {
     Eigen::VectorXd d = -H * g;
     if (g.dot(d) >= 0) {
       H.setIdentity();
@@ -329,7 +542,7 @@ Eigen::VectorXd bfgs_search(const std::function<double(const Eigen::VectorXd&)>&
     double fn = fx;
     for (int k = 0; k < 20 && used < budget; ++k) {
       xn = x + (t * d).cwiseProduct(scale);
-      fn = f(xn);
+      fn = f(xn, nullptr);
       ++used;
       if (fn < fx + 1e-4 * t * g.dot(d)) {
         ok = true;
@@ -342,10 +555,11 @@ Eigen::VectorXd bfgs_search(const std::function<double(const Eigen::VectorXd&)>&
       H.setIdentity();
       continue;
     }
-    const Eigen::VectorXd gn = grad(xn, fn);
+    double fg = fn;
+    const Eigen::VectorXd gn = grad(xn, fg);
     const Eigen::VectorXd sv = t * d, yv = gn - g;
     const double sy = sv.dot(yv);
-    if (sy > 1e-12) {
+    if (sy > 1e-12 * sv.norm() * yv.norm()) {
       const Eigen::VectorXd Hy = H * yv;
       H += ((sy + yv.dot(Hy)) / (sy * sy)) * (sv * sv.transpose()) - (Hy * sv.transpose() + sv * Hy.transpose()) / sy;
     }
@@ -387,6 +601,8 @@ void CoopMinTimeInput::validate() const {
   require_positive("tolerance", tolerance_m);
   if (!(min_sin_beta >= 0 && min_sin_beta < 1)) throw InvalidInput("min_sin_beta must be in [0, 1)");
   if (basis < 1 || basis > 40) throw InvalidInput("basis must be in [1, 40], got " + std::to_string(basis));
+  if (local_basis < 0 || local_basis > 200)
+    throw InvalidInput("local_basis must be in [0, 200], got " + std::to_string(local_basis));
   if (search_intervals < 10 || search_intervals > 100000)
     throw InvalidInput("search_intervals must be in [10, 100000]");
   if (final_intervals < 10 || final_intervals > 2000000) throw InvalidInput("final_intervals must be in [10, 2000000]");
@@ -410,12 +626,33 @@ void joint_path_derivatives(const ArmParams& p, const Eigen::Vector2d& q, const 
   q_ss = Ji * (pss_loc - h);
 }
 
+double coop_split_time(const Locus& locus, const CoopMinTimeInput& in, double lambda,
+                       const Eigen::MatrixXd& coefficients, int intervals, Eigen::VectorXd* gradient) {
+  in.validate();
+  locus.validate();
+  const int K = static_cast<int>(coefficients.rows());
+  if (K < 1 || K > in.basis + in.local_basis || coefficients.cols() != 2)
+    throw InvalidInput("coop_split_time: coefficients must be 1 to basis + local_basis rows of (x, y), got " +
+                       std::to_string(coefficients.rows()) + " x " + std::to_string(coefficients.cols()));
+  if (intervals < 10 || intervals > 2000000) throw InvalidInput("coop_split_time: intervals must be in [10, 2000000]");
+  const Arm arm_a(in.robot_a), arm_b(in.robot_b);
+  Bounds full;
+  full.accel = limits4(in.limits_a, in.limits_b, true);
+  full.vel = limits4(in.limits_a, in.limits_b, false);
+  full.x_rel = in.vmax_m_s > 0 ? in.vmax_m_s * in.vmax_m_s : kInf;
+  const Geometry g = make_geometry(locus, intervals, std::min(K, in.basis), std::max(0, K - in.basis));
+  Split sp;
+  sp.lambda = lambda;
+  sp.c = coefficients;
+  return split_time_gradient(g, arm_a, arm_b, in, full, sp, gradient);
+}
+
 CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& in, CoopMovers movers) {
   const auto t0 = std::chrono::steady_clock::now();
   in.validate();
   locus.validate();
   const Arm arm_a(in.robot_a), arm_b(in.robot_b);
-  const int K = in.basis;
+  const int KS = in.basis, KM = in.local_basis, K = KS + KM;  // sines, local functions, all
   Bounds full;
   full.accel = limits4(in.limits_a, in.limits_b, true);
   full.vel = limits4(in.limits_a, in.limits_b, false);
@@ -429,7 +666,7 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
   Eigen::VectorXd best = Eigen::VectorXd::Zero(1 + 2 * K);
   if (movers == CoopMovers::OnlyB) best(0) = 1.0;  // D = -d: the tool is still, B moves the workpiece
   if (movers == CoopMovers::Both) {
-    const Geometry g = make_geometry(locus, in.search_intervals, K);
+    const Geometry g = make_geometry(locus, in.search_intervals, KS, KM);
     double extent = 0.0;
     for (const Eigen::Vector2d& d : g.d) extent = std::max(extent, d.norm());
     // Starts: shares of the relative motion taken by B, no correction; the best one is refined.
@@ -457,28 +694,32 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
       Eigen::VectorXd step = Eigen::VectorXd::Constant(1 + 2 * k_used, 0.25 * std::max(extent, 1e-6));
       step(0) = 0.25;
       // phi_k's second derivative grows as k^2: equal steps in its effect on the accelerations.
-      for (int k = 1; k < k_used; ++k) step.segment<2>(1 + 2 * k) /= static_cast<double>(k * k);
+      for (int k = 1; k < std::min(k_used, KS); ++k) step.segment<2>(1 + 2 * k) /= static_cast<double>(k * k);
+      // a local function's second derivative is 1 / dl^2 against the sines' (k pi)^2
+      const double dl = 1.0 / (KM + 2);
+      for (int k = KS; k < k_used; ++k) step.segment<2>(1 + 2 * k) *= 9.8696044 * dl * dl;
       return step;
     };
-    constexpr double f1 = 0.25, f2 = 0.3, f3 = 0.3;  // budget shares of the stages (the last gets the rest)
     struct Stage {
       int basis, intervals;
       double budget_share;
     };
-    const Stage stages[] = {{std::min(K, 6), std::max(10, in.search_intervals / 2), f1},
-                            {std::min(K, 12), std::max(10, in.search_intervals * 3 / 4), f2},
-                            {K, in.search_intervals, f3},
+    // Budget shares of the stages; the last, with the local functions, gets the rest (70 %).
+    constexpr double f1 = 0.1, f2 = 0.1, f3 = 0.1;
+    const Stage stages[] = {{std::min(KS, 6), std::max(10, in.search_intervals / 2), f1},
+                            {std::min(KS, 12), std::max(10, in.search_intervals * 3 / 4), f2},
+                            {KS, in.search_intervals, f3},
                             {K, 2 * in.search_intervals, 1.0 - f1 - f2 - f3}};
     long stage_end = plan.evaluations;
     for (const Stage& st : stages) {
       stage_end += static_cast<long>(st.budget_share * in.evaluation_budget);
-      const Geometry gs = make_geometry(locus, st.intervals, K);
+      const Geometry gs = make_geometry(locus, st.intervals, KS, KM);
       const int ks = st.basis;
-      const auto fs = [&](const Eigen::VectorXd& p) {
-        return split_time(gs, arm_a, arm_b, in, full, split_from(p, ks));
+      const Objective fs = [&](const Eigen::VectorXd& p, Eigen::VectorXd* grad) {
+        return split_time_gradient(gs, arm_a, arm_b, in, full, split_from(p, ks), grad);
       };
       Eigen::VectorXd x = best.head(1 + 2 * ks);
-      double fx = fs(x);
+      double fx = fs(x, nullptr);
       ++plan.evaluations;
       x = bfgs_search(fs, x, fx, step_of(ks), stage_end, plan.evaluations);
       best.head(1 + 2 * ks) = x;
@@ -489,7 +730,7 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
   plan.coefficients = sp.c;
 
   // The final grid; then the samples, with the bounds lowered until the samples meet the true ones.
-  const Geometry g = make_geometry(locus, in.final_intervals, K);
+  const Geometry g = make_geometry(locus, in.final_intervals, KS, KM);
   const double Ts = in.sample_time_s, L = locus.length();
   const Eigen::Vector2d x0 = locus.start();
   double scale_a = 1.0 - 5e-4, scale_v = 1.0 - 5e-4;
@@ -500,7 +741,11 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
     bd.x_rel = full.x_rel * scale_v * scale_v;
     std::string why;
     PhaseProfile prof;
-    const double T = split_time(g, arm_a, arm_b, in, bd, sp, &why, &prof);
+    double T = split_time_gradient(g, arm_a, arm_b, in, bd, sp, nullptr, &prof.x, true);
+    if (!std::isfinite(T)) {
+      split_time(g, arm_a, arm_b, in, bd, sp, &why, nullptr);  // for the reason
+      if (why.empty()) why = "the phase-plane passes stall on the final grid";
+    }
     if (!std::isfinite(T)) {
       if (movers == CoopMovers::Both) throw NoSolution(std::string("min-time cooperation: ") + why);
       throw InvalidInput(std::string("locus drawn by ") + who + ": " + why);
@@ -535,7 +780,7 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
       if (k == ns) s = L;
       plan.t_s(k) = static_cast<double>(k) * Ts;
       plan.s_m(k) = s;
-      basis_at(s, L, K, f.data(), fs.data(), fss.data());
+      basis_at(s, L, KS, KM, f.data(), fs.data(), fss.data());
       Eigen::Vector2d D = -sp.lambda * (locus.position(s) - x0);
       for (int b = 0; b < K; ++b) D += sp.c.row(b).transpose() * f[b];
       const Eigen::Vector2d pb = in.start_m + D, pa = pb + (locus.position(s) - x0);

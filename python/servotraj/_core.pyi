@@ -1,5 +1,5 @@
 """Type stubs for the compiled extension servotraj._core (kept in step by tests/python/test_stubs.py)."""
-from typing import Callable, ClassVar, List, Optional, overload
+from typing import Callable, ClassVar, List, Optional, Tuple, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -776,6 +776,7 @@ class CoopMinTimeInput:
     tolerance_m: float
     min_sin_beta: float
     basis: int
+    local_basis: int
     search_intervals: int
     final_intervals: int
     evaluation_budget: int
@@ -819,4 +820,5 @@ class CoopMinTimePlan:
     @property
     def planning_time_s(self) -> float: ...
 
+def coop_split_time(locus: Locus, input: CoopMinTimeInput, lambda_: float, coefficients: npt.NDArray[np.float64], intervals: int) -> Tuple[float, npt.NDArray[np.float64]]: ...
 def plan_coop_min_time(locus: Locus, input: CoopMinTimeInput, movers: CoopMovers = ...) -> CoopMinTimePlan: ...

@@ -51,6 +51,37 @@ TEST_CASE("joint path derivatives agree with finite differences of the IK") {
   }
 }
 
+TEST_CASE("the split's time gradient (reverse mode through the passes) agrees with central differences") {
+  const Locus l = make_s_locus();
+  CoopMinTimeInput in;
+  in.basis = 6;
+  Eigen::MatrixXd c(6, 2);  // a split away from kinks: B takes 40 %, plus a bend
+  c << 0.004, -0.003, 0.002, 0.001, -0.0008, 0.0005, 0.0003, -0.0002, 0.0001, 0.0001, -0.00005, 0.00002;
+  const double lam = 0.4;
+  Eigen::VectorXd g;
+  const double t = coop_split_time(l, in, lam, c, 160, &g);
+  REQUIRE(std::isfinite(t));
+  REQUIRE(g.size() == 13);
+  CHECK(coop_split_time(l, in, lam, c, 160) == t);  // the gradient does not change the value
+  for (Eigen::Index k = 0; k < g.size(); ++k) {
+    const double h = k == 0 ? 1e-6 : 1e-7;
+    double fp, fm;
+    if (k == 0) {
+      fp = coop_split_time(l, in, lam + h, c, 160);
+      fm = coop_split_time(l, in, lam - h, c, 160);
+    } else {
+      Eigen::MatrixXd cp = c, cm = c;
+      cp((k - 1) / 2, (k - 1) % 2) += h;
+      cm((k - 1) / 2, (k - 1) % 2) -= h;
+      fp = coop_split_time(l, in, lam, cp, 160);
+      fm = coop_split_time(l, in, lam, cm, 160);
+    }
+    const double fd = (fp - fm) / (2 * h);
+    INFO("parameter " << k << ": adjoint " << g(k) << ", central difference " << fd);
+    CHECK(std::abs(g(k) - fd) <= 2e-3 * g.cwiseAbs().maxCoeff());
+  }
+}
+
 TEST_CASE("single arms on the default task: the independent references within 0.5 %") {
   const Locus l = make_s_locus();
   CoopMinTimeInput in;
@@ -74,9 +105,14 @@ TEST_CASE("the pair on the default task is verified and much faster than either 
   CoopMinTimeInput in;
   const CoopMinTimePlan p = plan_coop_min_time(l, in);
   check_samples(p, in, l);
-  // The direct-transcription reference is 1.1097 s; the searched split reaches within 3.5 % of it.
-  CHECK(p.duration_s <= 1.1097 * 1.035);  // 1.142 s (1.154 s before the coarse-to-fine search)
-  CHECK(p.duration_s >= 1.1097 * 0.99);   // below the reference would mean a bound is not held
+  // The direct-transcription reference is 1.1097 s; the searched split reaches within 2.5 % of it
+  // (1.134 s; 1.142 s with finite-difference gradients, 1.154 s before the coarse-to-fine search).
+  CHECK(p.duration_s <= 1.1097 * 1.025);
+  // Regression: with the rows held at each interval's start only, a joint turning (q_s = 0) let one
+  // interval's s'' exceed its bound a node later; the samples showed it (0.9056 rad/s^2) and every
+  // bound was lowered by 0.8 % for it. With both ends held the samples need no lowering.
+  CHECK(p.limit_scale > 0.998);
+  CHECK(p.duration_s >= 1.1097 * 0.99);  // below the reference would mean a bound is not held
   CHECK(p.duration_s < 0.6 * 1.9946);
   const CoopMinTimePlan again = plan_coop_min_time(l, in);
   CHECK(again.duration_s == p.duration_s);

@@ -29,9 +29,10 @@ def test_the_pair_is_verified_and_faster_than_the_best_single_arm(default_plan):
     s = default_plan.summary()
     report = verify_plan(default_plan.columns(), s)
     assert report.ok, report.text()
-    # Reference 1.1097 s (direct transcription); the searched split is within 3.5 % of it (1.144 s; it
-    # was 1.154 s before the coarse-to-fine search), never below it beyond the NLP's own 1 %.
-    assert 1.1097 * 0.99 <= s["duration_s"] <= 1.1097 * 1.035
+    # Reference 1.1097 s (direct transcription); the searched split is within 2.5 % of it (1.134 s;
+    # 1.142 s with finite-difference gradients, 1.154 s before the coarse-to-fine search), never below
+    # it beyond the NLP's own 1 %.
+    assert 1.1097 * 0.99 <= s["duration_s"] <= 1.1097 * 1.025
     assert s["speedup_vs_best_single"] == pytest.approx(min(s["single_arm_min_s"].values()) / s["duration_s"])
     assert s["speedup_vs_best_single"] > 1.65
     assert s["objective"] == "min-time"
@@ -60,6 +61,20 @@ def test_verify_finds_a_sample_off_its_bounds_and_off_the_locus(default_plan):
     s2 = dict(s, limits=dict(s["limits"], joint_vel_max_b=[0.05, 0.05]))
     failed = {c.name for c in verify_plan(default_plan.columns(), s2).failures()}
     assert "robot b max |alpha'| on the samples (rad/s)" in failed
+
+
+def test_split_time_gradient_matches_differences_and_the_plan_uses_it():
+    inp = _core.CoopMinTimeInput()
+    locus = _core.make_s_locus()
+    c = np.zeros((3, 2))
+    c[1] = (0.003, -0.002)
+    t, g = _core.coop_split_time(locus, inp, 0.5, c, 200)
+    assert np.isfinite(t) and g.shape == (7,)
+    h = 1e-6
+    fd = (_core.coop_split_time(locus, inp, 0.5 + h, c, 200)[0] - _core.coop_split_time(locus, inp, 0.5 - h, c, 200)[0])
+    assert g[0] == pytest.approx(fd / (2 * h), rel=2e-3, abs=1e-6)
+    with pytest.raises(InputError, match="coefficients"):
+        _core.coop_split_time(locus, inp, 0.5, np.zeros((inp.basis + inp.local_basis + 1, 2)), 200)
 
 
 def test_planning_is_deterministic(default_plan):

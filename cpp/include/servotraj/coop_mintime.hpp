@@ -5,12 +5,13 @@
 //! chosen together. Robot B's end effector follows B(s) = start + D(s), robot A's
 //! A(s) = start + D(s) + (locus(s) - locus(0)), so the relative motion x0 + dA - dB of coop_plan is
 //! the locus itself whatever D is. D(s) = -lambda (locus(s) - locus(0)) + sum_k c_k phi_k(s / L)
-//! (phi_0 = sigma, phi_k = sin(k pi theta), theta a warp of sigma = s / L denser near both ends),
-//! zero at s = 0. For a given D the joint paths
+//! (phi_0 = sigma, phi_k = sin(k pi theta), theta a warp of sigma = s / L denser near both ends,
+//! then local_basis quadratic B-splines in theta), zero at s = 0. For a given D the joint paths
 //! q(s) of both arms follow by IK, and the joint bounds are linear rows in (s'', s'^2): the
 //! phase-plane core gives the exact minimum time (inner objective); a deterministic search over
-//! (lambda, c) is the outer one: BFGS on finite differences, coarse to fine (6, 12, then all basis
-//! functions on grids of 1/2, 3/4, 1 and 2 x search_intervals), each stage warm-started. The
+//! (lambda, c) is the outer one: BFGS on gradients by reverse mode through the passes, coarse to
+//! fine (6, 12, all sines, then the local functions too, on grids of 1/2, 3/4, 1 and 2 x
+//! search_intervals), each stage warm-started. The
 //! single-arm optimum is the same inner problem with the other arm still (D = 0: A alone; D = -(locus - locus(0)): B
 //! alone).
 
@@ -49,10 +50,11 @@ struct CoopMinTimeInput {
   double sample_time_s = 0.002;         //!< sampling time Ts (s)
   double tolerance_m = 1e-6;            //!< largest distance of the sampled relative motion from the locus (m)
   double min_sin_beta = 0.05;           //!< smallest |sin(beta)| allowed on either arm (singularity margin)
-  int basis = 24;                       //!< basis functions phi_k of the split (2-D coefficient each)
+  int basis = 24;                       //!< global (sine) basis functions phi_k of the split (2-D coefficient each)
+  int local_basis = 32;                 //!< local (quadratic B-spline) functions after them, searched in the last stage
   int search_intervals = 160;           //!< phase-plane intervals along the locus inside the search
-  int final_intervals = 20000;          //!< phase-plane intervals of the final plan
-  int evaluation_budget = 3000;         //!< most inner solves of the search (its stages share it)
+  int final_intervals = 8000;           //!< phase-plane intervals of the final plan
+  int evaluation_budget = 800;          //!< most inner solves of the search (its stages share it; a gradient counts 2)
   //! Throws InvalidInput for a non-positive or inconsistent parameter.
   void validate() const;
 };
@@ -83,6 +85,13 @@ struct CoopMinTimePlan {
 //! regular or the samples cannot be made to meet the bounds.
 CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& input,
                                    CoopMovers movers = CoopMovers::Both);
+
+//! The search's inner objective: the phase-plane minimum time of the pair for the split
+//! (lambda, coefficients: one row (x, y) per basis function, at most input.basis rows) on a grid of
+//! `intervals`, with the bounds of `input`; inf when the split leaves a workspace or the passes
+//! stall. With `gradient`, also d(time)/d(lambda, c_0x, c_0y, c_1x, ...) by reverse mode through the passes.
+double coop_split_time(const Locus& locus, const CoopMinTimeInput& input, double lambda,
+                       const Eigen::MatrixXd& coefficients, int intervals, Eigen::VectorXd* gradient = nullptr);
 
 //! d/ds and d2/ds2 of one arm's joints along an end-effector path with derivatives p_s, p_ss
 //! (common frame) at joint angles q, from (3.12) differentiated twice.
