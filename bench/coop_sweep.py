@@ -23,12 +23,13 @@ GOAL_S = 60.0
 
 
 #: [sweep] evaluation_budget of each run for each size (None: the planner's default).
-EFFORTS = {"full": (None, 1000), "quick": (None, 1000), "tiny": (None,)}
+EFFORTS = {"full": (None, 400), "quick": (None, 400), "tiny": (None,)}
 
 
 def run(size: str) -> List[Dict[str, object]]:
-    """Sweep the grid of ``size`` with every core, at the planner's default effort and (full, quick) at
-    evaluation_budget 1000; rows: wall time against the goal, time per cell, the reference cell's pair."""
+    """Sweep the grid of ``size`` with every core, at the planner's default effort (evaluation_budget 800)
+    and (full, quick) at evaluation_budget 400; rows: wall time against the goal, time per cell, the
+    reference cell's pair."""
     check_size(size)
     rows: List[Dict[str, object]] = []
     for budget in EFFORTS[size]:
