@@ -161,7 +161,7 @@ def test_plan_cell_on_the_default_task_matches_plan_pair(default_plan):
 def test_plan_cell_with_a_cheaper_budget_stays_verified_and_close():
     from servotraj.coop_mintime import plan_cell
 
-    r = plan_cell({"evaluation_budget": 1500, "final_intervals": 8000, "base_b_m": [0.5, 0.0]})
+    r = plan_cell({"evaluation_budget": 400, "final_intervals": 6000, "base_b_m": [0.5, 0.0]})
     assert r["verified"], r["reason"]
     assert 1.1097 * 0.99 <= r["pair_s"] <= 1.1097 * 1.06
     assert r["a_s"] == pytest.approx(1.9946, rel=0.005) and r["b_s"] == pytest.approx(2.3713, rel=0.005)
