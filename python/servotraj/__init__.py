@@ -51,3 +51,8 @@ __all__ = [
 from ._core import G2Smoothed, make_clothoid, segment_piece, smooth_curvature, smooth_curvature_detailed  # noqa: E402,F401,I001
 
 __all__ += ["G2Smoothed", "make_clothoid", "segment_piece", "smooth_curvature", "smooth_curvature_detailed"]
+
+# The min-time pair's inner objective with its gradient (issue 14), apart for the same reason.
+from ._core import coop_split_time  # noqa: E402,F401,I001
+
+__all__ += ["coop_split_time"]
