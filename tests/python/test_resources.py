@@ -76,13 +76,14 @@ def test_coop_node_budget_stops_and_says_how_far(cli, tmp_path):
 
 def test_coop_time_budget_stops_and_says_how_far(cli, tmp_path):
     # A speed the arms cannot share on the S's bends (no split, but within the acceleration bound at
-    # the start): the search thrashes until its time budget ends.
+    # the start): the search thrashes until its time budget ends (about 3 s of CPU to exhaust the
+    # tree at 0.05 m/s; at 0.06 the faster dead-state screen empties it in under 0.5 s).
     cfg = tmp_path / "c.toml"
-    cfg.write_text("[cooperative]\nvmax = 0.06\n[search]\ntime_budget = 0.5\n")
+    cfg.write_text("[cooperative]\nvmax = 0.05\n[search]\ntime_budget = 0.5\n")
     r = cli("coop", "--config", cfg, "--out", tmp_path / "o")
     assert r.returncode == 1
     line = _one_line(r)
-    assert re.search(r"time budget of 0\.5 s ran out; deepest level \d+ of 21 .*\d+ nodes generated, \d+ fold-backs",
+    assert re.search(r"time budget of 0\.5 s ran out; deepest level \d+ of 22 .*\d+ nodes generated, \d+ fold-backs",
                      line), line
     assert not (tmp_path / "o").exists()
 
