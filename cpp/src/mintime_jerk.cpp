@@ -656,6 +656,74 @@ JerkProfile plan_jerk_profile(const Locus& locus, const JerkPlanInput& in) {
   }
 }
 
+namespace {
+
+// The piece [p0, p1] of locus as its own locus forwards (fwd) and backwards (rev), with its
+// segments' speed caps (empty when caps is); false unless it is whole lines and arcs between joints.
+bool piece_loci(const Locus& locus, const std::vector<double>& caps, double p0, double p1, Locus& fwd,
+                std::vector<double>& fwd_caps, Locus& rev, std::vector<double>& rev_caps) {
+  const double eps = 1e-12 * std::max(1.0, locus.length());
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < locus.segment_count(); ++i)
+    if (locus.segment_start(i) >= p0 - eps && locus.segment_start(i + 1) <= p1 + eps) idx.push_back(i);
+  if (idx.empty() || std::abs(locus.segment_start(idx.front()) - p0) > eps ||
+      std::abs(locus.segment_start(idx.back() + 1) - p1) > eps)
+    return false;
+  fwd = Locus(locus.segment(idx.front()).start);
+  rev = Locus(locus.segment(idx.back()).end);
+  fwd_caps.clear();
+  rev_caps.clear();
+  for (std::size_t i : idx) {
+    const Segment& seg = locus.segment(i);
+    if (seg.kind != SegmentKind::Line && seg.kind != SegmentKind::Arc) return false;
+    fwd.append_segment(seg);
+    if (!caps.empty()) fwd_caps.push_back(caps[i]);
+  }
+  for (auto it = idx.rbegin(); it != idx.rend(); ++it) {
+    const Segment& seg = locus.segment(*it);
+    Segment r = seg;
+    r.start = seg.end;
+    r.end = seg.start;
+    if (seg.kind == SegmentKind::Arc) {
+      r.start_angle_rad = seg.start_angle_rad + seg.sweep_rad;
+      r.sweep_rad = -seg.sweep_rad;
+    }
+    rev.append_segment(r);
+    if (!caps.empty()) rev_caps.push_back(caps[*it]);
+  }
+  return true;
+}
+
+// True when b is a (lines and arcs, from its own start) under a flip of the x and/or y axis, with the
+// same caps: the box limits are symmetric, so the planner gives both the same samples.
+bool congruent(const Locus& a, const std::vector<double>& a_caps, const Locus& b, const std::vector<double>& b_caps) {
+  if (a.segment_count() != b.segment_count() || a_caps.size() != b_caps.size()) return false;
+  const double tol = 1e-12;
+  for (std::size_t i = 0; i < a_caps.size(); ++i)  // chord caps of equal radii differ in rounding
+    if (a_caps[i] != b_caps[i] && !(std::abs(a_caps[i] - b_caps[i]) <= tol * std::abs(a_caps[i]))) return false;
+  for (double sx : {1.0, -1.0})
+    for (double sy : {1.0, -1.0}) {
+      bool same = true;
+      for (std::size_t i = 0; same && i < a.segment_count(); ++i) {
+        const Segment &u = a.segment(i), &v = b.segment(i);
+        const Vector2d tu = u.tangent(0.0), tv = v.tangent(0.0);
+        same = u.kind == v.kind && std::abs(u.length_m - v.length_m) <= tol * std::max(1.0, u.length_m) &&
+               std::abs(sx * tu.x() - tv.x()) <= tol && std::abs(sy * tu.y() - tv.y()) <= tol &&
+               std::abs(sx * sy * u.curvature() - v.curvature()) <= tol * std::max(1.0, std::abs(u.curvature()));
+      }
+      if (same) return true;
+    }
+  return false;
+}
+
+struct PlannedPiece {
+  Locus piece;               // the piece as its own locus
+  std::vector<double> caps;  // its segments' speed caps
+  std::vector<double> s;     // its samples, from its start (m)
+};
+
+}  // namespace
+
 static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in, double margin, double release,
                                      std::chrono::steady_clock::time_point deadline) {
   JerkAxisLimits lim = in.limits;
@@ -679,11 +747,54 @@ static JerkProfile plan_jerk_attempt(const Locus& locus, const JerkPlanInput& in
   JerkProfile out;
   out.stats.stops = cuts.size() - 2;
   out.s_m.push_back(0.0);
+  // Pieces planned so far (as their own loci, samples from the piece's start): a piece congruent to
+  // one of them under an axis flip (the limits are symmetric boxes) has the same plan.
+  std::vector<PlannedPiece> done;
+  const auto known = [&](const Locus& piece, const std::vector<double>& pcaps) -> const std::vector<double>* {
+    for (const PlannedPiece& d : done)
+      if (congruent(d.piece, d.caps, piece, pcaps)) return &d.s;
+    return nullptr;
+  };
+  const auto keep = [&](const Locus& piece, const std::vector<double>& pcaps, std::vector<double> s) {
+    if (done.size() >= 16) done.erase(done.begin());
+    done.push_back({piece, pcaps, std::move(s)});
+  };
   for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
-    JerkPiece piece(locus, lim, &caps, in.sample_time_s, cuts[k], cuts[k + 1], release, out.stats, deadline,
-                    in.time_budget_s);
-    const std::vector<double> s = piece.plan();
-    out.s_m.insert(out.s_m.end(), s.begin() + 1, s.end());
+    const double p0 = cuts[k], p1 = cuts[k + 1];
+    // The greedy law is not symmetric in time: a piece that leaves rest where the tangent lies on
+    // an axis and comes to rest on a diagonal (the S's second half) plans slower forwards than its
+    // mirror image does. The time-reversed plan of the reversed piece is as admissible (box limits
+    // are symmetric, |k-th differences| do not change when the samples are reversed): keep the
+    // shorter. On the two-robot S: 180 + 182 periods forwards, 180 + 180 with this.
+    Locus fwd, rev;
+    std::vector<double> fwd_caps, rev_caps;
+    const bool whole = piece_loci(locus, caps, p0, p1, fwd, fwd_caps, rev, rev_caps);
+    std::vector<double> s;  // from p0
+    if (const std::vector<double>* hit = whole ? known(fwd, fwd_caps) : nullptr) {
+      s = *hit;
+    } else {
+      JerkPiece piece(locus, lim, &caps, in.sample_time_s, p0, p1, release, out.stats, deadline, in.time_budget_s);
+      s = piece.plan();
+      for (double& v : s) v -= p0;
+      if (whole) keep(fwd, fwd_caps, s);
+    }
+    if (whole) {
+      std::vector<double> r;
+      if (const std::vector<double>* hit = known(rev, rev_caps)) {
+        r = *hit;
+      } else {
+        JerkPiece back(rev, lim, &rev_caps, in.sample_time_s, 0.0, rev.length(), release, out.stats, deadline,
+                       in.time_budget_s);
+        r = back.plan();
+        keep(rev, rev_caps, r);
+      }
+      if (r.size() < s.size()) {
+        s.assign(r.size(), 0.0);
+        for (std::size_t i = 0; i < r.size(); ++i) s[r.size() - 1 - i] = r.back() - r[i];
+      }
+    }
+    for (std::size_t i = 1; i < s.size(); ++i) out.s_m.push_back(std::min(p1, std::max(p0, p0 + s[i])));
+    out.s_m.back() = p1;
   }
   return out;
 }

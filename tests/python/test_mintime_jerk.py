@@ -150,3 +150,16 @@ def test_speed_between_coarse_samples_stays_within_the_arcs_curvature_speed_limi
     p = mintime.plan_along(locus, amax=3.0, jerk=325.0, sample_time=0.005, robots=1, time_budget=5.0)
     report = verify_plan(p.columns(), p.summary(locus_spec(str(program), 0.0)))
     assert report.ok, [f.line() for f in report.failures()]
+
+
+def test_two_robot_s_within_one_percent_of_the_reference_and_verifies():
+    """Issue 13's goal: the S, two robots with 1 m/s^2 and 50 m/s^3 each (relative 2 and 100), within
+    1% of the NLP optimum 0.7165 s. Regression: the greedy law planned the S's second half (leaving
+    rest on an axis-aligned tangent, resting on a diagonal) two periods slower than its mirror-image
+    first half, 0.7240 s; the time-reversed plan of the reversed piece is kept where shorter."""
+    locus = load_locus("s", 0.0)
+    lim = RobotLimits((1.0, 1.0), vmax_m_s=(0.25, 0.25), jerk_m_s3=(50.0, 50.0))
+    p = mintime.plan_along(locus, amax=1.0, sample_time=0.002, robots=2, robot_a=lim, robot_b=lim)
+    assert p.duration_s <= 0.7237
+    report = verify_plan(p.columns(), p.summary(locus_spec("s", 0.0)))
+    assert report.ok, [f.line() for f in report.failures()]
