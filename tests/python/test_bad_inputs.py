@@ -202,8 +202,9 @@ ROWS = [
     # the planner refuses the plan saying where, nothing is written.
     Row("coop-segment-time-too-coarse", COOP_CFG, 1, "more than the 0.2 mm tolerance",
         toml("[cooperative]\nsegment_time = 0.2\n")),
+    # vmax 0.05 thrashes for about 3 s of CPU before its tree is empty (0.06 now empties it in ~0.4 s).
     Row("coop-time-budget-too-small", COOP_CFG, 1, "time budget of 0.3 s ran out; deepest level",
-        toml("[cooperative]\nvmax = 0.06\n[search]\ntime_budget = 0.3\n")),
+        toml("[cooperative]\nvmax = 0.05\n[search]\ntime_budget = 0.3\n")),
     Row("coop-time-budget-zero", COOP_CFG, 2, "[search] time_budget: must be > 0", toml("[search]\ntime_budget = 0\n")),
     Row("coop-vmax-tiny", COOP_CFG, 2, "samples over the 7.85398e+07 s trajectory",
         toml("[cooperative]\nvmax = 1e-9\n")),
