@@ -68,6 +68,16 @@ def import_anchor(name: str):
         raise Unavailable(f"{name} not importable here ({type(e).__name__}: {e})") from None
 
 
+def casadi_missing(section: str) -> Optional[List[Dict[str, object]]]:
+    """The one row saying the NLP reference cannot run (CasADi is an optional extra), or None when it can."""
+    try:
+        import_anchor("casadi")
+    except Unavailable as e:
+        return [missing(section, "all", "NLP reference", f"{e}; pip install casadi (make bench-deps)",
+                        anchor="casadi", status=UNAVAILABLE)]
+    return None
+
+
 def anchor_label(module_name: str, dist_name: Optional[str] = None) -> str:
     """``name version`` of an installed anchor distribution."""
     from importlib import metadata

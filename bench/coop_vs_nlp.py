@@ -12,7 +12,7 @@ from __future__ import annotations
 from functools import partial
 from typing import Dict, List
 
-from common import UNAVAILABLE, Unavailable, anchor_label, best_wall_and_cpu, check_size, import_anchor, missing, row
+from common import Unavailable, anchor_label, best_wall_and_cpu, casadi_missing, check_size, row
 
 SECTION = "minimum-time cooperation (issue 14) vs NLP"
 #: Intervals per phase of the NLP ladder (two phases: the S's arcs). A single arm converges at about
@@ -46,11 +46,9 @@ def _servotraj_side(movers: str, cap: float):
 def run(size: str = "full") -> List[Dict[str, object]]:
     """Rows of issue 14's table."""
     check_size(size)
-    try:
-        import_anchor("casadi")
-    except Unavailable as e:
-        return [missing(SECTION, "all", "NLP reference", f"{e}; pip install casadi (make bench-deps)",
-                        anchor="casadi", status=UNAVAILABLE)]
+    absent = casadi_missing(SECTION)
+    if absent:
+        return absent
     import nlp_coop
     grids, reps = GRIDS[size], REPEATS[size]
     label = f"NLP ({anchor_label('casadi')}, IPOPT)"

@@ -14,8 +14,8 @@ from functools import partial
 from typing import Dict, List, Optional
 
 import adapters
-from common import (UNAVAILABLE, Unavailable, anchor_label, best_wall_and_cpu, check_size, import_anchor,
-                    missing, row)
+from common import (UNAVAILABLE, Unavailable, anchor_label, best_wall_and_cpu, casadi_missing, check_size,
+                    import_anchor, missing, row)
 
 SECTION = "jerk-limited minimum time (issue 13) vs NLP"
 #: Intervals per phase of the NLP ladder (Richardson from the last three when they double).
@@ -60,11 +60,9 @@ def _toppra_row(case_label: str, locus, box: float, nlp_accel: Optional[float]) 
 def run(size: str = "full") -> List[Dict[str, object]]:
     """Rows of issue 13's table."""
     check_size(size)
-    try:
-        import_anchor("casadi")
-    except Unavailable as e:
-        return [missing(SECTION, "all", "NLP reference", f"{e}; pip install casadi (make bench-deps)",
-                        anchor="casadi", status=UNAVAILABLE)]
+    absent = casadi_missing(SECTION)
+    if absent:
+        return absent
     import nlp_jerk
     grids, reps = GRIDS[size], REPEATS[size]
     label = _nlp_label()

@@ -44,8 +44,9 @@ class Plan:
         return find_key(self.summary, names, default)
 
 
-def find_key(data: Any, names: Sequence[str], default: Any = None) -> Any:
-    """Breadth-first search of nested dicts for the first key in ``names``; ``default`` if absent."""
+def find_key(data: Any, names: Sequence[str], default: Any = None, skip_none: bool = False) -> Any:
+    """Breadth-first search of nested dicts for the first key in ``names``; ``default`` if absent
+    (with ``skip_none``, a key whose value is None counts as absent)."""
     queue = [data]
     while queue:
         level, queue = queue, []
@@ -53,7 +54,7 @@ def find_key(data: Any, names: Sequence[str], default: Any = None) -> Any:
             if not isinstance(d, Mapping):
                 continue
             for n in names:
-                if n in d:
+                if n in d and not (skip_none and d[n] is None):
                     return d[n]
             queue.extend(v for v in d.values() if isinstance(v, Mapping))
     return default

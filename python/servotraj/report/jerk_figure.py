@@ -9,11 +9,12 @@ acceleration flips within one sample, so its jerk shows as needles of about 2 am
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Mapping, Optional, Sequence, Tuple
+from typing import Any, Mapping, Optional, Tuple
 
 import numpy as np
 
 from ..errors import InputError
+from .collect import find_key
 
 __all__ = ["jerk_figure", "sampled_derivatives", "jerk_limit_of"]
 
@@ -30,27 +31,13 @@ def sampled_derivatives(x: np.ndarray, T: float) -> Tuple[np.ndarray, np.ndarray
     return acc[1:], np.diff(acc) / T
 
 
-def _find(data: Any, names: Sequence[str]) -> Optional[Any]:
-    queue = [data]
-    while queue:
-        level, queue = queue, []
-        for d in level:
-            if not isinstance(d, Mapping):
-                continue
-            for n in names:
-                if n in d and d[n] is not None:
-                    return d[n]
-            queue += [v for v in d.values() if isinstance(v, Mapping)]
-    return None
-
-
 def jerk_limit_of(summary: Mapping[str, Any]) -> Optional[float]:
     """Robot A's x jerk limit (m/s^3) from a summary's limits, None when the plan had none."""
     lim = summary.get("limits", {}) if isinstance(summary, Mapping) else {}
     robot = lim.get("robot_a") if isinstance(lim.get("robot_a"), Mapping) else {}
-    value = _find(robot, ("jerk_m_s3", "jerk")) if robot else None
+    value = find_key(robot, ("jerk_m_s3", "jerk"), skip_none=True) if robot else None
     if value is None:
-        value = _find(lim, ("jerk_m_s3", "jerk"))
+        value = find_key(lim, ("jerk_m_s3", "jerk"), skip_none=True)
     if isinstance(value, (list, tuple)):
         value = value[0]
     if value is None or not np.isfinite(float(value)) or float(value) <= 0:
