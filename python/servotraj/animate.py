@@ -12,10 +12,13 @@ and capped (120 by default) so a GIF takes seconds to write; the title gives the
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import threading
 
 from pathlib import Path
-from typing import Any, Callable, Dict, Mapping, Optional, Sequence
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -126,16 +129,56 @@ def _save(fig: Any, update: Callable[[int], Sequence[Any]], n_frames: int, out: 
 
     partial = _partial_beside(out)
     anim = animation.FuncAnimation(fig, update, frames=n_frames, blit=False, repeat=False)
+
     try:
-        with progress(n_frames, f"animate {out.name}", quiet=quiet, unit="frame") as bar:
-            anim.save(str(partial), writer=_CanvasPillowWriter(fps=fps),
-                      progress_callback=lambda i, n: bar(i + 1, n))
+        with progress(n_frames, f"animate {out.name}", quiet=quiet, unit="frame") as bar, \
+                _signals_between_frames() as deliver:
+            def frame_done(i: int, n: int) -> None:
+                deliver()
+                bar(i + 1, n)
+
+            anim.save(str(partial), writer=_CanvasPillowWriter(fps=fps), progress_callback=frame_done)
+            deliver()
         os.replace(partial, out)
     except OSError as e:
         raise InputError(f"--out {out}: cannot write: {e.strerror or e}") from None
     finally:
         partial.unlink(missing_ok=True)  # also on Ctrl-C and SIGTERM
     return out
+
+
+@contextlib.contextmanager
+def _signals_between_frames():
+    """Hold Ctrl-C and SIGTERM while matplotlib draws a frame and deliver them between frames: raised
+    inside its drawing, the interrupt surfaced as an unrelated error ("ValueError: Invalid bounding
+    box") and a traceback instead of exit 130. Yields the function that delivers a held signal."""
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: None
+        return
+    held: List[int] = []
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def restore() -> None:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+    def deliver() -> None:
+        if not held:
+            return
+        restore()
+        handler = previous[held[0]]
+        if callable(handler):
+            handler(held[0], None)  # Python's SIGINT handler or the CLI's SIGTERM one: they raise
+        if held[0] == signal.SIGINT:
+            raise KeyboardInterrupt
+        os.kill(os.getpid(), held[0])  # default action
+
+    for sig in previous:
+        signal.signal(sig, lambda sig, frame: held.append(sig))
+    try:
+        yield deliver
+    finally:
+        restore()
 
 
 def _partial_beside(out: Path) -> Path:
