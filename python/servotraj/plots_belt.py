@@ -4,6 +4,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import List
 
+from .plots_common import pyplot, save_figure
+
 
 __all__ = ["write_plots", "PLOTS"]
 
@@ -11,25 +13,10 @@ __all__ = ["write_plots", "PLOTS"]
 PLOTS = ("motor.png", "load_error.png", "load_tracking.png")
 
 
-def _pyplot():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def _save(plt, fig, path: Path) -> Path:
-    """Lay out, write and close ``fig``; returns ``path``."""
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
 def write_plots(out_dir: Path, result) -> List[Path]:
     """Write motor position/velocity/acceleration (Fig. 2.10), load position error near the end (Fig. 2.11)
     and load tracking (Fig. 2.12) for a :class:`servotraj.belt.BeltRun` into out_dir."""
-    plt = _pyplot()
+    plt = pyplot()
     out_dir = Path(out_dir)
     s = result.summary()
     t = result.columns()["t"]
@@ -51,7 +38,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     ax[0].legend(fontsize=8)
     ax[1].legend(fontsize=8)
     ax[0].set_title("Motor position, velocity and acceleration (cf. thesis Fig. 2.10)")
-    paths.append(_save(plt, fig, out_dir / PLOTS[0]))
+    paths.append(save_figure(fig, out_dir / PLOTS[0]))
 
     fig, ax = plt.subplots(figsize=(8, 4))
     target = s["target_rad"]
@@ -70,7 +57,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     ax.set_ylabel("load position error θL − target [mrad]")
     ax.set_title("Load position error near the end (cf. thesis Fig. 2.11)")
     ax.legend(fontsize=8)
-    paths.append(_save(plt, fig, out_dir / PLOTS[1]))
+    paths.append(save_figure(fig, out_dir / PLOTS[1]))
 
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     ax[0].plot(ms, result.columns()["r"], "k--", lw=1, label="reference r")
@@ -84,5 +71,5 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     ax[0].legend(fontsize=8)
     ax[1].legend(fontsize=8)
     ax[0].set_title("Load tracking (cf. thesis Fig. 2.12)")
-    paths.append(_save(plt, fig, out_dir / PLOTS[2]))
+    paths.append(save_figure(fig, out_dir / PLOTS[2]))
     return paths

@@ -6,16 +6,15 @@ from typing import List
 
 import numpy as np
 
+from .plots_common import pyplot, save_figure
+
 __all__ = ["write_plots"]
 
 
 def write_plots(out_dir: Path, result) -> List[Path]:
     """Write coop_joints.png (Figs. 3.9-3.10), coop_accel.png (3.12), coop_locus.png (3.13),
     coop_mono.png (3.14: the single-arm baselines) and coop_errors.png (3.15) into ``out_dir``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     out_dir = Path(out_dir)
     files: List[Path] = []
@@ -36,10 +35,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
     axes[1, 1].set_xlabel("t (s)")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Joint trajectories, coarse and fine level (Figs. 3.9, 3.10)")
-    fig.tight_layout()
-    files.append(out_dir / "coop_joints.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "coop_joints.png"))
 
     acc = np.diff(np.concatenate([q[:1], q, q[-1:]]), 2, axis=0) / ts ** 2
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
@@ -52,10 +48,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
         ax.set_title(f"{names[j]}'' (f dotted, 3f dashed)")
         ax.set_ylabel("rad/s^2")
     fig.suptitle("Sampled joint accelerations (Fig. 3.12)")
-    fig.tight_layout()
-    files.append(out_dir / "coop_accel.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "coop_accel.png"))
 
     obj, sim, single = r.objective, r.pc_sim, r.single_p_sim
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.8))
@@ -76,10 +69,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
         ax.set_ylabel("Y (m)")
         ax.legend(**below)
     fig.suptitle("Objective and simulated cooperative trajectories (Fig. 3.13)")
-    fig.tight_layout()
-    files.append(out_dir / "coop_locus.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "coop_locus.png"))
 
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     for k, ax in enumerate(axes):
@@ -89,10 +79,7 @@ def write_plots(out_dir: Path, result) -> List[Path]:
         ax.legend(fontsize=8)
     axes[1].set_xlabel("t (s)")
     fig.suptitle("Simulated error, single arm against cooperative, equal time (Fig. 3.15)")
-    fig.tight_layout()
-    files.append(out_dir / "coop_errors.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "coop_errors.png"))
 
     if r.has_baselines:
         fa = s["robot_a"]["joint_accel_limit"]
@@ -112,8 +99,5 @@ def write_plots(out_dir: Path, result) -> List[Path]:
         axes[0].legend(fontsize=7)
         axes[1].legend(fontsize=7)
         fig.suptitle("Single arm (robot A) at minimum time (Fig. 3.14, App. E)")
-        fig.tight_layout()
-        files.append(out_dir / "coop_mono.png")
-        fig.savefig(files[-1], dpi=110)
-        plt.close(fig)
+        files.append(save_figure(fig, out_dir / "coop_mono.png"))
     return files

@@ -6,6 +6,8 @@ from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
+from .plots_common import pyplot, save_figure
+
 # The result is servotraj.coop_sweep.SweepResult; not imported here, so that the two modules do not
 # import each other (coop_sweep imports this one to draw).
 SweepResult = Any
@@ -51,10 +53,7 @@ def write_heatmap(path: Path, result: SweepResult) -> Path:
     """Two maps over B's base: speed-up (best single arm / pair) and the pair's minimum time; cells
     without a pair plan are grey with an x, cells with a plan that not every check passed a red square,
     and the reference placement ([robot_b] base) a star; on grids up to 12 x 12 each cell's value too."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     g = grid_arrays(result)
     ex, ey = _edges(list(g["x"])), _edges(list(g["y"]))
@@ -105,7 +104,4 @@ def write_heatmap(path: Path, result: SweepResult) -> Path:
     s = result.summary()
     fig.suptitle(f"coop-sweep: {s['planned']} of {s['cells']} cells planned, {s['pair_faster']} with the pair "
                  f"faster than the best single arm", fontsize=11)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100, bbox_inches="tight")  # "tight": the legends below the maps too
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, dpi=100, bbox_inches="tight")  # "tight": the legends below the maps too

@@ -6,10 +6,10 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
+from .plots_common import DPI, pyplot, save_figure
+
 __all__ = ["write_plots", "split_varies", "limit_curves", "DPI"]
 
-#: Resolution of the PNG figures (dots per inch).
-DPI = 110
 #: A cumulative contribution that moves less than this is a flat line, and is not plotted.
 FLAT_SPLIT = 1e-6
 
@@ -52,10 +52,7 @@ def limit_curves(plan) -> Optional[Dict[str, np.ndarray]]:
 
 def write_plots(plan, out_dir: Path, title: str = "") -> List[Path]:
     """Write the PNG figures of ``plan`` (a :class:`servotraj.mintime.MintimePlan`) into ``out_dir``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     out_dir = Path(out_dir)
     files: List[Path] = []
@@ -82,10 +79,7 @@ def write_plots(plan, out_dir: Path, title: str = "") -> List[Path]:
     axes[2, 0].set_ylabel("Acceleration [m/s$^2$]")
     robots_text = f"{plan.robots} robot{'s' if plan.robots != 1 else ''}"
     fig.suptitle(f"{title}: {robots_text}, {plan.variant}, {plan.duration_s:.4f} s")
-    fig.tight_layout()
-    files.append(out_dir / "trajectories.png")
-    fig.savefig(files[-1], dpi=DPI)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "trajectories.png"))
 
     # Fig. 4.11: cumulative contribution of robot A, only where the split varies: a flat line (the
     # default's 50/50 split, or robot B held still) says nothing the summary does not.
@@ -102,10 +96,7 @@ def write_plots(plan, out_dir: Path, title: str = "") -> List[Path]:
         ax.set_xlabel("Time [s]")
         ax.set_ylabel("Cumulative contribution of robot A")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        files.append(out_dir / "contribution.png")
-        fig.savefig(files[-1], dpi=DPI)
-        plt.close(fig)
+        files.append(save_figure(fig, out_dir / "contribution.png"))
 
     # Fig. 4.12-4.13: tangential cooperative velocity, with the limit curves at each sample's arc
     # length and the exact time-optimal profile under the same relative bounds.
@@ -125,10 +116,7 @@ def write_plots(plan, out_dir: Path, title: str = "") -> List[Path]:
     ax.set_xlabel("Time [s]")
     ax.set_ylabel("Tangential cooperative velocity [m/s]")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    files.append(out_dir / "tangential_velocity.png")
-    fig.savefig(files[-1], dpi=DPI)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "tangential_velocity.png"))
 
     # Fig. 4.14: the locus in the work space, and both robots' paths.
     fig, ax = plt.subplots(figsize=(5, 5))
@@ -141,8 +129,5 @@ def write_plots(plan, out_dir: Path, title: str = "") -> List[Path]:
     ax.set_xlabel("X [m]")
     ax.set_ylabel("Y [m]")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    files.append(out_dir / "workspace.png")
-    fig.savefig(files[-1], dpi=DPI)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "workspace.png"))
     return files

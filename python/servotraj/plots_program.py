@@ -7,6 +7,8 @@ from typing import List, Tuple
 
 import numpy as np
 
+from .plots_common import pyplot, save_figure
+
 __all__ = ["write_plots", "speed_envelope"]
 
 _KIND_COLOUR = {"contour": "tab:blue", "rapid": "tab:orange", "dwell": "tab:green", "stop": "tab:red",
@@ -30,10 +32,7 @@ def speed_envelope(speed: np.ndarray, max_drawn: int = _MAX_DRAWN) -> Tuple[int,
 
 def write_plots(plan, out_dir: Path) -> List[Path]:
     """Write program_path.png, program_speed.png and program_blocks.png into ``out_dir``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.collections import LineCollection
 
     out_dir = Path(out_dir)
@@ -65,10 +64,7 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     ax.set_xlabel("X [m]")
     ax.set_ylabel("Y [m]")
     ax.set_title(f"{name}: path coloured by speed")
-    fig.tight_layout()
-    files.append(out_dir / "program_path.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "program_path.png"))
 
     fig, ax = plt.subplots(figsize=(10, 4.5))
     tt = plan.t[1:][starts] if speed.size else plan.t[:0]
@@ -84,10 +80,7 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     ax.set_ylabel("Speed [m/s]")
     ax.set_title(f"{name}: speed against the feed caps")
     ax.legend(loc="upper right")
-    fig.tight_layout()
-    files.append(out_dir / "program_speed.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "program_speed.png"))
 
     fig, ax = plt.subplots(figsize=(10, 4.5))
     blocks = plan.blocks
@@ -102,8 +95,5 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     ax.set_ylabel("time [s]")
     ax.set_title(f"{name}: where the time goes ({plan.duration_s:.4g} s, limit {plan.limit_s:.4g} s)")
     ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
-    files.append(out_dir / "program_blocks.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(save_figure(fig, out_dir / "program_blocks.png"))
     return files

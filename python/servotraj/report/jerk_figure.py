@@ -13,6 +13,8 @@ from typing import Any, Mapping, Optional, Tuple
 
 import numpy as np
 
+from ..plots_common import pyplot, save_figure
+
 from ..errors import InputError
 from .collect import find_key
 
@@ -71,10 +73,7 @@ def jerk_figure(unlimited: LoadedPlan, limited: LoadedPlan, out_png: Path | str)
     """Write the figure for two loaded plan folders of one case (``unlimited``: no jerk limit;
     ``limited``: with one) to ``out_png`` and return its path: acceleration (top) and jerk (bottom)
     of robot A's x and y against time, both plans overlaid, the limits dashed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     out_png = Path(out_png)
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True, squeeze=False)
@@ -105,8 +104,5 @@ def jerk_figure(unlimited: LoadedPlan, limited: LoadedPlan, out_png: Path | str)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     fig.suptitle("Acceleration and jerk (sample differences), without and with a jerk limit"
                  + (f" of {jerk:g} m/s^3" if jerk else ""))
-    fig.tight_layout()
     out_png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out_png, dpi=110)
-    plt.close(fig)
-    return out_png
+    return save_figure(fig, out_png)
