@@ -46,7 +46,8 @@ set_target_properties(servotraj::kdl PROPERTIES
 file(GLOB SERVOTRAJ_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(servotraj_core STATIC ${SERVOTRAJ_CORE_SOURCES})
 target_include_directories(servotraj_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
-target_link_libraries(servotraj_core PUBLIC Eigen3::Eigen servotraj::kdl)
+find_package(Threads REQUIRED)  # mintime: the certificate beside the planner's steps
+target_link_libraries(servotraj_core PUBLIC Eigen3::Eigen servotraj::kdl Threads::Threads)
 target_compile_options(servotraj_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 if(SERVOTRAJ_PYTHON)

@@ -56,6 +56,8 @@ void bind_mintime(py::module_& m) {
                      "improved variant: relative path speed cap per locus segment (m/s, inf: none); empty: none")
       .def_readwrite("certificate", &MintimeInput::certificate,
                      "also compute the time-optimal limit of the relative motion (reusing the braking guide)")
+      .def_readwrite("certificate_beside_plan", &MintimeInput::certificate_beside_plan,
+                     "a certificate from the guide is computed in a second thread beside the steps (same numbers)")
       .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations")
       .def_readwrite("time_budget_s", &MintimeInput::time_budget_s, "budget of wall time (s)");
 

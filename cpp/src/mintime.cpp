@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <limits>
+#include <optional>
+#include <thread>
 #include <vector>
 
 #include "servotraj/errors.hpp"
@@ -313,6 +316,14 @@ bool feed_bracket(const Locus& locus, std::size_t first, std::size_t last, doubl
 
 bool improved_variant(const MintimeInput& in) { return in.variant == MintimeVariant::Improved; }
 
+// The certificate of a locus without corners, from the braking guide's solve.
+struct LocusCertificate {
+  double limit_s = std::numeric_limits<double>::quiet_NaN();
+  double grid_step_m = 0.0;
+  double sampled_limit_s = std::numeric_limits<double>::quiet_NaN();
+  bool has_sampled = false;  // a single line's sampled certificate comes from sampled_line_time instead
+};
+
 // The jerk-limited plan's arc lengths into s_all, its limits and certificate into out. The relative
 // motion's jerk limit per axis is split as the acceleration is: min(j_A / r, j_B / (1 - r)).
 void plan_jerk_limited(const Locus& locus, const MintimeInput& in, const Split& split, const PathLimits& cert,
@@ -448,6 +459,10 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     cert.segment_max_speed_m_s = in.segment_max_speed_m_s;
   }
   bool guide_is_cert = false;
+  // The locus certificate when the guide solved its problem: computed beside the planner's steps
+  // (the future) or before them, and taken once the steps are done.
+  std::future<LocusCertificate> locus_certificate;
+  std::optional<LocusCertificate> locus_certificate_now;
   const bool jerk = jerk_limited(in);
   if (jerk && !improved_variant(in)) throw InvalidInput("jerk: the thesis variant has no jerk limit");
   if (use_guide && !jerk) {
@@ -504,14 +519,26 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       // a few 1e-6 (second order in the grid step); on CAM polylines of thousands of pieces shorter
       // than the grid step, whose times converge only once the grid resolves every piece, about
       // 2e-4, below the sampled plan's one-sample head start and 25x within the 0.5% goal.
-      const TimeOptimalLimit l = refine_time_optimal_limit(locus, cert, guide_solve, 1e-4);
-      out.limit_s = l.limit_s;
-      out.limit_grid_step_m = l.grid_step_m;
-      // The guide resolves a step where its grid has about four points per T v.
-      if (locus.segment_count() > 1 || locus.segment(0).kind != SegmentKind::Line)
-        out.sampled_limit_s = guide.grid_step_m <= T * guide.speed_m_s.maxCoeff() / 4.0
-                                  ? sampled_piece_time(locus, guide, l.limit_s, T)
+      // It reads only the locus, the limits and the guide, as the planner's steps do: on a machine
+      // of two or more threads it runs beside them (the numbers are the same; the call ends sooner).
+      const auto certify = [&locus, &cert, &guide_solve, T]() {
+        const TimeOptimalProfile& g = guide_solve.profile;
+        LocusCertificate c;
+        c.has_sampled = locus.segment_count() > 1 || locus.segment(0).kind != SegmentKind::Line;
+        const TimeOptimalLimit l = refine_time_optimal_limit(locus, cert, guide_solve, 1e-4);
+        c.limit_s = l.limit_s;
+        c.grid_step_m = l.grid_step_m;
+        // The guide resolves a step where its grid has about four points per T v.
+        if (c.has_sampled)
+          c.sampled_limit_s = g.grid_step_m <= T * g.speed_m_s.maxCoeff() / 4.0
+                                  ? sampled_piece_time(locus, g, l.limit_s, T)
                                   : sampled_piece_time(locus, cert, l.limit_s, T);
+        return c;
+      };
+      if (in.certificate_beside_plan && std::thread::hardware_concurrency() > 1)
+        locus_certificate = std::async(std::launch::async, certify);
+      else
+        locus_certificate_now = certify();
     }
   }
   if (in.certificate && cuts.size() > 2) {
@@ -629,6 +656,13 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
                        std::to_string(out.stats.fold_backs) + " fold-backs; got to s = " + metres(furthest) + " m of " +
                        metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
     }
+
+  if (locus_certificate.valid()) locus_certificate_now = locus_certificate.get();
+  if (locus_certificate_now) {
+    out.limit_s = locus_certificate_now->limit_s;
+    out.limit_grid_step_m = locus_certificate_now->grid_step_m;
+    if (locus_certificate_now->has_sampled) out.sampled_limit_s = locus_certificate_now->sampled_limit_s;
+  }
 
   // Improved variant: each axis split in the fixed shares r and 1 - r (1/2 each for equal
   // robots), so each robot's differences are those shares of the relative ones. A jerk-limited

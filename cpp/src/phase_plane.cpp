@@ -69,6 +69,7 @@ PhaseProfile exact_passes(const PhaseGrid& grid, RowsAt&& rows_at) {
   // Forward pass: maximum acceleration, clipped by what can still stop.
   x[0] = 0.0;
   double duration = 0.0;
+  double v_i = 0.0;  // sqrt(x[i]), carried over from the interval before (the same double)
   for (std::size_t i = 0; i < n; ++i) {
     if ((i & 63) == 0) check_interrupt();  // Ctrl-C (interrupt.hpp)
     const PhaseRow* r = rows_at(i, count);
@@ -76,7 +77,9 @@ PhaseProfile exact_passes(const PhaseGrid& grid, RowsAt&& rows_at) {
     accel_range_of(r, count, x[i], lo, hi);
     const double h = grid.step(i);
     x[i + 1] = std::clamp(x[i] + 2.0 * h * hi, 0.0, beta[i + 1]);
-    const double vsum = std::sqrt(x[i]) + std::sqrt(x[i + 1]);
+    const double v_next = std::sqrt(x[i + 1]);
+    const double vsum = v_i + v_next;
+    v_i = v_next;
     if (vsum <= 0) throw NoSolution("time-optimal solver stalled at s = " + std::to_string(grid.s[i]) + " m");
     duration += 2.0 * h / vsum;  // constant s'' on the interval: x linear in s
   }

@@ -49,11 +49,14 @@ PathLimits scalar_limits(double amax_m_s2, const std::vector<double>& segment_ma
 
 // The time on a grid of `step`; `grid` holds the previous (coarser) grid of the same bounds, if
 // any, whose shared nodes the new one reuses, and is replaced by the new one.
-double solve_duration(const Locus& locus, const CartesianBounds& b, double step, PathGrid& grid) {
+double solve_duration(const Locus& locus, const CartesianBounds& b, double step, PathGrid& grid,
+                      const PathGrid* coarser = nullptr) {
   // Without kept rows (a grid too large for them) there is nothing to reuse: freed first, so that a
   // refinement of a long program holds one grid at a time.
   if (grid.rows.empty()) grid = PathGrid{};
-  PathGrid next = make_path_grid(locus, step, b.list, 2, 1e-9, grid.segment.empty() ? nullptr : &grid);
+  // `coarser` (someone else's grid, read in place rather than copied) stands in for `grid`.
+  const PathGrid* from = coarser != nullptr ? coarser : &grid;
+  PathGrid next = make_path_grid(locus, step, b.list, 2, 1e-9, from->segment.empty() ? nullptr : from);
   grid = std::move(next);
   return solve_on_path(locus, grid, b.list).duration_s;
 }
@@ -78,7 +81,7 @@ TimeOptimalProfile profile_of(const PathGrid& grid, const PhaseProfile& prof) {
 }
 
 TimeOptimalLimit refine_from(const Locus& locus, const PathLimits& limits, double coarse_s, double coarse_step_m,
-                             double rel_tol, double min_step_m, PathGrid grid) {
+                             double rel_tol, double min_step_m, const PathGrid* coarse_grid) {
   require_positive("rel_tol", rel_tol);
   require_positive("min_step_m", min_step_m);
   require_positive("coarse_step_m", coarse_step_m);
@@ -86,11 +89,12 @@ TimeOptimalLimit refine_from(const Locus& locus, const PathLimits& limits, doubl
   locus.validate();
   const CartesianBounds b(locus, limits);
   TimeOptimalLimit out;
+  PathGrid grid;
   double step = coarse_step_m, prev = coarse_s, prev_r = std::numeric_limits<double>::quiet_NaN();
   while (true) {
     check_interrupt();  // Ctrl-C (interrupt.hpp)
     step /= 2.0;
-    const double cur = solve_duration(locus, b, step, grid);
+    const double cur = solve_duration(locus, b, step, grid, out.refinements == 0 ? coarse_grid : nullptr);
     ++out.refinements;
     out.finest_s = cur;
     out.grid_step_m = step;
@@ -173,14 +177,14 @@ TimeOptimalLimit time_optimal_limit(const Locus& locus, const PathLimits& limits
 
 TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits& limits, double coarse_s,
                                            double coarse_step_m, double rel_tol, double min_step_m) {
-  return refine_from(locus, limits, coarse_s, coarse_step_m, rel_tol, min_step_m, PathGrid{});
+  return refine_from(locus, limits, coarse_s, coarse_step_m, rel_tol, min_step_m, nullptr);
 }
 
 TimeOptimalLimit refine_time_optimal_limit(const Locus& locus, const PathLimits& limits, const TimeOptimalSolve& coarse,
                                            double rel_tol, double min_step_m) {
   // Another problem's grid (other limits) would put its bounds in this one's: evaluated afresh then.
   return refine_from(locus, limits, coarse.profile.duration_s, coarse.grid_step_m, rel_tol, min_step_m,
-                     same_limits(limits, coarse.limits) ? coarse.grid : PathGrid{});
+                     same_limits(limits, coarse.limits) ? &coarse.grid : nullptr);
 }
 
 TimeOptimalLimit time_optimal_limit(const Locus& locus, double amax_m_s2, double rel_tol, double min_step_m) {

@@ -368,6 +368,7 @@ class MintimeInput:
     contribution_bounds: bool
     segment_max_speed_m_s: List[float]
     certificate: bool
+    certificate_beside_plan: bool
     step_budget: int
     time_budget_s: float
     def __init__(self) -> None: ...

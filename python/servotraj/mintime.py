@@ -352,7 +352,41 @@ def implied_samples(locus: "_core.Locus", cfg: Mapping[str, Any], exact: bool = 
     else:
         box = _positive("amax", cfg["amax"]) * int(cfg["robots"])
         n = float(_core.solve_time_optimal(locus, box, locus.length / _GUARD_COARSE_INTERVALS).duration_s) / T
+    return n + _chord_samples(locus, cfg)
+
+
+#: Loci of at most this many segments first try the guard's closed-form upper bound (a Python loop
+#: over the segments); longer ones go straight to the coarse solve.
+_GUARD_BOUND_SEGMENTS = 256
+
+
+def feasible_time_s(locus: "_core.Locus", box_m_s2: float) -> float:
+    """An upper bound on the time-optimal limit (s) in the per-axis box ``box_m_s2``, in closed form:
+    the time of a plan that is feasible by construction. It stops at every segment joint and runs each
+    segment as a rest-to-rest trapezoid with path acceleration ``a = box / sqrt(2)``, capped on an arc
+    of radius r (a clothoid: its tightest radius) at ``v = sqrt(r a)``. Its tangential and centripetal
+    accelerations are then each within ``a``, so the acceleration vector is within ``box`` in length
+    and every axis within the box. The optimum is no slower than any feasible plan."""
+    a = float(box_m_s2) / math.sqrt(2.0)
+    total = 0.0
+    for seg in locus.segments:
+        d = float(seg.length_m)
+        if seg.kind == _core.SegmentKind.Arc:
+            v = math.sqrt(float(seg.radius_m) * a)
+        elif seg.kind == _core.SegmentKind.Clothoid:
+            k0 = float(seg.curvature_start_per_m)
+            k = max(abs(k0), abs(k0 + float(seg.curvature_rate_per_m2) * d))
+            v = math.sqrt(a / k) if k > 0 else math.inf
+        else:
+            v = math.inf
+        total += 2.0 * math.sqrt(d / a) if v * v >= a * d else d / v + v / a
+    return total
+
+
+def _chord_samples(locus: "_core.Locus", cfg: Mapping[str, Any]) -> float:
+    """Samples the chord tolerance alone implies: every arc's length over the longest chord it allows."""
     tol = float(cfg["chord_tolerance"])
+    n = 0.0
     if tol > 0 and cfg["variant"] == "improved" and cfg["braking_guide"]:
         for seg in locus.segments:
             if seg.radius_m > 0:
@@ -362,6 +396,13 @@ def implied_samples(locus: "_core.Locus", cfg: Mapping[str, Any], exact: bool = 
 
 def check_sample_count(locus: "_core.Locus", cfg: Mapping[str, Any]) -> None:
     """InputError naming the settings when they imply more than :data:`MAX_SAMPLES` samples."""
+    # Far below the bound a closed-form upper bound on the limit decides (no solve): the samples
+    # then are below it too, as the coarse solve or the refined limit would have found.
+    if locus.segment_count <= _GUARD_BOUND_SEGMENTS:
+        box = _positive("amax", cfg["amax"]) * int(cfg["robots"])
+        upper = feasible_time_s(locus, box) / float(cfg["sample_time"]) + _chord_samples(locus, cfg)
+        if upper <= _GUARD_COARSE_SHARE * MAX_SAMPLES:
+            return
     # The refined limit (the certificate's own problem, several finer grids) only near the bound.
     n = implied_samples(locus, cfg, exact=False)
     if not n <= _GUARD_COARSE_SHARE * MAX_SAMPLES:

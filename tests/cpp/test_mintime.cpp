@@ -462,6 +462,37 @@ TEST_CASE("the certificate comes with the plan: the guide's solve refined, or ex
   CHECK(std::isnan(plan_mintime(s, in).limit_s));
 }
 
+TEST_CASE("the certificate beside the planner's steps (a second thread) equals the one computed before them") {
+  // Same problem, same numbers to the bit: limit_s, its grid, the sampled certificate and every sample.
+  const Locus circle = make_circle({0.0, 0.0}, 0.02);
+  const Locus line = make_polyline({{0.0, 0.0}, {0.03, 0.01}});
+  for (const Locus* l : {&circle, &line}) {
+    for (int robots : {1, 2}) {
+      MintimeInput in;
+      in.certificate = true;
+      in.robots = robots;
+      in.certificate_beside_plan = false;
+      const MintimeResult a = plan_mintime(*l, in);
+      in.certificate_beside_plan = true;
+      const MintimeResult b = plan_mintime(*l, in);
+      CHECK(std::isfinite(a.limit_s));
+      CHECK(a.limit_s == b.limit_s);
+      CHECK(a.limit_grid_step_m == b.limit_grid_step_m);
+      CHECK(
+          (a.sampled_limit_s == b.sampled_limit_s || (std::isnan(a.sampled_limit_s) && std::isnan(b.sampled_limit_s))));
+      CHECK(std::isfinite(a.sampled_limit_s));
+      CHECK(a.duration_s == b.duration_s);
+      CHECK(a.s_m.size() == b.s_m.size());
+      CHECK((a.s_m.array() == b.s_m.array()).all());
+    }
+  }
+  // The planner's error still comes out (and the certificate's thread is joined): a budget too small.
+  MintimeInput in;
+  in.certificate = true;
+  in.step_budget = 50;
+  CHECK_THROWS_AS(plan_mintime(circle, in), NoSolution);
+}
+
 TEST_CASE("pieces at one binding feed: the certificate is bracketed within 1e-4 of the solve, from below") {
   // Two rest-to-rest pieces (line, tangent arc, line) meeting at a sharp corner, at a feed that
   // binds everywhere but the ramps (F^2 well below r amax on the arcs): feed_bracket's case; and at

@@ -205,6 +205,26 @@ def test_sample_count_guard_coarse_estimate_is_within_a_percent_of_the_limit(nam
     assert abs(coarse / exact - 1) < 1e-2
 
 
+def _guard_loci():
+    from servotraj import make_circle, make_rounded_rectangle
+    from servotraj._core import Locus, make_clothoid
+    clothoid = Locus([0.0, 0.0])
+    clothoid.line_to([0.02, 0.0])
+    clothoid.append_segment(make_clothoid([0.02, 0.0], 0.0, 0.0, 2000.0, 0.03))  # curvature 0 to 60 / m over 3 cm
+    return {"s": make_s_locus(0.01), "v": make_v_locus(), "circle": make_circle([0.0, 0.0], 0.02),
+            "rectangle": make_rounded_rectangle(0.10, 0.05, 0.01), "clothoid": clothoid}
+
+
+@pytest.mark.parametrize("name", ["s", "v", "circle", "rectangle", "clothoid"])
+@pytest.mark.parametrize("box", [1.0, 2.0])
+def test_sample_count_guard_closed_form_bound_is_above_the_limit(name, box):
+    # The guard's no-solve pass (far below MAX_SAMPLES) needs an upper bound on the limit: a feasible plan's time.
+    from servotraj.mintime import feasible_time_s
+    locus = _guard_loci()[name]
+    upper, lim = feasible_time_s(locus, box), limit(locus, box, 1)
+    assert lim < upper < 3.0 * lim
+
+
 @pytest.mark.parametrize("share, refused", [(0.9, False), (1.1, True), (20.0, True)])
 def test_sample_count_guard_refuses_above_max_samples_only(share, refused):
     # Between half of MAX_SAMPLES and MAX_SAMPLES the refined limit decides; far above, the coarse one.

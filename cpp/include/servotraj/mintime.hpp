@@ -103,6 +103,10 @@ struct MintimeInput {
   //! limits are the sums), its profile is reused: one more solve on a grid twice as fine, and the
   //! Richardson extrapolation of the two; otherwise time_optimal_limit.
   bool certificate = false;
+  //! With the certificate from the guide (the case above, a locus without corners): compute it in a
+  //! second thread while this one plans the steps, on a machine of two or more hardware threads.
+  //! The same numbers either way; false: one thread, certificate first.
+  bool certificate_beside_plan = true;
   //! Budget of path-window evaluations (the planner's unit of work); exhausted: NoSolution.
   std::size_t step_budget = 20000000;
   //! Budget of wall time (s); exhausted: NoSolution saying how far the plan got.
