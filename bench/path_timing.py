@@ -82,6 +82,23 @@ def toppra_accel_excess(traj, box: float, samples: int = 20000) -> float:
     return float(np.abs(acc).max() / box - 1.0)
 
 
+def _plan_one_thread(locus, amax: float, robots: int):
+    """mintime.plan_along with its certificate, all in the calling thread's core call."""
+    from servotraj import mintime
+    return mintime.plan_along(locus, amax=amax, sample_time=SAMPLE_TIME_S, robots=robots, certificate=True,
+                              certificate_beside_plan=False)
+
+
+def best_cpu_of(fn, repeats: int) -> float:
+    """Best CPU time of the process (every thread) over ``repeats`` calls of fn (s)."""
+    best = float("inf")
+    for _ in range(max(1, repeats)):
+        t0 = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t0)
+    return best
+
+
 def _gap(duration: Optional[float], limit: Optional[float]) -> Optional[float]:
     return None if duration is None or limit is None else duration / limit - 1.0
 
@@ -125,9 +142,19 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 # Timed: the call users make, plan and certificate (mintime.plan_along, as the CLI runs it).
                 t_st = best_of(lambda locus=locus, amax=amax, robots=robots: adapters.mintime_plan(
                     locus, amax, robots, SAMPLE_TIME_S, certificate=True), reps, min_time_s=MIN_TIME_S[size])
+                cpu_st = best_cpu_of(lambda locus=locus, amax=amax, robots=robots: adapters.mintime_plan(
+                    locus, amax, robots, SAMPLE_TIME_S, certificate=True), reps)
             except Unavailable as e:
-                dur = t_st = None
+                dur = t_st = cpu_st = None
                 rows.append(missing(SECTION, case, "servotraj mintime", str(e), anchor=t_label))
+
+            # The same call in one thread (the certificate before the steps, not beside them), wall and CPU.
+            t_one = cpu_one = None
+            if dur is not None:
+                t_one = best_of(lambda locus=locus, amax=amax, robots=robots: _plan_one_thread(
+                    locus, amax, robots), reps, min_time_s=MIN_TIME_S[size])
+                cpu_one = best_cpu_of(lambda locus=locus, amax=amax, robots=robots: _plan_one_thread(
+                    locus, amax, robots), reps)
 
             # The CLI's call: mintime.plan on settings naming the locus (adds loading and the sample-count guard).
             t_cli = None
@@ -181,7 +208,16 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                                 anchor_value=None if t_tp is None else t_tp * 1e3, ratio=sp,
                                 status=MEASURED if sp is not None else NOT_MEASURED,
                                 note="speed-up = toppra / servotraj; best of >= %d runs and >= %g s; servotraj: "
-                                "the whole mintime.plan_along call with its certificate" % (reps, MIN_TIME_S[size])))
+                                "the whole mintime.plan_along call with its certificate (beside the steps, in a "
+                                "second thread; CPU time of both threads %.3f ms)" % (reps, MIN_TIME_S[size],
+                                                                                       cpu_st * 1e3)))
+                if t_one is not None:
+                    rows.append(row(SECTION, case, "planning time, one thread (certificate before the steps)",
+                                    unit="ms", servotraj=t_one * 1e3, anchor=t_label,
+                                    anchor_value=None if t_tp is None else t_tp * 1e3, ratio=speedup(t_tp, t_one),
+                                    status=MEASURED if t_tp is not None else NOT_MEASURED,
+                                    note=f"certificate_beside_plan=False; CPU time {cpu_one * 1e3:.3f} ms (best of "
+                                    f">= {reps}); the row above runs the certificate in a second thread; same run"))
                 if t_cli is not None:
                     rows.append(row(SECTION, case, "planning time, mintime.plan (the CLI's call)", unit="ms",
                                     servotraj=t_cli * 1e3, anchor=t_label,
@@ -209,3 +245,35 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                                     ratio=g, note=("ratio column = duration / limit - 1; " if g is not None else "")
                                     + f"one solve {dt * 1e3:.1f} ms"))
     return rows
+
+
+def ratio_table(rows: List[Dict[str, object]]) -> str:
+    """The per-locus summary of ``run``'s rows: servotraj's call (certificate beside the steps, and in
+    one thread) against toppra at the headline grid, same run, with each gap to the limit."""
+    by_case: Dict[str, Dict[str, Dict[str, object]]] = {}
+    for r in rows:
+        by_case.setdefault(str(r["case"]), {})[str(r["quantity"])] = r
+    lines = [f"{'case':<58}{'servotraj ms':>13}{'1 thread ms':>12}{'toppra ms':>10}{'speed-up':>9}{'1 thread':>9}"
+             f"{'gap':>9}{'toppra gap':>11}"]
+
+    def num(r, key, fmt):
+        v = None if r is None else r.get(key)
+        return format(v, fmt) if isinstance(v, float) else "-"
+
+    for case, q in by_case.items():
+        t, one, gap = q.get("planning time"), q.get("planning time, one thread (certificate before the steps)"), \
+            q.get("duration / limit - 1")
+        if t is None:
+            continue
+        lines.append(f"{case:<58}{num(t, 'servotraj', '13.3f')}{num(one, 'servotraj', '12.3f')}"
+                     f"{num(t, 'anchor_value', '10.2f')}{num(t, 'ratio', '8.1f')}x{num(one, 'ratio', '8.1f')}x"
+                     f"{num(gap, 'servotraj', '+9.2%')}{num(gap, 'anchor_value', '+11.2%')}")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    import argparse
+    import sys
+    ap = argparse.ArgumentParser(description="mintime against toppra: the per-locus ratio table")
+    ap.add_argument("--size", default="full", choices=sorted(REPEATS))
+    print(ratio_table(run(ap.parse_args(sys.argv[1:]).size)))

@@ -155,6 +155,9 @@ def main(argv=None) -> int:
     print("ratio column: speed-up = anchor time / servotraj time (> 1: servotraj faster), "
           "unless the note says otherwise")
     print(text_table(rows))
+    if "path_timing" in chosen:  # the mintime call against toppra, per locus, from the rows above
+        print("\nminimum time along a path: servotraj's call against toppra, same run")
+        print(importlib.import_module("path_timing").ratio_table(rows))
     print(f"\nwrote {out / 'bench.json'} and {out / 'bench.md'}")
     return 0
 

@@ -241,9 +241,29 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
   cap.push_back(kInf);
   // The rows at each interval's start are kept for the passes while every interval has as many.
   bool keep = m_est <= kMaxCachedIntervals;
+  // Along a line every node has the same rows and cap when every bound says so: evaluated once per
+  // line (the very doubles each node would give), then copied.
+  bool uniform_lines = true;
+  for (const PathBound* p : bounds) uniform_lines = uniform_lines && p->same_along_lines();
+  std::size_t line_k = locus.segment_count();  // the line whose bounds line_b holds; none yet
+  PhaseBounds line_b;
+  double line_x = 0.0;
   auto at = [&](std::size_t k, double u, bool interval_start) {
     PhaseBounds b;
-    for (const PathBound* p : bounds) p->add(locus, k, u, b);
+    double x_max;
+    if (uniform_lines && locus.segment(k).kind == SegmentKind::Line) {
+      if (line_k != k) {
+        line_b = PhaseBounds{};
+        for (const PathBound* p : bounds) p->add(locus, k, u, line_b);
+        line_k = k;
+        line_x = line_b.max_squared_speed();
+      }
+      b = line_b;
+      x_max = line_x;
+    } else {
+      for (const PathBound* p : bounds) p->add(locus, k, u, b);
+      x_max = b.max_squared_speed();
+    }
     if (interval_start && keep) {
       if (out.rows.empty()) {
         out.rows_per_interval = b.n;
@@ -252,7 +272,7 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
       keep = b.n == out.rows_per_interval && b.n > 0;
       out.rows.insert(out.rows.end(), b.rows, b.rows + b.n);
     }
-    return b.max_squared_speed();
+    return x_max;
   };
   // A coarser grid of the same bounds whose segment k has half as many intervals has this grid's
   // even interior nodes of k, to the bit: len / (2 m) is (len / m) / 2 and (2 j) (h / 2) is j h. Their

@@ -470,7 +470,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                chord_tolerance: float = _DEFAULT.chord_tolerance_m, robot_a: Optional[RobotLimits] = None,
                robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
                split_within_contribution: bool = False, jerk: float = 0.0,
-               curvature_tolerance: float = 0.0) -> MintimePlan:
+               curvature_tolerance: float = 0.0, certificate_beside_plan: bool = True) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -494,6 +494,9 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     curvature jump, certificate ``jerk_limit_s``; docs/jerk.md). ``curvature_tolerance`` (m, jerk-limited
     plans): 0 stops at every curvature jump; above 0 the plan follows the locus with every jump replaced
     by clothoids within that distance (the samples then lie within it of ``locus``).
+    ``certificate_beside_plan`` (default) computes a certificate that comes from the braking guide (a
+    locus without corners) in a second thread while the planner steps: the same numbers, sooner on a
+    machine of two or more hardware threads; False: one thread.
     See the module docstring for the split and the certificate. Raises InputError for bad
     values and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out,
     saying how far it got, or a robot leaves its travel.
@@ -533,6 +536,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     # The certificate comes with the plan: where the braking guide solved the certificate's very
     # problem, its profile is reused (one more solve on a grid twice as fine).
     inp.certificate = bool(certificate)
+    inp.certificate_beside_plan = bool(certificate_beside_plan)
     t0 = time.perf_counter()
     res = run_interruptible(_core.plan_mintime, locus, inp)  # Ctrl-C acts at once, not when the core returns
     planning = time.perf_counter() - t0

@@ -175,6 +175,35 @@ TEST_CASE("a grid built on a coarser grid's nodes is the grid built afresh, to t
   }
 }
 
+namespace {
+// A bound that adds what `inner` adds but does not say it is the same along lines: the grid then
+// evaluates it at every node of a line.
+struct EveryNode : PathBound {
+  const PathBound& inner;
+  explicit EveryNode(const PathBound& b) : inner(b) {}
+  void add(const Locus& locus, std::size_t k, double u, PhaseBounds& out) const override {
+    inner.add(locus, k, u, out);
+  }
+};
+}  // namespace
+
+TEST_CASE("a line's bounds evaluated once give the grid evaluated at every node, to the bit") {
+  Locus rect = make_rounded_rectangle(0.10, 0.05, 0.01);
+  Locus skew = make_polyline({{0.0, 0.0}, {0.031, 0.017}, {0.05, -0.002}}, 0.004);
+  for (const Locus& locus : {make_v_locus(), rect, skew}) {
+    const BoxBounds b(locus, 1.0, 0.3);
+    const AxisSpeedBound speed(Eigen::Vector2d(0.2, 0.25));
+    const EveryNode accel_each(b.accel), caps_each(b.caps), speed_each(speed);
+    const std::vector<const PathBound*> once{&b.accel, &b.caps, &speed}, each{&accel_each, &caps_each, &speed_each};
+    const double step = locus.length() / 2000.0;
+    const PathGrid g1 = make_path_grid(locus, step, once), g2 = make_path_grid(locus, step, each);
+    REQUIRE(g1.rows.size() == 2 * g1.u.size());
+    CHECK(g1.grid.x_cap == g2.grid.x_cap);
+    CHECK(same_rows(g1.rows, g2.rows));
+    CHECK(solve_on_path(locus, g1, once).duration_s == solve_on_path(locus, g2, each).duration_s);
+  }
+}
+
 TEST_CASE("the passes on a grid's kept rows give what the bounds evaluated at every interval give") {
   const Locus s = make_s_locus();
   const BoxBounds b(s, 1.0, 0.3);

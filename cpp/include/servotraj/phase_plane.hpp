@@ -56,6 +56,9 @@ class PathBound {
   //! Adds this bound at arc length u within segment k (that segment's geometry, so a joint is seen
   //! from the side of the segment given).
   virtual void add(const Locus& locus, std::size_t k, double u, PhaseBounds& out) const = 0;
+  //! True when add() gives the same rows and cap at every point of a line segment (they depend on
+  //! the segment, not on u): make_path_grid then evaluates a line once, not at every node.
+  virtual bool same_along_lines() const { return false; }
 };
 
 //! Per-axis acceleration box |x''| <= amax.x(), |y''| <= amax.y() of the point moving along the
@@ -66,6 +69,8 @@ class AxisAccelBound : public PathBound {
   explicit AxisAccelBound(const Eigen::Vector2d& amax_m_s2);
   //! Adds one row per axis.
   void add(const Locus& locus, std::size_t k, double u, PhaseBounds& out) const override;
+  //! A line's tangent is constant and its curvature 0: true.
+  bool same_along_lines() const override { return true; }
 
  private:
   Eigen::Vector2d amax_;
@@ -78,6 +83,8 @@ class AxisSpeedBound : public PathBound {
   explicit AxisSpeedBound(const Eigen::Vector2d& vmax_m_s);
   //! Caps x by the tighter axis.
   void add(const Locus& locus, std::size_t k, double u, PhaseBounds& out) const override;
+  //! A line's tangent is constant and its curvature 0: true.
+  bool same_along_lines() const override { return true; }
 
  private:
   Eigen::Vector2d vmax_;
@@ -90,6 +97,8 @@ class SegmentSpeedBound : public PathBound {
   SegmentSpeedBound(const Locus& locus, std::vector<double> v_max_m_s);
   //! Caps x by segment k's cap squared.
   void add(const Locus& locus, std::size_t k, double u, PhaseBounds& out) const override;
+  //! A line's tangent is constant and its curvature 0: true.
+  bool same_along_lines() const override { return true; }
 
  private:
   std::vector<double> x_max_;
