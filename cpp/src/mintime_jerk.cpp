@@ -201,6 +201,8 @@ class JerkPiece {
   // end of a period is the faster covers the whole period.
   bool arc_speed_ok(const State& x, const Geometry& g) const {
     if (g.k == 0.0 || g.dk != 0.0 || x.v == 0.0) return true;
+    // f below is at least min(Ax, Ay) (|cos| + |sin| >= 1): below that no turn can matter.
+    if (x.v * x.v * std::abs(g.k) <= std::min(A_.x(), A_.y()) * (1.0 + 1e-9)) return true;
     const double h = x.v * T_ * std::abs(g.k);
     double f = std::min(A_.x(), A_.y());  // turning a quarter or more: some axis direction inside
     if (h < 0.25 * kPi) {
@@ -362,13 +364,31 @@ class JerkPiece {
     const double jp = J_.minCoeff();
     const double horizon = 2.0 * A_.maxCoeff() / jp;
     double f = -kInf;
+    const std::size_t seg_k = locus_.segment_at(y.s);
+    const Segment& seg = locus_.segment(seg_k);
+    const double s_end = y.s + y.v * horizon;
+    if (seg.kind == SegmentKind::Arc && s_end < p1_ && s_end < locus_.segment_start(seg_k + 1)) {
+      // All on one arc: the tangent turns by the same angle from one point to the next, so one
+      // sincos and rotations (the sin/cos of these points were a fifth of the planning time).
+      Geometry g = geo_uncached(y.s + y.v * horizon / kAhead);
+      const double d = std::copysign(y.v * horizon / kAhead / seg.radius_m, seg.sweep_rad);
+      const double c = std::cos(d), sn = std::sin(d);
+      for (int k = 1; k <= kAhead; ++k) {
+        const double tau = horizon * k / kAhead;
+        double lo, hi;
+        if (accel_range(State{y.s + y.v * tau, y.v, 0.0}, g, lo, hi)) f = std::max(f, lo - jp * tau);
+        g.t = Vector2d(c * g.t.x() - sn * g.t.y(), sn * g.t.x() + c * g.t.y());
+        g.n = Vector2d(-g.t.y(), g.t.x());
+      }
+      return f;
+    }
     for (int k = 1; k <= kAhead; ++k) {
       const double tau = horizon * k / kAhead;
       const double s = y.s + y.v * tau;
       if (s >= p1_) break;
       const State w{s, y.v, 0.0};
       double lo, hi;
-      if (!accel_range(w, geo(s), lo, hi)) continue;
+      if (!accel_range(w, geo_uncached(s), lo, hi)) continue;  // not kept: never asked again
       f = std::max(f, lo - jp * tau);
     }
     return f;
@@ -398,8 +418,22 @@ class JerkPiece {
     if (x.a < 0.0) {
       const double tau = -x.a / zh;
       const double d = std::max(0.0, tau * (x.v + tau * (0.5 * x.a + tau * zh / 6.0)));
+      const std::size_t seg_k = locus_.segment_at(x.s);
+      const Segment& seg = locus_.segment(seg_k);
+      if (seg.kind == SegmentKind::Arc && x.s + d < p1_ && x.s + d < locus_.segment_start(seg_k + 1)) {
+        // All on one arc: one sincos and rotations, as in floor_ahead.
+        Vector2d t = geo_uncached(x.s + 0.25 * d).t;
+        const double a = std::copysign(0.25 * d / seg.radius_m, seg.sweep_rad);
+        const double c = std::cos(a), sn = std::sin(a);
+        for (int i = 1; i <= 4; ++i) {
+          for (int j = 0; j < 2; ++j)
+            if (std::abs(t[j]) > 1e-12) z = std::min(z, J_[j] / std::abs(t[j]));
+          t = Vector2d(c * t.x() - sn * t.y(), sn * t.x() + c * t.y());
+        }
+        return release_ * z;
+      }
       for (int i = 1; i <= 4; ++i) {
-        const Geometry g = geo(std::min(x.s + 0.25 * i * d, p1_));
+        const Geometry g = geo_uncached(std::min(x.s + 0.25 * i * d, p1_));  // not kept: never asked again
         for (int j = 0; j < 2; ++j)
           if (std::abs(g.t[j]) > 1e-12) z = std::min(z, J_[j] / std::abs(g.t[j]));
       }
