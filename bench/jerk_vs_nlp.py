@@ -18,8 +18,10 @@ from common import (UNAVAILABLE, Unavailable, anchor_label, best_wall_and_cpu, c
                     import_anchor, missing, row)
 
 SECTION = "jerk-limited minimum time (issue 13) vs NLP"
-#: Intervals per phase of the NLP ladder (Richardson from the last three when they double).
-GRIDS = {"full": (200, 400, 800), "quick": (100,), "tiny": (30,)}
+#: Intervals per phase of the NLP ladder (Richardson from the last three when they double). Full: the
+#: grids issue 13 computed its reference optima on (nlp_jerk.ISSUE_GRIDS); the planning-time goal is
+#: against that reference's finest solve, and the note gives the cold coarsest solve's ratio too.
+GRIDS = {"full": (400, 800, 1600, 3200), "quick": (100,), "tiny": (30,)}
 REPEATS = {"full": 3, "quick": 2, "tiny": 1}
 SAMPLE_TIME_S = 0.002
 GOAL_TIME = 0.01
@@ -111,11 +113,13 @@ def run(size: str = "full") -> List[Dict[str, object]]:
                 rows.append(tp)
             if st_cpu is not None:
                 sp = ref.cpu_s / st_cpu
+                first = ref.solves[0]
                 rows.append(row(SECTION, c.name, "planning time (CPU)", unit="ms", servotraj=st_cpu * 1e3,
                                 anchor=label, anchor_value=ref.cpu_s * 1e3, ratio=sp,
                                 note=f"speed-up = NLP / servotraj ({'met' if sp >= GOAL_SPEEDUP else 'NOT met'}: "
-                                f"goal >= {GOAL_SPEEDUP:g}x); wall {st_wall * 1e3:.1f} ms vs "
-                                f"{ref.solve_s * 1e3:.0f} ms"))
+                                f"goal >= {GOAL_SPEEDUP:g}x) against the NLP's N={ref.finest_n} solve; wall "
+                                f"{st_wall * 1e3:.1f} ms vs {ref.solve_s * 1e3:.0f} ms; the cold N={first.n} solve "
+                                f"alone ({first.time_s:.5f} s, {first.iterations} it) {first.cpu_s / st_cpu:.0f}x"))
             else:
                 rows.append(missing(SECTION, c.name, "planning time (CPU)", "servotraj's jerk planner unavailable",
                                     anchor=label, status=UNAVAILABLE))

@@ -2,7 +2,7 @@
 by direct transcription (CasADi Opti + IPOPT). No servotraj code is used: the circle and the S are
 built here from the thesis's formulas (S: (4.3), two arcs of 5 pi/4 about (r, 3r) and (r, r)).
 
-    .venv/bin/python bench/nlp_jerk.py [--grids 200 400 800] [--case NAME ...]
+    .venv/bin/python bench/nlp_jerk.py [--grids 400 800 1600 3200] [--case NAME ...]
 
 Formulation. The path parameter s(t) (arc length) is a triple integrator with piecewise-constant
 path jerk s''' on N intervals of one free length h = T / N, integrated exactly. The axis motion is
@@ -174,6 +174,21 @@ def richardson(ns: Sequence[int], ts: Sequence[float]) -> Tuple[Optional[float],
     if not MIN_ORDER <= p <= MAX_ORDER:  # differences that barely shrink (or collapse) are noise, not a rate
         return None, None
     return t3 - d2 / (2 ** p - 1), p
+
+
+#: The grids (intervals per phase) on which issue 13 computed its reference optima before extrapolating.
+ISSUE_GRIDS = (400, 800, 1600, 3200)
+#: The IPOPT options every solve runs with (besides output), as the tables state them.
+IPOPT_SUMMARY = "tol 1e-10, acceptable_tol 1e-8, mu_strategy adaptive, max_iter 3000, expand"
+
+
+def casadi_version() -> str:
+    """CasADi's version, or "not installed"."""
+    try:
+        import casadi
+    except ImportError:
+        return "not installed"
+    return str(casadi.__version__)
 
 
 def _ipopt_options(verbose: bool) -> Dict[str, object]:
@@ -399,7 +414,8 @@ def cases() -> List[Case]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grids", type=int, nargs="+", default=[200, 400, 800], help="intervals per phase")
+    ap.add_argument("--grids", type=int, nargs="+", default=list(ISSUE_GRIDS),
+                    help="intervals per phase (default: the issue's ladder)")
     ap.add_argument("--case", nargs="*", default=None, help="substrings of the case names to run")
     ap.add_argument("--verbose", action="store_true", help="IPOPT's own output")
     args = ap.parse_args(argv)
