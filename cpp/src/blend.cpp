@@ -17,6 +17,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
 // Pieces shorter than this between corners merge into a neighbouring line before blending.
+constexpr double kShortPiece_m = 10e-6;
 // Largest blend radius: positions on an arc cost about radius x 1e-16 in rounding, 0.1 pm here.
 constexpr double kMaxRadius_m = 1e3;
 // Relative margin kept below the tolerance (1 ppm), for rounding in the geometry.
@@ -291,6 +292,73 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
       jtol[i] = tolerance_m.size() == 1 ? tolerance_m[0] : tolerance_m[i];
       jinput[i] = i;
     }
+  }
+  const auto corner_after = [&](std::size_t i) {  // is the joint after piece i a tangent jump?
+    const Segment &a = piece[i], &b = piece[next[i]];
+    const Vector2d t0 = a.tangent(a.length_m), t1 = b.tangent(0);
+    return std::atan2(std::abs(cross(t0, t1)), t0.dot(t1)) > kTangentJoint_rad;
+  };
+  // A piece below kShortPiece_m between corners leaves no room for blends (CAM's turn-arounds have
+  // 1 um flats): it merges with a neighbouring line into one line, which stays within the short
+  // piece's chord of both (a point t of the way along the new line is t x chord from the same
+  // fraction of the neighbour) and, for a short line, within the height of the removed vertex.
+  // The drift is spent from the tolerance of every joint it touches, at most half of each.
+  struct Option {
+    bool ok = false;
+    Segment line;
+    double drift = 0;
+  };
+  const auto option = [&](std::size_t k, bool backward) {
+    Option o;
+    const std::size_t nb = backward ? prev[k] : next[k];
+    if (nb == none) return o;
+    const Segment &sh = piece[k], &other = piece[nb];
+    const std::size_t left = backward ? nb : k;  // the piece before the removed joint
+    if (other.kind != SegmentKind::Line || !corner_after(left)) return o;
+    const Vector2d from = backward ? other.start : sh.start, to = backward ? sh.end : other.end;
+    const Vector2d vertex = backward ? sh.start : sh.end;
+    if ((to - from).norm() < 2 * kMinPiece_m) return o;
+    double d = (sh.end - sh.start).norm();
+    if (sh.kind == SegmentKind::Line) {
+      const Vector2d dir = (to - from).normalized();
+      const double u = (vertex - from).dot(dir);
+      if (u >= 0 && u <= (to - from).norm()) d = std::min(d, std::abs(cross(dir, vertex - from)));
+    }
+    o.drift = std::max(drift[k], drift[nb]) + d;
+    // Joints touched: the removed one and the far ends of both pieces.
+    double budget = jtol[left];
+    if (prev[left] != none) budget = std::min(budget, jtol[prev[left]]);
+    if (next[next[left]] != none) budget = std::min(budget, jtol[next[left]]);
+    if (!(o.drift <= 0.5 * budget)) return o;
+    o.line = other;
+    o.line.start = from;
+    o.line.end = to;
+    o.line.length_m = (to - from).norm();
+    o.ok = true;
+    return o;
+  };
+  for (std::size_t k = n > 1 ? 0 : none; k != none;) {
+    if (piece[k].length_m >= kShortPiece_m) {
+      k = next[k];
+      continue;
+    }
+    const Option back = option(k, true), fwd = option(k, false);
+    if (!back.ok && !fwd.ok) {
+      k = next[k];
+      continue;
+    }
+    const bool backward = back.ok && (!fwd.ok || back.drift <= fwd.drift);
+    const Option& o = backward ? back : fwd;
+    // Keep the left piece's slot; the joint after the right piece becomes the joint after it.
+    const std::size_t left = backward ? prev[k] : k, right = next[left];
+    out.deviation_m[jinput[left]] = o.drift;
+    piece[left] = o.line;
+    drift[left] = o.drift;
+    jtol[left] = jtol[right];
+    jinput[left] = jinput[right];
+    next[left] = next[right];
+    if (next[right] != none) prev[next[right]] = left;
+    k = left;  // the merged line may take the next short piece too
   }
   std::vector<Segment> work;
   std::vector<double> wdrift, tol, source_start, source_end;  // source: arc lengths on the input

@@ -206,6 +206,26 @@ TEST_CASE("line-arc and arc-arc corners: a tangent arc trimmed exactly on both p
   CHECK(max_deviation(b.locus, l, 1e-7) > 0.99 * *std::max_element(b.deviation_m.begin(), b.deviation_m.end()));
 }
 
+TEST_CASE("a CAM turn-around with a 1.3 um flat is blended as one corner, not left as two stops") {
+  // cncjs_tball-pocket.gcode lines 127-129 (mm): two corners 1.28 um apart, no room for a blend at either.
+  const Locus l = make_polyline(
+      {{82.5470e-3, -49.9036e-3}, {82.7035e-3, -49.8571e-3}, {82.7027e-3, -49.8581e-3}, {82.6458e-3, -49.9511e-3}});
+  REQUIRE(l.corners().size() == 2);
+  const BlendedLocus b = blend_corners_detailed(l, {5e-5});
+  CHECK(b.locus.corners().empty());
+  CHECK(b.locus.segment_count() == 3);
+  CHECK_FALSE(b.sharp[0]);
+  CHECK_FALSE(b.sharp[1]);
+  // One joint is merged away (within the flat's chord), the other carries the blend arc.
+  CHECK(std::min(b.deviation_m[0], b.deviation_m[1]) <= 1.3e-6);
+  CHECK((b.radius_m[0] > 0) != (b.radius_m[1] > 0));
+  check_blend(l, b, {5e-5});
+  // With an exact stop at either joint nothing is merged.
+  const BlendedLocus exact = blend_corners_detailed(l, {0.0, 5e-5});
+  CHECK(exact.sharp[0]);
+  check_blend(l, exact, {0.0, 5e-5});
+}
+
 TEST_CASE("random polylines (2000, seeded): within tolerance everywhere, tangent at every blend, same ends") {
   Rng rng{20261216};
   for (int trial = 0; trial < 2000; ++trial) {

@@ -18,9 +18,10 @@
 //! it fits only within about kink / (curvature jump) of the joint: found in real programs as kinks
 //! of 1e-5..1e-3 rad between arcs; a biarc would blend them, not done yet).
 //!
-//! A piece too short to give room for a blend (CAM's turn-arounds have 1 um flats) keeps both of
-//! its corners sharp: merging it into a neighbour made the minimum-time planner fold back without
-//! end on grbl's HSM test program, so that merge was withdrawn until the planner copes with it.
+//! A piece shorter than 10 um between corners (CAM's turn-arounds have 1 um flats) leaves no room
+//! for blends: it first merges with a neighbouring line into one line, within the short piece's
+//! chord of the programmed path; that drift is spent from the tolerance of every joint it touches
+//! (at most half of each) and counted in the reported bounds.
 //!
 //! The deviation of a blend arc is max over its points of min(d1, d2), d_i the distance to piece i.
 //! Along the arc d1 grows monotonically from its tangent point and d2 shrinks towards its own, so
