@@ -67,7 +67,15 @@ class ImprovedPiece {
     box(qc, c, lo, hi);
     Intervals w = path_.window(lo, hi, sc, sb);
     if (steps_capped() && !w.empty()) {
-      const double n = speed_capped(sc, qc, w.back().hi);
+      double n = speed_capped(sc, qc, w.back().hi);
+      // The cap computed over the whole window can fall short of a nearer end that the cap over
+      // its own, shorter range allows (a tiny blend arc beyond the window's far end lowers the cap
+      // of every range that reaches it). The rollout accepts its nearest point by step_allowed, so
+      // the window must keep that point whenever step_allowed does: else a sample a recorded
+      // deceleration laid down has no next step, works(k) is not monotonic in k and the fold-back
+      // search settles on a sample before it, again and again (grbl_HSM_test.nc with the merge).
+      const double front = w.front().lo;
+      if (n < front && step_allowed(sc, qc, front, path_.at(front))) n = last_allowed(sc, qc, front, w.front().hi);
       while (!w.empty() && w.back().lo > n) --w.n;
       if (!w.empty()) w.v[w.n - 1].hi = std::min(w.back().hi, n);
     }
@@ -75,6 +83,30 @@ class ImprovedPiece {
   }
 
   bool steps_capped() const { return speed_cap_ || chord_tol_ > 0.0 || feed_ != nullptr; }
+
+  // The one test of a step's length against the step caps (curvature speed limit, chord
+  // tolerance, feed), shared by window() and the rollout so that both accept the same steps:
+  // a step no longer than step_floor needs no step_cap.
+  bool step_allowed(double sc, const Vector2d& qc, double next, const Vector2d& qn) const {
+    if (!steps_capped()) return true;
+    const double d = next - sc;
+    return d <= path_.step_floor(sc, next, h_, speed_cap_, chord_tol_, feed_) ||
+           d <= path_.step_cap(sc, qc, next, qn, h_, speed_cap_, chord_tol_, feed_);
+  }
+
+  // The furthest end in [a, b] that step_allowed accepts, given that it accepts a: the steps it
+  // accepts from sc form one range [sc, x*] (step_cap only falls as the range grows: more
+  // segments, and the least of a concave f over a longer stretch of each quarter turn), so a
+  // bisection finds x* to 1e-3 h.
+  double last_allowed(double sc, const Vector2d& qc, double a, double b) const {
+    if (step_allowed(sc, qc, b, path_.at(b))) return b;
+    const double tol = 1e-3 * h_.minCoeff();
+    for (int it = 0; it < 40 && b - a > tol; ++it) {
+      const double m = 0.5 * (a + b);
+      (step_allowed(sc, qc, m, path_.at(m)) ? a : b) = m;
+    }
+    return a;
+  }
 
   // A step at the feed along a line, taken without the window where the window could only give
   // the same: the last step was the feed step F T of this line (to within the box's half-width),
@@ -210,9 +242,7 @@ class ImprovedPiece {
         if (!window_front(qp, qc, s, rec != nullptr || exact_trials_, next)) return Outcome::Fail;
         qn = path_.at(next);
         // Maximum deceleration's step is the shortest feasible one: over the cap, none is.
-        if (steps_capped() && next - s > path_.step_floor(s, next, h_, speed_cap_, chord_tol_, feed_) &&
-            next - s > path_.step_cap(s, qc, next, qn, h_, speed_cap_, chord_tol_, feed_))
-          return Outcome::Fail;
+        if (!step_allowed(s, qc, next, qn)) return Outcome::Fail;
       } else {
         bool clipped = false;
         const auto w = window(qp, qc, s, clipped);
