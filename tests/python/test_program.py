@@ -372,3 +372,45 @@ def test_segment_of_samples_is_the_search_it_replaces():
             s[1] = s[0] - 0.1  # arc lengths that go back: the search itself
         expected = np.clip(np.searchsorted(starts, s, side="right") - 1, 0, m - 1)
         assert np.array_equal(_segment_of_samples(starts, s), expected)
+
+
+# Nearly collinear moves with a 6.3 um move between them (cncjs_tball-pocket.gcode lines 24295-24299):
+# blending merges the tiny move (line 5) into a neighbour, and the blend across it runs from line 4
+# well onto line 6, while its samples still carry line 4.
+MERGED = """G21 G90
+G0 X35.4948 Y-78.0831
+G1 X35.6962 Y-77.5929 F1200
+G1 X35.9037 Y-77.0935
+G1 X35.9062 Y-77.0877
+G1 X36.2542 Y-76.2624
+G1 X36.4361 Y-75.8362
+"""
+
+
+def _distance_to_segment(p, a, b):
+    a, b = np.asarray(a) * 1e-3, np.asarray(b) * 1e-3
+    u = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+    return float(np.hypot(*(p - a - u * (b - a))))
+
+
+def test_a_blend_across_a_merged_tiny_move_verifies_and_an_off_path_sample_on_it_fails(tmp_path):
+    p = plan(tmp_path, text=MERGED, corner_tolerance=1e-5)
+    cols = {k: v.copy() for k, v in p.columns().items()}
+    s = jsonable(p.summary())
+    assert verify_plan(cols, s).ok
+    # The blend labelled line 4 reaches line 6: some of its samples are far from lines 4 and 5.
+    on4 = np.nonzero(cols["line"] == 4)[0]
+    far = [k for k in on4 if min(_distance_to_segment(np.array([cols["xc"][k], cols["yc"][k]]), a, b)
+                                 for a, b in (((35.6962, -77.5929), (35.9037, -77.0935)),
+                                              ((35.9037, -77.0935), (35.9062, -77.0877)))) > 1e-4]
+    assert far, "no sample of line 4 beyond the merged move: the merge did not happen"
+    assert all(_distance_to_segment(np.array([cols["xc"][k], cols["yc"][k]]), (35.9062, -77.0877),
+                                    (36.2542, -76.2624)) <= 1e-5 * (1 + 1e-6) for k in far)
+    # A sample on that blend moved 30 um across line 6 is off the path, whichever neighbour it is taken for.
+    k = far[len(far) // 2]
+    d = np.array([36.2542 - 35.9062, -76.2624 + 77.0877])
+    n = np.array([-d[1], d[0]]) / np.hypot(*d)
+    for c, j in (("xa", 0), ("ya", 1), ("xc", 0), ("yc", 1)):
+        cols[c][k] += 3e-5 * n[j]
+    bad = [c.name for c in verify_plan(cols, s).failures()]
+    assert any("distance from its programmed move" in b for b in bad), bad

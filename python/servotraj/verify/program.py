@@ -7,8 +7,10 @@ Checked, for each robot and axis: velocity and acceleration within that robot's 
 before the first and after the last sample); the feed caps (F along the 3-D move, Z's vmax) on
 every step of a feed move; every sample, and the middle of every step, within the corner
 tolerance (plus the chord tolerance between samples) of the programmed moves of its line and its
-neighbours; at rest during every stop and dwell, and long enough (a dwell's P; a Z-only move's
-rest-to-rest time under the Z limits); every feed line present, in order, none skipped.
+neighbours (with blending, the neighbours beyond a run of moves shorter than the merge length too:
+a blend across a merged tiny move joins the moves on either side of it); at rest during every stop
+and dwell, and long enough (a dwell's P; a Z-only move's rest-to-rest time under the Z limits);
+every feed line present, in order, none skipped.
 """
 from __future__ import annotations
 
@@ -27,6 +29,11 @@ __all__ = ["checks", "COLUMNS", "POSITIVE_LIMITS", "rest_to_rest_s"]
 
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc", "line")
 POSITIVE_LIMITS = ("sample_time_s", "path_tolerance_m")
+# Corner blending merges a move shorter than this between two corners into a neighbouring line
+# (blend.hpp), within the move's chord and inside the joints' tolerances: a blend arc at the merged
+# joint then runs from the move before the tiny one onto the move after it. The rule is the
+# blending's documented one, not read from the planner; the distances are still this module's own.
+MERGED_MOVE_M = 10e-6
 
 
 def rest_to_rest_s(distance: float, vmax: float, amax: float) -> float:
@@ -298,6 +305,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             np.minimum.at(per_line, first_of_line, cap_of_move)
         last_move = len(xy) - 1
         big = np.nonzero(geo.length >= 1e-6)[0]
+        # With blending, moves below MERGED_MOVE_M may be merged away (1 ppm of slack for the
+        # length's rounding, here and in the blending).
+        unmerged = np.nonzero(geo.length >= MERGED_MOVE_M * (1 + 1e-6))[0] if blended else big
         for lo, hi in _ranges(n):
             e = min(hi + 1, n)  # one sample beyond the chunk: the chunk's last step needs it
             li = line_int[lo:e]
@@ -320,6 +330,10 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             else:
                 pb, nb = prev, nxt
             cand = [k, kl, prev, nxt, pb, nb]
+            # A blend across a merged tiny move: the moves beyond a run of them are candidates too.
+            if blended and unmerged.size:
+                cand.append(unmerged[np.clip(np.searchsorted(unmerged, k, side="left") - 1, 0, unmerged.size - 1)])
+                cand.append(unmerged[np.clip(np.searchsorted(unmerged, kl, side="right"), 0, unmerged.size - 1)])
             # Folding a sub-micrometre move into its neighbour moves that neighbour's start by its length.
             folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
             m_ = hi - lo
