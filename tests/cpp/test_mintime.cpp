@@ -8,6 +8,8 @@
 #include <string>
 #include <tuple>
 
+#include <Eigen/Geometry>
+
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
 #include "servotraj/mintime.hpp"
@@ -345,6 +347,52 @@ TEST_CASE("regression: a 30 um piece between two corners is planned (two robots 
     check_constraints(l, in, r);
     CHECK(r.stats.fold_backs < 10);
   }
+}
+
+namespace {
+
+// A CAM spiral as corner blending leaves it (grbl_HSM_test.nc's pattern): n arcs of 2 pi / 100 whose
+// radius grows 4 um per arc from 7.2 mm, tangent 2.17 um flats between them, starting at angle a0
+// about the first centre; the feed drops from 0.25 to 0.025 m/s on the last arc, one feed per segment.
+Locus spiral_with_feed_drop(int n_fast, double a0, std::vector<double>& feed) {
+  const double sweep = 2.0 * 3.14159265358979323846 / 100.0, flat = 2.17e-6;
+  double heading = a0 + 0.5 * 3.14159265358979323846;
+  Eigen::Vector2d p = 7.2e-3 * Eigen::Vector2d(std::cos(a0), std::sin(a0));
+  Locus l(p);
+  feed.clear();
+  for (int k = 0; k <= n_fast; ++k) {
+    const double F = k < n_fast ? 0.25 : 0.025, r = 7.2e-3 + 4e-6 * k;
+    const Eigen::Vector2d c = p + r * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
+    p = c + Eigen::Rotation2Dd(sweep) * (p - c);
+    l.arc_to(p, c, true, 1e-12);
+    feed.push_back(F);
+    heading += sweep;
+    if (k == n_fast) break;
+    p += flat * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+    l.line_to(p);
+    feed.push_back(F);
+  }
+  return l;
+}
+
+}  // namespace
+
+TEST_CASE("regression: a feed drop on the last arc of a blended spiral is planned (the fold-back stalled there)") {
+  // The window's step cap, computed over the whole window, fell short of its nearest point, which
+  // the rollout's cap over the shorter step accepted: a sample the recorded deceleration laid down
+  // had an empty window, and the fold-back search settled on the sample before it, forever
+  // (before the shared step_allowed: 3 of these 63 exhausted any budget, e.g. n = 32, a0 = 0.962).
+  for (int n = 22; n <= 42; ++n)
+    for (double a0 : {0.962, 0.5, 2.0}) {
+      CAPTURE(n);
+      CAPTURE(a0);
+      MintimeInput in;
+      const Locus l = spiral_with_feed_drop(n, a0, in.segment_max_speed_m_s);
+      in.step_budget = 500000;
+      const MintimeResult r = plan_mintime(l, in);
+      check_constraints(l, in, r);
+      CHECK(r.stats.fold_backs < 30);
+    }
 }
 
 TEST_CASE("thousands of tiny segments (0.05-1.5 mm, some below a micrometre) are planned without stalling") {
