@@ -414,3 +414,30 @@ def test_a_blend_across_a_merged_tiny_move_verifies_and_an_off_path_sample_on_it
         cols[c][k] += 3e-5 * n[j]
     bad = [c.name for c in verify_plan(cols, s).failures()]
     assert any("distance from its programmed move" in b for b in bad), bad
+
+
+# Two tiny moves in a row (4.4 um and 5.8 um, cncjs_tball-pocket.gcode lines 36109-36114): blending
+# may merge both into one line, so a sample carrying line 4 may lie beside line 6, inside the run.
+RUN = """G21 G90
+G0 X61.6984 Y-126.5925
+G1 X61.6834 Y-126.5905 F1200
+G1 X61.4310 Y-126.5608
+G1 X61.4266 Y-126.5603
+G1 X61.4208 Y-126.5598
+G1 X61.2486 Y-126.5389
+"""
+
+
+def test_a_sample_beside_a_tiny_move_inside_a_merged_run_is_on_the_path_and_one_beyond_it_is_not(tmp_path):
+    p = plan(tmp_path, text=RUN, corner_tolerance=2e-6)
+    s = jsonable(p.summary())
+    name = "sample distance from its programmed move, beyond the corner tolerance (m)"
+    k = np.nonzero(p.columns()["line"] == 4)[0][-1]
+    mid = 0.5e-3 * np.array([61.4266 + 61.4208, -126.5603 - 126.5598])  # line 6's middle: 2.9 um from lines 5 and 7
+    d = np.array([61.4208 - 61.4266, -126.5598 + 126.5603])
+    n = np.array([-d[1], d[0]]) / np.hypot(*d)
+    for offset, ok in ((0.0, True), (1.5e-6, True), (4e-6, False)):
+        cols = {c: v.copy() for c, v in p.columns().items()}
+        cols["xc"][k], cols["yc"][k] = mid + offset * n
+        (check,) = [c for c in verify_plan(cols, s).checks if c.name == name]
+        assert check.ok == ok, (offset, check)

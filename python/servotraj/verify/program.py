@@ -151,6 +151,19 @@ def _least_distance(geo: _Geometry, px: np.ndarray, py: np.ndarray, cands: List[
     return d
 
 
+def _inside_runs(geo: _Geometry, px: np.ndarray, py: np.ndarray, d: np.ndarray, k: np.ndarray, kl: np.ndarray,
+                 run_lo: np.ndarray, run_hi: np.ndarray, longest: int) -> None:
+    """Lower d[i] to the distance of point i to the moves strictly between run_lo[i] and run_hi[i]
+    beyond k[i] - 1 and kl[i] + 1 (those and the ends are candidates already): the inside of a run
+    of tiny moves that blending may have merged into one line. Only the points next to a run of
+    two or more moves are evaluated, one offset at a time."""
+    for j in range(2, longest + 1):
+        for c in (k - j, kl + j):
+            idx = np.nonzero((c > run_lo) & (c < run_hi))[0]
+            if idx.size:
+                d[idx] = np.minimum(d[idx], geo.distance(px[idx], py[idx], c[idx]))
+
+
 def _member(values: np.ndarray, ascending: np.ndarray) -> np.ndarray:
     """np.isin(values, ascending) for a non-decreasing ``ascending``, by search."""
     if not ascending.size:
@@ -308,6 +321,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         # With blending, moves below MERGED_MOVE_M may be merged away (1 ppm of slack for the
         # length's rounding, here and in the blending).
         unmerged = np.nonzero(geo.length >= MERGED_MOVE_M * (1 + 1e-6))[0] if blended else big
+        # The longest run of such moves: a merged line across a run passes near every move in it.
+        longest_run = int(np.max(np.diff(unmerged), initial=1)) - 1 if blended and unmerged.size else 0
         for lo, hi in _ranges(n):
             e = min(hi + 1, n)  # one sample beyond the chunk: the chunk's last step needs it
             li = line_int[lo:e]
@@ -330,15 +345,20 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             else:
                 pb, nb = prev, nxt
             cand = [k, kl, prev, nxt, pb, nb]
-            # A blend across a merged tiny move: the moves beyond a run of them are candidates too.
+            # A blend across a merged tiny move: the moves beyond a run of them are candidates too,
+            # and (below, where the run has more than one) the moves inside it.
+            run_lo = run_hi = None
             if blended and unmerged.size:
-                cand.append(unmerged[np.clip(np.searchsorted(unmerged, k, side="left") - 1, 0, unmerged.size - 1)])
-                cand.append(unmerged[np.clip(np.searchsorted(unmerged, kl, side="right"), 0, unmerged.size - 1)])
+                run_lo = unmerged[np.clip(np.searchsorted(unmerged, k, side="left") - 1, 0, unmerged.size - 1)]
+                run_hi = unmerged[np.clip(np.searchsorted(unmerged, kl, side="right"), 0, unmerged.size - 1)]
+                cand += [run_lo, run_hi]
             # Folding a sub-micrometre move into its neighbour moves that neighbour's start by its length.
             folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
             m_ = hi - lo
             own = _unique([c[:m_] for c in cand])
             d = _least_distance(geo, xc[lo:hi], yc[lo:hi], own)
+            if run_lo is not None:
+                _inside_runs(geo, xc[lo:hi], yc[lo:hi], d, k[:m_], kl[:m_], run_lo[:m_], run_hi[:m_], longest_run)
             bound = np.max(np.stack([geo.tol[c] for c in own]), axis=0) + path_tol + folded[:m_]
             moving = on_move[lo:hi]
             if moving.any():
@@ -349,6 +369,10 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                 mx, my = 0.5 * (xc[lo + 1:e] + xc[lo:e - 1]), 0.5 * (yc[lo + 1:e] + yc[lo:e - 1])
                 cm = _unique([np.minimum(c[1:], c[:-1]) for c in cand] + [np.maximum(c[1:], c[:-1]) for c in cand])
                 dm = _least_distance(geo, mx, my, cm)
+                if run_lo is not None:
+                    _inside_runs(geo, mx, my, dm, np.minimum(k[1:], k[:-1]), np.maximum(kl[1:], kl[:-1]),
+                                 np.minimum(run_lo[1:], run_lo[:-1]), np.maximum(run_hi[1:], run_hi[:-1]),
+                                 longest_run)
                 bm = (np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
                       + np.maximum(folded[1:], folded[:-1]))
                 st = step[lo:e - 1]
