@@ -68,14 +68,16 @@ class ImprovedPiece {
     Intervals w = path_.window(lo, hi, sc, sb);
     if (steps_capped() && !w.empty()) {
       double n = speed_capped(sc, qc, w.back().hi);
-      // The cap computed over the whole window can fall short of a nearer end that the cap over
-      // its own, shorter range allows (a tiny blend arc beyond the window's far end lowers the cap
-      // of every range that reaches it). The rollout accepts its nearest point by step_allowed, so
-      // the window must keep that point whenever step_allowed does: else a sample a recorded
+      // The cap computed over the whole window can fall short of its nearest point, which the cap
+      // over that shorter step allows (a tiny blend arc beyond the window's far end lowers the cap
+      // of every range that reaches it). The rollout takes the nearest point whenever
+      // step_allowed accepts it, so the window keeps that point then: else a sample a recorded
       // deceleration laid down has no next step, works(k) is not monotonic in k and the fold-back
       // search settles on a sample before it, again and again (grbl_HSM_test.nc with the merge).
+      // Only that point (maximum deceleration's step): beyond it the whole-window cap stays, so
+      // progressive steps that end just short of a tight arc are still held to the arc's limit.
       const double front = w.front().lo;
-      if (n < front && step_allowed(sc, qc, front, path_.at(front))) n = last_allowed(sc, qc, front, w.front().hi);
+      if (n < front && step_allowed(sc, qc, front, path_.at(front))) n = front;
       while (!w.empty() && w.back().lo > n) --w.n;
       if (!w.empty()) w.v[w.n - 1].hi = std::min(w.back().hi, n);
     }
@@ -92,20 +94,6 @@ class ImprovedPiece {
     const double d = next - sc;
     return d <= path_.step_floor(sc, next, h_, speed_cap_, chord_tol_, feed_) ||
            d <= path_.step_cap(sc, qc, next, qn, h_, speed_cap_, chord_tol_, feed_);
-  }
-
-  // The furthest end in [a, b] that step_allowed accepts, given that it accepts a: the steps it
-  // accepts from sc form one range [sc, x*] (step_cap only falls as the range grows: more
-  // segments, and the least of a concave f over a longer stretch of each quarter turn), so a
-  // bisection finds x* to 1e-3 h.
-  double last_allowed(double sc, const Vector2d& qc, double a, double b) const {
-    if (step_allowed(sc, qc, b, path_.at(b))) return b;
-    const double tol = 1e-3 * h_.minCoeff();
-    for (int it = 0; it < 40 && b - a > tol; ++it) {
-      const double m = 0.5 * (a + b);
-      (step_allowed(sc, qc, m, path_.at(m)) ? a : b) = m;
-    }
-    return a;
   }
 
   // A step at the feed along a line, taken without the window where the window could only give
