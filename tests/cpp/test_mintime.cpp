@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "servotraj/blend.hpp"
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
 #include "servotraj/mintime.hpp"
@@ -393,6 +394,40 @@ TEST_CASE("regression: a feed drop on the last arc of a blended spiral is planne
       check_constraints(l, in, r);
       CHECK(r.stats.fold_backs < 30);
     }
+}
+
+TEST_CASE("random blended polylines with tiny moves and feed changes are planned without stalling") {
+  // CAM-like contours: 15% of the moves 2-12 um (merged by the blending where they sit between
+  // corners), small and sharp turns, feeds that change on 5% of the moves. Before the shared
+  // step_allowed, about one in ten of them folded back without end.
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), sharp(-2.5, 2.5);
+  std::normal_distribution<double> gentle(0.0, 0.3);
+  const double feeds[] = {0.01, 0.025, 0.05, 0.1, 0.25};
+  std::uniform_int_distribution<int> pick(0, 4);
+  for (int trial = 0; trial < 60; ++trial) {
+    CAPTURE(trial);
+    Eigen::Vector2d p(0.0, 0.0);
+    double heading = 2.0 * 3.14159265358979323846 * u01(rng), F = feeds[pick(rng)];
+    Locus l(p);
+    std::vector<double> feed_of_move;
+    for (int k = 0; k < 200; ++k) {
+      const double len =
+          u01(rng) < 0.15 ? std::pow(10.0, -5.7 + 0.8 * u01(rng)) : std::pow(10.0, -4.0 + 1.3 * u01(rng));
+      heading += u01(rng) < 0.7 ? gentle(rng) : sharp(rng);
+      p += len * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+      if (u01(rng) < 0.05) F = feeds[pick(rng)];
+      l.line_to(p, k);
+      feed_of_move.push_back(F);
+    }
+    const Locus b = blend_corners(l, 1e-5);
+    MintimeInput in;
+    for (std::size_t i = 0; i < b.segment_count(); ++i)
+      in.segment_max_speed_m_s.push_back(feed_of_move[static_cast<std::size_t>(std::max(0, b.segment(i).tag))]);
+    in.step_budget = 3000000;
+    const MintimeResult r = plan_mintime(b, in);
+    check_constraints(b, in, r);
+  }
 }
 
 TEST_CASE("thousands of tiny segments (0.05-1.5 mm, some below a micrometre) are planned without stalling") {
