@@ -67,7 +67,17 @@ class ImprovedPiece {
     box(qc, c, lo, hi);
     Intervals w = path_.window(lo, hi, sc, sb);
     if (steps_capped() && !w.empty()) {
-      const double n = speed_capped(sc, qc, w.back().hi);
+      double n = speed_capped(sc, qc, w.back().hi);
+      // The cap computed over the whole window can fall short of its nearest point, which the cap
+      // over that shorter step allows (a tiny blend arc beyond the window's far end lowers the cap
+      // of every range that reaches it). The rollout takes the nearest point whenever
+      // step_allowed accepts it, so the window keeps that point then: else a sample a recorded
+      // deceleration laid down has no next step, works(k) is not monotonic in k and the fold-back
+      // search settles on a sample before it, again and again (grbl_HSM_test.nc with the merge).
+      // Only that point (maximum deceleration's step): beyond it the whole-window cap stays, so
+      // progressive steps that end just short of a tight arc are still held to the arc's limit.
+      const double front = w.front().lo;
+      if (n < front && step_allowed(sc, qc, front, path_.at(front))) n = front;
       while (!w.empty() && w.back().lo > n) --w.n;
       if (!w.empty()) w.v[w.n - 1].hi = std::min(w.back().hi, n);
     }
@@ -75,6 +85,16 @@ class ImprovedPiece {
   }
 
   bool steps_capped() const { return speed_cap_ || chord_tol_ > 0.0 || feed_ != nullptr; }
+
+  // The one test of a step's length against the step caps (curvature speed limit, chord
+  // tolerance, feed), shared by window() and the rollout so that both accept the same steps:
+  // a step no longer than step_floor needs no step_cap.
+  bool step_allowed(double sc, const Vector2d& qc, double next, const Vector2d& qn) const {
+    if (!steps_capped()) return true;
+    const double d = next - sc;
+    return d <= path_.step_floor(sc, next, h_, speed_cap_, chord_tol_, feed_) ||
+           d <= path_.step_cap(sc, qc, next, qn, h_, speed_cap_, chord_tol_, feed_);
+  }
 
   // A step at the feed along a line, taken without the window where the window could only give
   // the same: the last step was the feed step F T of this line (to within the box's half-width),
@@ -210,9 +230,7 @@ class ImprovedPiece {
         if (!window_front(qp, qc, s, rec != nullptr || exact_trials_, next)) return Outcome::Fail;
         qn = path_.at(next);
         // Maximum deceleration's step is the shortest feasible one: over the cap, none is.
-        if (steps_capped() && next - s > path_.step_floor(s, next, h_, speed_cap_, chord_tol_, feed_) &&
-            next - s > path_.step_cap(s, qc, next, qn, h_, speed_cap_, chord_tol_, feed_))
-          return Outcome::Fail;
+        if (!step_allowed(s, qc, next, qn)) return Outcome::Fail;
       } else {
         bool clipped = false;
         const auto w = window(qp, qc, s, clipped);

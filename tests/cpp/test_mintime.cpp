@@ -8,6 +8,9 @@
 #include <string>
 #include <tuple>
 
+#include <Eigen/Geometry>
+
+#include "servotraj/blend.hpp"
 #include "servotraj/errors.hpp"
 #include "servotraj/locus.hpp"
 #include "servotraj/mintime.hpp"
@@ -344,6 +347,86 @@ TEST_CASE("regression: a 30 um piece between two corners is planned (two robots 
     const MintimeResult r = plan_mintime(l, in);
     check_constraints(l, in, r);
     CHECK(r.stats.fold_backs < 10);
+  }
+}
+
+namespace {
+
+// A CAM spiral as corner blending leaves it (grbl_HSM_test.nc's pattern): n arcs of 2 pi / 100 whose
+// radius grows 4 um per arc from 7.2 mm, tangent 2.17 um flats between them, starting at angle a0
+// about the first centre; the feed drops from 0.25 to 0.025 m/s on the last arc, one feed per segment.
+Locus spiral_with_feed_drop(int n_fast, double a0, std::vector<double>& feed) {
+  const double sweep = 2.0 * 3.14159265358979323846 / 100.0, flat = 2.17e-6;
+  double heading = a0 + 0.5 * 3.14159265358979323846;
+  Eigen::Vector2d p = 7.2e-3 * Eigen::Vector2d(std::cos(a0), std::sin(a0));
+  Locus l(p);
+  feed.clear();
+  for (int k = 0; k <= n_fast; ++k) {
+    const double F = k < n_fast ? 0.25 : 0.025, r = 7.2e-3 + 4e-6 * k;
+    const Eigen::Vector2d c = p + r * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
+    p = c + Eigen::Rotation2Dd(sweep) * (p - c);
+    l.arc_to(p, c, true, 1e-12);
+    feed.push_back(F);
+    heading += sweep;
+    if (k == n_fast) break;
+    p += flat * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+    l.line_to(p);
+    feed.push_back(F);
+  }
+  return l;
+}
+
+}  // namespace
+
+TEST_CASE("regression: a feed drop on the last arc of a blended spiral is planned (the fold-back stalled there)") {
+  // The window's step cap, computed over the whole window, fell short of its nearest point, which
+  // the rollout's cap over the shorter step accepted: a sample the recorded deceleration laid down
+  // had an empty window, and the fold-back search settled on the sample before it, forever
+  // (before the shared step_allowed: 3 of these 63 exhausted any budget, e.g. n = 32, a0 = 0.962).
+  for (int n = 22; n <= 42; ++n)
+    for (double a0 : {0.962, 0.5, 2.0}) {
+      CAPTURE(n);
+      CAPTURE(a0);
+      MintimeInput in;
+      const Locus l = spiral_with_feed_drop(n, a0, in.segment_max_speed_m_s);
+      in.step_budget = 500000;
+      const MintimeResult r = plan_mintime(l, in);
+      check_constraints(l, in, r);
+      CHECK(r.stats.fold_backs < 30);
+    }
+}
+
+TEST_CASE("random blended polylines with tiny moves and feed changes are planned without stalling") {
+  // CAM-like contours: 15% of the moves 2-12 um (merged by the blending where they sit between
+  // corners), small and sharp turns, feeds that change on 5% of the moves. Before the shared
+  // step_allowed, about one in ten of them folded back without end.
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), sharp(-2.5, 2.5);
+  std::normal_distribution<double> gentle(0.0, 0.3);
+  const double feeds[] = {0.01, 0.025, 0.05, 0.1, 0.25};
+  std::uniform_int_distribution<int> pick(0, 4);
+  for (int trial = 0; trial < 60; ++trial) {
+    CAPTURE(trial);
+    Eigen::Vector2d p(0.0, 0.0);
+    double heading = 2.0 * 3.14159265358979323846 * u01(rng), F = feeds[pick(rng)];
+    Locus l(p);
+    std::vector<double> feed_of_move;
+    for (int k = 0; k < 200; ++k) {
+      const double len =
+          u01(rng) < 0.15 ? std::pow(10.0, -5.7 + 0.8 * u01(rng)) : std::pow(10.0, -4.0 + 1.3 * u01(rng));
+      heading += u01(rng) < 0.7 ? gentle(rng) : sharp(rng);
+      p += len * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+      if (u01(rng) < 0.05) F = feeds[pick(rng)];
+      l.line_to(p, k);
+      feed_of_move.push_back(F);
+    }
+    const Locus b = blend_corners(l, 1e-5);
+    MintimeInput in;
+    for (std::size_t i = 0; i < b.segment_count(); ++i)
+      in.segment_max_speed_m_s.push_back(feed_of_move[static_cast<std::size_t>(std::max(0, b.segment(i).tag))]);
+    in.step_budget = 3000000;
+    const MintimeResult r = plan_mintime(b, in);
+    check_constraints(b, in, r);
   }
 }
 
