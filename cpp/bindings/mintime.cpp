@@ -3,6 +3,7 @@
 
 #include "bindings.hpp"
 #include "servotraj/mintime.hpp"
+#include "servotraj/mintime_samples.hpp"
 
 namespace py = pybind11;
 
@@ -56,6 +57,9 @@ void bind_mintime(py::module_& m) {
                      "improved variant: relative path speed cap per locus segment (m/s, inf: none); empty: none")
       .def_readwrite("certificate", &MintimeInput::certificate,
                      "also compute the time-optimal limit of the relative motion (reusing the braking guide)")
+      .def_readwrite("sample_columns", &MintimeInput::sample_columns,
+                     "false: the result holds s_m only (improved variant, not jerk-limited); write_mintime_samples "
+                     "writes the samples and checks the travel")
       .def_readwrite("step_budget", &MintimeInput::step_budget, "budget of path-window evaluations")
       .def_readwrite("time_budget_s", &MintimeInput::time_budget_s, "budget of wall time (s)");
 
@@ -92,6 +96,16 @@ void bind_mintime(py::module_& m) {
                     "jerk-limited plans: the certificate's lower bound (s), tighter than limit_s; NaN otherwise")
       .def_readonly("stats", &MintimeResult::stats, "planner work counters");
 
+  m.def("write_mintime_samples", &write_mintime_samples, py::arg("locus"), py::arg("input"), py::arg("split_a"),
+        py::arg("s").noconvert(), py::arg("robot_a").noconvert(), py::arg("robot_b").noconvert(),
+        py::arg("relative").noconvert(), py::call_guard<py::gil_scoped_release>(),
+        "Write robot A's and B's end effectors and the relative motion at the arc lengths `s` of an improved-variant "
+        "plan (as plan_mintime does) into writable float64 (n, 2) arrays, written in place (e.g. slices of rows of a "
+        "whole program's buffer); checks the travel (NoSolution)");
+  m.def("segments_under_way", &segments_under_way, py::arg("locus"), py::arg("s").noconvert(),
+        py::arg("segment").noconvert(), py::call_guard<py::gil_scoped_release>(),
+        "Write the segment under way at each arc length of `s` (the last whose start is at or before it, clipped "
+        "to the locus's segments) into the int64 array `segment`");
   m.def("plan_mintime", &plan_mintime, py::arg("locus"), py::arg("input"), py::call_guard<py::gil_scoped_release>(),
         "Plan the minimum-time rest-to-rest motion of one or two Cartesian robots along `locus`");
 }

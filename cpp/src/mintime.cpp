@@ -11,6 +11,7 @@
 #include "servotraj/locus_window.hpp"
 #include "servotraj/mintime_improved.hpp"
 #include "servotraj/mintime_jerk.hpp"
+#include "servotraj/mintime_samples.hpp"
 #include "servotraj/mintime_thesis.hpp"
 #include "servotraj/time_optimal.hpp"
 
@@ -128,24 +129,6 @@ Split choose_split(const MintimeInput& in) {
     s.vmax_rel[j] = std::min(r > 0 ? a.vmax_m_s[j] / r : kInf, rb > 0 ? b.vmax_m_s[j] / rb : kInf);
   }
   return s;
-}
-
-// Every sample of each robot within its travel; NoSolution naming the robot, axis and time.
-void check_travel(const MintimeInput& in, const MintimeResult& out) {
-  if (!in.per_robot_limits) return;
-  for (const auto* r : {&in.robot_a, &in.robot_b}) {
-    const Eigen::MatrixX2d& p = r == &in.robot_a ? out.robot_a_m : out.robot_b_m;
-    for (int j = 0; j < 2; ++j) {
-      const Eigen::Index n = p.rows();
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double v = p(i, j);
-        if (v >= r->travel_m(j, 0) && v <= r->travel_m(j, 1)) continue;
-        throw NoSolution(std::string(r == &in.robot_a ? "robot A" : "robot B") + " leaves its " + (j == 0 ? "x" : "y") +
-                         " travel [" + metres(r->travel_m(j, 0)) + ", " + metres(r->travel_m(j, 1)) +
-                         "] m at t = " + metres(out.t_s[i]) + " s (" + metres(v) + " m)");
-      }
-    }
-  }
 }
 
 // Rest-to-rest time of distance d at top speed v and acceleration a (the trapezoid, or the
@@ -602,12 +585,15 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
       for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
         if (in.variant == MintimeVariant::Improved) {
-          const auto piece =
+          auto piece =
               detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
                                           use_guide ? &guide : nullptr, T, use_guide && in.speed_cap, chord_tol);
           // The robots' positions follow from the arc lengths (robot_offsets below): a long
           // program's millions of samples are not held twice.
-          s_all.insert(s_all.end(), piece.begin(), piece.end());
+          if (s_all.empty())
+            s_all = std::move(piece);  // one piece (a blended contour): no second copy
+          else
+            s_all.insert(s_all.end(), piece.begin(), piece.end());
         } else {
           const auto piece = detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
           for (const detail::ThesisSample& smp : piece) {
@@ -640,13 +626,16 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       pb = pb_all[k];
       return;
     }
-    const Vector2d dq = path.at(s_all[k]) - q0;
-    pa = in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq;
-    pb = in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq)) : Vector2d::Zero();
+    detail::split_offset(path.at(s_all[k]) - q0, split.r_a, in.robots, pa, pb);
   };
   const auto n = static_cast<Eigen::Index>(s_all.size());
   out.path_length_m = L;
   out.duration_s = static_cast<double>(n - 1) * T;
+  if (from_s && !in.sample_columns) {
+    // The caller writes the samples from s_m (write_mintime_samples, which checks the travel too).
+    out.s_m = Eigen::Map<const Eigen::VectorXd>(s_all.data(), n);
+    return out;
+  }
   out.t_s.resize(n);
   out.s_m.resize(n);
   out.robot_a_m.resize(n, 2);
@@ -675,7 +664,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     pa_prev = pa;
     pb_prev = pb;
   }
-  check_travel(in, out);
+  check_mintime_travel(in, out.robot_a_m, out.robot_b_m);
   return out;
 }
 

@@ -368,6 +368,7 @@ class MintimeInput:
     contribution_bounds: bool
     segment_max_speed_m_s: List[float]
     certificate: bool
+    sample_columns: bool
     step_budget: int
     time_budget_s: float
     def __init__(self) -> None: ...
@@ -423,6 +424,10 @@ class MintimeResult:
     def stats(self) -> MintimeStats: ...
 
 def plan_mintime(locus: Locus, input: MintimeInput) -> MintimeResult: ...
+def write_mintime_samples(locus: Locus, input: MintimeInput, split_a: Vec2, s: npt.NDArray[np.float64],
+                          robot_a: npt.NDArray[np.float64], robot_b: npt.NDArray[np.float64],
+                          relative: npt.NDArray[np.float64]) -> None: ...
+def segments_under_way(locus: Locus, s: npt.NDArray[np.float64], segment: npt.NDArray[np.int64]) -> None: ...
 class DiscreteFilter:
     """Exact discrete filter x' = Ad x + B0 r[k] + B1 r[k+1]."""
     @property

@@ -429,7 +429,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                chord_tolerance: float = _DEFAULT.chord_tolerance_m, robot_a: Optional[RobotLimits] = None,
                robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
                split_within_contribution: bool = False, jerk: float = 0.0,
-               curvature_tolerance: float = 0.0) -> MintimePlan:
+               curvature_tolerance: float = 0.0, sample_columns: bool = True) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -453,6 +453,10 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     curvature jump, certificate ``jerk_limit_s``; docs/jerk.md). ``curvature_tolerance`` (m, jerk-limited
     plans): 0 stops at every curvature jump; above 0 the plan follows the locus with every jump replaced
     by clothoids within that distance (the samples then lie within it of ``locus``).
+    ``sample_columns=False`` (improved variant, not jerk-limited; else ignored) leaves ``t``,
+    ``robot_a``, ``robot_b``, ``relative`` and ``contribution_a`` empty and the travel unchecked: the
+    caller writes the samples from ``s`` with ``_core.write_mintime_samples`` (a whole program's
+    blocks into one buffer), which checks the travel.
     See the module docstring for the split and the certificate. Raises InputError for bad
     values and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out,
     saying how far it got, or a robot leaves its travel.
@@ -492,6 +496,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     # The certificate comes with the plan: where the braking guide solved the certificate's very
     # problem, its profile is reused (one more solve on a grid twice as fine).
     inp.certificate = bool(certificate)
+    inp.sample_columns = bool(sample_columns)
     t0 = time.perf_counter()
     res = run_interruptible(_core.plan_mintime, locus, inp)  # Ctrl-C acts at once, not when the core returns
     planning = time.perf_counter() - t0

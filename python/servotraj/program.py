@@ -245,10 +245,14 @@ class ProgramPlan:
         if self.t.size < 2:
             return None
         cap = np.maximum(self.cap[1:], self.cap[:-1])
-        ok = np.isfinite(cap) & (cap > 0)
+        ok = np.isfinite(cap)
+        ok &= cap > 0
         if not ok.any():
             return None
-        return float(self._steps()[ok].sum() / (cap[ok].sum() * self.machine.sample_time_s))
+        # One full-length temporary at a time (a long program's samples are millions).
+        allowed = cap[ok].sum()
+        del cap
+        return float(self._steps()[ok].sum() / (allowed * self.machine.sample_time_s))
 
     def step_lengths_m(self) -> np.ndarray:
         """The length of every step of the relative motion (m), computed once (summary and plots)."""
@@ -257,7 +261,9 @@ class ProgramPlan:
     def _steps(self) -> np.ndarray:
         """The length of every step of the relative motion (m), computed once."""
         if getattr(self, "_step_cache", None) is None or self._step_cache.size != self.t.size - 1:
-            self._step_cache = np.hypot(np.diff(self.relative[:, 0]), np.diff(self.relative[:, 1]))
+            steps = np.diff(self.relative[:, 0])
+            np.hypot(steps, np.diff(self.relative[:, 1]), out=steps)
+            self._step_cache = steps
         return self._step_cache
 
     def counts(self) -> Dict[str, int]:
@@ -384,34 +390,43 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     a_pos = np.asarray(m.start_a, float)
     b_pos = np.asarray(m.start_b, float)
     c_pos = np.zeros(2)
-    ts: List[np.ndarray] = []
-    As: List[np.ndarray] = []
-    Bs: List[np.ndarray] = []
-    Cs: List[np.ndarray] = []
-    Ls: List[np.ndarray] = []
-    Ks: List[np.ndarray] = []
+    # Every block's samples are written once, straight into the program's columns, after the last
+    # block is planned (the core keeps only each motion block's arc lengths until then): a long
+    # program's samples are held once, not copied from each block's result and joined again.
+    parts: List[Callable[..., None]] = []
+    sizes: List[int] = []
     t_end: Optional[float] = None
     amax_scalar = min(min(m.amax_a), min(m.amax_b) if m.robots == 2 else math.inf)
+    core_writes = hasattr(_core, "write_mintime_samples") and _planner_accepts("sample_columns")
 
-    def append(t: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, line: np.ndarray, cap: np.ndarray) -> None:
+    def add(n: int, write: Callable[..., None], a_last: np.ndarray, b_last: np.ndarray, c_last: np.ndarray) -> None:
+        """A block of ``n`` samples, its first one period after the last block's last (times as
+        ``t - t[0] + offset`` of the block's own ``t = i T``)."""
         nonlocal t_end, a_pos, b_pos, c_pos
         offset = 0.0 if t_end is None else t_end + T
-        shifted = t - t[0]
-        shifted += offset
-        ts.append(shifted)
-        As.append(a)
-        Bs.append(b)
-        Cs.append(c)
-        Ls.append(line)
-        Ks.append(cap)
-        t_end = float(ts[-1][-1])
-        a_pos, b_pos, c_pos = a[-1].copy(), b[-1].copy(), c[-1].copy()
+
+        def write_all(t: np.ndarray, *cols: np.ndarray) -> None:
+            np.multiply(np.arange(n, dtype=float), T, out=t)
+            t += offset
+            write(*cols)
+
+        parts.append(write_all)
+        sizes.append(n)
+        t_end = float(np.float64(n - 1) * T + offset)
+        a_pos, b_pos, c_pos = a_last, b_last, c_last
 
     def rest(n: int, line: int) -> None:
         n = max(1, n)
-        t = np.arange(n) * T
-        append(t, np.tile(a_pos, (n, 1)), np.tile(b_pos, (n, 1)), np.tile(c_pos, (n, 1)), np.full(n, line),
-               np.full(n, math.inf))
+        a0, b0, c0 = a_pos, b_pos, c_pos
+
+        def write(a: np.ndarray, b: np.ndarray, c: np.ndarray, ln: np.ndarray, cap: np.ndarray) -> None:
+            a[:] = a0
+            b[:] = b0
+            c[:] = c0
+            ln[:] = line
+            cap[:] = math.inf
+
+        add(n, write, a0, b0, c0)
 
     for index, block in enumerate(blocks):
         started = time.perf_counter()
@@ -452,20 +467,15 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                 kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b, travel_m=m.travel_b,
                                                 jerk_m_s3=m.jerk_b)
                 kwargs["segment_max_speed_m_s"] = seg_caps
+            if core_writes:
+                kwargs["sample_columns"] = False
             try:
                 p = _planner()(locus, **kwargs)
             except NoSolutionError as e:
                 where = f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})"
                 raise NoSolutionError(f"{where}: {e}") from None
-            # The core's relative motion: locus.start + (A - A0) - (B - B0), from the offsets it split.
-            rel = np.array(p.relative)
-            starts = np.asarray([locus.segment_start(i) for i in range(locus.segment_count)])
-            seg = _segment_of_samples(starts, np.asarray(p.s))
-            # A sample at a joint belongs to the move under way: the one it starts, except at the end.
-            line = seg_lines[seg]
-            cap = np.asarray(seg_caps, dtype=float)[seg]
-            # Copies, so that the core's result (views of it would keep all its arrays) goes with p.
-            append(np.asarray(p.t), np.array(p.robot_a), np.array(p.robot_b), rel, line, cap)
+            _add_motion(add, p, locus, seg_lines, np.asarray(seg_caps, dtype=float), m, a_pos, b_pos, core_writes,
+                        f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})")
             # The sampled certificate (docs/verify.md): the continuous limit is no lower bound for samples.
             cert = getattr(p, "sampled_limit_s", None)
             cert = cert if cert is not None else p.limit_s
@@ -491,7 +501,7 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             blocks[index - 1].duration_s += T
             block.duration_s -= T
         block.planning_time_s = time.perf_counter() - started
-    if not ts:
+    if not parts:
         raise InputError(f"{program.path}: nothing to plan")
     if clamped:
         warnings.append(f"F above what the machine can do on {len(clamped)} feed move(s) (first at line {clamped[0]}): "
@@ -499,16 +509,8 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     if coupled:
         warnings.append(f"Z changes during {coupled} XY move(s): Z's speed is held within [z] vmax through the XY "
                         f"speed cap, but its acceleration is not planned (Z coupling dropped)")
-    def joined(parts: List[np.ndarray]) -> np.ndarray:
-        # One column at a time, each block's part freed as soon as it is copied: a long program's
-        # samples are then held about once and a half, not twice.
-        whole = np.concatenate(parts)
-        parts.clear()
-        return whole
-
-    out = ProgramPlan(program, blocks, joined(ts), joined(As), joined(Bs), joined(Cs),
-                      joined(Ls).astype(int, copy=False), joined(Ks), m, warnings, time.perf_counter() - t0, has_caps,
-                      blending)
+    cols = _write_parts(parts, sizes)
+    out = ProgramPlan(program, blocks, *cols, m, warnings, time.perf_counter() - t0, has_caps, blending)
     use = out.feed_utilisation()
     if use is not None and use < 0.5:
         warnings.append(f"the feed moves run at {100 * use:.0f}% of their F on average: the machine's acceleration "
@@ -516,18 +518,81 @@ def plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     return out
 
 
-def _segment_of_samples(starts: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """The segment under way at each sample: the last whose start is at or before its arc length,
-    as ``searchsorted(starts, s, side="right") - 1`` clipped to the segments, in linear time where
-    ``s`` never decreases (a plan's arc lengths; else by search)."""
-    last = max(starts.size - 1, 0)
-    if s.size < 2 or not bool(np.all(s[1:] >= s[:-1])):
-        return np.clip(np.searchsorted(starts, s, side="right") - 1, 0, last)
-    # Segment j is under way from the first sample at or beyond its start: count the starts passed.
-    passed = np.bincount(np.searchsorted(s, starts, side="left"), minlength=s.size + 1)[:s.size]
-    seg = np.cumsum(passed) - 1
-    np.clip(seg, 0, last, out=seg)
-    return seg
+#: Samples per np.take when a block's segment numbers become its lines (no full-length temporary).
+_TAKE_ROWS = 65536
+
+
+def _add_motion(add: Callable[..., None], p: Any, locus: "_core.Locus", seg_lines: np.ndarray, seg_caps: np.ndarray,
+                m: _Machine, a_pos: np.ndarray, b_pos: np.ndarray, core_writes: bool, where: str) -> None:
+    """A planned motion block as a part of the program (``add``): written from its arc lengths by the
+    core when it left the samples out (``sample_columns=False``), else copied from its result."""
+    s = np.asarray(p.s, dtype=float)
+    n = int(s.size)
+    if core_writes and np.asarray(p.robot_a).shape[0] != n:
+        inp = _core.MintimeInput()
+        inp.robots = m.robots
+        inp.sample_time_s = m.sample_time_s
+        inp.start_a_m = np.asarray(a_pos, dtype=float)
+        inp.start_b_m = np.asarray(b_pos, dtype=float)
+        if p.robot_a_limits is not None or p.robot_b_limits is not None:
+            from .machine import RobotLimits
+
+            inp.per_robot_limits = True
+            for name, lim in (("robot_a", p.robot_a_limits), ("robot_b", p.robot_b_limits)):
+                setattr(inp, name, (lim if lim is not None else RobotLimits.scalar(p.amax)).to_core())
+        split = np.asarray(p.split_a, dtype=float)
+        ends = [np.empty((1, 2)) for _ in range(3)]
+        _core.write_mintime_samples(locus, _untraveled(inp), split, s[-1:], *ends)
+
+        def positions(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
+            try:
+                _core.write_mintime_samples(locus, inp, split, s, a, b, c)
+            except NoSolutionError as e:
+                raise NoSolutionError(f"{where}: {e}") from None
+
+        a_last, b_last, c_last = (e[0].copy() for e in ends)
+    else:
+        a_src, b_src, c_src = np.asarray(p.robot_a), np.asarray(p.robot_b), np.asarray(p.relative)
+
+        def positions(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
+            a[:], b[:], c[:] = a_src, b_src, c_src
+
+        a_last, b_last, c_last = a_src[-1].copy(), b_src[-1].copy(), c_src[-1].copy()
+
+    def write(a: np.ndarray, b: np.ndarray, c: np.ndarray, line: np.ndarray, cap: np.ndarray) -> None:
+        positions(a, b, c)
+        # A sample at a joint belongs to the move under way: the one it starts, except at the end.
+        _core.segments_under_way(locus, s, line)
+        for i in range(0, n, _TAKE_ROWS):
+            seg = line[i:i + _TAKE_ROWS]
+            np.take(seg_caps, seg, out=cap[i:i + _TAKE_ROWS])
+            seg[:] = seg_lines[seg]
+
+    add(n, write, a_last, b_last, c_last)
+
+
+def _untraveled(inp: "_core.MintimeInput") -> "_core.MintimeInput":
+    """The same input without the travel check (a block's last sample only: the whole block is
+    checked when it is written)."""
+    out = _core.MintimeInput()
+    out.robots, out.sample_time_s, out.start_a_m, out.start_b_m = inp.robots, inp.sample_time_s, inp.start_a_m, \
+        inp.start_b_m
+    return out
+
+
+def _write_parts(parts: List[Callable[..., None]], sizes: List[int]) -> Tuple[np.ndarray, ...]:
+    """The program's columns, allocated once and written block by block: t, A, B, relative, line, cap."""
+    n = int(sum(sizes))
+    t = np.empty(n)
+    a, b, c = (np.empty((n, 2)) for _ in range(3))
+    line = np.empty(n, dtype=np.int64)
+    cap = np.empty(n)
+    i = 0
+    for write, k in zip(parts, sizes):
+        write(t[i:i + k], a[i:i + k], b[i:i + k], c[i:i + k], line[i:i + k], cap[i:i + k])
+        i += k
+    parts.clear()
+    return t, a, b, c, line, cap
 
 
 def _rest_samples(rest_s: float, T: float, first: bool, last: bool) -> int:

@@ -353,16 +353,20 @@ def test_verify_figures_do_not_depend_on_the_chunk_size(tmp_path, monkeypatch):
         assert [[(c.name, c.value, c.ok) for c in verify_plan(cols, s).checks] for cols in (clean, bad)] == whole
 
 
-def test_segment_of_samples_is_the_search_it_replaces():
-    from servotraj.program import _segment_of_samples
-
+def test_segments_under_way_is_the_search_it_replaces():
     rng = np.random.default_rng(5)
     for trial in range(200):
         m = int(rng.integers(1, 12))
-        starts = np.concatenate([[0.0], np.sort(rng.random(m - 1))])
+        lengths = rng.random(m) + 0.01
         if m > 2 and trial % 3 == 0:
-            starts[2] = starts[1]  # a zero-length segment
-        s = np.sort(rng.random(int(rng.integers(1, 40))))
+            lengths[1] = 1e-9  # a segment far shorter than the samples' spacing
+        locus = _core.Locus([0.0, 0.0])
+        for k, x_end in enumerate(np.cumsum(lengths)):  # a zigzag: no two lines in a row are one
+            locus.line_to([float(x_end), 0.1 * (k % 2)])
+        m = int(locus.segment_count)
+        x = float(locus.length)
+        starts = np.asarray([locus.segment_start(i) for i in range(m)])
+        s = np.sort(rng.random(int(rng.integers(1, 40))) * x)
         if trial % 4 == 0:
             s[0] = starts[-1]  # a sample exactly at a joint
             s.sort()
@@ -370,5 +374,58 @@ def test_segment_of_samples_is_the_search_it_replaces():
             s = np.concatenate([s, s[-1:]])  # a hold
         if trial % 7 == 0 and s.size > 2:
             s[1] = s[0] - 0.1  # arc lengths that go back: the search itself
+        if trial % 11 == 0:
+            s[-1] = x + 1.0  # beyond the end: the last segment
         expected = np.clip(np.searchsorted(starts, s, side="right") - 1, 0, m - 1)
-        assert np.array_equal(_segment_of_samples(starts, s), expected)
+        got = np.full(s.size, -1, dtype=np.int64)
+        _core.segments_under_way(locus, s, got)
+        assert np.array_equal(got, expected)
+
+
+def test_program_columns_written_by_the_core_equal_the_copied_results(tmp_path, monkeypatch):
+    # Each block's samples are written by the core from its arc lengths into the program's columns
+    # (sample_columns=False); copied from each block's full result they were the same, bit for bit.
+    new = plan(tmp_path, robots=2, **{"contribution_min": 0.35})
+    accepts = program._planner_accepts
+    monkeypatch.setattr(program, "_planner_accepts", lambda name: name != "sample_columns" and accepts(name))
+    old = plan(tmp_path, robots=2)
+    assert new.t.size == old.t.size > 100
+    for k, v in old.columns().items():
+        assert np.array_equal(new.columns()[k], v), k
+    assert np.array_equal(new.cap, old.cap) and new.limit_s == old.limit_s
+    assert [b.row() for b in new.blocks] == [b.row() for b in old.blocks]
+
+
+def test_samples_written_from_arc_lengths_are_the_planners_own(tmp_path):
+    p = plan(tmp_path)
+    moves = [b for b in p.blocks if b.kind == "contour"][0].moves
+    locus = program.contour_locus(moves)
+    locus = _core.blend_corners(locus, program._joint_tolerances(locus, moves, program.DEFAULT_CORNER_TOLERANCE_M))
+    from servotraj import mintime
+    from servotraj.machine import RobotLimits
+
+    kw = dict(amax=1.0, robot_a=RobotLimits.scalar(1.0), robot_b=RobotLimits((2.0, 1.5), travel_m=((-1, 1), (-1, 1))),
+              start_a=(0.1, 0.2), start_b=(0.3, -0.1))
+    own = mintime.plan_along(locus, **kw)
+    s_only = mintime.plan_along(locus, sample_columns=False, **kw)
+    assert s_only.robot_a.shape[0] == 0 and np.array_equal(s_only.s, own.s)
+    n = own.s.size
+    cols = [np.full((n, 2), np.nan, order=order) for order in "CFC"]
+    inp = _core.MintimeInput()
+    inp.start_a_m, inp.start_b_m = [0.1, 0.2], [0.3, -0.1]
+    _core.write_mintime_samples(locus, inp, list(own.split_a), own.s, *cols)
+    assert own.split_a[0] != 0.5
+    for got, want in zip(cols, (own.robot_a, own.robot_b, own.relative)):
+        assert np.array_equal(got, want)
+    # Rows of a program-length buffer, and the travel checked as the planner checks it.
+    buf = [np.zeros((n + 5, 2), order=order) for order in "CFC"]
+    _core.write_mintime_samples(locus, inp, list(own.split_a), own.s, *(b[3:3 + n] for b in buf))
+    assert np.array_equal(buf[0][3:3 + n], own.robot_a) and not buf[0][:3].any() and not buf[0][3 + n:].any()
+    inp.per_robot_limits = True
+    inp.robot_b = RobotLimits((2.0, 1.5), travel_m=((-1, 1), (-0.103, 0))).to_core()
+    with pytest.raises(_core.NoSolutionError, match="robot B leaves its y travel"):
+        _core.write_mintime_samples(locus, inp, list(own.split_a), own.s, *cols)
+    frozen = [np.zeros((n, 2)) for _ in range(3)]
+    frozen[2].flags.writeable = False
+    with pytest.raises(TypeError):  # a read-only buffer would be a copy: refused, not written in vain
+        _core.write_mintime_samples(locus, inp, list(own.split_a), own.s, *frozen)

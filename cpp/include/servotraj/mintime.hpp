@@ -103,6 +103,11 @@ struct MintimeInput {
   //! limits are the sums), its profile is reused: one more solve on a grid twice as fine, and the
   //! Richardson extrapolation of the two; otherwise time_optimal_limit.
   bool certificate = false;
+  //! false: the result holds s_m only, not t_s, the robots, the relative motion nor
+  //! contribution_a, nor is the travel checked (improved variant, not jerk-limited; otherwise
+  //! ignored): the caller writes the samples with write_mintime_samples (mintime_samples.hpp), e.g.
+  //! straight into a whole program's buffer, and that checks the travel.
+  bool sample_columns = true;
   //! Budget of path-window evaluations (the planner's unit of work); exhausted: NoSolution.
   std::size_t step_budget = 20000000;
   //! Budget of wall time (s); exhausted: NoSolution saying how far the plan got.

@@ -1,0 +1,84 @@
+#include "servotraj/mintime_samples.hpp"
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "servotraj/errors.hpp"
+#include "servotraj/locus_window.hpp"
+
+namespace servotraj {
+
+using detail::metres;
+using Eigen::Vector2d;
+
+void check_mintime_travel(const MintimeInput& in, const ConstSampleRows& robot_a, const ConstSampleRows& robot_b) {
+  if (!in.per_robot_limits) return;
+  for (const auto* r : {&in.robot_a, &in.robot_b}) {
+    const ConstSampleRows& p = r == &in.robot_a ? robot_a : robot_b;
+    for (int j = 0; j < 2; ++j) {
+      const Eigen::Index n = p.rows();
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double v = p(i, j);
+        if (v >= r->travel_m(j, 0) && v <= r->travel_m(j, 1)) continue;
+        throw NoSolution(std::string(r == &in.robot_a ? "robot A" : "robot B") + " leaves its " + (j == 0 ? "x" : "y") +
+                         " travel [" + metres(r->travel_m(j, 0)) + ", " + metres(r->travel_m(j, 1)) + "] m at t = " +
+                         metres(static_cast<double>(i) * in.sample_time_s) + " s (" + metres(v) + " m)");
+      }
+    }
+  }
+}
+
+void write_mintime_samples(const Locus& locus, const MintimeInput& in, const Vector2d& split_a,
+                           const Eigen::Ref<const Eigen::VectorXd>& s, SampleRows robot_a, SampleRows robot_b,
+                           SampleRows relative) {
+  const Eigen::Index n = s.size();
+  if (robot_a.rows() != n || robot_b.rows() != n || relative.rows() != n)
+    throw InvalidInput("write_mintime_samples: " + std::to_string(n) + " arc lengths need as many rows, got " +
+                       std::to_string(robot_a.rows()) + ", " + std::to_string(robot_b.rows()) + " and " +
+                       std::to_string(relative.rows()));
+  if (in.robots != 1 && in.robots != 2) throw InvalidInput("robots must be 1 or 2, got " + std::to_string(in.robots));
+  locus.validate();
+  // The planner's own position lookup (the same values as locus.position), so that the samples are
+  // the very ones plan_mintime writes.
+  MintimeStats unused;
+  const detail::LocusWindow path(locus, unused, 1, 1.0);
+  const Vector2d q0 = locus.start();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Vector2d pa, pb;
+    detail::split_offset(path.at(s[i]) - q0, split_a, in.robots, pa, pb);
+    robot_a.row(i) = (in.start_a_m + pa).transpose();
+    robot_b.row(i) = (in.start_b_m + pb).transpose();
+    relative.row(i) = (q0 + pa - pb).transpose();
+  }
+  check_mintime_travel(in, robot_a, robot_b);
+}
+
+void segments_under_way(const Locus& locus, const Eigen::Ref<const Eigen::VectorXd>& s,
+                        Eigen::Ref<Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>> segment) {
+  const Eigen::Index n = s.size();
+  if (segment.size() != n)
+    throw InvalidInput("segments_under_way: " + std::to_string(n) + " arc lengths need as many entries, got " +
+                       std::to_string(segment.size()));
+  const std::size_t count = locus.segment_count();
+  if (count == 0) throw InvalidInput("locus has no segments");
+  std::vector<double> starts(count);
+  for (std::size_t k = 0; k < count; ++k) starts[k] = locus.segment_start(k);
+  // The last start at or before x: upper_bound - 1, clipped to [0, count - 1].
+  const auto search = [&](double x) {
+    const auto it = std::upper_bound(starts.begin(), starts.end(), x);
+    return it == starts.begin() ? std::size_t{0} : static_cast<std::size_t>(it - starts.begin()) - 1;
+  };
+  std::size_t k = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double x = s[i];
+    if (i == 0 || x < s[i - 1]) {
+      k = search(x);
+    } else {
+      while (k + 1 < count && starts[k + 1] <= x) ++k;
+    }
+    segment[i] = static_cast<std::int64_t>(k);
+  }
+}
+
+}  // namespace servotraj
