@@ -8,7 +8,8 @@ planning and verification time, one row per file.
 :func:`run` is ``make bench``'s part (bench/run.py): issue 12 item 8's figures for the size test,
 ``cncjs_tball-pocket.gcode`` (40 000 segments): planning time (goal <= 2 s), the end-to-end CLI time
 (``servotraj program FILE``: read, plan, verify, write, plots) and its peak memory (goal <= 500 MB),
-in a fresh child process, the independent verification's time, and planning time on the first
+in a fresh child process, the planning's time and peak RSS in a fresh process of its own, the
+independent verification's time, and planning time on the first
 1/4, 1/2 and all of the program (linear growth: time per sample stays flat); then every program's
 cycle, gap and planning time. Times are CPU times (the process's, the core's thread included; the
 child's from getrusage), with the wall time in the note: on a shared machine only CPU compares.
@@ -69,6 +70,7 @@ SIZE_TEST = "cncjs_tball-pocket.gcode"
 GOAL_PLANNING_S = 2.0
 GOAL_PEAK_MIB = 500.0
 PEAK_TAG = "peak-rss-kib:"
+PLAN_TAG = "plan-child:"
 #: Fractions of the size test's lines planned for the growth table.
 FRACTIONS = (0.25, 0.5, 1.0)
 
@@ -98,6 +100,26 @@ def _plan_timed(path: Path, verify: bool = False) -> Dict[str, Any]:
         report = verify_plan(p.columns(), jsonable(p.summary()))
         out.update(verify_s=time.perf_counter() - start, verify_cpu_s=time.process_time() - cpu, verified=report.ok)
     return out
+
+
+def _plan_child(path: Path) -> Dict[str, Any]:
+    """program.plan on ``path`` in a fresh interpreter: its CPU time and the process's peak RSS
+    (VmHWM: imports, reading and planning; the planning's own memory is what a fresh process shows)."""
+    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--plan-child", str(path)],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    for line in proc.stdout.splitlines():
+        if line.startswith(PLAN_TAG):
+            return {"status": proc.returncode, **json.loads(line[len(PLAN_TAG):])}
+    return {"status": proc.returncode or 1, "output": proc.stdout[-300:]}
+
+
+def _plan_main(path: str) -> int:
+    out = _plan_timed(Path(path))
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            out["peak_mib"] = int(line.split()[1]) / 1024.0
+    print(PLAN_TAG + json.dumps(out), flush=True)
+    return 0
 
 
 def _cli_child(path: Path) -> Dict[str, Any]:
@@ -144,6 +166,16 @@ def run(size: str = "full") -> List[Dict[str, Any]]:
                         servotraj=r["planning_cpu_s"], ratio=(r["planning_cpu_s"] / max(r["samples"], 1)) / per,
                         note=f"{r['samples']} samples; ratio column = CPU time per sample / the whole program's "
                         "(1: linear growth)"))
+    fresh = _plan_child(path)
+    if fresh["status"] != 0:
+        rows.append(missing(SECTION, case, "planning in a fresh process", f"exit {fresh['status']}: "
+                            f"{fresh.get('output', '')}"))
+    else:
+        rows.append(row(SECTION, case, "planning time in a fresh process (program.plan), CPU", unit="s",
+                        servotraj=fresh["planning_cpu_s"], note=f"goal <= {GOAL_PLANNING_S:g} s; wall "
+                        f"{fresh['planning_s']:.2f} s"))
+        rows.append(row(SECTION, case, "peak RSS of that process (import, read, plan)", unit="MiB",
+                        servotraj=fresh.get("peak_mib"), note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
     rows.append(row(SECTION, case, "independent verification (verify_plan), CPU", unit="s",
                     servotraj=whole["verify_cpu_s"], note=f"wall {whole['verify_s']:.2f} s; "
                     f"{'verified' if whole['verified'] else 'FAILS its verification'}"))
@@ -183,9 +215,12 @@ def main(argv: List[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("overrides", nargs="*", help="key=value program settings")
     ap.add_argument("--cli-child", nargs=2, metavar=("FILE", "OUT"), help=argparse.SUPPRESS)
+    ap.add_argument("--plan-child", metavar="FILE", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.cli_child:
         return _cli_main(*args.cli_child)
+    if args.plan_child:
+        return _plan_main(args.plan_child)
     if not args.folder.is_dir():
         print(f"bench program: no programs at {args.folder}: skipped")
         return 0

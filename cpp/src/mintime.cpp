@@ -203,17 +203,27 @@ double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, do
   const Eigen::Index n = g.size();
   const double L = g[n - 1];
   if (n < 2 || !(L > 0.0) || !(prof.duration_s > 0.0)) return continuous_s;
+  // upper_bound(b, b + n, x) - b, looked for first next to the last answer: the bisections below
+  // ask for points within a step or so of each other, millions of times on a long program.
+  const double* b = g.data();
+  Eigen::Index hint = 0;
+  const auto upper = [&](double x) {
+    const auto is_answer = [&](Eigen::Index i) { return (i == n || x < b[i]) && (i == 0 || !(x < b[i - 1])); };
+    for (const Eigen::Index d : {0, 1, -1, 2, -2, 3, 4}) {
+      const Eigen::Index i = hint + d;
+      if (i >= 0 && i <= n && is_answer(i)) return hint = i;
+    }
+    return hint = static_cast<Eigen::Index>(std::upper_bound(b, b + n, x) - b);
+  };
   const auto speed = [&](double x) {  // v^2 is linear in s between grid points
-    const double* b = g.data();
-    const Eigen::Index k =
-        std::clamp<Eigen::Index>(static_cast<Eigen::Index>(std::upper_bound(b, b + n, x) - b), 1, n - 1);
+    const Eigen::Index k = std::clamp<Eigen::Index>(upper(x), 1, n - 1);
     const double u = std::clamp((x - g[k - 1]) / std::max(g[k] - g[k - 1], 1e-300), 0.0, 1.0);
     return std::sqrt(std::max(0.0, v[k - 1] * v[k - 1] + u * (v[k] * v[k] - v[k - 1] * v[k - 1])));
   };
   // A step across a joint next to an arc sees only part of the curvature change (first order);
   // within one arc the sampled problem differs from the continuous one to second order only.
-  const auto touches_arc = [&](double a, double b) {
-    const std::size_t k0 = piece.segment_at(a), k1 = piece.segment_at(b);
+  const auto touches_arc = [&](std::size_t k0, double end) {
+    const std::size_t k1 = piece.segment_at(end);
     for (std::size_t k = k0; k1 > k0 && k <= k1; ++k)
       if (piece.segment(k).kind != SegmentKind::Line) return true;
     return false;
@@ -223,10 +233,12 @@ double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, do
   while (steps < 1e8) {
     check_interrupt();
     double lo = 0.0, hi = l_max;
+    const std::size_t k0 = piece.segment_at(x);
+    const double vx = speed(x);
     for (int it = 0; it < 50 && hi - lo > 1e-12 * l_max; ++it) {
       const double l = 0.5 * (lo + hi);
       const double vm = speed(x + 0.5 * l);
-      const double cap = T * (touches_arc(x, std::min(L, x + l)) ? std::max(speed(x), vm) : vm);
+      const double cap = T * (touches_arc(k0, std::min(L, x + l)) ? std::max(vx, vm) : vm);
       (l <= cap ? lo : hi) = l;
     }
     steps += 1.0;
