@@ -429,3 +429,16 @@ def test_samples_written_from_arc_lengths_are_the_planners_own(tmp_path):
     frozen[2].flags.writeable = False
     with pytest.raises(TypeError):  # a read-only buffer would be a copy: refused, not written in vain
         _core.write_mintime_samples(locus, inp, list(own.split_a), own.s, *frozen)
+
+
+def test_a_block_leaving_the_travel_is_no_solution_naming_its_lines(tmp_path):
+    # The travel is checked where the core writes the block's samples into the program's columns.
+    from servotraj.errors import NoSolutionError
+
+    path = write(tmp_path, PART)
+    settings = program.SCHEMA.load(overrides={"": {"program": str(path)},
+                                              "robot_a": {"travel": [[0.0, 0.155], [0.0, 1.0]]}})
+    with pytest.raises(NoSolutionError, match=r"part\.ngc:\d+-\d+ \((contour|rapid)\): robot A leaves its x travel"):
+        program.plan(settings)
+    settings["robot_a"]["travel"] = [[0.0, 0.2], [0.0, 1.0]]
+    assert program.plan(settings).robot_a[:, 0].max() <= 0.2
