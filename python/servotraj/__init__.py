@@ -56,3 +56,8 @@ __all__ += ["G2Smoothed", "make_clothoid", "segment_piece", "smooth_curvature", 
 from ._core import coop_split_time  # noqa: E402,F401,I001
 
 __all__ += ["coop_split_time"]
+
+# A whole program's samples written by the core into one buffer (issue 12 item 8), apart as above.
+from ._core import segments_under_way, write_mintime_samples  # noqa: E402,F401,I001
+
+__all__ += ["segments_under_way", "write_mintime_samples"]
