@@ -14,6 +14,7 @@
 #include "servotraj/locus_window.hpp"
 #include "servotraj/mintime_improved.hpp"
 #include "servotraj/mintime_jerk.hpp"
+#include "servotraj/mintime_samples.hpp"
 #include "servotraj/mintime_thesis.hpp"
 #include "servotraj/time_optimal.hpp"
 
@@ -133,24 +134,6 @@ Split choose_split(const MintimeInput& in) {
   return s;
 }
 
-// Every sample of each robot within its travel; NoSolution naming the robot, axis and time.
-void check_travel(const MintimeInput& in, const MintimeResult& out) {
-  if (!in.per_robot_limits) return;
-  for (const auto* r : {&in.robot_a, &in.robot_b}) {
-    const Eigen::MatrixX2d& p = r == &in.robot_a ? out.robot_a_m : out.robot_b_m;
-    for (int j = 0; j < 2; ++j) {
-      const Eigen::Index n = p.rows();
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double v = p(i, j);
-        if (v >= r->travel_m(j, 0) && v <= r->travel_m(j, 1)) continue;
-        throw NoSolution(std::string(r == &in.robot_a ? "robot A" : "robot B") + " leaves its " + (j == 0 ? "x" : "y") +
-                         " travel [" + metres(r->travel_m(j, 0)) + ", " + metres(r->travel_m(j, 1)) +
-                         "] m at t = " + metres(out.t_s[i]) + " s (" + metres(v) + " m)");
-      }
-    }
-  }
-}
-
 // Rest-to-rest time of distance d at top speed v and acceleration a (the trapezoid, or the
 // triangle where v is never reached).
 double rest_to_rest(double d, double v, double a) { return v * v >= a * d ? 2.0 * std::sqrt(d / a) : d / v + v / a; }
@@ -223,17 +206,27 @@ double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, do
   const Eigen::Index n = g.size();
   const double L = g[n - 1];
   if (n < 2 || !(L > 0.0) || !(prof.duration_s > 0.0)) return continuous_s;
+  // upper_bound(b, b + n, x) - b, looked for first next to the last answer: the bisections below
+  // ask for points within a step or so of each other, millions of times on a long program.
+  const double* b = g.data();
+  Eigen::Index hint = 0;
+  const auto upper = [&](double x) {
+    const auto is_answer = [&](Eigen::Index i) { return (i == n || x < b[i]) && (i == 0 || !(x < b[i - 1])); };
+    for (const Eigen::Index d : {0, 1, -1, 2, -2, 3, 4}) {
+      const Eigen::Index i = hint + d;
+      if (i >= 0 && i <= n && is_answer(i)) return hint = i;
+    }
+    return hint = static_cast<Eigen::Index>(std::upper_bound(b, b + n, x) - b);
+  };
   const auto speed = [&](double x) {  // v^2 is linear in s between grid points
-    const double* b = g.data();
-    const Eigen::Index k =
-        std::clamp<Eigen::Index>(static_cast<Eigen::Index>(std::upper_bound(b, b + n, x) - b), 1, n - 1);
+    const Eigen::Index k = std::clamp<Eigen::Index>(upper(x), 1, n - 1);
     const double u = std::clamp((x - g[k - 1]) / std::max(g[k] - g[k - 1], 1e-300), 0.0, 1.0);
     return std::sqrt(std::max(0.0, v[k - 1] * v[k - 1] + u * (v[k] * v[k] - v[k - 1] * v[k - 1])));
   };
   // A step across a joint next to an arc sees only part of the curvature change (first order);
   // within one arc the sampled problem differs from the continuous one to second order only.
-  const auto touches_arc = [&](double a, double b) {
-    const std::size_t k0 = piece.segment_at(a), k1 = piece.segment_at(b);
+  const auto touches_arc = [&](std::size_t k0, double end) {
+    const std::size_t k1 = piece.segment_at(end);
     for (std::size_t k = k0; k1 > k0 && k <= k1; ++k)
       if (piece.segment(k).kind != SegmentKind::Line) return true;
     return false;
@@ -243,10 +236,12 @@ double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, do
   while (steps < 1e8) {
     check_interrupt();
     double lo = 0.0, hi = l_max;
+    const std::size_t k0 = piece.segment_at(x);
+    const double vx = speed(x);
     for (int it = 0; it < 50 && hi - lo > 1e-12 * l_max; ++it) {
       const double l = 0.5 * (lo + hi);
       const double vm = speed(x + 0.5 * l);
-      const double cap = T * (touches_arc(x, std::min(L, x + l)) ? std::max(speed(x), vm) : vm);
+      const double cap = T * (touches_arc(k0, std::min(L, x + l)) ? std::max(vx, vm) : vm);
       (l <= cap ? lo : hi) = l;
     }
     steps += 1.0;
@@ -629,12 +624,15 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
       for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
         if (in.variant == MintimeVariant::Improved) {
-          const auto piece =
+          auto piece =
               detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
                                           use_guide ? &guide : nullptr, T, use_guide && in.speed_cap, chord_tol);
           // The robots' positions follow from the arc lengths (robot_offsets below): a long
           // program's millions of samples are not held twice.
-          s_all.insert(s_all.end(), piece.begin(), piece.end());
+          if (s_all.empty())
+            s_all = std::move(piece);  // one piece (a blended contour): no second copy
+          else
+            s_all.insert(s_all.end(), piece.begin(), piece.end());
         } else {
           const auto piece = detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
           for (const detail::ThesisSample& smp : piece) {
@@ -674,13 +672,16 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       pb = pb_all[k];
       return;
     }
-    const Vector2d dq = path.at(s_all[k]) - q0;
-    pa = in.robots == 2 ? Vector2d(split.r_a.cwiseProduct(dq)) : dq;
-    pb = in.robots == 2 ? Vector2d(-(Vector2d::Ones() - split.r_a).cwiseProduct(dq)) : Vector2d::Zero();
+    detail::split_offset(path.at(s_all[k]) - q0, split.r_a, in.robots, pa, pb);
   };
   const auto n = static_cast<Eigen::Index>(s_all.size());
   out.path_length_m = L;
   out.duration_s = static_cast<double>(n - 1) * T;
+  if (from_s && !in.sample_columns) {
+    // The caller writes the samples from s_m (write_mintime_samples, which checks the travel too).
+    out.s_m = Eigen::Map<const Eigen::VectorXd>(s_all.data(), n);
+    return out;
+  }
   out.t_s.resize(n);
   out.s_m.resize(n);
   out.robot_a_m.resize(n, 2);
@@ -709,7 +710,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     pa_prev = pa;
     pb_prev = pb;
   }
-  check_travel(in, out);
+  check_mintime_travel(in, out.robot_a_m, out.robot_b_m);
   return out;
 }
 

@@ -470,7 +470,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                chord_tolerance: float = _DEFAULT.chord_tolerance_m, robot_a: Optional[RobotLimits] = None,
                robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
                split_within_contribution: bool = False, jerk: float = 0.0,
-               curvature_tolerance: float = 0.0, certificate_beside_plan: bool = True) -> MintimePlan:
+               curvature_tolerance: float = 0.0, certificate_beside_plan: bool = True, sample_columns: bool = True) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -497,6 +497,10 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     ``certificate_beside_plan`` (default) computes a certificate that comes from the braking guide (a
     locus without corners) in a second thread while the planner steps: the same numbers, sooner on a
     machine of two or more hardware threads; False: one thread.
+    ``sample_columns=False`` (improved variant, not jerk-limited; else ignored) leaves ``t``,
+    ``robot_a``, ``robot_b``, ``relative`` and ``contribution_a`` empty and the travel unchecked: the
+    caller writes the samples from ``s`` with ``_core.write_mintime_samples`` (a whole program's
+    blocks into one buffer), which checks the travel.
     See the module docstring for the split and the certificate. Raises InputError for bad
     values and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out,
     saying how far it got, or a robot leaves its travel.
@@ -537,6 +541,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     # problem, its profile is reused (one more solve on a grid twice as fine).
     inp.certificate = bool(certificate)
     inp.certificate_beside_plan = bool(certificate_beside_plan)
+    inp.sample_columns = bool(sample_columns)
     t0 = time.perf_counter()
     res = run_interruptible(_core.plan_mintime, locus, inp)  # Ctrl-C acts at once, not when the core returns
     planning = time.perf_counter() - t0
