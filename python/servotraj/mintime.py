@@ -470,7 +470,8 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                chord_tolerance: float = _DEFAULT.chord_tolerance_m, robot_a: Optional[RobotLimits] = None,
                robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
                split_within_contribution: bool = False, jerk: float = 0.0,
-               curvature_tolerance: float = 0.0, certificate_beside_plan: bool = True, sample_columns: bool = True) -> MintimePlan:
+               curvature_tolerance: float = 0.0, certificate_beside_plan: bool = True,
+               sample_columns: bool = True) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
