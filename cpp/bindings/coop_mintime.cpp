@@ -37,6 +37,9 @@ void bind_coop_mintime(py::module_& m) {
       .def_readwrite("search_intervals", &CoopMinTimeInput::search_intervals, "phase-plane intervals inside the search")
       .def_readwrite("final_intervals", &CoopMinTimeInput::final_intervals, "phase-plane intervals of the final plan")
       .def_readwrite("evaluation_budget", &CoopMinTimeInput::evaluation_budget, "most inner solves of the search")
+      .def_readwrite("polish_intervals", &CoopMinTimeInput::polish_intervals,
+                     "intervals of the pair's polish grid (split and time law together), 0: no polish")
+      .def_readwrite("polish_iterations", &CoopMinTimeInput::polish_iterations, "most Newton steps of the polish")
       .def("validate", &CoopMinTimeInput::validate, "Raises InvalidInput for a bad parameter");
   py::class_<CoopMinTimePlan>(m, "CoopMinTimePlan", "A sampled minimum-time plan of the pair or of one arm")
       .def_readonly("movers", &CoopMinTimePlan::movers, "which arms move")
@@ -57,6 +60,12 @@ void bind_coop_mintime(py::module_& m) {
       .def_readonly("coefficients", &CoopMinTimePlan::coefficients, "basis coefficients of the split (m)")
       .def_readonly("limit_scale", &CoopMinTimePlan::limit_scale, "fraction of the bounds planned with")
       .def_readonly("evaluations", &CoopMinTimePlan::evaluations, "inner solves of the search")
+      .def_readonly("polished", &CoopMinTimePlan::polished, "the plan follows the polished split, not the searched one")
+      .def_readonly("polish_iterations", &CoopMinTimePlan::polish_iterations, "Newton steps of the polish (0: not run)")
+      .def_readonly("basis_time_s", &CoopMinTimePlan::basis_time_s,
+                    "phase-plane time of the searched split on the polish grid (s), 0: no polish")
+      .def_readonly("polish_time_s", &CoopMinTimePlan::polish_time_s,
+                    "the polish's time on its grid (s; inf: it could not start), 0: no polish")
       .def_readonly("planning_time_s", &CoopMinTimePlan::planning_time_s, "wall time of the call (s)");
   m.def(
       "coop_split_time",

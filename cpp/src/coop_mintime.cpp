@@ -1,6 +1,8 @@
 #include "servotraj/coop_mintime.hpp"
 
 #include <Eigen/LU>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
 
 #include <algorithm>
 #include <chrono>
@@ -86,6 +88,8 @@ struct Geometry {
   std::vector<Side> left, right;       // derivatives of d from the interval before / after the node
   Eigen::MatrixXd phi, phi_s, phi_ss;  // basis and its s-derivatives, node x basis
   std::vector<char> corner;            // passed at rest
+  std::vector<Eigen::Vector2d> d_mid;  // d at each interval's midpoint (the polish's rows there)
+  std::vector<Side> mid;               // derivatives of d at each interval's midpoint
 };
 
 Geometry make_geometry(const Locus& locus, int intervals, int sines, int local) {
@@ -126,6 +130,11 @@ Geometry make_geometry(const Locus& locus, int intervals, int sines, int local) 
       g.phi_s(r, k) = fs[k];
       g.phi_ss(r, k) = fss[k];
     }
+  }
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double sm = 0.5 * (g.s[i] + g.s[i + 1]);
+    g.d_mid.push_back(locus.position(sm) - x0);
+    g.mid.push_back(side(sm));
   }
   for (double c : locus.corners()) {
     const auto it = std::lower_bound(g.s.begin(), g.s.end(), c - 1e-12 * L);
@@ -307,14 +316,17 @@ bool node_rows(const Geometry& g, std::size_t i, const Arm& arm_a, const Arm& ar
 
 // The phase-plane grid and bounds of one split; false (with `why`) when it leaves a workspace.
 bool build_phase(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
-                 const Split& sp, PhaseGrid& grid, std::vector<PhaseBounds>& rows, std::string* why) {
+                 const Split& sp, PhaseGrid& grid, std::vector<PhaseBounds>& rows, std::string* why,
+                 const std::vector<NodeSplit>* given = nullptr) {
   const std::size_t n = g.s.size();
   grid.s = g.s;
   grid.h.clear();
   grid.x_cap.assign(n, 0.0);
   rows.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    if (!node_rows(g, i, arm_a, arm_b, in, bd, node_split(g, i, sp), rows[i], grid.x_cap[i], why)) return false;
+    if (!node_rows(g, i, arm_a, arm_b, in, bd, given ? (*given)[i] : node_split(g, i, sp), rows[i], grid.x_cap[i],
+                   why))
+      return false;
   return true;
 }
 
@@ -392,7 +404,8 @@ double end_backward(const PhaseBounds& b, double h, double x_next) {
 // (gradient untouched) when the split is not reachable or the passes stall.
 double split_time_gradient(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
                            const Bounds& bd, const Split& sp, Eigen::VectorXd* grad,
-                           std::vector<double>* profile = nullptr, bool both_ends = false) {
+                           std::vector<double>* profile = nullptr, bool both_ends = false,
+                           const std::vector<NodeSplit>* given = nullptr) {
   check_interrupt();                     // Ctrl-C (interrupt.hpp)
   const std::size_t n = g.s.size() - 1;  // intervals
   std::vector<PhaseBounds> rows(n + 1);
@@ -400,7 +413,7 @@ double split_time_gradient(const Geometry& g, const Arm& arm_a, const Arm& arm_b
   std::vector<char> clamped_beta(n + 1, 0);
   std::vector<NodeSplit> z(n + 1);
   for (std::size_t i = 0; i <= n; ++i) {
-    z[i] = node_split(g, i, sp);
+    z[i] = given ? (*given)[i] : node_split(g, i, sp);
     if (!node_rows(g, i, arm_a, arm_b, in, bd, z[i], rows[i], cap[i], nullptr)) return kInf;
   }
   for (std::size_t i = n; i-- > 0;) {
@@ -491,11 +504,12 @@ double split_time_gradient(const Geometry& g, const Arm& arm_a, const Arm& arm_b
 
 // Minimum time of one split on `g`, inf when it is not reachable or the passes stall.
 double split_time(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in, const Bounds& bd,
-                  const Split& sp, std::string* why = nullptr, PhaseProfile* profile = nullptr) {
+                  const Split& sp, std::string* why = nullptr, PhaseProfile* profile = nullptr,
+                  const std::vector<NodeSplit>* given = nullptr) {
   check_interrupt();  // Ctrl-C (interrupt.hpp)
   PhaseGrid grid;
   std::vector<PhaseBounds> rows;
-  if (!build_phase(g, arm_a, arm_b, in, bd, sp, grid, rows, why)) return kInf;
+  if (!build_phase(g, arm_a, arm_b, in, bd, sp, grid, rows, why, given)) return kInf;
   const BoundsAt at = [&](std::size_t i, PhaseBounds& b) { b = rows[i]; };
   try {
     PhaseProfile p = solve_phase_plane(grid, at, at, PassRule::Exact);
@@ -571,10 +585,524 @@ Eigen::VectorXd bfgs_search(const Objective& f, Eigen::VectorXd x, double& fx, c
   return x;
 }
 
+// ---- Polish: the split and the time law solved together by direct transcription (issue 14) ----
+//
+// The minimum-time pair has three of its four joints on their acceleration bounds nearly everywhere
+// (the pair has three degrees of freedom: s and the split), switching about 25 times along the S
+// (bench/nlp_coop.py's solution). For a split given by a smooth basis the phase plane rides a vertex
+// where two rows meet; a third row meeting them needs D_ss tuned pointwise, and the time is
+// nonsmooth there, so BFGS on the basis stalls 2 % above the optimum. The polish takes the split's
+// smooth part E(s) (D = -lambda d + E) as a quadratic spline on the polish grid (E, E_s at each
+// node, E_ss constant on each interval: its switches are free) and the squared speeds x at the
+// nodes as unknowns, with every joint row at both ends of each interval as an inequality, and
+// minimises the phase-plane time sum 2 h / (sqrt(x_i) + sqrt(x_i+1)) by a feasible primal barrier
+// method: Newton steps on the barrier function (the rows' second derivatives left out), the
+// integration of the spline as linear equalities, a sparse KKT solve, and a backtracking line
+// search that keeps every row strictly inside its bounds and both arms regular.
+
+// A quadratic spline of the split's smooth part: E, E_s at the knots, E_ss on each interval.
+struct SplineSplit {
+  double lambda = 0.0;
+  std::vector<double> s;             // knots (m)
+  std::vector<Eigen::Vector2d> E, S;  // E, E_s at each knot
+  std::vector<Eigen::Vector2d> G;    // E_ss on interval i (knots i, i + 1)
+  NodeSplit at(double sq) const {  // E and its derivatives at sq, the interval to the right at a knot
+    const std::size_t n = s.size() - 1;
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(s.begin(), s.end(), sq) - s.begin());
+    i = std::min(n - 1, i == 0 ? 0 : i - 1);
+    const double t = sq - s[i];
+    NodeSplit z;
+    z.lambda = lambda;
+    z.D = E[i] + S[i] * t + 0.5 * G[i] * t * t;
+    z.Ds = S[i] + G[i] * t;
+    z.Dss = G[i];
+    return z;
+  }
+};
+
+// Joint path derivatives of both arms at node i, from the interval after it (right) or before it
+// (left), and their derivatives in (E, E_s, E_ss) by forward differences.
+struct NodeKin {
+  double qs[4], qss[4];
+  double dqs[4][6], dqss[4][6];
+};
+
+bool arm_rows_at(const Eigen::Vector2d& d, const Side& sd, const Arm& arm_a, const Arm& arm_b,
+                 const CoopMinTimeInput& in, const NodeSplit& z, double* qs, double* qss) {
+  const Eigen::Vector2d pb = in.start_m + z.D - z.lambda * d, pa = pb + d;
+  const Eigen::Vector2d pb_s = z.Ds - z.lambda * sd.d_s, pb_ss = z.Dss - z.lambda * sd.d_ss;
+  const Eigen::Vector2d pa_s = pb_s + sd.d_s, pa_ss = pb_ss + sd.d_ss;
+  Eigen::Vector2d a_s, a_ss, b_s, b_ss;
+  double sa = 0, sb = 0;
+  if (!node_kinematics(arm_a.params(), pa, pa_s, pa_ss, a_s, a_ss, sa)) return false;
+  if (!node_kinematics(arm_b.params(), pb, pb_s, pb_ss, b_s, b_ss, sb)) return false;
+  if (std::abs(sa) < in.min_sin_beta || std::abs(sb) < in.min_sin_beta) return false;
+  qs[0] = a_s.x(), qs[1] = a_s.y(), qs[2] = b_s.x(), qs[3] = b_s.y();
+  qss[0] = a_ss.x(), qss[1] = a_ss.y(), qss[2] = b_ss.x(), qss[3] = b_ss.y();
+  return true;
+}
+
+bool node_kin(const Eigen::Vector2d& d, const Side& sd, double L, const Arm& arm_a, const Arm& arm_b,
+              const CoopMinTimeInput& in, const NodeSplit& z, NodeKin& k, bool derivatives) {
+  if (!arm_rows_at(d, sd, arm_a, arm_b, in, z, k.qs, k.qss)) return false;
+  if (!derivatives) return true;
+  for (int m = 0; m < 6; ++m) {
+    NodeSplit zz = z;
+    const double e = m < 2 ? 1e-8 : (m < 4 ? 1e-7 : 1e-7 / L);
+    if (m < 2)
+      zz.D(m) += e;
+    else if (m < 4)
+      zz.Ds(m - 2) += e;
+    else
+      zz.Dss(m - 4) += e;
+    double qs[4], qss[4];
+    if (!arm_rows_at(d, sd, arm_a, arm_b, in, zz, qs, qss)) return false;
+    for (int j = 0; j < 4; ++j) {
+      k.dqs[j][m] = (qs[j] - k.qs[j]) / e;
+      k.dqss[j][m] = (qss[j] - k.qss[j]) / e;
+    }
+  }
+  return true;
+}
+
+struct PolishResult {
+  SplineSplit split;
+  std::vector<double> x;  // squared speeds at the polish grid's nodes
+  double time_s = kInf;  // the polish grid's time of the result
+  int iterations = 0;    // Newton steps taken
+};
+
+// Unknowns per node i, at 7 i: x, E (2), E_s (2), E_ss of the interval after it (2).
+constexpr int kNodeVars = 7;
+
+// Barrier value of the state w (inf when a row is not strictly inside its bounds or an arm leaves
+// its workspace); with `grad`/`hess`, the gradient and the Gauss-Newton Hessian (triplets).
+double polish_barrier(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
+                      const Bounds& bd, double lambda, const std::vector<char>& fixed_x, const Eigen::VectorXd& w,
+                      double mu,
+                      Eigen::VectorXd* grad, std::vector<Eigen::Triplet<double>>* hess, double* time_out) {
+  const std::size_t n = g.s.size() - 1;
+  const bool deriv = grad != nullptr;
+  if (deriv) grad->setZero(w.size());
+  auto X = [&](std::size_t i) { return w(static_cast<Eigen::Index>(kNodeVars * i)); };
+  auto zat = [&](std::size_t node, std::size_t interval) {
+    NodeSplit z;
+    z.lambda = lambda;
+    const Eigen::Index b = static_cast<Eigen::Index>(kNodeVars * node), c = static_cast<Eigen::Index>(kNodeVars * interval);
+    z.D << w(b + 1), w(b + 2);
+    z.Ds << w(b + 3), w(b + 4);
+    z.Dss << w(c + 5), w(c + 6);
+    return z;
+  };
+  // Accumulates -mu log(sigma) for one inequality sigma > 0 with its sparse gradient (idx, val).
+  double phi = 0.0;
+  int idx[16];
+  double val[16];
+  // The Hessian of interval i's terms involves nodes i and i + 1 only: summed in a dense block and
+  // written once per interval.
+  Eigen::Matrix<double, 2 * kNodeVars, 2 * kNodeVars> block;
+  int base = 0;
+  auto add_log = [&](double sigma, int nz) {
+    if (!(sigma > 0)) return false;
+    phi -= mu * std::log(sigma);
+    if (deriv) {
+      for (int a = 0; a < nz; ++a) (*grad)(idx[a]) -= mu * val[a] / sigma;
+      const double wgt = mu / (sigma * sigma);
+      for (int a = 0; a < nz; ++a)
+        for (int b = 0; b < nz; ++b) block(idx[a] - base, idx[b] - base) += wgt * val[a] * val[b];
+    }
+    return true;
+  };
+  double T = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = g.s[i + 1] - g.s[i], xa = X(i), xb = X(i + 1);
+    if (xa < 0 || xb < 0 || !(xa + xb > 0)) return kInf;
+    block.setZero();
+    base = static_cast<int>(kNodeVars * i);
+    const double p = std::sqrt(xa), q = std::sqrt(xb), ps = p + q;
+    T += 2 * h / ps;
+    if (deriv) {  // d and d2 of 2 h / (sqrt(xa) + sqrt(xb)) in the free x's
+      const Eigen::Index ia = static_cast<Eigen::Index>(kNodeVars * i), ib = ia + kNodeVars;
+      const bool fa = !fixed_x[i], fb = !fixed_x[i + 1];
+      if (fa) {
+        (*grad)(ia) += -h / (ps * ps * p);
+        block(0, 0) += h * (1 / (ps * ps * ps * p * p) + 0.5 / (ps * ps * p * p * p));
+      }
+      if (fb) {
+        (*grad)(ib) += -h / (ps * ps * q);
+        block(kNodeVars, kNodeVars) += h * (1 / (ps * ps * ps * q * q) + 0.5 / (ps * ps * q * q * q));
+      }
+      if (fa && fb) {
+        const double c = h / (ps * ps * ps * p * q);
+        block(0, kNodeVars) += c;
+        block(kNodeVars, 0) += c;
+      }
+    }
+    const double u = (xb - xa) / (2 * h);
+    const double L = g.s.back() > 0 ? g.s.back() : 1.0, hm = 0.5 * h;
+    // The rows at the interval's start (right of node i), end (left of node i + 1) and midpoint (the
+    // spline and x between them, so the plan between the nodes does not leave its bounds).
+    for (int side = 0; side < 3; ++side) {
+      const std::size_t node = i + (side == 1 ? 1 : 0);
+      NodeKin k;
+      NodeSplit z = zat(node, i);
+      if (side == 2) {
+        z.D += z.Ds * hm + 0.5 * z.Dss * hm * hm;
+        z.Ds += z.Dss * hm;
+      }
+      const Eigen::Vector2d& dd = side == 2 ? g.d_mid[i] : g.d[node];
+      const Side& sd = side == 0 ? g.right[node] : (side == 1 ? g.left[node] : g.mid[i]);
+      if (!node_kin(dd, sd, L, arm_a, arm_b, in, z, k, deriv)) return kInf;
+      const double xs = side == 0 ? xa : (side == 1 ? xb : 0.5 * (xa + xb));
+      const double wa = side == 0 ? 1.0 : (side == 1 ? 0.0 : 0.5);  // d xs / d xa
+      const int ia = static_cast<int>(kNodeVars * i), ib = ia + kNodeVars, in0 = static_cast<int>(kNodeVars * node);
+      for (int j = 0; j < 4; ++j) {
+        const double r = k.qs[j] * u + k.qss[j] * xs, a = bd.accel(j);
+        int nz = 0;
+        if (deriv) {
+          double dy[6];
+          for (int m = 0; m < 6; ++m) dy[m] = k.dqs[j][m] * u + k.dqss[j][m] * xs;
+          if (side == 2) {  // chain through E(mid) = E + S hm + G hm^2 / 2, S(mid) = S + G hm
+            for (int m = 0; m < 2; ++m) {
+              dy[4 + m] += dy[2 + m] * hm + dy[m] * 0.5 * hm * hm;
+              dy[2 + m] += dy[m] * hm;
+            }
+          }
+          idx[nz] = ia, val[nz++] = -k.qs[j] / (2 * h) + wa * k.qss[j];
+          idx[nz] = ib, val[nz++] = k.qs[j] / (2 * h) + (1.0 - wa) * k.qss[j];
+          for (int m = 0; m < 4; ++m) idx[nz] = in0 + 1 + m, val[nz++] = dy[m];
+          for (int m = 4; m < 6; ++m) idx[nz] = ia + 1 + m, val[nz++] = dy[m];  // E_ss of interval i
+        }
+        const double sp = a - r, sm = a + r;  // both sides of the row: gradients -dr and +dr
+        if (!(sp > 0 && sm > 0)) return kInf;
+        phi -= mu * (std::log(sp) + std::log(sm));
+        if (deriv) {
+          for (int c = 0; c < nz; ++c) (*grad)(idx[c]) += mu * val[c] * (1 / sp - 1 / sm);
+          const double wgt = mu * (1 / (sp * sp) + 1 / (sm * sm));
+          for (int c = 0; c < nz; ++c)
+            for (int e = 0; e < nz; ++e) block(idx[c] - base, idx[e] - base) += wgt * val[c] * val[e];
+        }
+        if (side == 0 && std::isfinite(bd.vel(j)) && !fixed_x[i]) {  // q_s^2 x <= v^2 at node i
+          const double v = bd.vel(j);
+          nz = 0;
+          if (deriv) {
+            idx[nz] = ia, val[nz++] = -k.qs[j] * k.qs[j];
+            for (int m = 0; m < 4; ++m) idx[nz] = in0 + 1 + m, val[nz++] = -2 * k.qs[j] * k.dqs[j][m] * xa;
+          }
+          if (!add_log(v * v - k.qs[j] * k.qs[j] * xa, nz)) return kInf;
+        }
+      }
+    }
+    if (!fixed_x[i]) {
+      idx[0] = static_cast<int>(kNodeVars * i);
+      val[0] = 1.0;
+      if (!add_log(xa, 1)) return kInf;
+      if (std::isfinite(bd.x_rel)) {
+        val[0] = -1.0;
+        if (!add_log(bd.x_rel - xa, 1)) return kInf;
+      }
+    }
+    if (deriv)
+      for (int a = 0; a < 2 * kNodeVars; ++a)
+        for (int b = 0; b < 2 * kNodeVars; ++b)
+          if (block(a, b) != 0.0) hess->emplace_back(base + a, base + b, block(a, b));
+  }
+  if (time_out) *time_out = T;
+  return T + phi;
+}
+
+// The polish from the split sp (basis form) on the grid g; kInf time when it cannot start (the
+// split's own profile is not strictly inside the rows) or fails to improve.
+PolishResult polish_split(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
+                          const Bounds& bd, const Split& sp, int max_iterations) {
+  PolishResult res;
+  const std::size_t n = g.s.size() - 1;
+  const Eigen::Index nv = static_cast<Eigen::Index>(kNodeVars * (n + 1));
+  // The start: E, E_s of the basis split at the nodes, E_ss the slope of E_s over each interval, E
+  // integrated from it (so the equalities hold), x the exact passes' profile of that spline, scaled
+  // into the rows' interior.
+  SplineSplit sps;
+  sps.lambda = sp.lambda;
+  sps.s = g.s;
+  sps.E.resize(n + 1);
+  sps.S.resize(n + 1);
+  sps.G.assign(n, Eigen::Vector2d::Zero());
+  for (std::size_t i = 0; i <= n; ++i) {
+    const NodeSplit z = node_split(g, i, sp);
+    sps.S[i] = z.Ds;
+  }
+  sps.E[0] = node_split(g, 0, sp).D;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = g.s[i + 1] - g.s[i];
+    sps.G[i] = (sps.S[i + 1] - sps.S[i]) / h;
+    sps.E[i + 1] = sps.E[i] + h * sps.S[i] + 0.5 * h * h * sps.G[i];
+  }
+  std::vector<NodeSplit> zs(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) zs[i] = sps.at(g.s[i]);
+  std::vector<double> x0;
+  const double T0 = split_time_gradient(g, arm_a, arm_b, in, bd, sp, nullptr, &x0, true, &zs);
+  if (!std::isfinite(T0)) return res;
+  std::vector<char> fixed_x(n + 1, 0);
+  fixed_x[0] = fixed_x[n] = 1;
+  for (std::size_t i = 0; i <= n; ++i)
+    if (g.corner[i] || !(x0[i] > 0)) fixed_x[i] = 1;
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(nv);
+  auto start_at = [&](double interior) {  // x scaled by `interior`: every row's value scales with it
+    for (std::size_t i = 0; i <= n; ++i) {
+      const Eigen::Index b = static_cast<Eigen::Index>(kNodeVars * i);
+      w(b) = fixed_x[i] ? 0.0 : interior * x0[i];
+      w.segment<2>(b + 1) = sps.E[i];
+      w.segment<2>(b + 3) = sps.S[i];
+      if (i < n) w.segment<2>(b + 5) = sps.G[i];
+    }
+  };
+  // The passes' rows at an interval's end are those of the next node (the next interval's E_ss, the
+  // other segment at a joint), the polish's those of the interval itself: shrink until inside both.
+  bool inside = false;
+  for (double interior : {0.97, 0.9, 0.75, 0.5}) {
+    start_at(interior);
+    double ft = 0.0;
+    if (std::isfinite(polish_barrier(g, arm_a, arm_b, in, bd, sp.lambda, fixed_x, w, 1.0, nullptr, nullptr, &ft))) {
+      inside = true;
+      break;
+    }
+  }
+  if (!inside) return res;
+  // Linear equalities A w = A w_start: the spline's integration, the fixed x's, E(0), E_ss past the end.
+  std::vector<Eigen::Triplet<double>> at;
+  int rows = 0;
+  auto fix = [&](Eigen::Index v) { at.emplace_back(rows++, v, 1.0); };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = g.s[i + 1] - g.s[i];
+    const int b = static_cast<int>(kNodeVars * i), c = b + kNodeVars;
+    for (int d = 0; d < 2; ++d) {  // S(i+1) - S(i) - h G(i) = 0; E(i+1) - E(i) - h S(i) - h^2/2 G(i) = 0
+      at.emplace_back(rows, c + 3 + d, 1.0), at.emplace_back(rows, b + 3 + d, -1.0), at.emplace_back(rows, b + 5 + d, -h);
+      ++rows;
+      at.emplace_back(rows, c + 1 + d, 1.0), at.emplace_back(rows, b + 1 + d, -1.0);
+      at.emplace_back(rows, b + 3 + d, -h), at.emplace_back(rows, b + 5 + d, -0.5 * h * h);
+      ++rows;
+    }
+  }
+  for (std::size_t i = 0; i <= n; ++i)
+    if (fixed_x[i]) fix(static_cast<Eigen::Index>(kNodeVars * i));
+  fix(1), fix(2);
+  fix(nv - 2), fix(nv - 1);
+  // Scales of the unknowns for the proximal term that keeps the Newton matrix regular in the split's
+  // directions that no row sees.
+  double xs_max = 0.0, e_max = 1e-6;
+  for (std::size_t i = 0; i <= n; ++i) xs_max = std::max(xs_max, w(static_cast<Eigen::Index>(kNodeVars * i)));
+  for (std::size_t i = 0; i <= n; ++i) e_max = std::max(e_max, g.d[i].norm());
+  const double L = g.s.back();
+  const double scale[kNodeVars] = {xs_max, e_max, e_max, e_max / L, e_max / L, e_max / (L * L), e_max / (L * L)};
+  const int m_rows = static_cast<int>(24 * n);
+  double f_time = 0.0;
+  double mu = 1e-2 * T0 / m_rows;
+  const double mu_end = 1e-4 * T0 / m_rows;  // the barrier's gap, about m_rows mu, at 1e-4 of the time
+  double phi = polish_barrier(g, arm_a, arm_b, in, bd, sp.lambda, fixed_x, w, mu, nullptr, nullptr, &f_time);
+  if (!std::isfinite(phi)) return res;
+  double reg = 1e-6;
+  int it = 0;
+  Eigen::VectorXd grad(nv);
+  std::vector<Eigen::Triplet<double>> trip;
+  while (it < max_iterations) {
+    check_interrupt();
+    trip.clear();
+    phi = polish_barrier(g, arm_a, arm_b, in, bd, sp.lambda, fixed_x, w, mu, &grad, &trip, &f_time);
+    for (Eigen::Index v = 0; v < nv; ++v) {
+      const double sc = scale[v % kNodeVars];
+      trip.emplace_back(v, v, reg * T0 / (sc * sc));
+    }
+    for (const auto& t : at) {
+      trip.emplace_back(nv + t.row(), t.col(), t.value());
+      trip.emplace_back(t.col(), nv + t.row(), t.value());
+    }
+    Eigen::SparseMatrix<double> K(nv + rows, nv + rows);
+    K.setFromTriplets(trip.begin(), trip.end());
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nv + rows);
+    rhs.head(nv) = -grad;
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+    lu.compute(K);
+    ++it;
+    if (lu.info() != Eigen::Success) break;
+    const Eigen::VectorXd sol = lu.solve(rhs);
+    const Eigen::VectorXd dw = sol.head(nv);
+    const double slope = grad.dot(dw);
+    if (!(slope < 0)) {
+      reg *= 10;
+      if (reg > 1e2) break;
+      continue;
+    }
+    if (-slope < 1e-2 * mu * m_rows) {  // centred for this mu: the Newton decrement is small against the gap
+      if (mu <= mu_end) break;
+      mu *= 0.1;
+      continue;
+    }
+    // Fraction to the boundary on x, then backtracking on the barrier value.
+    double alpha = 1.0;
+    for (Eigen::Index v = 0; v < nv; v += kNodeVars)
+      if (dw(v) < 0 && w(v) > 0) alpha = std::min(alpha, -0.99 * w(v) / dw(v));
+    bool ok = false;
+    for (int k = 0; k < 30; ++k) {
+      const Eigen::VectorXd wn = w + alpha * dw;
+      const double pn = polish_barrier(g, arm_a, arm_b, in, bd, sp.lambda, fixed_x, wn, mu, nullptr, nullptr, nullptr);
+      if (pn <= phi + 1e-4 * alpha * slope) {
+        w = wn;
+        ok = true;
+        break;
+      }
+      alpha *= 0.5;
+    }
+    if (!ok) {
+      reg *= 10;
+      if (reg > 1e2) break;
+    } else {
+      reg = std::max(1e-9, reg * 0.3);
+    }
+  }
+  res.iterations = it;
+  polish_barrier(g, arm_a, arm_b, in, bd, sp.lambda, fixed_x, w, mu, nullptr, nullptr, &f_time);
+  for (std::size_t i = 0; i <= n; ++i) {
+    const Eigen::Index b = static_cast<Eigen::Index>(kNodeVars * i);
+    sps.E[i] = w.segment<2>(b + 1);
+    sps.S[i] = w.segment<2>(b + 3);
+    if (i < n) sps.G[i] = w.segment<2>(b + 5);
+  }
+  res.split = sps;
+  res.time_s = f_time;
+  res.x.resize(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) res.x[i] = w(static_cast<Eigen::Index>(kNodeVars * i));
+  return res;
+}
+
 Eigen::Vector4d limits4(const JointLimits& a, const JointLimits& b, bool accel) {
   Eigen::Vector4d v;
   v << (accel ? a.accel_max_rad_s2 : a.vel_max_rad_s), (accel ? b.accel_max_rad_s2 : b.vel_max_rad_s);
   return v;
+}
+
+// Plans the split given by `split_at` (its smooth part and lambda at any s) on the final grid and
+// samples it, lowering the bounds until the samples meet the true ones (fills `plan`'s samples).
+void sample_plan(const Locus& locus, const CoopMinTimeInput& in, const Arm& arm_a, const Arm& arm_b,
+                 const Bounds& full, CoopMovers movers, const char* who,
+                 const std::function<NodeSplit(double)>& split_at, CoopMinTimePlan& plan,
+                 const Geometry* given_grid = nullptr, const std::vector<double>* given_x = nullptr) {
+  const Split sp;  // unused by the passes when the nodes' splits are given
+  // The final grid; then the samples, with the bounds lowered until the samples meet the true ones.
+  // A given profile (the polish's, on its grid) is sampled as it is, and slowed down uniformly
+  // (x / f lowers every joint acceleration by f) until the samples meet the bounds.
+  const Geometry g = given_grid ? *given_grid : make_geometry(locus, in.final_intervals, 1, 0);
+  std::vector<NodeSplit> zf(g.s.size());
+  for (std::size_t i = 0; i < g.s.size(); ++i) zf[i] = split_at(g.s[i]);
+  const double Ts = in.sample_time_s, L = locus.length();
+  const Eigen::Vector2d x0 = locus.start();
+  double scale_a = 1.0 - 5e-4, scale_v = 1.0 - 5e-4;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    Bounds bd = full;
+    bd.accel *= scale_a;
+    bd.vel *= scale_v;
+    bd.x_rel = full.x_rel * scale_v * scale_v;
+    std::string why;
+    PhaseProfile prof;
+    double T = kInf;
+    if (given_x) {
+      prof.x = *given_x;
+      T = 0.0;
+      for (std::size_t i = 0; i + 1 < g.s.size(); ++i) {
+        prof.x[i] *= std::min(scale_a, scale_v * scale_v);
+        T += 2 * (g.s[i + 1] - g.s[i]) / (std::sqrt(prof.x[i]) + std::sqrt(prof.x[i + 1]));
+      }
+      prof.x.back() = 0.0;
+    } else {
+      T = split_time_gradient(g, arm_a, arm_b, in, bd, sp, nullptr, &prof.x, true, &zf);
+    }
+    if (!std::isfinite(T)) {
+      split_time(g, arm_a, arm_b, in, bd, sp, &why, nullptr, &zf);  // for the reason
+      if (why.empty()) why = "the phase-plane passes stall on the final grid";
+    }
+    if (!std::isfinite(T)) {
+      if (movers == CoopMovers::Both) throw NoSolution(std::string("min-time cooperation: ") + why);
+      throw InvalidInput(std::string("locus drawn by ") + who + ": " + why);
+    }
+    if (!(T / Ts < 1e7)) throw NoSolution(std::string("min-time plan of ") + who + " needs more than 1e7 samples");
+    const std::size_t n = g.s.size();
+    std::vector<double> t(n, 0.0), v(n), u(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(std::max(0.0, prof.x[i]));
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      const double h = g.s[i + 1] - g.s[i];
+      u[i] = (prof.x[i + 1] - prof.x[i]) / (2 * h);
+      t[i + 1] = t[i] + 2 * h / (v[i] + v[i + 1]);
+    }
+    // Stretch time so that the motion ends on a sample: slower by f >= 1 lowers every joint
+    // acceleration by f^2 and velocity by f, and the last sample is at rest at the locus end.
+    const long ns = static_cast<long>(std::ceil(t.back() / Ts - 1e-9));
+    const double stretch = static_cast<double>(ns) * Ts / t.back();
+    plan.inner_time_s = T;
+    plan.t_s.resize(ns + 1);
+    plan.s_m.resize(ns + 1);
+    plan.q.resize(ns + 1, 4);
+    plan.pa.resize(ns + 1, 2);
+    plan.pb.resize(ns + 1, 2);
+    plan.pc.resize(ns + 1, 2);
+    std::size_t i = 0;
+    for (long k = 0; k <= ns; ++k) {
+      const double tk = static_cast<double>(k) * Ts / stretch;
+      while (i + 2 < n && t[i + 1] <= tk) ++i;
+      const double tau = std::max(0.0, tk - t[i]);
+      double s = std::clamp(g.s[i] + v[i] * tau + 0.5 * u[i] * tau * tau, g.s[i], g.s[i + 1]);
+      if (k == ns) s = L;
+      plan.t_s(k) = static_cast<double>(k) * Ts;
+      plan.s_m(k) = s;
+      const NodeSplit zs = split_at(s);
+      const Eigen::Vector2d D = zs.D - zs.lambda * (locus.position(s) - x0);
+      const Eigen::Vector2d pb = in.start_m + D, pa = pb + (locus.position(s) - x0);
+      Eigen::Vector2d qa, qb;
+      if (!arm_a.ik(pa, qa) || !arm_b.ik(pb, qb))
+        throw NoSolution(std::string("min-time plan of ") + who +
+                         ": a sample leaves a workspace at s = " + std::to_string(s));
+      plan.q.row(k) << qa.x(), qa.y(), qb.x(), qb.y();
+      plan.pa.row(k) = arm_a.fk(qa).transpose();
+      plan.pb.row(k) = arm_b.fk(qb).transpose();
+    }
+    plan.max_joint_accel.setZero();
+    plan.max_joint_vel.setZero();
+    plan.max_relative_speed_m_s = 0.0;
+    plan.max_locus_distance_m = 0.0;
+    for (long k = 0; k <= ns; ++k) {
+      plan.pc.row(k) = x0.transpose() + (plan.pa.row(k) - plan.pa.row(0)) - (plan.pb.row(k) - plan.pb.row(0));
+      plan.max_locus_distance_m =
+          std::max(plan.max_locus_distance_m, (plan.pc.row(k).transpose() - locus.position(plan.s_m(k))).norm());
+      for (int j = 0; j < 4; ++j) {
+        const double prev = k > 0 ? plan.q(k - 1, j) : plan.q(0, j), next = k < ns ? plan.q(k + 1, j) : plan.q(ns, j);
+        plan.max_joint_accel(j) =
+            std::max(plan.max_joint_accel(j), std::abs(next - 2 * plan.q(k, j) + prev) / (Ts * Ts));
+        if (k > 0)
+          plan.max_joint_vel(j) = std::max(plan.max_joint_vel(j), std::abs(plan.q(k, j) - plan.q(k - 1, j)) / Ts);
+      }
+      if (k > 0)
+        plan.max_relative_speed_m_s =
+            std::max(plan.max_relative_speed_m_s, (plan.pc.row(k) - plan.pc.row(k - 1)).norm() / Ts);
+    }
+    plan.duration_s = plan.t_s(ns);
+    plan.limit_scale = scale_a;
+    double ra = 0.0, rv = 0.0;
+    for (int j = 0; j < 4; ++j) {
+      ra = std::max(ra, plan.max_joint_accel(j) / full.accel(j));
+      rv = std::max(rv, plan.max_joint_vel(j) / full.vel(j));
+    }
+    if (in.vmax_m_s > 0) rv = std::max(rv, plan.max_relative_speed_m_s / in.vmax_m_s);
+    if (plan.max_locus_distance_m > in.tolerance_m)
+      throw NoSolution(std::string("min-time plan of ") + who + ": relative motion " +
+                       std::to_string(plan.max_locus_distance_m) + " m from the locus, tolerance " +
+                       std::to_string(in.tolerance_m) + " m");
+    if (ra <= 1.0 && rv <= 1.0) {
+      return;
+    }
+    if (ra > 1.0) scale_a *= (1.0 / ra) * (1 - 1e-3);
+    if (rv > 1.0) scale_v *= (1.0 / rv) * (1 - 1e-3);
+  }
+  throw NoSolution(std::string("min-time plan of ") + who +
+                   ": the samples still exceed the joint bounds after lowering the planning bounds to " +
+                   std::to_string(scale_a) + " of them");
 }
 
 }  // namespace
@@ -607,6 +1135,9 @@ void CoopMinTimeInput::validate() const {
     throw InvalidInput("search_intervals must be in [10, 100000]");
   if (final_intervals < 10 || final_intervals > 2000000) throw InvalidInput("final_intervals must be in [10, 2000000]");
   if (evaluation_budget < 1) throw InvalidInput("evaluation_budget must be >= 1");
+  if (polish_intervals != 0 && (polish_intervals < 10 || polish_intervals > 5000))
+    throw InvalidInput("polish_intervals must be 0 (no polish) or in [10, 5000], got " + std::to_string(polish_intervals));
+  if (polish_iterations < 0) throw InvalidInput("polish_iterations must be >= 0");
 }
 
 void joint_path_derivatives(const ArmParams& p, const Eigen::Vector2d& q, const Eigen::Vector2d& p_s,
@@ -728,111 +1259,44 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
   const Split sp = split_from(best, K);
   plan.lambda = sp.lambda;
   plan.coefficients = sp.c;
-
-  // The final grid; then the samples, with the bounds lowered until the samples meet the true ones.
-  const Geometry g = make_geometry(locus, in.final_intervals, KS, KM);
-  const double Ts = in.sample_time_s, L = locus.length();
-  const Eigen::Vector2d x0 = locus.start();
-  double scale_a = 1.0 - 5e-4, scale_v = 1.0 - 5e-4;
-  for (int attempt = 0; attempt < 8; ++attempt) {
-    Bounds bd = full;
-    bd.accel *= scale_a;
-    bd.vel *= scale_v;
-    bd.x_rel = full.x_rel * scale_v * scale_v;
-    std::string why;
-    PhaseProfile prof;
-    double T = split_time_gradient(g, arm_a, arm_b, in, bd, sp, nullptr, &prof.x, true);
-    if (!std::isfinite(T)) {
-      split_time(g, arm_a, arm_b, in, bd, sp, &why, nullptr);  // for the reason
-      if (why.empty()) why = "the phase-plane passes stall on the final grid";
-    }
-    if (!std::isfinite(T)) {
-      if (movers == CoopMovers::Both) throw NoSolution(std::string("min-time cooperation: ") + why);
-      throw InvalidInput(std::string("locus drawn by ") + who + ": " + why);
-    }
-    if (!(T / Ts < 1e7)) throw NoSolution(std::string("min-time plan of ") + who + " needs more than 1e7 samples");
-    const std::size_t n = g.s.size();
-    std::vector<double> t(n, 0.0), v(n), u(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(std::max(0.0, prof.x[i]));
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      const double h = g.s[i + 1] - g.s[i];
-      u[i] = (prof.x[i + 1] - prof.x[i]) / (2 * h);
-      t[i + 1] = t[i] + 2 * h / (v[i] + v[i + 1]);
-    }
-    // Stretch time so that the motion ends on a sample: slower by f >= 1 lowers every joint
-    // acceleration by f^2 and velocity by f, and the last sample is at rest at the locus end.
-    const long ns = static_cast<long>(std::ceil(t.back() / Ts - 1e-9));
-    const double stretch = static_cast<double>(ns) * Ts / t.back();
-    plan.inner_time_s = T;
-    plan.t_s.resize(ns + 1);
-    plan.s_m.resize(ns + 1);
-    plan.q.resize(ns + 1, 4);
-    plan.pa.resize(ns + 1, 2);
-    plan.pb.resize(ns + 1, 2);
-    plan.pc.resize(ns + 1, 2);
-    std::size_t i = 0;
+  const auto basis_split = [&](double s) {
     std::vector<double> f(K), fs(K), fss(K);
-    for (long k = 0; k <= ns; ++k) {
-      const double tk = static_cast<double>(k) * Ts / stretch;
-      while (i + 2 < n && t[i + 1] <= tk) ++i;
-      const double tau = std::max(0.0, tk - t[i]);
-      double s = std::clamp(g.s[i] + v[i] * tau + 0.5 * u[i] * tau * tau, g.s[i], g.s[i + 1]);
-      if (k == ns) s = L;
-      plan.t_s(k) = static_cast<double>(k) * Ts;
-      plan.s_m(k) = s;
-      basis_at(s, L, KS, KM, f.data(), fs.data(), fss.data());
-      Eigen::Vector2d D = -sp.lambda * (locus.position(s) - x0);
-      for (int b = 0; b < K; ++b) D += sp.c.row(b).transpose() * f[b];
-      const Eigen::Vector2d pb = in.start_m + D, pa = pb + (locus.position(s) - x0);
-      Eigen::Vector2d qa, qb;
-      if (!arm_a.ik(pa, qa) || !arm_b.ik(pb, qb))
-        throw NoSolution(std::string("min-time plan of ") + who +
-                         ": a sample leaves a workspace at s = " + std::to_string(s));
-      plan.q.row(k) << qa.x(), qa.y(), qb.x(), qb.y();
-      plan.pa.row(k) = arm_a.fk(qa).transpose();
-      plan.pb.row(k) = arm_b.fk(qb).transpose();
+    basis_at(s, locus.length(), KS, KM, f.data(), fs.data(), fss.data());
+    NodeSplit z;
+    z.lambda = sp.lambda;
+    for (int b = 0; b < K; ++b) {
+      const Eigen::Vector2d cb = sp.c.row(b).transpose();
+      z.D += cb * f[b];
+      z.Ds += cb * fs[b];
+      z.Dss += cb * fss[b];
     }
-    plan.max_joint_accel.setZero();
-    plan.max_joint_vel.setZero();
-    plan.max_relative_speed_m_s = 0.0;
-    plan.max_locus_distance_m = 0.0;
-    for (long k = 0; k <= ns; ++k) {
-      plan.pc.row(k) = x0.transpose() + (plan.pa.row(k) - plan.pa.row(0)) - (plan.pb.row(k) - plan.pb.row(0));
-      plan.max_locus_distance_m =
-          std::max(plan.max_locus_distance_m, (plan.pc.row(k).transpose() - locus.position(plan.s_m(k))).norm());
-      for (int j = 0; j < 4; ++j) {
-        const double prev = k > 0 ? plan.q(k - 1, j) : plan.q(0, j), next = k < ns ? plan.q(k + 1, j) : plan.q(ns, j);
-        plan.max_joint_accel(j) =
-            std::max(plan.max_joint_accel(j), std::abs(next - 2 * plan.q(k, j) + prev) / (Ts * Ts));
-        if (k > 0)
-          plan.max_joint_vel(j) = std::max(plan.max_joint_vel(j), std::abs(plan.q(k, j) - plan.q(k - 1, j)) / Ts);
+    return z;
+  };
+  if (movers == CoopMovers::Both && in.polish_intervals > 0 && in.polish_iterations > 0) {
+    // The polish: the split and the time law together on the polish grid, from the searched split.
+    const Geometry gp = make_geometry(locus, in.polish_intervals, KS, KM);
+    Bounds bp = full;
+    bp.accel *= 1.0 - 5e-4;
+    bp.vel *= 1.0 - 5e-4;
+    bp.x_rel = full.x_rel * (1.0 - 5e-4) * (1.0 - 5e-4);
+    plan.basis_time_s = split_time_gradient(gp, arm_a, arm_b, in, bp, sp, nullptr, nullptr, true);
+    const PolishResult pr = polish_split(gp, arm_a, arm_b, in, bp, sp, in.polish_iterations);
+    plan.polish_iterations = pr.iterations;
+    plan.polish_time_s = pr.time_s;
+    if (std::isfinite(pr.time_s) && pr.time_s < plan.basis_time_s) {
+      const SplineSplit spline = pr.split;
+      try {
+        sample_plan(
+            locus, in, arm_a, arm_b, full, movers, who, [&](double s) { return spline.at(s); }, plan, &gp, &pr.x);
+        plan.polished = true;
+      } catch (const NoSolution&) {
+        plan.polished = false;  // the basis split's plan below
       }
-      if (k > 0)
-        plan.max_relative_speed_m_s =
-            std::max(plan.max_relative_speed_m_s, (plan.pc.row(k) - plan.pc.row(k - 1)).norm() / Ts);
     }
-    plan.duration_s = plan.t_s(ns);
-    plan.limit_scale = scale_a;
-    double ra = 0.0, rv = 0.0;
-    for (int j = 0; j < 4; ++j) {
-      ra = std::max(ra, plan.max_joint_accel(j) / full.accel(j));
-      rv = std::max(rv, plan.max_joint_vel(j) / full.vel(j));
-    }
-    if (in.vmax_m_s > 0) rv = std::max(rv, plan.max_relative_speed_m_s / in.vmax_m_s);
-    if (plan.max_locus_distance_m > in.tolerance_m)
-      throw NoSolution(std::string("min-time plan of ") + who + ": relative motion " +
-                       std::to_string(plan.max_locus_distance_m) + " m from the locus, tolerance " +
-                       std::to_string(in.tolerance_m) + " m");
-    if (ra <= 1.0 && rv <= 1.0) {
-      plan.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return plan;
-    }
-    if (ra > 1.0) scale_a *= (1.0 / ra) * (1 - 1e-3);
-    if (rv > 1.0) scale_v *= (1.0 / rv) * (1 - 1e-3);
   }
-  throw NoSolution(std::string("min-time plan of ") + who +
-                   ": the samples still exceed the joint bounds after lowering the planning bounds to " +
-                   std::to_string(scale_a) + " of them");
+  if (!plan.polished) sample_plan(locus, in, arm_a, arm_b, full, movers, who, basis_split, plan);
+  plan.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return plan;
 }
 
 }  // namespace servotraj

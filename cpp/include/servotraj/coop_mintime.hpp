@@ -55,6 +55,8 @@ struct CoopMinTimeInput {
   int search_intervals = 160;           //!< phase-plane intervals along the locus inside the search
   int final_intervals = 8000;           //!< phase-plane intervals of the final plan
   int evaluation_budget = 800;          //!< most inner solves of the search (its stages share it; a gradient counts 2)
+  int polish_intervals = 400;           //!< intervals of the pair's polish grid (split and time law together), 0: none
+  int polish_iterations = 40;           //!< most Newton steps of the polish
   //! Throws InvalidInput for a non-positive or inconsistent parameter.
   void validate() const;
 };
@@ -74,9 +76,13 @@ struct CoopMinTimePlan {
   double max_relative_speed_m_s = 0.0;          //!< largest |pc(k+1) - pc(k)| / Ts (m/s)
   double max_locus_distance_m = 0.0;            //!< largest distance of pc from its locus point (m)
   double lambda = 0.0;                          //!< share of the relative motion taken by B (D's -lambda term)
-  Eigen::MatrixXd coefficients;                 //!< c_k of D, one row (x, y) per basis function (m)
+  Eigen::MatrixXd coefficients;                 //!< c_k of the searched D, one row (x, y) per basis function (m)
   double limit_scale = 1.0;      //!< fraction of the bounds the phase plane planned with so the samples meet them
   long evaluations = 0;          //!< inner solves of the search
+  bool polished = false;         //!< the plan follows the polished split (a quadratic spline), not the searched one
+  int polish_iterations = 0;     //!< Newton steps the polish took (0: not run)
+  double basis_time_s = 0.0;     //!< phase-plane time of the searched split on the polish grid (s), 0: no polish
+  double polish_time_s = 0.0;    //!< the polish's time on its grid (s; inf: it could not start), 0: no polish
   double planning_time_s = 0.0;  //!< wall time of the call (s)
 };
 
