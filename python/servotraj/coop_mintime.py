@@ -112,8 +112,12 @@ class PairPlan:
             "max_relative_speed_m_s": float(p.max_relative_speed_m_s),
             "max_locus_distance_m": float(p.max_locus_distance_m),
             "split": {"lambda": float(p.lambda_), "basis": int(inp.basis), "evaluations": int(p.evaluations),
-                      "limit_scale": float(p.limit_scale), "method": "searched split (BFGS, coarse to fine in "
-                      "basis and grid) with an exact phase-plane time law inside"},
+                      "limit_scale": float(p.limit_scale), "polished": bool(p.polished),
+                      "polish_iterations": int(p.polish_iterations), "polish_intervals": int(inp.polish_intervals),
+                      "searched_time_s": float(p.basis_time_s), "polished_time_s": float(p.polish_time_s),
+                      "method": "searched split (BFGS, coarse to fine in basis and grid) with an exact phase-plane "
+                      "time law inside" + (", then split and time law polished together by direct transcription "
+                                           "(barrier Newton on a quadratic-spline split)" if p.polished else "")},
             "single_arms": singles,
             "limits": {
                 "sample_time": float(inp.sample_time_s),
@@ -180,12 +184,13 @@ def plan_pair(locus: "_core.Locus", robot_a: Optional["_core.ArmParams"] = None,
               joint_vel_max_b: Sequence[float] = DEFAULT_JOINT_VEL_MAX_RAD_S,
               vmax_m_s: float = 0.0, sample_time_s: float = 0.002, tolerance_m: float = 1e-6,
               singles: bool = True, locus_name: str = "s", evaluation_budget: Optional[int] = None,
-              final_intervals: Optional[int] = None) -> PairPlan:
+              final_intervals: Optional[int] = None, polish_intervals: Optional[int] = None) -> PairPlan:
     """The pair's minimum-time plan along ``locus`` and (``singles``) each arm's alone.
 
     Robots default to Table 3.1's (``_core.performer_mk2()``, ``performer_mk3()``). ``evaluation_budget``
     (inner solves of the split's search) and ``final_intervals`` (phase-plane intervals of the final
-    plans) trade accuracy for speed; None keeps CoopMinTimeInput's defaults. InputError for a bad
+    plans) and ``polish_intervals`` (grid of the pair's polish, 0: none, the searched split as it is)
+    trade accuracy for speed; None keeps CoopMinTimeInput's defaults. InputError for a bad
     bound or a pair that cannot start there; NoSolutionError when no split is feasible.
     """
     inp = _core.CoopMinTimeInput()
@@ -207,6 +212,8 @@ def plan_pair(locus: "_core.Locus", robot_a: Optional["_core.ArmParams"] = None,
         inp.evaluation_budget = int(evaluation_budget)
     if final_intervals is not None:
         inp.final_intervals = int(final_intervals)
+    if polish_intervals is not None:
+        inp.polish_intervals = int(polish_intervals)
     inp.validate()
     pair = _core.plan_coop_min_time(locus, inp, _core.CoopMovers.Both)
     single: Dict[str, Optional[Any]] = {}
@@ -240,6 +247,9 @@ CELL_DEFAULTS: Dict[str, Any] = {
     "robot_b": None,
     "evaluation_budget": None,
     "final_intervals": None,
+    # A placement study's cells skip the pair's polish (about 0.25 s each): the searched split is within
+    # 2.2 % of the optimum on the default task, the polished one within 0.6 %.
+    "polish_intervals": 0,
 }
 
 
@@ -288,7 +298,8 @@ def plan_cell(task: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
                          joint_vel_max_b=t["joint_vel_max_b"], vmax_m_s=float(t["vmax_m_s"]),
                          sample_time_s=float(t["sample_time_s"]), singles=bool(t["singles"]),
                          locus_name=locus_spec(str(t["locus"]))["locus"],
-                         evaluation_budget=t["evaluation_budget"], final_intervals=t["final_intervals"])
+                         evaluation_budget=t["evaluation_budget"], final_intervals=t["final_intervals"],
+                         polish_intervals=t["polish_intervals"])
     except (InputError, NoSolutionError) as e:
         out["reason"] = str(e)
         out["planning_time_s"] = time.perf_counter() - t0

@@ -105,9 +105,10 @@ TEST_CASE("the pair on the default task is verified and much faster than either 
   CoopMinTimeInput in;
   const CoopMinTimePlan p = plan_coop_min_time(l, in);
   check_samples(p, in, l);
-  // The direct-transcription reference is 1.1097 s; the searched split reaches within 2.5 % of it
-  // (1.134 s; 1.142 s with finite-difference gradients, 1.154 s before the coarse-to-fine search).
-  CHECK(p.duration_s <= 1.1097 * 1.025);
+  // The direct-transcription reference is 1.1097 s; issue 14's goal is within 1 %. The polished plan
+  // takes 1.116 s (the searched split alone 1.134 s, 1.142 s with finite-difference gradients).
+  CHECK(p.polished);
+  CHECK(p.duration_s <= 1.1208);
   // Regression: with the rows held at each interval's start only, a joint turning (q_s = 0) let one
   // interval's s'' exceed its bound a node later; the samples showed it (0.9056 rad/s^2) and every
   // bound was lowered by 0.8 % for it. With both ends held the samples need no lowering.
@@ -118,6 +119,24 @@ TEST_CASE("the pair on the default task is verified and much faster than either 
   CHECK(again.duration_s == p.duration_s);
   CHECK(again.coefficients == p.coefficients);
   CHECK(again.evaluations == p.evaluations);
+}
+
+TEST_CASE("the polish improves on the searched split, and without it the searched split is planned") {
+  const Locus l = make_s_locus();
+  CoopMinTimeInput in;
+  in.polish_intervals = 0;
+  const CoopMinTimePlan searched = plan_coop_min_time(l, in);
+  CHECK_FALSE(searched.polished);
+  CHECK(searched.polish_iterations == 0);
+  check_samples(searched, in, l);
+  in.polish_intervals = 200;
+  const CoopMinTimePlan p = plan_coop_min_time(l, in);
+  CHECK(p.polished);
+  CHECK(p.polish_time_s < p.basis_time_s);
+  CHECK(p.duration_s < searched.duration_s);
+  check_samples(p, in, l);
+  in.polish_intervals = 5;
+  CHECK_THROWS_AS(in.validate(), InvalidInput);
 }
 
 TEST_CASE("with the cooperative speed cap 0.035 m/s: pair within 1 % of 2.293 s, A alone within 0.5 % of 2.351 s") {

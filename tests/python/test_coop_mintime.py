@@ -29,10 +29,10 @@ def test_the_pair_is_verified_and_faster_than_the_best_single_arm(default_plan):
     s = default_plan.summary()
     report = verify_plan(default_plan.columns(), s)
     assert report.ok, report.text()
-    # Reference 1.1097 s (direct transcription); the searched split is within 2.5 % of it (1.134 s;
-    # 1.142 s with finite-difference gradients, 1.154 s before the coarse-to-fine search), never below
-    # it beyond the NLP's own 1 %.
-    assert 1.1097 * 0.99 <= s["duration_s"] <= 1.1097 * 1.025
+    # Reference 1.1097 s (direct transcription); issue 14's goal: within 1 % (1.116 s with the polish;
+    # the searched split alone 1.134 s), never below it beyond the NLP's own 1 %.
+    assert 1.1097 * 0.99 <= s["duration_s"] <= 1.1208
+    assert s["split"]["polished"] and s["split"]["polished_time_s"] < s["split"]["searched_time_s"]
     assert s["speedup_vs_best_single"] == pytest.approx(min(s["single_arm_min_s"].values()) / s["duration_s"])
     assert s["speedup_vs_best_single"] > 1.65
     assert s["objective"] == "min-time"
@@ -75,6 +75,16 @@ def test_split_time_gradient_matches_differences_and_the_plan_uses_it():
     assert g[0] == pytest.approx(fd / (2 * h), rel=2e-3, abs=1e-6)
     with pytest.raises(InputError, match="coefficients"):
         _core.coop_split_time(locus, inp, 0.5, np.zeros((inp.basis + inp.local_basis + 1, 2)), 200)
+
+
+def test_the_polish_is_what_reaches_the_goal(default_plan):
+    searched = plan_pair(_core.make_s_locus(), singles=False, polish_intervals=0)
+    assert not searched.pair.polished and searched.pair.polish_iterations == 0
+    assert searched.duration_s > 1.1208 > default_plan.duration_s
+    assert default_plan.pair.polish_iterations > 0
+    assert verify_plan(searched.columns(), searched.summary()).ok
+    with pytest.raises(InputError, match="polish_intervals"):
+        plan_pair(_core.make_s_locus(), singles=False, polish_intervals=5)
 
 
 def test_planning_is_deterministic(default_plan):
@@ -147,7 +157,9 @@ def test_plan_cell_on_the_default_task_matches_plan_pair(default_plan):
 
     from servotraj.coop_mintime import CELL_DEFAULTS, plan_cell
 
-    r = plan_cell({})
+    # A sweep's cells skip the polish unless asked (None: the planner's own default, as plan_pair).
+    assert CELL_DEFAULTS["polish_intervals"] == 0
+    r = plan_cell({"polish_intervals": None})
     assert set(r) == {"pair_s", "a_s", "b_s", "speedup", "verified", "reason", "reason_a", "reason_b",
                       "planning_time_s", "base_b_m", "start_m"}
     assert r["verified"] and r["reason"] == ""
