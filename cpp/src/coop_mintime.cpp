@@ -324,8 +324,7 @@ bool build_phase(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const Co
   grid.x_cap.assign(n, 0.0);
   rows.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    if (!node_rows(g, i, arm_a, arm_b, in, bd, given ? (*given)[i] : node_split(g, i, sp), rows[i], grid.x_cap[i],
-                   why))
+    if (!node_rows(g, i, arm_a, arm_b, in, bd, given ? (*given)[i] : node_split(g, i, sp), rows[i], grid.x_cap[i], why))
       return false;
   return true;
 }
@@ -603,10 +602,10 @@ Eigen::VectorXd bfgs_search(const Objective& f, Eigen::VectorXd x, double& fx, c
 // A quadratic spline of the split's smooth part: E, E_s at the knots, E_ss on each interval.
 struct SplineSplit {
   double lambda = 0.0;
-  std::vector<double> s;             // knots (m)
+  std::vector<double> s;              // knots (m)
   std::vector<Eigen::Vector2d> E, S;  // E, E_s at each knot
-  std::vector<Eigen::Vector2d> G;    // E_ss on interval i (knots i, i + 1)
-  NodeSplit at(double sq) const {  // E and its derivatives at sq, the interval to the right at a knot
+  std::vector<Eigen::Vector2d> G;     // E_ss on interval i (knots i, i + 1)
+  NodeSplit at(double sq) const {     // E and its derivatives at sq, the interval to the right at a knot
     const std::size_t n = s.size() - 1;
     std::size_t i = static_cast<std::size_t>(std::upper_bound(s.begin(), s.end(), sq) - s.begin());
     i = std::min(n - 1, i == 0 ? 0 : i - 1);
@@ -668,8 +667,8 @@ bool node_kin(const Eigen::Vector2d& d, const Side& sd, double L, const Arm& arm
 struct PolishResult {
   SplineSplit split;
   std::vector<double> x;  // squared speeds at the polish grid's nodes
-  double time_s = kInf;  // the polish grid's time of the result
-  int iterations = 0;    // Newton steps taken
+  double time_s = kInf;   // the polish grid's time of the result
+  int iterations = 0;     // Newton steps taken
 };
 
 // Unknowns per node i, at 7 i: x, E (2), E_s (2), E_ss of the interval after it (2).
@@ -679,8 +678,7 @@ constexpr int kNodeVars = 7;
 // its workspace); with `grad`/`hess`, the gradient and the Gauss-Newton Hessian (triplets).
 double polish_barrier(const Geometry& g, const Arm& arm_a, const Arm& arm_b, const CoopMinTimeInput& in,
                       const Bounds& bd, double lambda, const std::vector<char>& fixed_x, const Eigen::VectorXd& w,
-                      double mu,
-                      Eigen::VectorXd* grad, std::vector<Eigen::Triplet<double>>* hess, double* time_out) {
+                      double mu, Eigen::VectorXd* grad, std::vector<Eigen::Triplet<double>>* hess, double* time_out) {
   const std::size_t n = g.s.size() - 1;
   const bool deriv = grad != nullptr;
   if (deriv) grad->setZero(w.size());
@@ -688,7 +686,8 @@ double polish_barrier(const Geometry& g, const Arm& arm_a, const Arm& arm_b, con
   auto zat = [&](std::size_t node, std::size_t interval) {
     NodeSplit z;
     z.lambda = lambda;
-    const Eigen::Index b = static_cast<Eigen::Index>(kNodeVars * node), c = static_cast<Eigen::Index>(kNodeVars * interval);
+    const Eigen::Index b = static_cast<Eigen::Index>(kNodeVars * node),
+                       c = static_cast<Eigen::Index>(kNodeVars * interval);
     z.D << w(b + 1), w(b + 2);
     z.Ds << w(b + 3), w(b + 4);
     z.Dss << w(c + 5), w(c + 6);
@@ -858,15 +857,16 @@ PolishResult polish_split(const Geometry& g, const Arm& arm_a, const Arm& arm_b,
   };
   // The passes' rows at an interval's end are those of the next node (the next interval's E_ss, the
   // other segment at a joint), the polish's those of the interval itself: shrink until inside both.
+  // The midpoints' rows are not the passes': the largest scale inside them all, then one step further
+  // in, so that no row starts on its bound.
   bool inside = false;
-  for (double interior : {0.97, 0.9, 0.75, 0.5}) {
+  double interior = 0.97;
+  for (int k = 0; k < 40 && !inside; ++k, interior *= 0.97) {
     start_at(interior);
     double ft = 0.0;
-    if (std::isfinite(polish_barrier(g, arm_a, arm_b, in, bd, sp.lambda, fixed_x, w, 1.0, nullptr, nullptr, &ft))) {
-      inside = true;
-      break;
-    }
+    inside = std::isfinite(polish_barrier(g, arm_a, arm_b, in, bd, sp.lambda, fixed_x, w, 1.0, nullptr, nullptr, &ft));
   }
+  if (inside) start_at(interior);  // interior is one step past the first scale inside
   if (!inside) return res;
   // Linear equalities A w = A w_start: the spline's integration, the fixed x's, E(0), E_ss past the end.
   std::vector<Eigen::Triplet<double>> at;
@@ -876,7 +876,8 @@ PolishResult polish_split(const Geometry& g, const Arm& arm_a, const Arm& arm_b,
     const double h = g.s[i + 1] - g.s[i];
     const int b = static_cast<int>(kNodeVars * i), c = b + kNodeVars;
     for (int d = 0; d < 2; ++d) {  // S(i+1) - S(i) - h G(i) = 0; E(i+1) - E(i) - h S(i) - h^2/2 G(i) = 0
-      at.emplace_back(rows, c + 3 + d, 1.0), at.emplace_back(rows, b + 3 + d, -1.0), at.emplace_back(rows, b + 5 + d, -h);
+      at.emplace_back(rows, c + 3 + d, 1.0), at.emplace_back(rows, b + 3 + d, -1.0),
+          at.emplace_back(rows, b + 5 + d, -h);
       ++rows;
       at.emplace_back(rows, c + 1 + d, 1.0), at.emplace_back(rows, b + 1 + d, -1.0);
       at.emplace_back(rows, b + 3 + d, -h), at.emplace_back(rows, b + 5 + d, -0.5 * h * h);
@@ -925,7 +926,12 @@ PolishResult polish_split(const Geometry& g, const Arm& arm_a, const Arm& arm_b,
     ++it;
     if (lu.info() != Eigen::Success) break;
     const Eigen::VectorXd sol = lu.solve(rhs);
-    const Eigen::VectorXd dw = sol.head(nv);
+    Eigen::VectorXd dw = sol.head(nv);
+    // The fixed unknowns stay exactly where they are (the solve leaves them at rounding level, and a
+    // fixed x = 0 a rounding below zero is outside).
+    for (std::size_t i = 0; i <= n; ++i)
+      if (fixed_x[i]) dw(static_cast<Eigen::Index>(kNodeVars * i)) = 0.0;
+    dw(1) = dw(2) = dw(nv - 2) = dw(nv - 1) = 0.0;
     const double slope = grad.dot(dw);
     if (!(slope < 0)) {
       reg *= 10;
@@ -982,10 +988,10 @@ Eigen::Vector4d limits4(const JointLimits& a, const JointLimits& b, bool accel) 
 
 // Plans the split given by `split_at` (its smooth part and lambda at any s) on the final grid and
 // samples it, lowering the bounds until the samples meet the true ones (fills `plan`'s samples).
-void sample_plan(const Locus& locus, const CoopMinTimeInput& in, const Arm& arm_a, const Arm& arm_b,
-                 const Bounds& full, CoopMovers movers, const char* who,
-                 const std::function<NodeSplit(double)>& split_at, CoopMinTimePlan& plan,
-                 const Geometry* given_grid = nullptr, const std::vector<double>* given_x = nullptr) {
+void sample_plan(const Locus& locus, const CoopMinTimeInput& in, const Arm& arm_a, const Arm& arm_b, const Bounds& full,
+                 CoopMovers movers, const char* who, const std::function<NodeSplit(double)>& split_at,
+                 CoopMinTimePlan& plan, const Geometry* given_grid = nullptr,
+                 const std::vector<double>* given_x = nullptr) {
   const Split sp;  // unused by the passes when the nodes' splits are given
   // The final grid; then the samples, with the bounds lowered until the samples meet the true ones.
   // A given profile (the polish's, on its grid) is sampled as it is, and slowed down uniformly
@@ -1136,7 +1142,8 @@ void CoopMinTimeInput::validate() const {
   if (final_intervals < 10 || final_intervals > 2000000) throw InvalidInput("final_intervals must be in [10, 2000000]");
   if (evaluation_budget < 1) throw InvalidInput("evaluation_budget must be >= 1");
   if (polish_intervals != 0 && (polish_intervals < 10 || polish_intervals > 5000))
-    throw InvalidInput("polish_intervals must be 0 (no polish) or in [10, 5000], got " + std::to_string(polish_intervals));
+    throw InvalidInput("polish_intervals must be 0 (no polish) or in [10, 5000], got " +
+                       std::to_string(polish_intervals));
   if (polish_iterations < 0) throw InvalidInput("polish_iterations must be >= 0");
 }
 
