@@ -1,8 +1,8 @@
 #include "servotraj/coop_mintime.hpp"
 
 #include <Eigen/LU>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 
 #include <algorithm>
 #include <chrono>
@@ -917,11 +917,14 @@ PolishResult polish_split(const Geometry& g, const Arm& arm_a, const Arm& arm_b,
       trip.emplace_back(nv + t.row(), t.col(), t.value());
       trip.emplace_back(t.col(), nv + t.row(), t.value());
     }
+    for (int r = 0; r < rows; ++r) trip.emplace_back(nv + r, nv + r, -1e-14);
     Eigen::SparseMatrix<double> K(nv + rows, nv + rows);
     K.setFromTriplets(trip.begin(), trip.end());
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nv + rows);
     rhs.head(nv) = -grad;
-    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+    // Quasi-definite: the Hessian block is positive definite (the proximal term), the equalities'
+    // block -1e-14 I, so LDL^T exists for any ordering (and the equalities hold to 1e-14).
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> lu;
     lu.compute(K);
     ++it;
     if (lu.info() != Eigen::Success) break;
@@ -1301,7 +1304,20 @@ CoopMinTimePlan plan_coop_min_time(const Locus& locus, const CoopMinTimeInput& i
       }
     }
   }
-  if (!plan.polished) sample_plan(locus, in, arm_a, arm_b, full, movers, who, basis_split, plan);
+  // The searched split's plan as well: the polished one is kept only where it is the shorter.
+  if (plan.polished) {
+    CoopMinTimePlan searched = plan;
+    try {
+      sample_plan(locus, in, arm_a, arm_b, full, movers, who, basis_split, searched);
+      if (searched.duration_s <= plan.duration_s) {
+        plan = std::move(searched);
+        plan.polished = false;
+      }
+    } catch (const NoSolution&) {  // the polished plan stands
+    }
+  } else {
+    sample_plan(locus, in, arm_a, arm_b, full, movers, who, basis_split, plan);
+  }
   plan.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return plan;
 }
