@@ -129,7 +129,7 @@ TEST_CASE("the polish improves on the searched split, and without it the searche
   CHECK_FALSE(searched.polished);
   CHECK(searched.polish_iterations == 0);
   check_samples(searched, in, l);
-  in.polish_intervals = 200;
+  in.polish_intervals = CoopMinTimeInput{}.polish_intervals;
   const CoopMinTimePlan p = plan_coop_min_time(l, in);
   CHECK(p.polished);
   CHECK(p.polish_time_s < p.basis_time_s);
