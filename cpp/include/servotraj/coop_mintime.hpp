@@ -11,7 +11,10 @@
 //! phase-plane core gives the exact minimum time (inner objective); a deterministic search over
 //! (lambda, c) is the outer one: BFGS on gradients by reverse mode through the passes, coarse to
 //! fine (6, 12, all sines, then the local functions too, on grids of 1/2, 3/4, 1 and 2 x
-//! search_intervals), each stage warm-started. The
+//! search_intervals), each stage warm-started. For the pair, a polish then solves for the split
+//! (D = -lambda d + E, E a quadratic spline) and the time law together by direct transcription on
+//! polish_intervals (a feasible barrier Newton method, sparse LDL^T), and the shorter of the
+//! polished and the searched plan is kept. The
 //! single-arm optimum is the same inner problem with the other arm still (D = 0: A alone; D = -(locus - locus(0)): B
 //! alone).
 
