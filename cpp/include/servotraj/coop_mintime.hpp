@@ -11,7 +11,10 @@
 //! phase-plane core gives the exact minimum time (inner objective); a deterministic search over
 //! (lambda, c) is the outer one: BFGS on gradients by reverse mode through the passes, coarse to
 //! fine (6, 12, all sines, then the local functions too, on grids of 1/2, 3/4, 1 and 2 x
-//! search_intervals), each stage warm-started. The
+//! search_intervals), each stage warm-started. For the pair, a polish then solves for the split
+//! (D = -lambda d + E, E a quadratic spline) and the time law together by direct transcription on
+//! polish_intervals (a feasible barrier Newton method, sparse LDL^T), and the shorter of the
+//! polished and the searched plan is kept. The
 //! single-arm optimum is the same inner problem with the other arm still (D = 0: A alone; D = -(locus - locus(0)): B
 //! alone).
 
@@ -55,6 +58,8 @@ struct CoopMinTimeInput {
   int search_intervals = 160;           //!< phase-plane intervals along the locus inside the search
   int final_intervals = 8000;           //!< phase-plane intervals of the final plan
   int evaluation_budget = 800;          //!< most inner solves of the search (its stages share it; a gradient counts 2)
+  int polish_intervals = 400;           //!< intervals of the pair's polish grid (split and time law together), 0: none
+  int polish_iterations = 40;           //!< most Newton steps of the polish
   //! Throws InvalidInput for a non-positive or inconsistent parameter.
   void validate() const;
 };
@@ -74,9 +79,13 @@ struct CoopMinTimePlan {
   double max_relative_speed_m_s = 0.0;          //!< largest |pc(k+1) - pc(k)| / Ts (m/s)
   double max_locus_distance_m = 0.0;            //!< largest distance of pc from its locus point (m)
   double lambda = 0.0;                          //!< share of the relative motion taken by B (D's -lambda term)
-  Eigen::MatrixXd coefficients;                 //!< c_k of D, one row (x, y) per basis function (m)
+  Eigen::MatrixXd coefficients;                 //!< c_k of the searched D, one row (x, y) per basis function (m)
   double limit_scale = 1.0;      //!< fraction of the bounds the phase plane planned with so the samples meet them
   long evaluations = 0;          //!< inner solves of the search
+  bool polished = false;         //!< the plan follows the polished split (a quadratic spline), not the searched one
+  int polish_iterations = 0;     //!< Newton steps the polish took (0: not run)
+  double basis_time_s = 0.0;     //!< phase-plane time of the searched split on the polish grid (s), 0: no polish
+  double polish_time_s = 0.0;    //!< the polish's time on its grid (s; inf: it could not start), 0: no polish
   double planning_time_s = 0.0;  //!< wall time of the call (s)
 };
 
