@@ -319,6 +319,19 @@ struct LocusCertificate {
   bool has_sampled = false;  // a single line's sampled certificate comes from sampled_line_time instead
 };
 
+// The certificate of a program with corners: the sums over its rest-to-rest pieces.
+struct ProgramCertificate {
+  double limit_s = 0.0;
+  double sampled_limit_s = 0.0;
+  double grid_step_m = 0.0;  // the finest refined piece's grid step
+};
+
+void take_program_certificate(const ProgramCertificate& c, MintimeResult& out) {
+  out.limit_s = c.limit_s;
+  out.sampled_limit_s = c.sampled_limit_s;
+  out.limit_grid_step_m = c.grid_step_m;
+}
+
 // The jerk-limited plan's arc lengths into s_all, its limits and certificate into out. The relative
 // motion's jerk limit per axis is split as the acceleration is: min(j_A / r, j_B / (1 - r)).
 void plan_jerk_limited(const Locus& locus, const MintimeInput& in, const Split& split, const PathLimits& cert,
@@ -536,6 +549,8 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
         locus_certificate_now = certify();
     }
   }
+  // The program certificate (corners): computed beside the planner's steps (the future) or before them.
+  std::future<ProgramCertificate> program_certificate;
   if (in.certificate && cuts.size() > 2) {
     // Corners stop the motion, so the limit is the sum over the rest-to-rest pieces. A piece that
     // is one line (CAM polylines: nearly all) has the exact trapezoid time; a piece at one feed cap
@@ -543,51 +558,58 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     // on their own. A grid for the whole path would have to resolve every piece of 50 um, which
     // it does only some ten halvings below the guide's step. The sampled certificate is the sum
     // of the pieces' sampled ones and of the period each corner's sample is held (rest: a zero step).
-    double total = 0.0, finest = 0.0, sampled = static_cast<double>(cuts.size() - 2) * T;
-    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
-      std::size_t first = locus.segment_at(cuts[k]), last = first;
-      while (last + 1 < locus.segment_count() && locus.segment_start(last + 1) < cuts[k + 1]) ++last;
-      const double feed = feeds ? in.segment_max_speed_m_s[first] : kInf;
-      if (first == last && locus.segment(first).kind == SegmentKind::Line) {
-        total += rest_to_rest_line_time(locus.segment(first), cert, feed);
-        sampled += sampled_line_time(locus.segment(first), cert, feed, T);
-        continue;
+    // Like the locus certificate it reads only the locus, the limits and the cuts: on a machine of
+    // two or more threads it runs beside the steps (the same numbers; the call ends sooner).
+    const auto certify = [&locus, &cert, &cuts, &in, feeds, T]() {
+      double total = 0.0, finest = 0.0, sampled = static_cast<double>(cuts.size() - 2) * T;
+      for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+        std::size_t first = locus.segment_at(cuts[k]), last = first;
+        while (last + 1 < locus.segment_count() && locus.segment_start(last + 1) < cuts[k + 1]) ++last;
+        const double feed = feeds ? in.segment_max_speed_m_s[first] : kInf;
+        if (first == last && locus.segment(first).kind == SegmentKind::Line) {
+          total += rest_to_rest_line_time(locus.segment(first), cert, feed);
+          sampled += sampled_line_time(locus.segment(first), cert, feed, T);
+          continue;
+        }
+        double bound = 0.0, bound_sampled = 0.0;
+        if (feeds && feed_bracket(locus, first, last, cuts[k + 1] - cuts[k], in.segment_max_speed_m_s, cert, T, bound,
+                                  bound_sampled)) {
+          total += bound;
+          sampled += bound_sampled;
+          continue;
+        }
+        Locus piece(locus.segment(first).start);
+        double feed_max = 0.0;
+        for (std::size_t j = first; j <= last; ++j) {
+          const Segment& seg = locus.segment(j);
+          if (seg.kind == SegmentKind::Line)
+            piece.line_to(seg.end);
+          else if (seg.kind == SegmentKind::Arc)
+            piece.arc(seg.center, seg.sweep_rad);
+          else
+            piece.append_segment(seg);
+          feed_max = std::max(feed_max, feeds ? in.segment_max_speed_m_s[j] : kInf);
+        }
+        PathLimits sub = cert;
+        if (feeds) {
+          sub.segment_max_speed_m_s.assign(in.segment_max_speed_m_s.begin() + static_cast<std::ptrdiff_t>(first),
+                                           in.segment_max_speed_m_s.begin() + static_cast<std::ptrdiff_t>(last + 1));
+          // Pieces the locus construction merged: the largest cap is a relaxation, still a lower bound.
+          if (sub.segment_max_speed_m_s.size() != piece.segment_count())
+            sub.segment_max_speed_m_s.assign(piece.segment_count(), feed_max);
+        }
+        const TimeOptimalLimit l = time_optimal_limit(piece, sub);
+        total += l.limit_s;
+        sampled += sampled_piece_time(piece, sub, l.limit_s, T);
+        finest = std::max(finest, l.grid_step_m);
       }
-      double bound = 0.0, bound_sampled = 0.0;
-      if (feeds && feed_bracket(locus, first, last, cuts[k + 1] - cuts[k], in.segment_max_speed_m_s, cert, T, bound,
-                                bound_sampled)) {
-        total += bound;
-        sampled += bound_sampled;
-        continue;
-      }
-      Locus piece(locus.segment(first).start);
-      double feed_max = 0.0;
-      for (std::size_t j = first; j <= last; ++j) {
-        const Segment& seg = locus.segment(j);
-        if (seg.kind == SegmentKind::Line)
-          piece.line_to(seg.end);
-        else if (seg.kind == SegmentKind::Arc)
-          piece.arc(seg.center, seg.sweep_rad);
-        else
-          piece.append_segment(seg);
-        feed_max = std::max(feed_max, feeds ? in.segment_max_speed_m_s[j] : kInf);
-      }
-      PathLimits sub = cert;
-      if (feeds) {
-        sub.segment_max_speed_m_s.assign(in.segment_max_speed_m_s.begin() + static_cast<std::ptrdiff_t>(first),
-                                         in.segment_max_speed_m_s.begin() + static_cast<std::ptrdiff_t>(last + 1));
-        // Pieces the locus construction merged: the largest cap is a relaxation, still a lower bound.
-        if (sub.segment_max_speed_m_s.size() != piece.segment_count())
-          sub.segment_max_speed_m_s.assign(piece.segment_count(), feed_max);
-      }
-      const TimeOptimalLimit l = time_optimal_limit(piece, sub);
-      total += l.limit_s;
-      sampled += sampled_piece_time(piece, sub, l.limit_s, T);
-      finest = std::max(finest, l.grid_step_m);
-    }
-    out.limit_s = total;
-    out.sampled_limit_s = sampled;
-    out.limit_grid_step_m = finest;
+      return ProgramCertificate{total, sampled, finest};
+    };
+    // A jerk-limited plan reads the limit (the floor of its own bound): it is computed first there.
+    if (!jerk && in.certificate_beside_plan && std::thread::hardware_concurrency() > 1)
+      program_certificate = std::async(std::launch::async, certify);
+    else
+      take_program_certificate(certify(), out);
   } else if (in.certificate && !guide_is_cert) {
     // Jerk-limited plans (no guide): to 1e-4, as the guide's refinement (2e-6 costs 20 ms on the S).
     const TimeOptimalLimit l = time_optimal_limit(locus, cert, jerk ? 1e-4 : 2e-6);
@@ -621,28 +643,35 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     }
   } else
     try {
-      Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
-      for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
-        if (in.variant == MintimeVariant::Improved) {
-          auto piece =
-              detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
-                                          use_guide ? &guide : nullptr, T, use_guide && in.speed_cap, chord_tol);
-          // The robots' positions follow from the arc lengths (robot_offsets below): a long
-          // program's millions of samples are not held twice.
-          if (s_all.empty())
-            s_all = std::move(piece);  // one piece (a blended contour): no second copy
-          else
-            s_all.insert(s_all.end(), piece.begin(), piece.end());
-        } else {
-          const auto piece = detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
-          for (const detail::ThesisSample& smp : piece) {
-            s_all.push_back(smp.s);
-            pa_all.push_back(smp.pa);
-            pb_all.push_back(smp.pb);
+      try {
+        Vector2d pa = Vector2d::Zero(), pb = Vector2d::Zero();
+        for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+          if (in.variant == MintimeVariant::Improved) {
+            auto piece =
+                detail::plan_improved_piece(path, out.stats, lim, cuts[k], cuts[k + 1], furthest,
+                                            use_guide ? &guide : nullptr, T, use_guide && in.speed_cap, chord_tol);
+            // The robots' positions follow from the arc lengths (robot_offsets below): a long
+            // program's millions of samples are not held twice.
+            if (s_all.empty())
+              s_all = std::move(piece);  // one piece (a blended contour): no second copy
+            else
+              s_all.insert(s_all.end(), piece.begin(), piece.end());
+          } else {
+            const auto piece =
+                detail::plan_thesis_piece(path, out.stats, in, h, cuts[k], cuts[k + 1], pa, pb, furthest);
+            for (const detail::ThesisSample& smp : piece) {
+              s_all.push_back(smp.s);
+              pa_all.push_back(smp.pa);
+              pb_all.push_back(smp.pb);
+            }
+            pa = pa_all.back();
+            pb = pb_all.back();
           }
-          pa = pa_all.back();
-          pb = pb_all.back();
         }
+      } catch (...) {
+        // The certificate ran first before it ran beside: its error (Ctrl-C, bad input) comes first.
+        if (program_certificate.valid()) program_certificate.get();
+        throw;
       }
     } catch (const detail::BudgetExhausted&) {
       throw NoSolution("step budget of " + std::to_string(in.step_budget) + " path evaluations exhausted after " +
@@ -655,6 +684,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
                        metres(L) + " m (" + metres(100.0 * furthest / L) + "%)");
     }
 
+  if (program_certificate.valid()) take_program_certificate(program_certificate.get(), out);
   if (locus_certificate.valid()) locus_certificate_now = locus_certificate.get();
   if (locus_certificate_now) {
     out.limit_s = locus_certificate_now->limit_s;

@@ -1,7 +1,9 @@
 #include "servotraj/mintime_samples.hpp"
 
 #include <algorithm>
+#include <future>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "servotraj/errors.hpp"
@@ -11,6 +13,10 @@ namespace servotraj {
 
 using detail::metres;
 using Eigen::Vector2d;
+
+namespace {
+constexpr Eigen::Index kSamplesPerThread = 50000;  // the least rows a second writer thread gets
+}  // namespace
 
 void check_mintime_travel(const MintimeInput& in, const ConstSampleRows& robot_a, const ConstSampleRows& robot_b) {
   if (!in.per_robot_limits) return;
@@ -39,17 +45,30 @@ void write_mintime_samples(const Locus& locus, const MintimeInput& in, const Vec
                        std::to_string(relative.rows()));
   if (in.robots != 1 && in.robots != 2) throw InvalidInput("robots must be 1 or 2, got " + std::to_string(in.robots));
   locus.validate();
-  // The planner's own position lookup (the same values as locus.position), so that the samples are
-  // the very ones plan_mintime writes.
-  MintimeStats unused;
-  const detail::LocusWindow path(locus, unused, 1, 1.0);
   const Vector2d q0 = locus.start();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    Vector2d pa, pb;
-    detail::split_offset(path.at(s[i]) - q0, split_a, in.robots, pa, pb);
-    robot_a.row(i) = (in.start_a_m + pa).transpose();
-    robot_b.row(i) = (in.start_b_m + pb).transpose();
-    relative.row(i) = (q0 + pa - pb).transpose();
+  // Rows [first, last): each row depends on s[i] alone, so two ranges may be written at once.
+  const auto write_rows = [&](Eigen::Index first, Eigen::Index last) {
+    // The planner's own position lookup (the same values as locus.position), so that the samples
+    // are the very ones plan_mintime writes. One per thread: it remembers the last segment.
+    MintimeStats unused;
+    const detail::LocusWindow path(locus, unused, 1, 1.0);
+    for (Eigen::Index i = first; i < last; ++i) {
+      Vector2d pa, pb;
+      detail::split_offset(path.at(s[i]) - q0, split_a, in.robots, pa, pb);
+      robot_a.row(i) = (in.start_a_m + pa).transpose();
+      robot_b.row(i) = (in.start_b_m + pb).transpose();
+      relative.row(i) = (q0 + pa - pb).transpose();
+    }
+  };
+  // A long block (a program's millions of samples: point evaluations and fresh pages) is halved
+  // over two threads; a short one is not worth a thread's start.
+  if (n >= kSamplesPerThread * 2 && std::thread::hardware_concurrency() > 1) {
+    const Eigen::Index half = n / 2;
+    auto upper = std::async(std::launch::async, write_rows, half, n);
+    write_rows(0, half);
+    upper.get();
+  } else {
+    write_rows(0, n);
   }
   check_mintime_travel(in, robot_a, robot_b);
 }
@@ -69,15 +88,26 @@ void segments_under_way(const Locus& locus, const Eigen::Ref<const Eigen::Vector
     const auto it = std::upper_bound(starts.begin(), starts.end(), x);
     return it == starts.begin() ? std::size_t{0} : static_cast<std::size_t>(it - starts.begin()) - 1;
   };
-  std::size_t k = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double x = s[i];
-    if (i == 0 || x < s[i - 1]) {
-      k = search(x);
-    } else {
-      while (k + 1 < count && starts[k + 1] <= x) ++k;
+  // Entries [first, last): a range starts with a search, which finds what the pass would have.
+  const auto write_range = [&](Eigen::Index first, Eigen::Index last) {
+    std::size_t k = 0;
+    for (Eigen::Index i = first; i < last; ++i) {
+      const double x = s[i];
+      if (i == first || x < s[i - 1]) {
+        k = search(x);
+      } else {
+        while (k + 1 < count && starts[k + 1] <= x) ++k;
+      }
+      segment[i] = static_cast<std::int64_t>(k);
     }
-    segment[i] = static_cast<std::int64_t>(k);
+  };
+  if (n >= kSamplesPerThread * 2 && std::thread::hardware_concurrency() > 1) {
+    const Eigen::Index half = n / 2;
+    auto upper = std::async(std::launch::async, write_range, half, n);
+    write_range(0, half);
+    upper.get();
+  } else {
+    write_range(0, n);
   }
 }
 

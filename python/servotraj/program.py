@@ -36,6 +36,7 @@ from __future__ import annotations
 import hashlib
 import inspect
 import math
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -111,6 +112,41 @@ SCHEMA = Schema({
 })
 
 
+#: Steps from which the step lengths are computed in two threads (numpy's loops release the GIL).
+_HALVED_STEPS = 1 << 18
+
+
+def _step_lengths(points: np.ndarray) -> np.ndarray:
+    """|p[i + 1] - p[i]| for the rows of ``points`` (n, 2): each step on its own, so a long array's
+    two halves go to two threads with the same values."""
+    steps = np.empty(max(points.shape[0] - 1, 0))
+
+    def rows(lo: int, hi: int) -> None:  # steps lo .. hi - 1
+        out = steps[lo:hi]
+        np.subtract(points[lo + 1:hi + 1, 0], points[lo:hi, 0], out=out)
+        np.hypot(out, np.diff(points[lo:hi + 1, 1]), out=out)
+
+    n = steps.size
+    if n < _HALVED_STEPS:
+        rows(0, n)
+        return steps
+    failed: List[BaseException] = []
+
+    def upper_half() -> None:
+        try:
+            rows(n // 2, n)
+        except BaseException as e:  # noqa: BLE001 -- raised again in the caller's thread
+            failed.append(e)
+
+    upper = threading.Thread(target=upper_half)
+    upper.start()
+    rows(0, n // 2)
+    upper.join()
+    if failed:
+        raise failed[0]
+    return steps
+
+
 def _planner() -> Callable[..., Any]:
     return getattr(mintime, "plan_along", None) or mintime.plan
 
@@ -123,13 +159,16 @@ def machine_speed_m_s(move: Move, vmax_a: Sequence[float], vmax_b: Sequence[floa
     """The highest speed of the relative motion that the robots' velocity limits allow along a move:
     per axis the two robots' limits add (one robot: its own), divided by the move's direction
     cosine on that axis; for an arc the least over its directions (every axis direction, bounded)."""
-    per_axis = [vmax_a[k] + (vmax_b[k] if robots == 2 else 0.0) for k in range(2)]
+    two = robots == 2
+    vx = vmax_a[0] + (vmax_b[0] if two else 0.0)
+    vy = vmax_a[1] + (vmax_b[1] if two else 0.0)
     if move.center is not None:
-        return min(per_axis)
-    # Plain floats: a CAM program has tens of thousands of moves.
-    d = (abs(move.end[0] - move.start[0]), abs(move.end[1] - move.start[1]))
-    n = max(math.hypot(*d), 1e-300)
-    return float(min(per_axis[k] * n / d[k] if d[k] > 0 else math.inf for k in range(2)))
+        return min(vx, vy)
+    # Plain floats, no temporaries: a CAM program has tens of thousands of moves.
+    start, end = move.start, move.end
+    dx, dy = abs(end[0] - start[0]), abs(end[1] - start[1])
+    n = max(math.hypot(dx, dy), 1e-300)
+    return min(vx * n / dx if dx > 0 else math.inf, vy * n / dy if dy > 0 else math.inf)
 
 
 def feed_caps(move: Move, z_vmax: float) -> float:
@@ -141,9 +180,11 @@ def feed_caps(move: Move, z_vmax: float) -> float:
         cap = math.inf
     else:
         cap = move.feed_m_s if move.feed_m_s is not None else math.inf
-    dxy, dz = move.xy_length_m, abs(move.dz_m)
-    if dz > 0 and dxy > 0:
-        cap = min(cap * dxy / math.hypot(dxy, dz), z_vmax * dxy / dz)
+    dz = abs(move.end[2] - move.start[2])
+    if dz > 0:  # the XY length (an arc's: a sweep) only where Z moves: most moves keep Z
+        dxy = move.xy_length_m
+        if dxy > 0:
+            cap = min(cap * dxy / math.hypot(dxy, dz), z_vmax * dxy / dz)
     return cap
 
 
@@ -261,9 +302,7 @@ class ProgramPlan:
     def _steps(self) -> np.ndarray:
         """The length of every step of the relative motion (m), computed once."""
         if getattr(self, "_step_cache", None) is None or self._step_cache.size != self.t.size - 1:
-            steps = np.diff(self.relative[:, 0])
-            np.hypot(steps, np.diff(self.relative[:, 1]), out=steps)
-            self._step_cache = steps
+            self._step_cache = _step_lengths(self.relative)
         return self._step_cache
 
     def counts(self) -> Dict[str, int]:

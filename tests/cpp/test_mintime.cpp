@@ -576,6 +576,44 @@ TEST_CASE("the certificate beside the planner's steps (a second thread) equals t
   CHECK_THROWS_AS(plan_mintime(circle, in), NoSolution);
 }
 
+TEST_CASE("a program's certificate (corners) beside the planner's steps equals the one computed before them") {
+  // Rest-to-rest pieces of every kind: a lone line (its trapezoid), line-arc-line at a binding feed
+  // (the bracket), and a fast arc piece (its own solve); same numbers to the bit.
+  Locus l(Eigen::Vector2d(0.0, 0.0));
+  l.line_to(Eigen::Vector2d(0.02, 0.0));
+  l.line_to(Eigen::Vector2d(0.02, 0.01));  // corner
+  l.arc(Eigen::Vector2d(0.01, 0.01), 1.5707963267948966);
+  l.line_to(Eigen::Vector2d(0.0, 0.02));
+  l.line_to(Eigen::Vector2d(0.005, 0.03));
+  l.arc(Eigen::Vector2d(0.015, 0.03), -1.0);
+  REQUIRE(l.corners().size() >= 2);
+  for (int robots : {1, 2}) {
+    for (double feed : {0.02, 5.0}) {
+      MintimeInput in;
+      in.certificate = true;
+      in.robots = robots;
+      in.segment_max_speed_m_s.assign(l.segment_count(), feed);
+      in.certificate_beside_plan = false;
+      const MintimeResult a = plan_mintime(l, in);
+      in.certificate_beside_plan = true;
+      const MintimeResult b = plan_mintime(l, in);
+      CHECK(std::isfinite(a.limit_s));
+      CHECK(std::isfinite(a.sampled_limit_s));
+      CHECK(a.limit_s == b.limit_s);
+      CHECK(a.limit_grid_step_m == b.limit_grid_step_m);
+      CHECK(a.sampled_limit_s == b.sampled_limit_s);
+      CHECK(a.duration_s == b.duration_s);
+      CHECK((a.s_m.array() == b.s_m.array()).all());
+      CHECK((a.robot_a_m.array() == b.robot_a_m.array()).all());
+    }
+  }
+  // The planner's error still comes out, the certificate's thread joined: a budget too small.
+  MintimeInput in;
+  in.certificate = true;
+  in.step_budget = 50;
+  CHECK_THROWS_AS(plan_mintime(l, in), NoSolution);
+}
+
 TEST_CASE("pieces at one binding feed: the certificate is bracketed within 1e-4 of the solve, from below") {
   // Two rest-to-rest pieces (line, tangent arc, line) meeting at a sharp corner, at a feed that
   // binds everywhere but the ramps (F^2 well below r amax on the arcs): feed_bracket's case; and at

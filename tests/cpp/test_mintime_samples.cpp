@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "servotraj/errors.hpp"
@@ -50,6 +52,40 @@ TEST_CASE("write_mintime_samples writes the planner's own samples, into rows of 
   CHECK(c.middleRows(pad, n) == full.relative_m);
   CHECK(a.topRows(pad).isZero(0.0));
   CHECK(a.bottomRows(pad).isZero(0.0));
+}
+
+TEST_CASE("write_mintime_samples over a long block (two threads) writes the rows short blocks write") {
+  // 120001 arc lengths back and forth along the locus, each row written again in blocks of 1000
+  // (one thread each): the same bytes.
+  const Locus locus = line_arc_line();
+  const MintimeInput in = unequal_robots();
+  const Eigen::Index n = 120001, block = 1000;
+  Eigen::VectorXd s(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    s[i] = locus.length() * (0.5 - 0.5 * std::cos(static_cast<double>(i) * 1e-4));  // 2 back-and-forths
+  const Eigen::Vector2d split(0.4, 0.7);
+  Eigen::MatrixX2d a(n, 2), b(n, 2), c(n, 2);
+  write_mintime_samples(locus, in, split, s, a, b, c);
+  Eigen::MatrixX2d a1 = Eigen::MatrixX2d::Zero(n, 2), b1 = a1, c1 = a1;
+  for (Eigen::Index i = 0; i < n; i += block) {
+    const Eigen::Index m = std::min(block, n - i);
+    write_mintime_samples(locus, in, split, s.segment(i, m), a1.middleRows(i, m), b1.middleRows(i, m),
+                          c1.middleRows(i, m));
+  }
+  CHECK(a == a1);  // bit for bit
+  CHECK(b == b1);
+  CHECK(c == c1);
+  CHECK(a(n / 2 + 7, 0) != a(0, 0));
+  // The segments under way, likewise (each block starts with a search instead of the pass).
+  Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> seg(n), seg1(n);
+  segments_under_way(locus, s, seg);
+  for (Eigen::Index i = 0; i < n; i += block) {
+    const Eigen::Index m = std::min(block, n - i);
+    segments_under_way(locus, s.segment(i, m), seg1.segment(i, m));
+  }
+  CHECK(seg == seg1);
+  CHECK(seg.maxCoeff() == 2);
+  CHECK(seg[n / 2] == locus.segment_at(s[n / 2]));
 }
 
 TEST_CASE("write_mintime_samples checks the travel as the planner does") {

@@ -511,3 +511,32 @@ def test_a_sample_beside_a_tiny_move_inside_a_merged_run_is_on_the_path_and_one_
         cols["xc"][k], cols["yc"][k] = mid + offset * n
         (check,) = [c for c in verify_plan(cols, s).checks if c.name == name]
         assert check.ok == ok, (offset, check)
+
+
+def test_step_lengths_in_two_threads_are_the_one_thread_ones():
+    # A long program's step lengths are halved over two threads: the same bytes as one pass.
+    rng = np.random.default_rng(7)
+    n = program._HALVED_STEPS + 12345
+    points = np.cumsum(rng.normal(scale=1e-5, size=(n, 2)), axis=0)
+    one = np.diff(points[:, 0])
+    np.hypot(one, np.diff(points[:, 1]), out=one)
+    two = program._step_lengths(points)
+    assert two.shape == one.shape
+    assert two.tobytes() == one.tobytes()
+    assert program._step_lengths(points[:3]).tobytes() == one[:2].tobytes()
+    assert program._step_lengths(points[:1]).size == 0
+
+
+def test_machine_speed_along_a_move():
+    # Per axis the robots' limits add (one robot: its own) over the direction cosine; an arc: the least.
+    from servotraj.gcode import Move
+
+    line = Move(line=1, rapid=False, start=(0.0, 0.0, 0.0), end=(0.03, 0.04, 0.0))
+    assert program.machine_speed_m_s(line, (0.3, 0.2), (0.1, 0.4), 2) == min(0.4 * 0.05 / 0.03, 0.6 * 0.05 / 0.04)
+    assert program.machine_speed_m_s(line, (0.3, 0.2), (0.1, 0.4), 1) == min(0.3 * 0.05 / 0.03, 0.2 * 0.05 / 0.04)
+    along_x = Move(line=2, rapid=False, start=(0.0, 0.0, 0.0), end=(0.03, 0.0, 0.01))
+    assert program.machine_speed_m_s(along_x, (0.3, 0.2), (0.1, 0.4), 1) == 0.3
+    arc = Move(line=3, rapid=False, start=(0.01, 0.0, 0.0), end=(0.0, 0.01, 0.0), center=(0.0, 0.0), ccw=True)
+    assert program.machine_speed_m_s(arc, (0.3, 0.2), (0.1, 0.4), 2) == 0.4
+    still = Move(line=4, rapid=False, start=(0.0, 0.0, 0.0), end=(0.0, 0.0, 0.01))
+    assert program.machine_speed_m_s(still, (0.3, 0.2), (0.1, 0.4), 1) == math.inf
