@@ -16,6 +16,21 @@ using Eigen::Vector2d;
 
 namespace {
 constexpr Eigen::Index kSamplesPerThread = 50000;  // the least rows a second writer thread gets
+
+// rows(first, last) over [0, n): a long block (a program's millions of samples: point evaluations
+// and fresh pages) is halved over two threads; a short one is not worth a thread's start. Each
+// half's results must not depend on the other's (each range starts afresh).
+template <class Rows>
+void over_rows(Eigen::Index n, const Rows& rows) {
+  if (n >= kSamplesPerThread * 2 && std::thread::hardware_concurrency() > 1) {
+    const Eigen::Index half = n / 2;
+    auto upper = std::async(std::launch::async, rows, half, n);
+    rows(0, half);
+    upper.get();
+  } else {
+    rows(0, n);
+  }
+}
 }  // namespace
 
 void check_mintime_travel(const MintimeInput& in, const ConstSampleRows& robot_a, const ConstSampleRows& robot_b) {
@@ -60,16 +75,7 @@ void write_mintime_samples(const Locus& locus, const MintimeInput& in, const Vec
       relative.row(i) = (q0 + pa - pb).transpose();
     }
   };
-  // A long block (a program's millions of samples: point evaluations and fresh pages) is halved
-  // over two threads; a short one is not worth a thread's start.
-  if (n >= kSamplesPerThread * 2 && std::thread::hardware_concurrency() > 1) {
-    const Eigen::Index half = n / 2;
-    auto upper = std::async(std::launch::async, write_rows, half, n);
-    write_rows(0, half);
-    upper.get();
-  } else {
-    write_rows(0, n);
-  }
+  over_rows(n, write_rows);
   check_mintime_travel(in, robot_a, robot_b);
 }
 
@@ -101,14 +107,7 @@ void segments_under_way(const Locus& locus, const Eigen::Ref<const Eigen::Vector
       segment[i] = static_cast<std::int64_t>(k);
     }
   };
-  if (n >= kSamplesPerThread * 2 && std::thread::hardware_concurrency() > 1) {
-    const Eigen::Index half = n / 2;
-    auto upper = std::async(std::launch::async, write_range, half, n);
-    write_range(0, half);
-    upper.get();
-  } else {
-    write_range(0, n);
-  }
+  over_rows(n, write_range);
 }
 
 }  // namespace servotraj
