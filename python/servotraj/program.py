@@ -196,6 +196,21 @@ def feed_caps(move: Move, z_vmax: float) -> float:
     return cap
 
 
+def move_caps_m_s(moves: Sequence[Move], m: "_Machine", clamped: Optional[List[int]] = None) -> List[float]:
+    """Each move's XY speed cap (m/s; inf: none): its F with Z's coupling (:func:`feed_caps`) within
+    the machine's speed along it (:func:`machine_speed_m_s`). The one formula that the planner's
+    segment caps and the sample count before planning (program_budget) both take. ``clamped``, when
+    given, collects the lines of feed moves whose finite F the machine's speed lowers."""
+    out: List[float] = []
+    for mv in moves:
+        cap = feed_caps(mv, m.z_vmax)
+        machine = machine_speed_m_s(mv, m.vmax_a, m.vmax_b, m.robots)
+        if clamped is not None and not mv.rapid and cap > machine and math.isfinite(cap):
+            clamped.append(mv.line)
+        out.append(min(cap, machine))
+    return out
+
+
 @dataclass
 class _Machine:
     robots: int
@@ -486,8 +501,12 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     T = m.sample_time_s
     blocks = blocks_of(program)
     # Unaffordable sample counts (F0.000000001, G4 P of days) are refused before anything is allocated.
-    over_min_budget = {id(blocks[i]) for i in program_budget.check_program(program.path, blocks, m, feed_caps,
-                                                                           machine_speed_m_s)}
+    # Each motion block's moves' caps, once: for the count here and for the planner's segment caps.
+    clamped_in: Dict[int, List[int]] = {id(b): [] for b in blocks}
+    caps_of_block = [move_caps_m_s(b.moves, m, clamped_in[id(b)]) if b.kind in ("contour", "rapid") else []
+                     for b in blocks]
+    caps_by_id = {id(b): c for b, c in zip(blocks, caps_of_block)}
+    over_min_budget = {id(blocks[i]) for i in program_budget.check_program(program.path, blocks, m, caps_of_block)}
     warnings = list(program.warnings)
     t0 = time.perf_counter()
     deadline = t0 + m.time_budget_s
@@ -554,15 +573,10 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             # The whole block moves less than a Locus piece (kMinPiece_m): planned move by move where it
             # is taken (_micro_block), since its samples depend on the start positions.
             return _MotionBlock(block, locus, np.zeros(0, dtype=int), [], {}, time.perf_counter() - begun)
-        cap_by_line: Dict[int, float] = {}
-        for mv in moves:
-            cap = feed_caps(mv, m.z_vmax)
-            machine = machine_speed_m_s(mv, m.vmax_a, m.vmax_b, m.robots)
-            if not mv.rapid and cap > machine and math.isfinite(cap):
-                clamped.append(mv.line)
-            if abs(mv.dz_m) > 0:
-                coupled += 1
-            cap_by_line[mv.line] = min(cap, machine) if has_caps else cap
+        caps = caps_by_id[id(block)]
+        clamped.extend(clamped_in[id(block)])
+        cap_by_line: Dict[int, float] = {mv.line: cap for mv, cap in zip(moves, caps)}
+        coupled += sum(1 for mv in moves if abs(mv.dz_m) > 0)
         if block.kind == "contour" and blending and any(
                 (mv.corner_tolerance_m is None and m.corner_tolerance_m > 0) or (mv.corner_tolerance_m or 0) > 0
                 for mv in moves) and len(moves) > 1:
@@ -575,8 +589,8 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         # the wall-time budget of the whole program is the guard.
         budget = int(program_budget.MIN_STEP_BUDGET * max(1.0, locus.segment_count / 100))
         if has_caps and id(block) in over_min_budget:  # refused before the planner allocates its steps
-            program_budget.check_block_samples(program.path, block, program_budget.caps_of(
-                block, m, feed_caps, machine_speed_m_s), program_budget.reach_m(block, m), T, budget)
+            program_budget.check_block_samples(program.path, block, caps, program_budget.reach_m(block, m), T,
+                                               budget)
         kwargs: Dict[str, Any] = dict(amax=amax_scalar, sample_time=T, robots=m.robots, step_budget=budget,
                                       contribution=m.contribution, chord_tolerance=m.chord_tolerance_m)
         if has_caps:
@@ -902,8 +916,7 @@ def _micro_block(moves: Sequence[Move], m: _Machine, a_pos: np.ndarray, b_pos: n
     pts: List[np.ndarray] = [np.asarray(moves[0].start[:2], float)]
     lines: List[int] = []
     caps: List[float] = []
-    for mv in moves:
-        cap = min(feed_caps(mv, m.z_vmax), machine_speed_m_s(mv, m.vmax_a, m.vmax_b, m.robots))
+    for mv, cap in zip(moves, move_caps_m_s(moves, m)):
         if mv.center is None:
             way = [np.asarray(mv.end[:2], float)]
         else:

@@ -8,12 +8,15 @@ and :func:`check_block_samples` a motion block that needs more samples than the 
 of path evaluations (one evaluation per sample at least), each with one line naming the file,
 the line and the count, before anything is allocated.
 
-The bound holds for a blended path too: the plan passes within the corner tolerance ``tol`` of
-every move's end, in order (verify's corner check), so between two ends it runs at least
-``|end - start| - 2 tol``, at most at the highest cap of the move and its two neighbours (the
-samples there carry one of their lines). An arc counts the larger of its chord and half its
-length (a full circle's chord is 0; the half leaves room for blends into its neighbours), less
-``2 tol``.
+Each move counts at its own XY speed cap (F with Z's coupling, within the machine's speed along
+it), never at a neighbour's: a slow move between fast ones needs its own samples. Why that holds
+for a blended path (docs/verify.md, "The sample count before planning"): a blend arc's cap is the
+lower of its two neighbours' (program._blend_caps) and blending merges only pieces at the same
+cap (blend.hpp), so every piece of the planned path beside move k is held to k's cap or below;
+the path passes within ``e`` of each of k's ends (e = the corner tolerance in force plus the
+chord tolerance, :func:`reach_m`, plus :data:`ABSORBED_M` for what a Locus absorbs), so between
+its nearest points to them it runs at least :func:`reach_free_m` of the move, at k's cap at most,
+and these stretches of consecutive moves do not overlap.
 """
 from __future__ import annotations
 
@@ -25,32 +28,62 @@ from .blocks import Block
 from .errors import InputError
 from .gcode import Move
 
-__all__ = ["MAX_PROGRAM_SAMPLES", "move_samples", "block_samples", "check_program_samples", "check_block_samples",
-           "check_program", "caps_of", "reach_m", "z_stop_time_s", "MIN_STEP_BUDGET"]
+__all__ = ["MAX_PROGRAM_SAMPLES", "ABSORBED_M", "SHORT_PIECE_M", "reach_free_m", "move_samples", "block_samples",
+           "check_program_samples", "check_block_samples", "check_program", "reach_m", "z_stop_time_s",
+           "MIN_STEP_BUDGET"]
 
 #: Most samples a whole program may need (about 136 B a sample while planned and verified: about
 #: 4 GB; 17 h of motion at T = 2 ms; the longest real program seen, a 13 h outline, needs 23.5 M).
 MAX_PROGRAM_SAMPLES = 30_000_000
 
 
+#: How far a Locus may move a programmed end (m): it absorbs a move below its shortest piece
+#: (kMinPiece_m, 1 um) into the next piece, whose ends then lie within about 2 kMinPiece_m of the
+#: programmed ones (locus.hpp).
+ABSORBED_M = 2e-6
+
+#: Blending merges a piece shorter than this into a neighbouring line (blend.cpp's kShortPiece_m):
+#: an arc that short may be run along its chord.
+SHORT_PIECE_M = 10e-6
+
+
 def _chord_m(move: Move) -> float:
     return math.hypot(move.end[0] - move.start[0], move.end[1] - move.start[1])
 
 
+def reach_free_m(move: Move, reach_m_: float) -> float:
+    """A lower bound on the length of the path a plan runs beside ``move`` (m), between its nearest
+    points to the move's two ends, when it passes within ``reach_m_`` of each (0 where none).
+
+    A line: its chord less ``2 reach``. An arc of radius r and sweep theta: a blend takes at most
+    half of it from either end (its tangent points lie within half of each neighbour, blend.hpp),
+    so the path runs from within ``reach`` of the start to a point at arc length a <= r theta / 2 on
+    it, along the arc, and from a point b <= r theta / 2 before the end to within ``reach`` of it:
+    at least chord(a) + (r theta - a - b) + chord(b) - 2 reach, least at a = b = r theta / 2 (chord(u)
+    - u decreases), i.e. 4 r sin(theta / 4) - 2 reach: at least the chord, 2 / pi of the arc's
+    length for a full circle. An arc below :data:`SHORT_PIECE_M` may be merged into a line: its
+    chord."""
+    if move.center is None or move.xy_length_m < SHORT_PIECE_M:
+        d = _chord_m(move)
+    else:
+        from .gcode import arc_sweep
+
+        r, sweep = arc_sweep(move.start[:2], move.end[:2], move.center, move.ccw)
+        d = 4.0 * r * math.sin(min(abs(sweep), 2.0 * math.pi) / 4.0)
+    return max(0.0, d - 2.0 * reach_m_)
+
+
 def move_samples(moves: Sequence[Move], caps_m_s: Sequence[float], tol_m: float, sample_time_s: float) -> List[float]:
-    """A lower bound on the samples each move of a contour or rapid needs: its chord (an arc: or
-    half its length) less ``2 tol_m``, over the highest XY speed cap (m/s) of the move and its
-    neighbours, over T."""
+    """A lower bound on the samples each move of a contour or rapid needs: the length the plan runs
+    beside it (:func:`reach_free_m`, with ``tol_m`` + :data:`ABSORBED_M`) over its own XY speed cap
+    (m/s), over T."""
     out: List[float] = []
-    n = len(moves)
-    for k, mv in enumerate(moves):
-        d = _chord_m(mv) - 2.0 * tol_m
-        if mv.center is not None:  # an arc (a full circle's chord is 0): half its length, a margin for blends
-            d = max(d, 0.5 * mv.xy_length_m - 2.0 * tol_m)
+    e = tol_m + ABSORBED_M
+    for mv, v in zip(moves, caps_m_s):
+        d = reach_free_m(mv, e)
         if d <= 0:
             out.append(0.0)
             continue
-        v = max(caps_m_s[max(k - 1, 0):min(k + 2, n)])
         out.append(d / (v * sample_time_s) if v > 0 else math.inf)
     return out
 
@@ -112,11 +145,6 @@ def z_stop_time_s(block: Block, z_vmax_m_s: float) -> float:
     return abs(mv.dz_m) / vz if vz > 0 else math.inf
 
 
-def caps_of(block: Block, m: Any, feed_caps: Any, machine_speed_m_s: Any) -> List[float]:
-    """Each move's XY speed cap (m/s): its F (with Z's coupling) within the machine's speed."""
-    return [min(feed_caps(mv, m.z_vmax), machine_speed_m_s(mv, m.vmax_a, m.vmax_b, m.robots)) for mv in block.moves]
-
-
 def reach_m(block: Block, m: Any) -> float:
     """How far the plan may pass from a move's end (m): the largest corner tolerance in force on
     the block's moves (G64 P, or the default) and the chord tolerance."""
@@ -129,14 +157,14 @@ def reach_m(block: Block, m: Any) -> float:
 MIN_STEP_BUDGET = 20_000_000
 
 
-def check_program(path: Path, blocks: Sequence[Block], m: Any, feed_caps: Any, machine_speed_m_s: Any) -> List[int]:
+def check_program(path: Path, blocks: Sequence[Block], m: Any, caps_m_s: Sequence[Sequence[float]]) -> List[int]:
     """:func:`check_program_samples` on a program's blocks under the machine ``m`` (program.py's
-    _Machine: sample_time_s, z_vmax, corner and chord tolerances, velocity limits). Returns the
-    indices of the motion blocks that need more than :data:`MIN_STEP_BUDGET` samples: only these
-    can exceed their own budget (:func:`check_block_samples`)."""
-    caps = [caps_of(b, m, feed_caps, machine_speed_m_s) if b.kind in ("contour", "rapid") else [] for b in blocks]
+    _Machine: sample_time_s, z_vmax, corner and chord tolerances), ``caps_m_s[i]`` block i's moves'
+    XY speed caps (program.move_caps_m_s; empty for a stop or dwell). Returns the indices of the
+    motion blocks that need more than :data:`MIN_STEP_BUDGET` samples: only these can exceed their
+    own budget (:func:`check_block_samples`)."""
     # Each block its own reach: one large G64 P elsewhere must not excuse every other block.
     reach = [reach_m(b, m) if b.kind in ("contour", "rapid") else 0.0 for b in blocks]
-    need = check_program_samples(path, blocks, caps, reach, m.sample_time_s,
+    need = check_program_samples(path, blocks, caps_m_s, reach, m.sample_time_s,
                                  [z_stop_time_s(b, m.z_vmax) for b in blocks])
     return [i for i, (b, n) in enumerate(zip(blocks, need)) if b.kind in ("contour", "rapid") and n > MIN_STEP_BUDGET]

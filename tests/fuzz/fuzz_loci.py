@@ -60,11 +60,11 @@ def _program(body: bytes, plan: bool, feeds_required: bool) -> None:
         return
     machine = program._machine(_SETTINGS)
     blocks = blocks_of(prog)
+    caps = [program.move_caps_m_s(b.moves, machine) for b in blocks]
     try:
-        program_budget.check_program(prog.path, blocks, machine, program.feed_caps, program.machine_speed_m_s)
+        program_budget.check_program(prog.path, blocks, machine, caps)
     except InputError:
         return
-    caps = [program_budget.caps_of(b, machine, program.feed_caps, program.machine_speed_m_s) for b in blocks]
     need = sum(program_budget.block_samples(b, c, 0.0, machine.sample_time_s)[0] for b, c in zip(blocks, caps))
     if need > _PLAN_SAMPLES:
         return

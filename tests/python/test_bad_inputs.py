@@ -261,18 +261,26 @@ ROWS += [
     Row("mintime-gcode-empty", MINTIME + ["--locus", "{p.gcode}"], 2, "empty G-code file", {"p.gcode": ""}),
     # ---- robust: valid programs whose samples are unaffordable, numbers a double cannot hold ----------
     Row("program-feed-of-1e-9-mm-per-min", ["program", "{p.nc}", "--no-plots"], 2,
-        "p.nc:2: the program (2.88e+13 of them", {"p.nc": "G21 G90\nG1 X1 F0.000000001\nM30\n"}),
+        "p.nc:2: the program (2.87e+13 of them", {"p.nc": "G21 G90\nG1 X1 F0.000000001\nM30\n"}),
     Row("mintime-gcode-dwell-of-ten-days", MINTIME + ["--locus", "{p.nc}"], 2, "p.nc:3: the program (4.32e+08 of them",
         {"p.nc": "G21 G90\nG1 X10 F100\nG4 P864000\nG1 X0\nM30\n"}),
     # Regression (review): one block's G64 P10000 was taken as every block's reach, and the slow one
     # was excused (3 s, 700 MB, then exit 1).
     Row("program-slow-feed-beside-a-block-of-large-tolerance", ["program", "{p.nc}", "--no-plots"], 2,
-        "p.nc:2: the program (2.88e+13 of them",
+        "p.nc:2: the program (2.87e+13 of them",
         {"p.nc": "G21 G90\nG1 X1 F0.000000001\nG0 X5\nG64 P10000\nG1 X6 F100\nM30\n"}),
     Row("program-one-move-beyond-the-step-budget", ["program", "{p.nc}", "--no-plots"], 2,
         "p.nc:2: the contour of lines 2-2 needs at least 2.5e+07 samples", {"p.nc": "G21 G90\nG1 X1000 F1.2\nM30\n"}),
+    # Regression (cleanup, 2026-12-16): a slow move was counted at its fast neighbours' cap, so it was
+    # not refused up front; the planner ran for a minute and exited 1 (budget exhausted).
+    Row("program-slow-move-between-fast-moves", ["program", "{p.nc}", "--no-plots"], 2,
+        "p.nc:3: the program (2.97e+13 of them",
+        {"p.nc": "G21 G90\nG1 X10 F100000\nG1 X1000 F0.000001\nG1 X1010 F100000\nM30\n"}),
+    Row("program-slow-move-between-fast-moves-beyond-the-step-budget", ["program", "{p.nc}", "--no-plots"], 2,
+        "p.nc:3: the contour of lines 2-4 needs at least 2.47e+07 samples",
+        {"p.nc": "G21 G90\nG1 X10 F100000\nG1 X1000 F1.2\nG1 X1010 F100000\nM30\n"}),
     Row("program-full-circles-at-f-0.002", ["program", "{p.nc}", "--no-plots"], 2,
-        "p.nc:2: the program (6.89e+07 of them", {"p.nc": "G21 F0.002\nG2 X0 Y0 I0.5 J0 P3\n"}),
+        "p.nc:2: the program (8.8e+07 of them", {"p.nc": "G21 F0.002\nG2 X0 Y0 I0.5 J0 P3\n"}),
     Row("program-x-of-400-digits", ["program", "{p.nc}", "--no-plots"], 2, "p.nc:2: X999999999999... (400 characters)",
         {"p.nc": "G21 F100\nG1 X" + "9" * 400 + "\n"}),
     Row("program-g-of-400-digits", ["program", "{p.nc}", "--no-plots"], 2, "p.nc:3: G999999999999... (400 characters)",
