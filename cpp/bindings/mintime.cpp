@@ -72,7 +72,11 @@ void bind_mintime(py::module_& m) {
       .def_readonly("trials", &MintimeStats::trials, "trial decelerations rolled out by the fold-back searches")
       .def_readonly("max_step_back", &MintimeStats::max_step_back, "largest step back (samples)")
       .def_readonly("total_step_back", &MintimeStats::total_step_back, "samples stepped back in total")
-      .def_readonly("corner_stops", &MintimeStats::corner_stops, "unfilleted corners passed at rest");
+      .def_readonly("corner_stops", &MintimeStats::corner_stops, "unfilleted corners passed at rest")
+      .def_readonly("arc_fronts", &MintimeStats::arc_fronts,
+                    "window fronts decided from one inverse trigonometric call on an arc")
+      .def_readonly("certificate_from_guide", &MintimeStats::certificate_from_guide,
+                    "1 where the sampled certificate took the braking guide's solve as its first");
 
   py::class_<MintimeResult>(m, "MintimeResult", "The sampled minimum-time plan")
       .def_readonly("duration_s", &MintimeResult::duration_s, "time to the first sample at the end (s)")

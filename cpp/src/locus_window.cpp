@@ -201,7 +201,10 @@ bool LocusWindow::window_front_analytic(const Vector2d& lo, const Vector2d& hi, 
   const std::size_t k = segment_at(sa);
   if (k == segment_at(sb)) {
     const int decided = arc_front(k, lo, hi, sa, sb, front);
-    if (decided >= 0) return decided == 1;
+    if (decided >= 0) {
+      ++stats_.arc_fronts;
+      return decided == 1;
+    }
     Intervals one;
     if (single_segment_window(k, lo, hi, sa, sb, one)) {
       if (one.empty()) return false;

@@ -486,6 +486,7 @@ struct LocusCertificate {
   double grid_step_m = 0.0;
   double sampled_limit_s = std::numeric_limits<double>::quiet_NaN();
   bool has_sampled = false;  // a single line's sampled certificate comes from sampled_line_time instead
+  bool from_guide = false;   // the sampled certificate's first solve was the guide's (MintimeStats)
 };
 
 // The certificate of one rest-to-rest piece that feed_bracket leaves (docs/verify.md, "A lower bound
@@ -787,6 +788,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
           c.sampled_limit_s = sampled_piece_time(locus, g, cert.amax_m_s2.norm(), l.lower_s, T);
         } else if (!relaxes && guide_is_sampled_start(locus, guide_solve, cert)) {
           // The guide is the first of sampled_piece_time's two solves (below): only the finer one is made.
+          c.from_guide = true;
           const TimeOptimalProfile fine = solve_time_optimal(locus, cert, std::max(need, locus.length() / 50000.0));
           c.sampled_limit_s = sampled_piece_time(locus, fine, cert.amax_m_s2.norm(), l.lower_s, T);
         } else {
@@ -939,6 +941,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     out.limit_s = locus_certificate_now->limit_s;
     out.limit_grid_step_m = locus_certificate_now->grid_step_m;
     if (locus_certificate_now->has_sampled) out.sampled_limit_s = locus_certificate_now->sampled_limit_s;
+    out.stats.certificate_from_guide = locus_certificate_now->from_guide ? 1 : 0;
   }
 
   // Improved variant: each axis split in the fixed shares r and 1 - r (1/2 each for equal

@@ -42,7 +42,7 @@ struct Relaxed {
 struct HalfPlane {
   double up[5][3], dn[5][3];  // [row][cu, cx, d]: five rows at most
   int n_up = 0, n_dn = 0;
-  double cap = kInf;
+  double x_cap_m2_s2 = kInf;  // the least bound on x = (ds/dt)^2 of the rows without u
 
   void add(double cu, double cx, double d) {
     if (cu > 0.0) {
@@ -50,14 +50,14 @@ struct HalfPlane {
     } else if (cu < 0.0) {
       dn[n_dn][0] = cu, dn[n_dn][1] = cx, dn[n_dn][2] = d, ++n_dn;
     } else if (cx > 0.0) {
-      cap = std::min(cap, d / cx);
+      x_cap_m2_s2 = std::min(x_cap_m2_s2, d / cx);
     }
   }
 
   // The largest x of the polygon, u eliminated (Fourier-Motzkin): each pair of an upper bound P and
   // a lower one Q on u gives kx x <= c d_P + a d_Q (a = cu_P, c = -cu_Q), a bound where kx > 0.
   double largest_x() const {
-    double best = cap;
+    double best = x_cap_m2_s2;
     for (int p = 0; p < n_up; ++p)
       for (int q = 0; q < n_dn; ++q) {
         const double* P = up[p];

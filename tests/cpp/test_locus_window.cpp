@@ -149,6 +149,7 @@ TEST_CASE("locus window analytic front: one entry on an arc gives the full expre
   std::mt19937 rng(41);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   int compared = 0, found = 0;
+  std::size_t arc_fronts = 0;
   for (int shape = 0; shape < 400; ++shape) {
     const double r = 1e-3 * std::pow(500.0, unit(rng));
     Locus locus(Vector2d(unit(rng) - 0.5, unit(rng) - 0.5) * 0.1);
@@ -157,6 +158,7 @@ TEST_CASE("locus window analytic front: one entry on an arc gives the full expre
     locus.arc(locus.start() - r * Vector2d(std::cos(a0), std::sin(a0)), sweep);
     MintimeStats stats;
     detail::LocusWindow win(locus, stats, 100000000, 60.0);
+    const std::size_t before = stats.arc_fronts;
     for (int trial = 0; trial < 300; ++trial) {
       const TrialBox b = random_trial_box(locus, r, rng);
       double front = -1.0;
@@ -167,9 +169,12 @@ TEST_CASE("locus window analytic front: one entry on an arc gives the full expre
       ++compared;
       found += any ? 1 : 0;
     }
+    arc_fronts += stats.arc_fronts - before;
   }
   CHECK(found > 20000);
   CHECK(found < compared - 20000);
+  // The fast path itself decided many of them (51 277 of 120 000 here), not only the full expressions.
+  CHECK(arc_fronts > compared / 3);
 }
 
 // Largest distance from the path of points along the chord from s0 to s1.

@@ -591,6 +591,7 @@ TEST_CASE("the sampled certificate at T = 1 ms reads the guide's solve where it 
   // certificate's problem on it and then on a finer grid; the first is the guide's when the limits
   // are the same (no chord caps) or its chord caps bind nowhere (the default tolerance): the same
   // numbers either way, and the same as with a certificate computed before the steps.
+  std::size_t reused = 0;
   for (const Locus& l : {make_s_locus(0.01), make_rounded_rectangle(0.10, 0.05, 0.01)}) {
     for (int robots : {1, 2}) {
       MintimeInput in;
@@ -607,8 +608,16 @@ TEST_CASE("the sampled certificate at T = 1 ms reads the guide's solve where it 
       CHECK(capped.sampled_limit_s == before.sampled_limit_s);
       CHECK(capped.limit_s == uncapped.limit_s);
       CHECK(capped.sampled_limit_s <= capped.duration_s);
+      // Whether the guide's solve was the first of the sampled certificate's: the same with and
+      // without the chord caps, beside the steps and before them.
+      CHECK(uncapped.stats.certificate_from_guide == capped.stats.certificate_from_guide);
+      CHECK(before.stats.certificate_from_guide == capped.stats.certificate_from_guide);
+      reused += capped.stats.certificate_from_guide;
     }
   }
+  // The branch under test ran (3 of the 4 here: the rectangle's one-robot guide has a grid finer
+  // than L / 2000, so its certificate makes both solves).
+  CHECK(reused >= 2);
 }
 
 TEST_CASE("a program's certificate (corners) beside the planner's steps equals the one computed before them") {

@@ -127,6 +127,10 @@ struct MintimeStats {
   std::size_t max_step_back = 0;    //!< largest number of samples stepped back at once
   std::size_t total_step_back = 0;  //!< samples stepped back, summed over all fold-backs
   std::size_t corner_stops = 0;     //!< unfilleted corners passed at rest
+  //! window fronts that arc_front decided from one inverse trigonometric call (LocusWindow::window_front_analytic)
+  std::size_t arc_fronts = 0;
+  //! 1 where the sampled certificate took the braking guide's solve as its first (guide_is_sampled_start), else 0
+  std::size_t certificate_from_guide = 0;
 };
 
 //! The sampled plan. Row i of every matrix is time i T.
