@@ -68,3 +68,30 @@ def test_mintime_distances_bin_the_segments_once_for_all_chunks_of_points(monkey
     got = verify_mintime.distance_to_segments(samples, segments)
     assert calls["n"] <= len(segments), calls
     assert np.array_equal(got, expected)
+
+
+def test_the_reported_worst_distance_is_over_every_move_of_the_run(tmp_path):
+    # _inside_runs stops lowering a point's distance once it is within its bound, so the largest
+    # distance beyond the bound read from those distances was above the true one (less negative)
+    # on a passing plan; _worst_beyond lowers the points it reports over their whole run.
+    from servotraj import gcode
+
+    src = tmp_path / "p.nc"
+    src.write_text("G21 G90 F100\n" + "".join(f"G1 X{(i % 2) * 0.005:.4f} Y{i * 0.0005:.4f}\n" for i in range(40)))
+    moves = [m for m in gcode.read_program(src).moves if m.moves_xy]
+    geo = verify_program._Geometry(moves, 1e-5, True)
+    rng = np.random.default_rng(3)
+    n = 300
+    px, py = rng.uniform(-1e-6, 6e-6, n), rng.uniform(0.0, 2e-5, n)
+    own = rng.integers(0, len(moves), n)
+    d = geo.distance(px, py, own)  # a distance to one move of the run only: above the least
+    bound = np.full(n, 1e-5)
+    run_lo, run_hi = np.full(n, -1), np.full(n, len(moves))
+    every = np.min([geo.distance(px, py, np.full(n, j)) for j in range(len(moves))], axis=0)
+    exact = float(np.max(every - bound))
+    assert exact < 0 and float(np.max(d - bound)) > exact + 1e-7  # the old figure was off
+    mask = np.ones(n, dtype=bool)
+    got = verify_program._worst_beyond(geo, px, py, d.copy(), bound, mask, run_lo, run_hi, -np.inf)
+    assert got == exact
+    # A floor above the exact value (a worse point elsewhere): nothing here beats it.
+    assert verify_program._worst_beyond(geo, px, py, d.copy(), bound, mask, run_lo, run_hi, 0.0) <= 0.0

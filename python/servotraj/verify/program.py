@@ -194,6 +194,32 @@ def _inside_runs(geo: _Geometry, px: np.ndarray, py: np.ndarray, d: np.ndarray, 
         pts = pts[(d[pts] > bound[pts]) & ((k[pts] - j > run_lo[pts]) | (kl[pts] + j < run_hi[pts]))]
 
 
+def _worst_beyond(geo: _Geometry, px: np.ndarray, py: np.ndarray, d: np.ndarray, bound: np.ndarray,
+                  mask: np.ndarray, run_lo: Any, run_hi: Any, floor: float) -> float:
+    """The largest d[i] - bound[i] over the points in ``mask``, each point's d its least distance to
+    every move strictly between run_lo[i] and run_hi[i] too. _inside_runs stops lowering a point's
+    d once it is within its bound, so there d may lie above that least distance (the check decides
+    the same), and the largest of them would read less negative than it is: points are taken from
+    the largest d - bound down, each lowered over its whole run, until no point left can beat the
+    largest lowered one (lowering only reduces d) or ``floor`` (a value reached already): the
+    result is exact where it is above ``floor``, and at most ``floor`` otherwise."""
+    idx = np.nonzero(mask)[0]
+    if not idx.size:
+        return -math.inf
+    val = d[idx] - bound[idx]
+    if run_lo is None:
+        return float(np.max(val))
+    best = -math.inf
+    for i in idx[np.argsort(-val, kind="stable")]:
+        if not d[i] - bound[i] > max(best, floor):
+            break
+        c = np.arange(int(run_lo[i]) + 1, int(run_hi[i]))
+        if c.size:
+            d[i] = min(float(d[i]), float(np.min(geo.distance(np.full(c.size, px[i]), np.full(c.size, py[i]), c))))
+        best = max(best, float(d[i] - bound[i]))
+    return best
+
+
 def _spanned(geo: _Geometry, px: np.ndarray, py: np.ndarray, d: np.ndarray, lo_k: np.ndarray,
              hi_k: np.ndarray) -> None:
     """Lower d[i] to the distance of point i to every move strictly between lo_k[i] and hi_k[i]: the
@@ -511,7 +537,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             moving = on_move[lo:hi]
             if moving.any():
                 any_moving = True
-                sample_d = max(sample_d, float(np.max((d - bound)[moving])))
+                sample_d = max(sample_d, _worst_beyond(geo, xc[lo:hi], yc[lo:hi], d, bound, moving,
+                                                       None if run_lo is None else run_lo[:m_],
+                                                       None if run_hi is None else run_hi[:m_], sample_d))
             ns = e - lo - 1  # steps lo .. e - 2
             if ns > 0:
                 mx, my = 0.5 * (xc[lo + 1:e] + xc[lo:e - 1]), 0.5 * (yc[lo + 1:e] + yc[lo:e - 1])
@@ -529,7 +557,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                 mv = (on_move[lo + 1:e] | on_move[lo:e - 1]) & (st > 0)
                 if mv.any():
                     any_mid = True
-                    mid_d = max(mid_d, float(np.max((dm - bm)[mv])))
+                    mid_d = max(mid_d, _worst_beyond(
+                        geo, mx, my, dm, bm, mv, None if run_lo is None else np.minimum(run_lo[1:], run_lo[:-1]),
+                        None if run_hi is None else np.maximum(run_hi[1:], run_hi[:-1]), mid_d))
                 if caps_wanted:
                     step_cap = _step_caps(per_line, cap_of_move, exempt, has, lo_i, hi_i, last_move)
                     if blended:
