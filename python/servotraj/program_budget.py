@@ -10,9 +10,9 @@ the line and the count, before anything is allocated.
 
 Each move counts at its own XY speed cap (F with Z's coupling, within the machine's speed along
 it), never at a neighbour's: a slow move between fast ones needs its own samples. Why that holds
-for a blended path (docs/verify.md, "The sample count before planning"): a blend arc's cap is the
-lower of its two neighbours' (program._blend_caps) and blending merges only pieces at the same
-cap (blend.hpp), so every piece of the planned path beside move k is held to k's cap or below;
+for a blended path (docs/verify.md, "Sixth stop: budget and review leftovers"): a blend arc's cap
+is the lower of its two neighbours' (program._blend_caps) and blending merges only pieces at the
+same cap (blend.hpp), so every piece of the planned path beside move k is held to k's cap or below;
 the path passes within ``e`` of each of k's ends (e = the corner tolerance in force plus the
 chord tolerance, :func:`reach_m`, plus :data:`ABSORBED_M` for what a Locus absorbs), so between
 its nearest points to them it runs at least :func:`reach_free_m` of the move, at k's cap at most,

@@ -1,5 +1,5 @@
 """program_budget: the sample count before planning is a lower bound on the plan's, move by move at
-each move's own cap (docs/verify.md, "The sample count before planning")."""
+each move's own cap (docs/verify.md, "Sixth stop: budget and review leftovers")."""
 from __future__ import annotations
 
 import math
