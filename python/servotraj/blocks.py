@@ -12,7 +12,7 @@ A program (:func:`servotraj.gcode.read_program`) is a sequence of blocks, in ord
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from . import _core
 from .errors import InputError
@@ -35,6 +35,8 @@ class Block:
     limit_s: float = 0.0  #: this block's time-optimal limit (s)
     planning_time_s: float = 0.0  #: wall time spent planning it (s)
     gap: Optional[float] = None  #: duration / limit - 1 of the block's own motion
+    #: contours and rapids of two robots: robot A's share of each axis of the relative motion (split.py)
+    split_a: Optional[Tuple[float, float]] = None
 
     def row(self) -> Dict[str, Any]:
         """The summary's entry."""
@@ -45,6 +47,8 @@ class Block:
         if self.moves and self.kind in ("contour", "rapid"):
             out["moves"] = len(self.moves)
             out["xy_length_m"] = float(sum(m.xy_length_m for m in self.moves))
+        if self.split_a is not None:
+            out["split_a"] = list(self.split_a)
         return out
 
 

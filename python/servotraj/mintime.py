@@ -46,11 +46,12 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _core
+from . import split as _split
 from .config import Key, Schema, Settings
 from .errors import InputError, NoSolutionError
 from .interrupt import run_interruptible
@@ -494,7 +495,7 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                robot_b: Optional[RobotLimits] = None, segment_max_speed_m_s: Optional[Sequence[float]] = None,
                split_within_contribution: bool = False, jerk: float = 0.0,
                curvature_tolerance: float = 0.0, certificate_beside_plan: bool = True,
-               sample_columns: bool = True) -> MintimePlan:
+               sample_columns: bool = True, split_a: Union[None, str, Sequence[float]] = None) -> MintimePlan:
     """Plan the minimum-time rest-to-rest motion along ``locus``.
 
     ``amax`` is each robot's per-axis acceleration limit (m/s^2), ``sample_time`` the period T (s),
@@ -525,6 +526,12 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     ``robot_a``, ``robot_b``, ``relative`` and ``contribution_a`` empty and the travel unchecked: the
     caller writes the samples from ``s`` with ``_core.write_mintime_samples`` (a whole program's
     blocks into one buffer), which checks the travel.
+    ``split_a`` (improved variant, two robots): None (default), the planner decides it
+    (:func:`servotraj.split.plan_split`: robots whose acceleration and speed ratios differ are
+    planned at several fixed splits between the two, and the fastest plan is returned; otherwise the
+    proportional split, planned once); "proportional": robot A's share of each axis is
+    ``aA_j / (aA_j + aB_j)`` (clamped into the (4.15) bounds with ``split_within_contribution``),
+    the split before the decision; two numbers in [0, 1]: that share of x and y, fixed (not clamped).
     See the module docstring for the split and the certificate. Raises InputError for bad
     values and NoSolutionError when the step budget or the ``time_budget`` (s of wall time) runs out,
     saying how far it got, or a robot leaves its travel.
@@ -533,6 +540,13 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
         raise InputError(f"variant: must be one of {', '.join(VARIANTS)}, got {variant!r}")
     if robots not in (1, 2):
         raise InputError(f"robots: must be 1 or 2, got {robots!r}")
+    if split_a is None and (robot_a is not None or robot_b is not None) and variant == "improved":
+        args = dict(locals())  # the parameters, as given
+        pair = _robot("robot_a", robot_a, _positive("amax", amax)), _robot("robot_b", robot_b, float(amax))
+        if _split.searched(int(robots), *pair, contribution if split_within_contribution else None):
+            del args["locus"], args["split_a"]
+            args["robot_a"], args["robot_b"] = pair
+            return _split.plan_split(plan_along, locus, **args).plan
     inp = _core.MintimeInput()
     inp.amax_m_s2 = _positive("amax", amax)
     inp.jerk_m_s3 = _nonnegative("jerk", jerk)
@@ -553,6 +567,8 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     samples_input(int(robots), period, start_a, start_b, robot_a if per_robot else None,
                   robot_b if per_robot else None, into=inp)
     inp.contribution_bounds = bool(split_within_contribution)
+    if split_a is not None and not (isinstance(split_a, str) and split_a == "proportional"):
+        inp.split_a = _split_a(split_a)
     caps: Optional[List[float]] = None
     if segment_max_speed_m_s is not None:
         caps = _feed_caps(segment_max_speed_m_s, int(locus.segment_count))
@@ -626,6 +642,18 @@ def _short_plan(locus: "_core.Locus", box_m_s2: float, sample_time_s: float, cho
         n += _chord_samples(locus, {"chord_tolerance": chord_tolerance_m, "variant": "improved",
                                     "braking_guide": True})
     return n <= DIRECT_CALL_SAMPLES
+
+
+def _split_a(split_a: Union[str, Sequence[float]]) -> np.ndarray:
+    if isinstance(split_a, str):
+        raise InputError(f"split_a: expected 'proportional' or two shares (x, y) in [0, 1], got {split_a!r}")
+    try:
+        r = np.asarray([float(x) for x in split_a], dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"split_a: expected two shares (x, y) in [0, 1], got {split_a!r}") from None
+    if r.shape != (2,) or not np.all((r >= 0) & (r <= 1)):
+        raise InputError(f"split_a: expected two shares (x, y) in [0, 1], got {split_a!r}")
+    return r
 
 
 def _robot(name: str, given: Optional[RobotLimits], amax: float) -> RobotLimits:

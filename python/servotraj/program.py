@@ -50,11 +50,13 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core, gcode, mintime, program_budget
+from . import split as _split
 from .config import Key, Schema
 from .errors import InputError, NoSolutionError
 from .blocks import Block, blocks_of, contour_locus
 from .gcode import Move, Program
 from .interrupt import STOP_WAIT_S
+from .machine import RobotLimits
 
 __all__ = ["SCHEMA", "Block", "ProgramPlan", "plan", "plan_program", "settings_from_mintime", "contour_locus",
            "DEFAULT_CORNER_TOLERANCE_M", "GAP_GOAL",
@@ -98,6 +100,9 @@ SCHEMA = Schema({
             minimum=0.0, maximum=0.5),
         Key("contribution_max", "float", 0.65, help="upper bound of each robot's share of a step (4.15)",
             minimum=0.5, maximum=1.0),
+        Key("split_a", "vec2", None, help="two robots: robot A's share [x, y] of each axis of the relative motion, "
+            "fixed for every block; unset: the planner decides it per block (docs/machine.md)", minimum=0.0,
+            maximum=1.0),
         Key("start_a", "vec2", [0.15, 0.30], "m", "robot A's end-effector start in the common frame"),
         Key("start_b", "vec2", [0.15, 0.30], "m", "robot B's end-effector start in the common frame"),
         Key("time_budget", "float", 600.0, "s", "wall time the whole program may take to plan", positive=True,
@@ -216,6 +221,7 @@ class _Machine:
     travel_b: Optional[Tuple[Tuple[float, float], Tuple[float, float]]] = None
     jerk_a: Tuple[float, float] = (math.inf, math.inf)  #: robot A's jerk limits (m/s^3), inf: none
     jerk_b: Tuple[float, float] = (math.inf, math.inf)  #: robot B's jerk limits (m/s^3), inf: none
+    split_a: Optional[Tuple[float, float]] = None  #: robot A's share of each axis, fixed; None: decided per block
 
 
 def _machine(settings: Dict[str, Any]) -> _Machine:
@@ -243,7 +249,8 @@ def _machine(settings: Dict[str, Any]) -> _Machine:
                     float(cfg["corner_tolerance"]), float(cfg["chord_tolerance"]),
                     (float(cfg["contribution_min"]), float(cfg["contribution_max"])),
                     tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]),
-                    travel("robot_a"), travel("robot_b"), jerk("robot_a"), jerk("robot_b"))
+                    travel("robot_a"), travel("robot_b"), jerk("robot_a"), jerk("robot_b"),
+                    None if cfg.get("split_a") is None else (float(cfg["split_a"][0]), float(cfg["split_a"][1])))
 
 
 @dataclass
@@ -580,8 +587,6 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         kwargs: Dict[str, Any] = dict(amax=amax_scalar, sample_time=T, robots=m.robots, step_budget=budget,
                                       contribution=m.contribution, chord_tolerance=m.chord_tolerance_m)
         if has_caps:
-            from .machine import RobotLimits
-
             kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a, travel_m=m.travel_a,
                                             jerk_m_s3=m.jerk_a)
             kwargs["robot_b"] = RobotLimits(amax_m_s2=m.amax_b, vmax_m_s=m.vmax_b, travel_m=m.travel_b,
@@ -589,6 +594,8 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             kwargs["segment_max_speed_m_s"] = seg_caps
         if core_writes:
             kwargs["sample_columns"] = False
+        if m.split_a is not None and has_caps and _planner_accepts("split_a"):
+            kwargs["split_a"] = m.split_a
         return _MotionBlock(block, locus, seg_lines, seg_caps, kwargs, time.perf_counter() - begun)
 
     def solve(mb: _MotionBlock, start_a: Sequence[float], start_b: Sequence[float]) -> Any:
@@ -599,13 +606,25 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         if remaining <= 0:
             raise NoSolutionError(f"time budget of {m.time_budget_s:g} s used up at line {mb.block.first_line}")
         try:
-            return _planner()(mb.locus, start_a=tuple(start_a), start_b=tuple(start_b), time_budget=remaining,
-                              **mb.kwargs)
+            if not splits:
+                return _planner()(mb.locus, start_a=tuple(start_a), start_b=tuple(start_b), time_budget=remaining,
+                                  **mb.kwargs)
+            # The split is decided per block (split.py): each block starts and ends at rest, so its
+            # own split needs no jump of either robot's velocity or acceleration.
+            mb.split = _split.plan_split(_planner(), mb.locus, start_a=tuple(start_a), start_b=tuple(start_b),
+                                        time_budget=remaining, keep=travel_given, **mb.kwargs)
+            return mb.split.plan
         except NoSolutionError as e:
             where = f"{program.path}:{mb.block.first_line}-{mb.block.last_line} ({mb.block.kind})"
             raise NoSolutionError(f"{where}: {e}") from None
         finally:
             mb.solve_s = time.perf_counter() - begun
+
+    # Robots whose acceleration and speed ratios differ: the planner decides each block's split.
+    splits = has_caps and _planner_accepts("split_a") and m.split_a is None and _split.searched(
+        m.robots, RobotLimits(m.amax_a, vmax_m_s=m.vmax_a), RobotLimits(m.amax_b, vmax_m_s=m.vmax_b))
+    # With a travel, which split keeps the robots in it is known only from the block's start positions.
+    travel_given = m.travel_a is not None or m.travel_b is not None
 
     # With the samples left to write_mintime_samples, a block's plan (its arc lengths, split and
     # limits) does not depend on where the block starts: then every block is prepared first, in
@@ -633,6 +652,10 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                 else:
                     # The wall time of this block's own work (not the wait for a block planned ahead).
                     started = time.perf_counter() - (mb.prepare_s + mb.solve_s)
+                    if mb.split is not None and core_writes and travel_given:
+                        p = _split.within_travel(mb.split, mb.locus, mintime.samples_input, a_pos, b_pos)
+                        mb.split = None
+                    block.split_a = tuple(float(r) for r in p.split_a) if p.robots == 2 else None
                     _add_motion(add, p, mb.locus, mb.seg_lines, np.asarray(mb.seg_caps, dtype=float), m, a_pos,
                                 b_pos, core_writes,
                                 f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})")
@@ -704,6 +727,7 @@ class _MotionBlock:
     kwargs: Dict[str, Any]  #: the planner's arguments but the start positions and the time budget
     prepare_s: float = 0.0  #: wall time of the preparation (s)
     solve_s: float = 0.0  #: wall time of the planner's call (s)
+    split: Optional[_split.SplitSearch] = None  #: the split decided, where it was searched
 
 
 def _independent_blocks(m: _Machine) -> bool:
