@@ -27,7 +27,7 @@ from common import ROW_KEYS, SIZES, missing  # noqa: E402
 
 #: The measurement modules, in the order of issue 5's parts 1-6, the whole programs (issue 12), the
 #: NLP references of issues 13 and 14, then issue 14's placement sweep.
-MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory", "program", "jerk_vs_nlp",
+MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory", "program", "split", "jerk_vs_nlp",
            "coop_vs_nlp", "coop_sweep")
 
 

@@ -42,7 +42,8 @@ SECTION = "split"
 GRID = {"full": 21, "quick": 9, "tiny": 3}
 
 
-def plan_program(path: Path, settings: Dict[str, Dict[str, Any]], split_a: Optional[List[float]] = None) -> Dict[str, Any]:
+def plan_program(path: Path, settings: Dict[str, Dict[str, Any]],
+                 split_a: Optional[List[float]] = None) -> Dict[str, Any]:
     """One plan of ``path`` under ``settings`` (tables as program.SCHEMA's), verified, with its figures."""
     overrides = {table: dict(values) for table, values in settings.items()}
     overrides.setdefault("", {})["program"] = str(path)
@@ -149,9 +150,9 @@ def main(argv=None) -> int:
               f"decided {sum(p['decided']['cpu_s'] for p in progs):.2f} s")
         worst = sorted(progs, key=lambda p: -p["proportional"]["gap"])[:8]
         for p in worst:
-            print(f"    {Path(p['path']).name}: {p['proportional']['duration_s']:.3f} s -> {p['decided']['duration_s']:.3f} s "
-                  f"(limit_s {p['decided']['limit_s']:.3f} s): {100 * p['proportional']['gap']:.2f}% -> "
-                  f"{100 * p['decided']['gap']:.2f}%")
+            print(f"    {Path(p['path']).name}: {p['proportional']['duration_s']:.3f} s -> "
+                  f"{p['decided']['duration_s']:.3f} s (limit_s {p['decided']['limit_s']:.3f} s): "
+                  f"{100 * p['proportional']['gap']:.2f}% -> {100 * p['decided']['gap']:.2f}%")
         result["gaps"] = g
     if args.json:
         args.json.write_text(json.dumps(result, indent=1, default=str))

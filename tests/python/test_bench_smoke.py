@@ -29,6 +29,7 @@ MODULES = {
     "scaling": (),
     "memory": (),
     "program": (),
+    "split": (),
     "jerk_vs_nlp": ("casadi",),
     "coop_vs_nlp": ("casadi",),
     "coop_sweep": (),
