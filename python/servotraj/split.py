@@ -23,7 +23,9 @@ planner (``mintime.plan_along`` with a fixed ``split_a``). The search:
   :data:`REFINEMENTS` steps on the quarter either side of the best. Durations come in whole periods,
   so ties keep the smaller t (the split nearer today's).
 * A candidate the planner refuses (NoSolutionError: a budget, or a robot leaving its travel where the
-  plan checks it) is not taken; where every candidate is refused, today's error is raised.
+  plan checks it) is not taken; where every candidate is refused, today's error is raised. A
+  ``time_budget`` (s) is one for the whole search: once it is used up, the search ends with the
+  plans it has.
 
 The plan returned carries the t = 0 plan's certificate (the same bound for every split). Equal
 robots, robots whose two ratios agree on both axes (after the clamp), and one robot plan once, as
@@ -33,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -117,14 +120,25 @@ def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, 
     ra, rv = ratios(robot_a, robot_b, contribution if split_within_contribution else None)
     tried: Dict[float, Tuple[float, Any]] = {}
     error: Optional[NoSolutionError] = None
+    # One wall-time budget for the whole search: a candidate gets what is left of it, and once it is
+    # used up the search ends with the plans it has (today's split's gets the whole budget).
+    budget = base.pop("time_budget", None)
+    deadline = None if budget is None else time.perf_counter() + float(budget)
+
+    calls = 0
 
     def run(t: float, with_certificate: bool) -> float:
-        nonlocal error
+        nonlocal error, calls
         if t in tried:
             return tried[t][0]
         split = "proportional" if t == 0.0 else split_at(t, ra, rv)
+        left = {} if deadline is None else {"time_budget": budget if t == 0.0 else deadline - time.perf_counter()}
+        if left and left["time_budget"] <= 0:
+            tried[t] = (math.inf, None)
+            return math.inf
+        calls += 1
         try:
-            p = plan(locus, certificate=with_certificate, split_a=split, **base)
+            p = plan(locus, certificate=with_certificate, split_a=split, **base, **left)
         except NoSolutionError as e:
             if t == 0.0:
                 error = e
@@ -166,7 +180,8 @@ def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, 
     best = order[0]
     chosen = tried[best][1]
     if certificate and p0 is None:  # today's split refused: the certificate from the chosen split
-        chosen = plan(locus, certificate=True, split_a=split_at(best, ra, rv), **base)
+        left = {} if deadline is None else {"time_budget": max(deadline - time.perf_counter(), 1e-3)}
+        chosen = plan(locus, certificate=True, split_a=split_at(best, ra, rv), **base, **left)
         tried[best] = (float(chosen.duration_s), chosen)
     elif best != 0.0:
         chosen = _with_certificate(chosen, p0)
@@ -177,7 +192,7 @@ def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, 
     if keep and p0 is not None and best != 0.0:
         # today's split's plan (with its certificate) stays the last resort: its refusal is today's
         alternatives = [(t, p) for t, p in alternatives if t != 0.0] + [(0.0, p0)]
-    return SplitSearch(chosen, best, alternatives, len(tried) + (certificate and p0 is None), first)
+    return SplitSearch(chosen, best, alternatives, calls + (certificate and p0 is None), first)
 
 
 def _with_certificate(p: Any, p0: Any) -> Any:

@@ -161,3 +161,25 @@ def test_where_every_split_leaves_the_travel_the_error_is_todays():
     with pytest.raises(NoSolutionError) as decided:
         _plan(robot_b=travel)
     assert "robot B leaves its x travel" in str(decided.value) and str(decided.value) == str(today.value)
+
+
+def test_the_search_plans_at_most_a_dozen_candidates_and_keeps_to_one_time_budget():
+    s = make_s_locus()
+    a, b = RobotLimits((2.0, 2.0), vmax_m_s=(0.05, 0.05)), RobotLimits((0.5, 0.5), vmax_m_s=(0.2, 0.2))
+    counted, calls = _counting(plan_along)
+    got = split.plan_split(counted, s, robot_a=a, robot_b=b, sample_time=0.002)
+    assert got.evaluations == len(calls) <= 1 + len(split.COARSE_T) + split.REFINEMENTS + 1
+    assert calls[0] == "proportional" and got.t > 0
+    # A budget used up by today's split's plan: nothing more is planned, that plan is returned.
+    slow, slow_calls = _counting(plan_along)
+
+    def spend(*args, **kwargs):
+        p = slow(*args, **kwargs)
+        import time
+        time.sleep(0.05)
+        return p
+
+    spent = split.plan_split(functools.wraps(plan_along)(spend), s, robot_a=a, robot_b=b, sample_time=0.002,
+                             time_budget=0.04)
+    assert slow_calls == ["proportional"] and spent.t == 0.0
+    assert spent.plan.split_a == pytest.approx((0.8, 0.8))
