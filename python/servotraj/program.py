@@ -652,7 +652,9 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                 else:
                     # The wall time of this block's own work (not the wait for a block planned ahead).
                     started = time.perf_counter() - (mb.prepare_s + mb.solve_s)
-                    if mb.split is not None and core_writes and travel_given:
+                    if mb.split is not None and travel_given and np.asarray(p.robot_a).shape[0] != np.asarray(p.s).size:
+                        # The samples are written from the arc lengths later, from these start positions:
+                        # the split taken is the best one that keeps both robots in their travel.
                         p = _split.within_travel(mb.split, mb.locus, mintime.samples_input, a_pos, b_pos)
                         mb.split = None
                     block.split_a = tuple(float(r) for r in p.split_a) if p.robots == 2 else None
