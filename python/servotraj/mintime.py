@@ -13,22 +13,22 @@ and ``optimality_gap = duration / limit - 1``.
 Machine limits (``robot_a``/``robot_b`` as :class:`servotraj.machine.RobotLimits`, and
 ``segment_max_speed_m_s``, the feed cap of the relative motion along each locus segment):
 
-* The split is a planner decision (:mod:`servotraj.split`, docs/machine.md). Robot A takes the
-  share ``r_j`` of axis j of every step of the relative motion and robot B ``1 - r_j`` (opposite
-  sign), fixed along the locus. Robot A's second difference on axis j is then ``r_j`` times the
-  relative one and robot B's ``1 - r_j`` times it, so the relative motion may accelerate at
-  ``min(aA_j / r_j, aB_j / (1 - r_j))`` per axis, which is the sum ``aA_j + aB_j`` at the
-  acceleration ratio ``r_j = aA_j / (aA_j + aB_j)``, and move at ``min(vA_j / r_j, vB_j / (1 -
+* The split is a planner decision (:mod:`servotraj.split`; docs/thesis.md, "The two robots' split").
+  Robot A takes the share ``r_j`` of axis j of every step of the relative motion and robot B ``1 -
+  r_j`` (opposite sign), fixed along the locus. Robot A's second difference on axis j is then
+  ``r_j`` times the relative one and robot B's ``1 - r_j`` times it, so the relative motion may
+  accelerate at ``min(aA_j / r_j, aB_j / (1 - r_j))`` per axis, which is the sum ``aA_j + aB_j`` at
+  the acceleration ratio ``r_j = aA_j / (aA_j + aB_j)``, and move at ``min(vA_j / r_j, vB_j / (1 -
   r_j))``, the sum ``vA_j + vB_j`` at the speed ratio ``vA_j / (vA_j + vB_j)``. Where the two ratios
   agree (equal robots: ``r = 1/2``) that split is planned, once, to the last bit as before. Where
   they differ, no fixed split gives both sums, and :func:`plan_along` (``split_a`` None) plans
   several fixed splits between the two ratios (clamped into the (4.15) bounds with
   ``split_within_contribution``) and returns the fastest plan; ``split_a="proportional"`` plans the
   acceleration ratio alone (the split before the decision), two numbers a given split. A program
-  decides it per block (each block starts and ends at rest, so the split may change between
-  blocks without any jump). Every robot's per-axis ``vmax`` (first differences) and ``amax``
-  (second differences) hold on its samples, and its travel is checked (NoSolutionError when left;
-  a split that leaves it is not taken).
+  decides it per block (each block starts and ends at rest, so the split may change between blocks
+  without any jump). Every robot's per-axis ``vmax`` (first differences) and ``amax`` (second
+  differences) hold on its samples, and its travel is checked (NoSolutionError when left; a split
+  that leaves it is not taken).
 * The certificate ``limit_s`` is the exact time-optimal limit of the relative motion under the
   bounds that the two robots together allow whatever their split: on axis j the relative
   acceleration is ``dA_j'' - dB_j''``, so ``|.| <= aA_j + aB_j``; likewise the relative speed is at

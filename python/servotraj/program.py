@@ -101,7 +101,7 @@ SCHEMA = Schema({
         Key("contribution_max", "float", 0.65, help="upper bound of each robot's share of a step (4.15)",
             minimum=0.5, maximum=1.0),
         Key("split_a", "vec2", None, help="two robots: robot A's share [x, y] of each axis of the relative motion, "
-            "fixed for every block; unset: the planner decides it per block (docs/machine.md)", minimum=0.0,
+            "fixed for every block; unset: the planner decides it per block (docs/thesis.md)", minimum=0.0,
             maximum=1.0),
         Key("start_a", "vec2", [0.15, 0.30], "m", "robot A's end-effector start in the common frame"),
         Key("start_b", "vec2", [0.15, 0.30], "m", "robot B's end-effector start in the common frame"),
