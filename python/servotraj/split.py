@@ -188,7 +188,9 @@ def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, 
         tried[best] = (tried[best][0], chosen)
     spent = sum(p.planning_time_s for _, p in tried.values() if p is not None)
     chosen = dataclasses.replace(chosen, planning_time_s=spent)
-    alternatives = [(best, chosen)] + [(t, tried[t][1]) for t in order[1:]] if keep else []
+    # Every plan kept carries the certificate, which is the same for every split.
+    source = p0 if p0 is not None else chosen
+    alternatives = [(best, chosen)] + [(t, _with_certificate(tried[t][1], source)) for t in order[1:]] if keep else []
     if keep and p0 is not None and best != 0.0:
         # today's split's plan (with its certificate) stays the last resort: its refusal is today's
         alternatives = [(t, p) for t, p in alternatives if t != 0.0] + [(0.0, p0)]

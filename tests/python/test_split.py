@@ -149,9 +149,14 @@ def test_a_split_that_leaves_the_travel_is_not_taken():
     rapid = next(b for b in summary["program"]["blocks"] if b["kind"] == "rapid")
     assert 0.625 <= rapid["split_a"][0] < 0.8
     assert p.robot_b[:, 0].min() >= 0.0
-    free, _ = _plan()
+    free, free_summary = _plan()
     proportional, _ = _plan([0.8, 0.8], robot_b=travel)
     assert free.duration_s < p.duration_s < proportional.duration_s
+    # The split taken is not the search's best, yet it carries the certificate (the same for every
+    # split): a regression, it had none (limit_s 0).
+    assert [b["limit_s"] for b in summary["program"]["blocks"]] == [b["limit_s"] for b in
+                                                                    free_summary["program"]["blocks"]]
+    assert summary["limit_s"] == free_summary["limit_s"]
 
 
 def test_where_every_split_leaves_the_travel_the_error_is_todays():
