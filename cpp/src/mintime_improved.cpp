@@ -13,6 +13,7 @@ namespace {
 
 // Atomic: blocks planned ahead and the certificate's thread read it while a test may set it.
 std::atomic<bool> reference_increment_search{false};  // see set_reference_increment_search
+std::atomic<bool> reference_step_back_search{false};  // see set_reference_step_back_search
 
 // The robots split every axis of the relative motion in fixed shares (1/2 each for equal robots;
 // one robot: all of it), so the pair is one robot whose relative second difference may reach h
@@ -338,6 +339,70 @@ class ImprovedPiece {
     return window(j == 0 ? q_[0] : q_[j - 1], q_[j], s_[j], clipped);
   }
 
+  // Does the nearest step from sample j (maximum deceleration from there) get past the failure?
+  bool works_from(std::size_t j, double s_fail, bool stop) {
+    const auto w = window_at(j);
+    if (w.empty()) return false;
+    return succeeds(j, w.front().lo, s_fail, stop);
+  }
+
+  // The largest increment at sample j whose maximum deceleration gets past s_fail, to within tol
+  // of one that does not, in the window's last component. `deferred` (nullptr: none): whether
+  // works_from(j + 1) is still to be decided; where the bisection's first three midpoints pass,
+  // the switch may well be later, so it is decided then, and the search given up (false
+  // returned, *deferred set) when it works.
+  bool increment_search(std::size_t j, double s_fail, bool stop, bool* deferred, double& answer) {
+    const auto w = window_at(j);
+    double a = w.back().lo, b = w.back().hi;
+    if (!succeeds(j, a, s_fail, stop)) b = a = w.front().lo;
+    // The largest increment: b itself when it passes, else the bisection of [a, b]. Success is
+    // monotone in the increment (the bisection assumes as much), so b passes only if every
+    // midpoint does: b is tried only then, after the bisection, which then climbed to within tol
+    // of it. The same answer as trying b first wherever success is monotone (where it is not,
+    // the answer is still a passing increment), and one trial fewer on nearly every fold-back,
+    // where b fails (the fastest first step: the deceleration has the most to lose).
+    const double b0 = b;
+    if (reference_increment_search && succeeds(j, b, s_fail, stop)) a = b;  // the plain order: b first
+    if (b > a) {
+      // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
+      const double tol =
+          1e-4 * h_.minCoeff();  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
+      bool all_passed = true;
+      for (int it = 0; it < 60 && b - a > tol; ++it) {
+        const double m = 0.5 * (a + b);
+        const bool ok = succeeds(j, m, s_fail, stop);
+        (ok ? a : b) = m;
+        all_passed = all_passed && ok;
+        if (deferred && *deferred && it == 2 && all_passed && !decided_fail(j, s_[j + 1])) {
+          if (works_from(j + 1, s_fail, stop)) return false;
+          *deferred = false;
+        }
+      }
+      // b0 at the next sample's arc length is that sample's nearest-step trial (see fold_back):
+      // where that one failed, so does b0.
+      const bool b0_failed = j + 1 < s_.size() && b0 == s_[j + 1] && failed_from(j + 1);
+      if (!reference_increment_search && all_passed && !b0_failed && succeeds(j, b0, s_fail, stop)) a = b0;
+    }
+    answer = a;
+    return true;
+  }
+
+  // The trial from sample j in this search failed (works_from(j) is the only trial from j but j
+  // itself: the step-back search's).
+  bool failed_from(std::size_t j) const {
+    for (const Trial& t : trials_)
+      if (t.j == j && !t.ok) return true;
+    return false;
+  }
+
+  // A trial from j whose first step ends at or before s failed: by monotone success in the
+  // increment, so does the one ending at s.
+  bool decided_fail(std::size_t j, double s) const {
+    for (const Trial& t : trials_)
+      if (t.j == j && !t.ok && t.s_next <= s) return true;
+    return false;
+  }
+
   // Step back k samples (doubling, then bisection on k for the latest sample that works) and
   // bisect there for the largest increment whose maximum deceleration gets past the failure.
   void fold_back(std::size_t i, bool clipped) {
@@ -347,12 +412,7 @@ class ImprovedPiece {
     // limit every later sample would fail again and fold back to the same switch sample.
     const double s_fail = guide_ ? next_dip(s_[i]) : s_[i];
     const bool stop = clipped;  // the end is in reach: the goal is to land on it at rest
-    auto works = [&](std::size_t k) {
-      const std::size_t j = i - k;
-      const auto w = window_at(j);
-      if (w.empty()) return false;
-      return succeeds(j, w.front().lo, s_fail, stop);
-    };
+    auto works = [&](std::size_t k) { return works_from(i - k, s_fail, stop); };
     if (i == 0) throw NoSolution("no feasible first step from rest at s = " + metres(s_[0]) + " m");
     // The search starts from a guess and moves by doubling steps (down while it works, up while
     // it fails), then bisects on k. With the guide, the guess is the sample after the one where
@@ -372,8 +432,10 @@ class ImprovedPiece {
                              : (last_j_ < i) ? std::max<std::size_t>(1, i - last_j_)
                                              : 1;
       std::size_t good = 0, bad = 0;
-      if (works(k0)) {
-        good = k0;
+      // Down from a k that works, doubling while it works, then the bisection on k.
+      const auto down_from = [&](std::size_t k) {
+        good = k;
+        bad = 0;
         for (std::size_t d = 1; good > 1; d *= 2) {
           const std::size_t kk = good > d ? good - d : 1;
           if (!works(kk)) {
@@ -381,6 +443,28 @@ class ImprovedPiece {
             break;
           }
           good = kk;
+        }
+      };
+      const auto bisect_k = [&] {
+        while (good - bad > 1) {
+          const std::size_t mid = bad + (good - bad) / 2;
+          (works(mid) ? good : bad) = mid;
+        }
+      };
+      // Where the guess works, the sample after it is the switch's other candidate: its trial, the
+      // window's front at j + 1, is the trial from j whose first step ends at s_[j + 1] (the same
+      // states, to the rounding of one analytic front), so the increment search at j decides it
+      // as soon as an increment at or below s_[j + 1] fails (success monotone in the increment,
+      // as the search assumes). It is deferred until after that search and rolled out only if
+      // the search did not decide it: one trial fewer on nearly every fold-back.
+      bool deferred = false;
+      if (works(k0)) {
+        if (k0 > 1 && !reference_step_back_search) {
+          good = k0;
+          bad = k0 - 1;
+          deferred = true;
+        } else {
+          down_from(k0);
         }
       } else {
         bad = k0;
@@ -394,41 +478,27 @@ class ImprovedPiece {
           bad = kk;
         }
       }
-      while (good - bad > 1) {
-        const std::size_t mid = bad + (good - bad) / 2;
-        (works(mid) ? good : bad) = mid;
+      bisect_k();
+      std::size_t j = 0;
+      double a = 0.0;
+      while (true) {
+        j = i - good;
+        if (increment_search(j, s_fail, stop, &deferred, a)) {
+          if (!deferred) break;
+          deferred = false;
+          if (decided_fail(j, s_[j + 1]) || !works(good - 1)) break;
+        }
+        deferred = false;
+        // The switch is later after all: the k search goes on down from good - 1.
+        down_from(good - 1);
+        bisect_k();
       }
-      const std::size_t j = i - good;
       // A fold-back back to the switch sample of the one before means the last recorded
       // deceleration was cut short too early (below the guide where the guide is too optimistic,
       // as at a joint that a capped step straddles): this time it is recorded to the end.
       const bool cut_short_ok = j != last_j_;
       last_j_ = j;
 
-      const auto w = window_at(j);
-      double a = w.back().lo, b = w.back().hi;
-      if (!succeeds(j, a, s_fail, stop)) b = a = w.front().lo;
-      // The largest increment: b itself when it passes, else the bisection of [a, b]. Success is
-      // monotone in the increment (the bisection assumes as much), so b passes only if every
-      // midpoint does: b is tried only then, after the bisection, which then climbed to within tol
-      // of it. The same answer as trying b first wherever success is monotone (where it is not,
-      // the answer is still a passing increment), and one trial fewer on nearly every fold-back,
-      // where b fails (the fastest first step: the deceleration has the most to lose).
-      const double b0 = b;
-      if (reference_increment_search && succeeds(j, b, s_fail, stop)) a = b;  // the plain order: b first
-      if (b > a) {
-        // The window near the curvature limit can be ~0.1 h wide: bisect inside it, never across.
-        const double tol =
-            1e-4 * h_.minCoeff();  // switch point to 1e-4 amax T^2 (1e-3 already costs a sample at T <= 1 ms)
-        bool all_passed = true;
-        for (int it = 0; it < 60 && b - a > tol; ++it) {
-          const double m = 0.5 * (a + b);
-          const bool ok = succeeds(j, m, s_fail, stop);
-          (ok ? a : b) = m;
-          all_passed = all_passed && ok;
-        }
-        if (!reference_increment_search && all_passed && succeeds(j, b0, s_fail, stop)) a = b0;
-      }
       std::vector<double> rec;
       record_hold_ = !cut_short_ok;
       if (a > s_[j] && rollout(q_[j], a, s_fail, stop, &rec) == Outcome::Fail && !exact_trials_) continue;
@@ -479,6 +549,7 @@ class ImprovedPiece {
 }  // namespace
 
 void set_reference_increment_search(bool on) { reference_increment_search = on; }
+void set_reference_step_back_search(bool on) { reference_step_back_search = on; }
 
 std::vector<double> plan_improved_piece(LocusWindow& path, MintimeStats& stats, const StepLimits& lim, double p0,
                                         double p1, double& furthest, const TimeOptimalProfile* guide, double T,

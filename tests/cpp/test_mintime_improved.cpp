@@ -46,3 +46,48 @@ TEST_CASE("fold-back increment search: far end tried last gives the plain order'
     }
   }
 }
+
+// A fold-back whose guessed step back works leaves the trial of the sample after it to the
+// increment search, which decides it (an increment at or below that sample's arc length fails)
+// on nearly every fold-back: the samples must be those of the plain order (that trial first) to
+// the bit, with fewer trials. Resets the reference switch whatever happens.
+TEST_CASE("fold-back step-back search: the next sample's trial left to the increment search gives the same samples") {
+  struct Reset {
+    ~Reset() { detail::set_reference_step_back_search(false); }
+  } reset;
+  const Locus s = make_s_locus(0.01), v = make_v_locus(), circle = make_circle(Vector2d::Zero(), 0.02),
+              rect = make_rounded_rectangle(0.10, 0.05, 0.01);
+  struct Case {
+    const Locus* locus;
+    double amax;
+  };
+  std::size_t ref_trials = 0, fast_trials = 0;
+  for (const Case& c : {Case{&s, 1.0}, Case{&v, 0.5}, Case{&circle, 1.0}, Case{&rect, 1.0}}) {
+    for (int robots : {1, 2}) {
+      for (double T : {0.002, 0.001, 0.0005}) {
+        MintimeInput in;
+        in.amax_m_s2 = c.amax;
+        in.robots = robots;
+        in.sample_time_s = T;
+        in.certificate = false;
+        detail::set_reference_step_back_search(true);
+        const MintimeResult ref = plan_mintime(*c.locus, in);
+        detail::set_reference_step_back_search(false);
+        const MintimeResult fast = plan_mintime(*c.locus, in);
+        CAPTURE(c.locus->length());
+        CAPTURE(robots);
+        CAPTURE(T);
+        REQUIRE(ref.stats.fold_backs > 0);
+        REQUIRE(fast.s_m.size() == ref.s_m.size());
+        CHECK((fast.s_m.array() == ref.s_m.array()).all());
+        CHECK(fast.duration_s == ref.duration_s);
+        CHECK(fast.stats.fold_backs == ref.stats.fold_backs);
+        CHECK(fast.stats.trials <= ref.stats.trials);
+        ref_trials += ref.stats.trials;
+        fast_trials += fast.stats.trials;
+      }
+    }
+  }
+  // 2269 against 2211 when written: the deferred trial is saved on most fold-backs.
+  CHECK(fast_trials + 40 < ref_trials);
+}
