@@ -576,3 +576,12 @@ def test_a_blend_arc_between_two_feeds_is_held_to_the_lower(tmp_path, monkeypatc
     old_speed = np.hypot(np.diff(oc["xc"]), np.diff(oc["yc"])) / np.diff(oc["t"])
     assert old_speed.max() > 5e-3
     assert _feed_failures(old)
+
+
+def test_a_program_with_no_xy_move_verifies(tmp_path):
+    # Z moves and a zero-length rapid only (LinuxCNC's violation_checks/circular_tolerance_check):
+    # the plan has no XY geometry, and verify's skipped-length check under corner blending indexed
+    # the last of no moves (IndexError), so `servotraj program` exited 2 on a valid program.
+    p, summary = plan_and_verify(tmp_path, "G20 G90\n\nG0 Z1\nG0 X0 Y0\nG0 Z0\nM2\n")
+    assert summary["duration_s"] > 0
+    assert summary["program"]["feed_length_m"] == 0

@@ -420,7 +420,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         lo = np.searchsorted(lines_sorted, l1, side="right")
         hi = np.searchsorted(lines_sorted, l2, side="left")
         skipped = (cum[hi] - cum[lo]) - (cum_merged[hi] - cum_merged[lo])
-        if bool(lim.get("corner_blending")):
+        if bool(lim.get("corner_blending")) and len(order):
             # A blend arc carries the line it leaves and reaches at most half into the next move
             # (blend.hpp): a sample under the line it leaves may be up to half of that move on.
             first_skipped = np.minimum(lo, len(order) - 1)
