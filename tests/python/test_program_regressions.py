@@ -585,3 +585,38 @@ def test_a_program_with_no_xy_move_verifies(tmp_path):
     p, summary = plan_and_verify(tmp_path, "G20 G90\n\nG0 Z1\nG0 X0 Y0\nG0 Z0\nM2\n")
     assert summary["duration_s"] > 0
     assert summary["program"]["feed_length_m"] == 0
+
+
+def _random_walk_program(seed, steps):
+    # LinuxCNC's performance/random_lines is a 3-D random walk of 1-thousandth steps with no units
+    # word (so mm: 1 um steps) after a slow F20 lead-in; this one is seeded, 300 steps.
+    rng = np.random.default_rng(seed)
+    out = ["G21 G90", "G0 X-0.1 Y0 Z0", "G1 X0 Y0 Z0 F20", "G1 X0.005 F999"]
+    p = np.array([0.005, 0.0, 0.0])
+    for _ in range(steps):
+        d = rng.normal(size=3)
+        p = p + 0.001 * d / np.linalg.norm(d)
+        out.append(f"G1 X{p[0]:.6f} Y{p[1]:.6f} Z{p[2]:.6f}")
+    return "\n".join(out + ["M2"]) + "\n"
+
+
+def test_a_walk_passing_near_an_earlier_slow_move_is_not_held_to_its_feed(tmp_path):
+    # A walk of sub-micrometre XY moves (each at its own XY cap: Z couples into F) passed 0.1 um from
+    # the F20 move 100 moves back. Verify's blend-arc rule (a sample nearer to a slower neighbour
+    # than to its own moves is held to that neighbour's F) took the F20 move as a neighbour, since
+    # every move between is below 2 um: a plan within every move's own cap failed "step speed over
+    # its feed cap" by 47%, and `servotraj program` wrote nothing. A blend joins only moves that
+    # blending merges (one cap) or the Locus absorbs (below 2 um in all).
+    text = _random_walk_program(2, 300)
+    prog = read_program(_write(tmp_path, text))
+    slow = prog.moves[1]
+    assert slow.feed_m_s == pytest.approx(20 / 60000)
+    later = [m for m in prog.moves[30:] if abs(m.end[1]) < 0.3e-6 and slow.start[0] < m.end[0] < slow.end[0]]
+    assert later  # the walk comes back beside the slow move
+    plan_and_verify(tmp_path, text)
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "walk.ngc"
+    path.write_text(text)
+    return path

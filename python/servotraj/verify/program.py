@@ -456,6 +456,9 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
             first_of_line = np.searchsorted(geo.line, geo.line, side="left")
             per_line = cap_of_move.copy()
             np.minimum.at(per_line, first_of_line, cap_of_move)
+            # For the blend-arc check: XY length and cap changes along the moves, in program order.
+            cum_len = np.concatenate([[0.0], np.cumsum(geo.length)])
+            cum_chg = np.concatenate([[0], np.cumsum(cap_of_move[1:] != cap_of_move[:-1])])
         last_move = len(xy) - 1
         if caps_wanted:  # which moves a step may cross without their cap: the same for every chunk
             exempt = _cap_exempt(cap_of_move, geo.length, last_move, MERGED_MOVE_M * (1 + 1e-6) if blended else 2e-6)
@@ -538,7 +541,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                         # moves is held to that neighbour's F too.
                         beside = _beside_caps(geo, cap_of_move, xc[lo:e], yc[lo:e],
                                               np.where(has, per_line[np.clip(lo_i, 0, last_move)], -math.inf),
-                                              cand, path_tol)
+                                              cand, path_tol, k[:e - lo], kl[:e - lo], cum_len, cum_chg)
                         step_cap = np.minimum(step_cap, np.minimum(beside[1:], beside[:-1]))
                     finite = np.isfinite(step_cap)
                     if finite.any():
@@ -605,11 +608,18 @@ def _step_caps(per_line: np.ndarray, cap_of_move: np.ndarray, exempt: np.ndarray
 
 
 def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: np.ndarray, own_cap: np.ndarray,
-                 cands: List[np.ndarray], path_tol: float) -> np.ndarray:
+                 cands: List[np.ndarray], path_tol: float, own_lo: np.ndarray, own_hi: np.ndarray,
+                 cum_len: np.ndarray, cum_chg: np.ndarray) -> np.ndarray:
     """Each sample's cap from the moves it runs beside: the least cap of the candidate moves below
     its own line's cap that lie nearer to it (by more than path_tol) than every candidate at or
     above that cap (its own line's moves among them); inf where there is none, and at a stop's
-    samples (own_cap -inf: at rest, their steps are held by their moving neighbours' lines)."""
+    samples (own_cap -inf: at rest, their steps are held by their moving neighbours' lines).
+
+    A candidate outside its own line's moves (own_lo .. own_hi) counts only where a blend
+    arc can join the two: the moves between merged into either side (at most one cap change from
+    the candidate to the own moves: blending merges only pieces at one cap) or absorbed by the
+    Locus (below 2 um in all). A move 1 000 sub-micrometre moves back that the path happens to
+    pass near is not under way."""
     out = np.full(px.size, math.inf)
     m = px.size
     cs = [np.asarray(c[:m]) for c in cands]
@@ -622,11 +632,18 @@ def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: 
     qx, qy, own = px[idx], py[idx], own_cap[idx]
     d_own = np.full(idx.size, math.inf)
     slow: List[Any] = []
+    lo_o, hi_o = np.asarray(own_lo[:m])[idx], np.asarray(own_hi[:m])[idx]
     for c in cs:
         ci = c[idx]
         d = geo.distance(qx, qy, ci)
-        s = cap_of_move[ci] < own
-        d_own = np.where(s, d_own, np.minimum(d_own, d))
+        before, after = ci < lo_o, ci > hi_o
+        between_m = np.where(before, cum_len[lo_o] - cum_len[np.minimum(ci + 1, lo_o)],
+                             np.where(after, cum_len[ci] - cum_len[np.minimum(hi_o + 1, ci)], 0.0))
+        changes = np.where(before, cum_chg[lo_o] - cum_chg[ci], np.where(after, cum_chg[ci] - cum_chg[hi_o], 0))
+        joined = (changes <= 1) | (between_m <= 2e-6 * (1 + 1e-6))
+        slower = cap_of_move[ci] < own
+        s = slower & joined
+        d_own = np.where(slower, d_own, np.minimum(d_own, d))
         slow.append((ci, s, d))
     cap = np.full(idx.size, math.inf)
     for ci, s, d in slow:
