@@ -1001,12 +1001,13 @@ def _rest_limit_s(rest_s: float, T: float, first: bool, last: bool) -> float:
     """A stop's or dwell's certificate: its time ``rest_s``, or more where the samples force it. Each
     has a sample of its own (one period); the last of a run of stops (``last``: a motion block next)
     spans its n >= 1 samples and the next block's repeated first sample, (n + 1) T >= rest_s
-    (verify's rest check): whole periods, at least two. The program's first block also holds the
-    start sample, which spans no period."""
+    (verify's rest check): whole periods, at least two. One inside a run (a stop or dwell next) is at
+    rest from the sample before its first to its last, n T >= rest_s: whole periods too, at least one
+    (as _rest_samples). The program's first block also holds the start sample, which spans no period."""
     if first:
         return rest_s
     if not last:
-        return max(rest_s, T)  # a sample of its own
+        return max(1, math.ceil(rest_s / T - 1e-9)) * T
     return max(rest_s, max(2, math.ceil(rest_s / T - 1e-9)) * T)
 
 

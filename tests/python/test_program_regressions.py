@@ -620,3 +620,19 @@ def _write(tmp_path, text):
     path = tmp_path / "walk.ngc"
     path.write_text(text)
     return path
+
+
+def test_a_run_of_z_only_stops_is_certified_in_whole_periods(tmp_path):
+    # LinuxCNC's performance/short_segments ends in 1 000 Z-only moves of 0.001 in: each lasts
+    # 10.08 ms at [z] amax 1 and so six periods (12 ms), since XY rests from the sample before a
+    # stop's first to its last. The certificate took 10.08 ms for every stop inside the run: 18.3%
+    # of the program's gap was the clock's rounding of stops, reported as "more than the sampled
+    # clock's rounding explains".
+    text = "G20 G90\nG1 X0.1 F20\n" + "".join(f"Z{0.001 * (k + 1):.3f}\n" for k in range(20)) + "G1 X0.2\nM2\n"
+    p, summary = plan_and_verify(tmp_path, text)
+    stops = [b for b in summary["program"]["blocks"] if b["kind"] == "stop"]
+    assert len(stops) == 20
+    for b in stops[:-1]:
+        assert b["duration_s"] == pytest.approx(0.012, abs=1e-12)
+        assert b["limit_s"] == pytest.approx(b["duration_s"], abs=1e-12)
+    assert summary["optimality_gap"] < 0.005
