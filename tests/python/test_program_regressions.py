@@ -636,3 +636,13 @@ def test_a_run_of_z_only_stops_is_certified_in_whole_periods(tmp_path):
         assert b["duration_s"] == pytest.approx(0.012, abs=1e-12)
         assert b["limit_s"] == pytest.approx(b["duration_s"], abs=1e-12)
     assert summary["optimality_gap"] < 0.005
+
+
+@pytest.mark.xfail(strict=True, reason="open (wild sweep): at T = 6 ms a sample at the end of the blend arc after the "
+                   "ramp carries the ramp's line, and the step after it runs along the next move at that move's F, "
+                   "0.38% over the ramp's Z-coupled cap that verify holds the step to")
+def test_a_step_leaving_a_blend_arc_after_a_z_ramp_keeps_the_ramp_cap(tmp_path):
+    # LinuxCNC's nc_files/cds.ngc (lines 269-270) at --sample-time 0.006: `servotraj program` exits 1,
+    # "step speed over its feed cap - 1: 0.00382". At 2, 5 and 8 ms it verifies.
+    plan_and_verify(tmp_path, "G20 G90\nG0 X3.875 Y0.5 Z1.06379\nG1 Y4.0 Z1.37 F16\nG1 X3.75\nM2\n",
+                    sample_time=0.006)
