@@ -576,3 +576,73 @@ def test_a_blend_arc_between_two_feeds_is_held_to_the_lower(tmp_path, monkeypatc
     old_speed = np.hypot(np.diff(oc["xc"]), np.diff(oc["yc"])) / np.diff(oc["t"])
     assert old_speed.max() > 5e-3
     assert _feed_failures(old)
+
+
+def test_a_program_with_no_xy_move_verifies(tmp_path):
+    # Z moves and a zero-length rapid only (LinuxCNC's violation_checks/circular_tolerance_check):
+    # the plan has no XY geometry, and verify's skipped-length check under corner blending indexed
+    # the last of no moves (IndexError), so `servotraj program` exited 2 on a valid program.
+    p, summary = plan_and_verify(tmp_path, "G20 G90\n\nG0 Z1\nG0 X0 Y0\nG0 Z0\nM2\n")
+    assert summary["duration_s"] > 0
+    assert summary["program"]["feed_length_m"] == 0
+
+
+def _random_walk_program(seed, steps):
+    # LinuxCNC's performance/random_lines is a 3-D random walk of 1-thousandth steps with no units
+    # word (so mm: 1 um steps) after a slow F20 lead-in; this one is seeded, 300 steps.
+    rng = np.random.default_rng(seed)
+    out = ["G21 G90", "G0 X-0.1 Y0 Z0", "G1 X0 Y0 Z0 F20", "G1 X0.005 F999"]
+    p = np.array([0.005, 0.0, 0.0])
+    for _ in range(steps):
+        d = rng.normal(size=3)
+        p = p + 0.001 * d / np.linalg.norm(d)
+        out.append(f"G1 X{p[0]:.6f} Y{p[1]:.6f} Z{p[2]:.6f}")
+    return "\n".join(out + ["M2"]) + "\n"
+
+
+def test_a_walk_passing_near_an_earlier_slow_move_is_not_held_to_its_feed(tmp_path):
+    # A walk of sub-micrometre XY moves (each at its own XY cap: Z couples into F) passed 0.1 um from
+    # the F20 move 100 moves back. Verify's blend-arc rule (a sample nearer to a slower neighbour
+    # than to its own moves is held to that neighbour's F) took the F20 move as a neighbour, since
+    # every move between is below 2 um: a plan within every move's own cap failed "step speed over
+    # its feed cap" by 47%, and `servotraj program` wrote nothing. A blend joins only moves that
+    # blending merges (one cap) or the Locus absorbs (below 2 um in all).
+    text = _random_walk_program(2, 300)
+    prog = read_program(_write(tmp_path, text))
+    slow = prog.moves[1]
+    assert slow.feed_m_s == pytest.approx(20 / 60000)
+    later = [m for m in prog.moves[30:] if abs(m.end[1]) < 0.3e-6 and slow.start[0] < m.end[0] < slow.end[0]]
+    assert later  # the walk comes back beside the slow move
+    plan_and_verify(tmp_path, text)
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "walk.ngc"
+    path.write_text(text)
+    return path
+
+
+def test_a_run_of_z_only_stops_is_certified_in_whole_periods(tmp_path):
+    # LinuxCNC's performance/short_segments ends in 1 000 Z-only moves of 0.001 in: each lasts
+    # 10.08 ms at [z] amax 1 and so six periods (12 ms), since XY rests from the sample before a
+    # stop's first to its last. The certificate took 10.08 ms for every stop inside the run: 18.3%
+    # of the program's gap was the clock's rounding of stops, reported as "more than the sampled
+    # clock's rounding explains".
+    text = "G20 G90\nG1 X0.1 F20\n" + "".join(f"Z{0.001 * (k + 1):.3f}\n" for k in range(20)) + "G1 X0.2\nM2\n"
+    p, summary = plan_and_verify(tmp_path, text)
+    stops = [b for b in summary["program"]["blocks"] if b["kind"] == "stop"]
+    assert len(stops) == 20
+    for b in stops[:-1]:
+        assert b["duration_s"] == pytest.approx(0.012, abs=1e-12)
+        assert b["limit_s"] == pytest.approx(b["duration_s"], abs=1e-12)
+    assert summary["optimality_gap"] < 0.005
+
+
+@pytest.mark.xfail(strict=True, reason="open (wild sweep): at T = 6 ms a sample at the end of the blend arc after the "
+                   "ramp carries the ramp's line, and the step after it runs along the next move at that move's F, "
+                   "0.38% over the ramp's Z-coupled cap that verify holds the step to")
+def test_a_step_leaving_a_blend_arc_after_a_z_ramp_keeps_the_ramp_cap(tmp_path):
+    # LinuxCNC's nc_files/cds.ngc (lines 269-270) at --sample-time 0.006: `servotraj program` exits 1,
+    # "step speed over its feed cap - 1: 0.00382". At 2, 5 and 8 ms it verifies.
+    plan_and_verify(tmp_path, "G20 G90\nG0 X3.875 Y0.5 Z1.06379\nG1 Y4.0 Z1.37 F16\nG1 X3.75\nM2\n",
+                    sample_time=0.006)
