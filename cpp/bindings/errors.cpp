@@ -20,8 +20,15 @@ thread_local PyObject* t_type = nullptr;
 thread_local PyObject* t_value = nullptr;
 thread_local PyObject* t_trace = nullptr;
 
+// The thread that runs Python's signal handlers (threading.main_thread(), set at import).
+unsigned long g_main_thread = 0;
+
 bool poll_python() {
   if (g_requested.load(std::memory_order_relaxed)) return true;
+  // PyErr_CheckSignals runs the handlers in the main thread only (elsewhere it returns 0), so
+  // another thread does not take the GIL for it: the certificate's thread beside the plan is new
+  // at every call, and its first poll made a Python thread state and waited for the GIL.
+  if (PyThread_get_thread_ident() != g_main_thread) return false;
   py::gil_scoped_acquire gil;
   if (PyErr_CheckSignals() == 0) return false;
   Py_XDECREF(t_type);
@@ -58,6 +65,7 @@ void bind_errors(py::module_& m) {
       }
     }
   });
+  g_main_thread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   set_interrupt_poll(poll_python);
   m.def(
       "request_interrupt", [] { g_requested.store(true); },

@@ -532,10 +532,11 @@ bool guide_is_sampled_start(const Locus& locus, const TimeOptimalSolve& guide, c
 // The one-grid lower bound (time_optimal_bound.hpp), first order in the angle its intervals turn:
 // from `step` and kCertTurnRad, both halved (at most twice) until it is within kCertTol of
 // `reference_s`, an exact solve's time, which lies above the limit.
+// `first`, when given, is time_optimal_lower_bound(path, limits, step, kCertTurnRad), computed already.
 TimeOptimalLowerBound bound_within_tolerance(const Locus& path, const PathLimits& limits, double step,
-                                             double reference_s) {
+                                             double reference_s, const TimeOptimalLowerBound* first = nullptr) {
   double turn = kCertTurnRad;
-  TimeOptimalLowerBound l = time_optimal_lower_bound(path, limits, step, turn);
+  TimeOptimalLowerBound l = first != nullptr ? *first : time_optimal_lower_bound(path, limits, step, turn);
   for (int k = 0; k < 2 && l.lower_s < reference_s * (1.0 - kCertTol); ++k) {
     step /= 2.0;
     turn /= 2.0;
@@ -712,6 +713,11 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   // (the future) or before them, and taken once the steps are done.
   std::future<LocusCertificate> locus_certificate;
   std::optional<LocusCertificate> locus_certificate_now;
+  std::function<LocusCertificate()> certify_now;
+  // The guide's solve, for a certificate started before it (below). Declared after the future, so
+  // destroyed before it (whose destructor joins the thread): should the call fail before the guide
+  // is solved, the promise is broken first and the waiting thread gets broken_promise, not a hang.
+  std::promise<void> guide_done;
   const bool jerk = jerk_limited(in);
   if (jerk && !improved_variant(in)) throw InvalidInput("jerk: the thesis variant has no jerk limit");
   if (use_guide && !jerk) {
@@ -737,17 +743,6 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     // gets one grid point per sample, up to L / 50000. The feed caps alone bound the samples from
     // below (each segment takes at least its length over its cap); at 50000 or more the fine grid
     // is known without the coarse solve (a long program at its feed: half the guide's cost).
-    double at_feed_s = feeds ? 0.0 : kInf;
-    for (std::size_t k = 0; feeds && k < locus.segment_count(); ++k)
-      at_feed_s += locus.segment(k).length_m / in.segment_max_speed_m_s[k];
-    const bool fine_known = feeds && at_feed_s / T >= 50000.0;
-    if (!fine_known) guide_solve = solve_time_optimal_kept(locus, box, L / 2000.0);
-    const double samples = fine_known ? at_feed_s / T : guide.duration_s / T;
-    double step = L / 2000.0;
-    if (samples > 2000.0) {
-      step = L / std::min(samples, 50000.0);
-      guide_solve = solve_time_optimal_kept(locus, box, step);
-    }
     // The guide solved the certificate's problem when the split's limits are the sums and no
     // chord-tolerance cap can bind: on an arc the box allows at most v^2 = r (ax + ay).
     // (The split's a_A / r is the sum a_A + a_B up to rounding.)
@@ -763,18 +758,33 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       const Segment& seg = locus.segment(k);
       guide_is_cert = v == feed || (seg.kind == SegmentKind::Arc && v * v >= seg.radius_m * cert.amax_m_s2.sum());
     }
-    if (in.certificate && guide_is_cert && cuts.size() == 2) {
+    const bool locus_cert = in.certificate && guide_is_cert && cuts.size() == 2;
+    const bool beside = in.certificate_beside_plan && std::thread::hardware_concurrency() > 1;
+    // The certificate reads the guide (its grid step, time and profile), but its first one-grid
+    // bound needs only the step of the guide's grid: beside the plan it starts before the guide's
+    // solve, with the step the coarse grid L / 2000 will have (path_grid_max_step, the same double),
+    // and waits for the guide only after that bound. Where the guide is solved on another grid
+    // (refined for the samples), that bound is not used: it is computed again from the guide's step.
+    const double early_step = path_grid_max_step(locus, L / 2000.0);
+    if (locus_cert) {
       // limit_s is a lower bound by proof on one grid (docs/verify.md, "A lower bound on the limit
       // from one grid"), within kCertTol of the guide's exact solve, which lies above the limit (it
       // converges from above), so within kCertTol of the limit: 10x within the 0.5% goal.
       // It reads only the locus, the limits and the guide, as the planner's steps do: on a machine
       // of two or more threads it runs beside them (the numbers are the same; the call ends sooner).
-      const auto certify = [&locus, &cert, &guide_solve, T]() {
+      const auto certify = [&locus, &cert, &guide_solve, T, early_step](const std::shared_future<void>& solved) {
+        std::optional<TimeOptimalLowerBound> first;
+        if (solved.valid()) {
+          first = time_optimal_lower_bound(locus, cert, early_step, kCertTurnRad);
+          solved.get();  // the guide's solve (its exception, or broken_promise if the call failed first)
+        }
         const TimeOptimalProfile& g = guide_solve.profile;
+        if (first && !(g.grid_step_m == early_step)) first.reset();
         LocusCertificate c;
         c.has_sampled = locus.segment_count() > 1 || locus.segment(0).kind != SegmentKind::Line;
         // A lower bound by proof within kCertTol of the guide's time, which lies above the limit.
-        const TimeOptimalLowerBound l = bound_within_tolerance(locus, cert, g.grid_step_m, g.duration_s);
+        const TimeOptimalLowerBound l =
+            bound_within_tolerance(locus, cert, g.grid_step_m, g.duration_s, first ? &*first : nullptr);
         c.limit_s = l.lower_s;
         c.grid_step_m = l.grid_step_m;
         // The guide resolves a step where its grid has about four points per T v; a segment a step
@@ -794,11 +804,29 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
         }
         return c;
       };
-      if (in.certificate_beside_plan && std::thread::hardware_concurrency() > 1)
-        locus_certificate = std::async(std::launch::async, certify);
-      else
-        locus_certificate_now = certify();
+      if (beside) {
+        // The thread holds its own copy of the shared future: this frame's may be gone by the
+        // time it reads it (an exception unwinding to the future's join).
+        locus_certificate = std::async(std::launch::async, certify, guide_done.get_future().share());
+      }
+      // One thread: after the guide's solve, below.
+      certify_now = [certify] { return certify(std::shared_future<void>()); };
     }
+    double at_feed_s = feeds ? 0.0 : kInf;
+    for (std::size_t k = 0; feeds && k < locus.segment_count(); ++k)
+      at_feed_s += locus.segment(k).length_m / in.segment_max_speed_m_s[k];
+    const bool fine_known = feeds && at_feed_s / T >= 50000.0;
+    if (!fine_known) guide_solve = solve_time_optimal_kept(locus, box, L / 2000.0);
+    const double samples = fine_known ? at_feed_s / T : guide.duration_s / T;
+    double step = L / 2000.0;
+    if (samples > 2000.0) {
+      step = L / std::min(samples, 50000.0);
+      guide_solve = solve_time_optimal_kept(locus, box, step);
+    }
+    if (locus_certificate.valid())
+      guide_done.set_value();
+    else if (certify_now)
+      locus_certificate_now = certify_now();
   }
   // The program certificate (corners): computed beside the planner's steps (the future) or before them.
   std::future<ProgramCertificate> program_certificate;

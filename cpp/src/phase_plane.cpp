@@ -219,6 +219,25 @@ void PathGrid::bounds_at(const Locus& locus, const std::vector<const PathBound*>
   for (const PathBound* p : bounds) p->add(locus, segment[i], u[i], out);
 }
 
+std::size_t path_grid_intervals(const Segment& seg, double grid_step_m, int min_intervals_per_segment) {
+  double n_d = std::max(std::ceil(seg.length_m / grid_step_m), static_cast<double>(min_intervals_per_segment));
+  // An interval that turns far (a micrometre arc of a few radians on a grid step of micrometres)
+  // reads its bounds only at its start: the forward pass can then brake below rest inside it
+  // (it stalled on a 5 um arc of 3.5 rad with four intervals). So arcs turn kMaxIntervalTurn_rad at most.
+  if (seg.kind == SegmentKind::Arc) n_d = std::max(n_d, std::ceil(std::abs(seg.sweep_rad) / kMaxIntervalTurn_rad));
+  return std::max<std::size_t>(1, static_cast<std::size_t>(n_d));
+}
+
+double path_grid_max_step(const Locus& locus, double grid_step_m, int min_intervals_per_segment) {
+  double out = 0.0;
+  for (std::size_t k = 0; k < locus.segment_count(); ++k) {
+    const Segment& seg = locus.segment(k);
+    out = std::max(
+        out, seg.length_m / static_cast<double>(path_grid_intervals(seg, grid_step_m, min_intervals_per_segment)));
+  }
+  return out;
+}
+
 PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vector<const PathBound*>& bounds,
                         int min_intervals_per_segment, double corner_tol_rad, const PathGrid* coarser) {
   require_positive("grid step", grid_step_m);
@@ -289,12 +308,7 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
   // the tighter of the segments meeting there.
   for (std::size_t k = 0; k < locus.segment_count(); ++k) {
     const Segment& seg = locus.segment(k);
-    double n_d = std::max(std::ceil(seg.length_m / grid_step_m), static_cast<double>(min_intervals_per_segment));
-    // An interval that turns far (a micrometre arc of a few radians on a grid step of micrometres)
-    // reads its bounds only at its start: the forward pass can then brake below rest inside it
-    // (it stalled on a 5 um arc of 3.5 rad with four intervals). So arcs turn kMaxIntervalTurn_rad at most.
-    if (seg.kind == SegmentKind::Arc) n_d = std::max(n_d, std::ceil(std::abs(seg.sweep_rad) / kMaxIntervalTurn_rad));
-    const std::size_t m = std::max<std::size_t>(1, static_cast<std::size_t>(n_d));
+    const std::size_t m = path_grid_intervals(seg, grid_step_m, min_intervals_per_segment);
     const double h = seg.length_m / static_cast<double>(m);
     const double s0 = locus.segment_start(k);
     const bool halved = reuse && first_c[k + 1] - first_c[k] == m / 2 && m % 2 == 0;

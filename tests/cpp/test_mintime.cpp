@@ -2,6 +2,9 @@
 
 #include <vector>
 
+#include <chrono>
+#include <thread>
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -12,6 +15,7 @@
 
 #include "servotraj/blend.hpp"
 #include "servotraj/errors.hpp"
+#include "servotraj/interrupt.hpp"
 #include "servotraj/locus.hpp"
 #include "servotraj/mintime.hpp"
 #include "servotraj/time_optimal.hpp"
@@ -584,6 +588,59 @@ TEST_CASE("the certificate beside the planner's steps (a second thread) equals t
   in.certificate = true;
   in.step_budget = 50;
   CHECK_THROWS_AS(plan_mintime(circle, in), NoSolution);
+}
+
+TEST_CASE("the certificate started before the guide's solve equals the one computed after it") {
+  // Beside the plan, the first one-grid bound is computed from the coarse guide grid's step before
+  // the guide exists; where the guide is then solved on a finer grid (more samples than 2000: the
+  // small T) that bound is dropped and made again. Every number the same as in one thread.
+  for (const Locus& l : {make_s_locus(0.01), make_rounded_rectangle(0.10, 0.05, 0.01), make_v_locus()}) {
+    for (int robots : {1, 2}) {
+      for (double T : {0.002, 0.00025}) {
+        MintimeInput in;
+        in.certificate = true;
+        in.robots = robots;
+        in.sample_time_s = T;
+        in.certificate_beside_plan = false;
+        const MintimeResult a = plan_mintime(l, in);
+        in.certificate_beside_plan = true;
+        const MintimeResult b = plan_mintime(l, in);
+        CHECK(std::isfinite(a.limit_s));
+        CHECK(a.limit_s == b.limit_s);
+        CHECK(a.limit_grid_step_m == b.limit_grid_step_m);
+        CHECK(a.sampled_limit_s == b.sampled_limit_s);
+        CHECK(a.duration_s == b.duration_s);
+      }
+    }
+  }
+}
+
+TEST_CASE("a call that fails in the guide's solve returns while its certificate waits for the guide") {
+  // The certificate's thread, started before the guide, waits for it; an interrupt in the calling
+  // thread's guide solve abandons that wait (broken_promise in the thread, joined), and the call
+  // throws Interrupted instead of hanging. The poll stops the calling thread only.
+  const std::thread::id caller = std::this_thread::get_id();
+  bool stop = false;
+  int polls = 0;
+  struct Unhook {
+    ~Unhook() { set_interrupt_poll({}); }
+  } unhook;
+  set_interrupt_poll([&] {
+    if (std::this_thread::get_id() != caller) return false;
+    ++polls;
+    return stop;
+  });
+  // Up to the call before a poll: the guide's first check_interrupt then polls (after 20 ms).
+  while (polls == 0) check_interrupt();
+  for (int i = 0; i < 63; ++i) check_interrupt();
+  std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  stop = true;
+  MintimeInput in;
+  in.certificate = true;
+  in.certificate_beside_plan = true;
+  CHECK_THROWS_AS(plan_mintime(make_circle({0.0, 0.0}, 0.02), in), Interrupted);
+  set_interrupt_poll({});
+  CHECK(std::isfinite(plan_mintime(make_circle({0.0, 0.0}, 0.02), in).limit_s));
 }
 
 TEST_CASE("the sampled certificate at T = 1 ms reads the guide's solve where it is the certificate's, to the bit") {

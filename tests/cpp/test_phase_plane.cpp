@@ -248,3 +248,26 @@ TEST_CASE("a micrometre arc of a few radians gets intervals of at most kMaxInter
   CHECK(std::isfinite(p.duration_s));
   CHECK(p.duration_s > 0.0045 / 0.005);
 }
+
+TEST_CASE("path_grid_max_step is the grid's largest interval, to the bit, without the grid") {
+  // The certificate beside the plan starts from this step before the guide's grid exists: a
+  // different double would only waste that start, but the two must agree wherever a grid is made.
+  Locus tiny_arc(Eigen::Vector2d(0.0, 0.0));  // a 5 um arc turning 3 rad: its turn sets the intervals
+  tiny_arc.line_to(Eigen::Vector2d(0.01, 0.0));
+  tiny_arc.arc(Eigen::Vector2d(0.01, 5e-6 / 3.0), 3.0);
+  const AxisAccelBound accel(Eigen::Vector2d(1.0, 2.0));
+  const std::vector<const PathBound*> bounds{&accel};
+  for (const Locus& l : {make_s_locus(0.01), make_v_locus(), make_circle({0.0, 0.0}, 0.02),
+                         make_rounded_rectangle(0.10, 0.05, 0.01), tiny_arc}) {
+    for (double div : {3.0, 2000.0, 4000.0, 50000.0}) {
+      for (int min_intervals : {1, 2, 5}) {
+        const double step = l.length() / div;
+        const PathGrid g = make_path_grid(l, step, bounds, min_intervals);
+        CHECK(path_grid_max_step(l, step, min_intervals) == g.max_step_m);
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < l.segment_count(); ++k) n += path_grid_intervals(l.segment(k), step, min_intervals);
+        CHECK(n == g.u.size());
+      }
+    }
+  }
+}

@@ -172,6 +172,14 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
                         int min_intervals_per_segment = 2, double corner_tol_rad = 1e-9,
                         const PathGrid* coarser = nullptr);
 
+//! The number of intervals make_path_grid splits `seg` into for grid_step_m (at least
+//! min_intervals_per_segment, arcs at most kMaxIntervalTurn_rad an interval); each is length_m / m.
+std::size_t path_grid_intervals(const Segment& seg, double grid_step_m, int min_intervals_per_segment = 2);
+
+//! The max_step_m of make_path_grid(locus, grid_step_m, any bounds, min_intervals_per_segment),
+//! the same double, without building the grid.
+double path_grid_max_step(const Locus& locus, double grid_step_m, int min_intervals_per_segment = 2);
+
 //! The PassRule::Exact profile along a PathGrid made for the same bounds.
 PhaseProfile solve_on_path(const Locus& locus, const PathGrid& grid, const std::vector<const PathBound*>& bounds);
 
