@@ -40,6 +40,9 @@ void bind_time_optimal(py::module_& m) {
         static_cast<TimeOptimalProfile (*)(const Locus&, const PathLimits&, double)>(&solve_time_optimal),
         py::arg("locus"), py::arg("limits"), py::arg("grid_step_m"), py::call_guard<py::gil_scoped_release>(),
         "Exact phase-plane time-optimal profile along `locus` under `limits` (PathLimits), on one grid");
+  m.def("feasible_time_s", &feasible_time_s, py::arg("locus"), py::arg("box_m_s2"),
+        "An upper bound on the time-optimal limit (s) in the per-axis box box_m_s2, in closed form: a plan "
+        "feasible by construction (rest at every joint, each segment a trapezoid at box / sqrt(2))");
   m.def("time_optimal_limit",
         static_cast<TimeOptimalLimit (*)(const Locus&, double, double, double)>(&time_optimal_limit), py::arg("locus"),
         py::arg("amax_m_s2"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,

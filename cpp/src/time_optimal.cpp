@@ -124,6 +124,26 @@ double rest_to_rest_line_time(const Segment& line, const PathLimits& limits, dou
   return d / v + v / a;                               // trapezoid: cruise at v
 }
 
+double feasible_time_s(const Locus& locus, double box_m_s2) {
+  require_positive("box", box_m_s2);
+  const double a = box_m_s2 / std::sqrt(2.0);
+  double total = 0.0;
+  for (std::size_t k = 0; k < locus.segment_count(); ++k) {
+    const Segment& seg = locus.segment(k);
+    const double d = seg.length_m;
+    double v = kInf;
+    if (seg.kind == SegmentKind::Arc) {
+      v = std::sqrt(seg.radius_m * a);
+    } else if (seg.kind == SegmentKind::Clothoid) {
+      const double k0 = seg.curvature_start_per_m;
+      const double kmax = std::max(std::abs(k0), std::abs(k0 + seg.curvature_rate_per_m2 * d));
+      if (kmax > 0.0) v = std::sqrt(a / kmax);
+    }
+    total += v * v >= a * d ? 2.0 * std::sqrt(d / a) : d / v + v / a;
+  }
+  return total;
+}
+
 TimeOptimalProfile solve_time_optimal(const Locus& locus, const PathLimits& limits, double grid_step_m) {
   require_positive("grid step", grid_step_m);
   locus.validate();

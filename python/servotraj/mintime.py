@@ -357,8 +357,8 @@ def implied_samples(locus: "_core.Locus", cfg: Mapping[str, Any], exact: bool = 
     return n + _chord_samples(locus, cfg)
 
 
-#: Loci of at most this many segments first try the guard's closed-form upper bound (a Python loop
-#: over the segments); longer ones go straight to the coarse solve.
+#: Loci of at most this many segments first try the guard's closed-form upper bound (one pass over
+#: the segments); longer ones go straight to the coarse solve.
 _GUARD_BOUND_SEGMENTS = 256
 
 
@@ -369,20 +369,9 @@ def feasible_time_s(locus: "_core.Locus", box_m_s2: float) -> float:
     of radius r (a clothoid: its tightest radius) at ``v = sqrt(r a)``. Its tangential and centripetal
     accelerations are then each within ``a``, so the acceleration vector is within ``box`` in length
     and every axis within the box. The optimum is no slower than any feasible plan."""
-    a = float(box_m_s2) / math.sqrt(2.0)
-    total = 0.0
-    for seg in locus.segments:
-        d = float(seg.length_m)
-        if seg.kind == _core.SegmentKind.Arc:
-            v = math.sqrt(float(seg.radius_m) * a)
-        elif seg.kind == _core.SegmentKind.Clothoid:
-            k0 = float(seg.curvature_start_per_m)
-            k = max(abs(k0), abs(k0 + float(seg.curvature_rate_per_m2) * d))
-            v = math.sqrt(a / k) if k > 0 else math.inf
-        else:
-            v = math.inf
-        total += 2.0 * math.sqrt(d / a) if v * v >= a * d else d / v + v / a
-    return total
+    # In the core (a few operations per segment, the same doubles as this formula in Python): it is
+    # read on every plan_along call (_short_plan), where a Python loop over the segments cost 10-20 us.
+    return _core.feasible_time_s(locus, float(box_m_s2))
 
 
 def _chord_samples(locus: "_core.Locus", cfg: Mapping[str, Any]) -> float:

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from servotraj import InputError, NoSolutionError, make_polyline, make_s_locus, make_v_locus
+from servotraj import InputError, NoSolutionError, _core, make_polyline, make_s_locus, make_v_locus
 from servotraj.loci import locus_spec
 from servotraj.mintime import limit
 from servotraj.mintime import plan_along as plan
@@ -246,6 +246,34 @@ def test_sample_count_guard_closed_form_bound_is_above_the_limit(name, box):
     locus = _guard_loci()[name]
     upper, lim = feasible_time_s(locus, box), limit(locus, box, 1)
     assert lim < upper < 3.0 * lim
+
+
+def _feasible_time_in_python(locus, box):
+    # The closed form feasible_time_s documents, segment by segment (the wrapper's own loop before the core had it).
+    a = box / math.sqrt(2.0)
+    total = 0.0
+    for seg in locus.segments:
+        d = float(seg.length_m)
+        if seg.kind == _core.SegmentKind.Arc:
+            v = math.sqrt(float(seg.radius_m) * a)
+        elif seg.kind == _core.SegmentKind.Clothoid:
+            k0 = float(seg.curvature_start_per_m)
+            k = max(abs(k0), abs(k0 + float(seg.curvature_rate_per_m2) * d))
+            v = math.sqrt(a / k) if k > 0 else math.inf
+        else:
+            v = math.inf
+        total += 2.0 * math.sqrt(d / a) if v * v >= a * d else d / v + v / a
+    return total
+
+
+@pytest.mark.parametrize("name", ["s", "v", "circle", "rectangle", "clothoid"])
+@pytest.mark.parametrize("box", [0.3, 2.0])
+def test_feasible_time_in_the_core_is_the_closed_form_to_the_bit(name, box):
+    from servotraj.mintime import feasible_time_s
+    locus = _guard_loci()[name]
+    assert feasible_time_s(locus, box) == _feasible_time_in_python(locus, box)
+    with pytest.raises(InputError, match="box"):
+        feasible_time_s(locus, 0.0)
 
 
 @pytest.mark.parametrize("share, refused", [(0.9, False), (1.1, True), (20.0, True)])

@@ -52,6 +52,14 @@ TimeOptimalProfile solve_time_optimal(const Locus& locus, double amax_m_s2, doub
 //! a path speed cap `max_speed_m_s` (inf: none): the trapezoid of the tightest axis.
 double rest_to_rest_line_time(const Segment& line, const PathLimits& limits, double max_speed_m_s);
 
+//! An upper bound on the time-optimal limit (s) in the per-axis box box_m_s2, in closed form: the
+//! time of a plan feasible by construction, which stops at every joint and runs each segment as a
+//! rest-to-rest trapezoid at path acceleration a = box / sqrt(2), capped on an arc of radius r (a
+//! clothoid: its tightest) at v = sqrt(r a), so that its tangential and centripetal accelerations
+//! are each within a and every axis within the box. No grid: a few operations per segment (the
+//! Python wrapper's sample-count guard and its choice of thread read it on every call).
+double feasible_time_s(const Locus& locus, double box_m_s2);
+
 //! A refined limit: the grid is halved until two successive times agree within rel_tol.
 struct TimeOptimalLimit {
   double limit_s = 0.0;      //!< Richardson-extrapolated time from the two finest grids (s)
