@@ -61,3 +61,8 @@ __all__ += ["coop_split_time"]
 from ._core import segments_under_way, write_mintime_samples  # noqa: E402,F401,I001
 
 __all__ += ["segments_under_way", "write_mintime_samples"]
+
+# The closed-form upper bound on the time-optimal limit (mintime.feasible_time_s reads it), apart as above.
+from ._core import feasible_time_s  # noqa: E402,F401,I001
+
+__all__ += ["feasible_time_s"]
