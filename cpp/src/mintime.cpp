@@ -765,7 +765,14 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     // solve, with the step the coarse grid L / 2000 will have (path_grid_max_step, the same double),
     // and waits for the guide only after that bound. Where the guide is solved on another grid
     // (refined for the samples), that bound is not used: it is computed again from the guide's step.
+    double at_feed_s = feeds ? 0.0 : kInf;
+    for (std::size_t k = 0; feeds && k < locus.segment_count(); ++k)
+      at_feed_s += locus.segment(k).length_m / in.segment_max_speed_m_s[k];
+    const bool fine_known = feeds && at_feed_s / T >= 50000.0;
     const double early_step = path_grid_max_step(locus, L / 2000.0);
+    // The guide's time is at least at_feed_s (each segment's length over its cap, the guide's caps
+    // no higher): above 2000 samples the guide is surely refined, and that first bound not made.
+    const bool early = beside && !(feeds && at_feed_s / T > 2000.0);
     if (locus_cert) {
       // limit_s is a lower bound by proof on one grid (docs/verify.md, "A lower bound on the limit
       // from one grid"), within kCertTol of the guide's exact solve, which lies above the limit (it
@@ -804,7 +811,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
         }
         return c;
       };
-      if (beside) {
+      if (early) {
         // The thread holds its own copy of the shared future: this frame's may be gone by the
         // time it reads it (an exception unwinding to the future's join).
         locus_certificate = std::async(std::launch::async, certify, guide_done.get_future().share());
@@ -812,10 +819,6 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
       // One thread: after the guide's solve, below.
       certify_now = [certify] { return certify(std::shared_future<void>()); };
     }
-    double at_feed_s = feeds ? 0.0 : kInf;
-    for (std::size_t k = 0; feeds && k < locus.segment_count(); ++k)
-      at_feed_s += locus.segment(k).length_m / in.segment_max_speed_m_s[k];
-    const bool fine_known = feeds && at_feed_s / T >= 50000.0;
     if (!fine_known) guide_solve = solve_time_optimal_kept(locus, box, L / 2000.0);
     const double samples = fine_known ? at_feed_s / T : guide.duration_s / T;
     double step = L / 2000.0;
@@ -825,6 +828,8 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     }
     if (locus_certificate.valid())
       guide_done.set_value();
+    else if (certify_now && beside)  // beside the plan, from the guide's solve (as before this stop)
+      locus_certificate = std::async(std::launch::async, certify_now);
     else if (certify_now)
       locus_certificate_now = certify_now();
   }

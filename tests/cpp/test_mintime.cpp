@@ -613,6 +613,23 @@ TEST_CASE("the certificate started before the guide's solve equals the one compu
       }
     }
   }
+  // At a feed whose time alone is above 2000 samples the guide is surely refined: the certificate
+  // then starts after the guide's solve, beside the steps, as before. The same numbers again.
+  const Locus circle = make_circle({0.0, 0.0}, 0.02);
+  for (double feed : {0.01, 0.5}) {
+    MintimeInput in;
+    in.certificate = true;
+    in.segment_max_speed_m_s.assign(circle.segment_count(), feed);
+    in.certificate_beside_plan = false;
+    const MintimeResult a = plan_mintime(circle, in);
+    in.certificate_beside_plan = true;
+    const MintimeResult b = plan_mintime(circle, in);
+    CHECK(std::isfinite(a.limit_s));
+    CHECK(a.limit_s == b.limit_s);
+    CHECK(a.limit_grid_step_m == b.limit_grid_step_m);
+    CHECK(a.sampled_limit_s == b.sampled_limit_s);
+    CHECK(a.duration_s == b.duration_s);
+  }
 }
 
 TEST_CASE("a call that fails in the guide's solve returns while its certificate waits for the guide") {
