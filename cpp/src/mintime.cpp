@@ -738,11 +738,6 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
         box.segment_max_speed_m_s.push_back(v);
       }
     }
-    // The guide must resolve the samples, not only the path: a plan of more samples than grid
-    // points (the S chained 16 times: 4400 samples, 125 grid points per S, 1.7x the fold-backs)
-    // gets one grid point per sample, up to L / 50000. The feed caps alone bound the samples from
-    // below (each segment takes at least its length over its cap); at 50000 or more the fine grid
-    // is known without the coarse solve (a long program at its feed: half the guide's cost).
     // The guide solved the certificate's problem when the split's limits are the sums and no
     // chord-tolerance cap can bind: on an arc the box allows at most v^2 = r (ax + ay).
     // (The split's a_A / r is the sum a_A + a_B up to rounding.)
@@ -760,15 +755,20 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     }
     const bool locus_cert = in.certificate && guide_is_cert && cuts.size() == 2;
     const bool beside = in.certificate_beside_plan && std::thread::hardware_concurrency() > 1;
+    // The guide must resolve the samples, not only the path: a plan of more samples than grid
+    // points (the S chained 16 times: 4400 samples, 125 grid points per S, 1.7x the fold-backs)
+    // gets one grid point per sample, up to L / 50000. The feed caps alone bound the samples from
+    // below (each segment takes at least its length over its cap); at 50000 or more the fine grid
+    // is known without the coarse solve (a long program at its feed: half the guide's cost).
+    double at_feed_s = feeds ? 0.0 : kInf;
+    for (std::size_t k = 0; feeds && k < locus.segment_count(); ++k)
+      at_feed_s += locus.segment(k).length_m / in.segment_max_speed_m_s[k];
+    const bool fine_known = feeds && at_feed_s / T >= 50000.0;
     // The certificate reads the guide (its grid step, time and profile), but its first one-grid
     // bound needs only the step of the guide's grid: beside the plan it starts before the guide's
     // solve, with the step the coarse grid L / 2000 will have (path_grid_max_step, the same double),
     // and waits for the guide only after that bound. Where the guide is solved on another grid
     // (refined for the samples), that bound is not used: it is computed again from the guide's step.
-    double at_feed_s = feeds ? 0.0 : kInf;
-    for (std::size_t k = 0; feeds && k < locus.segment_count(); ++k)
-      at_feed_s += locus.segment(k).length_m / in.segment_max_speed_m_s[k];
-    const bool fine_known = feeds && at_feed_s / T >= 50000.0;
     const double early_step = path_grid_max_step(locus, L / 2000.0);
     // The guide's time is at least at_feed_s (each segment's length over its cap, the guide's caps
     // no higher): above 2000 samples the guide is surely refined, and that first bound not made.
