@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from servotraj import _core
@@ -39,17 +39,20 @@ def test_polyline_is_sound_or_refused(pts, fillet):
 
 @st.composite
 def gcode_programs(draw):
-    """A random contour of G1/G2/G3 moves, written in mm, with its expected length in m and the
-    farthest its points get from the start (m)."""
+    """A random contour of G1/G2/G3 moves, written in mm, with its expected length in m, the
+    farthest its points get from the start (m) and the length of its lines below 1 um (m)."""
     x = y = 0.0
     lines = ["G21 G90 G17", "G0 X0 Y0"]
-    length = reach = 0.0
+    length = reach = absorbed = 0.0
     for _ in range(draw(st.integers(1, 6))):
         kind = draw(st.sampled_from(["G1", "G2", "G3"]))
         if kind == "G1":
             nx, ny = draw(coords) * 100, draw(coords) * 100
             nx, ny = round(nx, 4), round(ny, 4)
-            length += math.hypot(nx - x, ny - y) * 1e-3
+            step = math.hypot(nx - x, ny - y) * 1e-3
+            length += step
+            if step < 1e-6:
+                absorbed += step
             lines.append(f"G1 X{nx:.4f} Y{ny:.4f} F500")
             x, y = nx, ny
             reach = max(reach, math.hypot(x, y) * 1e-3)
@@ -65,13 +68,18 @@ def gcode_programs(draw):
             x, y = nx, ny
             reach = max(reach, 2.0 * r * 1e-3 * min(1.0, sweep))  # an arc of r >= 1 mm always goes somewhere
     lines.append("M30")
-    return "\n".join(lines) + "\n", length, reach
+    return "\n".join(lines) + "\n", length, reach, absorbed
 
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(gcode_programs())
+# Found by hypothesis: a 0.1 um move after a 1 mm line back to the start. The Locus absorbs it by
+# moving the line's end, so the length may differ by up to the absorbed move's own length.
+@example(("G21 G90 G17\nG0 X0 Y0\nG2 X-0.459697694 Y-0.841470985 I-1.000000000 J0.000000000\n"
+          "G1 X0.0000 Y0.0000 F500\nG1 X0.0000 Y0.0000 F500\nG1 X0.0000 Y0.0001 F500\nM30\n",
+          0.001958951077208406, 0.002, 1e-7))
 def test_gcode_contours_have_the_written_length(tmp_path, program):
-    text, length, reach = program
+    text, length, reach, absorbed = program
     f = tmp_path / "p.nc"
     f.write_text(text)
     # Motion that stays within kMinPiece_m (1 um) of the start makes no segment (hypothesis found
@@ -83,4 +91,5 @@ def test_gcode_contours_have_the_written_length(tmp_path, program):
     if reach < 2e-6:
         return
     loc = read_gcode(f)
-    assert math.isclose(loc.length, length, rel_tol=1e-6, abs_tol=1e-9)
+    # A line below 1 um is absorbed into its neighbour (kMinPiece_m), which moves that one's end.
+    assert math.isclose(loc.length, length, rel_tol=1e-6, abs_tol=1e-9 + absorbed)
