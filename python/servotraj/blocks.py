@@ -12,7 +12,7 @@ A program (:func:`servotraj.gcode.read_program`) is a sequence of blocks, in ord
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 from . import _core
 from .errors import InputError
@@ -36,7 +36,10 @@ class Block:
     planning_time_s: float = 0.0  #: wall time spent planning it (s)
     gap: Optional[float] = None  #: duration / limit - 1 of the block's own motion
     #: contours and rapids of two robots: robot A's share of each axis of the relative motion (split.py)
-    split_a: Optional[Tuple[float, float]] = None
+    #: ("per step": a straight block whose split is chosen per step, split.step_split_plan)
+    split_a: Union[None, str, Tuple[float, float]] = None
+    #: with split_a "per step": robot A's least and largest share of a step
+    split_a_range: Optional[Tuple[float, float]] = None
 
     def row(self) -> Dict[str, Any]:
         """The summary's entry."""
@@ -48,7 +51,9 @@ class Block:
             out["moves"] = len(self.moves)
             out["xy_length_m"] = float(sum(m.xy_length_m for m in self.moves))
         if self.split_a is not None:
-            out["split_a"] = list(self.split_a)
+            out["split_a"] = self.split_a if isinstance(self.split_a, str) else list(self.split_a)
+        if self.split_a_range is not None:
+            out["split_a_range"] = list(self.split_a_range)
         return out
 
 

@@ -625,8 +625,9 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                                   **mb.kwargs)
             # The split is decided per block (split.py): each block starts and ends at rest, so its
             # own split needs no jump of either robot's velocity or acceleration.
+            # A straight block may also take its split per step (split.step_split_plan), where shorter.
             mb.split = _split.plan_split(_planner(), mb.locus, start_a=tuple(start_a), start_b=tuple(start_b),
-                                        time_budget=remaining, keep=travel_given, **mb.kwargs)
+                                        time_budget=remaining, keep=travel_given, per_step=True, **mb.kwargs)
             return mb.split.plan
         except NoSolutionError as e:
             where = f"{program.path}:{mb.block.first_line}-{mb.block.last_line} ({mb.block.kind})"
@@ -671,7 +672,11 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                         # the split taken is the best one that keeps both robots in their travel.
                         p = _split.within_travel(mb.split, mb.locus, mintime.samples_input, a_pos, b_pos)
                         mb.split = None
-                    block.split_a = tuple(float(r) for r in p.split_a) if p.robots == 2 else None
+                    step = _split.step_split_of(p)
+                    if step is not None:  # the split of each step is its own: the summary gives the range
+                        block.split_a, block.split_a_range = "per step", step.share_range()
+                    else:
+                        block.split_a = tuple(float(r) for r in p.split_a) if p.robots == 2 else None
                     _add_motion(add, p, mb.locus, mb.seg_lines, np.asarray(mb.seg_caps, dtype=float), m, a_pos,
                                 b_pos, core_writes,
                                 f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})")
@@ -820,7 +825,23 @@ def _add_motion(add: Callable[..., None], p: Any, locus: "_core.Locus", seg_line
     core when it left the samples out (``sample_columns=False``), else copied from its result."""
     s = np.asarray(p.s, dtype=float)
     n = int(s.size)
-    if core_writes and np.asarray(p.robot_a).shape[0] != n:
+    step = _split.step_split_of(p)
+    if step is not None:
+        # A straight block with its split per step: written here, A and B along the line.
+        travel = tuple(None if lim is None else lim.travel_m for lim in (p.robot_a_limits, p.robot_b_limits))
+        q0 = np.asarray(locus.start, dtype=float)
+        ends = [np.empty((1, 2)) for _ in range(3)]
+        last = _split.StepSplit(step.direction, step.a_m[-1:], step.b_m[-1:])
+        _split.write_step_split(last, q0, a_pos, b_pos, *ends)
+
+        def positions(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
+            try:
+                _split.write_step_split(step, q0, a_pos, b_pos, a, b, c, travel=travel, sample_time=p.sample_time_s)
+            except NoSolutionError as e:
+                raise NoSolutionError(f"{where}: {e}") from None
+
+        a_last, b_last, c_last = (e[0].copy() for e in ends)
+    elif core_writes and np.asarray(p.robot_a).shape[0] != n:
         # The input of the plan's own robots from this block's start; its last sample without the
         # travel (the whole block is checked when it is written).
         inp = mintime.samples_input(p.robots, p.sample_time_s, a_pos, b_pos, p.robot_a_limits, p.robot_b_limits)

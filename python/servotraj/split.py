@@ -29,7 +29,14 @@ planner (``mintime.plan_along`` with a fixed ``split_a``). The search:
 
 The plan returned carries the t = 0 plan's certificate (the same bound for every split). Equal
 robots, robots whose two ratios agree on both axes (after the clamp), and one robot plan once, as
-before, with the core's own split, to the last bit. Inside a block the split stays fixed.
+before, with the core's own split, to the last bit.
+
+A straight block (one line, ``per_step=True``: a program's rapid or one-line block) may also take a
+split **per step** (:func:`step_split_plan`): both robots move along the line, each on its own
+sampled rest-to-rest profile at its own along-line limits, so that the pair accelerates at the
+summed accelerations and cruises at the summed speeds, which no split fixed in the block does. It
+is taken where it is strictly shorter than the search's plan (and, with a travel, where it keeps
+both robots in it: :func:`within_travel`).
 """
 from __future__ import annotations
 
@@ -44,8 +51,8 @@ import numpy as np
 from . import _core
 from .errors import NoSolutionError
 
-__all__ = ["SplitSearch", "REFINEMENTS", "COARSE_T", "ratios", "searched", "split_at", "plan_split",
-           "within_travel"]
+__all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "ratios", "searched", "split_at", "plan_split",
+           "within_travel", "step_split_plan", "write_step_split", "sampled_reach"]
 
 #: The coarse candidates of t after t = 0 (today's split).
 COARSE_T = (0.25, 0.5, 0.75, 1.0)
@@ -103,20 +110,42 @@ class SplitSearch:
     alternatives: List[Tuple[float, Any]] = field(default_factory=list)
     evaluations: int = 0  #: plans made
     baseline_s: float = math.inf  #: today's split's duration (s; inf: refused)
+    per_step: bool = False  #: the plan is the straight block's split per step (:func:`step_split_of`)
 
 
 def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, robot_b: Any, robots: int = 2,
                contribution: Sequence[float] = (0.35, 0.65), split_within_contribution: bool = False,
-               certificate: bool = True, keep: bool = False, **kwargs: Any) -> SplitSearch:
+               certificate: bool = True, keep: bool = False, per_step: bool = False, **kwargs: Any) -> SplitSearch:
     """Plan along ``locus`` with ``plan`` (``mintime.plan_along``'s signature; every argument but
     the split passed on as given) at the split this module's docstring decides. ``keep`` also
     returns every plan made (for a caller that checks the travel later, from start positions it
-    knows only then: :func:`within_travel`). Raises what today's split's plan raises where every
-    candidate is refused."""
+    knows only then: :func:`within_travel`). ``per_step``: a straight locus may also take the split
+    per step (:func:`step_split_plan`; its samples are written with :func:`write_step_split`), where
+    it is shorter. Raises what today's split's plan raises where every candidate is refused."""
     base = dict(kwargs, robot_a=robot_a, robot_b=robot_b, robots=robots, contribution=contribution,
                 split_within_contribution=split_within_contribution)
     if not searched(robots, robot_a, robot_b, contribution if split_within_contribution else None):
         return SplitSearch(plan(locus, certificate=certificate, split_a="proportional", **base), 0.0, evaluations=1)
+    found = _plan_split(plan, locus, robot_a, robot_b, contribution, split_within_contribution, certificate, keep,
+                        base, kwargs)
+    if not per_step:
+        return found
+    caps = kwargs.get("segment_max_speed_m_s")
+    cap = float(caps[0]) if caps is not None and len(caps) else math.inf
+    within = contribution if split_within_contribution else None
+    step = step_split_plan(found.plan, locus, robot_a, robot_b, float(kwargs.get("sample_time", 0.002)), cap, within)
+    T = float(kwargs.get("sample_time", 0.002))
+    # Durations are whole periods: strictly shorter means at least one period fewer.
+    if step is None or not step.duration_s < found.plan.duration_s - 0.5 * T:
+        return found
+    alternatives = [(math.nan, step)] + found.alternatives if keep else []
+    return SplitSearch(step, found.t, alternatives, found.evaluations, found.baseline_s, per_step=True)
+
+
+def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, robot_b: Any,
+                contribution: Sequence[float], split_within_contribution: bool, certificate: bool, keep: bool,
+                base: Dict[str, Any], kwargs: Dict[str, Any]) -> SplitSearch:
+    """The search of fixed splits (the module's docstring) of :func:`plan_split`."""
     ra, rv = ratios(robot_a, robot_b, contribution if split_within_contribution else None)
     tried: Dict[float, Tuple[float, Any]] = {}
     error: Optional[NoSolutionError] = None
@@ -208,13 +237,25 @@ def _with_certificate(p: Any, p0: Any) -> Any:
 def within_travel(search: SplitSearch, locus: "_core.Locus", samples_input: Callable[..., Any],
                   start_a: Sequence[float], start_b: Sequence[float]) -> Any:
     """The first of ``search``'s plans (best first, today's split last) whose samples from these
-    start positions keep both robots within their travel (written and checked by the core); where
+    start positions keep both robots within their travel (written and checked by the core, or by
+    :func:`write_step_split` for a split per step); where
     none does, today's split's plan (its write then raises today's error). ``samples_input`` is
     ``mintime.samples_input``."""
     plans = [p for _, p in search.alternatives] or [search.plan]
     if len(plans) == 1:
         return plans[0]
     for p in plans:
+        step = step_split_of(p)
+        if step is not None:
+            n = int(np.asarray(p.s).size)
+            cols = [np.empty((n, 2)) for _ in range(3)]
+            travel = tuple(None if lim is None else lim.travel_m for lim in (p.robot_a_limits, p.robot_b_limits))
+            try:
+                write_step_split(step, np.asarray(locus.start), start_a, start_b, *cols, travel=travel,
+                                 sample_time=p.sample_time_s)
+            except NoSolutionError:
+                continue
+            return p
         inp = samples_input(p.robots, p.sample_time_s, start_a, start_b, p.robot_a_limits, p.robot_b_limits)
         n = int(np.asarray(p.s).size)
         cols = [np.empty((n, 2)) for _ in range(3)]
@@ -224,3 +265,147 @@ def within_travel(search: SplitSearch, locus: "_core.Locus", samples_input: Call
             continue
         return p
     return plans[-1]
+
+
+@dataclass(frozen=True)
+class StepSplit:
+    """A straight block's split per step: robot A moves ``a_m`` along ``direction`` from its start,
+    robot B ``b_m`` against it (the split convention: B moves opposite to the relative motion), and
+    the relative motion ``a_m + b_m`` along it, at every sample."""
+
+    direction: np.ndarray  #: the line's unit direction (common frame)
+    a_m: np.ndarray  #: robot A's distance along the line from the block's start, per sample (m)
+    b_m: np.ndarray  #: robot B's distance against the line from the block's start, per sample (m)
+
+    def share_range(self) -> Tuple[float, float]:
+        """Least and largest share of robot A in a step of the relative motion."""
+        da, db = np.diff(self.a_m), np.diff(self.b_m)
+        moving = (da + db) > 0
+        share = da[moving] / (da[moving] + db[moving])
+        return (float(share.min()), float(share.max())) if share.size else (0.5, 0.5)
+
+
+def step_split_of(p: Any) -> Optional[StepSplit]:
+    """The split per step of a plan made by :func:`step_split_plan`, else None."""
+    return getattr(p, "step_split", None)
+
+
+def sampled_reach(n: int, h: float, v: float) -> float:
+    """R(n) = sum_k min(k h, (n + 1 - k) h, v) of n steps: the farthest a sampled rest-to-rest move
+    goes in n steps with second differences within h and steps within v (rest padded before the
+    first sample and after the last: verify's convention; mintime.cpp's sampled_reach)."""
+    if n <= 0:
+        return 0.0
+    m = n // 2
+    p = math.floor(v / h) if math.isfinite(v) else math.inf
+
+    def ramp(k: int) -> float:  # sum_{j=1..k} min(j h, v)
+        return h * k * (k + 1) / 2.0 if k <= p else h * p * (p + 1) / 2.0 + (k - p) * v
+
+    r = 2.0 * ramp(m)
+    if n % 2:
+        r += min((m + 1) * h, v)
+    return r
+
+
+def _along(limits: Sequence[float], u: np.ndarray) -> float:
+    """A per-axis limit along the unit direction u (absolute components): min_j limit_j / u_j."""
+    return min((float(lim) / float(c) for lim, c in zip(limits, u) if c > 0), default=math.inf)
+
+
+def _profile(n: int, h: float, v: float) -> np.ndarray:
+    k = np.arange(1, n + 1, dtype=float)
+    return np.minimum(np.minimum(k, n + 1 - k) * h, v)
+
+
+def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any, sample_time: float,
+                    cap_m_s: float = math.inf, contribution: Optional[Sequence[float]] = None) -> Optional[Any]:
+    """The least-time plan of a straight rest-to-rest ``locus`` (one line) with the split chosen per
+    step, or None where it does not apply (not one line, jerk limits, a share outside
+    ``contribution`` when given). Along the line's direction d robot i has the limits ``a_i = min_j
+    amax_ij / |d_j|`` and ``v_i = min_j vmax_ij / |d_j|``; its sampled reach in N steps is R_i(N)
+    (:func:`sampled_reach`, h_i = a_i T^2). The plan takes the least N with R_A(N) + R_B(N) >= L and
+    the steps ``(L / (R_A + R_B)) (p_A,k + p_B,k)``, each robot's own profile p_i scaled by the same
+    factor (<= 1: steps and second differences stay within each robot's limits); A makes the scaled
+    p_A,k, B the scaled p_B,k. A fixed split with the same share on both axes reaches r R_rel <= R_A
+    and (1 - r) R_rel <= R_B, so it never goes farther. A feed cap C (m/s) holds the summed cruise to
+    C T: each robot's cruise is then its share of C in the proportion of the accelerations (clamped
+    to its own speed), so both reach it at once. ``base`` (the block's plan at a fixed split) gives
+    the certificate and the rest of the plan's fields; the plan returned carries the StepSplit
+    (:func:`step_split_of`), its ``split_a`` is robot A's share of the whole block."""
+    segments = locus.segments
+    if len(segments) != 1 or segments[0].kind != _core.SegmentKind.Line or base is None:
+        return None
+    if any(math.isfinite(j) for j in (*robot_a.jerk_m_s3, *robot_b.jerk_m_s3)) or getattr(base, "jerk", 0.0) > 0:
+        return None
+    T = float(sample_time)
+    start, end = np.asarray(locus.start, dtype=float), np.asarray(locus.end, dtype=float)
+    L = float(locus.length)
+    if not L > 0:
+        return None
+    d = (end - start) / L
+    u = np.abs(d)
+    hA, hB = _along(robot_a.amax_m_s2, u) * T * T, _along(robot_b.amax_m_s2, u) * T * T
+    vA, vB = _along(robot_a.vmax_m_s, u) * T, _along(robot_b.vmax_m_s, u) * T
+    C = float(cap_m_s) * T
+    if vA + vB > C:
+        vA = min(max(C * hA / (hA + hB), C - vB), vA)
+        vB = C - vA
+    lo, hi = 0, 1
+    while sampled_reach(hi, hA, vA) + sampled_reach(hi, hB, vB) < L:
+        lo, hi = hi, 2 * hi
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        (lo, hi) = (mid, hi) if sampled_reach(mid, hA, vA) + sampled_reach(mid, hB, vB) < L else (lo, mid)
+    n = hi
+    while True:  # the profiles' own sum decides (the closed form's rounding)
+        pA, pB = _profile(n, hA, vA), _profile(n, hB, vB)
+        reach = float(pA.sum() + pB.sum())
+        if reach >= L:
+            break
+        n += 1
+    scale = L / reach
+    a_m = np.concatenate([[0.0], np.cumsum(pA * scale)])
+    b_m = np.concatenate([[0.0], np.cumsum(pB * scale)])
+    b_m[-1] = L - a_m[-1]  # the block ends at the line's end (the sums' rounding, a few ulps)
+    step = StepSplit(d, a_m, b_m)
+    if contribution is not None:
+        low, high = step.share_range()
+        if low < float(contribution[0]) or high > float(contribution[1]):
+            return None
+    s = a_m + b_m
+    share = float(a_m[-1] / s[-1])
+    plan = dataclasses.replace(base, s=s, duration_s=float(n) * T, split_a=(share, share))
+    if np.asarray(base.robot_a).shape[0] == np.asarray(base.s).size:  # the plan holds its samples
+        a, b, c = (np.empty((s.size, 2)) for _ in range(3))
+        write_step_split(step, start, np.asarray(base.robot_a[0]), np.asarray(base.robot_b[0]), a, b, c)
+        da = np.linalg.norm(np.diff(a, axis=0), axis=1)
+        dc = np.linalg.norm(np.diff(c, axis=0), axis=1)
+        plan = dataclasses.replace(plan, t=np.arange(s.size) * T, robot_a=a, robot_b=b, relative=c,
+                                   contribution_a=np.where(dc > 0, da / np.where(dc > 0, dc, 1.0), np.nan))
+    plan.step_split = step  # a plain attribute: dataclasses.replace would drop it, so it is set last
+    return plan
+
+
+def write_step_split(step: StepSplit, q0: np.ndarray, start_a: Sequence[float], start_b: Sequence[float],
+                     robot_a: np.ndarray, robot_b: np.ndarray, relative: np.ndarray,
+                     travel: Tuple[Optional[Any], Optional[Any]] = (None, None), sample_time: float = 0.0) -> None:
+    """A straight block's samples with its split per step, into the (n, 2) rows given: robot A at
+    ``start_a + a_m d``, B at ``start_b - b_m d``, the relative motion at ``q0 + (a_m + b_m) d`` (the
+    core's convention: relative = q0 + A's offset - B's offset). Raises NoSolutionError where a robot
+    leaves its ``travel`` (``((xmin, xmax), (ymin, ymax))`` of robot A and robot B, None: none),
+    naming the time (``sample_time`` T, s) as the core's write does."""
+    d = step.direction
+    robot_a[:] = np.asarray(start_a, dtype=float) + np.outer(step.a_m, d)
+    robot_b[:] = np.asarray(start_b, dtype=float) - np.outer(step.b_m, d)
+    relative[:] = np.asarray(q0, dtype=float) + np.outer(step.a_m + step.b_m, d)
+    for name, rows, limits in (("robot A", robot_a, travel[0]), ("robot B", robot_b, travel[1])):
+        if limits is None:
+            continue
+        for j, axis in enumerate("xy"):
+            lo, hi = (float(x) for x in limits[j])
+            out = np.flatnonzero((rows[:, j] < lo) | (rows[:, j] > hi))
+            if out.size:
+                i = int(out[0])
+                raise NoSolutionError(f"{name} leaves its {axis} travel [{lo:.6g}, {hi:.6g}] m at t = "
+                                      f"{i * sample_time:.6g} s ({rows[i, j]:.6g} m)")

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from servotraj import InputError, NoSolutionError, make_s_locus, mintime, program, split
+from servotraj import InputError, _core, NoSolutionError, make_s_locus, mintime, program, split
 from servotraj.io import jsonable
 from servotraj.loci import locus_spec
 from servotraj.machine import RobotLimits
@@ -125,12 +125,18 @@ def test_the_split_decided_per_block_beats_the_best_fixed_split_of_the_program()
     # Issue 12's Done-when: a program under two unequal robots. The rapid wants the speed ratio, the
     # curvy feed the acceleration ratio; no split fixed for the whole program gives both.
     decided, summary = _plan()
-    shares = {b["kind"]: b["split_a"] for b in summary["program"]["blocks"] if "split_a" in b}
-    assert shares["rapid"][0] < 0.3 and shares["contour"][0] == pytest.approx(0.8)
+    blocks = [b for b in summary["program"]["blocks"] if "split_a" in b]
+    # The straight rapids take their split per step (from the acceleration ratio 0.8 to near the
+    # speed ratio 0.2 and back), the arcs the acceleration ratio.
+    assert [b["kind"] for b in blocks] == ["rapid", "contour", "rapid"]
+    for rapid in (blocks[0], blocks[2]):
+        assert rapid["split_a"] == "per step"
+        assert rapid["split_a_range"][0] < 0.3 and rapid["split_a_range"][1] == pytest.approx(0.8)
+    assert blocks[1]["split_a"][0] == pytest.approx(0.8) and "split_a_range" not in blocks[1]
     grid = np.linspace(0.2, 0.8, 7)
     best = min(_plan([rx, ry])[0].duration_s for rx in grid for ry in grid)
-    # 4.546 s against 5.720 s (bench/split.py, 21 x 21: 20.5% shorter).
-    assert decided.duration_s < 0.85 * best
+    # 4.252 s against 5.720 s (bench/split.py, 21 x 21: 25.7% shorter).
+    assert decided.duration_s < 0.8 * best
     assert decided.duration_s >= decided.limit_s
 
 
@@ -188,3 +194,80 @@ def test_the_search_plans_at_most_a_dozen_candidates_and_keeps_to_one_time_budge
                              time_budget=0.04)
     assert slow_calls == ["proportional"] and spent.t == 0.0
     assert spent.plan.split_a == pytest.approx((0.8, 0.8))
+
+
+def _rapid_program(tmp_path, text="G21 G90\nG0 X400 Y300\nM2\n"):
+    path = tmp_path / "rapid.ngc"
+    path.write_text(text)
+    return path
+
+
+def _plan_file(path, split_a=None, robot_a=ROBOT_A, robot_b=ROBOT_B):
+    overrides = {"": {"program": str(path), "plots": False}, "robot_a": dict(robot_a), "robot_b": dict(robot_b)}
+    if split_a is not None:
+        overrides[""]["split_a"] = list(split_a)
+    p = program.plan(program.SCHEMA.load(overrides=overrides))
+    summary = jsonable(p.summary())
+    report = verify_plan(p.columns(), summary)
+    assert report.ok, report.text()
+    return p, summary
+
+
+def test_a_straight_rapid_with_its_split_per_step_beats_every_fixed_split_and_verifies(tmp_path):
+    # One 500 mm rapid under unequal robots: A accelerates fast and cruises slowly, B the reverse. Each
+    # robot on its own profile along the line (the split of each step is the planner's), the pair
+    # goes R_A + R_B in N steps; a fixed split goes at most that.
+    path = _rapid_program(tmp_path)
+    p, summary = _plan_file(path)
+    rapid = next(b for b in summary["program"]["blocks"] if b["kind"] == "rapid")
+    assert rapid["split_a"] == "per step"
+    grid = np.linspace(0.2, 0.8, 13)
+    fixed = [_plan_file(path, [rx, ry])[0].duration_s for rx in grid for ry in grid]
+    assert p.duration_s < min(fixed) - 0.05  # 1.442 s against 1.588 s for the per-block search
+    # Robot A's share of a step: the acceleration ratio at both ends, less at cruise.
+    da = np.linalg.norm(np.diff(p.robot_a, axis=0), axis=1)
+    dc = np.linalg.norm(np.diff(p.relative, axis=0), axis=1)
+    share = da[dc > 1e-12] / dc[dc > 1e-12]
+    assert share.max() == pytest.approx(0.8) and share.min() < 0.3
+    assert share.min() == pytest.approx(rapid["split_a_range"][0])
+    # Both robots move along the line, in opposite directions, and the relative motion is the rapid.
+    assert np.allclose(p.relative[-1], [0.4, 0.3], atol=1e-12)
+    assert np.all(np.diff(p.robot_a[:, 0]) >= 0) and np.all(np.diff(p.robot_b[:, 0]) <= 0)
+    assert p.duration_s >= p.limit_s
+
+
+def test_the_split_per_step_is_exact_on_a_line_and_gives_equal_robots_nothing():
+    line = _core.Locus((0.0, 0.0)).line_to((0.4, 0.3))
+    T = 0.002
+    fixed = plan_along(line, robot_a=A, robot_b=B, split_a="proportional", sample_time=T)
+    step = split.step_split_plan(fixed, line, A, B, T)
+    # A along d = (0.8, 0.6): 2.5 m/s^2 and 0.125 m/s, B 0.625 m/s^2 and 0.5 m/s: the least N whose
+    # summed sampled reach covers the 0.5 m.
+    hA, vA, hB, vB = 2.5 * T * T, 0.125 * T, 0.625 * T * T, 0.5 * T
+    n = round(step.duration_s / T)
+    assert split.sampled_reach(n, hA, vA) + split.sampled_reach(n, hB, vB) >= 0.5
+    assert split.sampled_reach(n - 1, hA, vA) + split.sampled_reach(n - 1, hB, vB) < 0.5
+    st = split.step_split_of(step)
+    assert st.a_m[-1] + st.b_m[-1] == pytest.approx(0.5, abs=1e-15) and step.s.size == n + 1
+    # Equal robots: the proportional split already reaches R_A + R_B, nothing to win (and
+    # plan_split never gets there: searched() is False).
+    same = RobotLimits((1.0, 1.0), vmax_m_s=(0.3, 0.3))
+    base = plan_along(line, robot_a=same, robot_b=same, split_a="proportional", sample_time=T)
+    assert split.step_split_plan(base, line, same, same, T).duration_s == base.duration_s
+    assert not split.searched(2, same, same)
+    # Not one line: not planned per step.
+    assert split.step_split_plan(fixed, make_s_locus(), A, B, T) is None
+
+
+def test_a_split_per_step_that_leaves_the_travel_is_not_taken(tmp_path):
+    # B starts at x = 0.15 (the default start) and would move 0.26 m in -x per step: its travel from
+    # x = 0 leaves it the fixed splits only; a wide travel keeps the split per step.
+    path = _rapid_program(tmp_path)
+    tight = dict(ROBOT_B, travel=[[0.0, 1.0], [-1.0, 1.0]])
+    p, summary = _plan_file(path, robot_b=tight)
+    rapid = next(b for b in summary["program"]["blocks"] if b["kind"] == "rapid")
+    assert rapid["split_a"] != "per step" and p.robot_b[:, 0].min() >= 0.0
+    wide = dict(ROBOT_B, travel=[[-1.0, 1.0], [-1.0, 1.0]])
+    q, q_summary = _plan_file(path, robot_b=wide)
+    assert next(b for b in q_summary["program"]["blocks"] if b["kind"] == "rapid")["split_a"] == "per step"
+    assert q.duration_s < p.duration_s
