@@ -4,7 +4,8 @@
 
 bench/split_program.ngc (a long rapid, velocity-bound, and a curvy feed block, acceleration-bound)
 under two unequal robots (A: amax 2 m/s^2, vmax 0.1 m/s per axis; B: 0.5 m/s^2, 0.4 m/s), planned
-(a) with the split decided per block (the default, servotraj/split.py) and (b) at every fixed split
+(a) with the split decided per block (the default, servotraj/split.py; a straight block, such as
+the rapids, may take it per step) and (b) at every fixed split
 [rx, ry] of an N x N grid over [0.2, 0.8]^2 (the speed ratio 0.2 to the acceleration ratio 0.8 on
 each axis; outside it both relative limits fall), the same split for every block (the program key
 ``split_a``). Every plan is verified; the best fixed one is reported with its split. ``--gaps DIR``
@@ -56,7 +57,8 @@ def plan_program(path: Path, settings: Dict[str, Dict[str, Any]],
     summary = jsonable(p.summary())
     return {"duration_s": p.duration_s, "limit_s": p.limit_s, "gap": summary["optimality_gap"], "cpu_s": cpu,
             "ok": verify_plan(p.columns(), summary).ok,
-            "blocks": [(b.kind, b.first_line, b.duration_s, b.split_a) for b in p.blocks if b.split_a is not None]}
+            "blocks": [(b.kind, b.first_line, b.duration_s, b.split_a, b.limit_s, getattr(b, "split_a_range", None))
+                       for b in p.blocks if getattr(b, "split_a", None) is not None]}
 
 
 def demonstration(grid: int) -> Dict[str, Any]:
@@ -128,8 +130,13 @@ def main(argv=None) -> int:
           f"vmax {ROBOT_B['vmax']}; every plan verified: {d['all_verified']}")
     print(f"  (a) split decided per block: {a['duration_s']:.3f} s (limit_s {a['limit_s']:.3f} s, gap "
           f"{100 * a['gap']:.2f}%), CPU {a['cpu_s']:.3f} s")
-    for kind, line, dur, share in a["blocks"]:
-        print(f"      {kind} at line {line}: {dur:.3f} s, split_a [{share[0]:.3f}, {share[1]:.3f}]")
+    for kind, line, dur, share, limit, between in a["blocks"]:
+        how = (f"per step, robot A's share {between[0]:.3f} to {between[1]:.3f}" if isinstance(share, str) else
+               f"split_a [{share[0]:.3f}, {share[1]:.3f}]")
+        print(f"      {kind} at line {line}: {dur:.3f} s (limit_s {limit:.3f} s), {how}")
+    rapids = [(dur, limit) for kind, _, dur, _, limit, _ in a["blocks"] if kind == "rapid"]
+    print(f"      rapids: {sum(r[0] for r in rapids):.3f} s against {sum(r[1] for r in rapids):.3f} s for their "
+          f"certificate")
     print(f"  (b) best fixed split of {d['grid']}x{d['grid']} over [{SHARE_RANGE[0]}, {SHARE_RANGE[1]}]^2: "
           f"[{d['best_fixed_split_a'][0]:.3f}, {d['best_fixed_split_a'][1]:.3f}], {b['duration_s']:.3f} s "
           f"(gap {100 * b['gap']:.2f}%), CPU {d['fixed_cpu_s']:.3f} s per plan")

@@ -367,7 +367,9 @@ def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any,
     scale = L / reach
     a_m = np.concatenate([[0.0], np.cumsum(pA * scale)])
     b_m = np.concatenate([[0.0], np.cumsum(pB * scale)])
-    b_m[-1] = L - a_m[-1]  # the block ends at the line's end (the sums' rounding, a few ulps)
+    # The block ends at the line's end: the sums' rounding (a few ulps a step) spread evenly over the
+    # steps, where it shifts no second difference (one put on the last step alone did, by 1e-8 m/s^2).
+    b_m += (L - (a_m[-1] + b_m[-1])) * np.arange(n + 1) / n
     step = StepSplit(d, a_m, b_m)
     if contribution is not None:
         low, high = step.share_range()
