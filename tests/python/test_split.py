@@ -271,3 +271,17 @@ def test_a_split_per_step_that_leaves_the_travel_is_not_taken(tmp_path):
     q, q_summary = _plan_file(path, robot_b=wide)
     assert next(b for b in q_summary["program"]["blocks"] if b["kind"] == "rapid")["split_a"] == "per step"
     assert q.duration_s < p.duration_s
+
+
+@pytest.mark.parametrize("feed", [3000, 30000])
+def test_a_one_line_feed_block_per_step_keeps_its_feed_and_verifies(tmp_path, feed):
+    # A regression: at F3000 the split per step's end was put on its last step alone and robot B's x''
+    # went 1e-8 m/s^2 over its limit. At F30000 the feed caps the summed cruise below vA + vB.
+    path = _rapid_program(tmp_path, f"G21 G90\nG1 X400 Y300 F{feed}\nM2\n")
+    p, summary = _plan_file(path)
+    block = summary["program"]["blocks"][0]
+    assert block["split_a"] == "per step"
+    speed = np.linalg.norm(np.diff(p.relative, axis=0), axis=1) / 0.002
+    assert speed.max() <= feed / 60000 * (1 + 1e-9)
+    fixed, _ = _plan_file(path, [0.8, 0.8])
+    assert p.duration_s < fixed.duration_s
