@@ -130,6 +130,7 @@ def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, 
                         base, kwargs)
     if not per_step:
         return found
+    found = _with_reach_bound(found, locus, robot_a, robot_b, float(kwargs.get("sample_time", 0.002)))
     caps = kwargs.get("segment_max_speed_m_s")
     cap = float(caps[0]) if caps is not None and len(caps) else math.inf
     within = contribution if split_within_contribution else None
@@ -224,6 +225,48 @@ def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, ro
         # today's split's plan (with its certificate) stays the last resort: its refusal is today's
         alternatives = [(t, p) for t, p in alternatives if t != 0.0] + [(0.0, p0)]
     return SplitSearch(chosen, best, alternatives, calls + (certificate and p0 is None), first)
+
+
+def reach_bound_s(locus: "_core.Locus", robot_a: Any, robot_b: Any, sample_time: float) -> float:
+    """A lower bound on the duration of every sampled rest-to-rest plan along ``locus`` by two robots
+    (s): its relative motion moves axis j by the end-to-end |D_j| at least, robot A's axis j covers at
+    most R_Aj(N) in N steps and robot B's R_Bj(N) (:func:`sampled_reach` of each robot's own limits
+    on that axis), so N T with the least N such that R_Aj(N) + R_Bj(N) >= |D_j| on every axis. The
+    summed box's certificate has the pair accelerate at aA + aB up to vA + vB; where the robots'
+    ratios differ, neither robot is at both limits at once, and this bound is the tighter one."""
+    T = float(sample_time)
+    worst = 0
+    for j, dj in enumerate(np.abs(np.asarray(locus.end, dtype=float) - np.asarray(locus.start, dtype=float))):
+        target = float(dj) * (1.0 - 1e-9)  # verify's rounding allowance, as mintime.cpp's sampled_steps
+        if not target > 0:
+            continue
+        lim = [(a.amax_m_s2[j] * T * T, a.vmax_m_s[j] * T) for a in (robot_a, robot_b)]
+
+        def reach(n: int) -> float:
+            return sum(sampled_reach(n, h, v) for h, v in lim)
+
+        lo, hi = 0, 1
+        while reach(hi) < target:
+            lo, hi = hi, 2 * hi
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            (lo, hi) = (mid, hi) if reach(mid) < target else (lo, mid)
+        worst = max(worst, hi)
+    return worst * T
+
+
+def _with_reach_bound(found: SplitSearch, locus: "_core.Locus", robot_a: Any, robot_b: Any,
+                      sample_time: float) -> SplitSearch:
+    """``found`` with its plans' sampled certificate raised to :func:`reach_bound_s` where that is higher."""
+    bound = reach_bound_s(locus, robot_a, robot_b, sample_time)
+    have = found.plan.sampled_limit_s
+    if have is None or not bound > have:
+        return found
+
+    def raised(p: Any) -> Any:
+        return dataclasses.replace(p, sampled_limit_s=bound)
+
+    return dataclasses.replace(found, plan=raised(found.plan), alternatives=[(t, raised(p)) for t, p in found.alternatives])
 
 
 def _with_certificate(p: Any, p0: Any) -> Any:

@@ -224,6 +224,13 @@ def test_a_straight_rapid_with_its_split_per_step_beats_every_fixed_split_and_ve
     grid = np.linspace(0.2, 0.8, 13)
     fixed = [_plan_file(path, [rx, ry])[0].duration_s for rx in grid for ry in grid]
     assert p.duration_s < min(fixed) - 0.05  # 1.442 s against 1.588 s for the per-block search
+    # And it is the least time: at the robots' own reach bound on x (split.reach_bound_s), which
+    # every fixed split's plan respects too; the summed box's certificate (0.998 s) is below both.
+    line = _core.Locus((0.0, 0.0)).line_to((0.4, 0.3))
+    bound = split.reach_bound_s(line, A, B, 0.002)
+    assert rapid["limit_s"] == pytest.approx(bound) and rapid["duration_s"] == pytest.approx(bound)
+    assert min(fixed) >= p.limit_s and p.duration_s == pytest.approx(p.limit_s)
+    assert plan_along(line, robot_a=A, robot_b=B, split_a="proportional").sampled_limit_s < 0.9 * bound
     # Robot A's share of a step: the acceleration ratio at both ends, less at cruise.
     da = np.linalg.norm(np.diff(p.robot_a, axis=0), axis=1)
     dc = np.linalg.norm(np.diff(p.relative, axis=0), axis=1)
