@@ -242,7 +242,7 @@ def reach_bound_s(locus: "_core.Locus", robot_a: Any, robot_b: Any, sample_time:
             continue
         lim = [(a.amax_m_s2[j] * T * T, a.vmax_m_s[j] * T) for a in (robot_a, robot_b)]
 
-        def reach(n: int) -> float:
+        def reach(n: int, lim: List[Tuple[float, float]] = lim) -> float:
             return sum(sampled_reach(n, h, v) for h, v in lim)
 
         lo, hi = 0, 1
@@ -266,7 +266,8 @@ def _with_reach_bound(found: SplitSearch, locus: "_core.Locus", robot_a: Any, ro
     def raised(p: Any) -> Any:
         return dataclasses.replace(p, sampled_limit_s=bound)
 
-    return dataclasses.replace(found, plan=raised(found.plan), alternatives=[(t, raised(p)) for t, p in found.alternatives])
+    return dataclasses.replace(found, plan=raised(found.plan),
+                               alternatives=[(t, raised(p)) for t, p in found.alternatives])
 
 
 def _with_certificate(p: Any, p0: Any) -> Any:
