@@ -379,8 +379,10 @@ class ImprovedPiece {
         }
       }
       // b0 at the next sample's arc length is that sample's nearest-step trial (see fold_back):
-      // where that one failed, so does b0.
-      const bool b0_failed = j + 1 < s_.size() && b0 == s_[j + 1] && failed_from(j + 1);
+      // where that one failed, so does b0 (to the rounding of one analytic front: observed equal on
+      // the 24 cases, 528 random cases and the realworld programs, not proven). The reference order
+      // rolls it out.
+      const bool b0_failed = !reference_step_back_search && j + 1 < s_.size() && b0 == s_[j + 1] && failed_from(j + 1);
       if (!reference_increment_search && all_passed && !b0_failed && succeeds(j, b0, s_fail, stop)) a = b0;
     }
     answer = a;

@@ -17,10 +17,13 @@ block (or a whole locus) at the split it decides: on ``r_j(t) = ra_j + t (rv_j -
 planner (``mintime.plan_along`` with a fixed ``split_a``). The search:
 
 * t = 0 is today's proportional split, planned first with the certificate asked for. Where it lands
-  within a period of its sampled certificate (a lower bound on every split's plan: the certificate is
-  the summed box, which no split beats), nothing is searched.
+  less than a period above its sampled certificate (a lower bound on every split's plan: the
+  certificate is the summed box, which no split beats; durations come in whole periods), nothing is
+  searched, unless the travel is checked later (``keep``): that plan may leave it where another
+  split does not. The search moves both axes with one t, so a split whose axes lie at different
+  places between their ratios may be faster than the one found.
 * Otherwise t = 1/4, 1/2, 3/4, 1, then a golden-section refinement of
-  :data:`REFINEMENTS` steps on the quarter either side of the best. Durations come in whole periods,
+  :data:`REFINEMENTS` evaluations on the quarter either side of the best. Durations come in whole periods,
   so ties keep the smaller t (the split nearer today's).
 * A candidate the planner refuses (NoSolutionError: a budget, or a robot leaving its travel where the
   plan checks it) is not taken; where every candidate is refused, today's error is raised. A
@@ -28,7 +31,7 @@ planner (``mintime.plan_along`` with a fixed ``split_a``). The search:
   plans it has.
 
 The plan returned carries the t = 0 plan's certificate (the same bound for every split). Equal
-robots, robots whose two ratios agree on both axes (after the clamp), and one robot plan once, as
+robots, robots whose two ratios agree on both axes to 1e-12 (after the clamp), and one robot plan once, as
 before, with the core's own split, to the last bit.
 
 A straight block (one line, ``per_step=True``: a program's rapid or one-line block) may also take a
@@ -56,10 +59,11 @@ __all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "ratios", "sea
 
 #: The coarse candidates of t after t = 0 (today's split).
 COARSE_T = (0.25, 0.5, 0.75, 1.0)
-#: Golden-section steps on the quarter either side of the best coarse t (the bracket ends 0.5 * 0.618^4
-#: = 0.073 wide).
+#: Golden-section evaluations on the quarter either side of the best coarse t (two, then one per
+#: step: the bracket ends 0.5 * 0.618^3 = 0.118 wide).
 REFINEMENTS = 4
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+_SAME_RATIO = 1e-12  # two shares in [0, 1] closer than this are one ratio
 
 
 def _ratio(a: float, b: float) -> float:
@@ -92,7 +96,8 @@ def searched(robots: int, robot_a: Any, robot_b: Any, contribution: Optional[Seq
     if robots != 2 or robot_a is None or robot_b is None:
         return False
     ra, rv = ratios(robot_a, robot_b, contribution)
-    return bool(np.any(ra != rv))
+    # Ratios equal to rounding (0.3 / 0.8 against 1.5 / 4) are proportional robots: nothing to search.
+    return bool(np.any(np.abs(ra - rv) > _SAME_RATIO))
 
 
 def split_at(t: float, ra: np.ndarray, rv: np.ndarray) -> np.ndarray:
@@ -183,9 +188,10 @@ def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, ro
     bound = None
     if p0 is not None:
         bound = p0.sampled_limit_s if p0.sampled_limit_s is not None else p0.limit_s
-    # No split beats the certificate: within a period of it (the sampled clock's rounding) there is
-    # nothing to win.
-    if bound is not None and first <= bound + T * (1 + 1e-9):
+    # No split beats the certificate, and durations come in whole periods: below one period above it
+    # no other split can be shorter. Where the travel is checked later (keep), the search still runs:
+    # this plan may leave the travel where another split stays within it.
+    if not keep and bound is not None and first < bound + T * (1 - 1e-9):
         return SplitSearch(p0, 0.0, [(0.0, p0)] if keep else [], 1, first)
     for t in COARSE_T:
         run(t, False)
@@ -210,7 +216,8 @@ def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, ro
     best = order[0]
     chosen = tried[best][1]
     if certificate and p0 is None:  # today's split refused: the certificate from the chosen split
-        left = {} if deadline is None else {"time_budget": max(deadline - time.perf_counter(), 1e-3)}
+        # The search's budget may be spent: this plan gets the whole budget, as today's split's did.
+        left = {} if budget is None else {"time_budget": budget}
         chosen = plan(locus, certificate=True, split_a=split_at(best, ra, rv), **base, **left)
         tried[best] = (float(chosen.duration_s), chosen)
     elif best != 0.0:
@@ -221,9 +228,6 @@ def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, ro
     # Every plan kept carries the certificate, which is the same for every split.
     source = p0 if p0 is not None else chosen
     alternatives = [(best, chosen)] + [(t, _with_certificate(tried[t][1], source)) for t in order[1:]] if keep else []
-    if keep and p0 is not None and best != 0.0:
-        # today's split's plan (with its certificate) stays the last resort: its refusal is today's
-        alternatives = [(t, p) for t, p in alternatives if t != 0.0] + [(0.0, p0)]
     return SplitSearch(chosen, best, alternatives, calls + (certificate and p0 is None), first)
 
 
@@ -280,11 +284,10 @@ def _with_certificate(p: Any, p0: Any) -> Any:
 
 def within_travel(search: SplitSearch, locus: "_core.Locus", samples_input: Callable[..., Any],
                   start_a: Sequence[float], start_b: Sequence[float]) -> Any:
-    """The first of ``search``'s plans (best first, today's split last) whose samples from these
-    start positions keep both robots within their travel (written and checked by the core, or by
-    :func:`write_step_split` for a split per step); where
-    none does, today's split's plan (its write then raises today's error). ``samples_input`` is
-    ``mintime.samples_input``."""
+    """The first of ``search``'s plans (shortest first) whose samples from these start positions
+    keep both robots within their travel (written and checked by the core, or by
+    :func:`write_step_split` for a split per step); where none does, today's split's plan (its write
+    then raises today's error). ``samples_input`` is ``mintime.samples_input``."""
     plans = [p for _, p in search.alternatives] or [search.plan]
     if len(plans) == 1:
         return plans[0]
@@ -308,7 +311,8 @@ def within_travel(search: SplitSearch, locus: "_core.Locus", samples_input: Call
         except NoSolutionError:
             continue
         return p
-    return plans[-1]
+    today = [p for t, p in search.alternatives if t == 0.0]
+    return today[0] if today else plans[-1]
 
 
 @dataclass(frozen=True)

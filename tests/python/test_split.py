@@ -292,3 +292,24 @@ def test_a_one_line_feed_block_per_step_keeps_its_feed_and_verifies(tmp_path, fe
     assert speed.max() <= feed / 60000 * (1 + 1e-9)
     fixed, _ = _plan_file(path, [0.8, 0.8])
     assert p.duration_s < fixed.duration_s
+
+
+@pytest.mark.parametrize("text", ["G21 G90\nG0 X-5\nM2\n", "G21 G90\nG2 X-4 Y0 I-2 J0 F6000\nM2\n"])
+def test_a_travel_is_searched_even_where_the_first_split_lands_on_its_certificate(tmp_path, text):
+    # Review 3: the acceleration ratio's plan lay within a period of its certificate, so the search
+    # stopped there; with a travel checked later that one plan took robot A out of it (x >= 0.148)
+    # and the program exited 1, where other splits stay within the travel.
+    path = _rapid_program(tmp_path, text)
+    tight = dict(ROBOT_A, travel=[[0.148, 1.0], [-1.0, 1.0]])
+    p, _ = _plan_file(path, robot_a=tight)
+    assert p.robot_a[:, 0].min() >= 0.148
+
+
+def test_robots_whose_ratios_agree_to_rounding_are_not_searched():
+    # Review 3: 0.3 / 0.8 is 0.37499999999999994 and 1.5 / 4 is 0.375: proportional robots, whose
+    # exact comparison searched ten splits for one answer.
+    a = RobotLimits((1.5, 1.5), vmax_m_s=(0.3, 0.3))
+    b = RobotLimits((2.5, 2.5), vmax_m_s=(0.5, 0.5))
+    ra, rv = split.ratios(a, b)
+    assert np.any(ra != rv)
+    assert not split.searched(2, a, b)

@@ -95,3 +95,22 @@ def test_the_reported_worst_distance_is_over_every_move_of_the_run(tmp_path):
     assert got == exact
     # A floor above the exact value (a worse point elsewhere): nothing here beats it.
     assert verify_program._worst_beyond(geo, px, py, d.copy(), bound, mask, run_lo, run_hi, 0.0) <= 0.0
+
+
+def test_a_dwell_inside_a_run_of_them_counts_only_its_own_periods(tmp_path):
+    # Review 3: verify took every stop as (n + 1) T, but only the last of a run of stops and dwells
+    # has the next block's repeated first sample: one followed at once by another's sample lasts
+    # n T, as the program's certificate counts it. A plan with a 5 ms dwell cut to 2 samples
+    # (4 ms at T = 2 ms) inside a run passed.
+    src = tmp_path / "p.nc"
+    src.write_text("G21 G90\nG1 X10 F600\nG4 P0.005\nG4 P0.005\nG4 P0.005\nG1 X20\nM2\n")
+    out = tmp_path / "out"
+    assert cli.main(["program", str(src), "--out", str(out), "--no-plots", "--quiet"]) == 0
+    assert cli.main(["verify", str(out)]) == 0
+    path = out / "trajectory.csv"
+    rows = path.read_text().splitlines()
+    third = [i for i, r in enumerate(rows) if r.rsplit(",", 1)[-1] == "3"]
+    assert len(third) == 3
+    rows[third[-1]] = rows[third[-1]].rsplit(",", 1)[0] + ",4"  # the first dwell's last sample to the second
+    path.write_text("\n".join(rows) + "\n")
+    assert cli.main(["verify", str(out)]) == 1

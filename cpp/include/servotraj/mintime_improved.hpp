@@ -37,9 +37,4 @@ void set_reference_increment_search(bool on);
 //! leaving that trial to the increment search, which nearly always decides it. Off by default.
 void set_reference_step_back_search(bool on);
 
-//! The fold-backs' increment search guesses the threshold by the secant on the excess over its
-//! cap of the step where the last failing trial failed, between bisection steps (on by default).
-//! Off: the bisection alone (what the reference order uses too).
-void set_increment_secant(bool on);
-
 }  // namespace servotraj::detail

@@ -595,7 +595,17 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                     for name in ("xa", "ya", "xb", "yb"))
         out.append(within("motion during a stop or dwell (m)", moved, 0.0))
         present, counts = np.unique(line_int[is_stop], return_counts=True)
-        short = max((rest_need[int(ln)] - (c + 1) * T for ln, c in zip(present, counts)), default=0.0)
+        # A stop spans its samples and the period before its first. The last of a run of stops also
+        # has the next block's first sample, which repeats its position: (n + 1) T. One followed at
+        # once by another stop's sample does not: n T (as the program's certificate counts it).
+        stops = np.nonzero(is_stop)[0]
+        rev = stops[::-1]
+        _, at = np.unique(line_int[rev], return_index=True)
+        last = rev[at]
+        nxt = np.minimum(last + 1, n - 1)
+        inside = (last + 1 < n) & is_stop[nxt] & (line_int[nxt] != present)
+        periods = counts + np.where(inside, 0, 1)
+        short = max((rest_need[int(ln)] - k * T for ln, k in zip(present, periods)), default=0.0)
         out.append(within("stop or dwell shorter than the program asks (s)", short, 1e-9))
     rest_bound = max(max(lim[f"robot_{r}"]["amax_m_s2"]) for r in "ab") * T * (1 + 1e-9)
     ends = ("xa", "ya", "xb", "yb")
