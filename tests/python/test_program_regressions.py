@@ -576,3 +576,27 @@ def test_a_blend_arc_between_two_feeds_is_held_to_the_lower(tmp_path, monkeypatc
     old_speed = np.hypot(np.diff(oc["xc"]), np.diff(oc["yc"])) / np.diff(oc["t"])
     assert old_speed.max() > 5e-3
     assert _feed_failures(old)
+
+
+@pytest.mark.parametrize("robots", [1, 2])
+def test_a_slow_arc_below_a_micrometre_absorbed_at_a_contour_s_end_verifies(tmp_path, robots):
+    # A G2 of 80 nm (0.05 rad on r = 1.6 um) at F60 after a 50 um line at F3000 (prog47-50 of a split
+    # survey, shrunk): the Locus absorbs it into the line, whose last step (3.7 um at 3.7 mm/s, braking
+    # to rest) then ends at the arc's end, 52 nm off the line. Verify's beside rule held that step to
+    # the arc's F60, though it exempts such a move (below 2 um: the Locus may absorb it at any F) from
+    # the caps of the steps that cross it: exit 1, "step speed over its feed cap - 1: 3.67".
+    text = "G21 G90 G61\nG1 X0.05 F3000\nG2 X0.049998 Y-0.00008 I-0.0016 J0 F60\nM2\n"
+    p, _ = plan_and_verify(tmp_path, text, robots=robots, amax=3.0, vmax=0.2, sample_time=0.001,
+                           corner_tolerance=0.0)
+    cols = p.columns()
+    speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
+    assert speed.max() <= 0.05 * (1 + 1e-9)  # F3000 on the line
+    # The same arc 3 um long (above what the Locus may absorb) is a piece of its own, held to F60:
+    # its steps within 1 um.
+    long_arc = "G21 G90 G61\nG1 X0.05 F3000\nG2 X0.0479207 Y-0.0015265 I-0.0016 J0 F60\nM2\n"
+    p, _ = plan_and_verify(tmp_path, long_arc, robots=robots, amax=3.0, vmax=0.2, sample_time=0.001,
+                           corner_tolerance=0.0)
+    cols = p.columns()
+    on_arc = cols["line"][:-1] == 3
+    speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
+    assert on_arc.sum() >= 3 and speed[on_arc].max() <= 1e-3 * (1 + 1e-9)

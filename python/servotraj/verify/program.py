@@ -43,6 +43,10 @@ POSITIVE_LIMITS = ("sample_time_s", "path_tolerance_m")
 # joint then runs from the move before the tiny one onto the move after it. The rule is the
 # blending's documented one, not read from the planner; the distances are still this module's own.
 MERGED_MOVE_M = 10e-6
+# The Locus absorbs a move below its shortest piece (1 um) from its committed end, which lags the
+# programmed position by less than that: a programmed move below this may be absorbed (folded) into
+# its neighbour's piece, at any F.
+ABSORBED_MOVE_M = 2e-6
 
 
 def rest_to_rest_s(distance: float, vmax: float, amax: float) -> float:
@@ -639,13 +643,16 @@ def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: 
     """Each sample's cap from the moves it runs beside: the least cap of the candidate moves below
     its own line's cap that lie nearer to it (by more than path_tol) than every candidate at or
     above that cap (its own line's moves among them); inf where there is none, and at a stop's
-    samples (own_cap -inf: at rest, their steps are held by their moving neighbours' lines)."""
+    samples (own_cap -inf: at rest, their steps are held by their moving neighbours' lines).
+    A slower move below ABSORBED_MOVE_M is none of these: the Locus may absorb it into its
+    neighbour's piece, whose cap the planner then holds (as :func:`_cap_exempt` exempts it)."""
     out = np.full(px.size, math.inf)
     m = px.size
     cs = [np.asarray(c[:m]) for c in cands]
+    absorbable = geo.length < ABSORBED_MOVE_M
     any_slower = np.zeros(m, dtype=bool)
     for c in cs:
-        any_slower |= cap_of_move[c] < own_cap[:m]
+        any_slower |= (cap_of_move[c] < own_cap[:m]) & ~absorbable[c]
     idx = np.nonzero(any_slower)[0]  # only the samples with a slower candidate (few: F changes)
     if not idx.size:
         return out
@@ -657,7 +664,7 @@ def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: 
         d = geo.distance(qx, qy, ci)
         s = cap_of_move[ci] < own
         d_own = np.where(s, d_own, np.minimum(d_own, d))
-        slow.append((ci, s, d))
+        slow.append((ci, s & ~absorbable[ci], d))
     cap = np.full(idx.size, math.inf)
     for ci, s, d in slow:
         cap = np.where(s & (d + path_tol < d_own), np.minimum(cap, cap_of_move[ci]), cap)
