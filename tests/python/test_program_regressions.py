@@ -600,3 +600,22 @@ def test_a_slow_arc_below_a_micrometre_absorbed_at_a_contour_s_end_verifies(tmp_
     on_arc = cols["line"][:-1] == 3
     speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
     assert on_arc.sum() >= 3 and speed[on_arc].max() <= 1e-3 * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("robots", [1, 2])
+def test_a_slow_move_beyond_a_short_arc_at_its_own_feed_is_not_beside_the_line_before(tmp_path, robots):
+    # A half circle of 6.3 um (r = 2 um) at F60 between a line at F3000 and one at F6 that runs back
+    # within 0.6 um of the first line's end, blended within 10 um (found by a sweep of micrometre
+    # arcs). Verify's beside rule took the F6 line as a neighbour of the first line's samples (the
+    # arc is below the 10 um merge length) and held the blend into the arc, 0.17 um from the F6 line,
+    # to F6: "step speed over its feed cap - 1: 8.73". But blending merges a short move only into a
+    # line at its own cap, so no blend crosses this arc: the blend into it is held to min(F3000, F60).
+    text = "G21 G90\nG1 X0.05 F3000\nG3 X0.046 Y0 I-0.002 J0 F60\nG1 X0.1 Y0.01 F6\nM2\n"
+    p, _ = plan_and_verify(tmp_path, text, robots=robots, amax=3.0, vmax=0.2, sample_time=0.001,
+                           corner_tolerance=1e-5)
+    cols = p.columns()
+    speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
+    on_arc = cols["line"][:-1] == 3
+    assert on_arc.sum() >= 3 and speed[on_arc].max() <= 1e-3 * (1 + 1e-9)
+    # The F6 line's 54.9 um take 0.549 s at least.
+    assert p.duration_s >= 0.549

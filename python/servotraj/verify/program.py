@@ -501,6 +501,13 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         # the bounds -1 and len(xy) stand for "none".
         bounds = np.concatenate([[-1], unmerged, [len(xy)]])
         longest_run = int(np.max(np.diff(bounds))) - 1 if blended else 0
+        if caps_wanted and blended:
+            # The beside rule's reach: a blend joins two pieces, and a short move between them merges
+            # only into a neighbouring line at its own cap (blend.hpp). One whose F no neighbour shares
+            # (nor the machine's speed, which clamps F) stays a piece: no blend across it.
+            relative_vmax = min(sum(float(lim[f"robot_{r}"]["vmax_m_s"][j]) for r in ("ab" if robots == 2 else "a"))
+                                for j in (0, 1))
+            beside_bounds = np.union1d(bounds, _unmergeable(geo, cap_of_move, big_b, relative_vmax))
         for lo, hi in _ranges(n):
             e = min(hi + 1, n)  # one sample beyond the chunk: the chunk's last step needs it
             li = line_int[lo:e]
@@ -570,9 +577,13 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                         # A blend arc carries the line it leaves, but past its middle it runs beside
                         # the next move: a sample nearer to a slower neighbour than to its own line's
                         # moves is held to that neighbour's F too.
+                        reach = [np.clip(beside_bounds[np.searchsorted(beside_bounds, k, side="left") - 1], 0,
+                                         last_move),
+                                 np.clip(beside_bounds[np.searchsorted(beside_bounds, kl, side="right")], 0,
+                                         last_move)]
                         beside = _beside_caps(geo, cap_of_move, xc[lo:e], yc[lo:e],
                                               np.where(has, per_line[np.clip(lo_i, 0, last_move)], -math.inf),
-                                              cand, path_tol)
+                                              cand[:6] + reach, path_tol)
                         step_cap = np.minimum(step_cap, np.minimum(beside[1:], beside[:-1]))
                     finite = np.isfinite(step_cap)
                     if finite.any():
@@ -616,6 +627,40 @@ def _cap_exempt(cap_of_move: np.ndarray, length: np.ndarray, last_move: int, res
     nb_cap = np.minimum(cap_of_move[np.clip(np.arange(last_move + 1) - 1, 0, last_move)],
                         cap_of_move[np.clip(np.arange(last_move + 1) + 1, 0, last_move)])
     return (length < min(resolved_m, 2e-6)) | ((length < resolved_m) & (cap_of_move >= nb_cap))
+
+
+def _unmergeable(geo: "_Geometry", cap_of_move: np.ndarray, big_b: np.ndarray, relative_vmax: float) -> np.ndarray:
+    """The moves of 2 um or more that blending cannot merge (it merges a short piece only into a
+    neighbouring line at its own cap, drifting by the piece's chord for an arc, within half the
+    tolerance of the joints it touches: blend.hpp):
+    - a cap below the relative motion's least speed limit (so the planner's cap is F itself, not a
+      clamp to the machine's speed along a neighbour) that differs from every move's cap between the
+      nearest moves of 2 um or more on either side (a Locus may absorb the shorter ones, making those
+      its neighbours); equal caps to a relative 1e-9 count as shared (the readers round alike, not
+      bit for bit);
+    - an arc between moves of 2 um or more (pieces that end where programmed, so the arc starts
+      there, and none absorbed after it re-aims its end) whose chord exceeds half the largest
+      tolerance of it and its neighbours."""
+    length, c = geo.length, cap_of_move
+    n = length.size
+    idx = np.arange(n)
+    before, after = np.clip(idx - 1, 0, n - 1), np.clip(idx + 1, 0, n - 1)
+    shares = np.zeros(n, dtype=bool)
+    for nb in (before, after):
+        shares |= (nb != idx) & (np.abs(c[nb] - c) <= 1e-9 * c)
+    cand = np.nonzero((length >= 2e-6) & (c < relative_vmax) & ~shares)[0]
+    j = np.searchsorted(big_b, cand, side="left")  # big_b[j] == cand
+    lo, hi = np.maximum(big_b[j - 1], 0), np.minimum(big_b[j + 1], n - 1)
+    keep = np.ones(cand.size, dtype=bool)
+    for q in np.nonzero(hi - lo > 2)[0]:  # moves below 2 um beside it (rare): their caps and those beyond
+        i = cand[q]
+        others = np.concatenate([c[lo[q]:i], c[i + 1:hi[q] + 1]])
+        keep[q] = not np.any(np.abs(others - c[i]) <= 1e-9 * c[i])
+    chord = np.hypot(*(geo.end - geo.start).T) if n else np.zeros(0)
+    tol = np.maximum(geo.tol, np.maximum(geo.tol[before], geo.tol[after]))
+    wide = (geo.arc & (length >= 2e-6) & ((idx == 0) | (length[before] >= 2e-6))
+            & ((idx == n - 1) | (length[after] >= 2e-6)) & (chord > 0.5 * tol * (1 + 1e-6)))
+    return np.union1d(cand[keep], np.nonzero(wide)[0])
 
 
 def _step_caps(per_line: np.ndarray, cap_of_move: np.ndarray, exempt: np.ndarray, has: np.ndarray,
