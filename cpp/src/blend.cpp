@@ -338,6 +338,9 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
     const Vector2d vertex = backward ? sh.start : sh.end;
     if ((to - from).norm() < 2 * kMinPiece_m) return o;
     double d = (sh.end - sh.start).norm();
+    // An arc is dropped whole: its points lie within its reach from the end the new line keeps, the
+    // chord up to a half turn but the diameter beyond (a full circle's chord is 0).
+    if (sh.kind == SegmentKind::Arc) d = 2 * sh.radius_m * std::sin(0.5 * std::min(std::abs(sh.sweep_rad), kPi));
     if (sh.kind == SegmentKind::Line) {
       const Vector2d dir = (to - from).normalized();
       const double u = (vertex - from).dot(dir);

@@ -313,3 +313,20 @@ TEST_CASE("random line/arc chains (2000, seeded): within tolerance everywhere, t
   MESSAGE("blended ", blended, " of ", corners, " corners with room");
   CHECK(blended >= 0.99 * corners);
 }
+
+TEST_CASE("a short full circle merged into its neighbour is kept within the tolerance of the blended path") {
+  // A 6.3 um circle (r = 1 um) between two lines at one F: its chord is 0, so merging it into the
+  // line before it (dropping it) counted a drift of 0, and the 1 um tolerance let it go: the circle's
+  // far side lay 2 um from the blended path. An arc's drift is its reach from the end the merged line
+  // keeps (the diameter beyond a half turn).
+  Locus l(Vector2d(0, 0));
+  l.line_to(Vector2d(50e-6, 0), 2);
+  l.arc(Vector2d(49e-6, 0), -2 * kPi, 3);
+  l.line_to(Vector2d(100e-6, 10e-6), 5);
+  for (const double tol : {1e-6, 1e-5}) {
+    INFO("tolerance ", tol);
+    const BlendedLocus b = blend_corners_detailed(l, {tol}, {0.05, 0.05, 0.05});
+    check_blend(l, b, {tol});
+    CHECK(max_deviation(l, b.locus, 1e-8) <= tol + 1e-12);
+  }
+}

@@ -631,16 +631,16 @@ def _cap_exempt(cap_of_move: np.ndarray, length: np.ndarray, last_move: int, res
 
 def _unmergeable(geo: "_Geometry", cap_of_move: np.ndarray, big_b: np.ndarray, relative_vmax: float) -> np.ndarray:
     """The moves of 2 um or more that blending cannot merge (it merges a short piece only into a
-    neighbouring line at its own cap, drifting by the piece's chord for an arc, within half the
-    tolerance of the joints it touches: blend.hpp):
+    neighbouring line at its own cap, drifting by an arc's reach from its kept end, within half the
+    tolerance of the joints it touches: blend.cpp):
     - a cap below the relative motion's least speed limit (so the planner's cap is F itself, not a
       clamp to the machine's speed along a neighbour) that differs from every move's cap between the
       nearest moves of 2 um or more on either side (a Locus may absorb the shorter ones, making those
       its neighbours); equal caps to a relative 1e-9 count as shared (the readers round alike, not
       bit for bit);
     - an arc between moves of 2 um or more (pieces that end where programmed, so the arc starts
-      there, and none absorbed after it re-aims its end) whose chord exceeds half the largest
-      tolerance of it and its neighbours."""
+      there, and none absorbed after it re-aims its end) whose reach (its chord up to a half turn,
+      its diameter beyond) exceeds half the largest tolerance of it and its neighbours."""
     length, c = geo.length, cap_of_move
     n = length.size
     idx = np.arange(n)
@@ -656,10 +656,10 @@ def _unmergeable(geo: "_Geometry", cap_of_move: np.ndarray, big_b: np.ndarray, r
         i = cand[q]
         others = np.concatenate([c[lo[q]:i], c[i + 1:hi[q] + 1]])
         keep[q] = not np.any(np.abs(others - c[i]) <= 1e-9 * c[i])
-    chord = np.hypot(*(geo.end - geo.start).T) if n else np.zeros(0)
+    reach = 2 * geo.radius * np.sin(0.5 * np.minimum(np.abs(geo.sweep), math.pi))
     tol = np.maximum(geo.tol, np.maximum(geo.tol[before], geo.tol[after]))
     wide = (geo.arc & (length >= 2e-6) & ((idx == 0) | (length[before] >= 2e-6))
-            & ((idx == n - 1) | (length[after] >= 2e-6)) & (chord > 0.5 * tol * (1 + 1e-6)))
+            & ((idx == n - 1) | (length[after] >= 2e-6)) & (reach > 0.5 * tol * (1 + 1e-6)))
     return np.union1d(cand[keep], np.nonzero(wide)[0])
 
 
