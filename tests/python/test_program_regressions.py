@@ -619,3 +619,22 @@ def test_a_slow_move_beyond_a_short_arc_at_its_own_feed_is_not_beside_the_line_b
     assert on_arc.sum() >= 3 and speed[on_arc].max() <= 1e-3 * (1 + 1e-9)
     # The F6 line's 54.9 um take 0.549 s at least.
     assert p.duration_s >= 0.549
+
+
+@pytest.mark.parametrize("robots", [1, 2])
+def test_the_first_step_of_a_line_that_folded_a_tiny_move_is_not_beside_the_slow_arc_before(tmp_path, robots):
+    # A 31 um circle at F6, a 0.5 um move at F6, then a line at F300 (exact stops; found by a sweep of
+    # micrometre arcs): the Locus absorbs the short move, so the line starts at the circle's end, 0.4 um
+    # from its programmed start. The corner sample, at rest there under the line's number, lay 0.4 um
+    # from its own line and on the circle: verify's beside rule held the step out of it (3 um from
+    # rest, within amax T^2) to F6, "step speed over its feed cap - 1: 29.6". The fold moves the line's
+    # ends by up to 1 um, which the path check allows (and now the beside rule too).
+    text = ("G21 G90 G61\nG1 X0.05 F3000\nG2 X0.05 Y0 I-0.005 J0 F6\nG1 X0.0500003 Y-0.0004 F6\n"
+            "G1 X0.1 Y0.01 F300\nM2\n")
+    p, _ = plan_and_verify(tmp_path, text, robots=robots, amax=3.0, vmax=0.2, sample_time=0.001,
+                           corner_tolerance=0.0)
+    cols = p.columns()
+    speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
+    on_circle = cols["line"][:-1] == 3
+    # The circle at F6 (0.1 mm/s): 31.4 um take 0.314 s at least.
+    assert on_circle.sum() >= 314 and speed[on_circle].max() <= 1e-4 * (1 + 1e-9)

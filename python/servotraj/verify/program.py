@@ -583,7 +583,7 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                                          last_move)]
                         beside = _beside_caps(geo, cap_of_move, xc[lo:e], yc[lo:e],
                                               np.where(has, per_line[np.clip(lo_i, 0, last_move)], -math.inf),
-                                              cand[:6] + reach, path_tol)
+                                              cand[:6] + reach, path_tol + folded)
                         step_cap = np.minimum(step_cap, np.minimum(beside[1:], beside[:-1]))
                     finite = np.isfinite(step_cap)
                     if finite.any():
@@ -684,10 +684,11 @@ def _step_caps(per_line: np.ndarray, cap_of_move: np.ndarray, exempt: np.ndarray
 
 
 def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: np.ndarray, own_cap: np.ndarray,
-                 cands: List[np.ndarray], path_tol: float) -> np.ndarray:
+                 cands: List[np.ndarray], slack: np.ndarray) -> np.ndarray:
     """Each sample's cap from the moves it runs beside: the least cap of the candidate moves below
-    its own line's cap that lie nearer to it (by more than path_tol) than every candidate at or
-    above that cap (its own line's moves among them); inf where there is none, and at a stop's
+    its own line's cap that lie nearer to it (by more than its slack: the path tolerance, plus the
+    1 um by which folding an absorbed neighbour moves its own line's ends) than every candidate at
+    or above that cap (its own line's moves among them); inf where there is none, and at a stop's
     samples (own_cap -inf: at rest, their steps are held by their moving neighbours' lines).
     A slower move below ABSORBED_MOVE_M is none of these: the Locus may absorb it into its
     neighbour's piece, whose cap the planner then holds (as :func:`_cap_exempt` exempts it)."""
@@ -701,7 +702,7 @@ def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: 
     idx = np.nonzero(any_slower)[0]  # only the samples with a slower candidate (few: F changes)
     if not idx.size:
         return out
-    qx, qy, own = px[idx], py[idx], own_cap[idx]
+    qx, qy, own, sl = px[idx], py[idx], own_cap[idx], np.broadcast_to(slack, (m,))[idx]
     d_own = np.full(idx.size, math.inf)
     slow: List[Any] = []
     for c in cs:
@@ -712,7 +713,7 @@ def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: 
         slow.append((ci, s & ~absorbable[ci], d))
     cap = np.full(idx.size, math.inf)
     for ci, s, d in slow:
-        cap = np.where(s & (d + path_tol < d_own), np.minimum(cap, cap_of_move[ci]), cap)
+        cap = np.where(s & (d + sl < d_own), np.minimum(cap, cap_of_move[ci]), cap)
     out[idx] = cap
     return out
 
