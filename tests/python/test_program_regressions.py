@@ -646,3 +646,65 @@ def test_a_step_leaving_a_blend_arc_after_a_z_ramp_keeps_the_ramp_cap(tmp_path):
     # "step speed over its feed cap - 1: 0.00382". At 2, 5 and 8 ms it verifies.
     plan_and_verify(tmp_path, "G20 G90\nG0 X3.875 Y0.5 Z1.06379\nG1 Y4.0 Z1.37 F16\nG1 X3.75\nM2\n",
                     sample_time=0.006)
+
+
+@pytest.mark.parametrize("robots", [1, 2])
+def test_a_slow_arc_below_a_micrometre_absorbed_at_a_contour_s_end_verifies(tmp_path, robots):
+    # A G2 of 80 nm (0.05 rad on r = 1.6 um) at F60 after a 50 um line at F3000 (prog47-50 of a split
+    # survey, shrunk): the Locus absorbs it into the line, whose last step (3.7 um at 3.7 mm/s, braking
+    # to rest) then ends at the arc's end, 52 nm off the line. Verify's beside rule held that step to
+    # the arc's F60, though it exempts such a move (below 2 um: the Locus may absorb it at any F) from
+    # the caps of the steps that cross it: exit 1, "step speed over its feed cap - 1: 3.67".
+    text = "G21 G90 G61\nG1 X0.05 F3000\nG2 X0.049998 Y-0.00008 I-0.0016 J0 F60\nM2\n"
+    p, _ = plan_and_verify(tmp_path, text, robots=robots, amax=3.0, vmax=0.2, sample_time=0.001,
+                           corner_tolerance=0.0)
+    cols = p.columns()
+    speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
+    assert speed.max() <= 0.05 * (1 + 1e-9)  # F3000 on the line
+    # The same arc 3 um long (above what the Locus may absorb) is a piece of its own, held to F60:
+    # its steps within 1 um.
+    long_arc = "G21 G90 G61\nG1 X0.05 F3000\nG2 X0.0479207 Y-0.0015265 I-0.0016 J0 F60\nM2\n"
+    p, _ = plan_and_verify(tmp_path, long_arc, robots=robots, amax=3.0, vmax=0.2, sample_time=0.001,
+                           corner_tolerance=0.0)
+    cols = p.columns()
+    on_arc = cols["line"][:-1] == 3
+    speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
+    assert on_arc.sum() >= 3 and speed[on_arc].max() <= 1e-3 * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("robots", [1, 2])
+def test_a_slow_move_beyond_a_short_arc_at_its_own_feed_is_not_beside_the_line_before(tmp_path, robots):
+    # A half circle of 6.3 um (r = 2 um) at F60 between a line at F3000 and one at F6 that runs back
+    # within 0.6 um of the first line's end, blended within 10 um (found by a sweep of micrometre
+    # arcs). Verify's beside rule took the F6 line as a neighbour of the first line's samples (the
+    # arc is below the 10 um merge length) and held the blend into the arc, 0.17 um from the F6 line,
+    # to F6: "step speed over its feed cap - 1: 8.73". But blending merges a short move only into a
+    # line at its own cap, so no blend crosses this arc: the blend into it is held to min(F3000, F60).
+    text = "G21 G90\nG1 X0.05 F3000\nG3 X0.046 Y0 I-0.002 J0 F60\nG1 X0.1 Y0.01 F6\nM2\n"
+    p, _ = plan_and_verify(tmp_path, text, robots=robots, amax=3.0, vmax=0.2, sample_time=0.001,
+                           corner_tolerance=1e-5)
+    cols = p.columns()
+    speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
+    on_arc = cols["line"][:-1] == 3
+    assert on_arc.sum() >= 3 and speed[on_arc].max() <= 1e-3 * (1 + 1e-9)
+    # The F6 line's 54.9 um take 0.549 s at least.
+    assert p.duration_s >= 0.549
+
+
+@pytest.mark.parametrize("robots", [1, 2])
+def test_the_first_step_of_a_line_that_folded_a_tiny_move_is_not_beside_the_slow_arc_before(tmp_path, robots):
+    # A 31 um circle at F6, a 0.5 um move at F6, then a line at F300 (exact stops; found by a sweep of
+    # micrometre arcs): the Locus absorbs the short move, so the line starts at the circle's end, 0.4 um
+    # from its programmed start. The corner sample, at rest there under the line's number, lay 0.4 um
+    # from its own line and on the circle: verify's beside rule held the step out of it (3 um from
+    # rest, within amax T^2) to F6, "step speed over its feed cap - 1: 29.6". The fold moves the line's
+    # ends by up to 1 um, which the path check allows (and now the beside rule too).
+    text = ("G21 G90 G61\nG1 X0.05 F3000\nG2 X0.05 Y0 I-0.005 J0 F6\nG1 X0.0500003 Y-0.0004 F6\n"
+            "G1 X0.1 Y0.01 F300\nM2\n")
+    p, _ = plan_and_verify(tmp_path, text, robots=robots, amax=3.0, vmax=0.2, sample_time=0.001,
+                           corner_tolerance=0.0)
+    cols = p.columns()
+    speed = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"])) / np.diff(cols["t"])
+    on_circle = cols["line"][:-1] == 3
+    # The circle at F6 (0.1 mm/s): 31.4 um take 0.314 s at least.
+    assert on_circle.sum() >= 314 and speed[on_circle].max() <= 1e-4 * (1 + 1e-9)

@@ -43,6 +43,10 @@ POSITIVE_LIMITS = ("sample_time_s", "path_tolerance_m")
 # joint then runs from the move before the tiny one onto the move after it. The rule is the
 # blending's documented one, not read from the planner; the distances are still this module's own.
 MERGED_MOVE_M = 10e-6
+# The Locus absorbs a move below its shortest piece (1 um) from its committed end, which lags the
+# programmed position by less than that: a programmed move below this may be absorbed (folded) into
+# its neighbour's piece, at any F.
+ABSORBED_MOVE_M = 2e-6
 
 
 def rest_to_rest_s(distance: float, vmax: float, amax: float) -> float:
@@ -500,6 +504,13 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         # the bounds -1 and len(xy) stand for "none".
         bounds = np.concatenate([[-1], unmerged, [len(xy)]])
         longest_run = int(np.max(np.diff(bounds))) - 1 if blended else 0
+        if caps_wanted and blended:
+            # The beside rule's reach: a blend joins two pieces, and a short move between them merges
+            # only into a neighbouring line at its own cap (blend.hpp). One whose F no neighbour shares
+            # (nor the machine's speed, which clamps F) stays a piece: no blend across it.
+            relative_vmax = min(sum(float(lim[f"robot_{r}"]["vmax_m_s"][j]) for r in ("ab" if robots == 2 else "a"))
+                                for j in (0, 1))
+            beside_bounds = np.union1d(bounds, _unmergeable(geo, cap_of_move, big_b, relative_vmax))
         for lo, hi in _ranges(n):
             e = min(hi + 1, n)  # one sample beyond the chunk: the chunk's last step needs it
             li = line_int[lo:e]
@@ -569,9 +580,14 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
                         # A blend arc carries the line it leaves, but past its middle it runs beside
                         # the next move: a sample nearer to a slower neighbour than to its own line's
                         # moves is held to that neighbour's F too.
+                        reach = [np.clip(beside_bounds[np.searchsorted(beside_bounds, k, side="left") - 1], 0,
+                                         last_move),
+                                 np.clip(beside_bounds[np.searchsorted(beside_bounds, kl, side="right")], 0,
+                                         last_move)]
                         beside = _beside_caps(geo, cap_of_move, xc[lo:e], yc[lo:e],
                                               np.where(has, per_line[np.clip(lo_i, 0, last_move)], -math.inf),
-                                              cand, path_tol, k[:e - lo], kl[:e - lo], cum_len, cum_chg)
+                                              cand[:6] + reach, path_tol + folded, k[:e - lo], kl[:e - lo],
+                                              cum_len, cum_chg)
                         step_cap = np.minimum(step_cap, np.minimum(beside[1:], beside[:-1]))
                     finite = np.isfinite(step_cap)
                     if finite.any():
@@ -627,6 +643,40 @@ def _cap_exempt(cap_of_move: np.ndarray, length: np.ndarray, last_move: int, res
     return (length < min(resolved_m, 2e-6)) | ((length < resolved_m) & (cap_of_move >= nb_cap))
 
 
+def _unmergeable(geo: "_Geometry", cap_of_move: np.ndarray, big_b: np.ndarray, relative_vmax: float) -> np.ndarray:
+    """The moves of 2 um or more that blending cannot merge (it merges a short piece only into a
+    neighbouring line at its own cap, drifting by an arc's reach from its kept end, within half the
+    tolerance of the joints it touches: blend.cpp):
+    - a cap below the relative motion's least speed limit (so the planner's cap is F itself, not a
+      clamp to the machine's speed along a neighbour) that differs from every move's cap between the
+      nearest moves of 2 um or more on either side (a Locus may absorb the shorter ones, making those
+      its neighbours); equal caps to a relative 1e-9 count as shared (the readers round alike, not
+      bit for bit);
+    - an arc between moves of 2 um or more (pieces that end where programmed, so the arc starts
+      there, and none absorbed after it re-aims its end) whose reach (its chord up to a half turn,
+      its diameter beyond) exceeds half the largest tolerance of it and its neighbours."""
+    length, c = geo.length, cap_of_move
+    n = length.size
+    idx = np.arange(n)
+    before, after = np.clip(idx - 1, 0, n - 1), np.clip(idx + 1, 0, n - 1)
+    shares = np.zeros(n, dtype=bool)
+    for nb in (before, after):
+        shares |= (nb != idx) & (np.abs(c[nb] - c) <= 1e-9 * c)
+    cand = np.nonzero((length >= 2e-6) & (c < relative_vmax) & ~shares)[0]
+    j = np.searchsorted(big_b, cand, side="left")  # big_b[j] == cand
+    lo, hi = np.maximum(big_b[j - 1], 0), np.minimum(big_b[j + 1], n - 1)
+    keep = np.ones(cand.size, dtype=bool)
+    for q in np.nonzero(hi - lo > 2)[0]:  # moves below 2 um beside it (rare): their caps and those beyond
+        i = cand[q]
+        others = np.concatenate([c[lo[q]:i], c[i + 1:hi[q] + 1]])
+        keep[q] = not np.any(np.abs(others - c[i]) <= 1e-9 * c[i])
+    reach = 2 * geo.radius * np.sin(0.5 * np.minimum(np.abs(geo.sweep), math.pi))
+    tol = np.maximum(geo.tol, np.maximum(geo.tol[before], geo.tol[after]))
+    wide = (geo.arc & (length >= 2e-6) & ((idx == 0) | (length[before] >= 2e-6))
+            & ((idx == n - 1) | (length[after] >= 2e-6)) & (reach > 0.5 * tol * (1 + 1e-6)))
+    return np.union1d(cand[keep], np.nonzero(wide)[0])
+
+
 def _step_caps(per_line: np.ndarray, cap_of_move: np.ndarray, exempt: np.ndarray, has: np.ndarray,
                lo_i: np.ndarray, hi_i: np.ndarray, last_move: int) -> np.ndarray:
     """Each step's feed cap: the least cap of the moves it touches, as the tool runs at the step's
@@ -648,12 +698,15 @@ def _step_caps(per_line: np.ndarray, cap_of_move: np.ndarray, exempt: np.ndarray
 
 
 def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: np.ndarray, own_cap: np.ndarray,
-                 cands: List[np.ndarray], path_tol: float, own_lo: np.ndarray, own_hi: np.ndarray,
+                 cands: List[np.ndarray], slack: np.ndarray, own_lo: np.ndarray, own_hi: np.ndarray,
                  cum_len: np.ndarray, cum_chg: np.ndarray) -> np.ndarray:
     """Each sample's cap from the moves it runs beside: the least cap of the candidate moves below
-    its own line's cap that lie nearer to it (by more than path_tol) than every candidate at or
-    above that cap (its own line's moves among them); inf where there is none, and at a stop's
+    its own line's cap that lie nearer to it (by more than its slack: the path tolerance, plus the
+    1 um by which folding an absorbed neighbour moves its own line's ends) than every candidate at
+    or above that cap (its own line's moves among them); inf where there is none, and at a stop's
     samples (own_cap -inf: at rest, their steps are held by their moving neighbours' lines).
+    A slower move below ABSORBED_MOVE_M is none of these: the Locus may absorb it into its
+    neighbour's piece, whose cap the planner then holds (as :func:`_cap_exempt` exempts it).
 
     A candidate outside its own line's moves (own_lo .. own_hi) counts only where a blend
     arc can join the two: the moves between merged into either side (at most one cap change from
@@ -663,13 +716,14 @@ def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: 
     out = np.full(px.size, math.inf)
     m = px.size
     cs = [np.asarray(c[:m]) for c in cands]
+    absorbable = geo.length < ABSORBED_MOVE_M
     any_slower = np.zeros(m, dtype=bool)
     for c in cs:
-        any_slower |= cap_of_move[c] < own_cap[:m]
+        any_slower |= (cap_of_move[c] < own_cap[:m]) & ~absorbable[c]
     idx = np.nonzero(any_slower)[0]  # only the samples with a slower candidate (few: F changes)
     if not idx.size:
         return out
-    qx, qy, own = px[idx], py[idx], own_cap[idx]
+    qx, qy, own, sl = px[idx], py[idx], own_cap[idx], np.broadcast_to(slack, (m,))[idx]
     d_own = np.full(idx.size, math.inf)
     slow: List[Any] = []
     lo_o, hi_o = np.asarray(own_lo[:m])[idx], np.asarray(own_hi[:m])[idx]
@@ -682,12 +736,11 @@ def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: 
         changes = np.where(before, cum_chg[lo_o] - cum_chg[ci], np.where(after, cum_chg[ci] - cum_chg[hi_o], 0))
         joined = (changes <= 1) | (between_m <= 2e-6 * (1 + 1e-6))
         slower = cap_of_move[ci] < own
-        s = slower & joined
         d_own = np.where(slower, d_own, np.minimum(d_own, d))
-        slow.append((ci, s, d))
+        slow.append((ci, slower & joined & ~absorbable[ci], d))
     cap = np.full(idx.size, math.inf)
     for ci, s, d in slow:
-        cap = np.where(s & (d + path_tol < d_own), np.minimum(cap, cap_of_move[ci]), cap)
+        cap = np.where(s & (d + sl < d_own), np.minimum(cap, cap_of_move[ci]), cap)
     out[idx] = cap
     return out
 
