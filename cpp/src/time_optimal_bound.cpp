@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,7 +30,6 @@ struct Relaxed {
   double a_lo[2], a_hi[2], b_lo[2], b_hi[2], amax[2];
   double cap;
   double h;
-  double eb;  // the backward bound's line at the interval's start (step 4)
   // am / a_lo, b_lo / a_lo and -b_hi / a_lo (where a_lo > 0): the quotients both passes take where
   // the numerator is >= 0 (nearly everywhere), divided here, off the passes' chain from node to node.
   double alpha_lo[2], beta_f[2], beta_b[2];
@@ -180,27 +178,39 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
   for (std::size_t k = 0; k < segs; ++k) n_est += intervals_of(locus.segment(k));
   if (!(n_est <= 5e7)) throw InvalidInput("grid step too fine for this locus: more than 5e7 intervals");
   const std::size_t n = static_cast<std::size_t>(n_est) - 1;  // intervals
-  // Every field is written before it is read (below): left uninitialised, not filled (8% of the call).
-  const std::unique_ptr<Relaxed[]> iv(new Relaxed[n]);
+  // Memory (cert-mem): only the nodes' bounds are kept for the whole grid, 9 bytes a node; the
+  // intervals' relaxed rows (152 bytes each) are built one segment at a time, once for the backward
+  // pass and again for the forward one (the same doubles), so a program of many sharp blend arcs
+  // (1 500 to 6 000 intervals each, set by max_turn_rad) holds one arc's rows, not every arc's.
   std::vector<double> node(n + 1, kInf);  // cap at each node; later the backward bound
   std::vector<char> rest(n + 1, 0);
   rest[0] = rest[n] = 1;  // (4.14)
   const std::vector<double> corners = locus.corners(1e-9);
   TimeOptimalLowerBound out;
   out.intervals = n;
-  double line_step = 0.0;  // lines are exact at any step: reported only when there is no curve
-  std::size_t i = 0;
+  double line_step = 0.0;                       // lines are exact at any step: reported only when there is no curve
+  std::vector<std::size_t> first(segs + 1, 0);  // each segment's first interval
   for (std::size_t k = 0; k < segs; ++k) {
     const Segment& seg = locus.segment(k);
     const auto m = static_cast<std::size_t>(intervals_of(seg));
-    const double h = seg.length_m / static_cast<double>(m);
+    first[k + 1] = first[k] + m;
     double& widest = seg.kind == SegmentKind::Line ? line_step : out.grid_step_m;
-    widest = std::max(widest, h);
+    widest = std::max(widest, seg.length_m / static_cast<double>(m));
+    out.held_intervals = std::max(out.held_intervals, m);
     if (k > 0) {
       const double sj = locus.segment_start(k);
       for (double sc : corners)
-        if (std::abs(sc - sj) <= 1e-12 * std::max(1.0, locus.length())) rest[i] = 1;
+        if (std::abs(sc - sj) <= 1e-12 * std::max(1.0, locus.length())) rest[first[k]] = 1;
     }
+  }
+  if (out.grid_step_m == 0.0) out.grid_step_m = line_step;
+  std::vector<Relaxed> iv(out.held_intervals);  // the rows of one segment's intervals
+  // Segment k's relaxed rows into iv[0, m); with `caps`, each interval's cap into the caps of its two
+  // nodes, the segment's first node's into first_cap instead (its other side is segment k - 1's).
+  const auto build = [&](std::size_t k, bool caps, double& first_cap) {
+    const Segment& seg = locus.segment(k);
+    const std::size_t m = first[k + 1] - first[k];
+    const double h = seg.length_m / static_cast<double>(m);
     double m2_t = 0.0, m2_kn = 0.0;
     second_derivative_bounds(seg, m2_t, m2_kn);
     // Step 1: the enclosure of a C^2 function on [0, h] from its ends: within h^2 / 8 max|f''| of the
@@ -214,7 +224,7 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
     const double kappa = seg.curvature_at(0.0), turn_h = kappa * h;
     const double rot_c = arc ? std::cos(turn_h) : 1.0, rot_s = arc ? std::sin(turn_h) : 0.0;
     Eigen::Vector2d t0 = seg.tangent(0.0), kn0 = seg.curvature_at(0.0) * Eigen::Vector2d(-t0.y(), t0.x());
-    for (std::size_t j = 0; j < m; ++j, ++i) {
+    for (std::size_t j = 0, i = first[k]; j < m; ++j, ++i) {
       if ((i & 255) == 0) check_interrupt();  // Ctrl-C (interrupt.hpp)
       Eigen::Vector2d t1 = t0, kn1 = kn0;
       if (arc && (j + 1) % kResync != 0 && j + 1 != m) {
@@ -225,7 +235,7 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
         t1 = seg.tangent(u1);
         kn1 = seg.curvature_at(u1) * Eigen::Vector2d(-t1.y(), t1.x());
       }
-      Relaxed& r = iv[i];
+      Relaxed& r = iv[j];
       r.h = h;
       r.cap = feed_x.empty() ? kInf : feed_x[k];
       // Rows of either half-plane of u, as cu u + cx x <= d, split by the sign of cu: a pair of an
@@ -268,34 +278,64 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
       // Step 3, the curvature: the largest x of either polygon, by eliminating u (Fourier-Motzkin).
       const double cap_any = std::max(half[0].largest_x(), half[1].largest_x());
       r.cap = std::min(r.cap, cap_any);
-      node[i] = std::min(node[i], r.cap);
-      node[i + 1] = std::min(node[i + 1], r.cap);
+      if (caps) {
+        // A node's cap is min(min(inf, left interval's), right interval's), in that order, as before.
+        if (j == 0)
+          first_cap = r.cap;
+        else
+          node[i] = std::min(node[i], r.cap);
+        node[i + 1] = std::min(node[i + 1], r.cap);
+      }
       t0 = t1;
       kn0 = kn1;
     }
+  };
+  // In sigma = s_{i+1} - s: dx/dsigma = -2 u <= 2 (amax + b_hi x) / a, the forward form with b = -b_hi.
+  const auto backward_end = [](const Relaxed& r, double x_end) {
+    return std::min(row_step(x_end, r, 0, false), row_step(x_end, r, 1, false));
+  };
+  // Step 4, backward: x(s_{i+1}) <= B_{i+1} and -u <= K(x) / a bound x on the interval. A segment's
+  // first node waits for the cap of segment k - 1's last interval (next_cap) and its own bound (next_eb).
+  double next_cap = kInf, next_eb = kInf;
+  for (std::size_t k = segs; k-- > 0;) {
+    double first_cap = kInf;
+    build(k, true, first_cap);
+    const std::size_t i0 = first[k], m = first[k + 1] - i0;
+    const std::size_t end = i0 + m;
+    if (k + 1 < segs) node[end] = std::min(node[end], next_cap);
+    if (rest[end]) node[end] = 0.0;
+    if (k + 1 < segs) node[end] = std::max(0.0, std::min(node[end], next_eb));
+    for (std::size_t j = m; j-- > 0;) {
+      const std::size_t i = i0 + j;
+      if ((i & 255) == 0) check_interrupt();
+      const double eb = backward_end(iv[j], node[i + 1]);
+      if (j == 0) {
+        next_cap = first_cap, next_eb = eb;
+        break;
+      }
+      if (rest[i]) node[i] = 0.0;
+      node[i] = std::max(0.0, std::min(node[i], eb));
+    }
   }
-  if (out.grid_step_m == 0.0) out.grid_step_m = line_step;
-  for (std::size_t j = 0; j <= n; ++j)
-    if (rest[j]) node[j] = 0.0;
-  // Step 4, backward: x(s_{i+1}) <= B_{i+1} and -u <= K(x) / a bound x on the interval.
-  for (std::size_t j = n; j-- > 0;) {
-    if ((j & 255) == 0) check_interrupt();
-    Relaxed& r = iv[j];
-    // In sigma = s_{i+1} - s: dx/dsigma = -2 u <= 2 (amax + b_hi x) / a, the forward form with b = -b_hi.
-    r.eb = std::min(row_step(node[j + 1], r, 0, false), row_step(node[j + 1], r, 1, false));
-    node[j] = std::max(0.0, std::min(node[j], r.eb));
-  }
-  // Step 4, forward, and step 5: the time under the least of the three bounds on each interval.
+  node[0] = std::min(node[0], next_cap);
+  if (rest[0]) node[0] = 0.0;
+  node[0] = std::max(0.0, std::min(node[0], next_eb));
+  // Step 4, forward, and step 5: the time under the least of the three bounds on each interval; the
+  // backward bound's line at each interval's start is computed again (the same doubles).
   double f = 0.0, total = 0.0;
-  for (std::size_t j = 0; j < n; ++j) {
-    if ((j & 255) == 0) check_interrupt();
-    const Relaxed& r = iv[j];
-    const double ef = std::min(row_step(f, r, 0, true), row_step(f, r, 1, true));
-    total += interval_time(r.h, f, ef, r.eb, node[j + 1], r.cap);
-    if (!(total < kInf))
-      throw NoSolution("time-optimal bound: no motion possible near s = " +
-                       std::to_string(locus.length() * static_cast<double>(j) / static_cast<double>(n)) + " m");
-    f = std::max(0.0, std::min(ef, node[j + 1]));
+  for (std::size_t k = 0; k < segs; ++k) {
+    double unused = kInf;
+    build(k, false, unused);
+    for (std::size_t i = first[k]; i < first[k + 1]; ++i) {
+      if ((i & 255) == 0) check_interrupt();
+      const Relaxed& r = iv[i - first[k]];
+      const double ef = std::min(row_step(f, r, 0, true), row_step(f, r, 1, true));
+      total += interval_time(r.h, f, ef, backward_end(r, node[i + 1]), node[i + 1], r.cap);
+      if (!(total < kInf))
+        throw NoSolution("time-optimal bound: no motion possible near s = " +
+                         std::to_string(locus.length() * static_cast<double>(i) / static_cast<double>(n)) + " m");
+      f = std::max(0.0, std::min(ef, node[i + 1]));
+    }
   }
   // Rounding: some 1e-16 per operation on a sum of positive terms, far below this allowance.
   out.lower_s = total * (1.0 - 1e-11);

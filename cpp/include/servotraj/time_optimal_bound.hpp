@@ -18,9 +18,10 @@ namespace servotraj {
 
 //! The one-grid lower bound on the limit.
 struct TimeOptimalLowerBound {
-  double lower_s = 0.0;       //!< a lower bound on the continuous rest-to-rest limit (s)
-  double grid_step_m = 0.0;   //!< largest interval on an arc or clothoid (m); with none, on a line
-  std::size_t intervals = 0;  //!< grid intervals solved
+  double lower_s = 0.0;            //!< a lower bound on the continuous rest-to-rest limit (s)
+  double grid_step_m = 0.0;        //!< largest interval on an arc or clothoid (m); with none, on a line
+  std::size_t intervals = 0;       //!< grid intervals solved
+  std::size_t held_intervals = 0;  //!< intervals whose relaxed rows were held at once (the largest segment's)
 };
 
 //! The lower bound with rest at both ends and at the tangent corners above 1e-9 rad, on a grid that
