@@ -167,3 +167,22 @@ TEST_CASE("the bound refuses bad limits, steps and caps naming them") {
   lim.segment_max_speed_m_s = {0.1, 0.0};  // a segment at rest: no motion through it
   CHECK_THROWS_AS(time_optimal_lower_bound(s, lim, 1e-4), NoSolution);
 }
+
+TEST_CASE("the bound holds one segment's relaxed rows at a time, not the whole grid's (cert-mem)") {
+  // Regression (wild sweep): LinuxCNC's zigzag test program blends 2 mm legs with hairpin arcs, each
+  // some 1 600 intervals at 2 mrad whatever its length; every interval's rows were kept for the whole
+  // solve (161 bytes each): 1 GB for a 16 s plan. Now only the largest segment's are held at once.
+  Locus zigzag(Vector2d::Zero());
+  const double r = 1e-4;
+  for (int leg = 0; leg < 40; ++leg) {
+    const double dir = leg % 2 == 0 ? 1.0 : -1.0, y = 2.0 * r * leg;
+    zigzag.line_to(Vector2d(dir > 0 ? 0.002 : 0.0, y));
+    zigzag.arc(Vector2d(dir > 0 ? 0.002 : 0.0, y + r), dir * kPi);  // the hairpin: ccw at the right end
+  }
+  PathLimits lim;
+  const TimeOptimalLowerBound b = time_optimal_lower_bound(zigzag, lim, zigzag.length() / kPer, kTurn);
+  CHECK(b.held_intervals == static_cast<std::size_t>(std::ceil(kPi / kTurn)));  // one hairpin's
+  CHECK(b.intervals >= 40 * b.held_intervals);
+  CHECK(b.lower_s > 0.0);
+  CHECK(b.lower_s < kInf);
+}
