@@ -646,3 +646,25 @@ def test_a_step_leaving_a_blend_arc_after_a_z_ramp_keeps_the_ramp_cap(tmp_path):
     # "step speed over its feed cap - 1: 0.00382". At 2, 5 and 8 ms it verifies.
     plan_and_verify(tmp_path, "G20 G90\nG0 X3.875 Y0.5 Z1.06379\nG1 Y4.0 Z1.37 F16\nG1 X3.75\nM2\n",
                     sample_time=0.006)
+
+
+# The planner's side (mintime_improved.cpp, guide_speed), strict so that a fix shows as XPASS: the
+# same cause as the slow line from rest above, at every exact stop of a long block.
+@pytest.mark.xfail(strict=True, reason="the braking guide's grid (L / 2000 = 50 um on this 100 mm block, coarser than "
+                   "its 0.2 mm lines) has a node at rest at each exact stop and the next at F, and guide_speed "
+                   "interpolates v^2 linearly between them: F^2 / (2 ds) = 0.028 m/s^2 at F100 instead of amax 1, "
+                   "some 35 ms a stop: 2.334 s against 2.018 s (braking_guide=False: 2.018 s, verified). "
+                   "cncjs_tball-pocket.gcode at --corner-tolerance 0: 7065 s against 5291 s. The fix "
+                   "(v^2 bounded below by min(v0^2 + 2a(s - s0), v1^2 + 2a(s1 - s))) "
+                   "plans it in 2.018 s and the pocket in 5290.828 s, but plans grbl_HSM_test.nc below its "
+                   "sampled certificate (19.820 s against 19.8228 s)")
+def test_exact_stops_of_a_long_block_are_left_at_the_machine_s_acceleration(tmp_path):
+    # The wild sweep's cncjs_tball-pocket.gcode at corner tolerance 0, shrunk: a zigzag of eight
+    # 0.2 mm lines at F100 (an exact stop at each corner) and one 100 mm line at F6000 that makes
+    # the block long and so the guide's grid coarse. Only a long block's stops crawl: the same
+    # zigzag of 32 lines alone (grid about F T) loses 1.6 ms a stop (3.966 s against 3.914 s).
+    zig = "".join(f"G1 X{k * 0.2 * 0.7071:.4f} Y{(k % 2) * 0.2 * 0.7071:.4f}\n" for k in range(1, 9))
+    p, _ = plan_and_verify(tmp_path, f"G21 G90\nG0 X0 Y0\nG1 F100\n{zig}G1 X100 Y0 F6000\nM2\n", corner_tolerance=0.0)
+    (contour,) = [b for b in p.blocks if b.kind == "contour"]
+    T = p.machine.sample_time_s
+    assert contour.duration_s <= contour.limit_s * 1.005 + 2 * T
