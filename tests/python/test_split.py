@@ -24,16 +24,11 @@ B = RobotLimits((0.5, 0.5), vmax_m_s=(0.4, 0.4))
 
 
 def _plan(split_a=None, **tables):
-    overrides = {"": {"program": str(PROGRAM), "plots": False}, "robot_a": dict(ROBOT_A), "robot_b": dict(ROBOT_B)}
-    for table, values in tables.items():
-        overrides.setdefault(table, {}).update(values)
-    if split_a is not None:
-        overrides[""]["split_a"] = list(split_a)
-    p = program.plan(program.SCHEMA.load(overrides=overrides))
-    summary = jsonable(p.summary())
-    report = verify_plan(p.columns(), summary)
-    assert report.ok, report.text()
-    return p, summary
+    """bench/split.py's program under ROBOT_A/ROBOT_B, each table updated by ``tables``; verified."""
+    assert set(tables) <= {"robot_a", "robot_b"}
+    robots = {name: dict(limits, **tables.get(name, {})) for name, limits in (("robot_a", ROBOT_A),
+                                                                               ("robot_b", ROBOT_B))}
+    return _plan_file(PROGRAM, split_a, **robots)
 
 
 def _counting(planner):
@@ -203,6 +198,7 @@ def _rapid_program(tmp_path, text="G21 G90\nG0 X400 Y300\nM2\n"):
 
 
 def _plan_file(path, split_a=None, robot_a=ROBOT_A, robot_b=ROBOT_B):
+    """The program at ``path`` under these robots (and ``split_a`` if given), planned and verified."""
     overrides = {"": {"program": str(path), "plots": False}, "robot_a": dict(robot_a), "robot_b": dict(robot_b)}
     if split_a is not None:
         overrides[""]["split_a"] = list(split_a)
