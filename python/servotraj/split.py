@@ -135,12 +135,12 @@ def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, 
                         base, kwargs)
     if not per_step:
         return found
-    found = _with_reach_bound(found, locus, robot_a, robot_b, float(kwargs.get("sample_time", 0.002)))
+    T = float(kwargs.get("sample_time", 0.002))
+    found = _with_reach_bound(found, locus, robot_a, robot_b, T)
     caps = kwargs.get("segment_max_speed_m_s")
     cap = float(caps[0]) if caps is not None and len(caps) else math.inf
     within = contribution if split_within_contribution else None
-    step = step_split_plan(found.plan, locus, robot_a, robot_b, float(kwargs.get("sample_time", 0.002)), cap, within)
-    T = float(kwargs.get("sample_time", 0.002))
+    step = step_split_plan(found.plan, locus, robot_a, robot_b, T, cap, within)
     # Durations are whole periods: strictly shorter means at least one period fewer.
     if step is None or not step.duration_s < found.plan.duration_s - 0.5 * T:
         return found
@@ -245,17 +245,7 @@ def reach_bound_s(locus: "_core.Locus", robot_a: Any, robot_b: Any, sample_time:
         if not target > 0:
             continue
         lim = [(a.amax_m_s2[j] * T * T, a.vmax_m_s[j] * T) for a in (robot_a, robot_b)]
-
-        def reach(n: int, lim: List[Tuple[float, float]] = lim) -> float:
-            return sum(sampled_reach(n, h, v) for h, v in lim)
-
-        lo, hi = 0, 1
-        while reach(hi) < target:
-            lo, hi = hi, 2 * hi
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            (lo, hi) = (mid, hi) if reach(mid) < target else (lo, mid)
-        worst = max(worst, hi)
+        worst = max(worst, _least_steps(lambda n, lim=lim: sum(sampled_reach(n, h, v) for h, v in lim), target))
     return worst * T
 
 
@@ -356,6 +346,18 @@ def sampled_reach(n: int, h: float, v: float) -> float:
     return r
 
 
+def _least_steps(reach: Callable[[int], float], target: float) -> int:
+    """The least n >= 1 with reach(n) >= target, for a reach that grows with n (doubling, then
+    bisection, as mintime.cpp's sampled_steps)."""
+    lo, hi = 0, 1
+    while reach(hi) < target:
+        lo, hi = hi, 2 * hi
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        (lo, hi) = (mid, hi) if reach(mid) < target else (lo, mid)
+    return hi
+
+
 def _along(limits: Sequence[float], u: np.ndarray) -> float:
     """A per-axis limit along the unit direction u (absolute components): min_j limit_j / u_j."""
     return min((float(lim) / float(c) for lim, c in zip(limits, u) if c > 0), default=math.inf)
@@ -399,13 +401,7 @@ def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any,
     if vA + vB > C:
         vA = min(max(C * hA / (hA + hB), C - vB), vA)
         vB = C - vA
-    lo, hi = 0, 1
-    while sampled_reach(hi, hA, vA) + sampled_reach(hi, hB, vB) < L:
-        lo, hi = hi, 2 * hi
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        (lo, hi) = (mid, hi) if sampled_reach(mid, hA, vA) + sampled_reach(mid, hB, vB) < L else (lo, mid)
-    n = hi
+    n = _least_steps(lambda k: sampled_reach(k, hA, vA) + sampled_reach(k, hB, vB), L)
     while True:  # the profiles' own sum decides (the closed form's rounding)
         pA, pB = _profile(n, hA, vA), _profile(n, hB, vB)
         reach = float(pA.sum() + pB.sum())
