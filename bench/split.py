@@ -61,16 +61,21 @@ def plan_program(path: Path, settings: Dict[str, Dict[str, Any]],
                        for b in p.blocks if getattr(b, "split_a", None) is not None]}
 
 
-def demonstration(grid: int) -> Dict[str, Any]:
-    """(a) the split decided per block, (b) the best fixed split of a grid x grid search."""
-    settings = {"robot_a": ROBOT_A, "robot_b": ROBOT_B}
+def demonstration(grid: int, contribution: Optional[List[float]] = None) -> Dict[str, Any]:
+    """(a) the split decided per block, (b) the best fixed split of a grid x grid search; with
+    ``contribution`` = [min, max] both within those (4.15) bounds (the grid clipped to them)."""
+    settings: Dict[str, Dict[str, Any]] = {"robot_a": ROBOT_A, "robot_b": ROBOT_B}
+    lo, hi = SHARE_RANGE
+    if contribution is not None:
+        settings[""] = {"contribution_min": float(contribution[0]), "contribution_max": float(contribution[1])}
+        lo, hi = max(lo, float(contribution[0])), min(hi, float(contribution[1]))
     decided = plan_program(PROGRAM, settings)
     fixed = []
-    for rx in np.linspace(*SHARE_RANGE, grid):
-        for ry in np.linspace(*SHARE_RANGE, grid):
+    for rx in np.linspace(lo, hi, grid):
+        for ry in np.linspace(lo, hi, grid):
             fixed.append((plan_program(PROGRAM, settings, [rx, ry]), (float(rx), float(ry))))
     best, share = min(fixed, key=lambda f: f[0]["duration_s"])
-    return {"decided": decided, "best_fixed": best, "best_fixed_split_a": share, "grid": grid,
+    return {"decided": decided, "best_fixed": best, "best_fixed_split_a": share, "grid": grid, "range": (lo, hi),
             "fixed_cpu_s": sum(f[0]["cpu_s"] for f in fixed) / len(fixed),
             "all_verified": decided["ok"] and all(f[0]["ok"] for f in fixed)}
 
@@ -123,8 +128,12 @@ def main(argv=None) -> int:
     ap.add_argument("--grid", type=int, default=GRID["full"], help="fixed splits per axis of the grid")
     ap.add_argument("--gaps", type=Path, help="also the unequal programs of a program_gaps.py --save folder")
     ap.add_argument("--json", type=Path, help="write the figures here")
+    ap.add_argument("--contribution", type=float, nargs=2, metavar=("MIN", "MAX"),
+                    help="the (4.15) bounds for every plan (program keys contribution_min/max); default: none")
     args = ap.parse_args(argv)
-    d = demonstration(args.grid)
+    d = demonstration(args.grid, args.contribution)
+    if args.contribution is not None:
+        print(f"(4.15) bounds {args.contribution[0]:g} / {args.contribution[1]:g} on every plan")
     a, b = d["decided"], d["best_fixed"]
     print(f"{PROGRAM.name}: robot A amax {ROBOT_A['amax']} vmax {ROBOT_A['vmax']}, robot B amax {ROBOT_B['amax']} "
           f"vmax {ROBOT_B['vmax']}; every plan verified: {d['all_verified']}")
@@ -137,7 +146,7 @@ def main(argv=None) -> int:
     rapids = [(dur, limit) for kind, _, dur, _, limit, _ in a["blocks"] if kind == "rapid"]
     print(f"      rapids: {sum(r[0] for r in rapids):.3f} s against {sum(r[1] for r in rapids):.3f} s for their "
           f"certificate")
-    print(f"  (b) best fixed split of {d['grid']}x{d['grid']} over [{SHARE_RANGE[0]}, {SHARE_RANGE[1]}]^2: "
+    print(f"  (b) best fixed split of {d['grid']}x{d['grid']} over [{d['range'][0]}, {d['range'][1]}]^2: "
           f"[{d['best_fixed_split_a'][0]:.3f}, {d['best_fixed_split_a'][1]:.3f}], {b['duration_s']:.3f} s "
           f"(gap {100 * b['gap']:.2f}%), CPU {d['fixed_cpu_s']:.3f} s per plan")
     print(f"  (a) is {100 * (1 - a['duration_s'] / b['duration_s']):.1f}% shorter than (b)")

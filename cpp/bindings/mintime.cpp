@@ -109,6 +109,9 @@ void bind_mintime(py::module_& m) {
         "Write robot A's and B's end effectors and the relative motion at the arc lengths `s` of an improved-variant "
         "plan (as plan_mintime does) into writable float64 (n, 2) arrays, written in place (e.g. slices of rows of a "
         "whole program's buffer); checks the travel (NoSolution)");
+  m.def("sampled_reach", &sampled_reach, py::arg("n"), py::arg("h"), py::arg("v"),
+        "The farthest a sampled rest-to-rest move goes in n steps (m): sum_k min(k h, (n + 1 - k) h, v), second "
+        "differences within h (m), steps within v (m, inf: none); the sampled certificate's reach");
   m.def("segments_under_way", &segments_under_way, py::arg("locus"), py::arg("s").noconvert(),
         py::arg("segment").noconvert(), py::call_guard<py::gil_scoped_release>(),
         "Write the segment under way at each arc length of `s` (the last whose start is at or before it, clipped "

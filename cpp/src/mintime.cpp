@@ -140,6 +140,8 @@ Split choose_split(const MintimeInput& in) {
 // triangle where v is never reached).
 double rest_to_rest(double d, double v, double a) { return v * v >= a * d ? 2.0 * std::sqrt(d / a) : d / v + v / a; }
 
+}  // namespace
+
 // The sampled certificate (docs/verify.md, "The certificate of a sampled plan"). A sampled
 // rest-to-rest move has samples at t = kT, rest as verify pads it (a zero step before the first
 // and after the last), second differences within h and steps within v. Along one direction its
@@ -156,6 +158,8 @@ double sampled_reach(double n, double h, double v) {
   if (n - 2.0 * m > 0.5) r += std::min((m + 1.0) * h, v);
   return r;
 }
+
+namespace {
 
 // The least number of steps n whose R(n) covers d (1e-9 below d: verify's rounding allowance).
 double sampled_steps(double d, double h, double v) {

@@ -525,7 +525,9 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
     ``split_a`` (improved variant, two robots): None (default), the planner decides it
     (:func:`servotraj.split.plan_split`: robots whose acceleration and speed ratios differ are
     planned at several fixed splits between the two, and the fastest plan is returned; otherwise the
-    proportional split, planned once); "proportional": robot A's share of each axis is
+    proportional split, planned once; a locus of one line, with ``sample_columns``, may take its
+    split per step, :func:`servotraj.split.step_split_plan`, where that is shorter); "proportional":
+    robot A's share of each axis is
     ``aA_j / (aA_j + aB_j)`` (clamped into the (4.15) bounds with ``split_within_contribution``),
     the split before the decision; two numbers in [0, 1]: that share of x and y, fixed (not clamped).
     See the module docstring for the split and the certificate. Raises InputError for bad
@@ -542,7 +544,11 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
         if _split.searched(int(robots), *pair, contribution if split_within_contribution else None):
             del args["locus"], args["split_a"]
             args["robot_a"], args["robot_b"] = pair
-            return _split.plan_split(plan_along, locus, **args).plan
+            # One straight line may take its split per step, as a program's straight block does (its
+            # samples are written with the plan: not where the caller writes them from s).
+            per_step = bool(sample_columns) and int(locus.segment_count) == 1 and \
+                locus.segments[0].kind == _core.SegmentKind.Line
+            return _split.plan_split(plan_along, locus, per_step=per_step, **args).plan
     inp = _core.MintimeInput()
     inp.amax_m_s2 = _positive("amax", amax)
     inp.jerk_m_s3 = _nonnegative("jerk", jerk)

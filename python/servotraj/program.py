@@ -96,10 +96,12 @@ SCHEMA = Schema({
             nonnegative=True, flag="--corner-tolerance"),
         Key("chord_tolerance", "float", 1e-5, "m", "every step's chord within this distance of the path",
             minimum=0.0, flag="--chord-tolerance"),
-        Key("contribution_min", "float", 0.35, help="lower bound of each robot's share of a step (4.15)",
-            minimum=0.0, maximum=0.5),
-        Key("contribution_max", "float", 0.65, help="upper bound of each robot's share of a step (4.15)",
-            minimum=0.5, maximum=1.0),
+        Key("contribution_min", "float", None, help="two robots: lower bound of robot A's share of every step "
+            "(4.15), held by the split; unset (and contribution_max unset): the split is free (docs/thesis.md)",
+            minimum=0.0, maximum=0.5, flag="--contribution-min"),
+        Key("contribution_max", "float", None, help="two robots: upper bound of robot A's share of every step "
+            "(4.15), held by the split; unset (and contribution_min unset): the split is free (docs/thesis.md)",
+            minimum=0.5, maximum=1.0, flag="--contribution-max"),
         Key("split_a", "vec2", None, help="two robots: robot A's share [x, y] of each axis of the relative motion, "
             "fixed for every block; unset: the planner decides it per block (docs/thesis.md)", minimum=0.0,
             maximum=1.0),
@@ -228,7 +230,8 @@ class _Machine:
     sample_time_s: float
     corner_tolerance_m: float
     chord_tolerance_m: float
-    contribution: Tuple[float, float]
+    #: (4.15) bounds of robot A's share of every step, held by the split; None: the split is free
+    contribution: Optional[Tuple[float, float]]
     start_a: Tuple[float, float]
     start_b: Tuple[float, float]
     time_budget_s: float
@@ -241,8 +244,7 @@ class _Machine:
 
 def _machine(settings: Dict[str, Any]) -> _Machine:
     cfg = settings[""]
-    if cfg["contribution_min"] > cfg["contribution_max"]:
-        raise InputError("contribution_min: must not exceed contribution_max")
+    contribution = _contribution(cfg)
 
     def pick(table: str, key: str) -> Tuple[float, float]:
         v = settings.get(table, {}).get(key)
@@ -262,10 +264,23 @@ def _machine(settings: Dict[str, Any]) -> _Machine:
                     pick("robot_b", "vmax"), float(z.get("vmax", DEFAULT_Z_VMAX_M_S)),
                     float(z.get("amax", DEFAULT_Z_AMAX_M_S2)), float(cfg["sample_time"]),
                     float(cfg["corner_tolerance"]), float(cfg["chord_tolerance"]),
-                    (float(cfg["contribution_min"]), float(cfg["contribution_max"])),
-                    tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]),
+                    contribution, tuple(cfg["start_a"]), tuple(cfg["start_b"]), float(cfg["time_budget"]),
                     travel("robot_a"), travel("robot_b"), jerk("robot_a"), jerk("robot_b"),
                     None if cfg.get("split_a") is None else (float(cfg["split_a"][0]), float(cfg["split_a"][1])))
+
+
+def _contribution(cfg: Dict[str, Any]) -> Optional[Tuple[float, float]]:
+    """The (4.15) bounds the split holds: None where neither key is given (the split is free), else
+    [contribution_min, contribution_max] with an unset one at 0 or 1. A fixed split_a must lie within them."""
+    lo, hi = cfg.get("contribution_min"), cfg.get("contribution_max")
+    if lo is None and hi is None:
+        return None
+    bounds = (0.0 if lo is None else float(lo), 1.0 if hi is None else float(hi))
+    fixed = cfg.get("split_a")
+    if fixed is not None and any(not bounds[0] <= float(r) <= bounds[1] for r in fixed):
+        raise InputError(f"split_a: {[float(r) for r in fixed]} lies outside the contribution bounds "
+                         f"[{bounds[0]:g}, {bounds[1]:g}] (contribution_min, contribution_max)")
+    return bounds
 
 
 @dataclass
@@ -437,8 +452,10 @@ class ProgramPlan:
                 "chord_tolerance_m": m.chord_tolerance_m,
                 "path_tolerance_m": mintime.PATH_TOLERANCE_M,
                 "rounding_ulps": mintime.ROUNDING_ULPS,
-                "contribution_min": m.contribution[0] if m.robots == 2 else None,
-                "contribution_max": m.contribution[1] if m.robots == 2 else None,
+                # The (4.15) bounds where the split held them (verify checks every step's share), else null.
+                "contribution_min": m.contribution[0] if m.robots == 2 and m.contribution is not None else None,
+                "contribution_max": m.contribution[1] if m.robots == 2 and m.contribution is not None else None,
+                "contribution_applied": m.robots == 2 and m.contribution is not None,
                 "feed_caps": self.feed_caps_applied,
                 "velocity_limits": self.feed_caps_applied,
                 "start_m": [0.0, 0.0],
@@ -599,7 +616,7 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             program_budget.check_block_samples(program.path, block, caps, program_budget.reach_m(block, m), T,
                                                budget)
         kwargs: Dict[str, Any] = dict(amax=amax_scalar, sample_time=T, robots=m.robots, step_budget=budget,
-                                      contribution=m.contribution, chord_tolerance=m.chord_tolerance_m)
+                                      contribution=_split_bounds(m), chord_tolerance=m.chord_tolerance_m)
         if has_caps:
             kwargs["robot_a"] = RobotLimits(amax_m_s2=m.amax_a, vmax_m_s=m.vmax_a, travel_m=m.travel_a,
                                             jerk_m_s3=m.jerk_a)
@@ -610,6 +627,8 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             kwargs["sample_columns"] = False
         if m.split_a is not None and has_caps and _planner_accepts("split_a"):
             kwargs["split_a"] = m.split_a
+        if m.contribution is not None and _planner_accepts("split_within_contribution"):
+            kwargs["split_within_contribution"] = True
         return _MotionBlock(block, locus, seg_lines, seg_caps, kwargs, time.perf_counter() - begun)
 
     def solve(mb: _MotionBlock, start_a: Sequence[float], start_b: Sequence[float]) -> Any:
@@ -637,7 +656,7 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
 
     # Robots whose acceleration and speed ratios differ: the planner decides each block's split.
     splits = has_caps and _planner_accepts("split_a") and m.split_a is None and _split.searched(
-        m.robots, RobotLimits(m.amax_a, vmax_m_s=m.vmax_a), RobotLimits(m.amax_b, vmax_m_s=m.vmax_b))
+        m.robots, RobotLimits(m.amax_a, vmax_m_s=m.vmax_a), RobotLimits(m.amax_b, vmax_m_s=m.vmax_b), m.contribution)
     # With a travel, which split keeps the robots in it is known only from the block's start positions.
     travel_given = m.travel_a is not None or m.travel_b is not None
 
@@ -947,6 +966,11 @@ def _jerk_steps(d: float, h: float, v_step: float, j: float) -> np.ndarray:
     return prof * (d / prof.sum())
 
 
+def _split_bounds(m: _Machine) -> Tuple[float, float]:
+    """The bounds of robot A's share that the split keeps to: the (4.15) bounds where given, else [0, 1]."""
+    return m.contribution if m.contribution is not None else (0.0, 1.0)
+
+
 def _micro_block(moves: Sequence[Move], m: _Machine, a_pos: np.ndarray, b_pos: np.ndarray):
     """A contour or rapid whose whole XY motion is below a Locus piece (1 um): each move on its own,
     straight (an arc by points on it), rest to rest at the sampled clock's least time (within the
@@ -957,7 +981,8 @@ def _micro_block(moves: Sequence[Move], m: _Machine, a_pos: np.ndarray, b_pos: n
     # Robot A's share of the relative motion: the robots' weakest axes in proportion, within (4.15).
     if two:
         ra, rb = min(m.amax_a), min(m.amax_b)
-        lam = min(max(ra / (ra + rb), m.contribution[0]), m.contribution[1])
+        lo, hi = _split_bounds(m)
+        lam = min(max(ra / (ra + rb), lo), hi)
     else:
         lam = 1.0
     pts: List[np.ndarray] = [np.asarray(moves[0].start[:2], float)]

@@ -13,18 +13,24 @@ The split may change wherever both robots are at rest without any jump of veloci
 that is between the blocks of a program (each starts and ends at rest). :func:`plan_split` plans a
 block (or a whole locus) at the split it decides: on ``r_j(t) = ra_j + t (rv_j - ra_j)``, t in
 [0, 1] (``ra``, ``rv`` the acceleration and speed ratios, both clamped into the (4.15) bounds with
-``split_within_contribution``), the plan of least duration, every candidate planned by the same
+``split_within_contribution``, so that every candidate, and a split per step, keeps robot A's share
+of every step within them), the plan of least duration, every candidate planned by the same
 planner (``mintime.plan_along`` with a fixed ``split_a``). The search:
 
 * t = 0 is today's proportional split, planned first with the certificate asked for. Where it lands
   less than a period above its sampled certificate (a lower bound on every split's plan: the
   certificate is the summed box, which no split beats; durations come in whole periods), nothing is
   searched, unless the travel is checked later (``keep``): that plan may leave it where another
-  split does not. The search moves both axes with one t, so a split whose axes lie at different
-  places between their ratios may be faster than the one found.
+  split does not.
 * Otherwise t = 1/4, 1/2, 3/4, 1, then a golden-section refinement of
-  :data:`REFINEMENTS` evaluations on the quarter either side of the best. Durations come in whole periods,
+  :data:`REFINEMENTS` + 1 evaluations on the quarter either side of the best. Durations come in whole periods,
   so ties keep the smaller t (the split nearer today's).
+* Then, where both axes have two ratios and the best is still a period or more above the
+  certificate, one pass per axis (x, then y) moves that axis's own t_j with the other held: t_j = 0,
+  1/2, 1 and :data:`AXIS_REFINEMENTS` golden-section steps on the quarter either side of the best
+  (at most 10 more plans); a new t_j is taken only where it is a period shorter. An L-shaped path
+  (a long x leg that wants the speed ratio, a short y leg that wants the acceleration ratio) gains
+  there what one t for both axes cannot.
 * A candidate the planner refuses (NoSolutionError: a budget, or a robot leaving its travel where the
   plan checks it) is not taken; where every candidate is refused, today's error is raised. A
   ``time_budget`` (s) is one for the whole search: once it is used up, the search ends with the
@@ -54,7 +60,8 @@ import numpy as np
 from . import _core
 from .errors import NoSolutionError
 
-__all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "ratios", "searched", "split_at", "plan_split",
+__all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "AXIS_REFINEMENTS", "ratios", "searched",
+           "split_at", "plan_split",
            "within_travel", "step_split_plan", "write_step_split", "sampled_reach"]
 
 #: The coarse candidates of t after t = 0 (today's split).
@@ -62,6 +69,8 @@ COARSE_T = (0.25, 0.5, 0.75, 1.0)
 #: Golden-section evaluations on the quarter either side of the best coarse t (two, then one per
 #: step: the bracket ends 0.5 * 0.618^3 = 0.118 wide).
 REFINEMENTS = 4
+#: Golden-section evaluations of the per-axis pass, per axis (after its t = 0, 1/2, 1).
+AXIS_REFINEMENTS = 2
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 _SAME_RATIO = 1e-12  # two shares in [0, 1] closer than this are one ratio
 
@@ -100,8 +109,8 @@ def searched(robots: int, robot_a: Any, robot_b: Any, contribution: Optional[Seq
     return bool(np.any(np.abs(ra - rv) > _SAME_RATIO))
 
 
-def split_at(t: float, ra: np.ndarray, rv: np.ndarray) -> np.ndarray:
-    """Robot A's share per axis at t in [0, 1]: ra at 0, rv at 1."""
+def split_at(t: Any, ra: np.ndarray, rv: np.ndarray) -> np.ndarray:
+    """Robot A's share per axis at t in [0, 1] (one t, or one per axis): ra at 0, rv at 1."""
     return np.where(ra == rv, ra, ra + t * (rv - ra))
 
 
@@ -110,29 +119,33 @@ class SplitSearch:
     """What :func:`plan_split` planned."""
 
     plan: Any  #: the chosen plan (a MintimePlan), with the certificate of today's split's plan
-    t: float  #: where on [0, 1] between the acceleration ratio (0) and the speed ratio (1) it lies
-    #: every plan made (the chosen one first, then by duration), with its t; only with ``keep``
-    alternatives: List[Tuple[float, Any]] = field(default_factory=list)
+    t: float  #: the best t of the search with one t for both axes (0: acceleration ratio, 1: speed ratio)
+    #: every plan made (the chosen one first, then by duration), with its (t_x, t_y); only with ``keep``
+    alternatives: List[Tuple[Tuple[float, float], Any]] = field(default_factory=list)
     evaluations: int = 0  #: plans made
     baseline_s: float = math.inf  #: today's split's duration (s; inf: refused)
     per_step: bool = False  #: the plan is the straight block's split per step (:func:`step_split_of`)
+    #: the chosen plan's place per axis (t_x, t_y): both ``t`` unless the per-axis pass moved one
+    t_axes: Tuple[float, float] = (0.0, 0.0)
 
 
 def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, robot_b: Any, robots: int = 2,
                contribution: Sequence[float] = (0.35, 0.65), split_within_contribution: bool = False,
-               certificate: bool = True, keep: bool = False, per_step: bool = False, **kwargs: Any) -> SplitSearch:
+               certificate: bool = True, keep: bool = False, per_step: bool = False, per_axis: bool = True,
+               **kwargs: Any) -> SplitSearch:
     """Plan along ``locus`` with ``plan`` (``mintime.plan_along``'s signature; every argument but
     the split passed on as given) at the split this module's docstring decides. ``keep`` also
     returns every plan made (for a caller that checks the travel later, from start positions it
     knows only then: :func:`within_travel`). ``per_step``: a straight locus may also take the split
     per step (:func:`step_split_plan`; its samples are written with :func:`write_step_split`), where
-    it is shorter. Raises what today's split's plan raises where every candidate is refused."""
+    it is shorter. ``per_axis=False`` leaves out the per-axis pass (one t for both axes: the search
+    before it, for comparisons). Raises what today's split's plan raises where every candidate is refused."""
     base = dict(kwargs, robot_a=robot_a, robot_b=robot_b, robots=robots, contribution=contribution,
                 split_within_contribution=split_within_contribution)
     if not searched(robots, robot_a, robot_b, contribution if split_within_contribution else None):
         return SplitSearch(plan(locus, certificate=certificate, split_a="proportional", **base), 0.0, evaluations=1)
     found = _plan_split(plan, locus, robot_a, robot_b, contribution, split_within_contribution, certificate, keep,
-                        base, kwargs)
+                        base, kwargs, per_axis)
     if not per_step:
         return found
     T = float(kwargs.get("sample_time", 0.002))
@@ -144,46 +157,51 @@ def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, 
     # Durations are whole periods: strictly shorter means at least one period fewer.
     if step is None or not step.duration_s < found.plan.duration_s - 0.5 * T:
         return found
-    alternatives = [(math.nan, step)] + found.alternatives if keep else []
-    return SplitSearch(step, found.t, alternatives, found.evaluations, found.baseline_s, per_step=True)
+    alternatives = [((math.nan, math.nan), step)] + found.alternatives if keep else []
+    return SplitSearch(step, found.t, alternatives, found.evaluations, found.baseline_s, per_step=True,
+                       t_axes=found.t_axes)
 
 
 def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, robot_b: Any,
                 contribution: Sequence[float], split_within_contribution: bool, certificate: bool, keep: bool,
-                base: Dict[str, Any], kwargs: Dict[str, Any]) -> SplitSearch:
+                base: Dict[str, Any], kwargs: Dict[str, Any], per_axis: bool = True) -> SplitSearch:
     """The search of fixed splits (the module's docstring) of :func:`plan_split`."""
     ra, rv = ratios(robot_a, robot_b, contribution if split_within_contribution else None)
-    tried: Dict[float, Tuple[float, Any]] = {}
+    #: (t_x, t_y) -> (duration, plan); the phase of each key (0: one t for both axes, 1: per axis)
+    tried: Dict[Tuple[float, float], Tuple[float, Any]] = {}
+    phase: Dict[Tuple[float, float], int] = {}
     error: Optional[NoSolutionError] = None
     # One wall-time budget for the whole search: a candidate gets what is left of it, and once it is
     # used up the search ends with the plans it has (today's split's gets the whole budget).
     budget = base.pop("time_budget", None)
     deadline = None if budget is None else time.perf_counter() + float(budget)
-
+    today = (0.0, 0.0)
     calls = 0
+    stage = 0
 
-    def run(t: float, with_certificate: bool) -> float:
+    def run(key: Tuple[float, float], with_certificate: bool = False) -> float:
         nonlocal error, calls
-        if t in tried:
-            return tried[t][0]
-        split = "proportional" if t == 0.0 else split_at(t, ra, rv)
-        left = {} if deadline is None else {"time_budget": budget if t == 0.0 else deadline - time.perf_counter()}
+        if key in tried:
+            return tried[key][0]
+        phase[key] = stage
+        split = "proportional" if key == today else split_at(np.asarray(key), ra, rv)
+        left = {} if deadline is None else {"time_budget": budget if key == today else deadline - time.perf_counter()}
         if left and left["time_budget"] <= 0:
-            tried[t] = (math.inf, None)
+            tried[key] = (math.inf, None)
             return math.inf
         calls += 1
         try:
             p = plan(locus, certificate=with_certificate, split_a=split, **base, **left)
         except NoSolutionError as e:
-            if t == 0.0:
+            if key == today:
                 error = e
-            tried[t] = (math.inf, None)
+            tried[key] = (math.inf, None)
             return math.inf
-        tried[t] = (float(p.duration_s), p)
+        tried[key] = (float(p.duration_s), p)
         return float(p.duration_s)
 
-    first = run(0.0, certificate)
-    p0 = tried[0.0][1]
+    first = run(today, certificate)
+    p0 = tried[today][1]
     T = float(kwargs.get("sample_time", 0.002))
     bound = None
     if p0 is not None:
@@ -192,24 +210,28 @@ def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, ro
     # no other split can be shorter. Where the travel is checked later (keep), the search still runs:
     # this plan may leave the travel where another split stays within it.
     if not keep and bound is not None and first < bound + T * (1 - 1e-9):
-        return SplitSearch(p0, 0.0, [(0.0, p0)] if keep else [], 1, first)
-    for t in COARSE_T:
-        run(t, False)
-    best_t = min(tried, key=lambda t: (tried[t][0], t))
-    lo, hi = max(0.0, best_t - 0.25), min(1.0, best_t + 0.25)
-    # Golden section on [lo, hi] (ties: the smaller t).
-    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1, f2 = run(x1, False), run(x2, False)
-    for _ in range(REFINEMENTS - 1):
-        if f1 <= f2:
-            hi, x2, f2 = x2, x1, f1
-            x1 = hi - _GOLDEN * (hi - lo)
-            f1 = run(x1, False)
-        else:
-            lo, x1, f1 = x1, x2, f2
-            x2 = lo + _GOLDEN * (hi - lo)
-            f2 = run(x2, False)
-    order = sorted((t for t in tried if tried[t][1] is not None), key=lambda t: (tried[t][0], t))
+        return SplitSearch(p0, 0.0, [], 1, first, t_axes=today)
+    best_t = _line_search(lambda t: run((t, t)), (0.0, *COARSE_T), 0.25, REFINEMENTS + 1, 0.0)
+    # Where both axes have two ratios, each axis may sit at its own place between them (an L-shaped
+    # path: its long x leg wants the speed ratio, its short y leg the acceleration ratio): one pass
+    # per axis from the joint best, only while the best lies a period or more above the certificate.
+    stage = 1
+    cur = [best_t, best_t]
+    if per_axis and bool(np.all(np.abs(ra - rv) > _SAME_RATIO)):
+        for j in (0, 1):
+            if bound is not None and min(d for d, _ in tried.values()) < bound + T * (1 - 1e-9):
+                break
+
+            def along(u: float, j: int = j) -> float:
+                key = [cur[0], cur[1]]
+                key[j] = u
+                return run((key[0], key[1]))
+
+            here = cur[j]
+            cur[j] = _line_search(along, sorted({0.0, 0.5, 1.0, here}), 0.25, AXIS_REFINEMENTS, here,
+                                  strictly=T * 0.5)
+    order = sorted((k for k in tried if tried[k][1] is not None),
+                   key=lambda k: (tried[k][0], phase[k], k[0] + k[1], k[0]))
     if not order:
         assert error is not None
         raise error
@@ -218,17 +240,49 @@ def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, ro
     if certificate and p0 is None:  # today's split refused: the certificate from the chosen split
         # The search's budget may be spent: this plan gets the whole budget, as today's split's did.
         left = {} if budget is None else {"time_budget": budget}
-        chosen = plan(locus, certificate=True, split_a=split_at(best, ra, rv), **base, **left)
+        chosen = plan(locus, certificate=True, split_a=split_at(np.asarray(best), ra, rv), **base, **left)
         tried[best] = (float(chosen.duration_s), chosen)
-    elif best != 0.0:
+    elif best != today:
         chosen = _with_certificate(chosen, p0)
         tried[best] = (tried[best][0], chosen)
     spent = sum(p.planning_time_s for _, p in tried.values() if p is not None)
     chosen = dataclasses.replace(chosen, planning_time_s=spent)
     # Every plan kept carries the certificate, which is the same for every split.
     source = p0 if p0 is not None else chosen
-    alternatives = [(best, chosen)] + [(t, _with_certificate(tried[t][1], source)) for t in order[1:]] if keep else []
-    return SplitSearch(chosen, best, alternatives, calls + (certificate and p0 is None), first)
+    alternatives = [(best, chosen)] + [(k, _with_certificate(tried[k][1], source)) for k in order[1:]] if keep else []
+    return SplitSearch(chosen, best_t, alternatives, calls + (certificate and p0 is None), first, t_axes=best)
+
+
+def _line_search(f: Callable[[float], float], points: Sequence[float], width: float, evaluations: int,
+                 prefer: float, strictly: float = 0.0) -> float:
+    """The t in [0, 1] of least f found: f at ``points``, then ``evaluations`` golden-section steps on
+    [best - width, best + width] (two, then one per step). Ties (and, with ``strictly``, anything not
+    at least that much shorter than f(prefer)) keep the t nearest ``prefer``."""
+    seen = {t: f(t) for t in points}
+
+    def pick() -> float:
+        best = min(seen, key=lambda t: (seen[t], abs(t - prefer)))
+        if prefer in seen and not seen[best] < seen[prefer] - strictly:
+            return prefer
+        return best
+
+    if evaluations <= 0:
+        return pick()
+    centre = pick()
+    lo, hi = max(0.0, centre - width), min(1.0, centre + width)
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1, f2 = f(x1), f(x2)
+    seen[x1], seen[x2] = f1, f2
+    for _ in range(evaluations - 2):
+        if f1 <= f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - _GOLDEN * (hi - lo)
+            f1 = seen[x1] = f(x1)
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + _GOLDEN * (hi - lo)
+            f2 = seen[x2] = f(x2)
+    return pick()
 
 
 def reach_bound_s(locus: "_core.Locus", robot_a: Any, robot_b: Any, sample_time: float) -> float:
@@ -301,7 +355,7 @@ def within_travel(search: SplitSearch, locus: "_core.Locus", samples_input: Call
         except NoSolutionError:
             continue
         return p
-    today = [p for t, p in search.alternatives if t == 0.0]
+    today = [p for t, p in search.alternatives if t == (0.0, 0.0)]
     return today[0] if today else plans[-1]
 
 
@@ -331,19 +385,9 @@ def step_split_of(p: Any) -> Optional[StepSplit]:
 def sampled_reach(n: int, h: float, v: float) -> float:
     """R(n) = sum_k min(k h, (n + 1 - k) h, v) of n steps: the farthest a sampled rest-to-rest move
     goes in n steps with second differences within h and steps within v (rest padded before the
-    first sample and after the last: verify's convention; mintime.cpp's sampled_reach)."""
-    if n <= 0:
-        return 0.0
-    m = n // 2
-    p = math.floor(v / h) if math.isfinite(v) else math.inf
-
-    def ramp(k: int) -> float:  # sum_{j=1..k} min(j h, v)
-        return h * k * (k + 1) / 2.0 if k <= p else h * p * (p + 1) / 2.0 + (k - p) * v
-
-    r = 2.0 * ramp(m)
-    if n % 2:
-        r += min((m + 1) * h, v)
-    return r
+    first sample and after the last: verify's convention). The core's (``_core.sampled_reach``, the
+    sampled certificate's own), so the two cannot drift apart."""
+    return float(_core.sampled_reach(float(n), float(h), float(v)))
 
 
 def _least_steps(reach: Callable[[int], float], target: float) -> int:
@@ -368,19 +412,36 @@ def _profile(n: int, h: float, v: float) -> np.ndarray:
     return np.minimum(np.minimum(k, n + 1 - k) * h, v)
 
 
+def _within_shares(x_a: float, x_b: float, contribution: Sequence[float]) -> Tuple[float, float]:
+    """Robot A's and B's along-line limits (both accelerations, or both speeds), each lowered where
+    needed so that x_a / (x_a + x_b) lies within ``contribution`` = (lo, hi): x_a <= hi / (1 - hi) x_b
+    and x_b <= (1 - lo) / lo x_a. A step of the split per step is min(k h_A, (n + 1 - k) h_A, v_A) +
+    the same of B, scaled by one factor, and min(p, q) / min(p', q') lies between p / p' and q / q':
+    with both ratios within [lo / (1 - lo), hi / (1 - hi)], every step's share is within [lo, hi]
+    (4.15). Lowering only lowers a limit, so both robots stay within their own."""
+    lo, hi = (float(c) for c in contribution)
+    if hi < 1.0:
+        x_a = min(x_a, hi / (1.0 - hi) * x_b)
+    if lo > 0.0:
+        x_b = min(x_b, (1.0 - lo) / lo * x_a)
+    return x_a, x_b
+
+
 def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any, sample_time: float,
                     cap_m_s: float = math.inf, contribution: Optional[Sequence[float]] = None) -> Optional[Any]:
     """The least-time plan of a straight rest-to-rest ``locus`` (one line) with the split chosen per
-    step, or None where it does not apply (not one line, jerk limits, a share outside
-    ``contribution`` when given). Along the line's direction d robot i has the limits ``a_i = min_j
-    amax_ij / |d_j|`` and ``v_i = min_j vmax_ij / |d_j|``; its sampled reach in N steps is R_i(N)
+    step, or None where it does not apply (not one line, jerk limits). Along the line's direction d
+    robot i has the limits ``a_i = min_j amax_ij / |d_j|`` and ``v_i = min_j vmax_ij / |d_j|``; its
+    sampled reach in N steps is R_i(N)
     (:func:`sampled_reach`, h_i = a_i T^2). The plan takes the least N with R_A(N) + R_B(N) >= L and
     the steps ``(L / (R_A + R_B)) (p_A,k + p_B,k)``, each robot's own profile p_i scaled by the same
     factor (<= 1: steps and second differences stay within each robot's limits); A makes the scaled
     p_A,k, B the scaled p_B,k. A fixed split with the same share on both axes reaches r R_rel <= R_A
     and (1 - r) R_rel <= R_B, so it never goes farther. A feed cap C (m/s) holds the summed cruise to
     C T: each robot's cruise is then its share of C in the proportion of the accelerations (clamped
-    to its own speed), so both reach it at once. ``base`` (the block's plan at a fixed split) gives
+    to its own speed), so both reach it at once. With ``contribution`` = (lo, hi) (4.15) the robots'
+    along-line limits are first brought into the ratios that keep every step's share of robot A
+    within [lo, hi] (:func:`_within_shares`). ``base`` (the block's plan at a fixed split) gives
     the certificate and the rest of the plan's fields; the plan returned carries the StepSplit
     (:func:`step_split_of`), its ``split_a`` is robot A's share of the whole block."""
     segments = locus.segments
@@ -401,6 +462,9 @@ def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any,
     if vA + vB > C:
         vA = min(max(C * hA / (hA + hB), C - vB), vA)
         vB = C - vA
+    if contribution is not None:
+        hA, hB = _within_shares(hA, hB, contribution)
+        vA, vB = _within_shares(vA, vB, contribution)
     n = _least_steps(lambda k: sampled_reach(k, hA, vA) + sampled_reach(k, hB, vB), L)
     while True:  # the profiles' own sum decides (the closed form's rounding)
         pA, pB = _profile(n, hA, vA), _profile(n, hB, vB)
@@ -417,7 +481,8 @@ def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any,
     step = StepSplit(d, a_m, b_m)
     if contribution is not None:
         low, high = step.share_range()
-        if low < float(contribution[0]) or high > float(contribution[1]):
+        # The limits' ratios bound every step's (_within_shares); this guards the rounding only.
+        if low < float(contribution[0]) - 1e-9 or high > float(contribution[1]) + 1e-9:
             return None
     s = a_m + b_m
     share = float(a_m[-1] / s[-1])

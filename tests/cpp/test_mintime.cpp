@@ -900,3 +900,11 @@ TEST_CASE("feed steps across blended joints keep the chord tolerance, the feed a
     CHECK(at_feed > r.relative_m.rows() / (F < 0.02 ? 2 : 20));  // the slow feed binds nearly throughout
   }
 }
+
+TEST_CASE("sampled_reach: the steps min(k h, (n + 1 - k) h, v) summed") {
+  const double inf = std::numeric_limits<double>::infinity();
+  CHECK(servotraj::sampled_reach(0, 1.0, inf) == 0.0);
+  CHECK(servotraj::sampled_reach(3, 1.0, inf) == doctest::Approx(4.0));  // 1 + 2 + 1
+  CHECK(servotraj::sampled_reach(4, 1.0, inf) == doctest::Approx(6.0));  // 1 + 2 + 2 + 1
+  CHECK(servotraj::sampled_reach(5, 1.0, 1.5) == doctest::Approx(6.5));  // 1 + 1.5 + 1.5 + 1.5 + 1
+}

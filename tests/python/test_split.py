@@ -169,12 +169,14 @@ def test_where_every_split_leaves_the_travel_the_error_is_todays():
     assert "robot B leaves its x travel" in str(decided.value) and str(decided.value) == str(today.value)
 
 
-def test_the_search_plans_at_most_a_dozen_candidates_and_keeps_to_one_time_budget():
+def test_the_search_plans_at_most_twenty_candidates_and_keeps_to_one_time_budget():
     s = make_s_locus()
     a, b = RobotLimits((2.0, 2.0), vmax_m_s=(0.05, 0.05)), RobotLimits((0.5, 0.5), vmax_m_s=(0.2, 0.2))
     counted, calls = _counting(plan_along)
     got = split.plan_split(counted, s, robot_a=a, robot_b=b, sample_time=0.002)
-    assert got.evaluations == len(calls) <= 1 + len(split.COARSE_T) + split.REFINEMENTS + 1
+    # One t for both axes (at most 10 plans), then one pass per axis (at most 3 + 2 plans each).
+    assert got.evaluations == len(calls) <= 1 + len(split.COARSE_T) + split.REFINEMENTS + 1 + 2 * (
+        3 + split.AXIS_REFINEMENTS)
     assert calls[0] == "proportional" and got.t > 0
     # A budget used up by today's split's plan: nothing more is planned, that plan is returned.
     slow, slow_calls = _counting(plan_along)
@@ -309,3 +311,161 @@ def test_robots_whose_ratios_agree_to_rounding_are_not_searched():
     ra, rv = split.ratios(a, b)
     assert np.any(ra != rv)
     assert not split.searched(2, a, b)
+
+
+def _shares(p):
+    """Robot A's share |dA| / |dC| of every moving step of a plan's samples."""
+    da = np.linalg.norm(np.diff(p.robot_a, axis=0), axis=1)
+    dc = np.linalg.norm(np.diff(p.relative, axis=0), axis=1)
+    return da[dc > 1e-12] / dc[dc > 1e-12]
+
+
+def _bounded(lo=0.35, hi=0.65, path=PROGRAM):
+    overrides = {"": {"program": str(path), "plots": False, "contribution_min": lo, "contribution_max": hi},
+                 "robot_a": dict(ROBOT_A), "robot_b": dict(ROBOT_B)}
+    p = program.plan(program.SCHEMA.load(overrides=overrides))
+    return p, jsonable(p.summary())
+
+
+def test_given_contribution_bounds_hold_on_every_step_of_a_program_and_verify_checks_them():
+    # Issue 12 item 4: the split within the (4.15) bounds when they are given. Before, the summary
+    # stated 0.35 / 0.65 while the rapids' split per step took A's share from 0.217 to 0.800.
+    p, summary = _bounded()
+    assert summary["limits"]["contribution_applied"] is True
+    assert (summary["limits"]["contribution_min"], summary["limits"]["contribution_max"]) == (0.35, 0.65)
+    share = _shares(p)
+    assert share.min() >= 0.35 - 1e-9 and share.max() <= 0.65 + 1e-9
+    blocks = [b for b in summary["program"]["blocks"] if "split_a" in b]
+    for b in blocks:
+        low, high = b["split_a_range"] if b["split_a"] == "per step" else (min(b["split_a"]), max(b["split_a"]))
+        assert 0.35 - 1e-9 <= low <= high <= 0.65 + 1e-9, b
+    # The rapids still take their split per step, from one bound to the other.
+    assert [b["split_a"] for b in blocks if b["kind"] == "rapid"] == ["per step"] * 2
+    report = verify_plan(p.columns(), summary)
+    assert report.ok, report.text()
+    assert any("contribution_max" in c.name for c in report.checks)
+    # The free split is shorter with these robots (their ratios 0.2 and 0.8 lie outside the bounds).
+    free, _ = _plan()
+    assert free.duration_s < p.duration_s
+
+
+def test_without_bounds_the_split_is_free_and_the_summary_says_so():
+    p, summary = _plan()
+    lim = summary["limits"]
+    assert lim["contribution_applied"] is False and lim["contribution_min"] is None and lim["contribution_max"] is None
+    assert _shares(p).min() < 0.3  # the per-step rapids, outside what (4.15)'s defaults would allow
+    # One bound alone: the other is 0 or 1.
+    one, one_summary = _bounded(lo=None, hi=0.7)
+    assert (one_summary["limits"]["contribution_min"], one_summary["limits"]["contribution_max"]) == (0.0, 0.7)
+    assert _shares(one).max() <= 0.7 + 1e-9
+
+
+def test_a_fixed_split_a_outside_given_bounds_is_refused_naming_the_key():
+    overrides = {"": {"program": str(PROGRAM), "plots": False, "contribution_min": 0.35, "split_a": [0.2, 0.5]},
+                 "robot_a": dict(ROBOT_A), "robot_b": dict(ROBOT_B)}
+    with pytest.raises(InputError, match=r"split_a: .* outside the contribution bounds \[0.35, 1\]"):
+        program.plan(program.SCHEMA.load(overrides=overrides))
+
+
+def test_verify_refuses_a_csv_whose_shares_break_the_bounds_its_summary_states(tmp_path, capsys):
+    import json
+
+    from servotraj import cli
+    from servotraj.io import read_csv, write_csv
+
+    src = _rapid_program(tmp_path)
+    cfg = tmp_path / "m.toml"
+    cfg.write_text("[robot_a]\namax = [2.0, 2.0]\nvmax = [0.1, 0.1]\n[robot_b]\namax = [0.5, 0.5]\nvmax = [0.4, 0.4]\n")
+    out = tmp_path / "out"
+    assert cli.main(["program", str(src), "--config", str(cfg), "--contribution-min", "0.35", "--contribution-max",
+                     "0.65", "--out", str(out), "--no-plots", "--quiet"]) == 0
+    assert cli.main(["verify", str(out)]) == 0
+    cols = read_csv(out / "trajectory.csv")
+    names = list(cols)
+    # Both robots moved by one smooth g(t) along the line: the relative motion is unchanged, robot A's
+    # share of a step grows by g' / |dC| (up to about 0.1 at cruise).
+    t = np.asarray(cols["t"], float)
+    g = 0.02 * (1 - np.cos(2 * np.pi * (t - t[0]) / (t[-1] - t[0]))) / 2
+    for axis, d in (("x", 0.8), ("y", 0.6)):
+        cols[f"{axis}a"] = np.asarray(cols[f"{axis}a"], float) + g * d
+        cols[f"{axis}b"] = np.asarray(cols[f"{axis}b"], float) + g * d
+    write_csv(out / "trajectory.csv", names, [cols[n] for n in names])
+    capsys.readouterr()
+    assert cli.main(["verify", str(out)]) == 1
+    failed = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip() and not ln.strip().startswith("ok")]
+    assert any("contribution_m" in ln for ln in failed), failed
+    # The free split's plan under a summary that states the bounds (main's summary did): the share
+    # checks alone fail.
+    free = tmp_path / "free"
+    assert cli.main(["program", str(src), "--config", str(cfg), "--out", str(free), "--no-plots", "--quiet"]) == 0
+    assert cli.main(["verify", str(free)]) == 0
+    summary = json.loads((free / "summary.json").read_text())
+    summary["limits"].update(contribution_min=0.35, contribution_max=0.65, contribution_applied=True)
+    (free / "summary.json").write_text(json.dumps(summary))
+    capsys.readouterr()
+    assert cli.main(["verify", str(free)]) == 1
+    failed = [ln for ln in capsys.readouterr().out.splitlines()[1:] if ln.strip() and not ln.strip().startswith("ok")]
+    assert failed and all("contribution_m" in ln for ln in failed), failed
+
+
+def test_sampled_reach_is_the_cores_and_sums_the_steps():
+    assert split.sampled_reach is not None
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        n = int(rng.integers(0, 400))
+        h = float(rng.uniform(1e-7, 1e-5))
+        v = float(rng.choice([np.inf, rng.uniform(h, 200 * h)]))
+        k = np.arange(1, n + 1)
+        brute = float(np.minimum(np.minimum(k, n + 1 - k) * h, v).sum())
+        assert split.sampled_reach(n, h, v) == pytest.approx(brute, rel=1e-12, abs=0.0)
+        assert split.sampled_reach(n, h, v) == _core.sampled_reach(n, h, v)
+
+
+def _csv_locus(tmp_path, points):
+    """A polyline locus from a CSV file (m), and the spec a summary records to rebuild it."""
+    from servotraj.loci import load_locus
+
+    path = tmp_path / "locus.csv"
+    path.write_text("x,y\n" + "".join(f"{x!r},{y!r}\n" for x, y in points))
+    return load_locus(str(path)), locus_spec(str(path))
+
+
+def test_each_axis_takes_its_own_place_between_its_ratios_where_that_is_shorter(tmp_path):
+    # A long x leg (speed-bound: wants the speed ratio on x) and a short y leg (acceleration-bound:
+    # wants the acceleration ratio on y), an exact stop between.
+    line, spec = _csv_locus(tmp_path, [(0.0, 0.0), (0.4, 0.0), (0.4, 0.01)])
+    counted, calls = _counting(plan_along)
+    got = split.plan_split(counted, line, robot_a=A, robot_b=B, sample_time=0.002)
+    tx, ty = got.t_axes
+    assert tx != ty and tx > ty  # x towards the speed ratio, y towards the acceleration ratio
+    joint = [plan_along(line, robot_a=A, robot_b=B, split_a=split.split_at(t, *split.ratios(A, B)))
+             for t in np.linspace(0, 1, 21)]
+    assert got.plan.duration_s < min(p.duration_s for p in joint) - 0.01
+    # The extra plans are bounded: two axes of at most three coarse and AXIS_REFINEMENTS golden steps.
+    assert got.evaluations == len(calls) <= 1 + len(split.COARSE_T) + split.REFINEMENTS + 1 + 2 * (
+        3 + split.AXIS_REFINEMENTS)
+    p = plan_along(line, robot_a=A, robot_b=B)
+    assert p.split_a == pytest.approx(tuple(split.split_at(np.asarray(got.t_axes), *split.ratios(A, B))))
+    report = verify_plan(p.columns(), p.summary(spec))
+    assert report.ok, report.text()
+
+
+def test_plan_along_takes_the_split_per_step_on_one_line(tmp_path):
+    line, spec = _csv_locus(tmp_path, [(0.0, 0.0), (0.4, 0.3)])
+    p = plan_along(line, robot_a=A, robot_b=B)
+    fixed = plan_along(line, robot_a=A, robot_b=B, split_a="proportional")
+    assert split.step_split_of(p) is not None
+    assert p.duration_s == pytest.approx(split.reach_bound_s(line, A, B, 0.002))
+    assert p.duration_s < fixed.duration_s - 0.1  # 1.442 s against 1.588 s for the per-block search
+    assert p.sampled_limit_s == pytest.approx(p.duration_s)
+    assert np.allclose(p.relative[-1], [0.4, 0.3], atol=1e-12) and p.t.size == p.s.size
+    # Within given bounds, the same rules as a program's block.
+    q = plan_along(line, robot_a=A, robot_b=B, split_within_contribution=True, contribution=(0.35, 0.65))
+    assert split.step_split_of(q) is not None
+    assert 0.35 - 1e-9 <= _shares(q).min() and _shares(q).max() <= 0.65 + 1e-9
+    for plan in (p, q):
+        report = verify_plan(plan.columns(), plan.summary(spec))
+        assert report.ok, report.text()
+    # Written from s by the caller (sample_columns=False): the fixed splits only.
+    r = plan_along(line, robot_a=A, robot_b=B, sample_columns=False)
+    assert split.step_split_of(r) is None

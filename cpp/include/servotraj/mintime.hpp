@@ -167,6 +167,12 @@ struct MintimeResult {
 //! far along the path it got).
 MintimeResult plan_mintime(const Locus& locus, const MintimeInput& input);
 
+//! The farthest a sampled rest-to-rest move goes in n steps along one direction (m): R(n) =
+//! sum_k min(k h, (n + 1 - k) h, v), with second differences within h (m) and steps within v (m,
+//! inf: none), rest padded before the first sample and after the last (the sampled certificate's
+//! reach, docs/verify.md). 0 for n <= 0.
+double sampled_reach(double n, double h, double v);
+
 //! "improved" or "thesis".
 std::string to_string(MintimeVariant variant);
 //! Parses "improved" or "thesis"; throws InvalidInput otherwise.

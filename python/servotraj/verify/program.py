@@ -19,7 +19,9 @@ every feed line present, in order, none skipped (a merged move is covered by the
 merged into, and a blend arc, which carries the line it leaves, may reach half into the next move);
 and both ways: every programmed corner (each XY move's end) within its corner tolerance, plus the
 chord tolerance, of the steps near it: those of its moves' lines, with the step into and out of them
-(a blend that cuts a corner away, not only strays from the path).
+(a blend that cuts a corner away, not only strays from the path). With two robots and a summary
+whose ``contribution_applied`` is true, robot A's share of every moving step within its
+``contribution_min`` and ``contribution_max`` (4.15).
 """
 from __future__ import annotations
 
@@ -308,6 +310,31 @@ def _corner_reach(geo: _Geometry, xc: np.ndarray, yc: np.ndarray, line_int: np.n
     return worst
 
 
+def _share_checks(col: Mapping[str, np.ndarray], cmin: float, cmax: float, ulps: float) -> List[Check]:
+    """Robot A's share |dA| / |dC| of every moving step within the (4.15) bounds the summary says the
+    split held (mintime's check, the same allowance: 1e-6 of the share, a sharing rule and no physical
+    limit, plus a few ulps of the coordinates over the step). A per-axis split (rx, ry) within the
+    bounds gives a share between rx and ry; rest (a zero step) has no share."""
+    n = col["xa"].size
+    scale = max(max(float(np.max(np.abs(col[k]))) for k in ("xa", "ya", "xb", "yb", "xc", "yc")), 1e-3)
+    below = above = -math.inf
+    for lo, hi in _ranges(n):
+        end = min(hi + 1, n)
+        da = np.hypot(np.diff(col["xa"][lo:end]), np.diff(col["ya"][lo:end]))
+        dc = np.hypot(np.diff(col["xc"][lo:end]), np.diff(col["yc"][lo:end]))
+        moving = dc > 1e-15
+        if not np.any(moving):
+            continue
+        share = da[moving] / dc[moving]
+        slack = 1e-6 + ulps * np.finfo(float).eps * scale / dc[moving]
+        below = max(below, float(np.max(cmin - share - slack)))
+        above = max(above, float(np.max(share - cmax - slack)))
+    if below == -math.inf:
+        return []
+    return [within("robot A's share of each step, below contribution_min (less rounding)", below, 0.0),
+            within("robot A's share of each step, above contribution_max (less rounding)", above, 0.0)]
+
+
 def _member(values: np.ndarray, ascending: np.ndarray) -> np.ndarray:
     """np.isin(values, ascending) for a non-decreasing ``ascending``, by search."""
     if not ascending.size:
@@ -383,6 +410,8 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         rel_scale = max(rel_scale, float(c.max()), -float(c.min()))
     out.append(within("xc, yc = start + (A - A0) - (B - B0) (m)", mismatch,
                       1e-12 + ulps * np.finfo(float).eps * max(1.0, rel_scale)))
+    if robots == 2 and lim.get("contribution_applied") and n > 1:
+        out.extend(_share_checks(col, float(lim["contribution_min"]), float(lim["contribution_max"]), ulps))
 
     info = summary.get("program")
     if not isinstance(info, Mapping) or not isinstance(info.get("source"), str):
