@@ -26,9 +26,10 @@ planner (``mintime.plan_along`` with a fixed ``split_a``). The search:
   :data:`REFINEMENTS` + 1 evaluations on the quarter either side of the best. Durations come in whole periods,
   so ties keep the smaller t (the split nearer today's).
 * Then, where both axes have two ratios and the best is still a period or more above the
-  certificate, one pass per axis (x, then y) moves that axis's own t_j with the other held: t_j = 0,
-  1/2, 1 and :data:`AXIS_REFINEMENTS` golden-section steps on the quarter either side of the best
-  (at most 10 more plans); a new t_j is taken only where it is a period shorter. An L-shaped path
+  certificate, one pass per axis (x, then y) moves that axis's own t_j with the other held: two
+  probes a quarter either side of it, and only where one is a period shorter t_j = 0, 1/2, 1 and
+  :data:`AXIS_REFINEMENTS` golden-section steps on the quarter either side of the best (at most
+  :data:`AXIS_PLANS` more plans, 4 where no axis gains); a new t_j is taken only where it is a period shorter. An L-shaped path
   (a long x leg that wants the speed ratio, a short y leg that wants the acceleration ratio) gains
   there what one t for both axes cannot.
 * A candidate the planner refuses (NoSolutionError: a budget, or a robot leaving its travel where the
@@ -60,7 +61,7 @@ import numpy as np
 from . import _core
 from .errors import NoSolutionError
 
-__all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "AXIS_REFINEMENTS", "ratios", "searched",
+__all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "AXIS_REFINEMENTS", "AXIS_PLANS", "ratios", "searched",
            "split_at", "plan_split",
            "within_travel", "step_split_plan", "write_step_split", "sampled_reach"]
 
@@ -69,8 +70,10 @@ COARSE_T = (0.25, 0.5, 0.75, 1.0)
 #: Golden-section evaluations on the quarter either side of the best coarse t (two, then one per
 #: step: the bracket ends 0.5 * 0.618^3 = 0.118 wide).
 REFINEMENTS = 4
-#: Golden-section evaluations of the per-axis pass, per axis (after its t = 0, 1/2, 1).
+#: Golden-section evaluations of the per-axis pass, per axis (after its probes and t = 0, 1/2, 1).
 AXIS_REFINEMENTS = 2
+#: Most plans the per-axis pass adds: per axis two probes, t = 0, 1/2, 1 and the golden section.
+AXIS_PLANS = 2 * (2 + 3 + AXIS_REFINEMENTS)
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 _SAME_RATIO = 1e-12  # two shares in [0, 1] closer than this are one ratio
 
@@ -227,8 +230,13 @@ def _plan_split(plan: Callable[..., Any], locus: "_core.Locus", robot_a: Any, ro
                 key[j] = u
                 return run((key[0], key[1]))
 
+            # Two probes a quarter either side first: an axis that gains nothing there costs two plans.
             here = cur[j]
-            cur[j] = _line_search(along, sorted({0.0, 0.5, 1.0, here}), 0.25, AXIS_REFINEMENTS, here,
+            probes = sorted({max(0.0, here - 0.25), min(1.0, here + 0.25)} - {here})
+            now = along(here)
+            if not any(along(u) < now - 0.5 * T for u in probes):
+                continue
+            cur[j] = _line_search(along, sorted({0.0, 0.5, 1.0, here, *probes}), 0.25, AXIS_REFINEMENTS, here,
                                   strictly=T * 0.5)
     order = sorted((k for k in tried if tried[k][1] is not None),
                    key=lambda k: (tried[k][0], phase[k], k[0] + k[1], k[0]))

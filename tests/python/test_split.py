@@ -174,9 +174,8 @@ def test_the_search_plans_at_most_twenty_candidates_and_keeps_to_one_time_budget
     a, b = RobotLimits((2.0, 2.0), vmax_m_s=(0.05, 0.05)), RobotLimits((0.5, 0.5), vmax_m_s=(0.2, 0.2))
     counted, calls = _counting(plan_along)
     got = split.plan_split(counted, s, robot_a=a, robot_b=b, sample_time=0.002)
-    # One t for both axes (at most 10 plans), then one pass per axis (at most 3 + 2 plans each).
-    assert got.evaluations == len(calls) <= 1 + len(split.COARSE_T) + split.REFINEMENTS + 1 + 2 * (
-        3 + split.AXIS_REFINEMENTS)
+    # One t for both axes (at most 10 plans), then one pass per axis (at most 14 plans more).
+    assert got.evaluations == len(calls) <= 1 + len(split.COARSE_T) + split.REFINEMENTS + 1 + split.AXIS_PLANS
     assert calls[0] == "proportional" and got.t > 0
     # A budget used up by today's split's plan: nothing more is planned, that plan is returned.
     slow, slow_calls = _counting(plan_along)
@@ -441,9 +440,8 @@ def test_each_axis_takes_its_own_place_between_its_ratios_where_that_is_shorter(
     joint = [plan_along(line, robot_a=A, robot_b=B, split_a=split.split_at(t, *split.ratios(A, B)))
              for t in np.linspace(0, 1, 21)]
     assert got.plan.duration_s < min(p.duration_s for p in joint) - 0.01
-    # The extra plans are bounded: two axes of at most three coarse and AXIS_REFINEMENTS golden steps.
-    assert got.evaluations == len(calls) <= 1 + len(split.COARSE_T) + split.REFINEMENTS + 1 + 2 * (
-        3 + split.AXIS_REFINEMENTS)
+    # The extra plans are bounded: per axis two probes, three coarse and AXIS_REFINEMENTS golden steps.
+    assert got.evaluations == len(calls) <= 1 + len(split.COARSE_T) + split.REFINEMENTS + 1 + split.AXIS_PLANS
     p = plan_along(line, robot_a=A, robot_b=B)
     assert p.split_a == pytest.approx(tuple(split.split_at(np.asarray(got.t_axes), *split.ratios(A, B))))
     report = verify_plan(p.columns(), p.summary(spec))
