@@ -29,9 +29,9 @@ planner (``mintime.plan_along`` with a fixed ``split_a``). The search:
   certificate, one pass per axis (x, then y) moves that axis's own t_j with the other held: two
   probes a quarter either side of it, and only where one is a period shorter t_j = 0, 1/2, 1 and
   :data:`AXIS_REFINEMENTS` golden-section steps on the quarter either side of the best (at most
-  :data:`AXIS_PLANS` more plans, 4 where no axis gains); a new t_j is taken only where it is a period shorter. An L-shaped path
-  (a long x leg that wants the speed ratio, a short y leg that wants the acceleration ratio) gains
-  there what one t for both axes cannot.
+  :data:`AXIS_PLANS` more plans, 4 where no axis gains); a new t_j is taken only where it is a
+  period shorter. An L-shaped path (a long x leg that wants the speed ratio, a short y leg that
+  wants the acceleration ratio) gains there what one t for both axes cannot.
 * A candidate the planner refuses (NoSolutionError: a budget, or a robot leaving its travel where the
   plan checks it) is not taken; where every candidate is refused, today's error is raised. A
   ``time_budget`` (s) is one for the whole search: once it is used up, the search ends with the
@@ -61,8 +61,8 @@ import numpy as np
 from . import _core
 from .errors import NoSolutionError
 
-__all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "AXIS_REFINEMENTS", "AXIS_PLANS", "ratios", "searched",
-           "split_at", "plan_split",
+__all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "AXIS_REFINEMENTS", "AXIS_PLANS", "ratios",
+           "searched", "split_at", "plan_split",
            "within_travel", "step_split_plan", "write_step_split", "sampled_reach"]
 
 #: The coarse candidates of t after t = 0 (today's split).
