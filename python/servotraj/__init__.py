@@ -66,3 +66,8 @@ __all__ += ["segments_under_way", "write_mintime_samples"]
 from ._core import feasible_time_s  # noqa: E402,F401,I001
 
 __all__ += ["feasible_time_s"]
+
+# The sampled certificate's reach (split.sampled_reach reads it; issue 12 item 4), apart as above.
+from ._core import sampled_reach  # noqa: E402,F401,I001
+
+__all__ += ["sampled_reach"]
