@@ -191,6 +191,46 @@ bool LocusWindow::window_front(const Vector2d& lo, const Vector2d& hi, double sa
   return false;
 }
 
+// Why within kTrialPositionUlps. With the angle a (the very double at(s) computes), the anchor's
+// angle a0 and d = fl(a - a0), |d| <= kTrialRotationRad = 1/4: cos a = cos a0 cos d - sin a0 sin d,
+// taken as c0 + (c0 (cos d - 1) - s0 sin d) (and sin a alike), whose terms are small, so the rounding
+// stays near the anchor's. Per unit coordinate: the anchor's cos, sin within an ulp (eps) each,
+// through |cos d| + |sin d| <= sqrt(2): 1.42 eps; fl(a - a0) within eps |d| / 2: 0.13 eps; the series
+// truncated after d^13 and d^12: below d^15 / 15! + d^14 / 14! < 1e-19; their rounding a few eps of
+// |sin d| <= 1/4 and |cos d - 1| <= 1/32: 0.6 eps; the rotation's products and sums: (|sin d| +
+// |cos d - 1|) 2 eps + eps / 2: 1.1 eps. So within 3.3 eps of the exact cos a, sin a, where sincos is
+// within 1 eps: 4.3 eps apart; through r x (eps r) and the centre's sum (eps (|centre| + r), both
+// evaluations): below 8 eps (|centre| + r) per axis. Like window_front_analytic, that moves a trial's
+// steps by rounding only (a few ulps of s), which cannot change whether it gets past a failure at
+// the bisection's tolerance; kept samples are evaluated by at().
+Vector2d LocusWindow::trial_at(double s) const {
+  const std::size_t k = segment_at(s);
+  const Segment& seg = locus_.segment(k);
+  const double u = std::clamp(s - starts_[k], 0.0, seg.length_m);
+  if (seg.kind != SegmentKind::Arc) return seg.position(u);
+  const double a = seg.start_angle_rad + std::copysign(u / seg.radius_m, seg.sweep_rad);  // as Segment::position
+  const double d = a - anchor_rad_;
+  if (k != anchor_seg_ || !(std::abs(d) <= kTrialRotationRad)) {
+    anchor_seg_ = k;
+    anchor_rad_ = a;
+    anchor_cos_ = std::cos(a);
+    anchor_sin_ = std::sin(a);
+    return seg.center + seg.radius_m * Vector2d(anchor_cos_, anchor_sin_);
+  }
+  // sin d - d and cos d - 1, Taylor to d^13 and d^12, in d^2 by Estrin's scheme (pairs of terms,
+  // then d^4 and d^8 apart): half the dependent operations of Horner's, the same error bound.
+  const double d2 = d * d, d4 = d2 * d2, d8 = d4 * d4;
+  const double sin_d =
+      d + d * d2 *
+              ((-1.0 / 6 + d2 * (1.0 / 120)) + d4 * (-1.0 / 5040 + d2 * (1.0 / 362880)) +
+               d8 * (-1.0 / 39916800 + d2 * (1.0 / 6227020800.0)));
+  const double cos_d_m1 = d2 * ((-1.0 / 2 + d2 * (1.0 / 24)) + d4 * (-1.0 / 720 + d2 * (1.0 / 40320)) +
+                                d8 * (-1.0 / 3628800 + d2 * (1.0 / 479001600.0)));
+  const double c = anchor_cos_ + (anchor_cos_ * cos_d_m1 - anchor_sin_ * sin_d);
+  const double sn = anchor_sin_ + (anchor_sin_ * cos_d_m1 + anchor_cos_ * sin_d);
+  return seg.center + seg.radius_m * Vector2d(c, sn);
+}
+
 // The analytic front of the window, unconfirmed: off from window_front by rounding only (a few
 // ulps of s), which cannot change whether a trial deceleration gets past a failure at the
 // bisection's tolerance, and it costs no position evaluation. For trials whose samples are

@@ -288,8 +288,9 @@ class ImprovedPiece {
       const double sb = s + reach(qp, qc);
       if (sb < p1_) {
         // The end is out of reach, so only the nearest feasible point matters.
-        if (!window_front(qp, qc, s, sb, rec != nullptr || exact_trials_, next)) return Outcome::Fail;
-        qn = path_.at(next);
+        const bool kept = rec != nullptr || exact_trials_;
+        if (!window_front(qp, qc, s, sb, kept, next)) return Outcome::Fail;
+        qn = kept ? path_.at(next) : path_.trial_at(next);  // a trial's positions: within a few ulps
         // Maximum deceleration's step is the shortest feasible one: over the cap, none is.
         if (!step_allowed(s, qc, next, qn)) return Outcome::Fail;
       } else {

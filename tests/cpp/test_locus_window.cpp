@@ -241,3 +241,44 @@ TEST_CASE("locus window chord cap: turns both ways count as the sine bound; one 
   detail::LocusWindow hw(hook, stats, 1000, 60.0);
   CHECK(hw.turning_chord_cap(0.0, hook.length(), tol) == 0.0);
 }
+
+TEST_CASE("locus window trial positions: within kTrialPositionUlps of the evaluated position on arcs, equal on lines") {
+  // Random arcs (radii 1 mm to 50 cm, centres within 5 cm of the origin, start angles over three
+  // turns, either direction) after a line, walked as trial rollouts walk them: forward by steps of
+  // up to a tenth of a radian (re-anchored past kTrialRotationRad), now and then back to an earlier
+  // point (the next trial). trial_at must stay within kTrialPositionUlps eps (|centre| + r) of at()
+  // per axis, equal it on the line, and must have taken the rotation (not only new anchors: some
+  // positions differ from at()).
+  std::mt19937 rng(59);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double eps = std::numeric_limits<double>::epsilon();
+  double worst = 0.0;
+  int rotated = 0, compared = 0;
+  for (int shape = 0; shape < 400; ++shape) {
+    const double r = 1e-3 * std::pow(500.0, unit(rng));
+    Locus locus(Vector2d(unit(rng) - 0.5, unit(rng) - 0.5) * 0.1);
+    locus.line_to(locus.start() + Vector2d(unit(rng) - 0.5, unit(rng) - 0.5) * 0.01);
+    const double sweep = (unit(rng) < 0.5 ? -1.0 : 1.0) * (0.2 + 6.0 * unit(rng));
+    const double a0 = detail::kTwoPi * (unit(rng) - 0.5) * 3.0;
+    const Vector2d centre = locus.end() - r * Vector2d(std::cos(a0), std::sin(a0));
+    locus.arc(centre, sweep);
+    MintimeStats stats;
+    detail::LocusWindow win(locus, stats, 100000000, 60.0);
+    const double line = locus.segment(0).length_m, scale = centre.cwiseAbs().maxCoeff() + r;
+    double s = 0.0;
+    for (int step = 0; step < 400; ++step) {
+      s = unit(rng) < 0.05 ? locus.length() * unit(rng) : std::min(locus.length(), s + 0.1 * r * unit(rng));
+      const Vector2d fast = win.trial_at(s), exact = win.at(s);
+      if (s < line) {
+        REQUIRE(fast == exact);
+        continue;
+      }
+      worst = std::max(worst, (fast - exact).cwiseAbs().maxCoeff() / (eps * scale));
+      rotated += fast != exact ? 1 : 0;
+      ++compared;
+    }
+  }
+  CHECK(worst <= detail::LocusWindow::kTrialPositionUlps);
+  CHECK(rotated > compared / 10);  // 17% here: the others rotate to the very double
+  MESSAGE("trial_at: worst " << worst << " eps (|centre| + r), " << rotated << " of " << compared << " differ from at()");
+}

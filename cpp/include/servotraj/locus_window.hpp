@@ -85,6 +85,17 @@ class LocusWindow {
     return seg.position(std::clamp(s - starts_[k], 0.0, seg.length_m));
   }
 
+  //! locus.position(s) for a trial rollout, whose samples are never kept: the same double on a line
+  //! or a clothoid; on an arc within kTrialPositionUlps ulps of (|centre| + r) of it, from the
+  //! (cos, sin) of the last anchor angle on that arc by one rotation through a Taylor series
+  //! (no sincos) while the angle stays within kTrialRotationRad of the anchor, else from a new
+  //! anchor (sincos, the very double at(s) gives).
+  Vector2d trial_at(double s) const;
+  //! The bound of trial_at's distance from at(s) per axis, in units of eps (|centre| + r).
+  static constexpr double kTrialPositionUlps = 8.0;
+  //! The largest rotation trial_at takes from its anchor (rad).
+  static constexpr double kTrialRotationRad = 0.25;
+
   //! Arc length where segment k starts (k = the segment count: the locus's length) (m).
   double segment_start(std::size_t k) const { return starts_[k]; }
   //! Segment k of the locus.
@@ -307,6 +318,9 @@ class LocusWindow {
   std::vector<double> starts_;       // segment_start(k) for k = 0..segment_count()
   mutable std::size_t hint_ = 0;     // segment of the last position evaluated
   mutable int last_entry_axis_ = 0;  // arc_front's axis that entered last, tried first next time
+  // trial_at's anchor: its arc (none: the segment count), angle and (cos, sin) there.
+  mutable std::size_t anchor_seg_ = std::numeric_limits<std::size_t>::max();
+  mutable double anchor_rad_ = 0.0, anchor_cos_ = 1.0, anchor_sin_ = 0.0;
   // step_floor's kept floors per segment (NaN: not yet) and the limits they are for.
   mutable std::vector<double> floors_;
   mutable double floor_h_ = std::numeric_limits<double>::quiet_NaN();
