@@ -220,10 +220,9 @@ Vector2d LocusWindow::trial_at(double s) const {
   // sin d - d and cos d - 1, Taylor to d^13 and d^12, in d^2 by Estrin's scheme (pairs of terms,
   // then d^4 and d^8 apart): half the dependent operations of Horner's, the same error bound.
   const double d2 = d * d, d4 = d2 * d2, d8 = d4 * d4;
-  const double sin_d =
-      d + d * d2 *
-              ((-1.0 / 6 + d2 * (1.0 / 120)) + d4 * (-1.0 / 5040 + d2 * (1.0 / 362880)) +
-               d8 * (-1.0 / 39916800 + d2 * (1.0 / 6227020800.0)));
+  const double sin_d = d + d * d2 *
+                               ((-1.0 / 6 + d2 * (1.0 / 120)) + d4 * (-1.0 / 5040 + d2 * (1.0 / 362880)) +
+                                d8 * (-1.0 / 39916800 + d2 * (1.0 / 6227020800.0)));
   const double cos_d_m1 = d2 * ((-1.0 / 2 + d2 * (1.0 / 24)) + d4 * (-1.0 / 720 + d2 * (1.0 / 40320)) +
                                 d8 * (-1.0 / 3628800 + d2 * (1.0 / 479001600.0)));
   const double c = anchor_cos_ + (anchor_cos_ * cos_d_m1 - anchor_sin_ * sin_d);

@@ -280,5 +280,6 @@ TEST_CASE("locus window trial positions: within kTrialPositionUlps of the evalua
   }
   CHECK(worst <= detail::LocusWindow::kTrialPositionUlps);
   CHECK(rotated > compared / 10);  // 17% here: the others rotate to the very double
-  MESSAGE("trial_at: worst " << worst << " eps (|centre| + r), " << rotated << " of " << compared << " differ from at()");
+  MESSAGE("trial_at: worst " << worst << " eps (|centre| + r), " << rotated << " of " << compared
+                             << " differ from at()");
 }
