@@ -1,7 +1,8 @@
 """Why real programs plan above their certificate: each motion block's gap split by cause, on a list
 of G-code files (real programs kept out of the repository, e.g. /tmp/wild/accepted.txt).
 
-    .venv/bin/python bench/wild_gaps.py LIST_OR_FILES... [--above 0.005] [--json FILE] [--set KEY=VALUE ...]
+    .venv/bin/python bench/wild_gaps.py LIST_OR_FILES... [--gaps SWEEP.jsonl [--above 0.005]] [--json FILE]
+        [--set KEY=VALUE ...]
 
 Every file is planned as ``servotraj program FILE`` plans it (default machine unless ``--set``), and
 every motion block whose plan is more than a period above its sampled certificate is planned again
