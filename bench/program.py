@@ -136,21 +136,31 @@ def _plan_main(path: str) -> int:
     return 0
 
 
-def _cli_child(path: Path) -> Dict[str, Any]:
-    """``servotraj program FILE`` end to end in a fresh interpreter: wall time and peak RSS (VmHWM)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        start = time.perf_counter()
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--cli-child", str(path),
-                               str(Path(tmp) / "out")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        wall = time.perf_counter() - start
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+def _child(*args: str) -> Dict[str, Any]:
+    """This script as a fresh interpreter with ``args``: its exit status, wall and CPU time, and the
+    peak RSS (VmHWM) it prints."""
+    start = time.perf_counter()
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), *args], stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     peak = None
     for line in proc.stdout.splitlines():
         if line.startswith(PEAK_TAG):
             peak = int(line[len(PEAK_TAG):]) / 1024.0
     return {"status": proc.returncode, "wall_s": wall, "cpu_s": cpu, "peak_mib": peak, "output": proc.stdout[-300:]}
+
+
+def _cli_child(path: Path) -> Dict[str, Any]:
+    """``servotraj program FILE`` end to end in a fresh interpreter: wall time and peak RSS (VmHWM);
+    then (``verify``) ``servotraj verify`` of the folder it wrote, in a fresh interpreter of its own."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = _child("--cli-child", str(path), str(Path(tmp) / "out"))
+        if out["status"] == 0:
+            out["verify"] = _child("--verify-child", str(Path(tmp) / "out"))
+    return out
 
 
 def _jerk_steps_growth() -> List[Dict[str, Any]]:
@@ -243,6 +253,12 @@ def run(size: str = "full") -> List[Dict[str, Any]]:
                         note=f"wall {cli['wall_s']:.2f} s"))
         rows.append(row(SECTION, case, "peak RSS of that process", unit="MiB", servotraj=cli["peak_mib"],
                         note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
+        v = cli["verify"]
+        rows.append(row(SECTION, case, "`servotraj verify DIR` of that plan (fresh process; trajectory.csv read in "
+                        "pieces), CPU", unit="s", servotraj=v["cpu_s"],
+                        note=f"wall {v['wall_s']:.2f} s; exit {v['status']}"))
+        rows.append(row(SECTION, case, "peak RSS of that process", unit="MiB", servotraj=v["peak_mib"],
+                        note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
     rows += _jerk_steps_growth()
     if size == "full":
         for other in sorted(FOLDER.iterdir()):
@@ -264,6 +280,16 @@ def _cli_main(path: str, out: str) -> int:
     return status
 
 
+def _verify_main(out: str) -> int:
+    from servotraj.cli import main as cli
+
+    status = cli(["verify", out])
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            print(f"{PEAK_TAG}{int(line.split()[1])}", flush=True)
+    return status
+
+
 def main(argv: List[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--folder", type=Path, default=FOLDER)
@@ -272,9 +298,12 @@ def main(argv: List[str] | None = None) -> int:
     ap.add_argument("overrides", nargs="*", help="key=value program settings")
     ap.add_argument("--cli-child", nargs=2, metavar=("FILE", "OUT"), help=argparse.SUPPRESS)
     ap.add_argument("--plan-child", metavar="FILE", help=argparse.SUPPRESS)
+    ap.add_argument("--verify-child", metavar="OUT", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.cli_child:
         return _cli_main(*args.cli_child)
+    if args.verify_child:
+        return _verify_main(args.verify_child)
     if args.plan_child:
         return _plan_main(args.plan_child)
     if not args.folder.is_dir():

@@ -31,7 +31,8 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["atomic_output", "write_csv", "read_csv", "write_json", "read_json", "jsonable", "read_plan",
+__all__ = ["atomic_output", "write_csv", "CsvWriter", "read_csv", "read_csv_chunks", "MAX_STREAMED_PLAN_BYTES",
+           "write_json", "read_json", "jsonable", "read_plan",
            "read_input_bytes", "force_overwrite", "MANIFEST", "SOURCE_PREFIX", "file_sha256",
            "MAX_INPUT_BYTES", "MAX_PLAN_BYTES"]
 
@@ -41,8 +42,13 @@ MANIFEST = ".servotraj"
 SOURCE_PREFIX = "locus_source"
 #: Largest locus, G-code or config file read (bytes).
 MAX_INPUT_BYTES = 32 * 2 ** 20
-#: Largest trajectory.csv or summary.json read back (bytes).
+#: Largest trajectory.csv or summary.json read back whole (bytes).
 MAX_PLAN_BYTES = 1024 * 2 ** 20
+#: Largest trajectory.csv read back in pieces (:func:`read_csv_chunks`: a whole program's, whose memory
+#: does not grow with it): 64 GiB, about 470 M samples (650 h at T = 5 ms); only the time grows.
+MAX_STREAMED_PLAN_BYTES = 64 * 2 ** 30
+#: Bytes of CSV text parsed at a time by read_csv_chunks (about 60 000 rows of a program plan).
+_CSV_READ_BYTES = 8 * 2 ** 20
 
 _FORCE: contextvars.ContextVar[bool] = contextvars.ContextVar("servotraj_force", default=False)
 # Staging and old folders beside DIR: short names (a 250-character DIR still fits), with the pid so a
@@ -351,6 +357,113 @@ def write_csv(path: Path | str, header: Sequence[str], columns: Sequence[Any], p
         for first in range(0, rows, _CSV_BLOCK_ROWS):
             block = np.column_stack([c[first:first + _CSV_BLOCK_ROWS] for c in cols])
             f.write(_core.csv_rows(block, int(precision)))
+
+
+class CsvWriter:
+    """:func:`write_csv` a piece at a time: the header once, then each call's rows (the same bytes
+    as one call with the pieces' columns joined; nothing is held between calls)."""
+
+    def __init__(self, path: Path | str, header: Sequence[str], precision: int = 12):
+        self.header, self.precision = list(header), int(precision)
+        self.rows = 0  #: rows written so far
+        self._file = open(path, "wb")
+        self._file.write((",".join(self.header) + "\n").encode("utf-8"))
+
+    def write(self, columns: Sequence[Any]) -> None:
+        """Append equal-length columns, in header order."""
+        from . import _core
+
+        cols = [np.asarray(c, dtype=float).reshape(-1) for c in columns]
+        if len(cols) != len(self.header):
+            raise ValueError(f"{len(self.header)} header names for {len(cols)} columns")
+        rows = cols[0].size if cols else 0
+        if any(c.size != rows for c in cols):
+            raise ValueError("columns of different lengths")
+        for first in range(0, rows, _CSV_BLOCK_ROWS):
+            block = np.column_stack([c[first:first + _CSV_BLOCK_ROWS] for c in cols])
+            self._file.write(_core.csv_rows(block, self.precision))
+        self.rows += rows
+
+    def close(self) -> None:
+        """Flush and close the file."""
+        self._file.close()
+
+    def __enter__(self) -> "CsvWriter":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+def read_csv_chunks(path: Path | str, max_bytes: int = MAX_STREAMED_PLAN_BYTES) -> Iterator[Dict[str, np.ndarray]]:
+    """A CSV written by :func:`write_csv` as dicts of column name -> numpy array, a few MB of text
+    at a time (whole rows; the rows of all the pieces are those :func:`read_csv` returns at once).
+
+    Raises InputError naming the file for a file that is not regular or larger than ``max_bytes``,
+    and for an empty file, a missing header, no data rows, ragged rows or a value that is no number
+    (as :func:`read_plan` words them)."""
+    path = Path(path)
+
+    def bad(why: Any) -> InputError:
+        return InputError(f"{path}: not a servotraj trajectory: {why}")
+
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as e:
+        raise InputError(f"{path}: cannot read CSV file: {e.strerror or e}") from None
+    with os.fdopen(fd, "rb") as f:
+        st = os.fstat(f.fileno())
+        if stat.S_ISDIR(st.st_mode):
+            raise InputError(f"{path}: cannot read CSV file: Is a directory")
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(f"{path}: cannot read CSV file: not a regular file")
+        if st.st_size > max_bytes:
+            raise InputError(f"{path}: CSV file is {st.st_size / 2 ** 20:.1f} MB, more than the "
+                             f"{max_bytes / 2 ** 20:.0f} MB servotraj reads")
+        total = 0
+        header: List[str] = []
+        rest = b""
+        rows = 0
+        while True:
+            try:
+                block = f.read(_CSV_READ_BYTES)
+            except OSError as e:
+                raise InputError(f"{path}: cannot read CSV file: {e.strerror or e}") from None
+            total += len(block)
+            if total > max_bytes:  # grew while being read
+                raise InputError(f"{path}: CSV file is more than the {max_bytes / 2 ** 20:.0f} MB servotraj reads")
+            text = rest + block
+            cut = text.rfind(b"\n") + 1 if block else len(text)
+            text, rest = text[:cut], text[cut:]
+            try:
+                lines = text.decode("utf-8").splitlines()
+            except UnicodeDecodeError as e:
+                raise bad(e) from None
+            if not header:
+                if not lines:
+                    if not block:
+                        raise bad("no header line")
+                    continue
+                header = lines[0].strip().split(",")
+                lines = lines[1:]
+                if not all(name.strip() for name in header):
+                    raise bad("no header line")
+            data_rows = [line for line in lines if line.strip()]
+            if data_rows:
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("error")
+                        data = np.loadtxt(data_rows, delimiter=",", ndmin=2)
+                except (ValueError, UserWarning) as e:
+                    raise bad(e) from None
+                if data.shape[1] != len(header):
+                    raise bad(f"{len(header)} header names for {data.shape[1]} columns")
+                rows += data.shape[0]
+                yield {name: data[:, i] for i, name in enumerate(header)}
+            if not block:
+                break
+        if not rows:
+            raise bad("no data rows")
 
 
 def read_csv(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> dict:

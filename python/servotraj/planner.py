@@ -11,7 +11,11 @@ Optional members a plan may declare:
 
 - ``extra_files() -> Dict[str, Callable[[Path], None]]``: more files of the plan folder, by name,
   each written by its callable into the given path (e.g. coop's knots.csv);
-- ``csv_precision`` (int): significant digits of trajectory.csv (default 12).
+- ``csv_precision`` (int): significant digits of trajectory.csv (default 12);
+- ``column_chunks() -> Iterator[Dict[str, np.ndarray]]`` (with ``COLUMNS``, the names in file
+  order): the columns a piece at a time, for a plan too long to hold whole (a program's). Then
+  :func:`write_verified` verifies and writes trajectory.csv piece by piece and never calls
+  ``columns()``.
 
 Nothing here assumes one motion per plan: a plan of many blocks (a whole program of contours,
 rapids and dwells) is a Plan whose columns hold every sample of every block in time order.
@@ -24,7 +28,7 @@ from typing import Any, Callable, Dict, List, Protocol, Union, runtime_checkable
 import numpy as np
 
 from .errors import NoSolutionError
-from .io import atomic_output, jsonable, write_csv, write_json
+from .io import CsvWriter, atomic_output, jsonable, write_csv, write_json
 
 __all__ = ["Plan", "write_verified", "verify", "DEFAULT_CSV_PRECISION"]
 
@@ -64,6 +68,8 @@ def write_verified(out_dir: Union[Path, str], plan: Plan, *, plots: bool = True)
     when ``plots``, the figures. Returns the summary written.
 
     Raises NoSolutionError naming the failed checks, and writes nothing then."""
+    if hasattr(plan, "column_chunks"):
+        return _write_streamed(Path(out_dir) if not isinstance(out_dir, Path) else out_dir, plan, plots)
     columns, summary, report = verify(plan)
     if not report.ok:
         failed = "; ".join(c.line() for c in report.failures())
@@ -73,6 +79,33 @@ def write_verified(out_dir: Union[Path, str], plan: Plan, *, plots: bool = True)
     precision = int(getattr(plan, "csv_precision", DEFAULT_CSV_PRECISION))
     with atomic_output(out_dir) as stage:
         write_csv(stage / "trajectory.csv", list(columns), list(columns.values()), precision=precision)
+        write_json(stage / "summary.json", summary)
+        for name, write in extra.items():
+            write(stage / name)
+        if plots:
+            plan.write_plots(stage)
+    return summary
+
+
+def _write_streamed(out_dir: Path, plan: Any, plots: bool) -> Dict[str, Any]:
+    """write_verified for a plan that gives its columns a piece at a time (``column_chunks``): the
+    same checks and files, in memory that does not grow with its samples. trajectory.csv is written
+    into the staging folder, which becomes DIR only once everything is written."""
+    from .verify import verify_chunks
+
+    summary = jsonable(plan.summary())
+    report = verify_chunks(plan.column_chunks, summary)
+    if not report.ok:
+        failed = "; ".join(c.line() for c in report.failures())
+        raise NoSolutionError(f"the plan fails its independent verification, nothing written: {failed}")
+    summary["verification"] = [dict(c.__dict__) for c in report.checks]
+    extra: Dict[str, Callable[[Path], None]] = plan.extra_files() if hasattr(plan, "extra_files") else {}
+    precision = int(getattr(plan, "csv_precision", DEFAULT_CSV_PRECISION))
+    header = list(plan.COLUMNS)
+    with atomic_output(out_dir) as stage:
+        with CsvWriter(stage / "trajectory.csv", header, precision=precision) as csv:
+            for chunk in plan.column_chunks():
+                csv.write([chunk[name] for name in header])
         write_json(stage / "summary.json", summary)
         for name, write in extra.items():
             write(stage / name)

@@ -9,12 +9,14 @@ import numpy as np
 
 from .plots_common import pyplot, save_figure
 
-__all__ = ["write_plots", "speed_envelope"]
+__all__ = ["write_plots", "speed_envelope", "MAX_DRAWN"]
 
 _KIND_COLOUR = {"contour": "tab:blue", "rapid": "tab:orange", "dwell": "tab:green", "stop": "tab:red",
                 "end": "tab:gray"}
 # More segments than this are thinned for drawing only (the files keep every sample).
 _MAX_DRAWN = 60_000
+#: The same, public: the program's plot series are thinned to it as the plan is scanned (program._scan).
+MAX_DRAWN = _MAX_DRAWN
 #: Shades of the speed colour map (matplotlib's viridis has 256).
 _SHADES = 256
 
@@ -38,13 +40,13 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     out_dir = Path(out_dir)
     files: List[Path] = []
     name = plan.program.path.name
-    T = plan.machine.sample_time_s
-    c = plan.relative  # m, like every plot and animation
-    speed = plan.step_lengths_m() / T
-    stride, starts, fastest, slowest = speed_envelope(speed)
+    # The series thinned as the plan was scanned (speed_envelope's pieces: every extreme kept), not
+    # the samples: a long program's are millions.
+    series = plan.plot_series()
+    stride, fastest, slowest = series.stride, series.fastest, series.slowest
+    pts = series.points  # m, like every plot and animation
 
     fig, ax = plt.subplots(figsize=(8, 6.5))
-    pts = c[np.append(starts, len(c) - 1)] if speed.size else c[:1]
     if len(pts) > 1:
         # One polyline per run of pieces in the same one of the colour map's 256 colours: the picture
         # of one LineCollection segment per piece (the colour map has no finer shades), drawn as tens
@@ -67,14 +69,14 @@ def write_plots(plan, out_dir: Path) -> List[Path]:
     files.append(save_figure(fig, out_dir / "program_path.png"))
 
     fig, ax = plt.subplots(figsize=(10, 4.5))
-    tt = plan.t[1:][starts] if speed.size else plan.t[:0]
+    tt = series.t
     if stride > 1:
         line, = ax.plot(tt, fastest, lw=0.7, label=f"speed (chord / T): fastest and slowest of each {stride} steps")
         ax.plot(tt, slowest, lw=0.7, color=line.get_color())
     else:
-        ax.plot(tt, speed, lw=0.7, label="speed (chord / T)")
-    cap = plan.cap[1:][starts] if speed.size else plan.cap[:0]
-    feed = plan.on_feed_move()[1:][starts] if speed.size else np.zeros(0, dtype=bool)
+        ax.plot(tt, fastest, lw=0.7, label="speed (chord / T)")
+    cap = series.cap
+    feed = series.feed
     finite = np.isfinite(cap)
     # A rapid's cap is the machine's speed limit along it, not an F: labelled apart.
     ax.plot(tt, np.where(finite & feed, cap, np.nan), lw=0.9, color="r", ls="--", label="feed cap F (XY)")

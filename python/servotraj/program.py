@@ -45,7 +45,7 @@ import time
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -125,6 +125,8 @@ SCHEMA = Schema({
 })
 
 
+#: Samples per piece of column_chunks (a multiple of _TAKE_ROWS: the summary's sums add the same pieces).
+CHUNK_ROWS = 1 << 17
 #: Steps from which the step lengths are computed in two threads (numpy's loops release the GIL).
 _HALVED_STEPS = 1 << 18
 
@@ -274,12 +276,7 @@ class ProgramPlan:
 
     program: Program  #: what was read
     blocks: List[Block]  #: in program order
-    t: np.ndarray  #: sample times (s)
-    robot_a: np.ndarray  #: robot A's end effector (n, 2), common frame (m)
-    robot_b: np.ndarray  #: robot B's end effector (n, 2), common frame (m)
-    relative: np.ndarray  #: tool relative to the workpiece (n, 2), program coordinates (m)
-    line: np.ndarray  #: source line of the move under way at each sample
-    cap: np.ndarray  #: speed cap (F) in force at each sample (m/s, inf: none)
+    parts: List["_Part"]  #: each block's sample writer, in program order (what the samples are made from)
     machine: _Machine  #: the limits planned under
     warnings: List[str]  #: the reader's and the planner's
     planning_time_s: float  #: wall time of the whole planning (s)
@@ -287,11 +284,67 @@ class ProgramPlan:
     blending_applied: bool  #: corners were blended (else exact stops)
     #: trajectory.csv digits: all of a double, so the re-read samples pass the same checks
     csv_precision = 17
+    #: trajectory.csv's columns, in file order
+    COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc", "line")
+
+    # The samples are written from each block's plan (its arc lengths) when asked for: a piece at a
+    # time by column_chunks (trajectory.csv, the verification, the summary's figures and the plots'
+    # thinned series: memory that does not grow with the cycle time), or whole, once, by the column
+    # attributes below (t, robot_a, ...: for callers that want the arrays; a 13 h program's are 1.7 GB).
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times (s), all in memory (written on first use)."""
+        return self._whole()[0]
+
+    @property
+    def robot_a(self) -> np.ndarray:
+        """Robot A's end effector (n, 2), common frame (m), all in memory."""
+        return self._whole()[1]
+
+    @property
+    def robot_b(self) -> np.ndarray:
+        """Robot B's end effector (n, 2), common frame (m), all in memory."""
+        return self._whole()[2]
+
+    @property
+    def relative(self) -> np.ndarray:
+        """Tool relative to the workpiece (n, 2), program coordinates (m), all in memory."""
+        return self._whole()[3]
+
+    @property
+    def line(self) -> np.ndarray:
+        """Source line of the move under way at each sample, all in memory."""
+        return self._whole()[4]
+
+    @property
+    def cap(self) -> np.ndarray:
+        """Speed cap (F) in force at each sample (m/s, inf: none), all in memory."""
+        return self._whole()[5]
+
+    @property
+    def samples(self) -> int:
+        """How many samples the plan has."""
+        return int(sum(part.n for part in self.parts))
+
+    def _whole(self) -> Tuple[np.ndarray, ...]:
+        if getattr(self, "_whole_cache", None) is None:
+            self._whole_cache = _write_parts(self.parts)
+        return self._whole_cache
+
+    def column_chunks(self, rows: int = CHUNK_ROWS) -> Iterator[Dict[str, np.ndarray]]:
+        """The trajectory.csv columns (COLUMNS) a piece of at most ``rows`` samples at a time, written
+        afresh from the blocks' plans into buffers that the next piece overwrites (copy what you
+        keep); the pieces start at multiples of ``rows``. Nothing of the whole is held."""
+        for t, a, b, c, line, _cap in _chunks(self.parts, rows):
+            yield {"t": t, "xa": a[:, 0], "ya": a[:, 1], "xb": b[:, 0], "yb": b[:, 1], "xc": c[:, 0], "yc": c[:, 1],
+                   "line": line.astype(float)}
 
     @property
     def duration_s(self) -> float:
         """The cycle time (s)."""
-        return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+        st = self._stats
+        return st.t_last - st.t_first if st.samples else 0.0
 
     @property
     def limit_s(self) -> float:
@@ -305,7 +358,8 @@ class ProgramPlan:
         return self.duration_s / lim - 1.0 if lim > 0 else None
 
     def columns(self) -> Dict[str, np.ndarray]:
-        """The trajectory.csv columns: t, xa, ya, xb, yb, xc, yc, line."""
+        """The trajectory.csv columns: t, xa, ya, xb, yb, xc, yc, line, all in memory (written once,
+        then kept: :meth:`column_chunks` gives them a piece at a time instead)."""
         return {"t": self.t, "xa": self.robot_a[:, 0], "ya": self.robot_a[:, 1], "xb": self.robot_b[:, 0],
                 "yb": self.robot_b[:, 1], "xc": self.relative[:, 0], "yc": self.relative[:, 1],
                 "line": self.line.astype(float)}
@@ -313,8 +367,7 @@ class ProgramPlan:
     def on_feed_move(self) -> np.ndarray:
         """Whether each sample's line is a feed move's (not a rapid's, a stop's or a dwell's): a rapid's
         cap column holds the machine's speed, not an F."""
-        feed_lines = np.unique(np.asarray([mv.line for mv in self.program.moves if not mv.rapid and mv.moves_xy],
-                                          dtype=float))
+        feed_lines = self._feed_lines()
         out = np.empty(self.line.size, dtype=bool)
         for i in range(0, self.line.size, _TAKE_ROWS):
             out[i:i + _TAKE_ROWS] = np.isin(self.line[i:i + _TAKE_ROWS], feed_lines)
@@ -325,49 +378,20 @@ class ProgramPlan:
         (1: at F throughout; None: no such step). A step's cap is the smaller of its two samples'
         caps where the sample is on a feed move (verify holds it to the least F of every move it
         touches, so this one is never below verify's); rapids, stops and dwells count 0."""
-        if self.t.size < 2:
-            return None
-        # Chunk by chunk: no full-length temporary (a long program's samples are millions, and each
-        # fresh page costs more than the arithmetic). The sums add the chunks' sums.
-        steps = self._steps()
-        feed = self.on_feed_move()
-        allowed = travelled = 0.0
-        any_ok = False
-        for i in range(0, steps.size, _TAKE_ROWS):
-            j = min(i + _TAKE_ROWS, steps.size)
-            c = np.where(feed[i:j + 1], self.cap[i:j + 1], np.inf)
-            cap = np.minimum(c[1:], c[:-1])
-            ok = np.isfinite(cap)
-            ok &= cap > 0
-            if ok.any():
-                any_ok = True
-                allowed += float(cap[ok].sum())
-                travelled += float(steps[i:j][ok].sum())
-        if not any_ok:
-            return None
-        return travelled / (allowed * self.machine.sample_time_s)
+        return self._stats.feed_utilisation
 
     def _speed_maxima(self) -> Tuple[float, Optional[float]]:
         """The largest step speed (m/s; 0 without steps) and the largest speed over the cap in force
-        (None without a finite cap), chunk by chunk: each chunk's figures are the full-length
-        expressions' elements, so the maxima are the same doubles without three full-length
-        temporaries (tens of MB on a program of millions of samples)."""
-        T = self.machine.sample_time_s
-        if self.t.size < 2:
-            return 0.0, None
-        steps = self._steps()
-        top = -math.inf
-        ratio: Optional[float] = None
-        for i in range(0, steps.size, _TAKE_ROWS):
-            j = min(i + _TAKE_ROWS, steps.size)
-            speed = steps[i:j] / T
-            top = max(top, float(speed.max()))
-            cap = self.cap[i + 1:j + 1]
-            finite = np.isfinite(cap) & (speed > 0)
-            if finite.any():
-                r = float(np.max(speed[finite] / cap[finite]))
-                ratio = r if ratio is None else max(ratio, r)
-        return top, ratio
+        (None without a finite cap)."""
+        return self._stats.top_speed_m_s, self._stats.speed_over_cap
+
+    def plot_series(self) -> "_PlotSeries":
+        """What the plots draw: the steps' speeds thinned with every extreme kept (plots_program)."""
+        return self._stats.plot
+
+    def _feed_lines(self) -> np.ndarray:
+        return np.unique(np.asarray([mv.line for mv in self.program.moves if not mv.rapid and mv.moves_xy],
+                                    dtype=float))
 
     def step_lengths_m(self) -> np.ndarray:
         """The length of every step of the relative motion (m), computed once (summary and plots)."""
@@ -406,7 +430,7 @@ class ProgramPlan:
             "planning_time_s": self.planning_time_s,
             "robots": m.robots,
             "sample_time_s": T,
-            "samples": int(self.t.size),
+            "samples": self._stats.samples,
             "max_speed_m_s": top_speed,
             "max_speed_over_feed": ratio,
             "feed_utilisation": self.feed_utilisation(),
@@ -533,8 +557,7 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     # Every block's samples are written once, straight into the program's columns, after the last
     # block is planned (the core keeps only each motion block's arc lengths until then): a long
     # program's samples are held once, not copied from each block's result and joined again.
-    parts: List[Callable[..., None]] = []
-    sizes: List[int] = []
+    parts: List[_Part] = []
     t_end: Optional[float] = None
     amax_scalar = min(min(m.amax_a), min(m.amax_b) if m.robots == 2 else math.inf)
     core_writes = hasattr(_core, "write_mintime_samples") and _planner_accepts("sample_columns")
@@ -545,15 +568,15 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         nonlocal t_end, a_pos, b_pos, c_pos
         offset = 0.0 if t_end is None else t_end + T
 
-        def write_all(t: np.ndarray, *cols: np.ndarray) -> None:
-            for i in range(0, n, _TAKE_ROWS):  # i T + offset, no full-length temporary
-                chunk = t[i:i + _TAKE_ROWS]
+        def write_all(lo: int, hi: int, t: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, line: np.ndarray,
+                      cap: np.ndarray, checked: bool) -> None:
+            for i in range(lo, hi, _TAKE_ROWS):  # i T + offset, no full-length temporary
+                chunk = t[i - lo:i - lo + _TAKE_ROWS]
                 np.multiply(np.arange(i, i + chunk.size, dtype=float), T, out=chunk)
                 chunk += offset
-            write(*cols)
+            write(lo, hi, a, b, c, line, cap, checked)
 
-        parts.append(write_all)
-        sizes.append(n)
+        parts.append(_Part(n, write_all))
         t_end = float(np.float64(n - 1) * T + offset)
         a_pos, b_pos, c_pos = a_last, b_last, c_last
 
@@ -561,7 +584,8 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         n = max(1, n)
         a0, b0, c0 = a_pos, b_pos, c_pos
 
-        def write(a: np.ndarray, b: np.ndarray, c: np.ndarray, ln: np.ndarray, cap: np.ndarray) -> None:
+        def write(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, ln: np.ndarray, cap: np.ndarray,
+                  checked: bool) -> None:
             a[:] = a0
             b[:] = b0
             c[:] = c0
@@ -716,8 +740,11 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     if coupled:
         warnings.append(f"Z changes during {coupled} XY move(s): Z's speed is held within [z] vmax through the XY "
                         f"speed cap, but its acceleration is not planned (Z coupling dropped)")
-    cols = _write_parts(parts, sizes)
-    out = ProgramPlan(program, blocks, *cols, m, warnings, time.perf_counter() - t0, has_caps, blending)
+    out = ProgramPlan(program, blocks, parts, m, warnings, 0.0, has_caps, blending)
+    # Every sample written once, a piece at a time, for the summary's figures and the plots' series
+    # (and each block's travel checked): none is kept.
+    out._stats = _scan(parts, T, out._feed_lines())
+    out.planning_time_s = time.perf_counter() - t0
     gap = out.optimality_gap
     if gap is not None and gap > GAP_GOAL:
         # Say why the gap is above the issue's goal: on the sampled clock a rest-to-rest motion block
@@ -834,9 +861,11 @@ def _add_motion(add: Callable[..., None], p: Any, locus: "_core.Locus", seg_line
         last = _split.StepSplit(step.direction, step.a_m[-1:], step.b_m[-1:])
         _split.write_step_split(last, q0, a_pos, b_pos, *ends)
 
-        def positions(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
+        def positions(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, checked: bool) -> None:
+            part = _split.StepSplit(step.direction, step.a_m[lo:hi], step.b_m[lo:hi])
             try:
-                _split.write_step_split(step, q0, a_pos, b_pos, a, b, c, travel=travel, sample_time=p.sample_time_s)
+                _split.write_step_split(part, q0, a_pos, b_pos, a, b, c, travel=travel if checked else (None, None),
+                                        sample_time=p.sample_time_s)
             except NoSolutionError as e:
                 raise NoSolutionError(f"{where}: {e}") from None
 
@@ -845,14 +874,14 @@ def _add_motion(add: Callable[..., None], p: Any, locus: "_core.Locus", seg_line
         # The input of the plan's own robots from this block's start; its last sample without the
         # travel (the whole block is checked when it is written).
         inp = mintime.samples_input(p.robots, p.sample_time_s, a_pos, b_pos, p.robot_a_limits, p.robot_b_limits)
+        free = mintime.samples_input(p.robots, p.sample_time_s, a_pos, b_pos)
         split = np.asarray(p.split_a, dtype=float)
         ends = [np.empty((1, 2)) for _ in range(3)]
-        _core.write_mintime_samples(locus, mintime.samples_input(p.robots, p.sample_time_s, a_pos, b_pos), split,
-                                    s[-1:], *ends)
+        _core.write_mintime_samples(locus, free, split, s[-1:], *ends)
 
-        def positions(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
+        def positions(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, checked: bool) -> None:
             try:
-                _core.write_mintime_samples(locus, inp, split, s, a, b, c)
+                _core.write_mintime_samples(locus, inp if checked else free, split, s[lo:hi], a, b, c)
             except NoSolutionError as e:
                 raise NoSolutionError(f"{where}: {e}") from None
 
@@ -860,16 +889,17 @@ def _add_motion(add: Callable[..., None], p: Any, locus: "_core.Locus", seg_line
     else:
         a_src, b_src, c_src = np.asarray(p.robot_a), np.asarray(p.robot_b), np.asarray(p.relative)
 
-        def positions(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
-            a[:], b[:], c[:] = a_src, b_src, c_src
+        def positions(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, checked: bool) -> None:
+            a[:], b[:], c[:] = a_src[lo:hi], b_src[lo:hi], c_src[lo:hi]
 
         a_last, b_last, c_last = a_src[-1].copy(), b_src[-1].copy(), c_src[-1].copy()
 
-    def write(a: np.ndarray, b: np.ndarray, c: np.ndarray, line: np.ndarray, cap: np.ndarray) -> None:
-        positions(a, b, c)
+    def write(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, line: np.ndarray, cap: np.ndarray,
+              checked: bool) -> None:
+        positions(lo, hi, a, b, c, checked)
         # A sample at a joint belongs to the move under way: the one it starts, except at the end.
-        _core.segments_under_way(locus, s, line)
-        for i in range(0, n, _TAKE_ROWS):
+        _core.segments_under_way(locus, s[lo:hi], line)
+        for i in range(0, hi - lo, _TAKE_ROWS):
             seg = line[i:i + _TAKE_ROWS]
             np.take(seg_caps, seg, out=cap[i:i + _TAKE_ROWS])
             seg[:] = seg_lines[seg]
@@ -1024,25 +1054,170 @@ def _micro_block(moves: Sequence[Move], m: _Machine, a_pos: np.ndarray, b_pos: n
             v_rel = (m.vmax_a[j] + (m.vmax_b[j] if two else 0.0)) * T
             cert = max(cert, T * _steps_to_rest(float(dj), h_rel, v_rel).size)
 
-    def write(a: np.ndarray, b: np.ndarray, c: np.ndarray, ln: np.ndarray, cap: np.ndarray) -> None:
-        a[:], b[:], c[:], ln[:], cap[:] = a_arr, b_arr, rel_arr, ln_arr, cap_arr
+    def write(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, ln: np.ndarray, cap: np.ndarray,
+              checked: bool) -> None:
+        a[:], b[:], c[:], ln[:], cap[:] = a_arr[lo:hi], b_arr[lo:hi], rel_arr[lo:hi], ln_arr[lo:hi], cap_arr[lo:hi]
 
     return len(rel), write, a_arr[-1].copy(), b_arr[-1].copy(), rel_arr[-1].copy(), cert
 
 
-def _write_parts(parts: List[Callable[..., None]], sizes: List[int]) -> Tuple[np.ndarray, ...]:
+@dataclass
+class _Part:
+    """One block's samples: ``n`` rows, written by ``write(lo, hi, t, a, b, c, line, cap, checked)``
+    for its rows lo .. hi - 1 into arrays of hi - lo rows (each row depends on its own sample
+    alone, so any split of the rows writes the same values); ``checked``: raise where a robot
+    leaves its travel (the message names the time from the first row written)."""
+
+    n: int  #: the block's samples
+    write: Callable[..., None]  #: the writer, as above
+
+
+def _buffers(n: int) -> Tuple[np.ndarray, ...]:
+    return np.empty(n), np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2)), np.empty(n, dtype=np.int64), np.empty(n)
+
+
+def _write_parts(parts: List[_Part]) -> Tuple[np.ndarray, ...]:
     """The program's columns, allocated once and written block by block: t, A, B, relative, line, cap."""
-    n = int(sum(sizes))
-    t = np.empty(n)
-    a, b, c = (np.empty((n, 2)) for _ in range(3))
-    line = np.empty(n, dtype=np.int64)
-    cap = np.empty(n)
+    cols = _buffers(int(sum(part.n for part in parts)))
     i = 0
-    for write, k in zip(parts, sizes):
-        write(t[i:i + k], a[i:i + k], b[i:i + k], c[i:i + k], line[i:i + k], cap[i:i + k])
-        i += k
-    parts.clear()
-    return t, a, b, c, line, cap
+    for part in parts:
+        part.write(0, part.n, *(c[i:i + part.n] for c in cols), False)
+        i += part.n
+    return cols
+
+
+def _chunks(parts: List[_Part], rows: int, checked: bool = False) -> Iterator[Tuple[np.ndarray, ...]]:
+    """The program's columns (t, A, B, relative, line, cap) ``rows`` samples at a time (the last
+    piece shorter), written into the same buffers each time. With ``checked``, each block's travel
+    is checked; where a piece of a block fails it, the whole block is written again (checked) so
+    that the message names the time as a whole block's write does."""
+    buf = _buffers(rows)
+    fill = 0
+    for part in parts:
+        done = 0
+        while done < part.n:
+            k = min(part.n - done, rows - fill)
+            try:
+                part.write(done, done + k, *(c[fill:fill + k] for c in buf), checked)
+            except NoSolutionError:
+                if checked and k != part.n:
+                    part.write(0, part.n, *_buffers(part.n), True)
+                raise
+            fill += k
+            done += k
+            if fill == rows:
+                yield buf
+                fill = 0
+    if fill:
+        yield tuple(c[:fill] for c in buf)
+
+
+@dataclass
+class _PlotSeries:
+    """The steps' speeds thinned for drawing (plots_program.speed_envelope's pieces: each of
+    ``stride`` steps, its fastest and slowest kept) and the samples the plots take at the pieces."""
+
+    stride: int  #: steps per piece
+    starts: np.ndarray  #: first step of each piece
+    fastest: np.ndarray  #: the fastest step of each piece (m/s)
+    slowest: np.ndarray  #: the slowest step of each piece (m/s)
+    points: np.ndarray  #: the relative motion at each piece's first step, and at the last sample (m)
+    t: np.ndarray  #: the time at the end of each piece's first step (s)
+    cap: np.ndarray  #: the cap in force there (m/s, inf: none)
+    feed: np.ndarray  #: whether that sample is on a feed move
+
+
+@dataclass
+class _Stats:
+    """What the summary and the plots take from the samples, found in one pass over them."""
+
+    samples: int
+    t_first: float
+    t_last: float
+    top_speed_m_s: float
+    speed_over_cap: Optional[float]
+    feed_utilisation: Optional[float]
+    plot: _PlotSeries
+
+
+def _scan(parts: List[_Part], T: float, feed_lines: np.ndarray) -> _Stats:
+    """The summary's figures and the plots' series, from the samples written a piece at a time (each
+    block's travel checked on the way). The steps are taken in windows of _TAKE_ROWS from the first,
+    as the whole columns' figures were: the same maxima, and the same sums added in the same order."""
+    from .plots_program import MAX_DRAWN
+
+    n = int(sum(part.n for part in parts))
+    steps_n = max(n - 1, 0)
+    stride = max(1, int(np.ceil(steps_n / MAX_DRAWN)))
+    starts = np.arange(0, steps_n, stride)
+    fastest = np.full(starts.size, -math.inf)
+    slowest = np.full(starts.size, math.inf)
+    points = np.empty((starts.size + 1, 2)) if steps_n else np.empty((1, 2))
+    at_t, at_cap = np.empty(starts.size), np.empty(starts.size)
+    at_feed = np.zeros(starts.size, dtype=bool)
+    top, ratio = -math.inf, None
+    allowed = travelled = 0.0
+    any_ok = False
+    t_first = t_last = 0.0
+    held: Optional[Tuple[np.ndarray, ...]] = None  # the piece before, kept until the next one's first sample
+    base = 0  # its first sample
+
+    def steps_of(c: np.ndarray, t: np.ndarray, line: np.ndarray, cap: np.ndarray, first: int, count: int) -> None:
+        """Steps first .. first + count - 1, from samples first .. first + count (c etc. from ``first``)."""
+        nonlocal top, ratio, allowed, travelled, any_ok
+        for i in range(0, count, _TAKE_ROWS):
+            j = min(i + _TAKE_ROWS, count)
+            steps = _step_lengths(c[i:j + 1])
+            speed = steps / T
+            top = max(top, float(speed.max()))
+            cp = cap[i + 1:j + 1]
+            finite = np.isfinite(cp) & (speed > 0)
+            if finite.any():
+                r = float(np.max(speed[finite] / cp[finite]))
+                ratio = r if ratio is None else max(ratio, r)
+            feed = np.isin(line[i:j + 1], feed_lines)
+            cf = np.where(feed, cap[i:j + 1], np.inf)
+            step_cap = np.minimum(cf[1:], cf[:-1])
+            ok = np.isfinite(step_cap)
+            ok &= step_cap > 0
+            if ok.any():
+                any_ok = True
+                allowed += float(step_cap[ok].sum())
+                travelled += float(steps[ok].sum())
+            # The plots' pieces: each step's piece by its global index.
+            piece = (first + i + np.arange(j - i)) // stride
+            cut = np.concatenate([[0], np.flatnonzero(np.diff(piece)) + 1])
+            k = piece[cut]
+            fastest[k] = np.maximum(fastest[k], np.maximum.reduceat(speed, cut))
+            slowest[k] = np.minimum(slowest[k], np.minimum.reduceat(speed, cut))
+            # The samples at the pieces: the relative motion at a piece's first step, the rest one later.
+            g = first + i + np.arange(j - i)
+            on = g % stride == 0
+            if on.any():
+                q = g[on] // stride
+                points[q] = c[i:j][on]
+                at_t[q], at_cap[q] = t[i + 1:j + 1][on], cap[i + 1:j + 1][on]
+                at_feed[q] = feed[1:][on]
+
+    for piece in _chunks(parts, CHUNK_ROWS, checked=True):
+        t, _a, _b, c, line, cap = piece
+        if held is None:
+            t_first = float(t[0])
+        else:
+            ht, hc, hl, hcap = held
+            steps_of(np.concatenate([hc, c[:1]]), np.concatenate([ht, t[:1]]), np.concatenate([hl, line[:1]]),
+                     np.concatenate([hcap, cap[:1]]), base, ht.size)
+            base += ht.size
+        held = (t.copy(), c.copy(), line.copy(), cap.copy())
+    if held is not None:
+        ht, hc, hl, hcap = held
+        if ht.size > 1:
+            steps_of(hc, ht, hl, hcap, base, ht.size - 1)
+        t_last = float(ht[-1])
+        points[-1] = hc[-1]
+    feed_use = travelled / (allowed * T) if any_ok else None
+    plot = _PlotSeries(stride, starts, fastest, slowest, points, at_t, at_cap, at_feed)
+    return _Stats(n, t_first, t_last, top if steps_n else 0.0, ratio, feed_use, plot)
 
 
 def _rest_samples(rest_s: float, T: float, first: bool, last: bool) -> int:

@@ -137,3 +137,26 @@ def test_write_csv_is_byte_for_byte_numpy_savetxt(tmp_path, monkeypatch):
         assert (tmp_path / "fast.csv").read_bytes() == (tmp_path / "np.csv").read_bytes()
     write_csv(tmp_path / "empty.csv", ["t"], [np.zeros(0)])
     assert (tmp_path / "empty.csv").read_bytes() == b"t\n"
+
+
+def test_csv_written_and_read_in_pieces_is_the_whole_csv(tmp_path, monkeypatch):
+    # trajectory.csv of a long program is written and read back a piece at a time: the same bytes
+    # as one write, and the same rows as one read, wherever the pieces end.
+    from servotraj import io
+
+    rng = np.random.default_rng(3)
+    cols = [rng.normal(size=1001) for _ in range(3)]
+    io.write_csv(tmp_path / "whole.csv", ["a", "b", "c"], cols, precision=17)
+    with io.CsvWriter(tmp_path / "pieces.csv", ["a", "b", "c"], precision=17) as w:
+        for i in range(0, 1001, 300):
+            w.write([c[i:i + 300] for c in cols])
+    assert (tmp_path / "pieces.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()
+    monkeypatch.setattr(io, "_CSV_READ_BYTES", 333)
+    pieces = list(io.read_csv_chunks(tmp_path / "pieces.csv"))
+    whole = io.read_csv(tmp_path / "whole.csv")
+    assert len(pieces) > 10
+    for name in "abc":
+        assert np.array_equal(np.concatenate([p[name] for p in pieces]), whole[name])
+    (tmp_path / "empty.csv").write_text("a,b,c\n")
+    with pytest.raises(io.InputError, match="no data rows"):
+        list(io.read_csv_chunks(tmp_path / "empty.csv"))

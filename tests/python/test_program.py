@@ -723,3 +723,97 @@ def test_a_move_the_core_refuses_names_the_file_when_the_program_is_read_as_a_lo
     with pytest.raises(InputError, match=r"part\.ngc:3: no Locus") as e:
         program.plan_program(read_program(path, feeds_required=False), settings)
     assert str(e.value).startswith(str(path) + ":3:")
+
+
+def _joined(p, rows):
+    pieces = [{k: v.copy() for k, v in piece.items()} for piece in p.column_chunks(rows)]
+    return {k: np.concatenate([piece[k] for piece in pieces]) for k in p.COLUMNS}, [len(x["t"]) for x in pieces]
+
+
+def test_column_chunks_join_to_the_columns_whatever_the_piece_size(tmp_path):
+    # trajectory.csv is written a piece at a time from the blocks' plans (issue 12 item 8: a 13 h
+    # program's columns were 1.7 GB): any split of a block's rows writes the same doubles.
+    p = plan(tmp_path)
+    whole = p.columns()
+    for rows in (1, 7, 1000):
+        joined, sizes = _joined(p, rows)
+        assert all(s == rows for s in sizes[:-1]) and sum(sizes) == p.samples == whole["t"].size
+        for k in p.COLUMNS:
+            assert np.array_equal(joined[k], whole[k]), (rows, k)
+
+
+def test_summary_figures_and_plot_series_from_pieces_are_the_whole_columns(tmp_path, monkeypatch):
+    # The summary's maxima and sums and the plots' thinned series come from one pass over pieces
+    # of the samples (never held whole); pieces of 128 samples and windows of 64 steps give the
+    # figures of the whole columns summed over the same windows.
+    from servotraj.plots_program import speed_envelope
+
+    monkeypatch.setattr(program, "CHUNK_ROWS", 128)
+    monkeypatch.setattr(program, "_TAKE_ROWS", 64)
+    monkeypatch.setattr("servotraj.plots_program.MAX_DRAWN", 50)
+    p = plan(tmp_path)
+    c = p.columns()
+    T = p.machine.sample_time_s
+    steps = np.hypot(np.diff(c["xc"]), np.diff(c["yc"]))
+    speed = steps / T
+    cap = p.cap
+    finite = np.isfinite(cap[1:]) & (speed > 0)
+    s = p.summary()
+    assert s["max_speed_m_s"] == float(speed.max())
+    assert s["max_speed_over_feed"] == float(np.max(speed[finite] / cap[1:][finite]))
+    feed = np.isin(p.line, [mv.line for mv in p.program.moves if not mv.rapid and mv.moves_xy])
+    cf = np.where(feed, cap, np.inf)
+    step_cap = np.minimum(cf[1:], cf[:-1])
+    ok = np.isfinite(step_cap) & (step_cap > 0)
+    allowed = travelled = 0.0
+    for i in range(0, steps.size, 64):
+        o = ok[i:i + 64]
+        allowed += float(step_cap[i:i + 64][o].sum())
+        travelled += float(steps[i:i + 64][o].sum())
+    assert s["feed_utilisation"] == travelled / (allowed * T)
+    assert s["samples"] == c["t"].size and s["duration_s"] == c["t"][-1] - c["t"][0]
+    stride, starts, fastest, slowest = speed_envelope(speed, max_drawn=50)
+    got = p.plot_series()
+    assert stride > 1 and got.stride == stride and np.array_equal(got.starts, starts)
+    assert np.array_equal(got.fastest, fastest) and np.array_equal(got.slowest, slowest)
+    assert np.array_equal(got.points, p.relative[np.append(starts, c["t"].size - 1)])
+    assert np.array_equal(got.t, c["t"][1:][starts]) and np.array_equal(got.cap, cap[1:][starts])
+    assert np.array_equal(got.feed, feed[1:][starts])
+
+
+def test_a_block_leaving_its_travel_in_a_later_piece_is_named_as_a_whole_block(tmp_path, monkeypatch):
+    # The travel is checked as the samples are written a piece at a time: a block that leaves it in
+    # a piece other than its first still names the time from the block's start, as a whole block's
+    # write does.
+    from servotraj.errors import NoSolutionError
+
+    settings = program.SCHEMA.load(overrides={"": {"program": str(write(tmp_path, PART))},
+                                              "robot_a": {"travel": [[0.0, 0.155], [0.0, 1.0]]}})
+    with pytest.raises(NoSolutionError) as whole:
+        program.plan(settings)
+    monkeypatch.setattr(program, "CHUNK_ROWS", 5)
+    with pytest.raises(NoSolutionError) as pieces:
+        program.plan(settings)
+    assert "robot A leaves its x travel" in str(whole.value) and str(pieces.value) == str(whole.value)
+
+
+def test_a_plan_failing_its_verification_writes_nothing(tmp_path, monkeypatch):
+    # The streamed write verifies the samples before trajectory.csv is written: a plan that fails
+    # (here: its summary claims a lower acceleration limit than it was planned under) leaves no
+    # folder and nothing staged beside it.
+    from servotraj.errors import NoSolutionError
+    from servotraj.planner import write_verified
+
+    p = plan(tmp_path)
+    real = program.ProgramPlan.summary
+
+    def tighter(self):
+        s = real(self)
+        s["limits"]["robot_a"]["amax_m_s2"] = [0.1, 0.1]
+        return s
+
+    monkeypatch.setattr(program.ProgramPlan, "summary", tighter)
+    out = tmp_path / "out" / "plan"
+    with pytest.raises(NoSolutionError, match="fails its independent verification, nothing written"):
+        write_verified(out, p, plots=False)
+    assert not out.exists() and (not out.parent.exists() or not list(out.parent.iterdir()))

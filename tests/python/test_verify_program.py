@@ -114,3 +114,74 @@ def test_a_dwell_inside_a_run_of_them_counts_only_its_own_periods(tmp_path):
     rows[third[-1]] = rows[third[-1]].rsplit(",", 1)[0] + ",4"  # the first dwell's last sample to the second
     path.write_text("\n".join(rows) + "\n")
     assert cli.main(["verify", str(out)]) == 1
+
+
+PROGRAM = ("G21 G90 G17\nG0 X0 Y0\nG1 X10 Y0 F3000\nG2 X20 Y0 I5 J0\nG4 P0.1\nG1 X20 Y10\nG0 Z3\nM1\n"
+           "G0 X0 Y0\nM2\n")
+
+
+def _figures(report):
+    return [(c.name, c.value, c.bound, c.ok) for c in report.checks]
+
+
+def _planned(tmp_path, *flags):
+    src = tmp_path / "p.nc"
+    src.write_text(PROGRAM)
+    out = tmp_path / "out"
+    assert cli.main(["program", str(src), "--out", str(out), "--no-plots", "--quiet", "--force", *flags]) == 0
+    return out
+
+
+@pytest.mark.parametrize("flags", [(), ("--jerk", "50"), ("--robots", "1")])
+def test_samples_in_pieces_and_windows_verify_as_the_whole_columns(tmp_path, monkeypatch, flags):
+    # A long program is verified a piece at a time (issue 12 item 8: the 13 h outline's 23.5 M
+    # samples): neighbouring samples across the windows' edges (differences, steps, line jumps,
+    # stops) and the line column's runs carried over, the figures are the whole columns' ones,
+    # on the plan and on a copy tampered with on a window's first sample.
+    from servotraj.io import read_csv, read_json
+    from servotraj.verify import verify_chunks, verify_plan
+
+    out = _planned(tmp_path, *flags)
+    summary = read_json(out / "summary.json")
+    clean = read_csv(out / "trajectory.csv")
+    n = clean["t"].size
+    bad = {k: v.copy() for k, v in clean.items()}
+    k = n // 2 // 16 * 16  # the first sample of a 16-sample window
+    bad["xa"][k] += 1e-4
+    bad["xc"][k] += 1e-4
+    whole = [_figures(verify_plan(cols, summary)) for cols in (clean, bad)]
+    assert all(ok for *_, ok in whole[0]) and not all(ok for *_, ok in whole[1])
+    monkeypatch.setattr(verify_program, "CHUNK_SAMPLES", 16)
+    for rows in (1, 5, 16, 1000):
+        for cols, want in zip((clean, bad), whole):
+            def pieces(cols=cols, rows=rows):
+                return ({key: v[i:i + rows] for key, v in cols.items()} for i in range(0, n, rows))
+
+            assert _figures(verify_chunks(pieces, summary)) == want, rows
+
+
+def test_verify_reads_a_long_trajectory_in_pieces_and_catches_a_fault_across_their_edge(tmp_path, monkeypatch):
+    # `servotraj verify DIR` parses trajectory.csv a few MB at a time (it refused files above 1 GB,
+    # a program of about 4 h): read here 700 bytes at a time, the checks are those of the whole
+    # file, and a row broken across a piece's edge is still caught.
+    from servotraj import io
+    from servotraj.errors import InputError
+    from servotraj.verify import verify_dir, verify_plan
+
+    out = _planned(tmp_path)
+    whole = _figures(verify_plan(io.read_csv(out / "trajectory.csv"), io.read_json(out / "summary.json")))
+    monkeypatch.setattr(io, "_CSV_READ_BYTES", 700)
+    monkeypatch.setattr(verify_program, "CHUNK_SAMPLES", 16)
+    assert _figures(verify_dir(out)) == whole
+    text = (out / "trajectory.csv").read_bytes()
+    edge = 7 * 700
+    start = text.rfind(b"\n", 0, edge) + 1  # the row that the edge cuts
+    end = text.index(b"\n", edge)
+    row = text[start:end].split(b",")
+    row[1] = repr(float(row[1]) + 1e-4).encode()  # robot A's x off by 0.1 mm: a jump in acceleration
+    (out / "trajectory.csv").write_bytes(text[:start] + b",".join(row) + text[end:])
+    failed = [c.name for c in verify_dir(out).checks if not c.ok]
+    assert "max |x''| of robot A (m/s^2)" in failed
+    (out / "trajectory.csv").write_bytes(text[:start] + b",".join(row[:-1]) + text[end:])  # a ragged row
+    with pytest.raises(InputError, match="trajectory.csv: not a servotraj trajectory"):
+        verify_dir(out)

@@ -11,17 +11,21 @@ import importlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, List, Mapping, Optional
+from typing import Any, Callable, Iterable, List, Mapping, Optional
 
 import numpy as np
 
 from ..errors import InputError
-from ..io import read_plan
+from ..io import read_csv_chunks, read_plan
 
-__all__ = ["Check", "Report", "verify_plan", "verify_dir", "PLANNERS"]
+__all__ = ["Check", "Report", "verify_plan", "verify_chunks", "verify_dir", "PLANNERS", "STREAMED"]
 
 #: Planners with a checker module ``servotraj.verify.<name>`` providing ``checks(columns, summary)``.
 PLANNERS = ("belt", "mintime", "coop", "program", "coop_mintime")
+#: Planners whose checker also takes the samples in pieces (``checks_streamed(chunks, summary)``):
+#: their trajectory.csv is read a few MB at a time, up to io.MAX_STREAMED_PLAN_BYTES (the others'
+#: whole, up to io.MAX_PLAN_BYTES).
+STREAMED = ("program",)
 
 
 @dataclass
@@ -87,6 +91,30 @@ def verify_plan(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -
         raise InputError(f"summary.json/trajectory.csv: not a complete {planner} plan ({what})") from None
 
 
+def verify_chunks(chunks: Callable[[], Iterable[Mapping[str, np.ndarray]]], summary: Mapping[str, Any]) -> Report:
+    """:func:`verify_plan` on samples that ``chunks()`` yields in pieces (dicts of columns; called once
+    per pass the checker makes): the same checks and figures, in memory that does not grow with the
+    samples. For the planners in STREAMED; any other gets its pieces joined."""
+    if not isinstance(summary, Mapping):
+        raise InputError("summary.json: expected a JSON object")
+    planner = summary.get("planner")
+    if planner not in PLANNERS:
+        raise InputError(f"summary.json: planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
+    if planner not in STREAMED:
+        pieces = list(chunks())
+        names = list(pieces[0]) if pieces else []
+        return verify_plan({k: np.concatenate([np.asarray(p[k], float) for p in pieces]) for k in names}, summary)
+    module = importlib.import_module(f"servotraj.verify.{planner}")
+    first = next(iter(chunks()), None)
+    _require_fields(planner, module, {} if first is None else first, summary)
+    try:
+        with np.errstate(all="ignore"):
+            return Report(planner, consistency_checks(planner, summary) + list(module.checks_streamed(chunks, summary)))
+    except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError, AttributeError, OverflowError) as e:
+        what = f"missing {e.args[0]!r}" if isinstance(e, KeyError) and e.args else f"{type(e).__name__}: {e}"
+        raise InputError(f"summary.json/trajectory.csv: not a complete {planner} plan ({what})") from None
+
+
 def _require_fields(planner: str, module: Any, columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> None:
     """Refuse, naming the field, a plan whose limits or columns a checker could not use.
 
@@ -127,6 +155,19 @@ def verify_dir(path: Path | str, machine: Optional[Path | str] = None) -> Report
         from .coop_sweep import verify_folder
 
         return verify_folder(path, sweep)
+    streamed = _streamed_summary(Path(path))
+    if streamed is not None:
+        # A whole program's samples: trajectory.csv read a few MB at a time (twice: the corner check
+        # needs a second pass), never whole.
+        traj = Path(path) / "trajectory.csv"
+        summary = standalone_summary(Path(path), streamed)
+        if machine is not None:
+            summary = machine_limits(summary, machine)
+        with _SpilledCsv(traj) as chunks:
+            report = verify_chunks(chunks, summary)
+        if machine is not None:
+            report.limits_from = str(machine)
+        return report
     summary, columns = read_plan(path)
     summary = standalone_summary(Path(path), summary)
     if machine is None:
@@ -135,6 +176,65 @@ def verify_dir(path: Path | str, machine: Optional[Path | str] = None) -> Report
     report = verify_plan(columns, summary)
     report.limits_from = str(machine)
     return report
+
+
+class _SpilledCsv:
+    """trajectory.csv's pieces for a checker's passes: the first whole pass parses the text and keeps
+    xc and yc (what the later passes read) in a temporary binary file, which the later passes read
+    back instead of parsing the text again (a few MB at a time; the file is removed on exit)."""
+
+    SPILLED = ("xc", "yc")
+    ROWS = 1 << 17  #: rows per piece read back
+
+    def __init__(self, path: Path):
+        import tempfile
+
+        self.path = path
+        self._spill = tempfile.TemporaryFile(prefix="servotraj-verify-")
+        self._complete = False
+
+    def __enter__(self) -> "_SpilledCsv":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self._spill.close()
+
+    def __call__(self) -> Iterable[Mapping[str, np.ndarray]]:
+        return self._read_back() if self._complete else self._parse()
+
+    def _parse(self):
+        self._spill.seek(0)
+        self._spill.truncate()
+        for chunk in read_csv_chunks(self.path):
+            if all(k in chunk for k in self.SPILLED):
+                self._spill.write(np.column_stack([chunk[k] for k in self.SPILLED]).tobytes())
+            yield chunk
+        self._complete = True
+
+    def _read_back(self):
+        self._spill.seek(0)
+        width = len(self.SPILLED)
+        while True:
+            data = np.fromfile(self._spill, dtype=np.float64, count=self.ROWS * width)
+            if not data.size:
+                return
+            rows = data.reshape(-1, width)
+            yield {k: rows[:, i] for i, k in enumerate(self.SPILLED)}
+
+
+def _streamed_summary(folder: Path) -> Optional[Mapping[str, Any]]:
+    """The summary of a plan folder whose planner's checks take the samples in pieces (STREAMED),
+    None for any other folder (read whole, by read_plan, with its messages)."""
+    from ..io import read_json
+
+    summary_path, traj_path = folder / "summary.json", folder / "trajectory.csv"
+    if not summary_path.is_file() or not traj_path.is_file():
+        return None
+    try:
+        summary = read_json(summary_path)
+    except (ValueError, UnicodeDecodeError) as e:
+        raise InputError(f"{summary_path}: not valid JSON: {e}") from None
+    return summary if isinstance(summary, Mapping) and summary.get("planner") in STREAMED else None
 
 
 def _sweep_summary(folder: Path) -> Optional[Mapping[str, Any]]:

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import Check, within
 
-__all__ = ["difference_checks", "RELATIVE_SLACK"]
+__all__ = ["difference_checks", "third_difference_check", "RELATIVE_SLACK"]
 
 #: Relative slack on every bound: the planners' own floating-point arithmetic on the limits.
 RELATIVE_SLACK = 1e-9
@@ -45,3 +45,14 @@ def difference_checks(name: str, x: np.ndarray, T: float, vmax: Optional[float] 
         out.append(within(f"max |{_ORDINALS[order - 1]} difference|/T{power} of {name} ({unit}/s{power})", diff,
                           bound))
     return out
+
+
+def third_difference_check(name: str, largest: float, T: float, jerk: Optional[float], rounding: float = 0.0,
+                           unit: str = "m") -> List[Check]:
+    """:func:`difference_checks` with ``jerk`` alone, from ``largest``: the largest |third difference|
+    of the samples padded as ``rest_ends`` pads them, found by the caller a piece at a time (a long
+    plan's samples are never held whole). The same Check, name and bound."""
+    if jerk is None or not np.isfinite(jerk) or jerk == 0:
+        return []
+    bound = float(jerk) * (1 + RELATIVE_SLACK) + 2 ** 3 * rounding / T ** 3
+    return [within(f"max |third difference|/T^3 of {name} ({unit}/s^3)", largest / T ** 3, bound)]

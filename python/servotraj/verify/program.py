@@ -26,15 +26,15 @@ from __future__ import annotations
 import hashlib
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Mapping
+from typing import Any, Callable, Dict, Iterable, Iterator, List, Mapping, Optional, Sequence
 
 import numpy as np
 
 from ..errors import InputError
 from . import Check, within
-from .limits import difference_checks
+from .limits import third_difference_check
 
-__all__ = ["checks", "COLUMNS", "POSITIVE_LIMITS", "rest_to_rest_s"]
+__all__ = ["checks", "checks_streamed", "COLUMNS", "POSITIVE_LIMITS", "rest_to_rest_s"]
 
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc", "line")
 POSITIVE_LIMITS = ("sample_time_s", "path_tolerance_m")
@@ -243,69 +243,199 @@ def _spanned(geo: _Geometry, px: np.ndarray, py: np.ndarray, d: np.ndarray, lo_k
     np.minimum.at(d, pt, geo.distance(px[pt], py[pt], mk))
 
 
-def _corner_reach(geo: _Geometry, xc: np.ndarray, yc: np.ndarray, line_int: np.ndarray) -> float:
+class _Window:
+    """Samples lo .. hi - 1 of a plan read in pieces, with up to two samples before and one after
+    (``col(name)`` holds global samples ``base`` onwards); ``last``: hi is the plan's sample count."""
+
+    __slots__ = ("lo", "hi", "last", "base", "_buf")
+
+    def __init__(self, buf: Dict[str, np.ndarray], base: int, lo: int, hi: int, last: bool):
+        self._buf, self.base, self.lo, self.hi, self.last = buf, base, lo, hi, last
+
+    def col(self, name: str) -> np.ndarray:
+        """The column from global sample ``base`` on (index it with global index - base)."""
+        return self._buf[name]
+
+    def get(self, name: str, a: int, b: int) -> np.ndarray:
+        """Global samples a .. b - 1 of a column."""
+        return self._buf[name][a - self.base:b - self.base]
+
+
+def _windows(chunks: Iterable[Mapping[str, Any]], names: Sequence[str]) -> Iterator[_Window]:
+    """The plan's samples in windows of CHUNK_SAMPLES (the same windows whatever pieces they were
+    read in, so every figure is the same double), each with two samples before it and one after."""
+    buf: Optional[Dict[str, np.ndarray]] = None
+    base = have = lo = 0
+    for chunk in chunks:
+        piece = {k: np.asarray(chunk[k], dtype=float) for k in names}
+        m = piece[names[0]].size
+        if not m:
+            continue
+        if buf is None:
+            buf = piece
+        else:
+            buf = {k: np.concatenate([buf[k], piece[k]]) for k in names}
+        have += m
+        while lo + CHUNK_SAMPLES < have:  # the window's next sample is here
+            yield _Window(buf, base, lo, lo + CHUNK_SAMPLES, False)
+            lo += CHUNK_SAMPLES
+        keep = max(lo - 2, 0)
+        # A copy: a chunk may be its writer's buffer, filled again for the next one.
+        buf = {k: v[keep - base:].copy() for k, v in buf.items()}
+        base = keep
+    while buf is not None and lo < have:
+        hi = min(lo + CHUNK_SAMPLES, have)
+        yield _Window(buf, base, lo, hi, hi == have)
+        lo = hi
+
+
+
+class _Runs:
+    """The line column run-length encoded (each run's line and first sample), recorded window by
+    window: what the searches of a whole line column need, in memory that follows the program (a
+    plan's runs are its sampled lines), not its samples. Past ``limit`` runs (more than the
+    program has lines: a tampered column) it stops recording and says so (``overflow``)."""
+
+    def __init__(self, limit: int):
+        self._val: List[np.ndarray] = []
+        self._start: List[np.ndarray] = []
+        self._count = 0
+        self._last: Any = None
+        self._limit = limit
+        self.overflow = False
+        self.val = self.start = self.length = np.zeros(0, dtype=np.int64)
+        self.n = 0
+
+    def add(self, li: np.ndarray, first: int) -> None:
+        """Record the lines ``li`` of samples first .. first + len(li) - 1."""
+        if self.overflow or not li.size:
+            return
+        cut = np.nonzero(np.diff(li))[0] + 1
+        if self._last is None or li[0] != self._last:
+            cut = np.concatenate([[0], cut])
+        self._val.append(li[cut].astype(np.int64))
+        self._start.append(cut.astype(np.int64) + first)
+        self._last = li[-1]
+        self._count += cut.size
+        if self._count > self._limit:
+            self.overflow = True
+            self._val, self._start = [], []
+
+    def finish(self, n: int) -> None:
+        """All ``n`` samples recorded."""
+        self.n = n
+        if not self.overflow and self._val:
+            self.val, self.start = np.concatenate(self._val), np.concatenate(self._start)
+            self.length = np.diff(np.append(self.start, n))
+        self._val, self._start = [], []
+
+    @property
+    def monotone(self) -> bool:
+        """The lines never decrease (every run's line above the one before)."""
+        return not self.overflow and bool(np.all(np.diff(self.val) > 0))
+
+    def left(self, v: np.ndarray) -> np.ndarray:
+        """np.searchsorted(line_int, v, side="left") of the whole (non-decreasing) line column."""
+        i = np.searchsorted(self.val, v, side="left")
+        return np.where(i < self.val.size, self.start[np.minimum(i, self.val.size - 1)], self.n)
+
+    def right(self, v: np.ndarray) -> np.ndarray:
+        """np.searchsorted(line_int, v, side="right") of the whole (non-decreasing) line column."""
+        i = np.searchsorted(self.val, v, side="right")
+        return np.where(i < self.val.size, self.start[np.minimum(i, self.val.size - 1)], self.n)
+
+    def at(self, i: np.ndarray) -> np.ndarray:
+        """line_int[i]."""
+        return self.val[np.searchsorted(self.start, i, side="right") - 1]
+
+
+class _CornerReach:
     """Largest distance (m), less its corner tolerance (the largest of the three moves'), from a move's
     end to the steps between the samples of the lines of the moves before and after it and of the
     nearest sampled line beyond each (a merged move's or a run's samples carry a neighbour's line,
     a blend's the line it leaves), with the step into the first of those samples and the step out
-    of the last. A blend that cuts away the programmed
-    corner, not only strays from the path, shows here (a fillet of a near reversal that took half
-    of two 10 mm passes stayed within 5 um of them)."""
-    n = xc.size
-    nxt = np.append(geo.line[1:], geo.line[-1:])
-    prv = np.append(geo.line[:1], geo.line[:-1])
-    lo = np.searchsorted(line_int, line_int[np.maximum(np.searchsorted(line_int, prv, side="left") - 1, 0)],
-                         side="left")
-    hi = np.searchsorted(line_int, line_int[np.minimum(np.searchsorted(line_int, nxt, side="right"), n - 1)],
-                         side="right")
-    # Also the step into the first of those samples and the step out of the last: a sample carries
-    # the move under way, so the step that arrives at a line's first sample has already run part
-    # of that move (a blend past an absorbed out-and-back runs the whole of it there).
-    lo, hi = np.maximum(lo - 1, 0), np.minimum(hi + 1, n)
-    hi = np.minimum(np.maximum(hi, lo + 2), n)
-    lo = np.minimum(lo, hi - 2)
-    tol = np.maximum.reduce([geo.tol, np.append(geo.tol[1:], geo.tol[-1:]), np.append(geo.tol[:1], geo.tol[:-1])])
-    steps = hi - lo - 1
-    ex, ey = geo.end[:, 0], geo.end[:, 1]
-    if lo.size > 1:
-        # A vertex that repeats the one before it (end, steps and tolerance: the full turns of a
-        # G2/G3 P arc) has the same least distance: measured once (P1000: a thousand times fewer steps).
-        dup = np.zeros(lo.size, dtype=bool)
-        dup[1:] = ((lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1]) & (ex[1:] == ex[:-1]) & (ey[1:] == ey[:-1])
-                   & (tol[1:] == tol[:-1]))
-        if dup.any():
-            keep = np.nonzero(~dup)[0]
-            lo, steps, tol, ex, ey = lo[keep], steps[keep], tol[keep], ex[keep], ey[keep]
-    worst = -math.inf
-    first = 0
-    chunk = 1 << 18
+    of the last. A blend that cuts away the programmed corner, not only strays from the path, shows
+    here (a fillet of a near reversal that took half of two 10 mm passes stayed within 5 um of them).
 
-    def reach(j: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-        """Distance from (px, py) to the step from sample j to j + 1."""
-        ax, ay, dx, dy = xc[j], yc[j], xc[j + 1] - xc[j], yc[j + 1] - yc[j]
-        dd = dx * dx + dy * dy
-        u = np.clip(((px - ax) * dx + (py - ay) * dy) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-        return np.hypot(ax + u * dx - px, ay + u * dy - py)
+    Each vertex's steps are found from the line column's runs (a first pass over the samples);
+    the distances are then taken window by window in a second pass, each vertex keeping the least
+    over the windows (the least of the same doubles)."""
 
-    while first < lo.size:  # vertices in chunks of about 260 000 steps (a few MB a temporary)
-        last = first + max(1, int(np.searchsorted(np.cumsum(steps[first:]), chunk, side="right")))
-        if last - first == 1 and steps[first] > chunk:
-            # One vertex whose lines span more steps than a chunk (a slow feed's millions of samples):
-            # its steps in chunks too; the least of the chunks' least distances is the same double.
-            near = math.inf
-            for a in range(int(lo[first]), int(lo[first] + steps[first]), chunk):
-                j = np.arange(a, min(a + chunk, int(lo[first] + steps[first])))
-                near = min(near, float(np.min(reach(j, np.full(j.size, ex[first]), np.full(j.size, ey[first])))))
-            worst = max(worst, float(near - tol[first]))
-            first = last
-            continue
-        cnt = steps[first:last]
-        offs = np.concatenate([[0], np.cumsum(cnt)[:-1]])
-        j = np.repeat(lo[first:last] - offs, cnt) + np.arange(int(cnt.sum()))
-        d = reach(j, np.repeat(ex[first:last], cnt), np.repeat(ey[first:last], cnt))
-        worst = max(worst, float(np.max(np.minimum.reduceat(d, offs) - tol[first:last])))
-        first = last
-    return worst
+    PAIRS = 1 << 18  #: (vertex, step) pairs per temporary (a few MB)
+
+    def __init__(self, geo: _Geometry, runs: _Runs):
+        n = runs.n
+        self.n = n
+        nxt = np.append(geo.line[1:], geo.line[-1:])
+        prv = np.append(geo.line[:1], geo.line[:-1])
+        lo = runs.left(runs.at(np.maximum(runs.left(prv) - 1, 0)))
+        hi = runs.right(runs.at(np.minimum(runs.right(nxt), n - 1)))
+        # Also the step into the first of those samples and the step out of the last: a sample carries
+        # the move under way, so the step that arrives at a line's first sample has already run part
+        # of that move (a blend past an absorbed out-and-back runs the whole of it there).
+        lo, hi = np.maximum(lo - 1, 0), np.minimum(hi + 1, n)
+        hi = np.minimum(np.maximum(hi, lo + 2), n)
+        lo = np.minimum(lo, hi - 2)
+        tol = np.maximum.reduce([geo.tol, np.append(geo.tol[1:], geo.tol[-1:]), np.append(geo.tol[:1], geo.tol[:-1])])
+        ex, ey = geo.end[:, 0], geo.end[:, 1]
+        if lo.size > 1:
+            # A vertex that repeats the one before it (end, steps and tolerance: the full turns of a
+            # G2/G3 P arc) has the same least distance: measured once (P1000: a thousand times fewer steps).
+            dup = np.zeros(lo.size, dtype=bool)
+            dup[1:] = ((lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1]) & (ex[1:] == ex[:-1]) & (ey[1:] == ey[:-1])
+                       & (tol[1:] == tol[:-1]))
+            if dup.any():
+                keep = np.nonzero(~dup)[0]
+                lo, hi, tol, ex, ey = lo[keep], hi[keep], tol[keep], ex[keep], ey[keep]
+        self.lo, self.end, self.tol, self.ex, self.ey = lo, hi - 1, tol, ex, ey  # steps lo .. end - 1
+        self.near = np.full(lo.size, math.inf)
+
+    def window(self, w: "_Window") -> None:
+        """The steps of window ``w`` (those from its samples lo .. hi - 1, within the plan)."""
+        j0, j1 = w.lo, min(w.hi, self.n - 1)
+        if j1 <= j0:
+            return
+        a = int(np.searchsorted(self.end, j0, side="right"))
+        b = int(np.searchsorted(self.lo, j1, side="left"))
+        if b <= a:
+            return
+        v = np.arange(a, b)
+        first = np.maximum(self.lo[v], j0)
+        cnt = np.minimum(self.end[v], j1) - first
+        use = cnt > 0
+        v, first, cnt = v[use], first[use], cnt[use]
+        xc, yc = w.col("xc"), w.col("yc")
+        base = w.base
+        done = 0
+        while done < v.size:
+            stop = done + max(1, int(np.searchsorted(np.cumsum(cnt[done:]), self.PAIRS, side="right")))
+            c = cnt[done:stop]
+            offs = np.concatenate([[0], np.cumsum(c)[:-1]])
+            j = np.repeat(first[done:stop] - offs, c) + np.arange(int(c.sum())) - base
+            px, py = np.repeat(self.ex[v[done:stop]], c), np.repeat(self.ey[v[done:stop]], c)
+            ax, ay, dx, dy = xc[j], yc[j], xc[j + 1] - xc[j], yc[j + 1] - yc[j]
+            dd = dx * dx + dy * dy
+            u = np.clip(((px - ax) * dx + (py - ay) * dy) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+            d = np.hypot(ax + u * dx - px, ay + u * dy - py)
+            k = v[done:stop]
+            self.near[k] = np.minimum(self.near[k], np.minimum.reduceat(d, offs))
+            done = stop
+
+    def worst(self) -> float:
+        """The largest least distance less its tolerance."""
+        return float(np.max(self.near - self.tol)) if self.near.size else -math.inf
+
+
+
+def _corner_reach(geo: _Geometry, xc: np.ndarray, yc: np.ndarray, line_int: np.ndarray) -> float:
+    """:class:`_CornerReach`'s figure on whole columns (the streamed check's, in one piece)."""
+    runs = _Runs(int(line_int.size) + 1)
+    runs.add(np.asarray(line_int), 0)
+    runs.finish(int(line_int.size))
+    reach = _CornerReach(geo, runs)
+    for w in _windows([{"xc": xc, "yc": yc}], ("xc", "yc")):
+        reach.window(w)
+    return reach.worst()
 
 
 def _member(values: np.ndarray, ascending: np.ndarray) -> np.ndarray:
@@ -320,316 +450,433 @@ def _max(values: np.ndarray, initial: float = -math.inf) -> float:
 
 
 def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> List[Check]:
-    """Every check of a program plan (see the module doc)."""
-    from ..gcode import read_program  # the reader: what the program says, not how it was planned
+    """Every check of a program plan (see the module doc), on its columns held in memory."""
+    return checks_streamed(lambda: iter([columns]), summary)
 
-    lim = summary["limits"]
-    T = float(lim["sample_time_s"])
-    robots = int(lim["robots"])
-    ulps = float(lim.get("rounding_ulps", 64))
-    t = np.asarray(columns["t"], float)
-    line = np.asarray(columns["line"], float)
-    n = t.size
-    # The columns as they are (views, no copies): every figure below is reduced a chunk at a time.
-    col = {name: np.asarray(columns[name], float) for name in ("xa", "ya", "xb", "yb", "xc", "yc")}
-    out: List[Check] = []
-    dev = max((_max(np.abs(np.diff(t[lo:min(hi + 1, n)]) - T)) for lo, hi in _ranges(n)), default=-math.inf)
-    # t = k T is rounded to its magnitude: a difference of two samples is off by up to an ulp of the
-    # largest t (7.7e-12 s at t = 47 075 s, a 13 h board outline, against 1e-9 T = 2e-12).
-    t_ulp = float(np.spacing(max(abs(float(t[0])), abs(float(t[-1]))))) if n else 0.0
-    out.append(within("sample period deviation (s)", dev if n > 1 else 0.0, 1e-9 * T + 4.0 * t_ulp))
-    out.append(within("duration matches the last sample (s)", abs(t[-1] - t[0] - float(summary["duration_s"])), 1e-9))
-    for robot in ("a", "b"):
-        p = (col[f"x{robot}"], col[f"y{robot}"])
-        rl = lim[f"robot_{robot}"]
-        amax = [float(v) for v in rl["amax_m_s2"]]
-        vmax = [float(v) for v in rl["vmax_m_s"]]
-        scale = max(max(float(x.max()), -float(x.min())) for x in p) if n else 0.0
-        rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / T ** 2
-        for k, axis in enumerate("xy"):
-            x = p[k]
+
+def checks_streamed(chunks: Callable[[], Iterable[Mapping[str, Any]]], summary: Mapping[str, Any]) -> List[Check]:
+    """Every check of a program plan whose samples ``chunks()`` yields in pieces (dicts of the
+    COLUMNS, any number of rows each; called twice: the corner check needs a second pass). Memory
+    follows the program (its moves, its sampled lines) and CHUNK_SAMPLES, not its sample count;
+    the figures are those of the whole columns at once (each a max, a min or a count over the same
+    windows)."""
+    run = _Checker(summary)
+    for w in _windows(chunks(), COLUMNS):
+        run.window(w)
+    run.first_pass_done()
+    if run.corner is not None:
+        for w in _windows(chunks(), ("xc", "yc")):
+            run.corner.window(w)
+    return run.result()
+
+
+class _Checker:
+    """The checks of :func:`checks_streamed`: what the program says (read once), the running
+    figures of the first pass, and the corner check of the second."""
+
+    def __init__(self, summary: Mapping[str, Any]):
+        from ..gcode import read_program  # the reader: what the program says, not how it was planned
+
+        self.summary = summary
+        lim = self.lim = summary["limits"]
+        self.T = float(lim["sample_time_s"])
+        self.robots = int(lim["robots"])
+        self.ulps = float(lim.get("rounding_ulps", 64))
+        self.duration_s = float(summary["duration_s"])
+        self.jerk = {(r, k): (lim[f"robot_{r}"].get("jerk_m_s3") or [None, None])[k] for r in "ab" for k in range(2)}
+        info = summary.get("program")
+        if not isinstance(info, Mapping) or not isinstance(info.get("source"), str):
+            raise InputError("summary.json: no program source ('program': {'source': ...}) to check the plan against")
+        src = Path(info["source"])
+        try:
+            digest = hashlib.sha256(src.read_bytes()).hexdigest()
+        except OSError as e:
+            raise InputError(f"{src}: cannot read the planned program: {e.strerror or e}") from None
+        if info.get("sha256") and digest != info["sha256"]:
+            raise InputError(f"{src}: changed since it was planned (SHA-256 differs)")
+        prog = read_program(src, feeds_required=False)  # as planned: F checked by the planner's reader
+        moves = prog.moves
+        flat = [m.center is None and math.hypot(m.end[0] - m.start[0], m.end[1] - m.start[1]) <= 1e-12 for m in moves]
+        xy = [m for m, f in zip(moves, flat) if not f]
+        # Blended corners: each move within its G64 P (or the default) of the program; else exact stops.
+        blended = self.blended = bool(lim.get("corner_blending"))
+        geo = self.geo = _Geometry(xy, float(lim.get("corner_tolerance_m") or 0.0), blended)
+        self.path_tol = float(lim["path_tolerance_m"])
+        self.chord_tol = float(lim.get("chord_tolerance_m") or 0.0)
+        # Stops and dwells: lines with a Z-only move or an event, with the rest each needs.
+        zlim = lim.get("z", {})
+        rest_need: Dict[int, float] = {}
+        for m, f in zip(moves, flat):
+            if f:
+                vz = float(zlim.get("vmax_m_s", math.inf))
+                if not m.rapid and m.feed_m_s is not None:
+                    vz = min(vz, m.feed_m_s)
+                rest_need[m.line] = rest_need.get(m.line, 0.0) + rest_to_rest_s(m.end[2] - m.start[2], vz,
+                                                                                 float(zlim.get("amax_m_s2", math.inf)))
+        for it in prog.items:
+            if not hasattr(it, "rapid"):
+                rest_need[it.line] = rest_need.get(it.line, 0.0) + float(it.seconds)
+        self.rest_need = rest_need
+        order = np.argsort(geo.line, kind="stable")
+        self.lines_sorted = geo.line[order]
+        self.length_sorted = geo.length[order]
+        self.cum = np.concatenate([[0.0], np.cumsum(geo.length[order])])
+        # With blending, a move below MERGED_MOVE_M may be merged into a neighbouring line, whose tag the
+        # merged line then carries: the samples pass it under that neighbour's line number. Its length is
+        # covered by the merged line's steps, so it is not counted as skipped (nor before the first or
+        # after the last sample's line).
+        merged_len = geo.length[order] * (geo.length[order] < MERGED_MOVE_M * (1 + 1e-6)) if blended else np.zeros(
+            len(order))
+        self.cum_merged = np.concatenate([[0.0], np.cumsum(merged_len)])
+        self.stop_lines = np.array(sorted(rest_need), dtype=int)
+        self.tol_max = float(np.max(geo.tol)) if geo.tol.size else 0.0
+        self.caps_wanted = bool(lim.get("feed_caps"))
+        self.last_move = len(xy) - 1
+        if geo.line.size:
+            if self.caps_wanted:
+                cap_of_move = self.cap_of_move = np.array([_cap(m, float(zlim.get("vmax_m_s", math.inf))) for m in xy])
+                # A line's cap: the least of its moves' (a line holds one move in practice).
+                first_of_line = np.searchsorted(geo.line, geo.line, side="left")
+                self.per_line = cap_of_move.copy()
+                np.minimum.at(self.per_line, first_of_line, cap_of_move)
+                # For the blend-arc check: XY length and cap changes along the moves, in program order.
+                self.cum_len = np.concatenate([[0.0], np.cumsum(geo.length)])
+                self.cum_chg = np.concatenate([[0], np.cumsum(cap_of_move[1:] != cap_of_move[:-1])])
+                # Which moves a step may cross without their cap: the same for every window.
+                self.exempt = _cap_exempt(cap_of_move, geo.length, self.last_move,
+                                          MERGED_MOVE_M * (1 + 1e-6) if blended else 2e-6)
+            # A Locus absorbs what is below its shortest piece (1 um) from its committed end, which lags the
+            # programmed position by less than that: so a move below 2 um may be absorbed (folded).
+            big = np.nonzero(geo.length >= 2e-6)[0]
+            self.big_b = np.concatenate([[-1], big, [len(xy)]])
+            # With blending, moves below MERGED_MOVE_M may be merged away (1 ppm of slack for the
+            # length's rounding, here and in the blending).
+            unmerged = np.nonzero(geo.length >= MERGED_MOVE_M * (1 + 1e-6))[0] if blended else big
+            # The longest run of such moves: a merged line across a run passes near every move in it.
+            # Runs at the start or the end of the program (no longer move before or after them) count too:
+            # the bounds -1 and len(xy) stand for "none".
+            self.bounds = np.concatenate([[-1], unmerged, [len(xy)]])
+            self.longest_run = int(np.max(np.diff(self.bounds))) - 1 if blended else 0
+            if self.caps_wanted and blended:
+                # The beside rule's reach: a blend joins two pieces, and a short move between them merges
+                # only into a neighbouring line at its own cap (blend.hpp). One whose F no neighbour shares
+                # (nor the machine's speed, which clamps F) stays a piece: no blend across it.
+                relative_vmax = min(sum(float(lim[f"robot_{r}"]["vmax_m_s"][j])
+                                        for r in ("ab" if self.robots == 2 else "a")) for j in (0, 1))
+                self.beside_bounds = np.union1d(self.bounds, _unmergeable(geo, cap_of_move, self.big_b,
+                                                                          relative_vmax))
+        # The runs of the line column (for the corner check and the stops' lengths): a plan whose lines
+        # never decrease has at most one run per line of the program.
+        self.runs = _Runs(int(geo.line.size + self.stop_lines.size + 2))
+        self.corner: Optional[_CornerReach] = None
+        # Running figures of the first pass.
+        self.n = 0
+        self.first: Dict[str, float] = {}
+        self.tail: Dict[str, np.ndarray] = {}
+        self.dev = -math.inf
+        self.lo_of = {c: math.inf for c in ("xa", "ya", "xb", "yb", "xc", "yc")}
+        self.hi_of = {c: -math.inf for c in ("xa", "ya", "xb", "yb", "xc", "yc")}
+        self.acc = {c: -math.inf for c in ("xa", "ya", "xb", "yb")}
+        self.vel = {c: -math.inf for c in ("xa", "ya", "xb", "yb")}
+        self.third = {c: -math.inf for c in ("xa", "ya", "xb", "yb")}
+        self.mismatch = 0.0
+        self.off_whole = -math.inf
+        self.backwards = 0
+        self.any_jumps = False
+        self.skipped_worst = -math.inf
+        self.stops_skipped = 0
+        self.neither = 0
+        self.sample_d = self.mid_d = -math.inf  # worst distance beyond its bound, of samples and of step midpoints
+        self.speed_ratio = -math.inf  # worst step speed over its feed cap
+        self.any_moving = self.any_mid = self.any_capped = False
+        self.any_stop = False
+        self.moved = 0.0
+
+    def window(self, w: _Window) -> None:
+        """The first pass over samples w.lo .. w.hi - 1."""
+        T = self.T
+        lo, hi = w.lo, w.hi
+        e = hi if w.last else hi + 1  # one sample beyond the window: its last step needs it
+        names = ("xa", "ya", "xb", "yb", "xc", "yc")
+        if lo == 0:
+            self.first = {c: float(w.get(c, 0, 1)[0]) for c in COLUMNS}
+            self.first_step = {c: abs(float(w.get(c, 1, 2)[0]) - self.first[c]) if e > 1 else 0.0
+                               for c in ("xa", "ya", "xb", "yb")}
+        if w.last:
+            self.n = hi
+            self.tail = {c: w.get(c, max(hi - 2, 0), hi) for c in COLUMNS}
+        t = w.get("t", lo, e)
+        self.dev = max(self.dev, _max(np.abs(np.diff(t) - T)))
+        for c in names:
+            x = w.get(c, lo, hi)
+            self.lo_of[c] = min(self.lo_of[c], float(x.min()))
+            self.hi_of[c] = max(self.hi_of[c], float(x.max()))
+        for c in ("xa", "ya", "xb", "yb"):
+            x = w.col(c)
             # Second differences with the samples padded by their first and last (rest outside the plan).
-            acc = -math.inf
-            vel = -math.inf
-            for lo, hi in _ranges(n):
-                seg = x[max(lo - 1, 0):min(hi, n - 1) + 1]
-                seg = np.concatenate([x[:1] if lo == 0 else x[:0], seg, x[-1:] if hi == n else x[:0]])
-                acc = max(acc, float(np.max(np.abs(np.diff(seg, n=2) / T ** 2))))
-                if hi - lo > 1 or hi < n:
-                    vel = max(vel, float(np.max(np.abs(np.diff(x[lo:min(hi + 1, n)]) / T))))
-            out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", acc, amax[k] + rounding))
-            jerk = (rl.get("jerk_m_s3") or [None, None])[k]
-            if jerk is not None:  # the one jerk definition (verify/limits.py), at rest before and after
-                out.extend(difference_checks(f"{axis} of robot {robot.upper()}", x, T, jerk=float(jerk),
-                                             rounding=rounding * T ** 2 / 8.0, rest_ends=True))
-            if lim.get("velocity_limits") and n > 1:
-                out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", vel,
-                                  vmax[k] * (1 + 1e-9) + rounding * T))
-            travel = rl.get("travel_m")
-            if travel is not None and n:
-                lo_t, hi_t = (-np.inf if v is None else float(v) for v in travel[k])
-                out.append(within(f"robot {robot.upper()} outside its {axis} travel (m)",
-                                  max(0.0, lo_t - float(x.min()), float(x.max()) - hi_t), 0.0))
-    if robots == 1:
-        out.append(within("robot B held still (m)", max(max(float(x.max()) - x[0], x[0] - float(x.min()))
-                                                         for x in (col["xb"], col["yb"])), 0.0))
-    x0 = np.asarray(lim.get("start_m", [0.0, 0.0]), float)
-    mismatch, rel_scale = 0.0, 0.0
-    for k, axis in enumerate("xy"):
-        a, b, c = col[f"{axis}a"], col[f"{axis}b"], col[f"{axis}c"]
-        for lo, hi in _ranges(n):
-            expected = x0[k] + (a[lo:hi] - a[0]) - (b[lo:hi] - b[0])
-            mismatch = max(mismatch, float(np.max(np.abs(c[lo:hi] - expected))))
-        rel_scale = max(rel_scale, float(c.max()), -float(c.min()))
-    out.append(within("xc, yc = start + (A - A0) - (B - B0) (m)", mismatch,
-                      1e-12 + ulps * np.finfo(float).eps * max(1.0, rel_scale)))
+            seg = w.get(c, max(lo - 1, 0), e)
+            seg = np.concatenate([seg[:1] if lo == 0 else seg[:0], seg, seg[-1:] if w.last else seg[:0]])
+            self.acc[c] = max(self.acc[c], float(np.max(np.abs(np.diff(seg, n=2) / T ** 2))))
+            if hi - lo > 1 or not w.last:
+                self.vel[c] = max(self.vel[c], float(np.max(np.abs(np.diff(w.get(c, lo, e)) / T))))
+            if self.jerk[(c[1], "xy".index(c[0]))] is not None:
+                # Third differences of the samples padded by two copies of their first and last.
+                x0 = self.first[c]
+                front = np.array([x0 if i < 0 else float(x[i - w.base]) for i in (lo - 2, lo - 1)])
+                back = w.get(c, hi, hi + 1) if not w.last else np.repeat(w.get(c, hi - 1, hi), 2)
+                seg = np.concatenate([front, w.get(c, lo, hi), back])
+                self.third[c] = max(self.third[c], float(np.max(np.abs(np.diff(seg, 3)))))
+        x0 = np.asarray(self.lim.get("start_m", [0.0, 0.0]), float)
+        for k, axis in enumerate("xy"):
+            a, b, c = (w.get(f"{axis}{r}", lo, hi) for r in "abc")
+            expected = x0[k] + (a - self.first[f"{axis}a"]) - (b - self.first[f"{axis}b"])
+            self.mismatch = max(self.mismatch, float(np.max(np.abs(c - expected))))
+        line = w.get("line", lo, e)
+        line_int = np.rint(line).astype(int)
+        m_ = hi - lo
+        self.off_whole = max(self.off_whole, float(np.max(np.abs(line[:m_] - line_int[:m_]))))
+        self.runs.add(line_int[:m_], lo)
+        line_step = np.diff(line_int)
+        self.backwards += int(np.count_nonzero(line_step < 0))
+        X, Y = w.get("xc", lo, e), w.get("yc", lo, e)
+        dx, dy = X[1:] - X[:-1], Y[1:] - Y[:-1]
+        ST = np.sqrt(dx * dx + dy * dy)  # steps lo .. e - 2
+        geo = self.geo
+        jumps = np.nonzero(line_step > 0)[0]
+        if jumps.size:
+            self.any_jumps = True
+            l1, l2 = line_int[jumps], line_int[jumps + 1]
+            lo_s = np.searchsorted(self.lines_sorted, l1, side="right")
+            hi_s = np.searchsorted(self.lines_sorted, l2, side="left")
+            skipped = (self.cum[hi_s] - self.cum[lo_s]) - (self.cum_merged[hi_s] - self.cum_merged[lo_s])
+            if self.blended and self.lines_sorted.size:
+                # A blend arc carries the line it leaves and reaches at most half into the next move
+                # (blend.hpp): a sample under the line it leaves may be up to half of that move on.
+                first_skipped = np.minimum(lo_s, self.lines_sorted.size - 1)
+                skipped = skipped - np.where(hi_s > lo_s, 0.5 * self.length_sorted[first_skipped], 0.0)
+            self.skipped_worst = max(self.skipped_worst, float(np.max(skipped - ST[jumps])))
+            stop_lines = self.stop_lines
+            self.stops_skipped += int(np.sum(np.searchsorted(stop_lines, l2, side="left")
+                                             - np.searchsorted(stop_lines, l1, side="right")))
+        # Path: each sample on its line's move or a neighbour in program order.
+        OM = _member(line_int, geo.line)
+        is_stop = _member(line_int[:m_], self.stop_lines) & ~OM[:m_]
+        self.neither += int(m_ - np.count_nonzero(is_stop | OM[:m_]))
+        if is_stop.any():
+            self.any_stop = True
+            idx = np.nonzero(is_stop)[0] + lo
+            idx = idx[idx > 0]
+            if idx.size:
+                at = idx - w.base
+                self.moved = max(self.moved, max(float(np.max(np.abs(w.col(c)[at] - w.col(c)[at - 1]), initial=0.0))
+                                                 for c in ("xa", "ya", "xb", "yb")))
+        if geo.line.size:
+            self._path(w, lo, hi, e, m_, line_int, X, Y, OM, ST)
 
-    info = summary.get("program")
-    if not isinstance(info, Mapping) or not isinstance(info.get("source"), str):
-        raise InputError("summary.json: no program source ('program': {'source': ...}) to check the plan against")
-    src = Path(info["source"])
-    try:
-        digest = hashlib.sha256(src.read_bytes()).hexdigest()
-    except OSError as e:
-        raise InputError(f"{src}: cannot read the planned program: {e.strerror or e}") from None
-    if info.get("sha256") and digest != info["sha256"]:
-        raise InputError(f"{src}: changed since it was planned (SHA-256 differs)")
-    prog = read_program(src, feeds_required=False)  # as planned: F checked by the planner's reader
-    moves = prog.moves
-    flat = [m.center is None and math.hypot(m.end[0] - m.start[0], m.end[1] - m.start[1]) <= 1e-12 for m in moves]
-    xy = [m for m, f in zip(moves, flat) if not f]
-    # Blended corners: each move within its G64 P (or the default) of the program; else exact stops.
-    blended = bool(lim.get("corner_blending"))
-    geo = _Geometry(xy, float(lim.get("corner_tolerance_m") or 0.0), blended)
-    path_tol = float(lim["path_tolerance_m"])
-    chord_tol = float(lim.get("chord_tolerance_m") or 0.0)
-    # Stops and dwells: lines with a Z-only move or an event, with the rest each needs.
-    zlim = lim.get("z", {})
-    rest_need: Dict[int, float] = {}
-    for m, f in zip(moves, flat):
-        if f:
-            vz = float(zlim.get("vmax_m_s", math.inf))
-            if not m.rapid and m.feed_m_s is not None:
-                vz = min(vz, m.feed_m_s)
-            rest_need[m.line] = rest_need.get(m.line, 0.0) + rest_to_rest_s(m.end[2] - m.start[2], vz,
-                                                                             float(zlim.get("amax_m_s2", math.inf)))
-    for it in prog.items:
-        if not hasattr(it, "rapid"):
-            rest_need[it.line] = rest_need.get(it.line, 0.0) + float(it.seconds)
-    line_int = np.rint(line).astype(int)
-    # Chunk by chunk (the same maximum): no full-length temporaries of the difference.
-    off_whole = max((float(np.max(np.abs(line[lo:hi] - line_int[lo:hi]))) for lo, hi in _ranges(line.size)),
-                    default=None)
-    if off_whole is None:
-        off_whole = float(np.max(np.abs(line - line_int)))  # no samples: as before (numpy says why)
-    out.append(within("line column holds whole source line numbers", off_whole, 0.0))
-    # Lines in order, every feed line present: jumps skip only what the step itself covers.
-    line_step = np.diff(line_int)
-    out.append(within("source lines go backwards (count)", int(np.count_nonzero(line_step < 0)), 0))
-    order = np.argsort(geo.line, kind="stable")
-    lines_sorted = geo.line[order]
-    cum = np.concatenate([[0.0], np.cumsum(geo.length[order])])
-    # With blending, a move below MERGED_MOVE_M may be merged into a neighbouring line, whose tag the
-    # merged line then carries: the samples pass it under that neighbour's line number. Its length is
-    # covered by the merged line's steps, so it is not counted as skipped (nor before the first or
-    # after the last sample's line).
-    merged_len = geo.length[order] * (geo.length[order] < MERGED_MOVE_M * (1 + 1e-6)) if bool(
-        lim.get("corner_blending")) else np.zeros(len(order))
-    cum_merged = np.concatenate([[0.0], np.cumsum(merged_len)])
-    stop_lines = np.array(sorted(rest_need), dtype=int)
-    xc, yc = col["xc"], col["yc"]
-    step = np.empty(max(n - 1, 0))
-    for lo, hi in _ranges(n - 1):
-        dx, dy = xc[lo + 1:hi + 1] - xc[lo:hi], yc[lo + 1:hi + 1] - yc[lo:hi]
-        step[lo:hi] = np.sqrt(dx * dx + dy * dy)
-    tol_max = float(np.max(geo.tol)) if geo.tol.size else 0.0
-    jumps = np.nonzero(line_step > 0)[0]
-    del line_step
-    if jumps.size:
-        l1, l2 = line_int[jumps], line_int[jumps + 1]
-        lo = np.searchsorted(lines_sorted, l1, side="right")
-        hi = np.searchsorted(lines_sorted, l2, side="left")
-        skipped = (cum[hi] - cum[lo]) - (cum_merged[hi] - cum_merged[lo])
-        if bool(lim.get("corner_blending")) and len(order):
-            # A blend arc carries the line it leaves and reaches at most half into the next move
-            # (blend.hpp): a sample under the line it leaves may be up to half of that move on.
-            first_skipped = np.minimum(lo, len(order) - 1)
-            skipped = skipped - np.where(hi > lo, 0.5 * geo.length[order][first_skipped], 0.0)
-        out.append(within("programmed XY length skipped between two samples, beyond the step (m)",
-                          float(np.max(skipped - step[jumps])), 2 * tol_max + 2 * chord_tol + 1e-9))
-        stops_skipped = np.searchsorted(stop_lines, l2, side="left") - np.searchsorted(stop_lines, l1, side="right")
-        out.append(within("stops or dwells with no sample of their own (count)", int(np.sum(stops_skipped)), 0))
-    first, last = int(line_int[0]), int(line_int[-1])
-    i_first = np.searchsorted(lines_sorted, first, side="left")
-    i_last = np.searchsorted(lines_sorted, last, side="right")
-    before = cum[i_first] - cum_merged[i_first]
-    after = (cum[-1] - cum[i_last]) - (cum_merged[-1] - cum_merged[i_last])
-    out.append(within("programmed XY length before the first or after the last sample's line (m)",
-                      float(max(before, after)), tol_max + 1e-9))
-    # Both ways: every programmed corner (each XY move's end) near the steps of its two moves' lines.
-    if geo.line.size and n > 1:
-        out.append(within("programmed corner distance from the steps, beyond corner + chord tolerance (m)",
-                          _corner_reach(geo, xc, yc, line_int) - chord_tol * (1 + 1e-9) - path_tol, 0.0))
-    # Path: each sample on its line's move or a neighbour in program order.
-    on_move = _member(line_int, geo.line)
-    is_stop = _member(line_int, stop_lines) & ~on_move
-    out.append(within("samples whose line is neither a move nor a stop (count)",
-                      int(n - np.count_nonzero(is_stop | on_move)), 0))
-    if geo.line.size:
-        sample_d, mid_d = -math.inf, -math.inf  # worst distance beyond its bound, of samples and of step midpoints
-        speed_ratio = -math.inf  # worst step speed over its feed cap
-        any_moving = any_mid = any_capped = False
-        caps_wanted = bool(lim.get("feed_caps"))
+    def _path(self, w: _Window, lo: int, hi: int, e: int, m_: int, line_int: np.ndarray, X: np.ndarray,
+              Y: np.ndarray, OM: np.ndarray, ST: np.ndarray) -> None:
+        """Every sample, and the middle of every step, near its programmed moves; every step within
+        its feed cap (the window's samples lo .. e - 1)."""
+        geo, last_move, big_b, blended, T = self.geo, self.last_move, self.big_b, self.blended, self.T
+        bounds, longest_run, path_tol, chord_tol = self.bounds, self.longest_run, self.path_tol, self.chord_tol
+        caps_wanted = self.caps_wanted
         if caps_wanted:
-            cap_of_move = np.array([_cap(m, float(zlim.get("vmax_m_s", math.inf))) for m in xy])
-            # A line's cap: the least of its moves' (a line holds one move in practice).
-            first_of_line = np.searchsorted(geo.line, geo.line, side="left")
-            per_line = cap_of_move.copy()
-            np.minimum.at(per_line, first_of_line, cap_of_move)
-            # For the blend-arc check: XY length and cap changes along the moves, in program order.
-            cum_len = np.concatenate([[0.0], np.cumsum(geo.length)])
-            cum_chg = np.concatenate([[0], np.cumsum(cap_of_move[1:] != cap_of_move[:-1])])
-        last_move = len(xy) - 1
-        if caps_wanted:  # which moves a step may cross without their cap: the same for every chunk
-            exempt = _cap_exempt(cap_of_move, geo.length, last_move, MERGED_MOVE_M * (1 + 1e-6) if blended else 2e-6)
-        # A Locus absorbs what is below its shortest piece (1 um) from its committed end, which lags the
-        # programmed position by less than that: so a move below 2 um may be absorbed (folded).
-        big = np.nonzero(geo.length >= 2e-6)[0]
-        big_b = np.concatenate([[-1], big, [len(xy)]])
-        # With blending, moves below MERGED_MOVE_M may be merged away (1 ppm of slack for the
-        # length's rounding, here and in the blending).
-        unmerged = np.nonzero(geo.length >= MERGED_MOVE_M * (1 + 1e-6))[0] if blended else big
-        # The longest run of such moves: a merged line across a run passes near every move in it.
-        # Runs at the start or the end of the program (no longer move before or after them) count too:
-        # the bounds -1 and len(xy) stand for "none".
-        bounds = np.concatenate([[-1], unmerged, [len(xy)]])
-        longest_run = int(np.max(np.diff(bounds))) - 1 if blended else 0
-        if caps_wanted and blended:
-            # The beside rule's reach: a blend joins two pieces, and a short move between them merges
-            # only into a neighbouring line at its own cap (blend.hpp). One whose F no neighbour shares
-            # (nor the machine's speed, which clamps F) stays a piece: no blend across it.
-            relative_vmax = min(sum(float(lim[f"robot_{r}"]["vmax_m_s"][j]) for r in ("ab" if robots == 2 else "a"))
-                                for j in (0, 1))
-            beside_bounds = np.union1d(bounds, _unmergeable(geo, cap_of_move, big_b, relative_vmax))
-        for lo, hi in _ranges(n):
-            e = min(hi + 1, n)  # one sample beyond the chunk: the chunk's last step needs it
-            li = line_int[lo:e]
-            # Moves are in program order, so their lines never decrease: first and last move of a line by search.
-            lo_i = np.searchsorted(geo.line, li, side="left")
-            hi_i = np.searchsorted(geo.line, li, side="right") - 1
-            has = lo_i <= hi_i
-            k = np.where(has, lo_i, -1)
-            kl = np.where(has, hi_i, -1)
-            nxt = np.searchsorted(geo.line, li, side="right")
-            prev = np.clip(np.where(k >= 0, k - 1, nxt - 1), 0, last_move)
-            nxt = np.clip(np.where(kl >= 0, kl + 1, nxt), 0, last_move)
-            k = np.where(k >= 0, k, prev)
-            kl = np.where(kl >= 0, kl, prev)
-            # Moves below 2 um may be absorbed by a Locus: a blend may join the moves on either
-            # side of them, so the neighbours beyond any run of such moves are candidates too.
-            # (-1 and len(xy) stand for "no such move" before the first and after the last).
-            pb = big_b[np.searchsorted(big_b, k, side="left") - 1]
-            nb = big_b[np.searchsorted(big_b, kl, side="right")]
-            cand = [k, kl, prev, nxt, np.clip(pb, 0, last_move), np.clip(nb, 0, last_move)]
-            # A blend across a merged tiny move: the moves beyond a run of them are candidates too,
-            # and (below, where the run has more than one) the moves inside it.
-            run_lo = run_hi = None
+            per_line, cap_of_move, exempt = self.per_line, self.cap_of_move, self.exempt
+            cum_len, cum_chg = self.cum_len, self.cum_chg
             if blended:
-                run_lo = bounds[np.searchsorted(bounds, k, side="left") - 1]
-                run_hi = bounds[np.searchsorted(bounds, kl, side="right")]
-                cand += [np.clip(run_lo, 0, last_move), np.clip(run_hi, 0, last_move)]
-            # Folding such a move into its neighbour moves that neighbour's start, or its end
-            # (the Locus re-aims the piece before an absorbed move at the move's end), by its length.
-            folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
-            m_ = hi - lo
-            own = _unique([c[:m_] for c in cand])
-            d = _least_distance(geo, xc[lo:hi], yc[lo:hi], own)
-            bound = np.max(np.stack([geo.tol[c] for c in own]), axis=0) + path_tol + folded[:m_]
+                beside_bounds = self.beside_bounds
+        sample_d, mid_d, speed_ratio = self.sample_d, self.mid_d, self.speed_ratio
+        any_moving, any_mid, any_capped = self.any_moving, self.any_mid, self.any_capped
+        li = line_int
+        # Moves are in program order, so their lines never decrease: first and last move of a line by search.
+        lo_i = np.searchsorted(geo.line, li, side="left")
+        hi_i = np.searchsorted(geo.line, li, side="right") - 1
+        has = lo_i <= hi_i
+        k = np.where(has, lo_i, -1)
+        kl = np.where(has, hi_i, -1)
+        nxt = np.searchsorted(geo.line, li, side="right")
+        prev = np.clip(np.where(k >= 0, k - 1, nxt - 1), 0, last_move)
+        nxt = np.clip(np.where(kl >= 0, kl + 1, nxt), 0, last_move)
+        k = np.where(k >= 0, k, prev)
+        kl = np.where(kl >= 0, kl, prev)
+        # Moves below 2 um may be absorbed by a Locus: a blend may join the moves on either
+        # side of them, so the neighbours beyond any run of such moves are candidates too.
+        # (-1 and len(xy) stand for "no such move" before the first and after the last).
+        pb = big_b[np.searchsorted(big_b, k, side="left") - 1]
+        nb = big_b[np.searchsorted(big_b, kl, side="right")]
+        cand = [k, kl, prev, nxt, np.clip(pb, 0, last_move), np.clip(nb, 0, last_move)]
+        # A blend across a merged tiny move: the moves beyond a run of them are candidates too,
+        # and (below, where the run has more than one) the moves inside it.
+        run_lo = run_hi = None
+        if blended:
+            run_lo = bounds[np.searchsorted(bounds, k, side="left") - 1]
+            run_hi = bounds[np.searchsorted(bounds, kl, side="right")]
+            cand += [np.clip(run_lo, 0, last_move), np.clip(run_hi, 0, last_move)]
+        # Folding such a move into its neighbour moves that neighbour's start, or its end
+        # (the Locus re-aims the piece before an absorbed move at the move's end), by its length.
+        folded = np.where((nb - pb) > (kl - k) + 2, 1e-6, 0.0)
+        m_ = hi - lo
+        own = _unique([c[:m_] for c in cand])
+        d = _least_distance(geo, X[:m_], Y[:m_], own)
+        bound = np.max(np.stack([geo.tol[c] for c in own]), axis=0) + path_tol + folded[:m_]
+        if run_lo is not None:
+            _inside_runs(geo, X[:m_], Y[:m_], d, k[:m_], kl[:m_], run_lo[:m_], run_hi[:m_], longest_run,
+                         bound)
+        moving = OM[:m_]
+        if moving.any():
+            any_moving = True
+            sample_d = max(sample_d, _worst_beyond(geo, X[:m_], Y[:m_], d, bound, moving,
+                                                   None if run_lo is None else run_lo[:m_],
+                                                   None if run_hi is None else run_hi[:m_], sample_d))
+        ns = e - lo - 1  # steps lo .. e - 2
+        if ns > 0:
+            mx, my = 0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1])
+            cm = _unique([np.minimum(c[1:], c[:-1]) for c in cand] + [np.maximum(c[1:], c[:-1]) for c in cand])
+            dm = _least_distance(geo, mx, my, cm)
+            # A step across moves shorter than itself passes every move between its samples' lines.
+            _spanned(geo, mx, my, dm, np.minimum(k[1:], k[:-1]), np.maximum(kl[1:], kl[:-1]))
+            bm = (np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
+                  + np.maximum(folded[1:], folded[:-1]))
             if run_lo is not None:
-                _inside_runs(geo, xc[lo:hi], yc[lo:hi], d, k[:m_], kl[:m_], run_lo[:m_], run_hi[:m_], longest_run,
-                             bound)
-            moving = on_move[lo:hi]
-            if moving.any():
-                any_moving = True
-                sample_d = max(sample_d, _worst_beyond(geo, xc[lo:hi], yc[lo:hi], d, bound, moving,
-                                                       None if run_lo is None else run_lo[:m_],
-                                                       None if run_hi is None else run_hi[:m_], sample_d))
-            ns = e - lo - 1  # steps lo .. e - 2
-            if ns > 0:
-                mx, my = 0.5 * (xc[lo + 1:e] + xc[lo:e - 1]), 0.5 * (yc[lo + 1:e] + yc[lo:e - 1])
-                cm = _unique([np.minimum(c[1:], c[:-1]) for c in cand] + [np.maximum(c[1:], c[:-1]) for c in cand])
-                dm = _least_distance(geo, mx, my, cm)
-                # A step across moves shorter than itself passes every move between its samples' lines.
-                _spanned(geo, mx, my, dm, np.minimum(k[1:], k[:-1]), np.maximum(kl[1:], kl[:-1]))
-                bm = (np.max(np.stack([geo.tol[c] for c in cm]), axis=0) + chord_tol * (1 + 1e-9) + path_tol
-                      + np.maximum(folded[1:], folded[:-1]))
-                if run_lo is not None:
-                    _inside_runs(geo, mx, my, dm, np.minimum(k[1:], k[:-1]), np.maximum(kl[1:], kl[:-1]),
-                                 np.minimum(run_lo[1:], run_lo[:-1]), np.maximum(run_hi[1:], run_hi[:-1]),
-                                 longest_run, bm)
-                st = step[lo:e - 1]
-                mv = (on_move[lo + 1:e] | on_move[lo:e - 1]) & (st > 0)
-                if mv.any():
-                    any_mid = True
-                    mid_d = max(mid_d, _worst_beyond(
-                        geo, mx, my, dm, bm, mv, None if run_lo is None else np.minimum(run_lo[1:], run_lo[:-1]),
-                        None if run_hi is None else np.maximum(run_hi[1:], run_hi[:-1]), mid_d))
-                if caps_wanted:
-                    step_cap = _step_caps(per_line, cap_of_move, exempt, has, lo_i, hi_i, last_move)
-                    if blended:
-                        # A blend arc carries the line it leaves, but past its middle it runs beside
-                        # the next move: a sample nearer to a slower neighbour than to its own line's
-                        # moves is held to that neighbour's F too.
-                        reach = [np.clip(beside_bounds[np.searchsorted(beside_bounds, k, side="left") - 1], 0,
-                                         last_move),
-                                 np.clip(beside_bounds[np.searchsorted(beside_bounds, kl, side="right")], 0,
-                                         last_move)]
-                        beside = _beside_caps(geo, cap_of_move, xc[lo:e], yc[lo:e],
-                                              np.where(has, per_line[np.clip(lo_i, 0, last_move)], -math.inf),
-                                              cand[:6] + reach, path_tol + folded, k[:e - lo], kl[:e - lo],
-                                              cum_len, cum_chg)
-                        step_cap = np.minimum(step_cap, np.minimum(beside[1:], beside[:-1]))
-                    finite = np.isfinite(step_cap)
-                    if finite.any():
-                        any_capped = True
-                        speed = st / T
-                        speed_ratio = max(speed_ratio, float(np.max(speed[finite] / np.maximum(step_cap[finite],
-                                                                                               1e-300))))
-        if any_moving:
-            out.append(within("sample distance from its programmed move, beyond the corner tolerance (m)",
-                              sample_d, 0.0))
-        if any_mid:
-            out.append(within("step midpoint distance from the program, beyond corner + chord tolerance (m)",
-                              mid_d, 0.0))
-        if any_capped:
-            out.append(within("step speed over its feed cap - 1", speed_ratio - 1.0, 1e-6))
-    # At rest during stops and dwells, for long enough.
-    if is_stop.any():
-        idx = np.nonzero(is_stop)[0]
-        idx = idx[idx > 0]
-        moved = max(float(np.max(np.abs(col[name][idx] - col[name][idx - 1]), initial=0.0))
-                    for name in ("xa", "ya", "xb", "yb"))
-        out.append(within("motion during a stop or dwell (m)", moved, 0.0))
-        present, counts = np.unique(line_int[is_stop], return_counts=True)
-        # A stop spans its samples and the period before its first. The last of a run of stops also
-        # has the next block's first sample, which repeats its position: (n + 1) T. One followed at
-        # once by another stop's sample does not: n T (as the program's certificate counts it).
-        stops = np.nonzero(is_stop)[0]
-        rev = stops[::-1]
-        _, at = np.unique(line_int[rev], return_index=True)
-        last = rev[at]
+                _inside_runs(geo, mx, my, dm, np.minimum(k[1:], k[:-1]), np.maximum(kl[1:], kl[:-1]),
+                             np.minimum(run_lo[1:], run_lo[:-1]), np.maximum(run_hi[1:], run_hi[:-1]),
+                             longest_run, bm)
+            st = ST
+            mv = (OM[1:] | OM[:-1]) & (st > 0)
+            if mv.any():
+                any_mid = True
+                mid_d = max(mid_d, _worst_beyond(
+                    geo, mx, my, dm, bm, mv, None if run_lo is None else np.minimum(run_lo[1:], run_lo[:-1]),
+                    None if run_hi is None else np.maximum(run_hi[1:], run_hi[:-1]), mid_d))
+            if caps_wanted:
+                step_cap = _step_caps(per_line, cap_of_move, exempt, has, lo_i, hi_i, last_move)
+                if blended:
+                    # A blend arc carries the line it leaves, but past its middle it runs beside
+                    # the next move: a sample nearer to a slower neighbour than to its own line's
+                    # moves is held to that neighbour's F too.
+                    reach = [np.clip(beside_bounds[np.searchsorted(beside_bounds, k, side="left") - 1], 0,
+                                     last_move),
+                             np.clip(beside_bounds[np.searchsorted(beside_bounds, kl, side="right")], 0,
+                                     last_move)]
+                    beside = _beside_caps(geo, cap_of_move, X, Y,
+                                          np.where(has, per_line[np.clip(lo_i, 0, last_move)], -math.inf),
+                                          cand[:6] + reach, path_tol + folded, k[:e - lo], kl[:e - lo],
+                                          cum_len, cum_chg)
+                    step_cap = np.minimum(step_cap, np.minimum(beside[1:], beside[:-1]))
+                finite = np.isfinite(step_cap)
+                if finite.any():
+                    any_capped = True
+                    speed = st / T
+                    speed_ratio = max(speed_ratio, float(np.max(speed[finite] / np.maximum(step_cap[finite],
+                                                                                           1e-300))))
+        self.sample_d, self.mid_d, self.speed_ratio = sample_d, mid_d, speed_ratio
+        self.any_moving, self.any_mid, self.any_capped = any_moving, any_mid, any_capped
+
+    def first_pass_done(self) -> None:
+        """Every sample seen once: the runs of the line column give each vertex's steps."""
+        self.runs.finish(self.n)
+        if self.geo.line.size and self.n > 1 and self.runs.monotone:
+            self.corner = _CornerReach(self.geo, self.runs)
+
+    def _stop_shortfall(self) -> float:
+        """The largest time a stop or dwell is short of what the program asks (s), from the runs of
+        the line column. A stop spans its samples and the period before its first. The last of a run
+        of stops also has the next block's first sample, which repeats its position: (n + 1) T. One
+        followed at once by another stop's sample does not: n T (as the program's certificate counts it)."""
+        runs, n = self.runs, self.n
+        if runs.overflow:
+            return math.nan
+        stop_run = _member(runs.val, self.stop_lines) & ~_member(runs.val, self.geo.line)
+        present, inv = np.unique(runs.val[stop_run], return_inverse=True)
+        counts = np.zeros(present.size, dtype=np.int64)
+        np.add.at(counts, inv, runs.length[stop_run])
+        last = np.full(present.size, -1, dtype=np.int64)
+        np.maximum.at(last, inv, runs.start[stop_run] + runs.length[stop_run] - 1)
         nxt = np.minimum(last + 1, n - 1)
-        inside = (last + 1 < n) & is_stop[nxt] & (line_int[nxt] != present)
+        nxt_line = runs.at(nxt)
+        nxt_stop = _member(nxt_line, self.stop_lines) & ~_member(nxt_line, self.geo.line)
+        inside = (last + 1 < n) & nxt_stop & (nxt_line != present)
         periods = counts + np.where(inside, 0, 1)
-        short = max((rest_need[int(ln)] - k * T for ln, k in zip(present, periods)), default=0.0)
-        out.append(within("stop or dwell shorter than the program asks (s)", short, 1e-9))
-    rest_bound = max(max(lim[f"robot_{r}"]["amax_m_s2"]) for r in "ab") * T * (1 + 1e-9)
-    ends = ("xa", "ya", "xb", "yb")
-    first = max(abs(col[c][1] - col[c][0]) for c in ends) / T if n > 1 else 0.0
-    last = max(abs(col[c][-1] - col[c][-2]) for c in ends) / T if n > 1 else 0.0
-    out.append(within("robot speed over the first step, from rest (m/s)", first, rest_bound))
-    out.append(within("robot speed over the last step, to rest (m/s)", last, rest_bound))
-    return out
+        return max((self.rest_need[int(ln)] - k * self.T for ln, k in zip(present, periods)), default=0.0)
+
+    def result(self) -> List[Check]:
+        """The checks, in their order of old."""
+        lim, T, n, out = self.lim, self.T, self.n, []
+        t0, t1 = self.first["t"], float(self.tail["t"][-1])
+        # t = k T is rounded to its magnitude: a difference of two samples is off by up to an ulp of the
+        # largest t (7.7e-12 s at t = 47 075 s, a 13 h board outline, against 1e-9 T = 2e-12).
+        t_ulp = float(np.spacing(max(abs(t0), abs(t1))))
+        out.append(within("sample period deviation (s)", self.dev if n > 1 else 0.0, 1e-9 * T + 4.0 * t_ulp))
+        out.append(within("duration matches the last sample (s)", abs(t1 - t0 - self.duration_s), 1e-9))
+        for robot in ("a", "b"):
+            rl = lim[f"robot_{robot}"]
+            amax = [float(v) for v in rl["amax_m_s2"]]
+            vmax = [float(v) for v in rl["vmax_m_s"]]
+            scale = max(max(self.hi_of[f"{a}{robot}"], -self.lo_of[f"{a}{robot}"]) for a in "xy")
+            rounding = self.ulps * np.finfo(float).eps * max(scale, 1e-3) / T ** 2
+            for k, axis in enumerate("xy"):
+                c = f"{axis}{robot}"
+                out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", self.acc[c], amax[k] + rounding))
+                jerk = self.jerk[(robot, k)]
+                if jerk is not None:  # the one jerk definition (verify/limits.py), at rest before and after
+                    out.extend(third_difference_check(f"{axis} of robot {robot.upper()}", self.third[c], T,
+                                                      float(jerk), rounding * T ** 2 / 8.0))
+                if lim.get("velocity_limits") and n > 1:
+                    out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", self.vel[c],
+                                      vmax[k] * (1 + 1e-9) + rounding * T))
+                travel = rl.get("travel_m")
+                if travel is not None:
+                    lo_t, hi_t = (-np.inf if v is None else float(v) for v in travel[k])
+                    out.append(within(f"robot {robot.upper()} outside its {axis} travel (m)",
+                                      max(0.0, lo_t - self.lo_of[c], self.hi_of[c] - hi_t), 0.0))
+        if self.robots == 1:
+            out.append(within("robot B held still (m)", max(max(self.hi_of[c] - self.first[c],
+                                                                 self.first[c] - self.lo_of[c]) for c in ("xb", "yb")),
+                              0.0))
+        rel_scale = max(0.0, self.hi_of["xc"], -self.lo_of["xc"], self.hi_of["yc"], -self.lo_of["yc"])
+        out.append(within("xc, yc = start + (A - A0) - (B - B0) (m)", self.mismatch,
+                          1e-12 + self.ulps * np.finfo(float).eps * max(1.0, rel_scale)))
+        out.append(within("line column holds whole source line numbers", self.off_whole, 0.0))
+        out.append(within("source lines go backwards (count)", self.backwards, 0))
+        if self.any_jumps:
+            out.append(within("programmed XY length skipped between two samples, beyond the step (m)",
+                              self.skipped_worst, 2 * self.tol_max + 2 * self.chord_tol + 1e-9))
+            out.append(within("stops or dwells with no sample of their own (count)", self.stops_skipped, 0))
+        first, last = int(np.rint(self.first["line"])), int(np.rint(self.tail["line"][-1]))
+        ls, cum, cum_merged = self.lines_sorted, self.cum, self.cum_merged
+        i_first = np.searchsorted(ls, first, side="left")
+        i_last = np.searchsorted(ls, last, side="right")
+        before = cum[i_first] - cum_merged[i_first]
+        after = (cum[-1] - cum[i_last]) - (cum_merged[-1] - cum_merged[i_last])
+        out.append(within("programmed XY length before the first or after the last sample's line (m)",
+                          float(max(before, after)), self.tol_max + 1e-9))
+        # Both ways: every programmed corner (each XY move's end) near the steps of its two moves' lines
+        # (NaN, which fails, where the line column goes backwards: its runs are no order to search).
+        if self.geo.line.size and n > 1:
+            reach = self.corner.worst() if self.corner is not None else math.nan
+            out.append(within("programmed corner distance from the steps, beyond corner + chord tolerance (m)",
+                              reach - self.chord_tol * (1 + 1e-9) - self.path_tol, 0.0))
+        out.append(within("samples whose line is neither a move nor a stop (count)", self.neither, 0))
+        if self.any_moving:
+            out.append(within("sample distance from its programmed move, beyond the corner tolerance (m)",
+                              self.sample_d, 0.0))
+        if self.any_mid:
+            out.append(within("step midpoint distance from the program, beyond corner + chord tolerance (m)",
+                              self.mid_d, 0.0))
+        if self.any_capped:
+            out.append(within("step speed over its feed cap - 1", self.speed_ratio - 1.0, 1e-6))
+        # At rest during stops and dwells, for long enough.
+        if self.any_stop:
+            out.append(within("motion during a stop or dwell (m)", self.moved, 0.0))
+            out.append(within("stop or dwell shorter than the program asks (s)", self._stop_shortfall(), 1e-9))
+        rest_bound = max(max(lim[f"robot_{r}"]["amax_m_s2"]) for r in "ab") * T * (1 + 1e-9)
+        ends = ("xa", "ya", "xb", "yb")
+        tail = self.tail
+        first_v = max(self.first_step[c] for c in ends) / T if n > 1 else 0.0
+        last_v = max(abs(float(tail[c][-1]) - float(tail[c][-2])) for c in ends) / T if n > 1 else 0.0
+        out.append(within("robot speed over the first step, from rest (m/s)", first_v, rest_bound))
+        out.append(within("robot speed over the last step, to rest (m/s)", last_v, rest_bound))
+        return out
 
 
 def _cap_exempt(cap_of_move: np.ndarray, length: np.ndarray, last_move: int, resolved_m: float) -> np.ndarray:
