@@ -254,11 +254,14 @@ def run(size: str = "full") -> List[Dict[str, Any]]:
         rows.append(row(SECTION, case, "peak RSS of that process", unit="MiB", servotraj=cli["peak_mib"],
                         note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
         v = cli["verify"]
-        rows.append(row(SECTION, case, "`servotraj verify DIR` of that plan (fresh process; trajectory.csv read in "
-                        "pieces), CPU", unit="s", servotraj=v["cpu_s"],
-                        note=f"wall {v['wall_s']:.2f} s; exit {v['status']}"))
-        rows.append(row(SECTION, case, "peak RSS of that process", unit="MiB", servotraj=v["peak_mib"],
-                        note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
+        what = "`servotraj verify DIR` of that plan (fresh process; trajectory.csv read in pieces)"
+        if v["status"] != 0:
+            rows.append(missing(SECTION, case, what, f"exit {v['status']}: {v['output']}"))
+        else:
+            rows.append(row(SECTION, case, f"{what}, CPU", unit="s", servotraj=v["cpu_s"],
+                            note=f"wall {v['wall_s']:.2f} s"))
+            rows.append(row(SECTION, case, "peak RSS of that process", unit="MiB", servotraj=v["peak_mib"],
+                            note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
     rows += _jerk_steps_growth()
     if size == "full":
         for other in sorted(FOLDER.iterdir()):
