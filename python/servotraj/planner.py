@@ -69,7 +69,7 @@ def write_verified(out_dir: Union[Path, str], plan: Plan, *, plots: bool = True)
 
     Raises NoSolutionError naming the failed checks, and writes nothing then."""
     if hasattr(plan, "column_chunks"):
-        return _write_streamed(Path(out_dir) if not isinstance(out_dir, Path) else out_dir, plan, plots)
+        return _write_streamed(out_dir, plan, plots)
     columns, summary, report = verify(plan)
     if not report.ok:
         failed = "; ".join(c.line() for c in report.failures())
@@ -87,7 +87,7 @@ def write_verified(out_dir: Union[Path, str], plan: Plan, *, plots: bool = True)
     return summary
 
 
-def _write_streamed(out_dir: Path, plan: Any, plots: bool) -> Dict[str, Any]:
+def _write_streamed(out_dir: Union[Path, str], plan: Any, plots: bool) -> Dict[str, Any]:
     """write_verified for a plan that gives its columns a piece at a time (``column_chunks``): the
     same checks and files, in memory that does not grow with its samples. trajectory.csv is written
     into the staging folder, which becomes DIR only once everything is written."""
