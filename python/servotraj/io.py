@@ -25,7 +25,7 @@ import stat
 import tempfile
 import warnings
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Mapping, Sequence, Tuple
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -395,14 +395,16 @@ class CsvWriter:
         self.close()
 
 
-def read_csv_chunks(path: Path | str, max_bytes: int = MAX_STREAMED_PLAN_BYTES) -> Iterator[Dict[str, np.ndarray]]:
+def read_csv_chunks(path: Path | str, max_bytes: Optional[int] = None) -> Iterator[Dict[str, np.ndarray]]:
     """A CSV written by :func:`write_csv` as dicts of column name -> numpy array, a few MB of text
-    at a time (whole rows; the rows of all the pieces are those :func:`read_csv` returns at once).
+    at a time, for a file of at most ``max_bytes`` (default MAX_STREAMED_PLAN_BYTES): whole rows,
+    and the rows of all the pieces are those :func:`read_csv` returns at once.
 
     Raises InputError naming the file for a file that is not regular or larger than ``max_bytes``,
     and for an empty file, a missing header, no data rows, ragged rows or a value that is no number
     (as :func:`read_plan` words them)."""
     path = Path(path)
+    max_bytes = MAX_STREAMED_PLAN_BYTES if max_bytes is None else max_bytes
 
     def bad(why: Any) -> InputError:
         return InputError(f"{path}: not a servotraj trajectory: {why}")

@@ -185,3 +185,19 @@ def test_verify_reads_a_long_trajectory_in_pieces_and_catches_a_fault_across_the
     (out / "trajectory.csv").write_bytes(text[:start] + b",".join(row[:-1]) + text[end:])  # a ragged row
     with pytest.raises(InputError, match="trajectory.csv: not a servotraj trajectory"):
         verify_dir(out)
+
+
+def test_verify_reads_a_program_trajectory_up_to_its_documented_bound(tmp_path, monkeypatch):
+    # The bound on a program's trajectory.csv is io.MAX_STREAMED_PLAN_BYTES (64 GiB), not the
+    # 1 GB of a file read whole: a file above it is refused naming the file and the bound.
+    from servotraj import io
+    from servotraj.errors import InputError
+    from servotraj.verify import verify_dir
+
+    out = _planned(tmp_path)
+    assert (out / "trajectory.csv").stat().st_size > 2000
+    assert io.MAX_STREAMED_PLAN_BYTES == 64 * 2 ** 30
+    assert verify_dir(out).ok
+    monkeypatch.setattr(io, "MAX_STREAMED_PLAN_BYTES", 2000)
+    with pytest.raises(InputError, match=r"trajectory\.csv: CSV file is .* more than the 0 MB servotraj reads"):
+        verify_dir(out)
