@@ -272,7 +272,11 @@ def _machine(settings: Dict[str, Any]) -> _Machine:
 
 @dataclass
 class ProgramPlan:
-    """A whole program's sampled plan, its blocks, certificate and warnings."""
+    """A whole program's sampled plan, its blocks, certificate and warnings.
+
+    It keeps each block's plan (a motion block's arc lengths), not its samples: ``column_chunks``
+    writes them a piece at a time (what the CLI writes and verifies), the column attributes and
+    ``columns()`` write them whole on first use and keep them."""
 
     program: Program  #: what was read
     blocks: List[Block]  #: in program order
