@@ -252,10 +252,23 @@ double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, do
     }
     return hint = static_cast<Eigen::Index>(std::upper_bound(b, b + n, x) - b);
   };
-  const auto speed = [&](double x, Eigen::Index& hint) {  // v^2 is linear in s between grid points
+  // v^2 is linear in s between grid points, except in a cell next to a node at rest (a piece's
+  // ends): the grid is set by the piece's top speed (T v_max / 4, or L / 2000), far coarser there than
+  // the steps, and v^2 linear from rest to a node at a slow cap F is an acceleration of F^2 / (2 ds),
+  // not the box's (grbl_HSM_test.nc's contour ends on a 8.4 mm line at F500 to rest: 6 ms too many
+  // in its last 65 um cell). There every step's chord obeys c^2 <= 2 |amax| T^2 d, d the distance of
+  // its midpoint from the rest (docs/verify.md, "Next to rest"), so v^2 is read as at least
+  // min(2 |amax| d, the other node's v^2).
+  const double two_a = 2.0 * h_path_m_s2;
+  const auto speed = [&](double x, Eigen::Index& hint) {
     const Eigen::Index k = std::clamp<Eigen::Index>(upper(x, hint), 1, n - 1);
-    const double u = std::clamp((x - g[k - 1]) / std::max(g[k] - g[k - 1], 1e-300), 0.0, 1.0);
-    return std::sqrt(std::max(0.0, v[k - 1] * v[k - 1] + u * (v[k] * v[k] - v[k - 1] * v[k - 1])));
+    const double cell = g[k] - g[k - 1];
+    const double u = std::clamp((x - g[k - 1]) / std::max(cell, 1e-300), 0.0, 1.0);
+    const double x0 = v[k - 1] * v[k - 1], x1 = v[k] * v[k];
+    double x2 = x0 + u * (x1 - x0);
+    if (x0 == 0.0 && x1 > 0.0) x2 = std::max(x2, std::min(x1, two_a * u * cell));
+    if (x1 == 0.0 && x0 > 0.0) x2 = std::max(x2, std::min(x0, two_a * (1.0 - u) * cell));
+    return std::sqrt(std::max(0.0, x2));
   };
   Eigen::Index at_x = 0, at_m = 0, at_after = 0, at_before = 0, at_joint = 0;
   // A step across a joint next to an arc sees only part of the curvature change (first order);

@@ -265,10 +265,16 @@ class ImprovedPiece {
     const double* b = g.data();
     const double* it = std::upper_bound(b, b + n, s);
     Eigen::Index k = std::clamp<Eigen::Index>(static_cast<Eigen::Index>(it - b), 1, n - 1);
-    const double t = (s - g[k - 1]) / std::max(g[k] - g[k - 1], 1e-300);
+    const double t = std::clamp((s - g[k - 1]) / std::max(g[k] - g[k - 1], 1e-300), 0.0, 1.0);
     const double x0 = guide_->speed_m_s[k - 1] * guide_->speed_m_s[k - 1];
     const double x1 = guide_->speed_m_s[k] * guide_->speed_m_s[k];
-    return std::sqrt(std::max(0.0, x0 + std::clamp(t, 0.0, 1.0) * (x1 - x0)));
+    // v^2 linear between a node at rest and the next at F is an acceleration of F^2 / (2 ds): a slow
+    // line from rest crawls (LinuxCNC's tangent_check, 16 ms). Between its nodes the profile may
+    // rise at the box's |amax| = |h| / T^2 from either node, up to the larger: the larger of the two
+    // reads is a guide that can only be higher between nodes (the steps still check every limit).
+    const double ds = t * (g[k] - g[k - 1]), two_a = 2.0 * h_.norm() / (T_ * T_);
+    const double x_rise = std::min({x0 + two_a * ds, x1 + two_a * (g[k] - g[k - 1] - ds), std::max(x0, x1)});
+    return std::sqrt(std::max({0.0, x0 + t * (x1 - x0), x_rise}));
   }
 
   void push(double s) {

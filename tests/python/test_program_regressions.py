@@ -229,20 +229,16 @@ def _blocks_at_or_above_their_certificate(p, summary):
     assert summary["duration_s"] >= summary["limit_s"] - 1e-9
 
 
-# The sampled certificate's side (mintime.cpp, sampled_piece_time): strict, so that a fix shows as XPASS.
-_CERT_ONE_STEP_OVER = pytest.mark.xfail(
-    strict=True, reason="with blend radii bounded both ways (the corner within the tolerance of the blend, "
-    "0.12% smaller here) the certificate counts one step more than the plan takes: 0.594 s against 0.593 s "
-    "and 0.430 s against 0.429 s (before: 0.592997 and 0.428975, 3 us under the plan)")
-
-
 @pytest.mark.parametrize("text", [
     # Found by the property tests: 0.593 s planned against a certificate of 0.594 s. The blend arcs
     # bind (0.045 m/s) and the plan accelerates out of them along the lines: the step across an
     # arc's end sees only part of its curvature and every step after it keeps that half-step lead.
-    pytest.param("G21 G90\nG1 X10 Y0 F3000\nX20 Y1\nG1 F7000\nX30 Y0\nM2\n", marks=_CERT_ONE_STEP_OVER),
+    # With blend radii bounded both ways the certificate counted one step more than the plan took
+    # (0.594 s against 0.593 s): its profile read v^2 linearly from the rest at the contour's ends
+    # across a grid cell far longer than the steps there (sampled_piece_time, "Next to rest").
+    "G21 G90\nG1 X10 Y0 F3000\nX20 Y1\nG1 F7000\nX30 Y0\nM2\n",
     # The same at one feed (0.429 s against 0.430 s): not the change of F.
-    pytest.param("G21 G90\nG1 X10 Y0 F7000\nX20 Y1\nX30 Y0\nM2\n", marks=_CERT_ONE_STEP_OVER),
+    "G21 G90\nG1 X10 Y0 F7000\nX20 Y1\nX30 Y0\nM2\n",
     # A rise of F between two collinear lines (0.438 s against 0.439 s while verify held the step
     # across it to the larger cap of its two samples, half a step before the continuous profile's rise).
     "G21 G90\nG1 X10 Y0 F3000\nG1 X20 Y0 F7000\nX21 Y1\nM2\n",
@@ -497,13 +493,9 @@ def test_a_short_slow_move_between_fast_ones_is_certified_at_its_feed(tmp_path, 
     assert summary["limit_s"] <= summary["duration_s"] <= summary["limit_s"] * 1.005 + 2 * T
 
 
-# The planner's side (mintime_improved.cpp, guide_speed): strict, so that a fix shows as XPASS.
-@pytest.mark.xfail(strict=True, reason="the braking guide's grid (L / 2000: 5 um here) has a node at rest and the "
-                   "next at F, and guide_speed interpolates v^2 linearly between them: an acceleration of "
-                   "F^2 / (2 ds) = 0.011 m/s^2, some 30 ms to reach F = 0.33 mm/s (LinuxCNC's tangent_check, 16 ms "
-                   "above its continuous limit): 0.458 s against 0.450 s with the interpolation bounded below by "
-                   "min(v0^2 + 2 a (s - s0), v1^2 + 2 a (s1 - s)), which plans grbl_HSM_test.nc's contour and a "
-                   "block of cncjs_tball-pocket.gcode below their sampled certificates (1.5 ms, 15 us)")
+# The braking guide's grid (L / 2000: 5 um here) had a node at rest and the next at F, and guide_speed
+# interpolated v^2 linearly between them: an acceleration of F^2 / (2 ds) = 0.011 m/s^2, 0.458 s
+# against 0.450 s. guide_speed now bounds it below by min(v0^2 + 2 a (s - s0), v1^2 + 2 a (s1 - s)).
 def test_a_slow_line_from_rest_reaches_its_feed_at_the_machine_s_acceleration(tmp_path):
     p, _ = plan_and_verify(tmp_path, "G21 G90 G61\nG1 X0.1 F20\nG64\nG1 X10.1 F6000\nM2\n")
     (contour,) = [b for b in p.blocks if b.kind == "contour"]
@@ -638,12 +630,11 @@ def test_a_run_of_z_only_stops_is_certified_in_whole_periods(tmp_path):
     assert summary["optimality_gap"] < 0.005
 
 
-@pytest.mark.xfail(strict=True, reason="open (wild sweep): at T = 6 ms a sample at the end of the blend arc after the "
-                   "ramp carries the ramp's line, and the step after it runs along the next move at that move's F, "
-                   "0.38% over the ramp's Z-coupled cap that verify holds the step to")
 def test_a_step_leaving_a_blend_arc_after_a_z_ramp_keeps_the_ramp_cap(tmp_path):
     # LinuxCNC's nc_files/cds.ngc (lines 269-270) at --sample-time 0.006: `servotraj program` exits 1,
-    # "step speed over its feed cap - 1: 0.00382". At 2, 5 and 8 ms it verifies.
+    # "step speed over its feed cap - 1: 0.00382" (0.38% over the ramp's Z-coupled cap, a step after
+    # the blend arc at the next move's F). At 2, 5 and 8 ms it verified; with guide_speed's rise
+    # bound (the two tests above) it verifies at 6 ms too.
     plan_and_verify(tmp_path, "G20 G90\nG0 X3.875 Y0.5 Z1.06379\nG1 Y4.0 Z1.37 F16\nG1 X3.75\nM2\n",
                     sample_time=0.006)
 
@@ -710,16 +701,9 @@ def test_the_first_step_of_a_line_that_folded_a_tiny_move_is_not_beside_the_slow
     assert on_circle.sum() >= 314 and speed[on_circle].max() <= 1e-4 * (1 + 1e-9)
 
 
-# The planner's side (mintime_improved.cpp, guide_speed), strict so that a fix shows as XPASS: the
-# same cause as the slow line from rest above, at every exact stop of a long block.
-@pytest.mark.xfail(strict=True, reason="the braking guide's grid (L / 2000 = 50 um on this 100 mm block, coarser than "
-                   "its 0.2 mm lines) has a node at rest at each exact stop and the next at F, and guide_speed "
-                   "interpolates v^2 linearly between them: F^2 / (2 ds) = 0.028 m/s^2 at F100 instead of amax 1, "
-                   "some 35 ms a stop: 2.334 s against 2.018 s (braking_guide=False: 2.018 s, verified). "
-                   "cncjs_tball-pocket.gcode at --corner-tolerance 0: 7065 s against 5291 s. The fix "
-                   "(v^2 bounded below by min(v0^2 + 2a(s - s0), v1^2 + 2a(s1 - s))) "
-                   "plans it in 2.018 s and the pocket in 5290.828 s, but plans grbl_HSM_test.nc below its "
-                   "sampled certificate (19.820 s against 19.8228 s)")
+# The same cause as the slow line from rest above, at every exact stop of a long block: the guide's
+# grid (L / 2000 = 50 um here) crawled off and into each stop at F^2 / (2 ds) = 0.028 m/s^2, 2.334 s
+# against 2.018 s (cncjs_tball-pocket.gcode at --corner-tolerance 0: 7065 s against 5291 s).
 def test_exact_stops_of_a_long_block_are_left_at_the_machine_s_acceleration(tmp_path):
     # The wild sweep's cncjs_tball-pocket.gcode at corner tolerance 0, shrunk: a zigzag of eight
     # 0.2 mm lines at F100 (an exact stop at each corner) and one 100 mm line at F6000 that makes
@@ -730,3 +714,32 @@ def test_exact_stops_of_a_long_block_are_left_at_the_machine_s_acceleration(tmp_
     (contour,) = [b for b in p.blocks if b.kind == "contour"]
     T = p.machine.sample_time_s
     assert contour.duration_s <= contour.limit_s * 1.005 + 2 * T
+
+
+def _spiral_pocket(turns, pitch_mm_per_rad, per_turn=100):
+    # grbl_HSM_test.nc's pocket, generated: an Archimedean spiral out of its centre in lines of
+    # 2 pi / per_turn rad at F15000 (the curvature of its blend arcs binds, not F).
+    lines = ["G21 G90", "G0 X0 Y0", "G1 F15000"]
+    for k in range(1, per_turn * turns + 1):
+        t = 2 * math.pi * k / per_turn
+        lines.append(f"X{pitch_mm_per_rad * t * math.cos(t):.5f} Y{pitch_mm_per_rad * t * math.sin(t):.5f}")
+    return "\n".join(lines) + "\n"
+
+
+def test_a_spiral_pocket_s_slow_return_to_rest_keeps_its_certificate_below_the_plan(tmp_path):
+    # grbl_HSM_test.nc's contour shrunk: the spiral at F15000, then the return to its centre at F500,
+    # one rest-to-rest piece. Its profile's grid (T v_max / 4 = 65 um) is far coarser than the F500
+    # line's braking to rest (12 um), and v^2 read linearly from the rest node across that last cell
+    # counted 2.0978 s against a verified plan of 2.094 s (sampled_piece_time, "Next to rest").
+    p, summary = plan_and_verify(tmp_path, _spiral_pocket(8, 0.087) + "G1 X0 Y0 F500\nM2\n")
+    _blocks_at_or_above_their_certificate(p, summary)
+
+
+# The sampled certificate's side (mintime.cpp, sampled_piece_time): strict, so that a fix shows as XPASS.
+@pytest.mark.xfail(strict=True, reason="the profile model's count on a chain of blend arcs shorter than a step: "
+                   "the plan's steps cut across the arcs at each dip of the continuous curvature limit and gain "
+                   "on it all along the spiral (9.7 ms over 1.2 s at T = 2 ms): 1.191 s planned against 1.1989 s "
+                   "(0.66%) at T = 1 ms; at T = 2 ms 1.192 s against 1.1959 s")
+def test_a_spiral_pocket_out_of_its_centre_plans_at_or_above_its_certificate(tmp_path):
+    p, summary = plan_and_verify(tmp_path, _spiral_pocket(8, 0.05) + "M2\n", sample_time=0.001)
+    _blocks_at_or_above_their_certificate(p, summary)
