@@ -233,8 +233,9 @@ double neighbour_cap(const Segment& seg, const PathLimits& limits, double cap_m_
 // contour: by 3.5% of the speed on chains of 0.2 mm arcs), which the second rule allows. On the
 // lines next to an arc the lead of half a step lasts along the whole curve from the joint, which
 // speed_near reads (docs/verify.md, "Leaving or entering an arc").
-double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, double h_path_m_s2, double continuous_s,
-                          double T) {
+double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, const Eigen::Vector2d& amax_m_s2,
+                          double continuous_s, double T) {
+  const double h_path_m_s2 = amax_m_s2.norm();
   const Eigen::VectorXd& g = prof.s_m;
   const Eigen::VectorXd& v = prof.speed_m_s;
   const Eigen::Index n = g.size();
@@ -256,16 +257,26 @@ double sampled_piece_time(const Locus& piece, const TimeOptimalProfile& prof, do
   // ends): the grid is set by the piece's top speed (T v_max / 4, or L / 2000), far coarser there than
   // the steps, and v^2 linear from rest to a node at a slow cap F is an acceleration of F^2 / (2 ds),
   // not the box's (grbl_HSM_test.nc's contour ends on a 8.4 mm line at F500 to rest: 6 ms too many
-  // in its last 65 um cell). There every step's chord obeys c^2 <= 2 |amax| T^2 d, d the distance of
-  // its midpoint from the rest (docs/verify.md, "Next to rest"), so v^2 is read as at least
-  // min(2 |amax| d, the other node's v^2).
-  const double two_a = 2.0 * h_path_m_s2;
+  // in its last 65 um cell). There every step's chord obeys c^2 <= 2 a T^2 d, d the distance of its
+  // midpoint from the rest and a the box along the cell's directions, min_j amax_j / |u_j| over the
+  // tangents at its two nodes (docs/verify.md, "Next to rest"), so v^2 is read as at least
+  // min(2 a d, the other node's v^2).
+  const auto rest_accel = [&](Eigen::Index k) {  // a over the cell from node k - 1 to node k
+    double a = h_path_m_s2;
+    for (int j = 0; j < 2; ++j) {
+      const double t = std::max(std::abs(piece.tangent(g[k - 1])[j]), std::abs(piece.tangent(g[k])[j]));
+      if (t > 1e-14) a = std::min(a, amax_m_s2[j] / t);
+    }
+    return a;
+  };
+  const double two_a_first = 2.0 * rest_accel(1), two_a_last = 2.0 * rest_accel(n - 1);
   const auto speed = [&](double x, Eigen::Index& hint) {
     const Eigen::Index k = std::clamp<Eigen::Index>(upper(x, hint), 1, n - 1);
     const double cell = g[k] - g[k - 1];
     const double u = std::clamp((x - g[k - 1]) / std::max(cell, 1e-300), 0.0, 1.0);
     const double x0 = v[k - 1] * v[k - 1], x1 = v[k] * v[k];
     double x2 = x0 + u * (x1 - x0);
+    const double two_a = k == 1 ? two_a_first : k == n - 1 ? two_a_last : 2.0 * h_path_m_s2;
     if (x0 == 0.0 && x1 > 0.0) x2 = std::max(x2, std::min(x1, two_a * u * cell));
     if (x1 == 0.0 && x0 > 0.0) x2 = std::max(x2, std::min(x0, two_a * (1.0 - u) * cell));
     return std::sqrt(std::max(0.0, x2));
@@ -432,7 +443,7 @@ double sampled_piece_time(const Locus& piece, const PathLimits& given_limits, do
   TimeOptimalProfile prof = solve_time_optimal(piece, limits, L / 2000.0);
   const double need = T * prof.speed_m_s.maxCoeff() / 4.0;
   if (need < prof.grid_step_m) prof = solve_time_optimal(piece, limits, std::max(need, L / 50000.0));
-  return sampled_piece_time(piece, prof, limits.amax_m_s2.norm(), continuous_s, T);
+  return sampled_piece_time(piece, prof, limits.amax_m_s2, continuous_s, T);
 }
 
 // The limit of a rest-to-rest piece (segments first..last, length d) that its feed caps bind
@@ -571,7 +582,7 @@ PieceCertificate piece_certificate(const Locus& piece, const PathLimits& limits,
   PathLimits relaxed;
   c.sampled_limit_s = relax_unresolved_caps(piece, limits, T, relaxed)
                           ? sampled_piece_time(piece, limits, l.lower_s, T)
-                          : sampled_piece_time(piece, prof, limits.amax_m_s2.norm(), l.lower_s, T);
+                          : sampled_piece_time(piece, prof, limits.amax_m_s2, l.lower_s, T);
   return c;
 }
 
@@ -815,12 +826,12 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
         const bool relaxes = relax_unresolved_caps(locus, cert, T, relaxed);
         const double need = T * g.speed_m_s.maxCoeff() / 4.0;
         if (!relaxes && g.grid_step_m <= need) {
-          c.sampled_limit_s = sampled_piece_time(locus, g, cert.amax_m_s2.norm(), l.lower_s, T);
+          c.sampled_limit_s = sampled_piece_time(locus, g, cert.amax_m_s2, l.lower_s, T);
         } else if (!relaxes && guide_is_sampled_start(locus, guide_solve, cert)) {
           // The guide is the first of sampled_piece_time's two solves (below): only the finer one is made.
           c.from_guide = true;
           const TimeOptimalProfile fine = solve_time_optimal(locus, cert, std::max(need, locus.length() / 50000.0));
-          c.sampled_limit_s = sampled_piece_time(locus, fine, cert.amax_m_s2.norm(), l.lower_s, T);
+          c.sampled_limit_s = sampled_piece_time(locus, fine, cert.amax_m_s2, l.lower_s, T);
         } else {
           c.sampled_limit_s = sampled_piece_time(locus, cert, l.lower_s, T);
         }
