@@ -96,10 +96,10 @@ SCHEMA = Schema({
             nonnegative=True, flag="--corner-tolerance"),
         Key("chord_tolerance", "float", 1e-5, "m", "every step's chord within this distance of the path",
             minimum=0.0, flag="--chord-tolerance"),
-        Key("contribution_min", "float", None, help="two robots: lower bound of robot A's share of every step "
+        Key("contribution_min", "float", None, help="two robots: lower bound of each robot's share of every step "
             "(4.15), held by the split; unset (and contribution_max unset): the split is free (docs/thesis.md)",
             minimum=0.0, maximum=0.5, flag="--contribution-min"),
-        Key("contribution_max", "float", None, help="two robots: upper bound of robot A's share of every step "
+        Key("contribution_max", "float", None, help="two robots: upper bound of each robot's share of every step "
             "(4.15), held by the split; unset (and contribution_min unset): the split is free (docs/thesis.md)",
             minimum=0.5, maximum=1.0, flag="--contribution-max"),
         Key("split_a", "vec2", None, help="two robots: robot A's share [x, y] of each axis of the relative motion, "
@@ -273,11 +273,13 @@ def _machine(settings: Dict[str, Any]) -> _Machine:
 
 def _contribution(cfg: Dict[str, Any]) -> Optional[Tuple[float, float]]:
     """The (4.15) bounds the split holds: None where neither key is given (the split is free), else
-    [contribution_min, contribution_max] with an unset one at 0 or 1. A fixed split_a must lie within them."""
+    robot A's share within [max(lo, 1 - hi), min(hi, 1 - lo)], lo and hi the keys (an unset one at 0
+    or 1): (4.15) bounds each robot's share, and B's is 1 - A's. A fixed split_a must lie within them."""
     lo, hi = cfg.get("contribution_min"), cfg.get("contribution_max")
     if lo is None and hi is None:
         return None
-    bounds = (0.0 if lo is None else float(lo), 1.0 if hi is None else float(hi))
+    lo, hi = 0.0 if lo is None else float(lo), 1.0 if hi is None else float(hi)
+    bounds = (max(lo, 1.0 - hi), min(hi, 1.0 - lo))
     fixed = cfg.get("split_a")
     if fixed is not None and any(not bounds[0] <= float(r) <= bounds[1] for r in fixed):
         raise InputError(f"split_a: {[float(r) for r in fixed]} lies outside the contribution bounds "

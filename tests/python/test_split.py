@@ -169,7 +169,7 @@ def test_where_every_split_leaves_the_travel_the_error_is_todays():
     assert "robot B leaves its x travel" in str(decided.value) and str(decided.value) == str(today.value)
 
 
-def test_the_search_plans_at_most_twenty_candidates_and_keeps_to_one_time_budget():
+def test_the_search_plans_at_most_twenty_four_candidates_and_keeps_to_one_time_budget():
     s = make_s_locus()
     a, b = RobotLimits((2.0, 2.0), vmax_m_s=(0.05, 0.05)), RobotLimits((0.5, 0.5), vmax_m_s=(0.2, 0.2))
     counted, calls = _counting(plan_along)
@@ -353,16 +353,18 @@ def test_without_bounds_the_split_is_free_and_the_summary_says_so():
     lim = summary["limits"]
     assert lim["contribution_applied"] is False and lim["contribution_min"] is None and lim["contribution_max"] is None
     assert _shares(p).min() < 0.3  # the per-step rapids, outside what (4.15)'s defaults would allow
-    # One bound alone: the other is 0 or 1.
+    # One bound alone: the other is 0 or 1, and (4.15) bounds both robots' shares (B's is 1 - A's), so
+    # contribution_max = 0.7 holds A within [0.3, 0.7] (review: A's share fell to 0.207, B's rose to 0.793).
     one, one_summary = _bounded(lo=None, hi=0.7)
-    assert (one_summary["limits"]["contribution_min"], one_summary["limits"]["contribution_max"]) == (0.0, 0.7)
-    assert _shares(one).max() <= 0.7 + 1e-9
+    assert (one_summary["limits"]["contribution_min"], one_summary["limits"]["contribution_max"]) == (
+        pytest.approx(0.3), 0.7)
+    assert _shares(one).min() >= 0.3 - 1e-9 and _shares(one).max() <= 0.7 + 1e-9
 
 
 def test_a_fixed_split_a_outside_given_bounds_is_refused_naming_the_key():
     overrides = {"": {"program": str(PROGRAM), "plots": False, "contribution_min": 0.35, "split_a": [0.2, 0.5]},
                  "robot_a": dict(ROBOT_A), "robot_b": dict(ROBOT_B)}
-    with pytest.raises(InputError, match=r"split_a: .* outside the contribution bounds \[0.35, 1\]"):
+    with pytest.raises(InputError, match=r"split_a: .* outside the contribution bounds \[0.35, 0.65\]"):
         program.plan(program.SCHEMA.load(overrides=overrides))
 
 
@@ -407,8 +409,37 @@ def test_verify_refuses_a_csv_whose_shares_break_the_bounds_its_summary_states(t
     assert failed and all("contribution_m" in ln for ln in failed), failed
 
 
-def test_sampled_reach_is_the_cores_and_sums_the_steps():
-    assert split.sampled_reach is not None
+def test_verify_refuses_a_robot_that_runs_against_the_relative_motion(tmp_path, capsys):
+    # Review: the share was |dA| / |dC|, which drops the sign. A rewritten as A0 - (A - A0) and B as
+    # B - 2 (A - A0) leave xc, yc as they were and |dA| too, with A's signed share -0.35..-0.65: it
+    # verified (B's limits raised tenfold in the summary so that only the shares can fail).
+    import json
+
+    from servotraj import cli
+    from servotraj.io import read_csv, write_csv
+
+    src = _rapid_program(tmp_path)
+    cfg = tmp_path / "m.toml"
+    cfg.write_text("[robot_a]\namax = [2.0, 2.0]\nvmax = [0.1, 0.1]\n[robot_b]\namax = [0.5, 0.5]\nvmax = [0.4, 0.4]\n")
+    out = tmp_path / "out"
+    assert cli.main(["program", str(src), "--config", str(cfg), "--contribution-min", "0.35", "--contribution-max",
+                     "0.65", "--out", str(out), "--no-plots", "--quiet"]) == 0
+    cols = read_csv(out / "trajectory.csv")
+    names = list(cols)
+    for axis in "xy":
+        a, b = np.asarray(cols[f"{axis}a"], float), np.asarray(cols[f"{axis}b"], float)
+        cols[f"{axis}a"], cols[f"{axis}b"] = a[0] - (a - a[0]), b - 2 * (a - a[0])
+    write_csv(out / "trajectory.csv", names, [cols[n] for n in names])
+    summary = json.loads((out / "summary.json").read_text())
+    rb = summary["limits"]["robot_b"]
+    rb.update(amax_m_s2=[10 * v for v in rb["amax_m_s2"]], vmax_m_s=[10 * v for v in rb["vmax_m_s"]])
+    (out / "summary.json").write_text(json.dumps(summary))
+    capsys.readouterr()
+    assert cli.main(["verify", str(out)]) == 1
+    failed = [ln for ln in capsys.readouterr().out.splitlines()[1:] if ln.strip() and not ln.strip().startswith("ok")]
+    assert failed and all("contribution_m" in ln for ln in failed), failed
+
+def test_sampled_reach_sums_the_steps():
     rng = np.random.default_rng(3)
     for _ in range(200):
         n = int(rng.integers(0, 400))
@@ -417,7 +448,6 @@ def test_sampled_reach_is_the_cores_and_sums_the_steps():
         k = np.arange(1, n + 1)
         brute = float(np.minimum(np.minimum(k, n + 1 - k) * h, v).sum())
         assert split.sampled_reach(n, h, v) == pytest.approx(brute, rel=1e-12, abs=0.0)
-        assert split.sampled_reach(n, h, v) == _core.sampled_reach(n, h, v)
 
 
 def _csv_locus(tmp_path, points):

@@ -442,16 +442,19 @@ def _corner_reach(geo: _Geometry, xc: np.ndarray, yc: np.ndarray, line_int: np.n
 
 def _share_excess(w: "_Window", lo: int, e: int, first: Mapping[str, float], cmin: float, cmax: float,
                   ulps: float) -> Tuple[float, float]:
-    """Robot A's share |dA| / |dC| of the moving steps lo .. e - 2, beyond the (4.15) bounds the summary
-    says the split held: (worst below cmin, worst above cmax), -inf where no step moves. The allowance
-    is mintime's: 1e-6 of the share (a sharing rule, no physical limit), plus a few ulps of the
-    coordinates over the step, sized by the step's own samples and the plan's first (xc = start +
-    (A - A0) - (B - B0) carries both): the same figure whatever the windows. A per-axis split (rx, ry)
-    within the bounds gives a share between rx and ry; rest (a zero step) has no share."""
+    """Robot A's signed share dA_j / dC_j of the moving steps lo .. e - 2 on each axis, beyond the
+    (4.15) bounds the summary says the split held: (worst below cmin, worst above cmax) in shares of
+    the step |dC|, -inf where no step moves. Every split the planner makes (a fixed (rx, ry), or a
+    share per step along a line) gives dA_j = r dC_j on each axis, so the sign counts: a robot that
+    runs against the relative motion fails, and on an axis C does not move A must not move (its
+    |dA_j| is the excess). The allowance is mintime's: 1e-6 of the share (a sharing rule, no
+    physical limit), plus a few ulps of the coordinates over the step, sized by the step's own
+    samples and the plan's first (xc = start + (A - A0) - (B - B0) carries both): the same figure
+    whatever the windows."""
     names = ("xa", "ya", "xb", "yb", "xc", "yc")
     cols = {c: w.get(c, lo, e) for c in names}
-    da = np.hypot(np.diff(cols["xa"]), np.diff(cols["ya"]))
-    dc = np.hypot(np.diff(cols["xc"]), np.diff(cols["yc"]))
+    dc_x, dc_y = np.diff(cols["xc"]), np.diff(cols["yc"])
+    dc = np.hypot(dc_x, dc_y)
     moving = dc > 1e-15
     if not np.any(moving):
         return -math.inf, -math.inf
@@ -459,9 +462,15 @@ def _share_excess(w: "_Window", lo: int, e: int, first: Mapping[str, float], cmi
     for c in names:
         x = np.abs(cols[c])
         scale = np.maximum(scale, np.maximum(x[1:], x[:-1]))
-    share = da[moving] / dc[moving]
     slack = 1e-6 + ulps * np.finfo(float).eps * scale[moving] / dc[moving]
-    return float(np.max(cmin - share - slack)), float(np.max(share - cmax - slack))
+    below = above = -math.inf
+    for da_j, dc_j in ((np.diff(cols["xa"])[moving], dc_x[moving]), (np.diff(cols["ya"])[moving], dc_y[moving])):
+        sign = np.where(dc_j != 0.0, np.sign(dc_j), np.sign(da_j))
+        along, size = sign * da_j, np.abs(dc_j)  # A's motion along C's on this axis, and C's
+        norm = dc[moving]
+        below = max(below, float(np.max((cmin * size - along) / norm - slack)))
+        above = max(above, float(np.max((along - cmax * size) / norm - slack)))
+    return below, above
 
 
 def _member(values: np.ndarray, ascending: np.ndarray) -> np.ndarray:
