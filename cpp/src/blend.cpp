@@ -20,6 +20,9 @@ constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kShortPiece_m = 10e-6;
 // Largest blend radius: positions on an arc cost about radius x 1e-16 in rounding, 0.1 pm here.
 constexpr double kMaxRadius_m = 1e3;
+// A merged line's drift is measured from the vertices it replaces where they are at most this many
+// (a longer run of tiny pieces keeps the running bound, so merging stays linear).
+constexpr std::size_t kExactMergePieces = 64;
 // Relative margin kept below the tolerance (1 ppm), for rounding in the geometry.
 constexpr double kMargin = 1e-6;
 // A blend inside an arc stays below this share of its radius: nearer, the tangent point's direction
@@ -35,6 +38,14 @@ using Eigen::Vector2d;
 
 Vector2d left(const Vector2d& t) { return {-t.y(), t.x()}; }
 double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Distance from p to the segment from a to b.
+double segment_distance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
+  const Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double u = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + u * ab)).norm();
+}
 double angle_of(const Vector2d& v) { return std::atan2(v.y(), v.x()); }
 Vector2d unit_at(double a) { return {std::cos(a), std::sin(a)}; }
 
@@ -298,7 +309,8 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
   // bound on its distance from the programmed path (its drift) and the joint after it (tolerance,
   // input joint).
   const std::size_t none = std::numeric_limits<std::size_t>::max();
-  std::vector<Segment> piece(locus.segments());
+  const std::vector<Segment>& input = locus.segments();
+  std::vector<Segment> piece(input);
   std::vector<double> drift(n, 0.0), jtol(n, 0.0);
   std::vector<std::size_t> jinput(n, none), prev(n), next(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -347,6 +359,22 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
       if (u >= 0 && u <= (to - from).norm()) d = std::min(d, std::abs(cross(dir, vertex - from)));
     }
     o.drift = std::max(drift[k], drift[nb]) + d;
+    // Where every input piece the new line replaces is a line, its distance both ways is exact: the
+    // replaced polyline runs from the new line's start to its end, so its projection covers the new
+    // line and no point of it is farther than the farthest of its vertices (distance to a segment is
+    // convex along a line). A run merged in two steps then drifts by its farthest vertex, not the
+    // sum of both steps' drifts, which let the second step exceed the budget.
+    const std::size_t right = backward ? k : nb;
+    const std::size_t last = next[right] == none ? n - 1 : next[right] - 1;  // input pieces left..last
+    if (last - left < kExactMergePieces) {
+      bool lines = true;
+      for (std::size_t j = left; j <= last && lines; ++j) lines = input[j].kind == SegmentKind::Line;
+      if (lines) {
+        double h = 0;
+        for (std::size_t j = left; j < last; ++j) h = std::max(h, segment_distance(input[j].end, from, to));
+        o.drift = std::min(o.drift, h + rounding_m(from, (to - from).norm()));
+      }
+    }
     // Joints touched: the removed one and the far ends of both pieces.
     double budget = jtol[left];
     if (prev[left] != none) budget = std::min(budget, jtol[prev[left]]);
@@ -359,9 +387,67 @@ BlendedLocus blend_corners_detailed(const Locus& locus, const std::vector<double
     o.ok = true;
     return o;
   };
+  // Short line k and the short line after it go out and back to k's start: the line `nb` before
+  // (backward) or after them is extended over both. The new line replaces input lines only, so its
+  // drift is exact (as above): the spike's tip distance. It may take the whole tolerance of the
+  // joints it touches, less the margin, not half: the fillet at the remaining corner gets the rest
+  // (a spike left in place costs a stop at its tip and two micrometre blends).
+  const auto spike = [&](std::size_t k, bool backward) {
+    Option o;
+    const std::size_t k2 = next[k];
+    if (k2 == none || piece[k].kind != SegmentKind::Line || piece[k2].kind != SegmentKind::Line ||
+        !(piece[k2].length_m < kShortPiece_m) || (piece[k2].end - piece[k].start).norm() > 1e-12)
+      return o;
+    const std::size_t nb = backward ? prev[k] : next[k2];
+    if (nb == none || piece[nb].kind != SegmentKind::Line) return o;
+    if (!segment_cap_m_s.empty() &&
+        !(segment_cap_m_s[k] == segment_cap_m_s[nb] && segment_cap_m_s[k2] == segment_cap_m_s[nb]))
+      return o;
+    const std::size_t first = backward ? nb : k, end_slot = backward ? k2 : nb;
+    const std::size_t last = next[end_slot] == none ? n - 1 : next[end_slot] - 1;  // input pieces first..last
+    if (last - first >= kExactMergePieces) return o;
+    for (std::size_t j = first; j <= last; ++j)
+      if (input[j].kind != SegmentKind::Line) return o;
+    const Vector2d from = backward ? piece[nb].start : piece[k].start;
+    const Vector2d to = backward ? piece[k2].end : piece[nb].end;
+    if ((to - from).norm() < 2 * kMinPiece_m) return o;
+    double h = 0;
+    for (std::size_t j = first; j < last; ++j) h = std::max(h, segment_distance(input[j].end, from, to));
+    o.drift = h + rounding_m(from, (to - from).norm());
+    double budget = std::min(jtol[first], jtol[next[first]]);  // the two joints removed
+    if (prev[first] != none) budget = std::min(budget, jtol[prev[first]]);
+    if (next[end_slot] != none) budget = std::min(budget, jtol[end_slot]);
+    if (!(o.drift <= budget * (1 - kMargin))) return o;
+    o.line = piece[nb];
+    o.line.start = from;
+    o.line.end = to;
+    o.line.length_m = (to - from).norm();
+    o.ok = true;
+    return o;
+  };
   for (std::size_t k = n > 1 ? 0 : none; k != none;) {
     if (piece[k].length_m >= kShortPiece_m) {
       k = next[k];
+      continue;
+    }
+    // An out-and-back spike (pcb2gcode's 3-8 um moves at a vertex) is dropped whole into a
+    // neighbour when its tip is within the tolerance: merged a piece at a time, its first half can
+    // drift as far as its tip and take half the budget, which leaves the second half in place.
+    const Option sb = spike(k, true), sf = sb.ok ? Option{} : spike(k, false);
+    if (sb.ok || sf.ok) {
+      const Option& o = sb.ok ? sb : sf;
+      const std::size_t left = sb.ok ? prev[k] : k;
+      for (int step = 0; step < 2; ++step) {
+        const std::size_t right = next[left];
+        out.deviation_m[jinput[left]] = o.drift;
+        jtol[left] = jtol[right];
+        jinput[left] = jinput[right];
+        next[left] = next[right];
+        if (next[right] != none) prev[next[right]] = left;
+      }
+      piece[left] = o.line;
+      drift[left] = o.drift;
+      k = left;
       continue;
     }
     const Option back = option(k, true), fwd = option(k, false);

@@ -280,6 +280,83 @@ TEST_CASE("a short piece merges only with a neighbour at its own speed cap") {
   CHECK_THROWS_AS(blend_corners_detailed(l, {1e-5}, {fast, fast}), InvalidInput);
 }
 
+TEST_CASE("out-and-back spikes of 3.8 um at a polyline's vertices are dropped, both ways within the tolerance") {
+  // pcb2gcode's isolation paths (inch, G64 P0.0004): a 3.8 um move out and back at each vertex. Each
+  // spike merged in two steps; summing their drifts (3.8 um twice against half the 10.16 um budget)
+  // refused the second, and the spike stayed as 1 um blend arcs.
+  const double in = 0.0254, tol = 0.0004 * in;
+  std::vector<Vector2d> pts{{0, 0}};
+  const double v[][2] = {{0.02907, 0.00742}, {0.05873, 0.01191}, {0.08636, 0.02359}, {0.11502, 0.03245}};
+  for (const auto& p : v) {
+    const Vector2d at(p[0] * in, p[1] * in);
+    pts.push_back(at);
+    pts.push_back(at + Vector2d(-0.00012 * in, 0.00009 * in));
+    pts.push_back(at);
+  }
+  const Locus l = make_polyline(pts);
+  const BlendedLocus b = blend_corners_detailed(l, {tol});
+  check_blend(l, b, {tol});
+  for (const Segment& seg : b.locus.segments()) {
+    CHECK(seg.length_m >= 10e-6);
+    if (seg.blend) CHECK(seg.radius_m > 100e-6);
+  }
+  CHECK(b.locus.segment_count() == 7);  // four lines, three fillets
+  // The programmed path, its spikes' tips too, from the blended one.
+  CHECK(max_deviation(l, b.locus, 1e-6) <= tol);
+}
+
+TEST_CASE("a spike taller than half the tolerance is dropped whole when its tip is within it, kept beyond") {
+  // pcb2gcode (mill_masking_voronoi, lines 126-127): 72 um, 5.2 um out, 5.2 um back, 113 um. Merged
+  // one piece at a time, the first half drifts 5.2 um, over half of the 10.16 um budget: the spike
+  // stayed, with a stop at its tip (a reversal) and two 1.8 um blends.
+  const auto spiked = [](double height) {
+    const Vector2d a(72e-6, 0), tip = a + height * Vector2d(0.2, 1).normalized();
+    return make_polyline({{0, 0}, a, tip, a, a + 113e-6 * Vector2d(1, -0.3).normalized()});
+  };
+  const double tol = 10.16e-6;
+  const Locus l = spiked(5.2e-6);
+  const BlendedLocus b = blend_corners_detailed(l, {tol});
+  check_blend(l, b, {tol});
+  CHECK(b.locus.segment_count() == 3);  // line, fillet, line
+  CHECK(std::count(b.sharp.begin(), b.sharp.end(), true) == 0);
+  CHECK(max_deviation(l, b.locus, 1e-7) <= tol);
+  // A 9 um spike at 8 um: its tip would be beyond the tolerance, so it stays (passed at rest).
+  const Locus tall = spiked(9e-6);
+  const BlendedLocus kept = blend_corners_detailed(tall, {8e-6});
+  check_blend(tall, kept, {8e-6});
+  CHECK(kept.sharp[1]);
+  CHECK(max_deviation(tall, kept.locus, 1e-7) <= 8e-6);
+}
+
+TEST_CASE("random polylines with out-and-back spikes (500, seeded): within tolerance both ways") {
+  Rng rng{20261217};
+  for (int trial = 0; trial < 500; ++trial) {
+    Vector2d at(0, 0), dir(1, 0);
+    std::vector<Vector2d> pts{at};
+    const int vertices = 2 + static_cast<int>(rng.uniform() * 8);
+    for (int k = 0; k < vertices; ++k) {
+      dir = rotate(dir, random_turn(rng));
+      at += rng.log_uniform(2e-5, 1e-2) * dir;
+      pts.push_back(at);
+      if (rng.uniform() < 0.6) {  // a spike of 1-9 um in any direction, some with a flat at its tip
+        const Vector2d tip = at + rng.log_uniform(1e-6, 9e-6) * rotate(Vector2d(1, 0), 2 * kPi * rng.uniform());
+        pts.push_back(tip);
+        if (rng.uniform() < 0.3)
+          pts.push_back(tip + rng.log_uniform(1e-6, 5e-6) * rotate(dir, 2 * kPi * rng.uniform()));
+        pts.push_back(at);
+      }
+    }
+    pts.push_back(at + 1e-3 * dir);
+    const Locus l = make_polyline(pts);
+    if (l.segment_count() < 2) continue;
+    const std::vector<double> tol{rng.log_uniform(2e-6, 5e-5)};
+    INFO("trial ", trial);
+    const BlendedLocus b = blend_corners_detailed(l, tol);
+    check_blend(l, b, tol);
+    CHECK(max_deviation(l, b.locus, 1e-5) <= tol[0] + 1e-12);
+  }
+}
+
 TEST_CASE("random polylines (2000, seeded): within tolerance everywhere, tangent at every blend, same ends") {
   Rng rng{20261216};
   for (int trial = 0; trial < 2000; ++trial) {

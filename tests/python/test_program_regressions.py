@@ -732,19 +732,13 @@ def test_exact_stops_of_a_long_block_are_left_at_the_machine_s_acceleration(tmp_
     assert contour.duration_s <= contour.limit_s * 1.005 + 2 * T
 
 
-# The planner's speed cap against the sampled certificate (wild-gaps, bench/wild_gaps.py), strict so
-# that a fix shows as XPASS: the cause of most of pcb2gcode's gaps above 0.5%.
-@pytest.mark.xfail(strict=True, reason="the speed cap holds every step that touches a blend arc to that arc's "
-                   "continuous curvature speed limit sqrt(h r): the blends of these out-and-back spikes have r of "
-                   "about 1 um, so the plan crawls across each: the contour takes 0.146 s against a sampled "
-                   "certificate of 0.130 s (continuous limit 0.1395 s), which lets a step cross a whole spike. "
-                   "Without the speed cap (speed_cap=False in the block's planner keywords, the guide's clamp "
-                   "lifted on curves) it takes 0.128 s and verifies, below that certificate: the certificate is "
-                   "no lower bound for what verify accepts, so neither side alone can be changed")
 def test_a_polyline_with_out_and_back_spikes_plans_near_its_certificate(tmp_path):
     # pcb2gcode's isolation paths (testing_gerbv_example_*, 1.9-3.7% above their certificates) leave a
     # 3-4 um out-and-back move at many vertices; shrunk to four vertices of a 0.03 in polyline at F360,
-    # each with its spike, G64 P0.0004 as pcb2gcode writes it.
+    # each with its spike, G64 P0.0004 as pcb2gcode writes it. Each spike merged in two steps and the
+    # merge summed its drifts (3.8 um each, over half the 10 um budget for the second): the spike
+    # stayed as 1 um blend arcs and the plan crawled over each at sqrt(a r), 0.146 s against 0.130 s.
+    # Measured from the replaced vertices, the spike drifts 3.8 um and is dropped: 0.082 s.
     text = ("G20 G90 G64 P0.0004\nG1 F360\nX0.02907 Y0.00742\nX0.02895 Y0.00751\nX0.02907 Y0.00742\n"
             "X0.05873 Y0.01191\nX0.05861 Y0.01200\nX0.05873 Y0.01191\nX0.08636 Y0.02359\nX0.08624 Y0.02368\n"
             "X0.08636 Y0.02359\nX0.11502 Y0.03245\nX0.11490 Y0.03254\nX0.11502 Y0.03245\nM2\n")

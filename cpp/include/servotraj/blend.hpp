@@ -24,7 +24,19 @@
 //! A piece shorter than 10 um between corners (CAM's turn-arounds have 1 um flats) leaves no room
 //! for blends: it first merges with a neighbouring line at the same speed cap into one line, within the short piece's
 //! chord of the programmed path; that drift is spent from the tolerance of every joint it touches
-//! (at most half of each) and counted in the reported bounds.
+//! (at most half of each) and counted in the reported bounds. Where the merged line replaces only
+//! lines of the input, its drift is the largest distance of their vertices from it, exact both ways
+//! (the replaced polyline joins its ends, so it covers the line's length within that distance): a
+//! merge in two steps drifts by the farthest vertex, not the sum of both steps' drifts. With an arc
+//! among the replaced pieces, the drifts add up: the piece's own plus its chord.
+//!
+//! An out-and-back spike (two short lines back to where the first starts: pcb2gcode's 3-8 um moves
+//! at a vertex) is dropped whole first: the line before it (else the one after) is extended over
+//! both, its drift the tip's distance (exact, as above), and that may take the whole tolerance of
+//! the joints it touches (less the margin), not half: the fillet at the corner left gets the rest.
+//! A piece at a time, its first half can drift as far as its tip, and the second then stays, passed
+//! at rest at the tip (a reversal) between micrometre blends. A spike whose tip lies beyond the
+//! tolerance stays as programmed.
 //!
 //! The deviation of a blend arc is the larger of the corner's distance from it and the max over its
 //! points of min(d1, d2), d_i the distance to piece i.
