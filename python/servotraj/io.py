@@ -67,10 +67,9 @@ def force_overwrite(force: bool = True) -> Iterator[None]:
         _FORCE.reset(token)
 
 
-def read_input_bytes(path: Path | str, what: str, max_bytes: int = MAX_INPUT_BYTES) -> bytes:
-    """The bytes of a regular file of at most ``max_bytes``; a FIFO, device, folder or larger file
-    is refused (InputError naming the file) without blocking or reading it."""
-    path = Path(path)
+def _open_regular(path: Path, what: str, max_bytes: int) -> int:
+    """A descriptor of ``path`` opened for reading without blocking; InputError naming the file for
+    one that cannot be opened, is not a regular file, or is larger than ``max_bytes``."""
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as e:
@@ -84,6 +83,18 @@ def read_input_bytes(path: Path | str, what: str, max_bytes: int = MAX_INPUT_BYT
         if st.st_size > max_bytes:
             raise InputError(f"{path}: {what} is {st.st_size / 2 ** 20:.1f} MB, more than the "
                              f"{max_bytes / 2 ** 20:.0f} MB servotraj reads")
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
+
+
+def read_input_bytes(path: Path | str, what: str, max_bytes: int = MAX_INPUT_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes``; a FIFO, device, folder or larger file
+    is refused (InputError naming the file) without blocking or reading it."""
+    path = Path(path)
+    fd = _open_regular(path, what, max_bytes)
+    try:
         chunks, total = [], 0
         while True:
             try:
@@ -409,19 +420,7 @@ def read_csv_chunks(path: Path | str, max_bytes: Optional[int] = None) -> Iterat
     def bad(why: Any) -> InputError:
         return InputError(f"{path}: not a servotraj trajectory: {why}")
 
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
-    except OSError as e:
-        raise InputError(f"{path}: cannot read CSV file: {e.strerror or e}") from None
-    with os.fdopen(fd, "rb") as f:
-        st = os.fstat(f.fileno())
-        if stat.S_ISDIR(st.st_mode):
-            raise InputError(f"{path}: cannot read CSV file: Is a directory")
-        if not stat.S_ISREG(st.st_mode):
-            raise InputError(f"{path}: cannot read CSV file: not a regular file")
-        if st.st_size > max_bytes:
-            raise InputError(f"{path}: CSV file is {st.st_size / 2 ** 20:.1f} MB, more than the "
-                             f"{max_bytes / 2 ** 20:.0f} MB servotraj reads")
+    with os.fdopen(_open_regular(path, "CSV file", max_bytes), "rb") as f:
         total = 0
         header: List[str] = []
         rest = b""

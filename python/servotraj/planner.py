@@ -71,20 +71,30 @@ def write_verified(out_dir: Union[Path, str], plan: Plan, *, plots: bool = True)
     if hasattr(plan, "column_chunks"):
         return _write_streamed(out_dir, plan, plots)
     columns, summary, report = verify(plan)
+    _passed(summary, report)
+    precision = int(getattr(plan, "csv_precision", DEFAULT_CSV_PRECISION))
+    with atomic_output(out_dir) as stage:
+        write_csv(stage / "trajectory.csv", list(columns), list(columns.values()), precision=precision)
+        _write_rest(stage, plan, summary, plots)
+    return summary
+
+
+def _passed(summary: Dict[str, Any], report: Any) -> None:
+    """Record the checks ``report`` passed in ``summary``; NoSolutionError naming the failures."""
     if not report.ok:
         failed = "; ".join(c.line() for c in report.failures())
         raise NoSolutionError(f"the plan fails its independent verification, nothing written: {failed}")
     summary["verification"] = [dict(c.__dict__) for c in report.checks]
+
+
+def _write_rest(stage: Path, plan: Any, summary: Dict[str, Any], plots: bool) -> None:
+    """Everything of a plan folder but trajectory.csv: summary.json, the plan's extra files, the plots."""
     extra: Dict[str, Callable[[Path], None]] = plan.extra_files() if hasattr(plan, "extra_files") else {}
-    precision = int(getattr(plan, "csv_precision", DEFAULT_CSV_PRECISION))
-    with atomic_output(out_dir) as stage:
-        write_csv(stage / "trajectory.csv", list(columns), list(columns.values()), precision=precision)
-        write_json(stage / "summary.json", summary)
-        for name, write in extra.items():
-            write(stage / name)
-        if plots:
-            plan.write_plots(stage)
-    return summary
+    write_json(stage / "summary.json", summary)
+    for name, write in extra.items():
+        write(stage / name)
+    if plots:
+        plan.write_plots(stage)
 
 
 def _write_streamed(out_dir: Union[Path, str], plan: Any, plots: bool) -> Dict[str, Any]:
@@ -94,21 +104,12 @@ def _write_streamed(out_dir: Union[Path, str], plan: Any, plots: bool) -> Dict[s
     from .verify import verify_chunks
 
     summary = jsonable(plan.summary())
-    report = verify_chunks(plan.column_chunks, summary)
-    if not report.ok:
-        failed = "; ".join(c.line() for c in report.failures())
-        raise NoSolutionError(f"the plan fails its independent verification, nothing written: {failed}")
-    summary["verification"] = [dict(c.__dict__) for c in report.checks]
-    extra: Dict[str, Callable[[Path], None]] = plan.extra_files() if hasattr(plan, "extra_files") else {}
+    _passed(summary, verify_chunks(plan.column_chunks, summary))
     precision = int(getattr(plan, "csv_precision", DEFAULT_CSV_PRECISION))
     header = list(plan.COLUMNS)
     with atomic_output(out_dir) as stage:
         with CsvWriter(stage / "trajectory.csv", header, precision=precision) as csv:
             for chunk in plan.column_chunks():
                 csv.write([chunk[name] for name in header])
-        write_json(stage / "summary.json", summary)
-        for name, write in extra.items():
-            write(stage / name)
-        if plots:
-            plan.write_plots(stage)
+        _write_rest(stage, plan, summary, plots)
     return summary

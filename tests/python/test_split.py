@@ -368,11 +368,10 @@ def test_a_fixed_split_a_outside_given_bounds_is_refused_naming_the_key():
         program.plan(program.SCHEMA.load(overrides=overrides))
 
 
-def test_verify_refuses_a_csv_whose_shares_break_the_bounds_its_summary_states(tmp_path, capsys):
-    import json
-
+def _bounded_rapid_cli(tmp_path):
+    """The rapid program planned by the CLI under unequal robots within 0.35 / 0.65: (its source, the
+    machine file, the output folder)."""
     from servotraj import cli
-    from servotraj.io import read_csv, write_csv
 
     src = _rapid_program(tmp_path)
     cfg = tmp_path / "m.toml"
@@ -380,6 +379,16 @@ def test_verify_refuses_a_csv_whose_shares_break_the_bounds_its_summary_states(t
     out = tmp_path / "out"
     assert cli.main(["program", str(src), "--config", str(cfg), "--contribution-min", "0.35", "--contribution-max",
                      "0.65", "--out", str(out), "--no-plots", "--quiet"]) == 0
+    return src, cfg, out
+
+
+def test_verify_refuses_a_csv_whose_shares_break_the_bounds_its_summary_states(tmp_path, capsys):
+    import json
+
+    from servotraj import cli
+    from servotraj.io import read_csv, write_csv
+
+    src, cfg, out = _bounded_rapid_cli(tmp_path)
     assert cli.main(["verify", str(out)]) == 0
     cols = read_csv(out / "trajectory.csv")
     names = list(cols)
@@ -418,12 +427,7 @@ def test_verify_refuses_a_robot_that_runs_against_the_relative_motion(tmp_path, 
     from servotraj import cli
     from servotraj.io import read_csv, write_csv
 
-    src = _rapid_program(tmp_path)
-    cfg = tmp_path / "m.toml"
-    cfg.write_text("[robot_a]\namax = [2.0, 2.0]\nvmax = [0.1, 0.1]\n[robot_b]\namax = [0.5, 0.5]\nvmax = [0.4, 0.4]\n")
-    out = tmp_path / "out"
-    assert cli.main(["program", str(src), "--config", str(cfg), "--contribution-min", "0.35", "--contribution-max",
-                     "0.65", "--out", str(out), "--no-plots", "--quiet"]) == 0
+    *_, out = _bounded_rapid_cli(tmp_path)
     cols = read_csv(out / "trajectory.csv")
     names = list(cols)
     for axis in "xy":

@@ -72,34 +72,44 @@ class Report:
         return "\n".join([head] + ["  " + c.line() for c in self.checks])
 
 
-def verify_plan(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Report:
-    """Check a plan given as its trajectory columns and its summary (with ``planner`` and ``limits``)."""
+def _planner_of(summary: Any) -> str:
+    """The planner a summary names; InputError when it is not an object naming one of PLANNERS."""
     if not isinstance(summary, Mapping):
         raise InputError("summary.json: expected a JSON object")
     planner = summary.get("planner")
     if planner not in PLANNERS:
         raise InputError(f"summary.json: planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
+    return planner
+
+
+#: What a checker raises when it indexes a summary or trajectory that lacks what it needs.
+_INCOMPLETE = (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError, AttributeError, OverflowError)
+
+
+def _incomplete(planner: str, e: Exception) -> InputError:
+    """The one-line error for a plan whose checker hit ``e`` (one of _INCOMPLETE)."""
+    what = f"missing {e.args[0]!r}" if isinstance(e, KeyError) and e.args else f"{type(e).__name__}: {e}"
+    return InputError(f"summary.json/trajectory.csv: not a complete {planner} plan ({what})")
+
+
+def verify_plan(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Report:
+    """Check a plan given as its trajectory columns and its summary (with ``planner`` and ``limits``)."""
+    planner = _planner_of(summary)
     module = importlib.import_module(f"servotraj.verify.{planner}")
     _require_fields(planner, module, columns, summary)
     try:
         # NaN or inf in a tampered file must fail its checks (within() never holds on NaN), not warn.
         with np.errstate(all="ignore"):
             return Report(planner, consistency_checks(planner, summary) + list(module.checks(columns, summary)))
-    except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError, AttributeError, OverflowError) as e:
-        # A checker indexing a summary or trajectory that lacks what it needs: say so in one line.
-        what = f"missing {e.args[0]!r}" if isinstance(e, KeyError) and e.args else f"{type(e).__name__}: {e}"
-        raise InputError(f"summary.json/trajectory.csv: not a complete {planner} plan ({what})") from None
+    except _INCOMPLETE as e:
+        raise _incomplete(planner, e) from None
 
 
 def verify_chunks(chunks: Callable[[], Iterable[Mapping[str, np.ndarray]]], summary: Mapping[str, Any]) -> Report:
     """:func:`verify_plan` on samples that ``chunks()`` yields in pieces (dicts of columns; called once
     per pass the checker makes): the same checks and figures, in memory that does not grow with the
     samples. For the planners in STREAMED; any other gets its pieces joined."""
-    if not isinstance(summary, Mapping):
-        raise InputError("summary.json: expected a JSON object")
-    planner = summary.get("planner")
-    if planner not in PLANNERS:
-        raise InputError(f"summary.json: planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
+    planner = _planner_of(summary)
     if planner not in STREAMED:
         pieces = list(chunks())
         names = list(pieces[0]) if pieces else []
@@ -110,9 +120,8 @@ def verify_chunks(chunks: Callable[[], Iterable[Mapping[str, np.ndarray]]], summ
     try:
         with np.errstate(all="ignore"):
             return Report(planner, consistency_checks(planner, summary) + list(module.checks_streamed(chunks, summary)))
-    except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError, AttributeError, OverflowError) as e:
-        what = f"missing {e.args[0]!r}" if isinstance(e, KeyError) and e.args else f"{type(e).__name__}: {e}"
-        raise InputError(f"summary.json/trajectory.csv: not a complete {planner} plan ({what})") from None
+    except _INCOMPLETE as e:
+        raise _incomplete(planner, e) from None
 
 
 def _require_fields(planner: str, module: Any, columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> None:
