@@ -67,11 +67,6 @@ def rest_to_rest_s(distance: float, vmax: float, amax: float) -> float:
 CHUNK_SAMPLES = 1 << 16
 
 
-def _ranges(n: int):
-    for lo in range(0, n, CHUNK_SAMPLES):
-        yield lo, min(n, lo + CHUNK_SAMPLES)
-
-
 def _norm2(v: np.ndarray) -> np.ndarray:
     """Row lengths of an (n, 2) array, as np.linalg.norm(v, axis=1) computes them."""
     return np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
