@@ -1,6 +1,7 @@
 #include "servotraj/time_optimal_bound.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -21,6 +22,10 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Nodes of an arc between two evaluations of its tangent (the others by rotation).
 constexpr std::size_t kResync = 32;
+// Grids of at most this many intervals keep every interval's relaxed rows (152 bytes each: 1.2 MB)
+// for both passes; larger ones rebuild one segment's at a time for the forward pass (cert-mem).
+// Atomic: the certificate's thread reads it while a test may set it.
+std::atomic<std::size_t> keep_all_intervals{detail::kLowerBoundKeepAllIntervals};
 
 // One interval's relaxed bounds (step 2): per axis row j, normalised to a tangent coefficient in
 // [a_lo, a_hi] with a_lo > 0 over the interval (a_lo = 0: the row bounds no u), every point of the
@@ -204,12 +209,19 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
     }
   }
   if (out.grid_step_m == 0.0) out.grid_step_m = line_step;
-  std::vector<Relaxed> iv(out.held_intervals);  // the rows of one segment's intervals
+  // A grid of at most kLowerBoundKeepAllIntervals intervals (every thesis locus at the guide's L / 2000: some
+  // 0.3 MB) keeps every interval's rows from the backward pass for the forward one, which then builds
+  // none (the same doubles as building them again: build is deterministic); a larger one holds one
+  // segment's at a time, as above.
+  const bool keep_all = n <= keep_all_intervals.load();
+  if (keep_all) out.held_intervals = n;
+  std::vector<Relaxed> iv(out.held_intervals);  // the rows of one segment's intervals, or of all
   // Segment k's relaxed rows into iv[0, m); with `caps`, each interval's cap into the caps of its two
   // nodes, the segment's first node's into first_cap instead (its other side is segment k - 1's).
   const auto build = [&](std::size_t k, bool caps, double& first_cap) {
     const Segment& seg = locus.segment(k);
     const std::size_t m = first[k + 1] - first[k];
+    Relaxed* rows = keep_all ? iv.data() + first[k] : iv.data();
     const double h = seg.length_m / static_cast<double>(m);
     double m2_t = 0.0, m2_kn = 0.0;
     second_derivative_bounds(seg, m2_t, m2_kn);
@@ -235,7 +247,7 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
         t1 = seg.tangent(u1);
         kn1 = seg.curvature_at(u1) * Eigen::Vector2d(-t1.y(), t1.x());
       }
-      Relaxed& r = iv[j];
+      Relaxed& r = rows[j];
       r.h = h;
       r.cap = feed_x.empty() ? kInf : feed_x[k];
       // Rows of either half-plane of u, as cu u + cx x <= d, split by the sign of cu: a pair of an
@@ -302,13 +314,14 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
     build(k, true, first_cap);
     const std::size_t i0 = first[k], m = first[k + 1] - i0;
     const std::size_t end = i0 + m;
+    const Relaxed* rows = keep_all ? iv.data() + i0 : iv.data();
     if (k + 1 < segs) node[end] = std::min(node[end], next_cap);
     if (rest[end]) node[end] = 0.0;
     if (k + 1 < segs) node[end] = std::max(0.0, std::min(node[end], next_eb));
     for (std::size_t j = m; j-- > 0;) {
       const std::size_t i = i0 + j;
       if ((i & 255) == 0) check_interrupt();
-      const double eb = backward_end(iv[j], node[i + 1]);
+      const double eb = backward_end(rows[j], node[i + 1]);
       if (j == 0) {
         next_cap = first_cap, next_eb = eb;
         break;
@@ -325,10 +338,11 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
   double f = 0.0, total = 0.0;
   for (std::size_t k = 0; k < segs; ++k) {
     double unused = kInf;
-    build(k, false, unused);
+    if (!keep_all) build(k, false, unused);
+    const Relaxed* rows = keep_all ? iv.data() + first[k] : iv.data();
     for (std::size_t i = first[k]; i < first[k + 1]; ++i) {
       if ((i & 255) == 0) check_interrupt();
-      const Relaxed& r = iv[i - first[k]];
+      const Relaxed& r = rows[i - first[k]];
       const double ef = std::min(row_step(f, r, 0, true), row_step(f, r, 1, true));
       total += interval_time(r.h, f, ef, backward_end(r, node[i + 1]), node[i + 1], r.cap);
       if (!(total < kInf))
@@ -341,5 +355,9 @@ TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLim
   out.lower_s = total * (1.0 - 1e-11);
   return out;
 }
+
+namespace detail {
+void set_lower_bound_keep_all_intervals(std::size_t intervals) { keep_all_intervals = intervals; }
+}  // namespace detail
 
 }  // namespace servotraj

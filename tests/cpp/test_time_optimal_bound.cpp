@@ -186,3 +186,33 @@ TEST_CASE("the bound holds one segment's relaxed rows at a time, not the whole g
   CHECK(b.lower_s > 0.0);
   CHECK(b.lower_s < kInf);
 }
+
+TEST_CASE("a small grid keeps every interval's rows for both passes: the same bound as building them per segment") {
+  // perf-call: the forward pass built every segment's rows again (the same doubles), a third of the
+  // certificate's bound on the thesis's loci. Now a grid of at most kLowerBoundKeepAllIntervals keeps
+  // them from the backward pass; the bound must be the same double as the per-segment build's.
+  std::mt19937 rng(20261217);
+  std::vector<Locus> loci{make_s_locus(0.01), make_v_locus(), make_circle(Vector2d::Zero(), 0.02),
+                          make_rounded_rectangle(0.10, 0.05, 0.01)};
+  for (int i = 0; i < 40; ++i) loci.push_back(random_locus(rng));
+  PathLimits lim;
+  PathLimits capped;
+  capped.vmax_m_s = Vector2d(0.3, 0.2);
+  int kept = 0;
+  for (const Locus& l : loci)
+    for (const PathLimits* p : {&lim, &capped})
+      for (double per : {500.0, kPer, 4000.0}) {
+        detail::set_lower_bound_keep_all_intervals(detail::kLowerBoundKeepAllIntervals);
+        const TimeOptimalLowerBound all = time_optimal_lower_bound(l, *p, l.length() / per, kTurn);
+        detail::set_lower_bound_keep_all_intervals(0);
+        const TimeOptimalLowerBound one = time_optimal_lower_bound(l, *p, l.length() / per, kTurn);
+        detail::set_lower_bound_keep_all_intervals(detail::kLowerBoundKeepAllIntervals);
+        CHECK(all.lower_s == one.lower_s);
+        CHECK(all.intervals == one.intervals);
+        if (all.intervals <= detail::kLowerBoundKeepAllIntervals) {
+          CHECK(all.held_intervals == all.intervals);
+          kept += l.segment_count() > 1 ? 1 : 0;
+        }
+      }
+  CHECK(kept > 100);  // the per-segment build was compared on grids of several segments
+}

@@ -21,7 +21,8 @@ struct TimeOptimalLowerBound {
   double lower_s = 0.0;            //!< a lower bound on the continuous rest-to-rest limit (s)
   double grid_step_m = 0.0;        //!< largest interval on an arc or clothoid (m); with none, on a line
   std::size_t intervals = 0;       //!< grid intervals solved
-  std::size_t held_intervals = 0;  //!< intervals whose relaxed rows were held at once (the largest segment's)
+  std::size_t held_intervals = 0;  //!< intervals whose relaxed rows were held at once (the largest segment's; all of
+                                   //!< them on a grid of at most detail::kLowerBoundKeepAllIntervals)
 };
 
 //! The lower bound with rest at both ends and at the tangent corners above 1e-9 rad, on a grid that
@@ -32,5 +33,13 @@ struct TimeOptimalLowerBound {
 //! NoSolution when no motion is possible (a cap of 0 mid-path).
 TimeOptimalLowerBound time_optimal_lower_bound(const Locus& locus, const PathLimits& limits, double grid_step_m,
                                                double max_turn_rad = std::numeric_limits<double>::infinity());
+
+namespace detail {
+//! Grids of at most this many intervals keep every interval's relaxed rows for both passes (the
+//! forward pass builds none); larger ones build one segment's at a time for each pass.
+constexpr std::size_t kLowerBoundKeepAllIntervals = 8192;
+//! For tests: that threshold (0: every grid builds its rows per segment for each pass, as before).
+void set_lower_bound_keep_all_intervals(std::size_t intervals);
+}  // namespace detail
 
 }  // namespace servotraj
