@@ -43,6 +43,9 @@ void bind_time_optimal(py::module_& m) {
   m.def("feasible_time_s", &feasible_time_s, py::arg("locus"), py::arg("box_m_s2"),
         "An upper bound on the time-optimal limit (s) in the per-axis box box_m_s2, in closed form: a plan "
         "feasible by construction (rest at every joint, each segment a trapezoid at box / sqrt(2))");
+  m.def("chord_samples", &chord_samples, py::arg("locus"), py::arg("chord_tolerance_m"),
+        "The samples a chord tolerance alone implies: every arc's length over the longest chord within the "
+        "tolerance of it, sqrt(8 r tol), summed (0 for tol <= 0)");
   m.def("time_optimal_limit",
         static_cast<TimeOptimalLimit (*)(const Locus&, double, double, double)>(&time_optimal_limit), py::arg("locus"),
         py::arg("amax_m_s2"), py::arg("rel_tol") = 2e-6, py::arg("min_step_m") = 2e-8,

@@ -144,6 +144,15 @@ double feasible_time_s(const Locus& locus, double box_m_s2) {
   return total;
 }
 
+double chord_samples(const Locus& locus, double chord_tolerance_m) {
+  double n = 0.0;
+  if (!(chord_tolerance_m > 0.0)) return n;
+  for (const Segment& seg : locus.segments())
+    if (seg.radius_m > 0.0)
+      n += std::abs(seg.sweep_rad) * seg.radius_m / std::sqrt(8.0 * seg.radius_m * chord_tolerance_m);
+  return n;
+}
+
 TimeOptimalProfile solve_time_optimal(const Locus& locus, const PathLimits& limits, double grid_step_m) {
   require_positive("grid step", grid_step_m);
   locus.validate();

@@ -385,12 +385,11 @@ def feasible_time_s(locus: "_core.Locus", box_m_s2: float) -> float:
 def _chord_samples(locus: "_core.Locus", cfg: Mapping[str, Any]) -> float:
     """Samples the chord tolerance alone implies: every arc's length over the longest chord it allows."""
     tol = float(cfg["chord_tolerance"])
-    n = 0.0
     if tol > 0 and cfg["variant"] == "improved" and cfg["braking_guide"]:
-        for seg in locus.segments:
-            if seg.radius_m > 0:
-                n += abs(seg.sweep_rad) * seg.radius_m / math.sqrt(8.0 * seg.radius_m * tol)
-    return n
+        # In the core: the same sum in the same order, without a Python loop over copied segments
+        # (3-15 us on the thesis's loci, read twice per mintime.plan: the guard and _short_plan).
+        return float(_core.chord_samples(locus, tol))
+    return 0.0
 
 
 def check_sample_count(locus: "_core.Locus", cfg: Mapping[str, Any]) -> None:

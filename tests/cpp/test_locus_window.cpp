@@ -283,3 +283,27 @@ TEST_CASE("locus window trial positions: within kTrialPositionUlps of the evalua
   MESSAGE("trial_at: worst " << worst << " eps (|centre| + r), " << rotated << " of " << compared
                              << " differ from at()");
 }
+
+TEST_CASE("locus window chord cap within one arc: kept per segment, the same double, anew for another tolerance") {
+  // perf-call: step_cap keeps each segment's arc_step_for_chord (an acos per capped step before).
+  // A window asked with alternating tolerances, on two arcs, must give each
+  // tolerance's own step every time.
+  Locus locus(Vector2d::Zero());
+  locus.line_to(Vector2d(0.01, 0.0));
+  locus.arc(Vector2d(0.01, 0.003), 1.0);
+  locus.arc(locus.end() + 0.001 * Vector2d(-std::sin(1.0), std::cos(1.0)), 0.8);
+  MintimeStats stats;
+  detail::LocusWindow win(locus, stats, 1000, 60.0);
+  const Vector2d hv(1.0, 1.0);
+  int checked = 0;
+  for (int rep = 0; rep < 3; ++rep)
+    for (double tol : {1e-5, 2e-7, 1e-5, 3e-6})
+      for (std::size_t k = 1; k < locus.segment_count(); ++k) {
+        const Segment& seg = locus.segment(k);
+        const double sa = locus.segment_start(k) + 0.1 * seg.length_m, sb = sa + 0.3 * seg.length_m;
+        const double cap = win.step_cap(sa, locus.position(sa), sb, locus.position(sb), hv, false, tol, nullptr);
+        CHECK(cap == detail::arc_step_for_chord(seg.radius_m, tol));
+        ++checked;
+      }
+  CHECK(checked == 24);
+}

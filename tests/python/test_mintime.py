@@ -276,6 +276,24 @@ def test_feasible_time_in_the_core_is_the_closed_form_to_the_bit(name, box):
         feasible_time_s(locus, 0.0)
 
 
+@pytest.mark.parametrize("name", ["s", "v", "circle", "rectangle", "clothoid"])
+@pytest.mark.parametrize("tol", [1e-5, 3e-7, 0.0])
+def test_chord_samples_in_the_core_are_the_python_sum_to_the_bit(name, tol):
+    # perf-call: the guard's and _short_plan's chord samples come from the core; the sum the wrapper's own
+    # loop made before, arc by arc in segment order, and none without a tolerance or without the guide.
+    from servotraj.mintime import _chord_samples
+    locus = _guard_loci()[name]
+    expected = 0.0
+    for seg in locus.segments:
+        if tol > 0 and seg.radius_m > 0:
+            expected += abs(seg.sweep_rad) * seg.radius_m / math.sqrt(8.0 * seg.radius_m * tol)
+    cfg = {"chord_tolerance": tol, "variant": "improved", "braking_guide": True}
+    assert _chord_samples(locus, cfg) == expected
+    assert (expected > 0) == (tol > 0 and name != "clothoid")
+    assert _chord_samples(locus, dict(cfg, braking_guide=False)) == 0.0
+    assert _chord_samples(locus, dict(cfg, variant="thesis")) == 0.0
+
+
 @pytest.mark.parametrize("share, refused", [(0.9, False), (1.1, True), (20.0, True)])
 def test_sample_count_guard_refuses_above_max_samples_only(share, refused):
     # Between half of MAX_SAMPLES and MAX_SAMPLES the refined limit decides; far above, the coarse one.

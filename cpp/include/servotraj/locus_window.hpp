@@ -150,14 +150,14 @@ class LocusWindow {
         if (!(kmax > 0.0)) continue;
         const double r = 1.0 / kmax;
         if (chord_tol > 0.0 && chord_tol < 2.0 * r)
-          chord_cap = std::min(chord_cap, k0 == k1 ? arc_step_for_chord(r, chord_tol) : std::sqrt(2.0 * r * chord_tol));
+          chord_cap = std::min(chord_cap, k0 == k1 ? chord_step(k, r, chord_tol) : std::sqrt(2.0 * r * chord_tol));
         if (speed_cap) cap = std::min(cap, std::sqrt(hv.minCoeff() * r));
         continue;
       }
       if (seg.kind != SegmentKind::Arc) continue;
       const double r = seg.radius_m;
       if (chord_tol > 0.0 && chord_tol < 2.0 * r)
-        chord_cap = std::min(chord_cap, k0 == k1 ? arc_step_for_chord(r, chord_tol) : std::sqrt(2.0 * r * chord_tol));
+        chord_cap = std::min(chord_cap, k0 == k1 ? chord_step(k, r, chord_tol) : std::sqrt(2.0 * r * chord_tol));
       if (!speed_cap) continue;
       const double ua = std::clamp(sa - starts_[k], 0.0, seg.length_m),
                    ub = std::clamp(sb - starts_[k], 0.0, seg.length_m);
@@ -295,6 +295,19 @@ class LocusWindow {
   //! bisection assumes anyway), the result is the same double.
   double edge(double good, double bad, const Vector2d& lo, const Vector2d& hi) const;
 
+  //! arc_step_for_chord(r, chord_tol) of segment k (r its radius, or its tightest one), kept per
+  //! segment: step_cap asks it on every capped step within one arc (an acos each, 3% of a plan),
+  //! nearly always with the same tolerance. The same double (the same expression, once).
+  double chord_step(std::size_t k, double r, double chord_tol) const {
+    if (!(chord_steps_tol_ == chord_tol)) {
+      chord_steps_tol_ = chord_tol;
+      chord_steps_.assign(locus_.segment_count(), std::numeric_limits<double>::quiet_NaN());
+    }
+    double& c = chord_steps_[k];
+    if (std::isnan(c)) c = arc_step_for_chord(r, chord_tol);
+    return c;
+  }
+
   //! step_floor over segment k alone (h the smaller axis's bound).
   double segment_step_floor(std::size_t k, double h, bool speed_cap, double chord_tol,
                             const std::vector<double>* feed_step) const {
@@ -327,6 +340,9 @@ class LocusWindow {
   mutable bool floor_speed_cap_ = false;
   mutable double floor_chord_tol_ = 0.0;
   mutable const std::vector<double>* floor_feed_ = nullptr;
+  // chord_step's kept steps per segment (NaN: not yet) and the tolerance they are for.
+  mutable std::vector<double> chord_steps_;
+  mutable double chord_steps_tol_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace servotraj::detail

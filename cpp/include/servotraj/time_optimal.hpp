@@ -60,6 +60,12 @@ double rest_to_rest_line_time(const Segment& line, const PathLimits& limits, dou
 //! Python wrapper's sample-count guard and its choice of thread read it on every call).
 double feasible_time_s(const Locus& locus, double box_m_s2);
 
+//! The samples a chord tolerance alone implies (the Python sample-count guard's): every arc's
+//! length |sweep| r over the longest chord within chord_tolerance_m of it, sqrt(8 r tol), summed
+//! in segment order; 0 for tol <= 0. The same doubles as that sum in Python, without a Python
+//! loop over the segments (3-15 us a call on the thesis's loci, twice per mintime.plan).
+double chord_samples(const Locus& locus, double chord_tolerance_m);
+
 //! A refined limit: the grid is halved until two successive times agree within rel_tol.
 struct TimeOptimalLimit {
   double limit_s = 0.0;      //!< Richardson-extrapolated time from the two finest grids (s)
