@@ -595,8 +595,10 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
              "max_step_back": st.max_step_back, "total_step_back": st.total_step_back,
              "corner_stops": st.corner_stops}
     lim = float(res.limit_s) if certificate else None
-    rel_jerk = res.relative_jerk_m_s3
-    jerk_limited = bool(rel_jerk[0] > 0 or rel_jerk[1] > 0)
+    # Eigen vectors come as numpy arrays: tolist() gives their Python floats in one call (the float of
+    # each numpy scalar, the same values; a generator over the array cost 3-4 us a vector).
+    rel_jerk = res.relative_jerk_m_s3.tolist()
+    jerk_limited = rel_jerk[0] > 0 or rel_jerk[1] > 0
     return MintimePlan(t=np.asarray(res.t_s), s=np.asarray(res.s_m), robot_a=np.asarray(res.robot_a_m),
                        robot_b=np.asarray(res.robot_b_m), relative=np.asarray(res.relative_m),
                        contribution_a=np.asarray(res.contribution_a), duration_s=float(res.duration_s),
@@ -609,12 +611,12 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                        chord_tolerance_m=inp.chord_tolerance_m if guided and inp.chord_tolerance_m > 0 else None,
                        locus=locus, robot_a_limits=robot_a if per_robot else None,
                        robot_b_limits=robot_b if per_robot else None,
-                       split_a=tuple(float(r) for r in res.split_a),
-                       relative_amax_m_s2=tuple(float(a) for a in res.relative_amax_m_s2),
+                       split_a=tuple(res.split_a.tolist()),
+                       relative_amax_m_s2=tuple(res.relative_amax_m_s2.tolist()),
                        segment_max_speed_m_s=caps,
                        contribution_applied=not per_robot or bool(split_within_contribution),
                        jerk=float(inp.jerk_m_s3),
-                       relative_jerk_m_s3=tuple(float(j) for j in rel_jerk) if jerk_limited else None,
+                       relative_jerk_m_s3=tuple(rel_jerk) if jerk_limited else None,
                        jerk_limit_s=float(res.jerk_limit_s) if jerk_limited and certificate else None,
                        curvature_tolerance_m=inp.jerk_curvature_tolerance_m if jerk_limited else 0.0,
                        sampled_limit_s=float(res.sampled_limit_s)
