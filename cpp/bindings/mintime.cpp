@@ -86,7 +86,8 @@ void bind_mintime(py::module_& m) {
       .def_readonly("robot_a_m", &MintimeResult::robot_a_m, "robot A's end effector, shape (n, 2) (m)")
       .def_readonly("robot_b_m", &MintimeResult::robot_b_m, "robot B's end effector, shape (n, 2) (m)")
       .def_readonly("relative_m", &MintimeResult::relative_m, "relative motion in the locus frame, shape (n, 2) (m)")
-      .def_readonly("contribution_a", &MintimeResult::contribution_a, "robot A's share of each step (NaN: zero step)")
+      .def_readonly("contribution_a", &MintimeResult::contribution_a,
+                    "robot A's signed share dA_j / dC_j of each step, (n - 1, 2) (NaN: the axis does not move)")
       .def_readonly("split_a", &MintimeResult::split_a, "robot A's share of each axis of the relative motion")
       .def_readonly("relative_amax_m_s2", &MintimeResult::relative_amax_m_s2,
                     "the relative motion's acceleration limit per axis planned with (m/s^2)")

@@ -136,6 +136,18 @@ Split choose_split(const MintimeInput& in) {
   return s;
 }
 
+// The pair's relative limit on one axis with robot A's share within [lo, hi] (split.pair_limit):
+// min(x_a / r, x_b / (1 - r)) rises up to r0 = x_a / (x_a + x_b), where it is the sum, and falls
+// beyond, so the sum when r0 lies within the bounds (returned as before, to the bit).
+double pair_limit(double x_a, double x_b, double lo, double hi) {
+  const double sum = x_a + x_b;
+  if (std::isinf(x_a) && std::isinf(x_b)) return sum;
+  const double r0 = std::isinf(x_a) ? 1.0 : std::isinf(x_b) ? 0.0 : x_a / sum;
+  if (r0 > hi) return x_b / (1.0 - hi);
+  if (r0 < lo) return x_a / lo;
+  return sum;
+}
+
 // Rest-to-rest time of distance d at top speed v and acceleration a (the trapezoid, or the
 // triangle where v is never reached).
 double rest_to_rest(double d, double v, double a) { return v * v >= a * d ? 2.0 * std::sqrt(d / a) : d / v + v / a; }
@@ -735,6 +747,15 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     }
     cert.amax_m_s2 = in.robots == 2 ? Vector2d(a.amax_m_s2 + b.amax_m_s2) : a.amax_m_s2;
     cert.vmax_m_s = in.robots == 2 ? Vector2d(a.vmax_m_s + b.vmax_m_s) : a.vmax_m_s;
+    if (in.robots == 2 && in.contribution_bounds) {
+      // A's share r of every step held within (4.15): the relative limit is at most
+      // max_r min(x_a / r, x_b / (1 - r)) over [lo, hi], the sum unless x_a / (x_a + x_b) lies
+      // outside the bounds (then the nearer bound's value), whatever share each step takes.
+      for (int j = 0; j < 2; ++j) {
+        cert.amax_m_s2[j] = pair_limit(a.amax_m_s2[j], b.amax_m_s2[j], in.contribution_min, in.contribution_max);
+        cert.vmax_m_s[j] = pair_limit(a.vmax_m_s[j], b.vmax_m_s[j], in.contribution_min, in.contribution_max);
+      }
+    }
     cert.segment_max_speed_m_s = in.segment_max_speed_m_s;
   }
   bool guide_is_cert = false;
@@ -1030,7 +1051,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   out.robot_a_m.resize(n, 2);
   out.robot_b_m.resize(n, 2);
   out.relative_m.resize(n, 2);
-  out.contribution_a.resize(std::max<Eigen::Index>(n - 1, 0));
+  out.contribution_a.resize(std::max<Eigen::Index>(n - 1, 0), 2);
   Vector2d pa_prev, pb_prev;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -1042,13 +1063,15 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
     out.robot_b_m.row(i) = (in.start_b_m + pb).transpose();
     out.relative_m.row(i) = (q0 + pa - pb).transpose();
     if (i > 0) {
-      const double da = (pa - pa_prev).norm();
-      const double d = ((pa - pb) - (pa_prev - pb_prev)).norm();
-      // A step within rounding of zero (a hold whose arc length moved by an ulp) has no share to
-      // speak of: da / d would be the ratio of two rounding errors. Below 1e-9 of the positions'
-      // size the share's rounding exceeds 1e-6, so such steps are held (NaN) like exact holds.
+      // (4.15) per axis and signed, dA_j / dC_j, as verify checks it: |dA| / |dC| lies between the
+      // two axes' shares whatever they are, and is positive for a robot running against C. An axis
+      // whose step is within rounding of zero (a hold whose arc length moved by an ulp) has no share
+      // to speak of: below 1e-9 of the positions' size its rounding exceeds 1e-6, so it is NaN.
+      const Vector2d da = pa - pa_prev, d = (pa - pb) - (pa_prev - pb_prev);
       const double scale = pa.norm() + pb.norm() + pa_prev.norm() + pb_prev.norm();
-      out.contribution_a[i - 1] = d > 1e-9 * scale ? da / d : std::numeric_limits<double>::quiet_NaN();  // (4.15)
+      for (int j = 0; j < 2; ++j)
+        out.contribution_a(i - 1, j) =
+            std::abs(d[j]) > 1e-9 * scale ? da[j] / d[j] : std::numeric_limits<double>::quiet_NaN();
     }
     pa_prev = pa;
     pb_prev = pb;

@@ -80,7 +80,7 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 from .errors import InputError
 
-__all__ = ["Move", "Event", "Program", "read_program", "GCODE_SUFFIXES", "arc_sweep"]
+__all__ = ["Move", "Event", "Program", "read_program", "GCODE_SUFFIXES", "arc_sweep", "arc_center"]
 
 #: File endings read as G-code.
 GCODE_SUFFIXES = (".gcode", ".nc", ".ngc", ".tap", ".cnc", ".gco", ".g")
@@ -223,6 +223,20 @@ class Program:
         return float(sum(m.xy_length_m for m in self.moves if m.rapid))
 
 
+def arc_center(start: Sequence[float], end: Sequence[float], center: Sequence[float]) -> Tuple[float, float]:
+    """The XY arc's centre moved onto the chord's bisector, as the Locus does (:func:`arc_sweep`);
+    ``center`` itself where start and end coincide (a full turn)."""
+    fx, fy = float(start[0]), float(start[1])
+    tx, ty = float(end[0]), float(end[1])
+    cx, cy = float(center[0]), float(center[1])
+    nx, ny = -(ty - fy), tx - fx
+    if nx == 0.0 and ny == 0.0:
+        return cx, cy
+    mx, my = 0.5 * (fx + tx), 0.5 * (fy + ty)
+    k = (nx * (cx - mx) + ny * (cy - my)) / (nx * nx + ny * ny)
+    return mx + k * nx, my + k * ny
+
+
 def arc_sweep(start: Sequence[float], end: Sequence[float], center: Sequence[float], ccw: bool) -> Tuple[float, float]:
     """(radius, signed sweep) of the XY arc from ``start`` to ``end`` about ``center``; start == end
     is a full turn. The centre is first moved onto the chord's bisector, as the Locus does, so that
@@ -234,10 +248,7 @@ def arc_sweep(start: Sequence[float], end: Sequence[float], center: Sequence[flo
     chord = math.hypot(tx - fx, ty - fy)
     if chord <= max(_SAME_POINT_M, 1e-9 * r0):
         return r0, (2 * math.pi if ccw else -2 * math.pi)
-    mx, my = 0.5 * (fx + tx), 0.5 * (fy + ty)
-    nx, ny = -(ty - fy), tx - fx
-    k = (nx * (cx - mx) + ny * (cy - my)) / (nx * nx + ny * ny)
-    cx, cy = mx + k * nx, my + k * ny
+    cx, cy = arc_center(start, end, center)
     r = math.hypot(fx - cx, fy - cy)
     a0 = math.atan2(fy - cy, fx - cx)
     a1 = math.atan2(ty - cy, tx - cx)

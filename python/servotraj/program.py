@@ -689,6 +689,21 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         m.robots, RobotLimits(m.amax_a, vmax_m_s=m.vmax_a), RobotLimits(m.amax_b, vmax_m_s=m.vmax_b), m.contribution)
     # With a travel, which split keeps the robots in it is known only from the block's start positions.
     travel_given = m.travel_a is not None or m.travel_b is not None
+    # And a split that keeps one block within it may leave the next no split that does: each block's
+    # split is taken only where its end lies where the rest of the program can still be planned
+    # within the travel (split.travel_windows, from the last block backwards). None where nothing
+    # is decided (one split only) or no travel is given.
+    windows = None
+    motion = [b for b in blocks if b.kind in ("contour", "rapid") and b.moves]
+    extents = {id(b): _split.block_extent(b.moves) for b in motion} if splits and travel_given else {}
+    if extents:
+        try:
+            found = _split.travel_windows([extents[id(b)] for b in motion], m.start_a, m.start_b, m.travel_a,
+                                          m.travel_b, m.contribution)
+        except NoSolutionError as e:
+            raise NoSolutionError(f"{program.path}: {e}") from None
+        windows = {id(b): found[k + 1] for k, b in enumerate(motion)}
+        travel_d = (np.asarray(m.start_a, float) - np.asarray(m.start_b, float) - extents[id(motion[0])].start)
 
     # With the samples left to write_mintime_samples, a block's plan (its arc lengths, split and
     # limits) does not depend on where the block starts: then every block is prepared first, in
@@ -719,7 +734,18 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                     if mb.split is not None and travel_given and np.asarray(p.robot_a).shape[0] != np.asarray(p.s).size:
                         # The samples are written from the arc lengths later, from these start positions:
                         # the split taken is the best one that keeps both robots in their travel.
-                        p = _split.within_travel(mb.split, mb.locus, mintime.samples_input, a_pos, b_pos)
+                        ends = None if windows is None else windows[id(block)]
+                        p = _split.within_travel(mb.split, mb.locus, mintime.samples_input, a_pos, b_pos, ends)
+                        ok = ends is None or (_split.ends_within(p, mb.locus, a_pos, ends) and _split.keeps_travel(
+                            p, mb.locus, mintime.samples_input, a_pos, b_pos))
+                        if not ok or (ends is not None and p.duration_s > mb.split.plan.duration_s):
+                            # No plan of the search keeps both, or its best is out: also the split nearest
+                            # the best that keeps both, taken where p is out or it is shorter.
+                            q = _split_within_windows(mb, extents[id(block)], a_pos, b_pos, travel_d, ends, m,
+                                                      deadline)
+                            if q is not None and (not ok or q.duration_s < p.duration_s - 0.5 * T) and \
+                                    _split.keeps_travel(q, mb.locus, mintime.samples_input, a_pos, b_pos):
+                                p = q
                         mb.split = None
                     step = _split.step_split_of(p)
                     if step is not None:  # the split of each step is its own: the summary gives the range
@@ -782,11 +808,46 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                f"block(s))")
         warnings.append(f"the plan is {100 * gap:.2f}% ({periods:.1f} sample periods) above its certificate, "
                         f"beyond the {100 * GAP_GOAL:g}% goal: {why}")
+    if m.robots == 2 and m.contribution is not None and has_caps:
+        # Bounds that keep a robot from its own ratio cost the pair time (and raise limit_s): said here.
+        bind = _split.bounds_bind(RobotLimits(m.amax_a, vmax_m_s=m.vmax_a), RobotLimits(m.amax_b, vmax_m_s=m.vmax_b),
+                                  m.contribution)
+        if bind is not None:
+            warnings.append(bind)
     use = out.feed_utilisation()
     if use is not None and use < 0.5:
         warnings.append(f"the feed moves run at {100 * use:.0f}% of their F on average: the machine's acceleration "
                         f"and the path's curvature limit them, not F")
     return out
+
+
+def _split_within_windows(mb: "_MotionBlock", ext: "_split.BlockExtent", a_pos: np.ndarray, b_pos: np.ndarray,
+                          d: np.ndarray, ends: Sequence[Tuple[float, float]], m: _Machine, deadline: float) -> Any:
+    """The block planned at the split nearest the search's best (per axis) among those that keep
+    both robots within their travel on the programmed path and end where the rest of the program
+    can still be planned within it (:func:`split.shares_within`, :func:`split.travel_windows`);
+    None where there is none (or no time is left)."""
+    best = np.asarray(mb.split.plan.split_a, dtype=float)
+    shares = []
+    for j in range(2):
+        lo, hi = _split.shares_within(ext, j, float(a_pos[j]), float(d[j]), m.travel_a, m.travel_b, ends[j],
+                                      m.contribution)
+        if lo > hi:
+            return None
+        # A little inside the interval: at its very end a sample on the path's extreme lands on the
+        # travel's bound, and its rounding may put it an ulp outside.
+        inset = min(0.25 * (hi - lo), 1e-6)
+        shares.append(min(max(float(best[j]), lo + inset), hi - inset))
+    remaining = deadline - time.perf_counter()
+    if remaining <= 0:
+        return None
+    try:
+        chosen = _planner()(mb.locus, start_a=tuple(a_pos), start_b=tuple(b_pos), time_budget=remaining,
+                            certificate=False, **dict(mb.kwargs, split_a=tuple(shares)))
+    except NoSolutionError:
+        return None
+    # The certificate is the same for every split within the bounds: the search's.
+    return _split.with_certificate(chosen, mb.split.plan)
 
 
 @dataclass
@@ -1081,8 +1142,9 @@ def _micro_block(moves: Sequence[Move], m: _Machine, a_pos: np.ndarray, b_pos: n
     cert = 0.0
     for j, dj in enumerate(np.abs(pts[-1] - pts[0])):
         if dj > 0:
-            h_rel = (m.amax_a[j] + (m.amax_b[j] if two else 0.0)) * T * T
-            v_rel = (m.vmax_a[j] + (m.vmax_b[j] if two else 0.0)) * T
+            # Under (4.15) bounds, what a share within them allows (split.pair_limit; without, the sum).
+            h_rel = (_split.pair_limit(m.amax_a[j], m.amax_b[j], m.contribution) if two else m.amax_a[j]) * T * T
+            v_rel = (_split.pair_limit(m.vmax_a[j], m.vmax_b[j], m.contribution) if two else m.vmax_a[j]) * T
             cert = max(cert, T * _steps_to_rest(float(dj), h_rel, v_rel).size)
 
     def write(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, ln: np.ndarray, cap: np.ndarray,

@@ -63,7 +63,9 @@ from .errors import NoSolutionError
 
 __all__ = ["SplitSearch", "StepSplit", "REFINEMENTS", "COARSE_T", "AXIS_REFINEMENTS", "AXIS_PLANS", "ratios",
            "searched", "split_at", "plan_split",
-           "within_travel", "step_split_plan", "write_step_split", "sampled_reach"]
+           "within_travel", "step_split_plan", "write_step_split", "sampled_reach", "pair_limit", "reach_bound_s",
+           "bounds_bind", "block_extent", "travel_windows", "shares_within", "ends_within", "end_of_a",
+           "keeps_travel", "with_certificate"]
 
 #: The coarse candidates of t after t = 0 (today's split).
 COARSE_T = (0.25, 0.5, 0.75, 1.0)
@@ -100,6 +102,29 @@ def ratios(robot_a: Any, robot_b: Any, contribution: Optional[Sequence[float]] =
         lo, hi = (float(c) for c in contribution)
         ra, rv = np.clip(ra, lo, hi), np.clip(rv, lo, hi)
     return ra, rv
+
+
+def bounds_bind(robot_a: Any, robot_b: Any, contribution: Sequence[float]) -> Optional[str]:
+    """The warning where the (4.15) bounds ``contribution`` = (lo, hi) on robot A's share bind: an
+    axis whose acceleration or speed ratio lies outside them, so that no split within them gives
+    the pair the summed limit there (:func:`pair_limit`); None where they bind nowhere."""
+    ra, rv = ratios(robot_a, robot_b)
+    lo, hi = (float(c) for c in contribution)
+    said = []
+    for j, axis in enumerate("xy"):
+        out = [f"{name} ratio {r:.3g}" for name, r in (("acceleration", ra[j]), ("speed", rv[j]))
+               if not lo - _SAME_RATIO <= r <= hi + _SAME_RATIO]
+        if not out:
+            continue
+        a = (float(robot_a.amax_m_s2[j]), float(robot_b.amax_m_s2[j]))
+        v = (float(robot_a.vmax_m_s[j]), float(robot_b.vmax_m_s[j]))
+        said.append(f"on {axis} robot A's {' and '.join(out)} lie outside them, which lowers the pair's relative "
+                    f"limits there to {pair_limit(*a, contribution):.4g} m/s^2 and {pair_limit(*v, contribution):.4g} "
+                    f"m/s (free split: {sum(a):.4g} m/s^2 and {sum(v):.4g} m/s)")
+    if not said:
+        return None
+    return (f"the (4.15) contribution bounds [{lo:g}, {hi:g}] bind: " + "; ".join(said)
+            + "; limit_s is the bound under them")
 
 
 def searched(robots: int, robot_a: Any, robot_b: Any, contribution: Optional[Sequence[float]] = None) -> bool:
@@ -152,10 +177,11 @@ def plan_split(plan: Callable[..., Any], locus: "_core.Locus", *, robot_a: Any, 
     if not per_step:
         return found
     T = float(kwargs.get("sample_time", 0.002))
-    found = _with_reach_bound(found, locus, robot_a, robot_b, T)
     caps = kwargs.get("segment_max_speed_m_s")
     cap = float(caps[0]) if caps is not None and len(caps) else math.inf
     within = contribution if split_within_contribution else None
+    top = max((float(c) for c in caps), default=math.inf) if caps is not None else math.inf
+    found = _with_reach_bound(found, locus, robot_a, robot_b, T, within, top)
     step = step_split_plan(found.plan, locus, robot_a, robot_b, T, cap, within)
     # Durations are whole periods: strictly shorter means at least one period fewer.
     if step is None or not step.duration_s < found.plan.duration_s - 0.5 * T:
@@ -293,28 +319,80 @@ def _line_search(f: Callable[[float], float], points: Sequence[float], width: fl
     return pick()
 
 
-def reach_bound_s(locus: "_core.Locus", robot_a: Any, robot_b: Any, sample_time: float) -> float:
+def pair_limit(x_a: float, x_b: float, contribution: Optional[Sequence[float]] = None) -> float:
+    """The largest limit of the relative motion on one axis that two robots with the limits x_a and
+    x_b (both accelerations, or both speeds) give with robot A's share r of it within
+    ``contribution`` = (lo, hi) (4.15; None: [0, 1]): max over r of min(x_a / r, x_b / (1 - r)).
+    It rises up to r0 = x_a / (x_a + x_b), where it is x_a + x_b, and falls beyond, so it is
+    x_a + x_b with r0 within the bounds, else the value at the nearer bound: x_b / (1 - hi) above
+    them, x_a / lo below. No split within the bounds, fixed or a share per step, moves the relative
+    motion faster than the speeds' pair_limit in a step."""
+    if contribution is None:
+        return x_a + x_b
+    lo, hi = (float(c) for c in contribution)
+    r0 = _ratio(x_a, x_b)
+    if math.isnan(r0) or lo <= r0 <= hi:
+        return x_a + x_b
+    return x_b / (1.0 - hi) if r0 > hi else x_a / lo
+
+
+def reach_bound_s(locus: "_core.Locus", robot_a: Any, robot_b: Any, sample_time: float,
+                  contribution: Optional[Sequence[float]] = None, cap_m_s: float = math.inf) -> float:
     """A lower bound on the duration of every sampled rest-to-rest plan along ``locus`` by two robots
-    (s): its relative motion moves axis j by the end-to-end |D_j| at least, robot A's axis j covers at
-    most R_Aj(N) in N steps and robot B's R_Bj(N) (:func:`sampled_reach` of each robot's own limits
-    on that axis), so N T with the least N such that R_Aj(N) + R_Bj(N) >= |D_j| on every axis. The
-    summed box's certificate has the pair accelerate at aA + aB up to vA + vB; where the robots'
-    ratios differ, neither robot is at both limits at once, and this bound is the tighter one."""
+    (s): its relative motion moves axis j by the end-to-end |D_j| at least. From rest, robot A's step
+    k on axis j is at most p_Ak = min(k h_A, (N + 1 - k) h_A, v_A T) (second differences within h_A =
+    aA_j T^2, steps within v_A T; rest padded before the first sample and after the last), B's p_Bk
+    likewise, so the relative step is at most p_Ak + p_Bk, and N steps cover at most R_Aj(N) +
+    R_Bj(N) (:func:`sampled_reach`). With ``contribution`` = (lo, hi), robot A's signed share r of
+    every step within them (4.15): the relative step is dA / r and dB / (1 - r), so at most
+    min(p_Ak + p_Bk, p_Ak / lo, p_Bk / (1 - hi)) (:func:`pair_limit` of the two steps), whatever r
+    each step takes. ``cap_m_s``, the largest feed cap of the locus (m/s), bounds every step by
+    cap T (on a line, axis j by cap T |u_j|). The bound is N T with the least N whose sum reaches
+    |D_j| on every axis. The summed box's certificate has the pair accelerate at aA + aB up to vA +
+    vB; where the robots' ratios differ, neither robot is at both limits at once, and this bound is
+    the tighter one."""
     T = float(sample_time)
+    start, end = np.asarray(locus.start, dtype=float), np.asarray(locus.end, dtype=float)
+    d = end - start
+    line = locus.segment_count == 1 and locus.segments[0].kind == _core.SegmentKind.Line
+    length = float(np.hypot(*d))
     worst = 0
-    for j, dj in enumerate(np.abs(np.asarray(locus.end, dtype=float) - np.asarray(locus.start, dtype=float))):
+    for j, dj in enumerate(np.abs(d)):
         target = float(dj) * (1.0 - 1e-9)  # verify's rounding allowance, as mintime.cpp's sampled_steps
         if not target > 0:
             continue
         lim = [(a.amax_m_s2[j] * T * T, a.vmax_m_s[j] * T) for a in (robot_a, robot_b)]
-        worst = max(worst, _least_steps(lambda n, lim=lim: sum(sampled_reach(n, h, v) for h, v in lim), target))
+        cap = float(cap_m_s) * T * (float(dj) / length if line and length > 0 else 1.0)
+        lo, hi = (0.0, 1.0) if contribution is None else (float(c) for c in contribution)
+
+        def reach(n: int, lim: Sequence[Tuple[float, float]] = lim, lo: float = lo, hi: float = hi,
+                  cap: float = cap) -> float:
+            if lo == 0.0 and hi == 1.0 and not math.isfinite(cap):
+                return sum(sampled_reach(n, h, v) for h, v in lim)
+            return _bounded_reach(n, lim, lo, hi, cap)
+
+        worst = max(worst, _least_steps(reach, target))
     return worst * T
 
 
+def _bounded_reach(n: int, lim: Sequence[Tuple[float, float]], lo: float, hi: float, cap: float) -> float:
+    """The sum over the n steps of :func:`_bounded_steps` of the two robots' step bounds, each
+    within ``cap`` (:func:`reach_bound_s`)."""
+    (h_a, v_a), (h_b, v_b) = lim
+    p_a, p_b = _profile(n, h_a, v_a), _profile(n, h_b, v_b)
+    step = np.minimum(p_a + p_b, cap)
+    if lo > 0:
+        step = np.minimum(step, p_a / lo)
+    if hi < 1:
+        step = np.minimum(step, p_b / (1.0 - hi))
+    return float(step.sum())
+
+
 def _with_reach_bound(found: SplitSearch, locus: "_core.Locus", robot_a: Any, robot_b: Any,
-                      sample_time: float) -> SplitSearch:
+                      sample_time: float, contribution: Optional[Sequence[float]] = None,
+                      cap_m_s: float = math.inf) -> SplitSearch:
     """``found`` with its plans' sampled certificate raised to :func:`reach_bound_s` where that is higher."""
-    bound = reach_bound_s(locus, robot_a, robot_b, sample_time)
+    bound = reach_bound_s(locus, robot_a, robot_b, sample_time, contribution, cap_m_s)
     have = found.plan.sampled_limit_s
     if have is None or not bound > have:
         return found
@@ -334,37 +412,66 @@ def _with_certificate(p: Any, p0: Any) -> Any:
                                jerk_limit_s=p0.jerk_limit_s)
 
 
+def end_of_a(p: Any, locus: "_core.Locus", start_a: Sequence[float]) -> np.ndarray:
+    """Robot A's position at the end of plan ``p`` along ``locus`` from ``start_a`` (m)."""
+    step = step_split_of(p)
+    if step is not None:
+        return np.asarray(start_a, dtype=float) + step.a_m[-1] * step.direction
+    move = np.asarray(locus.end, dtype=float) - np.asarray(locus.start, dtype=float)
+    return np.asarray(start_a, dtype=float) + np.asarray(p.split_a, dtype=float) * move
+
+
+def ends_within(p: Any, locus: "_core.Locus", start_a: Sequence[float],
+                ends: Optional[Sequence[Tuple[float, float]]]) -> bool:
+    """Whether plan ``p`` takes robot A to an end within ``ends`` (per axis, :func:`travel_windows`)."""
+    if ends is None:
+        return True
+    end = end_of_a(p, locus, start_a)
+    return all(lo - 1e-9 <= float(end[j]) <= hi + 1e-9 for j, (lo, hi) in enumerate(ends))
+
+
+def with_certificate(p: Any, source: Any) -> Any:
+    """``p`` with the certificate of ``source``, a plan of the same block within the same bounds."""
+    return _with_certificate(p, source)
+
+
 def within_travel(search: SplitSearch, locus: "_core.Locus", samples_input: Callable[..., Any],
-                  start_a: Sequence[float], start_b: Sequence[float]) -> Any:
+                  start_a: Sequence[float], start_b: Sequence[float],
+                  ends: Optional[Sequence[Tuple[float, float]]] = None) -> Any:
     """The first of ``search``'s plans (shortest first) whose samples from these start positions
     keep both robots within their travel (written and checked by the core, or by
-    :func:`write_step_split` for a split per step); where none does, today's split's plan (its write
-    then raises today's error). ``samples_input`` is ``mintime.samples_input``."""
+    :func:`write_step_split` for a split per step) and, with ``ends`` (per axis, from
+    :func:`travel_windows`), whose end leaves robot A where the rest of the program can still be
+    planned within it; where none does, today's split's plan (its write then raises today's error).
+    ``samples_input`` is ``mintime.samples_input``."""
     plans = [p for _, p in search.alternatives] or [search.plan]
     if len(plans) == 1:
         return plans[0]
     for p in plans:
-        step = step_split_of(p)
-        if step is not None:
-            n = int(np.asarray(p.s).size)
-            cols = [np.empty((n, 2)) for _ in range(3)]
-            travel = tuple(None if lim is None else lim.travel_m for lim in (p.robot_a_limits, p.robot_b_limits))
-            try:
-                write_step_split(step, np.asarray(locus.start), start_a, start_b, *cols, travel=travel,
-                                 sample_time=p.sample_time_s)
-            except NoSolutionError:
-                continue
+        if ends_within(p, locus, start_a, ends) and keeps_travel(p, locus, samples_input, start_a, start_b):
             return p
-        inp = samples_input(p.robots, p.sample_time_s, start_a, start_b, p.robot_a_limits, p.robot_b_limits)
-        n = int(np.asarray(p.s).size)
-        cols = [np.empty((n, 2)) for _ in range(3)]
-        try:
-            _core.write_mintime_samples(locus, inp, np.asarray(p.split_a, dtype=float), np.asarray(p.s), *cols)
-        except NoSolutionError:
-            continue
-        return p
     today = [p for t, p in search.alternatives if t == (0.0, 0.0)]
     return today[0] if today else plans[-1]
+
+
+def keeps_travel(p: Any, locus: "_core.Locus", samples_input: Callable[..., Any], start_a: Sequence[float],
+                 start_b: Sequence[float]) -> bool:
+    """Whether plan ``p``'s samples from these start positions keep both robots within their travel
+    (written and checked by the core, or by :func:`write_step_split` for a split per step)."""
+    n = int(np.asarray(p.s).size)
+    cols = [np.empty((n, 2)) for _ in range(3)]
+    step = step_split_of(p)
+    try:
+        if step is not None:
+            travel = tuple(None if lim is None else lim.travel_m for lim in (p.robot_a_limits, p.robot_b_limits))
+            write_step_split(step, np.asarray(locus.start), start_a, start_b, *cols, travel=travel,
+                             sample_time=p.sample_time_s)
+        else:
+            inp = samples_input(p.robots, p.sample_time_s, start_a, start_b, p.robot_a_limits, p.robot_b_limits)
+            _core.write_mintime_samples(locus, inp, np.asarray(p.split_a, dtype=float), np.asarray(p.s), *cols)
+    except NoSolutionError:
+        return False
+    return True
 
 
 @dataclass(frozen=True)
@@ -452,6 +559,7 @@ def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any,
     within [lo, hi] (:func:`_within_shares`). ``base`` (the block's plan at a fixed split) gives
     the certificate and the rest of the plan's fields; the plan returned carries the StepSplit
     (:func:`step_split_of`), its ``split_a`` is robot A's share of the whole block."""
+    begun = time.perf_counter()
     segments = locus.segments
     if len(segments) != 1 or segments[0].kind != _core.SegmentKind.Line or base is None:
         return None
@@ -466,13 +574,16 @@ def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any,
     u = np.abs(d)
     hA, hB = _along(robot_a.amax_m_s2, u) * T * T, _along(robot_b.amax_m_s2, u) * T * T
     vA, vB = _along(robot_a.vmax_m_s, u) * T, _along(robot_b.vmax_m_s, u) * T
-    C = float(cap_m_s) * T
-    if vA + vB > C:
-        vA = min(max(C * hA / (hA + hB), C - vB), vA)
-        vB = C - vA
     if contribution is not None:
         hA, hB = _within_shares(hA, hB, contribution)
         vA, vB = _within_shares(vA, vB, contribution)
+    C = float(cap_m_s) * T
+    if vA + vB > C:
+        # The cap is shared after the bounds: shared first, the bounds then lowered one robot's part
+        # of it on its own and the pair cruised below C where a split within them reaches C.
+        lo, hi = (0.0, 1.0) if contribution is None else (float(c) for c in contribution)
+        vA = min(max(C * hA / (hA + hB), C - vB, lo * C), vA, hi * C)
+        vB = C - vA
     n = _least_steps(lambda k: sampled_reach(k, hA, vA) + sampled_reach(k, hB, vB), L)
     while True:  # the profiles' own sum decides (the closed form's rounding)
         pA, pB = _profile(n, hA, vA), _profile(n, hB, vB)
@@ -494,14 +605,26 @@ def step_split_plan(base: Any, locus: "_core.Locus", robot_a: Any, robot_b: Any,
             return None
     s = a_m + b_m
     share = float(a_m[-1] / s[-1])
-    plan = dataclasses.replace(base, s=s, duration_s=float(n) * T, split_a=(share, share))
+    # Every field describes this plan, not base's: its counters (n steps, no fold-back or trial),
+    # its relative acceleration limit per axis (the two along-line profiles' sum, (hA + hB) |d_j| /
+    # T^2; an axis the line does not move keeps the pair's limit on it) and its planning time
+    # (base's, the search's, and this). split_a is robot A's share of the whole block.
+    within = None if contribution is None else tuple(float(c) for c in contribution)
+    rel_amax = tuple(float((hA + hB) / (T * T) * u[j]) if u[j] > 0 else
+                     pair_limit(float(robot_a.amax_m_s2[j]), float(robot_b.amax_m_s2[j]), within) for j in range(2))
+    stats = {k: 0 for k in base.stats}
+    stats["steps"] = int(n)
+    plan = dataclasses.replace(base, s=s, duration_s=float(n) * T, split_a=(share, share), stats=stats,
+                               relative_amax_m_s2=rel_amax,
+                               planning_time_s=float(base.planning_time_s) + time.perf_counter() - begun)
     if np.asarray(base.robot_a).shape[0] == np.asarray(base.s).size:  # the plan holds its samples
         a, b, c = (np.empty((s.size, 2)) for _ in range(3))
         write_step_split(step, start, np.asarray(base.robot_a[0]), np.asarray(base.robot_b[0]), a, b, c)
-        da = np.linalg.norm(np.diff(a, axis=0), axis=1)
-        dc = np.linalg.norm(np.diff(c, axis=0), axis=1)
+        da, dc = np.diff(a, axis=0), np.diff(c, axis=0)
+        moving = np.abs(dc) > 0
+        # Robot A's signed share per axis, as the core reports it (NaN: the axis does not move).
         plan = dataclasses.replace(plan, t=np.arange(s.size) * T, robot_a=a, robot_b=b, relative=c,
-                                   contribution_a=np.where(dc > 0, da / np.where(dc > 0, dc, 1.0), np.nan))
+                                   contribution_a=np.where(moving, da / np.where(moving, dc, 1.0), np.nan))
     plan.step_split = step  # a plain attribute: dataclasses.replace would drop it, so it is set last
     return plan
 
@@ -528,3 +651,156 @@ def write_step_split(step: StepSplit, q0: np.ndarray, start_a: Sequence[float], 
                 i = int(out[0])
                 raise NoSolutionError(f"{name} leaves its {axis} travel [{lo:.6g}, {hi:.6g}] m at t = "
                                       f"{i * sample_time:.6g} s ({rows[i, j]:.6g} m)")
+
+
+# The travel over a whole program. Per axis j everything is linear and the axes are independent:
+# with robot A's share r of axis j fixed in a block (or a share per step along a line, which moves
+# each robot monotonically along it, so its extremes are the ends of the fixed split of its overall
+# share), robot A is at P + r delta during the block and robot B at Q - (1 - r) delta, delta the
+# relative motion's offset from the block's start, and A ends at P + r Delta. A - B - C is the
+# same at every sample (the relative motion C = q0 + (A - A0) - (B - B0)), so Q = P - C_k - D.
+# Each travel bound is then P + r alpha within [L, H] at delta's least and largest value, and the
+# set of (P, r) that keeps a block within both travels is a convex polygon: the positions at a
+# block's start from which the rest of the program can be planned within them form an interval,
+# found from the last block backwards (:func:`travel_windows`).
+
+_BIG = 1e6  # m: a position bound where a robot has no travel on an axis (keeps the polygons bounded)
+
+
+@dataclass(frozen=True)
+class BlockExtent:
+    """One motion block's relative motion per axis, from its start: least and largest offset along
+    the programmed path (arcs' extremes included) and the end's (m); ``start`` its start (m)."""
+
+    start: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    delta: np.ndarray
+
+
+def block_extent(moves: Sequence[Any]) -> BlockExtent:
+    """The :class:`BlockExtent` of a block's moves (``gcode.Move``: start, end, centre, ccw; m)."""
+    from .gcode import arc_center, arc_sweep
+
+    q0 = np.asarray(moves[0].start[:2], dtype=float)
+    pts = [q0]
+    for mv in moves:
+        pts.append(np.asarray(mv.end[:2], dtype=float))
+        if mv.center is None:
+            continue
+        r, sweep = arc_sweep(mv.start[:2], mv.end[:2], mv.center, mv.ccw)
+        c = np.asarray(arc_center(mv.start[:2], mv.end[:2], mv.center), dtype=float)  # the Locus's centre
+        a0 = math.atan2(mv.start[1] - c[1], mv.start[0] - c[0])
+        for k in range(4):  # the axis extremes the arc passes
+            theta = k * math.pi / 2
+            turn = (theta - a0) % (2 * math.pi) if sweep > 0 else (a0 - theta) % (2 * math.pi)
+            if turn <= abs(sweep):
+                pts.append(c + r * np.array([math.cos(theta), math.sin(theta)]))
+    off = np.asarray(pts) - q0
+    return BlockExtent(q0, off.min(axis=0), off.max(axis=0), np.asarray(moves[-1].end[:2], dtype=float) - q0)
+
+
+def _rows(ext: BlockExtent, j: int, travel_a: Optional[Any], travel_b: Optional[Any],
+          d_j: float) -> List[Tuple[float, float, float]]:
+    """The travel bounds of block ``ext`` on axis j as rows (alpha, L, H): P + r alpha within [L, H]."""
+    rows = []
+    for delta in (float(ext.low[j]), float(ext.high[j])):
+        if travel_a is not None:
+            rows.append((delta, float(travel_a[j][0]), float(travel_a[j][1])))
+        if travel_b is not None:  # B = P - C_k - D - delta + r delta
+            shift = float(ext.start[j]) + d_j + delta
+            rows.append((delta, float(travel_b[j][0]) + shift, float(travel_b[j][1]) + shift))
+    return rows
+
+
+def _vertices(rows: Sequence[Tuple[float, float, float]], lo: float, hi: float) -> List[Tuple[float, float]]:
+    """The corners (P, r) of {P + r alpha in [L, H] for every row, r in [lo, hi], |P| <= _BIG}."""
+    lines = [(1.0, a, v) for a, L, H in rows for v in (L, H)]  # P + r a = v
+    lines += [(0.0, 1.0, lo), (0.0, 1.0, hi), (1.0, 0.0, -_BIG), (1.0, 0.0, _BIG)]
+    tol = 1e-12
+
+    def inside(P: float, r: float) -> bool:
+        return lo - tol <= r <= hi + tol and all(L - tol <= P + r * a <= H + tol for a, L, H in rows) and \
+            abs(P) <= _BIG * (1 + 1e-12)
+
+    out = []
+    for i in range(len(lines)):
+        for k in range(i + 1, len(lines)):
+            (p1, r1, v1), (p2, r2, v2) = lines[i], lines[k]
+            det = p1 * r2 - p2 * r1
+            if det == 0:
+                continue
+            P, r = (v1 * r2 - v2 * r1) / det, (p1 * v2 - p2 * v1) / det
+            if inside(P, r):
+                out.append((P, r))
+    return out
+
+
+def travel_windows(extents: Sequence[BlockExtent], start_a: Sequence[float], start_b: Sequence[float],
+                   travel_a: Optional[Any], travel_b: Optional[Any],
+                   contribution: Optional[Sequence[float]] = None) -> List[List[Tuple[float, float]]]:
+    """For each motion block k (in program order) and axis j, the interval of robot A's position
+    at the block's start from which blocks k, k + 1, ... can all be planned within both robots'
+    travel (``((xmin, xmax), (ymin, ymax))`` or None) with robot A's share of each axis within
+    ``contribution`` (None: [0, 1]) fixed per block, on the programmed path; one more entry (the
+    whole line) after the last. Raises NoSolutionError, naming the axis and the first block that no
+    split gets through, where robot A's start lies outside the first block's interval."""
+    lo, hi = (0.0, 1.0) if contribution is None else (float(c) for c in contribution)
+    n = len(extents)
+    out: List[List[Tuple[float, float]]] = [[(-math.inf, math.inf)] * 2 for _ in range(n + 1)]
+    if not n:
+        return out
+    d = np.asarray(start_a, dtype=float) - np.asarray(start_b, dtype=float) - extents[0].start
+    for j in range(2):
+        for k in range(n - 1, -1, -1):
+            ext = extents[k]
+            rows = _rows(ext, j, travel_a, travel_b, float(d[j]))
+            g_lo, g_hi = out[k + 1][j]
+            if math.isfinite(g_lo) or math.isfinite(g_hi):
+                rows.append((float(ext.delta[j]), max(g_lo, -_BIG), min(g_hi, _BIG)))
+            corners = _vertices(rows, lo, hi)
+            out[k][j] = (min(P for P, _ in corners), max(P for P, _ in corners)) if corners else (math.inf, -math.inf)
+        p0 = float(start_a[j])
+        w_lo, w_hi = out[0][j]
+        if not w_lo - 1e-12 <= p0 <= w_hi + 1e-12:
+            raise NoSolutionError(_travel_refusal(extents, start_a, j, travel_a, travel_b, float(d[j]), lo, hi))
+    return out
+
+
+def _travel_refusal(extents: Sequence[BlockExtent], start_a: Sequence[float], j: int, travel_a: Optional[Any],
+                    travel_b: Optional[Any], d_j: float, lo: float, hi: float) -> str:
+    """The reason no split gets through: the first block k after which no position is reachable
+    from robot A's start within the travel (the forward pass), on axis j."""
+    reach = (float(start_a[j]), float(start_a[j]))
+    axis = "xy"[j]
+    for k, ext in enumerate(extents):
+        rows = _rows(ext, j, travel_a, travel_b, d_j) + [(0.0, reach[0], reach[1])]
+        corners = _vertices(rows, lo, hi)
+        if not corners:
+            return (f"no split of robot A's share within [{lo:g}, {hi:g}] keeps both robots within their "
+                    f"{axis} travel through motion block {k + 1} (from x = {ext.start[0]:.6g}, y = "
+                    f"{ext.start[1]:.6g} m), from robot A's start at {start_a[j]:.6g} m")
+        ends = [P + r * float(ext.delta[j]) for P, r in corners]
+        reach = (min(ends), max(ends))
+    return (f"no split of robot A's share within [{lo:g}, {hi:g}] keeps both robots within their {axis} "
+            f"travel over the program")
+
+
+def shares_within(ext: BlockExtent, j: int, position_a: float, d_j: float, travel_a: Optional[Any],
+                  travel_b: Optional[Any], window: Tuple[float, float],
+                  contribution: Optional[Sequence[float]] = None) -> Tuple[float, float]:
+    """The shares r of axis j that take robot A from ``position_a`` through block ``ext`` within
+    both travels and to an end within ``window`` (:func:`travel_windows`' next entry), within
+    ``contribution``: an interval (empty: lo > hi)."""
+    lo, hi = (0.0, 1.0) if contribution is None else (float(c) for c in contribution)
+    rows = _rows(ext, j, travel_a, travel_b, d_j)
+    if math.isfinite(window[0]) or math.isfinite(window[1]):
+        rows.append((float(ext.delta[j]), window[0], window[1]))
+    for a, L, H in rows:
+        if a == 0.0:
+            if not L - 1e-12 <= position_a <= H + 1e-12:
+                return (1.0, 0.0)
+            continue
+        r1, r2 = (L - position_a) / a, (H - position_a) / a
+        lo, hi = max(lo, min(r1, r2)), min(hi, max(r1, r2))
+    return lo, hi

@@ -85,8 +85,9 @@ TEST_CASE("improved planner: S and V within 0.5% of the time-optimal limit at T 
     CHECK(r.duration_s >= limit - 1.5 * in.sample_time_s);
     check_constraints(*c.locus, in, r);
     if (c.robots == 2) {
-      for (Eigen::Index i = 0; i < r.contribution_a.size(); ++i)
-        if (std::isfinite(r.contribution_a[i])) CHECK(r.contribution_a[i] == doctest::Approx(0.5).epsilon(1e-6));
+      for (const double c :
+           std::vector<double>(r.contribution_a.data(), r.contribution_a.data() + r.contribution_a.size()))
+        if (std::isfinite(c)) CHECK(c == doctest::Approx(0.5).epsilon(1e-6));
     }
   }
 }
@@ -150,10 +151,11 @@ TEST_CASE("thesis variant: limits met on the samples, contributions within (4.15
     CHECK(r.stats.fold_backs > 0);
     check_constraints(*c.locus, in, r);
     if (c.robots == 2)
-      for (Eigen::Index i = 0; i < r.contribution_a.size(); ++i)
-        if (std::isfinite(r.contribution_a[i])) {
-          CHECK(r.contribution_a[i] >= 0.35 - 1e-9);
-          CHECK(r.contribution_a[i] <= 0.65 + 1e-9);
+      for (const double c :
+           std::vector<double>(r.contribution_a.data(), r.contribution_a.data() + r.contribution_a.size()))
+        if (std::isfinite(c)) {
+          CHECK(c >= 0.35 - 1e-9);
+          CHECK(c <= 0.65 + 1e-9);
         }
   }
 }

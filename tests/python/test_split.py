@@ -160,13 +160,24 @@ def test_a_split_that_leaves_the_travel_is_not_taken():
     assert summary["limit_s"] == free_summary["limit_s"]
 
 
-def test_where_every_split_leaves_the_travel_the_error_is_todays():
-    travel = {"travel": [[0.1, 1.0], [-1.0, 1.0]]}  # even r = 0.8 takes B to x = 0.07
-    with pytest.raises(NoSolutionError) as today:
+def test_a_travel_that_only_a_split_outside_the_ratios_keeps_is_planned():
+    # Even r = 0.8 takes B to x = 0.07 on the first rapid, below its travel from 0.1: the search's
+    # candidates (between the ratios 0.2 and 0.8) all leave it, and this was refused (exit 1). The
+    # split is free (no bounds): r >= 0.875 keeps B within it, and the travel windows find it.
+    travel = {"travel": [[0.1, 1.0], [-1.0, 1.0]]}
+    with pytest.raises(NoSolutionError, match="robot B leaves its x travel"):
         _plan([0.8, 0.8], robot_b=travel)
-    with pytest.raises(NoSolutionError) as decided:
-        _plan(robot_b=travel)
-    assert "robot B leaves its x travel" in str(decided.value) and str(decided.value) == str(today.value)
+    p, summary = _plan(robot_b=travel)
+    rapid = next(b for b in summary["program"]["blocks"] if b["kind"] == "rapid")
+    assert rapid["split_a"][0] >= 0.875 - 1e-9 and p.robot_b[:, 0].min() >= 0.1
+
+
+def test_where_no_split_keeps_the_travel_the_program_is_refused_naming_it():
+    travel = {"travel": [[0.149, 1.0], [-1.0, 1.0]]}  # B may move 1 mm in -x; the rapid needs r >= 0.9975
+    travel_a = {"travel": [[0.0, 0.3], [-1.0, 1.0]]}  # and A may move 0.15 m in +x: r <= 0.375
+    with pytest.raises(NoSolutionError, match=r"no split of robot A's share within \[0, 1\] keeps both robots "
+                                              r"within their x travel through motion block 1"):
+        _plan(robot_a=travel_a, robot_b=travel)
 
 
 def test_the_search_plans_at_most_twenty_four_candidates_and_keeps_to_one_time_budget():
@@ -501,3 +512,203 @@ def test_plan_along_takes_the_split_per_step_on_one_line(tmp_path):
     # Written from s by the caller (sample_columns=False): the fixed splits only.
     r = plan_along(line, robot_a=A, robot_b=B, sample_columns=False)
     assert split.step_split_of(r) is None
+
+
+# --- Eighth stop: travel and (4.15) bounds together, the per-step split under a cap, the summary of
+# --- a per-step plan, the bounds in the warnings, the signed share in mintime's check, the certificate
+# --- under the bounds.
+
+def _settings(path, lo=None, hi=None, split_a=None, robot_a=ROBOT_A, robot_b=ROBOT_B):
+    overrides = {"": {"program": str(path), "plots": False}, "robot_a": dict(robot_a), "robot_b": dict(robot_b)}
+    if lo is not None:
+        overrides[""].update(contribution_min=lo, contribution_max=hi)
+    if split_a is not None:
+        overrides[""]["split_a"] = list(split_a)
+    return program.SCHEMA.load(overrides=overrides)
+
+
+def _verified(settings):
+    p = program.plan(settings)
+    summary = jsonable(p.summary())
+    report = verify_plan(p.columns(), summary)
+    assert report.ok, report.text()
+    return p, summary
+
+
+def _hull(p, margin=1e-6):
+    """Each robot's travel: the box of its samples in plan ``p``, ``margin`` wider."""
+    def box(x):
+        return {"travel": [[float(x[:, j].min()) - margin, float(x[:, j].max()) + margin] for j in (0, 1)]}
+
+    return box(p.robot_a), box(p.robot_b)
+
+
+TWO_RAPIDS = "G21 G90\nG0 X400\nG4 P0.1\nG0 X800\nM2\n"
+
+
+def test_travel_and_bounds_together_plan_what_a_split_per_program_allows(tmp_path):
+    # Two 400 mm rapids in +x, bounds [0.35, 0.65], robot B's travel what the split 0.55 on both
+    # needs (B moves (1 - r) 0.4 m in -x each time). The greedy search took the first rapid's
+    # fastest split, 0.35 (B moves 0.26 m), and left the second no split within the bounds
+    # (r >= 0.75): exit 1 for a program a split of 0.55 for both plans.
+    path = _rapid_program(tmp_path, TWO_RAPIDS)
+    fixed, _ = _verified(_settings(path, 0.35, 0.65, split_a=[0.55, 0.55]))
+    _, travel_b = _hull(fixed)
+    p, summary = _verified(_settings(path, 0.35, 0.65, robot_b=dict(ROBOT_B, **travel_b)))
+    assert p.robot_b[:, 0].min() >= travel_b["travel"][0][0]
+    # The windows make each block's split one the rest can follow, not the best split over all the
+    # blocks together: here within 1% of the split 0.55 for both (4.852 s against 4.826 s).
+    assert p.duration_s < 1.01 * fixed.duration_s
+    assert all(0.35 - 1e-9 <= s <= 0.65 + 1e-9 for s in _shares(p))
+
+
+def test_travel_no_split_within_the_bounds_allows_is_refused_before_planning(tmp_path, monkeypatch):
+    # Two 0.4 m rapids in +x: robot B moves at least (1 - 0.65) 0.4 = 0.14 m in -x along each, 0.28 m
+    # in all, and its travel leaves it 0.25 m: no split within the bounds plans the second rapid,
+    # whatever the first took. Refused, naming the axis, the bounds and the block, before any plan.
+    path = _rapid_program(tmp_path, TWO_RAPIDS)
+    start_b = program.SCHEMA.load(overrides={"": {"program": str(path)}})[""]["start_b"]
+    travel = {"travel": [[start_b[0] - 0.25, 1.0], [-1.0, 1.0]]}
+    counted, calls = _counting(plan_along)
+    monkeypatch.setattr(mintime, "plan_along", counted)
+    with pytest.raises(NoSolutionError, match=r"no split of robot A's share within \[0.35, 0.65\] keeps both "
+                                              r"robots within their x travel through motion block 2"):
+        program.plan(_settings(path, 0.35, 0.65, robot_b=dict(ROBOT_B, **travel)))
+    assert not calls
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_travel_and_bounds_random_programs_with_a_feasible_split_always_plan(tmp_path, seed):
+    # Random programs of rapids, lines and arcs; a random fixed split within the bounds planned
+    # first, and both robots' travel set to the box its samples fill: that split keeps both within
+    # it, so the planner must find a plan (before, the greedy search refused some: exit 1).
+    rng = np.random.default_rng(seed)
+    lines = ["G21 G90"]
+    x, y = 0.0, 0.0
+    for _ in range(int(rng.integers(3, 7))):
+        kind = rng.choice(["G0", "G1", "G2"])
+        nx, ny = x + float(rng.uniform(-150, 150)), y + float(rng.uniform(-150, 150))
+        if kind == "G2":
+            lines.append(f"G2 X{nx:.3f} Y{ny:.3f} I{(nx - x) / 2:.3f} J{(ny - y) / 2:.3f} F6000")
+        else:
+            lines.append(f"{kind} X{nx:.3f} Y{ny:.3f}" + (" F6000" if kind == "G1" else ""))
+        lines.append("G4 P0.01")
+        x, y = nx, ny
+    path = _rapid_program(tmp_path, "\n".join(lines) + "\nM2\n")
+    lo, hi = 0.35, 0.65
+    r = [float(v) for v in rng.uniform(lo, hi, 2)]
+    fixed, _ = _verified(_settings(path, lo, hi, split_a=r))
+    travel_a, travel_b = _hull(fixed)
+    p, _ = _verified(_settings(path, lo, hi, robot_a=dict(ROBOT_A, **travel_a), robot_b=dict(ROBOT_B, **travel_b)))
+    for robot, travel in ((p.robot_a, travel_a), (p.robot_b, travel_b)):
+        for j in (0, 1):
+            assert travel["travel"][j][0] <= robot[:, j].min() and robot[:, j].max() <= travel["travel"][j][1]
+
+
+def test_the_split_per_step_under_a_feed_and_bounds_reaches_its_bound(tmp_path):
+    # One G1 at F6000 (0.1 m/s) within [0.35, 0.65]: the cap was shared in the proportion of the
+    # unbounded accelerations (A 0.08, B 0.02 of the 0.1 m/s) and the bounds then lowered A's part
+    # alone (to 0.037): the pair cruised at 0.057 m/s where a split within the bounds reaches 0.1.
+    line = _core.Locus((0.0, 0.0)).line_to((0.4133, 0.0))  # 0.4 m (k C T) is reached to an ulp: a tie
+    T, within, cap = 0.002, (0.35, 0.65), 0.1
+    base = plan_along(line, robot_a=A, robot_b=B, split_a=(0.65, 0.65), sample_time=T,
+                      segment_max_speed_m_s=[cap], split_within_contribution=True, contribution=within)
+    step = split.step_split_plan(base, line, A, B, T, cap, within)
+    speed = np.diff(step.s) / T
+    assert 0.99 * cap < speed.max() <= cap * (1 + 1e-9)  # 0.057 m/s before
+    # Least time: on the bound no plan within the bounds and the cap beats (split.reach_bound_s).
+    assert step.duration_s == pytest.approx(split.reach_bound_s(line, A, B, T, within, cap))
+    assert step.duration_s <= base.duration_s
+
+
+def test_a_plan_per_step_says_what_it_is_not_what_its_fixed_split_was(tmp_path):
+    # plan_along's plan per step copied the fixed split's counters and relative limits: its relative
+    # motion accelerated beyond the relative_amax_m_s2 it declared, with the fixed plan's fold-backs.
+    line, spec = _csv_locus(tmp_path, [(0.0, 0.0), (0.4, 0.3)])
+    p = plan_along(line, robot_a=A, robot_b=B)
+    assert split.step_split_of(p) is not None
+    acc = np.abs(np.diff(np.vstack([p.relative[:1], p.relative, p.relative[-1:]]), n=2, axis=0)) / 0.002 ** 2
+    assert np.all(acc.max(axis=0) <= np.asarray(p.relative_amax_m_s2) * (1 + 1e-9))
+    assert p.stats["steps"] == p.s.size - 1 and p.stats["fold_backs"] == 0 and p.stats["trials"] == 0
+    summary = p.summary(spec)
+    assert summary["fold_backs"] == 0 and summary["limits"]["relative_amax_m_s2"] == list(p.relative_amax_m_s2)
+
+
+def test_the_warnings_name_the_bounds_where_they_bind(tmp_path):
+    path = _rapid_program(tmp_path, TWO_RAPIDS)
+    p = program.plan(_settings(path, 0.35, 0.65))
+    bind = [w for w in p.warnings if "contribution bounds" in w]
+    assert len(bind) == 1 and "[0.35, 0.65] bind" in bind[0] and "acceleration ratio 0.8" in bind[0]
+    assert "speed ratio 0.2" in bind[0] and "limit_s is the bound under them" in bind[0]
+    # Ratios within the bounds: nothing to say.
+    wide = program.plan(_settings(path, 0.1, 0.9))
+    assert not [w for w in wide.warnings if "contribution bounds" in w]
+
+
+def test_mintime_verify_checks_the_signed_share_of_each_axis(tmp_path):
+    # A split of (0.2, 0.8) along a diagonal: |dA| / |dC| = 0.583 lies within [0.35, 0.65], the
+    # shares of x and y do not. mintime's check read |dA| / |dC| and passed it.
+    line, spec = _csv_locus(tmp_path, [(0.0, 0.0), (0.3, 0.3)])
+    p = plan_along(line, robot_a=A, robot_b=B, split_a=(0.2, 0.8), split_within_contribution=True,
+                   contribution=(0.35, 0.65))
+    assert 0.35 < _shares(p).min() and _shares(p).max() < 0.65
+    summary = p.summary(spec)
+    assert summary["contribution_min"] == pytest.approx(0.2) and summary["contribution_max"] == pytest.approx(0.8)
+    report = verify_plan(p.columns(), summary)
+    assert not report.ok and "robot A's share of each step" in report.text()
+    ok = plan_along(line, robot_a=A, robot_b=B, split_a=(0.4, 0.6), split_within_contribution=True,
+                    contribution=(0.35, 0.65))
+    assert verify_plan(ok.columns(), ok.summary(spec)).ok
+
+
+def test_the_certificate_under_the_bounds_is_theirs_and_no_plan_beats_it(tmp_path):
+    # bench/split.py's program within [0.35, 0.65]: limit_s was the free split's (the gap showed the
+    # bounds' cost as the planner's); now the bound under the bounds, still below every plan.
+    free, _ = _verified(_settings(PROGRAM))
+    bounded, _ = _verified(_settings(PROGRAM, 0.35, 0.65))
+    assert bounded.limit_s > 1.1 * free.limit_s and abs(bounded.optimality_gap) < 0.01  # 22% before
+    # One period of slack: the contour's sampled certificate counts one step more than its plan, as
+    # it does for equal robots whose box is the planner's (the strict xfail below), not the bounds.
+    T = 0.002
+    assert bounded.duration_s >= bounded.limit_s - T
+    for r in ([0.35, 0.35], [0.5, 0.5], [0.65, 0.65], [0.35, 0.65], [0.65, 0.35]):
+        fixed, _ = _verified(_settings(PROGRAM, 0.35, 0.65, split_a=r))
+        # A fixed split's own certificate is the bounds' box alone (no reach bound): never above.
+        assert fixed.duration_s >= bounded.limit_s - T and fixed.limit_s <= bounded.limit_s + 1e-12
+
+
+@pytest.mark.xfail(strict=True, reason="the sampled certificate (mintime.cpp) of bench/split_program.ngc's "
+                   "blended contour counts one step more than its plan, also for equal robots whose box is the "
+                   "planner's: 1.690 s planned against 1.6916 s (the _CERT_ONE_STEP_OVER class of "
+                   "test_program_regressions.py)")
+def test_the_contour_of_the_split_program_plans_at_or_above_its_certificate(tmp_path):
+    text = PROGRAM.read_text().splitlines()
+    path = _rapid_program(tmp_path, "\n".join(["G21 G90 G64 P0.01", "G0 X400 Y300", *text[4:25], "M2"]) + "\n")
+    same = {"amax": [1.0 / 1.4, 1.0 / 1.4], "vmax": [1.0 / 7.0, 1.0 / 7.0]}  # the box 1.43 m/s^2, 0.286 m/s
+    p, _ = _verified(_settings(path, robot_a=same, robot_b=same))
+    contour = next(b for b in p.blocks if b.kind == "contour")
+    assert contour.duration_s >= contour.limit_s - 1e-9
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_certificate_under_the_bounds_stays_below_every_plan_on_random_cases(seed):
+    rng = np.random.default_rng(100 + seed)
+    T = 0.002
+    ra = RobotLimits(tuple(rng.choice([0.3, 1.0, 2.5], 2)), vmax_m_s=tuple(rng.choice([0.05, 0.1, 0.4], 2)))
+    rb = RobotLimits(tuple(rng.choice([0.3, 1.0, 2.5], 2)), vmax_m_s=tuple(rng.choice([0.05, 0.1, 0.4], 2)))
+    lo = float(rng.choice([0.2, 0.35, 0.45]))
+    within = (lo, 1.0 - lo)
+    end = rng.uniform(-0.3, 0.3, 2)
+    loci = [_core.Locus((0.0, 0.0)).line_to(tuple(end)), make_s_locus()]
+    caps = [None, [float(rng.choice([0.05, 0.2]))]]
+    for locus, cap in zip(loci, caps):
+        kw = dict(robot_a=ra, robot_b=rb, sample_time=T, split_within_contribution=True, contribution=within)
+        if cap is not None:
+            kw["segment_max_speed_m_s"] = cap * locus.segment_count
+        decided = plan_along(locus, **kw)
+        bound = decided.sampled_limit_s
+        assert decided.duration_s >= bound - 1e-12
+        for rx in np.linspace(lo, 1 - lo, 3):
+            for ry in np.linspace(lo, 1 - lo, 3):
+                p = plan_along(locus, split_a=(rx, ry), **kw)
+                assert p.duration_s >= bound - 1e-12

@@ -9,13 +9,13 @@ checked by this same function, so "jerk" means the same in both.
 """
 from __future__ import annotations
 
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 import numpy as np
 
 from . import Check, within
 
-__all__ = ["difference_checks", "third_difference_check", "RELATIVE_SLACK"]
+__all__ = ["difference_checks", "third_difference_check", "signed_share_excess", "RELATIVE_SLACK"]
 
 #: Relative slack on every bound: the planners' own floating-point arithmetic on the limits.
 RELATIVE_SLACK = 1e-9
@@ -56,3 +56,25 @@ def third_difference_check(name: str, largest: float, T: float, jerk: Optional[f
         return []
     bound = float(jerk) * (1 + RELATIVE_SLACK) + 2 ** 3 * rounding / T ** 3
     return [within(f"max |third difference|/T^3 of {name} ({unit}/s^3)", largest / T ** 3, bound)]
+
+
+def signed_share_excess(da: np.ndarray, dc: np.ndarray, cmin: float, cmax: float,
+                        slack: np.ndarray) -> Tuple[float, float]:
+    """Robot A's signed share dA_j / dC_j of moving steps on each axis beyond the (4.15) bounds
+    [cmin, cmax]: (worst below cmin, worst above cmax), in shares of the step's |dC| less ``slack``
+    (one per step). ``da`` and ``dc`` are (m, 2) steps of robot A and of the relative motion. Every
+    split the planners make (a fixed share per axis, or one share per step along a line) gives
+    dA_j = r dC_j with r within the bounds, so the sign counts: a robot that runs against the
+    relative motion fails, and on an axis C does not move A must not move (|dA_j| is the excess).
+    |dA| / |dC| would pass both, and with two shares it lies between them whatever they are."""
+    da, dc = np.asarray(da, dtype=float), np.asarray(dc, dtype=float)
+    if not dc.shape[0]:
+        return -np.inf, -np.inf
+    norm = np.hypot(dc[:, 0], dc[:, 1])
+    below = above = -np.inf
+    for j in range(2):
+        sign = np.where(dc[:, j] != 0.0, np.sign(dc[:, j]), np.sign(da[:, j]))
+        along, size = sign * da[:, j], np.abs(dc[:, j])  # A's motion along C's on this axis, and C's
+        below = max(below, float(np.max((cmin * size - along) / norm - slack)))
+        above = max(above, float(np.max((along - cmax * size) / norm - slack)))
+    return below, above

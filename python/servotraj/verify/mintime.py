@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import Check, within
-from .limits import difference_checks
+from .limits import difference_checks, signed_share_excess
 
 __all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "nearest_segment", "third_differences",
            "unique_segments", "COLUMNS", "POSITIVE_LIMITS"]
@@ -447,19 +447,19 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
         ratio = curvature_speed_ratio(rel, list(locus.segments), box, T)
         out.append(within("(step speed / curvature speed limit)^2 - 1", ratio - 1.0, 1e-4))
     if robots == 2 and lim.get("contribution_min") is not None:
-        da = np.linalg.norm(np.diff(pos["a"], axis=0), axis=1)
-        dc = np.linalg.norm(np.diff(rel, axis=0), axis=1)
-        moving = dc > 1e-15
-        share = da[moving] / dc[moving]
+        da, dc = np.diff(pos["a"], axis=0), np.diff(rel, axis=0)
+        norm = np.linalg.norm(dc, axis=1)
+        moving = norm > 1e-15
         cmin, cmax = float(lim["contribution_min"]), float(lim["contribution_max"])
         # (4.15) is a sharing rule, not a physical limit; the share is a ratio of differences of written
         # positions, so allow 1e-6 of it (1e-9 refused the thesis variant at 1.04e-9 over, on the S),
         # plus its rounding: a few ulps of the coordinates over the step (a 1e-14 m step gave 0.0014).
+        # Robot A's signed share dA_j / dC_j per axis, as verify/program.py checks it: |dA| / |dC|
+        # passed a robot running against the relative motion and a split of (0.2, 0.8) in [0.35, 0.65].
         scale = max(float(np.max(np.abs(pos["a"]))), float(np.max(np.abs(pos["b"]))), float(np.max(np.abs(rel))))
-        slack = 1e-6 + ulps * np.finfo(float).eps * scale / dc[moving]
-        if share.size:
-            out.append(within("robot A's share of each step, below its lower bound (less rounding)",
-                              float(np.max(cmin - share - slack)), 0.0))
-            out.append(within("robot A's share of each step, above its upper bound (less rounding)",
-                              float(np.max(share - cmax - slack)), 0.0))
+        slack = 1e-6 + ulps * np.finfo(float).eps * scale / norm[moving]
+        if np.any(moving):
+            below, above = signed_share_excess(da[moving], dc[moving], cmin, cmax, slack)
+            out.append(within("robot A's share of each step, below its lower bound (less rounding)", below, 0.0))
+            out.append(within("robot A's share of each step, above its upper bound (less rounding)", above, 0.0))
     return out

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import Check, within
-from .limits import third_difference_check
+from .limits import signed_share_excess, third_difference_check
 
 __all__ = ["checks", "checks_streamed", "COLUMNS", "POSITIVE_LIMITS", "rest_to_rest_s"]
 
@@ -458,14 +458,8 @@ def _share_excess(w: "_Window", lo: int, e: int, first: Mapping[str, float], cmi
         x = np.abs(cols[c])
         scale = np.maximum(scale, np.maximum(x[1:], x[:-1]))
     slack = 1e-6 + ulps * np.finfo(float).eps * scale[moving] / dc[moving]
-    below = above = -math.inf
-    for da_j, dc_j in ((np.diff(cols["xa"])[moving], dc_x[moving]), (np.diff(cols["ya"])[moving], dc_y[moving])):
-        sign = np.where(dc_j != 0.0, np.sign(dc_j), np.sign(da_j))
-        along, size = sign * da_j, np.abs(dc_j)  # A's motion along C's on this axis, and C's
-        norm = dc[moving]
-        below = max(below, float(np.max((cmin * size - along) / norm - slack)))
-        above = max(above, float(np.max((along - cmax * size) / norm - slack)))
-    return below, above
+    da = np.column_stack([np.diff(cols["xa"]), np.diff(cols["ya"])])[moving]
+    return signed_share_excess(da, np.column_stack([dc_x, dc_y])[moving], cmin, cmax, slack)
 
 
 def _member(values: np.ndarray, ascending: np.ndarray) -> np.ndarray:
