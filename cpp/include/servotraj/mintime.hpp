@@ -135,15 +135,14 @@ struct MintimeStats {
 
 //! The sampled plan. Row i of every matrix is time i T.
 struct MintimeResult {
-  double duration_s = 0.0;      //!< time from the first sample to the first sample at the end (s)
-  double path_length_m = 0.0;   //!< locus length (m)
-  Eigen::VectorXd t_s;          //!< sample times (s)
-  Eigen::VectorXd s_m;          //!< arc length of the relative motion at each sample (m)
-  Eigen::MatrixX2d robot_a_m;   //!< robot A's end effector in the common frame (m)
-  Eigen::MatrixX2d robot_b_m;   //!< robot B's end effector in the common frame (m)
-  Eigen::MatrixX2d relative_m;  //!< relative motion in the locus frame: locus.start() + (A - A0) - (B - B0) (m)
-  Eigen::MatrixX2d
-      contribution_a;  //!< robot A's signed share dA_j / dC_j of each step on each axis (NaN: within rounding of zero)
+  double duration_s = 0.0;            //!< time from the first sample to the first sample at the end (s)
+  double path_length_m = 0.0;         //!< locus length (m)
+  Eigen::VectorXd t_s;                //!< sample times (s)
+  Eigen::VectorXd s_m;                //!< arc length of the relative motion at each sample (m)
+  Eigen::MatrixX2d robot_a_m;         //!< robot A's end effector in the common frame (m)
+  Eigen::MatrixX2d robot_b_m;         //!< robot B's end effector in the common frame (m)
+  Eigen::MatrixX2d relative_m;        //!< relative motion in the locus frame: locus.start() + (A - A0) - (B - B0) (m)
+  Eigen::MatrixX2d contribution_a;    //!< robot A's signed share dA_j / dC_j per step and axis (NaN: no motion)
   Eigen::Vector2d split_a{0.5, 0.5};  //!< improved variant: robot A's share of each axis of the relative motion
   Eigen::Vector2d relative_amax_m_s2{
       0, 0};  //!< improved variant: the relative motion's acceleration limit per axis it planned with (m/s^2)
