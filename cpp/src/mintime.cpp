@@ -1052,7 +1052,7 @@ MintimeResult plan_mintime(const Locus& locus, const MintimeInput& in) {
   out.robot_b_m.resize(n, 2);
   out.relative_m.resize(n, 2);
   out.contribution_a.resize(std::max<Eigen::Index>(n - 1, 0), 2);
-  Vector2d pa_prev, pb_prev;
+  Vector2d pa_prev = Vector2d::Zero(), pb_prev = Vector2d::Zero();
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     Vector2d pa, pb;

@@ -33,7 +33,10 @@ Machine limits (``robot_a``/``robot_b`` as :class:`servotraj.machine.RobotLimits
   bounds that the two robots together allow whatever their split: on axis j the relative
   acceleration is ``dA_j'' - dB_j''``, so ``|.| <= aA_j + aB_j``; likewise the relative speed is at
   most ``vA_j + vB_j``; and the relative path speed on segment i at most
-  ``segment_max_speed_m_s[i]``. No split, fixed or varying, beats it, so it is a lower bound on
+  ``segment_max_speed_m_s[i]``. With ``split_within_contribution`` robot A's share r of every step
+  lies within the (4.15) bounds, and the box is ``max_r min(xA_j / r, xB_j / (1 - r))`` over them
+  (:func:`servotraj.split.pair_limit`; the sum where the robots' ratio lies within the bounds).
+  No split, fixed or varying, beats it, so it is a lower bound on
   every plan; a plan under robots whose ``v / a`` differ may stay above it by what a split fixed
   along the locus gives up (it cannot accelerate at the acceleration ratio and cruise at the speed
   ratio). One robot: its own limits.

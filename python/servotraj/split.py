@@ -37,7 +37,12 @@ planner (``mintime.plan_along`` with a fixed ``split_a``). The search:
   ``time_budget`` (s) is one for the whole search: once it is used up, the search ends with the
   plans it has.
 
-The plan returned carries the t = 0 plan's certificate (the same bound for every split). Equal
+The plan returned carries the t = 0 plan's certificate (the same bound for every split within the
+bounds: under (4.15) bounds the core's box is :func:`pair_limit`'s, and :func:`reach_bound_s` takes
+them per step). A program with a travel also asks of each block's split that robot A ends where
+the rest of the program can still be planned within both travels (:func:`travel_windows`, from the
+last block backwards; :func:`shares_within` where no candidate does), and refuses before planning
+where no split does. Equal
 robots, robots whose two ratios agree on both axes to 1e-12 (after the clamp), and one robot plan once, as
 before, with the core's own split, to the last bit.
 
