@@ -6,9 +6,18 @@
 - A ``mintime`` plan (thesis Ch. 4): two Cartesian robots, robot A carrying the tool and robot B
   carrying the workpiece. The ink the tool leaves on the moving workpiece is the relative path.
 
+- A ``program`` plan (``servotraj program``, a whole G-code program): drawn as a mintime plan.
+
 Everything is read back from the plan folder (trajectory.csv and summary.json), so an animation
 shows what was written, not what the planner held in memory. Frames are spread evenly in time
 and capped (120 by default) so a GIF takes seconds to write; the title gives the playback speed.
+
+trajectory.csv is read a few MB at a time (:func:`decimated_columns`), up to
+io.MAX_STREAMED_PLAN_BYTES, and at most :data:`MAX_ANIMATED_SAMPLES` of its rows are kept: every
+k-th, k the least power of two that keeps that few, and the last. A plan within that count is
+drawn from all its samples; a longer one (a whole program of hours) from those rows, so its frames
+fall on kept rows (within k samples of the evenly spaced times) and its paths are drawn through
+every k-th sample (a 13 h program's 23.5 M samples at T = 2 ms: k = 512, one point each 1.02 s of motion).
 """
 from __future__ import annotations
 
@@ -23,17 +32,18 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .errors import InputError
-from .io import read_plan
 
-__all__ = ["animate_dir", "animate_coop", "animate_mintime", "frame_indices", "arm_elbows",
-           "DEFAULT_FPS", "DEFAULT_MAX_FRAMES", "ANIMATED_PLANNERS"]
+__all__ = ["animate_dir", "animate_coop", "animate_mintime", "frame_indices", "arm_elbows", "decimated_columns",
+           "DEFAULT_FPS", "DEFAULT_MAX_FRAMES", "ANIMATED_PLANNERS", "MAX_ANIMATED_SAMPLES"]
 
 #: Frames per second of the GIF when none is given.
 DEFAULT_FPS = 20
 #: Upper bound on the number of frames when none is given.
 DEFAULT_MAX_FRAMES = 120
 #: Planners whose plan folders can be animated.
-ANIMATED_PLANNERS = ("coop", "mintime")
+ANIMATED_PLANNERS = ("coop", "mintime", "program")
+#: Most rows of trajectory.csv kept for an animation (the others are skipped as they are read).
+MAX_ANIMATED_SAMPLES = 1 << 16
 
 _COOP_COLUMNS = ("t", "alpha_a", "beta_a", "alpha_b", "beta_b", "xa", "ya", "xb", "yb", "xc", "yc")
 _MINTIME_COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc")
@@ -341,11 +351,69 @@ def animate_mintime(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any
     return _save(fig, update, len(idx), Path(out), fps, quiet)
 
 
+def decimated_columns(path: Path | str, max_rows: int = MAX_ANIMATED_SAMPLES) -> Dict[str, np.ndarray]:
+    """trajectory.csv read a piece at a time (io.read_csv_chunks), keeping the rows whose index is a
+    multiple of k, k the least power of two that keeps at most ``max_rows`` of them, and the last
+    row: all of them when there are at most ``max_rows``. The rows kept depend on the row count
+    alone, not on how the file is cut into pieces."""
+    from .io import read_csv_chunks
+
+    if max_rows < 2:
+        raise ValueError("max_rows must be at least 2")
+    k = 1
+    kept: List[Dict[str, np.ndarray]] = []
+    last: Optional[Dict[str, np.ndarray]] = None
+    first = 0  # index of the first row of the piece
+    count = 0  # rows kept
+    for chunk in read_csv_chunks(path):
+        rows = next(iter(chunk.values())).size
+        take = np.arange((-first) % k, rows, k)
+        kept.append({name: col[take].copy() for name, col in chunk.items()})
+        count += take.size
+        last = {name: col[-1:].copy() for name, col in chunk.items()}
+        first += rows
+        while count > max_rows:  # keep every other kept row: those at multiples of 2 k
+            k *= 2
+            kept = _halved(kept)
+            count = sum(next(iter(p.values())).size for p in kept)
+    if last is None:
+        raise InputError(f"{path}: not a servotraj trajectory: no data rows")
+    names = list(last)
+    out = {n: np.concatenate([p[n] for p in kept]) for n in names}
+    if (first - 1) % k:  # the last row, where it is not a multiple of k
+        out = {n: np.concatenate([out[n], last[n]]) for n in names}
+    return out
+
+
+def _halved(kept: List[Dict[str, np.ndarray]]) -> List[Dict[str, np.ndarray]]:
+    """Pieces of the rows at multiples of k (in order from row 0) thinned to those at multiples of 2 k."""
+    out, seen = [], 0
+    for part in kept:
+        size = next(iter(part.values())).size
+        take = np.arange(seen % 2, size, 2)  # the kept rows are 0, k/2, k, ...: every other one from row 0
+        out.append({name: col[take] for name, col in part.items()})
+        seen += size
+    return out
+
+
+def _read_summary(plan_dir: Path) -> Any:
+    from .io import read_json
+
+    summary_path, traj_path = plan_dir / "summary.json", plan_dir / "trajectory.csv"
+    for p in (summary_path, traj_path):
+        if not p.is_file():
+            raise InputError(f"{p}: not found (is {plan_dir} a plan folder?)")
+    try:
+        return read_json(summary_path)
+    except (ValueError, UnicodeDecodeError) as e:
+        raise InputError(f"{summary_path}: not valid JSON: {e}") from None
+
+
 def animate_dir(plan_dir: Path | str, out: Optional[Path | str] = None, fps: int = DEFAULT_FPS,
                 max_frames: int = DEFAULT_MAX_FRAMES, quiet: bool = True) -> Path:
     """Animate the coop or mintime plan in ``plan_dir``; writes ``out`` (default PLAN_DIR/animation.gif)."""
     plan_dir = Path(plan_dir)
-    summary, columns = read_plan(plan_dir)
+    summary = _read_summary(plan_dir)
     planner = summary.get("planner") if isinstance(summary, dict) else None
     if planner not in ANIMATED_PLANNERS:
         raise InputError(f"{plan_dir / 'summary.json'}: planner {planner!r} cannot be animated "
@@ -355,6 +423,7 @@ def animate_dir(plan_dir: Path | str, out: Optional[Path | str] = None, fps: int
     target = Path(out) if out is not None else plan_dir / "animation.gif"
     if target.suffix.lower() != ".gif":
         raise InputError(f"--out {target}: the animation is a GIF; give a file name ending in .gif")
+    columns = decimated_columns(plan_dir / "trajectory.csv")
     make = animate_coop if planner == "coop" else animate_mintime
     path = make(columns, summary, target, fps=int(fps), max_frames=int(max_frames), quiet=quiet)
     if path.resolve().parent == plan_dir.resolve():

@@ -57,6 +57,7 @@ from .blocks import Block, blocks_of, contour_locus
 from .gcode import Move, Program
 from .interrupt import STOP_WAIT_S
 from .machine import RobotLimits
+from .spill import Spill
 
 __all__ = ["SCHEMA", "Block", "ProgramPlan", "plan", "plan_program", "settings_from_mintime", "contour_locus",
            "DEFAULT_CORNER_TOLERANCE_M", "GAP_GOAL",
@@ -584,6 +585,9 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     t_end: Optional[float] = None
     amax_scalar = min(min(m.amax_a), min(m.amax_b) if m.robots == 2 else math.inf)
     core_writes = hasattr(_core, "write_mintime_samples") and _planner_accepts("sample_columns")
+    # What each motion block's samples are written from (its arc lengths), kept in a temporary file
+    # rather than in memory: the plan's memory then follows its blocks, not its cycle time.
+    spill = Spill()
 
     def add(n: int, write: Callable[..., None], a_last: np.ndarray, b_last: np.ndarray, c_last: np.ndarray) -> None:
         """A block of ``n`` samples, its first one period after the last block's last (times as
@@ -659,7 +663,9 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             kwargs["split_a"] = m.split_a
         if m.contribution is not None and _planner_accepts("split_within_contribution"):
             kwargs["split_within_contribution"] = True
-        return _MotionBlock(block, locus, seg_lines, seg_caps, kwargs, time.perf_counter() - begun)
+        low = program_budget.block_samples(block, caps, program_budget.reach_m(block, m), T)[0]
+        return _MotionBlock(block, locus, seg_lines, seg_caps, kwargs, time.perf_counter() - begun,
+                            samples_low=low)
 
     def solve(mb: _MotionBlock, start_a: Sequence[float], start_b: Sequence[float]) -> Any:
         if mb.locus.segment_count == 0:
@@ -728,13 +734,14 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                         block.split_a = tuple(float(r) for r in p.split_a) if p.robots == 2 else None
                     _add_motion(add, p, mb.locus, mb.seg_lines, np.asarray(mb.seg_caps, dtype=float), m, a_pos,
                                 b_pos, core_writes,
-                                f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})")
+                                f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})", spill)
                     # The sampled certificate (docs/verify.md): the continuous limit is no lower bound for samples.
                     cert = getattr(p, "sampled_limit_s", None)
                     cert = cert if cert is not None else p.limit_s
                     block.limit_s = float(cert) if cert is not None else 0.0
                     block.gap = p.optimality_gap
                     del p
+                    mb.split = None  # its plan holds the block's samples, kept now by the part
                 if index > 0 and blocks[index - 1].kind in ("contour", "rapid"):
                     # Rest between two motion blocks is a zero step, which this block's duration counts.
                     block.limit_s += T
@@ -801,6 +808,8 @@ class _MotionBlock:
     prepare_s: float = 0.0  #: wall time of the preparation (s)
     solve_s: float = 0.0  #: wall time of the planner's call (s)
     split: Optional[_split.SplitSearch] = None  #: the split decided, where it was searched
+    #: A lower bound on the block's samples (program_budget.block_samples): its weight in _BlocksAhead
+    samples_low: float = 0.0
 
 
 def _independent_blocks(m: _Machine) -> bool:
@@ -810,11 +819,24 @@ def _independent_blocks(m: _Machine) -> bool:
     return all(math.isinf(j) for j in (*m.jerk_a, *m.jerk_b)) and (os.cpu_count() or 1) > 1
 
 
+#: Samples that _BlocksAhead lets be planned at once (the lower bounds of the blocks in flight): the
+#: core holds about 24 bytes a sample while it plans a block (its arc lengths and positions, in
+#: vectors that double as they grow), so two of a long program's largest blocks planned together
+#: took its peak above 500 MB; a block above this is planned alone.
+IN_FLIGHT_SAMPLES = 2_000_000
+
+
 class _BlocksAhead:
     """Motion blocks prepared in program order (in the calling thread: the Locus and the caps are
     Python) and planned by two worker threads meanwhile (the core releases the GIL): ``take`` hands
     them back in program order, each with the error its preparation or plan raised, if any. Planned
-    from the machine's start positions: with ``sample_columns=False`` nothing planned depends on them."""
+    from the machine's start positions: with ``sample_columns=False`` nothing planned depends on them.
+
+    The plans start in program order, and one starts beside another only while the lower bounds
+    of their samples (program_budget.block_samples) add up to at most IN_FLIGHT_SAMPLES: memory
+    that follows the largest block, not two of them. The bound is the length over F; it is close
+    where F sets the pace (a long slow program), and below the count where the acceleration or
+    the curvature does (there two blocks larger than it says may still be planned together)."""
 
     WORKERS = 2
 
@@ -824,6 +846,30 @@ class _BlocksAhead:
         self._start_a, self._start_b = tuple(start_a), tuple(start_b)
         self._pool: Optional[ThreadPoolExecutor] = None
         self._ready: Dict[int, Tuple[Optional[_MotionBlock], Optional[Future], Optional[BaseException]]] = {}
+        self._gate = threading.Condition()
+        self._next = 0  # the turn (in submission order) of the next plan to start
+        self._in_flight = 0.0  # the lower bounds of the samples of the plans running
+        self._running = 0
+        self._closed = False
+
+    def _gated(self, turn: int, mb: _MotionBlock) -> Any:
+        weight = max(0.0, float(mb.samples_low))
+        with self._gate:
+            self._gate.wait_for(lambda: self._closed or (self._next == turn and (
+                self._running == 0 or self._in_flight + weight <= IN_FLIGHT_SAMPLES)))
+            if self._closed:
+                raise NoSolutionError("planning stopped")
+            self._next += 1
+            self._running += 1
+            self._in_flight += weight
+            self._gate.notify_all()
+        try:
+            return self._solve(mb, self._start_a, self._start_b)
+        finally:
+            with self._gate:
+                self._running -= 1
+                self._in_flight -= weight
+                self._gate.notify_all()
 
     def start(self, blocks: Sequence[Tuple[int, Block]]) -> None:
         """Prepare every block and queue its plan; a block whose preparation fails ends the queue
@@ -831,13 +877,13 @@ class _BlocksAhead:
         if hasattr(_core, "clear_interrupt"):
             _core.clear_interrupt()
         self._pool = ThreadPoolExecutor(max_workers=self.WORKERS, thread_name_prefix="servotraj-block")
-        for index, block in blocks:
+        for turn, (index, block) in enumerate(blocks):
             try:
                 mb = self._prepare(block)
             except Exception as e:  # noqa: BLE001 -- raised by take() at this block's turn
                 self._ready[index] = (None, None, e)
                 return
-            self._ready[index] = (mb, self._pool.submit(self._solve, mb, self._start_a, self._start_b), None)
+            self._ready[index] = (mb, self._pool.submit(self._gated, turn, mb), None)
 
     def take(self, index: int) -> Tuple[_MotionBlock, Any]:
         """Block ``index``'s preparation and plan (waits for it), or the error either raised."""
@@ -852,6 +898,9 @@ class _BlocksAhead:
         are cancelled or asked to stop, so that none outlives the call."""
         if self._pool is None:
             return
+        with self._gate:  # plans waiting for their turn give up
+            self._closed = True
+            self._gate.notify_all()
         running = [f for _, f, _ in self._ready.values() if f is not None and not f.done() and not f.cancel()]
         if running and hasattr(_core, "request_interrupt"):
             _core.request_interrupt()  # the core stops at its next poll
@@ -872,9 +921,12 @@ _TAKE_ROWS = 65536
 
 
 def _add_motion(add: Callable[..., None], p: Any, locus: "_core.Locus", seg_lines: np.ndarray, seg_caps: np.ndarray,
-                m: _Machine, a_pos: np.ndarray, b_pos: np.ndarray, core_writes: bool, where: str) -> None:
+                m: _Machine, a_pos: np.ndarray, b_pos: np.ndarray, core_writes: bool, where: str,
+                spill: Optional[Spill] = None) -> None:
     """A planned motion block as a part of the program (``add``): written from its arc lengths by the
-    core when it left the samples out (``sample_columns=False``), else copied from its result."""
+    core when it left the samples out (``sample_columns=False``), else copied from its result. With
+    ``spill``, the per-sample arrays kept for that are kept in its file, not in memory."""
+    keep = spill.keep if spill is not None else (lambda x: x)  # noqa: E731
     s = np.asarray(p.s, dtype=float)
     n = int(s.size)
     step = _split.step_split_of(p)
@@ -885,12 +937,14 @@ def _add_motion(add: Callable[..., None], p: Any, locus: "_core.Locus", seg_line
         ends = [np.empty((1, 2)) for _ in range(3)]
         last = _split.StepSplit(step.direction, step.a_m[-1:], step.b_m[-1:])
         _split.write_step_split(last, q0, a_pos, b_pos, *ends)
+        direction, a_m, b_m, T = step.direction, keep(step.a_m), keep(step.b_m), p.sample_time_s
 
-        def positions(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, checked: bool) -> None:
-            part = _split.StepSplit(step.direction, step.a_m[lo:hi], step.b_m[lo:hi])
+        def positions(lo: int, hi: int, s_part: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray,
+                      checked: bool) -> None:
+            part = _split.StepSplit(direction, a_m[lo:hi], b_m[lo:hi])
             try:
                 _split.write_step_split(part, q0, a_pos, b_pos, a, b, c, travel=travel if checked else (None, None),
-                                        sample_time=p.sample_time_s)
+                                        sample_time=T)
             except NoSolutionError as e:
                 raise NoSolutionError(f"{where}: {e}") from None
 
@@ -904,26 +958,31 @@ def _add_motion(add: Callable[..., None], p: Any, locus: "_core.Locus", seg_line
         ends = [np.empty((1, 2)) for _ in range(3)]
         _core.write_mintime_samples(locus, free, split, s[-1:], *ends)
 
-        def positions(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, checked: bool) -> None:
+        def positions(lo: int, hi: int, s_part: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray,
+                      checked: bool) -> None:
             try:
-                _core.write_mintime_samples(locus, inp if checked else free, split, s[lo:hi], a, b, c)
+                _core.write_mintime_samples(locus, inp if checked else free, split, s_part, a, b, c)
             except NoSolutionError as e:
                 raise NoSolutionError(f"{where}: {e}") from None
 
         a_last, b_last, c_last = (e[0].copy() for e in ends)
     else:
         a_src, b_src, c_src = np.asarray(p.robot_a), np.asarray(p.robot_b), np.asarray(p.relative)
+        a_last, b_last, c_last = a_src[-1].copy(), b_src[-1].copy(), c_src[-1].copy()
+        a_src, b_src, c_src = keep(a_src), keep(b_src), keep(c_src)
 
-        def positions(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, checked: bool) -> None:
+        def positions(lo: int, hi: int, s_part: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray,
+                      checked: bool) -> None:
             a[:], b[:], c[:] = a_src[lo:hi], b_src[lo:hi], c_src[lo:hi]
 
-        a_last, b_last, c_last = a_src[-1].copy(), b_src[-1].copy(), c_src[-1].copy()
+    s = keep(s)
 
     def write(lo: int, hi: int, a: np.ndarray, b: np.ndarray, c: np.ndarray, line: np.ndarray, cap: np.ndarray,
               checked: bool) -> None:
-        positions(lo, hi, a, b, c, checked)
+        s_part = s[lo:hi]
+        positions(lo, hi, s_part, a, b, c, checked)
         # A sample at a joint belongs to the move under way: the one it starts, except at the end.
-        _core.segments_under_way(locus, s[lo:hi], line)
+        _core.segments_under_way(locus, s_part, line)
         for i in range(0, hi - lo, _TAKE_ROWS):
             seg = line[i:i + _TAKE_ROWS]
             np.take(seg_caps, seg, out=cap[i:i + _TAKE_ROWS])

@@ -130,3 +130,47 @@ def test_animate_refuses_other_folders(tmp_path, cli):
     r = cli("animate", tmp_path / "nothing")
     assert r.returncode == 2 and "not found" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def _program_plan(tmp_path):
+    from conftest import run_cli
+
+    src = tmp_path / "p.ngc"
+    src.write_text("G21 G90 G94\nG0 X1 Y1\nG1 X6 Y1 F600\nG2 X4 Y3 I-2 J0\nG1 X1 Y3\nG4 P0.05\nG0 X0 Y0\nM2\n")
+    r = run_cli("program", src, "--no-plots", "--quiet", "--out", tmp_path / "plan")
+    assert r.returncode == 0, r.stderr
+    return tmp_path / "plan"
+
+
+def test_a_program_plan_animates_the_same_read_in_small_pieces_as_whole(tmp_path, monkeypatch):
+    """`servotraj program`'s plans animate; trajectory.csv read 500 bytes at a time gives the GIF that
+    the whole columns (io.read_plan) give."""
+    from servotraj import animate, io
+
+    plan = _program_plan(tmp_path)
+    summary, columns = io.read_plan(plan)
+    whole = animate.animate_mintime(columns, summary, tmp_path / "whole.gif", max_frames=5)
+    monkeypatch.setattr(io, "_CSV_READ_BYTES", 500)
+    pieces = animate_dir(plan, tmp_path / "pieces.gif", max_frames=5)
+    assert pieces.read_bytes() == whole.read_bytes()
+    assert len(_frames(pieces)) == 5
+
+
+@pytest.mark.parametrize("max_rows", [2, 3, 50, 64, 10 ** 6])
+def test_decimated_columns_keep_every_kth_row_and_the_last_whatever_the_pieces(tmp_path, monkeypatch, max_rows):
+    """The rows kept are those at multiples of the least power of two k that keeps at most max_rows,
+    and the last: the same for pieces of 300 bytes and for one piece."""
+    from servotraj import animate, io
+
+    n = 1001
+    io.write_csv(tmp_path / "t.csv", ["t", "x"], [np.arange(n) * 0.002, np.arange(n) ** 2.0])
+    whole = animate.decimated_columns(tmp_path / "t.csv", max_rows)
+    monkeypatch.setattr(io, "_CSV_READ_BYTES", 300)
+    pieces = animate.decimated_columns(tmp_path / "t.csv", max_rows)
+    k = 1
+    while -(-n // k) > max_rows:
+        k *= 2
+    rows = sorted(set(range(0, n, k)) | {n - 1})
+    for cols in (whole, pieces):
+        assert np.array_equal(cols["x"], np.asarray(rows, float) ** 2)
+    assert whole["t"].size <= max_rows + 1

@@ -183,3 +183,97 @@ def test_the_export_template_holds_the_defaults(repo):
     text = (repo / "configs" / "export.toml").read_text()
     for _, key in SCHEMA.keys():
         assert key.name in text
+
+
+_PROGRAM = """G21 G90 G94
+G0 X1 Y1
+G1 X6 Y1 F600
+G1 X6 Y4
+G2 X4 Y6 I-2 J0
+G1 X1 Y6
+G0 Z2
+G4 P0.05
+G0 X0 Y0
+M2
+"""
+
+
+@pytest.fixture(scope="module")
+def program_plan(tmp_path_factory):
+    """A small whole program (contours, a rapid, a stop and a dwell) planned by `servotraj program`."""
+    from conftest import run_cli
+
+    root = tmp_path_factory.mktemp("program")
+    (root / "p.ngc").write_text(_PROGRAM)
+    r = run_cli("program", root / "p.ngc", "--no-plots", "--quiet", "--out", root / "plan")
+    assert r.returncode == 0, r.stderr
+    return root / "plan"
+
+
+_PROGRAM_EXPORTS = [("csv",), ("csv", "--period", "0.0013"), ("pvt",), ("pulses", "--lead-m", "0.005"),
+                    ("pulses", "--lead-m", "0.005", "--period", "0.0007")]
+
+
+def _export_files(folder):
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.name != "export.json"}
+
+
+@pytest.mark.parametrize("args", _PROGRAM_EXPORTS, ids=["csv", "csv-resampled", "pvt", "pulses", "pulses-resampled"])
+def test_program_plan_exports_the_same_bytes_in_small_pieces_as_whole(program_plan, tmp_path, monkeypatch, args):
+    """A `servotraj program` plan exports (each axis held to its robot's own vmax and amax), and reading
+    the plan and the export back 700 bytes at a time, in windows of 7 rows, writes the same bytes and
+    the same checks as one piece and one window."""
+    from servotraj import export, io
+
+    fmt, *rest = args
+    given = {flag.lstrip("-").replace("-", "_"): float(value) for flag, value in zip(rest[::2], rest[1::2])}
+    settings = export.SCHEMA.load(overrides={"": {"format": fmt, **given}})
+    whole = export.export_plan(program_plan, settings, tmp_path / "whole")
+    monkeypatch.setattr(io, "_CSV_READ_BYTES", 700)
+    monkeypatch.setattr(export, "WINDOW_ROWS", 7)
+    pieces = export.export_plan(program_plan, settings, tmp_path / "pieces")
+    assert _export_files(tmp_path / "whole") == _export_files(tmp_path / "pieces")
+    assert whole["verification"] == pieces["verification"]
+    assert all(c["ok"] for c in whole["verification"]) and len(whole["verification"]) >= 12
+    summary = json.loads((program_plan / "summary.json").read_text())
+    assert whole["axes"]["xa"]["amax"] == summary["limits"]["robot_a"]["amax_m_s2"][0]
+    assert whole["axes"]["yb"]["vmax"] == summary["limits"]["robot_b"]["vmax_m_s"][1]
+    if fmt == "csv" and not rest:
+        back, plan = read_csv(tmp_path / "whole" / "axes.csv"), read_csv(program_plan / "trajectory.csv")
+        for axis in ("xa", "ya", "xb", "yb"):
+            assert np.array_equal(back[f"{axis}[m]"], plan[axis])
+
+
+def test_program_export_check_catches_a_sample_moved_in_a_windows_edge(program_plan, tmp_path, monkeypatch):
+    """The windowed check sees a position changed on the first row of a window (a count moved by one:
+    a step of 1/8192 of the 5 mm lead, twice the half count the check allows)."""
+    from servotraj import export
+
+    monkeypatch.setattr(export, "WINDOW_ROWS", 16)
+    settings = export.SCHEMA.load(overrides={"": {"format": "pulses", "lead_m": 0.005}})
+    meta = export.export_plan(program_plan, settings, tmp_path / "e")
+    path = tmp_path / "e" / "pulses.csv"
+    lines = path.read_text().splitlines()
+    row = lines[1 + 32].split(",")  # row 32: the first of the third window
+    row[1] = repr(float(row[1]) + 1.0)
+    lines[1 + 32] = ",".join(row)
+    path.write_text("\n".join(lines) + "\n")
+    summary, table = export._read_plan_axes(program_plan, export.Spill())
+    T, axes, _ = export.plan_axes(summary, table)
+    report = export.check_export(tmp_path / "e", meta, {a.name: a for a in axes}, T)
+    failed = [c.name for c in report if not c.ok]
+    assert any(name.startswith("xa: positions vs the plan") for name in failed), failed
+
+
+def test_continuous_in_windows_equals_continuous_whole():
+    from servotraj.export import _continuous_window
+
+    rng = np.random.default_rng(3)
+    p = np.cumsum(np.cumsum(rng.normal(size=200)))
+    T = 0.002
+    t = np.arange(int(200 * T / 0.0007) + 2) * 0.0007
+    pos, vel, acc = continuous(p, T, t)
+    for lo in range(0, t.size, 13):
+        w = _continuous_window(p, T, t[lo:lo + 13])
+        for whole, part in zip((pos, vel, acc), w):
+            assert np.array_equal(whole[lo:lo + 13], part)

@@ -817,3 +817,73 @@ def test_a_plan_failing_its_verification_writes_nothing(tmp_path, monkeypatch):
     with pytest.raises(NoSolutionError, match="fails its independent verification, nothing written"):
         write_verified(out, p, plots=False)
     assert not out.exists() and (not out.parent.exists() or not list(out.parent.iterdir()))
+
+
+def test_arc_lengths_kept_in_the_temporary_file_write_the_same_samples(tmp_path, monkeypatch):
+    # A long program's arc lengths (one double a sample) are kept in a temporary file, not in memory
+    # (issue 12 item 8): with every per-sample array spilled, the columns are the same doubles.
+    from servotraj import spill
+
+    whole = plan(tmp_path).columns()
+    monkeypatch.setattr(spill, "SPILL_MIN_ITEMS", 1)
+    p = plan(tmp_path)
+    joined, _ = _joined(p, 7)
+    for k in p.COLUMNS:
+        assert np.array_equal(joined[k], whole[k]), k
+
+
+def test_spilled_arrays_read_back_any_range():
+    from servotraj.spill import Spill
+
+    s = Spill()
+    a = np.arange(300_000, dtype=float) * 0.5
+    b = np.arange(200_000, dtype=float).reshape(-1, 2)
+    ka, kb = s.keep(a), s.keep(b)
+    small = s.keep(np.arange(10.0))
+    assert isinstance(small, np.ndarray)
+    for lo, hi in ((0, 1), (17, 99_999), (299_990, 300_000), (5, 5)):
+        assert np.array_equal(ka[lo:hi], a[lo:hi])
+    assert np.array_equal(ka[-1:], a[-1:]) and ka.size == a.size
+    assert np.array_equal(kb[3:70_000], b[3:70_000])
+    s.close()
+
+
+def test_blocks_ahead_plans_two_large_blocks_one_after_the_other(monkeypatch):
+    # Two blocks whose lower bounds of samples add up to more than IN_FLIGHT_SAMPLES are never
+    # planned at once (the 13 h outline's two 5.7 M-sample contours took the peak over 500 MB);
+    # small ones are, two at a time; every plan starts in program order.
+    import threading
+    import time
+
+    from servotraj.blocks import Block
+
+    monkeypatch.setattr(program, "IN_FLIGHT_SAMPLES", 100)
+    lows = [10, 80, 80, 10, 10, 150, 5, 5]
+    running, overlaps, started = [], [], []
+    lock = threading.Lock()
+
+    def prepare(block):
+        return program._MotionBlock(block, None, np.zeros(0, dtype=int), [], {}, samples_low=lows[block.first_line])
+
+    def solve(mb, a, b):
+        with lock:
+            started.append(mb.block.first_line)
+            overlaps.append(tuple(sorted(running + [mb.block.first_line])))
+            running.append(mb.block.first_line)
+        time.sleep(0.05)
+        with lock:
+            running.remove(mb.block.first_line)
+        return mb.block.first_line
+
+    blocks = [Block("contour", i, i) for i in range(len(lows))]
+    ahead = program._BlocksAhead(prepare, solve, (0.0, 0.0), (0.0, 0.0))
+    try:
+        ahead.start(list(enumerate(blocks)))
+        assert [ahead.take(i)[1] for i in range(len(lows))] == list(range(len(lows)))
+    finally:
+        ahead.close()
+    assert started == list(range(len(lows)))
+    together = [o for o in overlaps if len(o) > 1]
+    for o in together:
+        assert sum(lows[i] for i in o) <= 100, o
+    assert together, "small blocks are planned two at a time"

@@ -1,4 +1,4 @@
-"""``servotraj animate DIR``: a GIF of a coop or mintime plan, the machines moving and the path traced."""
+"""``servotraj animate DIR``: a GIF of a coop, mintime or program plan, the machines moving and the path traced."""
 from __future__ import annotations
 
 import argparse
@@ -22,10 +22,12 @@ def _positive_int(flag: str):
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``animate`` subcommand to ``sub``."""
-    p = sub.add_parser("animate", help="write a GIF of a coop or mintime plan",
-                       description="Animate the plan in DIR (written by `servotraj coop` or `servotraj mintime`): "
-                                   "the arms, or the tool and the workpiece, moving, and the relative path traced.")
-    p.add_argument("dir", metavar="DIR", help="a plan folder written by coop or mintime")
+    p = sub.add_parser("animate", help="write a GIF of a coop, mintime or program plan",
+                       description="Animate the plan in DIR (written by `servotraj coop`, `servotraj mintime` or "
+                                   "`servotraj program`): the arms, or the tool and the workpiece, moving, and the "
+                                   "relative path traced. trajectory.csv is read a piece at a time; a long plan is "
+                                   "drawn through every k-th sample (at most 65 536 of them).")
+    p.add_argument("dir", metavar="DIR", help="a plan folder written by coop, mintime or program")
     p.add_argument("--out", metavar="FILE.gif", default=None, help="GIF to write (default DIR/animation.gif)")
     p.add_argument("--fps", type=_positive_int("--fps"), default=DEFAULT_FPS,
                    help=f"frames per second of the GIF (default {DEFAULT_FPS})")

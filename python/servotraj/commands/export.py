@@ -12,11 +12,12 @@ from ..export import SCHEMA, export_plan
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``export`` subcommand to ``sub``."""
     p = sub.add_parser("export", help="write a plan as a drive takes it: csv, pvt or pulses",
-                       description="Export the plan in DIR (written by belt, mintime or coop): --format csv "
+                       description="Export the plan in DIR (written by belt, mintime, coop or program): --format csv "
                                    "(per-axis position, velocity, acceleration, units in the header), pvt (a "
                                    "position-velocity-time table per axis) or pulses (integer encoder counts, "
                                    "no count lost to rounding), at the plan's period or resampled with --period. "
-                                   "The files are read back and checked against the plan and its limits first.")
+                                   "The files are read back and checked against the plan and its limits first. trajectory.csv "
+                                   "and the export are read a piece at a time: any plan folder, however long.")
     p.add_argument("dir", metavar="DIR", help="a plan folder")
     SCHEMA.add_arguments(p)
     p.add_argument("--out", default=None, metavar="OUT", help="folder to write (default DIR/export_<format>)")
