@@ -16,8 +16,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "(per-axis position, velocity, acceleration, units in the header), pvt (a "
                                    "position-velocity-time table per axis) or pulses (integer encoder counts, "
                                    "no count lost to rounding), at the plan's period or resampled with --period. "
-                                   "The files are read back and checked against the plan and its limits first. trajectory.csv "
-                                   "and the export are read a piece at a time: any plan folder, however long.")
+                                   "The files are read back and checked against the plan and its limits first. "
+                                   "trajectory.csv and the export are read a piece at a time: any plan folder, "
+                                   "however long.")
     p.add_argument("dir", metavar="DIR", help="a plan folder")
     SCHEMA.add_arguments(p)
     p.add_argument("--out", default=None, metavar="OUT", help="folder to write (default DIR/export_<format>)")
