@@ -133,7 +133,7 @@ def _program_wild(size: str) -> None:
 
 #: Hours of motion of the generated long outline, by bench size (the wild sweep's longest real
 #: program, a pcb2gcode board outline at F0.04 in/min, ran 13 h).
-LONG_HOURS = {"tiny": 0.1, "quick": 1.0, "full": 13.0}
+LONG_HOURS = {"tiny": 0.02, "quick": 1.0, "full": 13.0}
 #: Its feed (in/min): 1.016 mm/min, a slow engraving feed.
 LONG_FEED_IN_MIN = 0.04
 
