@@ -853,7 +853,7 @@ class _BlocksAhead:
         self._closed = False
 
     def _gated(self, turn: int, mb: _MotionBlock) -> Any:
-        weight = max(0.0, float(mb.samples_low))
+        weight = min(max(0.0, float(mb.samples_low)), 1e18)  # finite: taking it off again leaves a number
         with self._gate:
             self._gate.wait_for(lambda: self._closed or (self._next == turn and (
                 self._running == 0 or self._in_flight + weight <= IN_FLIGHT_SAMPLES)))
