@@ -501,6 +501,15 @@ def _interp_back(t: Any, p: Any, T: float, dt: float, n_plan: int) -> Iterator[T
         yield lo, np.interp(at, tt, np.asarray(p[r0:r1], float))
 
 
+def _period_check(name: str, t: Any, dt: float) -> Check:
+    """max |t[i+1] - t[i] - dt| within 1e-9 dt plus the spacing of doubles at the largest |t|: the
+    times are ``i dt`` rounded to a double, so each step of a long plan's time column carries up to
+    an ulp of t (at t = 50 000 s, 13.9 h, 7.3e-12 s, above 1e-9 of a 2 ms period)."""
+    t_max = _max_abs(np.asarray(t[lo:hi], float) for lo, hi in _windows(int(t.size)))
+    bound = 1e-9 * dt + 2 * float(np.spacing(t_max)) if math.isfinite(t_max) else 1e-9 * dt
+    return within(f"{name}: period deviation (s)", _max_abs(d - dt for d in _diffs(t, 1, False)), bound)
+
+
 def check_export(folder: Path | str, meta: Mapping[str, Any], axes: Mapping[str, Axis], T: float) -> List[Check]:
     """Read an export back and check it: against the plan's samples within the format's resolution,
     and against the plan's limits. The plan's axes are given (positions at its samples). The files
@@ -554,8 +563,7 @@ def _check_export(folder: Path, meta: Mapping[str, Any], axes: Mapping[str, Axis
             v = None
         dt = float(meta["period_s"])
         if t.size > 1:
-            out.append(within(f"{name}: period deviation (s)",
-                              _max_abs(d - dt for d in _diffs(t, 1, False)), 1e-9 * dt))
+            out.append(_period_check(name, t, dt))
         if continuous_motion:
             # The motion's samples at (k + 1/2) T lie within max|a| T^2 / 8 of the plan's (module docstring).
             amax_plan = _max_abs(_diffs(p_plan, 2, True)) / T ** 2

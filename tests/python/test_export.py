@@ -277,3 +277,19 @@ def test_continuous_in_windows_equals_continuous_whole():
         w = _continuous_window(p, T, t[lo:lo + 13])
         for whole, part in zip((pos, vel, acc), w):
             assert np.array_equal(whole[lo:lo + 13], part)
+
+
+def test_period_check_allows_the_rounding_of_a_long_plans_times_only():
+    """A 25 M-sample plan's times (i T at T = 2 ms, up to 50 000 s) step by T within an ulp of t,
+    7.3e-12 s: more than 1e-9 T, which the check allowed alone (a 13.9 h program's export failed its
+    own check); a step off by 1e-10 s still fails."""
+    from servotraj.export import _period_check
+
+    T = 0.002
+    t = np.arange(25_000_000 - 50, 25_000_000) * T
+    assert np.max(np.abs(np.diff(t) - T)) > 1e-9 * T  # what the old bound refused
+    assert _period_check("xa", t, T).ok
+    bad = t.copy()
+    bad[20] += 1e-10
+    assert not _period_check("xa", bad, T).ok
+    assert _period_check("xa", np.arange(1000) * T, T).bound < 1.01e-9 * T
