@@ -40,6 +40,8 @@ class Block:
     split_a: Union[None, str, Tuple[float, float]] = None
     #: with split_a "per step": robot A's least and largest share of a step
     split_a_range: Optional[Tuple[float, float]] = None
+    #: its plan held every step within the continuous curvature speed limit (the planner's speed_cap)
+    curvature_speed_cap: Optional[bool] = None
 
     def row(self) -> Dict[str, Any]:
         """The summary's entry."""
@@ -54,6 +56,8 @@ class Block:
             out["split_a"] = self.split_a if isinstance(self.split_a, str) else list(self.split_a)
         if self.split_a_range is not None:
             out["split_a_range"] = list(self.split_a_range)
+        if self.curvature_speed_cap is not None:
+            out["curvature_speed_cap"] = self.curvature_speed_cap
         return out
 
 

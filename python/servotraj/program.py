@@ -726,6 +726,7 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                         block.split_a, block.split_a_range = "per step", step.share_range()
                     else:
                         block.split_a = tuple(float(r) for r in p.split_a) if p.robots == 2 else None
+                    block.curvature_speed_cap = bool(getattr(p, "speed_cap", False))
                     _add_motion(add, p, mb.locus, mb.seg_lines, np.asarray(mb.seg_caps, dtype=float), m, a_pos,
                                 b_pos, core_writes,
                                 f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})")

@@ -201,3 +201,49 @@ def test_verify_reads_a_program_trajectory_up_to_its_documented_bound(tmp_path, 
     monkeypatch.setattr(io, "MAX_STREAMED_PLAN_BYTES", 2000)
     with pytest.raises(InputError, match=r"trajectory\.csv: CSV file is .* more than the 0 MB servotraj reads"):
         verify_dir(out)
+
+
+def _uncapped(monkeypatch):
+    """The program planner with the curvature speed cap off (the sampled box alone)."""
+    from servotraj import program
+
+    planner = program._planner()
+
+    def plan(*args, **kwargs):
+        return planner(*args, speed_cap=False, **kwargs)
+
+    monkeypatch.setattr(program, "_planner", lambda: plan)
+
+
+@pytest.mark.parametrize("robots", ["1", "2"])
+def test_verify_holds_program_arcs_to_their_curvature_speed_limit(tmp_path, monkeypatch, robots):
+    # The planner holds every step within the continuous curvature speed limit (speed_cap), because
+    # the sampled second differences under-read v^2 / r on a coarsely sampled arc (2 (1 - cos t) / t^2);
+    # verify checked that on mintime plans only. Arcs of 1 mm at T = 10 ms (steps of about 0.3 rad;
+    # a chord tolerance that does not bind): planned without the cap, their steps run 4-20% above the
+    # limit in v^2, which verify now refuses when the summary says the block held it.
+    import json
+
+    from servotraj.verify import verify_dir
+
+    src = tmp_path / "p.nc"
+    src.write_text("G21 G90 G17\nG1 X5 Y0 F60000\nG3 X5 Y2 I0 J1\nG3 X5 Y0 I0 J-1\nG1 X0 Y0\nM2\n")
+    flags = ["--no-plots", "--quiet", "--force", "--sample-time", "0.01", "--robots", robots,
+             "--chord-tolerance", "1e-3"]
+    capped = tmp_path / "capped"
+    assert cli.main(["program", str(src), "--out", str(capped), *flags]) == 0
+    report = verify_dir(capped)
+    name = "(step speed / arc's curvature speed limit)^2 - 1"
+    assert report.ok and [c.value for c in report.checks if c.name == name], _figures(report)
+    _uncapped(monkeypatch)
+    free = tmp_path / "free"
+    assert cli.main(["program", str(src), "--out", str(free), *flags]) == 0
+    summary = json.loads((free / "summary.json").read_text())
+    rows = [b for b in summary["program"]["blocks"] if b["kind"] == "contour"]
+    assert rows and all(b["curvature_speed_cap"] is False for b in rows)
+    assert verify_dir(free).ok  # not claimed: not checked
+    for b in rows:
+        b["curvature_speed_cap"] = True
+    (free / "summary.json").write_text(json.dumps(summary))
+    failed = [c for c in verify_dir(free).checks if not c.ok]
+    assert [c.name for c in failed] == [name], failed

@@ -21,7 +21,10 @@ and both ways: every programmed corner (each XY move's end) within its corner to
 chord tolerance, of the steps near it: those of its moves' lines, with the step into and out of them
 (a blend that cuts a corner away, not only strays from the path). With two robots and a summary
 whose ``contribution_applied`` is true, robot A's share of every moving step within its
-``contribution_min`` and ``contribution_max`` (4.15).
+``contribution_min`` and ``contribution_max`` (4.15). In every block whose row says
+``curvature_speed_cap``, every step with both samples on one programmed arc (G2/G3) within the
+arc's continuous curvature speed limit r (bx |cos| + by |sin|) of the normal's angle, (bx, by) the
+block's relative box (one robot: A's; two: min(aA / r_j, aB / (1 - r_j)) of its split r).
 """
 from __future__ import annotations
 
@@ -595,6 +598,7 @@ class _Checker:
                                         for r in ("ab" if self.robots == 2 else "a")) for j in (0, 1))
                 self.beside_bounds = np.union1d(self.bounds, _unmergeable(geo, cap_of_move, self.big_b,
                                                                           relative_vmax))
+        self._curvature_arcs(summary, xy)
         # The runs of the line column (for the corner check and the stops' lengths): a plan whose lines
         # never decrease has at most one run per line of the program.
         self.runs = _Runs(int(geo.line.size + self.stop_lines.size + 2))
@@ -621,6 +625,7 @@ class _Checker:
         self.neither = 0
         self.sample_d = self.mid_d = -math.inf  # worst distance beyond its bound, of samples and of step midpoints
         self.speed_ratio = -math.inf  # worst step speed over its feed cap
+        self.curvature_ratio = -math.inf  # worst (chord / T)^2 over an arc's curvature speed limit
         self.any_moving = self.any_mid = self.any_capped = False
         self.any_stop = False
         self.moved = 0.0
@@ -709,6 +714,89 @@ class _Checker:
                                                  for c in ("xa", "ya", "xb", "yb")))
         if geo.line.size:
             self._path(w, lo, hi, e, m_, line_int, X, Y, OM, ST)
+        if self.arc_lines.size and e - lo > 1:
+            self._curvature(line_int, X, Y, ST)
+
+    def _curvature_arcs(self, summary: Mapping[str, Any], xy: List[Any]) -> None:
+        """The programmed arcs whose steps the curvature speed check holds: per source line that
+        holds one XY move, an arc, in a block whose row says ``curvature_speed_cap``: its circle,
+        sweep and the block's relative box (sorted by line)."""
+        lim = self.lim
+        rows = (summary.get("program") or {}).get("blocks") or []
+        aa = [float(a) for a in lim["robot_a"]["amax_m_s2"]]
+        ab = [float(a) for a in lim["robot_b"]["amax_m_s2"]]
+        spans, boxes = [], []
+        for row in rows:
+            capped = isinstance(row, Mapping) and row.get("curvature_speed_cap") is True
+            if not (capped and row.get("kind") == "contour"):
+                continue
+            if self.robots == 1:
+                box = (aa[0], aa[1])
+            else:
+                r = row.get("split_a")
+                if not (isinstance(r, (list, tuple)) and len(r) == 2):
+                    continue  # a split per step is a straight block's: no arc
+                r = [float(x) for x in r]
+                box = tuple(min(aa[k] / r[k] if r[k] > 0 else math.inf, ab[k] / (1 - r[k]) if r[k] < 1 else math.inf)
+                            for k in range(2))
+            spans.append((int(row["first_line"]), int(row["last_line"])))
+            boxes.append(box)
+        count: Dict[int, int] = {}
+        for m in xy:
+            count[m.line] = count.get(m.line, 0) + 1
+        starts = np.array([a for a, _ in spans], dtype=int)
+        table = []
+        for m in xy:
+            if m.center is None or count[m.line] != 1 or not spans:
+                continue
+            b = int(np.searchsorted(starts, m.line, side="right")) - 1
+            if b < 0 or m.line > spans[b][1]:
+                continue
+            r, sweep = _arc_sweep(m.start[:2], m.end[:2], m.center, m.ccw)
+            cx, cy = _arc_centre(m)
+            a0 = math.atan2(m.start[1] - cy, m.start[0] - cx)
+            table.append((m.line, cx, cy, r, a0, sweep, boxes[b][0], boxes[b][1]))
+        table.sort()
+        arr = np.array(table, dtype=float).reshape(-1, 8)
+        self.arc_lines = arr[:, 0].astype(int)
+        self.arc_table = arr[:, 1:]
+
+    def _curvature(self, line_int: np.ndarray, X: np.ndarray, Y: np.ndarray, ST: np.ndarray) -> None:
+        """Steps with both samples on their line's programmed arc (and the chord's midpoint inside its
+        circle: not a tangent neighbour through a shared joint), against the arc's curvature speed
+        limit: the least of r (bx |cos| + by |sin|) over the normal's angles the step covers (concave on
+        each quarter turn: its ends, or bx / by at an axis direction it crosses)."""
+        la, lb = line_int[:-1], line_int[1:]
+        pos = np.searchsorted(self.arc_lines, la)
+        pos_c = np.minimum(pos, self.arc_lines.size - 1)
+        cand = np.nonzero((la == lb) & (self.arc_lines[pos_c] == la))[0]
+        if not cand.size:
+            return
+        cx, cy, r, a0, sweep, bx, by = self.arc_table[pos_c[cand]].T
+        sign = np.where(sweep > 0, 1.0, -1.0)
+        ends = []
+        for j in (cand, cand + 1):
+            px, py = X[j] - cx, Y[j] - cy
+            swept = np.mod((np.arctan2(py, px) - a0) * sign + 1e-9, 2 * np.pi) - 1e-9
+            on = (np.abs(np.hypot(px, py) - r) < 1e-9) & (swept <= np.abs(sweep) + 1e-9)
+            ends.append((on, swept))
+        mx, my = 0.5 * (X[cand] + X[cand + 1]) - cx, 0.5 * (Y[cand] + Y[cand + 1]) - cy
+        on = ends[0][0] & ends[1][0] & (np.hypot(mx, my) < r)
+        if not on.any():
+            return
+        s0, s1 = ends[0][1][on], ends[1][1][on]
+        s1 = s1 - 2 * np.pi * np.round((s1 - s0) / (2 * np.pi))  # a full circle's joint is at 0 and 2 pi
+        a0, sign, r, bx, by = a0[on], sign[on], r[on], bx[on], by[on]
+        th0, th1 = a0 + sign * s0, a0 + sign * s1
+        f = np.minimum(bx * np.abs(np.cos(th0)) + by * np.abs(np.sin(th0)),
+                       bx * np.abs(np.cos(th1)) + by * np.abs(np.sin(th1)))
+        quarter = 0.5 * np.pi
+        q0, q1 = np.floor(np.minimum(th0, th1) / quarter), np.floor(np.maximum(th0, th1) / quarter)
+        axis = np.where(np.mod(q1, 2) == 0, bx, by)  # the one axis direction crossed, when one is
+        f = np.where(q1 - q0 == 1, np.minimum(f, axis), f)
+        f = np.where(q1 - q0 >= 2, np.minimum(f, np.minimum(bx, by)), f)
+        speed2 = (ST[cand[on]] / self.T) ** 2
+        self.curvature_ratio = max(self.curvature_ratio, float(np.max(speed2 / (r * f))))
 
     def _path(self, w: _Window, lo: int, hi: int, e: int, m_: int, line_int: np.ndarray, X: np.ndarray,
               Y: np.ndarray, OM: np.ndarray, ST: np.ndarray) -> None:
@@ -907,6 +995,9 @@ class _Checker:
                               self.mid_d, 0.0))
         if self.any_capped:
             out.append(within("step speed over its feed cap - 1", self.speed_ratio - 1.0, 1e-6))
+        if self.curvature_ratio > -math.inf:
+            # The chord is shorter than the arc by ~phi^2/24 (phi the step's angle): allow 1e-4 of it.
+            out.append(within("(step speed / arc's curvature speed limit)^2 - 1", self.curvature_ratio - 1.0, 1e-4))
         # At rest during stops and dwells, for long enough.
         if self.any_stop:
             out.append(within("motion during a stop or dwell (m)", self.moved, 0.0))
@@ -1032,6 +1123,23 @@ def _beside_caps(geo: "_Geometry", cap_of_move: np.ndarray, px: np.ndarray, py: 
         cap = np.where(s & (d + sl < d_own), np.minimum(cap, cap_of_move[ci]), cap)
     out[idx] = cap
     return out
+
+
+def _arc_sweep(start: Sequence[float], end: Sequence[float], center: Sequence[float], ccw: bool) -> Tuple[float, float]:
+    from ..gcode import arc_sweep
+
+    return arc_sweep(start, end, center, ccw)
+
+
+def _arc_centre(m: Any) -> Tuple[float, float]:
+    """The arc's centre as the reader and the Locus place it: on the chord's bisector."""
+    fx, fy, tx, ty = float(m.start[0]), float(m.start[1]), float(m.end[0]), float(m.end[1])
+    cx, cy = float(m.center[0]), float(m.center[1])
+    if math.hypot(tx - fx, ty - fy) <= max(1e-12, 1e-9 * math.hypot(fx - cx, fy - cy)):
+        return cx, cy
+    mx, my, nx, ny = 0.5 * (fx + tx), 0.5 * (fy + ty), -(ty - fy), tx - fx
+    k = (nx * (cx - mx) + ny * (cy - my)) / (nx * nx + ny * ny)
+    return mx + k * nx, my + k * ny
 
 
 def _cap(m: Any, z_vmax: float) -> float:
