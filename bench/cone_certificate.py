@@ -12,7 +12,8 @@ With c_k the chords, m_k the steps' arc-length midpoints and l_k their arc lengt
   lie on one line of direction u (g_k is then along u);
 - so c_k^2 - c_j^2 <= sum h_i (c_i + c_{i+1}) <= 2 T^2 |integral of a from m_j to m_k| (the chords'
   midpoints advance by (c_i + c_{i+1}) / 2 <= (l_i + l_{i+1}) / 2), with a(s) the line's own where
-  s lies a longest step D or more inside a line, |A| elsewhere;
+  s lies a longest step D or more from the line's joints with other segments (the piece's ends are
+  rest on it), |A| elsewhere;
 - every point s0 of the piece lies in some step j, c_j <= T V(s0) and |m_j - s0| <= l_j / 2, so for
   every step k: (c_k / T)^2 <= V(s0)^2 + a lam T V(s0) + 2 |integral of a from s0 to m_k| (lam >= l / c
   over a step), and the zero steps at both ends give (c_k / T)^2 <= 2 integral of a from the end;
@@ -150,7 +151,10 @@ class _Piece:
         k = np.clip(np.searchsorted(self.start, mids, side="right") - 1, 0, len(self.segs) - 1)
         a = np.full(mids.size, self.a_all)
         for i, kk in enumerate(k):
-            if not self.is_arc[kk] and g[i] >= self.start[kk] + D and g[i + 1] <= self.start[kk + 1] - D:
+            # The piece's own ends are rest on the line: only a joint with another segment needs D.
+            lo_ok = kk == 0 or g[i] >= self.start[kk] + D
+            hi_ok = kk == len(self.segs) - 1 or g[i + 1] <= self.start[kk + 1] - D
+            if not self.is_arc[kk] and lo_ok and hi_ok:
                 a[i] = self.a_line[kk]
         self.a_cell = a
         W = np.full(g.size, math.inf)
@@ -247,6 +251,7 @@ def _relative(kw, plan) -> Tuple[Tuple[float, float], Tuple[float, float]]:
 
 def main() -> None:
     import argparse
+    import functools
     import json
 
     from servotraj import program
@@ -263,6 +268,7 @@ def main() -> None:
     got = []
     planner = program._planner()
 
+    @functools.wraps(planner)  # the program reads the planner's parameters (feed caps, split)
     def plan(locus, **kw):
         p = planner(locus, **(dict(kw, speed_cap=False) if a.speed_cap_off else kw))
         got.append((locus, kw, p))

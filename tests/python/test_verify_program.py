@@ -205,12 +205,15 @@ def test_verify_reads_a_program_trajectory_up_to_its_documented_bound(tmp_path, 
 
 def _uncapped(monkeypatch):
     """The program planner with the curvature speed cap off (the sampled box alone)."""
+    import functools
+
     from servotraj import program
 
     planner = program._planner()
 
+    @functools.wraps(planner)  # the program reads the planner's parameters (feed caps, split)
     def plan(*args, **kwargs):
-        return planner(*args, speed_cap=False, **kwargs)
+        return planner(*args, **dict(kwargs, speed_cap=False))
 
     monkeypatch.setattr(program, "_planner", lambda: plan)
 
