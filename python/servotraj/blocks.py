@@ -18,7 +18,7 @@ from . import _core
 from .errors import InputError
 from .gcode import Move, Program
 
-__all__ = ["Block", "blocks_of", "contour_locus"]
+__all__ = ["Block", "blend_arcs", "blocks_of", "contour_locus"]
 
 
 @dataclass
@@ -42,6 +42,9 @@ class Block:
     split_a_range: Optional[Tuple[float, float]] = None
     #: its plan held every step within the continuous curvature speed limit (the planner's speed_cap)
     curvature_speed_cap: Optional[bool] = None
+    #: the blend arcs of its path, [line it leaves, centre x, centre y, radius, start angle, sweep]
+    #: (m, rad): where the path curves besides the programmed arcs, for verify's curvature check
+    blend_arcs: Optional[List[List[float]]] = None
 
     def row(self) -> Dict[str, Any]:
         """The summary's entry."""
@@ -58,7 +61,20 @@ class Block:
             out["split_a_range"] = list(self.split_a_range)
         if self.curvature_speed_cap is not None:
             out["curvature_speed_cap"] = self.curvature_speed_cap
+        if self.blend_arcs is not None:
+            out["blend_arcs"] = self.blend_arcs
         return out
+
+
+def blend_arcs(locus: Any, seg_lines: Sequence[int]) -> List[List[float]]:
+    """The blend arcs of a planned locus (segments that blending inserted), each as [the source line
+    of the segment it carries (the one it leaves), centre x, centre y, radius, start angle, sweep]."""
+    out: List[List[float]] = []
+    for seg, line in zip(locus.segments, seg_lines):
+        if seg.blend and getattr(seg.kind, "name", "") == "Arc":
+            out.append([int(line), float(seg.center[0]), float(seg.center[1]), float(seg.radius_m),
+                        float(seg.start_angle_rad), float(seg.sweep_rad)])
+    return out
 
 
 def blocks_of(program: Program) -> List[Block]:

@@ -53,7 +53,7 @@ from . import _core, gcode, mintime, program_budget
 from . import split as _split
 from .config import Key, Schema
 from .errors import InputError, NoSolutionError
-from .blocks import Block, blocks_of, contour_locus
+from .blocks import Block, blend_arcs, blocks_of, contour_locus
 from .gcode import Move, Program
 from .interrupt import STOP_WAIT_S
 from .machine import RobotLimits
@@ -727,6 +727,8 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                     else:
                         block.split_a = tuple(float(r) for r in p.split_a) if p.robots == 2 else None
                     block.curvature_speed_cap = bool(getattr(p, "speed_cap", False))
+                    if block.curvature_speed_cap and block.kind == "contour":
+                        block.blend_arcs = blend_arcs(mb.locus, mb.seg_lines)
                     _add_motion(add, p, mb.locus, mb.seg_lines, np.asarray(mb.seg_caps, dtype=float), m, a_pos,
                                 b_pos, core_writes,
                                 f"{program.path}:{block.first_line}-{block.last_line} ({block.kind})")

@@ -2,6 +2,8 @@
 verifier measures against moves, counted, on the two shapes that took minutes (a G2 P arc of many
 turns on one line; a run of thousands of tiny moves that blending merges), and the mintime
 verifier's binning of the segments, once for all chunks of points."""
+import math
+
 import numpy as np
 import pytest
 
@@ -250,3 +252,45 @@ def test_verify_holds_program_arcs_to_their_curvature_speed_limit(tmp_path, monk
     (free / "summary.json").write_text(json.dumps(summary))
     failed = [c for c in verify_dir(free).checks if not c.ok]
     assert [c.name for c in failed] == [name], failed
+
+
+def _turning_polyline(n, step_mm, turn_rad):
+    x = y = h = 0.0
+    for i in range(n):
+        h += turn_rad * (1 if i % 3 else -1)
+        x, y = x + step_mm * math.cos(h), y + step_mm * math.sin(h)
+        yield x, y
+
+
+def test_verify_holds_steps_across_blend_arcs_to_their_curvature_speed_limit(tmp_path, monkeypatch):
+    # 12 lines of 3 mm with 0.2 rad corners blended within 1 um (40 um arcs of r = 0.2 mm): at
+    # T = 8 ms a step of 0.1 mm crosses a whole arc, and the planner holds it to the arc's limit.
+    # The blocks' rows now declare their blend arcs, and verify holds every step that reaches one to
+    # the limit over the part it covers. Without the cap the steps across the arcs run up to about
+    # twice the limit in v^2 (verify checked only the box there), and are refused.
+    import json
+
+    from servotraj.verify import verify_dir
+
+    src = tmp_path / "p.nc"
+    src.write_text("G21 G90\nG1 F15000\n" + "".join(f"X{x:.4f} Y{y:.4f}\n" for x, y in _turning_polyline(12, 3.0, 0.2))
+                   + "M2\n")
+    flags = ["--no-plots", "--quiet", "--force", "--sample-time", "0.008", "--robots", "1",
+             "--corner-tolerance", "1e-6", "--vmax", "0.2"]
+    name = "(step speed / blend arc's curvature speed limit)^2 - 1"
+    capped = tmp_path / "capped"
+    assert cli.main(["program", str(src), "--out", str(capped), *flags]) == 0
+    declared = json.loads((capped / "summary.json").read_text())["program"]["blocks"]
+    (contour,) = [b for b in declared if b["kind"] == "contour"]
+    assert len(contour["blend_arcs"]) == 11
+    report = verify_dir(capped)
+    assert report.ok and [c.value for c in report.checks if c.name == name], _figures(report)
+    _uncapped(monkeypatch)
+    free = tmp_path / "free"
+    assert cli.main(["program", str(src), "--out", str(free), *flags]) == 0
+    summary = json.loads((free / "summary.json").read_text())
+    assert verify_dir(free).ok  # not claimed: not checked
+    summary["program"]["blocks"] = declared  # the same path, claimed held
+    (free / "summary.json").write_text(json.dumps(summary))
+    failed = [c for c in verify_dir(free).checks if not c.ok]
+    assert [c.name for c in failed] == [name] and failed[0].value > 0.5, failed

@@ -24,7 +24,9 @@ whose ``contribution_applied`` is true, robot A's share of every moving step wit
 ``contribution_min`` and ``contribution_max`` (4.15). In every block whose row says
 ``curvature_speed_cap``, every step with both samples on one programmed arc (G2/G3) within the
 arc's continuous curvature speed limit r (bx |cos| + by |sin|) of the normal's angle, (bx, by) the
-block's relative box (one robot: A's; two: min(aA / r_j, aB / (1 - r_j)) of its split r).
+block's relative box (one robot: A's; two: min(aA / r_j, aB / (1 - r_j)) of its split r); and every
+step that reaches one of the blend arcs the row declares (``blend_arcs``: the planner's, not the
+program's) within that arc's limit over the part of it the step covers, as the planner holds it.
 """
 from __future__ import annotations
 
@@ -626,6 +628,7 @@ class _Checker:
         self.sample_d = self.mid_d = -math.inf  # worst distance beyond its bound, of samples and of step midpoints
         self.speed_ratio = -math.inf  # worst step speed over its feed cap
         self.curvature_ratio = -math.inf  # worst (chord / T)^2 over an arc's curvature speed limit
+        self.blend_ratio = -math.inf  # the same over the blend arcs the summary declares
         self.any_moving = self.any_mid = self.any_capped = False
         self.any_stop = False
         self.moved = 0.0
@@ -716,6 +719,52 @@ class _Checker:
             self._path(w, lo, hi, e, m_, line_int, X, Y, OM, ST)
         if self.arc_lines.size and e - lo > 1:
             self._curvature(line_int, X, Y, ST)
+        if self.blend_lines.size and e - lo > 1:
+            self._blend_curvature(line_int, X, Y, ST)
+
+    def _blend_curvature(self, line_int: np.ndarray, X: np.ndarray, Y: np.ndarray, ST: np.ndarray) -> None:
+        """Steps that reach a declared blend arc, against its curvature speed limit over the part they
+        cover. A blend arc carries the line it leaves (L): a sample whose line is below L lies before
+        it, one above L after it, and one on L on the arc (on its circle, within its sweep) or before it.
+        A step covers the arc from its first sample's angle (the arc's start from before) to its
+        second's (the arc's end from after); nothing where the second lies before it, or where it
+        covers less than a nanometre."""
+        la, lb = line_int[:-1], line_int[1:]
+        lo_i = np.searchsorted(self.blend_lines, la, side="left")
+        hi_i = np.searchsorted(self.blend_lines, lb, side="right")
+        count = hi_i - lo_i
+        for j in range(int(count.max(initial=0))):
+            steps = np.nonzero(count > j)[0]
+            arc = lo_i[steps] + j
+            tag = self.blend_lines[arc]
+            cx, cy, r, a0, sweep, bx, by = self.blend_table[arc].T
+            sign = np.where(sweep > 0, 1.0, -1.0)
+            ang = []
+            for k, ln in ((steps, la[steps]), (steps + 1, lb[steps])):
+                px, py = X[k] - cx, Y[k] - cy
+                swept = np.mod((np.arctan2(py, px) - a0) * sign + 1e-9, 2 * np.pi) - 1e-9
+                on = (ln == tag) & (np.abs(np.hypot(px, py) - r) < 1e-9) & (swept <= np.abs(sweep) + 1e-9)
+                ang.append((on, np.clip(swept, 0.0, np.abs(sweep))))
+            (on1, s1), (on2, s2) = ang
+            s1 = np.where(on1, s1, 0.0)  # before the arc: from its start
+            after = lb[steps] > tag
+            s2 = np.where(after, np.abs(sweep), s2)
+            # Less than a nanometre of the arc is a sample at its tangent point rounded onto it (the
+            # planner reads such a sample on the neighbour: no cap of the arc's).
+            covered = (after | on2) & ((s2 - s1) * r > 1e-9)
+            if not covered.any():
+                continue
+            s1, s2, a0, sign, r, bx, by = (v[covered] for v in (s1, s2, a0, sign, r, bx, by))
+            th0, th1 = a0 + sign * s1, a0 + sign * s2
+            f = np.minimum(bx * np.abs(np.cos(th0)) + by * np.abs(np.sin(th0)),
+                           bx * np.abs(np.cos(th1)) + by * np.abs(np.sin(th1)))
+            quarter = 0.5 * np.pi
+            q0, q1 = np.floor(np.minimum(th0, th1) / quarter), np.floor(np.maximum(th0, th1) / quarter)
+            axis = np.where(np.mod(q1, 2) == 0, bx, by)
+            f = np.where(q1 - q0 == 1, np.minimum(f, axis), f)
+            f = np.where(q1 - q0 >= 2, np.minimum(f, np.minimum(bx, by)), f)
+            speed2 = (ST[steps[covered]] / self.T) ** 2
+            self.blend_ratio = max(self.blend_ratio, float(np.max(speed2 / (r * f))))
 
     def _curvature_arcs(self, summary: Mapping[str, Any], xy: List[Any]) -> None:
         """The programmed arcs whose steps the curvature speed check holds: per source line that
@@ -726,6 +775,7 @@ class _Checker:
         aa = [float(a) for a in lim["robot_a"]["amax_m_s2"]]
         ab = [float(a) for a in lim["robot_b"]["amax_m_s2"]]
         spans, boxes = [], []
+        blends: List[Tuple[Any, ...]] = []
         for row in rows:
             capped = isinstance(row, Mapping) and row.get("curvature_speed_cap") is True
             if not (capped and row.get("kind") == "contour"):
@@ -741,6 +791,8 @@ class _Checker:
                             for k in range(2))
             spans.append((int(row["first_line"]), int(row["last_line"])))
             boxes.append(box)
+            for arc in row.get("blend_arcs") or []:
+                blends.append((int(arc[0]), *(float(x) for x in arc[1:6]), box[0], box[1]))
         count: Dict[int, int] = {}
         for m in xy:
             count[m.line] = count.get(m.line, 0) + 1
@@ -760,6 +812,13 @@ class _Checker:
         arr = np.array(table, dtype=float).reshape(-1, 8)
         self.arc_lines = arr[:, 0].astype(int)
         self.arc_table = arr[:, 1:]
+        # Blend arcs: one per line it leaves (a line with more is left out: no order among them).
+        tags = [b[0] for b in blends]
+        blends = [b for b in blends if tags.count(b[0]) == 1] if len(set(tags)) < len(tags) else blends
+        blends.sort()
+        arr = np.array(blends, dtype=float).reshape(-1, 8)
+        self.blend_lines = arr[:, 0].astype(int)
+        self.blend_table = arr[:, 1:]
 
     def _curvature(self, line_int: np.ndarray, X: np.ndarray, Y: np.ndarray, ST: np.ndarray) -> None:
         """Steps with both samples on their line's programmed arc (and the chord's midpoint inside its
@@ -998,6 +1057,9 @@ class _Checker:
         if self.curvature_ratio > -math.inf:
             # The chord is shorter than the arc by ~phi^2/24 (phi the step's angle): allow 1e-4 of it.
             out.append(within("(step speed / arc's curvature speed limit)^2 - 1", self.curvature_ratio - 1.0, 1e-4))
+        if self.blend_ratio > -math.inf:
+            # A step across a whole blend arc has a chord well below its arc: 1e-4 is for rounding.
+            out.append(within("(step speed / blend arc's curvature speed limit)^2 - 1", self.blend_ratio - 1.0, 1e-4))
         # At rest during stops and dwells, for long enough.
         if self.any_stop:
             out.append(within("motion during a stop or dwell (m)", self.moved, 0.0))
