@@ -732,7 +732,10 @@ class _Checker:
         la, lb = line_int[:-1], line_int[1:]
         lo_i = np.searchsorted(self.blend_lines, la, side="left")
         hi_i = np.searchsorted(self.blend_lines, lb, side="right")
-        count = hi_i - lo_i
+        # A step at rest (between blocks the sample repeats while its line jumps over every arc of
+        # the blocks between) cannot exceed a limit: left out, so that the loop runs over a moving
+        # step's few arcs only.
+        count = np.where(ST > 0.0, hi_i - lo_i, 0)
         for j in range(int(count.max(initial=0))):
             steps = np.nonzero(count > j)[0]
             arc = lo_i[steps] + j
