@@ -115,7 +115,7 @@ def main(argv=None) -> int:
     ap.add_argument("files", nargs="+", help="G-code files, or .txt lists of them")
     ap.add_argument("--above", type=float, default=GOAL, help="only programs whose gap exceeds this (from a "
                     "--gaps sweep file), default the 0.5%% goal")
-    ap.add_argument("--gaps", type=Path, help="a sweep's JSON lines (run.sh: file, summary.optimality_gap) to "
+    ap.add_argument("--gaps", type=Path, help="a sweep's JSON lines (run.sh: file and gap, or summary.optimality_gap) to "
                     "pick the programs above --above from")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a top-level setting")
     ap.add_argument("--json", type=Path, help="append each program's figures here, one JSON line each")
@@ -126,7 +126,7 @@ def main(argv=None) -> int:
         gap = {}
         for ln in a.gaps.read_text().splitlines():
             r = json.loads(ln)
-            gap[r["file"]] = ((r.get("summary") or {}).get("optimality_gap"))
+            gap[r["file"]] = r["gap"] if "gap" in r else (r.get("summary") or {}).get("optimality_gap")
         files = [f for f in files if (gap.get(f) or 0.0) > a.above]
     overrides: Dict[str, Any] = {}
     for kv in a.set:

@@ -180,7 +180,7 @@ class MintimePlan:
     robot_a: np.ndarray  #: robot A's end effector, shape (n, 2), common frame (m)
     robot_b: np.ndarray  #: robot B's end effector, shape (n, 2), common frame (m)
     relative: np.ndarray  #: relative motion in the locus frame, shape (n, 2) (m)
-    contribution_a: np.ndarray  #: robot A's share of each step (NaN for zero steps)
+    contribution_a: np.ndarray  #: robot A's signed share dA_j / dC_j per step and axis, (n - 1, 2) (NaN: no motion)
     duration_s: float  #: plan duration (s)
     planning_time_s: float  #: wall time of the C++ planner (s)
     limit_s: Optional[float]  #: time-optimal limit (s), None when not computed

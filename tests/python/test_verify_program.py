@@ -221,7 +221,8 @@ def _uncapped(monkeypatch):
 
 
 @pytest.mark.parametrize("robots", ["1", "2"])
-def test_verify_holds_program_arcs_to_their_curvature_speed_limit(tmp_path, monkeypatch, robots):
+@pytest.mark.parametrize("turns", ["", " P3"])
+def test_verify_holds_program_arcs_to_their_curvature_speed_limit(tmp_path, monkeypatch, robots, turns):
     # The planner holds every step within the continuous curvature speed limit (speed_cap), because
     # the sampled second differences under-read v^2 / r on a coarsely sampled arc (2 (1 - cos t) / t^2);
     # verify checked that on mintime plans only. Arcs of 1 mm at T = 10 ms (steps of about 0.3 rad;
@@ -232,7 +233,10 @@ def test_verify_holds_program_arcs_to_their_curvature_speed_limit(tmp_path, monk
     from servotraj.verify import verify_dir
 
     src = tmp_path / "p.nc"
-    src.write_text("G21 G90 G17\nG1 X5 Y0 F60000\nG3 X5 Y2 I0 J1\nG3 X5 Y0 I0 J-1\nG1 X0 Y0\nM2\n")
+    # Regression (review): an arc of P turns is read as several moves of one line (full circles,
+    # then the programmed arc), and such a line was left out of the check.
+    # That arc is the program's only one here, so that the check fails on it or not at all.
+    src.write_text(f"G21 G90 G17\nG1 X5 Y0 F60000\nG3 X5 Y0 I0 J1{turns}\nG1 X10 Y0\nM2\n")
     flags = ["--no-plots", "--quiet", "--force", "--sample-time", "0.01", "--robots", robots,
              "--chord-tolerance", "1e-3"]
     capped = tmp_path / "capped"
@@ -294,3 +298,35 @@ def test_verify_holds_steps_across_blend_arcs_to_their_curvature_speed_limit(tmp
     (free / "summary.json").write_text(json.dumps(summary))
     failed = [c for c in verify_dir(free).checks if not c.ok]
     assert [c.name for c in failed] == [name] and failed[0].value > 0.5, failed
+
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("curvature_speed_cap", None, r"program\.blocks\[\d+\]\.curvature_speed_cap: None is not true or false"),
+    ("curvature_speed_cap", "yes", r"program\.blocks\[\d+\]\.curvature_speed_cap: 'yes' is not true or false"),
+    ("blend_arcs", [["x", 0, 0, 1e-4, 0, 1]], r"program\.blocks\[\d+\]\.blend_arcs: \['x', .*\] is not \[line"),
+    ("blend_arcs", [[3, 0, 0]], r"program\.blocks\[\d+\]\.blend_arcs: \[3, 0, 0\] is not \[line"),
+])
+def test_verify_names_a_contour_rows_curvature_keys_when_they_are_malformed(tmp_path, key, value, message):
+    # Regression (review): a contour row without a boolean curvature_speed_cap was skipped silently
+    # (26 checks instead of 28), and a malformed blend arc failed with int()'s message alone.
+    import json
+
+    from servotraj.errors import InputError
+    from servotraj.verify import verify_dir
+
+    src = tmp_path / "p.nc"
+    src.write_text("G21 G90 G17\nG1 X5 Y0 F3000\nX5 Y5\nX0 Y5\nM2\n")
+    out = tmp_path / "out"
+    assert cli.main(["program", str(src), "--out", str(out), "--no-plots", "--quiet", "--force"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    rows = [b for b in summary["program"]["blocks"] if b["kind"] == "contour"]
+    assert rows and all(b["curvature_speed_cap"] is True for b in rows) and verify_dir(out).ok
+    for b in rows:
+        if value is None:
+            b.pop(key)
+        else:
+            b[key] = value
+    (out / "summary.json").write_text(json.dumps(summary))
+    with pytest.raises(InputError, match=message):
+        verify_dir(out)

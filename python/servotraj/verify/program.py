@@ -773,9 +773,15 @@ class _Checker:
         ab = [float(a) for a in lim["robot_b"]["amax_m_s2"]]
         spans, boxes = [], []
         blends: List[Tuple[Any, ...]] = []
-        for row in rows:
-            capped = isinstance(row, Mapping) and row.get("curvature_speed_cap") is True
-            if not (capped and row.get("kind") == "contour"):
+        for i, row in enumerate(rows):
+            if not (isinstance(row, Mapping) and row.get("kind") == "contour"):
+                continue
+            # Every contour row says whether its plan held the cap: a row without it is not skipped.
+            capped = row.get("curvature_speed_cap")
+            if not isinstance(capped, bool):
+                raise InputError(f"summary.json: program.blocks[{i}].curvature_speed_cap: {capped!r} is not "
+                                 "true or false")
+            if not capped:
                 continue
             if self.robots == 1:
                 box = (aa[0], aa[1])
@@ -789,22 +795,34 @@ class _Checker:
             spans.append((int(row["first_line"]), int(row["last_line"])))
             boxes.append(box)
             for arc in row.get("blend_arcs") or []:
-                blends.append((int(arc[0]), *(float(x) for x in arc[1:6]), box[0], box[1]))
-        count: Dict[int, int] = {}
+                try:
+                    if len(arc) != 6:
+                        raise ValueError("not 6 numbers")
+                    blends.append((int(arc[0]), *(float(x) for x in arc[1:6]), box[0], box[1]))
+                except (TypeError, ValueError) as e:
+                    raise InputError(f"summary.json: program.blocks[{i}].blend_arcs: {arc!r} is not [line, centre x, "
+                                     f"centre y, radius, start angle, sweep] ({e})") from None
+        of_line: Dict[int, List[Any]] = {}
         for m in xy:
-            count[m.line] = count.get(m.line, 0) + 1
+            of_line.setdefault(m.line, []).append(m)
         starts = np.array([a for a, _ in spans], dtype=int)
         table = []
-        for m in xy:
-            if m.center is None or count[m.line] != 1 or not spans:
+        for line, moves in of_line.items():
+            m = moves[0]
+            if not spans or any(k.center is None or k.ccw != m.ccw for k in moves):
                 continue
-            b = int(np.searchsorted(starts, m.line, side="right")) - 1
-            if b < 0 or m.line > spans[b][1]:
+            b = int(np.searchsorted(starts, line, side="right")) - 1
+            if b < 0 or line > spans[b][1]:
                 continue
-            r, sweep = _arc_sweep(m.start[:2], m.end[:2], m.center, m.ccw)
-            cx, cy = _arc_centre(m)
+            cx, cy = _arc_centre(moves[-1])
+            # An arc of P turns is read as full circles and then the programmed arc, all on one
+            # circle: one entry of the whole sweep. Moves on other circles leave the line out.
+            if any(math.hypot(c[0] - cx, c[1] - cy) > 1e-9 for c in map(_arc_centre, moves)):
+                continue
+            r, sweep = _arc_sweep(moves[-1].start[:2], moves[-1].end[:2], moves[-1].center, m.ccw)
+            sweep += math.copysign(2 * math.pi * (len(moves) - 1), sweep)
             a0 = math.atan2(m.start[1] - cy, m.start[0] - cx)
-            table.append((m.line, cx, cy, r, a0, sweep, boxes[b][0], boxes[b][1]))
+            table.append((line, cx, cy, r, a0, sweep, boxes[b][0], boxes[b][1]))
         table.sort()
         arr = np.array(table, dtype=float).reshape(-1, 8)
         self.arc_lines = arr[:, 0].astype(int)
