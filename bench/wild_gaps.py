@@ -115,8 +115,8 @@ def main(argv=None) -> int:
     ap.add_argument("files", nargs="+", help="G-code files, or .txt lists of them")
     ap.add_argument("--above", type=float, default=GOAL, help="only programs whose gap exceeds this (from a "
                     "--gaps sweep file), default the 0.5%% goal")
-    ap.add_argument("--gaps", type=Path, help="a sweep's JSON lines (run.sh: file and gap, or summary.optimality_gap) to "
-                    "pick the programs above --above from")
+    ap.add_argument("--gaps", type=Path, help="a sweep's JSON lines (run.sh: file and gap, or "
+                    "summary.optimality_gap) to pick the programs above --above from")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a top-level setting")
     ap.add_argument("--json", type=Path, help="append each program's figures here, one JSON line each")
     ap.add_argument("--time-budget", type=float, default=120.0, help="wall s per variant plan")
