@@ -330,3 +330,29 @@ def test_verify_names_a_contour_rows_curvature_keys_when_they_are_malformed(tmp_
     (out / "summary.json").write_text(json.dumps(summary))
     with pytest.raises(InputError, match=message):
         verify_dir(out)
+
+
+def test_verify_refuses_a_blend_arc_declared_larger_than_the_corner_it_rounds(tmp_path):
+    # Regression (review): the blend arcs' radii set the steps' curvature limit and come from the
+    # planner; a radius edited from 0.27 mm to 0.5 m verified. Each declared arc must lie on the
+    # program within its tolerances.
+    import json
+
+    from servotraj.verify import verify_dir
+
+    src = tmp_path / "p.nc"
+    src.write_text("G21 G90 G17\nG1 X5 Y0 F3000\nX5 Y5\nX0 Y5\nM2\n")
+    out = tmp_path / "out"
+    assert cli.main(["program", str(src), "--out", str(out), "--no-plots", "--quiet", "--force",
+                     "--corner-tolerance", "1e-4"]) == 0
+    name = "declared blend arc off the program, beyond corner + path + chord tolerance (m)"
+    report = verify_dir(out)
+    assert report.ok and [c.value for c in report.checks if c.name == name] == [0.0], _figures(report)
+    summary = json.loads((out / "summary.json").read_text())
+    row = next(b for b in summary["program"]["blocks"] if b.get("blend_arcs"))
+    arc = row["blend_arcs"][0]
+    assert 1e-4 < arc[3] < 1e-3
+    arc[3] = 0.5  # the same centre and angles, a radius 0.5 m
+    (out / "summary.json").write_text(json.dumps(summary))
+    failed = [c.name for c in verify_dir(out).checks if not c.ok]
+    assert failed == [name]

@@ -72,6 +72,9 @@ def rest_to_rest_s(distance: float, vmax: float, amax: float) -> float:
 CHUNK_SAMPLES = 1 << 16
 
 
+_BLEND_WINDOW = 16  # moves either side of a blend arc's line searched first for its nearest move
+
+
 def _norm2(v: np.ndarray) -> np.ndarray:
     """Row lengths of an (n, 2) array, as np.linalg.norm(v, axis=1) computes them."""
     return np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
@@ -834,6 +837,34 @@ class _Checker:
         arr = np.array(blends, dtype=float).reshape(-1, 8)
         self.blend_lines = arr[:, 0].astype(int)
         self.blend_table = arr[:, 1:]
+        self.blend_off_path = self._blend_arcs_off_path()
+
+    def _blend_arcs_off_path(self) -> float:
+        """How far the declared blend arcs (their ends and middle) lie from the programmed moves,
+        beyond those moves' corner tolerance plus the path and chord tolerances (m; -inf: none).
+        The arcs' radii set the steps' curvature limit, so the planner's word for them is checked:
+        an arc declared larger than the one planned strays from the corner it rounds."""
+        geo, table = self.geo, self.blend_table
+        n_moves = len(geo.line)
+        if not len(table) or not n_moves:
+            return -math.inf
+        cx, cy, r, a0, sweep = table[:, :5].T
+        near = np.clip(np.searchsorted(geo.line, self.blend_lines, side="right") - 1, 0, n_moves - 1)
+        window = [np.clip(near + o, 0, n_moves - 1) for o in range(-_BLEND_WINDOW, _BLEND_WINDOW + 1)]
+        tol = np.max(np.stack([geo.tol[c] for c in window]), axis=0)
+        slack = self.path_tol + self.chord_tol * (1 + 1e-9) + 1e-12
+        worst = -math.inf
+        for ang in (a0, a0 + 0.5 * sweep, a0 + sweep):
+            px, py = cx + r * np.cos(ang), cy + r * np.sin(ang)
+            excess = _least_distance(geo, px, py, window) - tol - slack
+            # A long merged run can put an arc's nearest moves outside the window: those few are
+            # measured against every move.
+            for i in np.nonzero(excess > 0)[0]:
+                every = np.arange(n_moves)
+                d = geo.distance(np.full(n_moves, px[i]), np.full(n_moves, py[i]), every)
+                excess[i] = float(np.min(d - geo.tol)) - slack
+            worst = max(worst, float(np.max(excess)))
+        return worst
 
     def _curvature(self, line_int: np.ndarray, X: np.ndarray, Y: np.ndarray, ST: np.ndarray) -> None:
         """Steps with both samples on their line's programmed arc (and the chord's midpoint inside its
@@ -1075,6 +1106,9 @@ class _Checker:
         if self.blend_ratio > -math.inf:
             # A step across a whole blend arc has a chord well below its arc: 1e-4 is for rounding.
             out.append(within("(step speed / blend arc's curvature speed limit)^2 - 1", self.blend_ratio - 1.0, 1e-4))
+        if self.blend_off_path > -math.inf:
+            out.append(within("declared blend arc off the program, beyond corner + path + chord tolerance (m)",
+                              max(self.blend_off_path, 0.0), 0.0))
         # At rest during stops and dwells, for long enough.
         if self.any_stop:
             out.append(within("motion during a stop or dwell (m)", self.moved, 0.0))
