@@ -71,3 +71,8 @@ __all__ += ["feasible_time_s"]
 from ._core import sampled_reach  # noqa: E402,F401,I001
 
 __all__ += ["sampled_reach"]
+
+# The samples a chord tolerance alone implies (mintime's sample budget reads it), apart as above.
+from ._core import chord_samples  # noqa: E402,F401,I001
+
+__all__ += ["chord_samples"]

@@ -43,7 +43,7 @@ import numpy as np
 
 from .config import Key, Schema
 from .errors import InputError, NoSolutionError
-from .io import CsvWriter, atomic_output, read_csv_chunks, read_json, record_written, write_json
+from .io import CsvWriter, atomic_output, read_csv_chunks, read_plan_summary, record_written, write_json
 from .spill import Spill
 from .verify import Check, verify_dir, within
 
@@ -292,14 +292,7 @@ def _gear_ratios(value: Optional[Sequence[float]], planner: str, n: int) -> List
 def _read_plan_axes(plan_dir: Path, spill: Spill) -> Tuple[Any, _Table]:
     """summary.json, and the columns of trajectory.csv that the planner's axes are read from (in
     ``spill``); every way the folder can fail to be a plan is an InputError naming the file."""
-    summary_path, traj_path = plan_dir / "summary.json", plan_dir / "trajectory.csv"
-    for p in (summary_path, traj_path):
-        if not p.is_file():
-            raise InputError(f"{p}: not found (is {plan_dir} a plan folder?)")
-    try:
-        summary = read_json(summary_path)
-    except (ValueError, UnicodeDecodeError) as e:
-        raise InputError(f"{summary_path}: not valid JSON: {e}") from None
+    summary, traj_path = read_plan_summary(plan_dir)
     planner = summary.get("planner") if isinstance(summary, Mapping) else None
     if planner not in _AXIS_COLUMNS:
         return summary, {}  # plan_axes names what is wrong

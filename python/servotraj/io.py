@@ -32,7 +32,7 @@ import numpy as np
 from .errors import InputError
 
 __all__ = ["atomic_output", "write_csv", "CsvWriter", "read_csv", "read_csv_chunks", "MAX_STREAMED_PLAN_BYTES",
-           "write_json", "read_json", "jsonable", "read_plan",
+           "write_json", "read_json", "jsonable", "read_plan", "read_plan_summary",
            "read_input_bytes", "force_overwrite", "MANIFEST", "SOURCE_PREFIX", "file_sha256",
            "MAX_INPUT_BYTES", "MAX_PLAN_BYTES"]
 
@@ -523,20 +523,26 @@ def read_json(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> Any:
         raise ValueError("nested too deeply") from None
 
 
-def read_plan(plan_dir: Path | str) -> Tuple[Any, Dict[str, np.ndarray]]:
-    """Read a plan folder back: (summary.json as parsed, trajectory.csv as columns).
-
-    Every way a folder can fail to be a plan is an InputError naming the file.
-    """
+def read_plan_summary(plan_dir: Path | str) -> Tuple[Any, Path]:
+    """A plan folder's summary.json as parsed, and the path of its trajectory.csv (not read); a
+    folder without both files, or a summary that is not JSON, is an InputError naming the file."""
     plan_dir = Path(plan_dir)
     summary_path, traj_path = plan_dir / "summary.json", plan_dir / "trajectory.csv"
     for p in (summary_path, traj_path):
         if not p.is_file():
             raise InputError(f"{p}: not found (is {plan_dir} a plan folder?)")
     try:
-        summary = read_json(summary_path)
+        return read_json(summary_path), traj_path
     except (ValueError, UnicodeDecodeError) as e:
         raise InputError(f"{summary_path}: not valid JSON: {e}") from None
+
+
+def read_plan(plan_dir: Path | str) -> Tuple[Any, Dict[str, np.ndarray]]:
+    """Read a plan folder back: (summary.json as parsed, trajectory.csv as columns).
+
+    Every way a folder can fail to be a plan is an InputError naming the file.
+    """
+    summary, traj_path = read_plan_summary(plan_dir)
     try:
         columns = read_csv(traj_path)
     except (ValueError, UnicodeDecodeError, UserWarning) as e:

@@ -734,6 +734,8 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
                     n, write, a_last, b_last, c_last, cert = _micro_block(block.moves, m, a_pos, b_pos)
                     add(n, write, a_last, b_last, c_last)
                     block.limit_s = cert
+                    # Straight pieces from rest to rest (an arc by points on it): no curvature cap held.
+                    block.curvature_speed_cap = False
                 else:
                     # The wall time of this block's own work (not the wait for a block planned ahead).
                     started = time.perf_counter() - (mb.prepare_s + mb.solve_s)

@@ -10,6 +10,7 @@ Each accepted program lists its items as :func:`items` prints them, in program o
 and, optionally, words that its warnings must hold (``warn``) and must not (``quiet``). Each
 refused program gives the line the one-line message names and words it must hold.
 """
+import math
 from dataclasses import dataclass, field
 from typing import List, Tuple
 
@@ -241,3 +242,15 @@ REFUSED = [
     Refuse("arc radius of 1e12 mm", "G21 F10\nG1 X1\nG2 X2 R1000000000000\n", 3, ("R1000000000000",)),
     Refuse("G91 coordinate of 2e9 inches", "G20 G91 F10\nG1 X2000000000\n", 2, ("X2000000000",)),
 ]
+
+
+def _turning_polyline(n, step_mm, turn_rad):
+    x = y = h = 0.0
+    for i in range(n):
+        h += turn_rad * (1 if i % 3 else -1)
+        x, y = x + step_mm * math.cos(h), y + step_mm * math.sin(h)
+        yield x, y
+
+
+# 12 lines of 3 mm turning by 0.2 rad at each joint (one turn in three against the others), at F15000.
+TURNING = "G21 G90\nG1 F15000\n" + "".join(f"X{x:.4f} Y{y:.4f}\n" for x, y in _turning_polyline(12, 3.0, 0.2)) + "M2\n"

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from gcode_corpus import TURNING
 from servotraj import program
 from servotraj.gcode import read_program
 from servotraj.io import jsonable
@@ -250,18 +251,6 @@ _CERT_ONE_STEP_OVER = pytest.mark.xfail(
 def test_the_certificate_of_a_blended_contour_is_a_lower_bound(tmp_path, text):
     p, summary = plan_and_verify(tmp_path, text, robots=1, corner_tolerance=1e-5, sample_time=0.001)
     _blocks_at_or_above_their_certificate(p, summary)
-
-
-def _turning_polyline(n, step_mm, turn_rad):
-    x = y = h = 0.0
-    for i in range(n):
-        h += turn_rad * (1 if i % 3 else -1)
-        x, y = x + step_mm * math.cos(h), y + step_mm * math.sin(h)
-        yield x, y
-
-
-# 12 lines of 3 mm with 0.2 rad corners.
-TURNING = "G21 G90\nG1 F15000\n" + "".join(f"X{x:.4f} Y{y:.4f}\n" for x, y in _turning_polyline(12, 3.0, 0.2)) + "M2\n"
 
 
 @pytest.mark.parametrize("sample_time", [0.001, 0.002])

@@ -2,10 +2,10 @@
 verifier measures against moves, counted, on the two shapes that took minutes (a G2 P arc of many
 turns on one line; a run of thousands of tiny moves that blending merges), and the mintime
 verifier's binning of the segments, once for all chunks of points."""
-import math
 
 import numpy as np
 import pytest
+from gcode_corpus import TURNING
 
 from servotraj import cli
 from servotraj.verify import program as verify_program
@@ -258,14 +258,6 @@ def test_verify_holds_program_arcs_to_their_curvature_speed_limit(tmp_path, monk
     assert [c.name for c in failed] == [name], failed
 
 
-def _turning_polyline(n, step_mm, turn_rad):
-    x = y = h = 0.0
-    for i in range(n):
-        h += turn_rad * (1 if i % 3 else -1)
-        x, y = x + step_mm * math.cos(h), y + step_mm * math.sin(h)
-        yield x, y
-
-
 def test_verify_holds_steps_across_blend_arcs_to_their_curvature_speed_limit(tmp_path, monkeypatch):
     # 12 lines of 3 mm with 0.2 rad corners blended within 1 um (40 um arcs of r = 0.2 mm): at
     # T = 8 ms a step of 0.1 mm crosses a whole arc, and the planner holds it to the arc's limit.
@@ -277,8 +269,7 @@ def test_verify_holds_steps_across_blend_arcs_to_their_curvature_speed_limit(tmp
     from servotraj.verify import verify_dir
 
     src = tmp_path / "p.nc"
-    src.write_text("G21 G90\nG1 F15000\n" + "".join(f"X{x:.4f} Y{y:.4f}\n" for x, y in _turning_polyline(12, 3.0, 0.2))
-                   + "M2\n")
+    src.write_text(TURNING)
     flags = ["--no-plots", "--quiet", "--force", "--sample-time", "0.008", "--robots", "1",
              "--corner-tolerance", "1e-6", "--vmax", "0.2"]
     name = "(step speed / blend arc's curvature speed limit)^2 - 1"

@@ -78,3 +78,19 @@ def signed_share_excess(da: np.ndarray, dc: np.ndarray, cmin: float, cmax: float
         below = max(below, float(np.max((cmin * size - along) / norm - slack)))
         above = max(above, float(np.max((along - cmax * size) / norm - slack)))
     return below, above
+
+
+def least_box_factor(th0: np.ndarray, th1: np.ndarray, bx, by) -> np.ndarray:
+    """The least of bx |cos th| + by |sin th| over th between th0 and th1 (elementwise): the
+    curvature speed limit's box factor, v^2 <= r f, of a step whose normal turns from th0 to th1.
+    Within a quarter turn it is concave in th, so its least is at an end or at an axis direction the
+    step crosses: bx where the normal lies along X (an even multiple of pi / 2), by along Y; not
+    min(bx, by), which under unequal axes failed steps ending at an arc's X-axis end (+22% on the
+    rounded rectangle, box (2.5, 1.5))."""
+    f = np.minimum(bx * np.abs(np.cos(th0)) + by * np.abs(np.sin(th0)),
+                   bx * np.abs(np.cos(th1)) + by * np.abs(np.sin(th1)))
+    quarter = 0.5 * np.pi
+    q0, q1 = np.floor(np.minimum(th0, th1) / quarter), np.floor(np.maximum(th0, th1) / quarter)
+    axis = np.where(np.mod(q1, 2) == 0, bx, by)  # the one axis direction crossed, when one is
+    f = np.where(q1 - q0 == 1, np.minimum(f, axis), f)
+    return np.where(q1 - q0 >= 2, np.minimum(f, np.minimum(bx, by)), f)

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import Check, within
-from .limits import difference_checks, signed_share_excess
+from .limits import difference_checks, least_box_factor, signed_share_excess
 
 __all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "nearest_segment", "third_differences",
            "unique_segments", "COLUMNS", "POSITIVE_LIMITS"]
@@ -319,17 +319,7 @@ def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: Any, T: 
         th0 = seg.start_angle_rad + sign * a0
         th1 = seg.start_angle_rad + sign * a1
         bx, by = (float(box), float(box)) if np.isscalar(box) else (float(box[0]), float(box[1]))
-        f = np.minimum(bx * np.abs(np.cos(th0)) + by * np.abs(np.sin(th0)),
-                       bx * np.abs(np.cos(th1)) + by * np.abs(np.sin(th1)))
-        # Within a quarter the limit is concave in the angle, so its least value over a step is at an
-        # end or at an axis direction the step crosses: bx where the normal lies along X (an even
-        # multiple of pi / 2), by along Y. Not min(bx, by): under unequal axes that failed steps that
-        # end at an arc's X-axis end (+22% on the rounded rectangle, box (2.5, 1.5)).
-        quarter = 0.5 * np.pi
-        lo, hi = np.floor(np.minimum(th0, th1) / quarter), np.floor(np.maximum(th0, th1) / quarter)
-        axis = np.where(np.mod(hi, 2) == 0, bx, by)  # the one axis direction crossed, when one is
-        f = np.where(hi - lo == 1, np.minimum(f, axis), f)
-        f = np.where(hi - lo >= 2, np.minimum(f, min(bx, by)), f)
+        f = least_box_factor(th0, th1, bx, by)
         worst = max(worst, float(np.max(speed2[steps] / (r * f))))
     return worst
 

@@ -39,7 +39,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import Check, within
-from .limits import signed_share_excess, third_difference_check
+from .limits import least_box_factor, signed_share_excess, third_difference_check
 
 __all__ = ["checks", "checks_streamed", "COLUMNS", "POSITIVE_LIMITS", "rest_to_rest_s"]
 
@@ -756,13 +756,7 @@ class _Checker:
                 continue
             s1, s2, a0, sign, r, bx, by = (v[covered] for v in (s1, s2, a0, sign, r, bx, by))
             th0, th1 = a0 + sign * s1, a0 + sign * s2
-            f = np.minimum(bx * np.abs(np.cos(th0)) + by * np.abs(np.sin(th0)),
-                           bx * np.abs(np.cos(th1)) + by * np.abs(np.sin(th1)))
-            quarter = 0.5 * np.pi
-            q0, q1 = np.floor(np.minimum(th0, th1) / quarter), np.floor(np.maximum(th0, th1) / quarter)
-            axis = np.where(np.mod(q1, 2) == 0, bx, by)
-            f = np.where(q1 - q0 == 1, np.minimum(f, axis), f)
-            f = np.where(q1 - q0 >= 2, np.minimum(f, np.minimum(bx, by)), f)
+            f = least_box_factor(th0, th1, bx, by)
             speed2 = (ST[steps[covered]] / self.T) ** 2
             self.blend_ratio = max(self.blend_ratio, float(np.max(speed2 / (r * f))))
 
@@ -893,13 +887,7 @@ class _Checker:
         s1 = s1 - 2 * np.pi * np.round((s1 - s0) / (2 * np.pi))  # a full circle's joint is at 0 and 2 pi
         a0, sign, r, bx, by = a0[on], sign[on], r[on], bx[on], by[on]
         th0, th1 = a0 + sign * s0, a0 + sign * s1
-        f = np.minimum(bx * np.abs(np.cos(th0)) + by * np.abs(np.sin(th0)),
-                       bx * np.abs(np.cos(th1)) + by * np.abs(np.sin(th1)))
-        quarter = 0.5 * np.pi
-        q0, q1 = np.floor(np.minimum(th0, th1) / quarter), np.floor(np.maximum(th0, th1) / quarter)
-        axis = np.where(np.mod(q1, 2) == 0, bx, by)  # the one axis direction crossed, when one is
-        f = np.where(q1 - q0 == 1, np.minimum(f, axis), f)
-        f = np.where(q1 - q0 >= 2, np.minimum(f, np.minimum(bx, by)), f)
+        f = least_box_factor(th0, th1, bx, by)
         speed2 = (ST[cand[on]] / self.T) ** 2
         self.curvature_ratio = max(self.curvature_ratio, float(np.max(speed2 / (r * f))))
 
