@@ -239,7 +239,7 @@ bool LocusWindow::window_front_analytic(const Vector2d& lo, const Vector2d& hi, 
   // raw_window's two paths taken here, so that no interval list is returned (copied) by value.
   const std::size_t k = segment_at(sa);
   if (k == segment_at(sb)) {
-    const int decided = arc_front(k, lo, hi, sa, sb, front);
+    const int decided = locus_.segment(k).kind == SegmentKind::Arc ? arc_front(k, lo, hi, sa, sb, front) : -1;
     if (decided >= 0) {
       ++stats_.arc_fronts;
       return decided == 1;
@@ -272,7 +272,7 @@ bool LocusWindow::single_segment_window(std::size_t k, const Vector2d& lo, const
   if (seg.kind == SegmentKind::Line) {
     for (int axis = 0; axis < 2; ++axis) {
       const double p = seg.start[axis];
-      const double dir = (seg.end[axis] - seg.start[axis]) / seg.length_m;
+      const double dir = line_dir_[k][axis];  // (end - start) / length, as axis_set
       if (std::abs(dir) < 1e-15) {
         if (!(p >= lo[axis] && p <= hi[axis])) return true;
         u_lo[axis] = ua;

@@ -289,7 +289,8 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
         out.rows.reserve(m_est * static_cast<std::size_t>(b.n));
       }
       keep = b.n == out.rows_per_interval && b.n > 0;
-      out.rows.insert(out.rows.end(), b.rows, b.rows + b.n);
+      // Row by row: the capacity is reserved, and a range insert of two rows cost 70 instructions a node.
+      for (int j = 0; j < b.n; ++j) out.rows.push_back(b.rows[j]);
     }
     return x_max;
   };
@@ -321,7 +322,7 @@ PathGrid make_path_grid(const Locus& locus, double grid_step_m, const std::vecto
       if (halved && i > 0 && i % 2 == 0 && keep && coarser->grid.x_cap[jc] > 0.0 &&
           out.rows_per_interval == coarser->rows_per_interval) {
         const PhaseRow* r = coarser->rows.data() + jc * per_c;
-        out.rows.insert(out.rows.end(), r, r + per_c);
+        for (std::size_t j = 0; j < per_c; ++j) out.rows.push_back(r[j]);
         cap.back() = std::min(cap.back(), coarser->grid.x_cap[jc]);
       } else {
         cap.back() = std::min(cap.back(), at(k, u, true));

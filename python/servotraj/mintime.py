@@ -53,6 +53,7 @@ Stated tolerances of a plan (checked independently by :mod:`servotraj.verify.min
 from __future__ import annotations
 
 import math
+import struct
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -85,6 +86,10 @@ _VARIANT = {"improved": _core.MintimeVariant.Improved, "thesis": _core.MintimeVa
 #: The C++ input's defaults (MintimeInput): the one place that states them; SCHEMA and plan_along read them.
 _DEFAULT = _core.MintimeInput()
 _DEFAULT_VARIANT = next(name for name, v in _VARIANT.items() if v == _DEFAULT.variant)
+#: plan_along's core inputs of scalar limits by their values (read-only once made), at most _INPUTS_KEPT.
+_INPUTS: Dict[Any, "_core.MintimeInput"] = {}
+_INPUTS_KEPT = 64
+_FLOATS = struct.Struct("<12d")
 
 #: Every setting of ``servotraj mintime``; the planner's defaults are MintimeInput's. Robot start
 #: positions are not given by the thesis: (0.15, 0.30) m is where Fig. 4.7 shows robot A; both end
@@ -551,39 +556,66 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
             per_step = bool(sample_columns) and int(locus.segment_count) == 1 and \
                 locus.segments[0].kind == _core.SegmentKind.Line
             return _split.plan_split(plan_along, locus, per_step=per_step, **args).plan
-    inp = _core.MintimeInput()
-    inp.amax_m_s2 = _positive("amax", amax)
-    inp.jerk_m_s3 = _nonnegative("jerk", jerk)
-    inp.jerk_curvature_tolerance_m = _nonnegative("curvature_tolerance", curvature_tolerance)
+    amax_f = _positive("amax", amax)
+    jerk_f = _nonnegative("jerk", jerk)
+    curvature_f = _nonnegative("curvature_tolerance", curvature_tolerance)
     period = _positive("sample_time", sample_time)
-    inp.variant = _VARIANT[variant]
-    inp.contribution_min, inp.contribution_max = (float(c) for c in contribution)
-    inp.step_budget = int(step_budget)
-    inp.time_budget_s = _positive("time_budget", time_budget)
-    inp.braking_guide = bool(braking_guide)
-    inp.speed_cap = bool(speed_cap)
-    inp.chord_tolerance_m = float(chord_tolerance)
+    c_min, c_max = (float(c) for c in contribution)
+    budget = int(step_budget)
+    time_budget_f = _positive("time_budget", time_budget)
+    chord_f = float(chord_tolerance)
     guided = variant == "improved" and bool(braking_guide)  # the caps need the braking guide
     per_robot = robot_a is not None or robot_b is not None
     if per_robot:
-        robot_a = _robot("robot_a", robot_a, inp.amax_m_s2)
-        robot_b = _robot("robot_b", robot_b, inp.amax_m_s2)
-    samples_input(int(robots), period, start_a, start_b, robot_a if per_robot else None,
-                  robot_b if per_robot else None, into=inp)
-    inp.contribution_bounds = bool(split_within_contribution)
-    if split_a is not None and not (isinstance(split_a, str) and split_a == "proportional"):
-        inp.split_a = _split_a(split_a)
+        robot_a = _robot("robot_a", robot_a, amax_f)
+        robot_b = _robot("robot_b", robot_b, amax_f)
+    fixed_split = split_a is not None and not (isinstance(split_a, str) and split_a == "proportional")
+    # Scalar limits (nearly every call: the CLI's, a program's blocks, the benchmarks) reuse the core input
+    # made before for the same values, which the core only reads: some 25 attribute sets less (20 us a call).
+    key = None
+    if not per_robot and segment_max_speed_m_s is None and not fixed_split:
+        try:
+            sa, sb = [float(x) for x in start_a], [float(x) for x in start_b]
+        except (TypeError, ValueError):  # refused below, as before
+            sa = sb = []
+        if len(sa) == 2 and len(sb) == 2:
+            # The floats by their bits: 0.0 and -0.0 make other keys.
+            key = (_FLOATS.pack(amax_f, jerk_f, curvature_f, period, c_min, c_max, time_budget_f, chord_f, *sa, *sb),
+                   variant, budget, bool(braking_guide), bool(speed_cap), int(robots), bool(split_within_contribution),
+                   bool(certificate), bool(certificate_beside_plan), bool(sample_columns))
+    inp = _INPUTS.get(key) if key is not None else None
     caps: Optional[List[float]] = None
-    if segment_max_speed_m_s is not None:
-        caps = _feed_caps(segment_max_speed_m_s, int(locus.segment_count))
-        inp.segment_max_speed_m_s = caps
-    # The certificate comes with the plan: where the braking guide solved the certificate's very
-    # problem, its profile is reused (one more solve on a grid twice as fine).
-    inp.certificate = bool(certificate)
-    inp.certificate_beside_plan = bool(certificate_beside_plan)
-    inp.sample_columns = bool(sample_columns)
-    direct = not per_robot and caps is None and inp.jerk_m_s3 == 0.0 and \
-        _short_plan(locus, inp.amax_m_s2 * int(robots), period, inp.chord_tolerance_m, guided)
+    if inp is None:
+        inp = _core.MintimeInput()
+        inp.amax_m_s2 = amax_f
+        inp.jerk_m_s3 = jerk_f
+        inp.jerk_curvature_tolerance_m = curvature_f
+        inp.variant = _VARIANT[variant]
+        inp.contribution_min, inp.contribution_max = c_min, c_max
+        inp.step_budget = budget
+        inp.time_budget_s = time_budget_f
+        inp.braking_guide = bool(braking_guide)
+        inp.speed_cap = bool(speed_cap)
+        inp.chord_tolerance_m = chord_f
+        samples_input(int(robots), period, start_a, start_b, robot_a if per_robot else None,
+                      robot_b if per_robot else None, into=inp)
+        inp.contribution_bounds = bool(split_within_contribution)
+        if fixed_split:
+            inp.split_a = _split_a(split_a)
+        if segment_max_speed_m_s is not None:
+            caps = _feed_caps(segment_max_speed_m_s, int(locus.segment_count))
+            inp.segment_max_speed_m_s = caps
+        # The certificate comes with the plan: where the braking guide solved the certificate's very
+        # problem, its profile is reused (one more solve on a grid twice as fine).
+        inp.certificate = bool(certificate)
+        inp.certificate_beside_plan = bool(certificate_beside_plan)
+        inp.sample_columns = bool(sample_columns)
+        if key is not None:
+            if len(_INPUTS) >= _INPUTS_KEPT:
+                _INPUTS.clear()
+            _INPUTS[key] = inp
+    direct = not per_robot and caps is None and jerk_f == 0.0 and \
+        _short_plan(locus, amax_f * int(robots), period, chord_f, guided)
     t0 = time.perf_counter()
     # Ctrl-C acts at once, not when the core returns: a long call runs in the worker thread; a short
     # one in this thread, where the core's own poll (every 20 ms) runs the handlers.
@@ -607,21 +639,21 @@ def plan_along(locus: "_core.Locus", amax: float = _DEFAULT.amax_m_s2, sample_ti
                        contribution_a=np.asarray(res.contribution_a), duration_s=float(res.duration_s),
                        planning_time_s=planning, limit_s=lim, robots=int(robots), amax=float(amax),
                        sample_time_s=float(sample_time), variant=variant,
-                       contribution_bounds=(inp.contribution_min, inp.contribution_max), stats=stats,
+                       contribution_bounds=(c_min, c_max), stats=stats,
                        # A smoothed jerk plan follows clothoids, not the programmed arcs, near each joint:
                        # the arcs' continuous speed limit is not its bound there (its samples' are).
                        speed_cap=guided and bool(speed_cap) and not (jerk_limited and curvature_tolerance > 0),
-                       chord_tolerance_m=inp.chord_tolerance_m if guided and inp.chord_tolerance_m > 0 else None,
+                       chord_tolerance_m=chord_f if guided and chord_f > 0 else None,
                        locus=locus, robot_a_limits=robot_a if per_robot else None,
                        robot_b_limits=robot_b if per_robot else None,
                        split_a=tuple(res.split_a.tolist()),
                        relative_amax_m_s2=tuple(res.relative_amax_m_s2.tolist()),
                        segment_max_speed_m_s=caps,
                        contribution_applied=not per_robot or bool(split_within_contribution),
-                       jerk=float(inp.jerk_m_s3),
+                       jerk=jerk_f,
                        relative_jerk_m_s3=tuple(rel_jerk) if jerk_limited else None,
                        jerk_limit_s=float(res.jerk_limit_s) if jerk_limited and certificate else None,
-                       curvature_tolerance_m=inp.jerk_curvature_tolerance_m if jerk_limited else 0.0,
+                       curvature_tolerance_m=curvature_f if jerk_limited else 0.0,
                        sampled_limit_s=float(res.sampled_limit_s)
                        if certificate and math.isfinite(res.sampled_limit_s) else None)
 

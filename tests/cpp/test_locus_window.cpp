@@ -1,7 +1,10 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "servotraj/locus_window.hpp"
 
@@ -306,4 +309,51 @@ TEST_CASE("locus window chord cap within one arc: kept per segment, the same dou
         ++checked;
       }
   CHECK(checked == 24);
+}
+
+TEST_CASE("locus window segment cursor: the same segment as Locus::segment_at, walking either way or jumping") {
+  // A rounded rectangle (8 segments), an S and a single line: every joint, the doubles either side
+  // of it, before the start, past the end, and random arc lengths in walks forward, back and jumps.
+  std::vector<Locus> loci{make_rounded_rectangle(0.10, 0.05, 0.01), make_s_locus(0.01)};
+  Locus line(Vector2d::Zero());
+  line.line_to(Vector2d(0.02, 0.01));
+  loci.push_back(line);
+  std::mt19937 rng(12);
+  int checked = 0, moved = 0;
+  for (const Locus& locus : loci) {
+    MintimeStats stats;
+    detail::LocusWindow win(locus, stats, 100000000, 60.0);
+    const double L = locus.length();
+    std::vector<double> probes{-1.0,
+                               -0.0,
+                               0.0,
+                               L,
+                               std::nextafter(L, -1.0),
+                               std::nextafter(L, 2.0 * L),
+                               2.0 * L,
+                               std::numeric_limits<double>::quiet_NaN()};
+    for (std::size_t k = 0; k <= locus.segment_count(); ++k) {
+      const double j = locus.segment_start(k);
+      probes.insert(probes.end(), {j, std::nextafter(j, -1.0), std::nextafter(j, 2.0 * L)});
+    }
+    std::uniform_real_distribution<double> us(-0.01 * L, 1.01 * L), step(-0.002 * L, 0.01 * L);
+    double s = 0.0;
+    for (int i = 0; i < 20000; ++i) {
+      s = i % 50 == 0 ? us(rng) : s + step(rng);  // mostly forward, some steps back, a jump every 50
+      probes.push_back(s);
+    }
+    std::size_t last = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (double p : probes) {
+        const std::size_t k = win.segment_at(p);
+        CHECK(k == locus.segment_at(p));
+        moved += k != last ? 1 : 0;
+        last = k;
+        ++checked;
+      }
+      std::reverse(probes.begin(), probes.end());
+    }
+  }
+  CHECK(checked > 100000);
+  CHECK(moved > 1000);  // the walks cross joints often, so the cursor's neighbour steps are exercised
 }

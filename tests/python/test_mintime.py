@@ -407,3 +407,32 @@ def test_two_unequal_robots_plan_the_rounded_rectangle_within_its_curvature_limi
     report = verify_plan(p.columns(), p.summary(locus_spec("rectangle")))
     assert report.ok, report.text()
     assert p.duration_s >= p.sampled_limit_s - 1e-9
+
+
+def test_plan_along_reuses_a_core_input_only_for_the_very_same_values():
+    # perf-10x: scalar-limit calls reuse the core input made before for the same values. Each call below
+    # differs from the first in one argument (a signed zero too); planned in turn with inputs kept, each
+    # must give what it gives with none kept (a key that misses an argument hands a call another's input).
+    from servotraj import mintime
+    locus = make_v_locus()
+    base = dict(amax=0.5, sample_time=0.002, robots=2, certificate=True)
+    changes = [{}, {"amax": 0.4}, {"sample_time": 0.001}, {"robots": 1}, {"certificate": False},
+               {"certificate_beside_plan": False}, {"chord_tolerance": 1e-6}, {"speed_cap": False},
+               {"braking_guide": False}, {"variant": "thesis"}, {"contribution": (0.2, 0.8)},
+               {"contribution": (0.2, 0.8), "split_within_contribution": True}, {"start_a": (0.1, 0.3)},
+               {"start_b": (0.0, -0.0)}, {"sample_columns": False}, {"step_budget": 10**7}]
+
+    def fingerprint(p):
+        cols = [p.t, p.s, p.robot_a, p.robot_b, p.relative, p.contribution_a]
+        return ([np.asarray(c).tobytes() for c in cols], repr(p.duration_s), repr(p.limit_s),
+                repr(p.sampled_limit_s), p.stats, p.contribution_bounds, p.chord_tolerance_m, p.speed_cap)
+
+    fresh = []
+    for ch in changes:
+        mintime._INPUTS.clear()
+        fresh.append(fingerprint(plan(locus, **dict(base, **ch))))
+    mintime._INPUTS.clear()
+    for _ in range(2):
+        for ch, want in zip(changes, fresh):
+            assert fingerprint(plan(locus, **dict(base, **ch))) == want, ch
+    assert len(mintime._INPUTS) == len(changes)  # one input each: -0.0 in start_b is a key of its own too

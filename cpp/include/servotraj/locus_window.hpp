@@ -75,6 +75,14 @@ class LocusWindow {
         deadline_(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                          std::chrono::duration<double>(time_budget_s))) {
     for (std::size_t k = 0; k <= locus.segment_count(); ++k) starts_.push_back(locus.segment_start(k));
+    line_dir_.resize(locus.segment_count(), Vector2d::Zero());
+    for (std::size_t k = 0; k < locus.segment_count(); ++k) {
+      const Segment& seg = locus.segment(k);
+      // single_segment_window's and axis_set's direction cosines, the same expression per axis.
+      if (seg.kind == SegmentKind::Line)
+        for (int axis = 0; axis < 2; ++axis) line_dir_[k][axis] = (seg.end[axis] - seg.start[axis]) / seg.length_m;
+    }
+    set_hint(0);
   }
 
   //! Same value as locus.position(s), but the planner evaluates millions of positions close to
@@ -102,12 +110,12 @@ class LocusWindow {
   const Segment& segment(std::size_t k) const { return locus_.segment(k); }
 
   //! Same value as locus.segment_at(s): the first segment whose end exceeds s, the last one past
-  //! the end; the last segment found is tried first.
+  //! the end. The last segment found is tried first, by the arc lengths it covers (kept with it: two
+  //! comparisons), then its neighbours (the planner walks forward, and a step's search range
+  //! reaches into the next segment), then the binary search.
   std::size_t segment_at(double s) const {
-    const std::size_t n = starts_.size() - 1, k = hint_;
-    const bool in_k = (k == 0 || s >= starts_[k]) && (k + 1 == n || s < starts_[k + 1]);
-    if (!in_k) hint_ = locus_.segment_at(s);
-    return hint_;
+    if (s >= hint_lo_ && s < hint_hi_) return hint_;
+    return seek_segment(s);
   }
 
   //! The longest step from sa (position qa) that ends at sb (position qb), under
@@ -324,13 +332,43 @@ class LocusWindow {
     return lo;
   }
 
+  //! Segment k covers [lo, hi) of arc length for segment_at: lo = starts_[k] (-inf for the first),
+  //! hi = starts_[k + 1] (inf for the last), as Locus::segment_at's upper_bound on the ends decides.
+  void set_hint(std::size_t k) const {
+    const std::size_t n = starts_.size() - 1;
+    hint_ = k;
+    if (n == 0) {  // no segment: nothing is covered (Locus::segment_at throws)
+      hint_lo_ = kInf;
+      hint_hi_ = -kInf;
+      return;
+    }
+    hint_lo_ = k == 0 ? -kInf : starts_[k];
+    hint_hi_ = k + 1 >= n ? kInf : starts_[k + 1];
+  }
+  bool covers(std::size_t k, double s) const {
+    const std::size_t n = starts_.size() - 1;
+    return (k == 0 || s >= starts_[k]) && (k + 1 == n || s < starts_[k + 1]);
+  }
+  std::size_t seek_segment(double s) const {
+    const std::size_t n = starts_.size() - 1, k = hint_;
+    if (k + 1 < n && covers(k + 1, s))
+      set_hint(k + 1);
+    else if (k > 0 && covers(k - 1, s))
+      set_hint(k - 1);
+    else
+      set_hint(locus_.segment_at(s));
+    return hint_;
+  }
+
   const Locus& locus_;
   MintimeStats& stats_;
   std::size_t budget_;
   std::chrono::steady_clock::time_point deadline_;
-  std::vector<double> starts_;       // segment_start(k) for k = 0..segment_count()
-  mutable std::size_t hint_ = 0;     // segment of the last position evaluated
-  mutable int last_entry_axis_ = 0;  // arc_front's axis that entered last, tried first next time
+  std::vector<double> starts_;                       // segment_start(k) for k = 0..segment_count()
+  std::vector<Vector2d> line_dir_;                   // a line's (end - start) / length per axis (others: 0)
+  mutable std::size_t hint_ = 0;                     // segment of the last position evaluated
+  mutable double hint_lo_ = -kInf, hint_hi_ = kInf;  // the arc lengths hint_ covers (set_hint)
+  mutable int last_entry_axis_ = 0;                  // arc_front's axis that entered last, tried first next time
   // trial_at's anchor: its arc (none: the segment count), angle and (cos, sin) there.
   mutable std::size_t anchor_seg_ = std::numeric_limits<std::size_t>::max();
   mutable double anchor_rad_ = 0.0, anchor_cos_ = 1.0, anchor_sin_ = 0.0;
