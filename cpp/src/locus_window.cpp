@@ -207,6 +207,7 @@ Vector2d LocusWindow::trial_at(double s) const {
   const std::size_t k = segment_at(s);
   const Segment& seg = locus_.segment(k);
   const double u = std::clamp(s - starts_[k], 0.0, seg.length_m);
+  if (seg.kind == SegmentKind::Line) return line_position(seg, u);
   if (seg.kind != SegmentKind::Arc) return seg.position(u);
   const double a = seg.start_angle_rad + std::copysign(u / seg.radius_m, seg.sweep_rad);  // as Segment::position
   const double d = a - anchor_rad_;

@@ -311,7 +311,7 @@ TEST_CASE("locus window chord cap within one arc: kept per segment, the same dou
   CHECK(checked == 24);
 }
 
-TEST_CASE("locus window segment cursor: the same segment as Locus::segment_at, walking either way or jumping") {
+TEST_CASE("locus window segment cursor: the same segment and position as the Locus, walking either way or jumping") {
   // A rounded rectangle (8 segments), an S and a single line: every joint, the doubles either side
   // of it, before the start, past the end, and random arc lengths in walks forward, back and jumps.
   std::vector<Locus> loci{make_rounded_rectangle(0.10, 0.05, 0.01), make_s_locus(0.01)};
@@ -347,6 +347,10 @@ TEST_CASE("locus window segment cursor: the same segment as Locus::segment_at, w
       for (double p : probes) {
         const std::size_t k = win.segment_at(p);
         CHECK(k == locus.segment_at(p));
+        if (!std::isnan(p)) {  // the position too, to the bit (lines evaluated in the window's own copy)
+          const Vector2d q = win.at(p), want = locus.position(p);
+          CHECK((q.x() == want.x() && q.y() == want.y()));
+        }
         moved += k != last ? 1 : 0;
         last = k;
         ++checked;

@@ -90,7 +90,15 @@ class LocusWindow {
   Vector2d at(double s) const {
     const std::size_t k = segment_at(s);
     const Segment& seg = locus_.segment(k);
-    return seg.position(std::clamp(s - starts_[k], 0.0, seg.length_m));
+    const double u = std::clamp(s - starts_[k], 0.0, seg.length_m);
+    return seg.kind == SegmentKind::Line ? line_position(seg, u) : seg.position(u);
+  }
+
+  //! Segment::position on a line, here where the planners evaluate it (most of a program's steps): the
+  //! same expression, so the same double, without the call.
+  static Vector2d line_position(const Segment& seg, double u) {
+    if (seg.length_m <= 0.0) return seg.start;
+    return seg.start + (seg.end - seg.start) * (u / seg.length_m);
   }
 
   //! locus.position(s) for a trial rollout, whose samples are never kept: the same double on a line
