@@ -29,8 +29,12 @@ a step that turns by more than 0.58 rad (half that one way) is taken as no longe
     .venv/bin/python bench/cone_certificate.py FILE [KEY=VALUE ...] [--speed-cap-off]
 
 plans the program (its own settings and KEY=VALUE top-level overrides) and prints, per motion block,
-the plan's duration, the C++ sampled certificate, this bound, and this bound with the blend arcs held
-to their feed only (verify does not check the curvature limit there)."""
+the plan's duration, the C++ sampled certificate, this bound, this bound with the blend arcs held
+to their feed only (verify does not check the curvature limit there), and `cone_support_s`: the bound
+with three terms sharpened (support_growth; docs/verify.md "Where the certificate's model fails"):
+the lead of each cap read over the covering step's own window, growth from the box's support along
+the chords (not its diagonal) with the lines' reach refined from the last pass's bound, and, deep
+inside an arc, the growth coupled to the chords' turn (a linear programme in the plane)."""
 from __future__ import annotations
 
 import math
@@ -53,8 +57,9 @@ def _arc_f_min(th0: float, th1: float, bx: float, by: float) -> float:
 
 class _Piece:
     def __init__(self, segs: Sequence, caps: Sequence[float], T: float, box: Tuple[float, float],
-                 vmax: Tuple[float, float], blend_cap: bool = True):
+                 vmax: Tuple[float, float], blend_cap: bool = True, support_growth: bool = False):
         self.segs, self.T, self.box = list(segs), T, box
+        self.support_growth = support_growth
         # blend_cap False: blend arcs (seg.blend) are held to their feed only, as verify holds them.
         self.capped = [s.radius_m != 0.0 and (blend_cap or not s.blend) for s in self.segs]
         self.start = np.concatenate([[0.0], np.cumsum([s.length_m for s in self.segs])])
@@ -95,6 +100,35 @@ class _Piece:
     def theta(self, a: float, b: float) -> float:
         """Absolute turning of the path over [a, b] (rad)."""
         return float(np.interp(b, self.start, self.turn) - np.interp(a, self.start, self.turn))
+
+    def support_over(self, a: float, b: float) -> float:
+        """Largest support A_x |cos| + A_y |sin| of the box over the path's tangents on [a, b]."""
+        a, b = max(a, 0.0), min(b, self.L)
+        k0 = max(int(np.searchsorted(self.start, a, side="right")) - 1, 0)
+        k1 = max(min(int(np.searchsorted(self.start, b, side="left")) - 1, len(self.segs) - 1), k0)
+        bx, by = self.box
+        star = math.atan2(by, bx)  # the support's maximum in the first quadrant
+        best = 0.0
+        for kk in range(k0, k1 + 1):
+            s = self.segs[kk]
+            if not self.is_arc[kk]:
+                d = np.asarray(s.end) - np.asarray(s.start)
+                u = np.abs(d) / max(np.linalg.norm(d), 1e-300)
+                best = max(best, bx * u[0] + by * u[1])
+                continue
+            sg = 1.0 if s.sweep_rad > 0 else -1.0
+            ua = min(max(a - self.start[kk], 0.0), s.length_m)
+            ub = min(max(b - self.start[kk], 0.0), s.length_m)
+            t0 = s.start_angle_rad + sg * (ua / s.radius_m + 0.5 * math.pi)  # tangent angles
+            t1 = s.start_angle_rad + sg * (ub / s.radius_m + 0.5 * math.pi)
+            lo, hi = min(t0, t1), max(t0, t1)
+            for th in (lo, hi):
+                best = max(best, bx * abs(math.cos(th)) + by * abs(math.sin(th)))
+            for base in (star, math.pi - star):
+                q = math.ceil((lo - base) / math.pi)
+                if base + q * math.pi <= hi:
+                    best = max(best, math.hypot(bx, by))
+        return best
 
     def lam_over(self, a: float, b: float) -> float:
         """Arc over chord of any stretch within [a, b]: 1 / cos of its turning, of half of it where it turns
@@ -149,17 +183,9 @@ class _Piece:
         self.g = g
         mids = 0.5 * (g[1:] + g[:-1])
         k = np.clip(np.searchsorted(self.start, mids, side="right") - 1, 0, len(self.segs) - 1)
-        a = np.full(mids.size, self.a_all)
-        for i, kk in enumerate(k):
-            # The piece's own ends are rest on the line: only a joint with another segment needs D.
-            lo_ok = kk == 0 or g[i] >= self.start[kk] + D
-            hi_ok = kk == len(self.segs) - 1 or g[i + 1] <= self.start[kk + 1] - D
-            if not self.is_arc[kk] and lo_ok and hi_ok:
-                a[i] = self.a_line[kk]
-        self.a_cell = a
-        W = np.full(g.size, math.inf)
-        W[0] = W[-1] = 0.0
         T = self.T
+        W0 = np.full(g.size, math.inf)
+        W0[0] = W0[-1] = 0.0
         # Sources: every segment (arcs in their sub-arcs), their least cap V, placed over
         # their extent: a node inside sees V^2 + lead + 2 |A| len (the least cap's point within len).
         for kk in range(len(self.segs)):
@@ -169,18 +195,171 @@ class _Piece:
                     continue
                 extra = 0.0 if not self.is_arc[kk] else 2.0 * self.a_all * (p1 - p0)
                 lam0 = self.lam_over(p0 - D, p1 + D)
+                if self.support_growth:
+                    # The step that covers the least cap's point has c <= T v and, if its arc length is
+                    # within l1 = 1.2 T v, its arc over chord within that of the window l1 around the source.
+                    l1 = 1.2 * T * v
+                    lam1 = self.lam_over(p0 - l1, p1 + l1)
+                    if lam1 * T * v <= l1:
+                        lam0 = lam1
                 c = v * v + self.a_all * min(lam0 * T * v, D) + extra
                 i0 = int(np.searchsorted(g, p0, side="right")) - 1
                 i1 = int(np.searchsorted(g, p1, side="left"))
                 i0, i1 = max(i0, 0), min(i1, g.size - 1)
                 for i in range(i0, i1 + 1):
                     dist = max(p0 - g[i], g[i] - p1, 0.0)
-                    W[i] = min(W[i], c + 2.0 * self.a_all * dist)
-        for i in range(1, g.size):  # forward and backward passes: the cone from every source
-            W[i] = min(W[i], W[i - 1] + 2.0 * a[i - 1] * (g[i] - g[i - 1]))
-        for i in range(g.size - 2, -1, -1):
-            W[i] = min(W[i], W[i + 1] + 2.0 * a[i] * (g[i + 1] - g[i]))
+                    W0[i] = min(W0[i], c + 2.0 * self.a_all * dist)
+        # The reach D of a step next to each cell: first the piece's longest step; then, where asked
+        # (support_growth), 1.25 lam T times the fastest the last pass's bound allows within twice that
+        # reach (every step that reaches the cell's window has its midpoint there), three times.
+        Dc = np.full(mids.size, D)
+        for _ in range(3 if self.support_growth else 1):
+            a = self._cell_growth(g, mids, k, Dc)
+            W = self._passes(W0.copy(), g, a)
+            if not self.support_growth:
+                break
+            top = np.sqrt(np.maximum(np.maximum(W[1:], W[:-1]), 0.0))
+            new_dc = Dc.copy()
+            for i in range(mids.size):
+                lo = int(np.searchsorted(g, g[i] - 2.0 * Dc[i], side="left"))
+                hi = int(np.searchsorted(g, g[i + 1] + 2.0 * Dc[i], side="right"))
+                v = float(np.max(top[max(lo - 1, 0):min(hi, mids.size)]))
+                new_dc[i] = min(Dc[i], 1.25 * 1.2 * T * v)
+            Dc = new_dc
+        self.a_cell = a
         self.W = W
+
+    def _cell_growth(self, g, mids, k, Dc):
+        a = np.full(mids.size, self.a_all)
+        if self.support_growth:
+            # c' - c <= g . u' (c' = d' . u' = d . u' + g . u'), u' the later chord's direction: the box's
+            # support h(u') = A_x |u'_x| + A_y |u'_y|, a norm, so h of the chord's mean tangent is at most
+            # lam times the largest h(t) of the tangents it spans (likewise c - c' <= -g . u).
+            for i in range(mids.size):
+                lo, hi = g[i] - Dc[i], g[i + 1] + Dc[i]
+                lam = self.lam_over(lo, hi)
+                if math.isfinite(lam):
+                    a[i] = min(self.a_all, lam * self.support_over(lo, hi))
+        for i, kk in enumerate(k):
+            # The piece's own ends are rest on the line: only a joint with another segment needs D.
+            lo_ok = kk == 0 or g[i] >= self.start[kk] + Dc[i]
+            hi_ok = kk == len(self.segs) - 1 or g[i + 1] <= self.start[kk + 1] - Dc[i]
+            if not self.is_arc[kk] and lo_ok and hi_ok:
+                a[i] = self.a_line[kk]
+        self.coupled = {}  # cell -> (forward a(w), backward a(w)) where the turn couples to the growth
+        if self.support_growth:
+            self._couple(g, mids, k)
+        return a
+
+    def _passes(self, W, g, a):
+        for i in range(1, g.size):  # forward and backward passes: the cone from every source
+            if i - 1 in self.coupled:
+                W[i] = min(W[i], self._phi(self.coupled[i - 1][0], W[i - 1], g[i] - g[i - 1]))
+            else:
+                W[i] = min(W[i], W[i - 1] + 2.0 * a[i - 1] * (g[i] - g[i - 1]))
+        for i in range(g.size - 2, -1, -1):
+            if i in self.coupled:
+                W[i] = min(W[i], self._phi(self.coupled[i][1], W[i + 1], g[i + 1] - g[i]))
+            else:
+                W[i] = min(W[i], W[i + 1] + 2.0 * a[i] * (g[i + 1] - g[i]))
+        return W
+
+    @staticmethod
+    def _phi(a_of_w, W: float, dm: float, n: int = 32) -> float:
+        """max over w <= W of w + 2 a(w) dm, a decreasing: at most w_{j+1} + 2 a(w_j) dm on each interval."""
+        if not math.isfinite(W):
+            return W
+        ws = np.linspace(0.0, W, n + 1)
+        return max(float(ws[j + 1]) + 2.0 * dm * a_of_w(float(ws[j])) for j in range(n))
+
+    def _lp(self, tau, nu, nmin: float) -> float:
+        """max x . tau over the box |x_j| <= A_j with x . nu >= nmin; -inf when empty."""
+        bx, by = self.box
+        best = -math.inf
+        for x in ((bx, by), (bx, -by), (-bx, by), (-bx, -by)):
+            if x[0] * nu[0] + x[1] * nu[1] >= nmin:
+                best = max(best, x[0] * tau[0] + x[1] * tau[1])
+        for j, (b0, b1) in enumerate(((bx, by), (by, bx))):  # edges x_j = +-b0, the other coordinate free
+            for e in (b0, -b0):
+                nj, no = (nu[0], nu[1]) if j == 0 else (nu[1], nu[0])
+                if abs(no) < 1e-300:
+                    continue
+                o = (nmin - nj * e) / no
+                if abs(o) <= b1:
+                    x = (e, o) if j == 0 else (o, e)
+                    best = max(best, x[0] * tau[0] + x[1] * tau[1])
+        return best
+
+    def _couple(self, g, mids, k) -> None:
+        """Cells deep inside an arc, where every pair of consecutive steps with a midpoint in the cell has its
+        three samples on the arc: there the chords' turn psi = (alpha + alpha') / 2 >= (c + c') / (2 r), so the
+        second difference's component toward the centre is (c + c') sin(psi / 2) >= 2 M sin(M / (2 r)),
+        M = (c + c') / 2 >= the smaller chord, and along the bisector (c' - c) cos(psi / 2): the growth is the
+        box's largest component along the tangent given that normal one (an LP), over the cell's tangents."""
+        T, A = self.T, self.a_all
+        if getattr(self, "_coupled_cache", None) is not None:
+            self.coupled = self._coupled_cache
+            return
+        for i, kk in enumerate(k):
+            if not self.is_arc[kk]:
+                continue
+            s = self.segs[kk]
+            r = s.radius_m
+            vcap = self.v_over(self.start[kk], self.start[kk + 1])
+            vtop = math.sqrt(r * (self.box[0] + self.box[1]))  # the largest curvature cap anywhere on it
+            if math.isfinite(vcap):
+                vtop = max(vcap, min(vtop, max(self.cap[kk], vcap)))
+            lmax = 1.05 * T * vtop
+            if lmax > 0.3 * r:
+                continue
+            if not (g[i] >= self.start[kk] + 2.5 * lmax and g[i + 1] <= self.start[kk + 1] - 2.5 * lmax):
+                continue
+            sg = 1.0 if s.sweep_rad > 0 else -1.0
+            phi = s.start_angle_rad + sg * (mids[i] - self.start[kk]) / r  # position angle about the centre
+            # The bisector of a pair's chords is the tangent at its middle sample, within half a step of
+            # either midpoint: within delta of the cell's middle tangent. Read at five angles across
+            # that spread, each within delta / 4 of every angle it stands for (x . tau and x . nu move by
+            # at most |A| delta / 4 there).
+            delta = 0.5 * ((g[i + 1] - g[i]) + lmax) / r
+            cosh = math.cos(lmax / (2.0 * r))
+            frames = []
+            for j in (-2, -1, 0, 1, 2):
+                ph = phi + sg * 0.5 * j * delta
+                frames.append(((-sg * math.sin(ph), sg * math.cos(ph)), (-math.cos(ph), -math.sin(ph))))
+            margin = 0.25 * A * delta
+
+            # a(w) on a table of w (decreasing in w: read at the table's node at or below w).
+            w_hi = 1.5 * vtop * vtop
+            w_tab = np.linspace(0.0, w_hi, 65)
+
+            def table(sign, frames=frames, margin=margin, cosh=cosh, r=r, w_tab=w_tab):
+                out = [A]
+                for w in w_tab[1:]:
+                    c = T * math.sqrt(w)
+                    nmin = 2.0 * c * math.sin(c / (2.0 * r)) / (T * T)
+                    v = max(self._lp((sign * tf[0], sign * tf[1]), nf, nmin - margin) for tf, nf in frames)
+                    out.append(0.0 if v == -math.inf else max(0.0, min(A, (v + margin) / cosh)))
+                return np.asarray(out)
+
+            def make(sign, lmax=lmax, w_tab=w_tab, w_hi=w_hi):
+                tab = table(sign)
+
+                def a_raw(w):
+                    if w >= w_hi:
+                        return float(tab[-1])
+                    return float(tab[min(max(int(w / w_hi * 64.0), 0), 64)])
+
+                def a_of_w(w):
+                    # The left state of an increment lies within eps of any point of it (eps = 2 a D):
+                    # a is read there, iterated down from eps = 2 A D.
+                    eps = 2.0 * A * lmax
+                    for _ in range(4):
+                        eps = 2.0 * a_raw(max(w - eps, 0.0)) * lmax
+                    return a_raw(max(w - eps, 0.0))
+                return a_of_w
+            self.coupled[i] = (make(1.0), make(-1.0))
+        self._coupled_cache = self.coupled
+
 
     def u2(self, m: float) -> float:
         """The cone bound on (c / T)^2 of a step whose midpoint is m."""
@@ -218,12 +397,13 @@ class _Piece:
         return n
 
 
-def cone_piece_steps(segs, caps, T, box, vmax, blend_cap: bool = True) -> int:
-    return _Piece(segs, caps, T, box, vmax, blend_cap=blend_cap).steps()
+def cone_piece_steps(segs, caps, T, box, vmax, blend_cap: bool = True, support_growth: bool = False) -> int:
+    return _Piece(segs, caps, T, box, vmax, blend_cap=blend_cap, support_growth=support_growth).steps()
 
 
 def cone_locus_time(locus, caps: Optional[Sequence[float]], T: float, box: Tuple[float, float],
-                    vmax: Tuple[float, float], corners: Sequence[int] = (), blend_cap: bool = True) -> float:
+                    vmax: Tuple[float, float], corners: Sequence[int] = (), blend_cap: bool = True,
+                    support_growth: bool = False) -> float:
     """The bound (s) over a locus cut at the given corner segment indices (a joint passed at rest:
     one period each, the rest sample)."""
     segs = list(locus.segments)
@@ -232,7 +412,7 @@ def cone_locus_time(locus, caps: Optional[Sequence[float]], T: float, box: Tuple
     total = 0
     for a, b in zip(cuts[:-1], cuts[1:]):
         if b > a:
-            total += cone_piece_steps(segs[a:b], caps[a:b], T, box, vmax, blend_cap)
+            total += cone_piece_steps(segs[a:b], caps[a:b], T, box, vmax, blend_cap, support_growth)
     return T * (total + len(corners))
 
 
@@ -283,6 +463,7 @@ def main() -> None:
         print(json.dumps({"plan_s": p.duration_s, "certificate_s": p.sampled_limit_s,
                           "cone_s": cone_locus_time(locus, caps, T, box, vmax, corners),
                           "cone_blends_uncapped_s": cone_locus_time(locus, caps, T, box, vmax, corners, False),
+                          "cone_support_s": cone_locus_time(locus, caps, T, box, vmax, corners, support_growth=True),
                           "segments": locus.segment_count, "planner_speed_cap": p.speed_cap}))
 
 
