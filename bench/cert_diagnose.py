@@ -10,7 +10,7 @@ each contour block, the plan's steps, the model's count, and the steps that brea
 they lie: within a line, on a line next to an arc (the leads' domain), within one arc, across a
 line-arc joint, across two or more joints.
 
-    .venv/bin/python bench/cert_diagnose.py FILE [KEY=VALUE ...] [--worst N]
+    .venv/bin/python bench/cert_diagnose.py FILE [[TABLE.]KEY=VALUE ...] [--worst N]
 """
 from __future__ import annotations
 
@@ -177,10 +177,11 @@ def main() -> None:
     ap.add_argument("set", nargs="*", metavar="KEY=VALUE")
     ap.add_argument("--worst", type=int, default=3)
     a = ap.parse_args()
-    overrides = {"program": a.file}
-    for kv in a.set:
+    overrides = {"": {"program": a.file}}
+    for kv in a.set:  # KEY=VALUE at the top level, TABLE.KEY=VALUE in a table (robot_a.amax=[1, 1])
         k, v = kv.split("=", 1)
-        overrides[k] = json.loads(v)
+        table, _, key = k.rpartition(".")
+        overrides.setdefault(table, {})[key] = json.loads(v)
     got = []
     planner = program._planner()
 
@@ -191,7 +192,7 @@ def main() -> None:
         return p
 
     program._planner = lambda: plan
-    program.plan(program.SCHEMA.load(overrides={"": overrides}))
+    program.plan(program.SCHEMA.load(overrides=overrides))
     for locus, kw, p in got:
         if locus.segment_count == 1 and locus.segments[0].kind == _core.SegmentKind.Line:
             continue

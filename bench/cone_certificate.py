@@ -26,7 +26,7 @@ Nothing of the continuous profile is used: a relaxation of the sampled problem p
 proven here: each step's reach is found by bisection (the allowed lengths taken as an interval), and
 a step that turns by more than 0.58 rad (half that one way) is taken as no longer than D.
 
-    .venv/bin/python bench/cone_certificate.py FILE [KEY=VALUE ...] [--speed-cap-off]
+    .venv/bin/python bench/cone_certificate.py FILE [[TABLE.]KEY=VALUE ...] [--speed-cap-off]
 
 plans the program (its own settings and KEY=VALUE top-level overrides) and prints, per motion block,
 the plan's duration, the C++ sampled certificate, this bound, this bound with the blend arcs held
@@ -441,10 +441,11 @@ def main() -> None:
     ap.add_argument("set", nargs="*", metavar="KEY=VALUE")
     ap.add_argument("--speed-cap-off", action="store_true", help="plan with the planner's curvature cap off")
     a = ap.parse_args()
-    overrides = {"program": a.file}
-    for kv in a.set:
+    overrides = {"": {"program": a.file}}
+    for kv in a.set:  # KEY=VALUE at the top level, TABLE.KEY=VALUE in a table (robot_a.amax=[1, 1])
         k, v = kv.split("=", 1)
-        overrides[k] = json.loads(v)
+        table, _, key = k.rpartition(".")
+        overrides.setdefault(table, {})[key] = json.loads(v)
     got = []
     planner = program._planner()
 
@@ -455,7 +456,7 @@ def main() -> None:
         return p
 
     program._planner = lambda: plan
-    program.plan(program.SCHEMA.load(overrides={"": overrides}))
+    program.plan(program.SCHEMA.load(overrides=overrides))
     for locus, kw, p in got:
         box, vmax = _relative(kw, p)
         corners = [int(locus.segment_at(c)) for c in locus.corners()]
