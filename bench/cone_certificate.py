@@ -139,8 +139,10 @@ class _Piece:
             t = 0.5 * t
         return 1.0 / math.cos(t) if t < 0.58 else math.inf
 
-    def v_over(self, a: float, b: float) -> float:
-        """Least cap over [a, b] (arc length): feeds, line speeds, arcs' curvature limits."""
+    def v_over(self, a: float, b: float, step: bool = False) -> float:
+        """Least cap over [a, b] (arc length): feeds, line speeds, arcs' curvature limits. For a step
+        (`step`, with support_growth) a programmed arc's limit counts only when the step lies on it:
+        verify checks it on steps with both samples on one programmed arc."""
         k0 = max(int(np.searchsorted(self.start, a, side="right")) - 1, 0)
         k1 = min(int(np.searchsorted(self.start, b, side="left")) - 1, len(self.segs) - 1)
         k1 = max(k1, k0)
@@ -149,6 +151,9 @@ class _Piece:
         for k in range(k0, k1 + 1):
             s = self.segs[k]
             v = min(v, self.cap[k])
+            if self.capped[k] and step and self.support_growth and not s.blend and (
+                    a < self.start[k] or b > self.start[k + 1]):
+                continue
             if self.capped[k]:
                 r = s.radius_m
                 ua = min(max(a - self.start[k], 0.0), s.length_m)
@@ -157,6 +162,12 @@ class _Piece:
                 f = _arc_f_min(s.start_angle_rad + sg * ua / r, s.start_angle_rad + sg * ub / r, bx, by)
                 v = min(v, math.sqrt(r * f))
         return v
+
+    def v_feed_over(self, a: float, b: float) -> float:
+        """Least feed and line-speed cap over [a, b], without the arcs' curvature limits."""
+        k0 = max(int(np.searchsorted(self.start, a, side="right")) - 1, 0)
+        k1 = max(min(int(np.searchsorted(self.start, b, side="left")) - 1, len(self.segs) - 1), k0)
+        return min(self.cap[k0:k1 + 1])
 
     def _grid(self) -> None:
         """Nodes of the cone bound W (m^2/s^2) and the growth a of each cell between them."""
@@ -195,6 +206,14 @@ class _Piece:
                     continue
                 extra = 0.0 if not self.is_arc[kk] else 2.0 * self.a_all * (p1 - p0)
                 lam0 = self.lam_over(p0 - D, p1 + D)
+                if self.support_growth and self.is_arc[kk] and not self.segs[kk].blend:
+                    # verify holds to a programmed arc's curvature limit only the steps with both samples
+                    # on it: a sub-arc within a covering step's length of its ends is no source.
+                    reach = 1.2 * T * v
+                    if p0 < self.start[kk] + reach or p1 > self.start[kk + 1] - reach:
+                        v = min(self.cap[kk], self.v_feed_over(p0, p1))
+                        if not math.isfinite(v):
+                            continue
                 if self.support_growth:
                     # The step that covers the least cap's point has c <= T v and, if its arc length is
                     # within l1 = 1.2 T v, its arc over chord within that of the window l1 around the source.
@@ -210,9 +229,11 @@ class _Piece:
                     dist = max(p0 - g[i], g[i] - p1, 0.0)
                     W0[i] = min(W0[i], c + 2.0 * self.a_all * dist)
         # The reach D of a step next to each cell: first the piece's longest step; then, where asked
-        # (support_growth), 1.25 lam T times the fastest the last pass's bound allows within twice that
+        # (support_growth), 1.9 T times the fastest the last pass's bound allows within twice that
         # reach (every step that reaches the cell's window has its midpoint there), three times.
-        Dc = np.full(mids.size, D)
+        # A pair of steps whose midpoints bracket s has its samples within 1.5 longest steps of s: the
+        # reach is 1.5 * 1.2 T v and more (last stop's 1.25 * 1.2 T v is kept without support_growth).
+        Dc = np.full(mids.size, D * (1.9 / 1.5 if self.support_growth else 1.0))
         for _ in range(3 if self.support_growth else 1):
             a = self._cell_growth(g, mids, k, Dc)
             W = self._passes(W0.copy(), g, a)
@@ -224,7 +245,7 @@ class _Piece:
                 lo = int(np.searchsorted(g, g[i] - 2.0 * Dc[i], side="left"))
                 hi = int(np.searchsorted(g, g[i + 1] + 2.0 * Dc[i], side="right"))
                 v = float(np.max(top[max(lo - 1, 0):min(hi, mids.size)]))
-                new_dc[i] = min(Dc[i], 1.25 * 1.2 * T * v)
+                new_dc[i] = min(Dc[i], 1.9 * T * v)
             Dc = new_dc
         self.a_cell = a
         self.W = W
@@ -372,7 +393,8 @@ class _Piece:
         lam = min(self.lam_over(S, S + ln), 1.2)
         if lam >= 1.2:
             return ln <= self.D  # a step that turns this much: only its reach bounds it
-        lim = lam * self.T * min(self.v_over(S, min(S + ln, self.L)), math.sqrt(max(self.u2(S + 0.5 * ln), 0.0)))
+        lim = lam * self.T * min(self.v_over(S, min(S + ln, self.L), step=True),
+                                 math.sqrt(max(self.u2(S + 0.5 * ln), 0.0)))
         return ln <= lim
 
     def steps(self) -> int:
@@ -382,7 +404,7 @@ class _Piece:
             # l^2 <= lam^2 T^2 (U(S)^2 + a l): U^2 moves by at most 2 a per metre, the midpoint l / 2 on.
             q, u = (1.2 * T) ** 2, max(self.u2(S), 0.0)
             hi = 0.5 * (q * self.a_all + math.sqrt((q * self.a_all) ** 2 + 4.0 * q * u)) + 1e-15
-            hi = min(hi, 1.2 * T * self.v_over(S, S), self.D)
+            hi = min(hi, 1.2 * T * (self.v_feed_over(S, S) if self.support_growth else self.v_over(S, S)), self.D)
             res = max(hi * 1e-6, self.a_all * T * T / 1024.0)
             if self.allowed(S, hi):
                 step = hi
