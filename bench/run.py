@@ -25,10 +25,11 @@ if str(HERE) not in sys.path:
 
 from common import ROW_KEYS, SIZES, missing  # noqa: E402
 
-#: The measurement modules, in the order of issue 5's parts 1-6, the whole programs (issue 12), the
-#: NLP references of issues 13 and 14, then issue 14's placement sweep.
-MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory", "program", "split", "jerk_vs_nlp",
-           "coop_vs_nlp", "coop_sweep")
+#: The measurement modules, in the order of issue 5's parts 1-6, the whole programs (issue 12) and the
+#: command users run on them end to end, the NLP references of issues 13 and 14, then issue 14's
+#: placement sweep.
+MODULES = ("profiles", "belt_sim", "path_timing", "vibration", "scaling", "memory", "program", "cli", "split",
+           "jerk_vs_nlp", "coop_vs_nlp", "coop_sweep")
 
 
 def machine() -> Dict[str, object]:

@@ -531,6 +531,7 @@ def interpolate_quartic(knots: npt.ArrayLike, segment_time_s: float, sample_time
 
 # ---- CSV text ------------------------------------------------------------------------------
 def csv_rows(data: npt.ArrayLike, significant_digits: int) -> bytes: ...
+def csv_parse_rows(text: bytes, columns: int) -> Optional[npt.NDArray[np.float64]]: ...
 
 # ---- joint servo (3.9) -----------------------------------------------------------------------
 class JointServoParams:

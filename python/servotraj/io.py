@@ -406,6 +406,28 @@ class CsvWriter:
         self.close()
 
 
+# The ASCII characters other than '\n' at which str.splitlines ends a line.
+_OTHER_BREAKS = re.compile(rb"[\r\x0b\x0c\x1c\x1d\x1e]")
+
+
+def _peel_header(text: bytes) -> Optional[Tuple[List[str], bytes]]:
+    """(the header names, the text after the header line) when the first line of ``text`` is ASCII
+    and ended by '\n' alone (so splitlines would cut it there too); None otherwise."""
+    end = text.find(b"\n")
+    if end < 0 or not text[:end].isascii() or _OTHER_BREAKS.search(text, 0, end):
+        return None
+    return text[:end].decode("ascii").strip().split(","), text[end + 1:]
+
+
+def _fast_rows(text: bytes, columns: int) -> Optional[np.ndarray]:
+    """The rows of ``text`` as the core reads the writer's text (:func:`_core.csv_parse_rows`), or
+    None where any line is written otherwise: then the general reader (np.loadtxt) reads it, with
+    its refusals and messages."""
+    from . import _core
+
+    return _core.csv_parse_rows(text, columns) if text else None
+
+
 def read_csv_chunks(path: Path | str, max_bytes: Optional[int] = None) -> Iterator[Dict[str, np.ndarray]]:
     """A CSV written by :func:`write_csv` as dicts of column name -> numpy array, a few MB of text
     at a time, for a file of at most ``max_bytes`` (default MAX_STREAMED_PLAN_BYTES): whole rows,
@@ -436,6 +458,20 @@ def read_csv_chunks(path: Path | str, max_bytes: Optional[int] = None) -> Iterat
             text = rest + block
             cut = text.rfind(b"\n") + 1 if block else len(text)
             text, rest = text[:cut], text[cut:]
+            if not header:
+                peeled = _peel_header(text)
+                if peeled is not None:
+                    header, text = peeled
+                    if not all(name.strip() for name in header):
+                        raise bad("no header line")
+            if header:
+                data = _fast_rows(text, len(header))
+                if data is not None:  # the writer's own text: the rows np.loadtxt would give, to the bit
+                    rows += data.shape[0]
+                    yield {name: data[:, i] for i, name in enumerate(header)}
+                    if not block:
+                        break
+                    continue
             try:
                 lines = text.decode("utf-8").splitlines()
             except UnicodeDecodeError as e:
@@ -473,7 +509,13 @@ def read_csv(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> dict:
     Raises ValueError for an empty file, a missing header, no data rows or ragged rows, and
     InputError for a file that is not regular or larger than ``max_bytes``.
     """
-    lines = read_input_bytes(path, "CSV file", max_bytes).decode("utf-8").splitlines()
+    text = read_input_bytes(path, "CSV file", max_bytes)
+    peeled = _peel_header(text)
+    if peeled is not None and all(name.strip() for name in peeled[0]):
+        data = _fast_rows(peeled[1], len(peeled[0]))
+        if data is not None and data.shape[0]:
+            return {name: data[:, i] for i, name in enumerate(peeled[0])}
+    lines = text.decode("utf-8").splitlines()
     header = (lines[0] if lines else "").strip().split(",")
     rows = [line for line in lines[1:] if line.strip()]
     if not header or not all(name.strip() for name in header):
@@ -488,11 +530,25 @@ def read_csv(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> dict:
     return {name: data[:, i] for i, name in enumerate(header)}
 
 
+def _plain_numbers(values: Sequence[Any]) -> bool:
+    """Whether every item is a finite float or an int (of exactly those types: no bool, no numpy)."""
+    if not all(type(v) is float or type(v) is int for v in values):
+        return False
+    try:
+        return all(map(math.isfinite, values))
+    except OverflowError:  # an int too large for a float: finite, but left to the item by item path
+        return False
+
+
 def jsonable(value: Any) -> Any:
     """Convert numpy scalars and arrays to JSON types; non-finite floats become None."""
     if isinstance(value, Mapping):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
+        # A list of plain finite floats and ints (a blend arc; a program's summary holds tens of
+        # thousands) comes out as it is: the same list the loop below makes, without a call per item.
+        if _plain_numbers(value):
+            return list(value)
         return [jsonable(v) for v in value]
     if isinstance(value, np.ndarray):
         return jsonable(value.tolist())
@@ -508,9 +564,84 @@ def jsonable(value: Any) -> Any:
 
 def write_json(path: Path | str, data: Mapping[str, Any]) -> None:
     """Write ``data`` as indented JSON, strict (no NaN)."""
+    value = jsonable(data)
+    try:
+        text = _indented_json(value)
+    except _NotPlain:
+        text = json.dumps(value, indent=2, allow_nan=False)
     with open(path, "w", encoding="utf-8") as f:
-        json.dump(jsonable(data), f, indent=2, allow_nan=False)
+        f.write(text)
         f.write("\n")
+
+
+class _NotPlain(Exception):
+    """A value _indented_json leaves to the json module (a non-finite float, a key that is no string, ...)."""
+
+
+_json_str = json.encoder.encode_basestring_ascii
+_SCALARS = (str, int, float, type(None))
+
+
+def _json_scalar(v: Any) -> str:
+    # In json.encoder's order (bool before int); its C string encoder, int and float repr.
+    if isinstance(v, str):
+        return _json_str(v)
+    if v is None:
+        return "null"
+    if v is True:
+        return "true"
+    if v is False:
+        return "false"
+    if isinstance(v, int):
+        return int.__repr__(v)
+    if isinstance(v, float) and math.isfinite(v):
+        return float.__repr__(v)
+    raise _NotPlain
+
+
+def _indented_json(value: Any) -> str:
+    """``json.dumps(value, indent=2, allow_nan=False)``, the same text: the json module writes an
+    indented document in pure Python, item by item (a program's summary.json with its blend arcs
+    took it seconds); here a list of scalars is one join. _NotPlain for anything else than str keys
+    and str, int, float, bool, None, list, tuple and dict values."""
+    out: List[str] = []
+
+    def emit(v: Any, nl: str) -> None:
+        if isinstance(v, (list, tuple)):
+            if not v:
+                out.append("[]")
+                return
+            inner = nl + "  "
+            if _plain_numbers(v):  # repr is int's and float's own, as json writes them
+                out.append("[" + inner + ("," + inner).join(map(repr, v)) + nl + "]")
+                return
+            if all(isinstance(x, _SCALARS) for x in v):
+                out.append("[" + inner + ("," + inner).join(map(_json_scalar, v)) + nl + "]")
+                return
+            sep = "[" + inner
+            for x in v:
+                out.append(sep)
+                emit(x, inner)
+                sep = "," + inner
+            out.append(nl + "]")
+        elif isinstance(v, dict):
+            if not v:
+                out.append("{}")
+                return
+            inner = nl + "  "
+            sep = "{" + inner
+            for k, x in v.items():
+                if not isinstance(k, str):
+                    raise _NotPlain
+                out.append(sep + _json_str(k) + ": ")
+                emit(x, inner)
+                sep = "," + inner
+            out.append(nl + "}")
+        else:
+            out.append(_json_scalar(v))
+
+    emit(value, "\n")
+    return "".join(out)
 
 
 def read_json(path: Path | str, max_bytes: int = MAX_PLAN_BYTES) -> Any:

@@ -29,6 +29,14 @@ TEST_CASE("csv_rows writes every value as printf's %.*g, rows by '\\n', values b
   data.row(0) << 0.0, -0.0, 123.0;
   data.row(1) << 1e-5, 0.1 + 0.2, std::numeric_limits<double>::denorm_min();
   data.row(2) << std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 1e22;
+  // Integers either side of 10^digits (written as integers only below it) and large ones.
+  for (int k = 0; k <= 17; ++k) {
+    const double p = std::pow(10.0, k);
+    data.row(3 + 3 * k) << p - 1.0, -p, p + 1.0;
+    data.row(4 + 3 * k) << -(p - 1.0), p, -(p + 1.0);
+    data.row(5 + 3 * k) << std::nextafter(p, 0.0), std::nextafter(p, 2 * p), std::trunc(p / 3.0);
+  }
+  data.row(60) << 9007199254740993.0, 123456789012345678.0, -31964.0;
   for (int digits : {1, 6, 12, 17}) {
     std::string expected;
     for (Eigen::Index i = 0; i < data.rows(); ++i)

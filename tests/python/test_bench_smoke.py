@@ -29,6 +29,7 @@ MODULES = {
     "scaling": (),
     "memory": (),
     "program": (),
+    "cli": (),
     "split": (),
     "jerk_vs_nlp": ("casadi",),
     "coop_vs_nlp": ("casadi",),

@@ -160,3 +160,103 @@ def test_csv_written_and_read_in_pieces_is_the_whole_csv(tmp_path, monkeypatch):
     (tmp_path / "empty.csv").write_text("a,b,c\n")
     with pytest.raises(io.InputError, match="no data rows"):
         list(io.read_csv_chunks(tmp_path / "empty.csv"))
+
+
+# ---- the core's CSV reader and the fast JSON writer (ninth stop: the command users run) ----------
+
+#: Values where formatting and parsing go wrong first: signed zeros, the ends of the fixed notation,
+#: subnormals, the extremes, integers past 2**53, and ties at 12 and 17 significant digits
+#: (1234567890125 has 13 digits ending in 5; 2**-1074 and 0.5 are exact binary fractions).
+EDGE = [0.0, -0.0, 1e-5, -1e-5, 1e-4, 9.99999999999995e-5, 1e16, 1e17, 9999999999999998.0, 2.0 ** 53 + 2,
+        5e-324, -5e-324, 2.2250738585072014e-308, 2.225073858507201e-308, 1.7976931348623157e308,
+        -1.7976931348623157e308, 1234567890125.0, 1234567890135.0, 0.5, 2.5, 0.125, 0.1 + 0.2, 1 / 3,
+        123456789012.5, 0.0001234567890125, math.inf, -math.inf, 3.0, -7.0]
+
+
+def _bits(a):
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.int64)
+
+
+@pytest.mark.parametrize("precision", [12, 17])
+def test_csv_rows_writes_each_edge_value_as_python_percent_g(precision):
+    from servotraj import _core
+
+    data = np.array([EDGE], dtype=float)
+    expected = ",".join(f"%.{precision}g" % v for v in EDGE) + "\n"
+    assert _core.csv_rows(data, precision).decode() == expected
+
+
+def test_the_core_csv_reader_gives_np_loadtxt_s_arrays_to_the_bit(tmp_path, monkeypatch):
+    # What the writer writes, read back by the core and by np.loadtxt (the general path): the same
+    # bits, NaN and signed zeros included, at every precision, in one read or in pieces.
+    from servotraj import io
+
+    rng = np.random.default_rng(20261217)
+    cols = [rng.normal(size=2000) * 10.0 ** rng.integers(-320, 300, 2000) for _ in range(3)]
+    cols[0][:len(EDGE)] = EDGE
+    cols[1][:3] = [math.nan, -0.0, 0.0]
+    cols.append(np.arange(2000.0))
+    for precision in (6, 12, 17):
+        write_csv(tmp_path / "p.csv", ["a", "b", "c", "line"], cols, precision=precision)
+        lines = (tmp_path / "p.csv").read_text().splitlines()[1:]
+        general = np.loadtxt(lines, delimiter=",", ndmin=2)
+        fast = read_csv(tmp_path / "p.csv")
+        for i, name in enumerate(["a", "b", "c", "line"]):
+            assert np.array_equal(_bits(fast[name]), _bits(general[:, i]))
+        monkeypatch.setattr(io, "_CSV_READ_BYTES", 1000)
+        pieces = list(io.read_csv_chunks(tmp_path / "p.csv"))
+        assert len(pieces) > 10
+        for i, name in enumerate(["a", "b", "c", "line"]):
+            assert np.array_equal(_bits(np.concatenate([p[name] for p in pieces])), _bits(general[:, i]))
+        monkeypatch.undo()
+
+
+def test_the_core_csv_reader_leaves_every_other_text_to_the_general_reader():
+    from servotraj import _core
+
+    rows = _core.csv_parse_rows(b"1,-2.5e-3\nnan,-inf\n-0,4", 2)  # the last line without its '\n'
+    assert np.array_equal(_bits(rows), _bits([[1.0, -0.0025], [math.nan, -math.inf], [-0.0, 4.0]]))
+    for text in [b"1,2\n\n3,4\n", b"1,2\r\n", b"+1,2\n", b" 1,2\n", b"1,2,3\n", b"1\n", b"1,\n", b",1\n",
+                 b"1,2,\n", b"1e400,2\n", b"1e-400,2\n", b"Infinity,2\n", b"-nan,2\n", b"nan(1),2\n", b"0x1p3,2\n",
+                 b"1_0,2\n", b"1,2 # c\n", b"1.2.3,4\n", b"1e,2\n", b"--1,2\n", "1,\u00b2\n".encode()]:
+        assert _core.csv_parse_rows(text, 2) is None, text
+
+
+@pytest.mark.parametrize("body", [b"1,2\n3\n", b"1,2\n3,x\n", b"", b"\n\n", b"1,2\n\n3,4\r\n", b"1,2\n1,2,3\n",
+                                  b"a\n", b"1,2\n3,4\n"])
+def test_csv_reading_refuses_and_reads_as_the_general_reader_does(tmp_path, monkeypatch, body):
+    # The same refusals, with the same messages, and the same rows, with the core reader as without it.
+    from servotraj import io
+
+    path = tmp_path / "t.csv"
+    path.write_bytes((b"x,y\n" if body != b"" else b"") + body)
+
+    def outcome():
+        results = []
+        for read in (lambda: list(io.read_csv_chunks(path)), lambda: [io.read_csv(path)]):
+            try:
+                results.append([{k: _bits(v).tolist() for k, v in piece.items()} for piece in read()])
+            except (ValueError, io.InputError) as e:
+                results.append((type(e).__name__, str(e)))
+        return results
+
+    fast = outcome()
+    monkeypatch.setattr(io, "_fast_rows", lambda text, columns: None)
+    assert fast == outcome()
+
+
+def test_write_json_writes_json_dump_s_text(tmp_path):
+    from servotraj import io
+
+    rng = np.random.default_rng(7)
+    data = {"a": [int(i) for i in range(5)], "b": [[1, 0.1 + 0.2, -0.0, 1e16, 5e-324, 2 ** 70, 10 ** 400]] * 3,
+            "c": {"d": [], "e": {}, "f": [True, False, None, "x\u00e9\"\n"], "g": [{"h": 1.5}, [], [[]]]},
+            "é": np.array([1.0, np.inf, np.nan]), "n": np.int64(3), "r": rng.normal(size=(4, 3)), "t": (1, "2"),
+            "empty": "", "deep": [[[[1.0]]], {"x": [0.5, "s", None]}], 3: "int key", "f32": np.float32(0.1)}
+    write_json(tmp_path / "fast.json", data)
+    expected = json.dumps(io.jsonable(data), indent=2, allow_nan=False) + "\n"
+    assert (tmp_path / "fast.json").read_text(encoding="utf-8") == expected
+    assert io._indented_json([1.0, [2, "a"]]) == json.dumps([1.0, [2, "a"]], indent=2)
+    for odd in ([math.nan], [1, math.inf], {1: 2}, {"a": {2.5: 1}}, [object()]):  # left to the json module
+        with pytest.raises(io._NotPlain):
+            io._indented_json(odd)
