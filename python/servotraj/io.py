@@ -447,6 +447,7 @@ def read_csv_chunks(path: Path | str, max_bytes: Optional[int] = None) -> Iterat
         header: List[str] = []
         rest = b""
         rows = 0
+        start = 0  # the file's byte offset of ``text``, so that a decode error names its byte in the file
         while True:
             try:
                 block = f.read(_CSV_READ_BYTES)
@@ -458,10 +459,13 @@ def read_csv_chunks(path: Path | str, max_bytes: Optional[int] = None) -> Iterat
             text = rest + block
             cut = text.rfind(b"\n") + 1 if block else len(text)
             text, rest = text[:cut], text[cut:]
+            begun, start = start, start + len(text)
             if not header:
                 peeled = _peel_header(text)
                 if peeled is not None:
-                    header, text = peeled
+                    header, body = peeled
+                    begun += len(text) - len(body)
+                    text = body
                     if not all(name.strip() for name in header):
                         raise bad("no header line")
             if header:
@@ -475,7 +479,7 @@ def read_csv_chunks(path: Path | str, max_bytes: Optional[int] = None) -> Iterat
             try:
                 lines = text.decode("utf-8").splitlines()
             except UnicodeDecodeError as e:
-                raise bad(e) from None
+                raise bad(f"byte {begun + e.start} of the file ({text[e.start:e.start + 1]!r}) is not UTF-8") from None
             if not header:
                 if not lines:
                     if not block:

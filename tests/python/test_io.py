@@ -260,3 +260,20 @@ def test_write_json_writes_json_dump_s_text(tmp_path):
     for odd in ([math.nan], [1, math.inf], {1: 2}, {"a": {2.5: 1}}, [object()]):  # left to the json module
         with pytest.raises(io._NotPlain):
             io._indented_json(odd)
+
+
+def test_a_byte_that_is_not_utf_8_is_named_by_its_offset_in_the_file(tmp_path, monkeypatch):
+    # Regression (review): the header peeled off before decoding shifted the position the message
+    # quoted; it names the byte's offset in the file, in every block the file is read in.
+    from servotraj import io
+
+    rows = [f"{i},{2 * i}\n".encode() for i in range(60)]
+    rows[50] = b"5\xe90,100\n"
+    text = b"x,y\n" + b"".join(rows)
+    path = tmp_path / "t.csv"
+    path.write_bytes(text)
+    where = text.index(b"\xe9")
+    for block in (1 << 22, 64):
+        monkeypatch.setattr(io, "_CSV_READ_BYTES", block)
+        with pytest.raises(InputError, match=rf"byte {where} of the file \(b'\\xe9'\) is not UTF-8"):
+            list(io.read_csv_chunks(path))
