@@ -14,6 +14,7 @@ they replace, measured in this same run on the files just written:
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import resource
 import subprocess
@@ -21,7 +22,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Tuple
+
+import numpy as np
 
 HERE = Path(__file__).resolve().parent
 if str(HERE) not in sys.path:  # bench/common.py
@@ -51,14 +54,26 @@ def _cpu(fn) -> float:
     return time.process_time() - t
 
 
-def _read_general(path: Path) -> int:
-    """read_csv_chunks with the core parser turned off: the np.loadtxt path, same pieces."""
+def _read(path: Path) -> Tuple[int, str]:
+    """The rows read_csv_chunks gives, and a digest of every value's bits, in order."""
+    from servotraj import io
+
+    rows, digest = 0, hashlib.sha256()
+    for chunk in io.read_csv_chunks(path):
+        for column in chunk.values():
+            digest.update(np.ascontiguousarray(column, dtype=np.float64).tobytes())
+        rows += next(iter(chunk.values())).size
+    return rows, digest.hexdigest()
+
+
+def _read_general(path: Path) -> Tuple[int, str]:
+    """:func:`_read` with the core parser turned off: the np.loadtxt path, same pieces."""
     from servotraj import io
 
     saved = io._fast_rows
     io._fast_rows = lambda text, columns: None
     try:
-        return sum(next(iter(c.values())).size for c in io.read_csv_chunks(path))
+        return _read(path)
     finally:
         io._fast_rows = saved
 
@@ -73,10 +88,10 @@ def measure(path: Path, tmp: Path) -> Dict[str, Any]:
     r["verify"] = _child(["verify", str(out)])
     traj, summary_path = out / "trajectory.csv", out / "summary.json"
     r["csv_mb"], r["json_mb"] = traj.stat().st_size / 1e6, summary_path.stat().st_size / 1e6
-    rows: List[int] = []
-    r["read_core_s"] = _cpu(lambda: rows.append(sum(next(iter(c.values())).size for c in io.read_csv_chunks(traj))))
-    r["read_general_s"] = _cpu(lambda: rows.append(_read_general(traj)))
-    r["rows"] = rows
+    reads: List[Tuple[int, str]] = []
+    r["read_core_s"] = _cpu(lambda: reads.append(_read(traj)))
+    r["read_general_s"] = _cpu(lambda: reads.append(_read_general(traj)))
+    r["rows"], r["same_values"] = reads[0][0], reads[0] == reads[1]
     value = io.jsonable(json.loads(summary_path.read_text(encoding="utf-8")))
 
     def general() -> None:
@@ -112,7 +127,7 @@ def run(size: str = "full") -> List[Dict[str, Any]]:
         row(SECTION, name, "trajectory.csv read (io.read_csv_chunks), CPU", unit="s", servotraj=r["read_core_s"],
             anchor="np.loadtxt (its general path)", anchor_value=r["read_general_s"],
             ratio=r["read_general_s"] / max(r["read_core_s"], 1e-9),
-            note=f"{r['rows'][0]} rows, the same by both: {r['rows'][0] == r['rows'][1]}"),
+            note=f"{r['rows']} rows, every value's bits the same by both: {r['same_values']}"),
         row(SECTION, name, "summary.json written (io.write_json), CPU", unit="s", servotraj=r["json_core_s"],
             anchor="json.dump(indent=2)", anchor_value=r["json_general_s"],
             ratio=r["json_general_s"] / max(r["json_core_s"], 1e-9),

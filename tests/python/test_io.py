@@ -241,7 +241,9 @@ def test_csv_reading_refuses_and_reads_as_the_general_reader_does(tmp_path, monk
         return results
 
     fast = outcome()
+    # The general reader as it was: no core rows, and the header read from the decoded text.
     monkeypatch.setattr(io, "_fast_rows", lambda text, columns: None)
+    monkeypatch.setattr(io, "_peel_header", lambda text: None)
     assert fast == outcome()
 
 
