@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -108,7 +109,8 @@ def _plan_timed(path: Path, verify: bool = False) -> Dict[str, Any]:
     start, cpu = time.perf_counter(), time.process_time()
     p = program.plan(settings)
     out = {"planning_s": time.perf_counter() - start, "planning_cpu_s": time.process_time() - cpu,
-           "samples": int(p.t.size), "gap": p.optimality_gap, "lines": p.program.line_count}
+           "samples": int(p.t.size), "gap": p.optimality_gap, "lines": p.program.line_count,
+           "duration_s": p.duration_s, "limit_s": p.limit_s}
     if verify:
         start, cpu = time.perf_counter(), time.process_time()
         report = verify_plan(p.columns(), jsonable(p.summary()))
@@ -116,10 +118,11 @@ def _plan_timed(path: Path, verify: bool = False) -> Dict[str, Any]:
     return out
 
 
-def _plan_child(path: Path) -> Dict[str, Any]:
-    """program.plan on ``path`` in a fresh interpreter: its CPU time and the process's peak RSS
-    (VmHWM: imports, reading and planning; the planning's own memory is what a fresh process shows)."""
-    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--plan-child", str(path)],
+def _plan_child(path: Path, python: str = sys.executable) -> Dict[str, Any]:
+    """program.plan on ``path`` in a fresh interpreter (``python``: this one, or another build's): its
+    CPU time and the process's peak RSS (VmHWM: imports, reading and planning; the planning's own
+    memory is what a fresh process shows)."""
+    proc = subprocess.run([python, str(Path(__file__).resolve()), "--plan-child", str(path)],
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     for line in proc.stdout.splitlines():
         if line.startswith(PLAN_TAG):
@@ -161,6 +164,40 @@ def _cli_child(path: Path) -> Dict[str, Any]:
         if out["status"] == 0:
             out["verify"] = _child("--verify-child", str(Path(tmp) / "out"))
     return out
+
+
+#: Another build's interpreter (a venv's bin/python) to time the size test against in the same run.
+BEFORE_ENV = "SERVOTRAJ_BENCH_BEFORE_PYTHON"
+#: Fresh processes of each build, alternated: before, after, before, after, ...
+BEFORE_AFTER_RUNS = 3
+
+
+def _before_after(path: Path, case: str) -> List[Dict[str, Any]]:
+    """Rows: the size test's planning in fresh processes of the build named by $SERVOTRAJ_BENCH_BEFORE_PYTHON
+    and of this one, alternated in one run (on a shared machine only a ratio measured so compares):
+    the best CPU of each, their ratio, and whether the plans agree (duration and limit)."""
+    from common import missing, row
+
+    what = "planning time (program.plan), fresh process, this build / the before build, CPU"
+    before = os.environ.get(BEFORE_ENV, "")
+    if not before:
+        return [missing(SECTION, case, what, f"set {BEFORE_ENV} to another build's python to compare")]
+    runs: Dict[str, List[Dict[str, Any]]] = {"before": [], "after": []}
+    for _ in range(BEFORE_AFTER_RUNS):
+        for who, python in (("before", before), ("after", sys.executable)):
+            r = _plan_child(path, python)
+            if r["status"] != 0:
+                return [missing(SECTION, case, what, f"{who} build exit {r['status']}: {r.get('output', '')}")]
+            runs[who].append(r)
+    b = min(runs["before"], key=lambda r: r["planning_cpu_s"])
+    a = min(runs["after"], key=lambda r: r["planning_cpu_s"])
+    same = "duration_s" in b and (a["duration_s"], a["limit_s"]) == (b["duration_s"], b["limit_s"])
+    load = " ".join(f"{x:.1f}" for x in os.getloadavg())
+    return [row(SECTION, case, what, unit="s", servotraj=a["planning_cpu_s"], anchor="before build",
+                anchor_value=b["planning_cpu_s"], ratio=a["planning_cpu_s"] / b["planning_cpu_s"],
+                note=f"best of {BEFORE_AFTER_RUNS} alternated runs each; wall {a['planning_s']:.2f} s / "
+                f"{b['planning_s']:.2f} s; peak RSS {a.get('peak_mib', 0):.0f} / {b.get('peak_mib', 0):.0f} MiB; "
+                f"{'same duration and limit' if same else 'PLANS DIFFER (duration or limit)'}; load {load}")]
 
 
 def _jerk_steps_growth() -> List[Dict[str, Any]]:
@@ -241,6 +278,8 @@ def run(size: str = "full") -> List[Dict[str, Any]]:
                         f"{fresh['planning_s']:.2f} s"))
         rows.append(row(SECTION, case, "peak RSS of that process (import, read, plan)", unit="MiB",
                         servotraj=fresh.get("peak_mib"), note=f"goal <= {GOAL_PEAK_MIB:g} MB"))
+    if size != "tiny":
+        rows += _before_after(path, case)
     rows.append(row(SECTION, case, "independent verification (verify_plan), CPU", unit="s",
                     servotraj=whole["verify_cpu_s"], note=f"wall {whole['verify_s']:.2f} s; "
                     f"{'verified' if whole['verified'] else 'FAILS its verification'}"))

@@ -5,6 +5,7 @@
 #include "servotraj/blend.hpp"
 #include "servotraj/g2_blend.hpp"
 #include "servotraj/locus.hpp"
+#include "servotraj/locus_columns.hpp"
 
 namespace py = pybind11;
 
@@ -85,6 +86,19 @@ void bind_locus(py::module_& m) {
         return "<Locus " + std::to_string(l.segment_count()) + " segments, length " + std::to_string(l.length()) +
                " m>";
       });
+
+  m.def("append_moves", &append_moves, py::arg("locus"), py::arg("ends"), py::arg("kinds"), py::arg("centers"),
+        py::arg("radius_tol_m"), py::arg("tags"),
+        "Append one move a row (ends (n, 2); kinds 0 line, 1 clockwise arc, 2 counter-clockwise arc about "
+        "centers (n, 2) within radius_tol_m; tags): as line_to / arc_to one by one; a refused move raises "
+        "InputError 'line <tag>: ...'");
+  m.def("segment_tags", &segment_tags, py::arg("locus"),
+        "Each segment's tag (e.g. its G-code source line; -1 for none), as one int array");
+  m.def("segment_blends", &segment_blends, py::arg("locus"),
+        "Each segment's blend flag (inserted by blend_corners or smooth_curvature), as one bool array");
+  m.def("locus_blend_arcs", &locus_blend_arcs, py::arg("locus"),
+        "The blend arcs (blend pieces that are circular arcs), one row each: segment index, centre x, "
+        "centre y, radius, start angle, signed sweep (m, rad); shape (n, 6)");
 
   py::class_<BlendedLocus>(m, "BlendedLocus", "A blended locus with what was done at each interior joint of the input")
       .def_readonly("locus", &BlendedLocus::locus, "the blended path (blend arcs have blend = True)")

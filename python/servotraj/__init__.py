@@ -76,3 +76,8 @@ __all__ += ["sampled_reach"]
 from ._core import chord_samples  # noqa: E402,F401,I001
 
 __all__ += ["chord_samples"]
+
+# A locus to and from columns (program planning, contours of 40 000 segments), apart as above.
+from ._core import append_moves, locus_blend_arcs, segment_blends, segment_tags  # noqa: E402,F401,I001
+
+__all__ += ["append_moves", "locus_blend_arcs", "segment_blends", "segment_tags"]

@@ -12,10 +12,12 @@ A program (:func:`servotraj.gcode.read_program`) is a sequence of blocks, in ord
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
+import numpy as np
+
 from . import _core
-from .errors import InputError
 from .gcode import Move, Program
 
 __all__ = ["Block", "blend_arcs", "blocks_of", "contour_locus"]
@@ -69,12 +71,11 @@ class Block:
 def blend_arcs(locus: Any, seg_lines: Sequence[int]) -> List[List[float]]:
     """The blend arcs of a planned locus (segments that blending inserted), each as [the source line
     of the segment it carries (the one it leaves), centre x, centre y, radius, start angle, sweep]."""
-    out: List[List[float]] = []
-    for seg, line in zip(locus.segments, seg_lines):
-        if seg.blend and getattr(seg.kind, "name", "") == "Arc":
-            out.append([int(line), float(seg.center[0]), float(seg.center[1]), float(seg.radius_m),
-                        float(seg.start_angle_rad), float(seg.sweep_rad)])
-    return out
+    rows = _core.locus_blend_arcs(locus)  # one row each, from the core: a contour has tens of thousands
+    if rows.shape[0] == 0:
+        return []
+    lines = np.asarray(seg_lines)[rows[:, 0].astype(np.intp)]
+    return [[int(line), *row] for line, row in zip(lines.tolist(), rows[:, 1:].tolist())]
 
 
 def blocks_of(program: Program) -> List[Block]:
@@ -113,31 +114,17 @@ def blocks_of(program: Program) -> List[Block]:
 
 
 def contour_locus(moves: Sequence[Move]) -> "_core.Locus":
-    """The XY Locus of consecutive moves (m), each segment tagged with its source line where the
-    core supports tags (contract: ``Locus.line_to(to, tag=)``)."""
+    """The XY Locus of consecutive moves (m), each segment tagged with its source line: appended in one
+    core call (``_core.append_moves``, as ``line_to`` / ``arc_to`` move by move); a move the core refuses
+    raises InputError "line N: ..."."""
     locus = _core.Locus(list(moves[0].start[:2]))
-    tagged = _supports_tags()
-    for m in moves:
-        kw = {"tag": m.line} if tagged else {}
-        try:
-            if m.center is None:
-                locus.line_to(list(m.end[:2]), **kw)
-            else:
-                locus.arc_to(list(m.end[:2]), list(m.center), m.ccw, m.radius_tol_m, **kw)
-        except InputError as e:
-            raise InputError(f"line {m.line}: {e}") from None
+    n = len(moves)
+    flat = chain.from_iterable
+    ends = np.fromiter(flat(m.end for m in moves), dtype=float, count=3 * n).reshape(n, 3)[:, :2]
+    kinds = np.fromiter((0 if m.center is None else (2 if m.ccw else 1) for m in moves), dtype=np.int32, count=n)
+    centers = np.fromiter(flat((0.0, 0.0) if m.center is None else m.center for m in moves), dtype=float,
+                          count=2 * n).reshape(n, 2)
+    tol = np.fromiter((m.radius_tol_m for m in moves), dtype=float, count=n)
+    tags = np.fromiter((m.line for m in moves), dtype=np.int32, count=n)
+    _core.append_moves(locus, ends, kinds, centers, tol, tags)
     return locus
-
-
-_TAGS: Optional[bool] = None
-
-
-def _supports_tags() -> bool:
-    global _TAGS
-    if _TAGS is None:
-        try:
-            _core.Locus([0.0, 0.0]).line_to([1.0, 0.0], tag=1)
-            _TAGS = True
-        except TypeError:
-            _TAGS = False
-    return _TAGS

@@ -413,6 +413,14 @@ def read_program(path: Path | str, *, feeds_required: bool = True) -> Program:
             if trailing is None and raw.strip() != "%" and _has_content(raw):
                 trailing = number
             continue
+        # Most lines of a CAM program are a bare straight move ("G1 X1 Y2"): read as they stand, before
+        # the comment, blank and exponent passes, none of which can change them (no comment, '%',
+        # '/', '$', real-time command or exponent fits _STRAIGHT; blanks are allowed between words only).
+        fast = _read_straight_block(number, raw, st, prog)
+        if fast is not None:
+            first_content = False
+            prog.items.extend(fast[0])
+            continue
         stripped = raw.strip()
         if stripped.startswith("/"):
             prog.skipped_lines.append(number)
@@ -873,47 +881,85 @@ def _check_word_users(words: Dict[str, List[float]], gs: Sequence[float], ms: Se
         raise _Refusal("D word unused", "D word with no G41, G42 or G96 to use it (LinuxCNC refuses it)")
 
 
-# The common block of a CAM program, "[G0|G1]X..Y..Z..F.." (each word optional, in this order): a
-# straight move read without the general reader's word table and checks (a 40 000-line pocket
-# reads in about 60% of the time). Where such a block could do more than move (a pending G28/G30,
-# no motion mode or an arc mode, a negative F, a feed move with no F, a feed given in other units)
-# or has any other shape, nothing is changed and _read_block reads it, so the items and the state
-# are _read_block's own; the move itself is _move's.
-_STRAIGHT = re.compile(r"(?:G0*([01]))?(?:X([-+]?(?:\d+\.?\d*|\.\d+)))?(?:Y([-+]?(?:\d+\.?\d*|\.\d+)))?"
-                       r"(?:Z([-+]?(?:\d+\.?\d*|\.\d+)))?(?:F([-+]?(?:\d+\.?\d*|\.\d+)))?")
+# The common block of a CAM program, "[G0|G1]X..Y..Z..F.." (each word optional, in this order,
+# blanks between words allowed): a straight move read without the general reader's word table and
+# checks (a 40 000-line pocket reads in about a fifth of the time). Where such a block could do more
+# than move (a pending G28/G30, no motion mode or an arc mode, a negative F, a feed move with no F, a
+# feed given in other units, a number out of range) or has any other shape, nothing is changed and
+# _read_block reads it, so the items and the state are _read_block's own; the move is _move's, the
+# same arithmetic in the same order.
+_NUMBER = r"([-+]?(?:\d+\.?\d*|\.\d+))"
+_STRAIGHT = re.compile(rf"\s*(?:G0*([01])\s*)?(?:X{_NUMBER}\s*)?(?:Y{_NUMBER}\s*)?(?:Z{_NUMBER}\s*)?"
+                       rf"(?:F{_NUMBER}\s*)?")
+_new_object = object.__new__
 
 
-def _read_straight_block(number: int, compact: str, st: _State, prog: Program) -> Optional[Tuple[List[Item], bool]]:
-    """A straight G0/G1 block as _read_block reads it (its items, False), or None (nothing changed)
-    where the block is not of that one shape or the state asks for the general reader."""
-    m = _STRAIGHT.fullmatch(compact)
+def _straight_move(line: int, rapid: bool, start: Tuple[float, float, float], end: Tuple[float, float, float],
+                   feed: Optional[float], tolerance: Optional[float]) -> Move:
+    """Move(line, rapid, start, end, None, False, feed, tolerance) without the frozen dataclass's
+    __init__ (one object.__setattr__ a field: most of the time of a straight block): the same
+    fields, values and order, so the Move is equal to (and hashes as) the constructed one."""
+    mv = _new_object(Move)
+    mv.__dict__.update(line=line, rapid=rapid, start=start, end=end, center=None, ccw=False, feed_m_s=feed,
+                       corner_tolerance_m=tolerance, radius_tol_m=0.0)
+    return mv
+
+
+def _read_straight_block(number: int, text: str, st: _State, prog: Program) -> Optional[Tuple[List[Item], bool]]:
+    """A straight G0/G1 block (a raw line or a compacted one) as _read_block reads it (its items,
+    False), or None (nothing changed) where the block is not of that one shape or the state asks for
+    the general reader."""
+    m = _STRAIGHT.fullmatch(text)
     if m is None or st.home is not None:
         return None
     g, x, y, z, f = m.groups()
     if x is None and y is None and z is None:
         return None
+    motion = st.motion if g is None else (1 if g == "1" else 0)
+    if motion != 0 and motion != 1:
+        return None
     # Out-of-range numbers are _read_block's to refuse, by name (_number).
-    if any(v is not None and not abs(float(v)) <= _MAX_COORDINATE for v in (x, y, z)):
-        return None
-    if f is not None and not math.isfinite(float(f)):
-        return None
-    motion = st.motion if g is None else int(g)
-    if motion not in (0, 1):
-        return None
-    feed = st.feed if f is None else float(f)
-    if f is not None and feed < 0:
-        return None
-    if motion == 1 and (not feed or (f is None and st.feed_unit != st.unit)):
-        return None
-    st.motion = motion
-    if f is not None:
+    vx = vy = vz = 0.0
+    if x is not None:
+        vx = float(x)
+        if not abs(vx) <= _MAX_COORDINATE:
+            return None
+    if y is not None:
+        vy = float(y)
+        if not abs(vy) <= _MAX_COORDINATE:
+            return None
+    if z is not None:
+        vz = float(z)
+        if not abs(vz) <= _MAX_COORDINATE:
+            return None
+    if f is None:
+        feed = st.feed
+        if motion == 1 and (not feed or st.feed_unit != st.unit):
+            return None
+    else:
+        feed = float(f)
+        if not math.isfinite(feed) or feed < 0 or (motion == 1 and not feed):
+            return None
         st.feed = feed
         st.feed_unit, st.feed_line, st.feed_unit_warned = st.unit, number, False
-    words = {letter: [float(v)] for letter, v in (("X", x), ("Y", y), ("Z", z)) if v is not None}
-    new = _move(number, words, st, False)
-    if new:
-        _first_motion(st, prog)
-    return new, False
+    st.motion = motion
+    # _move's straight branch: here st.feed_unit == st.unit wherever F is used, so it warns of nothing.
+    u = st.unit
+    sx, sy, sz = st.x, st.y, st.z
+    if st.absolute:
+        ex = sx if x is None else vx * u
+        ey = sy if y is None else vy * u
+        ez = sz if z is None else vz * u
+    else:
+        ex = sx if x is None else sx + vx * u
+        ey = sy if y is None else sy + vy * u
+        ez = sz if z is None else sz + vz * u
+    st.x, st.y, st.z = ex, ey, ez
+    if math.hypot(ex - sx, ey - sy) <= _SAME_POINT_M and abs(ez - sz) <= _SAME_POINT_M:
+        return [], False  # a zero-length move: nothing to do
+    _first_motion(st, prog)
+    move_feed = feed * u / 60.0 if motion != 0 and feed else None
+    return [_straight_move(number, motion == 0, (sx, sy, sz), (ex, ey, ez), move_feed, st.tolerance)], False
 
 
 def _first_motion(st: _State, prog: Program) -> None:

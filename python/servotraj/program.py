@@ -211,11 +211,31 @@ def move_caps_m_s(moves: Sequence[Move], m: "_Machine", clamped: Optional[List[i
     the machine's speed along it (:func:`machine_speed_m_s`). The one formula that the planner's
     segment caps and the sample count before planning (program_budget) both take. ``clamped``, when
     given, collects the lines of feed moves whose finite F the machine's speed lowers."""
+    # feed_caps and machine_speed_m_s written out in one loop, the same arithmetic in the same order
+    # (test_program: equal to them move by move): a CAM program has tens of thousands of moves.
+    two = m.robots == 2
+    vx = m.vmax_a[0] + (m.vmax_b[0] if two else 0.0)
+    vy = m.vmax_a[1] + (m.vmax_b[1] if two else 0.0)
+    arc_machine = min(vx, vy)
+    z_vmax = m.z_vmax
+    inf, hypot, isfinite = math.inf, math.hypot, math.isfinite
     out: List[float] = []
     for mv in moves:
-        cap = feed_caps(mv, m.z_vmax)
-        machine = machine_speed_m_s(mv, m.vmax_a, m.vmax_b, m.robots)
-        if clamped is not None and not mv.rapid and cap > machine and math.isfinite(cap):
+        start, end = mv.start, mv.end
+        rapid = mv.rapid
+        cap = inf if rapid or mv.feed_m_s is None else mv.feed_m_s
+        dz = abs(end[2] - start[2])
+        if dz > 0:
+            dxy = mv.xy_length_m
+            if dxy > 0:
+                cap = min(cap * dxy / hypot(dxy, dz), z_vmax * dxy / dz)
+        if mv.center is not None:
+            machine = arc_machine
+        else:
+            dx, dy = abs(end[0] - start[0]), abs(end[1] - start[1])
+            n = max(hypot(dx, dy), 1e-300)
+            machine = min(vx * n / dx if dx > 0 else inf, vy * n / dy if dy > 0 else inf)
+        if clamped is not None and not rapid and cap > machine and isfinite(cap):
             clamped.append(mv.line)
         out.append(min(cap, machine))
     return out
@@ -412,8 +432,9 @@ class ProgramPlan:
         return self._stats.plot
 
     def _feed_lines(self) -> np.ndarray:
-        return np.unique(np.asarray([mv.line for mv in self.program.moves if not mv.rapid and mv.moves_xy],
-                                    dtype=float))
+        # The feed moves that change X or Y are the contours' moves (blocks_of): no XY length to measure.
+        return np.unique(np.fromiter((mv.line for b in self.blocks if b.kind == "contour" for mv in b.moves),
+                                     dtype=float))
 
     def step_lengths_m(self) -> np.ndarray:
         """The length of every step of the relative motion (m), computed once (summary and plots)."""
@@ -504,38 +525,54 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def _by_line(values: Dict[int, float], lines: np.ndarray, default: float) -> np.ndarray:
+    """values[line] for each of ``lines`` (``default`` where a line has none), through one table
+    indexed by line: a contour's segments are tens of thousands."""
+    lines = np.asarray(lines, dtype=np.int64)
+    top = max(max(values, default=-1), int(lines.max(initial=-1))) + 1
+    table = np.full(max(top, 1), default, dtype=float)
+    if values:
+        table[np.fromiter(values.keys(), dtype=np.int64, count=len(values))] = np.fromiter(
+            values.values(), dtype=float, count=len(values))
+    out = np.full(lines.shape, default, dtype=float)
+    known = lines >= 0
+    out[known] = table[lines[known]]
+    return out
+
+
 def _joint_tolerances(locus: "_core.Locus", moves: Sequence[Move], default_m: float) -> List[float]:
     by_line = {m.line: (default_m if m.corner_tolerance_m is None else m.corner_tolerance_m) for m in moves}
-    tags = [getattr(s, "tag", -1) for s in locus.segments]
-    if len(tags) != len(moves) and any(t < 0 for t in tags):
+    tags = _core.segment_tags(locus)
+    if tags.size != len(moves) and (tags < 0).any():
         return [0.0] * max(0, locus.segment_count - 1)
-    lines = tags if all(t >= 0 for t in tags) else [m.line for m in moves]
-    return [min(by_line.get(lines[j], 0.0), by_line.get(lines[j + 1], 0.0)) for j in range(len(lines) - 1)]
+    lines = tags if (tags >= 0).all() else np.fromiter((m.line for m in moves), dtype=np.int64, count=len(moves))
+    tol = _by_line(by_line, lines, 0.0)
+    return np.minimum(tol[:-1], tol[1:]).tolist()
 
 
 def _segment_lines(locus: "_core.Locus", moves: Sequence[Move]) -> np.ndarray:
     """The source line of every locus segment: its tag, or by position where the core has no tags."""
-    segs = locus.segments
-    tags = [getattr(s, "tag", -1) for s in segs]
-    if all(t >= 0 for t in tags):
-        return np.asarray(tags, dtype=int)
-    if len(segs) == len(moves):
+    tags = _core.segment_tags(locus)
+    if (tags >= 0).all():
+        return tags.astype(int)
+    if tags.size == len(moves):
         return np.asarray([m.line for m in moves], dtype=int)
     # The core dropped pieces: map each segment by the programmed length up to its middle.
+    segs = locus.segments
     cum = np.cumsum([m.xy_length_m for m in moves])
     mids = np.asarray([locus.segment_start(i) + 0.5 * s.length_m for i, s in enumerate(segs)])
     idx = np.minimum(np.searchsorted(cum, mids), len(moves) - 1)
     return np.asarray([moves[i].line for i in idx], dtype=int)
 
 
-def _blend_caps(locus: "_core.Locus", caps: List[float]) -> List[float]:
+def _blend_caps(locus: "_core.Locus", caps: Sequence[float]) -> List[float]:
     """Each segment's speed cap, a blend arc's the lower of its two neighbours': it carries the line
     (and F) of the move it leaves, but its second half runs beside the next move, whose F caps the
     tool there too (stricter than LinuxCNC, whose blend arc takes the higher request: docs/thesis.md)."""
-    blend = np.fromiter((getattr(seg, "blend", False) for seg in locus.segments), dtype=bool)
+    blend = np.asarray(_core.segment_blends(locus), dtype=bool)
     c = np.asarray(caps, dtype=float)
     if c.size < 2 or not blend.any():
-        return list(caps)
+        return c.tolist()
     side = np.minimum(np.concatenate([[math.inf], c[:-1]]), np.concatenate([c[1:], [math.inf]]))
     return np.where(blend, np.minimum(c, side), c).tolist()
 
@@ -561,7 +598,10 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
     caps_of_block = [move_caps_m_s(b.moves, m, clamped_in[id(b)]) if b.kind in ("contour", "rapid") else []
                      for b in blocks]
     caps_by_id = {id(b): c for b, c in zip(blocks, caps_of_block)}
-    over_min_budget = {id(blocks[i]) for i in program_budget.check_program(program.path, blocks, m, caps_of_block)}
+    lows: List[float] = []  # each block's lower bound on its samples, for _BlocksAhead
+    over_min_budget = {id(blocks[i]) for i in program_budget.check_program(program.path, blocks, m, caps_of_block,
+                                                                            lows)}
+    low_by_id = {id(b): n for b, n in zip(blocks, lows)}
     warnings = list(program.warnings)
     t0 = time.perf_counter()
     deadline = t0 + m.time_budget_s
@@ -634,15 +674,15 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
         caps = caps_by_id[id(block)]
         clamped.extend(clamped_in[id(block)])
         cap_by_line: Dict[int, float] = {mv.line: cap for mv, cap in zip(moves, caps)}
-        coupled += sum(1 for mv in moves if abs(mv.dz_m) > 0)
+        coupled += sum(1 for mv in moves if mv.end[2] != mv.start[2])  # dz_m != 0 (finite coordinates)
         if block.kind == "contour" and blending and any(
                 (mv.corner_tolerance_m is None and m.corner_tolerance_m > 0) or (mv.corner_tolerance_m or 0) > 0
                 for mv in moves) and len(moves) > 1:
             # The caps go with the tolerances: a short move merges only with a neighbour at its own F.
-            in_caps = [cap_by_line.get(int(ln), math.inf) for ln in _segment_lines(locus, moves)]
+            in_caps = _by_line(cap_by_line, _segment_lines(locus, moves), math.inf).tolist()
             locus = blend(locus, _joint_tolerances(locus, moves, m.corner_tolerance_m), in_caps)
         seg_lines = _segment_lines(locus, moves)
-        seg_caps = _blend_caps(locus, [cap_by_line.get(int(ln), math.inf) for ln in seg_lines])
+        seg_caps = _blend_caps(locus, _by_line(cap_by_line, seg_lines, math.inf))
         # The planner's budget of path evaluations grows with the contour (20 M per 100 segments);
         # the wall-time budget of the whole program is the guard.
         budget = int(program_budget.MIN_STEP_BUDGET * max(1.0, locus.segment_count / 100))
@@ -663,9 +703,9 @@ def _plan_program(program: Program, settings: Dict[str, Any]) -> ProgramPlan:
             kwargs["split_a"] = m.split_a
         if m.contribution is not None and _planner_accepts("split_within_contribution"):
             kwargs["split_within_contribution"] = True
-        low = program_budget.block_samples(block, caps, program_budget.reach_m(block, m), T)[0]
+        # program_budget.block_samples(block, caps, reach_m(block, m), T)[0], as check_program counted it.
         return _MotionBlock(block, locus, seg_lines, seg_caps, kwargs, time.perf_counter() - begun,
-                            samples_low=low)
+                            samples_low=low_by_id[id(block)])
 
     def solve(mb: _MotionBlock, start_a: Sequence[float], start_b: Sequence[float]) -> Any:
         if mb.locus.segment_count == 0:
@@ -1297,6 +1337,24 @@ class _Stats:
     plot: _PlotSeries
 
 
+def _line_table(lines: np.ndarray) -> np.ndarray:
+    """A table indexed by source line, True at each of ``lines`` (whole numbers, as source lines are)."""
+    idx = np.asarray(lines).astype(np.int64)
+    idx = idx[idx >= 0]
+    table = np.zeros(int(idx.max(initial=-1)) + 1, dtype=bool)
+    table[idx] = True
+    return table
+
+
+def _on_lines(line: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """np.isin(line, lines) for the whole-numbered ``line`` (samples' source lines) by the table of
+    :func:`_line_table`: one lookup a sample, not a sort of each piece."""
+    inside = (line >= 0) & (line < table.size)
+    if table.size == 0:
+        return inside
+    return table[np.where(inside, line, 0)] & inside
+
+
 def _scan(parts: List[_Part], T: float, feed_lines: np.ndarray) -> _Stats:
     """The summary's figures and the plots' series, from the samples written a piece at a time (each
     block's travel checked on the way). The steps are taken in windows of _TAKE_ROWS from the first,
@@ -1317,6 +1375,7 @@ def _scan(parts: List[_Part], T: float, feed_lines: np.ndarray) -> _Stats:
     any_ok = False
     t_first = t_last = 0.0
     held: Optional[Tuple[np.ndarray, ...]] = None  # the piece before, kept until the next one's first sample
+    feed_table = _line_table(feed_lines)
     base = 0  # its first sample
 
     def steps_of(c: np.ndarray, t: np.ndarray, line: np.ndarray, cap: np.ndarray, first: int, count: int) -> None:
@@ -1332,7 +1391,7 @@ def _scan(parts: List[_Part], T: float, feed_lines: np.ndarray) -> _Stats:
             if finite.any():
                 r = float(np.max(speed[finite] / cp[finite]))
                 ratio = r if ratio is None else max(ratio, r)
-            feed = np.isin(line[i:j + 1], feed_lines)
+            feed = _on_lines(line[i:j + 1], feed_table)
             cf = np.where(feed, cap[i:j + 1], np.inf)
             step_cap = np.minimum(cf[1:], cf[:-1])
             ok = np.isfinite(step_cap)

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, List, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 from .blocks import Block
 from .errors import InputError
@@ -79,8 +79,13 @@ def move_samples(moves: Sequence[Move], caps_m_s: Sequence[float], tol_m: float,
     (m/s), over T."""
     out: List[float] = []
     e = tol_m + ABSORBED_M
+    hypot = math.hypot
     for mv, v in zip(moves, caps_m_s):
-        d = reach_free_m(mv, e)
+        if mv.center is None:  # reach_free_m of a line, written out (tens of thousands of moves)
+            start, end = mv.start, mv.end
+            d = max(0.0, hypot(end[0] - start[0], end[1] - start[1]) - 2.0 * e)
+        else:
+            d = reach_free_m(mv, e)
         if d <= 0:
             out.append(0.0)
             continue
@@ -157,14 +162,18 @@ def reach_m(block: Block, m: Any) -> float:
 MIN_STEP_BUDGET = 20_000_000
 
 
-def check_program(path: Path, blocks: Sequence[Block], m: Any, caps_m_s: Sequence[Sequence[float]]) -> List[int]:
+def check_program(path: Path, blocks: Sequence[Block], m: Any, caps_m_s: Sequence[Sequence[float]],
+                  lows: Optional[List[float]] = None) -> List[int]:
     """:func:`check_program_samples` on a program's blocks under the machine ``m`` (program.py's
     _Machine: sample_time_s, z_vmax, corner and chord tolerances), ``caps_m_s[i]`` block i's moves'
     XY speed caps (program.move_caps_m_s; empty for a stop or dwell). Returns the indices of the
     motion blocks that need more than :data:`MIN_STEP_BUDGET` samples: only these can exceed their
-    own budget (:func:`check_block_samples`)."""
+    own budget (:func:`check_block_samples`). ``lows``, when given, receives each block's lower bound
+    on its samples (a motion block's is its :func:`block_samples` count)."""
     # Each block its own reach: one large G64 P elsewhere must not excuse every other block.
     reach = [reach_m(b, m) if b.kind in ("contour", "rapid") else 0.0 for b in blocks]
     need = check_program_samples(path, blocks, caps_m_s, reach, m.sample_time_s,
                                  [z_stop_time_s(b, m.z_vmax) for b in blocks])
+    if lows is not None:
+        lows.extend(need)
     return [i for i, (b, n) in enumerate(zip(blocks, need)) if b.kind in ("contour", "rapid") and n > MIN_STEP_BUDGET]

@@ -28,6 +28,11 @@ CORPUS = [
     "G21\nG1 X1 Y1 Z1 F100 S1000\nX2 Y2 M3\nG1 X3 X4\nX1e2\nG1 X5 A1\nG53 Z0\nG1 X6 Y6 Z6\n",
     "%\nO1234\nG21\nG0 X1\nG1 X2 F50\n/G1 X9\nX3\n%\nG1 X100\n",
     "G21\nG1 X1 F100\nG4 P0.5\nX2\nM0\nX3\nM6 T2\nX4\nM2\n",
+    # Raw lines as they stand: blanks between words (taken as they are), inside a word, before a
+    # comment, around a '%', in lower case, with a number out of range (the general reader's).
+    "G21\n  G1  X1   Y2 \t F100 \nG1X2 Y3\nG1 X 3\nG1 X4 (c)\n G1 X5;c\nx6\nG1 X1" + "0" * 12 + "\nG1 X7\x0bY7\n",
+    "G21\nG1 X1 F100\n%\nG1 X2\n% \nG1 X3\n",
+    "%\nG21\nG0 X1\nG1 X2 F1" + "0" * 400 + "\nG1 X3 F50\n%\n",
 ]
 
 
@@ -83,10 +88,11 @@ def test_every_realworld_program_reads_the_same_with_the_fast_path(monkeypatch):
 def test_the_fast_path_takes_the_common_shapes_and_leaves_the_rest(monkeypatch):
     st = gcode._State(motion=1)
     prog = gcode.Program(Path("x.ngc"), [])
-    for text in ("G1X1Y2F100", "X1", "G0X1Y2Z3", "Y-.5", "G01X2.Z1."):
+    for text in ("G1X1Y2F100", "X1", "G0X1Y2Z3", "Y-.5", "G01X2.Z1.", "G1 X1 Y2 F100", "  X1  Y2\t"):
         assert gcode._read_straight_block(1, text, st, prog) is not None, text
     before = gcode._State(**vars(st))
-    for text in ("G1", "F100", "G2X1Y1I1", "X1Y2I1", "Y1X2", "G1X1X2", "N1X1", "G1X1M3", "G17G1X1", "G91X1"):
+    for text in ("G1", "F100", "G2X1Y1I1", "X1Y2I1", "Y1X2", "G1X1X2", "N1X1", "G1X1M3", "G17G1X1", "G91X1",
+                 "G1 X 1", "G 1 X1", "G1 X1 (c)", "G1 X1;c", "g1 x1", "G1 X1e2", "/G1 X1", "X1\0Y1"):
         assert gcode._read_straight_block(1, text, st, prog) is None, text
         assert vars(st) == vars(before), text  # nothing changed where it declines
     st.home = (3, "G28")
