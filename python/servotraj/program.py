@@ -1400,20 +1400,20 @@ def _scan(parts: List[_Part], T: float, feed_lines: np.ndarray) -> _Stats:
                 any_ok = True
                 allowed += float(step_cap[ok].sum())
                 travelled += float(steps[ok].sum())
-            # The plots' pieces: each step's piece by its global index.
-            piece = (first + i + np.arange(j - i)) // stride
-            cut = np.concatenate([[0], np.flatnonzero(np.diff(piece)) + 1])
-            k = piece[cut]
+            # The plots' pieces: each step's piece by its global index g // stride; a piece starts at the
+            # steps with g % stride == 0 (found by arithmetic: the steps are consecutive).
+            g0 = first + i
+            on = np.arange((-g0) % stride, j - i, stride)
+            cut = on if on.size and on[0] == 0 else np.concatenate([[0], on])
+            k = (g0 + cut) // stride
             fastest[k] = np.maximum(fastest[k], np.maximum.reduceat(speed, cut))
             slowest[k] = np.minimum(slowest[k], np.minimum.reduceat(speed, cut))
             # The samples at the pieces: the relative motion at a piece's first step, the rest one later.
-            g = first + i + np.arange(j - i)
-            on = g % stride == 0
-            if on.any():
-                q = g[on] // stride
-                points[q] = c[i:j][on]
-                at_t[q], at_cap[q] = t[i + 1:j + 1][on], cap[i + 1:j + 1][on]
-                at_feed[q] = feed[1:][on]
+            if on.size:
+                q = (g0 + on) // stride
+                points[q] = c[i + on]
+                at_t[q], at_cap[q] = t[i + 1 + on], cap[i + 1 + on]
+                at_feed[q] = feed[1 + on]
 
     for piece in _chunks(parts, CHUNK_ROWS, checked=True):
         t, _a, _b, c, line, cap = piece
