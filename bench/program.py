@@ -11,7 +11,8 @@ planning and verification time, one row per file.
 in a fresh child process, the planning's time and peak RSS in a fresh process of its own, the
 independent verification's time, and planning time on the first
 1/4, 1/2 and all of the program and (full) on the program twice over (linear growth: time per
-sample stays flat); then every program's
+sample stays flat), and with ``SERVOTRAJ_BENCH_BEFORE_PYTHON`` set to another build's python the
+planning's CPU time against that build's, fresh processes alternated in the same run; then every program's
 cycle, gap and planning time. Times are CPU times (the process's, the core's thread included; the
 child's from getrusage), with the wall time in the note: on a shared machine only CPU compares.
 """
