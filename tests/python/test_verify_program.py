@@ -347,3 +347,86 @@ def test_verify_refuses_a_blend_arc_declared_larger_than_the_corner_it_rounds(tm
     (out / "summary.json").write_text(json.dumps(summary))
     failed = [c.name for c in verify_dir(out).checks if not c.ok]
     assert failed == [name]
+
+
+def _two_arcs_on_one_line(declared, line):
+    """``declared`` (the blocks' rows) with only two blend arcs, both on ``line``: the one that leaves
+    it and the one before it (which leaves the line before), in their order along the path."""
+    rows = [dict(b) for b in declared]
+    (contour,) = [b for b in rows if b["kind"] == "contour"]
+    by_line = {int(a[0]): a for a in contour["blend_arcs"]}
+    contour["blend_arcs"] = [[line, *by_line[line - 1][1:]], by_line[line]]
+    return rows
+
+
+def test_verify_holds_a_line_with_two_blend_arcs_to_both(tmp_path, monkeypatch):
+    # Regression (review): blend arcs were checked one per line; a line with two (a piece re-aimed as
+    # two, with a blend between) lost both from the curvature check, and tags.count() made the
+    # count quadratic. They are now checked in their order along the line: the same 12-line contour
+    # as above, its rows declaring two arcs on line 6 alone. Planned with the cap it verifies;
+    # planned without it, its steps across them run above their limit and are refused (before: verified).
+    import json
+
+    from servotraj.verify import verify_dir
+
+    src = tmp_path / "p.nc"
+    src.write_text(TURNING)
+    flags = ["--no-plots", "--quiet", "--force", "--sample-time", "0.008", "--robots", "1",
+             "--corner-tolerance", "1e-6", "--vmax", "0.2"]
+    name = "(step speed / blend arc's curvature speed limit)^2 - 1"
+    capped = tmp_path / "capped"
+    assert cli.main(["program", str(src), "--out", str(capped), *flags]) == 0
+    summary = json.loads((capped / "summary.json").read_text())
+    declared = summary["program"]["blocks"]
+    summary["program"]["blocks"] = _two_arcs_on_one_line(declared, 6)
+    (capped / "summary.json").write_text(json.dumps(summary))
+    report = verify_dir(capped)
+    assert report.ok and [c.value for c in report.checks if c.name == name], _figures(report)
+    _uncapped(monkeypatch)
+    free = tmp_path / "free"
+    assert cli.main(["program", str(src), "--out", str(free), *flags]) == 0
+    summary = json.loads((free / "summary.json").read_text())
+    summary["program"]["blocks"] = _two_arcs_on_one_line(declared, 6)
+    (free / "summary.json").write_text(json.dumps(summary))
+    failed = [c for c in verify_dir(free).checks if not c.ok]
+    assert [c.name for c in failed] == [name] and failed[0].value > 0.2, failed
+
+
+def test_verify_refuses_a_blend_arc_that_meets_the_program_at_an_angle(tmp_path):
+    # Regression (review): verify took a declared blend arc's tangency on trust (its ends and middle
+    # near the program were checked). An arc with the planner's ends but three times its radius
+    # (flatter: it meets both moves at an angle) lay within the tolerances of the program and
+    # verified; its end tangents, held over its chord, now stray beyond corner + chord tolerance.
+    import json
+    import math
+
+    from servotraj.verify import verify_dir
+
+    src = tmp_path / "p.nc"
+    src.write_text("G21 G90 G17\nG1 X5 Y0 F3000\nX5 Y5\nX0 Y5\nM2\n")
+    out = tmp_path / "out"
+    assert cli.main(["program", str(src), "--out", str(out), "--no-plots", "--quiet", "--force",
+                     "--corner-tolerance", "1e-4"]) == 0
+    tangent = "declared blend arc's end tangent off the program over its chord, beyond corner + chord tolerance (m)"
+    off = "declared blend arc off the program, beyond corner + path + chord tolerance (m)"
+    report = verify_dir(out)
+    assert report.ok and [c.value for c in report.checks if c.name == tangent] == [0.0], _figures(report)
+    summary = json.loads((out / "summary.json").read_text())
+    row = next(b for b in summary["program"]["blocks"] if b.get("blend_arcs"))
+    line, cx, cy, r, a0, sweep = row["blend_arcs"][0]
+    sx, sy = cx + r * math.cos(a0), cy + r * math.sin(a0)
+    ex, ey = cx + r * math.cos(a0 + sweep), cy + r * math.sin(a0 + sweep)
+    chord = math.hypot(ex - sx, ey - sy)
+    big = 3 * r  # the same ends, its centre on the same side of the chord
+    nx, ny = -(ey - sy) / chord, (ex - sx) / chord
+    mx, my = 0.5 * (sx + ex), 0.5 * (sy + ey)
+    if (cx - mx) * nx + (cy - my) * ny < 0:
+        nx, ny = -nx, -ny
+    h = math.sqrt(big * big - 0.25 * chord * chord)
+    c2x, c2y = mx + h * nx, my + h * ny
+    row["blend_arcs"][0] = [line, c2x, c2y, big, math.atan2(sy - c2y, sx - c2x),
+                            math.copysign(2 * math.asin(0.5 * chord / big), sweep)]
+    (out / "summary.json").write_text(json.dumps(summary))
+    report = verify_dir(out)
+    assert [c.value for c in report.checks if c.name == off] == [0.0]  # its distance shows nothing
+    assert [c.name for c in report.failures()] == [tangent]

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+from collections import Counter
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple
 
@@ -748,10 +749,28 @@ class _Checker:
             (on1, s1), (on2, s2) = ang
             s1 = np.where(on1, s1, 0.0)  # before the arc: from its start
             after = lb[steps] > tag
+            # A sample off the arc on its line lies before it where the line has one arc (the arc
+            # ends the line). Where it has several, the arc's chord places it: a point on the
+            # tangents before the arc lies behind the chord's middle along the chord (the arc turns
+            # by at most pi), one on the tangents after it beyond; a point farther from the arc than
+            # the step could run (twice its chord, plus the arc's chord) is on neither side of it.
+            several = self.blend_count[arc] > 1
+            if several.any():
+                mx, my, ux, uy, c = self.blend_chord[arc].T
+                reach = 2.0 * ST[steps] + c
+                side = []
+                for k in (steps, steps + 1):
+                    qx, qy = X[k] - mx, Y[k] - my
+                    near = np.hypot(qx, qy) <= reach
+                    side.append((near & (qx * ux + qy * uy < 0.0), near & (qx * ux + qy * uy > 0.0)))
+                ahead = several & (la[steps] == tag) & ~on1 & ~side[0][0]
+                after = after | (several & (lb[steps] == tag) & ~on2 & side[1][1])
+            else:
+                ahead = np.zeros(steps.size, dtype=bool)
             s2 = np.where(after, np.abs(sweep), s2)
             # Less than a nanometre of the arc is a sample at its tangent point rounded onto it (the
             # planner reads such a sample on the neighbour: no cap of the arc's).
-            covered = (after | on2) & ((s2 - s1) * r > 1e-9)
+            covered = (after | on2) & ~ahead & ((s2 - s1) * r > 1e-9)
             if not covered.any():
                 continue
             s1, s2, a0, sign, r, bx, by = (v[covered] for v in (s1, s2, a0, sign, r, bx, by))
@@ -824,14 +843,25 @@ class _Checker:
         arr = np.array(table, dtype=float).reshape(-1, 8)
         self.arc_lines = arr[:, 0].astype(int)
         self.arc_table = arr[:, 1:]
-        # Blend arcs: one per line it leaves (a line with more is left out: no order among them).
-        tags = [b[0] for b in blends]
-        blends = [b for b in blends if tags.count(b[0]) == 1] if len(set(tags)) < len(tags) else blends
-        blends.sort()
+        # Blend arcs by line, those of one line in the order declared (the rows list them along the
+        # path): a line re-aimed as two pieces has a blend between them and one at its end.
+        blends.sort(key=lambda b: b[0])
         arr = np.array(blends, dtype=float).reshape(-1, 8)
         self.blend_lines = arr[:, 0].astype(int)
         self.blend_table = arr[:, 1:]
+        per_line = Counter(self.blend_lines.tolist())
+        self.blend_count = np.array([per_line[ln] for ln in self.blend_lines.tolist()], dtype=int)
+        # Each arc's chord: its middle, unit direction (start to end) and length, which place a
+        # sample of a line with several arcs before or after one of them (below).
+        cx, cy, r, a0, sweep = arr[:, 1:6].T
+        sx, sy = cx + r * np.cos(a0), cy + r * np.sin(a0)
+        ex, ey = cx + r * np.cos(a0 + sweep), cy + r * np.sin(a0 + sweep)
+        chord = np.hypot(ex - sx, ey - sy)
+        unit = np.where(chord > 0, chord, 1.0)
+        self.blend_chord = np.column_stack([0.5 * (sx + ex), 0.5 * (sy + ey), (ex - sx) / unit, (ey - sy) / unit,
+                                            chord])
         self.blend_off_path = self._blend_arcs_off_path()
+        self.blend_untangent = self._blend_arcs_untangent()
 
     def _blend_arcs_off_path(self) -> float:
         """How far the declared blend arcs (their ends and middle) lie from the programmed moves,
@@ -858,6 +888,49 @@ class _Checker:
                 d = geo.distance(np.full(n_moves, px[i]), np.full(n_moves, py[i]), every)
                 excess[i] = float(np.min(d - geo.tol)) - slack
             worst = max(worst, float(np.max(excess)))
+        return worst
+
+    def _blend_arcs_untangent(self) -> float:
+        """How far the declared blend arcs turn away from the program at their ends, beyond the
+        corner and chord tolerances (m; -inf: none). A blend arc is tangent to the pieces it joins,
+        and those run within the corner tolerance along the programmed moves: at each end, its
+        tangent held over its own chord c strays from the direction of the nearest programmed move
+        by c sin(angle) (c where it runs against it), which must stay within the corner tolerance
+        (a merged line turns from the moves it replaces by its drift over its length, which is at
+        least c) plus the chord tolerance. The least over the moves near the end, each move's
+        distance beyond its tolerance added: an arc with the right ends and a larger radius than
+        the corner's meets both moves at an angle, which its distance from them need not show."""
+        geo, table = self.geo, self.blend_table
+        n_moves = len(geo.line)
+        if not len(table) or not n_moves:
+            return -math.inf
+        cx, cy, r, a0, sweep = table[:, :5].T
+        chord = self.blend_chord[:, 4]
+        near = np.clip(np.searchsorted(geo.line, self.blend_lines, side="right") - 1, 0, n_moves - 1)
+        window = [np.clip(near + o, 0, n_moves - 1) for o in range(-_BLEND_WINDOW, _BLEND_WINDOW + 1)]
+        tol = np.max(np.stack([geo.tol[c] for c in window]), axis=0)
+        slack = self.path_tol + self.chord_tol * (1 + 1e-9) + 1e-12
+        sense = np.where(sweep > 0, 1.0, -1.0)
+        worst = -math.inf
+        for ang in (a0, a0 + sweep):
+            px, py = cx + r * np.cos(ang), cy + r * np.sin(ang)
+            tx, ty = -sense * np.sin(ang), sense * np.cos(ang)  # the direction of travel at that end
+            best = np.full(len(table), math.inf)
+            for k in window:
+                d = geo.distance(px, py, k)
+                vx, vy = geo.end[k, 0] - geo.start[k, 0], geo.end[k, 1] - geo.start[k, 1]
+                on_arc = geo.arc[k]
+                th = np.arctan2(py - geo.center[k, 1], px - geo.center[k, 0])
+                arc_sense = np.where(geo.sweep[k] >= 0, 1.0, -1.0)
+                vx = np.where(on_arc, -arc_sense * np.sin(th), vx)
+                vy = np.where(on_arc, arc_sense * np.cos(th), vy)
+                norm = np.hypot(vx, vy)
+                norm = np.where(norm > 0, norm, 1.0)
+                cos_t = (tx * vx + ty * vy) / norm
+                sin_t = np.abs(tx * vy - ty * vx) / norm
+                turn = chord * np.where(cos_t >= 0, sin_t, 1.0)
+                best = np.minimum(best, turn + np.maximum(0.0, d - geo.tol[k] - slack))
+            worst = max(worst, float(np.max(best - tol - self.chord_tol * (1 + 1e-9) - 1e-12)))
         return worst
 
     def _curvature(self, line_int: np.ndarray, X: np.ndarray, Y: np.ndarray, ST: np.ndarray) -> None:
@@ -1097,6 +1170,8 @@ class _Checker:
         if self.blend_off_path > -math.inf:
             out.append(within("declared blend arc off the program, beyond corner + path + chord tolerance (m)",
                               max(self.blend_off_path, 0.0), 0.0))
+            out.append(within("declared blend arc's end tangent off the program over its chord, beyond corner + "
+                              "chord tolerance (m)", max(self.blend_untangent, 0.0), 0.0))
         # At rest during stops and dwells, for long enough.
         if self.any_stop:
             out.append(within("motion during a stop or dwell (m)", self.moved, 0.0))
