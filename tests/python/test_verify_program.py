@@ -346,7 +346,9 @@ def test_verify_refuses_a_blend_arc_declared_larger_than_the_corner_it_rounds(tm
     arc[3] = 0.5  # the same centre and angles, a radius 0.5 m
     (out / "summary.json").write_text(json.dumps(summary))
     failed = [c.name for c in verify_dir(out).checks if not c.ok]
-    assert failed == [name]
+    # Its ends, 0.5 m from the corner, are off the program and so are their tangents (the check below).
+    assert failed == [name, "declared blend arc's end tangent off the program over its chord, beyond corner + "
+                            "chord tolerance (m)"]
 
 
 def _two_arcs_on_one_line(declared, line):

@@ -25,7 +25,7 @@ PLANNERS = ("belt", "mintime", "coop", "program", "coop_mintime")
 #: Planners whose checker also takes the samples in pieces (``checks_streamed(chunks, summary)``):
 #: their trajectory.csv is read a few MB at a time, up to io.MAX_STREAMED_PLAN_BYTES (the others'
 #: whole, up to io.MAX_PLAN_BYTES).
-STREAMED = ("program",)
+STREAMED = ("program", "mintime")
 
 
 @dataclass
@@ -166,13 +166,14 @@ def verify_dir(path: Path | str, machine: Optional[Path | str] = None) -> Report
         return verify_folder(path, sweep)
     streamed = _streamed_summary(Path(path))
     if streamed is not None:
-        # A whole program's samples: trajectory.csv read a few MB at a time (twice: the corner check
-        # needs a second pass), never whole.
+        # A whole program's (or a mintime plan's) samples: trajectory.csv read a few MB at a time
+        # (twice: the corner check, or robot A's share of each step, needs a second pass), never whole.
         traj = Path(path) / "trajectory.csv"
         summary = standalone_summary(Path(path), streamed)
         if machine is not None:
             summary = machine_limits(summary, machine)
-        with _SpilledCsv(traj) as chunks:
+        spilled = importlib.import_module(f"servotraj.verify.{streamed['planner']}").SECOND_PASS
+        with _SpilledCsv(traj, spilled) as chunks:
             report = verify_chunks(chunks, summary)
         if machine is not None:
             report.limits_from = str(machine)
@@ -189,16 +190,17 @@ def verify_dir(path: Path | str, machine: Optional[Path | str] = None) -> Report
 
 class _SpilledCsv:
     """trajectory.csv's pieces for a checker's passes: the first whole pass parses the text and keeps
-    xc and yc (what the later passes read) in a temporary binary file, which the later passes read
-    back instead of parsing the text again (a few MB at a time; the file is removed on exit)."""
+    the columns ``spilled`` (what the later passes read: the checker's SECOND_PASS) in a temporary
+    binary file, which the later passes read back instead of parsing the text again (a few MB at a
+    time; the file is removed on exit)."""
 
-    SPILLED = ("xc", "yc")
     ROWS = 1 << 17  #: rows per piece read back
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, spilled: Iterable[str] = ("xc", "yc")):
         import tempfile
 
         self.path = path
+        self.SPILLED = tuple(spilled)
         self._spill = tempfile.TemporaryFile(prefix="servotraj-verify-")
         self._complete = False
 

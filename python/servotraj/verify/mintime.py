@@ -2,16 +2,16 @@
 the summary's locus spec with its own point-to-segment geometry (no planner code involved)."""
 from __future__ import annotations
 
-from typing import Any, List, Mapping, Optional
+from typing import Any, Callable, Iterable, List, Mapping, Optional
 
 import numpy as np
 
 from ..errors import InputError
 from . import Check, within
-from .limits import difference_checks, least_box_factor, signed_share_excess
+from .limits import least_box_factor, signed_share_excess, third_difference_check
 
-__all__ = ["checks", "curvature_speed_ratio", "distance_to_segments", "nearest_segment", "third_differences",
-           "unique_segments", "COLUMNS", "POSITIVE_LIMITS"]
+__all__ = ["checks", "checks_streamed", "curvature_speed_ratio", "distance_to_segments", "nearest_segment",
+           "third_differences", "unique_segments", "COLUMNS", "POSITIVE_LIMITS", "SECOND_PASS"]
 
 #: Trajectory columns the checks read, and the numbers of summary["limits"] that must be > 0.
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc")
@@ -33,17 +33,6 @@ def third_differences(p: np.ndarray, T: float) -> np.ndarray:
     p = np.asarray(p, float).reshape(-1, 2)
     padded = np.vstack([p[:1], p[:1], p, p[-1:], p[-1:]])
     return np.diff(padded, n=3, axis=0) / T ** 3
-
-
-def _jerk_checks(robot: str, p: np.ndarray, jerk: List[float], T: float, ulps: float) -> List[Check]:
-    """Every axis's third differences within jerk T^3 (to rounding), the plan at rest with zero
-    acceleration before and after: the one jerk definition the belt shares (verify/limits.py)."""
-    scale = float(np.max(np.abs(p))) if p.size else 0.0
-    rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / 8.0  # 2^3 of it per third difference
-    p = np.asarray(p, float).reshape(-1, 2)
-    return [c for k, axis in enumerate("xy") if np.isfinite(jerk[k])
-            for c in difference_checks(f"{axis} of robot {robot.upper()}", p[:, k], T, jerk=jerk[k],
-                                       rounding=rounding, rest_ends=True)]
 
 
 def _is_clothoid(seg: Any) -> bool:
@@ -326,65 +315,25 @@ def curvature_speed_ratio(points: np.ndarray, segments: List[Any], box: Any, T: 
 
 def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> List[Check]:
     """Acceleration box on every axis, rest at both ends, relative motion on the path, contributions."""
+    return checks_streamed(lambda: iter([columns]), summary)
+
+
+#: Columns the second pass reads (robot A's share of each step needs the plan's largest coordinate).
+SECOND_PASS = ("xa", "ya", "xc", "yc")
+
+
+def checks_streamed(chunks: Callable[[], Iterable[Mapping[str, Any]]], summary: Mapping[str, Any]) -> List[Check]:
+    """:func:`checks` on samples that ``chunks()`` yields in pieces (dicts of COLUMNS, any number of
+    rows each; called a second time for SECOND_PASS where the summary states contribution bounds),
+    in windows of program.CHUNK_SAMPLES: memory follows the locus and the window, not the plan's length
+    (a long plan read whole took about 1 GB). Every figure is a max (or the first or last sample)
+    over the same steps as on the whole columns, so the checks, names and bounds are theirs."""
+    from .program import _windows
+
     lim = summary["limits"]
     amax, T, robots = float(lim["amax"]), float(lim["sample_time_s"]), int(lim["robots"])
     # The rounding allowance is this module's: a summary may lower it, never raise it.
     ulps = min(float(lim.get("rounding_ulps", ROUNDING_ULPS)), ROUNDING_ULPS)
-    t = np.asarray(columns["t"], float)
-    out: List[Check] = []
-    t_ulp = float(np.spacing(np.max(np.abs(t)))) if t.size else 0.0  # t = k T rounded to its magnitude
-    out.append(within("sample period deviation (s)", np.max(np.abs(np.diff(t) - T)) if t.size > 1 else 0.0,
-                      1e-9 * T + 4.0 * t_ulp))
-    out.append(within("duration matches the last sample (s)", abs(t[-1] - t[0] - float(summary["duration_s"])), 1e-9))
-    pos = {}
-    for robot in ("a", "b"):
-        p = np.column_stack([columns[f"x{robot}"], columns[f"y{robot}"]]).astype(float)
-        pos[robot] = p
-        scale = float(np.max(np.abs(p))) if p.size else 0.0
-        rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / T ** 2
-        # Rest before the first and after the last sample: pad with the end samples.
-        padded = np.vstack([p[:1], p, p[-1:]])
-        acc = np.diff(padded, n=2, axis=0) / T ** 2
-        per_robot = lim.get(f"robot_{robot}")
-        if isinstance(per_robot, Mapping):
-            # Per-robot, per-axis limits: second differences within amax_j T^2, first differences
-            # within vmax_j T (null: none), every sample within the travel, rest at both ends.
-            a_axis = [float(a) for a in per_robot["amax_m_s2"]]
-            if per_robot.get("jerk_m_s3") is not None:
-                j_axis = [np.inf if j is None else float(j) for j in per_robot["jerk_m_s3"]]
-                out.extend(_jerk_checks(robot, p, j_axis, T, ulps))
-            v_axis = [np.inf if v is None else float(v) for v in per_robot["vmax_m_s"]]
-            vel = np.diff(p, axis=0) / T if len(p) > 1 else np.zeros((0, 2))
-            for k, axis in enumerate("xy"):
-                out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
-                                  a_axis[k] + rounding))
-                if np.isfinite(v_axis[k]) and len(vel):
-                    out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", np.max(np.abs(vel[:, k])),
-                                      v_axis[k] + rounding * T))
-                travel = per_robot.get("travel_m")
-                if travel is not None:
-                    lo = -np.inf if travel[k][0] is None else float(travel[k][0])
-                    hi = np.inf if travel[k][1] is None else float(travel[k][1])
-                    out.append(within(f"robot {robot.upper()} outside its {axis} travel (m)",
-                                      float(np.max(np.maximum(lo - p[:, k], p[:, k] - hi))), 0.0))
-                out.append(within(f"robot {robot.upper()} {axis} speed over the first step, from rest (m/s)",
-                                  abs(p[1, k] - p[0, k]) / T if len(p) > 1 else 0.0, a_axis[k] * T + rounding * T))
-                out.append(within(f"robot {robot.upper()} {axis} speed over the last step, to rest (m/s)",
-                                  abs(p[-1, k] - p[-2, k]) / T if len(p) > 1 else 0.0, a_axis[k] * T + rounding * T))
-            continue
-        for k, axis in enumerate("xy"):
-            out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", np.max(np.abs(acc[:, k])),
-                              amax + rounding))
-        if lim.get("jerk") is not None and (robots == 2 or robot == "a"):
-            out.extend(_jerk_checks(robot, p, [float(lim["jerk"])] * 2, T, ulps))
-        out.append(within(f"robot {robot.upper()} speed over the first step, from rest (m/s)",
-                          np.max(np.abs(p[1] - p[0])) / T if len(p) > 1 else 0.0, amax * T + rounding * T))
-        out.append(within(f"robot {robot.upper()} speed over the last step, to rest (m/s)",
-                          np.max(np.abs(p[-1] - p[-2])) / T if len(p) > 1 else 0.0, amax * T + rounding * T))
-    if robots == 1:
-        out.append(within("robot B held still (m)", np.max(np.abs(pos["b"] - pos["b"][0])), 0.0))
-    rel = np.column_stack([columns["xc"], columns["yc"]]).astype(float)
-    tol = float(lim["path_tolerance_m"])
     # Without the locus the path could not be checked: refuse rather than report a partial "verified".
     if not isinstance(summary.get("locus"), Mapping) or not isinstance(summary["locus"].get("locus"), str):
         raise InputError("summary.json: no locus spec ('locus': {'locus': ..., 'fillet_m': ...}) to check the path "
@@ -394,62 +343,188 @@ def checks(columns: Mapping[str, np.ndarray], summary: Mapping[str, Any]) -> Lis
     spec = summary["locus"]
     locus = load_locus(spec["locus"], spec.get("fillet_m", 0.0), units=spec.get("units"),
                        fmt=spec.get("format", "auto"))
+    segs = list(locus.segments)
     x0 = np.asarray(locus.start, float)
-    expected = x0 + (pos["a"] - pos["a"][0]) - (pos["b"] - pos["b"][0])
-    out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", np.max(np.abs(rel - expected)), 1e-12))
+    feeds = lim.get("segment_max_speed_m_s")
+    caps = None
+    if feeds is not None:
+        caps = np.array([np.inf if v is None else float(v) for v in feeds])
+    chord_tol = lim.get("chord_tolerance_m")
+    box: Any = amax * robots
+    if lim.get("curvature_speed_cap") and isinstance(lim.get("robot_a"), Mapping):
+        # The relative box of the declared split r: min(aA / r, aB / (1 - r)) per axis.
+        r = [float(x) for x in lim["split_a"]]
+        aa = [float(a) for a in lim["robot_a"]["amax_m_s2"]]
+        ab = [float(a) for a in lim["robot_b"]["amax_m_s2"]] if robots == 2 else [np.inf, np.inf]
+        box = tuple(min(aa[k] / r[k] if r[k] > 0 else np.inf, ab[k] / (1 - r[k]) if r[k] < 1 else np.inf)
+                    for k in range(2))
+    axes = ("xa", "ya", "xb", "yb")
+    dev_t, t_abs = -np.inf, 0.0
+    first: dict = {}
+    last2: dict = {}
+    acc = {c: -np.inf for c in axes}
+    vel = {c: -np.inf for c in axes}
+    third = {c: -np.inf for c in axes}
+    lo_of = {c: np.inf for c in axes}
+    hi_of = {c: -np.inf for c in axes}
+    rel_abs = 0.0
+    b_still = 0.0
+    mismatch = 0.0
+    path_dev = chord_dev = -np.inf
+    speed_excess, speed_top = -np.inf, 0.0
+    curvature = 0.0
+    n = 0
+    frac = np.linspace(0.1, 0.9, 9)
+    for w in _windows(chunks(), COLUMNS):
+        lo, hi = w.lo, w.hi
+        e = hi if w.last else hi + 1  # one sample beyond the window: its last step needs it
+        if lo == 0:
+            first = {c: float(w.get(c, 0, 1)[0]) for c in COLUMNS}
+            first_step = {c: float(w.get(c, 1, 2)[0]) - first[c] if e > 1 else 0.0 for c in axes}
+        if w.last:
+            n = hi
+            last2 = {c: w.get(c, max(hi - 2, 0), hi) for c in COLUMNS}
+        t = w.get("t", lo, e)
+        t_abs = max(t_abs, float(np.max(np.abs(t))))
+        if t.size > 1:
+            dev_t = max(dev_t, float(np.max(np.abs(np.diff(t) - T))))
+        for c in axes:
+            x = w.get(c, lo, hi)
+            lo_of[c], hi_of[c] = min(lo_of[c], float(x.min())), max(hi_of[c], float(x.max()))
+            # Second differences, the samples padded by their first and last (rest outside the plan).
+            seg = w.get(c, max(lo - 1, 0), e)
+            seg = np.concatenate([seg[:1] if lo == 0 else seg[:0], seg, seg[-1:] if w.last else seg[:0]])
+            acc[c] = max(acc[c], float(np.max(np.abs(np.diff(seg, n=2)))) / T ** 2)
+            xv = w.get(c, lo, e)
+            if xv.size > 1:
+                vel[c] = max(vel[c], float(np.max(np.abs(np.diff(xv)))) / T)
+            # Third differences, padded by two copies of the first and the last sample.
+            col = w.col(c)
+            front = np.array([first[c] if i < 0 else float(col[i - w.base]) for i in (lo - 2, lo - 1)])
+            back = w.get(c, hi, hi + 1) if not w.last else np.repeat(w.get(c, hi - 1, hi), 2)
+            q = np.concatenate([front, x, back])
+            third[c] = max(third[c], float(np.max(np.abs(np.diff(q, 3)))))
+        if robots == 1:
+            b_still = max(b_still, max(float(np.max(np.abs(w.get(c, lo, hi) - first[c]))) for c in ("xb", "yb")))
+        rel = np.column_stack([w.get("xc", lo, e), w.get("yc", lo, e)])
+        m = hi - lo
+        rel_abs = max(rel_abs, float(np.max(np.abs(rel[:m]))))
+        pa = np.column_stack([w.get("xa", lo, hi), w.get("ya", lo, hi)])
+        pb = np.column_stack([w.get("xb", lo, hi), w.get("yb", lo, hi)])
+        expected = x0 + (pa - [first["xa"], first["ya"]]) - (pb - [first["xb"], first["yb"]])
+        mismatch = max(mismatch, float(np.max(np.abs(rel[:m] - expected))))
+        path_dev = max(path_dev, float(np.max(distance_to_segments(rel[:m], segs))))
+        if rel.shape[0] > 1:
+            if chord_tol is not None:
+                # Nine points inside every chord: the sagitta peaks at the middle on one arc, elsewhere
+                # across a joint; distance_to_segments is this module's own geometry.
+                inner = (rel[:-1, None, :] + frac[None, :, None] * (rel[1:] - rel[:-1])[:, None, :]).reshape(-1, 2)
+                chord_dev = max(chord_dev, float(np.max(distance_to_segments(inner, segs))))
+            if caps is not None:
+                if len(caps) != len(segs):
+                    raise InputError(f"summary.json: {len(caps)} feed caps for a locus of {len(segs)} segments")
+                # The feed cap of the segment nearest each step's midpoint bounds the step's chord speed.
+                mid = 0.5 * (rel[1:] + rel[:-1])
+                speed = np.linalg.norm(np.diff(rel, axis=0), axis=1) / T
+                speed_excess = max(speed_excess, float(np.max(speed - caps[nearest_segment(mid, segs)])))
+                speed_top = max(speed_top, float(np.max(speed)))
+            if lim.get("curvature_speed_cap"):
+                curvature = max(curvature, curvature_speed_ratio(rel, segs, box, T))
+    out: List[Check] = []
+    t_ulp = float(np.spacing(t_abs))  # t = k T rounded to its magnitude
+    out.append(within("sample period deviation (s)", dev_t if n > 1 else 0.0, 1e-9 * T + 4.0 * t_ulp))
+    out.append(within("duration matches the last sample (s)", abs(float(last2["t"][-1]) - first["t"]
+                                                                  - float(summary["duration_s"])), 1e-9))
+    last_step = {c: float(last2[c][-1]) - float(last2[c][0]) if n > 1 else 0.0 for c in axes}
+    for robot in ("a", "b"):
+        cs = (f"x{robot}", f"y{robot}")
+        scale = max(max(hi_of[c], -lo_of[c]) for c in cs)
+        rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / T ** 2
+        jerk_rounding = ulps * np.finfo(float).eps * max(scale, 1e-3) / 8.0  # 2^3 of it per third difference
+        per_robot = lim.get(f"robot_{robot}")
+        if isinstance(per_robot, Mapping):
+            # Per-robot, per-axis limits: second differences within amax_j T^2, first differences
+            # within vmax_j T (null: none), every sample within the travel, rest at both ends.
+            a_axis = [float(a) for a in per_robot["amax_m_s2"]]
+            if per_robot.get("jerk_m_s3") is not None:
+                j_axis = [np.inf if j is None else float(j) for j in per_robot["jerk_m_s3"]]
+                for k, c in enumerate(cs):
+                    if np.isfinite(j_axis[k]):
+                        out.extend(third_difference_check(f"{c[0]} of robot {robot.upper()}", third[c], T, j_axis[k],
+                                                          jerk_rounding))
+            v_axis = [np.inf if v is None else float(v) for v in per_robot["vmax_m_s"]]
+            for k, c in enumerate(cs):
+                axis = c[0]
+                out.append(within(f"max |{axis}''| of robot {robot.upper()} (m/s^2)", acc[c], a_axis[k] + rounding))
+                if np.isfinite(v_axis[k]) and n > 1:
+                    out.append(within(f"max |{axis}'| of robot {robot.upper()} (m/s)", vel[c],
+                                      v_axis[k] + rounding * T))
+                travel = per_robot.get("travel_m")
+                if travel is not None:
+                    lo_t = -np.inf if travel[k][0] is None else float(travel[k][0])
+                    hi_t = np.inf if travel[k][1] is None else float(travel[k][1])
+                    out.append(within(f"robot {robot.upper()} outside its {axis} travel (m)",
+                                      max(lo_t - lo_of[c], hi_of[c] - hi_t), 0.0))
+                out.append(within(f"robot {robot.upper()} {axis} speed over the first step, from rest (m/s)",
+                                  abs(first_step[c]) / T if n > 1 else 0.0, a_axis[k] * T + rounding * T))
+                out.append(within(f"robot {robot.upper()} {axis} speed over the last step, to rest (m/s)",
+                                  abs(last_step[c]) / T if n > 1 else 0.0, a_axis[k] * T + rounding * T))
+            continue
+        for c in cs:
+            out.append(within(f"max |{c[0]}''| of robot {robot.upper()} (m/s^2)", acc[c], amax + rounding))
+        if lim.get("jerk") is not None and (robots == 2 or robot == "a"):
+            for c in cs:
+                out.extend(third_difference_check(f"{c[0]} of robot {robot.upper()}", third[c], T, float(lim["jerk"]),
+                                                  jerk_rounding))
+        out.append(within(f"robot {robot.upper()} speed over the first step, from rest (m/s)",
+                          max(abs(first_step[c]) for c in cs) / T if n > 1 else 0.0, amax * T + rounding * T))
+        out.append(within(f"robot {robot.upper()} speed over the last step, to rest (m/s)",
+                          max(abs(last_step[c]) for c in cs) / T if n > 1 else 0.0, amax * T + rounding * T))
+    if robots == 1:
+        out.append(within("robot B held still (m)", b_still, 0.0))
+    tol = float(lim["path_tolerance_m"])
+    out.append(within("xc, yc = x0 + (A - A0) - (B - B0) (m)", mismatch, 1e-12))
     # A jerk-limited plan along the locus with its curvature jumps smoothed lies within that tolerance.
     smoothing = float(lim.get("curvature_tolerance_m") or 0.0)
-    dev = distance_to_segments(rel, list(locus.segments))
-    out.append(within("relative motion distance from the locus (m)", np.max(dev), tol + smoothing))
-    out.append(within("starts at the locus start (m)", np.linalg.norm(rel[0] - x0), tol))
-    out.append(within("ends at the locus end (m)", np.linalg.norm(rel[-1] - np.asarray(locus.end, float)), tol))
-    chord_tol = lim.get("chord_tolerance_m")
+    out.append(within("relative motion distance from the locus (m)", path_dev, tol + smoothing))
+    rel0 = np.array([first["xc"], first["yc"]])
+    rel1 = np.array([float(last2["xc"][-1]), float(last2["yc"][-1])])
+    out.append(within("starts at the locus start (m)", np.linalg.norm(rel0 - x0), tol))
+    out.append(within("ends at the locus end (m)", np.linalg.norm(rel1 - np.asarray(locus.end, float)), tol))
     if chord_tol is not None:
-        # Nine points inside every chord: the sagitta peaks at the middle on one arc, elsewhere
-        # across a joint; distance_to_segments is this module's own geometry.
-        frac = np.linspace(0.1, 0.9, 9)
-        inner = (rel[:-1, None, :] + frac[None, :, None] * (rel[1:] - rel[:-1])[:, None, :]).reshape(-1, 2)
-        chord_dev = float(np.max(distance_to_segments(inner, list(locus.segments)))) if len(inner) else 0.0
-        out.append(within("chord distance from the locus between samples (m)", chord_dev,
+        out.append(within("chord distance from the locus between samples (m)", chord_dev if n > 1 else 0.0,
                           float(chord_tol) * (1 + 1e-9) + smoothing + 1e-15))
-    feeds = lim.get("segment_max_speed_m_s")
-    if feeds is not None and len(rel) > 1:
-        # The feed cap of the segment nearest each step's midpoint bounds the step's chord speed.
-        caps = np.array([np.inf if v is None else float(v) for v in feeds])
-        segs = list(locus.segments)
-        if len(caps) != len(segs):
-            raise InputError(f"summary.json: {len(caps)} feed caps for a locus of {len(segs)} segments")
-        mid = 0.5 * (rel[1:] + rel[:-1])
-        cap_of = caps[nearest_segment(mid, segs)]
-        speed = np.linalg.norm(np.diff(rel, axis=0), axis=1) / T
-        out.append(within("step speed over its segment's feed cap (m/s)", float(np.max(speed - cap_of)),
-                          1e-9 * float(np.max(speed, initial=0.0)) + 1e-12))
+    if caps is not None and n > 1:
+        out.append(within("step speed over its segment's feed cap (m/s)", speed_excess,
+                          1e-9 * max(speed_top, 0.0) + 1e-12))
     if lim.get("curvature_speed_cap"):
         # The chord is shorter than the arc by ~phi^2/24 (phi the step's angle): allow 1e-4 of it.
-        box: Any = amax * robots
-        if isinstance(lim.get("robot_a"), Mapping):
-            # The relative box of the declared split r: min(aA / r, aB / (1 - r)) per axis.
-            r = [float(x) for x in lim["split_a"]]
-            aa = [float(a) for a in lim["robot_a"]["amax_m_s2"]]
-            ab = [float(a) for a in lim["robot_b"]["amax_m_s2"]] if robots == 2 else [np.inf, np.inf]
-            box = tuple(min(aa[k] / r[k] if r[k] > 0 else np.inf, ab[k] / (1 - r[k]) if r[k] < 1 else np.inf)
-                        for k in range(2))
-        ratio = curvature_speed_ratio(rel, list(locus.segments), box, T)
-        out.append(within("(step speed / curvature speed limit)^2 - 1", ratio - 1.0, 1e-4))
+        out.append(within("(step speed / curvature speed limit)^2 - 1", curvature - 1.0, 1e-4))
     if robots == 2 and lim.get("contribution_min") is not None:
-        da, dc = np.diff(pos["a"], axis=0), np.diff(rel, axis=0)
-        norm = np.linalg.norm(dc, axis=1)
-        moving = norm > 1e-15
-        cmin, cmax = float(lim["contribution_min"]), float(lim["contribution_max"])
         # (4.15) is a sharing rule, not a physical limit; the share is a ratio of differences of written
         # positions, so allow 1e-6 of it (1e-9 refused the thesis variant at 1.04e-9 over, on the S),
         # plus its rounding: a few ulps of the coordinates over the step (a 1e-14 m step gave 0.0014).
         # Robot A's signed share dA_j / dC_j per axis, as verify/program.py checks it: |dA| / |dC|
         # passed a robot running against the relative motion and a split of (0.2, 0.8) in [0.35, 0.65].
-        scale = max(float(np.max(np.abs(pos["a"]))), float(np.max(np.abs(pos["b"]))), float(np.max(np.abs(rel))))
-        slack = 1e-6 + ulps * np.finfo(float).eps * scale / norm[moving]
-        if np.any(moving):
-            below, above = signed_share_excess(da[moving], dc[moving], cmin, cmax, slack)
+        # The rounding is sized by the plan's largest coordinate: a second pass, once it is known.
+        scale = max(max(max(hi_of[c], -lo_of[c]) for c in axes), rel_abs)
+        cmin, cmax = float(lim["contribution_min"]), float(lim["contribution_max"])
+        below = above = -np.inf
+        any_moving = False
+        for w in _windows(chunks(), SECOND_PASS):
+            e = w.hi if w.last else w.hi + 1
+            if e - w.lo < 2:
+                continue
+            da = np.column_stack([np.diff(w.get("xa", w.lo, e)), np.diff(w.get("ya", w.lo, e))])
+            dc = np.column_stack([np.diff(w.get("xc", w.lo, e)), np.diff(w.get("yc", w.lo, e))])
+            norm = np.linalg.norm(dc, axis=1)
+            moving = norm > 1e-15
+            if np.any(moving):
+                any_moving = True
+                slack = 1e-6 + ulps * np.finfo(float).eps * scale / norm[moving]
+                b, a = signed_share_excess(da[moving], dc[moving], cmin, cmax, slack)
+                below, above = max(below, b), max(above, a)
+        if any_moving:
             out.append(within("robot A's share of each step, below its lower bound (less rounding)", below, 0.0))
             out.append(within("robot A's share of each step, above its upper bound (less rounding)", above, 0.0))
     return out

@@ -42,9 +42,10 @@ from ..errors import InputError
 from . import Check, within
 from .limits import least_box_factor, signed_share_excess, third_difference_check
 
-__all__ = ["checks", "checks_streamed", "COLUMNS", "POSITIVE_LIMITS", "rest_to_rest_s"]
+__all__ = ["checks", "checks_streamed", "COLUMNS", "POSITIVE_LIMITS", "SECOND_PASS", "rest_to_rest_s"]
 
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc", "line")
+SECOND_PASS = ("xc", "yc")  #: the columns the corner check's second pass reads
 POSITIVE_LIMITS = ("sample_time_s", "path_tolerance_m")
 # Corner blending merges a move shorter than this between two corners into a neighbouring line
 # (blend.hpp), within the move's chord and inside the joints' tolerances: a blend arc at the merged
