@@ -86,7 +86,8 @@ def _unique(arrays: List[np.ndarray]) -> List[np.ndarray]:
     """The arrays with exact repeats dropped (a min or max over them is unchanged)."""
     out: List[np.ndarray] = []
     for a in arrays:
-        if not any(np.array_equal(a, b) for b in out):
+        # Every 64th element first: most candidates differ there, at a 64th of the comparison.
+        if not any(a.shape == b.shape and np.array_equal(a[::64], b[::64]) and np.array_equal(a, b) for b in out):
             out.append(a)
     return out
 
@@ -221,6 +222,9 @@ def _worst_beyond(geo: _Geometry, px: np.ndarray, py: np.ndarray, d: np.ndarray,
     if run_lo is None:
         return float(np.max(val))
     best = -math.inf
+    # Only points above ``floor`` can be taken (the loop stops at the first that is not): sorted alone.
+    above = val > floor
+    idx, val = idx[above], val[above]
     for i in idx[np.argsort(-val, kind="stable")]:
         if not d[i] - bound[i] > max(best, floor):
             break
@@ -703,8 +707,12 @@ class _Checker:
             self.stops_skipped += int(np.sum(np.searchsorted(stop_lines, l2, side="left")
                                              - np.searchsorted(stop_lines, l1, side="right")))
         # Path: each sample on its line's move or a neighbour in program order.
-        OM = _member(line_int, geo.line)
-        is_stop = _member(line_int[:m_], self.stop_lines) & ~OM[:m_]
+        # Membership of each sample's line, taken once per run of equal lines.
+        first_of_run = np.concatenate([[0], np.flatnonzero(line_int[1:] != line_int[:-1]) + 1])
+        run_of = np.repeat(np.arange(first_of_run.size), np.diff(np.append(first_of_run, line_int.size)))
+        run_line = line_int[first_of_run]
+        OM = _member(run_line, geo.line)[run_of]
+        is_stop = (_member(run_line, self.stop_lines)[run_of] & ~OM)[:m_]
         self.neither += int(m_ - np.count_nonzero(is_stop | OM[:m_]))
         if is_stop.any():
             self.any_stop = True
@@ -744,8 +752,11 @@ class _Checker:
             ang = []
             for k, ln in ((steps, la[steps]), (steps + 1, lb[steps])):
                 px, py = X[k] - cx, Y[k] - cy
-                swept = np.mod((np.arctan2(py, px) - a0) * sign + 1e-9, 2 * np.pi) - 1e-9
-                on = (ln == tag) & (np.abs(np.hypot(px, py) - r) < 1e-9) & (swept <= np.abs(sweep) + 1e-9)
+                on = (ln == tag) & (np.abs(np.hypot(px, py) - r) < 1e-9)
+                swept = np.zeros(steps.size)
+                at = np.nonzero(on)[0]  # the angle only of the samples on the arc's circle (few)
+                swept[at] = np.mod((np.arctan2(py[at], px[at]) - a0[at]) * sign[at] + 1e-9, 2 * np.pi) - 1e-9
+                on[at] &= swept[at] <= np.abs(sweep[at]) + 1e-9
                 ang.append((on, np.clip(swept, 0.0, np.abs(sweep))))
             (on1, s1), (on2, s2) = ang
             s1 = np.where(on1, s1, 0.0)  # before the arc: from its start
@@ -819,9 +830,12 @@ class _Checker:
                 except (TypeError, ValueError) as e:
                     raise InputError(f"summary.json: program.blocks[{i}].blend_arcs: {arc!r} is not [line, centre x, "
                                      f"centre y, radius, start angle, sweep] ({e})") from None
+        # Lines that hold a straight XY move are no arc's (most of a CAM program's): left out first.
+        straight = {m.line for m in xy if m.center is None}
         of_line: Dict[int, List[Any]] = {}
         for m in xy:
-            of_line.setdefault(m.line, []).append(m)
+            if m.line not in straight:
+                of_line.setdefault(m.line, []).append(m)
         starts = np.array([a for a, _ in spans], dtype=int)
         table = []
         for line, moves in of_line.items():
@@ -979,7 +993,12 @@ class _Checker:
                 beside_bounds = self.beside_bounds
         sample_d, mid_d, speed_ratio = self.sample_d, self.mid_d, self.speed_ratio
         any_moving, any_mid, any_capped = self.any_moving, self.any_mid, self.any_capped
-        li = line_int
+        # Every index below is a function of the sample's line alone: taken once per run of equal
+        # lines (a plan holds a line for many samples), then spread over the run's samples.
+        cut = np.flatnonzero(line_int[1:] != line_int[:-1]) + 1
+        first_of_run = np.concatenate([[0], cut])
+        run_of = np.repeat(np.arange(first_of_run.size), np.diff(np.append(first_of_run, line_int.size)))
+        li = line_int[first_of_run]
         # Moves are in program order, so their lines never decrease: first and last move of a line by search.
         lo_i = np.searchsorted(geo.line, li, side="left")
         hi_i = np.searchsorted(geo.line, li, side="right") - 1
@@ -996,13 +1015,17 @@ class _Checker:
         # (-1 and len(xy) stand for "no such move" before the first and after the last).
         pb = big_b[np.searchsorted(big_b, k, side="left") - 1]
         nb = big_b[np.searchsorted(big_b, kl, side="right")]
+        if caps_wanted and blended:
+            reach_lo = beside_bounds[np.searchsorted(beside_bounds, k, side="left") - 1][run_of]
+            reach_hi = beside_bounds[np.searchsorted(beside_bounds, kl, side="right")][run_of]
+        lo_i, hi_i, has, k, kl, prev, nxt, pb, nb = (v[run_of] for v in (lo_i, hi_i, has, k, kl, prev, nxt, pb, nb))
         cand = [k, kl, prev, nxt, np.clip(pb, 0, last_move), np.clip(nb, 0, last_move)]
         # A blend across a merged tiny move: the moves beyond a run of them are candidates too,
         # and (below, where the run has more than one) the moves inside it.
         run_lo = run_hi = None
         if blended:
-            run_lo = bounds[np.searchsorted(bounds, k, side="left") - 1]
-            run_hi = bounds[np.searchsorted(bounds, kl, side="right")]
+            run_lo = bounds[np.searchsorted(bounds, k[first_of_run], side="left") - 1][run_of]
+            run_hi = bounds[np.searchsorted(bounds, kl[first_of_run], side="right")][run_of]
             cand += [np.clip(run_lo, 0, last_move), np.clip(run_hi, 0, last_move)]
         # Folding such a move into its neighbour moves that neighbour's start, or its end
         # (the Locus re-aims the piece before an absorbed move at the move's end), by its length.
@@ -1046,10 +1069,7 @@ class _Checker:
                     # A blend arc carries the line it leaves, but past its middle it runs beside
                     # the next move: a sample nearer to a slower neighbour than to its own line's
                     # moves is held to that neighbour's F too.
-                    reach = [np.clip(beside_bounds[np.searchsorted(beside_bounds, k, side="left") - 1], 0,
-                                     last_move),
-                             np.clip(beside_bounds[np.searchsorted(beside_bounds, kl, side="right")], 0,
-                                     last_move)]
+                    reach = [np.clip(reach_lo, 0, last_move), np.clip(reach_hi, 0, last_move)]
                     beside = _beside_caps(geo, cap_of_move, X, Y,
                                           np.where(has, per_line[np.clip(lo_i, 0, last_move)], -math.inf),
                                           cand[:6] + reach, path_tol + folded, k[:e - lo], kl[:e - lo],
