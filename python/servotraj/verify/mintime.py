@@ -418,8 +418,11 @@ def checks_streamed(chunks: Callable[[], Iterable[Mapping[str, Any]]], summary: 
             if chord_tol is not None:
                 # Nine points inside every chord: the sagitta peaks at the middle on one arc, elsewhere
                 # across a joint; distance_to_segments is this module's own geometry.
-                inner = (rel[:-1, None, :] + frac[None, :, None] * (rel[1:] - rel[:-1])[:, None, :]).reshape(-1, 2)
-                chord_dev = max(chord_dev, float(np.max(distance_to_segments(inner, segs))))
+                # A few thousand steps at a time: nine points a step, and their distances' temporaries.
+                for i in range(0, rel.shape[0] - 1, _CHUNK):
+                    a, b = rel[i:i + _CHUNK], rel[i + 1:i + 1 + _CHUNK]
+                    inner = (a[:b.shape[0], None, :] + frac[None, :, None] * (b - a[:b.shape[0]])[:, None, :])
+                    chord_dev = max(chord_dev, float(np.max(distance_to_segments(inner.reshape(-1, 2), segs))))
             if caps is not None:
                 if len(caps) != len(segs):
                     raise InputError(f"summary.json: {len(caps)} feed caps for a locus of {len(segs)} segments")
