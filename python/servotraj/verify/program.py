@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+from collections import Counter
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple
 
@@ -41,9 +42,10 @@ from ..errors import InputError
 from . import Check, within
 from .limits import least_box_factor, signed_share_excess, third_difference_check
 
-__all__ = ["checks", "checks_streamed", "COLUMNS", "POSITIVE_LIMITS", "rest_to_rest_s"]
+__all__ = ["checks", "checks_streamed", "COLUMNS", "POSITIVE_LIMITS", "SECOND_PASS", "rest_to_rest_s"]
 
 COLUMNS = ("t", "xa", "ya", "xb", "yb", "xc", "yc", "line")
+SECOND_PASS = ("xc", "yc")  #: the columns the corner check's second pass reads
 POSITIVE_LIMITS = ("sample_time_s", "path_tolerance_m")
 # Corner blending merges a move shorter than this between two corners into a neighbouring line
 # (blend.hpp), within the move's chord and inside the joints' tolerances: a blend arc at the merged
@@ -84,7 +86,8 @@ def _unique(arrays: List[np.ndarray]) -> List[np.ndarray]:
     """The arrays with exact repeats dropped (a min or max over them is unchanged)."""
     out: List[np.ndarray] = []
     for a in arrays:
-        if not any(np.array_equal(a, b) for b in out):
+        # Every 64th element first: most candidates differ there, at a 64th of the comparison.
+        if not any(a.shape == b.shape and np.array_equal(a[::64], b[::64]) and np.array_equal(a, b) for b in out):
             out.append(a)
     return out
 
@@ -219,6 +222,9 @@ def _worst_beyond(geo: _Geometry, px: np.ndarray, py: np.ndarray, d: np.ndarray,
     if run_lo is None:
         return float(np.max(val))
     best = -math.inf
+    # Only points above ``floor`` can be taken (the loop stops at the first that is not): sorted alone.
+    above = val > floor
+    idx, val = idx[above], val[above]
     for i in idx[np.argsort(-val, kind="stable")]:
         if not d[i] - bound[i] > max(best, floor):
             break
@@ -701,8 +707,12 @@ class _Checker:
             self.stops_skipped += int(np.sum(np.searchsorted(stop_lines, l2, side="left")
                                              - np.searchsorted(stop_lines, l1, side="right")))
         # Path: each sample on its line's move or a neighbour in program order.
-        OM = _member(line_int, geo.line)
-        is_stop = _member(line_int[:m_], self.stop_lines) & ~OM[:m_]
+        # Membership of each sample's line, taken once per run of equal lines.
+        first_of_run = np.concatenate([[0], np.flatnonzero(line_int[1:] != line_int[:-1]) + 1])
+        run_of = np.repeat(np.arange(first_of_run.size), np.diff(np.append(first_of_run, line_int.size)))
+        run_line = line_int[first_of_run]
+        OM = _member(run_line, geo.line)[run_of]
+        is_stop = (_member(run_line, self.stop_lines)[run_of] & ~OM)[:m_]
         self.neither += int(m_ - np.count_nonzero(is_stop | OM[:m_]))
         if is_stop.any():
             self.any_stop = True
@@ -742,16 +752,37 @@ class _Checker:
             ang = []
             for k, ln in ((steps, la[steps]), (steps + 1, lb[steps])):
                 px, py = X[k] - cx, Y[k] - cy
-                swept = np.mod((np.arctan2(py, px) - a0) * sign + 1e-9, 2 * np.pi) - 1e-9
-                on = (ln == tag) & (np.abs(np.hypot(px, py) - r) < 1e-9) & (swept <= np.abs(sweep) + 1e-9)
+                on = (ln == tag) & (np.abs(np.hypot(px, py) - r) < 1e-9)
+                swept = np.zeros(steps.size)
+                at = np.nonzero(on)[0]  # the angle only of the samples on the arc's circle (few)
+                swept[at] = np.mod((np.arctan2(py[at], px[at]) - a0[at]) * sign[at] + 1e-9, 2 * np.pi) - 1e-9
+                on[at] &= swept[at] <= np.abs(sweep[at]) + 1e-9
                 ang.append((on, np.clip(swept, 0.0, np.abs(sweep))))
             (on1, s1), (on2, s2) = ang
             s1 = np.where(on1, s1, 0.0)  # before the arc: from its start
             after = lb[steps] > tag
+            # A sample off the arc on its line lies before it where the line has one arc (the arc
+            # ends the line). Where it has several, the arc's chord places it: a point on the
+            # tangents before the arc lies behind the chord's middle along the chord (the arc turns
+            # by at most pi), one on the tangents after it beyond; a point farther from the arc than
+            # the step could run (twice its chord, plus the arc's chord) is on neither side of it.
+            several = self.blend_count[arc] > 1
+            if several.any():
+                mx, my, ux, uy, c = self.blend_chord[arc].T
+                reach = 2.0 * ST[steps] + c
+                side = []
+                for k in (steps, steps + 1):
+                    qx, qy = X[k] - mx, Y[k] - my
+                    near = np.hypot(qx, qy) <= reach
+                    side.append((near & (qx * ux + qy * uy < 0.0), near & (qx * ux + qy * uy > 0.0)))
+                ahead = several & (la[steps] == tag) & ~on1 & ~side[0][0]
+                after = after | (several & (lb[steps] == tag) & ~on2 & side[1][1])
+            else:
+                ahead = np.zeros(steps.size, dtype=bool)
             s2 = np.where(after, np.abs(sweep), s2)
             # Less than a nanometre of the arc is a sample at its tangent point rounded onto it (the
             # planner reads such a sample on the neighbour: no cap of the arc's).
-            covered = (after | on2) & ((s2 - s1) * r > 1e-9)
+            covered = (after | on2) & ~ahead & ((s2 - s1) * r > 1e-9)
             if not covered.any():
                 continue
             s1, s2, a0, sign, r, bx, by = (v[covered] for v in (s1, s2, a0, sign, r, bx, by))
@@ -799,9 +830,12 @@ class _Checker:
                 except (TypeError, ValueError) as e:
                     raise InputError(f"summary.json: program.blocks[{i}].blend_arcs: {arc!r} is not [line, centre x, "
                                      f"centre y, radius, start angle, sweep] ({e})") from None
+        # Lines that hold a straight XY move are no arc's (most of a CAM program's): left out first.
+        straight = {m.line for m in xy if m.center is None}
         of_line: Dict[int, List[Any]] = {}
         for m in xy:
-            of_line.setdefault(m.line, []).append(m)
+            if m.line not in straight:
+                of_line.setdefault(m.line, []).append(m)
         starts = np.array([a for a, _ in spans], dtype=int)
         table = []
         for line, moves in of_line.items():
@@ -824,14 +858,25 @@ class _Checker:
         arr = np.array(table, dtype=float).reshape(-1, 8)
         self.arc_lines = arr[:, 0].astype(int)
         self.arc_table = arr[:, 1:]
-        # Blend arcs: one per line it leaves (a line with more is left out: no order among them).
-        tags = [b[0] for b in blends]
-        blends = [b for b in blends if tags.count(b[0]) == 1] if len(set(tags)) < len(tags) else blends
-        blends.sort()
+        # Blend arcs by line, those of one line in the order declared (the rows list them along the
+        # path): a line re-aimed as two pieces has a blend between them and one at its end.
+        blends.sort(key=lambda b: b[0])
         arr = np.array(blends, dtype=float).reshape(-1, 8)
         self.blend_lines = arr[:, 0].astype(int)
         self.blend_table = arr[:, 1:]
+        per_line = Counter(self.blend_lines.tolist())
+        self.blend_count = np.array([per_line[ln] for ln in self.blend_lines.tolist()], dtype=int)
+        # Each arc's chord: its middle, unit direction (start to end) and length, which place a
+        # sample of a line with several arcs before or after one of them (below).
+        cx, cy, r, a0, sweep = arr[:, 1:6].T
+        sx, sy = cx + r * np.cos(a0), cy + r * np.sin(a0)
+        ex, ey = cx + r * np.cos(a0 + sweep), cy + r * np.sin(a0 + sweep)
+        chord = np.hypot(ex - sx, ey - sy)
+        unit = np.where(chord > 0, chord, 1.0)
+        self.blend_chord = np.column_stack([0.5 * (sx + ex), 0.5 * (sy + ey), (ex - sx) / unit, (ey - sy) / unit,
+                                            chord])
         self.blend_off_path = self._blend_arcs_off_path()
+        self.blend_untangent = self._blend_arcs_untangent()
 
     def _blend_arcs_off_path(self) -> float:
         """How far the declared blend arcs (their ends and middle) lie from the programmed moves,
@@ -858,6 +903,49 @@ class _Checker:
                 d = geo.distance(np.full(n_moves, px[i]), np.full(n_moves, py[i]), every)
                 excess[i] = float(np.min(d - geo.tol)) - slack
             worst = max(worst, float(np.max(excess)))
+        return worst
+
+    def _blend_arcs_untangent(self) -> float:
+        """How far the declared blend arcs turn away from the program at their ends, beyond the
+        corner and chord tolerances (m; -inf: none). A blend arc is tangent to the pieces it joins,
+        and those run within the corner tolerance along the programmed moves: at each end, its
+        tangent held over its own chord c strays from the direction of the nearest programmed move
+        by c sin(angle) (c where it runs against it), which must stay within the corner tolerance
+        (a merged line turns from the moves it replaces by its drift over its length, which is at
+        least c) plus the chord tolerance. The least over the moves near the end, each move's
+        distance beyond its tolerance added: an arc with the right ends and a larger radius than
+        the corner's meets both moves at an angle, which its distance from them need not show."""
+        geo, table = self.geo, self.blend_table
+        n_moves = len(geo.line)
+        if not len(table) or not n_moves:
+            return -math.inf
+        cx, cy, r, a0, sweep = table[:, :5].T
+        chord = self.blend_chord[:, 4]
+        near = np.clip(np.searchsorted(geo.line, self.blend_lines, side="right") - 1, 0, n_moves - 1)
+        window = [np.clip(near + o, 0, n_moves - 1) for o in range(-_BLEND_WINDOW, _BLEND_WINDOW + 1)]
+        tol = np.max(np.stack([geo.tol[c] for c in window]), axis=0)
+        slack = self.path_tol + self.chord_tol * (1 + 1e-9) + 1e-12
+        sense = np.where(sweep > 0, 1.0, -1.0)
+        worst = -math.inf
+        for ang in (a0, a0 + sweep):
+            px, py = cx + r * np.cos(ang), cy + r * np.sin(ang)
+            tx, ty = -sense * np.sin(ang), sense * np.cos(ang)  # the direction of travel at that end
+            best = np.full(len(table), math.inf)
+            for k in window:
+                d = geo.distance(px, py, k)
+                vx, vy = geo.end[k, 0] - geo.start[k, 0], geo.end[k, 1] - geo.start[k, 1]
+                on_arc = geo.arc[k]
+                th = np.arctan2(py - geo.center[k, 1], px - geo.center[k, 0])
+                arc_sense = np.where(geo.sweep[k] >= 0, 1.0, -1.0)
+                vx = np.where(on_arc, -arc_sense * np.sin(th), vx)
+                vy = np.where(on_arc, arc_sense * np.cos(th), vy)
+                norm = np.hypot(vx, vy)
+                norm = np.where(norm > 0, norm, 1.0)
+                cos_t = (tx * vx + ty * vy) / norm
+                sin_t = np.abs(tx * vy - ty * vx) / norm
+                turn = chord * np.where(cos_t >= 0, sin_t, 1.0)
+                best = np.minimum(best, turn + np.maximum(0.0, d - geo.tol[k] - slack))
+            worst = max(worst, float(np.max(best - tol - self.chord_tol * (1 + 1e-9) - 1e-12)))
         return worst
 
     def _curvature(self, line_int: np.ndarray, X: np.ndarray, Y: np.ndarray, ST: np.ndarray) -> None:
@@ -905,7 +993,12 @@ class _Checker:
                 beside_bounds = self.beside_bounds
         sample_d, mid_d, speed_ratio = self.sample_d, self.mid_d, self.speed_ratio
         any_moving, any_mid, any_capped = self.any_moving, self.any_mid, self.any_capped
-        li = line_int
+        # Every index below is a function of the sample's line alone: taken once per run of equal
+        # lines (a plan holds a line for many samples), then spread over the run's samples.
+        cut = np.flatnonzero(line_int[1:] != line_int[:-1]) + 1
+        first_of_run = np.concatenate([[0], cut])
+        run_of = np.repeat(np.arange(first_of_run.size), np.diff(np.append(first_of_run, line_int.size)))
+        li = line_int[first_of_run]
         # Moves are in program order, so their lines never decrease: first and last move of a line by search.
         lo_i = np.searchsorted(geo.line, li, side="left")
         hi_i = np.searchsorted(geo.line, li, side="right") - 1
@@ -922,13 +1015,17 @@ class _Checker:
         # (-1 and len(xy) stand for "no such move" before the first and after the last).
         pb = big_b[np.searchsorted(big_b, k, side="left") - 1]
         nb = big_b[np.searchsorted(big_b, kl, side="right")]
+        if caps_wanted and blended:
+            reach_lo = beside_bounds[np.searchsorted(beside_bounds, k, side="left") - 1][run_of]
+            reach_hi = beside_bounds[np.searchsorted(beside_bounds, kl, side="right")][run_of]
+        lo_i, hi_i, has, k, kl, prev, nxt, pb, nb = (v[run_of] for v in (lo_i, hi_i, has, k, kl, prev, nxt, pb, nb))
         cand = [k, kl, prev, nxt, np.clip(pb, 0, last_move), np.clip(nb, 0, last_move)]
         # A blend across a merged tiny move: the moves beyond a run of them are candidates too,
         # and (below, where the run has more than one) the moves inside it.
         run_lo = run_hi = None
         if blended:
-            run_lo = bounds[np.searchsorted(bounds, k, side="left") - 1]
-            run_hi = bounds[np.searchsorted(bounds, kl, side="right")]
+            run_lo = bounds[np.searchsorted(bounds, k[first_of_run], side="left") - 1][run_of]
+            run_hi = bounds[np.searchsorted(bounds, kl[first_of_run], side="right")][run_of]
             cand += [np.clip(run_lo, 0, last_move), np.clip(run_hi, 0, last_move)]
         # Folding such a move into its neighbour moves that neighbour's start, or its end
         # (the Locus re-aims the piece before an absorbed move at the move's end), by its length.
@@ -972,10 +1069,7 @@ class _Checker:
                     # A blend arc carries the line it leaves, but past its middle it runs beside
                     # the next move: a sample nearer to a slower neighbour than to its own line's
                     # moves is held to that neighbour's F too.
-                    reach = [np.clip(beside_bounds[np.searchsorted(beside_bounds, k, side="left") - 1], 0,
-                                     last_move),
-                             np.clip(beside_bounds[np.searchsorted(beside_bounds, kl, side="right")], 0,
-                                     last_move)]
+                    reach = [np.clip(reach_lo, 0, last_move), np.clip(reach_hi, 0, last_move)]
                     beside = _beside_caps(geo, cap_of_move, X, Y,
                                           np.where(has, per_line[np.clip(lo_i, 0, last_move)], -math.inf),
                                           cand[:6] + reach, path_tol + folded, k[:e - lo], kl[:e - lo],
@@ -1097,6 +1191,8 @@ class _Checker:
         if self.blend_off_path > -math.inf:
             out.append(within("declared blend arc off the program, beyond corner + path + chord tolerance (m)",
                               max(self.blend_off_path, 0.0), 0.0))
+            out.append(within("declared blend arc's end tangent off the program over its chord, beyond corner + "
+                              "chord tolerance (m)", max(self.blend_untangent, 0.0), 0.0))
         # At rest during stops and dwells, for long enough.
         if self.any_stop:
             out.append(within("motion during a stop or dwell (m)", self.moved, 0.0))
