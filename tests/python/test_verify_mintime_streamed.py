@@ -79,3 +79,30 @@ def test_verify_dir_reads_a_mintime_plan_in_pieces_and_catches_a_fault_across_th
     (out / "trajectory.csv").write_bytes(text[:start] + b",".join(row[:-1]) + text[end:])  # a ragged row
     with pytest.raises(InputError, match="trajectory.csv: not a servotraj trajectory"):
         verify_dir(out)
+
+
+@pytest.mark.parametrize("kind", ["mintime", "program"])
+@pytest.mark.parametrize("column", [0, 1, 3, 6])
+def test_a_sample_that_is_not_a_number_fails_in_any_window(tmp_path, monkeypatch, kind, column):
+    # Regression (review): the windows' running maxima took max(x, nan) = x, so a NaN past the first
+    # window of a mintime or a program plan was "verified". Each value is now counted apart.
+    from servotraj.verify import verify_dir
+
+    out = tmp_path / "out"
+    if kind == "mintime":
+        assert cli.main(["mintime", "--out", str(out), "--no-plots", "--quiet", "--force"]) == 0
+    else:
+        src = tmp_path / "p.ngc"
+        src.write_text("G21 G90 F600\nG1 X10 Y0\nG1 X10 Y10\nG2 X0 Y10 I-5 J0\nG1 X0 Y0\nM2\n")
+        assert cli.main(["program", str(src), "--out", str(out), "--no-plots", "--quiet", "--force"]) == 0
+    monkeypatch.setattr(verify_program, "CHUNK_SAMPLES", 16)
+    assert verify_dir(out).ok
+    lines = (out / "trajectory.csv").read_bytes().split(b"\n")
+    row = lines[1 + 5 * 16 + 3].split(b",")  # a sample of the sixth window
+    row[column] = b"nan"
+    lines[1 + 5 * 16 + 3] = b",".join(row)
+    (out / "trajectory.csv").write_bytes(b"\n".join(lines))
+    report = verify_dir(out)
+    failed = [c.name for c in report.checks if not c.ok]
+    assert "sample values that are not finite numbers" in failed
+    assert not report.ok

@@ -374,10 +374,14 @@ def checks_streamed(chunks: Callable[[], Iterable[Mapping[str, Any]]], summary: 
     speed_excess, speed_top = -np.inf, 0.0
     curvature = 0.0
     n = 0
+    nonfinite = 0
     frac = np.linspace(0.1, 0.9, 9)
     for w in _windows(chunks(), COLUMNS):
         lo, hi = w.lo, w.hi
         e = hi if w.last else hi + 1  # one sample beyond the window: its last step needs it
+        # Counted apart: the running maxima below take max(x, nan) = x, so a NaN past the first window
+        # would pass every other check (review).
+        nonfinite += sum(int(np.count_nonzero(~np.isfinite(w.get(c, lo, hi)))) for c in COLUMNS)
         if lo == 0:
             first = {c: float(w.get(c, 0, 1)[0]) for c in COLUMNS}
             first_step = {c: float(w.get(c, 1, 2)[0]) - first[c] if e > 1 else 0.0 for c in axes}
@@ -433,7 +437,7 @@ def checks_streamed(chunks: Callable[[], Iterable[Mapping[str, Any]]], summary: 
                 speed_top = max(speed_top, float(np.max(speed)))
             if lim.get("curvature_speed_cap"):
                 curvature = max(curvature, curvature_speed_ratio(rel, segs, box, T))
-    out: List[Check] = []
+    out: List[Check] = [within("sample values that are not finite numbers", float(nonfinite), 0.0)]
     t_ulp = float(np.spacing(t_abs))  # t = k T rounded to its magnitude
     out.append(within("sample period deviation (s)", dev_t if n > 1 else 0.0, 1e-9 * T + 4.0 * t_ulp))
     out.append(within("duration matches the last sample (s)", abs(float(last2["t"][-1]) - first["t"]

@@ -613,6 +613,7 @@ class _Checker:
         self.first: Dict[str, float] = {}
         self.tail: Dict[str, np.ndarray] = {}
         self.dev = -math.inf
+        self.nonfinite = 0  # sample values, over all columns, that are not finite numbers
         self.lo_of = {c: math.inf for c in ("xa", "ya", "xb", "yb", "xc", "yc")}
         self.hi_of = {c: -math.inf for c in ("xa", "ya", "xb", "yb", "xc", "yc")}
         self.acc = {c: -math.inf for c in ("xa", "ya", "xb", "yb")}
@@ -649,6 +650,9 @@ class _Checker:
         if w.last:
             self.n = hi
             self.tail = {c: w.get(c, max(hi - 2, 0), hi) for c in COLUMNS}
+        # Counted apart: the running maxima take max(x, nan) = x, so a NaN past the first window would
+        # pass every other check (review).
+        self.nonfinite += sum(int(np.count_nonzero(~np.isfinite(w.get(c, lo, hi)))) for c in COLUMNS)
         t = w.get("t", lo, e)
         self.dev = max(self.dev, _max(np.abs(np.diff(t) - T)))
         for c in names:
@@ -1113,7 +1117,8 @@ class _Checker:
 
     def result(self) -> List[Check]:
         """The checks, in their order of old."""
-        lim, T, n, out = self.lim, self.T, self.n, []
+        lim, T, n = self.lim, self.T, self.n
+        out = [within("sample values that are not finite numbers", float(self.nonfinite), 0.0)]
         t0, t1 = self.first["t"], float(self.tail["t"][-1])
         # t = k T is rounded to its magnitude: a difference of two samples is off by up to an ulp of the
         # largest t (7.7e-12 s at t = 47 075 s, a 13 h board outline, against 1e-9 T = 2e-12).
