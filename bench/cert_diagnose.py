@@ -17,14 +17,13 @@ from __future__ import annotations
 import argparse
 import bisect
 import collections
-import functools
 import json
 import math
 
 import numpy as np
 
-from cone_certificate import _relative
-from servotraj import _core, program
+from cone_certificate import _relative, overrides_of, recorded_plans
+from servotraj import _core
 
 
 class _Model:
@@ -177,22 +176,7 @@ def main() -> None:
     ap.add_argument("set", nargs="*", metavar="KEY=VALUE")
     ap.add_argument("--worst", type=int, default=3)
     a = ap.parse_args()
-    overrides = {"": {"program": a.file}}
-    for kv in a.set:  # KEY=VALUE at the top level, TABLE.KEY=VALUE in a table (robot_a.amax=[1, 1])
-        k, v = kv.split("=", 1)
-        table, _, key = k.rpartition(".")
-        overrides.setdefault(table, {})[key] = json.loads(v)
-    got = []
-    planner = program._planner()
-
-    @functools.wraps(planner)
-    def plan(locus, **kw):
-        p = planner(locus, **kw)
-        got.append((locus, kw, p))
-        return p
-
-    program._planner = lambda: plan
-    program.plan(program.SCHEMA.load(overrides=overrides))
+    got = recorded_plans(overrides_of(a.file, a.set))
     for locus, kw, p in got:
         if locus.segment_count == 1 and locus.segments[0].kind == _core.SegmentKind.Line:
             continue

@@ -38,7 +38,7 @@ inside an arc, the growth coupled to the chords' turn (a linear programme in the
 from __future__ import annotations
 
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -451,34 +451,54 @@ def _relative(kw, plan) -> Tuple[Tuple[float, float], Tuple[float, float]]:
     return tuple(rel(aa, ab, j) for j in range(2)), tuple(rel(va, vb, j) for j in range(2))
 
 
-def main() -> None:
-    import argparse
-    import functools
+def overrides_of(file: str, sets: Sequence[str]) -> Dict[str, Dict[str, Any]]:
+    """The program's settings overrides: KEY=VALUE at the top level, TABLE.KEY=VALUE in a table
+    (robot_a.amax=[1, 1]), each VALUE read as JSON."""
     import json
 
+    overrides: Dict[str, Dict[str, Any]] = {"": {"program": file}}
+    for kv in sets:
+        k, v = kv.split("=", 1)
+        table, _, key = k.rpartition(".")
+        overrides.setdefault(table, {})[key] = json.loads(v)
+    return overrides
+
+
+def recorded_plans(overrides: Dict[str, Dict[str, Any]], speed_cap_off: bool = False) -> List[Tuple[Any, dict, Any]]:
+    """(locus, planner arguments, plan) of every block ``program.plan`` plans under ``overrides``,
+    in order; with ``speed_cap_off`` the planner runs without its curvature cap."""
+    import functools
+
     from servotraj import program
+
+    got: List[Tuple[Any, dict, Any]] = []
+    planner = program._planner()
+
+    @functools.wraps(planner)  # the program reads the planner's parameters (feed caps, split)
+    def plan(locus, **kw):
+        p = planner(locus, **(dict(kw, speed_cap=False) if speed_cap_off else kw))
+        got.append((locus, kw, p))
+        return p
+
+    saved = program._planner
+    program._planner = lambda: plan
+    try:
+        program.plan(program.SCHEMA.load(overrides=overrides))
+    finally:
+        program._planner = saved
+    return got
+
+
+def main() -> None:
+    import argparse
+    import json
 
     ap = argparse.ArgumentParser()
     ap.add_argument("file")
     ap.add_argument("set", nargs="*", metavar="KEY=VALUE")
     ap.add_argument("--speed-cap-off", action="store_true", help="plan with the planner's curvature cap off")
     a = ap.parse_args()
-    overrides = {"": {"program": a.file}}
-    for kv in a.set:  # KEY=VALUE at the top level, TABLE.KEY=VALUE in a table (robot_a.amax=[1, 1])
-        k, v = kv.split("=", 1)
-        table, _, key = k.rpartition(".")
-        overrides.setdefault(table, {})[key] = json.loads(v)
-    got = []
-    planner = program._planner()
-
-    @functools.wraps(planner)  # the program reads the planner's parameters (feed caps, split)
-    def plan(locus, **kw):
-        p = planner(locus, **(dict(kw, speed_cap=False) if a.speed_cap_off else kw))
-        got.append((locus, kw, p))
-        return p
-
-    program._planner = lambda: plan
-    program.plan(program.SCHEMA.load(overrides=overrides))
+    got = recorded_plans(overrides_of(a.file, a.set), a.speed_cap_off)
     for locus, kw, p in got:
         box, vmax = _relative(kw, p)
         corners = [int(locus.segment_at(c)) for c in locus.corners()]

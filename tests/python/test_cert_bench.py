@@ -2,7 +2,6 @@
 bench/cone_certificate.py's support_growth bound (docs/verify.md "Where the certificate's model fails")."""
 from __future__ import annotations
 
-import functools
 import math
 import sys
 from pathlib import Path
@@ -12,29 +11,17 @@ import pytest
 BENCH = Path(__file__).resolve().parents[2] / "bench"
 sys.path.insert(0, str(BENCH))
 
-from servotraj import _core, program  # noqa: E402
+from servotraj import _core  # noqa: E402
 
 FOUR_LINES = "G21 G90\nG1 X10 Y0 F7000\nX20 Y1\nX30 Y0\nM2\n"
 
 
 def _plans(tmp_path, text, **overrides):
+    from cone_certificate import recorded_plans
+
     path = tmp_path / "part.ngc"
     path.write_text(text)
-    got = []
-    planner = program._planner()
-
-    @functools.wraps(planner)
-    def plan(locus, **kw):
-        p = planner(locus, **kw)
-        got.append((locus, kw, p))
-        return p
-
-    saved = program._planner
-    program._planner = lambda: plan
-    try:
-        program.plan(program.SCHEMA.load(overrides={"": {"program": str(path), **overrides}}))
-    finally:
-        program._planner = saved
+    got = recorded_plans({"": {"program": str(path), **overrides}})
     return [g for g in got if not (g[0].segment_count == 1 and g[0].segments[0].kind == _core.SegmentKind.Line)]
 
 

@@ -258,6 +258,18 @@ def test_verify_holds_program_arcs_to_their_curvature_speed_limit(tmp_path, monk
     assert [c.name for c in failed] == [name], failed
 
 
+def _turning_at_8_ms(tmp_path):
+    """TURNING (12 lines of 3 mm, 0.2 rad corners) blended within 1 um and planned at T = 8 ms for one
+    robot: its source, the flags, and the plan folder."""
+    src = tmp_path / "p.nc"
+    src.write_text(TURNING)
+    flags = ["--no-plots", "--quiet", "--force", "--sample-time", "0.008", "--robots", "1",
+             "--corner-tolerance", "1e-6", "--vmax", "0.2"]
+    capped = tmp_path / "capped"
+    assert cli.main(["program", str(src), "--out", str(capped), *flags]) == 0
+    return src, flags, capped
+
+
 def test_verify_holds_steps_across_blend_arcs_to_their_curvature_speed_limit(tmp_path, monkeypatch):
     # 12 lines of 3 mm with 0.2 rad corners blended within 1 um (40 um arcs of r = 0.2 mm): at
     # T = 8 ms a step of 0.1 mm crosses a whole arc, and the planner holds it to the arc's limit.
@@ -268,13 +280,8 @@ def test_verify_holds_steps_across_blend_arcs_to_their_curvature_speed_limit(tmp
 
     from servotraj.verify import verify_dir
 
-    src = tmp_path / "p.nc"
-    src.write_text(TURNING)
-    flags = ["--no-plots", "--quiet", "--force", "--sample-time", "0.008", "--robots", "1",
-             "--corner-tolerance", "1e-6", "--vmax", "0.2"]
+    src, flags, capped = _turning_at_8_ms(tmp_path)
     name = "(step speed / blend arc's curvature speed limit)^2 - 1"
-    capped = tmp_path / "capped"
-    assert cli.main(["program", str(src), "--out", str(capped), *flags]) == 0
     declared = json.loads((capped / "summary.json").read_text())["program"]["blocks"]
     (contour,) = [b for b in declared if b["kind"] == "contour"]
     assert len(contour["blend_arcs"]) == 11
@@ -371,13 +378,8 @@ def test_verify_holds_a_line_with_two_blend_arcs_to_both(tmp_path, monkeypatch):
 
     from servotraj.verify import verify_dir
 
-    src = tmp_path / "p.nc"
-    src.write_text(TURNING)
-    flags = ["--no-plots", "--quiet", "--force", "--sample-time", "0.008", "--robots", "1",
-             "--corner-tolerance", "1e-6", "--vmax", "0.2"]
+    src, flags, capped = _turning_at_8_ms(tmp_path)
     name = "(step speed / blend arc's curvature speed limit)^2 - 1"
-    capped = tmp_path / "capped"
-    assert cli.main(["program", str(src), "--out", str(capped), *flags]) == 0
     summary = json.loads((capped / "summary.json").read_text())
     declared = summary["program"]["blocks"]
     summary["program"]["blocks"] = _two_arcs_on_one_line(declared, 6)
